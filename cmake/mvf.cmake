@@ -1,0 +1,36 @@
+# Helpers that give every module, test and benchmark the same flags.
+
+set(MVF_WARNINGS -Wall -Wextra -Wno-unknown-pragmas)
+
+# mvf_add_library(NAME SRCS a.cc b.cc DEPS mvf_util ...)
+# A module library `mvf_NAME`; its public dependencies are the arrows of STYLE.md.
+function(mvf_add_library name)
+  cmake_parse_arguments(ARG "" "" "SRCS;DEPS" ${ARGN})
+  add_library(mvf_${name} STATIC ${ARG_SRCS})
+  target_include_directories(mvf_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(mvf_${name} PRIVATE ${MVF_WARNINGS})
+  target_link_libraries(mvf_${name} PUBLIC ${ARG_DEPS})
+endfunction()
+
+# mvf_add_test(MODULE/NAME DEPS ...): builds MODULE/NAME.cc into a gtest binary registered
+# with ctest as MODULE/NAME, linked with the reseeding test main.
+function(mvf_add_test path)
+  if(NOT MVF_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  string(REPLACE "/" "_" target ${path})
+  add_executable(${target} ${path}.cc)
+  target_compile_options(${target} PRIVATE ${MVF_WARNINGS})
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS} mvf_testing)
+  add_test(NAME ${path} COMMAND ${target})
+  set_tests_properties(${path} PROPERTIES TIMEOUT 300)
+endfunction()
+
+# mvf_add_benchmark(NAME SRCS ... DEPS ...)
+function(mvf_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SRCS;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SRCS})
+  target_compile_options(${name} PRIVATE ${MVF_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+endfunction()

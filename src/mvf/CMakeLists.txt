@@ -1,0 +1,25 @@
+mvf_add_library(util SRCS util/check.cc util/random.cc
+  DEPS Eigen3::Eigen spdlog::spdlog TBB::tbb)
+if(MVF_BUILD_TESTS)
+  add_library(mvf_testing STATIC util/test_main.cc)
+  target_include_directories(mvf_testing PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(mvf_testing PUBLIC mvf_util GTest::gtest GTest::gmock)
+endif()
+
+mvf_add_library(geometry
+  SRCS geometry/rigid3d.cc geometry/camera.cc geometry/mesh.cc geometry/primitive.cc
+  DEPS mvf_util opencv_core)
+mvf_add_test(geometry/rigid3d_test DEPS mvf_geometry)
+mvf_add_test(geometry/camera_test DEPS mvf_geometry)
+mvf_add_test(geometry/mesh_test DEPS mvf_geometry)
+mvf_add_test(geometry/primitive_test DEPS mvf_geometry)
+
+mvf_add_library(io
+  SRCS io/atomic_file.cc io/json_fields.cc io/image_io.cc io/mesh_io.cc io/capture.cc
+       io/groundtruth.cc io/scene_model.cc io/colmap_text.cc
+  DEPS mvf_geometry nlohmann_json::nlohmann_json opencv_imgcodecs tinyobjloader::tinyobjloader
+       Open3D::Open3D TBB::tbb)
+mvf_add_test(io/capture_test DEPS mvf_io)
+mvf_add_test(io/colmap_text_test DEPS mvf_io)
+mvf_add_test(io/mesh_io_test DEPS mvf_io)
+mvf_add_test(io/scene_model_test DEPS mvf_io)

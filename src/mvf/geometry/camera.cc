@@ -1,0 +1,98 @@
+#include "mvf/geometry/camera.h"
+
+#include <cmath>
+
+#include <Eigen/LU>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+bool Camera::HasDistortion() const {
+  for (double d : distortion) {
+    if (d != 0.0) return true;
+  }
+  return false;
+}
+
+Eigen::Matrix3d Camera::K() const {
+  Eigen::Matrix3d k;
+  k << fx, 0, cx, 0, fy, cy, 0, 0, 1;
+  return k;
+}
+
+Eigen::Vector2d Camera::Project(const Eigen::Vector3d& p_in_camera) const {
+  return NormalizedToPixel(p_in_camera.head<2>() / p_in_camera.z());
+}
+
+Eigen::Vector2d Camera::NormalizedToPixel(const Eigen::Vector2d& normalized) const {
+  double x = normalized.x(), y = normalized.y();
+  if (HasDistortion()) {
+    const auto& [k1, k2, p1, p2, k3] = distortion;
+    const double r2 = x * x + y * y;
+    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    x = xd;
+    y = yd;
+  }
+  return Eigen::Vector2d(fx * x + cx, fy * y + cy);
+}
+
+Eigen::Vector2d Camera::PixelToNormalized(const Eigen::Vector2d& pixel) const {
+  const Eigen::Vector2d distorted((pixel.x() - cx) / fx, (pixel.y() - cy) / fy);
+  if (!HasDistortion()) return distorted;
+  // Newton iterations on f(n) = distort(n) - distorted with a numeric Jacobian; converges in a
+  // few steps from the distorted point for lens distortion of realistic size.
+  auto distort = [this](const Eigen::Vector2d& n) {
+    const Eigen::Vector2d p = NormalizedToPixel(n);
+    return Eigen::Vector2d((p.x() - cx) / fx, (p.y() - cy) / fy);
+  };
+  Eigen::Vector2d n = distorted;
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    const Eigen::Vector2d residual = distort(n) - distorted;
+    if (residual.squaredNorm() < 1e-24) break;
+    constexpr double kStep = 1e-7;
+    Eigen::Matrix2d jacobian;
+    jacobian.col(0) = (distort(n + Eigen::Vector2d(kStep, 0)) - distort(n)) / kStep;
+    jacobian.col(1) = (distort(n + Eigen::Vector2d(0, kStep)) - distort(n)) / kStep;
+    n -= jacobian.inverse() * residual;
+  }
+  return n;
+}
+
+Camera Camera::Scaled(double scale) const {
+  THROW_CHECK(scale > 0);
+  Camera scaled = *this;
+  scaled.width = static_cast<int>(std::lround(width * scale));
+  scaled.height = static_cast<int>(std::lround(height * scale));
+  scaled.fx = fx * scale;
+  scaled.fy = fy * scale;
+  // Pixel centres at integers: the centre of the image area maps to itself.
+  scaled.cx = (cx + 0.5) * scale - 0.5;
+  scaled.cy = (cy + 0.5) * scale - 0.5;
+  return scaled;
+}
+
+bool Camera::Check(std::string* why) const {
+  auto fail = [why](const char* text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (width <= 0 || height <= 0) return fail("width and height must be positive");
+  if (!std::isfinite(fx) || !std::isfinite(fy) || fx <= 0 || fy <= 0) {
+    return fail("fx and fy must be positive and finite");
+  }
+  if (!std::isfinite(cx) || !std::isfinite(cy)) return fail("cx and cy must be finite");
+  for (double d : distortion) {
+    if (!std::isfinite(d)) return fail("distortion must be finite");
+  }
+  return true;
+}
+
+bool operator==(const Camera& a, const Camera& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.distortion == b.distortion;
+}
+
+}  // namespace mvf

@@ -1,0 +1,198 @@
+#include "mvf/geometry/mesh.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+Eigen::AlignedBox3d TriangleMesh::BoundingBox() const {
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3f& v : vertices) box.extend(v.cast<double>());
+  return box;
+}
+
+double TriangleMesh::SurfaceArea() const {
+  double area = 0;
+  for (const Eigen::Vector3i& t : triangles) {
+    area += 0.5 * (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]).norm();
+  }
+  return area;
+}
+
+void TriangleMesh::Transform(const Rigid3d& transform) {
+  const Eigen::Matrix3f r = transform.RotationMatrix().cast<float>();
+  const Eigen::Vector3f t = transform.translation.cast<float>();
+  for (Eigen::Vector3f& v : vertices) v = r * v + t;
+  for (Eigen::Vector3f& n : vertex_normals) n = r * n;
+}
+
+void TriangleMesh::Scale(double factor) {
+  for (Eigen::Vector3f& v : vertices) v *= static_cast<float>(factor);
+}
+
+void TriangleMesh::Append(const TriangleMesh& other) {
+  const bool keep_uvs = (HasUvs() || triangles.empty()) && other.HasUvs();
+  const bool keep_normals = (vertex_normals.size() == vertices.size() || vertices.empty()) &&
+                            other.vertex_normals.size() == other.vertices.size();
+  const int vertex_offset = static_cast<int>(vertices.size());
+  const int material_offset = static_cast<int>(std::max<std::size_t>(materials.size(), 1));
+  if (materials.empty()) {
+    materials.emplace_back();
+  }
+  if (triangle_materials.empty()) triangle_materials.assign(triangles.size(), 0);
+  vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
+  if (keep_normals) {
+    vertex_normals.insert(vertex_normals.end(), other.vertex_normals.begin(),
+                          other.vertex_normals.end());
+  } else {
+    vertex_normals.clear();
+  }
+  if (keep_uvs) {
+    triangle_uvs.insert(triangle_uvs.end(), other.triangle_uvs.begin(), other.triangle_uvs.end());
+  } else {
+    triangle_uvs.clear();
+  }
+  for (std::size_t t = 0; t < other.triangles.size(); ++t) {
+    triangles.push_back(other.triangles[t] + Eigen::Vector3i::Constant(vertex_offset));
+    triangle_materials.push_back(material_offset + other.MaterialOf(t));
+  }
+  if (other.materials.empty()) {
+    materials.emplace_back();
+  } else {
+    materials.insert(materials.end(), other.materials.begin(), other.materials.end());
+  }
+}
+
+SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng) {
+  THROW_CHECK(spacing > 0);
+  SurfaceSamples samples;
+  if (mesh.triangles.empty()) return samples;
+  std::vector<double> cumulative(mesh.triangles.size());
+  double total = 0;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3i& tri = mesh.triangles[t];
+    total += 0.5 * (mesh.vertices[tri[1]] - mesh.vertices[tri[0]])
+                       .cross(mesh.vertices[tri[2]] - mesh.vertices[tri[0]])
+                       .norm();
+    cumulative[t] = total;
+  }
+  const auto count = static_cast<std::size_t>(std::max(1.0, std::round(total / (spacing * spacing))));
+  samples.points.reserve(count);
+  samples.normals.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const double pick = rng.Uniform(0, total);
+    const std::size_t t = std::min<std::size_t>(
+        std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
+        cumulative.size() - 1);
+    const Eigen::Vector3i& tri = mesh.triangles[t];
+    double a = rng.Uniform(0, 1), b = rng.Uniform(0, 1);
+    if (a + b > 1) {
+      a = 1 - a;
+      b = 1 - b;
+    }
+    const Eigen::Vector3f& p0 = mesh.vertices[tri[0]];
+    const Eigen::Vector3f e1 = mesh.vertices[tri[1]] - p0;
+    const Eigen::Vector3f e2 = mesh.vertices[tri[2]] - p0;
+    samples.points.push_back(p0 + static_cast<float>(a) * e1 + static_cast<float>(b) * e2);
+    samples.normals.push_back(e1.cross(e2).normalized());
+  }
+  return samples;
+}
+
+TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size) {
+  THROW_CHECK((size.array() > 0).all());
+  TriangleMesh mesh;
+  const Eigen::Vector3f half = (0.5 * size).cast<float>();
+  // Each face: outward normal axis and sign; (u, v) axes chosen so the face is CCW from outside.
+  struct Face {
+    int axis;
+    float sign;
+  };
+  const Face faces[6] = {{0, 1}, {0, -1}, {1, 1}, {1, -1}, {2, 1}, {2, -1}};
+  for (int f = 0; f < 6; ++f) {
+    const int a = faces[f].axis;
+    const float s = faces[f].sign;
+    Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+    normal[a] = s;
+    // Tangent axes u, v with u x v = normal.
+    Eigen::Vector3f u = Eigen::Vector3f::Zero(), v = Eigen::Vector3f::Zero();
+    u[(a + 1) % 3] = 1;
+    v[(a + 2) % 3] = 1;
+    if (s < 0) std::swap(u, v);
+    const int base = static_cast<int>(mesh.vertices.size());
+    const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    for (const auto& c : corners) {
+      Eigen::Vector3f p = normal.cwiseProduct(half) + c[0] * u.cwiseProduct(half) +
+                          c[1] * v.cwiseProduct(half);
+      mesh.vertices.push_back(p);
+      mesh.vertex_normals.push_back(normal);
+    }
+    mesh.triangles.emplace_back(base, base + 1, base + 2);
+    mesh.triangles.emplace_back(base, base + 2, base + 3);
+    // Atlas cell of this face, 3 columns x 2 rows.
+    const float u0 = static_cast<float>(f % 3) / 3.0f, v0 = (f < 3) ? 0.5f : 0.0f;
+    auto uv = [&](int corner) {
+      return Eigen::Vector2f(u0 + (corners[corner][0] + 1) / 2 / 3.0f,
+                             v0 + (corners[corner][1] + 1) / 2 / 2.0f);
+    };
+    for (int corner : {0, 1, 2, 0, 2, 3}) mesh.triangle_uvs.push_back(uv(corner));
+  }
+  mesh.materials.emplace_back();
+  return mesh;
+}
+
+TriangleMesh MakeCylinderMesh(double radius, double height, int segments) {
+  THROW_CHECK(radius > 0 && height > 0 && segments >= 3);
+  TriangleMesh mesh;
+  const float r = static_cast<float>(radius), h = static_cast<float>(height / 2);
+  // Side: segments + 1 columns so the texture seam has its own vertices.
+  for (int i = 0; i <= segments; ++i) {
+    const double phi = 2 * M_PI * i / segments;
+    const Eigen::Vector3f n(static_cast<float>(std::cos(phi)), static_cast<float>(std::sin(phi)), 0);
+    mesh.vertices.push_back(Eigen::Vector3f(r * n.x(), r * n.y(), -h));
+    mesh.vertices.push_back(Eigen::Vector3f(r * n.x(), r * n.y(), h));
+    mesh.vertex_normals.push_back(n);
+    mesh.vertex_normals.push_back(n);
+  }
+  for (int i = 0; i < segments; ++i) {
+    const int b0 = 2 * i, t0 = 2 * i + 1, b1 = 2 * i + 2, t1 = 2 * i + 3;
+    const float u0 = static_cast<float>(i) / segments, u1 = static_cast<float>(i + 1) / segments;
+    mesh.triangles.emplace_back(b0, b1, t1);
+    mesh.triangle_uvs.insert(mesh.triangle_uvs.end(), {{u0, 0.25f}, {u1, 0.25f}, {u1, 1.0f}});
+    mesh.triangles.emplace_back(b0, t1, t0);
+    mesh.triangle_uvs.insert(mesh.triangle_uvs.end(), {{u0, 0.25f}, {u1, 1.0f}, {u0, 1.0f}});
+  }
+  // Caps: a centre vertex and a ring each, flat normals.
+  for (int cap = 0; cap < 2; ++cap) {
+    const float z = cap == 0 ? h : -h;
+    const Eigen::Vector3f n(0, 0, cap == 0 ? 1.f : -1.f);
+    const Eigen::Vector2f centre_uv(cap == 0 ? 0.125f : 0.375f, 0.125f);
+    const int centre = static_cast<int>(mesh.vertices.size());
+    mesh.vertices.emplace_back(0, 0, z);
+    mesh.vertex_normals.push_back(n);
+    for (int i = 0; i < segments; ++i) {
+      const double phi = 2 * M_PI * i / segments;
+      mesh.vertices.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+      mesh.vertex_normals.push_back(n);
+    }
+    for (int i = 0; i < segments; ++i) {
+      const int a = centre + 1 + i, b = centre + 1 + (i + 1) % segments;
+      const double pa = 2 * M_PI * i / segments, pb = 2 * M_PI * (i + 1) / segments;
+      const Eigen::Vector2f uva = centre_uv + 0.12f * Eigen::Vector2f(std::cos(pa), std::sin(pa));
+      const Eigen::Vector2f uvb = centre_uv + 0.12f * Eigen::Vector2f(std::cos(pb), std::sin(pb));
+      if (cap == 0) {
+        mesh.triangles.emplace_back(centre, a, b);
+        mesh.triangle_uvs.insert(mesh.triangle_uvs.end(), {centre_uv, uva, uvb});
+      } else {
+        mesh.triangles.emplace_back(centre, b, a);
+        mesh.triangle_uvs.insert(mesh.triangle_uvs.end(), {centre_uv, uvb, uva});
+      }
+    }
+  }
+  mesh.materials.emplace_back();
+  return mesh;
+}
+
+}  // namespace mvf

@@ -1,0 +1,64 @@
+// Triangle meshes with optional per-vertex normals, per-corner texture coordinates and
+// materials, as read from OBJ/PLY and made by the generator.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/util/random.h"
+
+namespace mvf {
+
+struct Material {
+  std::string name;
+  Eigen::Vector3f diffuse = Eigen::Vector3f::Constant(0.8f);  // RGB in [0, 1], used without texture
+  cv::Mat texture;  // CV_8UC3, BGR as OpenCV loads it; empty for none
+};
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> triangles;  // counter-clockwise seen from outside
+  // Optional, one per vertex: smooth shading normals.
+  std::vector<Eigen::Vector3f> vertex_normals;
+  // Optional, three per triangle (corner order): texture coordinates, OBJ convention (v up).
+  std::vector<Eigen::Vector2f> triangle_uvs;
+  // Optional, one per triangle: index into `materials`. Without it, triangles use materials[0].
+  std::vector<int> triangle_materials;
+  std::vector<Material> materials;
+
+  bool HasUvs() const { return triangle_uvs.size() == 3 * triangles.size(); }
+  Eigen::AlignedBox3d BoundingBox() const;
+  double SurfaceArea() const;
+  // Applies x -> T x to vertices and rotates normals.
+  void Transform(const Rigid3d& transform);
+  void Scale(double factor);
+  // Appends another mesh, re-indexing triangles and materials. Either both meshes carry uvs and
+  // vertex normals or they are dropped for the result.
+  void Append(const TriangleMesh& other);
+  // Material index of triangle t (0 when none are listed).
+  int MaterialOf(std::size_t t) const {
+    return triangle_materials.empty() ? 0 : triangle_materials[t];
+  }
+};
+
+// Points drawn uniformly over the surface area, about one per spacing^2 (at least one per mesh).
+struct SurfaceSamples {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<Eigen::Vector3f> normals;
+};
+SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng);
+
+// Axis-aligned box centred at the origin with edge lengths `size`. Each face has its own four
+// vertices and flat normals; uvs put the six faces in a 3x2 atlas (+x, -x, +y / -y, +z, -z).
+TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size);
+
+// Closed cylinder centred at the origin, axis z. The side is smooth-shaded and maps the top
+// three quarters of the texture (u around the axis); the caps map two discs in the bottom quarter.
+TriangleMesh MakeCylinderMesh(double radius, double height, int segments);
+
+}  // namespace mvf

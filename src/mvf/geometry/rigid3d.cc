@@ -1,0 +1,72 @@
+#include "mvf/geometry/rigid3d.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+Rigid3d Rigid3d::FromRotationVector(const Eigen::Vector3d& rotation_vector,
+                                    const Eigen::Vector3d& translation) {
+  const double angle = rotation_vector.norm();
+  if (angle < 1e-15) return Rigid3d(Eigen::Quaterniond::Identity(), translation);
+  return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(angle, rotation_vector / angle)),
+                 translation);
+}
+
+std::optional<Rigid3d> Rigid3d::FromMatrix(const Eigen::Matrix4d& matrix, double tolerance,
+                                           std::string* why) {
+  auto fail = [why](const std::string& text) -> std::optional<Rigid3d> {
+    if (why) *why = text;
+    return std::nullopt;
+  };
+  if (!matrix.allFinite()) return fail("contains NaN or infinity");
+  const Eigen::RowVector4d last_row = matrix.row(3);
+  if ((last_row - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > tolerance) {
+    return fail("last row is not 0 0 0 1");
+  }
+  const Eigen::Matrix3d r = matrix.topLeftCorner<3, 3>();
+  const double orthogonality = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (orthogonality > tolerance) {
+    std::ostringstream text;
+    text << "rotation is not orthonormal (max |R^T R - I| = " << orthogonality << ")";
+    return fail(text.str());
+  }
+  if (r.determinant() < 0) return fail("rotation has determinant -1 (a reflection)");
+  return Rigid3d(Eigen::Quaterniond(r), matrix.topRightCorner<3, 1>());
+}
+
+Eigen::Matrix4d Rigid3d::ToMatrix() const {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = RotationMatrix();
+  m.topRightCorner<3, 1>() = translation;
+  return m;
+}
+
+Rigid3d Rigid3d::Inverse() const {
+  const Eigen::Quaterniond inverse = rotation.conjugate();
+  return Rigid3d(inverse, -(inverse * translation));
+}
+
+double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b) {
+  return a.rotation.angularDistance(b.rotation) * 180.0 / M_PI;
+}
+
+Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+               const Eigen::Vector3d& up) {
+  const Eigen::Vector3d z = target - eye;
+  THROW_CHECK_MSG(z.norm() > 1e-12, << "eye and target coincide");
+  const Eigen::Vector3d z_axis = z.normalized();
+  const Eigen::Vector3d x = z_axis.cross(up);  // image x points right, y (= z cross x) down
+  THROW_CHECK_MSG(x.norm() > 1e-9, << "view direction parallel to up");
+  const Eigen::Vector3d x_axis = x.normalized();
+  const Eigen::Vector3d y_axis = z_axis.cross(x_axis);
+  Eigen::Matrix3d r;
+  r.col(0) = x_axis;
+  r.col(1) = y_axis;
+  r.col(2) = z_axis;
+  return Rigid3d(Eigen::Quaterniond(r), eye);
+}
+
+}  // namespace mvf

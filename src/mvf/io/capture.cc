@@ -1,0 +1,195 @@
+#include "mvf/io/capture.h"
+
+#include <set>
+
+#include <opencv2/imgcodecs.hpp>
+#include <tbb/parallel_for.h>
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/io/json_fields.h"
+
+namespace mvf {
+
+namespace {
+
+Camera ReadCamera(const JsonFields& fields, const nlohmann::json& value, const std::string& field) {
+  Camera camera;
+  camera.width = fields.Integer(fields.Member(value, field, "width"), Field(field, "width"));
+  camera.height = fields.Integer(fields.Member(value, field, "height"), Field(field, "height"));
+  camera.fx = fields.Number(fields.Member(value, field, "fx"), Field(field, "fx"));
+  camera.fy = fields.Number(fields.Member(value, field, "fy"), Field(field, "fy"));
+  camera.cx = fields.Number(fields.Member(value, field, "cx"), Field(field, "cx"));
+  camera.cy = fields.Number(fields.Member(value, field, "cy"), Field(field, "cy"));
+  if (const nlohmann::json* distortion = fields.OptionalMember(value, field, "distortion")) {
+    const std::string at = Field(field, "distortion");
+    fields.Array(*distortion, at);
+    if (distortion->size() != 4 && distortion->size() != 5) {
+      fields.Fail(at, "expected [k1, k2, p1, p2, k3] (4 or 5 numbers), got " +
+                          std::to_string(distortion->size()));
+    }
+    for (std::size_t i = 0; i < distortion->size(); ++i) {
+      camera.distortion[i] = fields.Number((*distortion)[i], Field(at, i));
+    }
+  }
+  std::string why;
+  if (!camera.Check(&why)) fields.Fail(field, why);
+  return camera;
+}
+
+nlohmann::json CameraToJson(const Camera& camera) {
+  nlohmann::json json = {{"width", camera.width}, {"height", camera.height}, {"fx", camera.fx},
+                         {"fy", camera.fy},       {"cx", camera.cx},         {"cy", camera.cy}};
+  if (camera.HasDistortion()) json["distortion"] = camera.distortion;
+  return json;
+}
+
+// A relative path inside the capture folder: no absolute paths and no empty names.
+std::string ReadRelativePath(const JsonFields& fields, const nlohmann::json& value,
+                             const std::string& field) {
+  const std::string path = fields.String(value, field);
+  if (path.empty()) fields.Fail(field, "empty path");
+  if (std::filesystem::path(path).is_absolute()) {
+    fields.Fail(field, "must be relative to the capture folder, got " + path);
+  }
+  return path;
+}
+
+KnownObject ReadKnownObject(const JsonFields& fields, const std::filesystem::path& folder,
+                            const nlohmann::json& value, const std::string& field) {
+  KnownObject object;
+  object.name = fields.String(fields.Member(value, field, "name"), Field(field, "name"));
+  if (object.name.empty()) fields.Fail(Field(field, "name"), "empty name");
+  object.mesh = ReadRelativePath(fields, fields.Member(value, field, "mesh"), Field(field, "mesh"));
+  if (!std::filesystem::is_regular_file(folder / object.mesh)) {
+    fields.Fail(Field(field, "mesh"), "mesh file not found: " + (folder / object.mesh).string());
+  }
+  if (const nlohmann::json* scale = fields.OptionalMember(value, field, "mesh_scale")) {
+    object.mesh_scale = fields.PositiveNumber(*scale, Field(field, "mesh_scale"));
+  }
+  if (const nlohmann::json* symmetry = fields.OptionalMember(value, field, "symmetry")) {
+    const std::string name = fields.String(*symmetry, Field(field, "symmetry"));
+    if (name == "none") {
+      object.symmetry = Symmetry::kNone;
+    } else if (name == "cylindrical") {
+      object.symmetry = Symmetry::kCylindrical;
+    } else {
+      fields.Fail(Field(field, "symmetry"), "expected \"none\" or \"cylindrical\", got \"" + name + "\"");
+    }
+  }
+  if (const nlohmann::json* cuboid = fields.OptionalMember(value, field, "cuboid")) {
+    const std::string at = Field(field, "cuboid");
+    const Eigen::Vector3d center = fields.Vector3(fields.Member(*cuboid, at, "center"), Field(at, "center"));
+    const Eigen::Vector3d size = fields.Vector3(fields.Member(*cuboid, at, "size"), Field(at, "size"));
+    if ((size.array() <= 0).any()) fields.Fail(Field(at, "size"), "sizes must be positive");
+    object.cuboid = Eigen::AlignedBox3d(center - 0.5 * size, center + 0.5 * size);
+  }
+  return object;
+}
+
+void CheckImages(const Capture& capture, const std::filesystem::path& scene_file) {
+  std::vector<std::string> problems(capture.frames.size());
+  tbb::parallel_for(std::size_t{0}, capture.frames.size(), [&](std::size_t i) {
+    const std::filesystem::path path = capture.ImagePath(i);
+    if (!std::filesystem::is_regular_file(path)) {
+      problems[i] = "image not found: " + path.string();
+      return;
+    }
+    const cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+    if (image.empty()) {
+      problems[i] = "cannot decode image (corrupt or unsupported format): " + path.string();
+      return;
+    }
+    const Camera& camera = capture.frames[i].camera;
+    if (image.cols != camera.width || image.rows != camera.height) {
+      problems[i] = path.string() + " is " + std::to_string(image.cols) + "x" +
+                    std::to_string(image.rows) + " but its camera is " +
+                    std::to_string(camera.width) + "x" + std::to_string(camera.height);
+    }
+  });
+  for (std::size_t i = 0; i < problems.size(); ++i) {
+    if (!problems[i].empty()) {
+      JsonFields(scene_file).Fail(Field(Field("frames", i), "image"), problems[i]);
+    }
+  }
+}
+
+}  // namespace
+
+Capture ReadCapture(const std::filesystem::path& folder_or_file, const CaptureReadOptions& options) {
+  const bool is_file = std::filesystem::is_regular_file(folder_or_file);
+  Capture capture;
+  capture.folder = is_file ? folder_or_file.parent_path() : folder_or_file;
+  if (capture.folder.empty()) capture.folder = ".";
+  const std::filesystem::path file = is_file ? folder_or_file : folder_or_file / "scene.json";
+  if (!is_file && !std::filesystem::is_directory(folder_or_file)) {
+    throw std::runtime_error(folder_or_file.string() + ": capture folder not found");
+  }
+  const nlohmann::json root = ReadJsonFile(file);
+  const JsonFields fields(file);
+  const std::string format = fields.String(fields.Member(root, "", "format"), "format");
+  if (format != kCaptureFormat) {
+    fields.Fail("format", "expected \"" + std::string(kCaptureFormat) + "\", got \"" + format + "\"");
+  }
+  capture.camera = ReadCamera(fields, fields.Member(root, "", "camera"), "camera");
+  const nlohmann::json& frames = fields.Array(fields.Member(root, "", "frames"), "frames");
+  if (frames.empty()) fields.Fail("frames", "no frames");
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const std::string at = Field("frames", i);
+    CaptureFrame frame;
+    frame.image = ReadRelativePath(fields, fields.Member(frames[i], at, "image"), Field(at, "image"));
+    frame.world_from_camera =
+        fields.Rigid(fields.Member(frames[i], at, "world_from_camera"), Field(at, "world_from_camera"));
+    if (const nlohmann::json* camera = fields.OptionalMember(frames[i], at, "camera")) {
+      frame.camera = ReadCamera(fields, *camera, Field(at, "camera"));
+      frame.has_own_camera = true;
+    } else {
+      frame.camera = capture.camera;
+    }
+    capture.frames.push_back(std::move(frame));
+  }
+  if (const nlohmann::json* objects = fields.OptionalMember(root, "", "objects")) {
+    fields.Array(*objects, "objects");
+    std::set<std::string> names;
+    for (std::size_t j = 0; j < objects->size(); ++j) {
+      KnownObject object = ReadKnownObject(fields, capture.folder, (*objects)[j], Field("objects", j));
+      if (!names.insert(object.name).second) {
+        fields.Fail(Field(Field("objects", j), "name"), "duplicate object name \"" + object.name + "\"");
+      }
+      capture.objects.push_back(std::move(object));
+    }
+  }
+  if (options.check_images) CheckImages(capture, file);
+  return capture;
+}
+
+void WriteCapture(const Capture& capture) {
+  nlohmann::json root;
+  root["format"] = kCaptureFormat;
+  root["camera"] = CameraToJson(capture.camera);
+  root["frames"] = nlohmann::json::array();
+  for (const CaptureFrame& frame : capture.frames) {
+    nlohmann::json json = {{"image", frame.image},
+                           {"world_from_camera", RigidToJson(frame.world_from_camera)}};
+    if (frame.has_own_camera) json["camera"] = CameraToJson(frame.camera);
+    root["frames"].push_back(std::move(json));
+  }
+  root["objects"] = nlohmann::json::array();
+  for (const KnownObject& object : capture.objects) {
+    nlohmann::json json = {{"name", object.name},
+                           {"mesh", object.mesh},
+                           {"mesh_scale", object.mesh_scale},
+                           {"symmetry", SymmetryName(object.symmetry)}};
+    if (object.cuboid) {
+      json["cuboid"] = {{"center", Vector3ToJson(object.cuboid->center())},
+                        {"size", Vector3ToJson(object.cuboid->sizes())}};
+    }
+    root["objects"].push_back(std::move(json));
+  }
+  WriteJsonAtomically(capture.folder / "scene.json", root);
+}
+
+std::string_view SymmetryName(Symmetry symmetry) {
+  return symmetry == Symmetry::kNone ? "none" : "cylindrical";
+}
+
+}  // namespace mvf

@@ -1,0 +1,62 @@
+// The capture folder (input of `mvfusion run`): scene.json, images, optional known-object meshes.
+// The format is documented in docs/formats.md and is a contract with outside tools.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "mvf/geometry/camera.h"
+#include "mvf/geometry/rigid3d.h"
+
+namespace mvf {
+
+inline constexpr const char* kCaptureFormat = "mvfusion-capture/1";
+
+struct CaptureFrame {
+  std::string image;  // path relative to the capture folder, as written in scene.json
+  Rigid3d world_from_camera;  // from the arm's forward kinematics (approximate)
+  Camera camera;              // the shared camera, or this frame's own
+  bool has_own_camera = false;
+};
+
+enum class Symmetry { kNone, kCylindrical };
+
+struct KnownObject {
+  std::string name;
+  std::string mesh;         // path relative to the capture folder (.obj or .ply)
+  double mesh_scale = 1.0;  // multiplies mesh coordinates into metres
+  Symmetry symmetry = Symmetry::kNone;  // kCylindrical: about the mesh z axis
+  // DOPE cuboid in the mesh frame, metres; nullopt = the mesh's axis-aligned bounding box.
+  std::optional<Eigen::AlignedBox3d> cuboid;
+};
+
+struct Capture {
+  std::filesystem::path folder;
+  Camera camera;
+  std::vector<CaptureFrame> frames;
+  std::vector<KnownObject> objects;
+
+  std::filesystem::path ImagePath(std::size_t frame) const { return folder / frames[frame].image; }
+  std::filesystem::path MeshPath(std::size_t object) const { return folder / objects[object].mesh; }
+};
+
+struct CaptureReadOptions {
+  // Decode every image (in parallel) to check that it exists, is not corrupt and has the size
+  // of its camera. Off: only the JSON is validated.
+  bool check_images = true;
+};
+
+// Reads and validates `folder`/scene.json (`folder` may also name the scene.json itself).
+// Throws std::runtime_error naming the file, the field and the problem.
+Capture ReadCapture(const std::filesystem::path& folder, const CaptureReadOptions& options = {});
+
+// Writes capture.folder/scene.json atomically (images and meshes are the caller's).
+void WriteCapture(const Capture& capture);
+
+std::string_view SymmetryName(Symmetry symmetry);
+
+}  // namespace mvf

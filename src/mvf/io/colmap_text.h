@@ -1,0 +1,46 @@
+// COLMAP text models (cameras.txt, images.txt, points3D.txt), so captures can come from COLMAP and
+// results open in COLMAP. COLMAP puts the centre of the top-left pixel at (0.5, 0.5), mvfusion at
+// (0, 0): principal points are shifted by 0.5 on the way in and out.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "mvf/geometry/camera.h"
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/io/capture.h"
+
+namespace mvf {
+
+struct ColmapImage {
+  int image_id = 0;
+  int camera_id = 0;
+  std::string name;  // relative to the image folder
+  Rigid3d camera_from_world;
+};
+
+struct ColmapModel {
+  std::map<int, Camera> cameras;  // by camera id, mvfusion pixel convention
+  std::vector<ColmapImage> images;
+};
+
+// Reads cameras.txt and images.txt of `folder` (points3D.txt is not needed). Supports the camera
+// models SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL and OPENCV. Throws std::runtime_error
+// naming the file, the line and the problem.
+ColmapModel ReadColmapText(const std::filesystem::path& folder);
+
+// Writes cameras.txt (PINHOLE, or OPENCV with distortion), images.txt (no 2D points) and an empty
+// points3D.txt into `folder`, each atomically.
+void WriteColmapText(const ColmapModel& model, const std::filesystem::path& folder);
+
+// One COLMAP camera per distinct camera, one image per frame (ids from 1, in frame order).
+ColmapModel ColmapModelFromFrames(const std::vector<CaptureFrame>& frames);
+
+// Frames in image-name order with each image's camera; the most common camera becomes the shared
+// one and the others are per-frame overrides. Image names become `image_prefix / name`.
+Capture CaptureFromColmap(const ColmapModel& model, const std::filesystem::path& capture_folder,
+                          const std::filesystem::path& image_prefix);
+
+}  // namespace mvf

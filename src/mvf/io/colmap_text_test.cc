@@ -1,0 +1,93 @@
+#include "mvf/io/colmap_text.h"
+
+#include <gtest/gtest.h>
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/util/random.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::vector<CaptureFrame> RandomFrames(Rng& rng) {
+  Camera shared;
+  shared.width = 640;
+  shared.height = 480;
+  shared.fx = 610.25;
+  shared.fy = 611.5;
+  shared.cx = 319.75;
+  shared.cy = 241.125;
+  Camera distorted = shared;
+  distorted.distortion = {0.05, -0.01, 0.001, 0.0005, 0.0};
+  std::vector<CaptureFrame> frames;
+  for (int i = 0; i < 6; ++i) {
+    CaptureFrame frame;
+    frame.image = "images/" + std::to_string(100 + i) + ".png";
+    frame.world_from_camera =
+        Rigid3d::FromRotationVector(rng.NormalVector3(1.0), rng.NormalVector3(0.5));
+    frame.camera = i == 4 ? distorted : shared;
+    frame.has_own_camera = i == 4;
+    frames.push_back(frame);
+  }
+  return frames;
+}
+
+TEST(ColmapText, RoundTripKeepsPosesAndIntrinsics) {
+  Rng rng(testing::TestSeed());
+  const std::vector<CaptureFrame> frames = RandomFrames(rng);
+  testing::ScopedTempDir dir;
+  WriteColmapText(ColmapModelFromFrames(frames), dir.path());
+  const ColmapModel model = ReadColmapText(dir.path());
+  EXPECT_EQ(model.cameras.size(), 2u);
+  const Capture capture = CaptureFromColmap(model, dir.path() / "capture", "");
+  ASSERT_EQ(capture.frames.size(), frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    EXPECT_EQ(capture.frames[i].image, frames[i].image);
+    EXPECT_THAT(capture.frames[i].world_from_camera.ToMatrix(),
+                testing::MatrixNear(frames[i].world_from_camera.ToMatrix(), 1e-12));
+    const Camera& a = capture.frames[i].camera;
+    const Camera& b = frames[i].camera;
+    EXPECT_NEAR(a.cx, b.cx, 1e-12);
+    EXPECT_NEAR(a.cy, b.cy, 1e-12);
+    EXPECT_EQ(a.fx, b.fx);
+    EXPECT_EQ(a.distortion, b.distortion);
+    EXPECT_EQ(capture.frames[i].has_own_camera, frames[i].has_own_camera);
+  }
+}
+
+TEST(ColmapText, ShiftsPrincipalPointByHalfPixel) {
+  testing::ScopedTempDir dir;
+  WriteFileAtomically(dir.path() / "cameras.txt", "1 PINHOLE 640 480 600 600 320 240\n");
+  WriteFileAtomically(dir.path() / "images.txt",
+                      "# comment\n1 1 0 0 0 0.1 0.2 0.3 1 a.png\n\n");
+  const ColmapModel model = ReadColmapText(dir.path());
+  EXPECT_EQ(model.cameras.at(1).cx, 319.5);
+  EXPECT_EQ(model.cameras.at(1).cy, 239.5);
+  ASSERT_EQ(model.images.size(), 1u);
+  EXPECT_EQ(model.images[0].name, "a.png");
+  EXPECT_EQ(model.images[0].camera_from_world.translation, Eigen::Vector3d(0.1, 0.2, 0.3));
+}
+
+TEST(ColmapText, RejectsUnknownCameraModelWithLineNumber) {
+  testing::ScopedTempDir dir;
+  WriteFileAtomically(dir.path() / "cameras.txt", "# c\n1 FISHEYE 640 480 600 320 240\n");
+  WriteFileAtomically(dir.path() / "images.txt", "1 1 0 0 0 0 0 0 1 a.png\n\n");
+  try {
+    ReadColmapText(dir.path());
+    FAIL();
+  } catch (const std::runtime_error& error) {
+    EXPECT_THAT(error.what(), HasSubstr("cameras.txt: line 2: unsupported camera model FISHEYE"));
+  }
+}
+
+TEST(ColmapText, RejectsImageWithUnknownCamera) {
+  testing::ScopedTempDir dir;
+  WriteFileAtomically(dir.path() / "cameras.txt", "1 PINHOLE 640 480 600 600 320 240\n");
+  WriteFileAtomically(dir.path() / "images.txt", "1 1 0 0 0 0 0 0 7 a.png\n\n");
+  EXPECT_THROW(ReadColmapText(dir.path()), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace mvf

@@ -1,0 +1,44 @@
+// groundtruth.json: the truth of a capture, read only by `eval`, tests and benchmarks, never by
+// the pipeline. Format in docs/formats.md.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mvf/geometry/primitive.h"
+#include "mvf/geometry/rigid3d.h"
+
+namespace mvf {
+
+inline constexpr const char* kGroundTruthFormat = "mvfusion-groundtruth/1";
+
+struct GroundTruthObject {
+  std::string name;  // a name of scene.json's objects
+  Rigid3d world_from_object;
+  int instance_id = 0;  // value in truth/instance masks; 0 when unknown
+};
+
+struct GroundTruthPrimitive {
+  Primitive shape;
+  int instance_id = 0;
+};
+
+struct GroundTruth {
+  std::vector<Rigid3d> world_from_camera;  // true poses, in scene.json's frame order
+  std::vector<GroundTruthObject> objects;
+  std::vector<GroundTruthPrimitive> primitives;  // the unknown objects
+  std::string surface;  // relative path of the dense surface samples (PLY); empty if none
+  // The constant hand-eye error of the kinematic poses when the generator knows it:
+  // kinematic world_from_camera = true world_from_camera * true_camera_from_kinematic_camera
+  // (times per-frame noise).
+  std::optional<Rigid3d> true_camera_from_kinematic_camera;
+};
+
+// Reads and validates `file`. When `expected_frames` > 0 the frame count must match it.
+// Throws std::runtime_error naming the file, field and problem.
+GroundTruth ReadGroundTruth(const std::filesystem::path& file, std::size_t expected_frames = 0);
+void WriteGroundTruth(const GroundTruth& truth, const std::filesystem::path& file);
+
+}  // namespace mvf

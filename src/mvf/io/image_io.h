@@ -1,0 +1,16 @@
+#pragma once
+
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+
+namespace mvf {
+
+// Reads a colour image as CV_8UC3 (BGR). Throws std::runtime_error naming the path when the file
+// is missing, corrupt or not an image.
+cv::Mat ReadColorImage(const std::filesystem::path& path);
+
+// Writes an image atomically; the format follows the extension (.png: 8 or 16 bit; .jpg).
+void WriteImage(const std::filesystem::path& path, const cv::Mat& image);
+
+}  // namespace mvf

@@ -1,0 +1,211 @@
+#include "mvf/io/mesh_io.h"
+
+#include <cmath>
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include <open3d/geometry/PointCloud.h>
+#include <open3d/geometry/TriangleMesh.h>
+#include <open3d/io/PointCloudIO.h>
+#include <open3d/io/TriangleMeshIO.h>
+#include <opencv2/imgcodecs.hpp>
+#include <tiny_obj_loader.h>
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/io/image_io.h"
+
+namespace mvf {
+
+namespace {
+
+[[noreturn]] void Fail(const std::filesystem::path& path, const std::string& problem) {
+  throw std::runtime_error(path.string() + ": " + problem);
+}
+
+void ComputeVertexNormals(TriangleMesh& mesh) {
+  mesh.vertex_normals.assign(mesh.vertices.size(), Eigen::Vector3f::Zero());
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3f n = (mesh.vertices[t[1]] - mesh.vertices[t[0]])
+                                  .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+    for (int c = 0; c < 3; ++c) mesh.vertex_normals[t[c]] += n;
+  }
+  for (Eigen::Vector3f& n : mesh.vertex_normals) {
+    const float norm = n.norm();
+    n = norm > 0 ? Eigen::Vector3f(n / norm) : Eigen::Vector3f::UnitZ();
+  }
+}
+
+void ValidateMesh(const std::filesystem::path& path, const TriangleMesh& mesh) {
+  if (mesh.triangles.empty()) Fail(path, "mesh has no triangles");
+  for (const Eigen::Vector3f& v : mesh.vertices) {
+    if (!v.allFinite()) Fail(path, "mesh has a non-finite vertex coordinate");
+  }
+  const int n = static_cast<int>(mesh.vertices.size());
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    if ((t.array() < 0).any() || (t.array() >= n).any()) Fail(path, "face index out of range");
+  }
+}
+
+TriangleMesh ReadObj(const std::filesystem::path& path) {
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = true;
+  config.vertex_color = false;
+  config.mtl_search_path = path.parent_path().string();
+  tinyobj::ObjReader reader;
+  if (!reader.ParseFromFile(path.string(), config)) {
+    Fail(path, "cannot parse OBJ: " + reader.Error());
+  }
+  const tinyobj::attrib_t& attrib = reader.GetAttrib();
+  TriangleMesh mesh;
+  mesh.vertices.reserve(attrib.vertices.size() / 3);
+  for (std::size_t i = 0; i + 2 < attrib.vertices.size(); i += 3) {
+    mesh.vertices.emplace_back(attrib.vertices[i], attrib.vertices[i + 1], attrib.vertices[i + 2]);
+  }
+  for (const tinyobj::material_t& m : reader.GetMaterials()) {
+    Material material;
+    material.name = m.name;
+    material.diffuse = Eigen::Vector3f(m.diffuse[0], m.diffuse[1], m.diffuse[2]);
+    if (!m.diffuse_texname.empty()) {
+      material.texture = ReadColorImage(path.parent_path() / m.diffuse_texname);
+    }
+    mesh.materials.push_back(std::move(material));
+  }
+  if (mesh.materials.empty()) mesh.materials.emplace_back();
+  bool all_uvs = !attrib.texcoords.empty();
+  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    const std::vector<tinyobj::index_t>& indices = shape.mesh.indices;
+    for (std::size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f) {
+      if (shape.mesh.num_face_vertices[f] != 3) Fail(path, "face is not a triangle");
+      Eigen::Vector3i triangle;
+      for (int c = 0; c < 3; ++c) {
+        const tinyobj::index_t& index = indices[3 * f + c];
+        triangle[c] = index.vertex_index;
+        const int uv = index.texcoord_index;
+        if (uv < 0 || 2 * static_cast<std::size_t>(uv) + 1 >= attrib.texcoords.size()) {
+          all_uvs = false;
+        } else if (all_uvs) {
+          mesh.triangle_uvs.emplace_back(attrib.texcoords[2 * uv], attrib.texcoords[2 * uv + 1]);
+        }
+      }
+      mesh.triangles.push_back(triangle);
+      const int material = shape.mesh.material_ids.empty() ? 0 : shape.mesh.material_ids[f];
+      mesh.triangle_materials.push_back(
+          material >= 0 && material < static_cast<int>(mesh.materials.size()) ? material : 0);
+    }
+  }
+  if (!all_uvs) mesh.triangle_uvs.clear();
+  ValidateMesh(path, mesh);
+  ComputeVertexNormals(mesh);
+  return mesh;
+}
+
+TriangleMesh ReadPlyMesh(const std::filesystem::path& path) {
+  open3d::geometry::TriangleMesh source;
+  if (!open3d::io::ReadTriangleMesh(path.string(), source)) Fail(path, "cannot parse PLY mesh");
+  TriangleMesh mesh;
+  for (const Eigen::Vector3d& v : source.vertices_) mesh.vertices.push_back(v.cast<float>());
+  mesh.triangles = source.triangles_;
+  Material material;
+  if (source.HasVertexColors()) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& c : source.vertex_colors_) mean += c;
+    material.diffuse = (mean / static_cast<double>(source.vertex_colors_.size())).cast<float>();
+  }
+  mesh.materials.push_back(std::move(material));
+  ValidateMesh(path, mesh);
+  ComputeVertexNormals(mesh);
+  return mesh;
+}
+
+using MeshReader = std::function<TriangleMesh(const std::filesystem::path&)>;
+
+const std::vector<std::pair<std::string, MeshReader>>& MeshReaders() {
+  static const std::vector<std::pair<std::string, MeshReader>> readers = {
+      {".obj", ReadObj}, {".ply", ReadPlyMesh}};
+  return readers;
+}
+
+}  // namespace
+
+TriangleMesh ReadMesh(const std::filesystem::path& path) {
+  if (!std::filesystem::is_regular_file(path)) Fail(path, "mesh file not found");
+  std::string extension = path.extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const auto& [known, reader] : MeshReaders()) {
+    if (extension == known) return reader(path);
+  }
+  Fail(path, "unknown mesh format '" + extension + "' (expected .obj or .ply)");
+}
+
+void WriteObj(const std::filesystem::path& path, const TriangleMesh& mesh) {
+  const std::string stem = path.stem().string();
+  const bool textured = !mesh.materials.empty() && !mesh.materials[0].texture.empty();
+  std::ostringstream mtl;
+  mtl << "newmtl material_0\n";
+  const Eigen::Vector3f diffuse =
+      mesh.materials.empty() ? Eigen::Vector3f::Constant(0.8f) : mesh.materials[0].diffuse;
+  mtl << "Kd " << diffuse.x() << " " << diffuse.y() << " " << diffuse.z() << "\n";
+  if (textured) mtl << "map_Kd " << stem << ".png\n";
+  std::ostringstream obj;
+  obj.precision(9);
+  obj << "# written by mvfusion\nmtllib " << stem << ".mtl\nusemtl material_0\n";
+  for (const Eigen::Vector3f& v : mesh.vertices) obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (const Eigen::Vector3f& n : mesh.vertex_normals) obj << "vn " << n.x() << " " << n.y() << " " << n.z() << "\n";
+  const bool uvs = mesh.HasUvs();
+  for (const Eigen::Vector2f& uv : mesh.triangle_uvs) obj << "vt " << uv.x() << " " << uv.y() << "\n";
+  const bool normals = mesh.vertex_normals.size() == mesh.vertices.size();
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    obj << "f";
+    for (int c = 0; c < 3; ++c) {
+      const int v = mesh.triangles[t][c] + 1;
+      obj << " " << v;
+      if (uvs || normals) obj << "/";
+      if (uvs) obj << 3 * t + c + 1;
+      if (normals) obj << "/" << v;
+    }
+    obj << "\n";
+  }
+  if (textured) {
+    WriteImage(path.parent_path() / (stem + ".png"), mesh.materials[0].texture);
+  }
+  WriteFileAtomically(path.parent_path() / (stem + ".mtl"), mtl.str());
+  WriteFileAtomically(path, obj.str());
+}
+
+void WritePointCloudPly(const std::filesystem::path& path, const PointCloud& cloud) {
+  open3d::geometry::PointCloud target;
+  target.points_.reserve(cloud.size());
+  for (const Eigen::Vector3f& p : cloud.points) target.points_.push_back(p.cast<double>());
+  if (cloud.HasColors()) {
+    for (const Eigen::Vector3f& c : cloud.colors) target.colors_.push_back(c.cast<double>());
+  }
+  if (cloud.HasNormals()) {
+    for (const Eigen::Vector3f& n : cloud.normals) target.normals_.push_back(n.cast<double>());
+  }
+  WriteViaTemporary(path, [&target](const std::filesystem::path& temporary) {
+    return open3d::io::WritePointCloud(temporary.string(), target,
+                                       open3d::io::WritePointCloudOption());
+  });
+}
+
+PointCloud ReadPointCloudPly(const std::filesystem::path& path) {
+  if (!std::filesystem::is_regular_file(path)) Fail(path, "point cloud file not found");
+  open3d::geometry::PointCloud source;
+  open3d::io::ReadPointCloudOption options;
+  options.format = "ply";
+  if (!open3d::io::ReadPointCloud(path.string(), source, options)) {
+    Fail(path, "cannot parse PLY point cloud");
+  }
+  PointCloud cloud;
+  for (const Eigen::Vector3d& p : source.points_) {
+    if (!p.allFinite()) Fail(path, "point cloud has a non-finite coordinate");
+    cloud.points.push_back(p.cast<float>());
+  }
+  for (const Eigen::Vector3d& c : source.colors_) cloud.colors.push_back(c.cast<float>());
+  for (const Eigen::Vector3d& n : source.normals_) cloud.normals.push_back(n.cast<float>());
+  return cloud;
+}
+
+}  // namespace mvf

@@ -1,0 +1,64 @@
+#include "mvf/io/mesh_io.h"
+
+#include <gtest/gtest.h>
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(MeshIo, ObjRoundTripKeepsGeometryUvsAndTexture) {
+  testing::ScopedTempDir dir;
+  TriangleMesh box = MakeBoxMesh(Eigen::Vector3d(0.1, 0.2, 0.3));
+  box.materials[0].texture = cv::Mat(16, 16, CV_8UC3, cv::Scalar(1, 2, 3));
+  WriteObj(dir.path() / "box.obj", box);
+  const TriangleMesh read = ReadMesh(dir.path() / "box.obj");
+  ASSERT_EQ(read.vertices.size(), box.vertices.size());
+  ASSERT_EQ(read.triangles.size(), box.triangles.size());
+  ASSERT_TRUE(read.HasUvs());
+  for (std::size_t i = 0; i < box.vertices.size(); ++i) {
+    EXPECT_THAT(read.vertices[i], testing::MatrixNear(box.vertices[i], 1e-7));
+  }
+  for (std::size_t i = 0; i < box.triangle_uvs.size(); ++i) {
+    EXPECT_THAT(read.triangle_uvs[i], testing::MatrixNear(box.triangle_uvs[i], 1e-7));
+  }
+  ASSERT_FALSE(read.materials[0].texture.empty());
+  EXPECT_EQ(read.materials[0].texture.at<cv::Vec3b>(3, 3), cv::Vec3b(1, 2, 3));
+}
+
+TEST(MeshIo, PointCloudPlyRoundTrip) {
+  testing::ScopedTempDir dir;
+  PointCloud cloud;
+  for (int i = 0; i < 10; ++i) {
+    cloud.points.emplace_back(i * 0.1f, 1, 2);
+    cloud.colors.emplace_back(i / 10.f, 0.5f, 0);
+    cloud.normals.emplace_back(0, 0, 1);
+  }
+  WritePointCloudPly(dir.path() / "cloud.ply", cloud);
+  const PointCloud read = ReadPointCloudPly(dir.path() / "cloud.ply");
+  ASSERT_EQ(read.size(), cloud.size());
+  ASSERT_TRUE(read.HasColors());
+  ASSERT_TRUE(read.HasNormals());
+  EXPECT_THAT(read.points[7], testing::MatrixNear(cloud.points[7], 1e-6));
+  EXPECT_NEAR(read.colors[7].x(), 0.7f, 1.0f / 255);
+}
+
+TEST(MeshIo, RejectsUnknownExtensionAndBrokenFiles) {
+  testing::ScopedTempDir dir;
+  WriteFileAtomically(dir.path() / "mesh.stl", "solid");
+  EXPECT_THAT([&] { ReadMesh(dir.path() / "mesh.stl"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("unknown mesh format '.stl'")));
+  WriteFileAtomically(dir.path() / "empty.obj", "# nothing\nv 0 0 0\n");
+  EXPECT_THAT([&] { ReadMesh(dir.path() / "empty.obj"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("mesh has no triangles")));
+  WriteFileAtomically(dir.path() / "broken.ply", "ply\nformat binary_little_endian 1.0\nelement");
+  EXPECT_THROW(ReadMesh(dir.path() / "broken.ply"), std::runtime_error);
+  EXPECT_THAT([&] { ReadMesh(dir.path() / "missing.obj"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("mesh file not found")));
+}
+
+}  // namespace
+}  // namespace mvf

@@ -1,0 +1,118 @@
+#include "mvf/io/scene_model.h"
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/io/json_fields.h"
+
+namespace mvf {
+
+namespace {
+
+void ReadScoreAndViews(const JsonFields& fields, const nlohmann::json& value, const std::string& at,
+                       double* score, int* views) {
+  if (const nlohmann::json* s = fields.OptionalMember(value, at, "score")) {
+    *score = fields.Number(*s, Field(at, "score"));
+  }
+  if (const nlohmann::json* v = fields.OptionalMember(value, at, "views")) {
+    *views = fields.Integer(*v, Field(at, "views"));
+  }
+}
+
+}  // namespace
+
+SceneModel ReadSceneModel(const std::filesystem::path& file) {
+  const nlohmann::json root = ReadJsonFile(file);
+  const JsonFields fields(file);
+  const std::string format = fields.String(fields.Member(root, "", "format"), "format");
+  if (format != kSceneModelFormat) {
+    fields.Fail("format", "expected \"" + std::string(kSceneModelFormat) + "\", got \"" + format + "\"");
+  }
+  SceneModel model;
+  const nlohmann::json& frames = fields.Array(fields.Member(root, "", "frames"), "frames");
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const std::string at = Field("frames", i);
+    SceneFrame frame;
+    frame.image = fields.String(fields.Member(frames[i], at, "image"), Field(at, "image"));
+    frame.world_from_camera =
+        fields.Rigid(fields.Member(frames[i], at, "world_from_camera"), Field(at, "world_from_camera"));
+    model.frames.push_back(std::move(frame));
+  }
+  if (const nlohmann::json* cloud = fields.OptionalMember(root, "", "point_cloud")) {
+    model.point_cloud = fields.String(*cloud, "point_cloud");
+  }
+  if (const nlohmann::json* table = fields.OptionalMember(root, "", "table")) {
+    const nlohmann::json& plane = fields.Array(fields.Member(*table, "table", "plane"), "table.plane", 4);
+    Eigen::Vector4d coefficients;
+    for (int k = 0; k < 4; ++k) coefficients[k] = fields.Number(plane[k], Field("table.plane", k));
+    model.table_plane = coefficients;
+  }
+  if (const nlohmann::json* primitives = fields.OptionalMember(root, "", "primitives")) {
+    fields.Array(*primitives, "primitives");
+    for (std::size_t j = 0; j < primitives->size(); ++j) {
+      const std::string at = Field("primitives", j);
+      ScenePrimitive primitive;
+      primitive.shape = fields.ReadPrimitive((*primitives)[j], at);
+      ReadScoreAndViews(fields, (*primitives)[j], at, &primitive.score, &primitive.views);
+      model.primitives.push_back(std::move(primitive));
+    }
+  }
+  if (const nlohmann::json* objects = fields.OptionalMember(root, "", "objects")) {
+    fields.Array(*objects, "objects");
+    for (std::size_t j = 0; j < objects->size(); ++j) {
+      const std::string at = Field("objects", j);
+      const nlohmann::json& value = (*objects)[j];
+      SceneObject object;
+      object.name = fields.String(fields.Member(value, at, "name"), Field(at, "name"));
+      object.world_from_object =
+          fields.Rigid(fields.Member(value, at, "world_from_object"), Field(at, "world_from_object"));
+      ReadScoreAndViews(fields, value, at, &object.score, &object.views);
+      model.objects.push_back(std::move(object));
+    }
+  }
+  if (const nlohmann::json* levels = fields.OptionalMember(root, "", "levels")) {
+    fields.Array(*levels, "levels");
+    for (std::size_t k = 0; k < levels->size(); ++k) {
+      model.levels.push_back(fields.Integer((*levels)[k], Field("levels", k)));
+    }
+  }
+  if (const nlohmann::json* timings = fields.OptionalMember(root, "", "timings_s")) {
+    if (!timings->is_object()) fields.Fail("timings_s", "expected an object");
+    for (const auto& [stage, seconds] : timings->items()) {
+      model.timings_s[stage] = fields.Number(seconds, Field("timings_s", stage));
+    }
+  }
+  return model;
+}
+
+void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file) {
+  nlohmann::json root;
+  root["format"] = kSceneModelFormat;
+  root["frames"] = nlohmann::json::array();
+  for (const SceneFrame& frame : model.frames) {
+    root["frames"].push_back(
+        {{"image", frame.image}, {"world_from_camera", RigidToJson(frame.world_from_camera)}});
+  }
+  if (!model.point_cloud.empty()) root["point_cloud"] = model.point_cloud;
+  if (model.table_plane) {
+    const Eigen::Vector4d& p = *model.table_plane;
+    root["table"] = {{"plane", {p[0], p[1], p[2], p[3]}}};
+  }
+  root["primitives"] = nlohmann::json::array();
+  for (const ScenePrimitive& primitive : model.primitives) {
+    nlohmann::json json = PrimitiveToJson(primitive.shape);
+    json["score"] = primitive.score;
+    json["views"] = primitive.views;
+    root["primitives"].push_back(std::move(json));
+  }
+  root["objects"] = nlohmann::json::array();
+  for (const SceneObject& object : model.objects) {
+    root["objects"].push_back({{"name", object.name},
+                               {"world_from_object", RigidToJson(object.world_from_object)},
+                               {"score", object.score},
+                               {"views", object.views}});
+  }
+  root["levels"] = model.levels;
+  root["timings_s"] = model.timings_s;
+  WriteJsonAtomically(file, root);
+}
+
+}  // namespace mvf

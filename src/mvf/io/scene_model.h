@@ -1,0 +1,52 @@
+// scene_model.json: the output of `mvfusion run`, read by planners and `eval`. A contract
+// (docs/formats.md): fields may be added, never changed.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mvf/geometry/primitive.h"
+#include "mvf/geometry/rigid3d.h"
+
+namespace mvf {
+
+inline constexpr const char* kSceneModelFormat = "mvfusion-scene/1";
+
+struct SceneFrame {
+  std::string image;
+  Rigid3d world_from_camera;  // refined (or kinematic when no level refined it)
+};
+
+struct ScenePrimitive {
+  Primitive shape;
+  double score = 0;  // higher is better, in [0, 1]
+  int views = 0;     // number of views that voted for it
+};
+
+struct SceneObject {
+  std::string name;
+  Rigid3d world_from_object;
+  double score = 0;  // higher is better, in [0, 1]
+  int views = 0;
+};
+
+struct SceneModel {
+  std::vector<SceneFrame> frames;
+  std::string point_cloud;  // relative path of the dense cloud; empty without Level 1
+  std::optional<Eigen::Vector4d> table_plane;  // (n, d): n.x + d = 0, unit n pointing up
+  std::vector<ScenePrimitive> primitives;
+  std::vector<SceneObject> objects;
+  std::vector<int> levels;  // the levels that produced this model
+  std::map<std::string, double> timings_s;  // wall seconds per stage
+};
+
+// Throws std::runtime_error naming the file, field and problem.
+SceneModel ReadSceneModel(const std::filesystem::path& file);
+void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file);
+
+}  // namespace mvf

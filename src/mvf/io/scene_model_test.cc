@@ -1,0 +1,65 @@
+#include "mvf/io/scene_model.h"
+
+#include <gtest/gtest.h>
+
+#include "mvf/io/groundtruth.h"
+#include "mvf/util/random.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+TEST(SceneModel, RoundTripKeepsEveryField) {
+  Rng rng(testing::TestSeed());
+  SceneModel model;
+  for (int i = 0; i < 3; ++i) {
+    model.frames.push_back({"images/" + std::to_string(i) + ".png",
+                            Rigid3d::FromRotationVector(rng.NormalVector3(1), rng.NormalVector3(1))});
+  }
+  model.point_cloud = "point_cloud.ply";
+  model.table_plane = Eigen::Vector4d(0, 0, 1, -0.75);
+  model.primitives.push_back({Primitive::Cylinder(model.frames[0].world_from_camera, 0.03, 0.1), 0.9, 12});
+  model.primitives.push_back({Primitive::Cuboid({}, {0.1, 0.2, 0.3}), 0.8, 5});
+  model.objects.push_back({"Ketchup", model.frames[1].world_from_camera, 0.7, 9});
+  model.levels = {1, 3};
+  model.timings_s["level1"] = 1.5;
+  testing::ScopedTempDir dir;
+  WriteSceneModel(model, dir.path() / "scene_model.json");
+  const SceneModel read = ReadSceneModel(dir.path() / "scene_model.json");
+  ASSERT_EQ(read.frames.size(), 3u);
+  EXPECT_THAT(read.frames[2].world_from_camera.ToMatrix(),
+              testing::MatrixNear(model.frames[2].world_from_camera.ToMatrix(), 1e-12));
+  EXPECT_EQ(read.point_cloud, "point_cloud.ply");
+  EXPECT_EQ(*read.table_plane, *model.table_plane);
+  ASSERT_EQ(read.primitives.size(), 2u);
+  EXPECT_EQ(read.primitives[0].shape.type, Primitive::Type::kCylinder);
+  EXPECT_NEAR(read.primitives[0].shape.radius(), 0.03, 1e-15);
+  EXPECT_EQ(read.primitives[1].shape.size, Eigen::Vector3d(0.1, 0.2, 0.3));
+  EXPECT_EQ(read.primitives[1].views, 5);
+  ASSERT_EQ(read.objects.size(), 1u);
+  EXPECT_EQ(read.objects[0].name, "Ketchup");
+  EXPECT_EQ(read.levels, model.levels);
+  EXPECT_EQ(read.timings_s.at("level1"), 1.5);
+}
+
+TEST(GroundTruth, RoundTripAndFrameCountCheck) {
+  GroundTruth truth;
+  truth.world_from_camera.resize(4);
+  truth.objects.push_back({"Can", Rigid3d({1, 0, 0, 0}, {0.1, 0, 0.8}), 3});
+  truth.primitives.push_back({Primitive::Cuboid({}, {0.05, 0.06, 0.07}), 1});
+  truth.surface = "groundtruth_surface.ply";
+  truth.true_camera_from_kinematic_camera = Rigid3d({1, 0, 0, 0}, {0.005, 0, 0});
+  testing::ScopedTempDir dir;
+  WriteGroundTruth(truth, dir.path() / "groundtruth.json");
+  const GroundTruth read = ReadGroundTruth(dir.path() / "groundtruth.json", 4);
+  EXPECT_EQ(read.objects[0].instance_id, 3);
+  EXPECT_EQ(read.primitives[0].shape.size, Eigen::Vector3d(0.05, 0.06, 0.07));
+  EXPECT_EQ(read.surface, "groundtruth_surface.ply");
+  EXPECT_EQ(read.true_camera_from_kinematic_camera->translation.x(), 0.005);
+  EXPECT_THAT([&] { ReadGroundTruth(dir.path() / "groundtruth.json", 5); },
+              ::testing::ThrowsMessage<std::runtime_error>(
+                  ::testing::HasSubstr("has 4 frames but scene.json has 5")));
+}
+
+}  // namespace
+}  // namespace mvf

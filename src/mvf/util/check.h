@@ -1,0 +1,50 @@
+// Error tiers of mvfusion (see STYLE.md):
+//   CHECK(cond)        a bug in mvfusion: logs and aborts.
+//   THROW_CHECK(cond)  a caller passed a bad argument: throws std::invalid_argument
+//                      carrying file:line and the failed condition.
+//   std::optional / status enums for expected failures (in the algorithms).
+//   std::runtime_error with the path and problem for bad external data (io/).
+#pragma once
+
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace mvf::internal {
+
+[[noreturn]] void CheckFailed(const char* file, int line, const char* condition,
+                              const std::string& message);
+[[noreturn]] void ThrowCheckFailed(const char* file, int line, const char* condition,
+                                   const std::string& message);
+
+// Collects an optional message streamed after a failed check.
+class CheckMessage {
+ public:
+  template <typename T>
+  CheckMessage& operator<<(const T& value) {
+    stream_ << value;
+    return *this;
+  }
+  std::string str() const { return stream_.str(); }
+
+ private:
+  std::ostringstream stream_;
+};
+
+}  // namespace mvf::internal
+
+#define MVF_INTERNAL_CHECK_IMPL(handler, condition, ...)                                   \
+  do {                                                                                     \
+    if (!(condition)) {                                                                    \
+      ::mvf::internal::handler(__FILE__, __LINE__, #condition,                             \
+                               (::mvf::internal::CheckMessage() __VA_ARGS__).str());       \
+    }                                                                                      \
+  } while (false)
+
+// CHECK(x); or CHECK_MSG(x, << "detail " << value);
+#define CHECK(condition) MVF_INTERNAL_CHECK_IMPL(CheckFailed, condition, )
+#define CHECK_MSG(condition, stream) MVF_INTERNAL_CHECK_IMPL(CheckFailed, condition, stream)
+#define THROW_CHECK(condition) MVF_INTERNAL_CHECK_IMPL(ThrowCheckFailed, condition, )
+#define THROW_CHECK_MSG(condition, stream) \
+  MVF_INTERNAL_CHECK_IMPL(ThrowCheckFailed, condition, stream)
