@@ -8,6 +8,7 @@ endif()
 
 mvf_add_library(geometry
   SRCS geometry/rigid3d.cc geometry/camera.cc geometry/mesh.cc geometry/primitive.cc
+       geometry/cuboid_keypoints.cc
   DEPS mvf_util opencv_core)
 mvf_add_test(geometry/rigid3d_test DEPS mvf_geometry)
 mvf_add_test(geometry/camera_test DEPS mvf_geometry)
@@ -23,3 +24,20 @@ mvf_add_test(io/capture_test DEPS mvf_io)
 mvf_add_test(io/colmap_text_test DEPS mvf_io)
 mvf_add_test(io/mesh_io_test DEPS mvf_io)
 mvf_add_test(io/scene_model_test DEPS mvf_io)
+
+mvf_add_library(render SRCS render/render_scene.cc render/renderer.cc
+  DEPS mvf_geometry embree TBB::tbb opencv_core)
+mvf_add_test(render/renderer_test DEPS mvf_render)
+
+mvf_add_library(synth
+  SRCS synth/texture.cc synth/layout.cc synth/camera_path.cc synth/pose_noise.cc synth/known_objects.cc
+       synth/synthesize.cc
+  DEPS mvf_io mvf_render opencv_imgproc)
+mvf_add_test(synth/layout_test DEPS mvf_synth)
+mvf_add_test(synth/synthesize_test DEPS mvf_synth)
+
+mvf_add_library(eval SRCS eval/camera_errors.cc DEPS mvf_geometry)
+mvf_add_test(eval/camera_errors_test DEPS mvf_eval)
+
+mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io)
+mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth)

@@ -132,6 +132,23 @@ nlohmann::json PrimitiveToJson(const Primitive& shape) {
   return json;
 }
 
+void RejectUnknownKeys(const nlohmann::json& given, const nlohmann::json& reference,
+                       const std::string& context, const std::string& field) {
+  if (given.is_object() && reference.is_object()) {
+    for (const auto& [key, value] : given.items()) {
+      const auto it = reference.find(key);
+      if (it == reference.end()) {
+        throw std::runtime_error(context + ": unknown option '" + Field(field, key) + "'");
+      }
+      RejectUnknownKeys(value, *it, context, Field(field, key));
+    }
+  } else if (given.is_array() && reference.is_array() && !reference.empty()) {
+    for (std::size_t i = 0; i < given.size(); ++i) {
+      RejectUnknownKeys(given[i], reference[0], context, Field(field, i));
+    }
+  }
+}
+
 nlohmann::json RigidToJson(const Rigid3d& transform) {
   const Eigen::Matrix4d m = transform.ToMatrix();
   nlohmann::json rows = nlohmann::json::array();

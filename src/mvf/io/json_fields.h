@@ -60,6 +60,12 @@ class JsonFields {
   std::filesystem::path file_;
 };
 
+// Throws std::runtime_error "CONTEXT: unknown option 'a.b'" for a key of `given` that
+// `reference` (the defaults, as JSON) lacks; recurses into objects, and into arrays against the
+// first element of the reference array.
+void RejectUnknownKeys(const nlohmann::json& given, const nlohmann::json& reference,
+                       const std::string& context, const std::string& field = "");
+
 // A transform as 4 rows of 4 numbers.
 nlohmann::json RigidToJson(const Rigid3d& transform);
 nlohmann::json Vector3ToJson(const Eigen::Vector3d& v);

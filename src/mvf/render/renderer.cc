@@ -1,0 +1,141 @@
+#include "mvf/render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <tbb/parallel_for.h>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+namespace {
+
+constexpr float kNear = 1e-4f;
+constexpr float kFar = 1e4f;
+
+// Bilinear lookup with wrap-around, texture coordinates in OBJ convention (v up). Returns BGR in
+// [0, 1].
+Eigen::Vector3f SampleTexture(const cv::Mat& texture, const Eigen::Vector2f& uv) {
+  const float x = uv.x() * texture.cols - 0.5f;
+  const float y = (1.0f - uv.y()) * texture.rows - 0.5f;
+  const float fx = std::floor(x), fy = std::floor(y);
+  const float ax = x - fx, ay = y - fy;
+  auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
+  const int x0 = wrap(static_cast<int>(fx), texture.cols), x1 = wrap(x0 + 1, texture.cols);
+  const int y0 = wrap(static_cast<int>(fy), texture.rows), y1 = wrap(y0 + 1, texture.rows);
+  auto at = [&](int r, int c) {
+    const cv::Vec3b& p = texture.at<cv::Vec3b>(r, c);
+    return Eigen::Vector3f(p[0], p[1], p[2]);
+  };
+  const Eigen::Vector3f value = (1 - ay) * ((1 - ax) * at(y0, x0) + ax * at(y0, x1)) +
+                                ay * ((1 - ax) * at(y1, x0) + ax * at(y1, x1));
+  return value / 255.0f;
+}
+
+// BGR albedo at a hit.
+Eigen::Vector3f Albedo(const TriangleMesh& mesh, const RenderScene::Hit& hit) {
+  const Material& material = mesh.materials.empty() ? Material() : mesh.materials[mesh.MaterialOf(hit.triangle)];
+  if (material.texture.empty() || !mesh.HasUvs()) {
+    return Eigen::Vector3f(material.diffuse.z(), material.diffuse.y(), material.diffuse.x());
+  }
+  const Eigen::Vector2f* uv = &mesh.triangle_uvs[3 * hit.triangle];
+  return SampleTexture(material.texture, (1 - hit.u - hit.v) * uv[0] + hit.u * uv[1] + hit.v * uv[2]);
+}
+
+Eigen::Vector3f ShadingNormal(const TriangleMesh& mesh, const RenderScene::Hit& hit) {
+  if (mesh.vertex_normals.size() == mesh.vertices.size()) {
+    const Eigen::Vector3i& t = mesh.triangles[hit.triangle];
+    const Eigen::Vector3f n = (1 - hit.u - hit.v) * mesh.vertex_normals[t[0]] +
+                              hit.u * mesh.vertex_normals[t[1]] + hit.v * mesh.vertex_normals[t[2]];
+    if (n.squaredNorm() > 1e-12f) return n.normalized();
+  }
+  return hit.geometric_normal.normalized();
+}
+
+}  // namespace
+
+bool RenderOptions::Check(std::string* why) const {
+  auto fail = [why](const char* text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (!(direction_to_light.norm() > 0.5 && direction_to_light.norm() < 1.5)) {
+    return fail("direction_to_light must be a unit vector");
+  }
+  if (!(light_intensity >= 0 && light_intensity <= 2)) return fail("light_intensity must be in [0, 2]");
+  if (!(ambient >= 0 && ambient <= 1)) return fail("ambient must be in [0, 1]");
+  if (supersampling < 1 || supersampling > 4) return fail("supersampling must be in [1, 4]");
+  return true;
+}
+
+RenderedView RenderView(const RenderScene& scene, const Camera& camera,
+                        const Rigid3d& world_from_camera, const RenderOptions& options) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  RenderedView view;
+  view.color.create(camera.height, camera.width, CV_32FC3);
+  view.depth.create(camera.height, camera.width, CV_32F);
+  view.instance.create(camera.height, camera.width, CV_16U);
+  view.class_id.create(camera.height, camera.width, CV_8U);
+  const Eigen::Matrix3f rotation = world_from_camera.RotationMatrix().cast<float>();
+  const Eigen::Vector3f origin = world_from_camera.translation.cast<float>();
+  const Eigen::Vector3f to_light = options.direction_to_light.normalized().cast<float>();
+  const int n = options.supersampling;
+
+  // Shading of one ray with direction (x, y, 1) in the camera frame; returns the hit for the
+  // caller's depth and masks.
+  auto shade = [&](const Eigen::Vector2d& pixel, Eigen::Vector3f* color) {
+    const Eigen::Vector3f direction = rotation * camera.PixelToRay(pixel).cast<float>();
+    const std::optional<RenderScene::Hit> hit = scene.Intersect(origin, direction, kNear, kFar);
+    if (!hit) {
+      *color = Eigen::Vector3f::Zero();
+      return hit;
+    }
+    const TriangleMesh& mesh = scene.mesh(hit->mesh);
+    Eigen::Vector3f normal = ShadingNormal(mesh, *hit);
+    if (normal.dot(direction) > 0) normal = -normal;  // two-sided
+    float diffuse = std::max(0.0f, normal.dot(to_light));
+    if (diffuse > 0 && options.shadows) {
+      const Eigen::Vector3f point = origin + hit->distance * direction;
+      // Offset along the geometric normal (towards the viewer) to avoid self-shadowing acne.
+      Eigen::Vector3f offset_normal = hit->geometric_normal.normalized();
+      if (offset_normal.dot(direction) > 0) offset_normal = -offset_normal;
+      if (scene.Occluded(point + 1e-4f * offset_normal, to_light, 0.0f, kFar)) diffuse = 0;
+    }
+    const float light = static_cast<float>(options.ambient) +
+                        static_cast<float>(options.light_intensity) * diffuse;
+    *color = light * Albedo(mesh, *hit);
+    return hit;
+  };
+
+  tbb::parallel_for(0, camera.height, [&](int row) {
+    auto* color_row = view.color.ptr<cv::Vec3f>(row);
+    auto* depth_row = view.depth.ptr<float>(row);
+    auto* instance_row = view.instance.ptr<std::uint16_t>(row);
+    auto* class_row = view.class_id.ptr<std::uint8_t>(row);
+    for (int col = 0; col < camera.width; ++col) {
+      Eigen::Vector3f color;
+      const std::optional<RenderScene::Hit> hit = shade(Eigen::Vector2d(col, row), &color);
+      if (n > 1) {
+        color.setZero();
+        for (int sy = 0; sy < n; ++sy) {
+          for (int sx = 0; sx < n; ++sx) {
+            Eigen::Vector3f sample;
+            shade(Eigen::Vector2d(col - 0.5 + (sx + 0.5) / n, row - 0.5 + (sy + 0.5) / n), &sample);
+            color += sample;
+          }
+        }
+        color /= static_cast<float>(n * n);
+      }
+      color_row[col] = cv::Vec3f(color.x(), color.y(), color.z());
+      // The direction's camera z component is 1, so the hit distance is the z-depth.
+      depth_row[col] = hit ? hit->distance : 0.0f;
+      instance_row[col] = hit ? scene.labels(hit->mesh).instance_id : 0;
+      class_row[col] = hit ? scene.labels(hit->mesh).class_id : 0;
+    }
+  });
+  return view;
+}
+
+}  // namespace mvf

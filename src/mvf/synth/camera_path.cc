@@ -1,0 +1,100 @@
+#include "mvf/synth/camera_path.h"
+
+#include <cmath>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+namespace {
+
+constexpr double kDegToRad = M_PI / 180;
+
+// A smooth random function of t in [0, 1] with values in [-1, 1]: a sum of two sines of random
+// phase.
+struct SmoothWave {
+  explicit SmoothWave(Rng& rng)
+      : phase_a(rng.Uniform(0, 2 * M_PI)), phase_b(rng.Uniform(0, 2 * M_PI)), cycles(rng.Uniform(1.0, 2.0)) {}
+  double operator()(double t) const {
+    return 0.7 * std::sin(2 * M_PI * cycles * t + phase_a) + 0.3 * std::sin(2 * M_PI * 3.1 * cycles * t + phase_b);
+  }
+  double phase_a, phase_b, cycles;
+};
+
+Rigid3d Look(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double roll, Rng& rng,
+             double jitter) {
+  const Eigen::Vector3d jittered = target + rng.NormalVector3(jitter);
+  const Rigid3d world_from_camera = LookAt(eye, jittered, Eigen::Vector3d::UnitZ());
+  return world_from_camera * Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ())),
+                                     Eigen::Vector3d::Zero());
+}
+
+}  // namespace
+
+bool CameraPathOptions::Check(std::string* why) const {
+  auto fail = [why](const char* text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (type != "arc" && type != "lawnmower") return fail("type must be \"arc\" or \"lawnmower\"");
+  if (!(min_distance >= 0.35 && min_distance <= max_distance && max_distance <= 0.9)) {
+    return fail("distances must satisfy 0.35 <= min_distance <= max_distance <= 0.9");
+  }
+  if (!(min_elevation_deg >= 20 && min_elevation_deg <= max_elevation_deg && max_elevation_deg <= 80)) {
+    return fail("elevations must satisfy 20 <= min <= max <= 80 degrees");
+  }
+  if (!(azimuth_span_deg > 0 && azimuth_span_deg <= 360)) return fail("azimuth_span_deg must be in (0, 360]");
+  if (!(look_at_jitter >= 0 && look_at_jitter <= 0.2)) return fail("look_at_jitter must be in [0, 0.2]");
+  if (!(roll_jitter_deg >= 0 && roll_jitter_deg <= 30)) return fail("roll_jitter_deg must be in [0, 30]");
+  return true;
+}
+
+std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int num_frames,
+                                        const Eigen::Vector3d& target, Rng& rng) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK(num_frames >= 1);
+  const SmoothWave elevation_wave(rng), distance_wave(rng), roll_wave(rng);
+  const double mid_elevation = 0.5 * (options.min_elevation_deg + options.max_elevation_deg) * kDegToRad;
+  const double elevation_amplitude = 0.5 * (options.max_elevation_deg - options.min_elevation_deg) * kDegToRad;
+  const double mid_distance = 0.5 * (options.min_distance + options.max_distance);
+  const double distance_amplitude = 0.5 * (options.max_distance - options.min_distance);
+  const double roll_amplitude = options.roll_jitter_deg * kDegToRad;
+  std::vector<Rigid3d> poses;
+  poses.reserve(num_frames);
+  if (options.type == "arc") {
+    const double start = rng.Uniform(-M_PI, M_PI);
+    const double span = options.azimuth_span_deg * kDegToRad;
+    for (int i = 0; i < num_frames; ++i) {
+      const double t = num_frames > 1 ? static_cast<double>(i) / (num_frames - 1) : 0.5;
+      const double azimuth = start + span * t;
+      const double elevation = mid_elevation + elevation_amplitude * elevation_wave(t);
+      const double distance = mid_distance + distance_amplitude * distance_wave(t);
+      const Eigen::Vector3d eye =
+          target + distance * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
+                                              std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+      poses.push_back(Look(eye, target, roll_amplitude * roll_wave(t), rng, options.look_at_jitter));
+    }
+    return poses;
+  }
+  // Lawnmower: passes along x at a few y offsets, at a height that keeps the distance in range;
+  // each camera is tilted towards the target, so the elevation follows from the geometry.
+  const int passes = 3;
+  const double height = mid_distance * std::sin(mid_elevation);
+  const double half_length = 0.3, y_spacing = 0.18;
+  const double yaw = rng.Uniform(-M_PI, M_PI);
+  const Eigen::Matrix2d rotation = Eigen::Rotation2Dd(yaw).toRotationMatrix();
+  for (int i = 0; i < num_frames; ++i) {
+    const double s = num_frames > 1 ? static_cast<double>(i) / (num_frames - 1) * passes : 0.5;
+    const int pass = std::min(passes - 1, static_cast<int>(s));
+    const double along = s - pass;  // [0, 1) within this pass
+    const double x = (pass % 2 == 0 ? -1 : 1) * half_length * (2 * along - 1);
+    const double y = (pass - (passes - 1) / 2.0) * y_spacing - 0.35;  // behind the objects, looking over
+    const Eigen::Vector2d xy = rotation * Eigen::Vector2d(x, y);
+    const Eigen::Vector3d eye = target + Eigen::Vector3d(xy.x(), xy.y(), height + 0.03 * distance_wave(s / passes));
+    poses.push_back(Look(eye, target, roll_amplitude * roll_wave(s / passes), rng, options.look_at_jitter));
+  }
+  return poses;
+}
+
+}  // namespace mvf

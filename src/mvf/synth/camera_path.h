@@ -1,0 +1,33 @@
+// Camera paths of a wrist camera surveying a table: world_from_camera per frame, in capture order.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/util/random.h"
+
+namespace mvf {
+
+struct CameraPathOptions {
+  // "arc": a sweep around the objects at varying elevation and distance; "lawnmower": parallel
+  // passes above the table, tilted towards the objects.
+  std::string type = "arc";
+  double min_distance = 0.45;  // metres from the look-at target, [0.35, 0.9]
+  double max_distance = 0.75;  // metres, [min_distance, 0.9]
+  double min_elevation_deg = 30;  // above the table plane, [20, 80]
+  double max_elevation_deg = 65;  // [min_elevation_deg, 80]
+  double azimuth_span_deg = 220;  // arc only: how far around the objects, (0, 360]
+  double look_at_jitter = 0.03;   // metres, standard deviation of the look-at point, [0, 0.2]
+  double roll_jitter_deg = 4;     // standard deviation of the roll about the optical axis, [0, 30]
+  bool Check(std::string* why) const;
+};
+
+// `num_frames` poses that look at `target` (with jitter) along a smooth path. The world z axis
+// is up.
+std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int num_frames,
+                                        const Eigen::Vector3d& target, Rng& rng);
+
+}  // namespace mvf

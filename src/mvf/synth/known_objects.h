@@ -1,0 +1,33 @@
+// Known objects for generated captures: procedural textured grocery boxes and cans, or meshes
+// the user brings (e.g. a scanned HOPE object).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "mvf/geometry/mesh.h"
+#include "mvf/io/capture.h"
+#include "mvf/util/random.h"
+
+namespace mvf {
+
+struct KnownModel {
+  std::string name;
+  TriangleMesh mesh;  // metres, in the object (mesh) frame
+  Symmetry symmetry = Symmetry::kNone;
+  // Empty for procedural models (written as OBJ); else the user's mesh file, copied with the
+  // other files of its folder, and the scale that turns its units into metres.
+  std::filesystem::path source;
+  double source_scale = 1.0;
+};
+
+// A box of cereal/cracker/gelatin proportions with a distinct label on each face, centred on
+// its bounding box.
+KnownModel MakeGroceryBox(const std::string& name, Rng& rng);
+// A can with a label; half of them carry only horizontal bands and are marked cylindrical.
+KnownModel MakeCan(const std::string& name, Rng& rng);
+// Reads a user's mesh (OBJ or PLY), scaled into metres. Throws naming the file.
+KnownModel LoadKnownModel(const std::filesystem::path& path, double scale, const std::string& name,
+                          Symmetry symmetry);
+
+}  // namespace mvf

@@ -1,0 +1,61 @@
+// Random tabletop layouts: a table, its room, and objects resting on the table without
+// interpenetration.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mvf/geometry/mesh.h"
+#include "mvf/geometry/primitive.h"
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/util/random.h"
+
+namespace mvf {
+
+enum class Clutter { kSparse, kDefault, kTouching };
+std::optional<Clutter> ParseClutter(const std::string& name);
+std::string ClutterName(Clutter clutter);
+
+struct LayoutOptions {
+  int num_primitives = 8;  // unknown objects (cuboids and cylinders), [0, 40]
+  double cylinder_fraction = 0.5;  // share of unknown objects that are cylinders, [0, 1]
+  double lying_cylinder_fraction = 0.3;  // share of cylinders lying on their side, [0, 1]
+  // Sparse: gaps of 6-12 cm; default: 1.5-5 cm; touching: objects placed against each other
+  // (0.5-2 mm gaps).
+  Clutter clutter = Clutter::kDefault;
+  double table_min_height = 0.70, table_max_height = 0.80;  // metres, top above the floor
+  bool Check(std::string* why) const;
+};
+
+// An object placed on the table: the unknown ones carry their primitive, the known ones the index
+// of their mesh in the list given to GenerateLayout.
+struct PlacedObject {
+  Rigid3d world_from_object;
+  std::optional<Primitive> primitive;  // unknown objects (world_from_shape == world_from_object)
+  int known_index = -1;                // known objects
+  std::vector<Eigen::Vector2d> footprint;  // convex polygon on the table, world xy, CCW
+};
+
+struct TabletopLayout {
+  Eigen::Vector2d table_size;  // x, y extents of the top, metres
+  double table_height = 0;     // z of the top surface; the world's z axis points up, floor z = 0
+  Eigen::Vector2d room_half_size;  // walls at x = +-, y = +-, around the table centre (0, 0)
+  std::vector<PlacedObject> objects;
+  // Centre of the objects on the table (look-at target of the cameras).
+  Eigen::Vector3d ObjectsCentre() const;
+};
+
+// Places `known_meshes` (metres, mesh frame) first, then the unknown primitives. Each rests on a
+// stable face (a face of its bounding box for meshes) with random yaw; footprints are kept apart
+// by the clutter gap. Objects that find no free spot after many tries are left out (logged).
+TabletopLayout GenerateLayout(const LayoutOptions& options,
+                              const std::vector<const TriangleMesh*>& known_meshes, Rng& rng);
+
+// Smallest separation of two convex polygons along their edge normals (negative when they
+// overlap); a lower bound of their distance.
+double SeparatingDistance(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b);
+
+}  // namespace mvf

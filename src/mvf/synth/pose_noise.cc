@@ -1,0 +1,43 @@
+#include "mvf/synth/pose_noise.h"
+
+#include <cmath>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+namespace {
+constexpr double kDegToRad = M_PI / 180;
+
+Eigen::Vector3d RandomUnitVector(Rng& rng) {
+  Eigen::Vector3d v = rng.NormalVector3(1.0);
+  while (v.norm() < 1e-6) v = rng.NormalVector3(1.0);
+  return v.normalized();
+}
+}  // namespace
+
+bool PoseNoiseOptions::Check(std::string* why) const {
+  const bool ok = rotation_sigma_deg >= 0 && translation_sigma_m >= 0 && hand_eye_rotation_deg >= 0 &&
+                  hand_eye_translation_m >= 0 && rotation_sigma_deg < 20 && hand_eye_rotation_deg < 20 &&
+                  translation_sigma_m < 0.5 && hand_eye_translation_m < 0.5;
+  if (!ok && why) *why = "noise magnitudes must be >= 0 (and below 20 deg, 0.5 m)";
+  return ok;
+}
+
+NoisyPoses ApplyKinematicNoise(const std::vector<Rigid3d>& true_world_from_camera,
+                               const PoseNoiseOptions& options, Rng& rng) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  NoisyPoses noisy;
+  noisy.true_camera_from_kinematic_camera = Rigid3d::FromRotationVector(
+      options.hand_eye_rotation_deg * kDegToRad * RandomUnitVector(rng),
+      options.hand_eye_translation_m * RandomUnitVector(rng));
+  for (const Rigid3d& pose : true_world_from_camera) {
+    const Rigid3d noise = Rigid3d::FromRotationVector(rng.NormalVector3(options.rotation_sigma_deg * kDegToRad),
+                                                      rng.NormalVector3(options.translation_sigma_m));
+    noisy.kinematic_world_from_camera.push_back(pose * noisy.true_camera_from_kinematic_camera * noise);
+  }
+  return noisy;
+}
+
+}  // namespace mvf

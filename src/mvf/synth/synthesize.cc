@@ -1,0 +1,490 @@
+#include "mvf/synth/synthesize.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+
+#include "mvf/geometry/cuboid_keypoints.h"
+#include "mvf/io/atomic_file.h"
+#include "mvf/io/groundtruth.h"
+#include "mvf/io/image_io.h"
+#include "mvf/io/json_fields.h"
+#include "mvf/io/mesh_io.h"
+#include "mvf/render/renderer.h"
+#include "mvf/synth/known_objects.h"
+#include "mvf/synth/texture.h"
+#include "mvf/util/check.h"
+#include "mvf/util/timer.h"
+
+namespace mvf {
+
+// Option (de)serialisation; the macros need the types' namespace.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ExternalModelOptions, path, scale, name, symmetry)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SensorOptions, noise_sigma, blur_sigma_px)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CameraPathOptions, type, min_distance, max_distance,
+                                                min_elevation_deg, max_elevation_deg, azimuth_span_deg,
+                                                look_at_jitter, roll_jitter_deg)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseNoiseOptions, rotation_sigma_deg, translation_sigma_m,
+                                                hand_eye_rotation_deg, hand_eye_translation_m)
+
+void to_json(nlohmann::json& json, const LayoutOptions& options) {
+  json = {{"num_primitives", options.num_primitives},
+          {"cylinder_fraction", options.cylinder_fraction},
+          {"lying_cylinder_fraction", options.lying_cylinder_fraction},
+          {"clutter", ClutterName(options.clutter)},
+          {"table_min_height", options.table_min_height},
+          {"table_max_height", options.table_max_height}};
+}
+
+void from_json(const nlohmann::json& json, LayoutOptions& options) {
+  options.num_primitives = json.value("num_primitives", options.num_primitives);
+  options.cylinder_fraction = json.value("cylinder_fraction", options.cylinder_fraction);
+  options.lying_cylinder_fraction = json.value("lying_cylinder_fraction", options.lying_cylinder_fraction);
+  options.table_min_height = json.value("table_min_height", options.table_min_height);
+  options.table_max_height = json.value("table_max_height", options.table_max_height);
+  if (json.contains("clutter")) {
+    const std::optional<Clutter> clutter = ParseClutter(json.at("clutter").get<std::string>());
+    if (!clutter) throw std::invalid_argument("layout.clutter must be sparse, default or touching");
+    options.clutter = *clutter;
+  }
+}
+
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SynthOptions, seed, num_frames, width, height, min_fx, max_fx,
+                                                num_known_boxes, num_known_cans, models, layout, path, noise,
+                                                sensor, shadows, supersampling, surface_spacing)
+
+nlohmann::json SynthOptionsToJson(const SynthOptions& options) { return options; }
+
+SynthOptions SynthOptionsFromJson(const nlohmann::json& json, const std::string& context) {
+  SynthOptions reference;
+  reference.models.emplace_back();
+  RejectUnknownKeys(json, SynthOptionsToJson(reference), context);
+  try {
+    return json.get<SynthOptions>();
+  } catch (const nlohmann::json::exception& error) {
+    throw std::runtime_error(context + ": " + error.what());
+  } catch (const std::invalid_argument& error) {
+    throw std::runtime_error(context + ": " + error.what());
+  }
+}
+
+bool SensorOptions::Check(std::string* why) const {
+  const bool ok = noise_sigma >= 0 && noise_sigma <= 0.2 && blur_sigma_px >= 0 && blur_sigma_px <= 3;
+  if (!ok && why) *why = "sensor.noise_sigma must be in [0, 0.2] and sensor.blur_sigma_px in [0, 3]";
+  return ok;
+}
+
+bool SynthOptions::Check(std::string* why) const {
+  auto fail = [why](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  if (num_frames < 1 || num_frames > 2000) return fail("num_frames must be in [1, 2000]");
+  if (width < 64 || height < 64 || width > 4096 || height > 4096) return fail("width and height must be in [64, 4096]");
+  if (!(min_fx > 0 && min_fx <= max_fx)) return fail("fx range must satisfy 0 < min_fx <= max_fx");
+  if (num_known_boxes < 0 || num_known_boxes > 10 || num_known_cans < 0 || num_known_cans > 10) {
+    return fail("num_known_boxes and num_known_cans must be in [0, 10]");
+  }
+  for (const ExternalModelOptions& model : models) {
+    if (model.path.empty()) return fail("models[].path is empty");
+    if (!(model.scale > 0)) return fail("models[].scale must be positive");
+    if (model.symmetry != "none" && model.symmetry != "cylindrical") {
+      return fail("models[].symmetry must be none or cylindrical");
+    }
+  }
+  if (supersampling < 1 || supersampling > 4) return fail("supersampling must be in [1, 4]");
+  if (!(surface_spacing >= 0.0005 && surface_spacing <= 0.02)) return fail("surface_spacing must be in [0.0005, 0.02]");
+  std::string sub;
+  if (!layout.Check(&sub)) return fail("layout: " + sub);
+  if (!path.Check(&sub)) return fail("path: " + sub);
+  if (!noise.Check(&sub)) return fail("noise: " + sub);
+  if (!sensor.Check(&sub)) return fail("sensor: " + sub);
+  return true;
+}
+
+std::string SynthResult::BriefReport() const {
+  std::ostringstream text;
+  text.precision(3);
+  text << num_frames << " frames, " << num_primitives << " unknown and " << num_known
+       << " known objects";
+  if (num_left_out > 0) text << " (" << num_left_out << " left out: no free spot)";
+  text << "; layout " << layout_s << " s, render " << render_s << " s, write " << write_s
+       << " s, total " << total_s << " s";
+  return text.str();
+}
+
+namespace {
+
+// Class mask values (docs/formats.md): PS-CNN ids for primitives, then table and known objects.
+constexpr std::uint8_t kClassCuboid = 2;
+constexpr std::uint8_t kClassCylinder = 3;
+constexpr std::uint8_t kClassTable = 100;
+constexpr std::uint8_t kClassKnown = 200;
+
+// Streams of the master seed, one per independent random choice.
+enum Stream : std::uint64_t {
+  kModelsStream = 1, kLayoutStream, kTextureStream, kPathStream, kNoiseStream, kCameraStream,
+  kLightStream, kSurfaceStream, kFrameStreamBase = 1000
+};
+
+// Texture coordinates by projecting each triangle onto the plane of its dominant normal axis,
+// one texture tile per `tile` metres (the renderer wraps).
+void SetPlanarUvs(TriangleMesh& mesh, double tile) {
+  mesh.triangle_uvs.clear();
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3f n = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+    int axis;
+    n.cwiseAbs().maxCoeff(&axis);
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector3f& p = mesh.vertices[t[c]];
+      mesh.triangle_uvs.emplace_back(static_cast<float>(p[a] / tile), static_cast<float>(p[b] / tile));
+    }
+  }
+}
+
+TriangleMesh TexturedSlab(const Eigen::Vector3d& size, const Eigen::Vector3d& centre, cv::Mat texture, double tile) {
+  TriangleMesh mesh = MakeBoxMesh(size);
+  mesh.Transform(Rigid3d(Eigen::Quaterniond::Identity(), centre));
+  SetPlanarUvs(mesh, tile);
+  mesh.materials[0].texture = std::move(texture);
+  return mesh;
+}
+
+std::string FrameName(std::size_t i) {
+  char name[16];
+  std::snprintf(name, sizeof(name), "%06zu.png", i);
+  return name;
+}
+
+cv::Mat ToDepthMillimetres(const cv::Mat& depth) {
+  cv::Mat millimetres(depth.size(), CV_16U);
+  for (int r = 0; r < depth.rows; ++r) {
+    const float* d = depth.ptr<float>(r);
+    std::uint16_t* m = millimetres.ptr<std::uint16_t>(r);
+    for (int c = 0; c < depth.cols; ++c) {
+      m[c] = static_cast<std::uint16_t>(std::clamp(std::lround(d[c] * 1000.0f), 0L, 65535L));
+    }
+  }
+  return millimetres;
+}
+
+// Optical blur, then sensor noise, then 8-bit quantisation.
+cv::Mat SimulateSensor(const cv::Mat& color, const SensorOptions& options, Rng& rng) {
+  cv::Mat image = color.clone();
+  if (options.blur_sigma_px > 0) cv::GaussianBlur(image, image, cv::Size(0, 0), options.blur_sigma_px);
+  cv::Mat out(image.size(), CV_8UC3);
+  for (int r = 0; r < image.rows; ++r) {
+    const cv::Vec3f* in = image.ptr<cv::Vec3f>(r);
+    cv::Vec3b* o = out.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < image.cols; ++c) {
+      for (int k = 0; k < 3; ++k) {
+        o[c][k] = cv::saturate_cast<uchar>(255.0 * (in[c][k] + rng.Normal(0, options.noise_sigma)));
+      }
+    }
+  }
+  return out;
+}
+
+Camera RandomCamera(const SynthOptions& options, Rng& rng) {
+  Camera camera;
+  camera.width = options.width;
+  camera.height = options.height;
+  const double scale = options.width / 640.0;
+  camera.fx = rng.Uniform(options.min_fx, options.max_fx) * scale;
+  camera.fy = camera.fx * (1 + rng.Uniform(-0.002, 0.002));
+  camera.cx = (options.width - 1) / 2.0 + rng.Uniform(-4, 4) * scale;
+  camera.cy = (options.height - 1) / 2.0 + rng.Uniform(-4, 4) * scale;
+  return camera;
+}
+
+std::vector<KnownModel> MakeKnownModels(const SynthOptions& options, Rng& rng) {
+  std::vector<KnownModel> models;
+  for (int i = 0; i < options.num_known_boxes; ++i) models.push_back(MakeGroceryBox("GroceryBox" + std::to_string(i), rng));
+  for (int i = 0; i < options.num_known_cans; ++i) models.push_back(MakeCan("Can" + std::to_string(i), rng));
+  for (const ExternalModelOptions& external : options.models) {
+    const std::filesystem::path path(external.path);
+    const std::string name = external.name.empty() ? path.stem().string() : external.name;
+    models.push_back(LoadKnownModel(path, external.scale, name,
+                                    external.symmetry == "cylindrical" ? Symmetry::kCylindrical : Symmetry::kNone));
+  }
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (models[i].name == models[j].name) {
+        throw std::invalid_argument("two known objects are named \"" + models[i].name + "\"");
+      }
+    }
+  }
+  return models;
+}
+
+// Copies the files of a user mesh's folder (mesh, material, textures) into `folder`.
+void CopyModelFolder(const std::filesystem::path& source, const std::filesystem::path& folder) {
+  std::filesystem::create_directories(folder);
+  for (const auto& entry : std::filesystem::directory_iterator(source.parent_path().empty() ? "." : source.parent_path())) {
+    if (entry.is_regular_file()) {
+      std::filesystem::copy_file(entry.path(), folder / entry.path().filename(),
+                                 std::filesystem::copy_options::overwrite_existing);
+    }
+  }
+}
+
+// Dense samples of the visible true surfaces: the table top outside the objects' footprints and
+// every object surface except faces resting on the table.
+PointCloud SampleTrueSurfaces(const TabletopLayout& layout, const std::vector<TriangleMesh>& object_meshes,
+                              double spacing, Rng& rng) {
+  PointCloud cloud;
+  TriangleMesh top;
+  const float hx = static_cast<float>(0.5 * layout.table_size.x()), hy = static_cast<float>(0.5 * layout.table_size.y());
+  const float z = static_cast<float>(layout.table_height);
+  top.vertices = {{-hx, -hy, z}, {hx, -hy, z}, {hx, hy, z}, {-hx, hy, z}};
+  top.triangles = {{0, 1, 2}, {0, 2, 3}};
+  const SurfaceSamples table = SampleSurface(top, spacing, rng);
+  std::vector<std::vector<cv::Point2f>> footprints;
+  for (const PlacedObject& object : layout.objects) {
+    std::vector<cv::Point2f> polygon;
+    for (const Eigen::Vector2d& p : object.footprint) polygon.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    footprints.push_back(std::move(polygon));
+  }
+  for (std::size_t i = 0; i < table.points.size(); ++i) {
+    const cv::Point2f xy(table.points[i].x(), table.points[i].y());
+    bool covered = false;
+    for (const auto& polygon : footprints) covered |= cv::pointPolygonTest(polygon, xy, false) > 0;
+    if (!covered) {
+      cloud.points.push_back(table.points[i]);
+      cloud.normals.push_back(table.normals[i]);
+    }
+  }
+  for (const TriangleMesh& mesh : object_meshes) {
+    const SurfaceSamples samples = SampleSurface(mesh, spacing, rng);
+    for (std::size_t i = 0; i < samples.points.size(); ++i) {
+      const bool resting = samples.points[i].z() < z + 5e-4f && samples.normals[i].z() < -0.9f;
+      if (resting) continue;
+      cloud.points.push_back(samples.points[i]);
+      cloud.normals.push_back(samples.normals[i]);
+    }
+  }
+  return cloud;
+}
+
+// Removes `path` (a folder) if it exists; errors are reported, not thrown, since the new capture
+// is already in place by then.
+void RemoveQuietly(const std::filesystem::path& path) {
+  std::error_code error;
+  std::filesystem::remove_all(path, error);
+  if (error) spdlog::warn("synth: could not remove {}: {}", path.string(), error.message());
+}
+
+}  // namespace
+
+SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path& out, bool overwrite,
+                       const ProgressCallback& progress) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  if (std::filesystem::exists(out) && !overwrite) {
+    throw std::runtime_error(out.string() + ": already exists (pass --overwrite to replace it)");
+  }
+  const Timer total_timer;
+  SynthResult result;
+  const std::uint64_t seed = options.seed;
+
+  // --- Layout and scene content.
+  Timer timer;
+  Rng model_rng(Rng::DeriveSeed(seed, kModelsStream));
+  const std::vector<KnownModel> models = MakeKnownModels(options, model_rng);
+  std::vector<const TriangleMesh*> model_meshes;
+  for (const KnownModel& model : models) model_meshes.push_back(&model.mesh);
+  Rng layout_rng(Rng::DeriveSeed(seed, kLayoutStream));
+  const TabletopLayout layout = GenerateLayout(options.layout, model_meshes, layout_rng);
+
+  Rng texture_rng(Rng::DeriveSeed(seed, kTextureStream));
+  RenderScene scene;
+  const double h = layout.table_height;
+  scene.AddMesh(TexturedSlab({12, 12, 0.02}, {0, 0, -0.01}, MakeFloorTexture(512, texture_rng), 1.0), {0, 0, true});
+  const Eigen::Vector2d room = layout.room_half_size;
+  const cv::Mat wall_texture = MakeWallTexture(1024, texture_rng);
+  for (int side = 0; side < 4; ++side) {
+    const bool along_x = side < 2;
+    const double sign = side % 2 == 0 ? 1 : -1;
+    const Eigen::Vector3d size = along_x ? Eigen::Vector3d(2 * room.x(), 0.05, 2.6) : Eigen::Vector3d(0.05, 2 * room.y(), 2.6);
+    const Eigen::Vector3d centre = along_x ? Eigen::Vector3d(0, sign * room.y(), 1.3) : Eigen::Vector3d(sign * room.x(), 0, 1.3);
+    scene.AddMesh(TexturedSlab(size, centre, wall_texture, 2.6), {0, 0, false});
+  }
+  const cv::Mat top_texture = texture_rng.Bernoulli(0.7) ? MakeWoodTexture(1024, texture_rng) : MakeClothTexture(1024, texture_rng);
+  constexpr double kTopThickness = 0.03;
+  scene.AddMesh(TexturedSlab({layout.table_size.x(), layout.table_size.y(), kTopThickness}, {0, 0, h - kTopThickness / 2},
+                             top_texture, 0.7),
+                {0, kClassTable, true});
+  const cv::Mat leg_texture = MakeWoodTexture(256, texture_rng);
+  for (int leg = 0; leg < 4; ++leg) {
+    const Eigen::Vector3d centre((leg & 1 ? 0.5 : -0.5) * layout.table_size.x() * 0.9,
+                                 (leg & 2 ? 0.5 : -0.5) * layout.table_size.y() * 0.9, (h - kTopThickness) / 2);
+    scene.AddMesh(TexturedSlab({0.05, 0.05, h - kTopThickness}, centre, leg_texture, 0.5), {0, 0, true});
+  }
+
+  GroundTruth truth;
+  std::vector<TriangleMesh> object_meshes;  // world frame, for the surface samples
+  std::vector<int> known_instance_of_model(models.size(), 0);
+  int next_instance = 1;
+  // Known objects first (instance ids 1..K), then primitives.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const PlacedObject& object : layout.objects) {
+      const bool known = object.known_index >= 0;
+      if (known != (pass == 0)) continue;
+      TriangleMesh mesh;
+      RenderLabels labels;
+      labels.instance_id = static_cast<std::uint16_t>(next_instance);
+      if (known) {
+        mesh = models[object.known_index].mesh;
+        mesh.Transform(object.world_from_object);
+        labels.class_id = kClassKnown;
+        truth.objects.push_back({models[object.known_index].name, object.world_from_object, next_instance});
+        known_instance_of_model[object.known_index] = next_instance;
+        ++result.num_known;
+      } else {
+        // Fine tessellation: the depth of a 256-gon is within 5 um of the true cylinder.
+        mesh = object.primitive->ToMesh(256);
+        mesh.materials[0].texture = MakeObjectTexture(512, texture_rng);
+        labels.class_id = object.primitive->type == Primitive::Type::kCuboid ? kClassCuboid : kClassCylinder;
+        truth.primitives.push_back({*object.primitive, next_instance});
+        ++result.num_primitives;
+      }
+      ++next_instance;
+      object_meshes.push_back(mesh);
+      scene.AddMesh(std::move(mesh), labels);
+    }
+  }
+  result.num_left_out = options.layout.num_primitives + static_cast<int>(models.size()) -
+                        result.num_primitives - result.num_known;
+  scene.Commit();
+
+  // --- Cameras and light.
+  Rng path_rng(Rng::DeriveSeed(seed, kPathStream));
+  truth.world_from_camera = GenerateCameraPath(options.path, options.num_frames, layout.ObjectsCentre(), path_rng);
+  Rng noise_rng(Rng::DeriveSeed(seed, kNoiseStream));
+  const NoisyPoses noisy = ApplyKinematicNoise(truth.world_from_camera, options.noise, noise_rng);
+  truth.true_camera_from_kinematic_camera = noisy.true_camera_from_kinematic_camera;
+  Rng camera_rng(Rng::DeriveSeed(seed, kCameraStream));
+  const Camera camera = RandomCamera(options, camera_rng);
+  Rng light_rng(Rng::DeriveSeed(seed, kLightStream));
+  RenderOptions render_options;
+  const double light_elevation = light_rng.Uniform(35, 80) * M_PI / 180, light_azimuth = light_rng.Uniform(-M_PI, M_PI);
+  render_options.direction_to_light =
+      Eigen::Vector3d(std::cos(light_elevation) * std::cos(light_azimuth),
+                      std::cos(light_elevation) * std::sin(light_azimuth), std::sin(light_elevation));
+  render_options.light_intensity = light_rng.Uniform(0.55, 0.85);
+  render_options.ambient = light_rng.Uniform(0.25, 0.4);
+  render_options.shadows = options.shadows;
+  render_options.supersampling = options.supersampling;
+  result.layout_s = timer.ElapsedSeconds();
+
+  // --- Render and write the frames into a folder beside `out`.
+  std::filesystem::path staging = out;
+  staging.replace_filename("." + out.filename().string() + ".partial" + std::to_string(getpid()));
+  RemoveQuietly(staging);
+  std::filesystem::create_directories(staging);
+  try {
+    timer.Restart();
+    std::vector<nlohmann::json> keypoints(options.num_frames);
+    std::mutex progress_mutex;
+    std::size_t done = 0;
+    tbb::parallel_for(0, options.num_frames, [&](int i) {
+      const Rigid3d& world_from_camera = truth.world_from_camera[i];
+      const RenderedView view = RenderView(scene, camera, world_from_camera, render_options);
+      Rng frame_rng(Rng::DeriveSeed(seed, kFrameStreamBase + i));
+      const std::string name = FrameName(i);
+      WriteImage(staging / "images" / name, SimulateSensor(view.color, options.sensor, frame_rng));
+      WriteImage(staging / "truth/depth" / name, ToDepthMillimetres(view.depth));
+      WriteImage(staging / "truth/instance" / name, view.instance);
+      WriteImage(staging / "truth/class" / name, view.class_id);
+      // True DOPE keypoints of every placed known object.
+      nlohmann::json frame = {{"image", "images/" + name}, {"objects", nlohmann::json::array()}};
+      const Rigid3d camera_from_world = world_from_camera.Inverse();
+      for (const GroundTruthObject& object : truth.objects) {
+        std::size_t model = 0;
+        while (models[model].name != object.name) ++model;
+        const auto points = CuboidKeypoints(models[model].mesh.BoundingBox());
+        nlohmann::json projected = nlohmann::json::array(), in_image = nlohmann::json::array();
+        for (const Eigen::Vector3d& p : points) {
+          const Eigen::Vector3d p_in_camera = camera_from_world * (object.world_from_object * p);
+          const bool in_front = p_in_camera.z() > 1e-6;
+          const Eigen::Vector2d pixel = in_front ? camera.Project(p_in_camera) : Eigen::Vector2d(-1, -1);
+          projected.push_back({pixel.x(), pixel.y()});
+          in_image.push_back(in_front && camera.InImage(pixel));
+        }
+        frame["objects"].push_back({{"name", object.name},
+                                    {"instance_id", object.instance_id},
+                                    {"projected_cuboid", projected},
+                                    {"in_image", in_image},
+                                    {"visible_pixels", cv::countNonZero(view.instance == object.instance_id)}});
+      }
+      keypoints[i] = std::move(frame);
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      ++done;
+      if (progress) progress("render", done, options.num_frames);
+    });
+    result.render_s = timer.ElapsedSeconds();
+
+    timer.Restart();
+    Capture capture;
+    capture.folder = staging;
+    capture.camera = camera;
+    for (int i = 0; i < options.num_frames; ++i) {
+      capture.frames.push_back({"images/" + FrameName(i), noisy.kinematic_world_from_camera[i], camera, false});
+    }
+    for (std::size_t m = 0; m < models.size(); ++m) {
+      if (known_instance_of_model[m] == 0) continue;  // not placed
+      const KnownModel& model = models[m];
+      const std::filesystem::path folder = std::filesystem::path("models") / model.name;
+      KnownObject object;
+      object.name = model.name;
+      object.symmetry = model.symmetry;
+      if (model.source.empty()) {
+        WriteObj(staging / folder / (model.name + ".obj"), model.mesh);
+        object.mesh = (folder / (model.name + ".obj")).generic_string();
+      } else {
+        CopyModelFolder(model.source, staging / folder);
+        object.mesh = (folder / model.source.filename()).generic_string();
+        object.mesh_scale = model.source_scale;
+      }
+      capture.objects.push_back(std::move(object));
+    }
+    WriteCapture(capture);
+    Rng surface_rng(Rng::DeriveSeed(seed, kSurfaceStream));
+    WritePointCloudPly(staging / "groundtruth_surface.ply",
+                       SampleTrueSurfaces(layout, object_meshes, options.surface_spacing, surface_rng));
+    truth.surface = "groundtruth_surface.ply";
+    WriteGroundTruth(truth, staging / "groundtruth.json");
+    WriteJsonAtomically(staging / "truth/keypoints.json",
+                        {{"format", "mvfusion-keypoints/1"}, {"frames", keypoints}});
+    WriteJsonAtomically(staging / "truth/synth_options.json", SynthOptionsToJson(options));
+    result.write_s = timer.ElapsedSeconds();
+
+    // Swap the finished capture into place.
+    if (std::filesystem::exists(out)) {
+      std::filesystem::path old = out;
+      old.replace_filename("." + out.filename().string() + ".old" + std::to_string(getpid()));
+      std::filesystem::rename(out, old);
+      std::filesystem::rename(staging, out);
+      RemoveQuietly(old);
+    } else {
+      std::filesystem::rename(staging, out);
+    }
+  } catch (...) {
+    RemoveQuietly(staging);
+    throw;
+  }
+  result.num_frames = options.num_frames;
+  result.total_s = total_timer.ElapsedSeconds();
+  return result;
+}
+
+}  // namespace mvf

@@ -1,0 +1,130 @@
+#include "mvf/synth/synthesize.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/io/groundtruth.h"
+#include "mvf/io/mesh_io.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+SynthOptions SmallScene() {
+  SynthOptions options;
+  options.num_frames = 4;
+  options.width = 200;
+  options.height = 150;
+  options.layout.num_primitives = 5;
+  options.supersampling = 1;
+  options.surface_spacing = 0.005;
+  return options;
+}
+
+TEST(Synthesize, GroundTruthMatchesRenderedDepthWithinOneMillimetre) {
+  testing::ScopedTempDir dir;
+  SynthOptions options = SmallScene();
+  options.seed = testing::TestSeed();
+  const SynthResult result = Synthesize(options, dir.path() / "capture", false);
+  EXPECT_EQ(result.num_frames, 4);
+  const Capture capture = ReadCapture(dir.path() / "capture");
+  const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", capture.frames.size());
+  ASSERT_EQ(truth.primitives.size(), static_cast<std::size_t>(result.num_primitives));
+  ASSERT_EQ(capture.objects.size(), 2u);
+  int checked = 0;
+  double max_error = 0;
+  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+    const std::string name = capture.frames[i].image.substr(std::string("images/").size());
+    const cv::Mat depth = cv::imread((dir.path() / "capture/truth/depth" / name).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat instance = cv::imread((dir.path() / "capture/truth/instance" / name).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(depth.type(), CV_16U);
+    ASSERT_EQ(instance.type(), CV_16U);
+    const Rigid3d& world_from_camera = truth.world_from_camera[i];
+    for (int v = 0; v < depth.rows; v += 2) {
+      for (int u = 0; u < depth.cols; u += 2) {
+        const int id = instance.at<std::uint16_t>(v, u);
+        for (const GroundTruthPrimitive& primitive : truth.primitives) {
+          if (primitive.instance_id != id) continue;
+          const Eigen::Vector3d direction = world_from_camera.rotation * capture.camera.PixelToRay({u, v});
+          const std::optional<double> z = primitive.shape.IntersectRay(world_from_camera.translation, direction);
+          ASSERT_TRUE(z) << "pixel labelled with a primitive that its ray misses";
+          max_error = std::max(max_error, std::abs(depth.at<std::uint16_t>(v, u) / 1000.0 - *z));
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 200);
+  EXPECT_LT(max_error, 0.001);
+}
+
+TEST(Synthesize, SameSeedGivesIdenticalCaptures) {
+  testing::ScopedTempDir dir;
+  SynthOptions options = SmallScene();
+  options.num_frames = 2;
+  Synthesize(options, dir.path() / "a", false);
+  Synthesize(options, dir.path() / "b", false);
+  for (const char* file : {"scene.json", "groundtruth.json", "images/000001.png", "truth/keypoints.json"}) {
+    EXPECT_EQ(ReadFileToString(dir.path() / "a" / file), ReadFileToString(dir.path() / "b" / file)) << file;
+  }
+  options.seed = 2;
+  Synthesize(options, dir.path() / "c", false);
+  EXPECT_NE(ReadFileToString(dir.path() / "a/scene.json"), ReadFileToString(dir.path() / "c/scene.json"));
+}
+
+TEST(Synthesize, KinematicPosesCarryTheRequestedNoise) {
+  testing::ScopedTempDir dir;
+  SynthOptions options = SmallScene();
+  options.num_frames = 40;
+  options.width = options.height = 64;
+  options.layout.num_primitives = 0;
+  options.num_known_boxes = options.num_known_cans = 0;
+  options.noise.rotation_sigma_deg = 0;
+  options.noise.translation_sigma_m = 0;
+  options.noise.hand_eye_rotation_deg = 0.5;
+  options.noise.hand_eye_translation_m = 0.005;
+  Synthesize(options, dir.path() / "capture", false);
+  const Capture capture = ReadCapture(dir.path() / "capture");
+  const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json");
+  ASSERT_TRUE(truth.true_camera_from_kinematic_camera);
+  // Without per-frame noise every frame is off by exactly the hand-eye error.
+  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+    const Rigid3d error = truth.world_from_camera[i].Inverse() * capture.frames[i].world_from_camera;
+    EXPECT_THAT(error.ToMatrix(), testing::MatrixNear(truth.true_camera_from_kinematic_camera->ToMatrix(), 1e-9));
+  }
+  EXPECT_NEAR(RotationDistanceDeg(*truth.true_camera_from_kinematic_camera, Rigid3d()), 0.5, 1e-9);
+  EXPECT_NEAR(truth.true_camera_from_kinematic_camera->translation.norm(), 0.005, 1e-12);
+}
+
+TEST(Synthesize, RefusesToReplaceExistingFolderWithoutOverwrite) {
+  testing::ScopedTempDir dir;
+  std::filesystem::create_directories(dir.path() / "capture");
+  WriteFileAtomically(dir.path() / "capture/keep.txt", "precious");
+  SynthOptions options = SmallScene();
+  options.num_frames = 1;
+  EXPECT_THROW(Synthesize(options, dir.path() / "capture", false), std::runtime_error);
+  EXPECT_EQ(ReadFileToString(dir.path() / "capture/keep.txt"), "precious");
+  Synthesize(options, dir.path() / "capture", true);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "capture/keep.txt"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "capture/scene.json"));
+}
+
+TEST(SynthOptions, JsonRoundTripAndUnknownKeys) {
+  SynthOptions options;
+  options.num_frames = 17;
+  options.layout.clutter = Clutter::kTouching;
+  options.models.push_back({"mesh.obj", 0.01, "Ketchup", "none"});
+  const SynthOptions read = SynthOptionsFromJson(SynthOptionsToJson(options), "test");
+  EXPECT_EQ(read.num_frames, 17);
+  EXPECT_EQ(read.layout.clutter, Clutter::kTouching);
+  ASSERT_EQ(read.models.size(), 1u);
+  EXPECT_EQ(read.models[0].scale, 0.01);
+  EXPECT_THAT([] { SynthOptionsFromJson({{"layout", {{"clutterr", "sparse"}}}}, "config.json"); },
+              ::testing::ThrowsMessage<std::runtime_error>(
+                  ::testing::HasSubstr("config.json: unknown option 'layout.clutterr'")));
+}
+
+}  // namespace
+}  // namespace mvf
