@@ -1,10 +1,12 @@
-mvf_add_library(util SRCS util/check.cc util/random.cc
+mvf_add_library(util SRCS util/check.cc util/random.cc util/text_table.cc
   DEPS Eigen3::Eigen spdlog::spdlog TBB::tbb)
 if(MVF_BUILD_TESTS)
   add_library(mvf_testing STATIC util/test_main.cc)
   target_include_directories(mvf_testing PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(mvf_testing PUBLIC mvf_util GTest::gtest GTest::gmock)
 endif()
+
+mvf_add_test(util/text_table_test DEPS mvf_util)
 
 mvf_add_library(geometry
   SRCS geometry/rigid3d.cc geometry/camera.cc geometry/mesh.cc geometry/primitive.cc
@@ -34,10 +36,20 @@ mvf_add_library(synth
        synth/synthesize.cc
   DEPS mvf_io mvf_render opencv_imgproc)
 mvf_add_test(synth/layout_test DEPS mvf_synth)
-mvf_add_test(synth/synthesize_test DEPS mvf_synth)
+mvf_add_test(synth/synthesize_test DEPS mvf_synth mvf_eval)
 
-mvf_add_library(eval SRCS eval/camera_errors.cc DEPS mvf_geometry)
+mvf_add_library(eval SRCS eval/camera_errors.cc eval/depth_errors.cc DEPS mvf_geometry)
 mvf_add_test(eval/camera_errors_test DEPS mvf_eval)
 
 mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth)
+
+add_executable(mvfusion
+  cli/main.cc cli/common.cc cli/progress_display.cc cli/synth_command.cc cli/run_command.cc
+  cli/eval_command.cc cli/demo_command.cc cli/colmap_commands.cc)
+target_compile_options(mvfusion PRIVATE ${MVF_WARNINGS})
+target_link_libraries(mvfusion PRIVATE mvf_scene mvf_synth mvf_eval CLI11::CLI11)
+set_target_properties(mvfusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+if(MVF_BUILD_TESTS)
+  add_test(NAME cli/cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:mvfusion>)
+endif()

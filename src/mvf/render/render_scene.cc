@@ -24,6 +24,9 @@ RenderScene::RenderScene() : handles_(std::make_unique<Handles>()) {
   if (!handles_->device) throw std::runtime_error("Embree: cannot create a device");
   handles_->scene = rtcNewScene(handles_->device);
   rtcSetSceneBuildQuality(handles_->scene, RTC_BUILD_QUALITY_HIGH);
+  // Watertight traversal: without it rays can slip between the long thin triangles of a finely
+  // tessellated cylinder and hit its inside.
+  rtcSetSceneFlags(handles_->scene, RTC_SCENE_FLAG_ROBUST);
 }
 
 RenderScene::~RenderScene() {

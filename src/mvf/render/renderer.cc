@@ -109,30 +109,59 @@ RenderedView RenderView(const RenderScene& scene, const Camera& camera,
     return hit;
   };
 
+  // Pass 1: one ray through each pixel centre gives depth, masks and a first colour.
+  cv::Mat mesh_index(camera.height, camera.width, CV_32S);
   tbb::parallel_for(0, camera.height, [&](int row) {
     auto* color_row = view.color.ptr<cv::Vec3f>(row);
     auto* depth_row = view.depth.ptr<float>(row);
     auto* instance_row = view.instance.ptr<std::uint16_t>(row);
     auto* class_row = view.class_id.ptr<std::uint8_t>(row);
+    auto* mesh_row = mesh_index.ptr<int>(row);
     for (int col = 0; col < camera.width; ++col) {
       Eigen::Vector3f color;
       const std::optional<RenderScene::Hit> hit = shade(Eigen::Vector2d(col, row), &color);
-      if (n > 1) {
-        color.setZero();
-        for (int sy = 0; sy < n; ++sy) {
-          for (int sx = 0; sx < n; ++sx) {
-            Eigen::Vector3f sample;
-            shade(Eigen::Vector2d(col - 0.5 + (sx + 0.5) / n, row - 0.5 + (sy + 0.5) / n), &sample);
-            color += sample;
-          }
-        }
-        color /= static_cast<float>(n * n);
-      }
       color_row[col] = cv::Vec3f(color.x(), color.y(), color.z());
       // The direction's camera z component is 1, so the hit distance is the z-depth.
       depth_row[col] = hit ? hit->distance : 0.0f;
       instance_row[col] = hit ? scene.labels(hit->mesh).instance_id : 0;
       class_row[col] = hit ? scene.labels(hit->mesh).class_id : 0;
+      mesh_row[col] = hit ? static_cast<int>(hit->mesh) : -1;
+    }
+  });
+  if (n == 1) return view;
+
+  // Pass 2 (anti-aliasing where it shows): pixels at a silhouette, a depth step or a colour
+  // edge get the mean of n x n stratified rays. Flat, smooth regions keep their single ray.
+  const cv::Mat first_color = view.color.clone();
+  constexpr float kDepthStep = 0.02f;    // relative
+  constexpr float kColorStep = 0.06f;    // per channel, on [0, 1]
+  tbb::parallel_for(0, camera.height, [&](int row) {
+    for (int col = 0; col < camera.width; ++col) {
+      const int mesh = mesh_index.at<int>(row, col);
+      const float depth = view.depth.at<float>(row, col);
+      const cv::Vec3f color = first_color.at<cv::Vec3f>(row, col);
+      bool edge = false;
+      for (const auto& [dr, dc] : {std::pair{0, 1}, {1, 0}, {0, -1}, {-1, 0}}) {
+        const int r = row + dr, c = col + dc;
+        if (r < 0 || c < 0 || r >= camera.height || c >= camera.width) continue;
+        const cv::Vec3f other = first_color.at<cv::Vec3f>(r, c);
+        edge |= mesh_index.at<int>(r, c) != mesh ||
+                std::abs(view.depth.at<float>(r, c) - depth) > kDepthStep * depth ||
+                std::abs(other[0] - color[0]) + std::abs(other[1] - color[1]) + std::abs(other[2] - color[2]) >
+                    3 * kColorStep;
+        if (edge) break;
+      }
+      if (!edge) continue;
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      for (int sy = 0; sy < n; ++sy) {
+        for (int sx = 0; sx < n; ++sx) {
+          Eigen::Vector3f sample;
+          shade(Eigen::Vector2d(col - 0.5 + (sx + 0.5) / n, row - 0.5 + (sy + 0.5) / n), &sample);
+          sum += sample;
+        }
+      }
+      sum /= static_cast<float>(n * n);
+      view.color.at<cv::Vec3f>(row, col) = cv::Vec3f(sum.x(), sum.y(), sum.z());
     }
   });
   return view;

@@ -19,8 +19,9 @@ struct RenderOptions {
   double light_intensity = 0.8;  // diffuse light, [0, 2]
   double ambient = 0.3;          // ambient light, [0, 1]
   bool shadows = true;           // cast shadow rays towards the light
-  // Colour rays per pixel side: 1 = one ray through the pixel centre, n = n x n stratified rays
-  // (anti-aliasing). Depth and masks always use the centre ray. Range [1, 4].
+  // Anti-aliasing: pixels at silhouettes, depth steps and colour edges average n x n stratified
+  // rays (1 = one ray through each pixel centre). Depth and masks always use the centre ray.
+  // Range [1, 4].
   int supersampling = 1;
   bool Check(std::string* why) const;
 };

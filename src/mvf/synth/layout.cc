@@ -19,7 +19,7 @@ struct ClutterParameters {
 ClutterParameters ParametersOf(Clutter clutter) {
   switch (clutter) {
     case Clutter::kSparse: return {0.06, 0.12, 0.38, 0.28};
-    case Clutter::kDefault: return {0.015, 0.05, 0.26, 0.2};
+    case Clutter::kDefault: return {0.015, 0.05, 0.3, 0.22};
     case Clutter::kTouching: return {0.0005, 0.002, 0.22, 0.17};
   }
   return {};

@@ -177,20 +177,18 @@ cv::Mat ToDepthMillimetres(const cv::Mat& depth) {
   return millimetres;
 }
 
-// Optical blur, then sensor noise, then 8-bit quantisation.
-cv::Mat SimulateSensor(const cv::Mat& color, const SensorOptions& options, Rng& rng) {
+// Optical blur, then sensor noise, then 8-bit quantisation. `seed` makes the noise
+// reproducible per frame.
+cv::Mat SimulateSensor(const cv::Mat& color, const SensorOptions& options, std::uint64_t seed) {
   cv::Mat image = color.clone();
   if (options.blur_sigma_px > 0) cv::GaussianBlur(image, image, cv::Size(0, 0), options.blur_sigma_px);
-  cv::Mat out(image.size(), CV_8UC3);
-  for (int r = 0; r < image.rows; ++r) {
-    const cv::Vec3f* in = image.ptr<cv::Vec3f>(r);
-    cv::Vec3b* o = out.ptr<cv::Vec3b>(r);
-    for (int c = 0; c < image.cols; ++c) {
-      for (int k = 0; k < 3; ++k) {
-        o[c][k] = cv::saturate_cast<uchar>(255.0 * (in[c][k] + rng.Normal(0, options.noise_sigma)));
-      }
-    }
+  if (options.noise_sigma > 0) {
+    cv::Mat noise(image.size(), image.type());
+    cv::RNG(seed).fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(options.noise_sigma));
+    image += noise;
   }
+  cv::Mat out;
+  image.convertTo(out, CV_8UC3, 255.0);
   return out;
 }
 
@@ -350,8 +348,9 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
         known_instance_of_model[object.known_index] = next_instance;
         ++result.num_known;
       } else {
-        // Fine tessellation: the depth of a 256-gon is within 5 um of the true cylinder.
-        mesh = object.primitive->ToMesh(256);
+        // Fine tessellation: a 512-gon is within 1.2 um of the true cylinder, so the rendered
+        // depth stays within 1 mm of the analytic one even for grazing silhouette rays.
+        mesh = object.primitive->ToMesh(512);
         mesh.materials[0].texture = MakeObjectTexture(512, texture_rng);
         labels.class_id = object.primitive->type == Primitive::Type::kCuboid ? kClassCuboid : kClassCylinder;
         truth.primitives.push_back({*object.primitive, next_instance});
@@ -399,9 +398,9 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
     tbb::parallel_for(0, options.num_frames, [&](int i) {
       const Rigid3d& world_from_camera = truth.world_from_camera[i];
       const RenderedView view = RenderView(scene, camera, world_from_camera, render_options);
-      Rng frame_rng(Rng::DeriveSeed(seed, kFrameStreamBase + i));
       const std::string name = FrameName(i);
-      WriteImage(staging / "images" / name, SimulateSensor(view.color, options.sensor, frame_rng));
+      WriteImage(staging / "images" / name,
+                 SimulateSensor(view.color, options.sensor, Rng::DeriveSeed(seed, kFrameStreamBase + i)));
       WriteImage(staging / "truth/depth" / name, ToDepthMillimetres(view.depth));
       WriteImage(staging / "truth/instance" / name, view.instance);
       WriteImage(staging / "truth/class" / name, view.class_id);

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "mvf/eval/depth_errors.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/mesh_io.h"
@@ -33,30 +34,25 @@ TEST(Synthesize, GroundTruthMatchesRenderedDepthWithinOneMillimetre) {
   const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", capture.frames.size());
   ASSERT_EQ(truth.primitives.size(), static_cast<std::size_t>(result.num_primitives));
   ASSERT_EQ(capture.objects.size(), 2u);
-  int checked = 0;
+  std::vector<Primitive> shapes;
+  std::vector<int> ids;
+  for (const GroundTruthPrimitive& primitive : truth.primitives) {
+    shapes.push_back(primitive.shape);
+    ids.push_back(primitive.instance_id);
+  }
+  std::size_t checked = 0;
   double max_error = 0;
   for (std::size_t i = 0; i < capture.frames.size(); ++i) {
     const std::string name = capture.frames[i].image.substr(std::string("images/").size());
     const cv::Mat depth = cv::imread((dir.path() / "capture/truth/depth" / name).string(), cv::IMREAD_UNCHANGED);
     const cv::Mat instance = cv::imread((dir.path() / "capture/truth/instance" / name).string(), cv::IMREAD_UNCHANGED);
-    ASSERT_EQ(depth.type(), CV_16U);
-    ASSERT_EQ(instance.type(), CV_16U);
-    const Rigid3d& world_from_camera = truth.world_from_camera[i];
-    for (int v = 0; v < depth.rows; v += 2) {
-      for (int u = 0; u < depth.cols; u += 2) {
-        const int id = instance.at<std::uint16_t>(v, u);
-        for (const GroundTruthPrimitive& primitive : truth.primitives) {
-          if (primitive.instance_id != id) continue;
-          const Eigen::Vector3d direction = world_from_camera.rotation * capture.camera.PixelToRay({u, v});
-          const std::optional<double> z = primitive.shape.IntersectRay(world_from_camera.translation, direction);
-          ASSERT_TRUE(z) << "pixel labelled with a primitive that its ray misses";
-          max_error = std::max(max_error, std::abs(depth.at<std::uint16_t>(v, u) / 1000.0 - *z));
-          ++checked;
-        }
-      }
-    }
+    const PrimitiveDepthErrors errors =
+        DepthErrorsAgainstPrimitives(depth, instance, capture.camera, truth.world_from_camera[i], shapes, ids, 2);
+    EXPECT_EQ(errors.misses, 0) << "pixels labelled with a primitive that their ray misses";
+    checked += errors.errors_m.size();
+    for (double e : errors.errors_m) max_error = std::max(max_error, e);
   }
-  EXPECT_GT(checked, 200);
+  EXPECT_GT(checked, 200u);
   EXPECT_LT(max_error, 0.001);
 }
 

@@ -1,0 +1,20 @@
+# The two commands of the README: `make demo` and `make test`. Both set up first (idempotent).
+BUILD_DIR ?= build
+JOBS ?= $(shell nproc)
+
+.PHONY: setup demo test bench clean
+
+setup:
+	BUILD_DIR=$(BUILD_DIR) scripts/setup
+
+demo: setup
+	$(BUILD_DIR)/mvfusion demo --out demo_out
+
+test: setup
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+bench: setup
+	$(BUILD_DIR)/benchmarks/synth_benchmark --json $(BUILD_DIR)/synth_benchmark.json
+
+clean:
+	rm -rf $(BUILD_DIR) demo_out

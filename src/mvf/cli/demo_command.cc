@@ -1,0 +1,43 @@
+#include <cstdio>
+
+#include "mvf/cli/commands.h"
+#include "mvf/cli/common.h"
+#include "mvf/cli/progress_display.h"
+#include "mvf/io/atomic_file.h"
+#include "mvf/scene/pipeline.h"
+#include "mvf/synth/synthesize.h"
+#include "mvf/util/timer.h"
+
+namespace mvf::cli {
+
+void AddSynthFlags(CLI::App& app, SynthOptions& options);
+nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
+                                  const std::filesystem::path& scene_model_file);
+
+int DemoCommand(int argc, char** argv) {
+  CLI::App app("Generate the default scene, run the pipeline on it and evaluate the result.", "mvfusion demo");
+  std::string folder = "demo_out";
+  SynthOptions options;
+  app.add_option("-o,--out", folder, "folder for the capture and the outputs (replaced)");
+  AddSynthFlags(app, options);
+  CommonFlags common;
+  common.Add(app);
+  if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
+  common.ApplyThreads();
+  const std::filesystem::path root(folder);
+  const std::filesystem::path capture = root / "capture", out = root / "output";
+  ProgressDisplay display;
+  const Timer timer;
+  const SynthResult synth = Synthesize(options, capture, /*overwrite=*/true, std::ref(display));
+  std::printf("synth: %s\n", synth.BriefReport().c_str());
+  const PipelineResult run = RunPipeline(capture, out, PipelineOptions(), std::ref(display));
+  std::printf("run: %s\n\n", run.BriefReport().c_str());
+  const nlohmann::json report = EvaluateSceneModel(capture, out / "scene_model.json");
+  WriteJsonAtomically(out / "eval.json", report);
+  std::printf("\ndemo finished in %.1f s\ncapture:     %s\nscene model: %s\nevaluation:  %s\n",
+              timer.ElapsedSeconds(), capture.c_str(), (out / "scene_model.json").c_str(),
+              (out / "eval.json").c_str());
+  return 0;
+}
+
+}  // namespace mvf::cli

@@ -1,0 +1,66 @@
+// mvfusion: multi-level scene understanding of a tabletop from a robot's wrist-camera images.
+// One binary with a command table; each command lives in its own file.
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string_view>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "mvf/cli/commands.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*function)(int, char**);
+};
+
+constexpr Command kCommands[] = {
+    {"synth", "generate a synthetic tabletop capture with ground truth", mvf::cli::SynthCommand},
+    {"run", "run the pipeline on a capture, write a scene model", mvf::cli::RunCommand},
+    {"eval", "compare a scene model with the capture's ground truth", mvf::cli::EvalCommand},
+    {"demo", "synth the default scene, run and evaluate it", mvf::cli::DemoCommand},
+    {"import-colmap", "make a capture from a COLMAP text model and its images", mvf::cli::ImportColmapCommand},
+    {"export-colmap", "write cameras as a COLMAP text model", mvf::cli::ExportColmapCommand},
+};
+
+constexpr const char* kVersion = "0.1.0";
+
+void PrintHelp() {
+  std::printf("mvfusion %s: multi-level tabletop scene understanding from wrist-camera images\n\n"
+              "usage: mvfusion <command> [options]   (mvfusion <command> --help for its options)\n\n"
+              "commands:\n", kVersion);
+  for (const Command& command : kCommands) std::printf("  %-14s %s\n", command.name, command.summary);
+  std::printf("  %-14s %s\n  %-14s %s\n", "help", "show this list", "--version", "print the version");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt("mvfusion"));
+  spdlog::set_pattern("[%l] %v");
+  if (argc < 2 || std::strcmp(argv[1], "help") == 0 || std::strcmp(argv[1], "--help") == 0 ||
+      std::strcmp(argv[1], "-h") == 0) {
+    PrintHelp();
+    return argc < 2 ? 2 : 0;
+  }
+  if (std::strcmp(argv[1], "--version") == 0) {
+    std::printf("mvfusion %s\n", kVersion);
+    return 0;
+  }
+  for (const Command& command : kCommands) {
+    if (std::string_view(argv[1]) != command.name) continue;
+    try {
+      return command.function(argc - 1, argv + 1);
+    } catch (const std::exception& error) {
+      std::fprintf(stderr, "mvfusion %s: error: %s\n", command.name, error.what());
+      return 1;
+    }
+  }
+  std::fprintf(stderr, "mvfusion: error: unknown command '%s' (see mvfusion help)\n", argv[1]);
+  return 2;
+}

@@ -1,0 +1,32 @@
+#include <cstdio>
+
+#include "mvf/cli/commands.h"
+#include "mvf/cli/common.h"
+#include "mvf/cli/progress_display.h"
+#include "mvf/scene/pipeline.h"
+
+namespace mvf::cli {
+
+int RunCommand(int argc, char** argv) {
+  PipelineOptions options;
+  if (const std::optional<nlohmann::json> config = PreloadConfig(argc, argv)) {
+    options = PipelineOptionsFromJson(*config, "--config");
+  }
+  CLI::App app("Run the pipeline on a capture folder and write a scene model.", "mvfusion run");
+  std::string capture, out;
+  app.add_option("capture", capture, "capture folder (with scene.json)")->required();
+  app.add_option("-o,--out", out, "output folder")->required();
+  app.add_option("--levels", options.levels, "levels to run, e.g. --levels 1,2 (default 1,2,3)")->delimiter(',');
+  CommonFlags common;
+  common.Add(app);
+  if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument("--levels: " + why);
+  common.ApplyThreads();
+  ProgressDisplay display;
+  const PipelineResult result = RunPipeline(capture, out, options, std::ref(display));
+  std::printf("run: %s\nscene model: %s\n", result.BriefReport().c_str(), (std::filesystem::path(out) / "scene_model.json").c_str());
+  return 0;
+}
+
+}  // namespace mvf::cli

@@ -1,0 +1,86 @@
+#include <cstdio>
+#include <filesystem>
+
+#include "mvf/cli/commands.h"
+#include "mvf/cli/common.h"
+#include "mvf/cli/progress_display.h"
+#include "mvf/synth/synthesize.h"
+
+namespace mvf::cli {
+
+namespace {
+
+// Name of a user model when none is given: its folder's name for generic file names such as
+// "textured.obj" (HOPE, YCB), else the file's stem.
+std::string DefaultModelName(const std::filesystem::path& path) {
+  const std::string stem = path.stem().string();
+  const std::string folder = path.parent_path().filename().string();
+  return (stem == "textured" || stem == "model" || stem == "mesh") && !folder.empty() ? folder : stem;
+}
+
+}  // namespace
+
+// Registers the flags of SynthOptions on `app` (shared with `demo`).
+void AddSynthFlags(CLI::App& app, SynthOptions& options) {
+  app.add_option("--seed", options.seed, "random seed; the same seed gives the same capture");
+  app.add_option("--frames", options.num_frames, "number of frames")->check(CLI::Range(1, 2000));
+  app.add_option("--width", options.width, "image width, pixels");
+  app.add_option("--height", options.height, "image height, pixels");
+  app.add_option("--primitives", options.layout.num_primitives, "unknown objects (cuboids, cylinders)");
+  app.add_option("--boxes", options.num_known_boxes, "procedural known grocery boxes");
+  app.add_option("--cans", options.num_known_cans, "procedural known cans");
+  app.add_option_function<std::string>(
+         "--clutter",
+         [&options](const std::string& name) { options.layout.clutter = *ParseClutter(name); },
+         "sparse, default or touching")
+      ->check(CLI::IsMember({"sparse", "default", "touching"}));
+  app.add_option("--path", options.path.type, "camera path: arc or lawnmower")
+      ->check(CLI::IsMember({"arc", "lawnmower"}));
+  app.add_option("--rotation-noise-deg", options.noise.rotation_sigma_deg, "per-frame pose rotation noise, deg per axis");
+  app.add_option("--translation-noise-m", options.noise.translation_sigma_m, "per-frame pose translation noise, m per axis");
+  app.add_option("--hand-eye-rotation-deg", options.noise.hand_eye_rotation_deg, "constant hand-eye rotation error, deg");
+  app.add_option("--hand-eye-translation-m", options.noise.hand_eye_translation_m, "constant hand-eye translation error, m");
+  app.add_option("--image-noise", options.sensor.noise_sigma, "sensor noise sigma on [0, 1] intensities");
+  app.add_option("--blur-px", options.sensor.blur_sigma_px, "optical blur sigma, pixels");
+  app.add_option("--supersampling", options.supersampling, "colour rays per pixel side (anti-aliasing)");
+  app.add_flag_function("--no-shadows", [&options](std::int64_t) { options.shadows = false; }, "render without cast shadows");
+}
+
+int SynthCommand(int argc, char** argv) {
+  SynthOptions options;
+  if (const std::optional<nlohmann::json> config = PreloadConfig(argc, argv)) {
+    options = SynthOptionsFromJson(*config, "--config");
+  }
+  CLI::App app("Generate a synthetic tabletop capture with exact ground truth.", "mvfusion synth");
+  std::string out;
+  bool overwrite = false;
+  std::vector<std::string> model_paths;
+  std::vector<double> model_scales;
+  std::vector<std::string> model_names;
+  app.add_option("-o,--out", out, "capture folder to create")->required();
+  app.add_flag("--overwrite", overwrite, "replace an existing folder");
+  app.add_option("--model", model_paths, "extra known object: a textured .obj or .ply (repeatable)");
+  app.add_option("--model-scale", model_scales, "mesh units to metres for each --model, in order (default 1)");
+  app.add_option("--model-name", model_names, "name of each --model, in order (default: from the file)");
+  AddSynthFlags(app, options);
+  CommonFlags common;
+  common.Add(app);
+  if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
+  if (model_scales.size() > model_paths.size() || model_names.size() > model_paths.size()) {
+    throw std::invalid_argument("more --model-scale or --model-name values than --model files");
+  }
+  for (std::size_t i = 0; i < model_paths.size(); ++i) {
+    ExternalModelOptions model;
+    model.path = model_paths[i];
+    model.scale = i < model_scales.size() ? model_scales[i] : 1.0;
+    model.name = i < model_names.size() ? model_names[i] : DefaultModelName(model_paths[i]);
+    options.models.push_back(model);
+  }
+  common.ApplyThreads();
+  ProgressDisplay display;
+  const SynthResult result = Synthesize(options, out, overwrite, std::ref(display));
+  std::printf("synth: %s\ncapture: %s\n", result.BriefReport().c_str(), out.c_str());
+  return 0;
+}
+
+}  // namespace mvf::cli
