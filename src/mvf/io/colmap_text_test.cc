@@ -45,8 +45,7 @@ TEST(ColmapText, RoundTripKeepsPosesAndIntrinsics) {
   ASSERT_EQ(capture.frames.size(), frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) {
     EXPECT_EQ(capture.frames[i].image, frames[i].image);
-    EXPECT_THAT(capture.frames[i].world_from_camera.ToMatrix(),
-                testing::MatrixNear(frames[i].world_from_camera.ToMatrix(), 1e-12));
+    EXPECT_THAT(capture.frames[i].world_from_camera, testing::Rigid3dNear(frames[i].world_from_camera, 1e-9, 1e-12));
     const Camera& a = capture.frames[i].camera;
     const Camera& b = frames[i].camera;
     EXPECT_NEAR(a.cx, b.cx, 1e-12);

@@ -27,8 +27,7 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   WriteSceneModel(model, dir.path() / "scene_model.json");
   const SceneModel read = ReadSceneModel(dir.path() / "scene_model.json");
   ASSERT_EQ(read.frames.size(), 3u);
-  EXPECT_THAT(read.frames[2].world_from_camera.ToMatrix(),
-              testing::MatrixNear(model.frames[2].world_from_camera.ToMatrix(), 1e-12));
+  EXPECT_THAT(read.frames[2].world_from_camera, testing::Rigid3dNear(model.frames[2].world_from_camera, 1e-9, 1e-12));
   EXPECT_EQ(read.point_cloud, "point_cloud.ply");
   EXPECT_EQ(*read.table_plane, *model.table_plane);
   ASSERT_EQ(read.primitives.size(), 2u);

@@ -1,6 +1,7 @@
 // Test helpers: a per-test reseeded RNG and matchers with explicit tolerances.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 
@@ -38,6 +39,17 @@ MATCHER_P2(MatrixNear, expected, tolerance,
   const double diff = (arg - expected).cwiseAbs().maxCoeff();
   *result_listener << "max abs difference " << diff;
   return diff <= tolerance;
+}
+
+// Matches a Rigid3d within `max_rotation_deg` (angle of the relative rotation) and
+// `max_translation_m` (distance of the translations).
+MATCHER_P3(Rigid3dNear, expected, max_rotation_deg, max_translation_m,
+           "is within " + ::testing::PrintToString(max_rotation_deg) + " deg and " +
+               ::testing::PrintToString(max_translation_m) + " m of the expected pose") {
+  const double rotation_deg = arg.rotation.angularDistance(expected.rotation) * 180.0 / M_PI;
+  const double translation_m = (arg.translation - expected.translation).norm();
+  *result_listener << "rotation differs by " << rotation_deg << " deg, translation by " << translation_m << " m";
+  return rotation_deg <= max_rotation_deg && translation_m <= max_translation_m;
 }
 
 }  // namespace mvf::testing
