@@ -26,6 +26,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(Open3D REQUIRED)
+find_package(Ceres REQUIRED)
 
 include(cmake/mvf.cmake)
 if(MVF_BUILD_TESTS)

@@ -38,10 +38,17 @@ mvf_add_library(synth
 mvf_add_test(synth/layout_test DEPS mvf_synth)
 mvf_add_test(synth/synthesize_test DEPS mvf_synth mvf_eval)
 
-mvf_add_library(eval SRCS eval/camera_errors.cc eval/depth_errors.cc DEPS mvf_geometry)
+mvf_add_library(eval SRCS eval/camera_errors.cc eval/depth_errors.cc eval/information_limit.cc
+  DEPS mvf_geometry Ceres::ceres)
 mvf_add_test(eval/camera_errors_test DEPS mvf_eval)
+mvf_add_test(eval/information_limit_test DEPS mvf_eval)
 
-mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io)
+mvf_add_library(recon
+  SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc
+  DEPS mvf_io Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc TBB::tbb)
+mvf_add_test(recon/pose_refinement_test DEPS mvf_recon mvf_synth mvf_eval)
+
+mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth)
 
 add_executable(mvfusion

@@ -3,6 +3,7 @@
 #include "mvf/cli/commands.h"
 #include "mvf/cli/common.h"
 #include "mvf/eval/camera_errors.h"
+#include "mvf/eval/information_limit.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
@@ -49,6 +50,15 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
   add("kinematic input (absolute)", "kinematic_absolute", input.rotation_deg, input.translation_m);
   add("scene model (absolute)", "model_absolute", output.rotation_deg, output.translation_m);
   add("scene model (Sim3-aligned)", "model_aligned", output.aligned_rotation_deg, output.aligned_translation_m);
+  // The information limits: the true relative geometry placed by the kinematic priors alone.
+  for (const bool hand_eye : {true, false}) {
+    InformationLimitOptions limit_options;
+    limit_options.estimate_hand_eye = hand_eye;
+    const CameraErrors limit =
+        EvaluateCameraPoses(InformationLimitPoses(truth.world_from_camera, kinematic, limit_options), truth.world_from_camera);
+    add(hand_eye ? "information limit (absolute)" : "limit without hand-eye unknown",
+        hand_eye ? "limit_absolute" : "limit_without_hand_eye", limit.rotation_deg, limit.translation_m);
+  }
   std::printf("%s", table.ToString().c_str());
   return report;
 }

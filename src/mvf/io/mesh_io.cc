@@ -15,6 +15,7 @@
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/image_io.h"
+#include "mvf/util/check.h"
 
 namespace mvf {
 
@@ -175,6 +176,7 @@ void WriteObj(const std::filesystem::path& path, const TriangleMesh& mesh) {
 }
 
 void WritePointCloudPly(const std::filesystem::path& path, const PointCloud& cloud) {
+  THROW_CHECK_MSG(!cloud.points.empty(), << path.string() << ": cannot write an empty point cloud");
   open3d::geometry::PointCloud target;
   target.points_.reserve(cloud.size());
   for (const Eigen::Vector3f& p : cloud.points) target.points_.push_back(p.cast<double>());

@@ -19,7 +19,8 @@ TriangleMesh ReadMesh(const std::filesystem::path& path);
 // `<stem>.png` beside it, plus `<stem>.mtl`. Each file is written atomically.
 void WriteObj(const std::filesystem::path& path, const TriangleMesh& mesh);
 
-// Binary little-endian PLY with colours and normals when present; written atomically.
+// Binary little-endian PLY with colours and normals when present; written atomically. Requires a
+// non-empty cloud (Open3D writes none for zero points).
 void WritePointCloudPly(const std::filesystem::path& path, const PointCloud& cloud);
 // Binary or ASCII PLY point cloud (the vertices of any PLY). Throws naming the file on failure.
 PointCloud ReadPointCloudPly(const std::filesystem::path& path);

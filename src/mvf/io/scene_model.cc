@@ -34,6 +34,11 @@ SceneModel ReadSceneModel(const std::filesystem::path& file) {
     frame.image = fields.String(fields.Member(frames[i], at, "image"), Field(at, "image"));
     frame.world_from_camera =
         fields.Rigid(fields.Member(frames[i], at, "world_from_camera"), Field(at, "world_from_camera"));
+    if (const nlohmann::json* range = fields.OptionalMember(frames[i], at, "depth_range")) {
+      const std::string range_at = Field(at, "depth_range");
+      fields.Array(*range, range_at, 2);
+      frame.depth_range = std::pair(fields.Number((*range)[0], Field(range_at, 0)), fields.Number((*range)[1], Field(range_at, 1)));
+    }
     model.frames.push_back(std::move(frame));
   }
   if (const nlohmann::json* cloud = fields.OptionalMember(root, "", "point_cloud")) {
@@ -68,6 +73,18 @@ SceneModel ReadSceneModel(const std::filesystem::path& file) {
       model.objects.push_back(std::move(object));
     }
   }
+  if (const nlohmann::json* sparse = fields.OptionalMember(root, "", "sparse_points")) {
+    model.sparse_points = fields.String(*sparse, "sparse_points");
+  }
+  if (const nlohmann::json* hand_eye = fields.OptionalMember(root, "", "hand_eye")) {
+    model.kinematic_camera_from_camera =
+        fields.Rigid(fields.Member(*hand_eye, "hand_eye", "kinematic_camera_from_camera"),
+                     "hand_eye.kinematic_camera_from_camera");
+  }
+  if (const nlohmann::json* stages = fields.OptionalMember(root, "", "stages")) {
+    fields.Array(*stages, "stages");
+    for (std::size_t k = 0; k < stages->size(); ++k) model.stages.push_back(fields.String((*stages)[k], Field("stages", k)));
+  }
   if (const nlohmann::json* levels = fields.OptionalMember(root, "", "levels")) {
     fields.Array(*levels, "levels");
     for (std::size_t k = 0; k < levels->size(); ++k) {
@@ -88,8 +105,9 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
   root["format"] = kSceneModelFormat;
   root["frames"] = nlohmann::json::array();
   for (const SceneFrame& frame : model.frames) {
-    root["frames"].push_back(
-        {{"image", frame.image}, {"world_from_camera", RigidToJson(frame.world_from_camera)}});
+    nlohmann::json json = {{"image", frame.image}, {"world_from_camera", RigidToJson(frame.world_from_camera)}};
+    if (frame.depth_range) json["depth_range"] = {frame.depth_range->first, frame.depth_range->second};
+    root["frames"].push_back(std::move(json));
   }
   if (!model.point_cloud.empty()) root["point_cloud"] = model.point_cloud;
   if (model.table_plane) {
@@ -110,7 +128,12 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
                                {"score", object.score},
                                {"views", object.views}});
   }
+  if (!model.sparse_points.empty()) root["sparse_points"] = model.sparse_points;
+  if (model.kinematic_camera_from_camera) {
+    root["hand_eye"] = {{"kinematic_camera_from_camera", RigidToJson(*model.kinematic_camera_from_camera)}};
+  }
   root["levels"] = model.levels;
+  root["stages"] = model.stages;
   root["timings_s"] = model.timings_s;
   WriteJsonAtomically(file, root);
 }

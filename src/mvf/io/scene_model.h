@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,6 +21,9 @@ inline constexpr const char* kSceneModelFormat = "mvfusion-scene/1";
 struct SceneFrame {
   std::string image;
   Rigid3d world_from_camera;  // refined (or kinematic when no level refined it)
+  // (min, max) z-depth of the scene in this view, metres, from the sparse points; nullopt if
+  // unknown.
+  std::optional<std::pair<double, double>> depth_range;
 };
 
 struct ScenePrimitive {
@@ -41,7 +45,12 @@ struct SceneModel {
   std::optional<Eigen::Vector4d> table_plane;  // (n, d): n.x + d = 0, unit n pointing up
   std::vector<ScenePrimitive> primitives;
   std::vector<SceneObject> objects;
-  std::vector<int> levels;  // the levels that produced this model
+  std::string sparse_points;  // relative path of the triangulated sparse points (PLY); empty if none
+  // The estimated hand-eye offset: refined world_from_camera = kinematic world_from_camera *
+  // per-frame correction * kinematic_camera_from_camera. nullopt when not estimated.
+  std::optional<Rigid3d> kinematic_camera_from_camera;
+  std::vector<int> levels;  // the levels that produced this model (all of their stages ran)
+  std::vector<std::string> stages;  // the stages that ran, e.g. "pose_refinement"
   std::map<std::string, double> timings_s;  // wall seconds per stage
 };
 

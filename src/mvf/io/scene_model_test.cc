@@ -14,7 +14,7 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   SceneModel model;
   for (int i = 0; i < 3; ++i) {
     model.frames.push_back({"images/" + std::to_string(i) + ".png",
-                            Rigid3d::FromRotationVector(rng.NormalVector3(1), rng.NormalVector3(1))});
+                            Rigid3d::FromRotationVector(rng.NormalVector3(1), rng.NormalVector3(1)), std::nullopt});
   }
   model.point_cloud = "point_cloud.ply";
   model.table_plane = Eigen::Vector4d(0, 0, 1, -0.75);
@@ -22,6 +22,10 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   model.primitives.push_back({Primitive::Cuboid({}, {0.1, 0.2, 0.3}), 0.8, 5});
   model.objects.push_back({"Ketchup", model.frames[1].world_from_camera, 0.7, 9});
   model.levels = {1, 3};
+  model.stages = {"pose_refinement"};
+  model.sparse_points = "sparse_points.ply";
+  model.kinematic_camera_from_camera = Rigid3d({1, 0, 0, 0}, {0.001, 0.002, 0.003});
+  model.frames[1].depth_range = std::pair(0.3, 0.9);
   model.timings_s["level1"] = 1.5;
   testing::ScopedTempDir dir;
   WriteSceneModel(model, dir.path() / "scene_model.json");
@@ -38,6 +42,11 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   ASSERT_EQ(read.objects.size(), 1u);
   EXPECT_EQ(read.objects[0].name, "Ketchup");
   EXPECT_EQ(read.levels, model.levels);
+  EXPECT_EQ(read.stages, model.stages);
+  EXPECT_EQ(read.sparse_points, "sparse_points.ply");
+  EXPECT_EQ(read.kinematic_camera_from_camera->translation, Eigen::Vector3d(0.001, 0.002, 0.003));
+  EXPECT_FALSE(read.frames[0].depth_range);
+  EXPECT_EQ(read.frames[1].depth_range->second, 0.9);
   EXPECT_EQ(read.timings_s.at("level1"), 1.5);
 }
 

@@ -10,6 +10,7 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/colmap_text.h"
+#include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/util/check.h"
@@ -17,37 +18,54 @@
 
 namespace mvf {
 
+// Option (de)serialisation; the macros need the types' namespace.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FeatureOptions, max_features, contrast_threshold)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PairSelectionOptions, max_partners, max_view_angle_deg, min_baseline_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MatchingOptions, max_ratio, epipolar_band_px, ransac_threshold_px,
+                                                min_inliers)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TriangulationOptions, min_angle_deg, max_reprojection_px)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, prior_rotation_sigma_deg,
+                                                prior_translation_sigma_m, estimate_hand_eye, loss_scale_px,
+                                                max_iterations, num_threads)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseRefinementOptions, features, pairs, matching, triangulation,
+                                                bundle_adjustment, max_final_reprojection_px)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refinement)
+
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
   std::sort(sorted.begin(), sorted.end());
   const bool ok = std::all_of(levels.begin(), levels.end(), [](int l) { return l >= 1 && l <= 3; }) &&
                   std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
-  if (!ok && why) *why = "levels must be distinct values among 1, 2, 3";
-  return ok;
+  if (!ok) {
+    if (why) *why = "levels must be distinct values among 1, 2, 3";
+    return false;
+  }
+  std::string sub;
+  if (!pose_refinement.Check(&sub)) {
+    if (why) *why = "pose_refinement." + sub;
+    return false;
+  }
+  return true;
 }
 
-nlohmann::json PipelineOptionsToJson(const PipelineOptions& options) {
-  return {{"levels", options.levels}};
-}
+nlohmann::json PipelineOptionsToJson(const PipelineOptions& options) { return options; }
 
 PipelineOptions PipelineOptionsFromJson(const nlohmann::json& json, const std::string& context) {
   RejectUnknownKeys(json, PipelineOptionsToJson(PipelineOptions()), context);
-  PipelineOptions options;
   try {
-    if (json.contains("levels")) options.levels = json.at("levels").get<std::vector<int>>();
+    return json.get<PipelineOptions>();
   } catch (const nlohmann::json::exception& error) {
     throw std::runtime_error(context + ": " + error.what());
   }
-  return options;
 }
 
 std::string PipelineResult::BriefReport() const {
   std::ostringstream text;
   text << num_frames << " frames, " << num_known_objects << " known objects";
+  if (pose_refinement) text << "; pose refinement: " << pose_refinement->BriefReport();
   if (!levels_not_available.empty()) {
-    text << "; levels not in this build yet:";
+    text << "; levels not (completely) in this build yet:";
     for (int level : levels_not_available) text << " " << level;
-    text << " (poses are the kinematic ones)";
   }
   return text.str();
 }
@@ -81,17 +99,47 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   result.model.timings_s["validate"] = timer.ElapsedSeconds();
   if (progress) progress("validate", 1, 1);
 
+  for (const CaptureFrame& frame : capture.frames) {
+    result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt});
+  }
+  const bool level1 = std::find(options.levels.begin(), options.levels.end(), 1) != options.levels.end();
+  if (level1) {
+    timer.Restart();
+    std::vector<cv::Mat> images(capture.frames.size());
+    tbb::parallel_for(std::size_t{0}, images.size(), [&](std::size_t i) { images[i] = ReadColorImage(capture.ImagePath(i)); });
+    std::vector<Camera> cameras;
+    std::vector<Rigid3d> kinematic;
+    for (const CaptureFrame& frame : capture.frames) {
+      cameras.push_back(frame.camera);
+      kinematic.push_back(frame.world_from_camera);
+    }
+    result.pose_refinement = RefinePoses(images, cameras, kinematic, options.pose_refinement, progress);
+    const PoseRefinementResult& refined = *result.pose_refinement;
+    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+      result.model.frames[i].world_from_camera = refined.world_from_camera[i];
+      if (refined.depth_ranges[i].second > 0) result.model.frames[i].depth_range = refined.depth_ranges[i];
+    }
+    result.model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
+    if (!refined.sparse_points.points.empty()) {
+      WritePointCloudPly(out / "sparse_points.ply", refined.sparse_points);
+      result.model.sparse_points = "sparse_points.ply";
+    }
+    result.model.stages.push_back("pose_refinement");
+    result.model.timings_s["pose_refinement"] = timer.ElapsedSeconds();
+  }
+  // Level 1's dense stereo and fusion, and Levels 2 and 3, are not part of this build yet.
   result.levels_not_available = options.levels;
   std::sort(result.levels_not_available.begin(), result.levels_not_available.end());
   for (int level : result.levels_not_available) {
-    spdlog::warn("run: level {} is not part of this build yet", level);
+    spdlog::warn("run: level {} is not (completely) part of this build yet", level);
   }
 
   timer.Restart();
-  for (const CaptureFrame& frame : capture.frames) {
-    result.model.frames.push_back({frame.image, frame.world_from_camera});
+  std::vector<CaptureFrame> refined_frames = capture.frames;
+  for (std::size_t i = 0; i < refined_frames.size(); ++i) {
+    refined_frames[i].world_from_camera = result.model.frames[i].world_from_camera;
   }
-  WriteColmapText(ColmapModelFromFrames(capture.frames), out / "colmap");
+  WriteColmapText(ColmapModelFromFrames(refined_frames), out / "colmap");
   WriteJsonAtomically(out / "options.json", PipelineOptionsToJson(options));
   result.model.timings_s["write"] = timer.ElapsedSeconds();
   WriteSceneModel(result.model, out / "scene_model.json");

@@ -1,24 +1,28 @@
 // `mvfusion run`: the pipeline from a capture folder to a scene model.
 //
-// Today it validates the capture (JSON, every image, every known-object mesh) and writes the
-// scene model with the kinematic poses, the COLMAP text export of the cameras and the options
-// used. Levels 1-3 (refined poses and dense cloud, primitives, known-object poses) plug in here
-// as they land; `levels` in the scene model lists the levels that actually produced it.
+// It validates the capture (JSON, every image, every known-object mesh), runs the stages of the
+// requested levels that this build has, and writes the scene model, the COLMAP text export of
+// the cameras and the options used. Built so far: Level 1's pose refinement (stage
+// "pose_refinement"). `stages` in the scene model lists the stages that ran, `levels` the levels
+// all of whose stages ran.
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "mvf/io/scene_model.h"
+#include "mvf/recon/pose_refinement.h"
 #include "mvf/util/progress.h"
 
 namespace mvf {
 
 struct PipelineOptions {
   std::vector<int> levels = {1, 2, 3};  // levels requested, each in {1, 2, 3}, no repeats
+  PoseRefinementOptions pose_refinement;  // Level 1
   bool Check(std::string* why) const;
 };
 
@@ -30,7 +34,8 @@ struct PipelineResult {
   SceneModel model;
   std::size_t num_frames = 0;
   std::size_t num_known_objects = 0;
-  std::vector<int> levels_not_available;  // requested but not part of this build yet
+  std::vector<int> levels_not_available;  // requested but not (completely) part of this build yet
+  std::optional<PoseRefinementResult> pose_refinement;
   std::string BriefReport() const;
 };
 

@@ -29,13 +29,16 @@ class PipelineTest : public ::testing::Test {
   testing::ScopedTempDir dir_;
 };
 
-TEST_F(PipelineTest, WritesKinematicPosesAndColmapExport) {
-  const PipelineResult result = RunPipeline(capture(), out(), PipelineOptions());
+TEST_F(PipelineTest, WithoutLevelOneWritesKinematicPosesAndColmapExport) {
+  PipelineOptions options;
+  options.levels = {2, 3};
+  const PipelineResult result = RunPipeline(capture(), out(), options);
   EXPECT_EQ(result.num_frames, 3u);
   const SceneModel model = ReadSceneModel(out() / "scene_model.json");
   const Capture input = ReadCapture(capture());
   ASSERT_EQ(model.frames.size(), 3u);
   EXPECT_TRUE(model.levels.empty());
+  EXPECT_TRUE(model.stages.empty());
   EXPECT_EQ(model.frames[2].image, input.frames[2].image);
   EXPECT_THAT(model.frames[2].world_from_camera.ToMatrix(),
               testing::MatrixNear(input.frames[2].world_from_camera.ToMatrix(), 1e-12));

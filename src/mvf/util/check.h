@@ -42,8 +42,11 @@ class CheckMessage {
     }                                                                                      \
   } while (false)
 
-// CHECK(x); or CHECK_MSG(x, << "detail " << value);
+// CHECK(x); or CHECK_MSG(x, << "detail " << value). Where glog is included first (through
+// Ceres) its CHECK, which also aborts, is kept.
+#ifndef CHECK
 #define CHECK(condition) MVF_INTERNAL_CHECK_IMPL(CheckFailed, condition, )
+#endif
 #define CHECK_MSG(condition, stream) MVF_INTERNAL_CHECK_IMPL(CheckFailed, condition, stream)
 #define THROW_CHECK(condition) MVF_INTERNAL_CHECK_IMPL(ThrowCheckFailed, condition, )
 #define THROW_CHECK_MSG(condition, stream) \

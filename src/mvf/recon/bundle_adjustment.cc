@@ -1,0 +1,163 @@
+#include "mvf/recon/bundle_adjustment.h"
+
+#include <array>
+#include <cmath>
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+#include <tbb/task_arena.h>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+namespace {
+
+// x -> R^T (x - t) for a transform stored as [angle-axis (3), translation (3)].
+template <typename T>
+void ApplyInverse(const T* transform, const T* x, T* out) {
+  const T shifted[3] = {x[0] - transform[3], x[1] - transform[4], x[2] - transform[5]};
+  const T inverse_rotation[3] = {-transform[0], -transform[1], -transform[2]};
+  ceres::AngleAxisRotatePoint(inverse_rotation, shifted, out);
+}
+
+struct ReprojectionCost {
+  ReprojectionCost(const Eigen::Vector2d& observed, const Camera& camera, const Rigid3d& kinematic)
+      : observed(observed), camera(camera), kinematic_camera_from_world(kinematic.Inverse()) {}
+
+  template <typename T>
+  bool operator()(const T* delta, const T* hand_eye, const T* point, T* residual) const {
+    // p_camera = hand_eye^-1 delta^-1 kinematic^-1 X.
+    const Eigen::Matrix<T, 3, 1> x(point[0], point[1], point[2]);
+    const Eigen::Matrix<T, 3, 1> p_kinematic =
+        kinematic_camera_from_world.RotationMatrix().cast<T>() * x + kinematic_camera_from_world.translation.cast<T>();
+    T p_corrected[3], p[3];
+    ApplyInverse(delta, p_kinematic.data(), p_corrected);
+    ApplyInverse(hand_eye, p_corrected, p);
+    if (p[2] <= T(1e-6)) return false;
+    T u = p[0] / p[2], v = p[1] / p[2];
+    if (camera.HasDistortion()) {
+      const auto& [k1, k2, p1, p2, k3] = camera.distortion;
+      const T r2 = u * u + v * v;
+      const T radial = T(1) + r2 * (T(k1) + r2 * (T(k2) + r2 * T(k3)));
+      const T ud = u * radial + T(2 * p1) * u * v + T(p2) * (r2 + T(2) * u * u);
+      const T vd = v * radial + T(p1) * (r2 + T(2) * v * v) + T(2 * p2) * u * v;
+      u = ud;
+      v = vd;
+    }
+    residual[0] = T(camera.fx) * u + T(camera.cx) - T(observed.x());
+    residual[1] = T(camera.fy) * v + T(camera.cy) - T(observed.y());
+    return true;
+  }
+
+  Eigen::Vector2d observed;
+  const Camera& camera;
+  Rigid3d kinematic_camera_from_world;
+};
+
+struct PriorCost {
+  PriorCost(double rotation_sigma, double translation_sigma)
+      : rotation_weight(1 / rotation_sigma), translation_weight(1 / translation_sigma) {}
+  template <typename T>
+  bool operator()(const T* delta, T* residual) const {
+    for (int k = 0; k < 3; ++k) {
+      residual[k] = T(rotation_weight) * delta[k];
+      residual[k + 3] = T(translation_weight) * delta[k + 3];
+    }
+    return true;
+  }
+  double rotation_weight, translation_weight;
+};
+
+std::array<double, 6> ToParameters(const Rigid3d& transform) {
+  const Eigen::AngleAxisd axis_angle(transform.rotation);
+  const Eigen::Vector3d r = axis_angle.angle() * axis_angle.axis();
+  return {r.x(), r.y(), r.z(), transform.translation.x(), transform.translation.y(), transform.translation.z()};
+}
+
+Rigid3d FromParameters(const std::array<double, 6>& p) {
+  return Rigid3d::FromRotationVector(Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Vector3d(p[3], p[4], p[5]));
+}
+
+}  // namespace
+
+bool BundleAdjustmentOptions::Check(std::string* why) const {
+  const bool ok = prior_rotation_sigma_deg > 0 && prior_translation_sigma_m > 0 && loss_scale_px > 0 &&
+                  max_iterations >= 1 && num_threads >= 0;
+  if (!ok && why) *why = "prior sigmas and loss_scale_px must be positive, max_iterations >= 1, num_threads >= 0";
+  return ok;
+}
+
+BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, const BundleAdjustmentOptions& options,
+                                           const Rigid3d& initial_hand_eye) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  const std::size_t num_frames = problem.kinematic_world_from_camera.size();
+  THROW_CHECK(problem.cameras.size() == num_frames && problem.keypoints.size() == num_frames);
+  THROW_CHECK(problem.points.size() == problem.tracks.size());
+  std::vector<std::array<double, 6>> deltas(num_frames, std::array<double, 6>{});
+  std::array<double, 6> hand_eye = ToParameters(initial_hand_eye);
+
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem ceres_problem(problem_options);
+  // One loss shared by all residuals; the problem deletes it once.
+  ceres::LossFunction* loss = new ceres::HuberLoss(options.loss_scale_px);
+  std::vector<ceres::ResidualBlockId> reprojection_blocks;
+  std::vector<bool> used_frame(num_frames, false);
+  for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
+    for (const Observation& o : problem.tracks[t].observations) {
+      auto* cost = new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 6, 6, 3>(
+          new ReprojectionCost(problem.keypoints[o.frame][o.keypoint], *problem.cameras[o.frame],
+                               problem.kinematic_world_from_camera[o.frame]));
+      reprojection_blocks.push_back(
+          ceres_problem.AddResidualBlock(cost, loss, deltas[o.frame].data(), hand_eye.data(), problem.points[t].data()));
+      used_frame[o.frame] = true;
+    }
+  }
+  const double rotation_sigma = options.prior_rotation_sigma_deg * M_PI / 180;
+  for (std::size_t i = 0; i < num_frames; ++i) {
+    ceres_problem.AddParameterBlock(deltas[i].data(), 6);
+    ceres_problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 6, 6>(
+                                       new PriorCost(rotation_sigma, options.prior_translation_sigma_m)),
+                                   nullptr, deltas[i].data());
+  }
+  ceres_problem.AddParameterBlock(hand_eye.data(), 6);
+  if (!options.estimate_hand_eye || reprojection_blocks.empty()) ceres_problem.SetParameterBlockConstant(hand_eye.data());
+
+  auto rms = [&]() {
+    if (reprojection_blocks.empty()) return 0.0;
+    ceres::Problem::EvaluateOptions evaluate;
+    evaluate.residual_blocks = reprojection_blocks;
+    evaluate.apply_loss_function = false;
+    std::vector<double> residuals;
+    ceres_problem.Evaluate(evaluate, nullptr, &residuals, nullptr, nullptr);
+    double sum = 0;
+    for (double r : residuals) sum += r * r;
+    return std::sqrt(sum / (residuals.size() / 2));
+  };
+  BundleAdjustmentResult result;
+  result.initial_rms_px = rms();
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::SPARSE_SCHUR;
+  solver.max_num_iterations = options.max_iterations;
+  solver.num_threads = options.num_threads > 0 ? options.num_threads : tbb::this_task_arena::max_concurrency();
+  solver.logging_type = ceres::SILENT;
+  solver.function_tolerance = 1e-8;
+  solver.parameter_tolerance = 1e-10;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &ceres_problem, &summary);
+  result.final_rms_px = rms();
+  result.iterations = static_cast<int>(summary.iterations.size());
+  result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.kinematic_camera_from_camera = FromParameters(hand_eye);
+  for (std::size_t i = 0; i < num_frames; ++i) {
+    result.deltas.push_back(FromParameters(deltas[i]));
+    result.world_from_camera.push_back(problem.kinematic_world_from_camera[i] * result.deltas.back() *
+                                       result.kinematic_camera_from_camera);
+  }
+  return result;
+}
+
+}  // namespace mvf

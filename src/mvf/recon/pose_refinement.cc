@@ -1,0 +1,174 @@
+#include "mvf/recon/pose_refinement.h"
+
+#include <algorithm>
+#include <mutex>
+#include <sstream>
+
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+
+#include "mvf/util/check.h"
+#include "mvf/util/timer.h"
+
+namespace mvf {
+
+namespace {
+
+// Triangulates every track with the given poses; returns the kept tracks and their points.
+void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFeatures>& features,
+                    const std::vector<const Camera*>& cameras, const std::vector<Rigid3d>& poses,
+                    const TriangulationOptions& options, std::vector<Track>* kept, std::vector<Eigen::Vector3d>* points) {
+  std::vector<std::optional<Eigen::Vector3d>> triangulated(tracks.size());
+  tbb::parallel_for(std::size_t{0}, tracks.size(), [&](std::size_t t) {
+    std::vector<Eigen::Vector2d> pixels;
+    std::vector<const Camera*> track_cameras;
+    std::vector<Rigid3d> track_poses;
+    for (const Observation& o : tracks[t].observations) {
+      pixels.push_back(features[o.frame].keypoints[o.keypoint]);
+      track_cameras.push_back(cameras[o.frame]);
+      track_poses.push_back(poses[o.frame]);
+    }
+    triangulated[t] = TriangulateTrack(pixels, track_cameras, track_poses, options);
+  });
+  kept->clear();
+  points->clear();
+  for (std::size_t t = 0; t < tracks.size(); ++t) {
+    if (!triangulated[t]) continue;
+    kept->push_back(tracks[t]);
+    points->push_back(*triangulated[t]);
+  }
+}
+
+}  // namespace
+
+bool PoseRefinementOptions::Check(std::string* why) const {
+  std::string sub;
+  auto fail = [&](const std::string& prefix) {
+    if (why) *why = prefix + ": " + sub;
+    return false;
+  };
+  if (!features.Check(&sub)) return fail("features");
+  if (!pairs.Check(&sub)) return fail("pairs");
+  if (!matching.Check(&sub)) return fail("matching");
+  if (!triangulation.Check(&sub)) return fail("triangulation");
+  if (!bundle_adjustment.Check(&sub)) return fail("bundle_adjustment");
+  if (!(max_final_reprojection_px > 0)) {
+    sub = "must be positive";
+    return fail("max_final_reprojection_px");
+  }
+  return true;
+}
+
+std::string PoseRefinementResult::BriefReport() const {
+  std::ostringstream text;
+  text.precision(3);
+  text << num_matched_pairs << "/" << num_pairs << " pairs matched, " << num_tracks << " tracks, " << num_observations
+       << " observations, reprojection RMS " << initial_rms_px << " -> " << final_rms_px << " px; features "
+       << features_s << " s, matching " << matching_s << " s, adjustment " << adjustment_s << " s";
+  return text.str();
+}
+
+PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
+                                 const std::vector<Rigid3d>& kinematic, const PoseRefinementOptions& options,
+                                 const ProgressCallback& progress) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK(images.size() == cameras.size() && images.size() == kinematic.size() && !images.empty());
+  const std::size_t n = images.size();
+  PoseRefinementResult result;
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  auto report = [&](const char* stage, std::size_t total) {
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++done;
+    if (progress) progress(stage, done, total);
+  };
+
+  Timer timer;
+  std::vector<FrameFeatures> features(n);
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+    features[i] = ExtractFeatures(images[i], options.features);
+    report("features", n);
+  });
+  result.features_s = timer.ElapsedSeconds();
+
+  timer.Restart();
+  const std::vector<std::pair<int, int>> pairs = SelectImagePairs(kinematic, cameras, options.pairs);
+  std::vector<PairMatches> matches(pairs.size());
+  done = 0;
+  tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t p) {
+    const auto [a, b] = pairs[p];
+    matches[p] = {a, b, MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b],
+                                    options.matching)};
+    report("matching", pairs.size());
+  });
+  result.num_pairs = static_cast<int>(pairs.size());
+  result.num_matched_pairs = static_cast<int>(std::count_if(matches.begin(), matches.end(),
+                                                            [](const PairMatches& m) { return !m.matches.empty(); }));
+  std::vector<int> keypoint_counts;
+  for (const FrameFeatures& f : features) keypoint_counts.push_back(static_cast<int>(f.keypoints.size()));
+  const std::vector<Track> all_tracks = BuildTracks(matches, keypoint_counts);
+  result.matching_s = timer.ElapsedSeconds();
+
+  timer.Restart();
+  std::vector<const Camera*> camera_pointers;
+  for (const Camera& camera : cameras) camera_pointers.push_back(&camera);
+  BundleAdjustmentProblem problem;
+  problem.kinematic_world_from_camera = kinematic;
+  problem.cameras = camera_pointers;
+  for (const FrameFeatures& f : features) problem.keypoints.push_back(f.keypoints);
+  TriangulateAll(all_tracks, features, camera_pointers, kinematic, options.triangulation, &problem.tracks, &problem.points);
+  if (progress) progress("adjustment", 0, 2);
+  BundleAdjustmentResult first = RunBundleAdjustment(problem, options.bundle_adjustment);
+  result.initial_rms_px = first.initial_rms_px;
+
+  // Second round: retriangulate all tracks from the refined poses, drop observations that
+  // still reproject badly, and adjust again from the first round's hand-eye estimate.
+  TriangulationOptions strict = options.triangulation;
+  strict.max_reprojection_px = options.max_final_reprojection_px;
+  std::vector<Track> kept;
+  std::vector<Eigen::Vector3d> points;
+  TriangulateAll(all_tracks, features, camera_pointers, first.world_from_camera, strict, &kept, &points);
+  problem.tracks = std::move(kept);
+  problem.points = std::move(points);
+  if (progress) progress("adjustment", 1, 2);
+  const BundleAdjustmentResult second = RunBundleAdjustment(problem, options.bundle_adjustment,
+                                                            first.kinematic_camera_from_camera);
+  if (progress) progress("adjustment", 2, 2);
+  result.adjustment_s = timer.ElapsedSeconds();
+  result.final_rms_px = second.final_rms_px;
+  result.world_from_camera = second.world_from_camera;
+  result.kinematic_camera_from_camera = second.kinematic_camera_from_camera;
+  result.num_tracks = static_cast<int>(problem.tracks.size());
+
+  // Sparse cloud and per-frame depth ranges (colmap2mvsnet: mean of the nearest 3% and of the
+  // farthest 10% of the frame's point depths).
+  std::vector<std::vector<double>> depths(n);
+  for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
+    Eigen::Vector3f color = Eigen::Vector3f::Zero();
+    for (const Observation& o : problem.tracks[t].observations) {
+      color += features[o.frame].colors[o.keypoint];
+      depths[o.frame].push_back((result.world_from_camera[o.frame].Inverse() * problem.points[t]).z());
+      ++result.num_observations;
+    }
+    result.sparse_points.points.push_back(problem.points[t].cast<float>());
+    result.sparse_points.colors.push_back(color / static_cast<float>(problem.tracks[t].observations.size()));
+  }
+  for (std::vector<double>& d : depths) {
+    if (d.empty()) {
+      result.depth_ranges.emplace_back(0.0, 0.0);
+      continue;
+    }
+    std::sort(d.begin(), d.end());
+    const std::size_t near_count = std::max<std::size_t>(1, d.size() * 3 / 100);
+    const std::size_t far_count = std::max<std::size_t>(1, d.size() / 10);
+    double near = 0, far = 0;
+    for (std::size_t k = 0; k < near_count; ++k) near += d[k];
+    for (std::size_t k = 0; k < far_count; ++k) far += d[d.size() - 1 - k];
+    result.depth_ranges.emplace_back(near / near_count, far / far_count);
+  }
+  if (result.num_tracks == 0) spdlog::warn("pose refinement: no tracks; poses stay kinematic");
+  return result;
+}
+
+}  // namespace mvf

@@ -1,0 +1,51 @@
+// Level 1, part 1: refines the kinematic camera poses by structure from motion anchored on them
+// (features, pairs from the kinematic poses, guided matching, tracks, triangulation, two rounds
+// of bundle adjustment with kinematic priors and a shared hand-eye offset).
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "mvf/geometry/camera.h"
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/recon/bundle_adjustment.h"
+#include "mvf/recon/features.h"
+#include "mvf/recon/matching.h"
+#include "mvf/recon/tracks.h"
+#include "mvf/util/progress.h"
+
+namespace mvf {
+
+struct PoseRefinementOptions {
+  FeatureOptions features;
+  PairSelectionOptions pairs;
+  MatchingOptions matching;
+  TriangulationOptions triangulation;
+  BundleAdjustmentOptions bundle_adjustment;
+  // After the first adjustment, observations that reproject farther than this are dropped
+  // before the second, pixels, > 0.
+  double max_final_reprojection_px = 2.0;
+  bool Check(std::string* why) const;
+};
+
+struct PoseRefinementResult {
+  std::vector<Rigid3d> world_from_camera;     // refined, robot world frame
+  Rigid3d kinematic_camera_from_camera;       // estimated hand-eye offset (identity if not estimated)
+  PointCloud sparse_points;                   // triangulated tracks, coloured
+  std::vector<std::pair<double, double>> depth_ranges;  // per frame (min, max) z of its points; (0, 0) if none
+  int num_pairs = 0, num_matched_pairs = 0, num_tracks = 0, num_observations = 0;
+  double initial_rms_px = 0, final_rms_px = 0;
+  double features_s = 0, matching_s = 0, adjustment_s = 0;
+  std::string BriefReport() const;
+};
+
+// `images` (CV_8UC3) with their cameras and kinematic poses, in capture order.
+PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
+                                 const std::vector<Rigid3d>& kinematic_world_from_camera,
+                                 const PoseRefinementOptions& options, const ProgressCallback& progress = {});
+
+}  // namespace mvf

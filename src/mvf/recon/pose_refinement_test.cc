@@ -1,0 +1,94 @@
+#include "mvf/recon/pose_refinement.h"
+
+#include <gtest/gtest.h>
+
+#include "mvf/eval/camera_errors.h"
+#include "mvf/eval/information_limit.h"
+#include "mvf/io/capture.h"
+#include "mvf/io/groundtruth.h"
+#include "mvf/io/image_io.h"
+#include "mvf/synth/synthesize.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+struct Scene {
+  std::vector<cv::Mat> images;
+  std::vector<Camera> cameras;
+  std::vector<Rigid3d> kinematic, truth;
+};
+
+Scene MakeScene(const testing::ScopedTempDir& dir, int frames) {
+  SynthOptions options;
+  options.num_frames = frames;
+  options.supersampling = 1;
+  options.surface_spacing = 0.01;
+  Synthesize(options, dir.path() / "capture", false);
+  const Capture capture = ReadCapture(dir.path() / "capture");
+  const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", capture.frames.size());
+  Scene scene;
+  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+    scene.images.push_back(ReadColorImage(capture.ImagePath(i)));
+    scene.cameras.push_back(capture.frames[i].camera);
+    scene.kinematic.push_back(capture.frames[i].world_from_camera);
+  }
+  scene.truth = truth.world_from_camera;
+  return scene;
+}
+
+TEST(RefinePoses, RecoversPosesFromNoisyKinematicPriorsNearTheInformationLimit) {
+  testing::ScopedTempDir dir;
+  const Scene scene = MakeScene(dir, 24);
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, PoseRefinementOptions());
+  EXPECT_GT(result.num_tracks, 1000);
+  EXPECT_LT(result.final_rms_px, 0.6);
+  const CameraErrors before = EvaluateCameraPoses(scene.kinematic, scene.truth);
+  const CameraErrors after = EvaluateCameraPoses(result.world_from_camera, scene.truth);
+  // The reconstruction's own shape: far below the kinematic noise.
+  EXPECT_LT(ComputeErrorStats(after.aligned_rotation_deg).median, 0.06);
+  EXPECT_LT(ComputeErrorStats(after.aligned_translation_m).median, 0.001);
+  // In the world frame: much better than the input, and near the information limit (the true
+  // relative geometry placed by the priors alone, with the hand-eye unknown).
+  const CameraErrors limit =
+      EvaluateCameraPoses(InformationLimitPoses(scene.truth, scene.kinematic, InformationLimitOptions()), scene.truth);
+  const double median_rotation = ComputeErrorStats(after.rotation_deg).median;
+  const double median_translation = ComputeErrorStats(after.translation_m).median;
+  EXPECT_LT(median_rotation, 0.6 * ComputeErrorStats(before.rotation_deg).median);
+  // 1.5x here: 24 frames make the per-scene noise of both numbers large (the benchmark's 60
+  // frames are held to 1.25x).
+  EXPECT_LT(median_rotation, 1.5 * ComputeErrorStats(limit.rotation_deg).median);
+  EXPECT_LT(median_translation, 1.5 * ComputeErrorStats(limit.translation_m).median);
+  for (const auto& [near, far] : result.depth_ranges) {
+    EXPECT_GT(near, 0.2);
+    EXPECT_LT(far, 6.0);  // the room walls are in view
+    EXPECT_LT(near, far);
+  }
+}
+
+TEST(SelectImagePairs, LinearInFramesAndOnlyOverlappingViews) {
+  std::vector<Rigid3d> poses;
+  std::vector<Camera> cameras;
+  Camera camera;
+  camera.width = 640;
+  camera.height = 480;
+  camera.fx = camera.fy = 610;
+  camera.cx = 319.5;
+  camera.cy = 239.5;
+  for (int i = 0; i < 100; ++i) {
+    const double azimuth = 2 * M_PI * i / 100;
+    poses.push_back(LookAt({0.5 * std::cos(azimuth), 0.5 * std::sin(azimuth), 0.4}, {0, 0, 0}, Eigen::Vector3d::UnitZ()));
+    cameras.push_back(camera);
+  }
+  PairSelectionOptions options;
+  const std::vector<std::pair<int, int>> pairs = SelectImagePairs(poses, cameras, options);
+  EXPECT_LE(pairs.size(), 100u * options.max_partners);
+  EXPECT_GE(pairs.size(), 100u * options.max_partners / 2);
+  for (const auto& [i, j] : pairs) {
+    const double angle = RotationDistanceDeg(poses[i], poses[j]);
+    EXPECT_LT(angle, options.max_view_angle_deg + 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace mvf

@@ -1,0 +1,99 @@
+#include "mvf/recon/tracks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+#include <Eigen/LU>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+namespace {
+
+int Find(std::vector<int>& parent, int x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+}  // namespace
+
+std::vector<Track> BuildTracks(const std::vector<PairMatches>& pairs, const std::vector<int>& keypoints_per_frame) {
+  std::vector<int> offset(keypoints_per_frame.size() + 1, 0);
+  for (std::size_t f = 0; f < keypoints_per_frame.size(); ++f) offset[f + 1] = offset[f] + keypoints_per_frame[f];
+  std::vector<int> parent(offset.back());
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const PairMatches& pair : pairs) {
+    for (const auto& [ka, kb] : pair.matches) {
+      const int a = Find(parent, offset[pair.frame_a] + ka), b = Find(parent, offset[pair.frame_b] + kb);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  std::unordered_map<int, std::vector<Observation>> components;
+  for (std::size_t f = 0; f < keypoints_per_frame.size(); ++f) {
+    for (int k = 0; k < keypoints_per_frame[f]; ++k) {
+      components[Find(parent, offset[f] + k)].push_back({static_cast<int>(f), k});
+    }
+  }
+  std::vector<Track> tracks;
+  for (auto& [root, observations] : components) {
+    if (observations.size() < 2) continue;
+    std::sort(observations.begin(), observations.end(),
+              [](const Observation& a, const Observation& b) { return a.frame < b.frame; });
+    bool consistent = true;
+    for (std::size_t k = 1; k < observations.size(); ++k) consistent &= observations[k].frame != observations[k - 1].frame;
+    if (consistent) tracks.push_back({std::move(observations)});
+  }
+  // Deterministic order regardless of hashing: by first observation.
+  std::sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) {
+    return std::pair(a.observations[0].frame, a.observations[0].keypoint) <
+           std::pair(b.observations[0].frame, b.observations[0].keypoint);
+  });
+  return tracks;
+}
+
+bool TriangulationOptions::Check(std::string* why) const {
+  const bool ok = min_angle_deg > 0 && min_angle_deg <= 45 && max_reprojection_px > 0;
+  if (!ok && why) *why = "min_angle_deg in (0, 45] and max_reprojection_px > 0";
+  return ok;
+}
+
+std::optional<Eigen::Vector3d> TriangulateTrack(const std::vector<Eigen::Vector2d>& pixels,
+                                                const std::vector<const Camera*>& cameras,
+                                                const std::vector<Rigid3d>& world_from_cameras,
+                                                const TriangulationOptions& options) {
+  THROW_CHECK(pixels.size() == cameras.size() && pixels.size() == world_from_cameras.size() && pixels.size() >= 2);
+  // Minimises the sum of squared distances to the rays: sum (I - d d^T) (X - c) = 0.
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> directions;
+  for (std::size_t k = 0; k < pixels.size(); ++k) {
+    const Eigen::Vector3d d = (world_from_cameras[k].rotation * cameras[k]->PixelToRay(pixels[k])).normalized();
+    const Eigen::Matrix3d projector = Eigen::Matrix3d::Identity() - d * d.transpose();
+    a += projector;
+    b += projector * world_from_cameras[k].translation;
+    directions.push_back(d);
+  }
+  double max_angle = 0;
+  for (std::size_t i = 0; i < directions.size(); ++i) {
+    for (std::size_t j = i + 1; j < directions.size(); ++j) {
+      max_angle = std::max(max_angle, std::acos(std::clamp(directions[i].dot(directions[j]), -1.0, 1.0)));
+    }
+  }
+  if (max_angle < options.min_angle_deg * M_PI / 180) return std::nullopt;
+  const Eigen::Vector3d point = a.fullPivLu().solve(b);
+  if (!point.allFinite()) return std::nullopt;
+  for (std::size_t k = 0; k < pixels.size(); ++k) {
+    const Eigen::Vector3d p = world_from_cameras[k].Inverse() * point;
+    if (p.z() <= 0) return std::nullopt;
+    if ((cameras[k]->Project(p) - pixels[k]).norm() > options.max_reprojection_px) return std::nullopt;
+  }
+  return point;
+}
+
+}  // namespace mvf
