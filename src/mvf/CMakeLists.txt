@@ -46,6 +46,7 @@ mvf_add_test(eval/information_limit_test DEPS mvf_eval)
 mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc
   DEPS mvf_io Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc TBB::tbb)
+mvf_add_test(recon/features_test DEPS mvf_recon)
 mvf_add_test(recon/pose_refinement_test DEPS mvf_recon mvf_synth mvf_eval)
 
 mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon)

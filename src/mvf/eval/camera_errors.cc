@@ -1,6 +1,7 @@
 #include "mvf/eval/camera_errors.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -21,6 +22,9 @@ ErrorStats ComputeErrorStats(std::vector<double> values) {
   if (values.size() % 2 == 0) {
     stats.median = 0.5 * (stats.median + *std::max_element(values.begin(), values.begin() + middle));
   }
+  // Nearest-rank 90th percentile.
+  std::sort(values.begin(), values.end());
+  stats.p90 = values[std::min(values.size() - 1, static_cast<std::size_t>(std::ceil(0.9 * values.size())) - 1)];
   return stats;
 }
 

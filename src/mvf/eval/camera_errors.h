@@ -11,9 +11,9 @@
 
 namespace mvf {
 
-// Mean, median and maximum of a list of errors.
+// Mean, median, 90th percentile and maximum of a list of errors.
 struct ErrorStats {
-  double mean = 0, median = 0, max = 0;
+  double mean = 0, median = 0, p90 = 0, max = 0;
 };
 ErrorStats ComputeErrorStats(std::vector<double> values);
 

@@ -45,6 +45,10 @@ TEST(ComputeErrorStats, MeanMedianMax) {
   EXPECT_EQ(stats.mean, 2.5);
   EXPECT_EQ(stats.median, 2.5);
   EXPECT_EQ(stats.max, 4);
+  EXPECT_EQ(stats.p90, 4);
+  std::vector<double> ten(10);
+  for (int i = 0; i < 10; ++i) ten[i] = i + 1;
+  EXPECT_EQ(ComputeErrorStats(ten).p90, 9);
 }
 
 }  // namespace

@@ -26,8 +26,12 @@ FrameFeatures ExtractFeatures(const cv::Mat& image, const FeatureOptions& option
   FrameFeatures features;
   features.descriptors = cv::Mat(static_cast<int>(keypoints.size()), 128, CV_32F);
   for (std::size_t k = 0; k < keypoints.size(); ++k) {
-    // OpenCV keypoints already use the pixel-centre convention.
-    features.keypoints.emplace_back(keypoints[k].pt.x, keypoints[k].pt.y);
+    // OpenCV's SIFT doubles the image first (with a pixel-centre-correct resize: doubled x maps
+    // to x / 2 - 0.25) but then scales keypoints back by 0.5 alone, so every keypoint comes out
+    // 0.25 px right of and below the truth (measured: +0.21 to +0.26 px at every octave). Left
+    // in, that bias is a camera rotation of 0.03 deg at f = 610 px, which the hand-eye absorbs.
+    constexpr double kOpenCvSiftBias = 0.25;
+    features.keypoints.emplace_back(keypoints[k].pt.x - kOpenCvSiftBias, keypoints[k].pt.y - kOpenCvSiftBias);
     cv::Mat row = descriptors.row(static_cast<int>(k));
     cv::normalize(row, features.descriptors.row(static_cast<int>(k)));
     const cv::Vec3b bgr = image.at<cv::Vec3b>(std::clamp(cvRound(keypoints[k].pt.y), 0, image.rows - 1),

@@ -14,11 +14,12 @@ namespace mvf {
 
 namespace {
 
-// Triangulates every track with the given poses; returns the kept tracks and their points.
+// Triangulates every track with the given poses; returns the kept tracks (inlier observations
+// only) and their points.
 void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFeatures>& features,
                     const std::vector<const Camera*>& cameras, const std::vector<Rigid3d>& poses,
                     const TriangulationOptions& options, std::vector<Track>* kept, std::vector<Eigen::Vector3d>* points) {
-  std::vector<std::optional<Eigen::Vector3d>> triangulated(tracks.size());
+  std::vector<std::optional<TriangulatedPoint>> triangulated(tracks.size());
   tbb::parallel_for(std::size_t{0}, tracks.size(), [&](std::size_t t) {
     std::vector<Eigen::Vector2d> pixels;
     std::vector<const Camera*> track_cameras;
@@ -34,8 +35,12 @@ void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFea
   points->clear();
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     if (!triangulated[t]) continue;
-    kept->push_back(tracks[t]);
-    points->push_back(*triangulated[t]);
+    Track track;
+    for (std::size_t k = 0; k < tracks[t].observations.size(); ++k) {
+      if (triangulated[t]->inliers[k]) track.observations.push_back(tracks[t].observations[k]);
+    }
+    kept->push_back(std::move(track));
+    points->push_back(triangulated[t]->point);
   }
 }
 
@@ -119,7 +124,10 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   for (const FrameFeatures& f : features) problem.keypoints.push_back(f.keypoints);
   TriangulateAll(all_tracks, features, camera_pointers, kinematic, options.triangulation, &problem.tracks, &problem.points);
   if (progress) progress("adjustment", 0, 2);
-  BundleAdjustmentResult first = RunBundleAdjustment(problem, options.bundle_adjustment);
+  // The first round only has to bring the outliers out; a few iterations do.
+  BundleAdjustmentOptions first_round = options.bundle_adjustment;
+  first_round.max_iterations = std::min(first_round.max_iterations, 10);
+  BundleAdjustmentResult first = RunBundleAdjustment(problem, first_round);
   result.initial_rms_px = first.initial_rms_px;
 
   // Second round: retriangulate all tracks from the refined poses, drop observations that

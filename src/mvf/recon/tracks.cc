@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 
@@ -43,11 +44,18 @@ std::vector<Track> BuildTracks(const std::vector<PairMatches>& pairs, const std:
   std::vector<Track> tracks;
   for (auto& [root, observations] : components) {
     if (observations.size() < 2) continue;
-    std::sort(observations.begin(), observations.end(),
-              [](const Observation& a, const Observation& b) { return a.frame < b.frame; });
-    bool consistent = true;
-    for (std::size_t k = 1; k < observations.size(); ++k) consistent &= observations[k].frame != observations[k - 1].frame;
-    if (consistent) tracks.push_back({std::move(observations)});
+    std::sort(observations.begin(), observations.end(), [](const Observation& a, const Observation& b) {
+      return std::pair(a.frame, a.keypoint) < std::pair(b.frame, b.keypoint);
+    });
+    // A frame with two keypoints in one component is ambiguous: drop that frame's observations
+    // and keep the rest of the track.
+    Track track;
+    for (std::size_t k = 0; k < observations.size(); ++k) {
+      const bool same_as_previous = k > 0 && observations[k - 1].frame == observations[k].frame;
+      const bool same_as_next = k + 1 < observations.size() && observations[k + 1].frame == observations[k].frame;
+      if (!same_as_previous && !same_as_next) track.observations.push_back(observations[k]);
+    }
+    if (track.observations.size() >= 2) tracks.push_back(std::move(track));
   }
   // Deterministic order regardless of hashing: by first observation.
   std::sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) {
@@ -63,37 +71,53 @@ bool TriangulationOptions::Check(std::string* why) const {
   return ok;
 }
 
-std::optional<Eigen::Vector3d> TriangulateTrack(const std::vector<Eigen::Vector2d>& pixels,
-                                                const std::vector<const Camera*>& cameras,
-                                                const std::vector<Rigid3d>& world_from_cameras,
-                                                const TriangulationOptions& options) {
+std::optional<TriangulatedPoint> TriangulateTrack(const std::vector<Eigen::Vector2d>& pixels,
+                                                  const std::vector<const Camera*>& cameras,
+                                                  const std::vector<Rigid3d>& world_from_cameras,
+                                                  const TriangulationOptions& options) {
   THROW_CHECK(pixels.size() == cameras.size() && pixels.size() == world_from_cameras.size() && pixels.size() >= 2);
-  // Minimises the sum of squared distances to the rays: sum (I - d d^T) (X - c) = 0.
-  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3d> directions;
-  for (std::size_t k = 0; k < pixels.size(); ++k) {
-    const Eigen::Vector3d d = (world_from_cameras[k].rotation * cameras[k]->PixelToRay(pixels[k])).normalized();
-    const Eigen::Matrix3d projector = Eigen::Matrix3d::Identity() - d * d.transpose();
-    a += projector;
-    b += projector * world_from_cameras[k].translation;
-    directions.push_back(d);
+  const std::size_t n = pixels.size();
+  std::vector<Eigen::Vector3d> directions(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    directions[k] = (world_from_cameras[k].rotation * cameras[k]->PixelToRay(pixels[k])).normalized();
   }
-  double max_angle = 0;
-  for (std::size_t i = 0; i < directions.size(); ++i) {
-    for (std::size_t j = i + 1; j < directions.size(); ++j) {
-      max_angle = std::max(max_angle, std::acos(std::clamp(directions[i].dot(directions[j]), -1.0, 1.0)));
+  TriangulatedPoint result;
+  result.inliers.assign(n, true);
+  for (std::size_t remaining = n; remaining >= 2; --remaining) {
+    // Minimises the sum of squared distances to the rays: sum (I - d d^T) (X - c) = 0.
+    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    double max_angle = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!result.inliers[k]) continue;
+      const Eigen::Matrix3d projector = Eigen::Matrix3d::Identity() - directions[k] * directions[k].transpose();
+      a += projector;
+      b += projector * world_from_cameras[k].translation;
+      for (std::size_t j = k + 1; j < n; ++j) {
+        if (result.inliers[j]) {
+          max_angle = std::max(max_angle, std::acos(std::clamp(directions[k].dot(directions[j]), -1.0, 1.0)));
+        }
+      }
     }
+    if (max_angle < options.min_angle_deg * M_PI / 180) return std::nullopt;
+    result.point = a.fullPivLu().solve(b);
+    if (!result.point.allFinite()) return std::nullopt;
+    double worst_error = 0;
+    std::size_t worst = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!result.inliers[k]) continue;
+      const Eigen::Vector3d p = world_from_cameras[k].Inverse() * result.point;
+      const double error = p.z() <= 0 ? std::numeric_limits<double>::infinity()
+                                      : (cameras[k]->Project(p) - pixels[k]).norm();
+      if (error > worst_error) {
+        worst_error = error;
+        worst = k;
+      }
+    }
+    if (worst_error <= options.max_reprojection_px) return result;
+    result.inliers[worst] = false;
   }
-  if (max_angle < options.min_angle_deg * M_PI / 180) return std::nullopt;
-  const Eigen::Vector3d point = a.fullPivLu().solve(b);
-  if (!point.allFinite()) return std::nullopt;
-  for (std::size_t k = 0; k < pixels.size(); ++k) {
-    const Eigen::Vector3d p = world_from_cameras[k].Inverse() * point;
-    if (p.z() <= 0) return std::nullopt;
-    if ((cameras[k]->Project(p) - pixels[k]).norm() > options.max_reprojection_px) return std::nullopt;
-  }
-  return point;
+  return std::nullopt;
 }
 
 }  // namespace mvf

@@ -27,8 +27,9 @@ struct PairMatches {
   std::vector<std::pair<int, int>> matches;  // (keypoint in a, keypoint in b)
 };
 
-// Connected components of the match graph (union-find). A component that holds two keypoints of
-// one frame is inconsistent and dropped; components of one observation are no tracks.
+// Connected components of the match graph (union-find). Where a component holds two keypoints
+// of one frame, that frame's observations are dropped from it; what keeps two or more
+// observations is a track.
 std::vector<Track> BuildTracks(const std::vector<PairMatches>& pairs, const std::vector<int>& keypoints_per_frame);
 
 struct TriangulationOptions {
@@ -37,12 +38,19 @@ struct TriangulationOptions {
   bool Check(std::string* why) const;
 };
 
+struct TriangulatedPoint {
+  Eigen::Vector3d point;
+  std::vector<bool> inliers;  // per observation: kept (reprojects within the threshold)
+};
+
 // Least-squares intersection of the observation rays (midpoint method) of one track given the
-// camera poses and the observed pixels (distorted, as detected). nullopt when the rays are too
-// parallel, the point lies behind a camera or an observation reprojects too far.
-std::optional<Eigen::Vector3d> TriangulateTrack(const std::vector<Eigen::Vector2d>& pixels,
-                                                const std::vector<const Camera*>& cameras,
-                                                const std::vector<Rigid3d>& world_from_cameras,
-                                                const TriangulationOptions& options);
+// camera poses and the observed pixels (distorted, as detected). While an observation reprojects
+// farther than the threshold, the worst one is dropped and the point recomputed. nullopt when
+// fewer than two observations remain, their rays are too parallel or the point lies behind a
+// camera that sees it.
+std::optional<TriangulatedPoint> TriangulateTrack(const std::vector<Eigen::Vector2d>& pixels,
+                                                  const std::vector<const Camera*>& cameras,
+                                                  const std::vector<Rigid3d>& world_from_cameras,
+                                                  const TriangulationOptions& options);
 
 }  // namespace mvf
