@@ -17,6 +17,7 @@
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/image_io.h"
+#include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/pose_refinement.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/text_table.h"
@@ -48,7 +49,9 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "where to write the results");
   CLI11_PARSE(app, argc, argv);
 
-  const std::vector<std::string> methods = {"kinematic prior (input)", "information limit", "ours (pose refinement)"};
+  const bool colmap = mvf::ColmapAvailable();
+  std::vector<std::string> methods = {"kinematic prior (input)", "information limit", "ours (pose refinement)"};
+  if (colmap) methods.push_back("COLMAP 3.8 backend (exhaustive)");
   std::map<std::string, MethodErrors> results;
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_pose_benchmark";
   for (int seed = 1; seed <= seeds; ++seed) {
@@ -75,8 +78,18 @@ int main(int argc, char** argv) {
     const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, mvf::PoseRefinementOptions());
     results[methods[2]].seconds += timer.ElapsedSeconds() / seeds;
     results[methods[2]].Add(mvf::EvaluateCameraPoses(refined.world_from_camera, truth.world_from_camera));
+    if (colmap) {
+      std::vector<std::string> names;
+      for (const mvf::CaptureFrame& frame : capture.frames) names.push_back(frame.image);
+      const mvf::ColmapBackendResult reference = mvf::RefinePosesWithColmap(
+          scratch, names, capture.camera, kinematic, scratch.parent_path() / "mvf_pose_benchmark_colmap",
+          mvf::ColmapBackendOptions());
+      results[methods[3]].seconds += reference.seconds / seeds;
+      results[methods[3]].Add(mvf::EvaluateCameraPoses(reference.world_from_camera, truth.world_from_camera));
+    }
   }
   std::filesystem::remove_all(scratch);
+  std::filesystem::remove_all(scratch.parent_path() / "mvf_pose_benchmark_colmap");
 
   mvf::TextTable table({"method (" + std::to_string(seeds) + " scenes x " + std::to_string(frames) + " frames)",
                         "rot median deg", "rot p90", "pos median mm", "pos p90", "aligned rot median deg",

@@ -45,9 +45,11 @@ mvf_add_test(eval/information_limit_test DEPS mvf_eval)
 
 mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc
+       recon/colmap_backend.cc
   DEPS mvf_io Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc TBB::tbb)
 mvf_add_test(recon/features_test DEPS mvf_recon)
 mvf_add_test(recon/pose_refinement_test DEPS mvf_recon mvf_synth mvf_eval)
+mvf_add_test(recon/colmap_backend_test DEPS mvf_recon mvf_synth mvf_eval)
 
 mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth)

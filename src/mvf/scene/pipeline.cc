@@ -29,7 +29,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, prior_r
                                                 max_iterations, num_threads)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseRefinementOptions, features, pairs, matching, triangulation,
                                                 bundle_adjustment, max_final_reprojection_px)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refinement)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ColmapBackendOptions, executable, matcher, sequential_overlap,
+                                                num_threads)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -41,8 +43,16 @@ bool PipelineOptions::Check(std::string* why) const {
     return false;
   }
   std::string sub;
+  if (pose_refiner != "mvfusion" && pose_refiner != "colmap") {
+    if (why) *why = "pose_refiner must be mvfusion or colmap";
+    return false;
+  }
   if (!pose_refinement.Check(&sub)) {
     if (why) *why = "pose_refinement." + sub;
+    return false;
+  }
+  if (!colmap.Check(&sub)) {
+    if (why) *why = "colmap." + sub;
     return false;
   }
   return true;
@@ -63,6 +73,9 @@ std::string PipelineResult::BriefReport() const {
   std::ostringstream text;
   text << num_frames << " frames, " << num_known_objects << " known objects";
   if (pose_refinement) text << "; pose refinement: " << pose_refinement->BriefReport();
+  if (colmap) {
+    text << "; COLMAP backend: " << colmap->num_registered << " frames registered in " << colmap->seconds << " s";
+  }
   if (!levels_not_available.empty()) {
     text << "; levels not (completely) in this build yet:";
     for (int level : levels_not_available) text << " " << level;
@@ -103,7 +116,26 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt});
   }
   const bool level1 = std::find(options.levels.begin(), options.levels.end(), 1) != options.levels.end();
-  if (level1) {
+  if (level1 && options.pose_refiner == "colmap") {
+    timer.Restart();
+    std::vector<std::string> names;
+    std::vector<Rigid3d> kinematic;
+    for (const CaptureFrame& frame : capture.frames) {
+      if (frame.has_own_camera) {
+        throw std::runtime_error((capture.folder / "scene.json").string() +
+                                 ": the COLMAP backend needs one shared camera, and a frame has its own");
+      }
+      names.push_back(frame.image);
+      kinematic.push_back(frame.world_from_camera);
+    }
+    result.colmap = RefinePosesWithColmap(capture.folder, names, capture.camera, kinematic, out / "colmap_backend",
+                                          options.colmap);
+    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+      result.model.frames[i].world_from_camera = result.colmap->world_from_camera[i];
+    }
+    result.model.stages.push_back("pose_refinement_colmap");
+    result.model.timings_s["pose_refinement_colmap"] = timer.ElapsedSeconds();
+  } else if (level1) {
     timer.Restart();
     std::vector<cv::Mat> images(capture.frames.size());
     tbb::parallel_for(std::size_t{0}, images.size(), [&](std::size_t i) { images[i] = ReadColorImage(capture.ImagePath(i)); });

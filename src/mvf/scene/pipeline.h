@@ -3,7 +3,7 @@
 // It validates the capture (JSON, every image, every known-object mesh), runs the stages of the
 // requested levels that this build has, and writes the scene model, the COLMAP text export of
 // the cameras and the options used. Built so far: Level 1's pose refinement (stage
-// "pose_refinement"). `stages` in the scene model lists the stages that ran, `levels` the levels
+// "pose_refinement", or "pose_refinement_colmap" with the COLMAP backend). `stages` in the scene model lists the stages that ran, `levels` the levels
 // all of whose stages ran.
 #pragma once
 
@@ -15,6 +15,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "mvf/io/scene_model.h"
+#include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/pose_refinement.h"
 #include "mvf/util/progress.h"
 
@@ -22,7 +23,10 @@ namespace mvf {
 
 struct PipelineOptions {
   std::vector<int> levels = {1, 2, 3};  // levels requested, each in {1, 2, 3}, no repeats
-  PoseRefinementOptions pose_refinement;  // Level 1
+  // Level 1 pose refiner: "mvfusion" (ours) or "colmap" (the COLMAP 3.8 CLI, the reference).
+  std::string pose_refiner = "mvfusion";
+  PoseRefinementOptions pose_refinement;
+  ColmapBackendOptions colmap;
   bool Check(std::string* why) const;
 };
 
@@ -35,7 +39,8 @@ struct PipelineResult {
   std::size_t num_frames = 0;
   std::size_t num_known_objects = 0;
   std::vector<int> levels_not_available;  // requested but not (completely) part of this build yet
-  std::optional<PoseRefinementResult> pose_refinement;
+  std::optional<PoseRefinementResult> pose_refinement;  // ours
+  std::optional<ColmapBackendResult> colmap;              // the COLMAP backend
   std::string BriefReport() const;
 };
 
