@@ -38,10 +38,12 @@ mvf_add_library(synth
 mvf_add_test(synth/layout_test DEPS mvf_synth)
 mvf_add_test(synth/synthesize_test DEPS mvf_synth mvf_eval)
 
-mvf_add_library(eval SRCS eval/camera_errors.cc eval/depth_errors.cc eval/information_limit.cc
-  DEPS mvf_geometry Ceres::ceres)
+mvf_add_library(eval
+  SRCS eval/camera_errors.cc eval/depth_errors.cc eval/information_limit.cc eval/point_cloud_metrics.cc
+  DEPS mvf_geometry Ceres::ceres Open3D::Open3D TBB::tbb)
 mvf_add_test(eval/camera_errors_test DEPS mvf_eval)
 mvf_add_test(eval/information_limit_test DEPS mvf_eval)
+mvf_add_test(eval/point_cloud_metrics_test DEPS mvf_eval)
 
 mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc

@@ -4,9 +4,11 @@
 #include "mvf/cli/common.h"
 #include "mvf/eval/camera_errors.h"
 #include "mvf/eval/information_limit.h"
+#include "mvf/eval/point_cloud_metrics.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
+#include "mvf/io/mesh_io.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/util/text_table.h"
 
@@ -60,6 +62,40 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
         hand_eye ? "limit_absolute" : "limit_without_hand_eye", limit.rotation_deg, limit.translation_m);
   }
   std::printf("%s", table.ToString().c_str());
+
+  // Clouds against the true surface: absolute, and moved by the cameras' similarity alignment
+  // (which measures the reconstruction rather than the world-frame limit).
+  if (!truth.surface.empty()) {
+    const PointCloud surface = ReadPointCloudPly(capture.folder / truth.surface);
+    Eigen::AlignedBox3d crop;
+    for (const Eigen::Vector3f& p : surface.points) crop.extend(p.cast<double>());
+    crop.min() -= Eigen::Vector3d::Constant(0.05);
+    crop.max() += Eigen::Vector3d::Constant(0.05);
+    const std::vector<double> thresholds = {0.002, 0.005, 0.01, 0.025};
+    TextTable clouds({"cloud vs true surface", "tau mm", "precision", "recall", "F-score", "points"});
+    for (const auto& [label, file] : {std::pair<std::string, std::string>{"dense cloud", model.point_cloud},
+                                      {"sparse points", model.sparse_points}}) {
+      if (file.empty()) continue;
+      PointCloud cloud = ReadPointCloudPly(scene_model_file.parent_path() / file);
+      for (const bool aligned : {false, true}) {
+        if (aligned) {
+          if (!output.alignment) continue;
+          const Sim3d& s = *output.alignment;
+          for (Eigen::Vector3f& p : cloud.points) {
+            p = (s.scale * (s.rotation * p.cast<double>()) + s.translation).cast<float>();
+          }
+        }
+        const std::string name = label + (aligned ? " (Sim3-aligned)" : " (absolute)");
+        for (const FScore& f : ComputeFScores(cloud, surface, thresholds, crop)) {
+          clouds.AddRow({name, FormatFixed(1000 * f.threshold_m, 0), FormatFixed(f.precision, 3), FormatFixed(f.recall, 3),
+                         FormatFixed(f.fscore, 3), std::to_string(f.reconstructed_points)});
+          report["clouds"][name].push_back({{"threshold_mm", 1000 * f.threshold_m}, {"precision", f.precision},
+                                            {"recall", f.recall}, {"fscore", f.fscore}});
+        }
+      }
+    }
+    std::printf("\n%s", clouds.ToString().c_str());
+  }
   return report;
 }
 
