@@ -15,6 +15,8 @@ test: setup
 
 bench: setup
 	$(BUILD_DIR)/benchmarks/synth_benchmark --json $(BUILD_DIR)/synth_benchmark.json
+	$(BUILD_DIR)/benchmarks/pose_benchmark --json $(BUILD_DIR)/pose_benchmark.json
+	$(BUILD_DIR)/benchmarks/render_benchmark
 
 clean:
 	rm -rf $(BUILD_DIR) demo_out
