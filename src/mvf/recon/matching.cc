@@ -7,6 +7,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "mvf/util/check.h"
+#include "mvf/util/random.h"
 
 namespace mvf {
 
@@ -83,7 +84,7 @@ std::vector<std::pair<int, int>> SelectImagePairs(const std::vector<Rigid3d>& wo
 std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const FrameFeatures& b,
                                              const Camera& camera_a, const Camera& camera_b,
                                              const Rigid3d& world_from_a, const Rigid3d& world_from_b,
-                                             const MatchingOptions& options) {
+                                             const MatchingOptions& options, std::uint64_t stream) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   if (a.keypoints.size() < 8 || b.keypoints.size() < 8) return {};
@@ -143,6 +144,8 @@ std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const Frame
     pb.emplace_back(focal * rays_b[j].x(), focal * rays_b[j].y());
   }
   cv::Mat inliers;
+  // OpenCV's RANSAC draws from the calling thread's cv::theRNG().
+  cv::theRNG().state = Rng::DeriveSeed(options.seed, stream);
   const cv::Mat found = cv::findEssentialMat(pa, pb, focal, cv::Point2d(0, 0), cv::RANSAC, 0.999,
                                              options.ransac_threshold_px, inliers);
   if (found.empty() || found.rows != 3) return {};

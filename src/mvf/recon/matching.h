@@ -2,6 +2,7 @@
 // geometry of those poses.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,14 +34,16 @@ struct MatchingOptions {
   double epipolar_band_px = 12;
   double ransac_threshold_px = 1.5;  // final essential-matrix RANSAC, (0, 10]
   int min_inliers = 15;              // fewer: the pair gives no matches, >= 8
+  std::uint64_t seed = 0;            // RANSAC sampling; with `stream`, one sequence per pair
   bool Check(std::string* why) const;
 };
 
 // Matches (index in a, index in b) that pass the band, the ratio test, a mutual check and an
-// essential-matrix RANSAC. Empty when fewer than `min_inliers` survive.
+// essential-matrix RANSAC. Empty when fewer than `min_inliers` survive. The RANSAC draws from
+// (options.seed, stream), so the result does not depend on which thread runs it.
 std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const FrameFeatures& b,
                                              const Camera& camera_a, const Camera& camera_b,
                                              const Rigid3d& world_from_a, const Rigid3d& world_from_b,
-                                             const MatchingOptions& options);
+                                             const MatchingOptions& options, std::uint64_t stream = 0);
 
 }  // namespace mvf

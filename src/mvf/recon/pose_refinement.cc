@@ -104,7 +104,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t p) {
     const auto [a, b] = pairs[p];
     matches[p] = {a, b, MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b],
-                                    options.matching)};
+                                    options.matching, p)};
     report("matching", pairs.size());
   });
   result.num_pairs = static_cast<int>(pairs.size());

@@ -22,7 +22,7 @@ namespace mvf {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FeatureOptions, max_features, contrast_threshold)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PairSelectionOptions, max_partners, max_view_angle_deg, min_baseline_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MatchingOptions, max_ratio, epipolar_band_px, ransac_threshold_px,
-                                                min_inliers)
+                                                min_inliers, seed)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TriangulationOptions, min_angle_deg, max_reprojection_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, prior_rotation_sigma_deg,
                                                 prior_translation_sigma_m, estimate_hand_eye, loss_scale_px,
