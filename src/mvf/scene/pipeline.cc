@@ -83,6 +83,48 @@ std::string PipelineResult::BriefReport() const {
   return text.str();
 }
 
+namespace {
+
+// Level 1 poses from the COLMAP backend (one shared camera needed).
+void RefineWithColmap(const Capture& capture, const std::vector<Rigid3d>& kinematic,
+                      const ColmapBackendOptions& options, const std::filesystem::path& out, PipelineResult* result) {
+  std::vector<std::string> names;
+  for (const CaptureFrame& frame : capture.frames) {
+    if (frame.has_own_camera) {
+      throw std::runtime_error((capture.folder / "scene.json").string() +
+                               ": the COLMAP backend needs one shared camera, and a frame has its own");
+    }
+    names.push_back(frame.image);
+  }
+  result->colmap = RefinePosesWithColmap(capture.folder, names, capture.camera, kinematic, out / "colmap_backend", options);
+  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+    result->model.frames[i].world_from_camera = result->colmap->world_from_camera[i];
+  }
+}
+
+// Level 1 poses, hand-eye offset, sparse points and depth ranges from our refinement.
+void RefineWithOurs(const Capture& capture, const std::vector<Rigid3d>& kinematic,
+                    const PoseRefinementOptions& options, const std::filesystem::path& out,
+                    const ProgressCallback& progress, PipelineResult* result) {
+  std::vector<cv::Mat> images(capture.frames.size());
+  tbb::parallel_for(std::size_t{0}, images.size(), [&](std::size_t i) { images[i] = ReadColorImage(capture.ImagePath(i)); });
+  std::vector<Camera> cameras;
+  for (const CaptureFrame& frame : capture.frames) cameras.push_back(frame.camera);
+  result->pose_refinement = RefinePoses(images, cameras, kinematic, options, progress);
+  const PoseRefinementResult& refined = *result->pose_refinement;
+  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+    result->model.frames[i].world_from_camera = refined.world_from_camera[i];
+    if (refined.depth_ranges[i].second > 0) result->model.frames[i].depth_range = refined.depth_ranges[i];
+  }
+  result->model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
+  if (!refined.sparse_points.points.empty()) {
+    WritePointCloudPly(out / "sparse_points.ply", refined.sparse_points);
+    result->model.sparse_points = "sparse_points.ply";
+  }
+}
+
+}  // namespace
+
 PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const std::filesystem::path& out,
                            const PipelineOptions& options, const ProgressCallback& progress) {
   std::string why;
@@ -116,48 +158,18 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt});
   }
   const bool level1 = std::find(options.levels.begin(), options.levels.end(), 1) != options.levels.end();
-  if (level1 && options.pose_refiner == "colmap") {
+  if (level1) {
     timer.Restart();
-    std::vector<std::string> names;
     std::vector<Rigid3d> kinematic;
-    for (const CaptureFrame& frame : capture.frames) {
-      if (frame.has_own_camera) {
-        throw std::runtime_error((capture.folder / "scene.json").string() +
-                                 ": the COLMAP backend needs one shared camera, and a frame has its own");
-      }
-      names.push_back(frame.image);
-      kinematic.push_back(frame.world_from_camera);
+    for (const CaptureFrame& frame : capture.frames) kinematic.push_back(frame.world_from_camera);
+    const std::string stage = options.pose_refiner == "colmap" ? "pose_refinement_colmap" : "pose_refinement";
+    if (options.pose_refiner == "colmap") {
+      RefineWithColmap(capture, kinematic, options.colmap, out, &result);
+    } else {
+      RefineWithOurs(capture, kinematic, options.pose_refinement, out, progress, &result);
     }
-    result.colmap = RefinePosesWithColmap(capture.folder, names, capture.camera, kinematic, out / "colmap_backend",
-                                          options.colmap);
-    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
-      result.model.frames[i].world_from_camera = result.colmap->world_from_camera[i];
-    }
-    result.model.stages.push_back("pose_refinement_colmap");
-    result.model.timings_s["pose_refinement_colmap"] = timer.ElapsedSeconds();
-  } else if (level1) {
-    timer.Restart();
-    std::vector<cv::Mat> images(capture.frames.size());
-    tbb::parallel_for(std::size_t{0}, images.size(), [&](std::size_t i) { images[i] = ReadColorImage(capture.ImagePath(i)); });
-    std::vector<Camera> cameras;
-    std::vector<Rigid3d> kinematic;
-    for (const CaptureFrame& frame : capture.frames) {
-      cameras.push_back(frame.camera);
-      kinematic.push_back(frame.world_from_camera);
-    }
-    result.pose_refinement = RefinePoses(images, cameras, kinematic, options.pose_refinement, progress);
-    const PoseRefinementResult& refined = *result.pose_refinement;
-    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
-      result.model.frames[i].world_from_camera = refined.world_from_camera[i];
-      if (refined.depth_ranges[i].second > 0) result.model.frames[i].depth_range = refined.depth_ranges[i];
-    }
-    result.model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
-    if (!refined.sparse_points.points.empty()) {
-      WritePointCloudPly(out / "sparse_points.ply", refined.sparse_points);
-      result.model.sparse_points = "sparse_points.ply";
-    }
-    result.model.stages.push_back("pose_refinement");
-    result.model.timings_s["pose_refinement"] = timer.ElapsedSeconds();
+    result.model.stages.push_back(stage);
+    result.model.timings_s[stage] = timer.ElapsedSeconds();
   }
   // Level 1's dense stereo and fusion, and Levels 2 and 3, are not part of this build yet.
   result.levels_not_available = options.levels;
