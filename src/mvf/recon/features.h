@@ -11,7 +11,9 @@ namespace mvf {
 
 struct FeatureOptions {
   int max_features = 3000;          // per image, strongest first, [100, 20000]
-  double contrast_threshold = 0.02;  // SIFT contrast threshold (OpenCV default 0.04), (0, 0.2]
+  // SIFT contrast threshold (OpenCV default 0.04). Low, so that weakly textured images (plaster,
+  // plain boxes) still give features; textured ones hit max_features first. (0, 0.2]
+  double contrast_threshold = 0.008;
   bool Check(std::string* why) const;
 };
 

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -273,6 +275,34 @@ PointCloud SampleTrueSurfaces(const TabletopLayout& layout, const std::vector<Tr
   return cloud;
 }
 
+// The floor, four walls (not shadow casters, so the room does not shade the table), the table
+// top and its legs.
+void AddRoomAndTable(const TabletopLayout& layout, Rng& texture_rng, RenderScene& scene) {
+  const double h = layout.table_height;
+  scene.AddMesh(TexturedSlab({12, 12, 0.02}, {0, 0, -0.01}, MakeFloorTexture(512, texture_rng), 1.0), {0, 0, true});
+  const Eigen::Vector2d room = layout.room_half_size;
+  const cv::Mat wall_texture = MakeWallTexture(1024, texture_rng);
+  for (int side = 0; side < 4; ++side) {
+    const bool along_x = side < 2;
+    const double sign = side % 2 == 0 ? 1 : -1;
+    const Eigen::Vector3d size = along_x ? Eigen::Vector3d(2 * room.x(), 0.05, 2.6) : Eigen::Vector3d(0.05, 2 * room.y(), 2.6);
+    const Eigen::Vector3d centre = along_x ? Eigen::Vector3d(0, sign * room.y(), 1.3) : Eigen::Vector3d(sign * room.x(), 0, 1.3);
+    scene.AddMesh(TexturedSlab(size, centre, wall_texture, 2.6), {0, 0, false});
+  }
+  const cv::Mat top_texture = texture_rng.Bernoulli(0.7) ? MakeWoodTexture(1024, texture_rng) : MakeClothTexture(1024, texture_rng);
+  constexpr double kTopThickness = 0.03;
+  scene.AddMesh(TexturedSlab({layout.table_size.x(), layout.table_size.y(), kTopThickness}, {0, 0, h - kTopThickness / 2},
+                             top_texture, 0.7),
+                {0, kClassTable, true});
+  const cv::Mat leg_texture = MakeWoodTexture(256, texture_rng);
+  for (int leg = 0; leg < 4; ++leg) {
+    const Eigen::Vector3d centre((leg & 1 ? 0.5 : -0.5) * layout.table_size.x() * 0.9,
+                                 (leg & 2 ? 0.5 : -0.5) * layout.table_size.y() * 0.9, (h - kTopThickness) / 2);
+    scene.AddMesh(TexturedSlab({0.05, 0.05, h - kTopThickness}, centre, leg_texture, 0.5), {0, 0, true});
+  }
+
+}
+
 // Removes `path` (a folder) if it exists; errors are reported, not thrown, since the new capture
 // is already in place by then.
 void RemoveQuietly(const std::filesystem::path& path) {
@@ -305,28 +335,7 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
 
   Rng texture_rng(Rng::DeriveSeed(seed, kTextureStream));
   RenderScene scene;
-  const double h = layout.table_height;
-  scene.AddMesh(TexturedSlab({12, 12, 0.02}, {0, 0, -0.01}, MakeFloorTexture(512, texture_rng), 1.0), {0, 0, true});
-  const Eigen::Vector2d room = layout.room_half_size;
-  const cv::Mat wall_texture = MakeWallTexture(1024, texture_rng);
-  for (int side = 0; side < 4; ++side) {
-    const bool along_x = side < 2;
-    const double sign = side % 2 == 0 ? 1 : -1;
-    const Eigen::Vector3d size = along_x ? Eigen::Vector3d(2 * room.x(), 0.05, 2.6) : Eigen::Vector3d(0.05, 2 * room.y(), 2.6);
-    const Eigen::Vector3d centre = along_x ? Eigen::Vector3d(0, sign * room.y(), 1.3) : Eigen::Vector3d(sign * room.x(), 0, 1.3);
-    scene.AddMesh(TexturedSlab(size, centre, wall_texture, 2.6), {0, 0, false});
-  }
-  const cv::Mat top_texture = texture_rng.Bernoulli(0.7) ? MakeWoodTexture(1024, texture_rng) : MakeClothTexture(1024, texture_rng);
-  constexpr double kTopThickness = 0.03;
-  scene.AddMesh(TexturedSlab({layout.table_size.x(), layout.table_size.y(), kTopThickness}, {0, 0, h - kTopThickness / 2},
-                             top_texture, 0.7),
-                {0, kClassTable, true});
-  const cv::Mat leg_texture = MakeWoodTexture(256, texture_rng);
-  for (int leg = 0; leg < 4; ++leg) {
-    const Eigen::Vector3d centre((leg & 1 ? 0.5 : -0.5) * layout.table_size.x() * 0.9,
-                                 (leg & 2 ? 0.5 : -0.5) * layout.table_size.y() * 0.9, (h - kTopThickness) / 2);
-    scene.AddMesh(TexturedSlab({0.05, 0.05, h - kTopThickness}, centre, leg_texture, 0.5), {0, 0, true});
-  }
+  AddRoomAndTable(layout, texture_rng, scene);
 
   GroundTruth truth;
   std::vector<TriangleMesh> object_meshes;  // world frame, for the surface samples
@@ -393,6 +402,12 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
   try {
     timer.Restart();
     std::vector<nlohmann::json> keypoints(options.num_frames);
+    std::vector<std::array<Eigen::Vector3d, kNumCuboidKeypoints>> object_keypoints;  // per placed known object
+    for (const GroundTruthObject& object : truth.objects) {
+      const auto model = std::find_if(models.begin(), models.end(),
+                                      [&](const KnownModel& m) { return m.name == object.name; });
+      object_keypoints.push_back(CuboidKeypoints(model->mesh.BoundingBox()));
+    }
     std::mutex progress_mutex;
     std::size_t done = 0;
     tbb::parallel_for(0, options.num_frames, [&](int i) {
@@ -407,12 +422,10 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
       // True DOPE keypoints of every placed known object.
       nlohmann::json frame = {{"image", "images/" + name}, {"objects", nlohmann::json::array()}};
       const Rigid3d camera_from_world = world_from_camera.Inverse();
-      for (const GroundTruthObject& object : truth.objects) {
-        std::size_t model = 0;
-        while (models[model].name != object.name) ++model;
-        const auto points = CuboidKeypoints(models[model].mesh.BoundingBox());
+      for (std::size_t k = 0; k < truth.objects.size(); ++k) {
+        const GroundTruthObject& object = truth.objects[k];
         nlohmann::json projected = nlohmann::json::array(), in_image = nlohmann::json::array();
-        for (const Eigen::Vector3d& p : points) {
+        for (const Eigen::Vector3d& p : object_keypoints[k]) {
           const Eigen::Vector3d p_in_camera = camera_from_world * (object.world_from_object * p);
           const bool in_front = p_in_camera.z() > 1e-6;
           const Eigen::Vector2d pixel = in_front ? camera.Project(p_in_camera) : Eigen::Vector2d(-1, -1);
