@@ -36,6 +36,8 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
       ->check(CLI::IsMember({"sparse", "default", "touching"}));
   app.add_option("--path", options.path.type, "camera path: arc or lawnmower")
       ->check(CLI::IsMember({"arc", "lawnmower"}));
+  app.add_option("--roll-jitter-deg", options.path.roll_jitter_deg,
+                 "roll of the wrist about the optical axis along the path, deg (more makes the hand-eye observable)");
   app.add_option("--rotation-noise-deg", options.noise.rotation_sigma_deg, "per-frame pose rotation noise, deg per axis");
   app.add_option("--translation-noise-m", options.noise.translation_sigma_m, "per-frame pose translation noise, m per axis");
   app.add_option("--hand-eye-rotation-deg", options.noise.hand_eye_rotation_deg, "constant hand-eye rotation error, deg");
