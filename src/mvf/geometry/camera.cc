@@ -61,19 +61,6 @@ Eigen::Vector2d Camera::PixelToNormalized(const Eigen::Vector2d& pixel) const {
   return n;
 }
 
-Camera Camera::Scaled(double scale) const {
-  THROW_CHECK(scale > 0);
-  Camera scaled = *this;
-  scaled.width = static_cast<int>(std::lround(width * scale));
-  scaled.height = static_cast<int>(std::lround(height * scale));
-  scaled.fx = fx * scale;
-  scaled.fy = fy * scale;
-  // Pixel centres at integers: the centre of the image area maps to itself.
-  scaled.cx = (cx + 0.5) * scale - 0.5;
-  scaled.cy = (cy + 0.5) * scale - 0.5;
-  return scaled;
-}
-
 bool Camera::Check(std::string* why) const {
   auto fail = [why](const char* text) {
     if (why) *why = text;

@@ -39,9 +39,6 @@ struct Camera {
            pixel.y() < height - 0.5;
   }
 
-  // The same camera for an image resized by `scale` (K scaled, distortion unchanged).
-  Camera Scaled(double scale) const;
-
   // False (with the reason) for non-positive sizes or focal lengths, non-finite values.
   bool Check(std::string* why) const;
 };

@@ -37,15 +37,6 @@ TEST(Camera, PrincipalPointProjectsOnAxis) {
               testing::MatrixNear(Eigen::Vector2d(camera.cx, camera.cy), 1e-12));
 }
 
-TEST(Camera, ScaledKeepsImageCornersAligned) {
-  const Camera camera = RealSenseLike();
-  const Camera half = camera.Scaled(0.5);
-  EXPECT_EQ(half.width, 320);
-  // The outer edge of the first pixel (-0.5) maps to the outer edge at the new scale.
-  const Eigen::Vector3d ray = camera.PixelToRay(Eigen::Vector2d(-0.5, -0.5));
-  EXPECT_THAT(half.Project(ray), testing::MatrixNear(Eigen::Vector2d(-0.5, -0.5), 1e-12));
-}
-
 TEST(Camera, CheckRejectsBadIntrinsics) {
   Camera camera = RealSenseLike();
   std::string why;

@@ -13,14 +13,6 @@ Eigen::AlignedBox3d TriangleMesh::BoundingBox() const {
   return box;
 }
 
-double TriangleMesh::SurfaceArea() const {
-  double area = 0;
-  for (const Eigen::Vector3i& t : triangles) {
-    area += 0.5 * (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]).norm();
-  }
-  return area;
-}
-
 void TriangleMesh::Transform(const Rigid3d& transform) {
   const Eigen::Matrix3f r = transform.RotationMatrix().cast<float>();
   const Eigen::Vector3f t = transform.translation.cast<float>();
@@ -30,39 +22,6 @@ void TriangleMesh::Transform(const Rigid3d& transform) {
 
 void TriangleMesh::Scale(double factor) {
   for (Eigen::Vector3f& v : vertices) v *= static_cast<float>(factor);
-}
-
-void TriangleMesh::Append(const TriangleMesh& other) {
-  const bool keep_uvs = (HasUvs() || triangles.empty()) && other.HasUvs();
-  const bool keep_normals = (vertex_normals.size() == vertices.size() || vertices.empty()) &&
-                            other.vertex_normals.size() == other.vertices.size();
-  const int vertex_offset = static_cast<int>(vertices.size());
-  const int material_offset = static_cast<int>(std::max<std::size_t>(materials.size(), 1));
-  if (materials.empty()) {
-    materials.emplace_back();
-  }
-  if (triangle_materials.empty()) triangle_materials.assign(triangles.size(), 0);
-  vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
-  if (keep_normals) {
-    vertex_normals.insert(vertex_normals.end(), other.vertex_normals.begin(),
-                          other.vertex_normals.end());
-  } else {
-    vertex_normals.clear();
-  }
-  if (keep_uvs) {
-    triangle_uvs.insert(triangle_uvs.end(), other.triangle_uvs.begin(), other.triangle_uvs.end());
-  } else {
-    triangle_uvs.clear();
-  }
-  for (std::size_t t = 0; t < other.triangles.size(); ++t) {
-    triangles.push_back(other.triangles[t] + Eigen::Vector3i::Constant(vertex_offset));
-    triangle_materials.push_back(material_offset + other.MaterialOf(t));
-  }
-  if (other.materials.empty()) {
-    materials.emplace_back();
-  } else {
-    materials.insert(materials.end(), other.materials.begin(), other.materials.end());
-  }
 }
 
 SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng) {

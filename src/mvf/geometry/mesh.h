@@ -33,13 +33,9 @@ struct TriangleMesh {
 
   bool HasUvs() const { return triangle_uvs.size() == 3 * triangles.size(); }
   Eigen::AlignedBox3d BoundingBox() const;
-  double SurfaceArea() const;
   // Applies x -> T x to vertices and rotates normals.
   void Transform(const Rigid3d& transform);
   void Scale(double factor);
-  // Appends another mesh, re-indexing triangles and materials. Either both meshes carry uvs and
-  // vertex normals or they are dropped for the result.
-  void Append(const TriangleMesh& other);
   // Material index of triangle t (0 when none are listed).
   int MaterialOf(std::size_t t) const {
     return triangle_materials.empty() ? 0 : triangle_materials[t];

@@ -18,10 +18,9 @@ double SignedVolume(const TriangleMesh& mesh) {
   return volume;
 }
 
-TEST(MakeBoxMesh, IsClosedOutwardWithExactVolumeAndArea) {
+TEST(MakeBoxMesh, IsClosedOutwardWithExactVolume) {
   const TriangleMesh box = MakeBoxMesh(Eigen::Vector3d(0.1, 0.2, 0.3));
   EXPECT_NEAR(SignedVolume(box), 0.006, 1e-9);
-  EXPECT_NEAR(box.SurfaceArea(), 2 * (0.02 + 0.03 + 0.06), 1e-7);
   EXPECT_TRUE(box.HasUvs());
 }
 
@@ -40,18 +39,6 @@ TEST(SampleSurface, DensityMatchesSpacingAndPointsLieOnSurface) {
   for (const Eigen::Vector3f& p : samples.points) {
     EXPECT_NEAR(p.cwiseAbs().maxCoeff(), 0.05f, 1e-6f);
   }
-}
-
-TEST(TriangleMesh, AppendReindexesTrianglesAndMaterials) {
-  TriangleMesh a = MakeBoxMesh(Eigen::Vector3d::Ones());
-  const TriangleMesh b = MakeCylinderMesh(1, 1, 8);
-  const std::size_t vertices_a = a.vertices.size(), triangles_a = a.triangles.size();
-  a.Append(b);
-  EXPECT_EQ(a.vertices.size(), vertices_a + b.vertices.size());
-  EXPECT_EQ(a.triangles[triangles_a], b.triangles[0] + Eigen::Vector3i::Constant(vertices_a));
-  EXPECT_EQ(a.MaterialOf(triangles_a), 1);
-  EXPECT_EQ(a.materials.size(), 2u);
-  EXPECT_TRUE(a.HasUvs());
 }
 
 }  // namespace
