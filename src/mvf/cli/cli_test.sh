@@ -35,7 +35,7 @@ check "synth writes ground truth" test -f "$DIR/capture/groundtruth.json" -a -f 
 check "synth writes truth masks" test -f "$DIR/capture/truth/instance/000002.png"
 expect_error "synth into an existing folder" "already exists" "$MVF" synth --frames 1 -o "$DIR/capture"
 
-"$MVF" run "$DIR/capture" -o "$DIR/out" --levels 1,2 >/dev/null 2>&1
+"$MVF" run "$DIR/capture" -o "$DIR/out" --levels 2,3 >/dev/null 2>&1
 check "run writes the scene model" test -f "$DIR/out/scene_model.json"
 check "run writes the options it used" grep -q '"levels"' "$DIR/out/options.json"
 check "run writes a COLMAP model" test -f "$DIR/out/colmap/images.txt"
@@ -52,7 +52,7 @@ expect_error "unknown config key" "unknown option 'levelz'" "$MVF" run "$DIR/cap
 "$MVF" export-colmap "$DIR/capture" -o "$DIR/colmap" >/dev/null 2>&1
 "$MVF" import-colmap "$DIR/colmap" "$DIR/capture" -o "$DIR/imported" >/dev/null 2>&1
 check "import-colmap makes a readable capture" test -f "$DIR/imported/scene.json"
-"$MVF" run "$DIR/imported" -o "$DIR/out_imported" >/dev/null 2>&1
+"$MVF" run "$DIR/imported" -o "$DIR/out_imported" --levels 2 >/dev/null 2>&1
 check "the imported capture runs" test -f "$DIR/out_imported/scene_model.json"
 
 # Bad captures: a clear one-line error, non-zero exit, no half-written output.
@@ -64,6 +64,15 @@ rm "$DIR/bad/images/000001.png"
 expect_error "missing image" "image not found" "$MVF" run "$DIR/bad" -o "$DIR/bad_out"
 expect_error "missing capture" "capture folder not found" "$MVF" run "$DIR/nothing" -o "$DIR/bad_out"
 expect_error "bad --levels" "levels" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" --levels 4
+
+# Level 1 on a capture big enough to match, then the same capture with every image identical.
+"$MVF" synth --seed 3 --frames 6 --width 320 --height 240 --primitives 3 --supersampling 1 -o "$DIR/six" >/dev/null 2>&1
+"$MVF" run "$DIR/six" -o "$DIR/six_out" --levels 1 >/dev/null 2>&1
+check "level 1 writes sparse points" test -f "$DIR/six_out/sparse_points.ply"
+check "level 1 reports its stage" grep -q '"pose_refinement"' "$DIR/six_out/scene_model.json"
+cp -r "$DIR/six" "$DIR/same"
+for image in "$DIR"/same/images/*.png; do cp "$DIR/six/images/000000.png" "$image"; done
+expect_error "all images identical" "contradict the kinematic poses" "$MVF" run "$DIR/same" -o "$DIR/same_out" --levels 1
 
 echo "$passed passed, $failed failed"
 test "$failed" -eq 0

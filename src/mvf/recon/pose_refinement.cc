@@ -4,7 +4,6 @@
 #include <mutex>
 #include <sstream>
 
-#include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 
 #include "mvf/util/check.h"
@@ -57,9 +56,10 @@ bool PoseRefinementOptions::Check(std::string* why) const {
   if (!matching.Check(&sub)) return fail("matching");
   if (!triangulation.Check(&sub)) return fail("triangulation");
   if (!bundle_adjustment.Check(&sub)) return fail("bundle_adjustment");
-  if (!(max_final_reprojection_px > 0)) {
+  if (!(max_final_reprojection_px > 0 && max_correction_sigmas > 0 && max_hand_eye_rotation_deg > 0 &&
+        max_hand_eye_translation_m > 0)) {
     sub = "must be positive";
-    return fail("max_final_reprojection_px");
+    return fail("max_final_reprojection_px, max_correction_sigmas and the hand-eye bounds");
   }
   return true;
 }
@@ -175,7 +175,42 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     for (std::size_t k = 0; k < far_count; ++k) far += d[d.size() - 1 - k];
     result.depth_ranges.emplace_back(near / near_count, far / far_count);
   }
-  if (result.num_tracks == 0) spdlog::warn("pose refinement: no tracks; poses stay kinematic");
+  // Expected failures come back as a status with the kinematic poses.
+  auto fail = [&](PoseRefinementResult::Status status, const std::string& message) {
+    result.status = status;
+    result.status_message = message;
+    result.world_from_camera = kinematic;
+    result.kinematic_camera_from_camera = Rigid3d();
+    return result;
+  };
+  if (result.num_tracks == 0) {
+    return fail(PoseRefinementResult::Status::kNoTracks,
+                "no feature tracks (images without texture, or views that do not overlap)");
+  }
+  const BundleAdjustmentOptions& ba = options.bundle_adjustment;
+  const double max_rotation_deg = options.max_correction_sigmas * ba.prior_rotation_sigma_deg;
+  const double max_translation_m = options.max_correction_sigmas * ba.prior_translation_sigma_m;
+  std::size_t implausible = 0;
+  double worst_rotation_deg = 0, worst_translation_m = 0;
+  for (const Rigid3d& delta : second.deltas) {
+    const double rotation_deg = RotationDistanceDeg(delta, Rigid3d());
+    const double translation_m = delta.translation.norm();
+    implausible += rotation_deg > max_rotation_deg || translation_m > max_translation_m;
+    worst_rotation_deg = std::max(worst_rotation_deg, rotation_deg);
+    worst_translation_m = std::max(worst_translation_m, translation_m);
+  }
+  const double hand_eye_deg = RotationDistanceDeg(second.kinematic_camera_from_camera, Rigid3d());
+  const double hand_eye_m = second.kinematic_camera_from_camera.translation.norm();
+  if (implausible * 10 > n || hand_eye_deg > options.max_hand_eye_rotation_deg ||
+      hand_eye_m > options.max_hand_eye_translation_m) {
+    std::ostringstream message;
+    message.precision(3);
+    message << "the images contradict the kinematic poses: fitting them needs per-frame corrections of up to "
+            << worst_rotation_deg << " deg / " << 1000 * worst_translation_m << " mm (priors " << ba.prior_rotation_sigma_deg
+            << " deg / " << 1000 * ba.prior_translation_sigma_m << " mm) and a hand-eye offset of " << hand_eye_deg
+            << " deg / " << 1000 * hand_eye_m << " mm; check that images and poses belong together";
+    return fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
+  }
   return result;
 }
 

@@ -29,11 +29,24 @@ struct PoseRefinementOptions {
   // After the first adjustment, observations that reproject farther than this are dropped
   // before the second, pixels, > 0.
   double max_final_reprojection_px = 2.0;
+  // Plausibility of the result: a frame whose correction exceeds this many prior sigmas (on its
+  // rotation or its translation) is implausible; when more than 10% of the frames are, or the
+  // hand-eye offset exceeds the bounds below, the images contradict the poses. > 0
+  double max_correction_sigmas = 10.0;
+  double max_hand_eye_rotation_deg = 5.0;    // > 0
+  double max_hand_eye_translation_m = 0.05;  // > 0
   bool Check(std::string* why) const;
 };
 
 struct PoseRefinementResult {
-  std::vector<Rigid3d> world_from_camera;     // refined, robot world frame
+  enum class Status {
+    kSuccess,
+    kNoTracks,              // nothing matched: poses stay kinematic
+    kContradictsPriors,     // images and kinematic poses disagree far beyond the priors: poses stay kinematic
+  };
+  Status status = Status::kSuccess;
+  std::string status_message;  // what went wrong, for users; empty on success
+  std::vector<Rigid3d> world_from_camera;     // refined, robot world frame (kinematic on failure)
   Rigid3d kinematic_camera_from_camera;       // estimated hand-eye offset (identity if not estimated)
   PointCloud sparse_points;                   // triangulated tracks, coloured
   std::vector<std::pair<double, double>> depth_ranges;  // per frame (min, max) z of its points; (0, 0) if none

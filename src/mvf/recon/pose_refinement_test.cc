@@ -41,6 +41,7 @@ TEST(RefinePoses, RecoversPosesFromNoisyKinematicPriorsNearTheInformationLimit) 
   testing::ScopedTempDir dir;
   const Scene scene = MakeScene(dir, 24);
   const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, PoseRefinementOptions());
+  EXPECT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
   EXPECT_GT(result.num_tracks, 1000);
   EXPECT_LT(result.final_rms_px, 0.6);
   const CameraErrors before = EvaluateCameraPoses(scene.kinematic, scene.truth);
@@ -64,6 +65,26 @@ TEST(RefinePoses, RecoversPosesFromNoisyKinematicPriorsNearTheInformationLimit) 
     EXPECT_LT(far, 6.0);  // the room walls are in view
     EXPECT_LT(near, far);
   }
+}
+
+TEST(RefinePoses, RefusesImagesThatContradictThePoses) {
+  testing::ScopedTempDir dir;
+  Scene scene = MakeScene(dir, 8);
+  for (cv::Mat& image : scene.images) image = scene.images[0].clone();  // the camera never moved
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, PoseRefinementOptions());
+  EXPECT_EQ(result.status, PoseRefinementResult::Status::kContradictsPriors);
+  EXPECT_NE(result.status_message.find("contradict"), std::string::npos);
+  for (std::size_t i = 0; i < scene.kinematic.size(); ++i) {
+    EXPECT_THAT(result.world_from_camera[i], testing::Rigid3dNear(scene.kinematic[i], 0, 0));
+  }
+}
+
+TEST(RefinePoses, ReportsTexturelessImages) {
+  testing::ScopedTempDir dir;
+  Scene scene = MakeScene(dir, 4);
+  for (cv::Mat& image : scene.images) image.setTo(cv::Scalar(128, 128, 128));
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, PoseRefinementOptions());
+  EXPECT_EQ(result.status, PoseRefinementResult::Status::kNoTracks);
 }
 
 TEST(SelectImagePairs, LinearInFramesAndOnlyOverlappingViews) {

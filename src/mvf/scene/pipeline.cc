@@ -28,7 +28,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, prior_r
                                                 prior_translation_sigma_m, estimate_hand_eye, loss_scale_px,
                                                 max_iterations, num_threads)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseRefinementOptions, features, pairs, matching, triangulation,
-                                                bundle_adjustment, max_final_reprojection_px)
+                                                bundle_adjustment, max_final_reprojection_px, max_correction_sigmas,
+                                                max_hand_eye_rotation_deg, max_hand_eye_translation_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ColmapBackendOptions, executable, matcher, sequential_overlap,
                                                 num_threads)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap)
@@ -112,6 +113,10 @@ void RefineWithOurs(const Capture& capture, const std::vector<Rigid3d>& kinemati
   for (const CaptureFrame& frame : capture.frames) cameras.push_back(frame.camera);
   result->pose_refinement = RefinePoses(images, cameras, kinematic, options, progress);
   const PoseRefinementResult& refined = *result->pose_refinement;
+  if (refined.status != PoseRefinementResult::Status::kSuccess) {
+    throw std::runtime_error((capture.folder / "scene.json").string() + ": pose refinement failed: " +
+                             refined.status_message);
+  }
   for (std::size_t i = 0; i < capture.frames.size(); ++i) {
     result->model.frames[i].world_from_camera = refined.world_from_camera[i];
     if (refined.depth_ranges[i].second > 0) result->model.frames[i].depth_range = refined.depth_ranges[i];
