@@ -5,9 +5,9 @@
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
-#include <tbb/task_arena.h>
 
 #include "mvf/util/check.h"
+#include "mvf/util/threads.h"
 
 namespace mvf {
 
@@ -142,7 +142,7 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::SPARSE_SCHUR;
   solver.max_num_iterations = options.max_iterations;
-  solver.num_threads = options.num_threads > 0 ? options.num_threads : tbb::this_task_arena::max_concurrency();
+  solver.num_threads = options.num_threads > 0 ? options.num_threads : AvailableThreads();
   solver.logging_type = ceres::SILENT;
   solver.function_tolerance = 1e-8;
   solver.parameter_tolerance = 1e-10;

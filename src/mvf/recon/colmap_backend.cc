@@ -8,11 +8,10 @@
 #include <map>
 #include <sstream>
 
-#include <tbb/task_arena.h>
-
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/colmap_text.h"
 #include "mvf/util/check.h"
+#include "mvf/util/threads.h"
 #include "mvf/util/timer.h"
 
 extern char** environ;
@@ -85,7 +84,7 @@ ColmapBackendResult RefinePosesWithColmap(const std::filesystem::path& image_roo
   const std::filesystem::path log = workspace / "colmap.log";
   const std::string database = (workspace / "database.db").string();
   const std::string threads =
-      std::to_string(options.num_threads > 0 ? options.num_threads : tbb::this_task_arena::max_concurrency());
+      std::to_string(options.num_threads > 0 ? options.num_threads : AvailableThreads());
   auto run = [&](std::vector<std::string> arguments) {
     arguments.insert(arguments.begin(), options.executable);
     if (RunProcess(arguments, log) != 0) {
