@@ -80,10 +80,7 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
       for (const bool aligned : {false, true}) {
         if (aligned) {
           if (!output.alignment) continue;
-          const Sim3d& s = *output.alignment;
-          for (Eigen::Vector3f& p : cloud.points) {
-            p = (s.scale * (s.rotation * p.cast<double>()) + s.translation).cast<float>();
-          }
+          for (Eigen::Vector3f& p : cloud.points) p = (*output.alignment * p.cast<double>()).cast<float>();
         }
         const std::string name = label + (aligned ? " (Sim3-aligned)" : " (absolute)");
         for (const FScore& f : ComputeFScores(cloud, surface, thresholds, crop)) {

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <numeric>
 
-#include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include "mvf/util/check.h"
 
@@ -42,27 +40,16 @@ CameraErrors EvaluateCameraPoses(const std::vector<Rigid3d>& estimated,
     source.col(i) = estimated[i].translation;
     target.col(i) = truth[i].translation;
   }
-  // Umeyama needs a spread that is not degenerate (not all centres on a line).
-  const Eigen::Matrix3Xd centred = source.colwise() - source.rowwise().mean();
-  const Eigen::Vector3d spread = Eigen::JacobiSVD<Eigen::Matrix3Xd>(centred).singularValues();
-  if (n >= 3 && spread[1] > 1e-6 * std::max(1.0, spread[0])) {
-    const Eigen::Matrix4d similarity = Eigen::umeyama(source, target, /*with_scaling=*/true);
-    Sim3d alignment;
-    const Eigen::Matrix3d scaled_rotation = similarity.topLeftCorner<3, 3>();
-    alignment.scale = std::cbrt(scaled_rotation.determinant());
-    alignment.rotation = Eigen::Quaterniond(scaled_rotation / alignment.scale).normalized();
-    alignment.translation = similarity.topRightCorner<3, 1>();
-    errors.alignment = alignment;
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d centre =
-          alignment.scale * (alignment.rotation * estimated[i].translation) + alignment.translation;
-      errors.aligned_translation_m.push_back((centre - truth[i].translation).norm());
-      errors.aligned_rotation_deg.push_back(
-          (alignment.rotation * estimated[i].rotation).angularDistance(truth[i].rotation) * 180 / M_PI);
-    }
-  } else {
+  errors.alignment = EstimateSimilarity(source, target);
+  if (!errors.alignment) {
     errors.aligned_rotation_deg = errors.rotation_deg;
     errors.aligned_translation_m = errors.translation_m;
+    return errors;
+  }
+  for (int i = 0; i < n; ++i) {
+    const Rigid3d aligned = *errors.alignment * estimated[i];
+    errors.aligned_rotation_deg.push_back(RotationDistanceDeg(aligned, truth[i]));
+    errors.aligned_translation_m.push_back((aligned.translation - truth[i].translation).norm());
   }
   return errors;
 }

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/geometry/sim3d.h"
 
 namespace mvf {
 
@@ -16,13 +17,6 @@ struct ErrorStats {
   double mean = 0, median = 0, p90 = 0, max = 0;
 };
 ErrorStats ComputeErrorStats(std::vector<double> values);
-
-// A similarity transform y = scale * rotation * x + translation.
-struct Sim3d {
-  double scale = 1;
-  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-};
 
 struct CameraErrors {
   // Per frame, in the world frame as given: rotation angle (deg) and camera-centre distance (m).

@@ -6,6 +6,7 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include "mvf/geometry/sim3d.h"
 #include "mvf/util/check.h"
 
 namespace mvf {
@@ -71,15 +72,15 @@ std::vector<Rigid3d> InformationLimitPoses(const std::vector<Rigid3d>& truth, co
   solver.max_num_iterations = 100;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
-  const Rigid3d s_rotation = Rigid3d::FromRotationVector(Eigen::Vector3d(similarity[0], similarity[1], similarity[2]),
-                                                         Eigen::Vector3d::Zero());
-  const double scale = std::exp(similarity[6]);
-  const Eigen::Vector3d s_translation(similarity[3], similarity[4], similarity[5]);
+  Sim3d placement;
+  placement.scale = std::exp(similarity[6]);
+  placement.rotation =
+      Rigid3d::FromRotationVector(Eigen::Vector3d(similarity[0], similarity[1], similarity[2]), Eigen::Vector3d::Zero())
+          .rotation;
+  placement.translation = Eigen::Vector3d(similarity[3], similarity[4], similarity[5]);
   // The placed poses are S T_i; H only explains the offset between them and the priors.
   std::vector<Rigid3d> placed;
-  for (const Rigid3d& t : truth) {
-    placed.push_back(Rigid3d(s_rotation.rotation * t.rotation, scale * (s_rotation.rotation * t.translation) + s_translation));
-  }
+  for (const Rigid3d& t : truth) placed.push_back(placement * t);
   return placed;
 }
 

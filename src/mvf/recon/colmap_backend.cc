@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "mvf/geometry/sim3d.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/colmap_text.h"
 #include "mvf/util/check.h"
@@ -143,17 +144,13 @@ ColmapBackendResult RefinePosesWithColmap(const std::filesystem::path& image_roo
     source.col(k) = refined_by_name[names[registered[k]]].translation;
     target.col(k) = kinematic[registered[k]].translation;
   }
-  const Eigen::Matrix4d similarity = Eigen::umeyama(source, target, true);
-  const Eigen::Matrix3d scaled_rotation = similarity.topLeftCorner<3, 3>();
-  const double scale = std::cbrt(scaled_rotation.determinant());
-  const Eigen::Quaterniond rotation(scaled_rotation / scale);
+  const std::optional<Sim3d> colmap_to_world = EstimateSimilarity(source, target);
+  if (!colmap_to_world) {
+    throw std::runtime_error("COLMAP backend: the registered camera centres lie on a line; cannot realign them");
+  }
   ColmapBackendResult result;
   result.world_from_camera = kinematic;
-  for (std::size_t i : registered) {
-    const Rigid3d& pose = refined_by_name[names[i]];
-    result.world_from_camera[i] =
-        Rigid3d(rotation * pose.rotation, scale * (rotation * pose.translation) + similarity.topRightCorner<3, 1>());
-  }
+  for (std::size_t i : registered) result.world_from_camera[i] = *colmap_to_world * refined_by_name[names[i]];
   result.num_registered = static_cast<int>(registered.size());
   result.seconds = timer.ElapsedSeconds();
   return result;
