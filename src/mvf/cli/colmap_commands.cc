@@ -45,11 +45,7 @@ int ExportColmapCommand(int argc, char** argv) {
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
   Capture capture = ReadCapture(capture_folder, {.check_images = false});
   if (!scene_model.empty()) {
-    const SceneModel model = ReadSceneModel(scene_model);
-    if (model.frames.size() != capture.frames.size()) {
-      throw std::runtime_error(scene_model + ": frames: has " + std::to_string(model.frames.size()) +
-                               " frames but the capture has " + std::to_string(capture.frames.size()));
-    }
+    const SceneModel model = ReadSceneModel(scene_model, capture.frames.size());
     for (std::size_t i = 0; i < model.frames.size(); ++i) capture.frames[i].world_from_camera = model.frames[i].world_from_camera;
   }
   WriteColmapText(ColmapModelFromFrames(capture.frames), out);

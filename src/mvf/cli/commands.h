@@ -2,6 +2,13 @@
 // command name) and returns the process exit code. Errors are thrown and reported by main.
 #pragma once
 
+#include <filesystem>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mvf/synth/synthesize.h"
+
 namespace mvf::cli {
 
 int SynthCommand(int argc, char** argv);
@@ -10,5 +17,12 @@ int EvalCommand(int argc, char** argv);
 int DemoCommand(int argc, char** argv);
 int ImportColmapCommand(int argc, char** argv);
 int ExportColmapCommand(int argc, char** argv);
+
+// Shared by `synth` and `demo`: the flags of SynthOptions.
+void AddSynthFlags(CLI::App& app, SynthOptions& options);
+// Shared by `eval` and `demo`: evaluates `scene_model_file` against the capture's ground truth,
+// prints the tables and returns the JSON report.
+nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
+                                  const std::filesystem::path& scene_model_file);
 
 }  // namespace mvf::cli

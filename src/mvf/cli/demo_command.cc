@@ -10,10 +10,6 @@
 
 namespace mvf::cli {
 
-void AddSynthFlags(CLI::App& app, SynthOptions& options);
-nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
-                                  const std::filesystem::path& scene_model_file);
-
 int DemoCommand(int argc, char** argv) {
   CLI::App app("Generate the default scene, run the pipeline on it and evaluate the result.", "mvfusion demo");
   std::string folder = "demo_out";

@@ -22,17 +22,11 @@ nlohmann::json StatsToJson(const ErrorStats& stats, double scale) {
 
 }  // namespace
 
-// Evaluates `scene_model` against the capture's ground truth; prints the table and returns the
-// JSON report (shared with `demo`).
 nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
                                   const std::filesystem::path& scene_model_file) {
   const Capture capture = ReadCapture(capture_folder, {.check_images = false});
   const GroundTruth truth = ReadGroundTruth(capture.folder / "groundtruth.json", capture.frames.size());
-  const SceneModel model = ReadSceneModel(scene_model_file);
-  if (model.frames.size() != capture.frames.size()) {
-    throw std::runtime_error(scene_model_file.string() + ": frames: has " + std::to_string(model.frames.size()) +
-                             " frames but the capture has " + std::to_string(capture.frames.size()));
-  }
+  const SceneModel model = ReadSceneModel(scene_model_file, capture.frames.size());
   std::vector<Rigid3d> kinematic, estimated;
   for (const CaptureFrame& frame : capture.frames) kinematic.push_back(frame.world_from_camera);
   for (const SceneFrame& frame : model.frames) estimated.push_back(frame.world_from_camera);

@@ -20,7 +20,6 @@ std::string DefaultModelName(const std::filesystem::path& path) {
 
 }  // namespace
 
-// Registers the flags of SynthOptions on `app` (shared with `demo`).
 void AddSynthFlags(CLI::App& app, SynthOptions& options) {
   app.add_option("--seed", options.seed, "random seed; the same seed gives the same capture");
   app.add_option("--frames", options.num_frames, "number of frames")->check(CLI::Range(1, 2000));

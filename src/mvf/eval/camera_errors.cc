@@ -12,17 +12,13 @@ namespace mvf {
 ErrorStats ComputeErrorStats(std::vector<double> values) {
   ErrorStats stats;
   if (values.empty()) return stats;
-  stats.mean = std::accumulate(values.begin(), values.end(), 0.0) / values.size();
-  stats.max = *std::max_element(values.begin(), values.end());
-  const std::size_t middle = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + middle, values.end());
-  stats.median = values[middle];
-  if (values.size() % 2 == 0) {
-    stats.median = 0.5 * (stats.median + *std::max_element(values.begin(), values.begin() + middle));
-  }
-  // Nearest-rank 90th percentile.
   std::sort(values.begin(), values.end());
-  stats.p90 = values[std::min(values.size() - 1, static_cast<std::size_t>(std::ceil(0.9 * values.size())) - 1)];
+  const std::size_t n = values.size();
+  stats.mean = std::accumulate(values.begin(), values.end(), 0.0) / n;
+  stats.median = n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+  // Nearest-rank 90th percentile.
+  stats.p90 = values[std::min(n - 1, static_cast<std::size_t>(std::ceil(0.9 * n)) - 1)];
+  stats.max = values.back();
   return stats;
 }
 

@@ -19,7 +19,7 @@ void ReadScoreAndViews(const JsonFields& fields, const nlohmann::json& value, co
 
 }  // namespace
 
-SceneModel ReadSceneModel(const std::filesystem::path& file) {
+SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expected_frames) {
   const nlohmann::json root = ReadJsonFile(file);
   const JsonFields fields(file);
   const std::string format = fields.String(fields.Member(root, "", "format"), "format");
@@ -28,6 +28,10 @@ SceneModel ReadSceneModel(const std::filesystem::path& file) {
   }
   SceneModel model;
   const nlohmann::json& frames = fields.Array(fields.Member(root, "", "frames"), "frames");
+  if (expected_frames > 0 && frames.size() != expected_frames) {
+    fields.Fail("frames", "has " + std::to_string(frames.size()) + " frames but the capture has " +
+                              std::to_string(expected_frames));
+  }
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const std::string at = Field("frames", i);
     SceneFrame frame;

@@ -54,8 +54,9 @@ struct SceneModel {
   std::map<std::string, double> timings_s;  // wall seconds per stage
 };
 
-// Throws std::runtime_error naming the file, field and problem.
-SceneModel ReadSceneModel(const std::filesystem::path& file);
+// Throws std::runtime_error naming the file, field and problem. When `expected_frames` > 0 the
+// frame count must match it (the capture's).
+SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expected_frames = 0);
 void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file);
 
 }  // namespace mvf

@@ -48,6 +48,8 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   EXPECT_FALSE(read.frames[0].depth_range);
   EXPECT_EQ(read.frames[1].depth_range->second, 0.9);
   EXPECT_EQ(read.timings_s.at("level1"), 1.5);
+  EXPECT_THAT([&] { ReadSceneModel(dir.path() / "scene_model.json", 4); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("has 3 frames but the capture has 4")));
 }
 
 TEST(GroundTruth, RoundTripAndFrameCountCheck) {
