@@ -113,13 +113,12 @@ int main(int argc, char** argv) {
     mvf::Synthesize(synth, scratch, /*overwrite=*/true);
     const mvf::Capture capture = mvf::ReadCapture(scratch);
     const mvf::GroundTruth truth = mvf::ReadGroundTruth(scratch / "groundtruth.json", capture.frames.size());
-    std::vector<cv::Mat> images;
+    const std::vector<cv::Mat> images = mvf::ReadCaptureImages(capture);
     std::vector<mvf::Camera> cameras;
     std::vector<mvf::Rigid3d> kinematic;
-    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
-      images.push_back(mvf::ReadColorImage(capture.ImagePath(i)));
-      cameras.push_back(capture.frames[i].camera);
-      kinematic.push_back(capture.frames[i].world_from_camera);
+    for (const mvf::CaptureFrame& frame : capture.frames) {
+      cameras.push_back(frame.camera);
+      kinematic.push_back(frame.world_from_camera);
     }
     results[methods[0]].Add(mvf::EvaluateCameraPoses(kinematic, truth.world_from_camera));
     mvf::Timer timer;

@@ -86,15 +86,19 @@ KnownObject ReadKnownObject(const JsonFields& fields, const std::filesystem::pat
   return object;
 }
 
-void CheckImages(const Capture& capture, const std::filesystem::path& scene_file) {
+// Decodes every frame's image in parallel and checks it against its camera; throws for the first
+// bad frame, naming scene.json's field. With `keep`, returns the images; else drops each after
+// its check (validation without holding every image).
+std::vector<cv::Mat> DecodeImages(const Capture& capture, bool keep) {
   std::vector<std::string> problems(capture.frames.size());
+  std::vector<cv::Mat> images(keep ? capture.frames.size() : 0);
   tbb::parallel_for(std::size_t{0}, capture.frames.size(), [&](std::size_t i) {
     const std::filesystem::path path = capture.ImagePath(i);
     if (!std::filesystem::is_regular_file(path)) {
       problems[i] = "image not found: " + path.string();
       return;
     }
-    const cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+    cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
     if (image.empty()) {
       problems[i] = "cannot decode image (corrupt or unsupported format): " + path.string();
       return;
@@ -104,13 +108,16 @@ void CheckImages(const Capture& capture, const std::filesystem::path& scene_file
       problems[i] = path.string() + " is " + std::to_string(image.cols) + "x" +
                     std::to_string(image.rows) + " but its camera is " +
                     std::to_string(camera.width) + "x" + std::to_string(camera.height);
+      return;
     }
+    if (keep) images[i] = std::move(image);
   });
   for (std::size_t i = 0; i < problems.size(); ++i) {
     if (!problems[i].empty()) {
-      JsonFields(scene_file).Fail(Field(Field("frames", i), "image"), problems[i]);
+      JsonFields(capture.folder / "scene.json").Fail(Field(Field("frames", i), "image"), problems[i]);
     }
   }
+  return images;
 }
 
 }  // namespace
@@ -158,7 +165,7 @@ Capture ReadCapture(const std::filesystem::path& folder_or_file, const CaptureRe
       capture.objects.push_back(std::move(object));
     }
   }
-  if (options.check_images) CheckImages(capture, file);
+  if (options.check_images) DecodeImages(capture, /*keep=*/false);
   return capture;
 }
 
@@ -187,6 +194,8 @@ void WriteCapture(const Capture& capture) {
   }
   WriteJsonAtomically(capture.folder / "scene.json", root);
 }
+
+std::vector<cv::Mat> ReadCaptureImages(const Capture& capture) { return DecodeImages(capture, /*keep=*/true); }
 
 std::string_view SymmetryName(Symmetry symmetry) {
   return symmetry == Symmetry::kNone ? "none" : "cylindrical";

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <opencv2/core.hpp>
 
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/rigid3d.h"
@@ -53,6 +54,10 @@ struct CaptureReadOptions {
 // Reads and validates `folder`/scene.json (`folder` may also name the scene.json itself).
 // Throws std::runtime_error naming the file, the field and the problem.
 Capture ReadCapture(const std::filesystem::path& folder, const CaptureReadOptions& options = {});
+
+// Every frame's image (CV_8UC3, BGR), decoded in parallel, with the checks of
+// CaptureReadOptions::check_images (the same errors).
+std::vector<cv::Mat> ReadCaptureImages(const Capture& capture);
 
 // Writes capture.folder/scene.json atomically (images and meshes are the caller's).
 void WriteCapture(const Capture& capture);

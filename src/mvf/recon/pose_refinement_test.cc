@@ -6,7 +6,6 @@
 #include "mvf/eval/information_limit.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
-#include "mvf/io/image_io.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/testing.h"
 
@@ -28,10 +27,10 @@ Scene MakeScene(const testing::ScopedTempDir& dir, int frames) {
   const Capture capture = ReadCapture(dir.path() / "capture");
   const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", capture.frames.size());
   Scene scene;
-  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
-    scene.images.push_back(ReadColorImage(capture.ImagePath(i)));
-    scene.cameras.push_back(capture.frames[i].camera);
-    scene.kinematic.push_back(capture.frames[i].world_from_camera);
+  scene.images = ReadCaptureImages(capture);
+  for (const CaptureFrame& frame : capture.frames) {
+    scene.cameras.push_back(frame.camera);
+    scene.kinematic.push_back(frame.world_from_camera);
   }
   scene.truth = truth.world_from_camera;
   return scene;

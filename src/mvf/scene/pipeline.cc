@@ -10,7 +10,6 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/colmap_text.h"
-#include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/util/check.h"
@@ -107,8 +106,7 @@ void RefineWithColmap(const Capture& capture, const std::vector<Rigid3d>& kinema
 void RefineWithOurs(const Capture& capture, const std::vector<Rigid3d>& kinematic,
                     const PoseRefinementOptions& options, const std::filesystem::path& out,
                     const ProgressCallback& progress, PipelineResult* result) {
-  std::vector<cv::Mat> images(capture.frames.size());
-  tbb::parallel_for(std::size_t{0}, images.size(), [&](std::size_t i) { images[i] = ReadColorImage(capture.ImagePath(i)); });
+  const std::vector<cv::Mat> images = ReadCaptureImages(capture);
   std::vector<Camera> cameras;
   for (const CaptureFrame& frame : capture.frames) cameras.push_back(frame.camera);
   result->pose_refinement = RefinePoses(images, cameras, kinematic, options, progress);
@@ -136,7 +134,10 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   THROW_CHECK_MSG(options.Check(&why), << why);
   PipelineResult result;
   Timer timer;
-  const Capture capture = ReadCapture(capture_folder);
+  const bool level1 = std::find(options.levels.begin(), options.levels.end(), 1) != options.levels.end();
+  // Our refiner decodes every image anyway, with the same checks: read them once.
+  const Capture capture =
+      ReadCapture(capture_folder, {.check_images = !(level1 && options.pose_refiner == "mvfusion")});
   if (capture.frames.size() < 2) {
     throw std::runtime_error((capture.folder / "scene.json").string() +
                              ": frames: a reconstruction needs at least 2 frames, got " +
@@ -162,7 +163,6 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   for (const CaptureFrame& frame : capture.frames) {
     result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt});
   }
-  const bool level1 = std::find(options.levels.begin(), options.levels.end(), 1) != options.levels.end();
   if (level1) {
     timer.Restart();
     std::vector<Rigid3d> kinematic;
