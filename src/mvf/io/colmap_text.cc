@@ -125,6 +125,34 @@ ColmapModel ReadColmapText(const std::filesystem::path& folder) {
     ++i;  // the POINTS2D line that follows (possibly empty)
   }
   if (model.images.empty()) throw std::runtime_error(images_file.string() + ": no images");
+  const std::filesystem::path points_file = folder / "points3D.txt";
+  if (!std::filesystem::is_regular_file(points_file)) return model;
+  std::vector<int> image_ids;
+  for (const ColmapImage& image : model.images) image_ids.push_back(image.image_id);
+  std::sort(image_ids.begin(), image_ids.end());
+  for (const auto& [number, line] : ReadLines(points_file)) {
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    const LineError fail{points_file, number};
+    std::istringstream fields(line);
+    long long id;
+    int r, g, b;
+    double error;
+    ColmapPoint point;
+    if (!(fields >> id >> point.position.x() >> point.position.y() >> point.position.z() >> r >> g >> b >> error)) {
+      fail("expected POINT3D_ID X Y Z R G B ERROR TRACK[]");
+    }
+    if (!point.position.allFinite()) fail("position is not finite");
+    for (int image_id, point2d; fields >> image_id >> point2d;) {
+      if (!std::binary_search(image_ids.begin(), image_ids.end(), image_id)) {
+        fail("image id " + std::to_string(image_id) + " is not in images.txt");
+      }
+      if (std::find(point.image_ids.begin(), point.image_ids.end(), image_id) == point.image_ids.end()) {
+        point.image_ids.push_back(image_id);
+      }
+    }
+    if (!fields.eof()) fail("track entries must be IMAGE_ID POINT2D_IDX pairs of integers");
+    model.points.push_back(std::move(point));
+  }
   return model;
 }
 

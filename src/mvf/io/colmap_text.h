@@ -21,12 +21,18 @@ struct ColmapImage {
   Rigid3d camera_from_world;
 };
 
+struct ColmapPoint {
+  Eigen::Vector3d position;
+  std::vector<int> image_ids;  // the images of its track, once each
+};
+
 struct ColmapModel {
   std::map<int, Camera> cameras;  // by camera id, mvfusion pixel convention
   std::vector<ColmapImage> images;
+  std::vector<ColmapPoint> points;  // empty when points3D.txt is absent
 };
 
-// Reads cameras.txt and images.txt of `folder` (points3D.txt is not needed). Supports the camera
+// Reads cameras.txt, images.txt and, when present, points3D.txt of `folder`. Supports the camera
 // models SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL and OPENCV. Throws std::runtime_error
 // naming the file, the line and the problem.
 ColmapModel ReadColmapText(const std::filesystem::path& folder);

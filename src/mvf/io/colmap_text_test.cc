@@ -88,5 +88,21 @@ TEST(ColmapText, RejectsImageWithUnknownCamera) {
   EXPECT_THROW(ReadColmapText(dir.path()), std::runtime_error);
 }
 
+TEST(ColmapText, ReadsPointTracksOncePerImage) {
+  testing::ScopedTempDir dir;
+  WriteFileAtomically(dir.path() / "cameras.txt", "1 PINHOLE 640 480 600 600 320 240\n");
+  WriteFileAtomically(dir.path() / "images.txt", "1 1 0 0 0 0 0 0 1 a.png\n\n2 1 0 0 0 0.1 0 0 1 b.png\n\n");
+  WriteFileAtomically(dir.path() / "points3D.txt",
+                      "# POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
+                      "7 0.1 0.2 1.5 255 0 0 0.4 1 3 2 8 1 9\n");
+  const ColmapModel model = ReadColmapText(dir.path());
+  ASSERT_EQ(model.points.size(), 1u);
+  EXPECT_EQ(model.points[0].position, Eigen::Vector3d(0.1, 0.2, 1.5));
+  EXPECT_EQ(model.points[0].image_ids, (std::vector<int>{1, 2}));
+  WriteFileAtomically(dir.path() / "points3D.txt", "7 0.1 0.2 1.5 255 0 0 0.4 5 3\n");
+  EXPECT_THAT([&] { ReadColmapText(dir.path()); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("points3D.txt: line 1: image id 5")));
+}
+
 }  // namespace
 }  // namespace mvf

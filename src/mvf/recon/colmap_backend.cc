@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <map>
 #include <sstream>
 
@@ -151,6 +152,20 @@ ColmapBackendResult RefinePosesWithColmap(const std::filesystem::path& image_roo
   ColmapBackendResult result;
   result.world_from_camera = kinematic;
   for (std::size_t i : registered) result.world_from_camera[i] = *colmap_to_world * refined_by_name[names[i]];
+  std::map<int, int> frame_of_image;
+  for (const ColmapImage& image : model.images) {
+    const auto at = std::find(names.begin(), names.end(), image.name);
+    if (at != names.end()) frame_of_image[image.image_id] = static_cast<int>(at - names.begin());
+  }
+  for (const ColmapPoint& point : model.points) {
+    std::vector<int> frames;
+    for (int id : point.image_ids) {
+      if (frame_of_image.count(id)) frames.push_back(frame_of_image[id]);
+    }
+    if (frames.size() < 2) continue;
+    result.visibility.points.push_back((*colmap_to_world * point.position).cast<float>());
+    result.visibility.frames.push_back(std::move(frames));
+  }
   result.num_registered = static_cast<int>(registered.size());
   result.seconds = timer.ElapsedSeconds();
   return result;

@@ -10,6 +10,7 @@
 
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/recon/view_selection.h"
 
 namespace mvf {
 
@@ -23,6 +24,7 @@ struct ColmapBackendOptions {
 
 struct ColmapBackendResult {
   std::vector<Rigid3d> world_from_camera;  // refined; kinematic for frames COLMAP left out
+  SparseVisibility visibility;             // COLMAP's points, realigned, with the frames of their tracks
   int num_registered = 0;                  // frames in COLMAP's model
   double seconds = 0;
 };

@@ -149,32 +149,21 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   result.kinematic_camera_from_camera = second.kinematic_camera_from_camera;
   result.num_tracks = static_cast<int>(problem.tracks.size());
 
-  // Sparse cloud and per-frame depth ranges (colmap2mvsnet: mean of the nearest 3% and of the
-  // farthest 10% of the frame's point depths).
-  std::vector<std::vector<double>> depths(n);
+  // Sparse cloud with its visibility, and per-frame depth ranges.
   for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
     Eigen::Vector3f color = Eigen::Vector3f::Zero();
+    std::vector<int> frames;
     for (const Observation& o : problem.tracks[t].observations) {
       color += features[o.frame].colors[o.keypoint];
-      depths[o.frame].push_back((result.world_from_camera[o.frame].Inverse() * problem.points[t]).z());
+      frames.push_back(o.frame);
       ++result.num_observations;
     }
     result.sparse_points.points.push_back(problem.points[t].cast<float>());
     result.sparse_points.colors.push_back(color / static_cast<float>(problem.tracks[t].observations.size()));
+    result.visibility.points.push_back(problem.points[t].cast<float>());
+    result.visibility.frames.push_back(std::move(frames));
   }
-  for (std::vector<double>& d : depths) {
-    if (d.empty()) {
-      result.depth_ranges.emplace_back(0.0, 0.0);
-      continue;
-    }
-    std::sort(d.begin(), d.end());
-    const std::size_t near_count = std::max<std::size_t>(1, d.size() * 3 / 100);
-    const std::size_t far_count = std::max<std::size_t>(1, d.size() / 10);
-    double near = 0, far = 0;
-    for (std::size_t k = 0; k < near_count; ++k) near += d[k];
-    for (std::size_t k = 0; k < far_count; ++k) far += d[d.size() - 1 - k];
-    result.depth_ranges.emplace_back(near / near_count, far / far_count);
-  }
+  result.depth_ranges = DepthRangesFromSparsePoints(result.world_from_camera, result.visibility);
   // Expected failures come back as a status with the kinematic poses.
   auto fail = [&](PoseRefinementResult::Status status, const std::string& message) {
     result.status = status;

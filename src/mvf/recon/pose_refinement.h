@@ -16,6 +16,7 @@
 #include "mvf/recon/features.h"
 #include "mvf/recon/matching.h"
 #include "mvf/recon/tracks.h"
+#include "mvf/recon/view_selection.h"
 #include "mvf/util/progress.h"
 
 namespace mvf {
@@ -49,6 +50,7 @@ struct PoseRefinementResult {
   std::vector<Rigid3d> world_from_camera;     // refined, robot world frame (kinematic on failure)
   Rigid3d kinematic_camera_from_camera;       // estimated hand-eye offset (identity if not estimated)
   PointCloud sparse_points;                   // triangulated tracks, coloured
+  SparseVisibility visibility;                // the same points with the frames observing each
   std::vector<std::pair<double, double>> depth_ranges;  // per frame (min, max) z of its points; (0, 0) if none
   int num_pairs = 0, num_matched_pairs = 0, num_tracks = 0, num_observations = 0;
   double initial_rms_px = 0, final_rms_px = 0;
