@@ -48,11 +48,16 @@ mvf_add_test(eval/point_cloud_metrics_test DEPS mvf_eval)
 
 mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc
-       recon/colmap_backend.cc
-  DEPS mvf_io Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc TBB::tbb)
+       recon/colmap_backend.cc recon/view_selection.cc recon/plane_sweep.cc recon/depth_fusion.cc
+       recon/dense_reconstruction.cc
+  DEPS mvf_io Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc Open3D::Open3D TBB::tbb)
 mvf_add_test(recon/features_test DEPS mvf_recon)
 mvf_add_test(recon/pose_refinement_test DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/colmap_backend_test DEPS mvf_recon mvf_synth mvf_eval)
+mvf_add_test(recon/view_selection_test DEPS mvf_recon)
+mvf_add_test(recon/plane_sweep_test DEPS mvf_recon mvf_synth mvf_eval)
+mvf_add_test(recon/depth_fusion_test DEPS mvf_recon mvf_eval)
+mvf_add_test(recon/dense_reconstruction_test DEPS mvf_recon mvf_synth mvf_eval)
 
 mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth)

@@ -2,12 +2,16 @@
 
 #include "mvf/cli/commands.h"
 #include "mvf/cli/common.h"
+#include <algorithm>
+
 #include "mvf/eval/camera_errors.h"
+#include "mvf/eval/depth_errors.h"
 #include "mvf/eval/information_limit.h"
 #include "mvf/eval/point_cloud_metrics.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
+#include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/util/text_table.h"
@@ -57,14 +61,38 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
   }
   std::printf("%s", table.ToString().c_str());
 
+  // Depth maps against the rendered true depth (synthetic captures have truth/depth/).
+  DepthMapErrors depth_errors;
+  int depth_maps = 0;
+  for (std::size_t i = 0; i < model.frames.size(); ++i) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "truth/depth/%06zu.png", i);
+    if (model.frames[i].depth_map.empty() || !std::filesystem::exists(capture.folder / name)) continue;
+    CompareDepthMaps(ReadDepthImage(scene_model_file.parent_path() / model.frames[i].depth_map),
+                     ReadDepthImage(capture.folder / name), &depth_errors);
+    ++depth_maps;
+  }
+  if (depth_maps > 0) {
+    const ErrorStats stats = ComputeErrorStats(depth_errors.errors_m);
+    const double within = static_cast<double>(std::count_if(depth_errors.errors_m.begin(), depth_errors.errors_m.end(),
+                                                            [](double e) { return e <= 0.005; })) /
+                          std::max<std::size_t>(1, depth_errors.errors_m.size());
+    TextTable depth_table({"depth maps vs true depth", "maps", "median mm", "mean mm", "p90 mm", "<= 5 mm",
+                           "completeness"});
+    depth_table.AddRow({"fused depth maps", std::to_string(depth_maps), FormatFixed(1000 * stats.median, 2),
+                        FormatFixed(1000 * stats.mean, 2), FormatFixed(1000 * stats.p90, 2), FormatFixed(within, 3),
+                        FormatFixed(depth_errors.Completeness(), 3)});
+    std::printf("\n%s", depth_table.ToString().c_str());
+    report["depth_maps"] = {{"maps", depth_maps}, {"median_mm", 1000 * stats.median}, {"mean_mm", 1000 * stats.mean},
+                            {"p90_mm", 1000 * stats.p90}, {"within_5mm", within},
+                            {"completeness", depth_errors.Completeness()}};
+  }
+
   // Clouds against the true surface: absolute, and moved by the cameras' similarity alignment
   // (which measures the reconstruction rather than the world-frame limit).
   if (!truth.surface.empty()) {
     const PointCloud surface = ReadPointCloudPly(capture.folder / truth.surface);
-    Eigen::AlignedBox3d crop;
-    for (const Eigen::Vector3f& p : surface.points) crop.extend(p.cast<double>());
-    crop.min() -= Eigen::Vector3d::Constant(0.05);
-    crop.max() += Eigen::Vector3d::Constant(0.05);
+    const Eigen::AlignedBox3d crop = BoundsWithMargin(surface, 0.05);
     const std::vector<double> thresholds = {0.002, 0.005, 0.01, 0.025};
     TextTable clouds({"cloud vs true surface", "tau mm", "precision", "recall", "F-score", "points"});
     for (const auto& [label, file] : {std::pair<std::string, std::string>{"dense cloud", model.point_cloud},

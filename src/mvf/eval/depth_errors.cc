@@ -6,6 +6,19 @@
 
 namespace mvf {
 
+void CompareDepthMaps(const cv::Mat& estimated_mm, const cv::Mat& true_mm, DepthMapErrors* errors) {
+  THROW_CHECK(estimated_mm.type() == CV_16U && true_mm.type() == CV_16U && estimated_mm.size() == true_mm.size());
+  for (int v = 0; v < true_mm.rows; ++v) {
+    const std::uint16_t* e = estimated_mm.ptr<std::uint16_t>(v);
+    const std::uint16_t* t = true_mm.ptr<std::uint16_t>(v);
+    for (int u = 0; u < true_mm.cols; ++u) {
+      if (t[u] == 0) continue;
+      ++errors->true_pixels;
+      if (e[u] != 0) errors->errors_m.push_back(std::abs(static_cast<double>(e[u]) - t[u]) / 1000.0);
+    }
+  }
+}
+
 PrimitiveDepthErrors DepthErrorsAgainstPrimitives(const cv::Mat& depth_mm, const cv::Mat& instance,
                                                   const Camera& camera, const Rigid3d& world_from_camera,
                                                   const std::vector<Primitive>& primitives,

@@ -16,6 +16,15 @@ struct PrimitiveDepthErrors {
   int misses = 0;  // pixels labelled with a primitive whose true surface the ray misses
 };
 
+struct DepthMapErrors {
+  std::vector<double> errors_m;   // |estimated - true| per pixel where both have a depth
+  std::size_t true_pixels = 0;    // pixels with a true depth
+  double Completeness() const { return true_pixels ? static_cast<double>(errors_m.size()) / true_pixels : 0.0; }
+};
+
+// Compares two depth maps (CV_16U millimetres, 0 = none) of one view; appends to `errors`.
+void CompareDepthMaps(const cv::Mat& estimated_mm, const cv::Mat& true_mm, DepthMapErrors* errors);
+
 // For every `stride`-th pixel whose `instance` label is the id of one of `primitives`
 // (instance_ids[k] for primitives[k]), compares `depth_mm` (CV_16U, millimetres) with the
 // z-depth of the ray's analytic hit of that primitive.

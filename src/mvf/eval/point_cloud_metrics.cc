@@ -46,6 +46,14 @@ double ShareWithin(const std::vector<Eigen::Vector3d>& queries, const open3d::ge
 
 }  // namespace
 
+Eigen::AlignedBox3d BoundsWithMargin(const PointCloud& cloud, double margin) {
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3f& p : cloud.points) box.extend(p.cast<double>());
+  box.min() -= Eigen::Vector3d::Constant(margin);
+  box.max() += Eigen::Vector3d::Constant(margin);
+  return box;
+}
+
 std::vector<FScore> ComputeFScores(const PointCloud& reconstruction, const PointCloud& truth,
                                    const std::vector<double>& thresholds_m,
                                    const std::optional<Eigen::AlignedBox3d>& crop) {

@@ -18,6 +18,9 @@ struct FScore {
   std::size_t reconstructed_points = 0, true_points = 0;  // after cropping and downsampling
 };
 
+// The bounding box of `cloud` grown by `margin` on every side (the Tanks-and-Temples crop).
+Eigen::AlignedBox3d BoundsWithMargin(const PointCloud& cloud, double margin);
+
 // For each threshold tau: both clouds voxel-downsampled at tau / 2 (Open3D), the reconstruction
 // cropped to `crop` when given (the truth's bounds plus a margin), then precision, recall and F.
 // An empty cloud gives zeros.

@@ -20,6 +20,20 @@ cv::Mat ReadColorImage(const std::filesystem::path& path) {
   return image;
 }
 
+cv::Mat ReadDepthImage(const std::filesystem::path& path) {
+  if (!std::filesystem::is_regular_file(path)) {
+    throw std::runtime_error(path.string() + ": depth image not found");
+  }
+  const cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  if (image.empty()) {
+    throw std::runtime_error(path.string() + ": cannot decode image (corrupt or unsupported format)");
+  }
+  if (image.type() != CV_16U) {
+    throw std::runtime_error(path.string() + ": a depth image must be 16-bit single-channel (millimetres)");
+  }
+  return image;
+}
+
 void WriteImage(const std::filesystem::path& path, const cv::Mat& image) {
   std::vector<uchar> bytes;
   std::vector<int> parameters;

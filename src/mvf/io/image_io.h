@@ -10,6 +10,10 @@ namespace mvf {
 // is missing, corrupt or not an image.
 cv::Mat ReadColorImage(const std::filesystem::path& path);
 
+// Reads a 16-bit single-channel depth image (CV_16U, millimetres). Throws std::runtime_error
+// naming the path when the file is missing, corrupt or of another type.
+cv::Mat ReadDepthImage(const std::filesystem::path& path);
+
 // Writes an image atomically; the format follows the extension (.png: 8 or 16 bit; .jpg).
 void WriteImage(const std::filesystem::path& path, const cv::Mat& image);
 

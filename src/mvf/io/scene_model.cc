@@ -43,6 +43,9 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
       fields.Array(*range, range_at, 2);
       frame.depth_range = std::pair(fields.Number((*range)[0], Field(range_at, 0)), fields.Number((*range)[1], Field(range_at, 1)));
     }
+    if (const nlohmann::json* depth_map = fields.OptionalMember(frames[i], at, "depth_map")) {
+      frame.depth_map = fields.String(*depth_map, Field(at, "depth_map"));
+    }
     model.frames.push_back(std::move(frame));
   }
   if (const nlohmann::json* cloud = fields.OptionalMember(root, "", "point_cloud")) {
@@ -111,6 +114,7 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
   for (const SceneFrame& frame : model.frames) {
     nlohmann::json json = {{"image", frame.image}, {"world_from_camera", RigidToJson(frame.world_from_camera)}};
     if (frame.depth_range) json["depth_range"] = {frame.depth_range->first, frame.depth_range->second};
+    if (!frame.depth_map.empty()) json["depth_map"] = frame.depth_map;
     root["frames"].push_back(std::move(json));
   }
   if (!model.point_cloud.empty()) root["point_cloud"] = model.point_cloud;

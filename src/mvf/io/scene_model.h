@@ -24,6 +24,9 @@ struct SceneFrame {
   // (min, max) z-depth of the scene in this view, metres, from the sparse points; nullopt if
   // unknown.
   std::optional<std::pair<double, double>> depth_range;
+  // Relative path of this frame's fused depth map (16-bit PNG, z-depth in millimetres on the
+  // image's own pixel grid, 0 = none); empty when the frame was no stereo reference view.
+  std::string depth_map;
 };
 
 struct ScenePrimitive {

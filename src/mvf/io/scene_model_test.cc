@@ -14,7 +14,7 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   SceneModel model;
   for (int i = 0; i < 3; ++i) {
     model.frames.push_back({"images/" + std::to_string(i) + ".png",
-                            Rigid3d::FromRotationVector(rng.NormalVector3(1), rng.NormalVector3(1)), std::nullopt});
+                            Rigid3d::FromRotationVector(rng.NormalVector3(1), rng.NormalVector3(1)), std::nullopt, ""});
   }
   model.point_cloud = "point_cloud.ply";
   model.table_plane = Eigen::Vector4d(0, 0, 1, -0.75);
@@ -26,6 +26,7 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   model.sparse_points = "sparse_points.ply";
   model.kinematic_camera_from_camera = Rigid3d({1, 0, 0, 0}, {0.001, 0.002, 0.003});
   model.frames[1].depth_range = std::pair(0.3, 0.9);
+  model.frames[2].depth_map = "depth/000002.png";
   model.timings_s["level1"] = 1.5;
   testing::ScopedTempDir dir;
   WriteSceneModel(model, dir.path() / "scene_model.json");
@@ -47,6 +48,8 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   EXPECT_EQ(read.kinematic_camera_from_camera->translation, Eigen::Vector3d(0.001, 0.002, 0.003));
   EXPECT_FALSE(read.frames[0].depth_range);
   EXPECT_EQ(read.frames[1].depth_range->second, 0.9);
+  EXPECT_EQ(read.frames[0].depth_map, "");
+  EXPECT_EQ(read.frames[2].depth_map, "depth/000002.png");
   EXPECT_EQ(read.timings_s.at("level1"), 1.5);
   EXPECT_THAT([&] { ReadSceneModel(dir.path() / "scene_model.json", 4); },
               ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("has 3 frames but the capture has 4")));

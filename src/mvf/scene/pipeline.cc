@@ -1,6 +1,7 @@
 #include "mvf/scene/pipeline.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "mvf/io/capture.h"
 #include "mvf/io/colmap_text.h"
 #include "mvf/io/json_fields.h"
+#include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/util/check.h"
 #include "mvf/util/timer.h"
@@ -31,7 +33,17 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseRefinementOptions, features,
                                                 max_hand_eye_rotation_deg, max_hand_eye_translation_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ColmapBackendOptions, executable, matcher, sequential_overlap,
                                                 num_threads)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(KeyframeOptions, min_baseline_m, min_rotation_deg, max_keyframes)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SourceViewOptions, max_source_views, preferred_angle_deg,
+                                                sigma_below_deg, sigma_above_deg, min_score)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlaneSweepOptions, num_hypotheses, interval_ratios, window_radius,
+                                                num_best_views, max_cost, min_uniqueness, min_texture,
+                                                depth_margin)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FusionOptions, max_reprojection_px, max_relative_depth,
+                                                min_consistent_views, voxel_size_m, outlier_neighbours,
+                                                outlier_std_ratio)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DenseOptions, keyframes, sources, stereo, fusion, fusion_neighbours)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -55,6 +67,10 @@ bool PipelineOptions::Check(std::string* why) const {
     if (why) *why = "colmap." + sub;
     return false;
   }
+  if (!dense.Check(&sub)) {
+    if (why) *why = "dense." + sub;
+    return false;
+  }
   return true;
 }
 
@@ -76,8 +92,9 @@ std::string PipelineResult::BriefReport() const {
   if (colmap) {
     text << "; COLMAP backend: " << colmap->num_registered << " frames registered in " << colmap->seconds << " s";
   }
+  if (dense) text << "; dense: " << dense->BriefReport();
   if (!levels_not_available.empty()) {
-    text << "; levels not (completely) in this build yet:";
+    text << "; levels not in this build yet:";
     for (int level : levels_not_available) text << " " << level;
   }
   return text.str();
@@ -85,9 +102,16 @@ std::string PipelineResult::BriefReport() const {
 
 namespace {
 
+// What Level 1's stereo needs from either pose refiner.
+struct RefinedSparse {
+  SparseVisibility visibility;
+  std::vector<std::pair<double, double>> depth_ranges;
+};
+
 // Level 1 poses from the COLMAP backend (one shared camera needed).
-void RefineWithColmap(const Capture& capture, const std::vector<Rigid3d>& kinematic,
-                      const ColmapBackendOptions& options, const std::filesystem::path& out, PipelineResult* result) {
+RefinedSparse RefineWithColmap(const Capture& capture, const std::vector<Rigid3d>& kinematic,
+                               const ColmapBackendOptions& options, const std::filesystem::path& out,
+                               PipelineResult* result) {
   std::vector<std::string> names;
   for (const CaptureFrame& frame : capture.frames) {
     if (frame.has_own_camera) {
@@ -100,15 +124,16 @@ void RefineWithColmap(const Capture& capture, const std::vector<Rigid3d>& kinema
   for (std::size_t i = 0; i < capture.frames.size(); ++i) {
     result->model.frames[i].world_from_camera = result->colmap->world_from_camera[i];
   }
+  RefinedSparse sparse{result->colmap->visibility, {}};
+  sparse.depth_ranges = DepthRangesFromSparsePoints(result->colmap->world_from_camera, sparse.visibility);
+  return sparse;
 }
 
 // Level 1 poses, hand-eye offset, sparse points and depth ranges from our refinement.
-void RefineWithOurs(const Capture& capture, const std::vector<Rigid3d>& kinematic,
-                    const PoseRefinementOptions& options, const std::filesystem::path& out,
-                    const ProgressCallback& progress, PipelineResult* result) {
-  const std::vector<cv::Mat> images = ReadCaptureImages(capture);
-  std::vector<Camera> cameras;
-  for (const CaptureFrame& frame : capture.frames) cameras.push_back(frame.camera);
+RefinedSparse RefineWithOurs(const Capture& capture, const std::vector<cv::Mat>& images,
+                             const std::vector<Camera>& cameras, const std::vector<Rigid3d>& kinematic,
+                             const PoseRefinementOptions& options, const std::filesystem::path& out,
+                             const ProgressCallback& progress, PipelineResult* result) {
   result->pose_refinement = RefinePoses(images, cameras, kinematic, options, progress);
   const PoseRefinementResult& refined = *result->pose_refinement;
   if (refined.status != PoseRefinementResult::Status::kSuccess) {
@@ -117,13 +142,41 @@ void RefineWithOurs(const Capture& capture, const std::vector<Rigid3d>& kinemati
   }
   for (std::size_t i = 0; i < capture.frames.size(); ++i) {
     result->model.frames[i].world_from_camera = refined.world_from_camera[i];
-    if (refined.depth_ranges[i].second > 0) result->model.frames[i].depth_range = refined.depth_ranges[i];
   }
   result->model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
   if (!refined.sparse_points.points.empty()) {
     WritePointCloudPly(out / "sparse_points.ply", refined.sparse_points);
     result->model.sparse_points = "sparse_points.ply";
   }
+  return {refined.visibility, refined.depth_ranges};
+}
+
+// Level 1 stereo and fusion: writes point_cloud.ply and depth/NNNNNN.png.
+void Densify(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras, const RefinedSparse& sparse,
+             const DenseOptions& options, const std::filesystem::path& out, const ProgressCallback& progress,
+             PipelineResult* result) {
+  std::vector<Rigid3d> poses;
+  for (const SceneFrame& frame : result->model.frames) poses.push_back(frame.world_from_camera);
+  result->dense = ReconstructDense(images, cameras, poses, sparse.visibility, sparse.depth_ranges, options, progress);
+  const DenseResult& dense = *result->dense;
+  if (dense.cloud.points.empty()) {
+    throw std::runtime_error("dense reconstruction: no pixel of any depth map was confirmed by other views");
+  }
+  Timer timer;
+  WritePointCloudPly(out / "point_cloud.ply", dense.cloud);
+  result->model.point_cloud = "point_cloud.ply";
+  std::filesystem::create_directories(out / "depth");
+  std::vector<std::string> names(dense.reference_frames.size());
+  tbb::parallel_for(std::size_t{0}, dense.reference_frames.size(), [&](std::size_t r) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "depth/%06d.png", dense.reference_frames[r]);
+    cv::Mat millimetres;
+    dense.depth_maps[r].convertTo(millimetres, CV_16U, 1000.0);  // rounds and saturates
+    WriteImage(out / name, millimetres);
+    names[r] = name;
+  });
+  for (std::size_t r = 0; r < names.size(); ++r) result->model.frames[dense.reference_frames[r]].depth_map = names[r];
+  result->model.timings_s["write_dense"] = timer.ElapsedSeconds();
 }
 
 }  // namespace
@@ -135,9 +188,8 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   PipelineResult result;
   Timer timer;
   const bool level1 = std::find(options.levels.begin(), options.levels.end(), 1) != options.levels.end();
-  // Our refiner decodes every image anyway, with the same checks: read them once.
-  const Capture capture =
-      ReadCapture(capture_folder, {.check_images = !(level1 && options.pose_refiner == "mvfusion")});
+  // Level 1 decodes every image anyway, with the same checks: read them once.
+  const Capture capture = ReadCapture(capture_folder, {.check_images = !level1});
   if (capture.frames.size() < 2) {
     throw std::runtime_error((capture.folder / "scene.json").string() +
                              ": frames: a reconstruction needs at least 2 frames, got " +
@@ -155,32 +207,49 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   for (const std::string& error : mesh_errors) {
     if (!error.empty()) throw std::runtime_error(error);
   }
+  std::vector<cv::Mat> images;
+  if (level1) images = ReadCaptureImages(capture);
   result.num_frames = capture.frames.size();
   result.num_known_objects = capture.objects.size();
   result.model.timings_s["validate"] = timer.ElapsedSeconds();
   if (progress) progress("validate", 1, 1);
 
   for (const CaptureFrame& frame : capture.frames) {
-    result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt});
+    result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt, ""});
   }
   if (level1) {
+    std::filesystem::create_directories(out);
     timer.Restart();
     std::vector<Rigid3d> kinematic;
-    for (const CaptureFrame& frame : capture.frames) kinematic.push_back(frame.world_from_camera);
+    std::vector<Camera> cameras;
+    for (const CaptureFrame& frame : capture.frames) {
+      kinematic.push_back(frame.world_from_camera);
+      cameras.push_back(frame.camera);
+    }
     const std::string stage = options.pose_refiner == "colmap" ? "pose_refinement_colmap" : "pose_refinement";
-    if (options.pose_refiner == "colmap") {
-      RefineWithColmap(capture, kinematic, options.colmap, out, &result);
-    } else {
-      RefineWithOurs(capture, kinematic, options.pose_refinement, out, progress, &result);
+    const RefinedSparse sparse =
+        options.pose_refiner == "colmap"
+            ? RefineWithColmap(capture, kinematic, options.colmap, out, &result)
+            : RefineWithOurs(capture, images, cameras, kinematic, options.pose_refinement, out, progress, &result);
+    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+      if (sparse.depth_ranges[i].second > 0) result.model.frames[i].depth_range = sparse.depth_ranges[i];
     }
     result.model.stages.push_back(stage);
     result.model.timings_s[stage] = timer.ElapsedSeconds();
+    Densify(images, cameras, sparse, options.dense, out, progress, &result);
+    result.model.stages.push_back("stereo");
+    result.model.stages.push_back("fusion");
+    result.model.timings_s["stereo"] = result.dense->stereo_s;
+    result.model.timings_s["fusion"] = result.dense->fusion_s;
+    result.model.levels.push_back(1);
   }
-  // Level 1's dense stereo and fusion, and Levels 2 and 3, are not part of this build yet.
-  result.levels_not_available = options.levels;
+  // Levels 2 and 3 are not part of this build yet.
+  for (int level : options.levels) {
+    if (level != 1) result.levels_not_available.push_back(level);
+  }
   std::sort(result.levels_not_available.begin(), result.levels_not_available.end());
   for (int level : result.levels_not_available) {
-    spdlog::warn("run: level {} is not (completely) part of this build yet", level);
+    spdlog::warn("run: level {} is not part of this build yet", level);
   }
 
   timer.Restart();

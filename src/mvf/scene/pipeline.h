@@ -16,6 +16,7 @@
 
 #include "mvf/io/scene_model.h"
 #include "mvf/recon/colmap_backend.h"
+#include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refinement.h"
 #include "mvf/util/progress.h"
 
@@ -27,6 +28,7 @@ struct PipelineOptions {
   std::string pose_refiner = "mvfusion";
   PoseRefinementOptions pose_refinement;
   ColmapBackendOptions colmap;
+  DenseOptions dense;  // Level 1 stereo and fusion
   bool Check(std::string* why) const;
 };
 
@@ -41,6 +43,7 @@ struct PipelineResult {
   std::vector<int> levels_not_available;  // requested but not (completely) part of this build yet
   std::optional<PoseRefinementResult> pose_refinement;  // ours
   std::optional<ColmapBackendResult> colmap;              // the COLMAP backend
+  std::optional<DenseResult> dense;                       // Level 1 stereo and fusion
   std::string BriefReport() const;
 };
 

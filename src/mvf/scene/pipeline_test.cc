@@ -5,7 +5,9 @@
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/colmap_text.h"
+#include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
+#include "mvf/io/mesh_io.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/testing.h"
 
@@ -63,6 +65,43 @@ TEST_F(PipelineTest, RejectsBrokenKnownObjectMesh) {
   ASSERT_FALSE(input.objects.empty());
   WriteFileAtomically(input.MeshPath(0), "v 0 0 0\nf 1 2 3\n");
   EXPECT_THROW(RunPipeline(capture(), out(), PipelineOptions()), std::runtime_error);
+}
+
+TEST(Pipeline, LevelOneWritesRefinedPosesCloudDepthMapsAndTimings) {
+  testing::ScopedTempDir dir;
+  SynthOptions synth;
+  synth.num_frames = 10;
+  synth.supersampling = 1;
+  synth.surface_spacing = 0.01;
+  Synthesize(synth, dir.path() / "capture", false);
+  PipelineOptions options;
+  options.levels = {1};
+  const PipelineResult result = RunPipeline(dir.path() / "capture", dir.path() / "out", options);
+  const SceneModel model = ReadSceneModel(dir.path() / "out/scene_model.json", 10);
+  EXPECT_EQ(model.levels, std::vector<int>{1});
+  EXPECT_EQ(model.stages, (std::vector<std::string>{"pose_refinement", "stereo", "fusion"}));
+  for (const char* stage : {"pose_refinement", "stereo", "fusion"}) EXPECT_GT(model.timings_s.at(stage), 0);
+  ASSERT_TRUE(model.kinematic_camera_from_camera);
+  const PointCloud cloud = ReadPointCloudPly(dir.path() / "out" / model.point_cloud);
+  EXPECT_GT(cloud.size(), 10000u);
+  EXPECT_TRUE(cloud.HasColors() && cloud.HasNormals());
+  int depth_maps = 0;
+  double depth_pixels = 0;
+  for (const SceneFrame& frame : model.frames) {
+    EXPECT_TRUE(frame.depth_range);
+    if (frame.depth_map.empty()) continue;
+    ++depth_maps;
+    const cv::Mat depth = ReadDepthImage(dir.path() / "out" / frame.depth_map);
+    EXPECT_EQ(depth.cols, synth.width);
+    depth_pixels += static_cast<double>(cv::countNonZero(depth)) / depth.total();
+  }
+  EXPECT_EQ(depth_maps, static_cast<int>(result.dense->reference_frames.size()));
+  EXPECT_GE(depth_maps, 5);
+  // Ten frames spread over the whole path: 20 degrees between neighbours, so the depth maps at
+  // the ends of the path keep few confirmed pixels.
+  EXPECT_GT(depth_pixels / depth_maps, 0.1);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "out/sparse_points.ply"));
+  EXPECT_EQ(ReadColmapText(dir.path() / "out/colmap").images.size(), 10u);
 }
 
 TEST(PipelineOptions, RejectsBadLevelsAndUnknownKeys) {

@@ -1,0 +1,180 @@
+// Level 1 dense suite: a generated 60-frame 640x480 tabletop per seed, our pose refinement, then
+// our stereo and fusion from several pose sources side by side, and the baselines: the depth
+// maps without the consistency check (single view), and stereo on COLMAP's poses. Per method:
+// F-score against the true surface at 2, 5, 10 and 25 mm after moving the cloud by the cameras'
+// similarity alignment to the truth (plus the absolute F at 5 mm), depth-map errors against the
+// rendered depth, point count and time per stage; writes JSON. The last row gives Level 1 in total
+// (refinement + stereo + fusion) and the peak memory of the process.
+//   build/benchmarks/dense_benchmark [--seeds 1] [--frames 60] [--dense-config F.json] [--no-colmap] [--ours-only]
+//     [--json out.json]
+
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mvf/eval/camera_errors.h"
+#include "mvf/eval/depth_errors.h"
+#include "mvf/eval/point_cloud_metrics.h"
+#include "mvf/io/atomic_file.h"
+#include "mvf/io/capture.h"
+#include "mvf/io/groundtruth.h"
+#include "mvf/io/json_fields.h"
+#include "mvf/io/image_io.h"
+#include "mvf/io/mesh_io.h"
+#include "mvf/recon/colmap_backend.h"
+#include "mvf/recon/dense_reconstruction.h"
+#include "mvf/recon/pose_refinement.h"
+#include "mvf/scene/pipeline.h"
+#include "mvf/synth/synthesize.h"
+#include "mvf/util/text_table.h"
+#include "mvf/util/timer.h"
+
+namespace {
+
+const std::vector<double> kThresholds = {0.002, 0.005, 0.01, 0.025};
+
+struct MethodResult {
+  std::vector<double> fscore_aligned = std::vector<double>(kThresholds.size(), 0.0);
+  std::vector<double> precision = std::vector<double>(kThresholds.size(), 0.0), recall = precision;
+  double fscore_absolute_5mm = 0;
+  mvf::DepthMapErrors depth;
+  double points = 0, pose_s = 0, stereo_s = 0, fusion_s = 0;
+  int runs = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("Level 1 dense reconstruction benchmark.");
+  int seeds = 1, frames = 60;
+  bool no_colmap = false, ours_only = false;
+  std::string json_path = "dense_benchmark.json", dense_config;
+  app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
+  app.add_option("--frames", frames, "frames per scene");
+  app.add_option("--dense-config", dense_config, "JSON of DenseOptions for our rows (as `dense` in run --config)");
+  app.add_flag("--no-colmap", no_colmap, "skip the COLMAP-poses row");
+  app.add_flag("--ours-only", ours_only, "only our row (for tuning)");
+  app.add_option("--json", json_path, "where to write the results");
+  CLI11_PARSE(app, argc, argv);
+
+  mvf::DenseOptions dense_options;
+  if (!dense_config.empty()) {
+    dense_options = mvf::PipelineOptionsFromJson(nlohmann::json{{"dense", mvf::ReadJsonFile(dense_config)}}, dense_config).dense;
+  }
+  mvf::DenseOptions single_view = dense_options;
+  single_view.fusion.min_consistent_views = 0;
+
+  const bool colmap = !no_colmap && !ours_only && mvf::ColmapAvailable();
+  const std::string kOurs = "ours: refined poses", kTrue = "ours: true poses (stereo alone)",
+                    kKinematic = "ours: kinematic poses (no refinement)", kSingle = "single view: no consistency check",
+                    kColmap = "our stereo on COLMAP 3.8 poses";
+  std::vector<std::string> methods = {kOurs};
+  if (!ours_only) methods.insert(methods.end(), {kTrue, kKinematic, kSingle});
+  if (colmap) methods.push_back(kColmap);
+  std::map<std::string, MethodResult> results;
+  double level1_s = 0;
+  const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_dense_benchmark";
+  for (int seed = 1; seed <= seeds; ++seed) {
+    mvf::SynthOptions synth;
+    synth.seed = seed;
+    synth.num_frames = frames;
+    mvf::Synthesize(synth, scratch, /*overwrite=*/true);
+    const mvf::Capture capture = mvf::ReadCapture(scratch);
+    const mvf::GroundTruth truth = mvf::ReadGroundTruth(scratch / "groundtruth.json", capture.frames.size());
+    const mvf::PointCloud surface = mvf::ReadPointCloudPly(scratch / truth.surface);
+    const Eigen::AlignedBox3d crop = mvf::BoundsWithMargin(surface, 0.05);
+    const std::vector<cv::Mat> images = mvf::ReadCaptureImages(capture);
+    std::vector<mvf::Camera> cameras;
+    std::vector<mvf::Rigid3d> kinematic;
+    for (const mvf::CaptureFrame& frame : capture.frames) {
+      cameras.push_back(frame.camera);
+      kinematic.push_back(frame.world_from_camera);
+    }
+    mvf::Timer timer;
+    const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, mvf::PoseRefinementOptions());
+    const double pose_s = timer.ElapsedSeconds();
+
+    auto run = [&](const std::string& method, const std::vector<mvf::Rigid3d>& poses,
+                   const mvf::SparseVisibility& sparse, const mvf::DenseOptions& options, double seconds) {
+      MethodResult& r = results[method];
+      const mvf::DenseResult dense = mvf::ReconstructDense(
+          images, cameras, poses, sparse, mvf::DepthRangesFromSparsePoints(poses, sparse), options);
+      const mvf::CameraErrors errors = mvf::EvaluateCameraPoses(poses, truth.world_from_camera);
+      mvf::PointCloud aligned = dense.cloud;
+      for (Eigen::Vector3f& p : aligned.points) p = (*errors.alignment * p.cast<double>()).cast<float>();
+      const std::vector<mvf::FScore> f = mvf::ComputeFScores(aligned, surface, kThresholds, crop);
+      for (std::size_t k = 0; k < f.size(); ++k) {
+        r.fscore_aligned[k] += f[k].fscore / seeds;
+        r.precision[k] += f[k].precision / seeds;
+        r.recall[k] += f[k].recall / seeds;
+      }
+      r.fscore_absolute_5mm += mvf::ComputeFScores(dense.cloud, surface, {0.005}, crop)[0].fscore / seeds;
+      for (std::size_t k = 0; k < dense.reference_frames.size(); ++k) {
+        char name[64];
+        std::snprintf(name, sizeof(name), "truth/depth/%06d.png", dense.reference_frames[k]);
+        cv::Mat millimetres;
+        dense.depth_maps[k].convertTo(millimetres, CV_16U, 1000.0);
+        mvf::CompareDepthMaps(millimetres, mvf::ReadDepthImage(scratch / name), &r.depth);
+      }
+      r.points += static_cast<double>(dense.cloud.size()) / seeds;
+      r.pose_s += seconds / seeds;
+      r.stereo_s += dense.stereo_s / seeds;
+      r.fusion_s += dense.fusion_s / seeds;
+      return dense.stereo_s + dense.fusion_s;
+    };
+    level1_s += (pose_s + run(kOurs, refined.world_from_camera, refined.visibility, dense_options, pose_s)) / seeds;
+    if (!ours_only) {
+      run(kTrue, truth.world_from_camera, refined.visibility, dense_options, 0);
+      run(kKinematic, kinematic, refined.visibility, dense_options, 0);
+      run(kSingle, refined.world_from_camera, refined.visibility, single_view, pose_s);
+    }
+    if (colmap) {
+      std::vector<std::string> names;
+      for (const mvf::CaptureFrame& frame : capture.frames) names.push_back(frame.image);
+      mvf::ColmapBackendOptions colmap_options;
+      colmap_options.matcher = "sequential";
+      const mvf::ColmapBackendResult reference = mvf::RefinePosesWithColmap(
+          scratch, names, capture.camera, kinematic, scratch.parent_path() / "mvf_dense_benchmark_colmap", colmap_options);
+      run(kColmap, reference.world_from_camera, reference.visibility, dense_options, reference.seconds);
+    }
+  }
+  std::filesystem::remove_all(scratch);
+  std::filesystem::remove_all(scratch.parent_path() / "mvf_dense_benchmark_colmap");
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double peak_gib = usage.ru_maxrss / (1024.0 * 1024.0);
+
+  mvf::TextTable table({"method (" + std::to_string(seeds) + " x " + std::to_string(frames) + " frames)", "F@2mm",
+                        "F@5mm", "F@10mm", "F@25mm", "P@5mm", "R@5mm", "P@10mm", "R@10mm", "F@5mm abs", "depth median mm",
+                        "depth p90 mm", "depth complete", "points", "poses s", "stereo s", "fusion s"});
+  nlohmann::json json = nlohmann::json::array();
+  for (const std::string& method : methods) {
+    const MethodResult& r = results[method];
+    const mvf::ErrorStats depth = mvf::ComputeErrorStats(r.depth.errors_m);
+    table.AddRow({method, mvf::FormatFixed(r.fscore_aligned[0], 3), mvf::FormatFixed(r.fscore_aligned[1], 3),
+                  mvf::FormatFixed(r.fscore_aligned[2], 3), mvf::FormatFixed(r.fscore_aligned[3], 3),
+                  mvf::FormatFixed(r.precision[1], 3), mvf::FormatFixed(r.recall[1], 3),
+                  mvf::FormatFixed(r.precision[2], 3), mvf::FormatFixed(r.recall[2], 3),
+                  mvf::FormatFixed(r.fscore_absolute_5mm, 3), mvf::FormatFixed(1000 * depth.median, 2),
+                  mvf::FormatFixed(1000 * depth.p90, 2), mvf::FormatFixed(r.depth.Completeness(), 3),
+                  std::to_string(static_cast<long>(r.points)), mvf::FormatFixed(r.pose_s, 1),
+                  mvf::FormatFixed(r.stereo_s, 1), mvf::FormatFixed(r.fusion_s, 1)});
+    json.push_back({{"method", method}, {"fscore_aligned", r.fscore_aligned}, {"thresholds_mm", {2, 5, 10, 25}},
+                    {"precision", r.precision}, {"recall", r.recall},
+                    {"fscore_absolute_5mm", r.fscore_absolute_5mm}, {"depth_median_mm", 1000 * depth.median},
+                    {"depth_p90_mm", 1000 * depth.p90}, {"depth_completeness", r.depth.Completeness()},
+                    {"points", r.points}, {"poses_s", r.pose_s}, {"stereo_s", r.stereo_s}, {"fusion_s", r.fusion_s}});
+  }
+  std::printf("%s", table.ToString().c_str());
+  std::printf("Level 1 in total (our refinement + stereo + fusion): %.1f s wall per scene; peak memory %.2f GiB\n",
+              level1_s, peak_gib);
+  mvf::WriteJsonAtomically(json_path, {{"benchmark", "dense"}, {"seeds", seeds}, {"frames", frames},
+                                       {"level1_s", level1_s}, {"peak_gib", peak_gib}, {"results", json}});
+  std::printf("json: %s\n", json_path.c_str());
+  return 0;
+}

@@ -1,0 +1,189 @@
+#include "mvf/recon/dense_reconstruction.h"
+
+#include <atomic>
+#include <map>
+#include <sstream>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include "mvf/util/check.h"
+#include "mvf/util/timer.h"
+
+namespace mvf {
+
+namespace {
+
+Camera Pinhole(const Camera& camera) {
+  Camera pinhole = camera;
+  pinhole.distortion = {};
+  return pinhole;
+}
+
+cv::Mat CameraMatrix(const Camera& camera) {
+  return (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+}
+
+// Remapping tables between a distorted camera and its pinhole twin (same K), computed once per
+// distinct camera.
+struct Undistortion {
+  cv::Mat to_pinhole_x, to_pinhole_y;      // for each pinhole pixel, where it lies in the image
+  cv::Mat from_pinhole_x, from_pinhole_y;  // for each image pixel, where it lies in the pinhole view
+};
+
+Undistortion MakeUndistortion(const Camera& camera) {
+  Undistortion u;
+  cv::initUndistortRectifyMap(CameraMatrix(camera), cv::Mat(camera.distortion), cv::Mat(), CameraMatrix(camera),
+                              cv::Size(camera.width, camera.height), CV_32FC1, u.to_pinhole_x, u.to_pinhole_y);
+  u.from_pinhole_x.create(camera.height, camera.width, CV_32F);
+  u.from_pinhole_y.create(camera.height, camera.width, CV_32F);
+  tbb::parallel_for(0, camera.height, [&](int y) {
+    for (int x = 0; x < camera.width; ++x) {
+      const Eigen::Vector2d n = camera.PixelToNormalized(Eigen::Vector2d(x, y));
+      u.from_pinhole_x.at<float>(y, x) = static_cast<float>(camera.fx * n.x() + camera.cx);
+      u.from_pinhole_y.at<float>(y, x) = static_cast<float>(camera.fy * n.y() + camera.cy);
+    }
+  });
+  return u;
+}
+
+}  // namespace
+
+bool DenseOptions::Check(std::string* why) const {
+  std::string sub;
+  auto nested = [&](bool ok, const char* name) {
+    if (!ok && why) *why = std::string(name) + "." + sub;
+    return ok;
+  };
+  if (!nested(keyframes.Check(&sub), "keyframes") || !nested(sources.Check(&sub), "sources") ||
+      !nested(stereo.Check(&sub), "stereo") || !nested(fusion.Check(&sub), "fusion")) {
+    return false;
+  }
+  if (fusion_neighbours < 1) {
+    if (why) *why = "fusion_neighbours must be >= 1";
+    return false;
+  }
+  return true;
+}
+
+std::string DenseResult::BriefReport() const {
+  std::ostringstream text;
+  text << reference_frames.size() << " depth maps, " << num_consistent_pixels << " consistent pixels, "
+       << cloud.size() << " points; stereo " << stereo_s << " s, fusion " << fusion_s << " s";
+  return text.str();
+}
+
+DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
+                             const std::vector<Rigid3d>& world_from_camera, const SparseVisibility& sparse,
+                             const std::vector<std::pair<double, double>>& depth_ranges, const DenseOptions& options,
+                             const ProgressCallback& progress) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  const std::size_t n = images.size();
+  THROW_CHECK(cameras.size() == n && world_from_camera.size() == n && depth_ranges.size() == n);
+  Timer timer;
+
+  // Reference views: keyframes with a depth range and at least one source view.
+  std::vector<int> keyframes;
+  for (int k : SelectKeyframes(world_from_camera, options.keyframes)) {
+    if (depth_ranges[k].second > 0) keyframes.push_back(k);
+  }
+  std::vector<int> all_frames(n);
+  for (std::size_t i = 0; i < n; ++i) all_frames[i] = static_cast<int>(i);
+  DenseResult result;
+  std::vector<std::vector<int>> sources;
+  for (int k : keyframes) {
+    std::vector<int> s = SelectSourceViews(k, all_frames, world_from_camera, sparse, options.sources);
+    if (s.empty()) continue;
+    result.reference_frames.push_back(k);
+    sources.push_back(std::move(s));
+  }
+  if (result.reference_frames.empty()) {
+    throw std::runtime_error("dense reconstruction: no keyframe shares sparse points with another frame");
+  }
+
+  // Undistorted images and pyramids of every frame the stereo reads.
+  std::vector<char> needed(n, 0);
+  for (std::size_t r = 0; r < result.reference_frames.size(); ++r) {
+    needed[result.reference_frames[r]] = 1;
+    for (int s : sources[r]) needed[s] = 1;
+  }
+  std::map<std::size_t, Undistortion> undistortions;  // by the index of the first frame with that camera
+  std::vector<const Undistortion*> undistortion_of(n, nullptr);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!needed[i] || !cameras[i].HasDistortion()) continue;
+    for (const auto& [first, u] : undistortions) {
+      if (cameras[first] == cameras[i]) undistortion_of[i] = &u;
+    }
+    if (!undistortion_of[i]) undistortion_of[i] = &(undistortions[i] = MakeUndistortion(cameras[i]));
+  }
+  const int levels = static_cast<int>(options.stereo.num_hypotheses.size());
+  std::vector<cv::Mat> undistorted(n);
+  std::vector<StereoView> views(n);
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+    if (!needed[i]) return;
+    if (undistortion_of[i]) {
+      cv::remap(images[i], undistorted[i], undistortion_of[i]->to_pinhole_x, undistortion_of[i]->to_pinhole_y,
+                cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    } else {
+      undistorted[i] = images[i];
+    }
+    views[i] = MakeStereoView(undistorted[i], Pinhole(cameras[i]), world_from_camera[i], levels);
+  });
+
+  // Depth maps, views in parallel.
+  const std::size_t num_references = result.reference_frames.size();
+  std::vector<DepthMap> depth(num_references);
+  std::atomic<int> done{0};
+  tbb::parallel_for(std::size_t{0}, num_references, [&](std::size_t r) {
+    const int frame = result.reference_frames[r];
+    std::vector<const StereoView*> source_views;
+    for (int s : sources[r]) source_views.push_back(&views[s]);
+    depth[r] = EstimateDepthMap(views[frame], source_views, depth_ranges[frame].first, depth_ranges[frame].second,
+                                options.stereo);
+    const int finished = ++done;
+    if (progress) progress("stereo", finished, static_cast<int>(num_references));
+  });
+  result.stereo_s = timer.ElapsedSeconds();
+  timer.Restart();
+
+  // Fusion: each depth map against its best-scoring fellow reference views.
+  std::vector<FusionView> fusion_views(num_references);
+  SourceViewOptions neighbour_options = options.sources;
+  neighbour_options.max_source_views = options.fusion_neighbours;
+  std::vector<int> index_of(n, -1);
+  for (std::size_t q = 0; q < num_references; ++q) index_of[result.reference_frames[q]] = static_cast<int>(q);
+  for (std::size_t r = 0; r < num_references; ++r) {
+    const int frame = result.reference_frames[r];
+    FusionView& view = fusion_views[r];
+    view.depth = depth[r].depth;
+    view.color = undistorted[frame];
+    view.camera = Pinhole(cameras[frame]);
+    view.world_from_camera = world_from_camera[frame];
+    for (int neighbour :
+         SelectSourceViews(frame, result.reference_frames, world_from_camera, sparse, neighbour_options)) {
+      view.neighbours.push_back(index_of[neighbour]);
+    }
+  }
+  depth.clear();
+  FusionResult fused = FuseDepthMaps(fusion_views, options.fusion);
+  result.cloud = std::move(fused.cloud);
+  result.num_consistent_pixels = fused.num_consistent_pixels;
+  // Depth maps back onto each frame's own (distorted) pixel grid.
+  result.depth_maps.resize(num_references);
+  for (std::size_t r = 0; r < num_references; ++r) {
+    const Undistortion* u = undistortion_of[result.reference_frames[r]];
+    if (u) {
+      cv::remap(fused.fused_depth[r], result.depth_maps[r], u->from_pinhole_x, u->from_pinhole_y, cv::INTER_NEAREST,
+                cv::BORDER_CONSTANT);
+    } else {
+      result.depth_maps[r] = std::move(fused.fused_depth[r]);
+    }
+  }
+  result.fusion_s = timer.ElapsedSeconds();
+  if (progress) progress("fusion", 1, 1);
+  return result;
+}
+
+}  // namespace mvf

@@ -1,0 +1,168 @@
+#include "mvf/recon/depth_fusion.h"
+
+#include <cmath>
+#include <optional>
+
+#include <open3d/geometry/PointCloud.h>
+#include <tbb/parallel_for.h>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+namespace {
+
+struct ViewGeometry {
+  Eigen::Matrix3f k, k_inverse;
+  Eigen::Matrix3f rotation;  // world_from_camera
+  Eigen::Vector3f translation;
+};
+
+ViewGeometry MakeGeometry(const FusionView& view) {
+  ViewGeometry g;
+  g.k = view.camera.K().cast<float>();
+  g.k_inverse = view.camera.K().inverse().cast<float>();
+  g.rotation = view.world_from_camera.rotation.toRotationMatrix().cast<float>();
+  g.translation = view.world_from_camera.translation.cast<float>();
+  return g;
+}
+
+// Normal at pixel (x, y) of a depth map from its neighbours' back-projected points (one-sided
+// where a neighbour is missing or across a depth step), camera frame, facing the camera.
+Eigen::Vector3f DepthNormal(const cv::Mat& depth, const Eigen::Matrix3f& k_inverse, int x, int y,
+                            const Eigen::Vector3f& centre) {
+  auto point = [&](int px, int py) -> std::optional<Eigen::Vector3f> {
+    if (px < 0 || py < 0 || px >= depth.cols || py >= depth.rows) return std::nullopt;
+    const float d = depth.at<float>(py, px);
+    if (d <= 0 || std::abs(d - centre.z()) > 0.02f * centre.z()) return std::nullopt;
+    return d * (k_inverse * Eigen::Vector3f(px, py, 1));
+  };
+  auto difference = [&](int dx, int dy) -> std::optional<Eigen::Vector3f> {
+    const auto plus = point(x + dx, y + dy), minus = point(x - dx, y - dy);
+    if (plus && minus) return *plus - *minus;
+    if (plus) return *plus - centre;
+    if (minus) return centre - *minus;
+    return std::nullopt;
+  };
+  const auto du = difference(1, 0), dv = difference(0, 1);
+  Eigen::Vector3f normal = du && dv ? du->cross(*dv) : Eigen::Vector3f::Zero();
+  if (normal.squaredNorm() < 1e-20f) normal = -centre;
+  normal.normalize();
+  return normal.dot(centre) > 0 ? -normal : normal;
+}
+
+}  // namespace
+
+bool FusionOptions::Check(std::string* why) const {
+  if (!(max_reprojection_px > 0) || !(max_relative_depth > 0) || min_consistent_views < 0 || !(voxel_size_m >= 0) ||
+      outlier_neighbours < 0 || !(outlier_std_ratio > 0)) {
+    if (why) {
+      *why = "max_reprojection_px, max_relative_depth and outlier_std_ratio must be > 0, min_consistent_views, "
+             "voxel_size_m and outlier_neighbours >= 0";
+    }
+    return false;
+  }
+  return true;
+}
+
+FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOptions& options) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  std::vector<ViewGeometry> geometry;
+  for (const FusionView& view : views) {
+    THROW_CHECK(!view.camera.HasDistortion() && view.depth.type() == CV_32F && view.color.type() == CV_8UC3 &&
+                view.depth.cols == view.camera.width && view.depth.rows == view.camera.height &&
+                view.color.size() == view.depth.size());
+    for (int n : view.neighbours) THROW_CHECK(n >= 0 && n < static_cast<int>(views.size()));
+    geometry.push_back(MakeGeometry(view));
+  }
+
+  struct ViewPoints {
+    std::vector<Eigen::Vector3d> points, colors, normals;
+  };
+  std::vector<ViewPoints> per_view(views.size());
+  FusionResult result;
+  result.fused_depth.resize(views.size());
+  const float max_reprojection_sq = static_cast<float>(options.max_reprojection_px * options.max_reprojection_px);
+  const float max_relative_depth = static_cast<float>(options.max_relative_depth);
+  tbb::parallel_for(std::size_t{0}, views.size(), [&](std::size_t r) {
+    const FusionView& view = views[r];
+    const ViewGeometry& g = geometry[r];
+    cv::Mat fused = cv::Mat::zeros(view.depth.size(), CV_32F);
+    // Neighbour n maps reference camera points to its camera frame: rotation_n * x + translation_n.
+    struct Link {
+      const FusionView* view;
+      const ViewGeometry* geometry;
+      Eigen::Matrix3f rotation;  // neighbour_from_reference
+      Eigen::Vector3f translation;
+    };
+    std::vector<Link> links;
+    for (int n : view.neighbours) {
+      if (n == static_cast<int>(r)) continue;
+      const Rigid3d relative = views[n].world_from_camera.Inverse() * view.world_from_camera;
+      links.push_back({&views[n], &geometry[n], relative.rotation.toRotationMatrix().cast<float>(),
+                       relative.translation.cast<float>()});
+    }
+    ViewPoints& out = per_view[r];
+    for (int y = 0; y < view.depth.rows; ++y) {
+      const float* depth_row = view.depth.ptr<float>(y);
+      for (int x = 0; x < view.depth.cols; ++x) {
+        const float d = depth_row[x];
+        if (d <= 0) continue;
+        const Eigen::Vector3f point = d * (g.k_inverse * Eigen::Vector3f(x, y, 1));
+        Eigen::Vector3f sum = point;
+        int agreeing = 0;
+        for (const Link& link : links) {
+          const Eigen::Vector3f in_neighbour = link.rotation * point + link.translation;
+          if (in_neighbour.z() <= 0) continue;
+          const Eigen::Vector3f projected = link.geometry->k * in_neighbour;
+          const int u = static_cast<int>(std::lround(projected.x() / projected.z()));
+          const int v = static_cast<int>(std::lround(projected.y() / projected.z()));
+          if (u < 0 || v < 0 || u >= link.view->depth.cols || v >= link.view->depth.rows) continue;
+          const float neighbour_depth = link.view->depth.at<float>(v, u);
+          if (neighbour_depth <= 0) continue;
+          // The neighbour's point, back in the reference frame.
+          const Eigen::Vector3f back = link.rotation.transpose() *
+                                       (neighbour_depth * (link.geometry->k_inverse * Eigen::Vector3f(u, v, 1)) -
+                                        link.translation);
+          if (back.z() <= 0) continue;
+          const Eigen::Vector3f reprojected = g.k * back;
+          const float ex = reprojected.x() / reprojected.z() - x, ey = reprojected.y() / reprojected.z() - y;
+          if (ex * ex + ey * ey > max_reprojection_sq || std::abs(back.z() - d) > max_relative_depth * d) continue;
+          sum += back;
+          ++agreeing;
+        }
+        if (agreeing < options.min_consistent_views) continue;
+        const Eigen::Vector3f mean = sum / static_cast<float>(agreeing + 1);
+        fused.at<float>(y, x) = mean.z();
+        out.points.push_back((g.rotation * mean + g.translation).cast<double>());
+        const cv::Vec3b bgr = view.color.at<cv::Vec3b>(y, x);
+        out.colors.emplace_back(bgr[2] / 255.0, bgr[1] / 255.0, bgr[0] / 255.0);
+        out.normals.push_back((g.rotation * DepthNormal(view.depth, g.k_inverse, x, y, point)).cast<double>());
+      }
+    }
+    result.fused_depth[r] = fused;
+  });
+
+  auto cloud = std::make_shared<open3d::geometry::PointCloud>();
+  for (ViewPoints& v : per_view) {
+    cloud->points_.insert(cloud->points_.end(), v.points.begin(), v.points.end());
+    cloud->colors_.insert(cloud->colors_.end(), v.colors.begin(), v.colors.end());
+    cloud->normals_.insert(cloud->normals_.end(), v.normals.begin(), v.normals.end());
+    v = ViewPoints();
+  }
+  result.num_consistent_pixels = cloud->points_.size();
+  if (options.voxel_size_m > 0 && !cloud->points_.empty()) cloud = cloud->VoxelDownSample(options.voxel_size_m);
+  if (options.outlier_neighbours > 0 && cloud->points_.size() > static_cast<std::size_t>(options.outlier_neighbours)) {
+    cloud = std::get<0>(cloud->RemoveStatisticalOutliers(options.outlier_neighbours, options.outlier_std_ratio));
+  }
+  cloud->NormalizeNormals();
+  for (std::size_t i = 0; i < cloud->points_.size(); ++i) {
+    result.cloud.points.push_back(cloud->points_[i].cast<float>());
+    result.cloud.colors.push_back(cloud->colors_[i].cast<float>());
+    result.cloud.normals.push_back(cloud->normals_[i].cast<float>());
+  }
+  return result;
+}
+
+}  // namespace mvf

@@ -1,0 +1,50 @@
+// Geometric-consistency fusion of depth maps into one coloured cloud with normals, then voxel
+// downsampling and statistical outlier removal (Open3D).
+//
+// A pixel of a reference depth map survives when at least `min_consistent_views` of its
+// neighbour depth maps agree: its point, projected into the neighbour, read back at that pixel's
+// depth and projected into the reference again, lands within max_reprojection_px of the pixel
+// with a depth within max_relative_depth (CasMVSNet's check). Its fused point is the mean of its
+// own and the agreeing points; its colour that of the reference pixel; its normal from the depth
+// map's local gradient, facing the camera.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "mvf/geometry/camera.h"
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/geometry/rigid3d.h"
+
+namespace mvf {
+
+struct FusionView {
+  cv::Mat depth;   // CV_32F z-depth, metres, 0 = none; the size of `camera`
+  cv::Mat color;   // CV_8UC3 BGR, the same size (the undistorted image)
+  Camera camera;   // pinhole (no distortion)
+  Rigid3d world_from_camera;
+  std::vector<int> neighbours;  // indexes of the views its pixels are checked against
+};
+
+struct FusionOptions {
+  double max_reprojection_px = 1.0;  // > 0
+  double max_relative_depth = 0.01;  // > 0
+  int min_consistent_views = 2;      // >= 0 (0 keeps every estimated pixel: no check)
+  double voxel_size_m = 0.002;       // downsampling voxel, 0 = none
+  int outlier_neighbours = 20;       // statistical outlier removal, 0 = none
+  double outlier_std_ratio = 2.0;    // > 0
+  bool Check(std::string* why) const;
+};
+
+struct FusionResult {
+  PointCloud cloud;                  // world frame, with colours (RGB [0, 1]) and unit normals
+  std::vector<cv::Mat> fused_depth;  // per view, the fused z-depth of its surviving pixels (0 elsewhere)
+  std::size_t num_consistent_pixels = 0;  // before downsampling and outlier removal
+};
+
+// Views are processed in parallel.
+FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOptions& options);
+
+}  // namespace mvf

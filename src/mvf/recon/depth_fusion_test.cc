@@ -1,0 +1,118 @@
+#include "mvf/recon/depth_fusion.h"
+
+#include <gtest/gtest.h>
+
+#include "mvf/eval/camera_errors.h"
+#include "mvf/util/random.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+Camera TestCamera() {
+  Camera camera;
+  camera.width = 160;
+  camera.height = 120;
+  camera.fx = camera.fy = 150;
+  camera.cx = 79.5;
+  camera.cy = 59.5;
+  return camera;
+}
+
+// Depth maps of the plane z = 0 from cameras around (0, 0, 0.5), with Gaussian depth noise.
+std::vector<FusionView> PlaneViews(double noise_m, Rng& rng) {
+  const std::vector<Eigen::Vector3d> centres = {
+      {0, -0.3, 0.45}, {0.06, -0.29, 0.46}, {-0.06, -0.29, 0.44}, {0, -0.25, 0.5}, {0.04, -0.33, 0.42}};
+  std::vector<FusionView> views;
+  for (const Eigen::Vector3d& centre : centres) {
+    FusionView view;
+    view.camera = TestCamera();
+    view.world_from_camera = LookAt(centre, {0, 0, 0}, Eigen::Vector3d::UnitZ());
+    view.depth = cv::Mat::zeros(view.camera.height, view.camera.width, CV_32F);
+    view.color = cv::Mat(view.depth.size(), CV_8UC3, cv::Scalar(10, 20, 30));
+    for (int v = 0; v < view.camera.height; ++v) {
+      for (int u = 0; u < view.camera.width; ++u) {
+        const Eigen::Vector3d direction = view.world_from_camera.rotation * view.camera.PixelToRay({u, v});
+        const double t = -centre.z() / direction.z();  // the ray's z-depth at the plane
+        if (t > 0) view.depth.at<float>(v, u) = static_cast<float>(t + rng.Normal(0, noise_m));
+      }
+    }
+    views.push_back(std::move(view));
+  }
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    for (std::size_t j = 0; j < views.size(); ++j) {
+      if (i != j) views[i].neighbours.push_back(static_cast<int>(j));
+    }
+  }
+  return views;
+}
+
+TEST(FuseDepthMaps, KeepsConsistentPixelsAveragesTheirNoiseAndRejectsAnOutlierPatch) {
+  Rng rng(testing::TestSeed());
+  std::vector<FusionView> views = PlaneViews(0.0005, rng);
+  // A patch 5 cm in front of the plane in view 0 only.
+  const cv::Rect patch(60, 40, 30, 30);
+  views[0].depth(patch) -= 0.05f;
+  FusionOptions options;
+  options.voxel_size_m = 0;  // keep every fused pixel to check them one by one
+  options.outlier_neighbours = 0;
+  const FusionResult result = FuseDepthMaps(views, options);
+  ASSERT_EQ(result.fused_depth.size(), views.size());
+  EXPECT_EQ(cv::countNonZero(result.fused_depth[0](patch)), 0);
+  EXPECT_GT(result.num_consistent_pixels, 0.6 * 5 * 160 * 120);
+  double sum_sq = 0, max_abs = 0;
+  for (const Eigen::Vector3f& p : result.cloud.points) {
+    sum_sq += p.z() * p.z();
+    max_abs = std::max(max_abs, std::abs(static_cast<double>(p.z())));
+  }
+  // Each fused point averages at least three noisy depths: its error is well below the 0.5 mm
+  // noise of one depth map (and none is the outlier).
+  EXPECT_LT(std::sqrt(sum_sq / result.cloud.size()), 0.0004);
+  EXPECT_LT(max_abs, 0.003);
+  ASSERT_TRUE(result.cloud.HasNormals() && result.cloud.HasColors());
+  std::vector<double> normal_errors_deg;
+  for (const Eigen::Vector3f& n : result.cloud.normals) {
+    normal_errors_deg.push_back(std::acos(std::min(1.0f, n.z())) * 180 / M_PI);
+  }
+  // Per-pixel gradients of 0.5 mm noise over 1.7 mm pixels, but facing up.
+  EXPECT_LT(ComputeErrorStats(normal_errors_deg).median, 20);
+  EXPECT_LT(ComputeErrorStats(normal_errors_deg).max, 90);
+  EXPECT_NEAR(result.cloud.colors[0].x(), 30 / 255.0, 1e-6);  // RGB from the BGR image
+}
+
+TEST(FuseDepthMaps, DownsamplesToOnePointPerVoxelWithAveragedNormals) {
+  Rng rng(testing::TestSeed());
+  std::vector<FusionView> views = PlaneViews(0.0005, rng);
+  FusionOptions options;
+  options.voxel_size_m = 0.005;
+  const FusionResult result = FuseDepthMaps(views, options);
+  ASSERT_GT(result.cloud.size(), 1000u);
+  // One point per occupied 5 mm voxel of the plane: no more than its area holds.
+  Eigen::AlignedBox2f extent;
+  std::vector<double> normal_errors_deg;
+  for (std::size_t i = 0; i < result.cloud.size(); ++i) {
+    extent.extend(result.cloud.points[i].head<2>());
+    const Eigen::Vector3f& n = result.cloud.normals[i];
+    EXPECT_NEAR(n.norm(), 1.0, 1e-5);
+    normal_errors_deg.push_back(std::acos(std::min(1.0f, n.z())) * 180 / M_PI);
+  }
+  EXPECT_LT(result.cloud.size(), extent.volume() / (0.005 * 0.005));
+  EXPECT_GT(result.num_consistent_pixels, 5 * result.cloud.size());
+  // Averaging the pixels of a voxel smooths the normals.
+  EXPECT_LT(ComputeErrorStats(normal_errors_deg).median, 8);
+}
+
+TEST(FuseDepthMaps, WithoutConsistencyCheckKeepsEveryPixel) {
+  Rng rng(testing::TestSeed());
+  std::vector<FusionView> views = PlaneViews(0.0005, rng);
+  views[0].depth(cv::Rect(60, 40, 30, 30)) -= 0.05f;
+  FusionOptions options;
+  options.min_consistent_views = 0;
+  options.voxel_size_m = 0;
+  options.outlier_neighbours = 0;
+  const FusionResult result = FuseDepthMaps(views, options);
+  EXPECT_EQ(cv::countNonZero(result.fused_depth[0]), cv::countNonZero(views[0].depth));
+}
+
+}  // namespace
+}  // namespace mvf

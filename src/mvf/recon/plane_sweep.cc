@@ -1,0 +1,311 @@
+#include "mvf/recon/plane_sweep.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+namespace {
+
+constexpr float kNoCost = 2.0f;  // the cost of a pixel with no valid comparison (1 - NCC is in [0, 2])
+
+// The camera of an image resized from `camera.width` to `width` pixels (pixel centres at integers).
+Camera ScaledCamera(const Camera& camera, int width, int height) {
+  Camera scaled = camera;
+  const double sx = static_cast<double>(width) / camera.width, sy = static_cast<double>(height) / camera.height;
+  scaled.width = width;
+  scaled.height = height;
+  scaled.fx *= sx;
+  scaled.fy *= sy;
+  scaled.cx = (camera.cx + 0.5) * sx - 0.5;
+  scaled.cy = (camera.cy + 0.5) * sy - 0.5;
+  return scaled;
+}
+
+// Pixel (x, y) of the reference with inverse depth w maps to source pixel
+// (a0 x + a1 y + a2 + b0 w, ...) / (a6 x + a7 y + a8 + b2 w): K_s (R X + t) with X = K_r^-1 (x, y, 1) / w.
+struct Warp {
+  std::array<float, 9> a;
+  std::array<float, 3> b;
+};
+
+Warp MakeWarp(const StereoView& reference, const StereoView& source, int level) {
+  const Rigid3d source_from_reference = source.world_from_camera.Inverse() * reference.world_from_camera;
+  const Eigen::Matrix3d a = source.cameras[level].K() * source_from_reference.rotation.toRotationMatrix() *
+                            reference.cameras[level].K().inverse();
+  const Eigen::Vector3d b = source.cameras[level].K() * source_from_reference.translation;
+  Warp warp;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) warp.a[3 * r + c] = static_cast<float>(a(r, c));
+    warp.b[r] = static_cast<float>(b(r));
+  }
+  return warp;
+}
+
+// Buffers of one stage, allocated once and reused by every hypothesis and view.
+struct StageBuffers {
+  cv::Mat map_x, map_y, warped, mean_w, mean_ww, mean_rw, product;
+};
+
+// 1 - NCC of the (2r+1)^2 windows of the reference and `source` warped at inverse depths
+// `inverse_depth` (per pixel). kNoCost where the centre leaves the source image or a window is flat.
+void WarpedCost(const cv::Mat& reference, const cv::Mat& mean_r, const cv::Mat& var_r, const cv::Mat& source,
+                const Warp& warp, const cv::Mat& inverse_depth, int radius, StageBuffers& buffers, cv::Mat& cost) {
+  const int rows = reference.rows, cols = reference.cols;
+  const float max_x = static_cast<float>(source.cols - 1), max_y = static_cast<float>(source.rows - 1);
+  const auto& a = warp.a;
+  const auto& b = warp.b;
+  for (int y = 0; y < rows; ++y) {
+    const float* w = inverse_depth.ptr<float>(y);
+    float* mx = buffers.map_x.ptr<float>(y);
+    float* my = buffers.map_y.ptr<float>(y);
+    const float fy = static_cast<float>(y);
+    const float u0 = a[1] * fy + a[2], v0 = a[4] * fy + a[5], z0 = a[7] * fy + a[8];
+    for (int x = 0; x < cols; ++x) {
+      const float fx = static_cast<float>(x);
+      const float u = a[0] * fx + u0 + b[0] * w[x];
+      const float v = a[3] * fx + v0 + b[1] * w[x];
+      const float z = a[6] * fx + z0 + b[2] * w[x];
+      const bool in_front = z > 1e-6f && w[x] > 0;
+      const float inv_z = in_front ? 1.0f / z : 0.0f;
+      mx[x] = in_front ? u * inv_z : -1e4f;
+      my[x] = in_front ? v * inv_z : -1e4f;
+    }
+  }
+  cv::remap(source, buffers.warped, buffers.map_x, buffers.map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  const cv::Size window(2 * radius + 1, 2 * radius + 1);
+  cv::boxFilter(buffers.warped, buffers.mean_w, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  cv::multiply(buffers.warped, buffers.warped, buffers.product);
+  cv::boxFilter(buffers.product, buffers.mean_ww, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  cv::multiply(buffers.warped, reference, buffers.product);
+  cv::boxFilter(buffers.product, buffers.mean_rw, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  constexpr float kMinVariance = 1e-5f;
+  for (int y = 0; y < rows; ++y) {
+    const float* mx = buffers.map_x.ptr<float>(y);
+    const float* my = buffers.map_y.ptr<float>(y);
+    const float* mr = mean_r.ptr<float>(y);
+    const float* vr = var_r.ptr<float>(y);
+    const float* mw = buffers.mean_w.ptr<float>(y);
+    const float* mww = buffers.mean_ww.ptr<float>(y);
+    const float* mrw = buffers.mean_rw.ptr<float>(y);
+    float* c = cost.ptr<float>(y);
+    for (int x = 0; x < cols; ++x) {
+      const float var_w = mww[x] - mw[x] * mw[x];
+      const float covariance = mrw[x] - mr[x] * mw[x];
+      const float ncc = covariance / std::sqrt(std::max(vr[x], kMinVariance) * std::max(var_w, kMinVariance));
+      const bool valid = mx[x] >= 0 && mx[x] <= max_x && my[x] >= 0 && my[x] <= max_y && var_w > kMinVariance;
+      c[x] = valid ? 1.0f - std::clamp(ncc, -1.0f, 1.0f) : kNoCost;
+    }
+  }
+}
+
+// Mean of the `best` smallest of the per-view costs, per pixel.
+void AggregateBestViews(const std::vector<cv::Mat>& view_costs, int best, cv::Mat& cost) {
+  const int views = static_cast<int>(view_costs.size());
+  const int keep = std::min(best, views);
+  std::vector<const float*> rows(views);
+  std::array<float, 16> smallest;
+  for (int y = 0; y < cost.rows; ++y) {
+    for (int v = 0; v < views; ++v) rows[v] = view_costs[v].ptr<float>(y);
+    float* out = cost.ptr<float>(y);
+    for (int x = 0; x < cost.cols; ++x) {
+      int count = 0;
+      for (int v = 0; v < views; ++v) {
+        const float value = rows[v][x];
+        // Insertion into the sorted `keep` smallest so far.
+        int at;
+        if (count < keep) {
+          at = count++;
+        } else if (value < smallest[keep - 1]) {
+          at = keep - 1;
+        } else {
+          continue;
+        }
+        while (at > 0 && smallest[at - 1] > value) {
+          smallest[at] = smallest[at - 1];
+          --at;
+        }
+        smallest[at] = value;
+      }
+      float sum = 0;
+      for (int k = 0; k < keep; ++k) sum += smallest[k];
+      out[x] = sum / keep;
+    }
+  }
+}
+
+}  // namespace
+
+StereoView MakeStereoView(const cv::Mat& undistorted_bgr, const Camera& pinhole, const Rigid3d& world_from_camera,
+                          int num_levels) {
+  THROW_CHECK_MSG(!pinhole.HasDistortion(), << "MakeStereoView needs an undistorted image and camera");
+  THROW_CHECK(num_levels >= 1 && undistorted_bgr.type() == CV_8UC3 && undistorted_bgr.cols == pinhole.width &&
+              undistorted_bgr.rows == pinhole.height);
+  StereoView view;
+  view.world_from_camera = world_from_camera;
+  cv::Mat gray;
+  cv::cvtColor(undistorted_bgr, gray, cv::COLOR_BGR2GRAY);
+  view.gray.emplace_back();
+  gray.convertTo(view.gray.back(), CV_32F, 1.0 / 255.0);
+  view.cameras.push_back(pinhole);
+  for (int level = 1; level < num_levels; ++level) {
+    const cv::Mat& previous = view.gray.back();
+    cv::Mat half;
+    cv::resize(previous, half, cv::Size((previous.cols + 1) / 2, (previous.rows + 1) / 2), 0, 0, cv::INTER_AREA);
+    view.cameras.push_back(ScaledCamera(view.cameras.back(), half.cols, half.rows));
+    view.gray.push_back(std::move(half));
+  }
+  return view;
+}
+
+bool PlaneSweepOptions::Check(std::string* why) const {
+  auto fail = [&](const char* message) {
+    if (why) *why = message;
+    return false;
+  };
+  if (num_hypotheses.empty() || num_hypotheses.size() != interval_ratios.size()) {
+    return fail("num_hypotheses and interval_ratios must be non-empty and of one length");
+  }
+  for (std::size_t s = 0; s < num_hypotheses.size(); ++s) {
+    if (num_hypotheses[s] < 3 || !(interval_ratios[s] > 0)) {
+      return fail("every stage needs at least 3 hypotheses and a positive interval ratio");
+    }
+  }
+  if (window_radius < 1 || window_radius > 10) return fail("window_radius must be in [1, 10]");
+  if (num_best_views < 1 || num_best_views > 16) return fail("num_best_views must be in [1, 16]");
+  if (!(max_cost > 0 && max_cost <= 2)) return fail("max_cost must be in (0, 2]");
+  if (!(min_uniqueness >= 0) || !(min_texture >= 0) || !(depth_margin >= 0)) {
+    return fail("min_uniqueness, min_texture and depth_margin must be >= 0");
+  }
+  return true;
+}
+
+DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const StereoView*>& sources,
+                          double min_depth, double max_depth, const PlaneSweepOptions& options) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_MSG(!sources.empty(), << "EstimateDepthMap needs at least one source view");
+  THROW_CHECK_MSG(min_depth > 0 && max_depth > min_depth, << "bad depth range " << min_depth << ", " << max_depth);
+  const int stages = static_cast<int>(options.num_hypotheses.size());
+  THROW_CHECK_MSG(static_cast<int>(reference.gray.size()) >= stages, << "the pyramid has fewer levels than stages");
+  for (const StereoView* source : sources) THROW_CHECK(static_cast<int>(source->gray.size()) >= stages);
+
+  const float inverse_near = static_cast<float>(1.0 / (min_depth / (1.0 + options.depth_margin)));
+  const float inverse_far = static_cast<float>(1.0 / (max_depth * (1.0 + options.depth_margin)));
+  // Stage 0 spans [inverse_far, inverse_near]; `unit` is the finest spacing.
+  const float unit = (inverse_near - inverse_far) / (options.num_hypotheses[0] - 1) /
+                     static_cast<float>(options.interval_ratios[0]);
+  const cv::Size window(2 * options.window_radius + 1, 2 * options.window_radius + 1);
+
+  cv::Mat inverse_depth, best_cost;
+  cv::Mat margin;  // per pixel, the smallest uniqueness margin of the coarse stages so far
+  std::vector<int> best_index;
+  for (int stage = 0; stage < stages; ++stage) {
+    const int level = stages - 1 - stage;
+    const cv::Mat& gray = reference.gray[level];
+    const int n = options.num_hypotheses[stage];
+    const float spacing = unit * static_cast<float>(options.interval_ratios[stage]);
+    cv::Mat base;
+    if (stage == 0) {
+      base = cv::Mat(gray.size(), CV_32F, cv::Scalar(0.5f * (inverse_near + inverse_far)));
+    } else {
+      cv::resize(inverse_depth, base, gray.size(), 0, 0, cv::INTER_LINEAR);
+    }
+    cv::Mat mean_r, var_r;
+    cv::boxFilter(gray, mean_r, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+    cv::boxFilter(gray.mul(gray), var_r, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+    var_r -= mean_r.mul(mean_r);
+
+    std::vector<Warp> warps;
+    for (const StereoView* source : sources) warps.push_back(MakeWarp(reference, *source, level));
+    StageBuffers buffers;
+    for (cv::Mat* m : {&buffers.map_x, &buffers.map_y}) m->create(gray.size(), CV_32F);
+    std::vector<cv::Mat> view_costs(sources.size());
+    for (cv::Mat& c : view_costs) c.create(gray.size(), CV_32F);
+    std::vector<cv::Mat> costs(n);
+    cv::Mat hypothesis;
+    for (int k = 0; k < n; ++k) {
+      const float offset = (k - 0.5f * (n - 1)) * spacing;
+      cv::add(base, cv::Scalar(offset), hypothesis);
+      for (std::size_t v = 0; v < sources.size(); ++v) {
+        WarpedCost(gray, mean_r, var_r, sources[v]->gray[level], warps[v], hypothesis, options.window_radius, buffers,
+                   view_costs[v]);
+      }
+      costs[k].create(gray.size(), CV_32F);
+      AggregateBestViews(view_costs, options.num_best_views, costs[k]);
+    }
+    cv::Mat stage_margin;
+    if (stage == 0) {
+      stage_margin = cv::Mat(gray.size(), CV_32F, cv::Scalar(kNoCost));
+    } else {
+      cv::resize(margin, stage_margin, gray.size(), 0, 0, cv::INTER_NEAREST);
+    }
+    // Winner per pixel, refined by the parabola through its neighbours' costs.
+    inverse_depth.create(gray.size(), CV_32F);
+    best_cost.create(gray.size(), CV_32F);
+    best_index.assign(gray.total(), 0);
+    std::vector<const float*> cost_rows(n);
+    for (int y = 0; y < gray.rows; ++y) {
+      for (int k = 0; k < n; ++k) cost_rows[k] = costs[k].ptr<float>(y);
+      const float* b = base.ptr<float>(y);
+      float* w = inverse_depth.ptr<float>(y);
+      float* bc = best_cost.ptr<float>(y);
+      for (int x = 0; x < gray.cols; ++x) {
+        int best = 0;
+        for (int k = 1; k < n; ++k) {
+          if (cost_rows[k][x] < cost_rows[best][x]) best = k;
+        }
+        float refined = static_cast<float>(best);
+        if (best > 0 && best < n - 1) {
+          const float c0 = cost_rows[best - 1][x], c1 = cost_rows[best][x], c2 = cost_rows[best + 1][x];
+          const float curvature = c0 - 2 * c1 + c2;
+          if (curvature > 1e-6f) refined += std::clamp(0.5f * (c0 - c2) / curvature, -0.5f, 0.5f);
+        }
+        w[x] = b[x] + (refined - 0.5f * (n - 1)) * spacing;
+        bc[x] = cost_rows[best][x];
+        best_index[y * gray.cols + x] = best;
+        if (stage + 1 < stages) {
+          // Uniqueness: how much worse the best hypothesis away from the winner is.
+          float second = kNoCost;
+          for (int k = 0; k < n; ++k) {
+            if (std::abs(k - best) > 2) second = std::min(second, cost_rows[k][x]);
+          }
+          float& m = stage_margin.at<float>(y, x);
+          m = std::min(m, second - bc[x]);
+        }
+      }
+    }
+    margin = stage_margin;
+    if (stage + 1 == stages) {
+      DepthMap result;
+      result.depth = cv::Mat::zeros(gray.size(), CV_32F);
+      result.cost = best_cost.clone();
+      const float min_variance = static_cast<float>(options.min_texture * options.min_texture);
+      for (int y = 0; y < gray.rows; ++y) {
+        const float* w = inverse_depth.ptr<float>(y);
+        const float* vr = var_r.ptr<float>(y);
+        float* d = result.depth.ptr<float>(y);
+        float* c = result.cost.ptr<float>(y);
+        for (int x = 0; x < gray.cols; ++x) {
+          const int k = best_index[y * gray.cols + x];
+          const bool inside = k > 0 && k < n - 1;
+          const bool unique = margin.at<float>(y, x) >= options.min_uniqueness;
+          if (inside && unique && c[x] <= options.max_cost && vr[x] >= min_variance && w[x] > 0) {
+            d[x] = 1.0f / w[x];
+          } else {
+            c[x] = kNoCost;
+          }
+        }
+      }
+      return result;
+    }
+  }
+  return {};
+}
+
+}  // namespace mvf

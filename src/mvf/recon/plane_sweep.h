@@ -1,0 +1,67 @@
+// Multi-view stereo for one reference view: a coarse-to-fine cascade plane sweep (CasMVSNet's
+// schedule of hypotheses and intervals) with an occlusion-robust NCC cost.
+//
+// Why a cascade sweep and not PatchMatch: on two cores every cost evaluation must be a whole-image
+// SIMD operation (OpenCV remap and box filters) instead of a per-pixel window loop; the later
+// stages sweep per-pixel depth offsets around the upsampled previous estimate, so the matching
+// windows follow the surface found so far (slanted planes come for free after the first stage).
+// docs/benchmarks.md has the accuracy and time this gives.
+//
+// Per stage and hypothesis: every source image is warped into the reference view through the
+// hypothesised depth of each pixel (cv::remap), the NCC of 7x7 windows comes from box filters,
+// and the cost of a pixel is the mean of (1 - NCC) over its best `num_best_views` source views
+// (COLMAP's occlusion-robust aggregation). The winner per pixel is refined by a parabola through
+// its neighbours' costs. Hypotheses are uniform in inverse depth.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "mvf/geometry/camera.h"
+#include "mvf/geometry/rigid3d.h"
+
+namespace mvf {
+
+// One view as the stereo sees it: an undistorted grey image pyramid (level 0 full resolution,
+// each level half the previous) with the pinhole camera of each level.
+struct StereoView {
+  std::vector<cv::Mat> gray;     // CV_32F, intensities in [0, 1]
+  std::vector<Camera> cameras;   // no distortion; one per level
+  Rigid3d world_from_camera;
+};
+
+// Builds the pyramid of `num_levels` levels from an undistorted CV_8UC3 (BGR) image; the
+// camera must have no distortion.
+StereoView MakeStereoView(const cv::Mat& undistorted_bgr, const Camera& pinhole, const Rigid3d& world_from_camera,
+                          int num_levels);
+
+struct PlaneSweepOptions {
+  // Hypotheses per stage, coarse to fine; stage s runs at pyramid level (stages - 1 - s).
+  std::vector<int> num_hypotheses = {48, 32, 8};
+  // Hypothesis spacing per stage in units of the finest spacing; stage 0 spans the depth range.
+  std::vector<double> interval_ratios = {4, 2, 1};
+  int window_radius = 3;       // NCC windows of (2r+1)^2 pixels, [1, 10]
+  int num_best_views = 2;      // cost = mean over the best this many source views, [1, 16]
+  double max_cost = 0.5;       // 1 - NCC above this at the end: no depth, (0, 2]
+  // Coarse stages: a pixel whose best cost beats that of every hypothesis more than two steps
+  // away by less than this is ambiguous (repetitive or 1D texture along the epipolar lines) and
+  // gets no depth, >= 0.
+  double min_uniqueness = 0.01;
+  double min_texture = 0.01;   // reference windows with an intensity std below this: no depth, >= 0
+  double depth_margin = 0.15;  // the sparse depth range widened by this fraction each way, >= 0
+  bool Check(std::string* why) const;
+};
+
+struct DepthMap {
+  cv::Mat depth;  // CV_32F z-depth (metres) at pyramid level 0; 0 = no estimate
+  cv::Mat cost;   // CV_32F aggregated 1 - NCC of the estimate (2 where none)
+};
+
+// Depth of `reference` from `sources` (at least one) within the sparse depth range
+// [min_depth, max_depth] (widened by the margin). Single-threaded: callers run views in parallel.
+DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const StereoView*>& sources,
+                          double min_depth, double max_depth, const PlaneSweepOptions& options);
+
+}  // namespace mvf

@@ -1,0 +1,143 @@
+#include "mvf/recon/plane_sweep.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "mvf/eval/camera_errors.h"
+#include "mvf/geometry/primitive.h"
+#include "mvf/render/renderer.h"
+#include "mvf/synth/texture.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+Camera TestCamera() {
+  Camera camera;
+  camera.width = 320;
+  camera.height = 240;
+  camera.fx = camera.fy = 300;
+  camera.cx = 159.5;
+  camera.cy = 119.5;
+  return camera;
+}
+
+// Random grey texture with as much detail at 1/256 of its side as at 1/16 and 1/64.
+cv::Mat NoiseTexture(int size, Rng& rng) {
+  cv::Mat grey, bgr;
+  const cv::Mat noise = (ValueNoise(size, 16, 1, rng) + ValueNoise(size, 64, 1, rng) + ValueNoise(size, 256, 1, rng)) / 3;
+  noise.convertTo(grey, CV_8U, 255.0);
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+// A textured slab (its top at z = 0) with an optional textured box on it, seen by a reference
+// camera and four source cameras 4-8 degrees around it, all looking at the slab's centre.
+struct StereoScene {
+  explicit StereoScene(bool with_box) {
+    Rng rng(testing::TestSeed());
+    floor = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, -0.01}), {0.6, 0.6, 0.02});
+    TriangleMesh floor_mesh = floor.ToMesh();
+    floor_mesh.materials[0].texture = NoiseTexture(1024, rng);
+    scene.AddMesh(std::move(floor_mesh), {1, 100});
+    if (with_box) {
+      box = Primitive::Cuboid(Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ())),
+                                      {0.02, -0.01, 0.04}), {0.08, 0.12, 0.08});
+      TriangleMesh box_mesh = box->ToMesh();
+      box_mesh.materials[0].texture = NoiseTexture(512, rng);
+      scene.AddMesh(std::move(box_mesh), {2, 2});
+    }
+    scene.Commit();
+    const Eigen::Vector3d target(0, 0, 0.02);
+    const std::vector<Eigen::Vector3d> centres = {{0.25, -0.35, 0.40}, {0.29, -0.32, 0.41}, {0.21, -0.38, 0.39},
+                                                  {0.26, -0.33, 0.45}, {0.24, -0.37, 0.35}};
+    RenderOptions render;
+    render.supersampling = 2;
+    for (const Eigen::Vector3d& centre : centres) {
+      const Rigid3d pose = LookAt(centre, target, Eigen::Vector3d::UnitZ());
+      const RenderedView view = RenderView(scene, camera, pose, render);
+      cv::Mat bgr;
+      view.color.convertTo(bgr, CV_8UC3, 255.0);
+      views.push_back(MakeStereoView(bgr, camera, pose, 3));
+      true_depth.push_back(view.depth);
+      instances.push_back(view.instance);
+    }
+  }
+
+  // Depth errors (metres) of the reference view's estimate on pixels of `instance`, and the
+  // share of those pixels that got a depth.
+  std::pair<ErrorStats, double> Errors(const DepthMap& estimate, int instance) const {
+    std::vector<double> errors;
+    int pixels = 0;
+    for (int v = 0; v < camera.height; ++v) {
+      for (int u = 0; u < camera.width; ++u) {
+        if (instances[0].at<std::uint16_t>(v, u) != instance) continue;
+        ++pixels;
+        const float d = estimate.depth.at<float>(v, u);
+        if (d > 0) errors.push_back(std::abs(d - true_depth[0].at<float>(v, u)));
+      }
+    }
+    return {ComputeErrorStats(errors), static_cast<double>(errors.size()) / std::max(1, pixels)};
+  }
+
+  Camera camera = TestCamera();
+  Primitive floor;
+  std::optional<Primitive> box;
+  RenderScene scene;
+  std::vector<StereoView> views;
+  std::vector<cv::Mat> true_depth, instances;
+};
+
+DepthMap Estimate(const StereoScene& scene, const PlaneSweepOptions& options = PlaneSweepOptions()) {
+  std::vector<const StereoView*> sources;
+  for (std::size_t i = 1; i < scene.views.size(); ++i) sources.push_back(&scene.views[i]);
+  return EstimateDepthMap(scene.views[0], sources, 0.35, 0.7, options);
+}
+
+TEST(EstimateDepthMap, RecoversASlantedTexturedPlane) {
+  const StereoScene scene(/*with_box=*/false);
+  const auto [errors, coverage] = scene.Errors(Estimate(scene), 1);
+  // The plane is seen at about 50 degrees from its normal; the cascade's last stage steps about
+  // 2 mm in depth here, refined by the parabola.
+  EXPECT_LT(errors.median, 0.0008);
+  EXPECT_LT(errors.p90, 0.002);
+  EXPECT_GT(coverage, 0.9);
+}
+
+TEST(EstimateDepthMap, RecoversABoxOnThePlaneWithSharpEdges) {
+  const StereoScene scene(/*with_box=*/true);
+  const DepthMap estimate = Estimate(scene);
+  const auto [box_errors, box_coverage] = scene.Errors(estimate, 2);
+  const auto [floor_errors, floor_coverage] = scene.Errors(estimate, 1);
+  // The box's sides are seen at grazing angles and in shadow.
+  EXPECT_LT(box_errors.median, 0.002);
+  EXPECT_LT(box_errors.p90, 0.008);
+  EXPECT_GT(box_coverage, 0.6);
+  // Occlusions next to the box: the best two of four views still see the floor there.
+  EXPECT_LT(floor_errors.median, 0.001);
+  EXPECT_LT(floor_errors.p90, 0.004);
+  EXPECT_GT(floor_coverage, 0.85);
+}
+
+TEST(EstimateDepthMap, LeavesTexturelessSurfacesWithoutDepth) {
+  StereoScene scene(/*with_box=*/false);
+  for (StereoView& view : scene.views) {
+    for (cv::Mat& level : view.gray) level.setTo(0.5f);
+  }
+  const auto [errors, coverage] = scene.Errors(Estimate(scene), 1);
+  EXPECT_EQ(coverage, 0.0);
+}
+
+TEST(PlaneSweepOptions, RejectsBadValues) {
+  PlaneSweepOptions options;
+  options.interval_ratios = {4, 2};
+  std::string why;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_THAT(why, ::testing::HasSubstr("one length"));
+  options = PlaneSweepOptions();
+  options.num_best_views = 0;
+  EXPECT_FALSE(options.Check(&why));
+}
+
+}  // namespace
+}  // namespace mvf
