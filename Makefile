@@ -16,6 +16,7 @@ test: setup
 bench: setup
 	$(BUILD_DIR)/benchmarks/synth_benchmark --json $(BUILD_DIR)/synth_benchmark.json
 	$(BUILD_DIR)/benchmarks/pose_benchmark --json $(BUILD_DIR)/pose_benchmark.json
+	$(BUILD_DIR)/benchmarks/dense_benchmark --seeds 2 --json $(BUILD_DIR)/dense_benchmark.json
 	$(BUILD_DIR)/benchmarks/render_benchmark
 
 clean:

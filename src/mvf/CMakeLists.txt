@@ -51,6 +51,10 @@ mvf_add_library(recon
        recon/colmap_backend.cc recon/view_selection.cc recon/plane_sweep.cc recon/depth_fusion.cc
        recon/dense_reconstruction.cc
   DEPS mvf_io Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc Open3D::Open3D TBB::tbb)
+# Lets the stereo's per-pixel loops vectorise: square roots without errno, and selects between
+# floating-point values without assuming that computing both could trap (nothing here reads the
+# floating-point environment).
+target_compile_options(mvf_recon PRIVATE -fno-math-errno -fno-trapping-math)
 mvf_add_test(recon/features_test DEPS mvf_recon)
 mvf_add_test(recon/pose_refinement_test DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/colmap_backend_test DEPS mvf_recon mvf_synth mvf_eval)

@@ -82,8 +82,8 @@ Rigid3d FromParameters(const std::array<double, 6>& p) {
 }  // namespace
 
 bool BundleAdjustmentOptions::Check(std::string* why) const {
-  const bool ok = prior_rotation_sigma_deg > 0 && prior_translation_sigma_m > 0 && loss_scale_px > 0 &&
-                  max_iterations >= 1 && num_threads >= 0;
+  const bool ok = prior_rotation_sigma_deg > 0 && prior_translation_sigma_m > 0 && hand_eye_prior_rotation_deg > 0 &&
+                  hand_eye_prior_translation_m > 0 && loss_scale_px > 0 && max_iterations >= 1 && num_threads >= 0;
   if (!ok && why) *why = "prior sigmas and loss_scale_px must be positive, max_iterations >= 1, num_threads >= 0";
   return ok;
 }
@@ -124,7 +124,14 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
                                    nullptr, deltas[i].data());
   }
   ceres_problem.AddParameterBlock(hand_eye.data(), 6);
-  if (!options.estimate_hand_eye || reprojection_blocks.empty()) ceres_problem.SetParameterBlockConstant(hand_eye.data());
+  if (!options.estimate_hand_eye || reprojection_blocks.empty()) {
+    ceres_problem.SetParameterBlockConstant(hand_eye.data());
+  } else {
+    ceres_problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 6, 6>(new PriorCost(
+                                       options.hand_eye_prior_rotation_deg * M_PI / 180,
+                                       options.hand_eye_prior_translation_m)),
+                                   nullptr, hand_eye.data());
+  }
 
   auto rms = [&]() {
     if (reprojection_blocks.empty()) return 0.0;

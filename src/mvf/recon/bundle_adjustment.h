@@ -22,6 +22,12 @@ struct BundleAdjustmentOptions {
   double prior_rotation_sigma_deg = 0.3;    // per-frame kinematic rotation accuracy, per axis, > 0
   double prior_translation_sigma_m = 0.003;  // per-frame kinematic translation accuracy, per axis, > 0
   bool estimate_hand_eye = true;  // the shared offset; false: hand_eye stays identity
+  // A weak prior on the hand-eye offset (how far the calibration may be off), per axis, > 0. It
+  // matters only where the images cannot tell the offset: when every optical axis passes through
+  // one point at one distance (a ring), moving all cameras along their axes equals scaling the
+  // world, and the translation along the axis is left to this prior.
+  double hand_eye_prior_rotation_deg = 2.0;
+  double hand_eye_prior_translation_m = 0.02;
   double loss_scale_px = 1.0;     // Huber loss on reprojection errors, pixels, > 0
   int max_iterations = 50;        // Levenberg-Marquardt iterations, >= 1
   int num_threads = 0;            // 0 = all cores

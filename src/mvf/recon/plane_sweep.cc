@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -58,21 +59,22 @@ void WarpedCost(const cv::Mat& reference, const cv::Mat& mean_r, const cv::Mat& 
                 const Warp& warp, const cv::Mat& inverse_depth, int radius, StageBuffers& buffers, cv::Mat& cost) {
   const int rows = reference.rows, cols = reference.cols;
   const float max_x = static_cast<float>(source.cols - 1), max_y = static_cast<float>(source.rows - 1);
-  const auto& a = warp.a;
-  const auto& b = warp.b;
+  // Locals and restrict-qualified rows: no aliasing, so the loops below vectorise.
+  const float a0 = warp.a[0], a1 = warp.a[1], a2 = warp.a[2], a3 = warp.a[3], a4 = warp.a[4], a5 = warp.a[5];
+  const float a6 = warp.a[6], a7 = warp.a[7], a8 = warp.a[8], b0 = warp.b[0], b1 = warp.b[1], b2 = warp.b[2];
   for (int y = 0; y < rows; ++y) {
-    const float* w = inverse_depth.ptr<float>(y);
-    float* mx = buffers.map_x.ptr<float>(y);
-    float* my = buffers.map_y.ptr<float>(y);
+    const float* __restrict w = inverse_depth.ptr<float>(y);
+    float* __restrict mx = buffers.map_x.ptr<float>(y);
+    float* __restrict my = buffers.map_y.ptr<float>(y);
     const float fy = static_cast<float>(y);
-    const float u0 = a[1] * fy + a[2], v0 = a[4] * fy + a[5], z0 = a[7] * fy + a[8];
+    const float u0 = a1 * fy + a2, v0 = a4 * fy + a5, z0 = a7 * fy + a8;
     for (int x = 0; x < cols; ++x) {
       const float fx = static_cast<float>(x);
-      const float u = a[0] * fx + u0 + b[0] * w[x];
-      const float v = a[3] * fx + v0 + b[1] * w[x];
-      const float z = a[6] * fx + z0 + b[2] * w[x];
-      const bool in_front = z > 1e-6f && w[x] > 0;
-      const float inv_z = in_front ? 1.0f / z : 0.0f;
+      const float u = a0 * fx + u0 + b0 * w[x];
+      const float v = a3 * fx + v0 + b1 * w[x];
+      const float z = a6 * fx + z0 + b2 * w[x];
+      const bool in_front = (z > 1e-6f) & (w[x] > 0);
+      const float inv_z = 1.0f / (in_front ? z : 1.0f);
       mx[x] = in_front ? u * inv_z : -1e4f;
       my[x] = in_front ? v * inv_z : -1e4f;
     }
@@ -86,56 +88,54 @@ void WarpedCost(const cv::Mat& reference, const cv::Mat& mean_r, const cv::Mat& 
   cv::boxFilter(buffers.product, buffers.mean_rw, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
   constexpr float kMinVariance = 1e-5f;
   for (int y = 0; y < rows; ++y) {
-    const float* mx = buffers.map_x.ptr<float>(y);
-    const float* my = buffers.map_y.ptr<float>(y);
-    const float* mr = mean_r.ptr<float>(y);
-    const float* vr = var_r.ptr<float>(y);
-    const float* mw = buffers.mean_w.ptr<float>(y);
-    const float* mww = buffers.mean_ww.ptr<float>(y);
-    const float* mrw = buffers.mean_rw.ptr<float>(y);
-    float* c = cost.ptr<float>(y);
+    const float* __restrict mx = buffers.map_x.ptr<float>(y);
+    const float* __restrict my = buffers.map_y.ptr<float>(y);
+    const float* __restrict mr = mean_r.ptr<float>(y);
+    const float* __restrict vr = var_r.ptr<float>(y);
+    const float* __restrict mw = buffers.mean_w.ptr<float>(y);
+    const float* __restrict mww = buffers.mean_ww.ptr<float>(y);
+    const float* __restrict mrw = buffers.mean_rw.ptr<float>(y);
+    float* __restrict c = cost.ptr<float>(y);
     for (int x = 0; x < cols; ++x) {
       const float var_w = mww[x] - mw[x] * mw[x];
       const float covariance = mrw[x] - mr[x] * mw[x];
       const float ncc = covariance / std::sqrt(std::max(vr[x], kMinVariance) * std::max(var_w, kMinVariance));
-      const bool valid = mx[x] >= 0 && mx[x] <= max_x && my[x] >= 0 && my[x] <= max_y && var_w > kMinVariance;
-      c[x] = valid ? 1.0f - std::clamp(ncc, -1.0f, 1.0f) : kNoCost;
+      const bool valid = (mx[x] >= 0) & (mx[x] <= max_x) & (my[x] >= 0) & (my[x] <= max_y) & (var_w > kMinVariance);
+      c[x] = valid ? 1.0f - std::min(std::max(ncc, -1.0f), 1.0f) : kNoCost;
     }
   }
 }
 
-// Mean of the `best` smallest of the per-view costs, per pixel.
-void AggregateBestViews(const std::vector<cv::Mat>& view_costs, int best, cv::Mat& cost) {
+// Mean of the `best` smallest of the per-view costs, per pixel: each view's cost passes through a
+// branch-free compare-exchange chain that keeps the `keep` smallest sorted (vectorised over x).
+void AggregateBestViews(const std::vector<cv::Mat>& view_costs, int best, std::vector<float>& smallest, cv::Mat& cost) {
   const int views = static_cast<int>(view_costs.size());
   const int keep = std::min(best, views);
-  std::vector<const float*> rows(views);
-  std::array<float, 16> smallest;
+  const int cols = cost.cols;
+  smallest.resize(static_cast<std::size_t>(keep + 1) * cols);
+  float* carry = smallest.data() + static_cast<std::size_t>(keep) * cols;
   for (int y = 0; y < cost.rows; ++y) {
-    for (int v = 0; v < views; ++v) rows[v] = view_costs[v].ptr<float>(y);
-    float* out = cost.ptr<float>(y);
-    for (int x = 0; x < cost.cols; ++x) {
-      int count = 0;
-      for (int v = 0; v < views; ++v) {
-        const float value = rows[v][x];
-        // Insertion into the sorted `keep` smallest so far.
-        int at;
-        if (count < keep) {
-          at = count++;
-        } else if (value < smallest[keep - 1]) {
-          at = keep - 1;
-        } else {
-          continue;
+    std::fill(smallest.begin(), smallest.begin() + static_cast<std::size_t>(keep) * cols, kNoCost);
+    for (int v = 0; v < views; ++v) {
+      const float* row = view_costs[v].ptr<float>(y);
+      std::copy(row, row + cols, carry);
+      for (int j = 0; j < keep; ++j) {
+        float* s = smallest.data() + static_cast<std::size_t>(j) * cols;
+        for (int x = 0; x < cols; ++x) {
+          const float low = std::min(s[x], carry[x]);
+          carry[x] = std::max(s[x], carry[x]);
+          s[x] = low;
         }
-        while (at > 0 && smallest[at - 1] > value) {
-          smallest[at] = smallest[at - 1];
-          --at;
-        }
-        smallest[at] = value;
       }
-      float sum = 0;
-      for (int k = 0; k < keep; ++k) sum += smallest[k];
-      out[x] = sum / keep;
     }
+    float* out = cost.ptr<float>(y);
+    std::fill(out, out + cols, 0.0f);
+    for (int j = 0; j < keep; ++j) {
+      const float* s = smallest.data() + static_cast<std::size_t>(j) * cols;
+      for (int x = 0; x < cols; ++x) out[x] += s[x];
+    }
+    const float scale = 1.0f / keep;
+    for (int x = 0; x < cols; ++x) out[x] *= scale;
   }
 }
 
@@ -229,6 +229,7 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
     for (cv::Mat& c : view_costs) c.create(gray.size(), CV_32F);
     std::vector<cv::Mat> costs(n);
     cv::Mat hypothesis;
+    std::vector<float> smallest;
     for (int k = 0; k < n; ++k) {
       const float offset = (k - 0.5f * (n - 1)) * spacing;
       cv::add(base, cv::Scalar(offset), hypothesis);
@@ -237,7 +238,7 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
                    view_costs[v]);
       }
       costs[k].create(gray.size(), CV_32F);
-      AggregateBestViews(view_costs, options.num_best_views, costs[k]);
+      AggregateBestViews(view_costs, options.num_best_views, smallest, costs[k]);
     }
     cv::Mat stage_margin;
     if (stage == 0) {
@@ -249,35 +250,50 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
     inverse_depth.create(gray.size(), CV_32F);
     best_cost.create(gray.size(), CV_32F);
     best_index.assign(gray.total(), 0);
-    std::vector<const float*> cost_rows(n);
+    // Row by row, hypothesis-major so that the inner loops vectorise: the winner, the best cost
+    // away from it (uniqueness), then the parabola through the winner's neighbours.
+    std::vector<float> row_best(gray.cols), row_second(gray.cols);
+    std::vector<int> row_index(gray.cols);
     for (int y = 0; y < gray.rows; ++y) {
-      for (int k = 0; k < n; ++k) cost_rows[k] = costs[k].ptr<float>(y);
+      std::fill(row_best.begin(), row_best.end(), std::numeric_limits<float>::max());
+      std::fill(row_index.begin(), row_index.end(), 0);
+      float* __restrict best = row_best.data();
+      int* __restrict index = row_index.data();
+      for (int k = 0; k < n; ++k) {
+        const float* __restrict c = costs[k].ptr<float>(y);
+        for (int x = 0; x < gray.cols; ++x) {
+          const bool better = c[x] < best[x];
+          best[x] = better ? c[x] : best[x];
+          index[x] = better ? k : index[x];
+        }
+      }
+      if (stage + 1 < stages) {
+        std::fill(row_second.begin(), row_second.end(), kNoCost);
+        float* __restrict second = row_second.data();
+        for (int k = 0; k < n; ++k) {
+          const float* __restrict c = costs[k].ptr<float>(y);
+          for (int x = 0; x < gray.cols; ++x) {
+            const bool away = std::abs(k - index[x]) > 2;
+            second[x] = std::min(second[x], away ? c[x] : kNoCost);
+          }
+        }
+        float* m = stage_margin.ptr<float>(y);
+        for (int x = 0; x < gray.cols; ++x) m[x] = std::min(m[x], row_second[x] - row_best[x]);
+      }
       const float* b = base.ptr<float>(y);
       float* w = inverse_depth.ptr<float>(y);
       float* bc = best_cost.ptr<float>(y);
       for (int x = 0; x < gray.cols; ++x) {
-        int best = 0;
-        for (int k = 1; k < n; ++k) {
-          if (cost_rows[k][x] < cost_rows[best][x]) best = k;
-        }
+        const int best = row_index[x];
         float refined = static_cast<float>(best);
         if (best > 0 && best < n - 1) {
-          const float c0 = cost_rows[best - 1][x], c1 = cost_rows[best][x], c2 = cost_rows[best + 1][x];
+          const float c0 = costs[best - 1].ptr<float>(y)[x], c1 = row_best[x], c2 = costs[best + 1].ptr<float>(y)[x];
           const float curvature = c0 - 2 * c1 + c2;
           if (curvature > 1e-6f) refined += std::clamp(0.5f * (c0 - c2) / curvature, -0.5f, 0.5f);
         }
         w[x] = b[x] + (refined - 0.5f * (n - 1)) * spacing;
-        bc[x] = cost_rows[best][x];
+        bc[x] = row_best[x];
         best_index[y * gray.cols + x] = best;
-        if (stage + 1 < stages) {
-          // Uniqueness: how much worse the best hypothesis away from the winner is.
-          float second = kNoCost;
-          for (int k = 0; k < n; ++k) {
-            if (std::abs(k - best) > 2) second = std::min(second, cost_rows[k][x]);
-          }
-          float& m = stage_margin.at<float>(y, x);
-          m = std::min(m, second - bc[x]);
-        }
       }
     }
     margin = stage_margin;

@@ -26,8 +26,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MatchingOptions, max_ratio, epip
                                                 min_inliers, seed)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TriangulationOptions, min_angle_deg, max_reprojection_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, prior_rotation_sigma_deg,
-                                                prior_translation_sigma_m, estimate_hand_eye, loss_scale_px,
-                                                max_iterations, num_threads)
+                                                prior_translation_sigma_m, estimate_hand_eye,
+                                                hand_eye_prior_rotation_deg, hand_eye_prior_translation_m,
+                                                loss_scale_px, max_iterations, num_threads)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseRefinementOptions, features, pairs, matching, triangulation,
                                                 bundle_adjustment, max_final_reprojection_px, max_correction_sigmas,
                                                 max_hand_eye_rotation_deg, max_hand_eye_translation_m)
