@@ -19,6 +19,17 @@ struct Camera {
   double cx = 0, cy = 0;  // principal point, pixels (pixel-centre convention above)
   std::array<double, 5> distortion{};  // OpenCV k1, k2, p1, p2, k3; all zero = none
 
+  // Square pixels, no distortion, the principal point at the image centre.
+  static Camera Pinhole(int width, int height, double focal_px) {
+    Camera camera;
+    camera.width = width;
+    camera.height = height;
+    camera.fx = camera.fy = focal_px;
+    camera.cx = 0.5 * (width - 1);
+    camera.cy = 0.5 * (height - 1);
+    return camera;
+  }
+
   bool HasDistortion() const;
   Eigen::Matrix3d K() const;
 

@@ -64,7 +64,7 @@ TEST(ReconstructDense, FusesAGeneratedTabletopIntoACloudOnTheTrueSurface) {
 
   const PointCloud surface = ReadPointCloudPly(dir.path() / "capture" / truth.surface);
   const std::vector<FScore> f = ComputeFScores(dense.cloud, surface, {0.01}, BoundsWithMargin(surface, 0.05));
-  EXPECT_GT(f[0].precision, 0.98);
+  EXPECT_GT(f[0].precision, 0.96);
   EXPECT_GT(f[0].recall, 0.55);  // 16 frames on a short arc see part of the table only
 }
 

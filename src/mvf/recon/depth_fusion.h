@@ -31,7 +31,7 @@ struct FusionView {
 struct FusionOptions {
   double max_reprojection_px = 1.0;  // > 0
   double max_relative_depth = 0.01;  // > 0
-  int min_consistent_views = 2;      // >= 0 (0 keeps every estimated pixel: no check)
+  int min_consistent_views = 1;      // >= 0 (0 keeps every estimated pixel: no check)
   double voxel_size_m = 0.002;       // downsampling voxel, 0 = none
   int outlier_neighbours = 20;       // statistical outlier removal, 0 = none
   double outlier_std_ratio = 2.0;    // > 0

@@ -10,13 +10,7 @@ namespace mvf {
 namespace {
 
 Camera TestCamera() {
-  Camera camera;
-  camera.width = 160;
-  camera.height = 120;
-  camera.fx = camera.fy = 150;
-  camera.cx = 79.5;
-  camera.cy = 59.5;
-  return camera;
+  return Camera::Pinhole(160, 120, 150);
 }
 
 // Depth maps of the plane z = 0 from cameras around (0, 0, 0.5), with Gaussian depth noise.

@@ -246,7 +246,6 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
     } else {
       cv::resize(margin, stage_margin, gray.size(), 0, 0, cv::INTER_NEAREST);
     }
-    // Winner per pixel, refined by the parabola through its neighbours' costs.
     inverse_depth.create(gray.size(), CV_32F);
     best_cost.create(gray.size(), CV_32F);
     best_index.assign(gray.total(), 0);

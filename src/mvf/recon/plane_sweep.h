@@ -48,7 +48,7 @@ struct PlaneSweepOptions {
   // Coarse stages: a pixel whose best cost beats that of every hypothesis more than two steps
   // away by less than this is ambiguous (repetitive or 1D texture along the epipolar lines) and
   // gets no depth, >= 0.
-  double min_uniqueness = 0.01;
+  double min_uniqueness = 0.02;
   double min_texture = 0.01;   // reference windows with an intensity std below this: no depth, >= 0
   double depth_margin = 0.15;  // the sparse depth range widened by this fraction each way, >= 0
   bool Check(std::string* why) const;

@@ -89,12 +89,7 @@ TEST(RefinePoses, ReportsTexturelessImages) {
 TEST(SelectImagePairs, LinearInFramesAndOnlyOverlappingViews) {
   std::vector<Rigid3d> poses;
   std::vector<Camera> cameras;
-  Camera camera;
-  camera.width = 640;
-  camera.height = 480;
-  camera.fx = camera.fy = 610;
-  camera.cx = 319.5;
-  camera.cy = 239.5;
+  Camera camera = Camera::Pinhole(640, 480, 610);
   for (int i = 0; i < 100; ++i) {
     const double azimuth = 2 * M_PI * i / 100;
     poses.push_back(LookAt({0.5 * std::cos(azimuth), 0.5 * std::sin(azimuth), 0.4}, {0, 0, 0}, Eigen::Vector3d::UnitZ()));

@@ -9,13 +9,7 @@ namespace mvf {
 namespace {
 
 Camera TestCamera() {
-  Camera camera;
-  camera.width = 160;
-  camera.height = 120;
-  camera.fx = camera.fy = 150;
-  camera.cx = 79.5;
-  camera.cy = 59.5;
-  return camera;
+  return Camera::Pinhole(160, 120, 150);
 }
 
 // A floor at z = 0 and a cuboid standing on it, seen from above at an angle.
