@@ -1,16 +1,20 @@
 #include "mvf/recon/dense_reconstruction.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "mvf/eval/camera_errors.h"
 #include "mvf/eval/depth_errors.h"
 #include "mvf/eval/point_cloud_metrics.h"
+#include "mvf/geometry/primitive.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/recon/pose_refinement.h"
+#include "mvf/render/renderer.h"
 #include "mvf/synth/synthesize.h"
+#include "mvf/synth/texture.h"
 #include "mvf/util/testing.h"
 
 namespace mvf {
@@ -66,6 +70,64 @@ TEST(ReconstructDense, FusesAGeneratedTabletopIntoACloudOnTheTrueSurface) {
   const std::vector<FScore> f = ComputeFScores(dense.cloud, surface, {0.01}, BoundsWithMargin(surface, 0.05));
   EXPECT_GT(f[0].precision, 0.96);
   EXPECT_GT(f[0].recall, 0.55);  // 16 frames on a short arc see part of the table only
+}
+
+// Distorted cameras: the stereo runs on undistorted images, and its depth maps come back on the
+// images' own (distorted) pixel grid, where they must match the depth rendered through the lens.
+TEST(ReconstructDense, DepthMapsOfDistortedCamerasLieOnTheImageGrid) {
+  Rng rng(testing::TestSeed());
+  const Primitive slab = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, -0.01}), {0.8, 0.8, 0.02});
+  TriangleMesh mesh = slab.ToMesh();
+  cv::Mat grey;
+  const cv::Mat noise = (ValueNoise(1024, 16, 1, rng) + ValueNoise(1024, 64, 1, rng) + ValueNoise(1024, 256, 1, rng)) / 3;
+  noise.convertTo(grey, CV_8U, 255.0);
+  cv::cvtColor(grey, mesh.materials[0].texture, cv::COLOR_GRAY2BGR);
+  RenderScene scene;
+  scene.AddMesh(std::move(mesh), {1, 100});
+  scene.Commit();
+  Camera camera = Camera::Pinhole(320, 240, 260);
+  camera.distortion = {-0.25, 0.08, 0.001, -0.001, 0};  // strong barrel distortion
+  std::vector<cv::Mat> images, true_depth;
+  std::vector<Camera> cameras;
+  std::vector<Rigid3d> poses;
+  for (int i = 0; i < 6; ++i) {
+    const double a = 0.08 * i;
+    poses.push_back(LookAt({0.35 * std::sin(a), -0.35 * std::cos(a), 0.4}, {0, 0, 0}, Eigen::Vector3d::UnitZ()));
+    const RenderedView view = RenderView(scene, camera, poses.back(), RenderOptions());
+    images.emplace_back();
+    view.color.convertTo(images.back(), CV_8UC3, 255.0);
+    true_depth.push_back(view.depth);
+    cameras.push_back(camera);
+  }
+  // Sparse points on the slab, seen by every frame.
+  SparseVisibility sparse;
+  for (int k = 0; k < 200; ++k) {
+    sparse.points.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.15, 0.15), 0);
+    sparse.frames.push_back({0, 1, 2, 3, 4, 5});
+  }
+  DenseOptions options;
+  options.keyframes.min_baseline_m = 0;
+  options.fusion.voxel_size_m = 0;
+  const DenseResult dense =
+      ReconstructDense(images, cameras, poses, sparse, DepthRangesFromSparsePoints(poses, sparse), options);
+  ASSERT_EQ(dense.reference_frames.size(), 6u);
+  std::vector<double> errors;
+  for (std::size_t k = 0; k < 6; ++k) {
+    const cv::Mat& depth = dense.depth_maps[k];
+    ASSERT_EQ(depth.size(), images[0].size());
+    const cv::Mat& truth = true_depth[dense.reference_frames[k]];
+    for (int v = 0; v < depth.rows; ++v) {
+      for (int u = 0; u < depth.cols; ++u) {
+        const float d = depth.at<float>(v, u), t = truth.at<float>(v, u);
+        if (d > 0 && t > 0) errors.push_back(std::abs(d - t));
+      }
+    }
+  }
+  EXPECT_GT(errors.size(), 6 * 320 * 240 / 2);
+  // Without the undistortion (or with the depth maps left on the pinhole grid) the error at the
+  // image edges would be centimetres.
+  EXPECT_LT(ComputeErrorStats(errors).median, 0.001);
+  EXPECT_LT(ComputeErrorStats(errors).p90, 0.003);
 }
 
 }  // namespace

@@ -48,6 +48,30 @@ Warp MakeWarp(const StereoView& reference, const StereoView& source, int level) 
   return warp;
 }
 
+// Per pixel, how far (pixels) one hypothesis step of `spacing` in inverse depth moves the pixel's
+// match in the source view of the widest effective baseline: the maximum over `warps` of
+// |d(u, v)/dw| * spacing at the inverse depths `inverse_depth`.
+cv::Mat StepInPixels(const std::vector<Warp>& warps, const cv::Mat& inverse_depth, float spacing) {
+  cv::Mat step = cv::Mat::zeros(inverse_depth.size(), CV_32F);
+  for (const Warp& warp : warps) {
+    const auto& a = warp.a;
+    const auto& b = warp.b;
+    for (int y = 0; y < step.rows; ++y) {
+      const float* w = inverse_depth.ptr<float>(y);
+      float* out = step.ptr<float>(y);
+      for (int x = 0; x < step.cols; ++x) {
+        const float z = a[6] * x + a[7] * y + a[8] + b[2] * w[x];
+        if (z <= 1e-6f) continue;
+        const float u = (a[0] * x + a[1] * y + a[2] + b[0] * w[x]) / z;
+        const float v = (a[3] * x + a[4] * y + a[5] + b[1] * w[x]) / z;
+        const float du = (b[0] - u * b[2]) / z, dv = (b[1] - v * b[2]) / z;
+        out[x] = std::max(out[x], std::sqrt(du * du + dv * dv) * spacing);
+      }
+    }
+  }
+  return step;
+}
+
 // Buffers of one stage, allocated once and reused by every hypothesis and view.
 struct StageBuffers {
   cv::Mat map_x, map_y, warped, mean_w, mean_ww, mean_rw, product;
@@ -251,7 +275,8 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
     best_index.assign(gray.total(), 0);
     // Row by row, hypothesis-major so that the inner loops vectorise: the winner, the best cost
     // away from it (uniqueness), then the parabola through the winner's neighbours.
-    std::vector<float> row_best(gray.cols), row_second(gray.cols);
+    std::vector<float> row_best(gray.cols), row_second(gray.cols), row_away(gray.cols);
+    const cv::Mat step_px = stage + 1 < stages ? StepInPixels(warps, base, spacing) : cv::Mat();
     std::vector<int> row_index(gray.cols);
     for (int y = 0; y < gray.rows; ++y) {
       std::fill(row_best.begin(), row_best.end(), std::numeric_limits<float>::max());
@@ -268,11 +293,17 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
       }
       if (stage + 1 < stages) {
         std::fill(row_second.begin(), row_second.end(), kNoCost);
+        // "Away" from the winner: more than two steps and at least kAwayPx pixels of disparity
+        // in the widest source view, so that the test means the same at any resolution and
+        // baseline.
+        constexpr float kAwayPx = 2.0f;
         float* __restrict second = row_second.data();
+        const float* step = step_px.ptr<float>(y);
+        for (int x = 0; x < gray.cols; ++x) row_away[x] = std::max(2.0f, kAwayPx / std::max(step[x], 1e-6f));
         for (int k = 0; k < n; ++k) {
           const float* __restrict c = costs[k].ptr<float>(y);
           for (int x = 0; x < gray.cols; ++x) {
-            const bool away = std::abs(k - index[x]) > 2;
+            const bool away = static_cast<float>(std::abs(k - index[x])) > row_away[x];
             second[x] = std::min(second[x], away ? c[x] : kNoCost);
           }
         }

@@ -45,9 +45,9 @@ struct PlaneSweepOptions {
   int window_radius = 3;       // NCC windows of (2r+1)^2 pixels, [1, 10]
   int num_best_views = 2;      // cost = mean over the best this many source views, [1, 16]
   double max_cost = 0.5;       // 1 - NCC above this at the end: no depth, (0, 2]
-  // Coarse stages: a pixel whose best cost beats that of every hypothesis more than two steps
-  // away by less than this is ambiguous (repetitive or 1D texture along the epipolar lines) and
-  // gets no depth, >= 0.
+  // Coarse stages: a pixel whose best cost beats that of every hypothesis away from the winner
+  // (more than two steps and at least 2 px of disparity in the widest source view) by less than
+  // this is ambiguous (repetitive or 1D texture along the epipolar lines) and gets no depth, >= 0.
   double min_uniqueness = 0.02;
   double min_texture = 0.01;   // reference windows with an intensity std below this: no depth, >= 0
   double depth_margin = 0.15;  // the sparse depth range widened by this fraction each way, >= 0
