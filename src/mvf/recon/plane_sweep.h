@@ -4,7 +4,8 @@
 // Why a cascade sweep and not PatchMatch: on two cores every cost evaluation must be a whole-image
 // SIMD operation (OpenCV remap and box filters) instead of a per-pixel window loop; the later
 // stages sweep per-pixel depth offsets around the upsampled previous estimate, so the matching
-// windows follow the surface found so far (slanted planes come for free after the first stage).
+// windows follow the surface found so far, slant included (only the first stage's windows are
+// fronto-parallel).
 // docs/benchmarks.md has the accuracy and time this gives.
 //
 // Per stage and hypothesis: every source image is warped into the reference view through the
