@@ -89,12 +89,8 @@ int main(int argc, char** argv) {
     const mvf::PointCloud surface = mvf::ReadPointCloudPly(scratch / truth.surface);
     const Eigen::AlignedBox3d crop = mvf::BoundsWithMargin(surface, 0.05);
     const std::vector<cv::Mat> images = mvf::ReadCaptureImages(capture);
-    std::vector<mvf::Camera> cameras;
-    std::vector<mvf::Rigid3d> kinematic;
-    for (const mvf::CaptureFrame& frame : capture.frames) {
-      cameras.push_back(frame.camera);
-      kinematic.push_back(frame.world_from_camera);
-    }
+    const std::vector<mvf::Camera> cameras = capture.Cameras();
+    const std::vector<mvf::Rigid3d> kinematic = capture.WorldFromCameras();
     mvf::Timer timer;
     const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, mvf::PoseRefinementOptions());
     const double pose_s = timer.ElapsedSeconds();
@@ -115,11 +111,8 @@ int main(int argc, char** argv) {
       }
       r.fscore_absolute_5mm += mvf::ComputeFScores(dense.cloud, surface, {0.005}, crop)[0].fscore / seeds;
       for (std::size_t k = 0; k < dense.reference_frames.size(); ++k) {
-        char name[64];
-        std::snprintf(name, sizeof(name), "truth/depth/%06d.png", dense.reference_frames[k]);
-        cv::Mat millimetres;
-        dense.depth_maps[k].convertTo(millimetres, CV_16U, 1000.0);
-        mvf::CompareDepthMaps(millimetres, mvf::ReadDepthImage(scratch / name), &r.depth);
+        mvf::CompareDepthMaps(mvf::DepthToMillimetres(dense.depth_maps[k]),
+                              mvf::ReadDepthImage(mvf::TrueDepthPath(scratch, dense.reference_frames[k])), &r.depth);
       }
       r.points += static_cast<double>(dense.cloud.size()) / seeds;
       r.pose_s += seconds / seeds;

@@ -114,12 +114,8 @@ int main(int argc, char** argv) {
     const mvf::Capture capture = mvf::ReadCapture(scratch);
     const mvf::GroundTruth truth = mvf::ReadGroundTruth(scratch / "groundtruth.json", capture.frames.size());
     const std::vector<cv::Mat> images = mvf::ReadCaptureImages(capture);
-    std::vector<mvf::Camera> cameras;
-    std::vector<mvf::Rigid3d> kinematic;
-    for (const mvf::CaptureFrame& frame : capture.frames) {
-      cameras.push_back(frame.camera);
-      kinematic.push_back(frame.world_from_camera);
-    }
+    const std::vector<mvf::Camera> cameras = capture.Cameras();
+    const std::vector<mvf::Rigid3d> kinematic = capture.WorldFromCameras();
     results[methods[0]].Add(mvf::EvaluateCameraPoses(kinematic, truth.world_from_camera));
     mvf::Timer timer;
     results[methods[1]].Add(mvf::EvaluateCameraPoses(

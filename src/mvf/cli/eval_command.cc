@@ -31,8 +31,8 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
   const Capture capture = ReadCapture(capture_folder, {.check_images = false});
   const GroundTruth truth = ReadGroundTruth(capture.folder / "groundtruth.json", capture.frames.size());
   const SceneModel model = ReadSceneModel(scene_model_file, capture.frames.size());
-  std::vector<Rigid3d> kinematic, estimated;
-  for (const CaptureFrame& frame : capture.frames) kinematic.push_back(frame.world_from_camera);
+  const std::vector<Rigid3d> kinematic = capture.WorldFromCameras();
+  std::vector<Rigid3d> estimated;
   for (const SceneFrame& frame : model.frames) estimated.push_back(frame.world_from_camera);
 
   TextTable table({"camera poses (" + std::to_string(capture.frames.size()) + " frames)", "rot mean deg",
@@ -65,11 +65,10 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
   DepthMapErrors depth_errors;
   int depth_maps = 0;
   for (std::size_t i = 0; i < model.frames.size(); ++i) {
-    char name[64];
-    std::snprintf(name, sizeof(name), "truth/depth/%06zu.png", i);
-    if (model.frames[i].depth_map.empty() || !std::filesystem::exists(capture.folder / name)) continue;
+    const std::filesystem::path true_depth = TrueDepthPath(capture.folder, i);
+    if (model.frames[i].depth_map.empty() || !std::filesystem::exists(true_depth)) continue;
     CompareDepthMaps(ReadDepthImage(scene_model_file.parent_path() / model.frames[i].depth_map),
-                     ReadDepthImage(capture.folder / name), &depth_errors);
+                     ReadDepthImage(true_depth), &depth_errors);
     ++depth_maps;
   }
   if (depth_maps > 0) {

@@ -122,6 +122,18 @@ std::vector<cv::Mat> DecodeImages(const Capture& capture, bool keep) {
 
 }  // namespace
 
+std::vector<Camera> Capture::Cameras() const {
+  std::vector<Camera> cameras;
+  for (const CaptureFrame& frame : frames) cameras.push_back(frame.camera);
+  return cameras;
+}
+
+std::vector<Rigid3d> Capture::WorldFromCameras() const {
+  std::vector<Rigid3d> poses;
+  for (const CaptureFrame& frame : frames) poses.push_back(frame.world_from_camera);
+  return poses;
+}
+
 Capture ReadCapture(const std::filesystem::path& folder_or_file, const CaptureReadOptions& options) {
   const bool is_file = std::filesystem::is_regular_file(folder_or_file);
   Capture capture;

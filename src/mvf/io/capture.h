@@ -43,6 +43,9 @@ struct Capture {
 
   std::filesystem::path ImagePath(std::size_t frame) const { return folder / frames[frame].image; }
   std::filesystem::path MeshPath(std::size_t object) const { return folder / objects[object].mesh; }
+  // Per frame, in frame order.
+  std::vector<Camera> Cameras() const;
+  std::vector<Rigid3d> WorldFromCameras() const;  // the kinematic poses
 };
 
 struct CaptureReadOptions {

@@ -1,9 +1,17 @@
 #include "mvf/io/groundtruth.h"
 
+#include <cstdio>
+
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/json_fields.h"
 
 namespace mvf {
+
+std::filesystem::path TrueDepthPath(const std::filesystem::path& capture_folder, std::size_t frame) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu.png", frame);
+  return capture_folder / "truth/depth" / name;
+}
 
 GroundTruth ReadGroundTruth(const std::filesystem::path& file, std::size_t expected_frames) {
   const nlohmann::json root = ReadJsonFile(file);

@@ -36,6 +36,9 @@ struct GroundTruth {
   std::optional<Rigid3d> true_camera_from_kinematic_camera;
 };
 
+// The rendered true depth of frame `frame` (docs/formats.md): `capture_folder`/truth/depth/NNNNNN.png.
+std::filesystem::path TrueDepthPath(const std::filesystem::path& capture_folder, std::size_t frame);
+
 // Reads and validates `file`. When `expected_frames` > 0 the frame count must match it.
 // Throws std::runtime_error naming the file, field and problem.
 GroundTruth ReadGroundTruth(const std::filesystem::path& file, std::size_t expected_frames = 0);

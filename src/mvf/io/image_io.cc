@@ -1,5 +1,8 @@
 #include "mvf/io/image_io.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <vector>
 
@@ -9,29 +12,42 @@
 
 namespace mvf {
 
-cv::Mat ReadColorImage(const std::filesystem::path& path) {
+namespace {
+
+// Decodes `path` with `flags`; `what` names the kind of image in the error.
+cv::Mat DecodeImageFile(const std::filesystem::path& path, int flags, const char* what) {
   if (!std::filesystem::is_regular_file(path)) {
-    throw std::runtime_error(path.string() + ": image not found");
+    throw std::runtime_error(path.string() + ": " + what + " not found");
   }
-  const cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+  const cv::Mat image = cv::imread(path.string(), flags);
   if (image.empty()) {
     throw std::runtime_error(path.string() + ": cannot decode image (corrupt or unsupported format)");
   }
   return image;
 }
 
+}  // namespace
+
+cv::Mat ReadColorImage(const std::filesystem::path& path) { return DecodeImageFile(path, cv::IMREAD_COLOR, "image"); }
+
 cv::Mat ReadDepthImage(const std::filesystem::path& path) {
-  if (!std::filesystem::is_regular_file(path)) {
-    throw std::runtime_error(path.string() + ": depth image not found");
-  }
-  const cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  if (image.empty()) {
-    throw std::runtime_error(path.string() + ": cannot decode image (corrupt or unsupported format)");
-  }
+  const cv::Mat image = DecodeImageFile(path, cv::IMREAD_UNCHANGED, "depth image");
   if (image.type() != CV_16U) {
     throw std::runtime_error(path.string() + ": a depth image must be 16-bit single-channel (millimetres)");
   }
   return image;
+}
+
+cv::Mat DepthToMillimetres(const cv::Mat& depth_m) {
+  cv::Mat millimetres(depth_m.size(), CV_16U);
+  for (int r = 0; r < depth_m.rows; ++r) {
+    const float* d = depth_m.ptr<float>(r);
+    std::uint16_t* m = millimetres.ptr<std::uint16_t>(r);
+    for (int c = 0; c < depth_m.cols; ++c) {
+      m[c] = static_cast<std::uint16_t>(std::clamp(std::lround(d[c] * 1000.0f), 0L, 65535L));
+    }
+  }
+  return millimetres;
 }
 
 void WriteImage(const std::filesystem::path& path, const cv::Mat& image) {

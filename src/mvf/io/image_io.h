@@ -10,6 +10,10 @@ namespace mvf {
 // is missing, corrupt or not an image.
 cv::Mat ReadColorImage(const std::filesystem::path& path);
 
+// z-depth in metres (CV_32F, 0 = none) as the 16-bit millimetres of depth PNGs: rounded, and
+// clamped to [0, 65535].
+cv::Mat DepthToMillimetres(const cv::Mat& depth_m);
+
 // Reads a 16-bit single-channel depth image (CV_16U, millimetres). Throws std::runtime_error
 // naming the path when the file is missing, corrupt or of another type.
 cv::Mat ReadDepthImage(const std::filesystem::path& path);

@@ -22,11 +22,8 @@ TEST(RefinePosesWithColmap, RegistersEveryFrameInTheWorldFrame) {
   const Capture capture = ReadCapture(dir.path() / "capture");
   const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", capture.frames.size());
   std::vector<std::string> names;
-  std::vector<Rigid3d> kinematic;
-  for (const CaptureFrame& frame : capture.frames) {
-    names.push_back(frame.image);
-    kinematic.push_back(frame.world_from_camera);
-  }
+  for (const CaptureFrame& frame : capture.frames) names.push_back(frame.image);
+  const std::vector<Rigid3d> kinematic = capture.WorldFromCameras();
   ColmapBackendOptions options;
   options.matcher = "sequential";
   const ColmapBackendResult result =

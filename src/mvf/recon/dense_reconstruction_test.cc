@@ -31,12 +31,8 @@ TEST(ReconstructDense, FusesAGeneratedTabletopIntoACloudOnTheTrueSurface) {
   const Capture capture = ReadCapture(dir.path() / "capture");
   const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", capture.frames.size());
   const std::vector<cv::Mat> images = ReadCaptureImages(capture);
-  std::vector<Camera> cameras;
-  std::vector<Rigid3d> kinematic;
-  for (const CaptureFrame& frame : capture.frames) {
-    cameras.push_back(frame.camera);
-    kinematic.push_back(frame.world_from_camera);
-  }
+  const std::vector<Camera> cameras = capture.Cameras();
+  const std::vector<Rigid3d> kinematic = capture.WorldFromCameras();
   // The sparse points come from the refinement; the stereo runs on the true poses, so that the
   // numbers below measure it alone (pose errors are the refinement's tests).
   const PoseRefinementResult poses = RefinePoses(images, cameras, kinematic, PoseRefinementOptions());
@@ -53,11 +49,8 @@ TEST(ReconstructDense, FusesAGeneratedTabletopIntoACloudOnTheTrueSurface) {
   DepthMapErrors depth_errors;
   for (std::size_t k = 0; k < dense.reference_frames.size(); ++k) {
     ASSERT_EQ(dense.depth_maps[k].size(), images[0].size());
-    char name[64];
-    std::snprintf(name, sizeof(name), "capture/truth/depth/%06d.png", dense.reference_frames[k]);
-    cv::Mat millimetres;
-    dense.depth_maps[k].convertTo(millimetres, CV_16U, 1000.0);
-    CompareDepthMaps(millimetres, ReadDepthImage(dir.path() / name), &depth_errors);
+    CompareDepthMaps(DepthToMillimetres(dense.depth_maps[k]),
+                     ReadDepthImage(TrueDepthPath(dir.path() / "capture", dense.reference_frames[k])), &depth_errors);
   }
   const ErrorStats depth = ComputeErrorStats(depth_errors.errors_m);
   // Both depth maps are in whole millimetres.

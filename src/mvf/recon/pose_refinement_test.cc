@@ -28,10 +28,8 @@ Scene MakeScene(const testing::ScopedTempDir& dir, int frames) {
   const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", capture.frames.size());
   Scene scene;
   scene.images = ReadCaptureImages(capture);
-  for (const CaptureFrame& frame : capture.frames) {
-    scene.cameras.push_back(frame.camera);
-    scene.kinematic.push_back(frame.world_from_camera);
-  }
+  scene.cameras = capture.Cameras();
+  scene.kinematic = capture.WorldFromCameras();
   scene.truth = truth.world_from_camera;
   return scene;
 }

@@ -171,9 +171,7 @@ void Densify(const std::vector<cv::Mat>& images, const std::vector<Camera>& came
   tbb::parallel_for(std::size_t{0}, dense.reference_frames.size(), [&](std::size_t r) {
     char name[32];
     std::snprintf(name, sizeof(name), "depth/%06d.png", dense.reference_frames[r]);
-    cv::Mat millimetres;
-    dense.depth_maps[r].convertTo(millimetres, CV_16U, 1000.0);  // rounds and saturates
-    WriteImage(out / name, millimetres);
+    WriteImage(out / name, DepthToMillimetres(dense.depth_maps[r]));
     names[r] = name;
   });
   for (std::size_t r = 0; r < names.size(); ++r) result->model.frames[dense.reference_frames[r]].depth_map = names[r];
@@ -221,12 +219,8 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   if (level1) {
     std::filesystem::create_directories(out);
     timer.Restart();
-    std::vector<Rigid3d> kinematic;
-    std::vector<Camera> cameras;
-    for (const CaptureFrame& frame : capture.frames) {
-      kinematic.push_back(frame.world_from_camera);
-      cameras.push_back(frame.camera);
-    }
+    const std::vector<Rigid3d> kinematic = capture.WorldFromCameras();
+    const std::vector<Camera> cameras = capture.Cameras();
     const std::string stage = options.pose_refiner == "colmap" ? "pose_refinement_colmap" : "pose_refinement";
     const RefinedSparse sparse =
         options.pose_refiner == "colmap"

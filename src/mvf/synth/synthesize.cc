@@ -167,18 +167,6 @@ std::string FrameName(std::size_t i) {
   return name;
 }
 
-cv::Mat ToDepthMillimetres(const cv::Mat& depth) {
-  cv::Mat millimetres(depth.size(), CV_16U);
-  for (int r = 0; r < depth.rows; ++r) {
-    const float* d = depth.ptr<float>(r);
-    std::uint16_t* m = millimetres.ptr<std::uint16_t>(r);
-    for (int c = 0; c < depth.cols; ++c) {
-      m[c] = static_cast<std::uint16_t>(std::clamp(std::lround(d[c] * 1000.0f), 0L, 65535L));
-    }
-  }
-  return millimetres;
-}
-
 // Optical blur, then sensor noise, then 8-bit quantisation. `seed` makes the noise
 // reproducible per frame.
 cv::Mat SimulateSensor(const cv::Mat& color, const SensorOptions& options, std::uint64_t seed) {
@@ -416,7 +404,7 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
       const std::string name = FrameName(i);
       WriteImage(staging / "images" / name,
                  SimulateSensor(view.color, options.sensor, Rng::DeriveSeed(seed, kFrameStreamBase + i)));
-      WriteImage(staging / "truth/depth" / name, ToDepthMillimetres(view.depth));
+      WriteImage(TrueDepthPath(staging, i), DepthToMillimetres(view.depth));
       WriteImage(staging / "truth/instance" / name, view.instance);
       WriteImage(staging / "truth/class" / name, view.class_id);
       // True DOPE keypoints of every placed known object.
