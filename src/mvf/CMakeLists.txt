@@ -28,23 +28,28 @@ mvf_add_test(io/colmap_text_test DEPS mvf_io)
 mvf_add_test(io/mesh_io_test DEPS mvf_io)
 mvf_add_test(io/scene_model_test DEPS mvf_io)
 
+mvf_add_library(optim SRCS optim/ransac.cc DEPS mvf_util)
+mvf_add_test(optim/ransac_test DEPS mvf_optim)
+
 mvf_add_library(render SRCS render/render_scene.cc render/renderer.cc
   DEPS mvf_geometry embree TBB::tbb opencv_core)
 mvf_add_test(render/renderer_test DEPS mvf_render)
 
 mvf_add_library(synth
   SRCS synth/texture.cc synth/layout.cc synth/camera_path.cc synth/pose_noise.cc synth/known_objects.cc
-       synth/synthesize.cc
+       synth/synthesize.cc synth/primitive_scene.cc
   DEPS mvf_io mvf_render opencv_imgproc)
 mvf_add_test(synth/layout_test DEPS mvf_synth)
 mvf_add_test(synth/synthesize_test DEPS mvf_synth mvf_eval)
 
 mvf_add_library(eval
   SRCS eval/camera_errors.cc eval/depth_errors.cc eval/information_limit.cc eval/point_cloud_metrics.cc
+       eval/accuracy_curve.cc eval/primitive_metrics.cc
   DEPS mvf_geometry Ceres::ceres Open3D::Open3D TBB::tbb)
 mvf_add_test(eval/camera_errors_test DEPS mvf_eval)
 mvf_add_test(eval/information_limit_test DEPS mvf_eval)
 mvf_add_test(eval/point_cloud_metrics_test DEPS mvf_eval)
+mvf_add_test(eval/primitive_metrics_test DEPS mvf_eval)
 
 mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc
@@ -64,7 +69,18 @@ mvf_add_test(recon/plane_sweep_test DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/depth_fusion_test DEPS mvf_recon mvf_eval)
 mvf_add_test(recon/dense_reconstruction_test DEPS mvf_recon mvf_synth mvf_eval)
 
-mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon)
+mvf_add_library(shapes
+  SRCS shapes/table_plane.cc shapes/depth_refinement.cc shapes/primitive_fitting.cc shapes/primitive_segmentation.cc
+       shapes/multiview_voting.cc shapes/primitive_shapes.cc
+  DEPS mvf_optim mvf_geometry Ceres::ceres opencv_imgproc Open3D::Open3D TBB::tbb)
+mvf_add_test(shapes/table_plane_test DEPS mvf_shapes mvf_synth)
+mvf_add_test(shapes/depth_refinement_test DEPS mvf_shapes mvf_synth)
+mvf_add_test(shapes/primitive_fitting_test DEPS mvf_shapes mvf_synth)
+mvf_add_test(shapes/primitive_segmentation_test DEPS mvf_shapes mvf_synth)
+mvf_add_test(shapes/multiview_voting_test DEPS mvf_shapes mvf_synth)
+mvf_add_test(shapes/primitive_shapes_test DEPS mvf_shapes mvf_synth mvf_eval)
+
+mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon mvf_shapes)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth)
 
 add_executable(mvfusion

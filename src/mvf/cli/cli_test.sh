@@ -35,7 +35,7 @@ check "synth writes ground truth" test -f "$DIR/capture/groundtruth.json" -a -f 
 check "synth writes truth masks" test -f "$DIR/capture/truth/instance/000002.png"
 expect_error "synth into an existing folder" "already exists" "$MVF" synth --frames 1 -o "$DIR/capture"
 
-"$MVF" run "$DIR/capture" -o "$DIR/out" --levels 2,3 >/dev/null 2>&1
+"$MVF" run "$DIR/capture" -o "$DIR/out" --levels 3 >/dev/null 2>&1
 check "run writes the scene model" test -f "$DIR/out/scene_model.json"
 check "run writes the options it used" grep -q '"levels"' "$DIR/out/options.json"
 check "run writes a COLMAP model" test -f "$DIR/out/colmap/images.txt"
@@ -43,16 +43,16 @@ eval_output=$("$MVF" eval "$DIR/capture" "$DIR/out" 2>&1)
 check "eval prints the pose table" grep -q "kinematic input (absolute)" <<<"$eval_output"
 check "eval writes eval.json" test -f "$DIR/out/eval.json"
 
-echo '{"levels": [2]}' >"$DIR/config.json"
+echo '{"levels": [3]}' >"$DIR/config.json"
 "$MVF" run "$DIR/capture" -o "$DIR/out2" --config "$DIR/config.json" >/dev/null 2>&1
-check "--config sets options" grep -q '2' "$DIR/out2/options.json"
+check "--config sets options" bash -c "grep -A1 '\"levels\"' '$DIR/out2/options.json' | grep -q 3"
 echo '{"levelz": [2]}' >"$DIR/bad_config.json"
 expect_error "unknown config key" "unknown option 'levelz'" "$MVF" run "$DIR/capture" -o "$DIR/out3" --config "$DIR/bad_config.json"
 
 "$MVF" export-colmap "$DIR/capture" -o "$DIR/colmap" >/dev/null 2>&1
 "$MVF" import-colmap "$DIR/colmap" "$DIR/capture" -o "$DIR/imported" >/dev/null 2>&1
 check "import-colmap makes a readable capture" test -f "$DIR/imported/scene.json"
-"$MVF" run "$DIR/imported" -o "$DIR/out_imported" --levels 2 >/dev/null 2>&1
+"$MVF" run "$DIR/imported" -o "$DIR/out_imported" --levels 3 >/dev/null 2>&1
 check "the imported capture runs" test -f "$DIR/out_imported/scene_model.json"
 
 # Bad captures: a clear one-line error, non-zero exit, no half-written output.

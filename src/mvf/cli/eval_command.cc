@@ -8,6 +8,7 @@
 #include "mvf/eval/depth_errors.h"
 #include "mvf/eval/information_limit.h"
 #include "mvf/eval/point_cloud_metrics.h"
+#include "mvf/eval/primitive_metrics.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
@@ -22,6 +23,54 @@ namespace {
 
 nlohmann::json StatsToJson(const ErrorStats& stats, double scale) {
   return {{"mean", stats.mean * scale}, {"median", stats.median * scale}, {"max", stats.max * scale}};
+}
+
+// Level 2: the model's primitives against the true ones; prints a summary and a per-object table.
+nlohmann::json EvaluateModelPrimitives(const Capture& capture, const GroundTruth& truth, const SceneModel& model,
+                                       const std::filesystem::path& out) {
+  std::vector<Primitive> true_shapes, predicted;
+  for (const GroundTruthPrimitive& p : truth.primitives) true_shapes.push_back(p.shape);
+  std::vector<std::vector<Eigen::Vector3d>> regions;
+  for (const ScenePrimitive& p : model.primitives) {
+    predicted.push_back(p.shape);
+    std::vector<Eigen::Vector3d> points;
+    if (!p.points.empty()) {
+      for (const Eigen::Vector3f& q : ReadPointCloudPly(out / p.points).points) points.push_back(q.cast<double>());
+    }
+    regions.push_back(std::move(points));
+  }
+  const PrimitiveMetrics m =
+      EvaluatePrimitives(true_shapes, predicted, regions, KnownObjectSolids(capture, truth), model.table_plane);
+  TextTable summary({"primitives vs truth", "true", "predicted", "detected", "rate", "false pos", "type acc",
+                     "ADD-S AUC", "ADD-S < 2 cm", "seg AUC", "centre mm", "size mm"});
+  summary.AddRow({"fitted solids", std::to_string(m.num_truth), std::to_string(m.num_predictions),
+                  std::to_string(m.num_detected), FormatFixed(m.detection_rate, 3), std::to_string(m.num_false_positives),
+                  FormatFixed(m.type_accuracy, 3), FormatFixed(m.add_s.auc, 3), FormatFixed(m.add_s_accuracy_2cm, 3),
+                  FormatFixed(m.segmentation.auc, 3), FormatFixed(1000 * m.median_centre_error_m, 1),
+                  FormatFixed(1000 * m.median_size_error_m, 1)});
+  std::printf("\n%s", summary.ToString().c_str());
+  TextTable objects({"true primitive", "type", "matched", "coverage", "volume ratio", "detected", "centre mm",
+                     "size mm", "ADD-S mm"});
+  nlohmann::json per_object = nlohmann::json::array();
+  for (std::size_t t = 0; t < m.matches.size(); ++t) {
+    const PrimitiveMatch& match = m.matches[t];
+    const std::string matched =
+        match.prediction < 0 ? "-" : std::string(PrimitiveTypeName(predicted[match.prediction].type));
+    objects.AddRow({std::to_string(t), std::string(PrimitiveTypeName(true_shapes[t].type)), matched,
+                    FormatFixed(match.coverage, 2), FormatFixed(match.volume_ratio, 2), match.detected ? "yes" : "no",
+                    FormatFixed(1000 * match.centre_error_m, 1), FormatFixed(1000 * match.size_error_m, 1),
+                    FormatFixed(1000 * match.add_s_m, 1)});
+    per_object.push_back({{"prediction", match.prediction}, {"coverage", match.coverage},
+                          {"volume_ratio", match.volume_ratio}, {"detected", match.detected},
+                          {"type_correct", match.type_correct},
+                          {"centre_error_mm", match.prediction < 0 ? -1.0 : 1000 * match.centre_error_m},
+                          {"add_s_mm", match.prediction < 0 ? -1.0 : 1000 * match.add_s_m}});
+  }
+  std::printf("\n%s", objects.ToString().c_str());
+  return {{"true", m.num_truth}, {"predicted", m.num_predictions}, {"detected", m.num_detected},
+          {"detection_rate", m.detection_rate}, {"false_positives", m.num_false_positives},
+          {"type_accuracy", m.type_accuracy}, {"add_s_auc", m.add_s.auc}, {"add_s_accuracy_2cm", m.add_s_accuracy_2cm},
+          {"segmentation_auc", m.segmentation.auc}, {"objects", per_object}};
 }
 
 }  // namespace
@@ -113,6 +162,9 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
       }
     }
     std::printf("\n%s", clouds.ToString().c_str());
+  }
+  if (std::find(model.levels.begin(), model.levels.end(), 2) != model.levels.end()) {
+    report["primitives"] = EvaluateModelPrimitives(capture, truth, model, scene_model_file.parent_path());
   }
   return report;
 }

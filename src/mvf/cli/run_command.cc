@@ -17,6 +17,7 @@ int RunCommand(int argc, char** argv) {
   app.add_option("capture", capture, "capture folder (with scene.json)")->required();
   app.add_option("-o,--out", out, "output folder")->required();
   app.add_option("--levels", options.levels, "levels to run, e.g. --levels 1,2 (default 1,2,3)")->delimiter(',');
+  app.add_flag("--debug", options.debug, "also write Level 2's virtual depth maps and instance labels to OUT/debug/");
   app.add_option("--pose-refiner", options.pose_refiner, "Level 1 pose refiner: mvfusion or colmap (COLMAP 3.8 CLI)")
       ->check(CLI::IsMember({"mvfusion", "colmap"}));
   CommonFlags common;

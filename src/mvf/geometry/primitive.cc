@@ -27,6 +27,12 @@ bool Primitive::Contains(const Eigen::Vector3d& p_in_world) const {
   return std::abs(p.z()) <= 0.5 * height() + 1e-12 && p.head<2>().norm() <= radius() + 1e-12;
 }
 
+double Primitive::SignedDistance(const Eigen::Vector3d& p_in_world) const {
+  const Eigen::Vector3d p = world_from_shape.Inverse() * p_in_world;
+  if (type == Type::kCuboid) return BoxSignedDistance<double>(p, 0.5 * size);
+  return CylinderSignedDistance<double>(p, radius(), 0.5 * height());
+}
+
 std::optional<double> Primitive::IntersectRay(const Eigen::Vector3d& origin_in_world,
                                               const Eigen::Vector3d& direction_in_world) const {
   const Rigid3d shape_from_world = world_from_shape.Inverse();

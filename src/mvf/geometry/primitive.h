@@ -30,6 +30,8 @@ struct Primitive {
   double Volume() const;
   // True when a point given in the world frame lies inside the solid (boundary included).
   bool Contains(const Eigen::Vector3d& p_in_world) const;
+  // Signed distance of a world point to the surface: negative inside, positive outside (metres).
+  double SignedDistance(const Eigen::Vector3d& p_in_world) const;
   // Distance along the ray to the first surface hit, or nullopt. `direction` needs no
   // normalisation: the result is in units of `direction`.
   std::optional<double> IntersectRay(const Eigen::Vector3d& origin_in_world,
@@ -37,6 +39,36 @@ struct Primitive {
   // The surface as a mesh in the world frame.
   TriangleMesh ToMesh(int cylinder_segments = 64) const;
 };
+
+// Signed distance of `p` (shape frame) to the surface of a box with half extents `half`, or of a
+// cylinder with axis z: negative inside. Templated for automatic differentiation.
+template <typename T>
+T BoxSignedDistance(const Eigen::Matrix<T, 3, 1>& p, const Eigen::Matrix<T, 3, 1>& half) {
+  using std::abs;
+  using std::sqrt;
+  const Eigen::Matrix<T, 3, 1> q(abs(p.x()) - half.x(), abs(p.y()) - half.y(), abs(p.z()) - half.z());
+  T outside_sq(0.0);
+  T inside = q.x();
+  for (int i = 0; i < 3; ++i) {
+    if (q[i] > T(0.0)) outside_sq += q[i] * q[i];
+    if (q[i] > inside) inside = q[i];
+  }
+  return outside_sq > T(0.0) ? sqrt(outside_sq) : inside;
+}
+
+template <typename T>
+T CylinderSignedDistance(const Eigen::Matrix<T, 3, 1>& p, const T& radius, const T& half_height) {
+  using std::abs;
+  using std::sqrt;
+  const T radial_sq = p.x() * p.x() + p.y() * p.y();
+  // The radial distance, kept differentiable on the axis.
+  const T radial = radial_sq > T(1e-18) ? sqrt(radial_sq) : T(0.0);
+  const T dr = radial - radius, dz = abs(p.z()) - half_height;
+  if (dr > T(0.0) && dz > T(0.0)) return sqrt(dr * dr + dz * dz);
+  if (dr > T(0.0)) return dr;
+  if (dz > T(0.0)) return dz;
+  return dr > dz ? dr : dz;
+}
 
 std::string_view PrimitiveTypeName(Primitive::Type type);
 // Parses "cuboid" or "cylinder".

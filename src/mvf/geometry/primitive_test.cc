@@ -48,6 +48,23 @@ TEST(Primitive, IntersectionsLieOnSurfaceAndAgreeWithContains) {
   }
 }
 
+TEST(Primitive, SignedDistanceIsZeroOnTheSurfaceAndSignedByContains) {
+  Rng rng(testing::TestSeed());
+  const Rigid3d pose = Rigid3d::FromRotationVector(rng.NormalVector3(1), rng.NormalVector3(0.1));
+  for (const Primitive& shape :
+       {Primitive::Cuboid(pose, {0.1, 0.2, 0.15}), Primitive::Cylinder(pose, 0.04, 0.12)}) {
+    for (const Eigen::Vector3f& v : shape.ToMesh(256).vertices) EXPECT_NEAR(shape.SignedDistance(v.cast<double>()), 0, 1e-4);
+    for (int i = 0; i < 500; ++i) {
+      const Eigen::Vector3d p = pose.translation + rng.NormalVector3(0.08);
+      EXPECT_EQ(shape.SignedDistance(p) <= 0, shape.Contains(p));
+    }
+  }
+  // Outside a cuboid's corner the distance is Euclidean.
+  const Primitive box = Primitive::Cuboid({}, {2, 2, 2});
+  EXPECT_NEAR(box.SignedDistance({2, 2, 1}), std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(box.SignedDistance({0, 0, 0.5}), -0.5, 1e-12);
+}
+
 TEST(Primitive, VolumeAndTypeNames) {
   EXPECT_NEAR(Primitive::Cylinder({}, 0.1, 0.2).Volume(), M_PI * 0.002, 1e-12);
   EXPECT_EQ(ParsePrimitiveType(PrimitiveTypeName(Primitive::Type::kCylinder)),

@@ -1,9 +1,13 @@
 #include "mvf/io/groundtruth.h"
 
+#include <algorithm>
+
 #include <cstdio>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/io/capture.h"
 #include "mvf/io/json_fields.h"
+#include "mvf/io/mesh_io.h"
 
 namespace mvf {
 
@@ -95,6 +99,24 @@ void WriteGroundTruth(const GroundTruth& truth, const std::filesystem::path& fil
         {"true_camera_from_kinematic_camera", RigidToJson(*truth.true_camera_from_kinematic_camera)}};
   }
   WriteJsonAtomically(file, root);
+}
+
+std::vector<Primitive> KnownObjectSolids(const Capture& capture, const GroundTruth& truth) {
+  std::vector<Primitive> solids;
+  for (const GroundTruthObject& object : truth.objects) {
+    const auto known = std::find_if(capture.objects.begin(), capture.objects.end(),
+                                    [&](const KnownObject& k) { return k.name == object.name; });
+    if (known == capture.objects.end()) {
+      throw std::runtime_error((capture.folder / "groundtruth.json").string() + ": objects: '" + object.name +
+                               "' is not an object of scene.json");
+    }
+    TriangleMesh mesh = ReadMesh(capture.folder / known->mesh);
+    mesh.Scale(known->mesh_scale);
+    const Eigen::AlignedBox3d box = mesh.BoundingBox();
+    solids.push_back(Primitive::Cuboid(object.world_from_object * Rigid3d({1, 0, 0, 0}, box.center()),
+                                       box.sizes().cwiseMax(1e-4)));
+  }
+  return solids;
 }
 
 }  // namespace mvf

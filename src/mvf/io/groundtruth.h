@@ -39,6 +39,12 @@ struct GroundTruth {
 // The rendered true depth of frame `frame` (docs/formats.md): `capture_folder`/truth/depth/NNNNNN.png.
 std::filesystem::path TrueDepthPath(const std::filesystem::path& capture_folder, std::size_t frame);
 
+// The placed known objects of `truth` as solids: the bounding box of each one's mesh (scaled to
+// metres) at its true pose. Throws std::runtime_error for a name that `capture` lacks or a mesh
+// that does not load.
+struct Capture;
+std::vector<Primitive> KnownObjectSolids(const Capture& capture, const GroundTruth& truth);
+
 // Reads and validates `file`. When `expected_frames` > 0 the frame count must match it.
 // Throws std::runtime_error naming the file, field and problem.
 GroundTruth ReadGroundTruth(const std::filesystem::path& file, std::size_t expected_frames = 0);

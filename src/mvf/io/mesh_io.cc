@@ -175,6 +175,22 @@ void WriteObj(const std::filesystem::path& path, const TriangleMesh& mesh) {
   WriteFileAtomically(path, obj.str());
 }
 
+void WriteMeshPly(const std::filesystem::path& path, const TriangleMesh& mesh,
+                  const std::vector<Eigen::Vector3f>& vertex_colors) {
+  THROW_CHECK_MSG(!mesh.triangles.empty(), << path.string() << ": cannot write a mesh without triangles");
+  THROW_CHECK(vertex_colors.empty() || vertex_colors.size() == mesh.vertices.size());
+  open3d::geometry::TriangleMesh target;
+  for (const Eigen::Vector3f& v : mesh.vertices) target.vertices_.push_back(v.cast<double>());
+  for (const Eigen::Vector3i& t : mesh.triangles) target.triangles_.push_back(t);
+  for (const Eigen::Vector3f& c : vertex_colors) target.vertex_colors_.push_back(c.cast<double>());
+  target.ComputeVertexNormals();
+  WriteViaTemporary(path, [&target](const std::filesystem::path& temporary) {
+    return open3d::io::WriteTriangleMesh(temporary.string(), target, /*write_ascii=*/false, /*compressed=*/false,
+                                         /*write_vertex_normals=*/true, /*write_vertex_colors=*/target.HasVertexColors(),
+                                         /*write_triangle_uvs=*/false, /*print_progress=*/false);
+  });
+}
+
 void WritePointCloudPly(const std::filesystem::path& path, const PointCloud& cloud) {
   THROW_CHECK_MSG(!cloud.points.empty(), << path.string() << ": cannot write an empty point cloud");
   open3d::geometry::PointCloud target;

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "mvf/geometry/mesh.h"
 #include "mvf/geometry/point_cloud.h"
@@ -18,6 +19,11 @@ TriangleMesh ReadMesh(const std::filesystem::path& path);
 // Writes an OBJ with one material whose texture (materials[0].texture, if any) is written as
 // `<stem>.png` beside it, plus `<stem>.mtl`. Each file is written atomically.
 void WriteObj(const std::filesystem::path& path, const TriangleMesh& mesh);
+
+// Binary little-endian PLY of a triangle mesh with one RGB colour ([0, 1]) per vertex (or none
+// when `vertex_colors` is empty); written atomically. Requires at least one triangle.
+void WriteMeshPly(const std::filesystem::path& path, const TriangleMesh& mesh,
+                  const std::vector<Eigen::Vector3f>& vertex_colors);
 
 // Binary little-endian PLY with colours and normals when present; written atomically. Requires a
 // non-empty cloud (Open3D writes none for zero points).

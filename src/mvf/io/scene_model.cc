@@ -64,6 +64,9 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
       ScenePrimitive primitive;
       primitive.shape = fields.ReadPrimitive((*primitives)[j], at);
       ReadScoreAndViews(fields, (*primitives)[j], at, &primitive.score, &primitive.views);
+      if (const nlohmann::json* points = fields.OptionalMember((*primitives)[j], at, "points")) {
+        primitive.points = fields.String(*points, Field(at, "points"));
+      }
       model.primitives.push_back(std::move(primitive));
     }
   }
@@ -127,6 +130,7 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
     nlohmann::json json = PrimitiveToJson(primitive.shape);
     json["score"] = primitive.score;
     json["views"] = primitive.views;
+    if (!primitive.points.empty()) json["points"] = primitive.points;
     root["primitives"].push_back(std::move(json));
   }
   root["objects"] = nlohmann::json::array();

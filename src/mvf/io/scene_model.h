@@ -33,6 +33,7 @@ struct ScenePrimitive {
   Primitive shape;
   double score = 0;  // higher is better, in [0, 1]
   int views = 0;     // number of views that voted for it
+  std::string points;  // relative path of the PLY of its segmented region; empty if none
 };
 
 struct SceneObject {

@@ -18,8 +18,8 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   }
   model.point_cloud = "point_cloud.ply";
   model.table_plane = Eigen::Vector4d(0, 0, 1, -0.75);
-  model.primitives.push_back({Primitive::Cylinder(model.frames[0].world_from_camera, 0.03, 0.1), 0.9, 12});
-  model.primitives.push_back({Primitive::Cuboid({}, {0.1, 0.2, 0.3}), 0.8, 5});
+  model.primitives.push_back({Primitive::Cylinder(model.frames[0].world_from_camera, 0.03, 0.1), 0.9, 12, "primitives/000.ply"});
+  model.primitives.push_back({Primitive::Cuboid({}, {0.1, 0.2, 0.3}), 0.8, 5, ""});
   model.objects.push_back({"Ketchup", model.frames[1].world_from_camera, 0.7, 9});
   model.levels = {1, 3};
   model.stages = {"pose_refinement"};

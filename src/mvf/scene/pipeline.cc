@@ -44,7 +44,31 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FusionOptions, max_reprojection_
                                                 min_consistent_views, voxel_size_m, outlier_neighbours,
                                                 outlier_std_ratio)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DenseOptions, keyframes, sources, stereo, fusion, fusion_neighbours)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RansacOptions, inlier_threshold, min_iterations, max_iterations,
+                                                confidence, seed)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TablePlaneOptions, ransac, max_sample_points, max_planes,
+                                                min_inlier_share, min_camera_share, min_camera_height)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DepthRefinementOptions, table, table_band_m, object_height_m,
+                                                bottom_radius_m, below_table_m, table_margin_m, max_object_height_m,
+                                                denoise_radius_m, denoise_min_neighbours, image_scale, max_views,
+                                                splat_radius_px, refine, connectivity_relative_depth,
+                                                min_region_share, temporal_radius, temporal_relative_depth,
+                                                median_radius_px, fill_table)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ViewSurfaceOptions, normal_step_px, max_relative_step, border_px)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PrimitiveFitOptions, ransac, inlier_threshold_m, extent_quantile,
+                                                side_normal_max_cos, lying_max_tilt_deg, upright_max_tilt_deg,
+                                                least_squares)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GeometricSegmenterOptions, min_height_m, max_height_m, surface,
+                                                concave_step_px, concave_threshold, min_region_share, max_fit_points, fit)
+NLOHMANN_JSON_SERIALIZE_ENUM(VotingMethod, {{VotingMethod::kSequential, "sequential"},
+                                            {VotingMethod::kMajority, "majority"}})
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MultiViewVotingOptions, method, voxel_size_m, min_overlap,
+                                                dbscan_eps_m, dbscan_min_points, nms_overlap, min_views,
+                                                min_voxel_votes, min_voxels)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PrimitiveShapesOptions, refinement, segmentation, voting, fit,
+                                                min_inlier_ratio, min_points)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense,
+                                                shapes, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -72,6 +96,10 @@ bool PipelineOptions::Check(std::string* why) const {
     if (why) *why = "dense." + sub;
     return false;
   }
+  if (!shapes.Check(&sub)) {
+    if (why) *why = "shapes." + sub;
+    return false;
+  }
   return true;
 }
 
@@ -94,6 +122,7 @@ std::string PipelineResult::BriefReport() const {
     text << "; COLMAP backend: " << colmap->num_registered << " frames registered in " << colmap->seconds << " s";
   }
   if (dense) text << "; dense: " << dense->BriefReport();
+  if (shapes) text << "; shapes: " << shapes->BriefReport();
   if (!levels_not_available.empty()) {
     text << "; levels not in this build yet:";
     for (int level : levels_not_available) text << " " << level;
@@ -178,6 +207,109 @@ void Densify(const std::vector<cv::Mat>& images, const std::vector<Camera>& came
   result->model.timings_s["write_dense"] = timer.ElapsedSeconds();
 }
 
+// Level 1's outputs from an earlier run in `out`, for later levels run on their own.
+PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, std::vector<ObservedDepth>* depth_maps,
+                      PipelineResult* result) {
+  const std::filesystem::path file = out / "scene_model.json";
+  if (!std::filesystem::exists(file)) {
+    throw std::runtime_error(file.string() + ": not found; levels 2 and 3 without level 1 need level 1's outputs in " +
+                             out.string() + " (run with --levels 1 first)");
+  }
+  SceneModel model = ReadSceneModel(file, capture.frames.size());
+  if (std::find(model.levels.begin(), model.levels.end(), 1) == model.levels.end() || model.point_cloud.empty()) {
+    throw std::runtime_error(file.string() + ": levels: has no level 1 result (run with --levels 1 first)");
+  }
+  PointCloud cloud = ReadPointCloudPly(out / model.point_cloud);
+  for (std::size_t i = 0; i < model.frames.size(); ++i) {
+    if (model.frames[i].depth_map.empty()) continue;
+    cv::Mat depth;
+    ReadDepthImage(out / model.frames[i].depth_map).convertTo(depth, CV_32F, 0.001);
+    depth_maps->push_back({static_cast<int>(i), depth});
+  }
+  // Keep Level 1's part of the model; later levels are recomputed.
+  model.table_plane.reset();
+  model.primitives.clear();
+  model.objects.clear();
+  model.levels = {1};
+  std::erase_if(model.stages, [](const std::string& stage) {
+    return stage != "pose_refinement" && stage != "pose_refinement_colmap" && stage != "stereo" && stage != "fusion";
+  });
+  std::erase_if(model.timings_s, [&](const auto& entry) {
+    return std::find(model.stages.begin(), model.stages.end(), entry.first) == model.stages.end() &&
+           entry.first != "write_dense";
+  });
+  result->model = std::move(model);
+  return cloud;
+}
+
+// Colours of the solids in primitives.ply, by type.
+Eigen::Vector3f PrimitiveColour(Primitive::Type type) {
+  return type == Primitive::Type::kCuboid ? Eigen::Vector3f(0.95f, 0.55f, 0.1f) : Eigen::Vector3f(0.2f, 0.5f, 0.95f);
+}
+
+// Level 2: primitives into the model, primitives.ply (the solids) and primitives/NNN.ply (regions).
+void EstimateShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
+                    const std::vector<ObservedDepth>& depth_maps, const PrimitiveShapesOptions& options,
+                    const std::filesystem::path& out, const ProgressCallback& progress, PipelineResult* result) {
+  std::vector<Rigid3d> poses;
+  for (const SceneFrame& frame : result->model.frames) poses.push_back(frame.world_from_camera);
+  result->shapes = EstimatePrimitiveShapes(cloud, cameras, poses, depth_maps, options, progress);
+  const PrimitiveShapesResult& shapes = *result->shapes;
+  Timer timer;
+  if (shapes.refinement.table) result->model.table_plane = shapes.refinement.table->plane;
+  std::filesystem::remove_all(out / "primitives");
+  std::filesystem::remove(out / "primitives.ply");
+  TriangleMesh solids;
+  std::vector<Eigen::Vector3f> colours;
+  for (std::size_t k = 0; k < shapes.primitives.size(); ++k) {
+    const FittedPrimitive& fitted = shapes.primitives[k];
+    char name[48];
+    std::snprintf(name, sizeof(name), "primitives/%03zu.ply", k);
+    PointCloud region;
+    for (const Eigen::Vector3d& p : fitted.points) region.points.push_back(p.cast<float>());
+    WritePointCloudPly(out / name, region);
+    result->model.primitives.push_back({fitted.shape, fitted.score, fitted.views, name});
+    const TriangleMesh mesh = fitted.shape.ToMesh();
+    const int offset = static_cast<int>(solids.vertices.size());
+    solids.vertices.insert(solids.vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
+    for (const Eigen::Vector3i& t : mesh.triangles) solids.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+    colours.insert(colours.end(), mesh.vertices.size(), PrimitiveColour(fitted.shape.type));
+  }
+  if (!solids.triangles.empty()) WriteMeshPly(out / "primitives.ply", solids, colours);
+  const std::pair<const char*, double> stages[] = {{"depth_refinement", shapes.refinement_s},
+                                                   {"segmentation", shapes.segmentation_s},
+                                                   {"voting", shapes.voting_s},
+                                                   {"fitting", shapes.fitting_s}};
+  for (const auto& [stage, seconds] : stages) {
+    result->model.stages.push_back(stage);
+    result->model.timings_s[stage] = seconds;
+  }
+  result->model.timings_s["write_shapes"] = timer.ElapsedSeconds();
+  result->model.levels.push_back(2);
+}
+
+// --debug: Level 2's virtual depth maps and instance labels.
+void WriteShapesDebug(const PrimitiveShapesResult& shapes, const std::filesystem::path& out) {
+  const std::filesystem::path folder = out / "debug";
+  std::filesystem::create_directories(folder);
+  tbb::parallel_for(std::size_t{0}, shapes.refinement.views.size(), [&](std::size_t k) {
+    const VirtualView& view = shapes.refinement.views[k];
+    char raw[64], refined[64], labels[64];
+    std::snprintf(raw, sizeof(raw), "virtual_depth_raw_%06d.png", view.frame);
+    std::snprintf(refined, sizeof(refined), "virtual_depth_refined_%06d.png", view.frame);
+    std::snprintf(labels, sizeof(labels), "instances_%06d.png", view.frame);
+    WriteImage(folder / raw, DepthToMillimetres(view.raw_depth));
+    WriteImage(folder / refined, DepthToMillimetres(view.depth));
+    cv::Mat label(view.depth.size(), CV_8U, cv::Scalar(0));
+    if (k < shapes.instances.size()) {
+      for (std::size_t i = 0; i < shapes.instances[k].size() && i < 255; ++i) {
+        label.setTo(static_cast<int>(i + 1), shapes.instances[k][i].mask);
+      }
+    }
+    WriteImage(folder / labels, label);
+  });
+}
+
 }  // namespace
 
 PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const std::filesystem::path& out,
@@ -186,7 +318,10 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   THROW_CHECK_MSG(options.Check(&why), << why);
   PipelineResult result;
   Timer timer;
-  const bool level1 = std::find(options.levels.begin(), options.levels.end(), 1) != options.levels.end();
+  auto requested = [&](int level) {
+    return std::find(options.levels.begin(), options.levels.end(), level) != options.levels.end();
+  };
+  const bool level1 = requested(1);
   // Level 1 decodes every image anyway, with the same checks: read them once.
   const Capture capture = ReadCapture(capture_folder, {.check_images = !level1});
   if (capture.frames.size() < 2) {
@@ -216,6 +351,9 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   for (const CaptureFrame& frame : capture.frames) {
     result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt, ""});
   }
+  PointCloud loaded_cloud;
+  std::vector<ObservedDepth> depth_maps;
+  if (!level1 && requested(2)) loaded_cloud = LoadLevel1(capture, out, &depth_maps, &result);
   if (level1) {
     std::filesystem::create_directories(out);
     timer.Restart();
@@ -238,10 +376,18 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     result.model.timings_s["fusion"] = result.dense->fusion_s;
     result.model.levels.push_back(1);
   }
-  // Levels 2 and 3 are not part of this build yet.
-  for (int level : options.levels) {
-    if (level != 1) result.levels_not_available.push_back(level);
+  if (requested(2)) {
+    if (level1) {
+      for (std::size_t r = 0; r < result.dense->reference_frames.size(); ++r) {
+        depth_maps.push_back({result.dense->reference_frames[r], result.dense->depth_maps[r]});
+      }
+    }
+    EstimateShapes(level1 ? result.dense->cloud : loaded_cloud, capture.Cameras(), depth_maps, options.shapes, out,
+                   progress, &result);
+    if (options.debug) WriteShapesDebug(*result.shapes, out);
   }
+  // Level 3 is not part of this build yet.
+  if (requested(3)) result.levels_not_available.push_back(3);
   std::sort(result.levels_not_available.begin(), result.levels_not_available.end());
   for (int level : result.levels_not_available) {
     spdlog::warn("run: level {} is not part of this build yet", level);

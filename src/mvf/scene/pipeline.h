@@ -2,9 +2,11 @@
 //
 // It validates the capture (JSON, every image, every known-object mesh), runs the stages of the
 // requested levels that this build has, and writes the scene model, the COLMAP text export of
-// the cameras and the options used. Built so far: Level 1's pose refinement (stage
-// "pose_refinement", or "pose_refinement_colmap" with the COLMAP backend). `stages` in the scene model lists the stages that ran, `levels` the levels
-// all of whose stages ran.
+// the cameras and the options used. Built so far: Level 1 (stages "pose_refinement" or
+// "pose_refinement_colmap" with the COLMAP backend, "stereo", "fusion") and Level 2 (stages
+// "depth_refinement", "segmentation", "voting", "fitting"). Level 2 without Level 1 in the same
+// run reads Level 1's outputs from the output folder. `stages` in the scene model lists the
+// stages that ran, `levels` the levels all of whose stages ran.
 #pragma once
 
 #include <filesystem>
@@ -18,6 +20,7 @@
 #include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refinement.h"
+#include "mvf/shapes/primitive_shapes.h"
 #include "mvf/util/progress.h"
 
 namespace mvf {
@@ -29,6 +32,10 @@ struct PipelineOptions {
   PoseRefinementOptions pose_refinement;
   ColmapBackendOptions colmap;
   DenseOptions dense;  // Level 1 stereo and fusion
+  PrimitiveShapesOptions shapes;  // Level 2
+  // Also write intermediate images to `out`/debug/: Level 2's raw and refined virtual depth maps
+  // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none).
+  bool debug = false;
   bool Check(std::string* why) const;
 };
 
@@ -44,11 +51,12 @@ struct PipelineResult {
   std::optional<PoseRefinementResult> pose_refinement;  // ours
   std::optional<ColmapBackendResult> colmap;              // the COLMAP backend
   std::optional<DenseResult> dense;                       // Level 1 stereo and fusion
+  std::optional<PrimitiveShapesResult> shapes;            // Level 2
   std::string BriefReport() const;
 };
 
-// Reads `capture`, writes `out`/scene_model.json, `out`/colmap/ and `out`/options.json, each
-// atomically. Throws std::runtime_error for bad input (naming the file and the problem), e.g. a
+// Reads `capture`, writes `out`/scene_model.json, `out`/colmap/ and `out`/options.json, and each
+// level's files (docs/formats.md), each atomically. Throws std::runtime_error for bad input (naming the file and the problem), e.g. a
 // capture with fewer than 2 frames.
 PipelineResult RunPipeline(const std::filesystem::path& capture, const std::filesystem::path& out,
                            const PipelineOptions& options, const ProgressCallback& progress = {});

@@ -31,9 +31,9 @@ class PipelineTest : public ::testing::Test {
   testing::ScopedTempDir dir_;
 };
 
-TEST_F(PipelineTest, WithoutLevelOneWritesKinematicPosesAndColmapExport) {
+TEST_F(PipelineTest, WithoutLevelsOneAndTwoWritesKinematicPosesAndColmapExport) {
   PipelineOptions options;
-  options.levels = {2, 3};
+  options.levels = {3};
   const PipelineResult result = RunPipeline(capture(), out(), options);
   EXPECT_EQ(result.num_frames, 3u);
   const SceneModel model = ReadSceneModel(out() / "scene_model.json");
@@ -48,6 +48,13 @@ TEST_F(PipelineTest, WithoutLevelOneWritesKinematicPosesAndColmapExport) {
   ASSERT_EQ(colmap.images.size(), 3u);
   EXPECT_THAT(colmap.images[1].camera_from_world.Inverse().ToMatrix(),
               testing::MatrixNear(input.frames[1].world_from_camera.ToMatrix(), 1e-12));
+}
+
+TEST_F(PipelineTest, LevelTwoAloneNeedsLevelOneOutputs) {
+  PipelineOptions options;
+  options.levels = {2};
+  EXPECT_THAT([&] { RunPipeline(capture(), out(), options); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("run with --levels 1 first")));
 }
 
 TEST_F(PipelineTest, RejectsSingleFrameCapture) {

@@ -1,0 +1,72 @@
+// Level 2, stage 3: instances of many views merged into objects (the paper's MV-PS voting), and
+// the majority-voting baseline ("M_s").
+//
+// Sequential aggregation (kSequential): views in capture order; each instance's points go into a
+// voxel grid; an instance joins the object whose voxels already hold the largest share of its
+// own (at least min_overlap), else it starts an object (voxels held by another object are left to
+// that one). After each view, DBSCAN (Open3D) over each updated object's voxels drops what is
+// not connected to its main cluster, and non-maximum suppression by size drops an object whose
+// voxels lie mostly (nms_overlap) inside a larger one (its class votes go to the larger). At the
+// end, objects seen in fewer than min_views views and voxels with fewer than min_voxel_votes votes
+// are dropped. The class of an object is the score-weighted majority of its instances' classes.
+//
+// Majority voting (kMajority): every instance point of every view votes its class into its voxel;
+// each voxel takes the majority class; objects are the DBSCAN clusters of the voxels of each class.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mvf/shapes/primitive_segmentation.h"
+
+namespace mvf {
+
+// One view's instance as points (world frame) with unit normals (zero where unknown).
+struct InstancePoints {
+  int view = 0;  // index of the virtual view; instances must be given in increasing view order
+  PrimitiveClass label = PrimitiveClass::kCuboid;
+  double score = 0;
+  std::vector<Eigen::Vector3f> points, normals;
+};
+
+// The instance masks of one view as points, through the view's surface, without the pixels
+// within `border_px` of each mask's border (ViewSurfaceOptions::border_px).
+std::vector<InstancePoints> UnprojectInstances(int view, const ViewSurface& surface,
+                                               const std::vector<SegmentedInstance>& instances, int border_px);
+
+enum class VotingMethod { kSequential, kMajority };
+std::string VotingMethodName(VotingMethod method);
+
+struct MultiViewVotingOptions {
+  VotingMethod method = VotingMethod::kSequential;
+  double voxel_size_m = 0.005;  // > 0
+  double min_overlap = 0.3;     // share of an instance's voxels in an object for it to join, (0, 1]
+  double dbscan_eps_m = 0.011;  // DBSCAN neighbourhood, > 0
+  int dbscan_min_points = 3;    // >= 1
+  double nms_overlap = 0.5;     // share of the smaller object's voxels inside the larger, (0, 1]
+  int min_views = 3;            // >= 1
+  int min_voxel_votes = 2;      // >= 1
+  int min_voxels = 40;          // objects with fewer voxels are dropped, >= 1
+  bool Check(std::string* why) const;
+};
+
+struct MergedObject {
+  PrimitiveClass label = PrimitiveClass::kCuboid;
+  double label_share = 0;  // share of the class votes for `label`, (0, 1]
+  int views = 0;           // views that contributed an instance (sequential) or a point (majority)
+  // Voxel means of the object's points and normals (world frame); normals unit or zero.
+  std::vector<Eigen::Vector3d> points, normals;
+};
+
+struct MultiViewVotingResult {
+  std::vector<MergedObject> objects;
+  int num_instances = 0;
+  int num_suppressed = 0;  // objects removed by non-maximum suppression
+  double seconds = 0;
+};
+
+MultiViewVotingResult VoteMultiView(const std::vector<InstancePoints>& instances, const MultiViewVotingOptions& options);
+
+}  // namespace mvf

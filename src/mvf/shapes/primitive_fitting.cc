@@ -1,0 +1,420 @@
+#include "mvf/shapes/primitive_fitting.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <ceres/ceres.h>
+#include <opencv2/imgproc.hpp>
+
+#include "mvf/util/check.h"
+#include "mvf/util/random.h"
+
+namespace mvf {
+
+bool PrimitiveFitOptions::Check(std::string* why) const {
+  auto fail = [why](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  std::string sub;
+  if (!ransac.Check(&sub)) return fail("ransac." + sub);
+  if (!(inlier_threshold_m > 0)) return fail("inlier_threshold_m must be > 0");
+  if (!(extent_quantile >= 0 && extent_quantile <= 0.2)) return fail("extent_quantile must be in [0, 0.2]");
+  if (!(side_normal_max_cos > 0 && side_normal_max_cos < 1)) return fail("side_normal_max_cos must be in (0, 1)");
+  if (!(lying_max_tilt_deg >= 0 && lying_max_tilt_deg <= 90) || !(upright_max_tilt_deg >= 0 && upright_max_tilt_deg <= 90)) {
+    return fail("lying_max_tilt_deg and upright_max_tilt_deg must be in [0, 90]");
+  }
+  return true;
+}
+
+std::pair<double, double> SurfaceInliers(const Primitive& shape, const std::vector<Eigen::Vector3d>& points,
+                                         double threshold) {
+  if (points.empty()) return {0.0, 0.0};
+  const Rigid3d shape_from_world = shape.world_from_shape.Inverse();
+  const Eigen::Vector3d half = 0.5 * shape.size;
+  std::size_t inliers = 0;
+  double sum_sq = 0;
+  for (const Eigen::Vector3d& p_in_world : points) {
+    const Eigen::Vector3d p = shape_from_world * p_in_world;
+    const double d = std::abs(shape.type == Primitive::Type::kCuboid ? BoxSignedDistance<double>(p, half)
+                                                                     : CylinderSignedDistance<double>(p, half.x(), half.z()));
+    if (d < threshold) {
+      ++inliers;
+      sum_sq += d * d;
+    }
+  }
+  return {static_cast<double>(inliers) / points.size(), inliers ? std::sqrt(sum_sq / inliers) : 0.0};
+}
+
+namespace {
+
+double Quantile(std::vector<double> values, double q) {
+  CHECK(!values.empty());
+  const std::size_t k = std::min(values.size() - 1, static_cast<std::size_t>(q * (values.size() - 1) + 0.5));
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[k];
+}
+
+// Points and normals in the table frame (z up, the plane at z = 0).
+struct TableFramePoints {
+  std::vector<Eigen::Vector3d> p, n;
+};
+
+TableFramePoints ToTableFrame(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                              const TablePlane& table) {
+  const Rigid3d table_from_world = table.world_from_table.Inverse();
+  TableFramePoints out;
+  out.p.reserve(points.size());
+  out.n.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    out.p.push_back(table_from_world * points[i]);
+    out.n.push_back(table_from_world.rotation * normals[i]);
+  }
+  return out;
+}
+
+std::optional<PrimitiveFit> Scored(const Primitive& shape, const std::vector<Eigen::Vector3d>& points,
+                                   const PrimitiveFitOptions& options) {
+  const auto [ratio, rms] = SurfaceInliers(shape, points, options.inlier_threshold_m);
+  return PrimitiveFit{shape, ratio, rms};
+}
+
+// --- Upright cylinder: circle in the table's xy plane.
+struct Circle {
+  Eigen::Vector2d centre;
+  double radius;
+};
+
+class CircleEstimator {
+ public:
+  using Model = Circle;
+  static constexpr int kSampleSize = 3;
+  explicit CircleEstimator(const std::vector<Eigen::Vector2d>& points) : points_(points) {}
+  std::size_t NumData() const { return points_.size(); }
+  bool Estimate(const std::size_t* sample, Model* model) const {
+    const Eigen::Vector2d a = points_[sample[0]], b = points_[sample[1]], c = points_[sample[2]];
+    // Circumcentre: |x - a|^2 = |x - b|^2 = |x - c|^2 is linear in x.
+    Eigen::Matrix2d m;
+    m << (b - a).transpose(), (c - a).transpose();
+    const Eigen::Vector2d rhs(0.5 * (b.squaredNorm() - a.squaredNorm()), 0.5 * (c.squaredNorm() - a.squaredNorm()));
+    if (std::abs(m.determinant()) < 1e-12) return false;
+    model->centre = m.inverse() * rhs;
+    model->radius = (a - model->centre).norm();
+    return model->radius < 0.5;
+  }
+  double Residual(const Model& model, std::size_t i) const {
+    return std::abs((points_[i] - model.centre).norm() - model.radius);
+  }
+
+ private:
+  const std::vector<Eigen::Vector2d>& points_;
+};
+
+struct CircleResidual {
+  Eigen::Vector2d p;
+  template <typename T>
+  bool operator()(const T* circle, T* residual) const {
+    const T dx = T(p.x()) - circle[0], dy = T(p.y()) - circle[1];
+    residual[0] = ceres::sqrt(dx * dx + dy * dy + T(1e-18)) - circle[2];
+    return true;
+  }
+};
+
+std::optional<PrimitiveFit> FitUprightCylinder(const TableFramePoints& local, const std::vector<Eigen::Vector3d>& points,
+                                               const TablePlane& table, const PrimitiveFitOptions& options) {
+  std::vector<Eigen::Vector2d> side, top;
+  std::vector<double> heights;
+  for (std::size_t i = 0; i < local.p.size(); ++i) {
+    heights.push_back(local.p[i].z());
+    if (std::abs(local.n[i].z()) < options.side_normal_max_cos) side.push_back(local.p[i].head<2>());
+    else if (local.n[i].z() > 0) top.push_back(local.p[i].head<2>());
+  }
+  const double top_height = Quantile(heights, 1 - options.extent_quantile);
+  if (top_height < 0.005) return std::nullopt;
+  Circle circle;
+  if (side.size() >= std::max<std::size_t>(10, local.p.size() / 10)) {
+    const RansacResult<Circle> found = Ransac(CircleEstimator(side), options.ransac);
+    if (!found.model) return std::nullopt;
+    circle = *found.model;
+    if (options.least_squares) {
+      double params[3] = {circle.centre.x(), circle.centre.y(), circle.radius};
+      ceres::Problem problem;
+      for (std::size_t i = 0; i < side.size(); ++i) {
+        if (!found.inliers[i]) continue;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CircleResidual, 1, 3>(new CircleResidual{side[i]}),
+                                 new ceres::HuberLoss(options.ransac.inlier_threshold), params);
+      }
+      ceres::Solver::Options solver;
+      solver.max_num_iterations = 30;
+      ceres::Solver::Summary summary;
+      ceres::Solve(solver, &problem, &summary);
+      circle = {Eigen::Vector2d(params[0], params[1]), params[2]};
+    }
+  } else if (top.size() >= 10) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d& p : top) mean += p;
+    mean /= static_cast<double>(top.size());
+    double second_moment = 0;
+    for (const Eigen::Vector2d& p : top) second_moment += (p - mean).squaredNorm();
+    circle = {mean, std::sqrt(2 * second_moment / top.size())};
+  } else {
+    return std::nullopt;
+  }
+  if (!(circle.radius > 0.003 && circle.radius < 0.5)) return std::nullopt;
+  const Rigid3d table_from_shape(Eigen::Quaterniond::Identity(),
+                                 Eigen::Vector3d(circle.centre.x(), circle.centre.y(), 0.5 * top_height));
+  return Scored(Primitive::Cylinder(table.world_from_table * table_from_shape, circle.radius, top_height), points,
+                options);
+}
+
+// --- Free-axis cylinder.
+struct AxisCylinder {
+  Eigen::Vector3d point, axis;  // a point on the axis, unit axis
+  double radius;
+};
+
+double DistanceToAxis(const AxisCylinder& c, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d d = p - c.point;
+  return (d - d.dot(c.axis) * c.axis).norm();
+}
+
+class AxisCylinderEstimator {
+ public:
+  using Model = AxisCylinder;
+  static constexpr int kSampleSize = 2;
+  AxisCylinderEstimator(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals)
+      : points_(points), normals_(normals) {}
+  std::size_t NumData() const { return points_.size(); }
+  bool Estimate(const std::size_t* sample, Model* model) const {
+    const Eigen::Vector3d &p1 = points_[sample[0]], &p2 = points_[sample[1]];
+    const Eigen::Vector3d &n1 = normals_[sample[0]], &n2 = normals_[sample[1]];
+    const Eigen::Vector3d axis = n1.cross(n2);
+    if (axis.norm() < 0.17) return false;  // normals within 10 degrees: no axis
+    model->axis = axis.normalized();
+    // On the axis: p1 - r1 n1 = p2 - r2 n2 (least squares over r1, r2).
+    Eigen::Matrix<double, 3, 2> m;
+    m << n1, -n2;
+    const Eigen::Vector2d r = m.colPivHouseholderQr().solve(p1 - p2);
+    model->radius = 0.5 * (r.x() + r.y());
+    model->point = p1 - r.x() * n1;
+    return model->radius > 0.003 && model->radius < 0.5 && std::abs(r.x() - r.y()) < 0.5 * model->radius;
+  }
+  double Residual(const Model& model, std::size_t i) const {
+    return std::abs(DistanceToAxis(model, points_[i]) - model.radius);
+  }
+
+ private:
+  const std::vector<Eigen::Vector3d>& points_;
+  const std::vector<Eigen::Vector3d>& normals_;
+};
+
+struct AxisCylinderResidual {
+  Eigen::Vector3d p;
+  template <typename T>
+  bool operator()(const T* point, const T* axis, const T* radius, T* residual) const {
+    const Eigen::Matrix<T, 3, 1> d(T(p.x()) - point[0], T(p.y()) - point[1], T(p.z()) - point[2]);
+    const Eigen::Matrix<T, 3, 1> a(axis[0], axis[1], axis[2]);
+    const Eigen::Matrix<T, 3, 1> radial = d - d.dot(a) * a;
+    residual[0] = ceres::sqrt(radial.squaredNorm() + T(1e-18)) - radius[0];
+    return true;
+  }
+};
+
+// A cylinder lying on the table: axis (cos yaw, sin yaw, 0) through (cx, cy, r).
+struct LyingCylinderResidual {
+  Eigen::Vector3d p;  // table frame
+  template <typename T>
+  bool operator()(const T* c, T* residual) const {
+    // c = yaw, cx, cy, r.
+    const Eigen::Matrix<T, 3, 1> axis(ceres::cos(c[0]), ceres::sin(c[0]), T(0.0));
+    const Eigen::Matrix<T, 3, 1> d(T(p.x()) - c[1], T(p.y()) - c[2], T(p.z()) - c[3]);
+    const Eigen::Matrix<T, 3, 1> radial = d - d.dot(axis) * axis;
+    residual[0] = ceres::sqrt(radial.squaredNorm() + T(1e-18)) - c[3];
+    return true;
+  }
+};
+
+std::optional<PrimitiveFit> FitFreeCylinder(const TableFramePoints& local, const std::vector<Eigen::Vector3d>& points,
+                                            const TablePlane& table, const PrimitiveFitOptions& options,
+                                            double* tilt_from_normal_deg) {
+  const RansacResult<AxisCylinder> found = Ransac(AxisCylinderEstimator(local.p, local.n), options.ransac);
+  if (!found.model) return std::nullopt;
+  AxisCylinder c = *found.model;
+  if (options.least_squares) {
+    double point[3] = {c.point.x(), c.point.y(), c.point.z()}, axis[3] = {c.axis.x(), c.axis.y(), c.axis.z()};
+    double radius = c.radius;
+    ceres::Problem problem;
+    for (std::size_t i = 0; i < local.p.size(); ++i) {
+      if (!found.inliers[i]) continue;
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<AxisCylinderResidual, 1, 3, 3, 1>(new AxisCylinderResidual{local.p[i]}),
+          new ceres::HuberLoss(options.ransac.inlier_threshold), point, axis, &radius);
+    }
+    problem.SetManifold(axis, new ceres::SphereManifold<3>());
+    ceres::Solver::Options solver;
+    solver.max_num_iterations = 30;
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem, &summary);
+    c = {Eigen::Vector3d(point[0], point[1], point[2]), Eigen::Vector3d(axis[0], axis[1], axis[2]).normalized(), radius};
+  }
+  if (!(c.radius > 0.003 && c.radius < 0.5)) return std::nullopt;
+  *tilt_from_normal_deg = std::acos(std::min(1.0, std::abs(c.axis.z()))) * 180 / M_PI;
+  if (90 - *tilt_from_normal_deg <= options.lying_max_tilt_deg) {
+    // Lying: the axis in the table plane, the solid resting on it; least squares under that
+    // constraint.
+    const Eigen::Vector3d foot = c.point - c.point.z() / c.axis.z() * c.axis;  // may be far if axis.z ~ 0
+    const Eigen::Vector3d start = std::abs(c.axis.z()) > 1e-3 && foot.allFinite() ? foot : c.point;
+    double lying[4] = {std::atan2(c.axis.y(), c.axis.x()), start.x(), start.y(), c.radius};
+    if (options.least_squares) {
+      ceres::Problem problem;
+      for (std::size_t i = 0; i < local.p.size(); ++i) {
+        if (!found.inliers[i]) continue;
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<LyingCylinderResidual, 1, 4>(new LyingCylinderResidual{local.p[i]}),
+            new ceres::HuberLoss(options.ransac.inlier_threshold), lying);
+      }
+      ceres::Solver::Options solver;
+      solver.max_num_iterations = 30;
+      ceres::Solver::Summary summary;
+      ceres::Solve(solver, &problem, &summary);
+    }
+    c.axis = Eigen::Vector3d(std::cos(lying[0]), std::sin(lying[0]), 0);
+    c.point = Eigen::Vector3d(lying[1], lying[2], lying[3]);
+    c.radius = lying[3];
+    if (!(c.radius > 0.003 && c.radius < 0.5)) return std::nullopt;
+  }
+  std::vector<double> along;
+  for (std::size_t i = 0; i < local.p.size(); ++i) {
+    if (found.inliers[i]) along.push_back(c.axis.dot(local.p[i] - c.point));
+  }
+  if (along.size() < 10) return std::nullopt;
+  const double lo = Quantile(along, options.extent_quantile), hi = Quantile(along, 1 - options.extent_quantile);
+  if (hi - lo < 0.005) return std::nullopt;
+  const Rigid3d table_from_shape(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), c.axis),
+                                 c.point + 0.5 * (lo + hi) * c.axis);
+  return Scored(Primitive::Cylinder(table.world_from_table * table_from_shape, c.radius, hi - lo), points, options);
+}
+
+// --- Upright cuboid.
+struct BoxParams {
+  double yaw, cx, cy, hx, hy, top;
+};
+
+BoxParams BoxAtYaw(const TableFramePoints& local, double yaw, double quantile) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  std::vector<double> xs, ys, zs;
+  for (const Eigen::Vector3d& p : local.p) {
+    xs.push_back(c * p.x() + s * p.y());
+    ys.push_back(-s * p.x() + c * p.y());
+    zs.push_back(p.z());
+  }
+  const double x0 = Quantile(xs, quantile), x1 = Quantile(xs, 1 - quantile);
+  const double y0 = Quantile(ys, quantile), y1 = Quantile(ys, 1 - quantile);
+  const double mx = 0.5 * (x0 + x1), my = 0.5 * (y0 + y1);
+  return {yaw, c * mx - s * my, s * mx + c * my, 0.5 * (x1 - x0), 0.5 * (y1 - y0), Quantile(zs, 1 - quantile)};
+}
+
+Primitive BoxPrimitive(const BoxParams& b, const TablePlane& table) {
+  const Rigid3d table_from_shape(Eigen::Quaterniond(Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ())),
+                                 Eigen::Vector3d(b.cx, b.cy, 0.5 * b.top));
+  return Primitive::Cuboid(table.world_from_table * table_from_shape,
+                           Eigen::Vector3d(2 * b.hx, 2 * b.hy, b.top).cwiseMax(1e-4));
+}
+
+struct BoxResidual {
+  Eigen::Vector3d p;  // table frame
+  template <typename T>
+  bool operator()(const T* b, T* residual) const {
+    // b = yaw, cx, cy, hx, hy, top.
+    const T c = ceres::cos(b[0]), s = ceres::sin(b[0]);
+    const T dx = T(p.x()) - b[1], dy = T(p.y()) - b[2];
+    const Eigen::Matrix<T, 3, 1> q(c * dx + s * dy, -s * dx + c * dy, T(p.z()) - T(0.5) * b[5]);
+    const Eigen::Matrix<T, 3, 1> half(b[3], b[4], T(0.5) * b[5]);
+    residual[0] = BoxSignedDistance<T>(q, half);
+    return true;
+  }
+};
+
+}  // namespace
+
+std::optional<PrimitiveFit> FitCylinder(const std::vector<Eigen::Vector3d>& points,
+                                        const std::vector<Eigen::Vector3d>& normals, const TablePlane& table,
+                                        const PrimitiveFitOptions& options) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK(points.size() == normals.size());
+  if (points.size() < 10) return std::nullopt;
+  const TableFramePoints local = ToTableFrame(points, normals, table);
+  const std::optional<PrimitiveFit> upright = FitUprightCylinder(local, points, table, options);
+  double tilt_deg = 0;
+  const std::optional<PrimitiveFit> free = FitFreeCylinder(local, points, table, options, &tilt_deg);
+  if (!free || tilt_deg <= options.upright_max_tilt_deg) return upright;
+  if (!upright) return free;
+  // The constrained model wins unless the free axis explains clearly more.
+  return free->inlier_ratio > upright->inlier_ratio + 0.05 ? free : upright;
+}
+
+std::optional<PrimitiveFit> FitCuboid(const std::vector<Eigen::Vector3d>& points,
+                                      const std::vector<Eigen::Vector3d>& normals, const TablePlane& table,
+                                      const PrimitiveFitOptions& options) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK(points.size() == normals.size());
+  if (points.size() < 10) return std::nullopt;
+  const TableFramePoints local = ToTableFrame(points, normals, table);
+  // Yaw candidates (modulo 90 degrees): the mean of the side normals' directions (on the circle
+  // of 4 yaw), single side normals, and the footprint's minimum-area rectangle.
+  std::vector<double> side_yaws;
+  double sum_c = 0, sum_s = 0;
+  for (const Eigen::Vector3d& n : local.n) {
+    if (std::abs(n.z()) >= options.side_normal_max_cos) continue;
+    const double yaw = std::atan2(n.y(), n.x());
+    side_yaws.push_back(yaw);
+    sum_c += std::cos(4 * yaw);
+    sum_s += std::sin(4 * yaw);
+  }
+  std::vector<double> candidates;
+  if (!side_yaws.empty()) candidates.push_back(0.25 * std::atan2(sum_s, sum_c));
+  Rng rng(options.ransac.seed);
+  for (int k = 0; k < 16 && !side_yaws.empty(); ++k) {
+    candidates.push_back(side_yaws[rng.UniformInt(0, static_cast<int>(side_yaws.size()) - 1)]);
+  }
+  std::vector<cv::Point2f> footprint;
+  for (const Eigen::Vector3d& p : local.p) footprint.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  candidates.push_back(cv::minAreaRect(footprint).angle * M_PI / 180);
+  std::optional<PrimitiveFit> best;
+  BoxParams best_params{};
+  for (double yaw : candidates) {
+    const BoxParams params = BoxAtYaw(local, yaw, options.extent_quantile);
+    if (params.top < 0.005 || params.hx < 0.002 || params.hy < 0.002) continue;
+    const std::optional<PrimitiveFit> fit = Scored(BoxPrimitive(params, table), points, options);
+    if (!best || fit->inlier_ratio > best->inlier_ratio) {
+      best = fit;
+      best_params = params;
+    }
+  }
+  if (!best || !options.least_squares) return best;
+  double b[6] = {best_params.yaw, best_params.cx, best_params.cy, best_params.hx, best_params.hy, best_params.top};
+  ceres::Problem problem;
+  for (const Eigen::Vector3d& p : local.p) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BoxResidual, 1, 6>(new BoxResidual{p}),
+                             new ceres::HuberLoss(options.ransac.inlier_threshold), b);
+  }
+  for (int i = 3; i < 6; ++i) problem.SetParameterLowerBound(b, i, 0.001);
+  ceres::Solver::Options solver;
+  solver.max_num_iterations = 30;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  const std::optional<PrimitiveFit> refined =
+      Scored(BoxPrimitive({b[0], b[1], b[2], b[3], b[4], b[5]}, table), points, options);
+  return refined->inlier_ratio >= best->inlier_ratio ? refined : best;
+}
+
+std::optional<PrimitiveFit> FitPrimitive(Primitive::Type type, const std::vector<Eigen::Vector3d>& points,
+                                         const std::vector<Eigen::Vector3d>& normals, const TablePlane& table,
+                                         const PrimitiveFitOptions& options) {
+  return type == Primitive::Type::kCuboid ? FitCuboid(points, normals, table, options)
+                                          : FitCylinder(points, normals, table, options);
+}
+
+}  // namespace mvf

@@ -1,0 +1,142 @@
+#include "mvf/shapes/primitive_shapes.h"
+
+#include <sstream>
+
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+
+#include "mvf/util/check.h"
+#include "mvf/util/timer.h"
+
+namespace mvf {
+
+bool PrimitiveShapesOptions::Check(std::string* why) const {
+  auto fail = [why](const std::string& text) {
+    if (why) *why = text;
+    return false;
+  };
+  std::string sub;
+  if (!refinement.Check(&sub)) return fail("refinement." + sub);
+  if (!segmentation.Check(&sub)) return fail("segmentation." + sub);
+  if (!voting.Check(&sub)) return fail("voting." + sub);
+  if (!fit.Check(&sub)) return fail("fit." + sub);
+  if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) return fail("min_inlier_ratio must be in [0, 1]");
+  if (min_points < 10) return fail("min_points must be >= 10");
+  return true;
+}
+
+std::string PrimitiveShapesResult::BriefReport() const {
+  std::ostringstream text;
+  int instances_total = 0;
+  for (const auto& view : instances) instances_total += static_cast<int>(view.size());
+  text << refinement.BriefReport() << "; " << instances_total << " instances in " << instances.size() << " views; "
+       << voting.objects.size() << " merged objects (" << voting.num_suppressed << " suppressed); " << primitives.size()
+       << " primitives (" << num_rejected << " fits rejected)";
+  return text.str();
+}
+
+std::vector<std::vector<SegmentedInstance>> SegmentViews(const std::vector<VirtualView>& views, const TablePlane& table,
+                                                         const PrimitiveSegmenter& segmenter,
+                                                         const ViewSurfaceOptions& surface,
+                                                         std::vector<InstancePoints>* points) {
+  std::vector<std::vector<SegmentedInstance>> instances(views.size());
+  std::vector<std::vector<InstancePoints>> per_view(views.size());
+  tbb::parallel_for(std::size_t{0}, views.size(), [&](std::size_t k) {
+    instances[k] = segmenter.Segment(views[k], table);
+    if (points) per_view[k] = UnprojectInstances(static_cast<int>(k), ComputeViewSurface(views[k], surface), instances[k],
+                                      surface.border_px);
+  });
+  if (points) {
+    points->clear();
+    for (auto& view : per_view) {
+      for (InstancePoints& instance : view) points->push_back(std::move(instance));
+    }
+  }
+  return instances;
+}
+
+namespace {
+
+std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points,
+                                      const std::vector<Eigen::Vector3d>& normals, PrimitiveClass label, int views,
+                                      const TablePlane& table, const PrimitiveShapesOptions& options) {
+  const std::optional<Primitive::Type> type = FittedType(label);
+  if (!type) return std::nullopt;
+  // Normals are needed by the fits; drop the points without one.
+  std::vector<Eigen::Vector3d> p, n;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (normals[i].isZero()) continue;
+    p.push_back(points[i]);
+    n.push_back(normals[i]);
+  }
+  if (static_cast<int>(p.size()) < options.min_points) return std::nullopt;
+  const std::optional<PrimitiveFit> fit = FitPrimitive(*type, p, n, table, options.fit);
+  if (!fit || fit->inlier_ratio < options.min_inlier_ratio) return std::nullopt;
+  return FittedPrimitive{fit->shape, label, fit->inlier_ratio, views, points};
+}
+
+}  // namespace
+
+std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const TablePlane& table,
+                                              const PrimitiveShapesOptions& options, int* num_rejected) {
+  std::vector<std::optional<FittedPrimitive>> fits(objects.size());
+  tbb::parallel_for(std::size_t{0}, objects.size(), [&](std::size_t k) {
+    fits[k] = FitOne(objects[k].points, objects[k].normals, objects[k].label, objects[k].views, table, options);
+  });
+  std::vector<FittedPrimitive> out;
+  for (std::optional<FittedPrimitive>& fit : fits) {
+    if (fit) out.push_back(std::move(*fit));
+  }
+  if (num_rejected) *num_rejected = static_cast<int>(objects.size() - out.size());
+  return out;
+}
+
+std::vector<FittedPrimitive> FitSingleView(const std::vector<InstancePoints>& view_instances, const TablePlane& table,
+                                           const PrimitiveShapesOptions& options) {
+  std::vector<FittedPrimitive> out;
+  for (const InstancePoints& instance : view_instances) {
+    std::vector<Eigen::Vector3d> points, normals;
+    for (std::size_t i = 0; i < instance.points.size(); ++i) {
+      points.push_back(instance.points[i].cast<double>());
+      normals.push_back(instance.normals[i].cast<double>());
+    }
+    std::optional<FittedPrimitive> fit = FitOne(points, normals, instance.label, 1, table, options);
+    if (fit) out.push_back(std::move(*fit));
+  }
+  return out;
+}
+
+PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
+                                              const std::vector<Rigid3d>& world_from_camera,
+                                              const std::vector<ObservedDepth>& depth_maps,
+                                              const PrimitiveShapesOptions& options, const ProgressCallback& progress) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  PrimitiveShapesResult result;
+  Timer timer;
+  result.refinement = RefineDepth(cloud, cameras, world_from_camera, depth_maps, options.refinement);
+  result.refinement_s = timer.ElapsedSeconds();
+  if (progress) progress("depth refinement", 1, 1);
+  if (!result.refinement.table) {
+    spdlog::warn("primitive shapes: no table plane in the cloud; no primitives");
+    return result;
+  }
+  const TablePlane& table = *result.refinement.table;
+  timer.Restart();
+  const GeometricSegmenter segmenter(options.segmentation);
+  std::vector<InstancePoints> points;
+  result.instances = SegmentViews(result.refinement.views, table, segmenter, options.segmentation.surface, &points);
+  result.segmentation_s = timer.ElapsedSeconds();
+  if (progress) progress("segmentation", 1, 1);
+  timer.Restart();
+  result.voting = VoteMultiView(points, options.voting);
+  result.voting_s = timer.ElapsedSeconds();
+  if (progress) progress("voting", 1, 1);
+  timer.Restart();
+  result.primitives = FitMergedObjects(result.voting.objects, table, options, &result.num_rejected);
+  result.fitting_s = timer.ElapsedSeconds();
+  if (progress) progress("fitting", 1, 1);
+  return result;
+}
+
+}  // namespace mvf

@@ -1,0 +1,77 @@
+// Level 2: solid primitives for the unknown objects, from the dense cloud and the refined poses.
+//
+// Stages (each its own file): depth refinement and virtual depth maps (depth_refinement.h),
+// per-view segmentation (primitive_segmentation.h), multi-view voting (multiview_voting.h), and
+// fitting (primitive_fitting.h). A merged object is fitted with the solid of its class; a fit
+// whose inlier ratio is below min_inlier_ratio, or with fewer than min_points points, is rejected.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mvf/geometry/camera.h"
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/geometry/primitive.h"
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/shapes/depth_refinement.h"
+#include "mvf/shapes/multiview_voting.h"
+#include "mvf/shapes/primitive_fitting.h"
+#include "mvf/shapes/primitive_segmentation.h"
+#include "mvf/util/progress.h"
+
+namespace mvf {
+
+struct PrimitiveShapesOptions {
+  DepthRefinementOptions refinement;
+  GeometricSegmenterOptions segmentation;
+  MultiViewVotingOptions voting;
+  PrimitiveFitOptions fit;
+  double min_inlier_ratio = 0.5;  // fits explaining fewer of their points are rejected, [0, 1]
+  int min_points = 50;            // >= 10
+  bool Check(std::string* why) const;
+};
+
+struct FittedPrimitive {
+  Primitive shape;
+  PrimitiveClass label = PrimitiveClass::kCuboid;
+  double score = 0;  // the fit's inlier ratio, [0, 1], higher is better
+  int views = 0;
+  std::vector<Eigen::Vector3d> points;  // the merged region (world frame)
+};
+
+struct PrimitiveShapesResult {
+  DepthRefinementResult refinement;                       // table and virtual views
+  std::vector<std::vector<SegmentedInstance>> instances;  // per virtual view
+  MultiViewVotingResult voting;
+  std::vector<FittedPrimitive> primitives;
+  int num_rejected = 0;  // merged objects whose fit was rejected
+  double refinement_s = 0, segmentation_s = 0, voting_s = 0, fitting_s = 0;
+  std::string BriefReport() const;
+};
+
+// The whole of Level 2. `cameras` and `world_from_camera` per capture frame; `depth_maps` Level 1's
+// (for the free-space test; may be empty). A scene without a
+// table plane gives no primitives (logged), not an error.
+PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
+                                              const std::vector<Rigid3d>& world_from_camera,
+                                              const std::vector<ObservedDepth>& depth_maps,
+                                              const PrimitiveShapesOptions& options,
+                                              const ProgressCallback& progress = {});
+
+// The per-view instances of the virtual views (parallel over views), with their points and
+// normals (through `surface`) in view order.
+std::vector<std::vector<SegmentedInstance>> SegmentViews(const std::vector<VirtualView>& views, const TablePlane& table,
+                                                         const PrimitiveSegmenter& segmenter,
+                                                         const ViewSurfaceOptions& surface,
+                                                         std::vector<InstancePoints>* points);
+
+// Fits each merged object with the solid of its class; rejects as described above.
+std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const TablePlane& table,
+                                              const PrimitiveShapesOptions& options, int* num_rejected = nullptr);
+
+// The single-view baseline: every instance of one view fitted on its own (views = 1).
+std::vector<FittedPrimitive> FitSingleView(const std::vector<InstancePoints>& view_instances, const TablePlane& table,
+                                           const PrimitiveShapesOptions& options);
+
+}  // namespace mvf

@@ -1,0 +1,52 @@
+#include "mvf/shapes/primitive_shapes.h"
+
+#include <gtest/gtest.h>
+
+#include "mvf/eval/primitive_metrics.h"
+#include "mvf/synth/primitive_scene.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+TEST(EstimatePrimitiveShapes, FindsAndFitsEveryObjectOfAnAnalyticScene) {
+  Rng rng(testing::TestSeed());
+  PrimitiveScene scene;
+  const double z = scene.table_height;
+  const Eigen::Quaterniond lying(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  scene.objects.push_back(Primitive::Cuboid(Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())),
+                                                    {-0.1, -0.08, z + 0.05}),
+                                            {0.09, 0.06, 0.1}));
+  scene.objects.push_back(Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0.1, -0.06, z + 0.06}), 0.035, 0.12));
+  scene.objects.push_back(Primitive::Cylinder(Rigid3d(lying, {0.05, 0.12, z + 0.03}), 0.03, 0.15));
+  scene.objects.push_back(Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {-0.12, 0.1, z + 0.03}), {0.12, 0.08, 0.06}));
+  const PointCloud cloud = SampleScene(scene, 0.002, 0.001, rng);
+  const std::vector<Rigid3d> poses = CirclePoses(scene, 24, 0.4, 0.35);
+  const std::vector<Camera> cameras(poses.size(), Camera::Pinhole(640, 480, 600));
+  const PrimitiveShapesResult result = EstimatePrimitiveShapes(cloud, cameras, poses, {}, {});
+  ASSERT_TRUE(result.refinement.table);
+  std::vector<Primitive> predicted;
+  std::vector<std::vector<Eigen::Vector3d>> regions;
+  for (const FittedPrimitive& p : result.primitives) {
+    predicted.push_back(p.shape);
+    regions.push_back(p.points);
+  }
+  const PrimitiveMetrics metrics =
+      EvaluatePrimitives(scene.objects, predicted, regions, {}, result.refinement.table->plane);
+  for (std::size_t k = 0; k < metrics.matches.size(); ++k) {
+    const PrimitiveMatch& m = metrics.matches[k];
+    SCOPED_TRACE(k);
+    EXPECT_TRUE(m.detected);
+    EXPECT_TRUE(m.type_correct);
+    EXPECT_LT(m.add_s_m, 0.004);
+  }
+  EXPECT_EQ(metrics.num_detected, 4);
+  EXPECT_EQ(metrics.num_false_positives, 0);
+  EXPECT_EQ(metrics.type_accuracy, 1.0);
+  EXPECT_GT(metrics.add_s.auc, 0.9);
+  EXPECT_GT(metrics.segmentation.auc, 0.9);
+}
+
+}  // namespace
+}  // namespace mvf

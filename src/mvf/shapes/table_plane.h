@@ -1,0 +1,48 @@
+// The table: the dominant plane of the dense cloud that the cameras look down on, and its extent.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/optim/ransac.h"
+
+namespace mvf {
+
+struct TablePlane {
+  Eigen::Vector4d plane = Eigen::Vector4d::Zero();  // (n, d): n.x + d = 0, unit n towards the cameras
+  // Frame on the plane: origin at the inliers' centroid, z = n.
+  Rigid3d world_from_table;
+  // Convex hull of the inliers in the table frame's xy plane (metres, CCW).
+  std::vector<Eigen::Vector2d> hull;
+  std::size_t num_inliers = 0;
+
+  Eigen::Vector3d normal() const { return plane.head<3>(); }
+  // Signed height of a world point above the plane (metres).
+  double Height(const Eigen::Vector3d& p_in_world) const { return plane.head<3>().dot(p_in_world) + plane.w(); }
+  // True when the point's foot on the plane lies inside the hull grown by `margin` (metres).
+  bool OverTable(const Eigen::Vector3d& p_in_world, double margin) const;
+};
+
+struct TablePlaneOptions {
+  RansacOptions ransac{.inlier_threshold = 0.004, .min_iterations = 50, .max_iterations = 2000};
+  int max_sample_points = 60000;   // RANSAC runs on at most this many points (evenly taken), >= 100
+  int max_planes = 4;              // planes tried, largest first, until one qualifies, >= 1
+  double min_inlier_share = 0.15;  // of the points no earlier plane took, for a plane to count, (0, 1]
+  // The cameras must look down on the table: this share of them at least min_camera_height above it.
+  double min_camera_share = 0.9;   // (0, 1]
+  double min_camera_height = 0.05;  // metres, > 0
+  bool Check(std::string* why) const;
+};
+
+// The largest plane (RANSAC, then least squares on its inliers) that qualifies as the table;
+// nullopt when none does (e.g. no plane holds min_inlier_share of the points). The normal is
+// oriented towards the camera centres.
+std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std::vector<Eigen::Vector3d>& camera_centres,
+                                             const TablePlaneOptions& options);
+
+}  // namespace mvf

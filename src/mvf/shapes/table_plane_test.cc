@@ -1,0 +1,60 @@
+#include "mvf/shapes/table_plane.h"
+
+#include <gtest/gtest.h>
+
+#include "mvf/synth/primitive_scene.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+PrimitiveScene TwoBoxes() {
+  PrimitiveScene scene;
+  scene.objects.push_back(Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.05, 0, 0.75 + 0.05}), {0.08, 0.06, 0.1}));
+  scene.objects.push_back(Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {-0.1, 0.05, 0.75 + 0.06}), 0.04, 0.12));
+  return scene;
+}
+
+std::vector<Eigen::Vector3d> Centres(const PrimitiveScene& scene) {
+  std::vector<Eigen::Vector3d> centres;
+  for (const Rigid3d& pose : CirclePoses(scene, 12, 0.4, 0.4)) centres.push_back(pose.translation);
+  return centres;
+}
+
+TEST(TablePlane, RecoversNoisyTableWithin2mm) {
+  Rng rng(testing::TestSeed());
+  const PrimitiveScene scene = TwoBoxes();
+  const PointCloud cloud = SampleScene(scene, 0.004, 0.001, rng);
+  const std::optional<TablePlane> table = EstimateTablePlane(cloud, Centres(scene), {});
+  ASSERT_TRUE(table);
+  EXPECT_GT(table->normal().z(), std::cos(0.5 * M_PI / 180));  // oriented up, within 0.5 deg
+  for (const Eigen::Vector3d& corner : {Eigen::Vector3d(-0.4, -0.4, 0.75), Eigen::Vector3d(0.4, 0.4, 0.75)}) {
+    EXPECT_LT(std::abs(table->Height(corner)), 0.002);
+  }
+  EXPECT_TRUE(table->OverTable({0.3, -0.3, 0.9}, 0));
+  EXPECT_FALSE(table->OverTable({0.5, 0, 0.75}, 0.05));
+}
+
+TEST(TablePlane, SkipsALargerPlaneWithCamerasOnBothSides) {
+  Rng rng(testing::TestSeed());
+  const PrimitiveScene scene = TwoBoxes();
+  PointCloud cloud = SampleScene(scene, 0.004, 0.001, rng);
+  // A wall through the camera circle, bigger than the table.
+  for (double y = -0.8; y <= 0.8; y += 0.003) {
+    for (double z = 0.0; z <= 1.6; z += 0.003) cloud.points.emplace_back(0.0f, float(y), float(z) + 0.3f);
+  }
+  const std::optional<TablePlane> table = EstimateTablePlane(cloud, Centres(scene), {});
+  ASSERT_TRUE(table);
+  EXPECT_GT(table->normal().z(), 0.999);
+  EXPECT_LT(std::abs(table->Height({0, 0, 0.75})), 0.002);
+}
+
+TEST(TablePlane, NoPlaneInABlob) {
+  Rng rng(testing::TestSeed());
+  PointCloud cloud;
+  for (int i = 0; i < 3000; ++i) cloud.points.push_back(rng.NormalVector3(0.1).cast<float>());
+  EXPECT_FALSE(EstimateTablePlane(cloud, {Eigen::Vector3d(0, 0, 1)}, {}));
+}
+
+}  // namespace
+}  // namespace mvf
