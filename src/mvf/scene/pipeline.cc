@@ -59,14 +59,14 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PrimitiveFitOptions, ransac, inl
                                                 side_normal_max_cos, lying_max_tilt_deg, upright_max_tilt_deg,
                                                 least_squares)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GeometricSegmenterOptions, min_height_m, max_height_m, surface,
-                                                concave_step_px, concave_threshold, min_region_share, max_fit_points, fit)
+                                                concave_step_px, concave_threshold, max_height_step_m, min_region_share, max_fit_points, fit)
 NLOHMANN_JSON_SERIALIZE_ENUM(VotingMethod, {{VotingMethod::kSequential, "sequential"},
                                             {VotingMethod::kMajority, "majority"}})
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MultiViewVotingOptions, method, voxel_size_m, min_overlap,
                                                 dbscan_eps_m, dbscan_min_points, nms_overlap, min_views,
-                                                min_voxel_votes, min_voxels)
+                                                min_voxel_votes, min_voxels, min_view_share)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PrimitiveShapesOptions, refinement, segmentation, voting, fit,
-                                                min_inlier_ratio, min_points)
+                                                min_inlier_ratio, fit_cloud_points, min_points)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense,
                                                 shapes, debug)
 

@@ -159,7 +159,12 @@ void ThresholdCloud(const PointCloud& cloud, const TablePlane& table, const std:
     }
   }
   auto o3d = std::make_shared<open3d::geometry::PointCloud>();
-  for (std::size_t i : objects) o3d->points_.push_back(cloud.points[i].cast<double>());
+  const bool normals = cloud.HasNormals();
+  auto add = [&](std::size_t i) {
+    o3d->points_.push_back(cloud.points[i].cast<double>());
+    if (normals) o3d->normals_.push_back(cloud.normals[i].cast<double>());
+  };
+  for (std::size_t i : objects) add(i);
   std::vector<char> keep_uncertain(uncertain.size(), 0);
   if (!objects.empty() && options.bottom_radius_m > 0) {
     const open3d::geometry::KDTreeFlann tree(*o3d);
@@ -172,19 +177,19 @@ void ThresholdCloud(const PointCloud& cloud, const TablePlane& table, const std:
   }
   for (std::size_t k = 0; k < uncertain.size(); ++k) {
     if (keep_uncertain[k]) {
-      o3d->points_.push_back(cloud.points[uncertain[k]].cast<double>());
+      add(uncertain[k]);
     } else {
       ++result->num_table_points;
     }
   }
   const std::vector<char> visible = FreeSpaceTest(o3d->points_, cameras, world_from_camera, depth_maps, options);
-  std::vector<Eigen::Vector3d> kept;
+  std::vector<std::size_t> kept;
   for (std::size_t i = 0; i < visible.size(); ++i) {
-    if (visible[i]) kept.push_back(o3d->points_[i]);
+    if (visible[i]) kept.push_back(i);
   }
   result->num_free_space_points = o3d->points_.size() - kept.size();
   result->num_dropped_points += result->num_free_space_points;
-  o3d->points_ = std::move(kept);
+  o3d = o3d->SelectByIndex(kept);
   const std::size_t before = o3d->points_.size();
   if (options.denoise_min_neighbours > 0 && before > 0) {
     o3d = std::get<0>(o3d->RemoveRadiusOutliers(options.denoise_min_neighbours, options.denoise_radius_m));
@@ -192,6 +197,7 @@ void ThresholdCloud(const PointCloud& cloud, const TablePlane& table, const std:
   result->num_dropped_points += before - o3d->points_.size();
   result->object_cloud.points.reserve(o3d->points_.size());
   for (const Eigen::Vector3d& p : o3d->points_) result->object_cloud.points.push_back(p.cast<float>());
+  for (const Eigen::Vector3d& n : o3d->normals_) result->object_cloud.normals.push_back(n.cast<float>());
   result->num_object_points = result->object_cloud.points.size();
 }
 

@@ -49,6 +49,7 @@ bool MultiViewVotingOptions::Check(std::string* why) const {
   if (!(min_overlap > 0 && min_overlap <= 1) || !(nms_overlap > 0 && nms_overlap <= 1)) {
     return fail("min_overlap and nms_overlap must be in (0, 1]");
   }
+  if (!(min_view_share >= 0 && min_view_share <= 1)) return fail("min_view_share must be in [0, 1]");
   if (dbscan_min_points < 1 || min_views < 1 || min_voxel_votes < 1 || min_voxels < 1) {
     return fail("dbscan_min_points, min_views, min_voxel_votes and min_voxels must be >= 1");
   }
@@ -276,6 +277,45 @@ MultiViewVotingResult VoteMajority(const std::vector<InstancePoints>& instances,
 }
 
 }  // namespace
+
+int FilterByDetectionShare(const std::vector<VirtualView>& views, double min_view_share,
+                           std::vector<MergedObject>* objects) {
+  const std::size_t before = objects->size();
+  std::erase_if(*objects, [&](const MergedObject& object) {
+    int seeing = 0;
+    for (const VirtualView& view : views) {
+      const Rigid3d camera_from_world = view.world_from_camera.Inverse();
+      const Camera& c = view.camera;
+      std::size_t visible = 0;
+      for (const Eigen::Vector3d& p_in_world : object.points) {
+        const Eigen::Vector3d p = camera_from_world * p_in_world;
+        if (p.z() <= 0) continue;
+        const int u = static_cast<int>(std::lround(c.fx * p.x() / p.z() + c.cx));
+        const int v = static_cast<int>(std::lround(c.fy * p.y() / p.z() + c.cy));
+        if (u < 0 || v < 0 || u >= c.width || v >= c.height) continue;
+        const float d = view.depth.at<float>(v, u);
+        visible += d > 0 && std::abs(d - p.z()) < 0.02 * p.z();
+      }
+      seeing += 3 * visible >= object.points.size();
+    }
+    return object.views < min_view_share * seeing;
+  });
+  return static_cast<int>(before - objects->size());
+}
+
+std::vector<int> AssignToObjects(const PointCloud& cloud, const std::vector<MergedObject>& objects, double voxel_size_m) {
+  std::unordered_map<Key, int> owner;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    // Each merged point is its voxel's mean, so it lies in that voxel.
+    for (const Eigen::Vector3d& p : objects[k].points) owner.emplace(VoxelKey(p.cast<float>(), voxel_size_m), static_cast<int>(k));
+  }
+  std::vector<int> assigned(cloud.size(), -1);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto it = owner.find(VoxelKey(cloud.points[i], voxel_size_m));
+    if (it != owner.end()) assigned[i] = it->second;
+  }
+  return assigned;
+}
 
 MultiViewVotingResult VoteMultiView(const std::vector<InstancePoints>& instances, const MultiViewVotingOptions& options) {
   std::string why;

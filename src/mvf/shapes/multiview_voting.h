@@ -19,6 +19,8 @@
 
 #include <Eigen/Core>
 
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/shapes/depth_refinement.h"
 #include "mvf/shapes/primitive_segmentation.h"
 
 namespace mvf {
@@ -49,6 +51,7 @@ struct MultiViewVotingOptions {
   int min_views = 3;            // >= 1
   int min_voxel_votes = 2;      // >= 1
   int min_voxels = 40;          // objects with fewer voxels are dropped, >= 1
+  double min_view_share = 0.3;  // of the views that see an object, that must have detected it, [0, 1]
   bool Check(std::string* why) const;
 };
 
@@ -64,8 +67,19 @@ struct MultiViewVotingResult {
   std::vector<MergedObject> objects;
   int num_instances = 0;
   int num_suppressed = 0;  // objects removed by non-maximum suppression
+  int num_fragments = 0;   // objects removed by FilterByDetectionShare
   double seconds = 0;
 };
+
+// Drops the objects whose views (those that contributed an instance) are fewer than
+// min_view_share of the views that see them: views where at least a third of the object's points
+// project inside the image within 2% of the view's depth. Returns the number dropped.
+int FilterByDetectionShare(const std::vector<VirtualView>& views, double min_view_share,
+                           std::vector<MergedObject>* objects);
+
+// Per point of `cloud`, the index of the object whose voxels (voxel_size_m as in the voting that
+// made `objects`) hold it, or -1.
+std::vector<int> AssignToObjects(const PointCloud& cloud, const std::vector<MergedObject>& objects, double voxel_size_m);
 
 MultiViewVotingResult VoteMultiView(const std::vector<InstancePoints>& instances, const MultiViewVotingOptions& options);
 

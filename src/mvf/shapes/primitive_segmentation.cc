@@ -37,6 +37,7 @@ bool GeometricSegmenterOptions::Check(std::string* why) const {
   if (!surface.Check(&sub)) return fail("surface." + sub);
   if (concave_step_px < 1 || concave_step_px > 10) return fail("concave_step_px must be in [1, 10]");
   if (!(concave_threshold > 0)) return fail("concave_threshold must be > 0");
+  if (!(max_height_step_m > 0)) return fail("max_height_step_m must be > 0");
   if (!(min_region_share >= 0 && min_region_share < 1)) return fail("min_region_share must be in [0, 1)");
   if (max_fit_points < 20) return fail("max_fit_points must be >= 20");
   if (!fit.Check(&sub)) return fail("fit." + sub);
@@ -130,10 +131,15 @@ std::vector<SegmentedInstance> GeometricSegmenter::Segment(const VirtualView& vi
     return Eigen::Vector3d(n[0], n[1], n[2]);
   };
   std::vector<char> foreground(static_cast<std::size_t>(w) * h, 0);
+  std::vector<float> heights(static_cast<std::size_t>(w) * h, 0);
+  std::vector<char> upward(static_cast<std::size_t>(w) * h, 0);
+  const double cos_upward = std::cos(M_PI / 6);
   for (int i = 0; i < w * h; ++i) {
     if (view.depth.ptr<float>()[i] <= 0) continue;
     const Eigen::Vector3d p = point(i);
     const double height = table.Height(p);
+    heights[i] = static_cast<float>(height);
+    upward[i] = normal(i).dot(table.normal()) > cos_upward;
     foreground[i] = height > options_.min_height_m && height < options_.max_height_m && table.OverTable(p, 0.0);
   }
   // Concave creases (see the header).
@@ -146,8 +152,13 @@ std::vector<SegmentedInstance> GeometricSegmenter::Segment(const VirtualView& vi
       if (!foreground[i]) continue;
       const float z0 = view.depth.ptr<float>()[i];
       for (const auto& [dx, dy] : {std::pair(1, 0), std::pair(0, 1), std::pair(1, 1), std::pair(1, -1)}) {
-        const float za = view.depth.at<float>(y - dy * step, x - dx * step);
-        const float zb = view.depth.at<float>(y + dy * step, x + dx * step);
+        const int a = (y - dy * step) * w + x - dx * step, b = (y + dy * step) * w + x + dx * step;
+        if (upward[a] && upward[b] && std::abs(heights[a] - heights[b]) > options_.max_height_step_m) {
+          crease[i] = 1;
+          break;
+        }
+        const float za = view.depth.ptr<float>()[a];
+        const float zb = view.depth.ptr<float>()[b];
         if (za <= 0 || zb <= 0 || std::abs(za - z0) > step * max_step * z0 || std::abs(zb - z0) > step * max_step * z0) {
           continue;
         }

@@ -13,7 +13,11 @@
 //      both diagonals), relative to its value, is ~0 on faces, negative across convex creases and
 //      positive across concave ones; pixels above concave_threshold are creases, which regions do
 //      not cross; afterwards each crease pixel joins the neighbouring region nearest in depth.
-//      Regions below min_region_share of the image are dropped.
+//      Also creases: pixels between two upward-facing pixels (normals within 30 degrees of the
+//      table normal, +-concave_step_px away) whose heights above the table differ by more than
+//      max_height_step_m: the step between the tops of two touching objects of different heights,
+//      too low to show a crease at the virtual views' resolution. Regions below
+//      min_region_share of the image are dropped.
 //   4. Class by comparing a cylinder fit and a cuboid fit of the region's points (PrimitiveFit
 //      inlier ratios); the score is the winner's ratio.
 // How it fails: objects whose tops are level and whose sides touch without a visible concave
@@ -82,6 +86,7 @@ struct GeometricSegmenterOptions {
   ViewSurfaceOptions surface;        // normals; regions are split where neighbours' depths jump
   int concave_step_px = 3;           // half width of the second differences, [1, 10]
   double concave_threshold = 0.01;   // relative second difference of inverse depth of a crease, > 0
+  double max_height_step_m = 0.004;  // between upward-facing neighbours, > 0
   double min_region_share = 0.001;   // of the view's pixels, [0, 1)
   int max_fit_points = 600;          // the class fits use at most this many points, >= 20
   // The class fits: a tighter inlier threshold than the final fits separates the classes better.

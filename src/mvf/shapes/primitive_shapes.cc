@@ -30,7 +30,8 @@ std::string PrimitiveShapesResult::BriefReport() const {
   int instances_total = 0;
   for (const auto& view : instances) instances_total += static_cast<int>(view.size());
   text << refinement.BriefReport() << "; " << instances_total << " instances in " << instances.size() << " views; "
-       << voting.objects.size() << " merged objects (" << voting.num_suppressed << " suppressed); " << primitives.size()
+       << voting.objects.size() << " merged objects (" << voting.num_suppressed << " suppressed, " << voting.num_fragments
+       << " fragments dropped); " << primitives.size()
        << " primitives (" << num_rejected << " fits rejected)";
   return text.str();
 }
@@ -77,11 +78,23 @@ std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points
 
 }  // namespace
 
-std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const TablePlane& table,
-                                              const PrimitiveShapesOptions& options, int* num_rejected) {
+std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const PointCloud& cloud,
+                                              const TablePlane& table, const PrimitiveShapesOptions& options,
+                                              int* num_rejected) {
+  std::vector<std::vector<Eigen::Vector3d>> points(objects.size()), normals(objects.size());
+  if (options.fit_cloud_points && cloud.HasNormals()) {
+    const std::vector<int> owner = AssignToObjects(cloud, objects, options.voting.voxel_size_m);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      if (owner[i] < 0) continue;
+      points[owner[i]].push_back(cloud.points[i].cast<double>());
+      normals[owner[i]].push_back(cloud.normals[i].cast<double>());
+    }
+  }
   std::vector<std::optional<FittedPrimitive>> fits(objects.size());
   tbb::parallel_for(std::size_t{0}, objects.size(), [&](std::size_t k) {
-    fits[k] = FitOne(objects[k].points, objects[k].normals, objects[k].label, objects[k].views, table, options);
+    const bool own = static_cast<int>(points[k].size()) >= options.min_points;
+    fits[k] = FitOne(own ? points[k] : objects[k].points, own ? normals[k] : objects[k].normals, objects[k].label,
+                     objects[k].views, table, options);
   });
   std::vector<FittedPrimitive> out;
   for (std::optional<FittedPrimitive>& fit : fits) {
@@ -130,10 +143,13 @@ PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std
   if (progress) progress("segmentation", 1, 1);
   timer.Restart();
   result.voting = VoteMultiView(points, options.voting);
+  result.voting.num_fragments =
+      FilterByDetectionShare(result.refinement.views, options.voting.min_view_share, &result.voting.objects);
   result.voting_s = timer.ElapsedSeconds();
   if (progress) progress("voting", 1, 1);
   timer.Restart();
-  result.primitives = FitMergedObjects(result.voting.objects, table, options, &result.num_rejected);
+  result.primitives =
+      FitMergedObjects(result.voting.objects, result.refinement.object_cloud, table, options, &result.num_rejected);
   result.fitting_s = timer.ElapsedSeconds();
   if (progress) progress("fitting", 1, 1);
   return result;

@@ -28,6 +28,9 @@ struct PrimitiveShapesOptions {
   MultiViewVotingOptions voting;
   PrimitiveFitOptions fit;
   double min_inlier_ratio = 0.5;  // fits explaining fewer of their points are rejected, [0, 1]
+  // Fit the depth-refined cloud's own points in each object's voxels (with their normals) rather
+  // than the virtual depth maps' points, whose splat widens silhouettes. Needs cloud normals.
+  bool fit_cloud_points = true;
   int min_points = 50;            // >= 10
   bool Check(std::string* why) const;
 };
@@ -66,9 +69,11 @@ std::vector<std::vector<SegmentedInstance>> SegmentViews(const std::vector<Virtu
                                                          const ViewSurfaceOptions& surface,
                                                          std::vector<InstancePoints>* points);
 
-// Fits each merged object with the solid of its class; rejects as described above.
-std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const TablePlane& table,
-                                              const PrimitiveShapesOptions& options, int* num_rejected = nullptr);
+// Fits each merged object with the solid of its class; rejects as described above. `cloud` is the
+// depth refinement's object cloud (for fit_cloud_points).
+std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const PointCloud& cloud,
+                                              const TablePlane& table, const PrimitiveShapesOptions& options,
+                                              int* num_rejected = nullptr);
 
 // The single-view baseline: every instance of one view fitted on its own (views = 1).
 std::vector<FittedPrimitive> FitSingleView(const std::vector<InstancePoints>& view_instances, const TablePlane& table,
