@@ -81,7 +81,7 @@ mvf_add_test(shapes/multiview_voting_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/primitive_shapes_test DEPS mvf_shapes mvf_synth mvf_eval)
 
 mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon mvf_shapes)
-mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth)
+mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion
   cli/main.cc cli/common.cc cli/progress_display.cc cli/synth_command.cc cli/run_command.cc

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/util/check.h"
 
 namespace mvf {
 
@@ -36,6 +37,13 @@ cv::Mat ReadDepthImage(const std::filesystem::path& path) {
     throw std::runtime_error(path.string() + ": a depth image must be 16-bit single-channel (millimetres)");
   }
   return image;
+}
+
+cv::Mat MillimetresToDepth(const cv::Mat& depth_mm) {
+  THROW_CHECK(depth_mm.type() == CV_16U);
+  cv::Mat depth;
+  depth_mm.convertTo(depth, CV_32F, 0.001);
+  return depth;
 }
 
 cv::Mat DepthToMillimetres(const cv::Mat& depth_m) {

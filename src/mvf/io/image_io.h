@@ -13,6 +13,8 @@ cv::Mat ReadColorImage(const std::filesystem::path& path);
 // z-depth in metres (CV_32F, 0 = none) as the 16-bit millimetres of depth PNGs: rounded, and
 // clamped to [0, 65535].
 cv::Mat DepthToMillimetres(const cv::Mat& depth_m);
+// The inverse: 16-bit millimetres (CV_16U) as z-depth in metres (CV_32F, 0 = none).
+cv::Mat MillimetresToDepth(const cv::Mat& depth_mm);
 
 // Reads a 16-bit single-channel depth image (CV_16U, millimetres). Throws std::runtime_error
 // naming the path when the file is missing, corrupt or of another type.

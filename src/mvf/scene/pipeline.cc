@@ -210,22 +210,9 @@ void Densify(const std::vector<cv::Mat>& images, const std::vector<Camera>& came
 // Level 1's outputs from an earlier run in `out`, for later levels run on their own.
 PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, std::vector<ObservedDepth>* depth_maps,
                       PipelineResult* result) {
-  const std::filesystem::path file = out / "scene_model.json";
-  if (!std::filesystem::exists(file)) {
-    throw std::runtime_error(file.string() + ": not found; levels 2 and 3 without level 1 need level 1's outputs in " +
-                             out.string() + " (run with --levels 1 first)");
-  }
-  SceneModel model = ReadSceneModel(file, capture.frames.size());
-  if (std::find(model.levels.begin(), model.levels.end(), 1) == model.levels.end() || model.point_cloud.empty()) {
-    throw std::runtime_error(file.string() + ": levels: has no level 1 result (run with --levels 1 first)");
-  }
-  PointCloud cloud = ReadPointCloudPly(out / model.point_cloud);
-  for (std::size_t i = 0; i < model.frames.size(); ++i) {
-    if (model.frames[i].depth_map.empty()) continue;
-    cv::Mat depth;
-    ReadDepthImage(out / model.frames[i].depth_map).convertTo(depth, CV_32F, 0.001);
-    depth_maps->push_back({static_cast<int>(i), depth});
-  }
+  Level1Outputs level1 = ReadLevel1Outputs(out, capture.frames.size());
+  *depth_maps = std::move(level1.depth_maps);
+  SceneModel& model = level1.model;
   // Keep Level 1's part of the model; later levels are recomputed.
   model.table_plane.reset();
   model.primitives.clear();
@@ -239,7 +226,7 @@ PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, 
            entry.first != "write_dense";
   });
   result->model = std::move(model);
-  return cloud;
+  return std::move(level1.cloud);
 }
 
 // Colours of the solids in primitives.ply, by type.
@@ -311,6 +298,26 @@ void WriteShapesDebug(const PrimitiveShapesResult& shapes, const std::filesystem
 }
 
 }  // namespace
+
+Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames) {
+  const std::filesystem::path file = out / "scene_model.json";
+  if (!std::filesystem::exists(file)) {
+    throw std::runtime_error(file.string() + ": not found; levels 2 and 3 without level 1 need level 1's outputs in " +
+                             out.string() + " (run with --levels 1 first)");
+  }
+  Level1Outputs level1;
+  level1.model = ReadSceneModel(file, num_frames);
+  const SceneModel& model = level1.model;
+  if (std::find(model.levels.begin(), model.levels.end(), 1) == model.levels.end() || model.point_cloud.empty()) {
+    throw std::runtime_error(file.string() + ": levels: has no level 1 result (run with --levels 1 first)");
+  }
+  level1.cloud = ReadPointCloudPly(out / model.point_cloud);
+  for (std::size_t i = 0; i < model.frames.size(); ++i) {
+    if (model.frames[i].depth_map.empty()) continue;
+    level1.depth_maps.push_back({static_cast<int>(i), MillimetresToDepth(ReadDepthImage(out / model.frames[i].depth_map))});
+  }
+  return level1;
+}
 
 PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const std::filesystem::path& out,
                            const PipelineOptions& options, const ProgressCallback& progress) {

@@ -55,6 +55,16 @@ struct PipelineResult {
   std::string BriefReport() const;
 };
 
+// What later levels need from a finished Level 1 in an output folder.
+struct Level1Outputs {
+  SceneModel model;
+  PointCloud cloud;
+  std::vector<ObservedDepth> depth_maps;  // the fused depth maps, metres
+};
+// Reads `out`/scene_model.json (which must hold Level 1 for `num_frames` frames), its cloud and its
+// depth maps. Throws std::runtime_error naming the file and the problem.
+Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames);
+
 // Reads `capture`, writes `out`/scene_model.json, `out`/colmap/ and `out`/options.json, and each
 // level's files (docs/formats.md), each atomically. Throws std::runtime_error for bad input (naming the file and the problem), e.g. a
 // capture with fewer than 2 frames.

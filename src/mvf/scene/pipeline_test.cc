@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "mvf/eval/primitive_metrics.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/colmap_text.h"
+#include "mvf/io/groundtruth.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
 #include "mvf/io/mesh_io.h"
@@ -74,7 +76,7 @@ TEST_F(PipelineTest, RejectsBrokenKnownObjectMesh) {
   EXPECT_THROW(RunPipeline(capture(), out(), PipelineOptions()), std::runtime_error);
 }
 
-TEST(Pipeline, LevelOneWritesRefinedPosesCloudDepthMapsAndTimings) {
+TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   testing::ScopedTempDir dir;
   SynthOptions synth;
   synth.num_frames = 10;
@@ -109,6 +111,28 @@ TEST(Pipeline, LevelOneWritesRefinedPosesCloudDepthMapsAndTimings) {
   EXPECT_GT(depth_pixels / depth_maps, 0.1);
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out/sparse_points.ply"));
   EXPECT_EQ(ReadColmapText(dir.path() / "out/colmap").images.size(), 10u);
+
+  // Level 2 on its own reuses Level 1's outputs in the folder.
+  options.levels = {2};
+  RunPipeline(dir.path() / "capture", dir.path() / "out", options);
+  const SceneModel both = ReadSceneModel(dir.path() / "out/scene_model.json", 10);
+  EXPECT_EQ(both.levels, (std::vector<int>{1, 2}));
+  EXPECT_EQ(both.stages, (std::vector<std::string>{"pose_refinement", "stereo", "fusion", "depth_refinement",
+                                                   "segmentation", "voting", "fitting"}));
+  ASSERT_TRUE(both.table_plane);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "out/primitives.ply"));
+  const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", 10);
+  std::vector<Primitive> true_shapes, predicted;
+  for (const GroundTruthPrimitive& p : truth.primitives) true_shapes.push_back(p.shape);
+  for (const ScenePrimitive& p : both.primitives) {
+    predicted.push_back(p.shape);
+    EXPECT_GT(ReadPointCloudPly(dir.path() / "out" / p.points).size(), 50u);
+  }
+  const PrimitiveMetrics metrics = EvaluatePrimitives(true_shapes, predicted, {},
+                                                      KnownObjectSolids(ReadCapture(dir.path() / "capture"), truth),
+                                                      both.table_plane);
+  EXPECT_GE(metrics.detection_rate, 0.75) << metrics.num_detected << " of " << metrics.num_truth;
+  EXPECT_LE(metrics.num_false_positives, 1);
 }
 
 TEST(PipelineOptions, RejectsBadLevelsAndUnknownKeys) {

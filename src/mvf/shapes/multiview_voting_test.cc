@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "mvf/geometry/mesh.h"
+#include "mvf/synth/primitive_scene.h"
 #include "mvf/util/testing.h"
 
 namespace mvf {
@@ -78,6 +79,30 @@ TEST_F(MultiViewVotingTest, MajorityVotingMergesTouchingBoxesOfOneClass) {
   const MultiViewVotingResult result = VoteMultiView(instances_, options);
   ASSERT_EQ(result.objects.size(), 1u);
   EXPECT_EQ(result.objects[0].label, PrimitiveClass::kCuboid);
+}
+
+TEST(FilterByDetectionShare, DropsAnObjectFewOfTheViewsThatSeeItDetected) {
+  PrimitiveScene scene;
+  scene.objects.push_back(Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, scene.table_height + 0.05}), {0.1, 0.1, 0.1}));
+  const Camera camera = Camera::Pinhole(160, 120, 150);
+  std::vector<VirtualView> views;
+  for (const Rigid3d& pose : CirclePoses(scene, 10, 0.4, 0.4)) {
+    views.push_back({0, camera, pose, {}, RenderSceneDepth(scene, camera, pose)});
+  }
+  Rng rng(testing::TestSeed());
+  const SurfaceSamples samples = SampleSurface(scene.objects[0].ToMesh(), 0.005, rng);
+  MergedObject object;
+  for (const Eigen::Vector3f& p : samples.points) {
+    if (p.z() > scene.table_height + 1e-4) object.points.push_back(p.cast<double>());
+  }
+  object.normals.assign(object.points.size(), Eigen::Vector3d::Zero());
+  object.views = 8;  // seen by all 10 views, detected in 8
+  MergedObject fragment = object;
+  fragment.views = 2;
+  std::vector<MergedObject> objects = {object, fragment};
+  EXPECT_EQ(FilterByDetectionShare(views, 0.3, &objects), 1);
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].views, 8);
 }
 
 }  // namespace

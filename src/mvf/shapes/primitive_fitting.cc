@@ -48,6 +48,16 @@ std::pair<double, double> SurfaceInliers(const Primitive& shape, const std::vect
 
 namespace {
 
+// A few parameters, many residuals: dense QR, which also copes with the gauge freedom of a free
+// axis (a point on it may slide along it), quietly.
+ceres::Solver::Options SmallProblemOptions() {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 30;
+  options.logging_type = ceres::SILENT;
+  return options;
+}
+
 double Quantile(std::vector<double> values, double q) {
   CHECK(!values.empty());
   const std::size_t k = std::min(values.size() - 1, static_cast<std::size_t>(q * (values.size() - 1) + 0.5));
@@ -144,8 +154,7 @@ std::optional<PrimitiveFit> FitUprightCylinder(const TableFramePoints& local, co
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CircleResidual, 1, 3>(new CircleResidual{side[i]}),
                                  new ceres::HuberLoss(options.ransac.inlier_threshold), params);
       }
-      ceres::Solver::Options solver;
-      solver.max_num_iterations = 30;
+      ceres::Solver::Options solver = SmallProblemOptions();
       ceres::Solver::Summary summary;
       ceres::Solve(solver, &problem, &summary);
       circle = {Eigen::Vector2d(params[0], params[1]), params[2]};
@@ -251,8 +260,7 @@ std::optional<PrimitiveFit> FitFreeCylinder(const TableFramePoints& local, const
           new ceres::HuberLoss(options.ransac.inlier_threshold), point, axis, &radius);
     }
     problem.SetManifold(axis, new ceres::SphereManifold<3>());
-    ceres::Solver::Options solver;
-    solver.max_num_iterations = 30;
+    ceres::Solver::Options solver = SmallProblemOptions();
     ceres::Solver::Summary summary;
     ceres::Solve(solver, &problem, &summary);
     c = {Eigen::Vector3d(point[0], point[1], point[2]), Eigen::Vector3d(axis[0], axis[1], axis[2]).normalized(), radius};
@@ -273,8 +281,7 @@ std::optional<PrimitiveFit> FitFreeCylinder(const TableFramePoints& local, const
             new ceres::AutoDiffCostFunction<LyingCylinderResidual, 1, 4>(new LyingCylinderResidual{local.p[i]}),
             new ceres::HuberLoss(options.ransac.inlier_threshold), lying);
       }
-      ceres::Solver::Options solver;
-      solver.max_num_iterations = 30;
+      ceres::Solver::Options solver = SmallProblemOptions();
       ceres::Solver::Summary summary;
       ceres::Solve(solver, &problem, &summary);
     }
@@ -401,8 +408,7 @@ std::optional<PrimitiveFit> FitCuboid(const std::vector<Eigen::Vector3d>& points
                              new ceres::HuberLoss(options.ransac.inlier_threshold), b);
   }
   for (int i = 3; i < 6; ++i) problem.SetParameterLowerBound(b, i, 0.001);
-  ceres::Solver::Options solver;
-  solver.max_num_iterations = 30;
+  ceres::Solver::Options solver = SmallProblemOptions();
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   const std::optional<PrimitiveFit> refined =
