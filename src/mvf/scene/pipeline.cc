@@ -51,7 +51,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TablePlaneOptions, ransac, max_s
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DepthRefinementOptions, table, table_band_m, object_height_m,
                                                 bottom_radius_m, below_table_m, table_margin_m, max_object_height_m,
                                                 denoise_radius_m, denoise_min_neighbours, image_scale, max_views,
-                                                splat_radius_px, refine, connectivity_relative_depth,
+                                                splat_radius_m, refine, connectivity_relative_depth,
                                                 min_region_share, temporal_radius, temporal_relative_depth,
                                                 median_radius_px, fill_table)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ViewSurfaceOptions, normal_step_px, max_relative_step, border_px)

@@ -36,7 +36,7 @@ bool DepthRefinementOptions::Check(std::string* why) const {
   }
   if (!(image_scale > 0 && image_scale <= 1)) return fail("image_scale must be in (0, 1]");
   if (max_views < 1) return fail("max_views must be >= 1");
-  if (splat_radius_px < 0 || splat_radius_px > 5) return fail("splat_radius_px must be in [0, 5]");
+  if (!(splat_radius_m > 0)) return fail("splat_radius_m must be > 0");
   if (!(connectivity_relative_depth > 0) || !(temporal_relative_depth > 0)) {
     return fail("connectivity_relative_depth and temporal_relative_depth must be > 0");
   }
@@ -54,17 +54,18 @@ std::string DepthRefinementResult::BriefReport() const {
 }
 
 cv::Mat ProjectPoints(const std::vector<Eigen::Vector3f>& points, const Camera& camera, const Rigid3d& world_from_camera,
-                      int splat_radius_px) {
+                      double splat_radius_m) {
   cv::Mat depth(camera.height, camera.width, CV_32F, cv::Scalar(0));
   const Rigid3d camera_from_world = world_from_camera.Inverse();
   const Eigen::Matrix3f rotation = camera_from_world.RotationMatrix().cast<float>();
   const Eigen::Vector3f translation = camera_from_world.translation.cast<float>();
   const float fx = static_cast<float>(camera.fx), fy = static_cast<float>(camera.fy);
   const float cx = static_cast<float>(camera.cx), cy = static_cast<float>(camera.cy);
-  const int r = splat_radius_px;
+  const float splat = static_cast<float>(splat_radius_m) * fx;
   for (const Eigen::Vector3f& p_in_world : points) {
     const Eigen::Vector3f p = rotation * p_in_world + translation;
     if (p.z() <= 1e-4f) continue;
+    const int r = std::clamp(static_cast<int>(std::lround(splat / p.z())), 1, 5);
     const int u = static_cast<int>(std::lround(fx * p.x() / p.z() + cx));
     const int v = static_cast<int>(std::lround(fy * p.y() / p.z() + cy));
     if (u < -r || v < -r || u >= camera.width + r || v >= camera.height + r) continue;
@@ -362,9 +363,9 @@ DepthRefinementResult RefineDepth(const PointCloud& cloud, const std::vector<Cam
   std::vector<cv::Mat> cleaned(result.views.size());
   tbb::parallel_for(std::size_t{0}, result.views.size(), [&](std::size_t k) {
     VirtualView& view = result.views[k];
-    view.raw_depth = ProjectPoints(cloud.points, view.camera, view.world_from_camera, options.splat_radius_px);
+    view.raw_depth = ProjectPoints(cloud.points, view.camera, view.world_from_camera, options.splat_radius_m);
     if (!options.refine) return;
-    cleaned[k] = ProjectPoints(result.object_cloud.points, view.camera, view.world_from_camera, options.splat_radius_px);
+    cleaned[k] = ProjectPoints(result.object_cloud.points, view.camera, view.world_from_camera, options.splat_radius_m);
     RemoveSmallRegions(cleaned[k], options.connectivity_relative_depth, min_pixels);
   });
   tbb::parallel_for(std::size_t{0}, result.views.size(), [&](std::size_t k) {

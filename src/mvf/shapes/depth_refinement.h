@@ -58,7 +58,10 @@ struct DepthRefinementOptions {
   // Virtual views.
   double image_scale = 0.5;  // of the capture's resolution, (0, 1]
   int max_views = 30;        // evenly spaced over the sequence, >= 1
-  int splat_radius_px = 1;   // each point covers a (2 r + 1)^2 square, [0, 5]
+  // Each point covers a square of half width r = round(splat_radius_m * f / z) pixels, clamped
+  // to [1, 5]: about the cloud's point spacing (Level 1 downsamples at 2 mm), so near views get
+  // no holes. > 0.
+  double splat_radius_m = 0.0015;
   // Refinement of each virtual depth map (false: the raw projection of the whole cloud; the
   // paper's "without DR" ablation).
   bool refine = true;
@@ -94,9 +97,10 @@ DepthRefinementResult RefineDepth(const PointCloud& cloud, const std::vector<Cam
                                   const std::vector<ObservedDepth>& depth_maps, const DepthRefinementOptions& options);
 
 // Z-buffer projection of `points` (world frame) into a pinhole view, each point a square of
-// (2 r + 1)^2 pixels; CV_32F metres, 0 where nothing projects.
+// (2 r + 1)^2 pixels, r = round(splat_radius_m * fx / z) in [1, 5]; CV_32F metres, 0 where
+// nothing projects.
 cv::Mat ProjectPoints(const std::vector<Eigen::Vector3f>& points, const Camera& camera, const Rigid3d& world_from_camera,
-                      int splat_radius_px);
+                      double splat_radius_m);
 
 // Back-projects pixel (u, v) of a pinhole view at z-depth `z` into the world frame.
 inline Eigen::Vector3d BackProject(const VirtualView& view, int u, int v, double z) {
