@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
+#include "mvf/shapes/region_growing.h"
 #include "mvf/util/check.h"
 #include "mvf/util/timer.h"
 
@@ -204,32 +205,14 @@ void ThresholdCloud(const PointCloud& cloud, const TablePlane& table, const std:
 
 // Drops 4-connected regions (neighbours within a relative depth step) smaller than min_pixels.
 void RemoveSmallRegions(cv::Mat& depth, double relative_step, int min_pixels) {
-  const int w = depth.cols, h = depth.rows;
-  std::vector<int> label(static_cast<std::size_t>(w) * h, -1);
-  std::vector<int> stack, members;
-  for (int start = 0; start < w * h; ++start) {
-    if (label[start] >= 0 || depth.ptr<float>()[start] == 0) continue;
-    members.clear();
-    stack.assign(1, start);
-    label[start] = start;
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      members.push_back(i);
-      const float z = depth.ptr<float>()[i];
-      const int x = i % w, y = i / w;
-      const int neighbours[4] = {x > 0 ? i - 1 : -1, x + 1 < w ? i + 1 : -1, y > 0 ? i - w : -1, y + 1 < h ? i + w : -1};
-      for (int j : neighbours) {
-        if (j < 0 || label[j] >= 0) continue;
-        const float zj = depth.ptr<float>()[j];
-        if (zj == 0 || std::abs(zj - z) > relative_step * z) continue;
-        label[j] = start;
-        stack.push_back(j);
-      }
-    }
-    if (static_cast<int>(members.size()) < min_pixels) {
-      for (int i : members) depth.ptr<float>()[i] = 0;
-    }
+  float* z = depth.ptr<float>();
+  std::vector<int> label;
+  const std::vector<std::vector<int>> regions = GrowRegions(
+      depth.cols, depth.rows, [z](int i) { return z[i] != 0; },
+      [z, relative_step](int i, int j) { return std::abs(z[j] - z[i]) <= relative_step * z[i]; }, &label);
+  for (const std::vector<int>& region : regions) {
+    if (static_cast<int>(region.size()) >= min_pixels) continue;
+    for (int i : region) z[i] = 0;
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "mvf/shapes/region_growing.h"
 #include "mvf/util/check.h"
 
 namespace mvf {
@@ -119,9 +120,9 @@ GeometricSegmenter::GeometricSegmenter(const GeometricSegmenterOptions& options)
   THROW_CHECK_MSG(options_.Check(&why), << why);
 }
 
-std::vector<SegmentedInstance> GeometricSegmenter::Segment(const VirtualView& view, const TablePlane& table) const {
+std::vector<SegmentedInstance> GeometricSegmenter::Segment(const VirtualView& view, const ViewSurface& surface,
+                                                           const TablePlane& table) const {
   const int w = view.depth.cols, h = view.depth.rows;
-  const ViewSurface surface = ComputeViewSurface(view, options_.surface);
   auto point = [&](int i) {
     const cv::Vec3f& p = surface.points.ptr<cv::Vec3f>()[i];
     return Eigen::Vector3d(p[0], p[1], p[2]);
@@ -169,40 +170,16 @@ std::vector<SegmentedInstance> GeometricSegmenter::Segment(const VirtualView& vi
       }
     }
   }
-  auto connected = [&](int i, int j) {
-    const float zi = view.depth.ptr<float>()[i], zj = view.depth.ptr<float>()[j];
-    return !crease[j] && std::abs(zi - zj) <= max_step * std::min(zi, zj);
-  };
-  // Regions grown from non-crease pixels.
-  std::vector<int> label(static_cast<std::size_t>(w) * h, -1);
-  std::vector<std::vector<int>> regions;
-  std::vector<int> stack;
-  auto neighbours_of = [w, h](int i, int out[4]) {
-    const int x = i % w, y = i / w;
-    out[0] = x > 0 ? i - 1 : -1;
-    out[1] = x + 1 < w ? i + 1 : -1;
-    out[2] = y > 0 ? i - w : -1;
-    out[3] = y + 1 < h ? i + w : -1;
-  };
+  // Regions grown from non-crease foreground pixels.
+  std::vector<int> label;
+  std::vector<std::vector<int>> regions = GrowRegions(
+      w, h, [&](int i) { return foreground[i] && !crease[i]; },
+      [&](int i, int j) {
+        const float zi = view.depth.ptr<float>()[i], zj = view.depth.ptr<float>()[j];
+        return std::abs(zi - zj) <= max_step * std::min(zi, zj);
+      },
+      &label);
   int neighbours[4];
-  for (int start = 0; start < w * h; ++start) {
-    if (!foreground[start] || crease[start] || label[start] >= 0) continue;
-    const int id = static_cast<int>(regions.size());
-    regions.emplace_back();
-    stack.assign(1, start);
-    label[start] = id;
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      regions[id].push_back(i);
-      neighbours_of(i, neighbours);
-      for (int j : neighbours) {
-        if (j < 0 || !foreground[j] || label[j] >= 0 || !connected(i, j)) continue;
-        label[j] = id;
-        stack.push_back(j);
-      }
-    }
-  }
   // Crease pixels join the neighbouring region nearest in depth, a ring per pass.
   for (int pass = 0; pass <= step; ++pass) {
     std::vector<std::pair<int, int>> joins;
@@ -211,7 +188,7 @@ std::vector<SegmentedInstance> GeometricSegmenter::Segment(const VirtualView& vi
       const float z = view.depth.ptr<float>()[i];
       float best = max_step * z;
       int best_label = -1;
-      neighbours_of(i, neighbours);
+      FourNeighbours(i, w, h, neighbours);
       for (int j : neighbours) {
         if (j < 0 || label[j] < 0) continue;
         const float dz = std::abs(view.depth.ptr<float>()[j] - z);

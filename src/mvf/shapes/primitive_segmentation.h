@@ -76,14 +76,18 @@ class PrimitiveSegmenter {
  public:
   virtual ~PrimitiveSegmenter() = default;
   virtual std::string Name() const = 0;
-  // The instances of one view; `table` as estimated by the depth refinement.
-  virtual std::vector<SegmentedInstance> Segment(const VirtualView& view, const TablePlane& table) const = 0;
+  // The instances of one view; `surface` its points and normals (ComputeViewSurface), `table` as
+  // estimated by the depth refinement.
+  virtual std::vector<SegmentedInstance> Segment(const VirtualView& view, const ViewSurface& surface,
+                                                 const TablePlane& table) const = 0;
 };
 
 struct GeometricSegmenterOptions {
   double min_height_m = 0.01;        // foreground: higher above the table than this, > 0
   double max_height_m = 0.5;         // and lower than this
-  ViewSurfaceOptions surface;        // normals; regions are split where neighbours' depths jump
+  // How the surfaces given to Segment are computed (SegmentViews uses these); regions are also
+  // split where neighbours' depths jump by more than its max_relative_step.
+  ViewSurfaceOptions surface;
   int concave_step_px = 3;           // half width of the second differences, [1, 10]
   double concave_threshold = 0.01;   // relative second difference of inverse depth of a crease, > 0
   double max_height_step_m = 0.004;  // between upward-facing neighbours, > 0
@@ -99,7 +103,8 @@ class GeometricSegmenter final : public PrimitiveSegmenter {
  public:
   explicit GeometricSegmenter(const GeometricSegmenterOptions& options);
   std::string Name() const override { return "geometric"; }
-  std::vector<SegmentedInstance> Segment(const VirtualView& view, const TablePlane& table) const override;
+  std::vector<SegmentedInstance> Segment(const VirtualView& view, const ViewSurface& surface,
+                                         const TablePlane& table) const override;
 
  private:
   GeometricSegmenterOptions options_;

@@ -60,7 +60,7 @@ TEST(GeometricSegmenter, KeepsTouchingBoxesApartAndLabelsTheCylinder) {
       const cv::Mat depth = RenderSceneDepth(alone, camera, pose);
       truth.push_back((cv::abs(depth - view.depth) < 1e-6) & (depth > 0) & ((bare == 0) | (depth < bare - 1e-4)));
     }
-    const std::vector<SegmentedInstance> instances = segmenter.Segment(view, SceneTable(scene));
+    const std::vector<SegmentedInstance> instances = segmenter.Segment(view, ComputeViewSurface(view, {}), SceneTable(scene));
     std::vector<int> claimed(scene.objects.size(), 0);
     for (const SegmentedInstance& instance : instances) {
       const auto [object, share] = Dominant(instance.mask, truth);

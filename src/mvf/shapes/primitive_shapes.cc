@@ -43,9 +43,9 @@ std::vector<std::vector<SegmentedInstance>> SegmentViews(const std::vector<Virtu
   std::vector<std::vector<SegmentedInstance>> instances(views.size());
   std::vector<std::vector<InstancePoints>> per_view(views.size());
   tbb::parallel_for(std::size_t{0}, views.size(), [&](std::size_t k) {
-    instances[k] = segmenter.Segment(views[k], table);
-    if (points) per_view[k] = UnprojectInstances(static_cast<int>(k), ComputeViewSurface(views[k], surface), instances[k],
-                                      surface.border_px);
+    const ViewSurface view_surface = ComputeViewSurface(views[k], surface);
+    instances[k] = segmenter.Segment(views[k], view_surface, table);
+    if (points) per_view[k] = UnprojectInstances(static_cast<int>(k), view_surface, instances[k], surface.border_px);
   });
   if (points) {
     points->clear();

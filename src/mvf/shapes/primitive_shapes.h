@@ -63,7 +63,8 @@ PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std
                                               const ProgressCallback& progress = {});
 
 // The per-view instances of the virtual views (parallel over views), with their points and
-// normals (through `surface`) in view order.
+// normals in view order; each view's surface is computed once with `surface`, for the
+// segmenter and for the points.
 std::vector<std::vector<SegmentedInstance>> SegmentViews(const std::vector<VirtualView>& views, const TablePlane& table,
                                                          const PrimitiveSegmenter& segmenter,
                                                          const ViewSurfaceOptions& surface,
