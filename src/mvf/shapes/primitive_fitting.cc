@@ -342,16 +342,25 @@ struct BoxResidual {
   }
 };
 
+// The checks both fits start with, and the points in the table frame; nullopt for fewer than 10.
+std::optional<TableFramePoints> PrepareFit(const std::vector<Eigen::Vector3d>& points,
+                                           const std::vector<Eigen::Vector3d>& normals, const TablePlane& table,
+                                           const PrimitiveFitOptions& options) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK(points.size() == normals.size());
+  if (points.size() < 10) return std::nullopt;
+  return ToTableFrame(points, normals, table);
+}
+
 }  // namespace
 
 std::optional<PrimitiveFit> FitCylinder(const std::vector<Eigen::Vector3d>& points,
                                         const std::vector<Eigen::Vector3d>& normals, const TablePlane& table,
                                         const PrimitiveFitOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
-  THROW_CHECK(points.size() == normals.size());
-  if (points.size() < 10) return std::nullopt;
-  const TableFramePoints local = ToTableFrame(points, normals, table);
+  const std::optional<TableFramePoints> prepared = PrepareFit(points, normals, table, options);
+  if (!prepared) return std::nullopt;
+  const TableFramePoints& local = *prepared;
   const std::optional<PrimitiveFit> upright = FitUprightCylinder(local, points, table, options);
   double tilt_deg = 0;
   const std::optional<PrimitiveFit> free = FitFreeCylinder(local, points, table, options, &tilt_deg);
@@ -364,11 +373,9 @@ std::optional<PrimitiveFit> FitCylinder(const std::vector<Eigen::Vector3d>& poin
 std::optional<PrimitiveFit> FitCuboid(const std::vector<Eigen::Vector3d>& points,
                                       const std::vector<Eigen::Vector3d>& normals, const TablePlane& table,
                                       const PrimitiveFitOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
-  THROW_CHECK(points.size() == normals.size());
-  if (points.size() < 10) return std::nullopt;
-  const TableFramePoints local = ToTableFrame(points, normals, table);
+  const std::optional<TableFramePoints> prepared = PrepareFit(points, normals, table, options);
+  if (!prepared) return std::nullopt;
+  const TableFramePoints& local = *prepared;
   // Yaw candidates (modulo 90 degrees): the mean of the side normals' directions (on the circle
   // of 4 yaw), single side normals, and the footprint's minimum-area rectangle.
   std::vector<double> side_yaws;
