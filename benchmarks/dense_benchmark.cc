@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "generated_scene.h"
 #include "mvf/eval/camera_errors.h"
 #include "mvf/eval/depth_errors.h"
 #include "mvf/eval/point_cloud_metrics.h"
@@ -30,7 +31,6 @@
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refinement.h"
 #include "mvf/scene/pipeline.h"
-#include "mvf/synth/synthesize.h"
 #include "mvf/util/text_table.h"
 #include "mvf/util/timer.h"
 
@@ -80,17 +80,14 @@ int main(int argc, char** argv) {
   double level1_s = 0;
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_dense_benchmark";
   for (int seed = 1; seed <= seeds; ++seed) {
-    mvf::SynthOptions synth;
-    synth.seed = seed;
-    synth.num_frames = frames;
-    mvf::Synthesize(synth, scratch, /*overwrite=*/true);
-    const mvf::Capture capture = mvf::ReadCapture(scratch);
-    const mvf::GroundTruth truth = mvf::ReadGroundTruth(scratch / "groundtruth.json", capture.frames.size());
+    const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(seed, frames, scratch);
+    const mvf::Capture& capture = scene.capture;
+    const mvf::GroundTruth& truth = scene.truth;
     const mvf::PointCloud surface = mvf::ReadPointCloudPly(scratch / truth.surface);
     const Eigen::AlignedBox3d crop = mvf::BoundsWithMargin(surface, 0.05);
-    const std::vector<cv::Mat> images = mvf::ReadCaptureImages(capture);
-    const std::vector<mvf::Camera> cameras = capture.Cameras();
-    const std::vector<mvf::Rigid3d> kinematic = capture.WorldFromCameras();
+    const std::vector<cv::Mat>& images = scene.images;
+    const std::vector<mvf::Camera>& cameras = scene.cameras;
+    const std::vector<mvf::Rigid3d>& kinematic = scene.kinematic;
     mvf::Timer timer;
     const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, mvf::PoseRefinementOptions());
     const double pose_s = timer.ElapsedSeconds();

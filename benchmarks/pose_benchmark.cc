@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "generated_scene.h"
 #include "mvf/eval/camera_errors.h"
 #include "mvf/eval/information_limit.h"
 #include "mvf/io/atomic_file.h"
@@ -26,7 +27,6 @@
 #include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/pose_refinement.h"
 #include "mvf/synth/pose_noise.h"
-#include "mvf/synth/synthesize.h"
 #include "mvf/util/text_table.h"
 #include "mvf/util/timer.h"
 
@@ -107,15 +107,12 @@ int main(int argc, char** argv) {
   std::map<std::string, MethodErrors> results;
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_pose_benchmark";
   for (int seed = 1; seed <= seeds; ++seed) {
-    mvf::SynthOptions synth;
-    synth.seed = seed;
-    synth.num_frames = frames;
-    mvf::Synthesize(synth, scratch, /*overwrite=*/true);
-    const mvf::Capture capture = mvf::ReadCapture(scratch);
-    const mvf::GroundTruth truth = mvf::ReadGroundTruth(scratch / "groundtruth.json", capture.frames.size());
-    const std::vector<cv::Mat> images = mvf::ReadCaptureImages(capture);
-    const std::vector<mvf::Camera> cameras = capture.Cameras();
-    const std::vector<mvf::Rigid3d> kinematic = capture.WorldFromCameras();
+    const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(seed, frames, scratch);
+    const mvf::Capture& capture = scene.capture;
+    const mvf::GroundTruth& truth = scene.truth;
+    const std::vector<cv::Mat>& images = scene.images;
+    const std::vector<mvf::Camera>& cameras = scene.cameras;
+    const std::vector<mvf::Rigid3d>& kinematic = scene.kinematic;
     results[methods[0]].Add(mvf::EvaluateCameraPoses(kinematic, truth.world_from_camera));
     mvf::Timer timer;
     results[methods[1]].Add(mvf::EvaluateCameraPoses(
