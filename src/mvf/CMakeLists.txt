@@ -28,8 +28,9 @@ mvf_add_test(io/colmap_text_test DEPS mvf_io)
 mvf_add_test(io/mesh_io_test DEPS mvf_io)
 mvf_add_test(io/scene_model_test DEPS mvf_io)
 
-mvf_add_library(optim SRCS optim/ransac.cc DEPS mvf_util)
+mvf_add_library(optim SRCS optim/ransac.cc optim/xmeans.cc DEPS mvf_util)
 mvf_add_test(optim/ransac_test DEPS mvf_optim)
+mvf_add_test(optim/xmeans_test DEPS mvf_optim)
 
 mvf_add_library(render SRCS render/render_scene.cc render/renderer.cc
   DEPS mvf_geometry embree TBB::tbb opencv_core)
@@ -79,6 +80,11 @@ mvf_add_test(shapes/primitive_fitting_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/primitive_segmentation_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/multiview_voting_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/primitive_shapes_test DEPS mvf_shapes mvf_synth mvf_eval)
+
+mvf_add_library(objects
+  SRCS objects/object_model.cc objects/cuboid_pnp.cc objects/pose_fusion.cc
+  DEPS mvf_optim mvf_io Ceres::ceres opencv_calib3d TBB::tbb)
+mvf_add_test(objects/pose_fusion_test DEPS mvf_objects)
 
 mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon mvf_shapes)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)

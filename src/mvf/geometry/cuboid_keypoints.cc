@@ -16,4 +16,16 @@ std::array<Eigen::Vector3d, kNumCuboidKeypoints> CuboidKeypoints(const Eigen::Al
   return keypoints;
 }
 
+int CuboidDetection::NumPresent() const {
+  int count = 0;
+  for (int k = 0; k < kNumCuboidKeypoints; ++k) count += Has(k) ? 1 : 0;
+  return count;
+}
+
+double CuboidDetection::AverageConfidence() const {
+  double sum = 0;
+  for (double c : confidence) sum += c;
+  return sum / kNumCuboidKeypoints;
+}
+
 }  // namespace mvf

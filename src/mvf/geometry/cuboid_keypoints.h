@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 
 #include <Eigen/Geometry>
 
@@ -14,5 +15,22 @@ inline constexpr int kNumCuboidKeypoints = 9;
 
 // Keypoints of `cuboid` (object frame), in DOPE order.
 std::array<Eigen::Vector3d, kNumCuboidKeypoints> CuboidKeypoints(const Eigen::AlignedBox3d& cuboid);
+
+// One detection of one known object in one image: its 9 cuboid keypoints in DOPE order, each
+// present or missing, with a confidence. The output of every keypoint detector (objects/), of the
+// detection simulator (synth/) and of the detection files (io/).
+struct CuboidDetection {
+  std::string object;  // the known object's name (scene.json)
+  // Pixels (pixel-centre convention, geometry/camera.h) of the image as captured (distorted);
+  // meaningful only where the keypoint is present.
+  std::array<Eigen::Vector2d, kNumCuboidKeypoints> keypoints_px{};
+  // Per keypoint in (0, 1]; 0 = missing.
+  std::array<double, kNumCuboidKeypoints> confidence{};
+
+  bool Has(int keypoint) const { return confidence[keypoint] > 0; }
+  int NumPresent() const;
+  // Mean confidence over all 9 keypoints (missing ones count 0): the paper's w_avg.
+  double AverageConfidence() const;
+};
 
 }  // namespace mvf
