@@ -38,19 +38,21 @@ mvf_add_test(render/renderer_test DEPS mvf_render)
 
 mvf_add_library(synth
   SRCS synth/texture.cc synth/layout.cc synth/camera_path.cc synth/pose_noise.cc synth/known_objects.cc
-       synth/synthesize.cc synth/primitive_scene.cc
+       synth/synthesize.cc synth/primitive_scene.cc synth/detection_simulator.cc
   DEPS mvf_io mvf_render opencv_imgproc)
 mvf_add_test(synth/layout_test DEPS mvf_synth)
+mvf_add_test(synth/detection_simulator_test DEPS mvf_synth)
 mvf_add_test(synth/synthesize_test DEPS mvf_synth mvf_eval)
 
 mvf_add_library(eval
   SRCS eval/camera_errors.cc eval/depth_errors.cc eval/information_limit.cc eval/point_cloud_metrics.cc
-       eval/accuracy_curve.cc eval/primitive_metrics.cc
+       eval/accuracy_curve.cc eval/primitive_metrics.cc eval/pose_metrics.cc
   DEPS mvf_geometry Ceres::ceres Open3D::Open3D TBB::tbb)
 mvf_add_test(eval/camera_errors_test DEPS mvf_eval)
 mvf_add_test(eval/information_limit_test DEPS mvf_eval)
 mvf_add_test(eval/point_cloud_metrics_test DEPS mvf_eval)
 mvf_add_test(eval/primitive_metrics_test DEPS mvf_eval)
+mvf_add_test(eval/pose_metrics_test DEPS mvf_eval)
 
 mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc

@@ -17,6 +17,24 @@ std::filesystem::path TrueDepthPath(const std::filesystem::path& capture_folder,
   return capture_folder / "truth/depth" / name;
 }
 
+std::vector<std::vector<int>> ReadTrueVisiblePixels(const std::filesystem::path& capture_folder) {
+  const std::filesystem::path file = capture_folder / "truth/keypoints.json";
+  const nlohmann::json root = ReadJsonFile(file);
+  const JsonFields fields(file);
+  const nlohmann::json& frames = fields.Array(fields.Member(root, "", "frames"), "frames");
+  std::vector<std::vector<int>> visible(frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const std::string at = Field("frames", i);
+    const nlohmann::json& objects = fields.Array(fields.Member(frames[i], at, "objects"), Field(at, "objects"));
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      const std::string object_at = Field(Field(at, "objects"), k);
+      visible[i].push_back(
+          fields.Integer(fields.Member(objects[k], object_at, "visible_pixels"), Field(object_at, "visible_pixels")));
+    }
+  }
+  return visible;
+}
+
 GroundTruth ReadGroundTruth(const std::filesystem::path& file, std::size_t expected_frames) {
   const nlohmann::json root = ReadJsonFile(file);
   const JsonFields fields(file);

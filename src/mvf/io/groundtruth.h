@@ -45,6 +45,11 @@ std::filesystem::path TrueDepthPath(const std::filesystem::path& capture_folder,
 struct Capture;
 std::vector<Primitive> KnownObjectSolids(const Capture& capture, const GroundTruth& truth);
 
+// Visible pixels of every placed known object in every frame, from the generator's
+// `capture_folder`/truth/keypoints.json: [frame][object in groundtruth.json order]. Throws
+// std::runtime_error naming the file and the field when it is missing or malformed.
+std::vector<std::vector<int>> ReadTrueVisiblePixels(const std::filesystem::path& capture_folder);
+
 // Reads and validates `file`. When `expected_frames` > 0 the frame count must match it.
 // Throws std::runtime_error naming the file, field and problem.
 GroundTruth ReadGroundTruth(const std::filesystem::path& file, std::size_t expected_frames = 0);
