@@ -84,8 +84,8 @@ mvf_add_test(shapes/multiview_voting_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/primitive_shapes_test DEPS mvf_shapes mvf_synth mvf_eval)
 
 mvf_add_library(objects
-  SRCS objects/object_model.cc objects/cuboid_pnp.cc objects/pose_fusion.cc
-  DEPS mvf_optim mvf_io Ceres::ceres opencv_calib3d TBB::tbb)
+  SRCS objects/object_model.cc objects/cuboid_pnp.cc objects/pose_fusion.cc objects/textured_model_detector.cc
+  DEPS mvf_optim mvf_io mvf_render Ceres::ceres opencv_calib3d opencv_features2d opencv_flann opencv_imgproc TBB::tbb)
 mvf_add_test(objects/pose_fusion_test DEPS mvf_objects)
 
 mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon mvf_shapes)

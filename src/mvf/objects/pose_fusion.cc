@@ -23,7 +23,12 @@ bool PoseFusionOptions::Check(std::string* why) const {
   if (!(pnp_sigma_px > 0)) return *why = "pnp_sigma_px must be > 0", false;
   if (!(pnp_weight_4 >= 0 && pnp_weight_4 <= 1)) return *why = "pnp_weight_4 must be in [0, 1]", false;
   if (!(instance_radius >= 0.1 && instance_radius <= 5)) return *why = "instance_radius must be in [0.1, 5]", false;
+  if (max_instances_per_group < 1 || max_instances_per_group > 20) {
+    return *why = "max_instances_per_group must be in [1, 20]", false;
+  }
+  if (!(max_overlap >= 0 && max_overlap <= 1)) return *why = "max_overlap must be in [0, 1]", false;
   if (min_views < 1 || min_views > 1000) return *why = "min_views must be in [1, 1000]", false;
+  if (!(min_view_share >= 0 && min_view_share <= 1)) return *why = "min_view_share must be in [0, 1]", false;
   if (rotation_samples < 0 || rotation_samples > 1000) return *why = "rotation_samples must be in [0, 1000]", false;
   if (second_translation_samples < 0 || second_translation_samples > 10000) {
     return *why = "second_translation_samples must be in [0, 10000]", false;
@@ -66,6 +71,7 @@ struct Candidate {
 struct ViewGeometry {
   Rigid3d camera_from_world;
   double fx = 1, fy = 1;
+  const Camera* camera = nullptr;
 };
 
 // One class's keypoints under each symmetry rotation.
@@ -329,13 +335,14 @@ std::vector<std::vector<const Candidate*>> GroupCandidates(const std::vector<Can
   return groups;
 }
 
-// Steps 3-6 of the header for one group; nullopt when fewer than `min_views` views support the
-// result.
+// Steps 3-6 of the header for one group; nullopt when too few views support the result. Adds the
+// candidates that support it to `supporters`.
 std::optional<FusedObject> FuseGroup(const std::vector<const Candidate*>& group,
                                      const std::vector<ViewGeometry>& views, const ObjectModel& model,
                                      const std::vector<KeypointSet>& symmetric_keypoints,
                                      const std::vector<Eigen::Quaterniond>& symmetries, int min_views,
-                                     const PoseFusionOptions& options, Rng& rng) {
+                                     const PoseFusionOptions& options, Rng& rng,
+                                     std::vector<const Candidate*>* supporters) {
   // Weights change in step 4, so the group works on its own copies.
   std::vector<Candidate> members;
   for (const Candidate* c : group) members.push_back(*c);
@@ -394,9 +401,11 @@ std::optional<FusedObject> FuseGroup(const std::vector<const Candidate*>& group,
   std::set<int> support;
   double squared = 0, score = 0;
   int keypoints = 0;
-  for (const Candidate& c : members) {
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const Candidate& c = members[i];
     const double rms = CandidateRms(c, views[c.view], best, symmetric_keypoints);
     if (rms >= options.inlier_threshold_px) continue;
+    supporters->push_back(group[i]);
     support.insert(c.view);
     score += c.w_avg;
     const int present = static_cast<int>(std::count_if(c.confidence.begin(), c.confidence.end(), [](double w) { return w > 0; }));
@@ -404,10 +413,33 @@ std::optional<FusedObject> FuseGroup(const std::vector<const Candidate*>& group,
     keypoints += present;
   }
   object.views = static_cast<int>(support.size());
-  if (object.views < min_views) return std::nullopt;
+  const Eigen::Vector3d centre = best * model.keypoints[8];
+  int seeing = 0;
+  for (const ViewGeometry& view : views) {
+    const Eigen::Vector3d p = view.camera_from_world * centre;
+    seeing += p.z() > 0 && view.camera->InImage(view.camera->Project(p)) ? 1 : 0;
+  }
+  if (object.views < min_views || object.views < options.min_view_share * seeing) return std::nullopt;
   object.score = score / static_cast<double>(members.size());
   object.rms_reprojection_px = std::sqrt(squared / std::max(1, keypoints));
   return object;
+}
+
+// Share of the cuboid at pose `a` that lies inside the cuboid at pose `b` (a 6 x 6 x 6 grid).
+double CuboidOverlap(const Rigid3d& a, const Rigid3d& b, const Eigen::AlignedBox3d& cuboid) {
+  constexpr int kSteps = 6;
+  const Rigid3d b_from_a = b.Inverse() * a;
+  int inside = 0;
+  for (int i = 0; i < kSteps; ++i) {
+    for (int j = 0; j < kSteps; ++j) {
+      for (int k = 0; k < kSteps; ++k) {
+        const Eigen::Vector3d t((i + 0.5) / kSteps, (j + 0.5) / kSteps, (k + 0.5) / kSteps);
+        const Eigen::Vector3d p = cuboid.min() + t.cwiseProduct(cuboid.sizes());
+        inside += cuboid.contains(b_from_a * p) ? 1 : 0;
+      }
+    }
+  }
+  return inside / static_cast<double>(kSteps * kSteps * kSteps);
 }
 
 }  // namespace
@@ -423,13 +455,14 @@ PoseFusionResult FusePoses(const std::vector<DetectionView>& views, const std::v
     geometry[v].camera_from_world = views[v].world_from_camera.Inverse();
     geometry[v].fx = views[v].camera.fx;
     geometry[v].fy = views[v].camera.fy;
+    geometry[v].camera = &views[v].camera;
   }
   const int min_views = std::max(1, std::min<int>(options.min_views, static_cast<int>(views.size())));
   for (std::size_t m = 0; m < models.size(); ++m) {
     const ObjectModel& model = models[m];
     std::vector<Candidate> candidates = MakeCandidates(views, geometry, model, options, &result.num_detections);
     result.num_candidates += static_cast<int>(candidates.size());
-    const double radius = std::max(0.01, options.instance_radius * model.cuboid.sizes().minCoeff());
+    const double radius = std::max(0.02, options.instance_radius * model.cuboid.sizes().maxCoeff());
     const std::vector<Eigen::Quaterniond> symmetries = model.SymmetryRotations(options.symmetry_steps);
     std::vector<KeypointSet> symmetric_keypoints;
     for (const Eigen::Quaterniond& s : symmetries) {
@@ -440,21 +473,38 @@ PoseFusionResult FusePoses(const std::vector<DetectionView>& views, const std::v
     std::vector<FusedObject> fused;
     const auto groups = GroupCandidates(candidates, model, min_views, radius);
     for (std::size_t g = 0; g < groups.size(); ++g) {
-      Rng rng(Rng::DeriveSeed(options.seed, m * 1000 + g));
-      std::optional<FusedObject> object =
-          FuseGroup(groups[g], geometry, model, symmetric_keypoints, symmetries, min_views, options, rng);
-      if (object) fused.push_back(*object);
+      // Instances close together share a group: fuse the dominant one, then the candidates that
+      // do not support it, while enough views are left.
+      std::vector<const Candidate*> remaining = groups[g];
+      for (int attempt = 0; attempt < options.max_instances_per_group; ++attempt) {
+        std::set<int> remaining_views;
+        for (const Candidate* c : remaining) remaining_views.insert(c->view);
+        if (static_cast<int>(remaining_views.size()) < min_views) break;
+        Rng rng(Rng::DeriveSeed(options.seed, (m * 1000 + g) * 16 + attempt));
+        std::vector<const Candidate*> supporters;
+        const std::optional<FusedObject> object = FuseGroup(remaining, geometry, model, symmetric_keypoints, symmetries,
+                                                            min_views, options, rng, &supporters);
+        if (!object) break;
+        fused.push_back(*object);
+        std::vector<const Candidate*> rest;
+        for (const Candidate* c : remaining) {
+          if (std::find(supporters.begin(), supporters.end(), c) == supporters.end()) rest.push_back(c);
+        }
+        remaining = std::move(rest);
+      }
     }
-    // Two groups that converged onto one instance: keep the better.
-    std::stable_sort(fused.begin(), fused.end(), [](const FusedObject& a, const FusedObject& b) { return a.score > b.score; });
+    // Solids cannot interpenetrate: of two poses whose cuboids overlap, keep the one more views support.
+    std::stable_sort(fused.begin(), fused.end(), [](const FusedObject& a, const FusedObject& b) {
+      return a.views != b.views ? a.views > b.views : a.score > b.score;
+    });
     std::vector<FusedObject> kept;
     for (const FusedObject& object : fused) {
-      const Eigen::Vector3d centre = object.world_from_object * model.keypoints[8];
       const bool duplicate = std::any_of(kept.begin(), kept.end(), [&](const FusedObject& other) {
-        return (other.world_from_object * model.keypoints[8] - centre).norm() < radius;
+        return CuboidOverlap(object.world_from_object, other.world_from_object, model.cuboid) > options.max_overlap;
       });
       if (!duplicate) kept.push_back(object);
     }
+    std::stable_sort(kept.begin(), kept.end(), [](const FusedObject& a, const FusedObject& b) { return a.score > b.score; });
     result.objects.insert(result.objects.end(), kept.begin(), kept.end());
   }
   result.time_s = timer.ElapsedSeconds();

@@ -3,9 +3,11 @@
 //  1. per detection, PnP gives a candidate world_from_object (through the view's pose), with the
 //     mean keypoint confidence w_avg and a PnP-subset consistency weight w_pnp (leave-one-out PnP,
 //     spread of the reprojected keypoints);
-//  2. candidates below `min_confidence` are dropped; the rest are grouped by position, so several
-//     instances of one class come out as several objects, and groups seen by fewer than
-//     `min_views` views are dropped (the distance filter);
+//  2. candidates below `min_confidence` are dropped; the rest are grouped by position (and within
+//     a group, fused one instance after another), so several instances of one class come out as
+//     several objects, and groups seen by fewer than
+//     `min_views` views are dropped (the distance filter; a fused pose also needs that many
+//     supporting views, and `min_view_share` of the views that see its centre);
 //  3. per group, Gaussian rotation samples around each candidate with its position fixed; the
 //     sample with the least weighted (robust) reprojection error over all views is T*;
 //  4. X-means on the candidates' rotations (relative to R*, modulo the symmetry); each candidate's
@@ -46,10 +48,17 @@ struct PoseFusionOptions {
   // from the leave-one-out PnP poses; detections with only 4 keypoints get `pnp_weight_4`.
   double pnp_sigma_px = 5;     // > 0
   double pnp_weight_4 = 0.5;   // [0, 1]
-  // Candidates closer than this share of the cuboid's smallest edge (at least 1 cm) are one
-  // instance, [0.1, 5].
+  // Candidates closer than this share of the cuboid's longest edge (at least 2 cm) form a group,
+  // [0.1, 5]; PnP depths scatter by centimetres, so instances close together share a group and
+  // are fused one after the other from the candidates that the previous ones left unexplained.
   double instance_radius = 0.5;
-  int min_views = 2;  // views an instance needs (capped by the number of views), [1, 1000]
+  int max_instances_per_group = 4;  // [1, 20]
+  // Of two fused poses of a class whose cuboids overlap by more than this share (of volume),
+  // the one with fewer supporting views is dropped, [0, 1].
+  double max_overlap = 0.2;
+  int min_views = 3;  // views an instance needs (capped by the number of views), [1, 1000]
+  // ... and at least this share of the views whose image its centre falls in, [0, 1].
+  double min_view_share = 0.05;
   // First sampling (paper: 20 rotations, sigma 0.001, about each candidate's rotation).
   int rotation_samples = 20;       // [0, 1000]
   double rotation_sigma = 0.001;   // radians per axis, >= 0

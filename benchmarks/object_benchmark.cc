@@ -1,0 +1,227 @@
+// Level 3 suite: generated 60-frame 640x480 tabletops with known objects (procedural boxes and
+// cans, plus the scanned HOPE ketchup bottle when ../shared/data/hope_ketchup is there) among
+// unknown ones. Per detection source, the single-view baseline (every detection's PnP pose scored
+// on its own in its camera, against the objects visible there, as DOPE is scored) and the
+// multi-view fusion (MV-DOPE, on the kinematic poses) side by side: ADD(-S) AUC over 0-10 cm,
+// accuracy at 2 cm, median rotation and translation errors, false positives, and time. Sources:
+// the textured-model detector, and simulated detections at three noise levels. Writes JSON.
+//   build/benchmarks/object_benchmark [--seeds 3] [--frames 60] [--cache DIR] [--json out.json]
+//     [--hope PATH_TO_textured.obj]
+
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <tbb/parallel_for.h>
+
+#include "mvf/eval/pose_metrics.h"
+#include "mvf/io/atomic_file.h"
+#include "mvf/io/capture.h"
+#include "mvf/io/groundtruth.h"
+#include "mvf/objects/cuboid_pnp.h"
+#include "mvf/objects/object_model.h"
+#include "mvf/objects/pose_fusion.h"
+#include "mvf/objects/textured_model_detector.h"
+#include "mvf/synth/detection_simulator.h"
+#include "mvf/synth/synthesize.h"
+#include "mvf/util/text_table.h"
+#include "mvf/util/timer.h"
+
+namespace {
+
+struct Source {
+  std::string name;
+  bool textured = false;
+  mvf::DetectionNoiseOptions noise;
+};
+
+struct Tally {
+  std::vector<mvf::PoseMetrics> parts;
+  double seconds = 0;  // per scene (multi-view) or per view (single view), summed over scenes
+  int scenes = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("Level 3 known-object pose benchmark.");
+  int seeds = 3, frames = 60;
+  std::string json_path = "object_benchmark.json", cache, hope = "../shared/data/hope_ketchup/textured.obj";
+  app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
+  app.add_option("--frames", frames, "frames per scene");
+  app.add_option("--cache", cache, "folder that keeps the captures between runs");
+  app.add_option("--hope", hope, "HOPE ketchup mesh (centimetres); skipped when absent");
+  app.add_option("--json", json_path, "where to write the results");
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "print every true object's multi-view result and every false positive");
+  CLI11_PARSE(app, argc, argv);
+  const bool with_hope = std::filesystem::exists(hope);
+
+  const std::filesystem::path scratch =
+      cache.empty() ? std::filesystem::temp_directory_path() / "mvf_object_benchmark" : std::filesystem::path(cache);
+  std::vector<Source> sources;
+  sources.push_back({"textured-model detector", true, {}});
+  const auto simulated = [](double px, double missing, double outliers) {
+    mvf::DetectionNoiseOptions noise;
+    noise.pixel_sigma = px;
+    noise.missing_rate = missing;
+    noise.outlier_rate = outliers;
+    return noise;
+  };
+  sources.push_back({"simulated 1 px, 10% missing, 5% outliers", false, simulated(1, 0.1, 0.05)});
+  sources.push_back({"simulated 3 px, 20% missing, 10% outliers", false, simulated(3, 0.2, 0.1)});
+  sources.push_back({"simulated 6 px, 30% missing, 20% outliers", false, simulated(6, 0.3, 0.2)});
+  std::map<std::string, Tally> single, multi;
+  double template_s = 0, detect_s = 0;
+  const mvf::PoseFusionOptions fusion_options;
+
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const std::filesystem::path capture_folder = scratch / ("scene_" + std::to_string(seed));
+    if (!std::filesystem::exists(capture_folder / "scene.json")) {
+      mvf::SynthOptions synth;
+      synth.seed = seed;
+      synth.num_frames = frames;
+      synth.num_known_boxes = 3;
+      synth.num_known_cans = 2;
+      synth.layout.num_primitives = 4;
+      if (with_hope) synth.models.push_back({hope, 0.01, "Ketchup", "none"});
+      mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
+    }
+    const mvf::Capture capture = mvf::ReadCapture(capture_folder, {.check_images = false});
+    const mvf::GroundTruth truth = mvf::ReadGroundTruth(capture_folder / "groundtruth.json", capture.frames.size());
+    const std::vector<std::vector<int>> visible = mvf::ReadTrueVisiblePixels(capture_folder);
+    const std::vector<cv::Mat> images = mvf::ReadCaptureImages(capture);
+    const std::vector<mvf::ObjectModel> models = mvf::LoadObjectModels(capture);
+    std::vector<mvf::PoseEvalModel> eval_models;
+    mvf::Rng sample_rng(seed);
+    for (const mvf::ObjectModel& model : models) {
+      mvf::PoseEvalModel m{model.name, {}, model.symmetry == mvf::Symmetry::kCylindrical};
+      for (const Eigen::Vector3f& p : mvf::SampleSurface(model.mesh, 0.005, sample_rng).points) m.points.push_back(p.cast<double>());
+      eval_models.push_back(std::move(m));
+    }
+    const auto model_of = [&](const std::string& name) -> const mvf::ObjectModel& {
+      return *std::find_if(models.begin(), models.end(), [&](const mvf::ObjectModel& m) { return m.name == name; });
+    };
+    const std::vector<mvf::Camera> cameras = capture.Cameras();
+    const std::vector<mvf::Rigid3d> kinematic = capture.WorldFromCameras();
+    std::vector<mvf::PoseInstance> world_truth;
+    for (const mvf::GroundTruthObject& object : truth.objects) world_truth.push_back({object.name, object.world_from_object});
+    const std::size_t n = capture.frames.size();
+
+    // Textured-model templates once per scene, detections of every frame in parallel.
+    std::vector<std::vector<mvf::CuboidDetection>> textured(n);
+    double textured_s = 0;
+    {
+      mvf::Timer timer;
+      const mvf::TexturedModelDetector detector(models, {});
+      template_s += detector.TemplateSeconds();
+      mvf::Timer detect_timer;
+      tbb::parallel_for(std::size_t{0}, n, [&](std::size_t f) { textured[f] = detector.Detect(f, images[f], cameras[f]); });
+      detect_s += detect_timer.ElapsedSeconds();
+      textured_s = timer.ElapsedSeconds();
+    }
+    for (std::size_t s = 0; s < sources.size(); ++s) {
+      const Source& source = sources[s];
+      std::vector<std::vector<mvf::CuboidDetection>> detections = textured;
+      double detection_s = textured_s;
+      if (!source.textured) {
+        detection_s = 0;
+        for (std::size_t f = 0; f < n; ++f) {
+          mvf::Rng rng(mvf::Rng::DeriveSeed(seed * 100 + s, f));
+          std::vector<mvf::TrueObjectInView> objects;
+          for (std::size_t k = 0; k < truth.objects.size(); ++k) {
+            objects.push_back({truth.objects[k].name, truth.world_from_camera[f].Inverse() * truth.objects[k].world_from_object,
+                               model_of(truth.objects[k].name).keypoints, visible[f][k]});
+          }
+          detections[f] = mvf::SimulateDetections(cameras[f], objects, source.noise, rng);
+        }
+      }
+      // Single view: each detection's PnP pose in its camera against the objects visible there.
+      mvf::Timer timer;
+      for (std::size_t f = 0; f < n; ++f) {
+        std::vector<mvf::PoseInstance> view_truth, predicted;
+        for (std::size_t k = 0; k < truth.objects.size(); ++k) {
+          if (visible[f][k] < mvf::DetectionNoiseOptions().min_visible_pixels) continue;
+          view_truth.push_back({truth.objects[k].name, truth.world_from_camera[f].Inverse() * truth.objects[k].world_from_object});
+        }
+        for (const mvf::CuboidDetection& d : detections[f]) {
+          if (const auto pose = mvf::EstimateCuboidPose(d, cameras[f], model_of(d.object).keypoints)) {
+            predicted.push_back({d.object, *pose});
+          }
+        }
+        single[source.name].parts.push_back(mvf::EvaluatePoses(view_truth, predicted, eval_models));
+      }
+      single[source.name].seconds += detection_s / n + timer.ElapsedSeconds() / n;
+      ++single[source.name].scenes;
+      // Multi-view fusion on the kinematic poses.
+      std::vector<mvf::DetectionView> views(n);
+      for (std::size_t f = 0; f < n; ++f) views[f] = {cameras[f], kinematic[f], detections[f]};
+      const mvf::PoseFusionResult fused = mvf::FusePoses(views, models, fusion_options);
+      std::vector<mvf::PoseInstance> predicted;
+      for (const mvf::FusedObject& object : fused.objects) predicted.push_back({object.name, object.world_from_object});
+      multi[source.name].parts.push_back(mvf::EvaluatePoses(world_truth, predicted, eval_models));
+      if (verbose) {
+        const mvf::PoseMetrics& m = multi[source.name].parts.back();
+        std::vector<bool> matched(fused.objects.size(), false);
+        for (const mvf::PoseMatch& match : m.matches) {
+          const mvf::FusedObject* f = match.predicted >= 0 ? &fused.objects[match.predicted] : nullptr;
+          if (f) matched[match.predicted] = true;
+          std::fprintf(stderr, "  %s | %-8s ADD %6.1f mm rot %5.2f deg views %2d/%2d score %.2f rms %.1f px\n",
+                       source.name.c_str(), world_truth[match.truth].name.c_str(), 1000 * match.add_m, match.rotation_deg,
+                       f ? f->views : 0, f ? f->candidates : 0, f ? f->score : 0.0, f ? f->rms_reprojection_px : 0.0);
+        }
+        for (std::size_t i = 0; i < fused.objects.size(); ++i) {
+          if (matched[i]) continue;
+          const mvf::FusedObject& f = fused.objects[i];
+          std::fprintf(stderr, "  %s | false positive %s at (%.3f %.3f %.3f) views %d/%d score %.2f\n", source.name.c_str(),
+                       f.name.c_str(), f.world_from_object.translation.x(), f.world_from_object.translation.y(),
+                       f.world_from_object.translation.z(), f.views, f.candidates, f.score);
+        }
+      }
+      multi[source.name].seconds += detection_s + fused.time_s;
+      ++multi[source.name].scenes;
+    }
+    std::fprintf(stderr, "seed %d done (%zu known objects)\n", seed, truth.objects.size());
+  }
+
+  mvf::TextTable table({"detections", "method", "ADD AUC", "acc < 2 cm", "rot err deg", "trans err mm", "false pos / scene",
+                        "time s"});
+  nlohmann::json json;
+  for (const Source& source : sources) {
+    for (const bool is_multi : {false, true}) {
+      const Tally& tally = (is_multi ? multi : single)[source.name];
+      const mvf::PoseMetrics pooled = mvf::PoolPoseMetrics(tally.parts);
+      const double scenes = std::max(1, tally.scenes);
+      const std::string method = is_multi ? "multi-view (MV-DOPE)" : "single view";
+      const std::string time_note = is_multi ? "per scene" : "per view";
+      table.AddRow({source.name, method, mvf::FormatFixed(pooled.auc, 3), mvf::FormatFixed(pooled.accuracy_2cm, 3),
+                    mvf::FormatFixed(pooled.median_rotation_deg, 2), mvf::FormatFixed(1000 * pooled.median_translation_m, 1),
+                    mvf::FormatFixed(pooled.num_false_positives / scenes, 1),
+                    mvf::FormatFixed(tally.seconds / scenes, 3) + " " + time_note});
+      json[source.name][method] = {{"add_auc", pooled.auc},
+                                   {"accuracy_2cm", pooled.accuracy_2cm},
+                                   {"median_rotation_deg", pooled.median_rotation_deg},
+                                   {"median_translation_m", pooled.median_translation_m},
+                                   {"false_positives_per_scene", pooled.num_false_positives / scenes},
+                                   {"true_instances", pooled.num_truth},
+                                   {"seconds", tally.seconds / scenes}};
+    }
+  }
+  std::printf("%d scenes, %d frames each, %s\n%s", seeds, frames,
+              with_hope ? "with the HOPE ketchup" : "without the HOPE ketchup", table.ToString().c_str());
+  std::printf("textured-model detector: templates %.2f s, detection %.2f s per scene (all frames, parallel)\n",
+              template_s / seeds, detect_s / seeds);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf("peak memory %.2f GiB\n", usage.ru_maxrss / (1024.0 * 1024.0));
+  json["seeds"] = seeds;
+  json["frames"] = frames;
+  json["template_s"] = template_s / seeds;
+  json["detection_s"] = detect_s / seeds;
+  mvf::WriteJsonAtomically(json_path, json);
+  return 0;
+}

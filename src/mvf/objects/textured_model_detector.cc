@@ -1,0 +1,279 @@
+#include "mvf/objects/textured_model_detector.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/flann.hpp>
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+#include "mvf/render/render_scene.h"
+#include "mvf/render/renderer.h"
+#include "mvf/util/check.h"
+#include "mvf/util/timer.h"
+
+namespace mvf {
+
+bool TexturedModelDetectorOptions::Check(std::string* why) const {
+  if (template_views < 4 || template_views > 1000) return *why = "template_views must be in [4, 1000]", false;
+  if (template_size_px < 64 || template_size_px > 2048) return *why = "template_size_px must be in [64, 2048]", false;
+  if (!(template_fill > 0 && template_fill <= 1)) return *why = "template_fill must be in (0, 1]", false;
+  if (max_template_features < 10 || max_template_features > 10000) {
+    return *why = "max_template_features must be in [10, 10000]", false;
+  }
+  if (max_image_features < 100 || max_image_features > 50000) return *why = "max_image_features must be in [100, 50000]", false;
+  if (!(sift_contrast_threshold > 0 && sift_contrast_threshold <= 0.2)) {
+    return *why = "sift_contrast_threshold must be in (0, 0.2]", false;
+  }
+  if (!(ratio >= 0.5 && ratio <= 1)) return *why = "ratio must be in [0.5, 1]", false;
+  if (!(distinct_point_m >= 0)) return *why = "distinct_point_m must be >= 0", false;
+  if (flann_checks < 1 || flann_checks > 4096) return *why = "flann_checks must be in [1, 4096]", false;
+  if (!(ransac_reprojection_px > 0)) return *why = "ransac_reprojection_px must be > 0", false;
+  if (ransac_iterations < 10 || ransac_iterations > 100000) return *why = "ransac_iterations must be in [10, 100000]", false;
+  if (min_inliers < 6 || min_inliers > 10000) return *why = "min_inliers must be in [6, 10000]", false;
+  if (!(confidence_inliers > 0 && confidence_inliers <= 1000)) return *why = "confidence_inliers must be in (0, 1000]", false;
+  if (max_instances < 1 || max_instances > 20) return *why = "max_instances must be in [1, 20]", false;
+  return true;
+}
+
+namespace {
+
+// SIFT features of a BGR or grey 8-bit image as RootSIFT descriptors (L1-normalised, square
+// rooted: Euclidean distance then compares like the Hellinger kernel, which matches better).
+// Reference: Arandjelovic, Zisserman, Three things everyone should know to improve object
+// retrieval, CVPR 2012.
+void RootSift(const cv::Mat& gray, int max_features, double contrast, std::vector<cv::KeyPoint>* keypoints,
+              cv::Mat* descriptors) {
+  const cv::Ptr<cv::SIFT> sift = cv::SIFT::create(max_features, 3, contrast);
+  sift->detectAndCompute(gray, cv::noArray(), *keypoints, *descriptors);
+  CHECK(descriptors->empty() || (descriptors->type() == CV_32F && descriptors->isContinuous()));
+  for (int r = 0; r < descriptors->rows; ++r) {
+    float* row = descriptors->ptr<float>(r);
+    float l1 = 0;
+    for (int c = 0; c < descriptors->cols; ++c) l1 += std::abs(row[c]);
+    const float scale = l1 > 0 ? 1.0f / l1 : 0.0f;
+    for (int c = 0; c < descriptors->cols; ++c) row[c] = std::sqrt(std::abs(row[c]) * scale);
+  }
+}
+
+cv::Mat ToGray8(const cv::Mat& image) {
+  cv::Mat gray;
+  if (image.type() == CV_32FC3) {
+    cv::Mat bytes;
+    image.convertTo(bytes, CV_8UC3, 255.0);
+    cv::cvtColor(bytes, gray, cv::COLOR_BGR2GRAY);
+  } else {
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  }
+  return gray;
+}
+
+// Unit directions spread evenly over the sphere (a Fibonacci lattice).
+std::vector<Eigen::Vector3d> SphereDirections(int n) {
+  std::vector<Eigen::Vector3d> directions;
+  const double golden = M_PI * (3 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1 - 2 * (i + 0.5) / n;
+    const double r = std::sqrt(std::max(0.0, 1 - z * z));
+    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
+  }
+  return directions;
+}
+
+struct TemplateFeatures {
+  cv::Mat descriptors;
+  std::vector<Eigen::Vector3f> points;  // object frame
+};
+
+// One template: the model rendered from `direction`, its features whose 5 x 5 neighbourhood is on
+// the object and free of depth steps (silhouette and self-occlusion features would not repeat in a
+// real image), each with the model point under it.
+TemplateFeatures RenderTemplate(const RenderScene& scene, const ObjectModel& model, const Eigen::Vector3d& direction,
+                                const TexturedModelDetectorOptions& options) {
+  const Eigen::Vector3d centre = model.cuboid.center();
+  const double radius = 0.5 * model.cuboid.diagonal().norm();
+  const Camera camera = Camera::Pinhole(options.template_size_px, options.template_size_px, options.template_size_px);
+  const double distance = camera.fx * radius / (0.5 * options.template_fill * options.template_size_px);
+  const Eigen::Vector3d up = std::abs(direction.z()) > 0.95 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+  const Rigid3d object_from_camera = LookAt(centre + distance * direction, centre, up);
+  RenderOptions render;
+  render.direction_to_light = direction;  // a light at the camera
+  render.shadows = false;
+  render.ambient = 0.35;
+  render.light_intensity = 0.75;
+  const RenderedView view = RenderView(scene, camera, object_from_camera, render);
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  RootSift(ToGray8(view.color), options.max_template_features, options.sift_contrast_threshold, &keypoints, &descriptors);
+  TemplateFeatures features;
+  const double max_step = 0.1 * radius;
+  for (std::size_t k = 0; k < keypoints.size(); ++k) {
+    const int u = cvRound(keypoints[k].pt.x), v = cvRound(keypoints[k].pt.y);
+    if (u < 2 || v < 2 || u >= camera.width - 2 || v >= camera.height - 2) continue;
+    double lo = std::numeric_limits<double>::infinity(), hi = 0;
+    for (int dv = -2; dv <= 2; ++dv) {
+      for (int du = -2; du <= 2; ++du) {
+        const double z = view.depth.at<float>(v + dv, u + du);
+        lo = std::min(lo, z);
+        hi = std::max(hi, z);
+      }
+    }
+    if (lo <= 0 || hi - lo > max_step) continue;
+    const double z = view.depth.at<float>(v, u);
+    const Eigen::Vector3d p_in_camera = z * camera.PixelToRay(Eigen::Vector2d(keypoints[k].pt.x, keypoints[k].pt.y));
+    features.points.push_back((object_from_camera * p_in_camera).cast<float>());
+    features.descriptors.push_back(descriptors.row(static_cast<int>(k)));
+  }
+  return features;
+}
+
+}  // namespace
+
+struct TexturedModelDetector::Database {
+  cv::Mat descriptors;                  // CV_32F, one RootSIFT row per template feature, all objects
+  std::vector<int> object;              // model index per row
+  std::vector<Eigen::Vector3f> points;  // model point per row, object frame
+  std::unique_ptr<cv::flann::Index> index;
+};
+
+TexturedModelDetector::TexturedModelDetector(const std::vector<ObjectModel>& models,
+                                             const TexturedModelDetectorOptions& options)
+    : models_(models), options_(options), database_(std::make_unique<Database>()) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  const Timer timer;
+  const std::vector<Eigen::Vector3d> directions = SphereDirections(options.template_views);
+  std::vector<std::unique_ptr<RenderScene>> scenes;
+  for (const ObjectModel& model : models_) {
+    scenes.push_back(std::make_unique<RenderScene>());
+    scenes.back()->AddMesh(model.mesh, {1, 1, false});
+    scenes.back()->Commit();
+  }
+  const std::size_t num_views = directions.size();
+  std::vector<TemplateFeatures> templates(models_.size() * num_views);
+  tbb::parallel_for(std::size_t{0}, templates.size(), [&](std::size_t i) {
+    const std::size_t m = i / num_views;
+    templates[i] = RenderTemplate(*scenes[m], models_[m], directions[i % num_views], options_);
+  });
+  for (std::size_t i = 0; i < templates.size(); ++i) {
+    if (templates[i].descriptors.empty()) continue;
+    database_->descriptors.push_back(templates[i].descriptors);
+    database_->points.insert(database_->points.end(), templates[i].points.begin(), templates[i].points.end());
+    database_->object.insert(database_->object.end(), templates[i].points.size(), static_cast<int>(i / num_views));
+  }
+  if (database_->descriptors.rows > 0) {
+    // The randomised kd-trees draw from this thread's OpenCV RNG: seeded, they are reproducible.
+    cvflann::seed_random(static_cast<unsigned>(options_.seed));
+    database_->index = std::make_unique<cv::flann::Index>(database_->descriptors, cv::flann::KDTreeIndexParams(4));
+  }
+  template_s_ = timer.ElapsedSeconds();
+}
+
+TexturedModelDetector::~TexturedModelDetector() = default;
+
+int TexturedModelDetector::NumTemplateFeatures() const { return database_->descriptors.rows; }
+
+std::vector<CuboidDetection> TexturedModelDetector::Detect(std::size_t /*frame*/, const cv::Mat& image,
+                                                           const Camera& camera) const {
+  THROW_CHECK(image.type() == CV_8UC3);
+  std::vector<CuboidDetection> detections;
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  RootSift(ToGray8(image), options_.max_image_features, options_.sift_contrast_threshold, &keypoints, &descriptors);
+  if (descriptors.rows == 0 || !database_->index) return detections;
+  constexpr int kNeighbours = 8;
+  cv::Mat indices, distances;
+  database_->index->knnSearch(descriptors, indices, distances, kNeighbours, cv::flann::SearchParams(options_.flann_checks));
+  // Matches per object (image pixel and model point) that pass the ratio test.
+  std::vector<std::vector<cv::Point2f>> image_points(models_.size());
+  std::vector<std::vector<cv::Point3f>> model_points(models_.size());
+  for (int q = 0; q < descriptors.rows; ++q) {
+    const int best = indices.at<int>(q, 0);
+    if (best < 0) continue;
+    const float best_distance = std::sqrt(distances.at<float>(q, 0));  // FLANN gives squared L2
+    bool distinctive = true;
+    for (int j = 1; j < kNeighbours; ++j) {
+      const int other = indices.at<int>(q, j);
+      if (other < 0) break;
+      if (database_->object[other] == database_->object[best] &&
+          (database_->points[other] - database_->points[best]).norm() <= options_.distinct_point_m) {
+        continue;  // the same model point seen in another template
+      }
+      distinctive = best_distance < options_.ratio * std::sqrt(distances.at<float>(q, j));
+      break;
+    }
+    if (!distinctive) continue;
+    const int m = database_->object[best];
+    image_points[m].push_back(keypoints[q].pt);
+    const Eigen::Vector3f& p = database_->points[best];
+    model_points[m].emplace_back(p.x(), p.y(), p.z());
+  }
+  cv::Mat K;
+  cv::eigen2cv(camera.K(), K);
+  const cv::Mat distortion(1, 5, CV_64F, const_cast<double*>(camera.distortion.data()));
+  for (std::size_t m = 0; m < models_.size(); ++m) {
+    std::vector<cv::Point2f> pixels = image_points[m];
+    std::vector<cv::Point3f> points = model_points[m];
+    for (int instance = 0; instance < options_.max_instances && static_cast<int>(pixels.size()) >= options_.min_inliers;
+         ++instance) {
+      cv::Mat rvec, tvec;
+      std::vector<int> inliers;
+      const bool found = cv::solvePnPRansac(points, pixels, K, distortion, rvec, tvec, false, options_.ransac_iterations,
+                                            static_cast<float>(options_.ransac_reprojection_px), 0.999, inliers,
+                                            cv::SOLVEPNP_AP3P);
+      if (!found || static_cast<int>(inliers.size()) < options_.min_inliers) break;
+      std::vector<cv::Point3f> inlier_points;
+      std::vector<cv::Point2f> inlier_pixels;
+      for (int i : inliers) {
+        inlier_points.push_back(points[i]);
+        inlier_pixels.push_back(pixels[i]);
+      }
+      cv::solvePnPRefineLM(inlier_points, inlier_pixels, K, distortion, rvec, tvec);
+      Eigen::Vector3d rotation_vector, translation;
+      cv::cv2eigen(rvec, rotation_vector);
+      cv::cv2eigen(tvec, translation);
+      const Rigid3d camera_from_object = Rigid3d::FromRotationVector(rotation_vector, translation);
+      const Eigen::Vector3d centre = camera_from_object * models_[m].keypoints[8];
+      // The projected cuboid: the detection, and the region whose matches this instance explains.
+      CuboidDetection detection;
+      detection.object = models_[m].name;
+      std::vector<cv::Point2f> hull_points;
+      const double confidence = 1 - std::exp(-static_cast<double>(inliers.size()) / options_.confidence_inliers);
+      for (int k = 0; k < kNumCuboidKeypoints; ++k) {
+        const Eigen::Vector3d p = camera_from_object * models_[m].keypoints[k];
+        if (p.z() <= 1e-3) continue;
+        const Eigen::Vector2d pixel = camera.Project(p);
+        hull_points.emplace_back(static_cast<float>(pixel.x()), static_cast<float>(pixel.y()));
+        // Far outside the image the distortion model means nothing.
+        if (std::abs(pixel.x() - camera.cx) > camera.width || std::abs(pixel.y() - camera.cy) > camera.height) continue;
+        detection.keypoints_px[k] = pixel;
+        detection.confidence[k] = confidence;
+      }
+      const bool plausible = centre.z() > 0.05 && detection.NumPresent() >= 4;
+      if (plausible) detections.push_back(detection);
+      // Drop this instance's inliers and every match inside its projected cuboid, then look again.
+      std::vector<cv::Point2f> hull;
+      if (hull_points.size() >= 3) cv::convexHull(hull_points, hull);
+      std::vector<bool> drop(pixels.size(), false);
+      for (int i : inliers) drop[i] = true;
+      for (std::size_t i = 0; i < pixels.size(); ++i) {
+        if (!drop[i] && hull.size() >= 3 && cv::pointPolygonTest(hull, pixels[i], false) >= 0) drop[i] = true;
+      }
+      std::vector<cv::Point2f> kept_pixels;
+      std::vector<cv::Point3f> kept_points;
+      for (std::size_t i = 0; i < pixels.size(); ++i) {
+        if (drop[i]) continue;
+        kept_pixels.push_back(pixels[i]);
+        kept_points.push_back(points[i]);
+      }
+      pixels = std::move(kept_pixels);
+      points = std::move(kept_points);
+    }
+  }
+  return detections;
+}
+
+}  // namespace mvf
