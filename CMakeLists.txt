@@ -27,6 +27,16 @@ find_package(spdlog REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(Open3D REQUIRED)
 find_package(Ceres REQUIRED)
+# libtorch (CPU here, CUDA where the user's build has it) for the DOPE detector; without it the
+# rest builds and the "dope" detector is reported as not in this build.
+option(MVF_WITH_DOPE "Build the DOPE network (needs libtorch)" ON)
+if(MVF_WITH_DOPE)
+  find_package(Torch QUIET)
+  if(NOT Torch_FOUND)
+    message(STATUS "libtorch not found: building without the DOPE detector")
+    set(MVF_WITH_DOPE OFF)
+  endif()
+endif()
 
 include(cmake/mvf.cmake)
 if(MVF_BUILD_TESTS)

@@ -85,8 +85,21 @@ mvf_add_test(shapes/primitive_shapes_test DEPS mvf_shapes mvf_synth mvf_eval)
 
 mvf_add_library(objects
   SRCS objects/object_model.cc objects/cuboid_pnp.cc objects/pose_fusion.cc objects/textured_model_detector.cc
+       objects/dope_decoding.cc
   DEPS mvf_optim mvf_io mvf_render Ceres::ceres opencv_calib3d opencv_features2d opencv_flann opencv_imgproc TBB::tbb)
 mvf_add_test(objects/pose_fusion_test DEPS mvf_objects)
+mvf_add_test(objects/dope_decoding_test DEPS mvf_objects)
+if(MVF_WITH_DOPE)
+  mvf_add_library(dope SRCS objects/dope_network.cc DEPS mvf_objects ${TORCH_LIBRARIES})
+  target_compile_definitions(mvf_dope PUBLIC MVF_WITH_DOPE)
+  # GCC 12 reports false -Wrestrict positives inside libtorch's headers.
+  target_compile_options(mvf_dope PUBLIC -Wno-restrict)
+  mvf_add_test(objects/dope_network_test DEPS mvf_dope)
+  if(TARGET objects_dope_network_test)
+    target_compile_definitions(objects_dope_network_test PRIVATE
+      MVF_OBJECTS_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/objects/testdata")
+  endif()
+endif()
 
 mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon mvf_shapes)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
