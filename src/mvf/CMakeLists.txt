@@ -20,13 +20,14 @@ mvf_add_test(geometry/sim3d_test DEPS mvf_geometry)
 
 mvf_add_library(io
   SRCS io/atomic_file.cc io/json_fields.cc io/image_io.cc io/mesh_io.cc io/capture.cc
-       io/groundtruth.cc io/scene_model.cc io/colmap_text.cc
+       io/groundtruth.cc io/scene_model.cc io/colmap_text.cc io/detection_io.cc
   DEPS mvf_geometry nlohmann_json::nlohmann_json opencv_imgcodecs tinyobjloader::tinyobjloader
        Open3D::Open3D TBB::tbb)
 mvf_add_test(io/capture_test DEPS mvf_io)
 mvf_add_test(io/colmap_text_test DEPS mvf_io)
 mvf_add_test(io/mesh_io_test DEPS mvf_io)
 mvf_add_test(io/scene_model_test DEPS mvf_io)
+mvf_add_test(io/detection_io_test DEPS mvf_io)
 
 mvf_add_library(optim SRCS optim/ransac.cc optim/xmeans.cc DEPS mvf_util)
 mvf_add_test(optim/ransac_test DEPS mvf_optim)
@@ -85,12 +86,12 @@ mvf_add_test(shapes/primitive_shapes_test DEPS mvf_shapes mvf_synth mvf_eval)
 
 mvf_add_library(objects
   SRCS objects/object_model.cc objects/cuboid_pnp.cc objects/pose_fusion.cc objects/textured_model_detector.cc
-       objects/dope_decoding.cc
+       objects/dope_decoding.cc objects/dope_detector_options.cc
   DEPS mvf_optim mvf_io mvf_render Ceres::ceres opencv_calib3d opencv_features2d opencv_flann opencv_imgproc TBB::tbb)
 mvf_add_test(objects/pose_fusion_test DEPS mvf_objects)
 mvf_add_test(objects/dope_decoding_test DEPS mvf_objects)
 if(MVF_WITH_DOPE)
-  mvf_add_library(dope SRCS objects/dope_network.cc DEPS mvf_objects ${TORCH_LIBRARIES})
+  mvf_add_library(dope SRCS objects/dope_network.cc objects/dope_detector.cc DEPS mvf_objects ${TORCH_LIBRARIES})
   target_compile_definitions(mvf_dope PUBLIC MVF_WITH_DOPE)
   # GCC 12 reports false -Wrestrict positives inside libtorch's headers.
   target_compile_options(mvf_dope PUBLIC -Wno-restrict)
@@ -100,8 +101,14 @@ if(MVF_WITH_DOPE)
       MVF_OBJECTS_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/objects/testdata")
   endif()
 endif()
+# The detector choice and the whole of Level 3; with libtorch it links the DOPE detector.
+mvf_add_library(object_poses SRCS objects/detectors.cc objects/object_poses.cc
+  DEPS mvf_objects $<$<BOOL:${MVF_WITH_DOPE}>:mvf_dope>)
+if(MVF_WITH_DOPE)
+  target_compile_definitions(mvf_object_poses PRIVATE MVF_WITH_DOPE)
+endif()
 
-mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon mvf_shapes)
+mvf_add_library(scene SRCS scene/pipeline.cc DEPS mvf_io mvf_recon mvf_shapes mvf_object_poses)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion

@@ -11,6 +11,7 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/colmap_text.h"
+#include "mvf/io/detection_io.h"
 #include "mvf/io/json_fields.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
@@ -67,8 +68,31 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MultiViewVotingOptions, method, 
                                                 min_voxel_votes, min_voxels, min_view_share)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PrimitiveShapesOptions, refinement, segmentation, voting, fit,
                                                 min_inlier_ratio, fit_cloud_points, min_points)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TexturedModelDetectorOptions, template_views, template_size_px,
+                                                template_fill, max_template_features, max_image_features,
+                                                sift_contrast_threshold, ratio, distinct_point_m, flann_checks,
+                                                ransac_reprojection_px, ransac_iterations, min_inliers,
+                                                confidence_inliers, max_instances, seed)
+NLOHMANN_JSON_SERIALIZE_ENUM(DopeDecodingOptions::Refinement,
+                             {{DopeDecodingOptions::Refinement::kGaussian, "gaussian"},
+                              {DopeDecodingOptions::Refinement::kWindowMean, "window_mean"}})
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DopeDecodingOptions, smoothing_sigma, peak_threshold, object_threshold,
+                                                corner_threshold, refinement, window, max_affinity_difference,
+                                                min_keypoints, output_stride, upsampling_offset)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DopeDetectorOptions, weights, normalization, max_height, device,
+                                                decoding)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ObjectDetectionOptions, detector, textured, dope, detections)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(XMeansOptions, max_clusters, max_iterations, min_variance, seed)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseFusionOptions, min_keypoints, min_confidence, pnp_sigma_px,
+                                                pnp_weight_4, instance_radius, max_instances_per_group, max_overlap,
+                                                min_views, min_view_share, rotation_samples, rotation_sigma,
+                                                second_translation_samples, second_translation_sigma_m,
+                                                second_rotation_samples, second_rotation_sigma, resample_sigma_deg,
+                                                xmeans, robust_loss_px, max_lm_iterations, inlier_threshold_px,
+                                                symmetry_steps, seed)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ObjectPosesOptions, detection, fusion)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense,
-                                                shapes, debug)
+                                                shapes, objects, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -100,6 +124,10 @@ bool PipelineOptions::Check(std::string* why) const {
     if (why) *why = "shapes." + sub;
     return false;
   }
+  if (!objects.Check(&sub)) {
+    if (why) *why = "objects." + sub;
+    return false;
+  }
   return true;
 }
 
@@ -123,10 +151,7 @@ std::string PipelineResult::BriefReport() const {
   }
   if (dense) text << "; dense: " << dense->BriefReport();
   if (shapes) text << "; shapes: " << shapes->BriefReport();
-  if (!levels_not_available.empty()) {
-    text << "; levels not in this build yet:";
-    for (int level : levels_not_available) text << " " << level;
-  }
+  if (objects) text << "; objects: " << objects->BriefReport();
   return text.str();
 }
 
@@ -207,23 +232,32 @@ void Densify(const std::vector<cv::Mat>& images, const std::vector<Camera>& came
   result->model.timings_s["write_dense"] = timer.ElapsedSeconds();
 }
 
-// Level 1's outputs from an earlier run in `out`, for later levels run on their own.
-PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, std::vector<ObservedDepth>* depth_maps,
-                      PipelineResult* result) {
+// Level 1's outputs from an earlier run in `out`, for later levels run on their own. Level 1's part
+// of the model is kept, and Level 2's when `keep_level2` (only Level 3 runs); the rest is recomputed.
+PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, bool keep_level2,
+                      std::vector<ObservedDepth>* depth_maps, PipelineResult* result) {
   Level1Outputs level1 = ReadLevel1Outputs(out, capture.frames.size());
   *depth_maps = std::move(level1.depth_maps);
   SceneModel& model = level1.model;
-  // Keep Level 1's part of the model; later levels are recomputed.
-  model.table_plane.reset();
-  model.primitives.clear();
+  const bool had_level2 = std::find(model.levels.begin(), model.levels.end(), 2) != model.levels.end();
+  keep_level2 &= had_level2;
+  if (!keep_level2) {
+    model.table_plane.reset();
+    model.primitives.clear();
+  }
   model.objects.clear();
-  model.levels = {1};
-  std::erase_if(model.stages, [](const std::string& stage) {
-    return stage != "pose_refinement" && stage != "pose_refinement_colmap" && stage != "stereo" && stage != "fusion";
+  model.levels = keep_level2 ? std::vector<int>{1, 2} : std::vector<int>{1};
+  static const std::vector<std::string> kLevel1Stages = {"pose_refinement", "pose_refinement_colmap", "stereo", "fusion"};
+  static const std::vector<std::string> kLevel2Stages = {"depth_refinement", "segmentation", "voting", "fitting"};
+  std::erase_if(model.stages, [&](const std::string& stage) {
+    const auto in = [&](const std::vector<std::string>& list) {
+      return std::find(list.begin(), list.end(), stage) != list.end();
+    };
+    return !in(kLevel1Stages) && !(keep_level2 && in(kLevel2Stages));
   });
   std::erase_if(model.timings_s, [&](const auto& entry) {
     return std::find(model.stages.begin(), model.stages.end(), entry.first) == model.stages.end() &&
-           entry.first != "write_dense";
+           entry.first != "write_dense" && !(keep_level2 && entry.first == "write_shapes");
   });
   result->model = std::move(model);
   return std::move(level1.cloud);
@@ -297,6 +331,33 @@ void WriteShapesDebug(const PrimitiveShapesResult& shapes, const std::filesystem
   });
 }
 
+// Level 3: known-object poses into the model; with `debug`, the detections as detection files.
+void EstimateObjects(const Capture& capture, const std::vector<cv::Mat>& images, const ObjectPosesOptions& options,
+                     bool debug, const std::filesystem::path& out, const ProgressCallback& progress,
+                     PipelineResult* result) {
+  std::vector<Rigid3d> poses;
+  for (const SceneFrame& frame : result->model.frames) poses.push_back(frame.world_from_camera);
+  result->objects = EstimateObjectPoses(capture, LoadObjectModels(capture), images, poses, options, progress);
+  const ObjectPosesResult& objects = *result->objects;
+  Timer timer;
+  for (const FusedObject& object : objects.fusion.objects) {
+    result->model.objects.push_back({object.name, object.world_from_object, object.score, object.views});
+  }
+  if (debug) {
+    std::filesystem::create_directories(out / "debug/detections");
+    tbb::parallel_for(std::size_t{0}, capture.frames.size(), [&](std::size_t f) {
+      WriteDetectionFile(DetectionFilePath(out / "debug/detections", capture.frames[f].image), capture.frames[f].image,
+                         objects.detections[f]);
+    });
+  }
+  result->model.stages.push_back("detection");
+  result->model.stages.push_back("pose_fusion");
+  result->model.timings_s["detection"] = objects.setup_s + objects.detection_s;
+  result->model.timings_s["pose_fusion"] = objects.fusion_s;
+  if (debug) result->model.timings_s["write_objects"] = timer.ElapsedSeconds();
+  result->model.levels.push_back(3);
+}
+
 }  // namespace
 
 Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames) {
@@ -329,8 +390,9 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     return std::find(options.levels.begin(), options.levels.end(), level) != options.levels.end();
   };
   const bool level1 = requested(1);
-  // Level 1 decodes every image anyway, with the same checks: read them once.
-  const Capture capture = ReadCapture(capture_folder, {.check_images = !level1});
+  // Levels 1 and 3 decode every image anyway, with the same checks: read them once.
+  const bool decode = level1 || requested(3);
+  const Capture capture = ReadCapture(capture_folder, {.check_images = !decode});
   if (capture.frames.size() < 2) {
     throw std::runtime_error((capture.folder / "scene.json").string() +
                              ": frames: a reconstruction needs at least 2 frames, got " +
@@ -349,7 +411,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     if (!error.empty()) throw std::runtime_error(error);
   }
   std::vector<cv::Mat> images;
-  if (level1) images = ReadCaptureImages(capture);
+  if (decode) images = ReadCaptureImages(capture);
   result.num_frames = capture.frames.size();
   result.num_known_objects = capture.objects.size();
   result.model.timings_s["validate"] = timer.ElapsedSeconds();
@@ -360,7 +422,18 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   }
   PointCloud loaded_cloud;
   std::vector<ObservedDepth> depth_maps;
-  if (!level1 && requested(2)) loaded_cloud = LoadLevel1(capture, out, &depth_maps, &result);
+  // Later levels on their own build on Level 1 in `out`; Level 3 alone only needs its poses and
+  // falls back to the kinematic ones.
+  const bool have_level1 = std::filesystem::exists(out / "scene_model.json") &&
+                           [&] {
+                             const SceneModel previous = ReadSceneModel(out / "scene_model.json", capture.frames.size());
+                             return std::find(previous.levels.begin(), previous.levels.end(), 1) != previous.levels.end();
+                           }();
+  if (!level1 && (requested(2) || (requested(3) && have_level1))) {
+    loaded_cloud = LoadLevel1(capture, out, !requested(2), &depth_maps, &result);
+  } else if (!level1 && requested(3)) {
+    spdlog::info("run: no level 1 in {}: level 3 uses the kinematic poses", out.string());
+  }
   if (level1) {
     std::filesystem::create_directories(out);
     timer.Restart();
@@ -393,12 +466,11 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
                    progress, &result);
     if (options.debug) WriteShapesDebug(*result.shapes, out);
   }
-  // Level 3 is not part of this build yet.
-  if (requested(3)) result.levels_not_available.push_back(3);
-  std::sort(result.levels_not_available.begin(), result.levels_not_available.end());
-  for (int level : result.levels_not_available) {
-    spdlog::warn("run: level {} is not part of this build yet", level);
+  if (requested(3)) {
+    std::filesystem::create_directories(out);
+    EstimateObjects(capture, images, options.objects, options.debug, out, progress, &result);
   }
+  std::sort(result.model.levels.begin(), result.model.levels.end());
 
   timer.Restart();
   std::vector<CaptureFrame> refined_frames = capture.frames;

@@ -1,12 +1,13 @@
 // `mvfusion run`: the pipeline from a capture folder to a scene model.
 //
 // It validates the capture (JSON, every image, every known-object mesh), runs the stages of the
-// requested levels that this build has, and writes the scene model, the COLMAP text export of
-// the cameras and the options used. Built so far: Level 1 (stages "pose_refinement" or
-// "pose_refinement_colmap" with the COLMAP backend, "stereo", "fusion") and Level 2 (stages
-// "depth_refinement", "segmentation", "voting", "fitting"). Level 2 without Level 1 in the same
-// run reads Level 1's outputs from the output folder. `stages` in the scene model lists the
-// stages that ran, `levels` the levels all of whose stages ran.
+// requested levels, and writes the scene model, the COLMAP text export of the cameras and the
+// options used: Level 1 (stages "pose_refinement" or "pose_refinement_colmap" with the COLMAP
+// backend, "stereo", "fusion"), Level 2 (stages "depth_refinement", "segmentation", "voting",
+// "fitting") and Level 3 (stages "detection", "pose_fusion"). Level 2 without Level 1 in the same
+// run reads Level 1's outputs from the output folder; Level 3 without Level 1 uses Level 1's
+// refined poses from the output folder when it has them, else the kinematic poses. `stages` in
+// the scene model lists the stages that ran, `levels` the levels all of whose stages ran.
 #pragma once
 
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "mvf/io/scene_model.h"
+#include "mvf/objects/object_poses.h"
 #include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refinement.h"
@@ -33,8 +35,10 @@ struct PipelineOptions {
   ColmapBackendOptions colmap;
   DenseOptions dense;  // Level 1 stereo and fusion
   PrimitiveShapesOptions shapes;  // Level 2
-  // Also write intermediate images to `out`/debug/: Level 2's raw and refined virtual depth maps
-  // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none).
+  ObjectPosesOptions objects;     // Level 3
+  // Also write intermediate files to `out`/debug/: Level 2's raw and refined virtual depth maps
+  // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none); Level 3's
+  // per-frame detections (detection files, loadable with objects.detection.detector "files").
   bool debug = false;
   bool Check(std::string* why) const;
 };
@@ -47,11 +51,11 @@ struct PipelineResult {
   SceneModel model;
   std::size_t num_frames = 0;
   std::size_t num_known_objects = 0;
-  std::vector<int> levels_not_available;  // requested but not (completely) part of this build yet
   std::optional<PoseRefinementResult> pose_refinement;  // ours
   std::optional<ColmapBackendResult> colmap;              // the COLMAP backend
   std::optional<DenseResult> dense;                       // Level 1 stereo and fusion
   std::optional<PrimitiveShapesResult> shapes;            // Level 2
+  std::optional<ObjectPosesResult> objects;               // Level 3
   std::string BriefReport() const;
 };
 

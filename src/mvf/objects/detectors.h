@@ -1,0 +1,34 @@
+// Level 3's detector choice: the textured-model detector (default, no training), DOPE (with
+// weight files, in builds with libtorch) or detection files that any other detector wrote.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mvf/io/capture.h"
+#include "mvf/objects/dope_detector.h"
+#include "mvf/objects/keypoint_detector.h"
+#include "mvf/objects/object_model.h"
+#include "mvf/objects/textured_model_detector.h"
+
+namespace mvf {
+
+struct ObjectDetectionOptions {
+  std::string detector = "textured";  // "textured", "dope" or "files"
+  TexturedModelDetectorOptions textured;
+  DopeDetectorOptions dope;
+  // "files": the folder of per-frame detection files (io/detection_io.h), relative paths from
+  // the working directory. A frame without a file has no detections.
+  std::string detections;
+  bool Check(std::string* why) const;
+};
+
+// The chosen detector for `capture`'s known objects. Throws std::runtime_error for what cannot
+// be loaded (DOPE weights, a detection folder that is missing or has no file for any frame) and
+// for "dope" in a build without libtorch.
+std::unique_ptr<KeypointDetector> MakeKeypointDetector(const ObjectDetectionOptions& options, const Capture& capture,
+                                                       const std::vector<ObjectModel>& models);
+
+}  // namespace mvf

@@ -1,0 +1,59 @@
+#include "mvf/objects/object_poses.h"
+
+#include <mutex>
+#include <sstream>
+
+#include <tbb/parallel_for.h>
+
+#include "mvf/util/check.h"
+#include "mvf/util/timer.h"
+
+namespace mvf {
+
+bool ObjectPosesOptions::Check(std::string* why) const {
+  std::string part;
+  if (!detection.Check(&part)) return *why = "detection." + part, false;
+  if (!fusion.Check(&part)) return *why = "fusion." + part, false;
+  return true;
+}
+
+std::string ObjectPosesResult::BriefReport() const {
+  std::size_t count = 0;
+  for (const auto& frame : detections) count += frame.size();
+  std::ostringstream out;
+  out << count << " detections (" << detector << ", setup " << setup_s << " s, " << detection_s << " s), "
+      << fusion.BriefReport();
+  return out.str();
+}
+
+ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
+                                      const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
+                                      const ObjectPosesOptions& options, const ProgressCallback& progress) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  const std::size_t n = capture.frames.size();
+  THROW_CHECK(images.size() == n && world_from_camera.size() == n);
+  ObjectPosesResult result;
+  Timer timer;
+  const std::unique_ptr<KeypointDetector> detector = MakeKeypointDetector(options.detection, capture, models);
+  result.detector = detector->Name();
+  result.setup_s = timer.ElapsedSeconds();
+  timer.Restart();
+  result.detections.resize(n);
+  std::size_t done = 0;
+  std::mutex progress_mutex;
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t f) {
+    result.detections[f] = detector->Detect(f, images[f], capture.frames[f].camera);
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++done;
+    if (progress) progress("detection", done, n);
+  });
+  result.detection_s = timer.ElapsedSeconds();
+  std::vector<DetectionView> views(n);
+  for (std::size_t f = 0; f < n; ++f) views[f] = {capture.frames[f].camera, world_from_camera[f], result.detections[f]};
+  result.fusion = FusePoses(views, models, options.fusion);
+  result.fusion_s = result.fusion.time_s;
+  return result;
+}
+
+}  // namespace mvf
