@@ -3,4 +3,4 @@ mvf_add_benchmark(render_benchmark SRCS render_benchmark.cc DEPS mvf_render benc
 mvf_add_benchmark(pose_benchmark SRCS pose_benchmark.cc generated_scene.cc DEPS mvf_recon mvf_synth mvf_eval CLI11::CLI11)
 mvf_add_benchmark(dense_benchmark SRCS dense_benchmark.cc generated_scene.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)
 mvf_add_benchmark(primitive_benchmark SRCS primitive_benchmark.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)
-mvf_add_benchmark(object_benchmark SRCS object_benchmark.cc DEPS mvf_objects mvf_synth mvf_eval CLI11::CLI11)
+mvf_add_benchmark(object_benchmark SRCS object_benchmark.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)

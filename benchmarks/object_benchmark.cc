@@ -2,7 +2,8 @@
 // cans, plus the scanned HOPE ketchup bottle when ../shared/data/hope_ketchup is there) among
 // unknown ones. Per detection source, the single-view baseline (every detection's PnP pose scored
 // on its own in its camera, against the objects visible there, as DOPE is scored) and the
-// multi-view fusion (MV-DOPE, on the kinematic poses) side by side: ADD(-S) AUC over 0-10 cm,
+// multi-view fusion (MV-DOPE) on the kinematic poses and on Level 1's refined poses (`mvfusion
+// run --levels 1`, cached) side by side: ADD(-S) AUC over 0-10 cm,
 // accuracy at 2 cm, median rotation and translation errors, false positives, and time. Sources:
 // the textured-model detector, and simulated detections at three noise levels. Writes JSON.
 //   build/benchmarks/object_benchmark [--seeds 3] [--frames 60] [--cache DIR] [--json out.json]
@@ -26,6 +27,7 @@
 #include "mvf/objects/object_model.h"
 #include "mvf/objects/pose_fusion.h"
 #include "mvf/objects/textured_model_detector.h"
+#include "mvf/scene/pipeline.h"
 #include "mvf/synth/detection_simulator.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/text_table.h"
@@ -57,7 +59,8 @@ int main(int argc, char** argv) {
   app.add_option("--hope", hope, "HOPE ketchup mesh (centimetres); skipped when absent");
   app.add_option("--json", json_path, "where to write the results");
   bool verbose = false;
-  app.add_flag("--verbose", verbose, "print every true object's multi-view result and every false positive");
+  app.add_flag("--verbose", verbose,
+               "print every true object's multi-view result (Level 1 poses) and every false positive");
   CLI11_PARSE(app, argc, argv);
   const bool with_hope = std::filesystem::exists(hope);
 
@@ -75,7 +78,7 @@ int main(int argc, char** argv) {
   sources.push_back({"simulated 1 px, 10% missing, 5% outliers", false, simulated(1, 0.1, 0.05)});
   sources.push_back({"simulated 3 px, 20% missing, 10% outliers", false, simulated(3, 0.2, 0.1)});
   sources.push_back({"simulated 6 px, 30% missing, 20% outliers", false, simulated(6, 0.3, 0.2)});
-  std::map<std::string, Tally> single, multi;
+  std::map<std::string, Tally> single, multi, multi_level1;
   double template_s = 0, detect_s = 0;
   const mvf::PoseFusionOptions fusion_options;
 
@@ -90,6 +93,16 @@ int main(int argc, char** argv) {
       synth.layout.num_primitives = 4;
       if (with_hope) synth.models.push_back({hope, 0.01, "Ketchup", "none"});
       mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
+    }
+    const std::filesystem::path level1_out = scratch / ("level1_" + std::to_string(seed));
+    if (!std::filesystem::exists(level1_out / "scene_model.json")) {
+      mvf::PipelineOptions level1;
+      level1.levels = {1};
+      mvf::RunPipeline(capture_folder, level1_out, level1);
+    }
+    std::vector<mvf::Rigid3d> refined;
+    for (const mvf::SceneFrame& frame : mvf::ReadSceneModel(level1_out / "scene_model.json").frames) {
+      refined.push_back(frame.world_from_camera);
     }
     const mvf::Capture capture = mvf::ReadCapture(capture_folder, {.check_images = false});
     const mvf::GroundTruth truth = mvf::ReadGroundTruth(capture_folder / "groundtruth.json", capture.frames.size());
@@ -157,15 +170,19 @@ int main(int argc, char** argv) {
       }
       single[source.name].seconds += detection_s / n + timer.ElapsedSeconds() / n;
       ++single[source.name].scenes;
-      // Multi-view fusion on the kinematic poses.
-      std::vector<mvf::DetectionView> views(n);
-      for (std::size_t f = 0; f < n; ++f) views[f] = {cameras[f], kinematic[f], detections[f]};
-      const mvf::PoseFusionResult fused = mvf::FusePoses(views, models, fusion_options);
-      std::vector<mvf::PoseInstance> predicted;
-      for (const mvf::FusedObject& object : fused.objects) predicted.push_back({object.name, object.world_from_object});
-      multi[source.name].parts.push_back(mvf::EvaluatePoses(world_truth, predicted, eval_models));
-      if (verbose) {
-        const mvf::PoseMetrics& m = multi[source.name].parts.back();
+      // Multi-view fusion on the kinematic poses and on Level 1's.
+      for (const bool on_level1 : {false, true}) {
+        std::vector<mvf::DetectionView> views(n);
+        for (std::size_t f = 0; f < n; ++f) views[f] = {cameras[f], on_level1 ? refined[f] : kinematic[f], detections[f]};
+        const mvf::PoseFusionResult fused = mvf::FusePoses(views, models, fusion_options);
+        std::vector<mvf::PoseInstance> predicted;
+        for (const mvf::FusedObject& object : fused.objects) predicted.push_back({object.name, object.world_from_object});
+        Tally& tally = (on_level1 ? multi_level1 : multi)[source.name];
+        tally.parts.push_back(mvf::EvaluatePoses(world_truth, predicted, eval_models));
+        tally.seconds += detection_s + fused.time_s;
+        ++tally.scenes;
+        if (!verbose || !on_level1) continue;
+        const mvf::PoseMetrics& m = tally.parts.back();
         std::vector<bool> matched(fused.objects.size(), false);
         for (const mvf::PoseMatch& match : m.matches) {
           const mvf::FusedObject* f = match.predicted >= 0 ? &fused.objects[match.predicted] : nullptr;
@@ -182,8 +199,6 @@ int main(int argc, char** argv) {
                        f.world_from_object.translation.z(), f.views, f.candidates, f.score);
         }
       }
-      multi[source.name].seconds += detection_s + fused.time_s;
-      ++multi[source.name].scenes;
     }
     std::fprintf(stderr, "seed %d done (%zu known objects)\n", seed, truth.objects.size());
   }
@@ -192,12 +207,14 @@ int main(int argc, char** argv) {
                         "time s"});
   nlohmann::json json;
   for (const Source& source : sources) {
-    for (const bool is_multi : {false, true}) {
-      const Tally& tally = (is_multi ? multi : single)[source.name];
+    for (const int variant : {0, 1, 2}) {
+      const Tally& tally = (variant == 0 ? single : variant == 1 ? multi : multi_level1)[source.name];
       const mvf::PoseMetrics pooled = mvf::PoolPoseMetrics(tally.parts);
       const double scenes = std::max(1, tally.scenes);
-      const std::string method = is_multi ? "multi-view (MV-DOPE)" : "single view";
-      const std::string time_note = is_multi ? "per scene" : "per view";
+      const std::string method = variant == 0   ? "single view"
+                                 : variant == 1 ? "multi-view, kinematic poses"
+                                                : "multi-view, Level 1 poses";
+      const std::string time_note = variant == 0 ? "per view" : "per scene";
       table.AddRow({source.name, method, mvf::FormatFixed(pooled.auc, 3), mvf::FormatFixed(pooled.accuracy_2cm, 3),
                     mvf::FormatFixed(pooled.median_rotation_deg, 2), mvf::FormatFixed(1000 * pooled.median_translation_m, 1),
                     mvf::FormatFixed(pooled.num_false_positives / scenes, 1),

@@ -8,6 +8,7 @@
 #include "mvf/eval/depth_errors.h"
 #include "mvf/eval/information_limit.h"
 #include "mvf/eval/point_cloud_metrics.h"
+#include "mvf/eval/pose_metrics.h"
 #include "mvf/eval/primitive_metrics.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
@@ -15,6 +16,7 @@
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/io/scene_model.h"
+#include "mvf/objects/object_model.h"
 #include "mvf/util/text_table.h"
 
 namespace mvf::cli {
@@ -71,6 +73,48 @@ nlohmann::json EvaluateModelPrimitives(const Capture& capture, const GroundTruth
           {"detection_rate", m.detection_rate}, {"false_positives", m.num_false_positives},
           {"type_accuracy", m.type_accuracy}, {"add_s_auc", m.add_s.auc}, {"add_s_accuracy_2cm", m.add_s_accuracy_2cm},
           {"segmentation_auc", m.segmentation.auc}, {"objects", per_object}};
+}
+
+// Level 3: the model's known-object poses against the true ones by ADD (ADD-S for symmetric
+// objects); prints a summary and a per-object table.
+nlohmann::json EvaluateModelObjects(const Capture& capture, const GroundTruth& truth, const SceneModel& model) {
+  std::vector<PoseEvalModel> eval_models;
+  Rng rng(1);
+  for (const ObjectModel& object : LoadObjectModels(capture)) {
+    PoseEvalModel m{object.name, {}, object.symmetry == Symmetry::kCylindrical};
+    for (const Eigen::Vector3f& p : SampleSurface(object.mesh, 0.005, rng).points) m.points.push_back(p.cast<double>());
+    eval_models.push_back(std::move(m));
+  }
+  std::vector<PoseInstance> true_poses, predicted;
+  for (const GroundTruthObject& o : truth.objects) true_poses.push_back({o.name, o.world_from_object});
+  for (const SceneObject& o : model.objects) predicted.push_back({o.name, o.world_from_object});
+  const PoseMetrics m = EvaluatePoses(true_poses, predicted, eval_models);
+  TextTable summary({"known objects vs truth", "true", "predicted", "false pos", "ADD AUC", "ADD < 2 cm",
+                     "median rot deg", "median trans mm"});
+  summary.AddRow({"ADD (ADD-S if symmetric)", std::to_string(m.num_truth), std::to_string(m.num_predicted),
+                  std::to_string(m.num_false_positives), FormatFixed(m.auc, 3), FormatFixed(m.accuracy_2cm, 3),
+                  FormatFixed(m.median_rotation_deg, 2), FormatFixed(1000 * m.median_translation_m, 1)});
+  std::printf("\n%s", summary.ToString().c_str());
+  TextTable objects({"true object", "found", "ADD mm", "rot deg", "trans mm", "views", "score"});
+  nlohmann::json per_object = nlohmann::json::array();
+  for (const PoseMatch& match : m.matches) {
+    const bool found = match.predicted >= 0;
+    const SceneObject* o = found ? &model.objects[match.predicted] : nullptr;
+    objects.AddRow({true_poses[match.truth].name, found ? "yes" : "no", found ? FormatFixed(1000 * match.add_m, 1) : "-",
+                    found ? FormatFixed(match.rotation_deg, 2) : "-",
+                    found ? FormatFixed(1000 * match.translation_m, 1) : "-", found ? std::to_string(o->views) : "-",
+                    found ? FormatFixed(o->score, 2) : "-"});
+    per_object.push_back({{"name", true_poses[match.truth].name},
+                          {"prediction", match.predicted},
+                          {"add_mm", found ? 1000 * match.add_m : -1.0},
+                          {"rotation_deg", found ? match.rotation_deg : -1.0},
+                          {"translation_mm", found ? 1000 * match.translation_m : -1.0}});
+  }
+  std::printf("\n%s", objects.ToString().c_str());
+  return {{"true", m.num_truth},         {"predicted", m.num_predicted},
+          {"false_positives", m.num_false_positives}, {"add_auc", m.auc},
+          {"add_accuracy_2cm", m.accuracy_2cm},      {"median_rotation_deg", m.median_rotation_deg},
+          {"median_translation_mm", 1000 * m.median_translation_m}, {"objects", per_object}};
 }
 
 }  // namespace
@@ -165,6 +209,9 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
   }
   if (std::find(model.levels.begin(), model.levels.end(), 2) != model.levels.end()) {
     report["primitives"] = EvaluateModelPrimitives(capture, truth, model, scene_model_file.parent_path());
+  }
+  if (std::find(model.levels.begin(), model.levels.end(), 3) != model.levels.end() && !truth.objects.empty()) {
+    report["objects"] = EvaluateModelObjects(capture, truth, model);
   }
   return report;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "mvf/eval/pose_metrics.h"
 #include "mvf/eval/primitive_metrics.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/colmap_text.h"
@@ -33,7 +34,7 @@ class PipelineTest : public ::testing::Test {
   testing::ScopedTempDir dir_;
 };
 
-TEST_F(PipelineTest, WithoutLevelsOneAndTwoWritesKinematicPosesAndColmapExport) {
+TEST_F(PipelineTest, LevelThreeAloneKeepsKinematicPosesAndWritesColmapExport) {
   PipelineOptions options;
   options.levels = {3};
   const PipelineResult result = RunPipeline(capture(), out(), options);
@@ -41,8 +42,8 @@ TEST_F(PipelineTest, WithoutLevelsOneAndTwoWritesKinematicPosesAndColmapExport) 
   const SceneModel model = ReadSceneModel(out() / "scene_model.json");
   const Capture input = ReadCapture(capture());
   ASSERT_EQ(model.frames.size(), 3u);
-  EXPECT_TRUE(model.levels.empty());
-  EXPECT_TRUE(model.stages.empty());
+  EXPECT_EQ(model.levels, std::vector<int>{3});
+  EXPECT_EQ(model.stages, (std::vector<std::string>{"detection", "pose_fusion"}));
   EXPECT_EQ(model.frames[2].image, input.frames[2].image);
   EXPECT_THAT(model.frames[2].world_from_camera.ToMatrix(),
               testing::MatrixNear(input.frames[2].world_from_camera.ToMatrix(), 1e-12));
@@ -133,6 +134,51 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
                                                       both.table_plane);
   EXPECT_GE(metrics.detection_rate, 0.75) << metrics.num_detected << " of " << metrics.num_truth;
   EXPECT_LE(metrics.num_false_positives, 1);
+
+  // Level 3 on its own: Level 1's refined poses, Level 2 kept; every textured known object found.
+  options.levels = {3};
+  options.debug = true;
+  RunPipeline(dir.path() / "capture", dir.path() / "out", options);
+  const SceneModel all = ReadSceneModel(dir.path() / "out/scene_model.json", 10);
+  EXPECT_EQ(all.levels, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(all.primitives.size(), both.primitives.size());
+  const Capture capture = ReadCapture(dir.path() / "capture");
+  std::vector<PoseEvalModel> eval_models;
+  Rng rng(1);
+  for (const ObjectModel& m : LoadObjectModels(capture)) {
+    PoseEvalModel e{m.name, {}, m.symmetry == Symmetry::kCylindrical};
+    for (const Eigen::Vector3f& p : SampleSurface(m.mesh, 0.005, rng).points) e.points.push_back(p.cast<double>());
+    eval_models.push_back(e);
+  }
+  std::vector<PoseInstance> true_poses, fused;
+  for (const GroundTruthObject& o : truth.objects) true_poses.push_back({o.name, o.world_from_object});
+  for (const SceneObject& o : all.objects) fused.push_back({o.name, o.world_from_object});
+  const PoseMetrics poses = EvaluatePoses(true_poses, fused, eval_models);
+  EXPECT_EQ(poses.num_false_positives, 0);
+  int textured = 0;
+  for (const PoseMatch& match : poses.matches) {
+    const std::string& name = true_poses[match.truth].name;
+    const bool symmetric = std::any_of(eval_models.begin(), eval_models.end(),
+                                       [&](const PoseEvalModel& e) { return e.name == name && e.symmetric; });
+    if (symmetric) continue;  // banded cans have no features to match
+    EXPECT_LT(match.add_m, 0.01) << name;
+    ++textured;
+  }
+  EXPECT_GE(textured, 1);
+
+  // The detections written by --debug, read back as detection files, give the same poses.
+  std::filesystem::copy(dir.path() / "out", dir.path() / "out_files", std::filesystem::copy_options::recursive);
+  options.debug = false;
+  options.objects.detection.detector = "files";
+  options.objects.detection.detections = (dir.path() / "out_files/debug/detections").string();
+  RunPipeline(dir.path() / "capture", dir.path() / "out_files", options);
+  const SceneModel from_files = ReadSceneModel(dir.path() / "out_files/scene_model.json", 10);
+  ASSERT_EQ(from_files.objects.size(), all.objects.size());
+  for (std::size_t i = 0; i < all.objects.size(); ++i) {
+    EXPECT_EQ(from_files.objects[i].name, all.objects[i].name);
+    EXPECT_THAT(from_files.objects[i].world_from_object.ToMatrix(),
+                testing::MatrixNear(all.objects[i].world_from_object.ToMatrix(), 1e-6));
+  }
 }
 
 TEST(PipelineOptions, RejectsBadLevelsAndUnknownKeys) {
