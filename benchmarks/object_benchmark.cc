@@ -11,6 +11,8 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -45,7 +47,16 @@ struct Tally {
   std::vector<mvf::PoseMetrics> parts;
   double seconds = 0;  // per scene (multi-view) or per view (single view), summed over scenes
   int scenes = 0;
+  std::map<std::string, std::vector<double>> errors_by_kind;  // multi-view on Level 1 poses
 };
+
+// What kind of known object a generated name is: textured boxes, labelled cans, banded
+// (texture-poor, symmetric) cans, or the user's mesh.
+std::string Kind(const std::string& name, bool symmetric) {
+  if (name.rfind("GroceryBox", 0) == 0) return "grocery box";
+  if (name.rfind("Can", 0) == 0) return symmetric ? "banded can (symmetric)" : "labelled can";
+  return name + " (scanned mesh)";
+}
 
 }  // namespace
 
@@ -181,7 +192,12 @@ int main(int argc, char** argv) {
         tally.parts.push_back(mvf::EvaluatePoses(world_truth, predicted, eval_models));
         tally.seconds += detection_s + fused.time_s;
         ++tally.scenes;
-        if (!verbose || !on_level1) continue;
+        if (!on_level1) continue;
+        for (const mvf::PoseMatch& match : tally.parts.back().matches) {
+          const mvf::ObjectModel& model = model_of(world_truth[match.truth].name);
+          tally.errors_by_kind[Kind(model.name, model.symmetry == mvf::Symmetry::kCylindrical)].push_back(match.add_m);
+        }
+        if (!verbose) continue;
         const mvf::PoseMetrics& m = tally.parts.back();
         std::vector<bool> matched(fused.objects.size(), false);
         for (const mvf::PoseMatch& match : m.matches) {
@@ -230,6 +246,24 @@ int main(int argc, char** argv) {
   }
   std::printf("%d scenes, %d frames each, %s\n%s", seeds, frames,
               with_hope ? "with the HOPE ketchup" : "without the HOPE ketchup", table.ToString().c_str());
+  mvf::TextTable kinds({"detections", "object kind (multi-view, Level 1 poses)", "instances", "found", "acc < 2 cm",
+                        "median ADD mm (found)"});
+  for (const Source& source : sources) {
+    for (const auto& [kind, errors] : multi_level1[source.name].errors_by_kind) {
+      std::vector<double> found;
+      for (double e : errors) {
+        if (std::isfinite(e)) found.push_back(e);
+      }
+      std::sort(found.begin(), found.end());
+      kinds.AddRow({source.name, kind, std::to_string(errors.size()),
+                    mvf::FormatFixed(found.size() / static_cast<double>(errors.size()), 2),
+                    mvf::FormatFixed(mvf::AccuracyAt(errors, 0.02), 2),
+                    found.empty() ? "-" : mvf::FormatFixed(1000 * found[found.size() / 2], 1)});
+      json[source.name]["by_kind"][kind] = {{"instances", errors.size()},
+                                            {"accuracy_2cm", mvf::AccuracyAt(errors, 0.02)}};
+    }
+  }
+  std::printf("%s", kinds.ToString().c_str());
   std::printf("textured-model detector: templates %.2f s, detection %.2f s per scene (all frames, parallel)\n",
               template_s / seeds, detect_s / seeds);
   rusage usage{};

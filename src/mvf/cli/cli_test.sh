@@ -64,6 +64,12 @@ rm "$DIR/bad/images/000001.png"
 expect_error "missing image" "image not found" "$MVF" run "$DIR/bad" -o "$DIR/bad_out"
 expect_error "missing capture" "capture folder not found" "$MVF" run "$DIR/nothing" -o "$DIR/bad_out"
 expect_error "bad --levels" "levels" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" --levels 4
+expect_error "files detector without a folder" "needs detections" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" \
+  --levels 3 --detector files
+expect_error "missing detection folder" "no such folder of detection files" "$MVF" run "$DIR/capture" \
+  -o "$DIR/bad_out" --levels 3 --detector files --detections "$DIR/nowhere"
+expect_error "bad --dope-weights" "expected NAME=FILE" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" --levels 3 \
+  --detector dope --dope-weights oops
 
 # Level 1 on a capture big enough to match, then the same capture with every image identical.
 "$MVF" synth --seed 3 --frames 6 --width 320 --height 240 --primitives 3 --supersampling 1 -o "$DIR/six" >/dev/null 2>&1

@@ -182,7 +182,7 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
 
   // Clouds against the true surface: absolute, and moved by the cameras' similarity alignment
   // (which measures the reconstruction rather than the world-frame limit).
-  if (!truth.surface.empty()) {
+  if (!truth.surface.empty() && (!model.point_cloud.empty() || !model.sparse_points.empty())) {
     const PointCloud surface = ReadPointCloudPly(capture.folder / truth.surface);
     const Eigen::AlignedBox3d crop = BoundsWithMargin(surface, 0.05);
     const std::vector<double> thresholds = {0.002, 0.005, 0.01, 0.025};

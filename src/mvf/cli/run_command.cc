@@ -17,14 +17,28 @@ int RunCommand(int argc, char** argv) {
   app.add_option("capture", capture, "capture folder (with scene.json)")->required();
   app.add_option("-o,--out", out, "output folder")->required();
   app.add_option("--levels", options.levels, "levels to run, e.g. --levels 1,2 (default 1,2,3)")->delimiter(',');
-  app.add_flag("--debug", options.debug, "also write Level 2's virtual depth maps and instance labels to OUT/debug/");
+  app.add_flag("--debug", options.debug,
+               "also write Level 2's virtual depth maps and instance labels and Level 3's detections to OUT/debug/");
+  app.add_option("--detector", options.objects.detection.detector, "Level 3 detector: textured, dope or files")
+      ->check(CLI::IsMember({"textured", "dope", "files"}));
+  app.add_option("--detections", options.objects.detection.detections,
+                 "folder of per-frame detection files (with --detector files)");
+  std::vector<std::string> dope_weights;
+  app.add_option("--dope-weights", dope_weights, "NAME=FILE.pth: DOPE weights of a known object (repeatable)");
   app.add_option("--pose-refiner", options.pose_refiner, "Level 1 pose refiner: mvfusion or colmap (COLMAP 3.8 CLI)")
       ->check(CLI::IsMember({"mvfusion", "colmap"}));
   CommonFlags common;
   common.Add(app);
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
+  for (const std::string& entry : dope_weights) {
+    const std::size_t equals = entry.find('=');
+    if (equals == std::string::npos || equals == 0 || equals + 1 == entry.size()) {
+      throw std::invalid_argument("--dope-weights: expected NAME=FILE, got '" + entry + "'");
+    }
+    options.objects.detection.dope.weights[entry.substr(0, equals)] = entry.substr(equals + 1);
+  }
   std::string why;
-  if (!options.Check(&why)) throw std::invalid_argument("--levels: " + why);
+  if (!options.Check(&why)) throw std::invalid_argument("options: " + why);
   common.ApplyThreads();
   ProgressDisplay display;
   const PipelineResult result = RunPipeline(capture, out, options, std::ref(display));
