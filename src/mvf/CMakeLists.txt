@@ -90,6 +90,7 @@ mvf_add_library(objects
   DEPS mvf_optim mvf_io mvf_render Ceres::ceres opencv_calib3d opencv_features2d opencv_flann opencv_imgproc TBB::tbb)
 mvf_add_test(objects/pose_fusion_test DEPS mvf_objects)
 mvf_add_test(objects/dope_decoding_test DEPS mvf_objects)
+mvf_add_test(objects/textured_model_detector_test DEPS mvf_objects mvf_synth)
 if(MVF_WITH_DOPE)
   mvf_add_library(dope SRCS objects/dope_network.cc objects/dope_detector.cc DEPS mvf_objects ${TORCH_LIBRARIES})
   target_compile_definitions(mvf_dope PUBLIC MVF_WITH_DOPE)

@@ -184,9 +184,9 @@ std::vector<CuboidDetection> TexturedModelDetector::Detect(std::size_t /*frame*/
   cv::Mat descriptors;
   RootSift(ToGray8(image), options_.max_image_features, options_.sift_contrast_threshold, &keypoints, &descriptors);
   if (descriptors.rows == 0 || !database_->index) return detections;
-  constexpr int kNeighbours = 8;
+  const int neighbours = std::min(8, database_->descriptors.rows);
   cv::Mat indices, distances;
-  database_->index->knnSearch(descriptors, indices, distances, kNeighbours, cv::flann::SearchParams(options_.flann_checks));
+  database_->index->knnSearch(descriptors, indices, distances, neighbours, cv::flann::SearchParams(options_.flann_checks));
   // Matches per object (image pixel and model point) that pass the ratio test.
   std::vector<std::vector<cv::Point2f>> image_points(models_.size());
   std::vector<std::vector<cv::Point3f>> model_points(models_.size());
@@ -195,7 +195,7 @@ std::vector<CuboidDetection> TexturedModelDetector::Detect(std::size_t /*frame*/
     if (best < 0) continue;
     const float best_distance = std::sqrt(distances.at<float>(q, 0));  // FLANN gives squared L2
     bool distinctive = true;
-    for (int j = 1; j < kNeighbours; ++j) {
+    for (int j = 1; j < neighbours; ++j) {
       const int other = indices.at<int>(q, j);
       if (other < 0) break;
       if (database_->object[other] == database_->object[best] &&
