@@ -135,6 +135,7 @@ nlohmann::json PrimitiveToJson(const Primitive& shape) {
 void RejectUnknownKeys(const nlohmann::json& given, const nlohmann::json& reference,
                        const std::string& context, const std::string& field) {
   if (given.is_object() && reference.is_object()) {
+    if (reference.empty()) return;  // a map with free keys (e.g. DOPE weights per object name)
     for (const auto& [key, value] : given.items()) {
       const auto it = reference.find(key);
       if (it == reference.end()) {

@@ -60,6 +60,18 @@ TEST_F(PipelineTest, LevelTwoAloneNeedsLevelOneOutputs) {
               ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("run with --levels 1 first")));
 }
 
+TEST_F(PipelineTest, DopeDetectorNamesAMissingWeightFile) {
+  const Capture input = ReadCapture(capture());
+  ASSERT_FALSE(input.objects.empty());
+  PipelineOptions options;
+  options.levels = {3};
+  options.objects.detection.detector = "dope";
+  options.objects.detection.dope.weights[input.objects[0].name] = (dir_.path() / "missing.pth").string();
+  EXPECT_THAT([&] { RunPipeline(capture(), out(), options); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr(
+                  DopeAvailable() ? "missing.pth: cannot open the DOPE weight file" : "this build has no libtorch")));
+}
+
 TEST_F(PipelineTest, RejectsSingleFrameCapture) {
   nlohmann::json scene = ReadJsonFile(capture() / "scene.json");
   scene["frames"].erase(1);
@@ -189,6 +201,9 @@ TEST(PipelineOptions, RejectsBadLevelsAndUnknownKeys) {
   EXPECT_FALSE(options.Check(nullptr));
   EXPECT_THROW(PipelineOptionsFromJson({{"level", {1}}}, "config.json"), std::runtime_error);
   EXPECT_EQ(PipelineOptionsFromJson({{"levels", {2}}}, "config.json").levels, std::vector<int>{2});
+  // Maps with free keys load; their values are still checked by type.
+  const nlohmann::json dope = {{"objects", {{"detection", {{"dope", {{"weights", {{"Ketchup", "k.pth"}}}}}}}}}};
+  EXPECT_EQ(PipelineOptionsFromJson(dope, "config.json").objects.detection.dope.weights.at("Ketchup"), "k.pth");
 }
 
 }  // namespace
