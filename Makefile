@@ -18,7 +18,7 @@ bench: setup
 	$(BUILD_DIR)/benchmarks/pose_benchmark --json $(BUILD_DIR)/pose_benchmark.json
 	$(BUILD_DIR)/benchmarks/dense_benchmark --seeds 2 --json $(BUILD_DIR)/dense_benchmark.json
 	$(BUILD_DIR)/benchmarks/primitive_benchmark --seeds 5 --json $(BUILD_DIR)/primitive_benchmark.json
-	$(BUILD_DIR)/benchmarks/object_benchmark --seeds 3 --json $(BUILD_DIR)/object_benchmark.json
+	$(BUILD_DIR)/benchmarks/object_benchmark --seeds 5 --json $(BUILD_DIR)/object_benchmark.json
 	$(BUILD_DIR)/benchmarks/render_benchmark
 
 clean:
