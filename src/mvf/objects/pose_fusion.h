@@ -5,9 +5,9 @@
 //     spread of the reprojected keypoints);
 //  2. candidates below `min_confidence` are dropped; the rest are grouped by position (and within
 //     a group, fused one instance after another), so several instances of one class come out as
-//     several objects, and groups seen by fewer than
-//     `min_views` views are dropped (the distance filter; a fused pose also needs that many
-//     supporting views, and `min_view_share` of the views that see its centre);
+//     several objects; groups seen by fewer than `min_views` views are dropped (the distance
+//     filter), and a fused pose needs as many supporting views and `min_view_share` of the views
+//     that see its centre; of two poses whose cuboids overlap, the better supported stays;
 //  3. per group, Gaussian rotation samples around each candidate with its position fixed; the
 //     sample with the least weighted (robust) reprojection error over all views is T*;
 //  4. X-means on the candidates' rotations (relative to R*, modulo the symmetry); each candidate's
