@@ -27,6 +27,7 @@ find_package(spdlog REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(Open3D REQUIRED)
 find_package(Ceres REQUIRED)
+find_package(octomap REQUIRED)
 # libtorch (CPU here, CUDA where the user's build has it) for the DOPE detector; without it the
 # rest builds and the "dope" detector is reported as not in this build.
 option(MVF_WITH_DOPE "Build the DOPE network (needs libtorch)" ON)

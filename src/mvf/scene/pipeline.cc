@@ -91,8 +91,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseFusionOptions, min_keypoints
                                                 xmeans, robust_loss_px, max_lm_iterations, inlier_threshold_px,
                                                 symmetry_steps, seed)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ObjectPosesOptions, detection, fusion)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OctoMapOptions, resolution_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense,
-                                                shapes, objects, debug)
+                                                shapes, objects, octomap, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -126,6 +127,10 @@ bool PipelineOptions::Check(std::string* why) const {
   }
   if (!objects.Check(&sub)) {
     if (why) *why = "objects." + sub;
+    return false;
+  }
+  if (!octomap.Check(&sub)) {
+    if (why) *why = "octomap." + sub;
     return false;
   }
   return true;
@@ -478,6 +483,14 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     refined_frames[i].world_from_camera = result.model.frames[i].world_from_camera;
   }
   WriteColmapText(ColmapModelFromFrames(refined_frames), out / "colmap");
+  // What planners load: the solids and known objects as a MoveIt scene, the occupied space as an
+  // OctoMap (the dense cloud where Level 1 is in the model).
+  const std::vector<ObjectModel> known_models = result.model.objects.empty() ? std::vector<ObjectModel>{}
+                                                                              : LoadObjectModels(capture);
+  const std::string scene_name = std::filesystem::absolute(capture.folder / "scene.json").parent_path().filename().string();
+  WriteMoveItScene(out / "planning_scene.scene", scene_name, result.model, known_models);
+  WriteOctoMap(out / "occupancy.bt", level1 ? result.dense->cloud : loaded_cloud, result.model, known_models,
+               options.octomap);
   WriteJsonAtomically(out / "options.json", PipelineOptionsToJson(options));
   result.model.timings_s["write"] = timer.ElapsedSeconds();
   WriteSceneModel(result.model, out / "scene_model.json");

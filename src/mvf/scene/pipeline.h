@@ -22,6 +22,7 @@
 #include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refinement.h"
+#include "mvf/scene/planner_exports.h"
 #include "mvf/shapes/primitive_shapes.h"
 #include "mvf/util/progress.h"
 
@@ -36,6 +37,7 @@ struct PipelineOptions {
   DenseOptions dense;  // Level 1 stereo and fusion
   PrimitiveShapesOptions shapes;  // Level 2
   ObjectPosesOptions objects;     // Level 3
+  OctoMapOptions octomap;         // OUT/occupancy.bt
   // Also write intermediate files to `out`/debug/: Level 2's raw and refined virtual depth maps
   // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none); Level 3's
   // per-frame detections (detection files, loadable with objects.detection.detector "files").

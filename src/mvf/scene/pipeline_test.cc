@@ -1,7 +1,10 @@
 #include "mvf/scene/pipeline.h"
 
+#include <fstream>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <octomap/OcTree.h>
 
 #include "mvf/eval/pose_metrics.h"
 #include "mvf/eval/primitive_metrics.h"
@@ -177,6 +180,20 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
     ++textured;
   }
   EXPECT_GE(textured, 1);
+
+  // What planners load: every solid and known object in the MoveIt scene, the solids occupied in
+  // the OctoMap.
+  std::ifstream scene_file(dir.path() / "out/planning_scene.scene");
+  std::size_t scene_objects = 0;
+  for (std::string line; std::getline(scene_file, line);) scene_objects += line.rfind("* ", 0) == 0 ? 1 : 0;
+  EXPECT_EQ(scene_objects, all.primitives.size() + all.objects.size());
+  octomap::OcTree tree(0.1);
+  ASSERT_TRUE(tree.readBinary((dir.path() / "out/occupancy.bt").string()));
+  for (const ScenePrimitive& p : all.primitives) {
+    const Eigen::Vector3d c = p.shape.world_from_shape.translation;
+    const octomap::OcTreeNode* node = tree.search(c.x(), c.y(), c.z());
+    EXPECT_TRUE(node != nullptr && tree.isNodeOccupied(node));
+  }
 
   // The detections written by --debug, read back as detection files, give the same poses.
   std::filesystem::copy(dir.path() / "out", dir.path() / "out_files", std::filesystem::copy_options::recursive);

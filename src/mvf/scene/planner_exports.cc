@@ -1,0 +1,125 @@
+#include "mvf/scene/planner_exports.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include <octomap/OcTree.h>
+#include <spdlog/spdlog.h>
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+namespace {
+
+const ObjectModel* FindModel(const std::vector<ObjectModel>& models, const std::string& name) {
+  const auto it = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == name; });
+  return it == models.end() ? nullptr : &*it;
+}
+
+// MoveIt reads the name up to the end of the line; spaces would survive but confuse tools.
+std::string SceneName(std::string name) {
+  std::replace_if(name.begin(), name.end(), [](char c) { return std::isspace(static_cast<unsigned char>(c)); }, '_');
+  return name.empty() ? "object" : name;
+}
+
+void WritePose(std::ostream& out, const Rigid3d& pose, const Eigen::Vector4d& colour) {
+  const Eigen::Vector3d& t = pose.translation;
+  const Eigen::Quaterniond& q = pose.rotation;
+  out << t.x() << ' ' << t.y() << ' ' << t.z() << '\n'
+      << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n'
+      << colour[0] << ' ' << colour[1] << ' ' << colour[2] << ' ' << colour[3] << '\n';
+}
+
+}  // namespace
+
+void WriteMoveItScene(const std::filesystem::path& path, const std::string& scene_name, const SceneModel& model,
+                      const std::vector<ObjectModel>& models) {
+  std::ostringstream out;
+  out.precision(9);
+  out << SceneName(scene_name) << '\n';
+  for (std::size_t i = 0; i < model.primitives.size(); ++i) {
+    const Primitive& shape = model.primitives[i].shape;
+    char name[32];
+    std::snprintf(name, sizeof name, "primitive_%03zu", i);
+    out << "* " << name << "\n1\n";
+    if (shape.type == Primitive::Type::kCuboid) {
+      out << "box\n" << shape.size.x() << ' ' << shape.size.y() << ' ' << shape.size.z() << '\n';
+      WritePose(out, shape.world_from_shape, {0.95, 0.55, 0.1, 1.0});
+    } else {
+      out << "cylinder\n" << shape.radius() << ' ' << shape.height() << '\n';
+      WritePose(out, shape.world_from_shape, {0.2, 0.5, 0.95, 1.0});
+    }
+  }
+  std::map<std::string, int> instances;
+  for (const SceneObject& object : model.objects) {
+    const ObjectModel* known = FindModel(models, object.name);
+    if (known == nullptr) {
+      spdlog::warn("planning scene: no model for known object '{}': left out", object.name);
+      continue;
+    }
+    const int instance = ++instances[object.name];
+    out << "* " << SceneName(object.name) << (instance > 1 ? "_" + std::to_string(instance) : "") << "\n1\nmesh\n"
+        << known->mesh.vertices.size() << ' ' << known->mesh.triangles.size() << '\n';
+    for (const Eigen::Vector3f& v : known->mesh.vertices) out << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+    for (const Eigen::Vector3i& t : known->mesh.triangles) out << t.x() << ' ' << t.y() << ' ' << t.z() << '\n';
+    WritePose(out, object.world_from_object, {0.3, 0.8, 0.3, 1.0});
+  }
+  out << ".\n";
+  WriteFileAtomically(path, out.str());
+}
+
+bool OctoMapOptions::Check(std::string* why) const {
+  if (!(resolution_m > 0.001 && resolution_m <= 1)) return *why = "resolution_m must be in (0.001, 1]", false;
+  return true;
+}
+
+std::size_t WriteOctoMap(const std::filesystem::path& path, const PointCloud& cloud, const SceneModel& model,
+                         const std::vector<ObjectModel>& models, const OctoMapOptions& options) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  const double res = options.resolution_m;
+  octomap::OcTree tree(res);
+  const auto occupy = [&](const Eigen::Vector3d& p) {
+    tree.updateNode(octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())),
+                    true, /*lazy_eval=*/true);
+  };
+  for (const Eigen::Vector3f& p : cloud.points) occupy(p.cast<double>());
+  // Solids: a grid at half the leaf size through each one's volume.
+  for (const ScenePrimitive& primitive : model.primitives) {
+    const Primitive& shape = primitive.shape;
+    const Eigen::Vector3d half = 0.5 * shape.size;
+    const Eigen::Vector3i steps = (shape.size / (0.5 * res)).array().ceil().cast<int>().max(1);
+    for (int i = 0; i <= steps.x(); ++i) {
+      for (int j = 0; j <= steps.y(); ++j) {
+        for (int k = 0; k <= steps.z(); ++k) {
+          const Eigen::Vector3d p = -half + Eigen::Vector3d(shape.size.x() * i / steps.x(), shape.size.y() * j / steps.y(),
+                                                            shape.size.z() * k / steps.z());
+          if (shape.type == Primitive::Type::kCylinder && p.head<2>().norm() > shape.radius()) continue;
+          occupy(shape.world_from_shape * p);
+        }
+      }
+    }
+  }
+  // Known objects: their models' surfaces (every leaf that a triangle passes through).
+  for (const SceneObject& object : model.objects) {
+    const ObjectModel* known = FindModel(models, object.name);
+    if (known == nullptr) continue;
+    Rng rng(1);
+    for (const Eigen::Vector3f& p : SampleSurface(known->mesh, 0.5 * res, rng).points) {
+      occupy(object.world_from_object * p.cast<double>());
+    }
+  }
+  tree.updateInnerOccupancy();
+  std::ostringstream bytes;
+  if (!tree.writeBinary(bytes)) throw std::runtime_error(path.string() + ": OctoMap serialisation failed");
+  WriteFileAtomically(path, bytes.str());
+  std::size_t occupied = 0;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) occupied += tree.isNodeOccupied(*it) ? 1 : 0;
+  return occupied;
+}
+
+}  // namespace mvf

@@ -1,0 +1,97 @@
+#include "mvf/scene/planner_exports.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+// A box and a cylinder on a table z = 0 (the cloud), and a known cube.
+struct Scene {
+  SceneModel model;
+  PointCloud cloud;
+  std::vector<ObjectModel> models;
+};
+
+Scene MakeScene() {
+  Scene scene;
+  scene.model.primitives.push_back({Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.1, 0, 0.05}), {0.1, 0.06, 0.1}), 0.9, 5, ""});
+  scene.model.primitives.push_back({Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {-0.1, 0, 0.06}), 0.03, 0.12), 0.8, 4, ""});
+  scene.models.push_back(MakeObjectModel("Cube", MakeBoxMesh({0.05, 0.05, 0.05}), Symmetry::kNone));
+  const Rigid3d cube_pose = Rigid3d::FromRotationVector({0, 0, 0.3}, {0, 0.15, 0.025});
+  scene.model.objects.push_back({"Cube", cube_pose, 0.7, 12});
+  scene.model.objects.push_back({"Cube", Rigid3d({1, 0, 0, 0}, {0, -0.15, 0.025}), 0.6, 9});
+  for (int i = -20; i <= 20; ++i) {
+    for (int j = -20; j <= 20; ++j) scene.cloud.points.emplace_back(0.01f * i + 0.0025f, 0.01f * j + 0.0025f, 0.0025f);
+  }
+  return scene;
+}
+
+std::vector<std::string> Lines(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(WriteMoveItScene, WritesEveryObjectInTheMoveItTextFormat) {
+  testing::ScopedTempDir dir;
+  const Scene scene = MakeScene();
+  WriteMoveItScene(dir.path() / "scene.scene", "my table", scene.model, scene.models);
+  const std::vector<std::string> lines = Lines(dir.path() / "scene.scene");
+  ASSERT_GT(lines.size(), 20u);
+  EXPECT_EQ(lines.front(), "my_table");
+  EXPECT_EQ(lines.back(), ".");
+  // primitive_000: box with its size and centre, identity orientation.
+  EXPECT_EQ(lines[1], "* primitive_000");
+  EXPECT_EQ(lines[2], "1");
+  EXPECT_EQ(lines[3], "box");
+  EXPECT_EQ(lines[4], "0.1 0.06 0.1");
+  EXPECT_EQ(lines[5], "0.1 0 0.05");
+  EXPECT_EQ(lines[6], "0 0 0 1");
+  EXPECT_EQ(lines[8], "* primitive_001");
+  EXPECT_EQ(lines[10], "cylinder");
+  EXPECT_EQ(lines[11], "0.03 0.12");
+  // The cubes: meshes of 24 vertices and 12 triangles, the second instance renamed.
+  EXPECT_EQ(lines[15], "* Cube");
+  EXPECT_EQ(lines[17], "mesh");
+  EXPECT_EQ(lines[18], "24 12");
+  const std::size_t after_mesh = 19 + 24 + 12;
+  EXPECT_EQ(lines[after_mesh], "0 0.15 0.025");
+  std::istringstream quaternion(lines[after_mesh + 1]);
+  double x, y, z, w;
+  quaternion >> x >> y >> z >> w;
+  EXPECT_NEAR(z, std::sin(0.15), 1e-9);
+  EXPECT_NEAR(w, std::cos(0.15), 1e-9);
+  EXPECT_EQ(lines[after_mesh + 3], "* Cube_2");
+}
+
+TEST(WriteOctoMap, OccupiesTheSolidsTheObjectsAndTheCloudOnly) {
+  testing::ScopedTempDir dir;
+  const Scene scene = MakeScene();
+  OctoMapOptions options;
+  options.resolution_m = 0.005;
+  const std::size_t occupied = WriteOctoMap(dir.path() / "map.bt", scene.cloud, scene.model, scene.models, options);
+  EXPECT_GT(occupied, 100u);
+  octomap::OcTree tree(0.1);
+  ASSERT_TRUE(tree.readBinary((dir.path() / "map.bt").string()));
+  EXPECT_DOUBLE_EQ(tree.getResolution(), 0.005);
+  const auto occupied_at = [&](double x, double y, double z) {
+    const octomap::OcTreeNode* node = tree.search(x, y, z);
+    return node != nullptr && tree.isNodeOccupied(node);
+  };
+  EXPECT_TRUE(occupied_at(0.1, 0, 0.05));       // inside the box
+  EXPECT_TRUE(occupied_at(0.14, 0.02, 0.09));   // near its corner
+  EXPECT_TRUE(occupied_at(-0.1, 0, 0.06));      // inside the cylinder
+  EXPECT_FALSE(occupied_at(-0.072, 0.028, 0.06));  // in its bounding box, outside the round
+  EXPECT_TRUE(occupied_at(0, 0.15 + 0.025, 0.025));  // a face of the first cube
+  EXPECT_TRUE(occupied_at(0.1525, -0.1475, 0.0025));  // the cloud (table)
+  EXPECT_FALSE(occupied_at(0, 0, 0.3));         // empty space above the table
+}
+
+}  // namespace
+}  // namespace mvf
