@@ -46,20 +46,13 @@ TEST(WriteMoveItScene, WritesEveryObjectInTheMoveItTextFormat) {
   ASSERT_GT(lines.size(), 20u);
   EXPECT_EQ(lines.front(), "my_table");
   EXPECT_EQ(lines.back(), ".");
-  // primitive_000: box with its size and centre, identity orientation.
-  EXPECT_EQ(lines[1], "* primitive_000");
-  EXPECT_EQ(lines[2], "1");
-  EXPECT_EQ(lines[3], "box");
-  EXPECT_EQ(lines[4], "0.1 0.06 0.1");
-  EXPECT_EQ(lines[5], "0.1 0 0.05");
-  EXPECT_EQ(lines[6], "0 0 0 1");
-  EXPECT_EQ(lines[8], "* primitive_001");
-  EXPECT_EQ(lines[10], "cylinder");
-  EXPECT_EQ(lines[11], "0.03 0.12");
-  // The cubes: meshes of 24 vertices and 12 triangles, the second instance renamed.
-  EXPECT_EQ(lines[15], "* Cube");
-  EXPECT_EQ(lines[17], "mesh");
-  EXPECT_EQ(lines[18], "24 12");
+  // The box and the cylinder with their sizes, centres and identity orientations; then the cubes:
+  // meshes of 24 vertices and 12 triangles.
+  const std::vector<std::pair<std::size_t, std::string>> expected = {
+      {1, "* primitive_000"}, {2, "1"},         {3, "box"},  {4, "0.1 0.06 0.1"}, {5, "0.1 0 0.05"},
+      {6, "0 0 0 1"},         {8, "* primitive_001"}, {10, "cylinder"}, {11, "0.03 0.12"}, {15, "* Cube"},
+      {17, "mesh"},           {18, "24 12"}};
+  for (const auto& [index, text] : expected) EXPECT_EQ(lines[index], text) << "line " << index;
   const std::size_t after_mesh = 19 + 24 + 12;
   EXPECT_EQ(lines[after_mesh], "0 0.15 0.025");
   std::istringstream quaternion(lines[after_mesh + 1]);
@@ -67,7 +60,7 @@ TEST(WriteMoveItScene, WritesEveryObjectInTheMoveItTextFormat) {
   quaternion >> x >> y >> z >> w;
   EXPECT_NEAR(z, std::sin(0.15), 1e-9);
   EXPECT_NEAR(w, std::cos(0.15), 1e-9);
-  EXPECT_EQ(lines[after_mesh + 3], "* Cube_2");
+  EXPECT_EQ(lines[after_mesh + 3], "* Cube_2");  // the second instance renamed
 }
 
 TEST(WriteOctoMap, OccupiesTheSolidsTheObjectsAndTheCloudOnly) {
