@@ -109,10 +109,11 @@ if(MVF_WITH_DOPE)
   target_compile_definitions(mvf_object_poses PRIVATE MVF_WITH_DOPE)
 endif()
 
-mvf_add_library(scene SRCS scene/pipeline.cc scene/planner_exports.cc
+mvf_add_library(scene SRCS scene/pipeline.cc scene/planner_exports.cc scene/integration.cc
   DEPS mvf_io mvf_recon mvf_shapes mvf_object_poses ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
+mvf_add_test(scene/integration_test DEPS mvf_scene)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion

@@ -92,8 +92,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseFusionOptions, min_keypoints
                                                 symmetry_steps, seed)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ObjectPosesOptions, detection, fusion)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OctoMapOptions, resolution_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IntegrationOptions, min_known_overlap)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense,
-                                                shapes, objects, octomap, debug)
+                                                shapes, objects, integration, octomap, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -129,6 +130,10 @@ bool PipelineOptions::Check(std::string* why) const {
     if (why) *why = "objects." + sub;
     return false;
   }
+  if (!integration.Check(&sub)) {
+    if (why) *why = "integration." + sub;
+    return false;
+  }
   if (!octomap.Check(&sub)) {
     if (why) *why = "octomap." + sub;
     return false;
@@ -157,6 +162,7 @@ std::string PipelineResult::BriefReport() const {
   if (dense) text << "; dense: " << dense->BriefReport();
   if (shapes) text << "; shapes: " << shapes->BriefReport();
   if (objects) text << "; objects: " << objects->BriefReport();
+  if (num_primitives_explained > 0) text << "; " << num_primitives_explained << " primitives explained by known objects";
   return text.str();
 }
 
@@ -273,6 +279,21 @@ Eigen::Vector3f PrimitiveColour(Primitive::Type type) {
   return type == Primitive::Type::kCuboid ? Eigen::Vector3f(0.95f, 0.55f, 0.1f) : Eigen::Vector3f(0.2f, 0.5f, 0.95f);
 }
 
+// primitives.ply: the model's solids as one coloured mesh (removed when there are none).
+void WriteSolidsPly(const SceneModel& model, const std::filesystem::path& out) {
+  TriangleMesh solids;
+  std::vector<Eigen::Vector3f> colours;
+  for (const ScenePrimitive& primitive : model.primitives) {
+    const TriangleMesh mesh = primitive.shape.ToMesh();
+    const int offset = static_cast<int>(solids.vertices.size());
+    solids.vertices.insert(solids.vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
+    for (const Eigen::Vector3i& t : mesh.triangles) solids.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+    colours.insert(colours.end(), mesh.vertices.size(), PrimitiveColour(primitive.shape.type));
+  }
+  std::filesystem::remove(out / "primitives.ply");
+  if (!solids.triangles.empty()) WriteMeshPly(out / "primitives.ply", solids, colours);
+}
+
 // Level 2: primitives into the model, primitives.ply (the solids) and primitives/NNN.ply (regions).
 void EstimateShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
                     const std::vector<ObservedDepth>& depth_maps, const PrimitiveShapesOptions& options,
@@ -284,9 +305,6 @@ void EstimateShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
   Timer timer;
   if (shapes.refinement.table) result->model.table_plane = shapes.refinement.table->plane;
   std::filesystem::remove_all(out / "primitives");
-  std::filesystem::remove(out / "primitives.ply");
-  TriangleMesh solids;
-  std::vector<Eigen::Vector3f> colours;
   for (std::size_t k = 0; k < shapes.primitives.size(); ++k) {
     const FittedPrimitive& fitted = shapes.primitives[k];
     char name[48];
@@ -295,13 +313,8 @@ void EstimateShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
     for (const Eigen::Vector3d& p : fitted.points) region.points.push_back(p.cast<float>());
     WritePointCloudPly(out / name, region);
     result->model.primitives.push_back({fitted.shape, fitted.score, fitted.views, name});
-    const TriangleMesh mesh = fitted.shape.ToMesh();
-    const int offset = static_cast<int>(solids.vertices.size());
-    solids.vertices.insert(solids.vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
-    for (const Eigen::Vector3i& t : mesh.triangles) solids.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
-    colours.insert(colours.end(), mesh.vertices.size(), PrimitiveColour(fitted.shape.type));
   }
-  if (!solids.triangles.empty()) WriteMeshPly(out / "primitives.ply", solids, colours);
+  WriteSolidsPly(result->model, out);
   const std::pair<const char*, double> stages[] = {{"depth_refinement", shapes.refinement_s},
                                                    {"segmentation", shapes.segmentation_s},
                                                    {"voting", shapes.voting_s},
@@ -475,6 +488,25 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     std::filesystem::create_directories(out);
     EstimateObjects(capture, images, options.objects, options.debug, out, progress, &result);
   }
+  const std::vector<ObjectModel> known_models = result.model.objects.empty() ? std::vector<ObjectModel>{}
+                                                                              : LoadObjectModels(capture);
+  // Known objects win over primitives: Level 2 also fitted solids to the known objects.
+  const std::vector<bool> explained = ExplainedByKnownObjects(result.model, known_models, options.integration);
+  if (std::find(explained.begin(), explained.end(), true) != explained.end()) {
+    std::vector<ScenePrimitive> kept;
+    for (std::size_t p = 0; p < explained.size(); ++p) {
+      const ScenePrimitive& primitive = result.model.primitives[p];
+      if (!explained[p]) {
+        kept.push_back(primitive);
+      } else if (!primitive.points.empty()) {
+        std::filesystem::remove(out / primitive.points);
+      }
+    }
+    result.num_primitives_explained = static_cast<int>(result.model.primitives.size() - kept.size());
+    result.model.primitives = std::move(kept);
+    WriteSolidsPly(result.model, out);
+    spdlog::info("run: {} primitives are known objects and were dropped", result.num_primitives_explained);
+  }
   std::sort(result.model.levels.begin(), result.model.levels.end());
 
   timer.Restart();
@@ -485,8 +517,6 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   WriteColmapText(ColmapModelFromFrames(refined_frames), out / "colmap");
   // What planners load: the solids and known objects as a MoveIt scene, the occupied space as an
   // OctoMap (the dense cloud where Level 1 is in the model).
-  const std::vector<ObjectModel> known_models = result.model.objects.empty() ? std::vector<ObjectModel>{}
-                                                                              : LoadObjectModels(capture);
   const std::string scene_name = std::filesystem::absolute(capture.folder / "scene.json").parent_path().filename().string();
   WriteMoveItScene(out / "planning_scene.scene", scene_name, result.model, known_models);
   WriteOctoMap(out / "occupancy.bt", level1 ? result.dense->cloud : loaded_cloud, result.model, known_models,

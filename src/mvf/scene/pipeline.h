@@ -4,7 +4,8 @@
 // requested levels, and writes the scene model, the COLMAP text export of the cameras and the
 // options used: Level 1 (stages "pose_refinement" or "pose_refinement_colmap" with the COLMAP
 // backend, "stereo", "fusion"), Level 2 (stages "depth_refinement", "segmentation", "voting",
-// "fitting") and Level 3 (stages "detection", "pose_fusion"). Level 2 without Level 1 in the same
+// "fitting") and Level 3 (stages "detection", "pose_fusion"); with Levels 2 and 3 in the model,
+// primitives that a posed known object explains are dropped. Level 2 without Level 1 in the same
 // run reads Level 1's outputs from the output folder; Level 3 without Level 1 uses Level 1's
 // refined poses from the output folder when it has them, else the kinematic poses. `stages` in
 // the scene model lists the stages that ran, `levels` the levels all of whose stages ran.
@@ -22,6 +23,7 @@
 #include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refinement.h"
+#include "mvf/scene/integration.h"
 #include "mvf/scene/planner_exports.h"
 #include "mvf/shapes/primitive_shapes.h"
 #include "mvf/util/progress.h"
@@ -37,6 +39,7 @@ struct PipelineOptions {
   DenseOptions dense;  // Level 1 stereo and fusion
   PrimitiveShapesOptions shapes;  // Level 2
   ObjectPosesOptions objects;     // Level 3
+  IntegrationOptions integration;  // known objects win over primitives
   OctoMapOptions octomap;         // OUT/occupancy.bt
   // Also write intermediate files to `out`/debug/: Level 2's raw and refined virtual depth maps
   // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none); Level 3's
@@ -58,6 +61,7 @@ struct PipelineResult {
   std::optional<DenseResult> dense;                       // Level 1 stereo and fusion
   std::optional<PrimitiveShapesResult> shapes;            // Level 2
   std::optional<ObjectPosesResult> objects;               // Level 3
+  int num_primitives_explained = 0;  // Level 2 primitives dropped as known objects of Level 3
   std::string BriefReport() const;
 };
 

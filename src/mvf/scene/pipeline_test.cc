@@ -153,11 +153,15 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   // Level 3 on its own: Level 1's refined poses, Level 2 kept; every textured known object found.
   options.levels = {3};
   options.debug = true;
-  RunPipeline(dir.path() / "capture", dir.path() / "out", options);
+  const PipelineResult third = RunPipeline(dir.path() / "capture", dir.path() / "out", options);
   const SceneModel all = ReadSceneModel(dir.path() / "out/scene_model.json", 10);
   EXPECT_EQ(all.levels, (std::vector<int>{1, 2, 3}));
-  EXPECT_EQ(all.primitives.size(), both.primitives.size());
+  // Level 2's solids on the found known objects are gone, the others kept.
+  EXPECT_EQ(all.primitives.size() + third.num_primitives_explained, both.primitives.size());
+  EXPECT_GE(third.num_primitives_explained, 1);
   const Capture capture = ReadCapture(dir.path() / "capture");
+  const std::vector<bool> explained = ExplainedByKnownObjects(all, LoadObjectModels(capture), {});
+  EXPECT_EQ(std::count(explained.begin(), explained.end(), true), 0);
   std::vector<PoseEvalModel> eval_models;
   Rng rng(1);
   for (const ObjectModel& m : LoadObjectModels(capture)) {
