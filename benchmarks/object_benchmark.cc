@@ -120,13 +120,8 @@ int main(int argc, char** argv) {
     const std::vector<std::vector<int>> visible = mvf::ReadTrueVisiblePixels(capture_folder);
     const std::vector<cv::Mat> images = mvf::ReadCaptureImages(capture);
     const std::vector<mvf::ObjectModel> models = mvf::LoadObjectModels(capture);
-    std::vector<mvf::PoseEvalModel> eval_models;
     mvf::Rng sample_rng(seed);
-    for (const mvf::ObjectModel& model : models) {
-      mvf::PoseEvalModel m{model.name, {}, model.symmetry == mvf::Symmetry::kCylindrical};
-      for (const Eigen::Vector3f& p : mvf::SampleSurface(model.mesh, 0.005, sample_rng).points) m.points.push_back(p.cast<double>());
-      eval_models.push_back(std::move(m));
-    }
+    const std::vector<mvf::PoseEvalModel> eval_models = mvf::MakePoseEvalModels(models, 0.005, sample_rng);
     const auto model_of = [&](const std::string& name) -> const mvf::ObjectModel& {
       return *std::find_if(models.begin(), models.end(), [&](const mvf::ObjectModel& m) { return m.name == name; });
     };

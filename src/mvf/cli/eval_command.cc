@@ -78,13 +78,8 @@ nlohmann::json EvaluateModelPrimitives(const Capture& capture, const GroundTruth
 // Level 3: the model's known-object poses against the true ones by ADD (ADD-S for symmetric
 // objects); prints a summary and a per-object table.
 nlohmann::json EvaluateModelObjects(const Capture& capture, const GroundTruth& truth, const SceneModel& model) {
-  std::vector<PoseEvalModel> eval_models;
   Rng rng(1);
-  for (const ObjectModel& object : LoadObjectModels(capture)) {
-    PoseEvalModel m{object.name, {}, object.symmetry == Symmetry::kCylindrical};
-    for (const Eigen::Vector3f& p : SampleSurface(object.mesh, 0.005, rng).points) m.points.push_back(p.cast<double>());
-    eval_models.push_back(std::move(m));
-  }
+  const std::vector<PoseEvalModel> eval_models = MakePoseEvalModels(LoadObjectModels(capture), 0.005, rng);
   std::vector<PoseInstance> true_poses, predicted;
   for (const GroundTruthObject& o : truth.objects) true_poses.push_back({o.name, o.world_from_object});
   for (const SceneObject& o : model.objects) predicted.push_back({o.name, o.world_from_object});

@@ -25,28 +25,6 @@ bool PrimitiveEvalOptions::Check(std::string* why) const {
 
 namespace {
 
-// Regular grid samples inside a solid (world frame).
-std::vector<Eigen::Vector3d> VolumeSamples(const Primitive& shape, int n) {
-  std::vector<Eigen::Vector3d> out;
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      for (int k = 0; k < n; ++k) {
-        const Eigen::Vector3d f((i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5, (k + 0.5) / n - 0.5);
-        const Eigen::Vector3d p = shape.world_from_shape * Eigen::Vector3d(f.cwiseProduct(shape.size));
-        if (shape.Contains(p)) out.push_back(p);
-      }
-    }
-  }
-  return out;
-}
-
-double ShareInside(const std::vector<Eigen::Vector3d>& samples, const Primitive& shape) {
-  if (samples.empty()) return 0;
-  std::size_t inside = 0;
-  for (const Eigen::Vector3d& p : samples) inside += shape.Contains(p);
-  return static_cast<double>(inside) / samples.size();
-}
-
 std::vector<Eigen::Vector3d> SurfacePoints(const Primitive& shape, double spacing) {
   Rng rng(1);
   std::vector<Eigen::Vector3d> out;

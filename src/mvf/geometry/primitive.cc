@@ -27,6 +27,28 @@ bool Primitive::Contains(const Eigen::Vector3d& p_in_world) const {
   return std::abs(p.z()) <= 0.5 * height() + 1e-12 && p.head<2>().norm() <= radius() + 1e-12;
 }
 
+std::vector<Eigen::Vector3d> VolumeSamples(const Primitive& shape, int per_axis) {
+  std::vector<Eigen::Vector3d> out;
+  const int n = per_axis;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      for (int k = 0; k < n; ++k) {
+        const Eigen::Vector3d f((i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5, (k + 0.5) / n - 0.5);
+        const Eigen::Vector3d p = shape.world_from_shape * Eigen::Vector3d(f.cwiseProduct(shape.size));
+        if (shape.Contains(p)) out.push_back(p);
+      }
+    }
+  }
+  return out;
+}
+
+double ShareInside(const std::vector<Eigen::Vector3d>& samples, const Primitive& shape) {
+  if (samples.empty()) return 0;
+  std::size_t inside = 0;
+  for (const Eigen::Vector3d& p : samples) inside += shape.Contains(p);
+  return static_cast<double>(inside) / samples.size();
+}
+
 double Primitive::SignedDistance(const Eigen::Vector3d& p_in_world) const {
   const Eigen::Vector3d p = world_from_shape.Inverse() * p_in_world;
   if (type == Type::kCuboid) return BoxSignedDistance<double>(p, 0.5 * size);

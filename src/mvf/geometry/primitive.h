@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -39,6 +40,13 @@ struct Primitive {
   // The surface as a mesh in the world frame.
   TriangleMesh ToMesh(int cylinder_segments = 64) const;
 };
+
+// The solid's points on a cell-centred `per_axis`^3 grid over its box (world frame): all of a
+// cuboid's, the cylinder's round only. For overlaps of solids by volume.
+std::vector<Eigen::Vector3d> VolumeSamples(const Primitive& shape, int per_axis);
+
+// Share of `samples` inside `shape` (0 for none).
+double ShareInside(const std::vector<Eigen::Vector3d>& samples, const Primitive& shape);
 
 // Signed distance of `p` (shape frame) to the surface of a box with half extents `half`, or of a
 // cylinder with axis z: negative inside. Templated for automatic differentiation.

@@ -1,6 +1,9 @@
 #include "mvf/objects/object_model.h"
 
 #include <cmath>
+#include <stdexcept>
+
+#include <tbb/parallel_for.h>
 
 #include "mvf/io/mesh_io.h"
 
@@ -16,6 +19,12 @@ std::vector<Eigen::Quaterniond> ObjectModel::SymmetryRotations(int steps) const 
   return rotations;
 }
 
+Primitive ObjectModel::CuboidSolid(const Rigid3d& world_from_object) const {
+  // A flat mesh has a zero extent, which a solid may not have.
+  return Primitive::Cuboid(world_from_object * Rigid3d(Eigen::Quaterniond::Identity(), cuboid.center()),
+                           cuboid.sizes().cwiseMax(1e-9));
+}
+
 ObjectModel MakeObjectModel(std::string name, TriangleMesh mesh_in_metres, Symmetry symmetry,
                             const std::optional<Eigen::AlignedBox3d>& cuboid) {
   ObjectModel model;
@@ -27,15 +36,37 @@ ObjectModel MakeObjectModel(std::string name, TriangleMesh mesh_in_metres, Symme
   return model;
 }
 
-std::vector<ObjectModel> LoadObjectModels(const Capture& capture) {
-  std::vector<ObjectModel> models;
-  for (std::size_t i = 0; i < capture.objects.size(); ++i) {
-    const KnownObject& object = capture.objects[i];
-    TriangleMesh mesh = ReadMesh(capture.MeshPath(i));
-    mesh.Scale(object.mesh_scale);
-    models.push_back(MakeObjectModel(object.name, std::move(mesh), object.symmetry, object.cuboid));
+std::vector<PoseEvalModel> MakePoseEvalModels(const std::vector<ObjectModel>& models, double spacing, Rng& rng) {
+  std::vector<PoseEvalModel> eval_models;
+  for (const ObjectModel& model : models) {
+    PoseEvalModel m{model.name, {}, model.symmetry == Symmetry::kCylindrical};
+    for (const Eigen::Vector3f& p : SampleSurface(model.mesh, spacing, rng).points) m.points.push_back(p.cast<double>());
+    eval_models.push_back(std::move(m));
   }
-  return models;
+  return eval_models;
+}
+
+std::vector<ObjectModel> LoadObjectModels(const Capture& capture) {
+  // Meshes load in parallel (a scanned model with its texture takes a fraction of a second); the
+  // first failure in capture order is the one reported.
+  std::vector<std::optional<ObjectModel>> models(capture.objects.size());
+  std::vector<std::string> errors(capture.objects.size());
+  tbb::parallel_for(std::size_t{0}, capture.objects.size(), [&](std::size_t i) {
+    const KnownObject& object = capture.objects[i];
+    try {
+      TriangleMesh mesh = ReadMesh(capture.MeshPath(i));
+      mesh.Scale(object.mesh_scale);
+      models[i] = MakeObjectModel(object.name, std::move(mesh), object.symmetry, object.cuboid);
+    } catch (const std::runtime_error& error) {
+      errors[i] = error.what();
+    }
+  });
+  std::vector<ObjectModel> loaded;
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    if (!errors[i].empty()) throw std::runtime_error(errors[i]);
+    loaded.push_back(std::move(*models[i]));
+  }
+  return loaded;
 }
 
 }  // namespace mvf

@@ -425,23 +425,6 @@ std::optional<FusedObject> FuseGroup(const std::vector<const Candidate*>& group,
   return object;
 }
 
-// Share of the cuboid at pose `a` that lies inside the cuboid at pose `b` (a 6 x 6 x 6 grid).
-double CuboidOverlap(const Rigid3d& a, const Rigid3d& b, const Eigen::AlignedBox3d& cuboid) {
-  constexpr int kSteps = 6;
-  const Rigid3d b_from_a = b.Inverse() * a;
-  int inside = 0;
-  for (int i = 0; i < kSteps; ++i) {
-    for (int j = 0; j < kSteps; ++j) {
-      for (int k = 0; k < kSteps; ++k) {
-        const Eigen::Vector3d t((i + 0.5) / kSteps, (j + 0.5) / kSteps, (k + 0.5) / kSteps);
-        const Eigen::Vector3d p = cuboid.min() + t.cwiseProduct(cuboid.sizes());
-        inside += cuboid.contains(b_from_a * p) ? 1 : 0;
-      }
-    }
-  }
-  return inside / static_cast<double>(kSteps * kSteps * kSteps);
-}
-
 }  // namespace
 
 PoseFusionResult FusePoses(const std::vector<DetectionView>& views, const std::vector<ObjectModel>& models,
@@ -499,8 +482,9 @@ PoseFusionResult FusePoses(const std::vector<DetectionView>& views, const std::v
     });
     std::vector<FusedObject> kept;
     for (const FusedObject& object : fused) {
+      const std::vector<Eigen::Vector3d> samples = VolumeSamples(model.CuboidSolid(object.world_from_object), 6);
       const bool duplicate = std::any_of(kept.begin(), kept.end(), [&](const FusedObject& other) {
-        return CuboidOverlap(object.world_from_object, other.world_from_object, model.cuboid) > options.max_overlap;
+        return ShareInside(samples, model.CuboidSolid(other.world_from_object)) > options.max_overlap;
       });
       if (!duplicate) kept.push_back(object);
     }

@@ -350,12 +350,12 @@ void WriteShapesDebug(const PrimitiveShapesResult& shapes, const std::filesystem
 }
 
 // Level 3: known-object poses into the model; with `debug`, the detections as detection files.
-void EstimateObjects(const Capture& capture, const std::vector<cv::Mat>& images, const ObjectPosesOptions& options,
-                     bool debug, const std::filesystem::path& out, const ProgressCallback& progress,
-                     PipelineResult* result) {
+void EstimateObjects(const Capture& capture, const std::vector<ObjectModel>& models, const std::vector<cv::Mat>& images,
+                     const ObjectPosesOptions& options, bool debug, const std::filesystem::path& out,
+                     const ProgressCallback& progress, PipelineResult* result) {
   std::vector<Rigid3d> poses;
   for (const SceneFrame& frame : result->model.frames) poses.push_back(frame.world_from_camera);
-  result->objects = EstimateObjectPoses(capture, LoadObjectModels(capture), images, poses, options, progress);
+  result->objects = EstimateObjectPoses(capture, models, images, poses, options, progress);
   const ObjectPosesResult& objects = *result->objects;
   Timer timer;
   for (const FusedObject& object : objects.fusion.objects) {
@@ -416,18 +416,8 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
                              ": frames: a reconstruction needs at least 2 frames, got " +
                              std::to_string(capture.frames.size()));
   }
-  // Every known-object mesh must load (the detectors of Level 3 need them).
-  std::vector<std::string> mesh_errors(capture.objects.size());
-  tbb::parallel_for(std::size_t{0}, capture.objects.size(), [&](std::size_t j) {
-    try {
-      ReadMesh(capture.MeshPath(j));
-    } catch (const std::runtime_error& error) {
-      mesh_errors[j] = error.what();
-    }
-  });
-  for (const std::string& error : mesh_errors) {
-    if (!error.empty()) throw std::runtime_error(error);
-  }
+  // Every known-object mesh must load; Level 3, the integration and the planner exports use them.
+  const std::vector<ObjectModel> known_models = LoadObjectModels(capture);
   std::vector<cv::Mat> images;
   if (decode) images = ReadCaptureImages(capture);
   result.num_frames = capture.frames.size();
@@ -486,10 +476,8 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   }
   if (requested(3)) {
     std::filesystem::create_directories(out);
-    EstimateObjects(capture, images, options.objects, options.debug, out, progress, &result);
+    EstimateObjects(capture, known_models, images, options.objects, options.debug, out, progress, &result);
   }
-  const std::vector<ObjectModel> known_models = result.model.objects.empty() ? std::vector<ObjectModel>{}
-                                                                              : LoadObjectModels(capture);
   // Known objects win over primitives: Level 2 also fitted solids to the known objects.
   const std::vector<bool> explained = ExplainedByKnownObjects(result.model, known_models, options.integration);
   if (std::find(explained.begin(), explained.end(), true) != explained.end()) {

@@ -162,13 +162,8 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   const Capture capture = ReadCapture(dir.path() / "capture");
   const std::vector<bool> explained = ExplainedByKnownObjects(all, LoadObjectModels(capture), {});
   EXPECT_EQ(std::count(explained.begin(), explained.end(), true), 0);
-  std::vector<PoseEvalModel> eval_models;
   Rng rng(1);
-  for (const ObjectModel& m : LoadObjectModels(capture)) {
-    PoseEvalModel e{m.name, {}, m.symmetry == Symmetry::kCylindrical};
-    for (const Eigen::Vector3f& p : SampleSurface(m.mesh, 0.005, rng).points) e.points.push_back(p.cast<double>());
-    eval_models.push_back(e);
-  }
+  const std::vector<PoseEvalModel> eval_models = MakePoseEvalModels(LoadObjectModels(capture), 0.005, rng);
   std::vector<PoseInstance> true_poses, fused;
   for (const GroundTruthObject& o : truth.objects) true_poses.push_back({o.name, o.world_from_object});
   for (const SceneObject& o : all.objects) fused.push_back({o.name, o.world_from_object});
