@@ -243,6 +243,14 @@ void Densify(const std::vector<cv::Mat>& images, const std::vector<Camera>& came
   result->model.timings_s["write_dense"] = timer.ElapsedSeconds();
 }
 
+// Whether `out` holds a scene model with Level 1 (of `num_frames` frames; another count throws).
+bool HoldsLevel1(const std::filesystem::path& out, std::size_t num_frames) {
+  const std::filesystem::path file = out / "scene_model.json";
+  if (!std::filesystem::exists(file)) return false;
+  const SceneModel previous = ReadSceneModel(file, num_frames);
+  return std::find(previous.levels.begin(), previous.levels.end(), 1) != previous.levels.end();
+}
+
 // Level 1's outputs from an earlier run in `out`, for later levels run on their own. Level 1's part
 // of the model is kept, and Level 2's when `keep_level2` (only Level 3 runs); the rest is recomputed.
 PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, bool keep_level2,
@@ -430,16 +438,12 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   }
   PointCloud loaded_cloud;
   std::vector<ObservedDepth> depth_maps;
-  // Later levels on their own build on Level 1 in `out`; Level 3 alone only needs its poses and
-  // falls back to the kinematic ones.
-  const bool have_level1 = std::filesystem::exists(out / "scene_model.json") &&
-                           [&] {
-                             const SceneModel previous = ReadSceneModel(out / "scene_model.json", capture.frames.size());
-                             return std::find(previous.levels.begin(), previous.levels.end(), 1) != previous.levels.end();
-                           }();
-  if (!level1 && (requested(2) || (requested(3) && have_level1))) {
+  // Later levels on their own build on Level 1 in `out`: Level 2 needs it; Level 3 alone uses its
+  // poses when it is there and the kinematic ones otherwise. A run with Level 1 never reads `out`.
+  const bool level3_alone = !level1 && !requested(2) && requested(3);
+  if (!level1 && (requested(2) || (level3_alone && HoldsLevel1(out, capture.frames.size())))) {
     loaded_cloud = LoadLevel1(capture, out, !requested(2), &depth_maps, &result);
-  } else if (!level1 && requested(3)) {
+  } else if (level3_alone) {
     spdlog::info("run: no level 1 in {}: level 3 uses the kinematic poses", out.string());
   }
   if (level1) {
