@@ -130,6 +130,14 @@ int main(int argc, char** argv) {
     std::vector<mvf::PoseInstance> world_truth;
     for (const mvf::GroundTruthObject& object : truth.objects) world_truth.push_back({object.name, object.world_from_object});
     const std::size_t n = capture.frames.size();
+    // The true pose of every known object in every camera: the simulator's input and the single
+    // views' truth.
+    std::vector<std::vector<mvf::Rigid3d>> camera_from_object(n);
+    for (std::size_t f = 0; f < n; ++f) {
+      for (const mvf::GroundTruthObject& object : truth.objects) {
+        camera_from_object[f].push_back(truth.world_from_camera[f].Inverse() * object.world_from_object);
+      }
+    }
 
     // Textured-model templates once per scene, detections of every frame in parallel.
     std::vector<std::vector<mvf::CuboidDetection>> textured(n);
@@ -145,27 +153,28 @@ int main(int argc, char** argv) {
     }
     for (std::size_t s = 0; s < sources.size(); ++s) {
       const Source& source = sources[s];
-      std::vector<std::vector<mvf::CuboidDetection>> detections = textured;
-      double detection_s = textured_s;
+      std::vector<std::vector<mvf::CuboidDetection>> simulated;
       if (!source.textured) {
-        detection_s = 0;
+        simulated.resize(n);
         for (std::size_t f = 0; f < n; ++f) {
           mvf::Rng rng(mvf::Rng::DeriveSeed(seed * 100 + s, f));
           std::vector<mvf::TrueObjectInView> objects;
           for (std::size_t k = 0; k < truth.objects.size(); ++k) {
-            objects.push_back({truth.objects[k].name, truth.world_from_camera[f].Inverse() * truth.objects[k].world_from_object,
-                               model_of(truth.objects[k].name).keypoints, visible[f][k]});
+            objects.push_back({truth.objects[k].name, camera_from_object[f][k], model_of(truth.objects[k].name).keypoints,
+                               visible[f][k]});
           }
-          detections[f] = mvf::SimulateDetections(cameras[f], objects, source.noise, rng);
+          simulated[f] = mvf::SimulateDetections(cameras[f], objects, source.noise, rng);
         }
       }
+      const std::vector<std::vector<mvf::CuboidDetection>>& detections = source.textured ? textured : simulated;
+      const double detection_s = source.textured ? textured_s : 0.0;
       // Single view: each detection's PnP pose in its camera against the objects visible there.
       mvf::Timer timer;
       for (std::size_t f = 0; f < n; ++f) {
         std::vector<mvf::PoseInstance> view_truth, predicted;
         for (std::size_t k = 0; k < truth.objects.size(); ++k) {
           if (visible[f][k] < mvf::DetectionNoiseOptions().min_visible_pixels) continue;
-          view_truth.push_back({truth.objects[k].name, truth.world_from_camera[f].Inverse() * truth.objects[k].world_from_object});
+          view_truth.push_back({truth.objects[k].name, camera_from_object[f][k]});
         }
         for (const mvf::CuboidDetection& d : detections[f]) {
           if (const auto pose = mvf::EstimateCuboidPose(d, cameras[f], model_of(d.object).keypoints)) {
