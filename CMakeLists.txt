@@ -16,6 +16,13 @@ endif()
 
 option(MVF_BUILD_TESTS "Build the unit tests" ON)
 option(MVF_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer for every target (CI runs the tests once so, in a
+# build directory of its own: scripts/sanitize).
+option(MVF_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(MVF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)

@@ -47,13 +47,14 @@ mvf_add_test(synth/synthesize_test DEPS mvf_synth mvf_eval)
 
 mvf_add_library(eval
   SRCS eval/camera_errors.cc eval/depth_errors.cc eval/information_limit.cc eval/point_cloud_metrics.cc
-       eval/accuracy_curve.cc eval/primitive_metrics.cc eval/pose_metrics.cc
+       eval/accuracy_curve.cc eval/primitive_metrics.cc eval/pose_metrics.cc eval/detection_rate.cc
   DEPS mvf_geometry Ceres::ceres Open3D::Open3D TBB::tbb)
 mvf_add_test(eval/camera_errors_test DEPS mvf_eval)
 mvf_add_test(eval/information_limit_test DEPS mvf_eval)
 mvf_add_test(eval/point_cloud_metrics_test DEPS mvf_eval)
 mvf_add_test(eval/primitive_metrics_test DEPS mvf_eval)
 mvf_add_test(eval/pose_metrics_test DEPS mvf_eval)
+mvf_add_test(eval/detection_rate_test DEPS mvf_eval)
 
 mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc
@@ -109,11 +110,35 @@ if(MVF_WITH_DOPE)
   target_compile_definitions(mvf_object_poses PRIVATE MVF_WITH_DOPE)
 endif()
 
-mvf_add_library(scene SRCS scene/pipeline.cc scene/planner_exports.cc scene/integration.cc
-  DEPS mvf_io mvf_recon mvf_shapes mvf_object_poses ${OCTOMAP_LIBRARIES})
+# The viewer of OUT/index.html: scene/viewer/viewer.js and three.js (from npm, versions pinned by
+# package-lock.json) bundled by esbuild into one script, embedded in the binary.
+find_program(NPM_PROGRAM npm REQUIRED)
+set(VIEWER_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/scene/viewer)
+set(VIEWER_BUILD ${CMAKE_CURRENT_BINARY_DIR}/viewer)
+add_custom_command(OUTPUT ${VIEWER_BUILD}/node_modules/.package-lock.json
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${VIEWER_BUILD}
+  COMMAND ${CMAKE_COMMAND} -E copy ${VIEWER_SOURCE}/package.json ${VIEWER_SOURCE}/package-lock.json ${VIEWER_BUILD}
+  COMMAND ${NPM_PROGRAM} ci --no-audit --no-fund --loglevel=error --prefix ${VIEWER_BUILD}
+  DEPENDS ${VIEWER_SOURCE}/package.json ${VIEWER_SOURCE}/package-lock.json
+  COMMENT "Installing the viewer's npm packages (three.js, esbuild)")
+add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.js
+  COMMAND ${CMAKE_COMMAND} -E copy ${VIEWER_SOURCE}/viewer.js ${VIEWER_BUILD}/viewer.js
+  COMMAND ${VIEWER_BUILD}/node_modules/.bin/esbuild ${VIEWER_BUILD}/viewer.js --bundle --minify --format=iife
+          --log-level=warning --outfile=${VIEWER_BUILD}/viewer_bundle.js
+  DEPENDS ${VIEWER_SOURCE}/viewer.js ${VIEWER_BUILD}/node_modules/.package-lock.json
+  COMMENT "Bundling the viewer")
+add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${VIEWER_BUILD}/viewer_bundle.js -DOUTPUT=${VIEWER_BUILD}/viewer_bundle.cc
+          -DSYMBOL=kViewerScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${VIEWER_BUILD}/viewer_bundle.js ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
+
+mvf_add_library(scene SRCS scene/pipeline.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc
+  ${VIEWER_BUILD}/viewer_bundle.cc
+  DEPS mvf_io mvf_render mvf_recon mvf_shapes mvf_object_poses ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
 mvf_add_test(scene/integration_test DEPS mvf_scene)
+mvf_add_test(scene/pages_test DEPS mvf_scene)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion

@@ -3,7 +3,6 @@
 #include "mvf/cli/commands.h"
 #include "mvf/cli/common.h"
 #include "mvf/cli/progress_display.h"
-#include "mvf/io/atomic_file.h"
 #include "mvf/scene/pipeline.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/timer.h"
@@ -28,11 +27,11 @@ int DemoCommand(int argc, char** argv) {
   std::printf("synth: %s\n", synth.BriefReport().c_str());
   const PipelineResult run = RunPipeline(capture, out, PipelineOptions(), std::ref(display));
   std::printf("run: %s\n\n", run.BriefReport().c_str());
-  const nlohmann::json report = EvaluateSceneModel(capture, out / "scene_model.json");
-  WriteJsonAtomically(out / "eval.json", report);
-  std::printf("\ndemo finished in %.1f s\ncapture:     %s\nscene model: %s\nevaluation:  %s\n",
-              timer.ElapsedSeconds(), capture.c_str(), (out / "scene_model.json").c_str(),
-              (out / "eval.json").c_str());
+  EvaluateOutput(capture, out);
+  std::printf("\ndemo finished in %.1f s\ncapture:     %s\nscene model: %s\nevaluation:  %s\nreport:      %s\n"
+              "viewer:      %s\n",
+              timer.ElapsedSeconds(), capture.c_str(), (out / "scene_model.json").c_str(), (out / "eval.json").c_str(),
+              (out / "report.html").c_str(), std::filesystem::absolute(out / "index.html").c_str());
   return 0;
 }
 

@@ -6,6 +6,7 @@
 
 #include "mvf/eval/camera_errors.h"
 #include "mvf/eval/depth_errors.h"
+#include "mvf/eval/detection_rate.h"
 #include "mvf/eval/information_limit.h"
 #include "mvf/eval/point_cloud_metrics.h"
 #include "mvf/eval/pose_metrics.h"
@@ -14,14 +15,26 @@
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/image_io.h"
+#include "mvf/io/json_fields.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/scene/pipeline.h"
 #include "mvf/util/text_table.h"
 
 namespace mvf::cli {
 
 namespace {
+
+// An accuracy-threshold curve for report.html: every 5th of its thresholds (60 of 300), millimetres.
+nlohmann::json CurveToJson(const AccuracyCurve& curve) {
+  nlohmann::json json = {{"threshold_mm", nlohmann::json::array()}, {"accuracy", nlohmann::json::array()}};
+  for (std::size_t k = 4; k < curve.thresholds.size(); k += 5) {
+    json["threshold_mm"].push_back(1000 * curve.thresholds[k]);
+    json["accuracy"].push_back(curve.accuracy[k]);
+  }
+  return json;
+}
 
 nlohmann::json StatsToJson(const ErrorStats& stats, double scale) {
   return {{"mean", stats.mean * scale}, {"median", stats.median * scale}, {"max", stats.max * scale}};
@@ -72,14 +85,16 @@ nlohmann::json EvaluateModelPrimitives(const Capture& capture, const GroundTruth
   return {{"true", m.num_truth}, {"predicted", m.num_predictions}, {"detected", m.num_detected},
           {"detection_rate", m.detection_rate}, {"false_positives", m.num_false_positives},
           {"type_accuracy", m.type_accuracy}, {"add_s_auc", m.add_s.auc}, {"add_s_accuracy_2cm", m.add_s_accuracy_2cm},
+          {"add_s_curve", CurveToJson(m.add_s)},
           {"segmentation_auc", m.segmentation.auc}, {"objects", per_object}};
 }
 
 // Level 3: the model's known-object poses against the true ones by ADD (ADD-S for symmetric
 // objects); prints a summary and a per-object table.
-nlohmann::json EvaluateModelObjects(const Capture& capture, const GroundTruth& truth, const SceneModel& model) {
+nlohmann::json EvaluateModelObjects(const std::vector<ObjectModel>& models, const GroundTruth& truth,
+                                    const SceneModel& model) {
   Rng rng(1);
-  const std::vector<PoseEvalModel> eval_models = MakePoseEvalModels(LoadObjectModels(capture), 0.005, rng);
+  const std::vector<PoseEvalModel> eval_models = MakePoseEvalModels(models, 0.005, rng);
   std::vector<PoseInstance> true_poses, predicted;
   for (const GroundTruthObject& o : truth.objects) true_poses.push_back({o.name, o.world_from_object});
   for (const SceneObject& o : model.objects) predicted.push_back({o.name, o.world_from_object});
@@ -107,15 +122,44 @@ nlohmann::json EvaluateModelObjects(const Capture& capture, const GroundTruth& t
   }
   std::printf("\n%s", objects.ToString().c_str());
   return {{"true", m.num_truth},         {"predicted", m.num_predicted},
-          {"false_positives", m.num_false_positives}, {"add_auc", m.auc},
+          {"false_positives", m.num_false_positives}, {"add_auc", m.auc}, {"add_curve", CurveToJson(m.curve)},
           {"add_accuracy_2cm", m.accuracy_2cm},      {"median_rotation_deg", m.median_rotation_deg},
           {"median_translation_mm", 1000 * m.median_translation_m}, {"objects", per_object}};
 }
 
+// The paper's detection rate (Table I) of the primitives alone, the known objects alone and the
+// integrated scene; prints a table.
+nlohmann::json EvaluateModelDetection(const Capture& capture, const std::vector<ObjectModel>& models,
+                                      const GroundTruth& truth, const SceneModel& model) {
+  std::vector<Primitive> true_unknown, all_primitives, kept, known_solids;
+  for (const GroundTruthPrimitive& p : truth.primitives) true_unknown.push_back(p.shape);
+  for (const ScenePrimitive& p : model.primitives) kept.push_back(p.shape);
+  all_primitives = kept;
+  for (const ScenePrimitive& p : model.explained_primitives) all_primitives.push_back(p.shape);
+  for (const SceneObject& o : model.objects) {
+    const auto found = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == o.name; });
+    if (found != models.end()) known_solids.push_back(found->CuboidSolid(o.world_from_object));
+  }
+  const DetectionRates r =
+      EvaluateDetectionRates(true_unknown, KnownObjectSolids(capture, truth), all_primitives, kept, known_solids);
+  TextTable table({"detection rate (" + std::to_string(r.num_unknown) + " unknown + " + std::to_string(r.num_known) +
+                       " known objects)",
+                   "detected", "rate"});
+  table.AddRow({"Level 2 primitives alone", std::to_string(r.primitives_detected), FormatFixed(r.primitives_rate, 3)});
+  table.AddRow({"Level 3 known objects alone", std::to_string(r.known_detected), FormatFixed(r.known_rate, 3)});
+  table.AddRow({"integrated scene", std::to_string(r.integrated_detected), FormatFixed(r.integrated_rate, 3)});
+  std::printf("\n%s", table.ToString().c_str());
+  return {{"objects", r.num_objects},        {"unknown", r.num_unknown},
+          {"known", r.num_known},            {"primitives_detected", r.primitives_detected},
+          {"known_detected", r.known_detected}, {"integrated_detected", r.integrated_detected},
+          {"primitives_rate", r.primitives_rate}, {"known_rate", r.known_rate},
+          {"integrated_rate", r.integrated_rate}};
+}
+
 }  // namespace
 
-nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
-                                  const std::filesystem::path& scene_model_file) {
+nlohmann::json EvaluateOutput(const std::filesystem::path& capture_folder, const std::filesystem::path& out) {
+  const std::filesystem::path scene_model_file = out / "scene_model.json";
   const Capture capture = ReadCapture(capture_folder, {.check_images = false});
   const GroundTruth truth = ReadGroundTruth(capture.folder / "groundtruth.json", capture.frames.size());
   const SceneModel model = ReadSceneModel(scene_model_file, capture.frames.size());
@@ -202,12 +246,28 @@ nlohmann::json EvaluateSceneModel(const std::filesystem::path& capture_folder,
     }
     std::printf("\n%s", clouds.ToString().c_str());
   }
-  if (std::find(model.levels.begin(), model.levels.end(), 2) != model.levels.end()) {
-    report["primitives"] = EvaluateModelPrimitives(capture, truth, model, scene_model_file.parent_path());
+  const auto has_level = [&](int level) {
+    return std::find(model.levels.begin(), model.levels.end(), level) != model.levels.end();
+  };
+  const std::vector<ObjectModel> models = LoadObjectModels(capture);
+  if (has_level(2)) report["primitives"] = EvaluateModelPrimitives(capture, truth, model, scene_model_file.parent_path());
+  if (has_level(3) && !truth.objects.empty()) report["objects"] = EvaluateModelObjects(models, truth, model);
+  if (has_level(2) || has_level(3)) report["detection_rates"] = EvaluateModelDetection(capture, models, truth, model);
+  WriteJsonAtomically(out / "eval.json", report);
+
+  // The pages, now with the evaluation and the true solids (the options `run` wrote, if any).
+  const PointCloud cloud = model.point_cloud.empty() ? PointCloud() : ReadPointCloudPly(out / model.point_cloud);
+  PipelineOptions options;
+  if (std::filesystem::exists(out / "options.json")) {
+    options = PipelineOptionsFromJson(ReadJsonFile(out / "options.json"), (out / "options.json").string());
   }
-  if (std::find(model.levels.begin(), model.levels.end(), 3) != model.levels.end() && !truth.objects.empty()) {
-    report["objects"] = EvaluateModelObjects(capture, truth, model);
-  }
+  const std::string title = CaptureName(capture.folder);
+  ViewerContent content = SceneViewerContent(title, model, cloud, models);
+  std::vector<Primitive> true_solids = KnownObjectSolids(capture, truth);
+  for (const GroundTruthPrimitive& p : truth.primitives) true_solids.push_back(p.shape);
+  AddTruthSolids(true_solids, &content);
+  WriteViewerPage(out / "index.html", content, options.viewer);
+  WriteReportPage(out / "report.html", title, model, cloud, models, &report, options.report);
   return report;
 }
 
@@ -217,9 +277,10 @@ int EvalCommand(int argc, char** argv) {
   app.add_option("capture", capture, "capture folder (with scene.json and groundtruth.json)")->required();
   app.add_option("output", out, "output folder of `mvfusion run` (with scene_model.json)")->required();
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
-  const nlohmann::json report = EvaluateSceneModel(capture, std::filesystem::path(out) / "scene_model.json");
-  WriteJsonAtomically(std::filesystem::path(out) / "eval.json", report);
-  std::printf("report: %s\n", (std::filesystem::path(out) / "eval.json").c_str());
+  EvaluateOutput(capture, out);
+  const std::filesystem::path folder(out);
+  std::printf("\nevaluation: %s\nreport:     %s\nviewer:     %s\n", (folder / "eval.json").c_str(),
+              (folder / "report.html").c_str(), (folder / "index.html").c_str());
   return 0;
 }
 

@@ -57,17 +57,20 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
     for (int k = 0; k < 4; ++k) coefficients[k] = fields.Number(plane[k], Field("table.plane", k));
     model.table_plane = coefficients;
   }
-  if (const nlohmann::json* primitives = fields.OptionalMember(root, "", "primitives")) {
-    fields.Array(*primitives, "primitives");
+  for (const char* key : {"primitives", "explained_primitives"}) {
+    const nlohmann::json* primitives = fields.OptionalMember(root, "", key);
+    if (!primitives) continue;
+    fields.Array(*primitives, key);
+    std::vector<ScenePrimitive>& list = std::string_view(key) == "primitives" ? model.primitives : model.explained_primitives;
     for (std::size_t j = 0; j < primitives->size(); ++j) {
-      const std::string at = Field("primitives", j);
+      const std::string at = Field(key, j);
       ScenePrimitive primitive;
       primitive.shape = fields.ReadPrimitive((*primitives)[j], at);
       ReadScoreAndViews(fields, (*primitives)[j], at, &primitive.score, &primitive.views);
       if (const nlohmann::json* points = fields.OptionalMember((*primitives)[j], at, "points")) {
         primitive.points = fields.String(*points, Field(at, "points"));
       }
-      model.primitives.push_back(std::move(primitive));
+      list.push_back(std::move(primitive));
     }
   }
   if (const nlohmann::json* objects = fields.OptionalMember(root, "", "objects")) {
@@ -125,14 +128,19 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
     const Eigen::Vector4d& p = *model.table_plane;
     root["table"] = {{"plane", {p[0], p[1], p[2], p[3]}}};
   }
-  root["primitives"] = nlohmann::json::array();
-  for (const ScenePrimitive& primitive : model.primitives) {
-    nlohmann::json json = PrimitiveToJson(primitive.shape);
-    json["score"] = primitive.score;
-    json["views"] = primitive.views;
-    if (!primitive.points.empty()) json["points"] = primitive.points;
-    root["primitives"].push_back(std::move(json));
-  }
+  const auto primitives_json = [](const std::vector<ScenePrimitive>& list) {
+    nlohmann::json array = nlohmann::json::array();
+    for (const ScenePrimitive& primitive : list) {
+      nlohmann::json json = PrimitiveToJson(primitive.shape);
+      json["score"] = primitive.score;
+      json["views"] = primitive.views;
+      if (!primitive.points.empty()) json["points"] = primitive.points;
+      array.push_back(std::move(json));
+    }
+    return array;
+  };
+  root["primitives"] = primitives_json(model.primitives);
+  if (!model.explained_primitives.empty()) root["explained_primitives"] = primitives_json(model.explained_primitives);
   root["objects"] = nlohmann::json::array();
   for (const SceneObject& object : model.objects) {
     root["objects"].push_back({{"name", object.name},

@@ -49,6 +49,9 @@ struct SceneModel {
   std::optional<Eigen::Vector4d> table_plane;  // (n, d): n.x + d = 0, unit n pointing up
   std::vector<ScenePrimitive> primitives;
   std::vector<SceneObject> objects;
+  // Level 2 solids that a Level 3 known object explains: not part of the scene (planners use the
+  // object), kept so that the levels can be scored on their own.
+  std::vector<ScenePrimitive> explained_primitives;
   std::string sparse_points;  // relative path of the triangulated sparse points (PLY); empty if none
   // The estimated hand-eye offset: refined world_from_camera = kinematic world_from_camera *
   // per-frame correction * kinematic_camera_from_camera. nullopt when not estimated.

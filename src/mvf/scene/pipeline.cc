@@ -15,6 +15,9 @@
 #include "mvf/io/json_fields.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
+#include "mvf/scene/html.h"
+#include "mvf/scene/report.h"
+#include "mvf/scene/viewer.h"
 #include "mvf/util/check.h"
 #include "mvf/util/timer.h"
 
@@ -93,8 +96,10 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseFusionOptions, min_keypoints
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ObjectPosesOptions, detection, fusion)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OctoMapOptions, resolution_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IntegrationOptions, min_known_overlap)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ViewerOptions, max_points)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReportOptions, picture_width_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense,
-                                                shapes, objects, integration, octomap, debug)
+                                                shapes, objects, integration, octomap, viewer, report, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -136,6 +141,14 @@ bool PipelineOptions::Check(std::string* why) const {
   }
   if (!octomap.Check(&sub)) {
     if (why) *why = "octomap." + sub;
+    return false;
+  }
+  if (!viewer.Check(&sub)) {
+    if (why) *why = "viewer." + sub;
+    return false;
+  }
+  if (!report.Check(&sub)) {
+    if (why) *why = "report." + sub;
     return false;
   }
   return true;
@@ -260,10 +273,13 @@ PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, 
   SceneModel& model = level1.model;
   const bool had_level2 = std::find(model.levels.begin(), model.levels.end(), 2) != model.levels.end();
   keep_level2 &= had_level2;
-  if (!keep_level2) {
+  if (keep_level2) {  // Level 3 is redone, and with it which primitives it explains
+    model.primitives.insert(model.primitives.end(), model.explained_primitives.begin(), model.explained_primitives.end());
+  } else {
     model.table_plane.reset();
     model.primitives.clear();
   }
+  model.explained_primitives.clear();
   model.objects.clear();
   model.levels = keep_level2 ? std::vector<int>{1, 2} : std::vector<int>{1};
   static const std::vector<std::string> kLevel1Stages = {"pose_refinement", "pose_refinement_colmap", "stereo", "fusion"};
@@ -280,11 +296,6 @@ PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, 
   });
   result->model = std::move(model);
   return std::move(level1.cloud);
-}
-
-// Colours of the solids in primitives.ply, by type.
-Eigen::Vector3f PrimitiveColour(Primitive::Type type) {
-  return type == Primitive::Type::kCuboid ? Eigen::Vector3f(0.95f, 0.55f, 0.1f) : Eigen::Vector3f(0.2f, 0.5f, 0.95f);
 }
 
 // primitives.ply: the model's solids as one coloured mesh (removed when there are none).
@@ -385,6 +396,10 @@ void EstimateObjects(const Capture& capture, const std::vector<ObjectModel>& mod
 }
 
 }  // namespace
+
+std::string CaptureName(const std::filesystem::path& capture_folder) {
+  return std::filesystem::absolute(capture_folder / "scene.json").parent_path().filename().string();
+}
 
 Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames) {
   const std::filesystem::path file = out / "scene_model.json";
@@ -487,12 +502,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   if (std::find(explained.begin(), explained.end(), true) != explained.end()) {
     std::vector<ScenePrimitive> kept;
     for (std::size_t p = 0; p < explained.size(); ++p) {
-      const ScenePrimitive& primitive = result.model.primitives[p];
-      if (!explained[p]) {
-        kept.push_back(primitive);
-      } else if (!primitive.points.empty()) {
-        std::filesystem::remove(out / primitive.points);
-      }
+      (explained[p] ? result.model.explained_primitives : kept).push_back(result.model.primitives[p]);
     }
     result.num_primitives_explained = static_cast<int>(result.model.primitives.size() - kept.size());
     result.model.primitives = std::move(kept);
@@ -509,11 +519,14 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   WriteColmapText(ColmapModelFromFrames(refined_frames), out / "colmap");
   // What planners load: the solids and known objects as a MoveIt scene, the occupied space as an
   // OctoMap (the dense cloud where Level 1 is in the model).
-  const std::string scene_name = std::filesystem::absolute(capture.folder / "scene.json").parent_path().filename().string();
+  const std::string scene_name = CaptureName(capture.folder);
   WriteMoveItScene(out / "planning_scene.scene", scene_name, result.model, known_models);
   WriteOctoMap(out / "occupancy.bt", level1 ? result.dense->cloud : loaded_cloud, result.model, known_models,
                options.octomap);
   WriteJsonAtomically(out / "options.json", PipelineOptionsToJson(options));
+  const PointCloud& cloud = level1 ? result.dense->cloud : loaded_cloud;
+  WriteViewerPage(out / "index.html", SceneViewerContent(scene_name, result.model, cloud, known_models), options.viewer);
+  WriteReportPage(out / "report.html", scene_name, result.model, cloud, known_models, nullptr, options.report);
   result.model.timings_s["write"] = timer.ElapsedSeconds();
   WriteSceneModel(result.model, out / "scene_model.json");
   return result;

@@ -25,6 +25,8 @@
 #include "mvf/recon/pose_refinement.h"
 #include "mvf/scene/integration.h"
 #include "mvf/scene/planner_exports.h"
+#include "mvf/scene/report.h"
+#include "mvf/scene/viewer.h"
 #include "mvf/shapes/primitive_shapes.h"
 #include "mvf/util/progress.h"
 
@@ -41,6 +43,8 @@ struct PipelineOptions {
   ObjectPosesOptions objects;     // Level 3
   IntegrationOptions integration;  // known objects win over primitives
   OctoMapOptions octomap;         // OUT/occupancy.bt
+  ViewerOptions viewer;           // OUT/index.html
+  ReportOptions report;           // OUT/report.html
   // Also write intermediate files to `out`/debug/: Level 2's raw and refined virtual depth maps
   // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none); Level 3's
   // per-frame detections (detection files, loadable with objects.detection.detector "files").
@@ -65,6 +69,9 @@ struct PipelineResult {
   std::string BriefReport() const;
 };
 
+// The capture's name in titles: its folder's name.
+std::string CaptureName(const std::filesystem::path& capture_folder);
+
 // What later levels need from a finished Level 1 in an output folder.
 struct Level1Outputs {
   SceneModel model;
@@ -75,8 +82,9 @@ struct Level1Outputs {
 // depth maps. Throws std::runtime_error naming the file and the problem.
 Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames);
 
-// Reads `capture`, writes `out`/scene_model.json, `out`/colmap/ and `out`/options.json, and each
-// level's files (docs/formats.md), each atomically. Throws std::runtime_error for bad input (naming the file and the problem), e.g. a
+// Reads `capture`, writes `out`/scene_model.json, `out`/colmap/, `out`/options.json, the planner
+// files, the viewer (index.html) and the report (report.html), and each level's files
+// (docs/formats.md), each atomically. Throws std::runtime_error for bad input (naming the file and the problem), e.g. a
 // capture with fewer than 2 frames.
 PipelineResult RunPipeline(const std::filesystem::path& capture, const std::filesystem::path& out,
                            const PipelineOptions& options, const ProgressCallback& progress = {});

@@ -1,0 +1,58 @@
+#include "mvf/scene/html.h"
+
+#include <algorithm>
+#include <vector>
+
+namespace mvf {
+
+Eigen::Vector3f PrimitiveColour(Primitive::Type type) {
+  return type == Primitive::Type::kCuboid ? Eigen::Vector3f(0.95f, 0.55f, 0.1f) : Eigen::Vector3f(0.2f, 0.5f, 0.95f);
+}
+
+// A few lines, so no library for it.
+std::string Base64(std::string_view bytes) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const std::size_t size = bytes.size();
+  const auto byte = [&](std::size_t i) { return i < size ? static_cast<unsigned>(static_cast<unsigned char>(bytes[i])) : 0u; };
+  std::string text;
+  text.reserve((size + 2) / 3 * 4);
+  for (std::size_t i = 0; i < size; i += 3) {
+    const unsigned value = (byte(i) << 16) | (byte(i + 1) << 8) | byte(i + 2);
+    text += kAlphabet[(value >> 18) & 63];
+    text += kAlphabet[(value >> 12) & 63];
+    text += i + 1 < size ? kAlphabet[(value >> 6) & 63] : '=';
+    text += i + 2 < size ? kAlphabet[value & 63] : '=';
+  }
+  return text;
+}
+
+std::string HtmlEscape(std::string_view text) {
+  std::string escaped;
+  for (const char c : text) {
+    switch (c) {
+      case '<': escaped += "&lt;"; break;
+      case '>': escaped += "&gt;"; break;
+      case '&': escaped += "&amp;"; break;
+      case '"': escaped += "&quot;"; break;
+      default: escaped += c;
+    }
+  }
+  return escaped;
+}
+
+Eigen::AlignedBox3f BulkBounds(const PointCloud& cloud) {
+  Eigen::AlignedBox3f box;
+  if (cloud.points.empty()) return box;
+  std::vector<float> values(cloud.points.size());
+  for (int axis = 0; axis < 3; ++axis) {
+    for (std::size_t i = 0; i < values.size(); ++i) values[i] = cloud.points[i][axis];
+    const std::size_t lo = values.size() / 50, hi = values.size() - 1 - values.size() / 50;
+    std::nth_element(values.begin(), values.begin() + lo, values.end());
+    box.min()[axis] = values[lo];
+    std::nth_element(values.begin(), values.begin() + hi, values.end());
+    box.max()[axis] = values[hi];
+  }
+  return box;
+}
+
+}  // namespace mvf

@@ -1,0 +1,28 @@
+// Helpers of the pages that `run` and `eval` write (index.html, report.html).
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include <Eigen/Geometry>
+
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/geometry/primitive.h"
+
+namespace mvf {
+
+// The colour of a primitive in every output (primitives.ply, index.html, report.html): cuboids
+// orange, cylinders blue. RGB in [0, 1].
+Eigen::Vector3f PrimitiveColour(Primitive::Type type);
+
+// Base64 (RFC 4648) of raw bytes, for arrays and pictures embedded in a page.
+std::string Base64(std::string_view bytes);
+
+// `text` with & < > " as entities.
+std::string HtmlEscape(std::string_view text);
+
+// The box from the 2nd to the 98th percentile of the points along each axis: what a first view
+// of a scene frames, without the few stray points. Empty for no points.
+Eigen::AlignedBox3f BulkBounds(const PointCloud& cloud);
+
+}  // namespace mvf

@@ -1,0 +1,130 @@
+// index.html in headless Chromium (Debian's `chromium`, installed by scripts/setup, drawing WebGL
+// with SwiftShader): the page loads without errors and its screenshot shows the scene. And
+// report.html's content.
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "mvf/scene/report.h"
+#include "mvf/scene/viewer.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+// A red table of points, an orange box (a cuboid primitive) on it, a camera path above.
+ViewerContent MakeContent() {
+  ViewerContent content;
+  content.title = "test <scene>";
+  for (int i = -40; i <= 40; ++i) {
+    for (int j = -40; j <= 40; ++j) {
+      content.cloud.points.emplace_back(0.005f * i, 0.005f * j, 0.0f);
+      content.cloud.colors.emplace_back(0.9f, 0.1f, 0.1f);
+    }
+  }
+  SceneModel model;
+  model.primitives.push_back({Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, 0.05}), {0.08, 0.08, 0.1}), 0.9, 5, ""});
+  for (int k = 0; k < 8; ++k) {
+    const double angle = 0.4 * k;
+    const Eigen::Vector3d centre(0.4 * std::cos(angle), 0.4 * std::sin(angle), 0.4);
+    model.frames.push_back({"", Rigid3d(Eigen::Quaterniond::Identity(), centre), std::nullopt, ""});
+  }
+  ViewerContent scene = SceneViewerContent(content.title, model, content.cloud, {});
+  AddTruthSolids({Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0.12, 0, 0.05}), 0.03, 0.1)}, &scene);
+  return scene;
+}
+
+std::string ReadText(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Runs headless Chromium on `page`; returns its exit status.
+int Chromium(const std::filesystem::path& profile, const std::string& arguments, const std::filesystem::path& page) {
+  const std::string command = "timeout 120 chromium --headless=new --no-sandbox --no-first-run --disable-dev-shm-usage "
+                              "--use-angle=swiftshader --enable-unsafe-swiftshader --user-data-dir=" +
+                              profile.string() + " " + arguments + " file://" +
+                              std::filesystem::absolute(page).string() + " 2>/dev/null";
+  return std::system(command.c_str());
+}
+
+TEST(ViewerPage, LoadsInChromiumAndShowsTheScene) {
+  ASSERT_EQ(std::system("command -v chromium >/dev/null"), 0) << "chromium not found: run scripts/setup";
+  testing::ScopedTempDir dir;
+  WriteViewerPage(dir.path() / "index.html", MakeContent());
+  // The page reports its state in #mvf-status: "ready: ..." after drawing, "error: ..." on any error.
+  ASSERT_EQ(Chromium(dir.path() / "profile", "--virtual-time-budget=5000 --dump-dom > " +
+                                                 (dir.path() / "dom.html").string(),
+                     dir.path() / "index.html"),
+            0);
+  const std::string dom = ReadText(dir.path() / "dom.html");
+  const std::string status_tag = "<div id=\"mvf-status\">";
+  const std::size_t status = dom.find(status_tag);
+  ASSERT_NE(status, std::string::npos);
+  EXPECT_EQ(dom.substr(status + status_tag.size(), dom.find('<', status + 1) - status - status_tag.size()),
+            "ready: 6561 points, 2 meshes, 8 cameras");
+  EXPECT_NE(dom.find("<b id=\"mvf-title\">test &lt;scene&gt;</b>"), std::string::npos);  // the title, as text
+
+  ASSERT_EQ(Chromium(dir.path() / "profile", "--window-size=640,480 --screenshot=" + (dir.path() / "shot.png").string(),
+                     dir.path() / "index.html"),
+            0);
+  const cv::Mat shot = cv::imread((dir.path() / "shot.png").string(), cv::IMREAD_COLOR);
+  if (const char* keep = std::getenv("MVF_KEEP_SCREENSHOT")) cv::imwrite(keep, shot);
+  ASSERT_EQ(shot.cols, 640);
+  ASSERT_EQ(shot.rows, 480);
+  // Red cloud and orange box pixels, outside the toggle panel (top left): a drawn scene, not a blank canvas.
+  int red = 0, orange = 0;
+  for (int v = 0; v < shot.rows; ++v) {
+    for (int u = 0; u < shot.cols; ++u) {
+      if (u < 320 && v < 140) continue;
+      const cv::Vec3b bgr = shot.at<cv::Vec3b>(v, u);
+      const int r = bgr[2], g = bgr[1], b = bgr[0];
+      red += r > g + 60 && std::abs(g - b) < 40;
+      orange += r > b + 60 && g > b + 20 && g < r - 15;
+    }
+  }
+  EXPECT_GT(red, 3000);
+  EXPECT_GT(orange, 5000);
+}
+
+TEST(ReportPage, HasTheTablesCurvesAndPictures) {
+  testing::ScopedTempDir dir;
+  const ViewerContent content = MakeContent();
+  SceneModel model;
+  model.primitives.push_back({Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, 0.05}), {0.08, 0.08, 0.1}), 0.9, 5, ""});
+  model.levels = {1, 2};
+  model.stages = {"pose_refinement", "stereo"};
+  model.timings_s = {{"validate", 0.5}, {"pose_refinement", 3.0}, {"stereo", 1.5}};
+  const nlohmann::json evaluation = {
+      {"primitives",
+       {{"true", 2}, {"detected", 1}, {"add_s_auc", 0.5},
+        {"add_s_curve", {{"threshold_mm", {10, 50, 100}}, {"accuracy", {0.2, 0.5, 0.5}}}}}},
+      {"detection_rates",
+       {{"objects", 2}, {"primitives_detected", 1}, {"primitives_rate", 0.5}, {"integrated_detected", 1},
+        {"integrated_rate", 0.5}}}};
+  WriteReportPage(dir.path() / "report.html", "my scene", model, content.cloud, {}, &evaluation);
+  const std::string page = ReadText(dir.path() / "report.html");
+  EXPECT_NE(page.find("<td>pose_refinement</td><td>3.00</td><td>60.0</td>"), std::string::npos);
+  EXPECT_NE(page.find("<td>total</td><td>5.00</td>"), std::string::npos);
+  EXPECT_NE(page.find("<td>integrated scene</td><td>1 / 2</td><td>0.500</td>"), std::string::npos);
+  // The ADD-S curve: (0, 0) then the three points, x over 0-100 mm.
+  EXPECT_NE(page.find("<polyline"), std::string::npos);
+  EXPECT_NE(page.find("AUC 0.500"), std::string::npos);
+  // Two pictures (the cloud; the primitive over it), inline PNGs.
+  std::size_t pictures = 0;
+  for (std::size_t at = page.find("data:image/png;base64,"); at != std::string::npos;
+       at = page.find("data:image/png;base64,", at + 1)) {
+    ++pictures;
+  }
+  EXPECT_EQ(pictures, 2u);
+}
+
+}  // namespace
+}  // namespace mvf

@@ -1,0 +1,315 @@
+#include "mvf/scene/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/render/renderer.h"
+#include "mvf/scene/html.h"
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+bool ReportOptions::Check(std::string* why) const {
+  if (picture_width_px < 64 || picture_width_px > 4096) {
+    if (why) *why = "picture_width_px must be in [64, 4096]";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+std::string Fixed(double value, int digits) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.*f", digits, value);
+  return text;
+}
+
+// An HTML table; cells are escaped.
+std::string Table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+  std::string html = "<table><tr>";
+  for (const std::string& h : header) html += "<th>" + HtmlEscape(h) + "</th>";
+  html += "</tr>\n";
+  for (const std::vector<std::string>& row : rows) {
+    html += "<tr>";
+    for (const std::string& cell : row) html += "<td>" + HtmlEscape(cell) + "</td>";
+    html += "</tr>\n";
+  }
+  return html + "</table>\n";
+}
+
+// An accuracy-threshold curve ({"threshold_mm": [...], "accuracy": [...]}) as an SVG plot over
+// 0-100 mm and 0-1.
+std::string CurveSvg(const nlohmann::json& curve, const std::string& label, double auc) {
+  constexpr double kWidth = 420, kHeight = 260, kLeft = 48, kBottom = 36, kTop = 12, kRight = 12;
+  const auto x = [&](double mm) { return kLeft + (kWidth - kLeft - kRight) * mm / 100.0; };
+  const auto y = [&](double a) { return kHeight - kBottom - (kHeight - kBottom - kTop) * a; };
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\"" << kHeight
+      << "\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  for (int k = 0; k <= 10; ++k) {
+    const double mm = 10 * k, a = 0.1 * k;
+    svg << "<line x1=\"" << x(mm) << "\" y1=\"" << y(0) << "\" x2=\"" << x(mm) << "\" y2=\"" << y(1)
+        << "\" stroke=\"#eee\"/><line x1=\"" << x(0) << "\" y1=\"" << y(a) << "\" x2=\"" << x(100) << "\" y2=\"" << y(a)
+        << "\" stroke=\"#eee\"/>\n";
+    if (k % 2 == 0) {
+      svg << "<text x=\"" << x(mm) << "\" y=\"" << y(0) + 14 << "\" text-anchor=\"middle\">" << mm << "</text>"
+          << "<text x=\"" << x(0) - 6 << "\" y=\"" << y(a) + 4 << "\" text-anchor=\"end\">" << Fixed(a, 1) << "</text>\n";
+    }
+  }
+  svg << "<text x=\"" << x(50) << "\" y=\"" << kHeight - 4 << "\" text-anchor=\"middle\">threshold (mm)</text>\n";
+  svg << "<polyline fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"2\" points=\"" << x(0) << "," << y(0);
+  const nlohmann::json& thresholds = curve.at("threshold_mm");
+  const nlohmann::json& accuracy = curve.at("accuracy");
+  for (std::size_t k = 0; k < thresholds.size() && k < accuracy.size(); ++k) {
+    svg << " " << x(thresholds[k].get<double>()) << "," << y(accuracy[k].get<double>());
+  }
+  svg << "\"/>\n<text x=\"" << x(60) << "\" y=\"" << y(0.1) << "\">" << HtmlEscape(label) << ", AUC " << Fixed(auc, 3)
+      << "</text>\n</svg>\n";
+  return svg.str();
+}
+
+// An overview camera: 4:3, 50 degree vertical field of view, looking down at the box's centre
+// from the front left, far enough to see all of it.
+std::pair<Camera, Rigid3d> OverviewCamera(const Eigen::AlignedBox3f& box, int width) {
+  const int height = width * 3 / 4;
+  const double half_fov = 25.0 * M_PI / 180.0;
+  const Camera camera = Camera::Pinhole(width, height, 0.5 * height / std::tan(half_fov));
+  const Eigen::Vector3d centre = box.center().cast<double>();
+  const double size = std::max(1e-3, static_cast<double>(box.diagonal().norm()));
+  const Eigen::Vector3d eye = centre + Eigen::Vector3d(-0.45, -0.6, 0.55).normalized() * (0.45 * size / std::tan(half_fov));
+  const Eigen::Vector3d forward = (centre - eye).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Eigen::Matrix3d rotation;
+  rotation << right, forward.cross(right), forward;
+  return {camera, Rigid3d(Eigen::Quaterniond(rotation), eye)};
+}
+
+// One level's picture: the meshes ray cast, the cloud's points splatted over them (2x2 pixels,
+// depth-tested; dimmed to grey when meshes are the subject). BGR, 8 bits, white background.
+cv::Mat RenderPicture(const PointCloud& cloud, std::vector<TriangleMesh> meshes, const Camera& camera,
+                      const Rigid3d& world_from_camera) {
+  cv::Mat colour(camera.height, camera.width, CV_32FC3, cv::Scalar(1, 1, 1));
+  cv::Mat depth(camera.height, camera.width, CV_32F, cv::Scalar(0));
+  const bool dim = !meshes.empty();
+  if (dim) {
+    RenderScene scene;
+    for (TriangleMesh& mesh : meshes) scene.AddMesh(std::move(mesh), {});
+    scene.Commit();
+    RenderOptions options;
+    options.shadows = false;
+    options.ambient = 0.45;
+    const RenderedView view = RenderView(scene, camera, world_from_camera, options);
+    view.color.copyTo(colour, view.depth > 0);
+    depth = view.depth;
+  }
+  const Eigen::Matrix3f camera_from_world = world_from_camera.RotationMatrix().transpose().cast<float>();
+  const Eigen::Vector3f origin = world_from_camera.translation.cast<float>();
+  cv::Mat point_depth(camera.height, camera.width, CV_32F, cv::Scalar(INFINITY));
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3f p = camera_from_world * (cloud.points[i] - origin);
+    if (p.z() <= 0) continue;
+    const Eigen::Vector2d uv = camera.Project(p.cast<double>());
+    const int u0 = static_cast<int>(std::floor(uv.x())), v0 = static_cast<int>(std::floor(uv.y()));
+    Eigen::Vector3f c = cloud.HasColors() ? cloud.colors[i] : Eigen::Vector3f::Constant(0.5f);
+    if (dim) c = Eigen::Vector3f::Constant(0.35f + 0.3f * c.mean());
+    for (int v = v0; v <= v0 + 1; ++v) {
+      for (int u = u0; u <= u0 + 1; ++u) {
+        if (u < 0 || v < 0 || u >= camera.width || v >= camera.height) continue;
+        const float mesh_depth = depth.at<float>(v, u);
+        if ((mesh_depth > 0 && p.z() > mesh_depth + 0.003f) || p.z() >= point_depth.at<float>(v, u)) continue;
+        point_depth.at<float>(v, u) = p.z();
+        colour.at<cv::Vec3f>(v, u) = cv::Vec3f(c.z(), c.y(), c.x());
+      }
+    }
+  }
+  cv::Mat picture;
+  colour.convertTo(picture, CV_8UC3, 255.0);
+  return picture;
+}
+
+std::string PictureHtml(const cv::Mat& picture, const std::string& caption) {
+  std::vector<uchar> png;
+  cv::imencode(".png", picture, png);
+  return "<figure><img src=\"data:image/png;base64," +
+         Base64(std::string_view(reinterpret_cast<const char*>(png.data()), png.size())) + "\"><figcaption>" +
+         HtmlEscape(caption) + "</figcaption></figure>\n";
+}
+
+std::string Pictures(const SceneModel& model, const PointCloud& cloud, const std::vector<ObjectModel>& models,
+                     const ReportOptions& options) {
+  std::vector<TriangleMesh> primitives, objects;
+  for (const ScenePrimitive& primitive : model.primitives) {
+    TriangleMesh mesh = primitive.shape.ToMesh();
+    mesh.materials = {Material{"", PrimitiveColour(primitive.shape.type), {}}};
+    mesh.triangle_materials.clear();
+    mesh.triangle_uvs.clear();
+    primitives.push_back(std::move(mesh));
+  }
+  for (const SceneObject& object : model.objects) {
+    const auto found = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == object.name; });
+    if (found == models.end()) continue;
+    TriangleMesh mesh = found->mesh;
+    mesh.Transform(object.world_from_object);
+    objects.push_back(std::move(mesh));
+  }
+  Eigen::AlignedBox3f box = BulkBounds(cloud);
+  for (const std::vector<TriangleMesh>* list : {&primitives, &objects}) {
+    for (const TriangleMesh& mesh : *list) {
+      for (const Eigen::Vector3f& v : mesh.vertices) box.extend(v);
+    }
+  }
+  if (box.isEmpty()) return "";
+  const auto [camera, world_from_camera] = OverviewCamera(box, options.picture_width_px);
+  std::string html = "<h2>The scene, level by level</h2>\n<div class=\"pictures\">\n";
+  if (!cloud.points.empty()) {
+    html += PictureHtml(RenderPicture(cloud, {}, camera, world_from_camera),
+                        "Level 1: dense cloud (" + std::to_string(cloud.points.size()) + " points)");
+  }
+  if (!primitives.empty()) {
+    html += PictureHtml(RenderPicture(cloud, primitives, camera, world_from_camera),
+                        "Level 2: " + std::to_string(primitives.size()) + " primitives (cuboids orange, cylinders blue)");
+  }
+  if (!objects.empty()) {
+    html += PictureHtml(RenderPicture(cloud, objects, camera, world_from_camera),
+                        "Level 3: " + std::to_string(objects.size()) + " known objects at their fused poses");
+  }
+  return html + "</div>\n";
+}
+
+std::string Timings(const SceneModel& model) {
+  std::vector<std::vector<std::string>> rows;
+  double total = 0;
+  for (const auto& [stage, seconds] : model.timings_s) total += seconds;
+  // Stages in the order they ran, then the bookkeeping entries (validate, write...).
+  std::vector<std::string> order = {"validate"};
+  order.insert(order.end(), model.stages.begin(), model.stages.end());
+  for (const auto& [stage, seconds] : model.timings_s) {
+    if (std::find(order.begin(), order.end(), stage) == order.end()) order.push_back(stage);
+  }
+  for (const std::string& stage : order) {
+    const auto found = model.timings_s.find(stage);
+    if (found == model.timings_s.end()) continue;
+    rows.push_back({stage, Fixed(found->second, 2), Fixed(100 * found->second / std::max(total, 1e-9), 1)});
+  }
+  rows.push_back({"total", Fixed(total, 2), "100.0"});
+  return "<h2>Stages</h2>\n" + Table({"stage", "seconds", "%"}, rows);
+}
+
+std::string Counts(const SceneModel& model, const PointCloud& cloud) {
+  const auto cylinders = std::count_if(model.primitives.begin(), model.primitives.end(), [](const ScenePrimitive& p) {
+    return p.shape.type == Primitive::Type::kCylinder;
+  });
+  std::string levels;
+  for (const int level : model.levels) levels += (levels.empty() ? "" : ", ") + std::to_string(level);
+  return "<h2>Counts</h2>\n" +
+         Table({"what", "count"},
+               {{"levels", levels.empty() ? "none" : levels},
+                {"frames", std::to_string(model.frames.size())},
+                {"dense cloud points", std::to_string(cloud.points.size())},
+                {"primitives: cylinders", std::to_string(cylinders)},
+                {"primitives: cuboids", std::to_string(model.primitives.size() - cylinders)},
+                {"primitives explained by known objects", std::to_string(model.explained_primitives.size())},
+                {"known objects found", std::to_string(model.objects.size())}});
+}
+
+double Number(const nlohmann::json& json, const char* key) { return json.value(key, 0.0); }
+
+// The sections of an evaluation (eval.json's fields).
+std::string Evaluation(const nlohmann::json& eval) {
+  std::string html = "<h2>Against the ground truth</h2>\n";
+  if (eval.contains("cameras")) {
+    const std::pair<const char*, const char*> rows[] = {{"kinematic_absolute", "kinematic input (absolute)"},
+                                                        {"model_absolute", "scene model (absolute)"},
+                                                        {"model_aligned", "scene model (Sim3-aligned)"},
+                                                        {"limit_absolute", "information limit (absolute)"}};
+    std::vector<std::vector<std::string>> table;
+    for (const auto& [key, label] : rows) {
+      if (!eval["cameras"].contains(key)) continue;
+      const nlohmann::json& c = eval["cameras"][key];
+      table.push_back({label, Fixed(c["rotation_deg"]["mean"], 3), Fixed(c["rotation_deg"]["max"], 3),
+                       Fixed(c["position_mm"]["mean"], 2), Fixed(c["position_mm"]["max"], 2)});
+    }
+    html += "<h3>Camera poses</h3>\n" + Table({"poses", "rot mean deg", "rot max deg", "pos mean mm", "pos max mm"}, table);
+  }
+  if (eval.contains("clouds")) {
+    std::vector<std::vector<std::string>> table;
+    for (const auto& [name, scores] : eval["clouds"].items()) {
+      for (const nlohmann::json& f : scores) {
+        table.push_back({name, Fixed(f["threshold_mm"], 0), Fixed(f["precision"], 3), Fixed(f["recall"], 3),
+                         Fixed(f["fscore"], 3)});
+      }
+    }
+    html += "<h3>Level 1: cloud F-score</h3>\n" + Table({"cloud", "tau mm", "precision", "recall", "F-score"}, table);
+  }
+  if (eval.contains("primitives")) {
+    const nlohmann::json& p = eval["primitives"];
+    html += "<h3>Level 2: primitives</h3>\n" +
+            Table({"true", "predicted", "detected", "false pos", "type acc", "ADD-S AUC", "ADD-S < 2 cm"},
+                  {{std::to_string(p.value("true", 0)), std::to_string(p.value("predicted", 0)),
+                    std::to_string(p.value("detected", 0)), std::to_string(p.value("false_positives", 0)),
+                    Fixed(Number(p, "type_accuracy"), 3), Fixed(Number(p, "add_s_auc"), 3),
+                    Fixed(Number(p, "add_s_accuracy_2cm"), 3)}});
+    if (p.contains("add_s_curve")) html += CurveSvg(p["add_s_curve"], "primitives ADD-S", Number(p, "add_s_auc"));
+  }
+  if (eval.contains("objects")) {
+    const nlohmann::json& o = eval["objects"];
+    std::vector<std::vector<std::string>> table;
+    for (const nlohmann::json& m : o["objects"]) {
+      const bool found = m.value("prediction", -1) >= 0;
+      table.push_back({m.value("name", ""), found ? "yes" : "no", found ? Fixed(Number(m, "add_mm"), 1) : "-",
+                       found ? Fixed(Number(m, "rotation_deg"), 2) : "-", found ? Fixed(Number(m, "translation_mm"), 1) : "-"});
+    }
+    html += "<h3>Level 3: known-object poses (ADD, ADD-S if symmetric)</h3>\n" +
+            Table({"true object", "found", "ADD mm", "rot deg", "trans mm"}, table) +
+            "<p>ADD AUC " + Fixed(Number(o, "add_auc"), 3) + ", ADD &lt; 2 cm " + Fixed(Number(o, "add_accuracy_2cm"), 3) +
+            ", false positives " + std::to_string(o.value("false_positives", 0)) + "</p>\n";
+    if (o.contains("add_curve")) html += CurveSvg(o["add_curve"], "known objects ADD", Number(o, "add_auc"));
+  }
+  if (eval.contains("detection_rates")) {
+    const nlohmann::json& d = eval["detection_rates"];
+    const int n = d.value("objects", 0);
+    const auto row = [&](const char* label, const char* detected, const char* rate) {
+      return std::vector<std::string>{label, std::to_string(d.value(detected, 0)) + " / " + std::to_string(n),
+                                      Fixed(Number(d, rate), 3)};
+    };
+    html += "<h3>Detection rate (the paper's Table I rule)</h3>\n" +
+            Table({"module", "detected", "rate"},
+                  {row("Level 2 primitives alone", "primitives_detected", "primitives_rate"),
+                   row("Level 3 known objects alone", "known_detected", "known_rate"),
+                   row("integrated scene", "integrated_detected", "integrated_rate")});
+  }
+  return html;
+}
+
+}  // namespace
+
+void WriteReportPage(const std::filesystem::path& path, const std::string& title, const SceneModel& model,
+                     const PointCloud& cloud, const std::vector<ObjectModel>& models, const nlohmann::json* evaluation,
+                     const ReportOptions& options) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  std::string page = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>mvfusion report: " +
+                     HtmlEscape(title) +
+                     "</title>\n<style>\nbody { font: 14px sans-serif; margin: 24px; max-width: 1200px; }\n"
+                     "table { border-collapse: collapse; margin: 8px 0 16px; }\n"
+                     "th, td { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }\n"
+                     "th:first-child, td:first-child { text-align: left; }\n"
+                     ".pictures { display: flex; flex-wrap: wrap; gap: 12px; }\nfigure { margin: 0; }\n"
+                     "</style>\n</head>\n<body>\n<h1>mvfusion report: " +
+                     HtmlEscape(title) + "</h1>\n<p>The 3D view is in <a href=\"index.html\">index.html</a>.</p>\n";
+  page += Pictures(model, cloud, models, options);
+  page += Timings(model);
+  page += Counts(model, cloud);
+  if (evaluation) page += Evaluation(*evaluation);
+  page += "</body>\n</html>\n";
+  WriteFileAtomically(path, page);
+}
+
+}  // namespace mvf

@@ -1,0 +1,30 @@
+// OUT/report.html: one page with what a run did and, after `eval`, how well: per-stage timings and
+// counts; one picture per level rendered from an overview camera (the cloud; the primitives over
+// it; the known objects over it); and with an evaluation (eval.json's content) the camera pose
+// table, the cloud F-scores, the Level 2 and Level 3 accuracy-threshold curves as SVG plots, the
+// pose error table and the detection-rate table. Self-contained (pictures inline), no scripts.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/io/scene_model.h"
+#include "mvf/objects/object_model.h"
+
+namespace mvf {
+
+struct ReportOptions {
+  int picture_width_px = 480;  // pictures are 4:3, [64, 4096]
+  bool Check(std::string* why) const;
+};
+
+// Writes the page atomically. `evaluation` may be null (a run without ground truth).
+void WriteReportPage(const std::filesystem::path& path, const std::string& title, const SceneModel& model,
+                     const PointCloud& cloud, const std::vector<ObjectModel>& models,
+                     const nlohmann::json* evaluation, const ReportOptions& options = {});
+
+}  // namespace mvf

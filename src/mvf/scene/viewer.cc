@@ -1,0 +1,162 @@
+#include "mvf/scene/viewer.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/scene/html.h"
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+extern const char kViewerScript[];  // scene/viewer/viewer.js with three.js, made by the build
+
+bool ViewerOptions::Check(std::string* why) const {
+  if (max_points == 0) {
+    if (why) *why = "max_points must be > 0";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+template <typename T>
+std::string Base64Of(const std::vector<T>& values) {
+  return Base64(std::string_view(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T)));
+}
+
+nlohmann::json MeshJson(const ViewerMesh& item) {
+  std::vector<float> positions;
+  positions.reserve(3 * item.mesh.vertices.size());
+  for (const Eigen::Vector3f& v : item.mesh.vertices) positions.insert(positions.end(), {v.x(), v.y(), v.z()});
+  std::vector<std::uint32_t> indices;
+  indices.reserve(3 * item.mesh.triangles.size());
+  for (const Eigen::Vector3i& t : item.mesh.triangles) {
+    for (int c = 0; c < 3; ++c) indices.push_back(static_cast<std::uint32_t>(t[c]));
+  }
+  return {{"name", item.name},          {"layer", item.layer},
+          {"colour", {item.colour.x(), item.colour.y(), item.colour.z()}},
+          {"opacity", item.opacity},    {"wireframe", item.wireframe},
+          {"positions", Base64Of(positions)}, {"indices", Base64Of(indices)}};
+}
+
+// The mean colour of a known object's materials (textures averaged), for its flat-shaded mesh.
+Eigen::Vector3f MeanColour(const TriangleMesh& mesh) {
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  for (const Material& material : mesh.materials) {
+    if (material.texture.empty()) {
+      sum += material.diffuse;
+    } else {
+      const cv::Scalar bgr = cv::mean(material.texture);
+      sum += Eigen::Vector3f(bgr[2], bgr[1], bgr[0]) / 255.0f;
+    }
+  }
+  return mesh.materials.empty() ? Eigen::Vector3f::Constant(0.7f) : Eigen::Vector3f(sum / mesh.materials.size());
+}
+
+// Text that can sit inside an HTML <script> element: `</` cannot end it early.
+std::string ScriptSafe(std::string text) {
+  for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3)) {
+    text.replace(at, 2, "<\\/");
+  }
+  return text;
+}
+
+}  // namespace
+
+ViewerContent SceneViewerContent(const std::string& title, const SceneModel& model, PointCloud cloud,
+                                 const std::vector<ObjectModel>& models) {
+  ViewerContent content;
+  content.title = title;
+  content.cloud = std::move(cloud);
+  for (const SceneFrame& frame : model.frames) content.world_from_camera.push_back(frame.world_from_camera);
+  for (std::size_t k = 0; k < model.primitives.size(); ++k) {
+    const Primitive& shape = model.primitives[k].shape;
+    content.meshes.push_back({"primitive " + std::to_string(k) + " (" + std::string(PrimitiveTypeName(shape.type)) + ")",
+                              "primitives", shape.ToMesh(), PrimitiveColour(shape.type), 0.85f, false});
+  }
+  for (const SceneObject& object : model.objects) {
+    const auto found = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == object.name; });
+    if (found == models.end()) continue;
+    ViewerMesh item{object.name, "objects", {}, MeanColour(found->mesh), 1.0f, false};
+    item.mesh.vertices = found->mesh.vertices;
+    item.mesh.triangles = found->mesh.triangles;
+    item.mesh.Transform(object.world_from_object);
+    content.meshes.push_back(std::move(item));
+  }
+  return content;
+}
+
+void AddTruthSolids(const std::vector<Primitive>& solids, ViewerContent* content) {
+  for (std::size_t k = 0; k < solids.size(); ++k) {
+    content->meshes.push_back({"true solid " + std::to_string(k), "truth", solids[k].ToMesh(24),
+                               Eigen::Vector3f(0.1f, 0.6f, 0.2f), 1.0f, true});
+  }
+}
+
+void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& content, const ViewerOptions& options) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  nlohmann::json data = {{"title", content.title}, {"cameras", nlohmann::json::array()},
+                         {"meshes", nlohmann::json::array()}};
+  Eigen::AlignedBox3f bounds;  // of everything: sets the marker sizes
+  Eigen::AlignedBox3f focus = BulkBounds(content.cloud);  // what the first view frames, with the solids
+  const std::size_t n = content.cloud.points.size();
+  if (n > 0) {
+    const std::size_t step = (n + options.max_points - 1) / options.max_points;
+    std::vector<float> positions;
+    std::vector<std::uint8_t> colours;
+    for (std::size_t i = 0; i < n; i += step) {
+      const Eigen::Vector3f& p = content.cloud.points[i];
+      bounds.extend(p);
+      positions.insert(positions.end(), {p.x(), p.y(), p.z()});
+      const Eigen::Vector3f c = content.cloud.HasColors() ? content.cloud.colors[i] : Eigen::Vector3f::Constant(0.5f);
+      for (int k = 0; k < 3; ++k) colours.push_back(static_cast<std::uint8_t>(std::clamp(c[k], 0.0f, 1.0f) * 255.0f + 0.5f));
+    }
+    data["cloud"] = {{"positions", Base64Of(positions)}, {"colours", Base64Of(colours)}};
+  }
+  for (const ViewerMesh& item : content.meshes) {
+    for (const Eigen::Vector3f& v : item.mesh.vertices) {
+      focus.extend(v);
+      bounds.extend(v);
+    }
+  }
+  for (const Rigid3d& camera : content.world_from_camera) {
+    const Eigen::Vector3d centre = camera.translation, axis = camera.rotation * Eigen::Vector3d::UnitZ();
+    bounds.extend(centre.cast<float>());
+    data["cameras"].push_back({{"position", {centre.x(), centre.y(), centre.z()}}, {"axis", {axis.x(), axis.y(), axis.z()}}});
+  }
+  for (const ViewerMesh& item : content.meshes) data["meshes"].push_back(MeshJson(item));
+  // Marker sizes from the scene's extent: points of ~1/250 of it, camera arrows of ~1/25.
+  const float extent = bounds.isEmpty() ? 1.0f : bounds.diagonal().norm();
+  if (!focus.isEmpty()) {
+    data["focus"] = {{"min", {focus.min().x(), focus.min().y(), focus.min().z()}},
+                     {"max", {focus.max().x(), focus.max().y(), focus.max().z()}}};
+  }
+  data["point_size"] = extent / 250;
+  data["camera_size"] = extent / 25;
+
+  std::string page;
+  page += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>";
+  page += HtmlEscape(content.title);
+  page +=
+      "</title>\n<style>\n"
+      "html, body { margin: 0; height: 100%; font: 14px sans-serif; }\n"
+      "#mvf-canvas { width: 100%; height: 100%; display: block; }\n"
+      "#mvf-panel { position: absolute; top: 8px; left: 8px; background: rgba(255,255,255,0.85); padding: 8px;"
+      " border-radius: 4px; }\n"
+      "#mvf-panel label { display: block; }\n#mvf-status { color: #666; font-size: 12px; }\n"
+      "</style>\n</head>\n<body>\n<canvas id=\"mvf-canvas\"></canvas>\n<div id=\"mvf-panel\"><b id=\"mvf-title\"></b>"
+      "<div id=\"mvf-layers\"></div><div id=\"mvf-status\">loading</div></div>\n"
+      "<script id=\"mvf-scene\" type=\"application/json\">";
+  page += ScriptSafe(data.dump());
+  page += "</script>\n<script>\n";
+  page += kViewerScript;
+  page += "\n</script>\n</body>\n</html>\n";
+  WriteFileAtomically(path, page);
+}
+
+}  // namespace mvf

@@ -1,0 +1,54 @@
+// OUT/index.html: a self-contained page that shows a scene model in 3D (three.js, bundled into the
+// page, so it opens offline from disk): the dense cloud, the camera path, the primitives (coloured
+// by type), the known objects' models at their poses and, when given, the true solids as
+// wireframes, each layer with a toggle.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mvf/geometry/mesh.h"
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/io/scene_model.h"
+#include "mvf/objects/object_model.h"
+
+namespace mvf {
+
+// One mesh of the page, in the world frame.
+struct ViewerMesh {
+  std::string name;
+  std::string layer;  // "primitives", "objects" or "truth" (one toggle each)
+  TriangleMesh mesh;  // vertices and triangles are used
+  Eigen::Vector3f colour = Eigen::Vector3f::Constant(0.7f);  // RGB in [0, 1]
+  float opacity = 1.0f;
+  bool wireframe = false;  // drawn as its feature edges
+};
+
+struct ViewerContent {
+  std::string title;
+  PointCloud cloud;  // may be empty; colours in [0, 1] when present
+  std::vector<Rigid3d> world_from_camera;  // the camera path
+  std::vector<ViewerMesh> meshes;
+};
+
+struct ViewerOptions {
+  std::size_t max_points = 400000;  // cloud points on the page (an even subsample beyond), > 0
+  bool Check(std::string* why) const;
+};
+
+// The model's layers: `cloud` (its dense cloud), the cameras, the primitives (cuboids orange,
+// cylinders blue) and the known objects (`models` by name; an object without one is skipped).
+ViewerContent SceneViewerContent(const std::string& title, const SceneModel& model, PointCloud cloud,
+                                 const std::vector<ObjectModel>& models);
+
+// Adds the true solids as wireframes (layer "truth").
+void AddTruthSolids(const std::vector<Primitive>& solids, ViewerContent* content);
+
+// Writes the page atomically.
+void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& content,
+                     const ViewerOptions& options = {});
+
+}  // namespace mvf
