@@ -15,6 +15,8 @@ nlohmann::json ReadJsonFile(const std::filesystem::path& file) {
   } catch (const nlohmann::json::parse_error& error) {
     throw std::runtime_error(file.string() + ": invalid JSON at byte " +
                              std::to_string(error.byte) + ": " + error.what());
+  } catch (const nlohmann::json::exception& error) {  // e.g. a number too large for a double
+    throw std::runtime_error(file.string() + ": invalid JSON: " + error.what());
   }
 }
 

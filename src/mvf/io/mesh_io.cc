@@ -1,9 +1,14 @@
 #include "mvf/io/mesh_io.h"
 
+#include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
+#include <tuple>
 #include <utility>
 
 #include <open3d/geometry/PointCloud.h>
@@ -102,7 +107,154 @@ TriangleMesh ReadObj(const std::filesystem::path& path) {
   return mesh;
 }
 
+// Checks a PLY's structure before Open3D reads it: Open3D 0.16 (rply underneath) crashes on a face
+// of fewer than three corners (found by fuzz/ply_fuzzer), reads face indices past the vertex list
+// and trusts element counts that the file is far too short to hold. Walks the elements as the header declares them (ASCII tokens
+// or binary items of either byte order) and fails naming the file and the problem. A header it
+// cannot follow is left to Open3D's own error. No library in Debian reads PLY with these checks.
+void CheckPlyStructure(const std::filesystem::path& path) {
+  const std::string data = ReadFileToString(path);
+  const std::size_t header_end = data.find("end_header");
+  if (data.rfind("ply", 0) != 0 || header_end == std::string::npos) return;
+  std::size_t body = data.find('\n', header_end);
+  if (body == std::string::npos) Fail(path, "PLY ends at its header");
+  ++body;
+  struct Property {
+    int size = 0;            // scalar (or list item) size in bytes
+    int count_size = 0;      // list count size; 0 for a scalar
+    bool integer = false;    // the item type is an integer type
+    bool is_signed = false;
+    bool index = false;      // vertex_indices / vertex_index of the face element
+  };
+  struct Element {
+    std::string name;
+    std::uint64_t count = 0;
+    std::vector<Property> properties;
+  };
+  const auto type_size = [](const std::string& type, bool* integer, bool* is_signed) {
+    static const std::vector<std::tuple<std::string, int, bool, bool>> kTypes = {
+        {"char", 1, true, true},     {"int8", 1, true, true},    {"uchar", 1, true, false}, {"uint8", 1, true, false},
+        {"short", 2, true, true},    {"int16", 2, true, true},   {"ushort", 2, true, false}, {"uint16", 2, true, false},
+        {"int", 4, true, true},      {"int32", 4, true, true},   {"uint", 4, true, false},  {"uint32", 4, true, false},
+        {"float", 4, false, true},   {"float32", 4, false, true}, {"double", 8, false, true}, {"float64", 8, false, true}};
+    for (const auto& [name, size, is_integer, signed_type] : kTypes) {
+      if (name == type) {
+        *integer = is_integer;
+        *is_signed = signed_type;
+        return size;
+      }
+    }
+    return 0;
+  };
+  std::istringstream header(data.substr(0, header_end));
+  std::string format;
+  std::vector<Element> elements;
+  for (std::string line; std::getline(header, line);) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "format") {
+      words >> format;
+    } else if (keyword == "element") {
+      Element element;
+      if (!(words >> element.name >> element.count)) return;
+      elements.push_back(element);
+    } else if (keyword == "property") {
+      if (elements.empty()) return;
+      std::string type, name;
+      Property property;
+      bool unused_integer, unused_signed;
+      if (!(words >> type)) return;
+      if (type == "list") {
+        std::string count_type, item_type;
+        if (!(words >> count_type >> item_type >> name)) return;
+        property.count_size = type_size(count_type, &unused_integer, &unused_signed);
+        property.size = type_size(item_type, &property.integer, &property.is_signed);
+        if (property.count_size == 0 || property.size == 0 || !unused_integer) return;
+      } else {
+        if (!(words >> name)) return;
+        property.size = type_size(type, &property.integer, &property.is_signed);
+        if (property.size == 0) return;
+      }
+      property.index = elements.back().name == "face" && (name == "vertex_indices" || name == "vertex_index");
+      elements.back().properties.push_back(property);
+    }
+  }
+  const bool ascii = format == "ascii";
+  const bool big_endian = format == "binary_big_endian";
+  if (!ascii && !big_endian && format != "binary_little_endian") return;
+  std::uint64_t num_vertices = 0;
+  for (const Element& element : elements) {
+    if (element.name == "vertex") num_vertices = element.count;
+  }
+  // Every item takes at least one byte per scalar: a count beyond the file's size is a lie.
+  std::size_t at = body;
+  const auto fail_short = [&](const Element& element) {
+    Fail(path, "PLY element '" + element.name + "' of " + std::to_string(element.count) + " items is cut short");
+  };
+  // Binary: reads an unsigned or signed integer, or skips a value, of `size` bytes.
+  const auto read_integer = [&](int size, bool is_signed, const Element& element) -> std::int64_t {
+    if (at + size > data.size()) fail_short(element);
+    std::uint64_t value = 0;
+    for (int b = 0; b < size; ++b) {
+      const std::uint64_t byte = static_cast<unsigned char>(data[at + (big_endian ? b : size - 1 - b)]);
+      value = (value << 8) | byte;
+    }
+    at += size;
+    if (is_signed && size < 8 && (value >> (8 * size - 1)) != 0) return static_cast<std::int64_t>(value) - (std::int64_t{1} << (8 * size));
+    return static_cast<std::int64_t>(value);
+  };
+  // ASCII: the next whitespace-separated token.
+  const auto next_token = [&](const Element& element) -> std::string_view {
+    while (at < data.size() && std::isspace(static_cast<unsigned char>(data[at]))) ++at;
+    const std::size_t start = at;
+    while (at < data.size() && !std::isspace(static_cast<unsigned char>(data[at]))) ++at;
+    if (start == at) fail_short(element);
+    return std::string_view(data).substr(start, at - start);
+  };
+  const auto check_index = [&](double index, std::uint64_t item) {
+    if (!(index >= 0 && index < static_cast<double>(num_vertices))) {
+      Fail(path, "PLY face " + std::to_string(item) + " has vertex index " + std::to_string(static_cast<long long>(index)) +
+                     " outside the " + std::to_string(num_vertices) + " vertices");
+    }
+  };
+  // Open3D's ear clipping reads the first corner of every face: a face needs three.
+  const auto check_corners = [&](std::uint64_t corners, std::uint64_t item) {
+    if (corners < 3) Fail(path, "PLY face " + std::to_string(item) + " has " + std::to_string(corners) + " corners");
+  };
+  for (const Element& element : elements) {
+    if (element.count > data.size() - std::min(at, data.size())) fail_short(element);
+    for (std::uint64_t item = 0; item < element.count; ++item) {
+      for (const Property& property : element.properties) {
+        if (ascii) {
+          std::uint64_t count = 1;
+          if (property.count_size > 0) {
+            const std::string_view token = next_token(element);
+            count = std::strtoull(std::string(token).c_str(), nullptr, 10);
+          }
+          if (property.index) check_corners(count, item);
+          for (std::uint64_t k = 0; k < count; ++k) {
+            const std::string_view token = next_token(element);
+            if (property.index) check_index(std::strtod(std::string(token).c_str(), nullptr), item);
+          }
+        } else if (property.count_size > 0) {
+          const std::int64_t count = read_integer(property.count_size, false, element);
+          if (property.index) check_corners(count, item);
+          for (std::int64_t k = 0; k < count; ++k) {
+            const std::int64_t value = read_integer(property.size, property.is_signed, element);
+            if (property.index) check_index(static_cast<double>(value), item);
+          }
+        } else {
+          if (at + property.size > data.size()) fail_short(element);
+          at += property.size;
+        }
+      }
+    }
+  }
+}
+
 TriangleMesh ReadPlyMesh(const std::filesystem::path& path) {
+  CheckPlyStructure(path);
   open3d::geometry::TriangleMesh source;
   if (!open3d::io::ReadTriangleMesh(path.string(), source)) Fail(path, "cannot parse PLY mesh");
   TriangleMesh mesh;
@@ -210,6 +362,7 @@ void WritePointCloudPly(const std::filesystem::path& path, const PointCloud& clo
 
 PointCloud ReadPointCloudPly(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path)) Fail(path, "point cloud file not found");
+  CheckPlyStructure(path);
   open3d::geometry::PointCloud source;
   open3d::io::ReadPointCloudOption options;
   options.format = "ply";

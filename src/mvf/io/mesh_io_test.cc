@@ -60,5 +60,30 @@ TEST(MeshIo, RejectsUnknownExtensionAndBrokenFiles) {
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("mesh file not found")));
 }
 
+// Open3D crashes on a face of no corners (found by fuzz/ply_fuzzer), reads face indices past the
+// vertex list and element counts the file cannot hold: all are errors naming the problem.
+TEST(MeshIo, RejectsPlyFaceIndicesOutOfRangeAndShortElements) {
+  testing::ScopedTempDir dir;
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+  WriteFileAtomically(dir.path() / "good.ply", header + "3 0 1 2\n");
+  EXPECT_EQ(ReadMesh(dir.path() / "good.ply").triangles.size(), 1u);
+  WriteFileAtomically(dir.path() / "index.ply", header + "3 0 1 29\n");
+  EXPECT_THAT([&] { ReadMesh(dir.path() / "index.ply"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("face 0 has vertex index 29 outside the 3 vertices")));
+  WriteFileAtomically(dir.path() / "corners.ply", header + "0\n");
+  EXPECT_THAT([&] { ReadMesh(dir.path() / "corners.ply"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("face 0 has 0 corners")));
+  WriteFileAtomically(dir.path() / "short.ply", header);
+  EXPECT_THAT([&] { ReadMesh(dir.path() / "short.ply"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("element 'face' of 1 items is cut short")));
+  WriteFileAtomically(dir.path() / "huge.ply",
+                      "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+                      "property float y\nproperty float z\nend_header\n0000");
+  EXPECT_THAT([&] { ReadPointCloudPly(dir.path() / "huge.ply"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("cut short")));
+}
+
 }  // namespace
 }  // namespace mvf
