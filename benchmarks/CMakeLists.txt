@@ -4,3 +4,4 @@ mvf_add_benchmark(pose_benchmark SRCS pose_benchmark.cc generated_scene.cc DEPS 
 mvf_add_benchmark(dense_benchmark SRCS dense_benchmark.cc generated_scene.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)
 mvf_add_benchmark(primitive_benchmark SRCS primitive_benchmark.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)
 mvf_add_benchmark(object_benchmark SRCS object_benchmark.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)
+mvf_add_benchmark(e2e_benchmark SRCS e2e_benchmark.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)

@@ -132,13 +132,14 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
           -DSYMBOL=kViewerScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   DEPENDS ${VIEWER_BUILD}/viewer_bundle.js ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
 
-mvf_add_library(scene SRCS scene/pipeline.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc
+mvf_add_library(scene SRCS scene/pipeline.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
-  DEPS mvf_io mvf_render mvf_recon mvf_shapes mvf_object_poses ${OCTOMAP_LIBRARIES})
+  DEPS mvf_io mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
 mvf_add_test(scene/integration_test DEPS mvf_scene)
 mvf_add_test(scene/pages_test DEPS mvf_scene)
+mvf_add_test(scene/cloud_labels_test DEPS mvf_scene)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion

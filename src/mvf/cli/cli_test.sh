@@ -71,6 +71,60 @@ expect_error "missing detection folder" "no such folder of detection files" "$MV
 expect_error "bad --dope-weights" "expected NAME=FILE" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" --levels 3 \
   --detector dope --dope-weights oops
 
+# The rest of the bad-input matrix (docs/formats.md): scene.json files written here over the
+# capture's images (160x120). Each must give one clear error line and leave no scene model.
+camera='"camera": {"width": 160, "height": 120, "fx": 150, "fy": 150, "cx": 79.5, "cy": 59.5}'
+pose() {  # pose TX: a camera 0.5 m above the table looking down, at x = TX
+  echo "[[1, 0, 0, $1], [0, -1, 0, 0], [0, 0, -1, 0.5], [0, 0, 0, 1]]"
+}
+frame() { echo "{\"image\": \"images/00000$1.png\", \"world_from_camera\": $2}"; }
+scene() {  # scene NAME FRAMES [OBJECTS]: writes $DIR/matrix/NAME/scene.json over the capture's images
+  mkdir -p "$DIR/matrix/$1"
+  ln -sfn "$DIR/capture/images" "$DIR/matrix/$1/images"
+  echo "{\"format\": \"mvfusion-capture/1\", $camera, \"frames\": [$2], \"objects\": [${3:-}]}" \
+    >"$DIR/matrix/$1/scene.json"
+}
+expect_bad_capture() {  # expect_bad_capture NAME TEXT
+  expect_error "$1" "$2" "$MVF" run "$DIR/matrix/$1" -o "$DIR/matrix/$1/out"
+  check "$1 leaves no scene model" test ! -e "$DIR/matrix/$1/out/scene_model.json"
+  check "$1 leaves no temporary file" test -z "$(find "$DIR/matrix/$1/out" -name '*.tmp*' 2>/dev/null)"
+}
+two_frames="$(frame 0 "$(pose 0)"), $(frame 1 "$(pose 0.02)")"
+scene zero_frames ""
+expect_bad_capture zero_frames "frames: no frames"
+scene one_frame "$(frame 0 "$(pose 0)")"
+expect_bad_capture one_frame "at least 2 frames, got 1"
+scene nan_pose "$(frame 0 "[[NaN, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 0.5], [0, 0, 0, 1]]"), $(frame 1 "$(pose 0.02)")"
+expect_bad_capture nan_pose "invalid JSON"
+scene null_pose "$(frame 0 "[[null, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 0.5], [0, 0, 0, 1]]"), $(frame 1 "$(pose 0.02)")"
+expect_bad_capture null_pose "world_from_camera.*expected a number, got null"
+scene scaled_pose "$(frame 0 "[[2, 0, 0, 0], [0, -2, 0, 0], [0, 0, -2, 0.5], [0, 0, 0, 1]]"), $(frame 1 "$(pose 0.02)")"
+expect_bad_capture scaled_pose "not a rigid transform"
+scene sheared_pose "$(frame 0 "[[1, 0.3, 0, 0], [0, -1, 0, 0], [0, 0, -1, 0.5], [0, 0, 0, 1]]"), $(frame 1 "$(pose 0.02)")"
+expect_bad_capture sheared_pose "not a rigid transform"
+scene missing_mesh "$two_frames" '{"name": "Box", "mesh": "models/none.obj"}'
+expect_bad_capture missing_mesh "mesh file not found"
+scene broken_mesh "$two_frames" '{"name": "Box", "mesh": "broken.obj"}'
+printf 'v 0 0 0\nf 1 2 3\nthis is no mesh\n' >"$DIR/matrix/broken_mesh/broken.obj"
+expect_bad_capture broken_mesh "broken.obj"
+scene broken_ply_mesh "$two_frames" '{"name": "Box", "mesh": "broken.ply"}'
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n' \
+  >"$DIR/matrix/broken_ply_mesh/broken.ply"
+expect_bad_capture broken_ply_mesh "vertex index 7 outside the 3 vertices"
+scene wrong_size "$two_frames"
+rm "$DIR/matrix/wrong_size/images"
+mkdir -p "$DIR/matrix/wrong_size/images"
+cp "$DIR/capture/images/000000.png" "$DIR/matrix/wrong_size/images/"
+"$MVF" synth --seed 4 --frames 1 --width 96 --height 72 --supersampling 1 -o "$DIR/small" >/dev/null 2>&1
+cp "$DIR/small/images/000000.png" "$DIR/matrix/wrong_size/images/000001.png"
+expect_bad_capture wrong_size "96x72"
+scene corrupt_jpeg "$(frame 0 "$(pose 0)"), {\"image\": \"broken.jpg\", \"world_from_camera\": $(pose 0.02)}"
+printf '\xff\xd8\xff\xe0 not a jpeg' >"$DIR/matrix/corrupt_jpeg/broken.jpg"
+expect_bad_capture corrupt_jpeg "cannot decode image"
+scene bad_json "$two_frames"
+printf '{"format": "mvfusion-capture/1", "frames": [' >"$DIR/matrix/bad_json/scene.json"
+expect_bad_capture bad_json "invalid JSON"
+
 # Level 1 on a capture big enough to match, then the same capture with every image identical.
 "$MVF" synth --seed 3 --frames 6 --width 320 --height 240 --primitives 3 --supersampling 1 -o "$DIR/six" >/dev/null 2>&1
 "$MVF" run "$DIR/six" -o "$DIR/six_out" --levels 1 >/dev/null 2>&1
@@ -79,6 +133,23 @@ check "level 1 reports its stage" grep -q '"pose_refinement"' "$DIR/six_out/scen
 cp -r "$DIR/six" "$DIR/same"
 for image in "$DIR"/same/images/*.png; do cp "$DIR/six/images/000000.png" "$image"; done
 expect_error "all images identical" "contradict the kinematic poses" "$MVF" run "$DIR/same" -o "$DIR/same_out" --levels 1
+
+# One pose prior 10 cm off: its frame's matches all fail the epipolar test under it; the run
+# says so (it cannot tell such a frame from one that overlaps no other) and keeps its kinematic pose.
+cp -r "$DIR/six" "$DIR/off"
+awk '/"world_from_camera"/ { seen++ } seen == 3 && ++line == 6 { sub(/[-0-9.e]+/, $1 + 0.1) } { print }' \
+  "$DIR/six/scene.json" >"$DIR/off/scene.json"
+check "the 10 cm offset is in place" test "$(cmp -l "$DIR/six/scene.json" "$DIR/off/scene.json" | wc -l)" -gt 0
+off_log=$("$MVF" run "$DIR/off" -o "$DIR/off_out" --levels 1 2>&1 >/dev/null)
+check "pose prior 10 cm off: a warning names its image" grep -q "kinematic poses of images/000002.png" <<<"$off_log"
+
+# An empty table is no error: the table and nothing on it.
+"$MVF" synth --seed 5 --frames 6 --width 320 --height 240 --primitives 0 --boxes 0 --cans 0 --supersampling 1 \
+  -o "$DIR/empty" >/dev/null 2>&1
+"$MVF" run "$DIR/empty" -o "$DIR/empty_out" >/dev/null 2>&1
+check "an empty table runs" test -f "$DIR/empty_out/scene_model.json"
+check "an empty table has no primitives" grep -q '"primitives": \[\]' "$DIR/empty_out/scene_model.json"
+check "an empty table has a table plane" grep -q '"table"' "$DIR/empty_out/scene_model.json"
 
 echo "$passed passed, $failed failed"
 test "$failed" -eq 0

@@ -6,7 +6,6 @@
 
 #include "mvf/eval/camera_errors.h"
 #include "mvf/eval/depth_errors.h"
-#include "mvf/eval/detection_rate.h"
 #include "mvf/eval/information_limit.h"
 #include "mvf/eval/point_cloud_metrics.h"
 #include "mvf/eval/pose_metrics.h"
@@ -19,6 +18,7 @@
 #include "mvf/io/mesh_io.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/scene/integration.h"
 #include "mvf/scene/pipeline.h"
 #include "mvf/util/text_table.h"
 
@@ -131,17 +131,7 @@ nlohmann::json EvaluateModelObjects(const std::vector<ObjectModel>& models, cons
 // integrated scene; prints a table.
 nlohmann::json EvaluateModelDetection(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const GroundTruth& truth, const SceneModel& model) {
-  std::vector<Primitive> true_unknown, all_primitives, kept, known_solids;
-  for (const GroundTruthPrimitive& p : truth.primitives) true_unknown.push_back(p.shape);
-  for (const ScenePrimitive& p : model.primitives) kept.push_back(p.shape);
-  all_primitives = kept;
-  for (const ScenePrimitive& p : model.explained_primitives) all_primitives.push_back(p.shape);
-  for (const SceneObject& o : model.objects) {
-    const auto found = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == o.name; });
-    if (found != models.end()) known_solids.push_back(found->CuboidSolid(o.world_from_object));
-  }
-  const DetectionRates r =
-      EvaluateDetectionRates(true_unknown, KnownObjectSolids(capture, truth), all_primitives, kept, known_solids);
+  const DetectionRates r = EvaluateSceneDetection(capture, truth, model, models);
   TextTable table({"detection rate (" + std::to_string(r.num_unknown) + " unknown + " + std::to_string(r.num_known) +
                        " known objects)",
                    "detected", "rate"});

@@ -89,6 +89,9 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
   if (const nlohmann::json* sparse = fields.OptionalMember(root, "", "sparse_points")) {
     model.sparse_points = fields.String(*sparse, "sparse_points");
   }
+  if (const nlohmann::json* labelled = fields.OptionalMember(root, "", "labelled_cloud")) {
+    model.labelled_cloud = fields.String(*labelled, "labelled_cloud");
+  }
   if (const nlohmann::json* hand_eye = fields.OptionalMember(root, "", "hand_eye")) {
     model.kinematic_camera_from_camera =
         fields.Rigid(fields.Member(*hand_eye, "hand_eye", "kinematic_camera_from_camera"),
@@ -149,6 +152,7 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
                                {"views", object.views}});
   }
   if (!model.sparse_points.empty()) root["sparse_points"] = model.sparse_points;
+  if (!model.labelled_cloud.empty()) root["labelled_cloud"] = model.labelled_cloud;
   if (model.kinematic_camera_from_camera) {
     root["hand_eye"] = {{"kinematic_camera_from_camera", RigidToJson(*model.kinematic_camera_from_camera)}};
   }

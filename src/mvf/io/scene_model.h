@@ -53,6 +53,9 @@ struct SceneModel {
   // object), kept so that the levels can be scored on their own.
   std::vector<ScenePrimitive> explained_primitives;
   std::string sparse_points;  // relative path of the triangulated sparse points (PLY); empty if none
+  // Relative path of the dense cloud with a label per point (table, primitive, known object,
+  // none: docs/formats.md); empty without Level 1 and a later level.
+  std::string labelled_cloud;
   // The estimated hand-eye offset: refined world_from_camera = kinematic world_from_camera *
   // per-frame correction * kinematic_camera_from_camera. nullopt when not estimated.
   std::optional<Rigid3d> kinematic_camera_from_camera;

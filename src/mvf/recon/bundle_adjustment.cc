@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -102,8 +103,10 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem ceres_problem(problem_options);
-  // One loss shared by all residuals; the problem deletes it once.
-  ceres::LossFunction* loss = new ceres::HuberLoss(options.loss_scale_px);
+  // One loss shared by all residuals; the problem deletes it once, when it got any (found by
+  // LeakSanitizer: without tracks it was never handed over).
+  auto loss_owner = std::make_unique<ceres::HuberLoss>(options.loss_scale_px);
+  ceres::LossFunction* loss = loss_owner.get();
   std::vector<ceres::ResidualBlockId> reprojection_blocks;
   std::vector<bool> used_frame(num_frames, false);
   for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
@@ -116,6 +119,7 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
       used_frame[o.frame] = true;
     }
   }
+  if (!reprojection_blocks.empty()) loss_owner.release();
   const double rotation_sigma = options.prior_rotation_sigma_deg * M_PI / 180;
   for (std::size_t i = 0; i < num_frames; ++i) {
     ceres_problem.AddParameterBlock(deltas[i].data(), 6);

@@ -176,6 +176,16 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     return fail(PoseRefinementResult::Status::kNoTracks,
                 "no feature tracks (images without texture, or views that do not overlap)");
   }
+  // A frame that no track reaches keeps its kinematic pose unchecked: its matches all disagreed
+  // with it (a pose off by centimetres fails the epipolar test) or it overlaps no other image
+  // well enough (e.g. an edge frame on a bare table), which is no reason to fail the run.
+  std::vector<bool> observed(n, false);
+  for (const std::vector<int>& frames : result.visibility.frames) {
+    for (const int f : frames) observed[f] = true;
+  }
+  for (std::size_t f = 0; f < n; ++f) {
+    if (!observed[f]) result.unobserved_frames.push_back(static_cast<int>(f));
+  }
   const BundleAdjustmentOptions& ba = options.bundle_adjustment;
   const double max_rotation_deg = options.max_correction_sigmas * ba.prior_rotation_sigma_deg;
   const double max_translation_m = options.max_correction_sigmas * ba.prior_translation_sigma_m;

@@ -29,4 +29,18 @@ std::vector<bool> ExplainedByKnownObjects(const SceneModel& model, const std::ve
   return explained;
 }
 
+DetectionRates EvaluateSceneDetection(const Capture& capture, const GroundTruth& truth, const SceneModel& model,
+                                      const std::vector<ObjectModel>& models) {
+  std::vector<Primitive> true_unknown, kept, known_solids;
+  for (const GroundTruthPrimitive& p : truth.primitives) true_unknown.push_back(p.shape);
+  for (const ScenePrimitive& p : model.primitives) kept.push_back(p.shape);
+  std::vector<Primitive> all_primitives = kept;
+  for (const ScenePrimitive& p : model.explained_primitives) all_primitives.push_back(p.shape);
+  for (const SceneObject& o : model.objects) {
+    const auto found = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == o.name; });
+    if (found != models.end()) known_solids.push_back(found->CuboidSolid(o.world_from_object));
+  }
+  return EvaluateDetectionRates(true_unknown, KnownObjectSolids(capture, truth), all_primitives, kept, known_solids);
+}
+
 }  // namespace mvf

@@ -96,10 +96,11 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseFusionOptions, min_keypoints
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ObjectPosesOptions, detection, fusion)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OctoMapOptions, resolution_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IntegrationOptions, min_known_overlap)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CloudLabelOptions, max_distance_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ViewerOptions, max_points)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReportOptions, picture_width_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense,
-                                                shapes, objects, integration, octomap, viewer, report, debug)
+                                                shapes, objects, integration, labels, octomap, viewer, report, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -143,6 +144,10 @@ bool PipelineOptions::Check(std::string* why) const {
     if (why) *why = "octomap." + sub;
     return false;
   }
+  if (!labels.Check(&sub)) {
+    if (why) *why = "labels." + sub;
+    return false;
+  }
   if (!viewer.Check(&sub)) {
     if (why) *why = "viewer." + sub;
     return false;
@@ -176,6 +181,11 @@ std::string PipelineResult::BriefReport() const {
   if (shapes) text << "; shapes: " << shapes->BriefReport();
   if (objects) text << "; objects: " << objects->BriefReport();
   if (num_primitives_explained > 0) text << "; " << num_primitives_explained << " primitives explained by known objects";
+  if (labels) {
+    text << "; cloud points: " << labels->Count(PointLabel::kKnownObject) << " on known objects, "
+         << labels->Count(PointLabel::kPrimitive) << " on primitives, " << labels->Count(PointLabel::kTable)
+         << " on the table, " << labels->Count(PointLabel::kNone) << " unexplained";
+  }
   return text.str();
 }
 
@@ -221,6 +231,13 @@ RefinedSparse RefineWithOurs(const Capture& capture, const std::vector<cv::Mat>&
   }
   for (std::size_t i = 0; i < capture.frames.size(); ++i) {
     result->model.frames[i].world_from_camera = refined.world_from_camera[i];
+  }
+  if (!refined.unobserved_frames.empty()) {
+    std::string images;
+    for (const int f : refined.unobserved_frames) images += (images.empty() ? "" : ", ") + capture.frames[f].image;
+    spdlog::warn("run: no image matches agree with the kinematic poses of {} (a pose off by more than the priors, or "
+                 "an image that overlaps no other): their poses stay kinematic, unchecked",
+                 images);
   }
   result->model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
   if (!refined.sparse_points.points.empty()) {
@@ -525,6 +542,14 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
                options.octomap);
   WriteJsonAtomically(out / "options.json", PipelineOptionsToJson(options));
   const PointCloud& cloud = level1 ? result.dense->cloud : loaded_cloud;
+  std::filesystem::remove(out / "labelled_cloud.ply");
+  result.model.labelled_cloud.clear();
+  const bool later_levels = std::any_of(result.model.levels.begin(), result.model.levels.end(), [](int l) { return l > 1; });
+  if (!cloud.points.empty() && later_levels) {
+    result.labels = LabelCloud(cloud, result.model, known_models, options.labels);
+    WriteLabelledCloudPly(out / "labelled_cloud.ply", cloud, *result.labels);
+    result.model.labelled_cloud = "labelled_cloud.ply";
+  }
   WriteViewerPage(out / "index.html", SceneViewerContent(scene_name, result.model, cloud, known_models), options.viewer);
   WriteReportPage(out / "report.html", scene_name, result.model, cloud, known_models, nullptr, options.report);
   result.model.timings_s["write"] = timer.ElapsedSeconds();

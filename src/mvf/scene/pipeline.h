@@ -23,6 +23,7 @@
 #include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refinement.h"
+#include "mvf/scene/cloud_labels.h"
 #include "mvf/scene/integration.h"
 #include "mvf/scene/planner_exports.h"
 #include "mvf/scene/report.h"
@@ -42,6 +43,7 @@ struct PipelineOptions {
   PrimitiveShapesOptions shapes;  // Level 2
   ObjectPosesOptions objects;     // Level 3
   IntegrationOptions integration;  // known objects win over primitives
+  CloudLabelOptions labels;        // OUT/labelled_cloud.ply
   OctoMapOptions octomap;         // OUT/occupancy.bt
   ViewerOptions viewer;           // OUT/index.html
   ReportOptions report;           // OUT/report.html
@@ -66,6 +68,7 @@ struct PipelineResult {
   std::optional<PrimitiveShapesResult> shapes;            // Level 2
   std::optional<ObjectPosesResult> objects;               // Level 3
   int num_primitives_explained = 0;  // Level 2 primitives dropped as known objects of Level 3
+  std::optional<CloudLabels> labels;  // per dense-cloud point, with Level 1 and a later level
   std::string BriefReport() const;
 };
 
