@@ -91,7 +91,7 @@ std::pair<Camera, Rigid3d> OverviewCamera(const Eigen::AlignedBox3f& box, int wi
   return {camera, Rigid3d(Eigen::Quaterniond(rotation), eye)};
 }
 
-// One level's picture: the meshes ray cast, the cloud's points splatted over them (2x2 pixels,
+// One level's picture: the meshes ray cast, the cloud's points splatted around them (2x2 pixels,
 // depth-tested; dimmed to grey when meshes are the subject). BGR, 8 bits, white background.
 cv::Mat RenderPicture(const PointCloud& cloud, std::vector<TriangleMesh> meshes, const Camera& camera,
                       const Rigid3d& world_from_camera) {
@@ -123,7 +123,8 @@ cv::Mat RenderPicture(const PointCloud& cloud, std::vector<TriangleMesh> meshes,
       for (int u = u0; u <= u0 + 1; ++u) {
         if (u < 0 || v < 0 || u >= camera.width || v >= camera.height) continue;
         const float mesh_depth = depth.at<float>(v, u);
-        if ((mesh_depth > 0 && p.z() > mesh_depth + 0.003f) || p.z() >= point_depth.at<float>(v, u)) continue;
+        // Over a mesh only where clearly in front of it: the points on its surface would hide it.
+        if ((mesh_depth > 0 && p.z() > mesh_depth - 0.01f) || p.z() >= point_depth.at<float>(v, u)) continue;
         point_depth.at<float>(v, u) = p.z();
         colour.at<cv::Vec3f>(v, u) = cv::Vec3f(c.z(), c.y(), c.x());
       }
@@ -159,11 +160,18 @@ std::string Pictures(const SceneModel& model, const PointCloud& cloud, const std
     mesh.Transform(object.world_from_object);
     objects.push_back(std::move(mesh));
   }
-  Eigen::AlignedBox3f box = BulkBounds(cloud);
+  // Frame the solids with a margin of half their extent; the cloud's bulk when there are none.
+  Eigen::AlignedBox3f box;
   for (const std::vector<TriangleMesh>* list : {&primitives, &objects}) {
     for (const TriangleMesh& mesh : *list) {
       for (const Eigen::Vector3f& v : mesh.vertices) box.extend(v);
     }
+  }
+  if (box.isEmpty()) {
+    box = BulkBounds(cloud);
+  } else {
+    const Eigen::Vector3f margin = 0.5f * box.sizes();
+    box = Eigen::AlignedBox3f(box.min() - margin, box.max() + margin);
   }
   if (box.isEmpty()) return "";
   const auto [camera, world_from_camera] = OverviewCamera(box, options.picture_width_px);

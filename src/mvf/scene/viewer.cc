@@ -130,13 +130,14 @@ void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& con
     data["cameras"].push_back({{"position", {centre.x(), centre.y(), centre.z()}}, {"axis", {axis.x(), axis.y(), axis.z()}}});
   }
   for (const ViewerMesh& item : content.meshes) data["meshes"].push_back(MeshJson(item));
-  // Marker sizes from the scene's extent: points of ~1/250 of it, camera arrows of ~1/25.
+  // Marker sizes: points of ~1/400 of the framed extent, camera arrows of ~1/25 of everything.
   const float extent = bounds.isEmpty() ? 1.0f : bounds.diagonal().norm();
+  const float framed = focus.isEmpty() ? extent : focus.diagonal().norm();
   if (!focus.isEmpty()) {
     data["focus"] = {{"min", {focus.min().x(), focus.min().y(), focus.min().z()}},
                      {"max", {focus.max().x(), focus.max().y(), focus.max().z()}}};
   }
-  data["point_size"] = extent / 250;
+  data["point_size"] = framed / 400;
   data["camera_size"] = extent / 25;
 
   std::string page;
