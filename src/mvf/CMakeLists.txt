@@ -132,7 +132,7 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
           -DSYMBOL=kViewerScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   DEPENDS ${VIEWER_BUILD}/viewer_bundle.js ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
 
-mvf_add_library(scene SRCS scene/pipeline.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc
+mvf_add_library(scene SRCS scene/pipeline.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
   DEPS mvf_io mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})

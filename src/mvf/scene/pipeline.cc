@@ -17,6 +17,7 @@
 #include "mvf/io/mesh_io.h"
 #include "mvf/scene/html.h"
 #include "mvf/scene/report.h"
+#include "mvf/scene/stage_cache.h"
 #include "mvf/scene/viewer.h"
 #include "mvf/util/check.h"
 #include "mvf/util/timer.h"
@@ -180,6 +181,10 @@ std::string PipelineResult::BriefReport() const {
   if (dense) text << "; dense: " << dense->BriefReport();
   if (shapes) text << "; shapes: " << shapes->BriefReport();
   if (objects) text << "; objects: " << objects->BriefReport();
+  if (!cached_levels.empty()) {
+    text << "; unchanged since the last run, loaded: level";
+    for (const int level : cached_levels) text << " " << level;
+  }
   if (num_primitives_explained > 0) text << "; " << num_primitives_explained << " primitives explained by known objects";
   if (labels) {
     text << "; cloud points: " << labels->Count(PointLabel::kKnownObject) << " on known objects, "
@@ -273,6 +278,51 @@ void Densify(const std::vector<cv::Mat>& images, const std::vector<Camera>& came
   result->model.timings_s["write_dense"] = timer.ElapsedSeconds();
 }
 
+// The files Level 3 reads besides the capture (detection files, network weights), for its key.
+std::string DetectionInputsStamp(const ObjectDetectionOptions& options) {
+  std::vector<std::string> stamps;
+  if (options.detector == "files" && std::filesystem::is_directory(options.detections)) {
+    for (const auto& entry : std::filesystem::directory_iterator(options.detections)) stamps.push_back(FileStamp(entry.path()));
+    std::sort(stamps.begin(), stamps.end());
+  }
+  if (options.detector == "dope") {
+    for (const auto& [name, file] : options.dope.weights) stamps.push_back(FileStamp(file));
+  }
+  return HashKey(stamps);
+}
+
+// Each level's stages, and the timing entries of its writing.
+const std::vector<std::string> kLevel1Stages = {"pose_refinement", "pose_refinement_colmap", "stereo", "fusion",
+                                                "write_dense"};
+const std::vector<std::string> kLevel2Stages = {"depth_refinement", "segmentation", "voting", "fitting",
+                                                "write_shapes"};
+const std::vector<std::string> kLevel3Stages = {"detection", "pose_fusion", "write_objects"};
+
+// Moves the part of a cached model (stage_cache.h) that `level` produced into `model`: Level 1
+// the frames' poses, depth ranges and maps, the clouds and the hand-eye offset; Level 2 the table
+// and the primitives; Level 3 the known objects; and the level's stages and timings.
+void TakeLevel(SceneModel cached, int level, SceneModel* model) {
+  if (level == 1) {
+    model->frames = std::move(cached.frames);
+    model->point_cloud = cached.point_cloud;
+    model->sparse_points = cached.sparse_points;
+    model->kinematic_camera_from_camera = cached.kinematic_camera_from_camera;
+  } else if (level == 2) {
+    model->table_plane = cached.table_plane;
+    model->primitives = std::move(cached.primitives);
+  } else {
+    model->objects = std::move(cached.objects);
+  }
+  const std::vector<std::string>& stages = level == 1 ? kLevel1Stages : level == 2 ? kLevel2Stages : kLevel3Stages;
+  for (const std::string& stage : cached.stages) {
+    if (std::find(stages.begin(), stages.end(), stage) != stages.end()) model->stages.push_back(stage);
+  }
+  for (const auto& [stage, seconds] : cached.timings_s) {
+    if (std::find(stages.begin(), stages.end(), stage) != stages.end()) model->timings_s[stage] = seconds;
+  }
+  model->levels.push_back(level);
+}
+
 // Whether `out` holds a scene model with Level 1 (of `num_frames` frames; another count throws).
 bool HoldsLevel1(const std::filesystem::path& out, std::size_t num_frames) {
   const std::filesystem::path file = out / "scene_model.json";
@@ -299,8 +349,6 @@ PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, 
   model.explained_primitives.clear();
   model.objects.clear();
   model.levels = keep_level2 ? std::vector<int>{1, 2} : std::vector<int>{1};
-  static const std::vector<std::string> kLevel1Stages = {"pose_refinement", "pose_refinement_colmap", "stereo", "fusion"};
-  static const std::vector<std::string> kLevel2Stages = {"depth_refinement", "segmentation", "voting", "fitting"};
   std::erase_if(model.stages, [&](const std::string& stage) {
     const auto in = [&](const std::vector<std::string>& list) {
       return std::find(list.begin(), list.end(), stage) != list.end();
@@ -418,8 +466,9 @@ std::string CaptureName(const std::filesystem::path& capture_folder) {
   return std::filesystem::absolute(capture_folder / "scene.json").parent_path().filename().string();
 }
 
-Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames) {
-  const std::filesystem::path file = out / "scene_model.json";
+Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames,
+                                const std::filesystem::path& model_file) {
+  const std::filesystem::path file = model_file.empty() ? out / "scene_model.json" : model_file;
   if (!std::filesystem::exists(file)) {
     throw std::runtime_error(file.string() + ": not found; levels 2 and 3 without level 1 need level 1's outputs in " +
                              out.string() + " (run with --levels 1 first)");
@@ -478,7 +527,48 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   } else if (level3_alone) {
     spdlog::info("run: no level 1 in {}: level 3 uses the kinematic poses", out.string());
   }
-  if (level1) {
+  // Levels run with Level 1 are resumable (stage_cache.h): each level's key covers the capture's
+  // files, the options it reads and the key of Level 1; a level whose key matches is loaded from
+  // `out`/cache/ instead of computed. Levels run without Level 1 build on `out` as it is.
+  StageCache cache(out);
+  const std::string level1_key =
+      HashKey({CaptureFingerprint(capture),
+               nlohmann::json({options.pose_refiner, options.pose_refinement, options.colmap, options.dense}).dump()});
+  const std::string level2_key = HashKey({level1_key, nlohmann::json(options.shapes).dump(), std::to_string(options.debug)});
+  const std::string level3_key = HashKey({level1_key, nlohmann::json(options.objects).dump(),
+                                          DetectionInputsStamp(options.objects.detection), std::to_string(options.debug)});
+  // Loads `level` from the cache when its key matches; false when it must be computed (then the
+  // cache forgets it until it is done again).
+  const auto cached = [&](int level, const std::string& key) {
+    const std::string stage = "level" + std::to_string(level);
+    if (level1 && cache.Holds(stage, key)) {
+      try {
+        if (level == 1) {
+          Level1Outputs outputs = ReadLevel1Outputs(out, capture.frames.size(), cache.File(stage));
+          loaded_cloud = std::move(outputs.cloud);
+          depth_maps = std::move(outputs.depth_maps);
+          TakeLevel(std::move(outputs.model), 1, &result.model);
+        } else {
+          TakeLevel(ReadSceneModel(cache.File(stage), capture.frames.size()), level, &result.model);
+        }
+        result.cached_levels.push_back(level);
+        spdlog::info("run: level {} is unchanged since the last run in {}: loaded", level, out.string());
+        return true;
+      } catch (const std::runtime_error& error) {
+        spdlog::warn("run: level {}'s cache is unusable ({}): computing it", level, error.what());
+      }
+    }
+    cache.Forget(stage);
+    return false;
+  };
+  const auto remember = [&](int level, const std::string& key) {
+    if (!level1) return;
+    const std::string stage = "level" + std::to_string(level);
+    std::filesystem::create_directories(cache.File(stage).parent_path());
+    WriteSceneModel(result.model, cache.File(stage));
+    cache.Record(stage, key);
+  };
+  if (level1 && !cached(1, level1_key)) {
     std::filesystem::create_directories(out);
     timer.Restart();
     const std::vector<Rigid3d> kinematic = capture.WorldFromCameras();
@@ -499,20 +589,22 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     result.model.timings_s["stereo"] = result.dense->stereo_s;
     result.model.timings_s["fusion"] = result.dense->fusion_s;
     result.model.levels.push_back(1);
-  }
-  if (requested(2)) {
-    if (level1) {
-      for (std::size_t r = 0; r < result.dense->reference_frames.size(); ++r) {
-        depth_maps.push_back({result.dense->reference_frames[r], result.dense->depth_maps[r]});
-      }
+    for (std::size_t r = 0; r < result.dense->reference_frames.size(); ++r) {
+      depth_maps.push_back({result.dense->reference_frames[r], result.dense->depth_maps[r]});
     }
-    EstimateShapes(level1 ? result.dense->cloud : loaded_cloud, capture.Cameras(), depth_maps, options.shapes, out,
-                   progress, &result);
-    if (options.debug) WriteShapesDebug(*result.shapes, out);
+    remember(1, level1_key);
   }
-  if (requested(3)) {
+  // Level 1's cloud: just computed, or read from `out`.
+  const PointCloud& cloud = result.dense ? result.dense->cloud : loaded_cloud;
+  if (requested(2) && !cached(2, level2_key)) {
+    EstimateShapes(cloud, capture.Cameras(), depth_maps, options.shapes, out, progress, &result);
+    if (options.debug) WriteShapesDebug(*result.shapes, out);
+    remember(2, level2_key);
+  }
+  if (requested(3) && !cached(3, level3_key)) {
     std::filesystem::create_directories(out);
     EstimateObjects(capture, known_models, images, options.objects, options.debug, out, progress, &result);
+    remember(3, level3_key);
   }
   // Known objects win over primitives: Level 2 also fitted solids to the known objects.
   const std::vector<bool> explained = ExplainedByKnownObjects(result.model, known_models, options.integration);
@@ -523,9 +615,9 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     }
     result.num_primitives_explained = static_cast<int>(result.model.primitives.size() - kept.size());
     result.model.primitives = std::move(kept);
-    WriteSolidsPly(result.model, out);
     spdlog::info("run: {} primitives are known objects and were dropped", result.num_primitives_explained);
   }
+  if (requested(2)) WriteSolidsPly(result.model, out);
   std::sort(result.model.levels.begin(), result.model.levels.end());
 
   timer.Restart();
@@ -538,10 +630,8 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   // OctoMap (the dense cloud where Level 1 is in the model).
   const std::string scene_name = CaptureName(capture.folder);
   WriteMoveItScene(out / "planning_scene.scene", scene_name, result.model, known_models);
-  WriteOctoMap(out / "occupancy.bt", level1 ? result.dense->cloud : loaded_cloud, result.model, known_models,
-               options.octomap);
+  WriteOctoMap(out / "occupancy.bt", cloud, result.model, known_models, options.octomap);
   WriteJsonAtomically(out / "options.json", PipelineOptionsToJson(options));
-  const PointCloud& cloud = level1 ? result.dense->cloud : loaded_cloud;
   std::filesystem::remove(out / "labelled_cloud.ply");
   result.model.labelled_cloud.clear();
   const bool later_levels = std::any_of(result.model.levels.begin(), result.model.levels.end(), [](int l) { return l > 1; });

@@ -67,6 +67,7 @@ struct PipelineResult {
   std::optional<DenseResult> dense;                       // Level 1 stereo and fusion
   std::optional<PrimitiveShapesResult> shapes;            // Level 2
   std::optional<ObjectPosesResult> objects;               // Level 3
+  std::vector<int> cached_levels;     // levels loaded from `out`/cache/ (stage_cache.h) instead of computed
   int num_primitives_explained = 0;  // Level 2 primitives dropped as known objects of Level 3
   std::optional<CloudLabels> labels;  // per dense-cloud point, with Level 1 and a later level
   std::string BriefReport() const;
@@ -81,13 +82,17 @@ struct Level1Outputs {
   PointCloud cloud;
   std::vector<ObservedDepth> depth_maps;  // the fused depth maps, metres
 };
-// Reads `out`/scene_model.json (which must hold Level 1 for `num_frames` frames), its cloud and its
-// depth maps. Throws std::runtime_error naming the file and the problem.
-Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames);
+// Reads `model_file` (default `out`/scene_model.json), which must hold Level 1 for `num_frames`
+// frames, and its cloud and depth maps (paths relative to `out`). Throws std::runtime_error naming
+// the file and the problem.
+Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames,
+                                const std::filesystem::path& model_file = {});
 
 // Reads `capture`, writes `out`/scene_model.json, `out`/colmap/, `out`/options.json, the planner
 // files, the viewer (index.html) and the report (report.html), and each level's files
-// (docs/formats.md), each atomically. Throws std::runtime_error for bad input (naming the file and the problem), e.g. a
+// (docs/formats.md), each atomically. With Level 1 in the run, each finished level is recorded in
+// `out`/stages.json and `out`/cache/ (stage_cache.h), and a rerun loads the levels whose inputs
+// and options did not change. Throws std::runtime_error for bad input (naming the file and the problem), e.g. a
 // capture with fewer than 2 frames.
 PipelineResult RunPipeline(const std::filesystem::path& capture, const std::filesystem::path& out,
                            const PipelineOptions& options, const ProgressCallback& progress = {});

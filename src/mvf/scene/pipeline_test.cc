@@ -209,6 +209,44 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   }
 }
 
+// stage_cache.h: a rerun loads the levels whose inputs and options did not change.
+TEST(Pipeline, RerunsLoadUnchangedLevelsAndRedoChangedOnes) {
+  testing::ScopedTempDir dir;
+  SynthOptions synth;
+  synth.num_frames = 6;
+  synth.width = 320;
+  synth.height = 240;
+  synth.layout.num_primitives = 3;
+  synth.supersampling = 1;
+  synth.surface_spacing = 0.01;
+  Synthesize(synth, dir.path() / "capture", false);
+  const std::filesystem::path capture = dir.path() / "capture", out = dir.path() / "out";
+  PipelineOptions options;
+  EXPECT_TRUE(RunPipeline(capture, out, options).cached_levels.empty());
+  const SceneModel first = ReadSceneModel(out / "scene_model.json", 6);
+
+  const PipelineResult second = RunPipeline(capture, out, options);
+  EXPECT_EQ(second.cached_levels, (std::vector<int>{1, 2, 3}));
+  const SceneModel again = ReadSceneModel(out / "scene_model.json", 6);
+  EXPECT_EQ(again.levels, first.levels);
+  EXPECT_EQ(again.stages, first.stages);
+  ASSERT_EQ(again.primitives.size(), first.primitives.size());
+  ASSERT_EQ(again.objects.size(), first.objects.size());
+  EXPECT_THAT(again.frames[3].world_from_camera.ToMatrix(), testing::MatrixNear(first.frames[3].world_from_camera.ToMatrix(), 1e-9));
+  EXPECT_EQ(again.labelled_cloud, first.labelled_cloud);
+
+  // A Level 2 option: Level 2 is redone, Levels 1 and 3 are not.
+  options.shapes.min_inlier_ratio *= 0.9;
+  EXPECT_EQ(RunPipeline(capture, out, options).cached_levels, (std::vector<int>{1, 3}));
+  // A run stopped during Level 3 (its record gone): only Level 3 is redone.
+  std::filesystem::remove(out / "cache/level3.json");
+  EXPECT_EQ(RunPipeline(capture, out, options).cached_levels, (std::vector<int>{1, 2}));
+  // A changed image: everything is redone.
+  const std::filesystem::path image = capture / "images/000002.png";
+  std::filesystem::last_write_time(image, std::filesystem::last_write_time(image) + std::chrono::seconds(5));
+  EXPECT_TRUE(RunPipeline(capture, out, options).cached_levels.empty());
+}
+
 TEST(PipelineOptions, RejectsBadLevelsAndUnknownKeys) {
   PipelineOptions options;
   options.levels = {1, 1};
