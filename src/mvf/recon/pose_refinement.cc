@@ -176,15 +176,38 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     return fail(PoseRefinementResult::Status::kNoTracks,
                 "no feature tracks (images without texture, or views that do not overlap)");
   }
-  // A frame that no track reaches keeps its kinematic pose unchecked: its matches all disagreed
-  // with it (a pose off by centimetres fails the epipolar test) or it overlaps no other image
-  // well enough (e.g. an edge frame on a bare table), which is no reason to fail the run.
+  // A frame that no track reaches: either its matches all disagreed with its pose prior (a pose
+  // off by centimetres fails the epipolar test), an error, or it overlaps no other image well
+  // enough (e.g. an edge frame on a bare table), no reason to fail the run.
   std::vector<bool> observed(n, false);
   for (const std::vector<int>& frames : result.visibility.frames) {
     for (const int f : frames) observed[f] = true;
   }
   for (std::size_t f = 0; f < n; ++f) {
     if (!observed[f]) result.unobserved_frames.push_back(static_cast<int>(f));
+  }
+  // Which of them the prior contradicts: matched without the epipolar band, a pair of its finds
+  // a consistent geometry that the band (from the kinematic poses) rejected.
+  std::vector<int> contradicted;
+  MatchingOptions unguided = options.matching;
+  unguided.epipolar_band_px = 200;
+  for (const int f : result.unobserved_frames) {
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto [a, b] = pairs[p];
+      if (a != f && b != f) continue;
+      if (!MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b], unguided, p).empty()) {
+        contradicted.push_back(f);
+        break;
+      }
+    }
+  }
+  if (!contradicted.empty()) {
+    std::ostringstream frames;
+    for (const int f : contradicted) frames << (frames.tellp() > 0 ? ", " : "") << f;
+    return fail(PoseRefinementResult::Status::kContradictsPriors,
+                "the images of frames " + frames.str() +
+                    " match their neighbours only far from where their kinematic poses put them: their poses are off "
+                    "by more than the priors allow; check that images and poses belong together");
   }
   const BundleAdjustmentOptions& ba = options.bundle_adjustment;
   const double max_rotation_deg = options.max_correction_sigmas * ba.prior_rotation_sigma_deg;

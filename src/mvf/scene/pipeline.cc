@@ -240,8 +240,7 @@ RefinedSparse RefineWithOurs(const Capture& capture, const std::vector<cv::Mat>&
   if (!refined.unobserved_frames.empty()) {
     std::string images;
     for (const int f : refined.unobserved_frames) images += (images.empty() ? "" : ", ") + capture.frames[f].image;
-    spdlog::warn("run: no image matches agree with the kinematic poses of {} (a pose off by more than the priors, or "
-                 "an image that overlaps no other): their poses stay kinematic, unchecked",
+    spdlog::warn("run: {} overlap no other image well enough to be matched: their poses stay kinematic, unchecked",
                  images);
   }
   result->model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
