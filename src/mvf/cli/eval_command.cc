@@ -252,7 +252,8 @@ nlohmann::json EvaluateOutput(const std::filesystem::path& capture_folder, const
     options = PipelineOptionsFromJson(ReadJsonFile(out / "options.json"), (out / "options.json").string());
   }
   const std::string title = CaptureName(capture.folder);
-  ViewerContent content = SceneViewerContent(title, model, cloud, models);
+  const CloudLabels labels = LabelCloud(cloud, model, models, options.labels);
+  ViewerContent content = SceneViewerContent(title, model, cloud, models, &labels);
   std::vector<Primitive> true_solids = KnownObjectSolids(capture, truth);
   for (const GroundTruthPrimitive& p : truth.primitives) true_solids.push_back(p.shape);
   AddTruthSolids(true_solids, &content);

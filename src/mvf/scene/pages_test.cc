@@ -34,7 +34,9 @@ ViewerContent MakeContent() {
     const Eigen::Vector3d centre(0.4 * std::cos(angle), 0.4 * std::sin(angle), 0.4);
     model.frames.push_back({"", Rigid3d(Eigen::Quaterniond::Identity(), centre), std::nullopt, ""});
   }
-  ViewerContent scene = SceneViewerContent(content.title, model, content.cloud, {});
+  const CloudLabels labels{std::vector<PointLabel>(content.cloud.points.size(), PointLabel::kTable),
+                           std::vector<int>(content.cloud.points.size(), -1)};
+  ViewerContent scene = SceneViewerContent(content.title, model, content.cloud, {}, &labels);
   AddTruthSolids({Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0.12, 0, 0.05}), 0.03, 0.1)}, &scene);
   return scene;
 }
@@ -71,6 +73,7 @@ TEST(ViewerPage, LoadsInChromiumAndShowsTheScene) {
   EXPECT_EQ(dom.substr(status + status_tag.size(), dom.find('<', status + 1) - status - status_tag.size()),
             "ready: 6561 points, 2 meshes, 8 cameras");
   EXPECT_NE(dom.find("<b id=\"mvf-title\">test &lt;scene&gt;</b>"), std::string::npos);  // the title, as text
+  EXPECT_NE(dom.find("id=\"toggle-labels\""), std::string::npos);  // colour by label, offered as the cloud has labels
 
   ASSERT_EQ(Chromium(dir.path() / "profile", "--window-size=640,480 --screenshot=" + (dir.path() / "shot.png").string(),
                      dir.path() / "index.html"),

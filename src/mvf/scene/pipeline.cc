@@ -639,7 +639,9 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     WriteLabelledCloudPly(out / "labelled_cloud.ply", cloud, *result.labels);
     result.model.labelled_cloud = "labelled_cloud.ply";
   }
-  WriteViewerPage(out / "index.html", SceneViewerContent(scene_name, result.model, cloud, known_models), options.viewer);
+  WriteViewerPage(out / "index.html",
+                  SceneViewerContent(scene_name, result.model, cloud, known_models, result.labels ? &*result.labels : nullptr),
+                  options.viewer);
   WriteReportPage(out / "report.html", scene_name, result.model, cloud, known_models, nullptr, options.report);
   result.model.timings_s["write"] = timer.ElapsedSeconds();
   WriteSceneModel(result.model, out / "scene_model.json");

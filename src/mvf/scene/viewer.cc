@@ -68,10 +68,11 @@ std::string ScriptSafe(std::string text) {
 }  // namespace
 
 ViewerContent SceneViewerContent(const std::string& title, const SceneModel& model, PointCloud cloud,
-                                 const std::vector<ObjectModel>& models) {
+                                 const std::vector<ObjectModel>& models, const CloudLabels* labels) {
   ViewerContent content;
   content.title = title;
   content.cloud = std::move(cloud);
+  if (labels != nullptr && labels->label.size() == content.cloud.points.size()) content.labels = labels->label;
   for (const SceneFrame& frame : model.frames) content.world_from_camera.push_back(frame.world_from_camera);
   for (std::size_t k = 0; k < model.primitives.size(); ++k) {
     const Primitive& shape = model.primitives[k].shape;
@@ -108,8 +109,10 @@ void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& con
   if (n > 0) {
     const std::size_t step = (n + options.max_points - 1) / options.max_points;
     std::vector<float> positions;
-    std::vector<std::uint8_t> colours;
+    std::vector<std::uint8_t> colours, labels;
+    const bool labelled = content.labels.size() == n;
     for (std::size_t i = 0; i < n; i += step) {
+      if (labelled) labels.push_back(static_cast<std::uint8_t>(content.labels[i]));
       const Eigen::Vector3f& p = content.cloud.points[i];
       bounds.extend(p);
       positions.insert(positions.end(), {p.x(), p.y(), p.z()});
@@ -117,6 +120,7 @@ void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& con
       for (int k = 0; k < 3; ++k) colours.push_back(static_cast<std::uint8_t>(std::clamp(c[k], 0.0f, 1.0f) * 255.0f + 0.5f));
     }
     data["cloud"] = {{"positions", Base64Of(positions)}, {"colours", Base64Of(colours)}};
+    if (labelled) data["cloud"]["labels"] = Base64Of(labels);
   }
   for (const ViewerMesh& item : content.meshes) {
     for (const Eigen::Vector3f& v : item.mesh.vertices) {

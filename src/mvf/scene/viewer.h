@@ -14,6 +14,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/scene/cloud_labels.h"
 
 namespace mvf {
 
@@ -30,6 +31,7 @@ struct ViewerMesh {
 struct ViewerContent {
   std::string title;
   PointCloud cloud;  // may be empty; colours in [0, 1] when present
+  std::vector<PointLabel> labels;  // per cloud point, or empty: the page can colour points by label
   std::vector<Rigid3d> world_from_camera;  // the camera path
   std::vector<ViewerMesh> meshes;
 };
@@ -39,10 +41,11 @@ struct ViewerOptions {
   bool Check(std::string* why) const;
 };
 
-// The model's layers: `cloud` (its dense cloud), the cameras, the primitives (cuboids orange,
-// cylinders blue) and the known objects (`models` by name; an object without one is skipped).
+// The model's layers: `cloud` (its dense cloud, with `labels` when given), the cameras, the
+// primitives (cuboids orange, cylinders blue) and the known objects (`models` by name; an object
+// without one is skipped).
 ViewerContent SceneViewerContent(const std::string& title, const SceneModel& model, PointCloud cloud,
-                                 const std::vector<ObjectModel>& models);
+                                 const std::vector<ObjectModel>& models, const CloudLabels* labels = nullptr);
 
 // Adds the true solids as wireframes (layer "truth").
 void AddTruthSolids(const std::vector<Primitive>& solids, ViewerContent* content);

@@ -22,24 +22,31 @@ function colour(rgb) {
   return new THREE.Color(rgb[0], rgb[1], rgb[2]);
 }
 
+// A checkbox in the panel calling `change(checked)` and redrawing.
+function addToggle(panel, name, label, checked, change) {
+  const row = document.createElement('label');
+  const box = document.createElement('input');
+  box.type = 'checkbox';
+  box.checked = checked;
+  box.id = 'toggle-' + name;
+  box.addEventListener('change', () => {
+    change(box.checked);
+    window.mvfRender();
+  });
+  row.appendChild(box);
+  row.appendChild(document.createTextNode(' ' + label));
+  panel.appendChild(row);
+}
+
 // One toggle per layer in the panel; returns the group its objects go in.
 function addLayer(scene, panel, name, label, visible) {
   const group = new THREE.Group();
   group.name = name;
   group.visible = visible;
   scene.add(group);
-  const row = document.createElement('label');
-  const box = document.createElement('input');
-  box.type = 'checkbox';
-  box.checked = visible;
-  box.id = 'layer-' + name;
-  box.addEventListener('change', () => {
-    group.visible = box.checked;
-    window.mvfRender();
+  addToggle(panel, name, label, visible, (on) => {
+    group.visible = on;
   });
-  row.appendChild(box);
-  row.appendChild(document.createTextNode(' ' + label));
-  panel.appendChild(row);
   return group;
 }
 
@@ -90,6 +97,18 @@ function main() {
     bounds.union(geometry.boundingBox);
     points = positions.length / 3;
     group.add(new THREE.Points(geometry, new THREE.PointsMaterial({ size: data.point_size, vertexColors: true })));
+    if (data.cloud.labels) {
+      // Colour by label (scene/cloud_labels.h): none red, table grey, primitive orange, known object green.
+      const palette = [[0.85, 0.1, 0.1], [0.6, 0.6, 0.6], [0.95, 0.55, 0.1], [0.1, 0.7, 0.3]];
+      const labels = decode(data.cloud.labels, Uint8Array);
+      const byLabel = new Float32Array(3 * labels.length);
+      labels.forEach((label, i) => byLabel.set(palette[Math.min(label, 3)], 3 * i));
+      const photo = geometry.getAttribute('color');
+      const labelled = new THREE.BufferAttribute(byLabel, 3);
+      addToggle(panel, 'labels', 'colour the cloud by label (red: unexplained)', false, (on) => {
+        geometry.setAttribute('color', on ? labelled : photo);
+      });
+    }
   }
   if (data.cameras.length > 0) {
     const group = addLayer(scene, panel, 'cameras', 'camera path', true);
