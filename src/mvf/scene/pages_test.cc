@@ -95,6 +95,21 @@ TEST(ViewerPage, LoadsInChromiumAndShowsTheScene) {
   }
   EXPECT_GT(red, 3000);
   EXPECT_GT(orange, 5000);
+
+  // index.html#labels: the cloud in its label colours (the table grey), no red left.
+  ASSERT_EQ(Chromium(dir.path() / "profile", "--window-size=640,480 --screenshot=" + (dir.path() / "labels.png").string(),
+                     dir.path() / "index.html#labels"),
+            0);
+  const cv::Mat labelled = cv::imread((dir.path() / "labels.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(labelled.empty());
+  int still_red = 0;
+  for (int v = 140; v < labelled.rows; ++v) {
+    for (int u = 0; u < labelled.cols; ++u) {
+      const cv::Vec3b bgr = labelled.at<cv::Vec3b>(v, u);
+      still_red += bgr[2] > bgr[1] + 60 && std::abs(bgr[1] - bgr[0]) < 40;
+    }
+  }
+  EXPECT_LT(still_red, red / 20);
 }
 
 TEST(ReportPage, HasTheTablesCurvesAndPictures) {

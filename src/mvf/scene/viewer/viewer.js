@@ -105,7 +105,10 @@ function main() {
       labels.forEach((label, i) => byLabel.set(palette[Math.min(label, 3)], 3 * i));
       const photo = geometry.getAttribute('color');
       const labelled = new THREE.BufferAttribute(byLabel, 3);
-      addToggle(panel, 'labels', 'colour the cloud by label (red: unexplained)', false, (on) => {
+      // index.html#labels opens with the labels shown.
+      const shown = window.location.hash.includes('labels');
+      if (shown) geometry.setAttribute('color', labelled);
+      addToggle(panel, 'labels', 'colour the cloud by label (red: unexplained)', shown, (on) => {
         geometry.setAttribute('color', on ? labelled : photo);
       });
     }
