@@ -151,7 +151,10 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   BundleAdjustmentResult result;
   result.initial_rms_px = rms();
   ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::SPARSE_SCHUR;
+  // The reduced camera system is 6 x (frames + 1) wide and dense (the hand-eye block touches every
+  // frame): dense Cholesky up to a few hundred frames (60 frames: adjustment 12.6 -> 10.4 s, same
+  // poses), sparse beyond.
+  solver.linear_solver_type = num_frames <= 200 ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
   solver.max_num_iterations = options.max_iterations;
   solver.num_threads = options.num_threads > 0 ? options.num_threads : AvailableThreads();
   solver.logging_type = ceres::SILENT;
