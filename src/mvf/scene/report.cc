@@ -239,37 +239,37 @@ std::string Evaluation(const nlohmann::json& eval) {
                                                         {"limit_absolute", "information limit (absolute)"}};
     std::vector<std::vector<std::string>> table;
     for (const auto& [key, label] : rows) {
-      if (!eval["cameras"].contains(key)) continue;
-      const nlohmann::json& c = eval["cameras"][key];
-      table.push_back({label, Fixed(c["rotation_deg"]["mean"], 3), Fixed(c["rotation_deg"]["max"], 3),
-                       Fixed(c["position_mm"]["mean"], 2), Fixed(c["position_mm"]["max"], 2)});
+      if (!eval.at("cameras").contains(key)) continue;
+      const nlohmann::json& c = eval.at("cameras").at(key);
+      table.push_back({label, Fixed(c.at("rotation_deg").at("mean"), 3), Fixed(c.at("rotation_deg").at("max"), 3),
+                       Fixed(c.at("position_mm").at("mean"), 2), Fixed(c.at("position_mm").at("max"), 2)});
     }
     html += "<h3>Camera poses</h3>\n" + Table({"poses", "rot mean deg", "rot max deg", "pos mean mm", "pos max mm"}, table);
   }
   if (eval.contains("clouds")) {
     std::vector<std::vector<std::string>> table;
-    for (const auto& [name, scores] : eval["clouds"].items()) {
+    for (const auto& [name, scores] : eval.at("clouds").items()) {
       for (const nlohmann::json& f : scores) {
-        table.push_back({name, Fixed(f["threshold_mm"], 0), Fixed(f["precision"], 3), Fixed(f["recall"], 3),
-                         Fixed(f["fscore"], 3)});
+        table.push_back({name, Fixed(f.at("threshold_mm"), 0), Fixed(f.at("precision"), 3), Fixed(f.at("recall"), 3),
+                         Fixed(f.at("fscore"), 3)});
       }
     }
     html += "<h3>Level 1: cloud F-score</h3>\n" + Table({"cloud", "tau mm", "precision", "recall", "F-score"}, table);
   }
   if (eval.contains("primitives")) {
-    const nlohmann::json& p = eval["primitives"];
+    const nlohmann::json& p = eval.at("primitives");
     html += "<h3>Level 2: primitives</h3>\n" +
             Table({"true", "predicted", "detected", "false pos", "type acc", "ADD-S AUC", "ADD-S < 2 cm"},
                   {{std::to_string(p.value("true", 0)), std::to_string(p.value("predicted", 0)),
                     std::to_string(p.value("detected", 0)), std::to_string(p.value("false_positives", 0)),
                     Fixed(Number(p, "type_accuracy"), 3), Fixed(Number(p, "add_s_auc"), 3),
                     Fixed(Number(p, "add_s_accuracy_2cm"), 3)}});
-    if (p.contains("add_s_curve")) html += CurveSvg(p["add_s_curve"], "primitives ADD-S", Number(p, "add_s_auc"));
+    if (p.contains("add_s_curve")) html += CurveSvg(p.at("add_s_curve"), "primitives ADD-S", Number(p, "add_s_auc"));
   }
   if (eval.contains("objects")) {
-    const nlohmann::json& o = eval["objects"];
+    const nlohmann::json& o = eval.at("objects");
     std::vector<std::vector<std::string>> table;
-    for (const nlohmann::json& m : o["objects"]) {
+    for (const nlohmann::json& m : o.at("objects")) {
       const bool found = m.value("prediction", -1) >= 0;
       table.push_back({m.value("name", ""), found ? "yes" : "no", found ? Fixed(Number(m, "add_mm"), 1) : "-",
                        found ? Fixed(Number(m, "rotation_deg"), 2) : "-", found ? Fixed(Number(m, "translation_mm"), 1) : "-"});
@@ -278,10 +278,10 @@ std::string Evaluation(const nlohmann::json& eval) {
             Table({"true object", "found", "ADD mm", "rot deg", "trans mm"}, table) +
             "<p>ADD AUC " + Fixed(Number(o, "add_auc"), 3) + ", ADD &lt; 2 cm " + Fixed(Number(o, "add_accuracy_2cm"), 3) +
             ", false positives " + std::to_string(o.value("false_positives", 0)) + "</p>\n";
-    if (o.contains("add_curve")) html += CurveSvg(o["add_curve"], "known objects ADD", Number(o, "add_auc"));
+    if (o.contains("add_curve")) html += CurveSvg(o.at("add_curve"), "known objects ADD", Number(o, "add_auc"));
   }
   if (eval.contains("detection_rates")) {
-    const nlohmann::json& d = eval["detection_rates"];
+    const nlohmann::json& d = eval.at("detection_rates");
     const int n = d.value("objects", 0);
     const auto row = [&](const char* label, const char* detected, const char* rate) {
       return std::vector<std::string>{label, std::to_string(d.value(detected, 0)) + " / " + std::to_string(n),
