@@ -55,4 +55,10 @@ Eigen::AlignedBox3f BulkBounds(const PointCloud& cloud) {
   return box;
 }
 
+Eigen::AlignedBox3f SceneFocus(const PointCloud& cloud, const Eigen::AlignedBox3f& solids) {
+  if (solids.isEmpty()) return BulkBounds(cloud);
+  const Eigen::Vector3f margin = 0.5f * solids.sizes();
+  return Eigen::AlignedBox3f(solids.min() - margin, solids.max() + margin);
+}
+
 }  // namespace mvf

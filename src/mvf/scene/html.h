@@ -25,4 +25,8 @@ std::string HtmlEscape(std::string_view text);
 // of a scene frames, without the few stray points. Empty for no points.
 Eigen::AlignedBox3f BulkBounds(const PointCloud& cloud);
 
+// What a first view of a scene frames (index.html, report.html): the solids' box (primitives and
+// known objects) with a margin of half its extent, or the cloud's bulk when there are no solids.
+Eigen::AlignedBox3f SceneFocus(const PointCloud& cloud, const Eigen::AlignedBox3f& solids);
+
 }  // namespace mvf

@@ -160,19 +160,13 @@ std::string Pictures(const SceneModel& model, const PointCloud& cloud, const std
     mesh.Transform(object.world_from_object);
     objects.push_back(std::move(mesh));
   }
-  // Frame the solids with a margin of half their extent; the cloud's bulk when there are none.
-  Eigen::AlignedBox3f box;
+  Eigen::AlignedBox3f solids;
   for (const std::vector<TriangleMesh>* list : {&primitives, &objects}) {
     for (const TriangleMesh& mesh : *list) {
-      for (const Eigen::Vector3f& v : mesh.vertices) box.extend(v);
+      for (const Eigen::Vector3f& v : mesh.vertices) solids.extend(v);
     }
   }
-  if (box.isEmpty()) {
-    box = BulkBounds(cloud);
-  } else {
-    const Eigen::Vector3f margin = 0.5f * box.sizes();
-    box = Eigen::AlignedBox3f(box.min() - margin, box.max() + margin);
-  }
+  const Eigen::AlignedBox3f box = SceneFocus(cloud, solids);
   if (box.isEmpty()) return "";
   const auto [camera, world_from_camera] = OverviewCamera(box, options.picture_width_px);
   std::string html = "<h2>The scene, level by level</h2>\n<div class=\"pictures\">\n";

@@ -104,7 +104,7 @@ void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& con
   nlohmann::json data = {{"title", content.title}, {"cameras", nlohmann::json::array()},
                          {"meshes", nlohmann::json::array()}};
   Eigen::AlignedBox3f bounds;  // of everything: sets the marker sizes
-  Eigen::AlignedBox3f focus = BulkBounds(content.cloud);  // what the first view frames, with the solids
+  Eigen::AlignedBox3f solids;  // the primitives and known objects
   const std::size_t n = content.cloud.points.size();
   if (n > 0) {
     const std::size_t step = (n + options.max_points - 1) / options.max_points;
@@ -124,10 +124,11 @@ void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& con
   }
   for (const ViewerMesh& item : content.meshes) {
     for (const Eigen::Vector3f& v : item.mesh.vertices) {
-      focus.extend(v);
+      if (item.layer != "truth") solids.extend(v);
       bounds.extend(v);
     }
   }
+  const Eigen::AlignedBox3f focus = SceneFocus(content.cloud, solids);  // what the first view frames
   for (const Rigid3d& camera : content.world_from_camera) {
     const Eigen::Vector3d centre = camera.translation, axis = camera.rotation * Eigen::Vector3d::UnitZ();
     bounds.extend(centre.cast<float>());
