@@ -34,6 +34,7 @@ check "synth writes scene.json" test -f "$DIR/capture/scene.json"
 check "synth writes ground truth" test -f "$DIR/capture/groundtruth.json" -a -f "$DIR/capture/groundtruth_surface.ply"
 check "synth writes truth masks" test -f "$DIR/capture/truth/instance/000002.png"
 expect_error "synth into an existing folder" "already exists" "$MVF" synth --frames 1 -o "$DIR/capture"
+expect_error "synth with a bad size" "options: width and height must be in" "$MVF" synth --width 10 -o "$DIR/tiny"
 
 "$MVF" run "$DIR/capture" -o "$DIR/out" --levels 3 >/dev/null 2>&1
 check "run writes the scene model" test -f "$DIR/out/scene_model.json"

@@ -18,6 +18,8 @@ int DemoCommand(int argc, char** argv) {
   CommonFlags common;
   common.Add(app);
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument("options: " + why);
   common.ApplyThreads();
   const std::filesystem::path root(folder);
   const std::filesystem::path capture = root / "capture", out = root / "output";

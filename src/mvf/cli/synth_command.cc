@@ -77,6 +77,8 @@ int SynthCommand(int argc, char** argv) {
     model.name = i < model_names.size() ? model_names[i] : DefaultModelName(model_paths[i]);
     options.models.push_back(model);
   }
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument("options: " + why);
   common.ApplyThreads();
   ProgressDisplay display;
   const SynthResult result = Synthesize(options, out, overwrite, std::ref(display));
