@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
     mvf::Rng sample_rng(seed);
     const std::vector<mvf::PoseEvalModel> eval_models = mvf::MakePoseEvalModels(models, 0.005, sample_rng);
     const auto model_of = [&](const std::string& name) -> const mvf::ObjectModel& {
-      return *std::find_if(models.begin(), models.end(), [&](const mvf::ObjectModel& m) { return m.name == name; });
+      return *mvf::FindObjectModel(models, name);
     };
     const std::vector<mvf::Camera> cameras = capture.Cameras();
     const std::vector<mvf::Rigid3d> kinematic = capture.WorldFromCameras();

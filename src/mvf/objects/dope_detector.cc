@@ -23,7 +23,7 @@ class DopeDetector final : public KeypointDetector {
       throw std::runtime_error("objects.dope.device: CUDA is not available in this libtorch build");
     }
     for (const auto& [name, path] : options.weights) {
-      if (std::none_of(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == name; })) {
+      if (FindObjectModel(models, name) == nullptr) {
         throw std::runtime_error("objects.dope.weights: '" + name + "' is not a known object of the capture");
       }
       DopeNetwork network;

@@ -1,5 +1,6 @@
 #include "mvf/objects/object_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -23,6 +24,11 @@ Primitive ObjectModel::CuboidSolid(const Rigid3d& world_from_object) const {
   // A flat mesh has a zero extent, which a solid may not have.
   return Primitive::Cuboid(world_from_object * Rigid3d(Eigen::Quaterniond::Identity(), cuboid.center()),
                            cuboid.sizes().cwiseMax(1e-9));
+}
+
+const ObjectModel* FindObjectModel(const std::vector<ObjectModel>& models, const std::string& name) {
+  const auto it = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == name; });
+  return it == models.end() ? nullptr : &*it;
 }
 
 ObjectModel MakeObjectModel(std::string name, TriangleMesh mesh_in_metres, Symmetry symmetry,

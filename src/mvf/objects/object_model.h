@@ -38,6 +38,9 @@ struct ObjectModel {
 ObjectModel MakeObjectModel(std::string name, TriangleMesh mesh_in_metres, Symmetry symmetry,
                             const std::optional<Eigen::AlignedBox3d>& cuboid = std::nullopt);
 
+// The model named `name` in `models`, or nullptr.
+const ObjectModel* FindObjectModel(const std::vector<ObjectModel>& models, const std::string& name);
+
 // Every known object of `capture`, meshes loaded (in parallel) and scaled. Throws
 // std::runtime_error naming the mesh file that does not load (the first in capture order).
 std::vector<ObjectModel> LoadObjectModels(const Capture& capture);

@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/scene/integration.h"
 #include "mvf/util/check.h"
 
 namespace mvf {
@@ -33,12 +34,9 @@ CloudLabels LabelCloud(const PointCloud& cloud, const SceneModel& model, const s
     int index;
   };
   std::vector<Solid> solids;
-  for (std::size_t k = 0; k < model.objects.size(); ++k) {
-    const auto found = std::find_if(models.begin(), models.end(),
-                                    [&](const ObjectModel& m) { return m.name == model.objects[k].name; });
-    if (found != models.end()) {
-      solids.push_back({found->CuboidSolid(model.objects[k].world_from_object), PointLabel::kKnownObject, static_cast<int>(k)});
-    }
+  const std::vector<std::optional<Primitive>> cuboids = KnownObjectCuboids(model, models);
+  for (std::size_t k = 0; k < cuboids.size(); ++k) {
+    if (cuboids[k]) solids.push_back({*cuboids[k], PointLabel::kKnownObject, static_cast<int>(k)});
   }
   for (std::size_t k = 0; k < model.primitives.size(); ++k) {
     solids.push_back({model.primitives[k].shape, PointLabel::kPrimitive, static_cast<int>(k)});

@@ -11,19 +11,25 @@ bool IntegrationOptions::Check(std::string* why) const {
   return true;
 }
 
+std::vector<std::optional<Primitive>> KnownObjectCuboids(const SceneModel& model, const std::vector<ObjectModel>& models) {
+  std::vector<std::optional<Primitive>> cuboids;
+  for (const SceneObject& object : model.objects) {
+    const ObjectModel* known = FindObjectModel(models, object.name);
+    cuboids.push_back(known ? std::optional(known->CuboidSolid(object.world_from_object)) : std::nullopt);
+  }
+  return cuboids;
+}
+
 std::vector<bool> ExplainedByKnownObjects(const SceneModel& model, const std::vector<ObjectModel>& models,
                                           const IntegrationOptions& options) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
+  const std::vector<std::optional<Primitive>> cuboids = KnownObjectCuboids(model, models);
   std::vector<bool> explained(model.primitives.size(), false);
   for (std::size_t p = 0; p < model.primitives.size(); ++p) {
     const std::vector<Eigen::Vector3d> samples = VolumeSamples(model.primitives[p].shape, 8);
-    for (const SceneObject& object : model.objects) {
-      const auto known = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == object.name; });
-      if (known == models.end()) continue;
-      if (ShareInside(samples, known->CuboidSolid(object.world_from_object)) >= options.min_known_overlap) {
-        explained[p] = true;
-      }
+    for (const std::optional<Primitive>& cuboid : cuboids) {
+      if (cuboid && ShareInside(samples, *cuboid) >= options.min_known_overlap) explained[p] = true;
     }
   }
   return explained;
@@ -36,9 +42,8 @@ DetectionRates EvaluateSceneDetection(const Capture& capture, const GroundTruth&
   for (const ScenePrimitive& p : model.primitives) kept.push_back(p.shape);
   std::vector<Primitive> all_primitives = kept;
   for (const ScenePrimitive& p : model.explained_primitives) all_primitives.push_back(p.shape);
-  for (const SceneObject& o : model.objects) {
-    const auto found = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == o.name; });
-    if (found != models.end()) known_solids.push_back(found->CuboidSolid(o.world_from_object));
+  for (const std::optional<Primitive>& cuboid : KnownObjectCuboids(model, models)) {
+    if (cuboid) known_solids.push_back(*cuboid);
   }
   return EvaluateDetectionRates(true_unknown, KnownObjectSolids(capture, truth), all_primitives, kept, known_solids);
 }

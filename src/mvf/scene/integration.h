@@ -3,6 +3,7 @@
 // model explains is that object and is not reported twice.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,10 @@ struct IntegrationOptions {
   double min_known_overlap = 0.5;
   bool Check(std::string* why) const;
 };
+
+// Per object of `model.objects`: its model's DOPE cuboid at its pose (ObjectModel::CuboidSolid),
+// or nullopt when `models` has no model of that name.
+std::vector<std::optional<Primitive>> KnownObjectCuboids(const SceneModel& model, const std::vector<ObjectModel>& models);
 
 // Per primitive of `model`: whether a known object of `model.objects` explains it (models by
 // name; objects without a model explain nothing).

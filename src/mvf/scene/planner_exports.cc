@@ -15,11 +15,6 @@ namespace mvf {
 
 namespace {
 
-const ObjectModel* FindModel(const std::vector<ObjectModel>& models, const std::string& name) {
-  const auto it = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == name; });
-  return it == models.end() ? nullptr : &*it;
-}
-
 // MoveIt reads the name up to the end of the line; spaces would survive but confuse tools.
 std::string SceneName(std::string name) {
   std::replace_if(name.begin(), name.end(), [](char c) { return std::isspace(static_cast<unsigned char>(c)); }, '_');
@@ -56,7 +51,7 @@ void WriteMoveItScene(const std::filesystem::path& path, const std::string& scen
   }
   std::map<std::string, int> instances;
   for (const SceneObject& object : model.objects) {
-    const ObjectModel* known = FindModel(models, object.name);
+    const ObjectModel* known = FindObjectModel(models, object.name);
     if (known == nullptr) {
       spdlog::warn("planning scene: no model for known object '{}': left out", object.name);
       continue;
@@ -106,7 +101,7 @@ std::size_t WriteOctoMap(const std::filesystem::path& path, const PointCloud& cl
   }
   // Known objects: their models' surfaces (every leaf that a triangle passes through).
   for (const SceneObject& object : model.objects) {
-    const ObjectModel* known = FindModel(models, object.name);
+    const ObjectModel* known = FindObjectModel(models, object.name);
     if (known == nullptr) continue;
     Rng rng(1);
     for (const Eigen::Vector3f& p : SampleSurface(known->mesh, 0.5 * res, rng).points) {

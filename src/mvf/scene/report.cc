@@ -154,8 +154,8 @@ std::string Pictures(const SceneModel& model, const PointCloud& cloud, const std
     primitives.push_back(std::move(mesh));
   }
   for (const SceneObject& object : model.objects) {
-    const auto found = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == object.name; });
-    if (found == models.end()) continue;
+    const ObjectModel* found = FindObjectModel(models, object.name);
+    if (found == nullptr) continue;
     TriangleMesh mesh = found->mesh;
     mesh.Transform(object.world_from_object);
     objects.push_back(std::move(mesh));

@@ -80,8 +80,8 @@ ViewerContent SceneViewerContent(const std::string& title, const SceneModel& mod
                               "primitives", shape.ToMesh(), PrimitiveColour(shape.type), 0.85f, false});
   }
   for (const SceneObject& object : model.objects) {
-    const auto found = std::find_if(models.begin(), models.end(), [&](const ObjectModel& m) { return m.name == object.name; });
-    if (found == models.end()) continue;
+    const ObjectModel* found = FindObjectModel(models, object.name);
+    if (found == nullptr) continue;
     ViewerMesh item{object.name, "objects", {}, MeanColour(found->mesh), 1.0f, false};
     item.mesh.vertices = found->mesh.vertices;
     item.mesh.triangles = found->mesh.triangles;
