@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -12,6 +11,7 @@
 #include "mvf/render/renderer.h"
 #include "mvf/scene/html.h"
 #include "mvf/util/check.h"
+#include "mvf/util/text_table.h"
 
 namespace mvf {
 
@@ -24,12 +24,6 @@ bool ReportOptions::Check(std::string* why) const {
 }
 
 namespace {
-
-std::string Fixed(double value, int digits) {
-  char text[64];
-  std::snprintf(text, sizeof(text), "%.*f", digits, value);
-  return text;
-}
 
 // An HTML table; cells are escaped.
 std::string Table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
@@ -60,7 +54,7 @@ std::string CurveSvg(const nlohmann::json& curve, const std::string& label, doub
         << "\" stroke=\"#eee\"/>\n";
     if (k % 2 == 0) {
       svg << "<text x=\"" << x(mm) << "\" y=\"" << y(0) + 14 << "\" text-anchor=\"middle\">" << mm << "</text>"
-          << "<text x=\"" << x(0) - 6 << "\" y=\"" << y(a) + 4 << "\" text-anchor=\"end\">" << Fixed(a, 1) << "</text>\n";
+          << "<text x=\"" << x(0) - 6 << "\" y=\"" << y(a) + 4 << "\" text-anchor=\"end\">" << FormatFixed(a, 1) << "</text>\n";
     }
   }
   svg << "<text x=\"" << x(50) << "\" y=\"" << kHeight - 4 << "\" text-anchor=\"middle\">threshold (mm)</text>\n";
@@ -70,7 +64,7 @@ std::string CurveSvg(const nlohmann::json& curve, const std::string& label, doub
   for (std::size_t k = 0; k < thresholds.size() && k < accuracy.size(); ++k) {
     svg << " " << x(thresholds[k].get<double>()) << "," << y(accuracy[k].get<double>());
   }
-  svg << "\"/>\n<text x=\"" << x(60) << "\" y=\"" << y(0.1) << "\">" << HtmlEscape(label) << ", AUC " << Fixed(auc, 3)
+  svg << "\"/>\n<text x=\"" << x(60) << "\" y=\"" << y(0.1) << "\">" << HtmlEscape(label) << ", AUC " << FormatFixed(auc, 3)
       << "</text>\n</svg>\n";
   return svg.str();
 }
@@ -198,9 +192,9 @@ std::string Timings(const SceneModel& model) {
   for (const std::string& stage : order) {
     const auto found = model.timings_s.find(stage);
     if (found == model.timings_s.end()) continue;
-    rows.push_back({stage, Fixed(found->second, 2), Fixed(100 * found->second / std::max(total, 1e-9), 1)});
+    rows.push_back({stage, FormatFixed(found->second, 2), FormatFixed(100 * found->second / std::max(total, 1e-9), 1)});
   }
-  rows.push_back({"total", Fixed(total, 2), "100.0"});
+  rows.push_back({"total", FormatFixed(total, 2), "100.0"});
   return "<h2>Stages</h2>\n" + Table({"stage", "seconds", "%"}, rows);
 }
 
@@ -235,8 +229,8 @@ std::string Evaluation(const nlohmann::json& eval) {
     for (const auto& [key, label] : rows) {
       if (!eval.at("cameras").contains(key)) continue;
       const nlohmann::json& c = eval.at("cameras").at(key);
-      table.push_back({label, Fixed(c.at("rotation_deg").at("mean"), 3), Fixed(c.at("rotation_deg").at("max"), 3),
-                       Fixed(c.at("position_mm").at("mean"), 2), Fixed(c.at("position_mm").at("max"), 2)});
+      table.push_back({label, FormatFixed(c.at("rotation_deg").at("mean"), 3), FormatFixed(c.at("rotation_deg").at("max"), 3),
+                       FormatFixed(c.at("position_mm").at("mean"), 2), FormatFixed(c.at("position_mm").at("max"), 2)});
     }
     html += "<h3>Camera poses</h3>\n" + Table({"poses", "rot mean deg", "rot max deg", "pos mean mm", "pos max mm"}, table);
   }
@@ -244,8 +238,8 @@ std::string Evaluation(const nlohmann::json& eval) {
     std::vector<std::vector<std::string>> table;
     for (const auto& [name, scores] : eval.at("clouds").items()) {
       for (const nlohmann::json& f : scores) {
-        table.push_back({name, Fixed(f.at("threshold_mm"), 0), Fixed(f.at("precision"), 3), Fixed(f.at("recall"), 3),
-                         Fixed(f.at("fscore"), 3)});
+        table.push_back({name, FormatFixed(f.at("threshold_mm"), 0), FormatFixed(f.at("precision"), 3), FormatFixed(f.at("recall"), 3),
+                         FormatFixed(f.at("fscore"), 3)});
       }
     }
     html += "<h3>Level 1: cloud F-score</h3>\n" + Table({"cloud", "tau mm", "precision", "recall", "F-score"}, table);
@@ -256,8 +250,8 @@ std::string Evaluation(const nlohmann::json& eval) {
             Table({"true", "predicted", "detected", "false pos", "type acc", "ADD-S AUC", "ADD-S < 2 cm"},
                   {{std::to_string(p.value("true", 0)), std::to_string(p.value("predicted", 0)),
                     std::to_string(p.value("detected", 0)), std::to_string(p.value("false_positives", 0)),
-                    Fixed(Number(p, "type_accuracy"), 3), Fixed(Number(p, "add_s_auc"), 3),
-                    Fixed(Number(p, "add_s_accuracy_2cm"), 3)}});
+                    FormatFixed(Number(p, "type_accuracy"), 3), FormatFixed(Number(p, "add_s_auc"), 3),
+                    FormatFixed(Number(p, "add_s_accuracy_2cm"), 3)}});
     if (p.contains("add_s_curve")) html += CurveSvg(p.at("add_s_curve"), "primitives ADD-S", Number(p, "add_s_auc"));
   }
   if (eval.contains("objects")) {
@@ -265,12 +259,12 @@ std::string Evaluation(const nlohmann::json& eval) {
     std::vector<std::vector<std::string>> table;
     for (const nlohmann::json& m : o.at("objects")) {
       const bool found = m.value("prediction", -1) >= 0;
-      table.push_back({m.value("name", ""), found ? "yes" : "no", found ? Fixed(Number(m, "add_mm"), 1) : "-",
-                       found ? Fixed(Number(m, "rotation_deg"), 2) : "-", found ? Fixed(Number(m, "translation_mm"), 1) : "-"});
+      table.push_back({m.value("name", ""), found ? "yes" : "no", found ? FormatFixed(Number(m, "add_mm"), 1) : "-",
+                       found ? FormatFixed(Number(m, "rotation_deg"), 2) : "-", found ? FormatFixed(Number(m, "translation_mm"), 1) : "-"});
     }
     html += "<h3>Level 3: known-object poses (ADD, ADD-S if symmetric)</h3>\n" +
             Table({"true object", "found", "ADD mm", "rot deg", "trans mm"}, table) +
-            "<p>ADD AUC " + Fixed(Number(o, "add_auc"), 3) + ", ADD &lt; 2 cm " + Fixed(Number(o, "add_accuracy_2cm"), 3) +
+            "<p>ADD AUC " + FormatFixed(Number(o, "add_auc"), 3) + ", ADD &lt; 2 cm " + FormatFixed(Number(o, "add_accuracy_2cm"), 3) +
             ", false positives " + std::to_string(o.value("false_positives", 0)) + "</p>\n";
     if (o.contains("add_curve")) html += CurveSvg(o.at("add_curve"), "known objects ADD", Number(o, "add_auc"));
   }
@@ -279,7 +273,7 @@ std::string Evaluation(const nlohmann::json& eval) {
     const int n = d.value("objects", 0);
     const auto row = [&](const char* label, const char* detected, const char* rate) {
       return std::vector<std::string>{label, std::to_string(d.value(detected, 0)) + " / " + std::to_string(n),
-                                      Fixed(Number(d, rate), 3)};
+                                      FormatFixed(Number(d, rate), 3)};
     };
     html += "<h3>Detection rate (the paper's Table I rule)</h3>\n" +
             Table({"module", "detected", "rate"},
