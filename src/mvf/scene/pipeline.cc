@@ -112,52 +112,20 @@ bool PipelineOptions::Check(std::string* why) const {
     if (why) *why = "levels must be distinct values among 1, 2, 3";
     return false;
   }
-  std::string sub;
   if (pose_refiner != "mvfusion" && pose_refiner != "colmap") {
     if (why) *why = "pose_refiner must be mvfusion or colmap";
     return false;
   }
-  if (!pose_refinement.Check(&sub)) {
-    if (why) *why = "pose_refinement." + sub;
+  // Each part's own check; the first that fails names its field.
+  const auto part = [why](const auto& options, const char* name) {
+    std::string sub;
+    if (options.Check(&sub)) return true;
+    if (why) *why = std::string(name) + "." + sub;
     return false;
-  }
-  if (!colmap.Check(&sub)) {
-    if (why) *why = "colmap." + sub;
-    return false;
-  }
-  if (!dense.Check(&sub)) {
-    if (why) *why = "dense." + sub;
-    return false;
-  }
-  if (!shapes.Check(&sub)) {
-    if (why) *why = "shapes." + sub;
-    return false;
-  }
-  if (!objects.Check(&sub)) {
-    if (why) *why = "objects." + sub;
-    return false;
-  }
-  if (!integration.Check(&sub)) {
-    if (why) *why = "integration." + sub;
-    return false;
-  }
-  if (!octomap.Check(&sub)) {
-    if (why) *why = "octomap." + sub;
-    return false;
-  }
-  if (!labels.Check(&sub)) {
-    if (why) *why = "labels." + sub;
-    return false;
-  }
-  if (!viewer.Check(&sub)) {
-    if (why) *why = "viewer." + sub;
-    return false;
-  }
-  if (!report.Check(&sub)) {
-    if (why) *why = "report." + sub;
-    return false;
-  }
-  return true;
+  };
+  return part(pose_refinement, "pose_refinement") && part(colmap, "colmap") && part(dense, "dense") &&
+         part(shapes, "shapes") && part(objects, "objects") && part(integration, "integration") &&
+         part(octomap, "octomap") && part(labels, "labels") && part(viewer, "viewer") && part(report, "report");
 }
 
 nlohmann::json PipelineOptionsToJson(const PipelineOptions& options) { return options; }
