@@ -20,17 +20,22 @@
 namespace mvf {
 namespace {
 
+// A generated capture that is quick to make and to run: no anti-aliasing, sparse true surface.
+SynthOptions SmallScene(int frames, int width, int height, int primitives) {
+  SynthOptions options;
+  options.num_frames = frames;
+  options.width = width;
+  options.height = height;
+  options.layout.num_primitives = primitives;
+  options.supersampling = 1;
+  options.surface_spacing = 0.01;
+  return options;
+}
+
 class PipelineTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    SynthOptions options;
-    options.num_frames = 3;
-    options.width = 128;
-    options.height = 96;
-    options.layout.num_primitives = 2;
-    options.supersampling = 1;
-    options.surface_spacing = 0.01;
-    Synthesize(options, capture(), false);
+    Synthesize(SmallScene(3, 128, 96, 2), capture(), false);
   }
   std::filesystem::path capture() const { return dir_.path() / "capture"; }
   std::filesystem::path out() const { return dir_.path() / "out"; }
@@ -212,14 +217,7 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
 // stage_cache.h: a rerun loads the levels whose inputs and options did not change.
 TEST(Pipeline, RerunsLoadUnchangedLevelsAndRedoChangedOnes) {
   testing::ScopedTempDir dir;
-  SynthOptions synth;
-  synth.num_frames = 6;
-  synth.width = 320;
-  synth.height = 240;
-  synth.layout.num_primitives = 3;
-  synth.supersampling = 1;
-  synth.surface_spacing = 0.01;
-  Synthesize(synth, dir.path() / "capture", false);
+  Synthesize(SmallScene(6, 320, 240, 3), dir.path() / "capture", false);
   const std::filesystem::path capture = dir.path() / "capture", out = dir.path() / "out";
   PipelineOptions options;
   EXPECT_TRUE(RunPipeline(capture, out, options).cached_levels.empty());
