@@ -265,7 +265,8 @@ const std::vector<std::string> kLevel2Stages = {"depth_refinement", "segmentatio
                                                 "write_shapes"};
 const std::vector<std::string> kLevel3Stages = {"detection", "pose_fusion", "write_objects"};
 
-// Moves the part of a cached model (stage_cache.h) that `level` produced into `model`: Level 1
+// Moves the part of an earlier model (cached, stage_cache.h, or an earlier run's in `out`) that
+// `level` produced into `model`: Level 1
 // the frames' poses, depth ranges and maps, the clouds and the hand-eye offset; Level 2 the table
 // and the primitives; Level 3 the known objects; and the level's stages and timings.
 void TakeLevel(SceneModel cached, int level, SceneModel* model) {
@@ -305,28 +306,12 @@ PointCloud LoadLevel1(const Capture& capture, const std::filesystem::path& out, 
   Level1Outputs level1 = ReadLevel1Outputs(out, capture.frames.size());
   *depth_maps = std::move(level1.depth_maps);
   SceneModel& model = level1.model;
-  const bool had_level2 = std::find(model.levels.begin(), model.levels.end(), 2) != model.levels.end();
-  keep_level2 &= had_level2;
-  if (keep_level2) {  // Level 3 is redone, and with it which primitives it explains
+  TakeLevel(model, 1, &result->model);
+  if (keep_level2 && std::find(model.levels.begin(), model.levels.end(), 2) != model.levels.end()) {
+    // Level 3 is redone, and with it which primitives it explains.
     model.primitives.insert(model.primitives.end(), model.explained_primitives.begin(), model.explained_primitives.end());
-  } else {
-    model.table_plane.reset();
-    model.primitives.clear();
+    TakeLevel(std::move(model), 2, &result->model);
   }
-  model.explained_primitives.clear();
-  model.objects.clear();
-  model.levels = keep_level2 ? std::vector<int>{1, 2} : std::vector<int>{1};
-  std::erase_if(model.stages, [&](const std::string& stage) {
-    const auto in = [&](const std::vector<std::string>& list) {
-      return std::find(list.begin(), list.end(), stage) != list.end();
-    };
-    return !in(kLevel1Stages) && !(keep_level2 && in(kLevel2Stages));
-  });
-  std::erase_if(model.timings_s, [&](const auto& entry) {
-    return std::find(model.stages.begin(), model.stages.end(), entry.first) == model.stages.end() &&
-           entry.first != "write_dense" && !(keep_level2 && entry.first == "write_shapes");
-  });
-  result->model = std::move(model);
   return std::move(level1.cloud);
 }
 
