@@ -1,14 +1,16 @@
 #include "mvf/io/mesh_io.h"
 
+#include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <functional>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
-#include <tuple>
 #include <utility>
 
 #include <open3d/geometry/PointCloud.h>
@@ -107,93 +109,155 @@ TriangleMesh ReadObj(const std::filesystem::path& path) {
   return mesh;
 }
 
-// Checks a PLY's structure before Open3D reads it: Open3D 0.16 (rply underneath) crashes on a face
-// of fewer than three corners (found by fuzz/ply_fuzzer), reads face indices past the vertex list
-// and trusts element counts that the file is far too short to hold. Walks the elements as the header declares them (ASCII tokens
-// or binary items of either byte order) and fails naming the file and the problem. A header it
-// cannot follow is left to Open3D's own error. No library in Debian reads PLY with these checks.
-void CheckPlyStructure(const std::filesystem::path& path) {
-  const std::string data = ReadFileToString(path);
-  const std::size_t header_end = data.find("end_header");
-  if (data.rfind("ply", 0) != 0 || header_end == std::string::npos) return;
-  std::size_t body = data.find('\n', header_end);
-  if (body == std::string::npos) Fail(path, "PLY ends at its header");
-  ++body;
-  struct Property {
-    int size = 0;            // scalar (or list item) size in bytes
-    int count_size = 0;      // list count size; 0 for a scalar
-    bool integer = false;    // the item type is an integer type
-    bool is_signed = false;
-    bool index = false;      // vertex_indices / vertex_index of the face element
-  };
-  struct Element {
-    std::string name;
-    std::uint64_t count = 0;
-    std::vector<Property> properties;
-  };
-  const auto type_size = [](const std::string& type, bool* integer, bool* is_signed) {
-    static const std::vector<std::tuple<std::string, int, bool, bool>> kTypes = {
-        {"char", 1, true, true},     {"int8", 1, true, true},    {"uchar", 1, true, false}, {"uint8", 1, true, false},
-        {"short", 2, true, true},    {"int16", 2, true, true},   {"ushort", 2, true, false}, {"uint16", 2, true, false},
-        {"int", 4, true, true},      {"int32", 4, true, true},   {"uint", 4, true, false},  {"uint32", 4, true, false},
-        {"float", 4, false, true},   {"float32", 4, false, true}, {"double", 8, false, true}, {"float64", 8, false, true}};
-    for (const auto& [name, size, is_integer, signed_type] : kTypes) {
-      if (name == type) {
-        *integer = is_integer;
-        *is_signed = signed_type;
-        return size;
-      }
-    }
-    return 0;
-  };
-  std::istringstream header(data.substr(0, header_end));
+// The header of a PLY as CheckPlyStructure reads it.
+struct PlyProperty {
+  std::string name;
+  int size = 0;            // scalar (or list item) size in bytes
+  int count_size = 0;      // list count size; 0 for a scalar
+  bool is_signed = false;  // the scalar (or list item) type is signed
+  bool index = false;      // vertex_indices / vertex_index of the face element
+};
+struct PlyElement {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+struct PlyHeader {
   std::string format;
-  std::vector<Element> elements;
-  for (std::string line; std::getline(header, line);) {
-    std::istringstream words(line);
-    std::string keyword;
-    words >> keyword;
+  std::vector<PlyElement> elements;
+  std::size_t body = 0;  // offset of the first byte after the header
+};
+
+struct PlyType {
+  int size = 0;  // bytes
+  bool is_signed = false;
+  bool integer = false;
+};
+
+// A PLY type by name; nullopt for a name that is no type.
+std::optional<PlyType> FindPlyType(const std::string& name) {
+  static const std::vector<std::pair<std::string, PlyType>> kTypes = {
+      {"char", {1, true, true}},      {"int8", {1, true, true}},     {"uchar", {1, false, true}},
+      {"uint8", {1, false, true}},    {"short", {2, true, true}},    {"int16", {2, true, true}},
+      {"ushort", {2, false, true}},   {"uint16", {2, false, true}},  {"int", {4, true, true}},
+      {"int32", {4, true, true}},     {"uint", {4, false, true}},    {"uint32", {4, false, true}},
+      {"float", {4, true, false}},    {"float32", {4, true, false}}, {"double", {8, true, false}},
+      {"float64", {8, true, false}}};
+  for (const auto& [type_name, type] : kTypes) {
+    if (type_name == name) return type;
+  }
+  return std::nullopt;
+}
+
+// Reads a PLY header line by line, as the format defines it, and fails on any line it does not
+// understand: Open3D's reader (rply) reads the header word by word and, given a header like
+// "property end_header" (found by fuzz/ply_fuzzer), reads the body into the wrong properties
+// and writes past its arrays. Exporters write one keyword line each, so nothing real is refused.
+PlyHeader ReadPlyHeader(const std::filesystem::path& path, const std::string& data) {
+  PlyHeader header;
+  std::size_t at = 0;
+  for (int number = 1;; ++number) {
+    const std::size_t end = data.find('\n', at);
+    if (end == std::string::npos) Fail(path, "PLY header has no end_header line");
+    std::string line = data.substr(at, end - at);
+    at = end + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream stream(line);
+    std::vector<std::string> words;
+    for (std::string word; stream >> word;) words.push_back(word);
+    const auto bad = [&](const std::string& problem) {
+      Fail(path, "PLY header line " + std::to_string(number) + " ('" + line.substr(0, 80) + "'): " + problem);
+    };
+    if (number == 1) {
+      if (line != "ply") Fail(path, "not a PLY file (the first line is not 'ply')");
+      continue;
+    }
+    if (words.empty()) bad("empty line");
+    const std::string& keyword = words[0];
+    if (keyword == "comment" || keyword == "obj_info") continue;
+    if (keyword == "end_header") {
+      if (words.size() != 1) bad("text after end_header");
+      if (header.format.empty()) bad("no format line before end_header");
+      header.body = at;
+      return header;
+    }
     if (keyword == "format") {
-      words >> format;
-    } else if (keyword == "element") {
-      Element element;
-      if (!(words >> element.name >> element.count)) return;
-      elements.push_back(element);
-    } else if (keyword == "property") {
-      if (elements.empty()) return;
-      std::string type, name;
-      Property property;
-      bool unused_integer, unused_signed;
-      if (!(words >> type)) return;
-      if (type == "list") {
-        std::string count_type, item_type;
-        if (!(words >> count_type >> item_type >> name)) return;
-        property.count_size = type_size(count_type, &unused_integer, &unused_signed);
-        property.size = type_size(item_type, &property.integer, &property.is_signed);
-        if (property.count_size == 0 || property.size == 0 || !unused_integer) return;
-      } else {
-        if (!(words >> name)) return;
-        property.size = type_size(type, &property.integer, &property.is_signed);
-        if (property.size == 0) return;
+      if (words.size() != 3 || !header.format.empty() || !header.elements.empty()) bad("misplaced or malformed format line");
+      if (words[1] != "ascii" && words[1] != "binary_little_endian" && words[1] != "binary_big_endian") {
+        bad("unknown format '" + words[1] + "'");
       }
-      property.index = elements.back().name == "face" && (name == "vertex_indices" || name == "vertex_index");
-      elements.back().properties.push_back(property);
+      header.format = words[1];
+    } else if (keyword == "element") {
+      PlyElement element;
+      if (words.size() != 3) bad("expected 'element NAME COUNT'");
+      element.name = words[1];
+      const auto [end_of_count, error] =
+          std::from_chars(words[2].data(), words[2].data() + words[2].size(), element.count);
+      if (error != std::errc() || end_of_count != words[2].data() + words[2].size()) bad("the element count is not a count");
+      for (const PlyElement& other : header.elements) {
+        if (other.name == element.name) bad("a second element '" + element.name + "'");
+      }
+      header.elements.push_back(element);
+    } else if (keyword == "property") {
+      if (header.elements.empty()) bad("a property before any element");
+      PlyElement& element = header.elements.back();
+      PlyProperty property;
+      std::optional<PlyType> item;
+      if (words.size() == 5 && words[1] == "list") {
+        const std::optional<PlyType> count = FindPlyType(words[2]);
+        item = FindPlyType(words[3]);
+        if (!count || !count->integer || !item) bad("unknown list type or a non-integer count type");
+        property.count_size = count->size;
+        property.name = words[4];
+      } else if (words.size() == 3) {
+        item = FindPlyType(words[1]);
+        if (!item) bad("unknown type '" + words[1] + "'");
+        property.name = words[2];
+      } else {
+        bad("expected 'property TYPE NAME' or 'property list COUNT_TYPE ITEM_TYPE NAME'");
+      }
+      property.size = item->size;
+      property.is_signed = item->is_signed;
+      for (const PlyProperty& other : element.properties) {
+        if (other.name == property.name) bad("a second property '" + property.name + "'");
+      }
+      const bool is_list = property.count_size > 0;
+      property.index = element.name == "face" && (property.name == "vertex_indices" || property.name == "vertex_index");
+      if (property.index && (!is_list || !item->integer)) bad("face indices must be a list of integers");
+      static const std::vector<std::string> kVertexScalars = {"x", "y", "z", "nx", "ny", "nz", "red", "green", "blue"};
+      if (element.name == "vertex" && is_list &&
+          std::find(kVertexScalars.begin(), kVertexScalars.end(), property.name) != kVertexScalars.end()) {
+        bad("vertex property '" + property.name + "' must be a scalar");
+      }
+      element.properties.push_back(property);
+    } else {
+      bad("unknown keyword '" + keyword + "'");
     }
   }
-  const bool ascii = format == "ascii";
-  const bool big_endian = format == "binary_big_endian";
-  if (!ascii && !big_endian && format != "binary_little_endian") return;
+}
+
+// Checks a PLY's structure before Open3D reads it: Open3D 0.16 (rply underneath) crashes on a face
+// of fewer than three corners and on headers it misreads (both found by fuzz/ply_fuzzer), reads
+// face indices past the vertex list and trusts element counts that the file is far too short to
+// hold. Reads the header strictly (ReadPlyHeader), walks the elements as it declares them (ASCII
+// tokens or binary items of either byte order) and fails naming the file and the problem. No
+// library in Debian reads PLY with these checks.
+void CheckPlyStructure(const std::filesystem::path& path) {
+  const std::string data = ReadFileToString(path);
+  const PlyHeader header = ReadPlyHeader(path, data);
+  const bool ascii = header.format == "ascii";
+  const bool big_endian = header.format == "binary_big_endian";
   std::uint64_t num_vertices = 0;
-  for (const Element& element : elements) {
+  for (const PlyElement& element : header.elements) {
     if (element.name == "vertex") num_vertices = element.count;
   }
   // Every item takes at least one byte per scalar: a count beyond the file's size is a lie.
-  std::size_t at = body;
-  const auto fail_short = [&](const Element& element) {
+  std::size_t at = header.body;
+  const auto fail_short = [&](const PlyElement& element) {
     Fail(path, "PLY element '" + element.name + "' of " + std::to_string(element.count) + " items is cut short");
   };
   // Binary: reads an unsigned or signed integer, or skips a value, of `size` bytes.
-  const auto read_integer = [&](int size, bool is_signed, const Element& element) -> std::int64_t {
+  const auto read_integer = [&](int size, bool is_signed, const PlyElement& element) -> std::int64_t {
     if (at + size > data.size()) fail_short(element);
     std::uint64_t value = 0;
     for (int b = 0; b < size; ++b) {
@@ -205,7 +269,7 @@ void CheckPlyStructure(const std::filesystem::path& path) {
     return static_cast<std::int64_t>(value);
   };
   // ASCII: the next whitespace-separated token.
-  const auto next_token = [&](const Element& element) -> std::string_view {
+  const auto next_token = [&](const PlyElement& element) -> std::string_view {
     while (at < data.size() && std::isspace(static_cast<unsigned char>(data[at]))) ++at;
     const std::size_t start = at;
     while (at < data.size() && !std::isspace(static_cast<unsigned char>(data[at]))) ++at;
@@ -222,10 +286,10 @@ void CheckPlyStructure(const std::filesystem::path& path) {
   const auto check_corners = [&](std::uint64_t corners, std::uint64_t item) {
     if (corners < 3) Fail(path, "PLY face " + std::to_string(item) + " has " + std::to_string(corners) + " corners");
   };
-  for (const Element& element : elements) {
+  for (const PlyElement& element : header.elements) {
     if (element.count > data.size() - std::min(at, data.size())) fail_short(element);
     for (std::uint64_t item = 0; item < element.count; ++item) {
-      for (const Property& property : element.properties) {
+      for (const PlyProperty& property : element.properties) {
         if (ascii) {
           std::uint64_t count = 1;
           if (property.count_size > 0) {

@@ -85,5 +85,35 @@ TEST(MeshIo, RejectsPlyFaceIndicesOutOfRangeAndShortElements) {
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("cut short")));
 }
 
+// Open3D reads a PLY header word by word and misreads some (a "property end_header" line made it
+// write past its arrays; found by fuzz/ply_fuzzer): any header line that is not one of the
+// format's keyword lines is an error naming the line.
+TEST(MeshIo, RejectsPlyHeaderLinesItCannotRead) {
+  testing::ScopedTempDir dir;
+  const auto read_error = [&](const std::string& header_lines) {
+    WriteFileAtomically(dir.path() / "cloud.ply", "ply\nformat ascii 1.0\n" + header_lines + "end_header\n0 0 0\n");
+    try {
+      ReadPointCloudPly(dir.path() / "cloud.ply");
+    } catch (const std::runtime_error& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+  EXPECT_EQ(read_error("comment made by hand\nelement vertex 1\n" + xyz), "no error");
+  EXPECT_THAT(read_error("element vertex 1\n" + xyz + "property end_header\n"),
+              HasSubstr("cloud.ply: PLY header line 7 ('property end_header'): expected 'property TYPE NAME'"));
+  EXPECT_THAT(read_error("element vertex 1\n" + xyz + "property float x\n"), HasSubstr("a second property 'x'"));
+  EXPECT_THAT(read_error("element vertex 1x\n" + xyz), HasSubstr("the element count is not a count"));
+  EXPECT_THAT(read_error("element vertex 1\nproperty float x\nproperty float y\nproperty list uchar float z\n"),
+              HasSubstr("vertex property 'z' must be a scalar"));
+  EXPECT_THAT(read_error("element vertex 1\n" + xyz + "element face 0\nproperty int vertex_indices\n"),
+              HasSubstr("face indices must be a list of integers"));
+  EXPECT_THAT(read_error("element vertex 1\n" + xyz + "vertices follow\n"), HasSubstr("unknown keyword 'vertices'"));
+  WriteFileAtomically(dir.path() / "open.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + xyz);
+  EXPECT_THAT([&] { ReadPointCloudPly(dir.path() / "open.ply"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("PLY header has no end_header line")));
+}
+
 }  // namespace
 }  // namespace mvf
