@@ -179,35 +179,12 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   // A frame that no track reaches: either its matches all disagreed with its pose prior (a pose
   // off by centimetres fails the epipolar test), an error, or it overlaps no other image well
   // enough (e.g. an edge frame on a bare table), no reason to fail the run.
-  std::vector<bool> observed(n, false);
+  std::vector<int> observations(n, 0);
   for (const std::vector<int>& frames : result.visibility.frames) {
-    for (const int f : frames) observed[f] = true;
+    for (const int f : frames) ++observations[f];
   }
   for (std::size_t f = 0; f < n; ++f) {
-    if (!observed[f]) result.unobserved_frames.push_back(static_cast<int>(f));
-  }
-  // Which of them the prior contradicts: matched without the epipolar band, a pair of its finds
-  // a consistent geometry that the band (from the kinematic poses) rejected.
-  std::vector<int> contradicted;
-  MatchingOptions unguided = options.matching;
-  unguided.epipolar_band_px = 200;
-  for (const int f : result.unobserved_frames) {
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const auto [a, b] = pairs[p];
-      if (a != f && b != f) continue;
-      if (!MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b], unguided, p).empty()) {
-        contradicted.push_back(f);
-        break;
-      }
-    }
-  }
-  if (!contradicted.empty()) {
-    std::ostringstream frames;
-    for (const int f : contradicted) frames << (frames.tellp() > 0 ? ", " : "") << f;
-    return fail(PoseRefinementResult::Status::kContradictsPriors,
-                "the images of frames " + frames.str() +
-                    " match their neighbours only far from where their kinematic poses put them: their poses are off "
-                    "by more than the priors allow; check that images and poses belong together");
+    if (observations[f] == 0) result.unobserved_frames.push_back(static_cast<int>(f));
   }
   const BundleAdjustmentOptions& ba = options.bundle_adjustment;
   const double max_rotation_deg = options.max_correction_sigmas * ba.prior_rotation_sigma_deg;
@@ -232,6 +209,39 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
             << " deg / " << 1000 * ba.prior_translation_sigma_m << " mm) and a hand-eye offset of " << hand_eye_deg
             << " deg / " << 1000 * hand_eye_m << " mm; check that images and poses belong together";
     return fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
+  }
+  // Which frames the prior contradicts: those no track reaches, and those with far fewer
+  // observations than the median frame (a pose off along the baseline lets a few matches through
+  // the band, and the prior then holds the pose where it is), are matched again without the
+  // epipolar band. When a pair of theirs then finds at least twice the matches, and
+  // `min_inliers`, the band (from the kinematic poses) rejected a consistent geometry. With a
+  // right prior the band rejects no true match, and the wider search only adds rivals.
+  std::vector<int> sorted_observations = observations;
+  std::nth_element(sorted_observations.begin(), sorted_observations.begin() + n / 2, sorted_observations.end());
+  const int median_observations = sorted_observations[n / 2];
+  std::vector<int> contradicted;
+  MatchingOptions unguided = options.matching;
+  unguided.epipolar_band_px = 200;
+  for (std::size_t f = 0; f < n; ++f) {
+    if (observations[f] > 0 && 4 * observations[f] >= median_observations) continue;
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto [a, b] = pairs[p];
+      if (a != static_cast<int>(f) && b != static_cast<int>(f)) continue;
+      const std::size_t wide =
+          MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b], unguided, p).size();
+      if (wide > 0 && wide >= 2 * matches[p].matches.size()) {
+        contradicted.push_back(static_cast<int>(f));
+        break;
+      }
+    }
+  }
+  if (!contradicted.empty()) {
+    std::ostringstream frames;
+    for (const int f : contradicted) frames << (frames.tellp() > 0 ? ", " : "") << f;
+    return fail(PoseRefinementResult::Status::kContradictsPriors,
+                "the images of frames " + frames.str() +
+                    " match their neighbours only far from where their kinematic poses put them: their poses are off "
+                    "by more than the priors allow; check that images and poses belong together");
   }
   return result;
 }

@@ -76,6 +76,20 @@ TEST(RefinePoses, RefusesImagesThatContradictThePoses) {
   }
 }
 
+// One prior 10 cm off, in each direction: off along the baseline a few matches still pass the
+// epipolar band and the prior would hold the pose where it is; the frame is named either way.
+TEST(RefinePoses, NamesAFrameWhosePriorIsTenCentimetresOff) {
+  testing::ScopedTempDir dir;
+  const Scene scene = MakeScene(dir, 8);
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<Rigid3d> kinematic = scene.kinematic;
+    kinematic[3].translation[axis] += 0.1;
+    const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, kinematic, PoseRefinementOptions());
+    EXPECT_EQ(result.status, PoseRefinementResult::Status::kContradictsPriors) << "axis " << axis;
+    EXPECT_NE(result.status_message.find("frames 3 match"), std::string::npos) << result.status_message;
+  }
+}
+
 TEST(RefinePoses, ReportsTexturelessImages) {
   testing::ScopedTempDir dir;
   Scene scene = MakeScene(dir, 4);
