@@ -141,7 +141,7 @@ cp -r "$DIR/six" "$DIR/off"
 awk '/"world_from_camera"/ { seen++ } seen == 3 && ++line == 6 { sub(/[-0-9.e]+/, $1 + 0.1) } { print }' \
   "$DIR/six/scene.json" >"$DIR/off/scene.json"
 check "the 10 cm offset is in place" test "$(cmp -l "$DIR/six/scene.json" "$DIR/off/scene.json" | wc -l)" -gt 0
-expect_error "pose prior 10 cm off" "the images of frames 2 match their neighbours only far from" "$MVF" run "$DIR/off" \
+expect_error "pose prior 10 cm off" "the images of frames 2 contradict the kinematic poses" "$MVF" run "$DIR/off" \
   -o "$DIR/off_out" --levels 1
 check "pose prior 10 cm off leaves no scene model" test ! -e "$DIR/off_out/scene_model.json"
 

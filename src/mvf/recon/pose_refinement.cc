@@ -1,11 +1,15 @@
 #include "mvf/recon/pose_refinement.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <mutex>
+#include <optional>
 #include <sstream>
+#include <unordered_map>
 
 #include <tbb/parallel_for.h>
 
+#include "mvf/geometry/pnp.h"
 #include "mvf/util/check.h"
 #include "mvf/util/timer.h"
 
@@ -41,6 +45,54 @@ void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFea
     kept->push_back(std::move(track));
     points->push_back(triangulated[t]->point);
   }
+}
+
+// Frames that far fewer tracks reach than the median frame (under a quarter; none included).
+std::vector<int> WeakFrames(const std::vector<Track>& tracks, std::size_t n) {
+  std::vector<int> observations(n, 0);
+  for (const Track& track : tracks) {
+    for (const Observation& o : track.observations) ++observations[o.frame];
+  }
+  std::vector<int> sorted = observations;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  std::vector<int> weak;
+  for (std::size_t f = 0; f < n; ++f) {
+    if (4 * observations[f] < sorted[n / 2] || observations[f] == 0) weak.push_back(static_cast<int>(f));
+  }
+  return weak;
+}
+
+// Frame `f` resected from its matches without the epipolar band (`unguided`) to the points of
+// its partners' tracks (PnP-RANSAC at 4 px); nullopt when too few of them resect it.
+std::optional<Rigid3d> ResectWithoutBand(int f, const std::vector<std::pair<int, int>>& pairs,
+                                         const std::vector<FrameFeatures>& features, const std::vector<Camera>& cameras,
+                                         const std::vector<Rigid3d>& kinematic, const std::vector<Track>& tracks,
+                                         const std::vector<Eigen::Vector3d>& points, const MatchingOptions& unguided) {
+  std::unordered_map<std::int64_t, int> track_of;  // (frame, keypoint) -> track
+  const auto key = [](int frame, int keypoint) { return (static_cast<std::int64_t>(frame) << 32) | keypoint; };
+  for (std::size_t t = 0; t < tracks.size(); ++t) {
+    for (const Observation& o : tracks[t].observations) track_of[key(o.frame, o.keypoint)] = static_cast<int>(t);
+  }
+  std::vector<cv::Point2f> pixels;
+  std::vector<cv::Point3f> world_points;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const auto [a, b] = pairs[p];
+    if (a != f && b != f) continue;
+    for (const auto& [ka, kb] :
+         MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b], unguided, p)) {
+      const auto track = a == f ? track_of.find(key(b, kb)) : track_of.find(key(a, ka));
+      if (track == track_of.end()) continue;
+      const Eigen::Vector2d& pixel = features[f].keypoints[a == f ? ka : kb];
+      const Eigen::Vector3d& point = points[track->second];
+      pixels.emplace_back(pixel.x(), pixel.y());
+      world_points.emplace_back(point.x(), point.y(), point.z());
+    }
+  }
+  PnpRansacOptions pnp;
+  pnp.min_inliers = unguided.min_inliers;
+  const std::optional<PnpRansacResult> resected = SolvePnpRansac(world_points, pixels, cameras[f], pnp);
+  if (!resected) return std::nullopt;
+  return resected->camera_from_points.Inverse();
 }
 
 }  // namespace
@@ -81,6 +133,14 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   THROW_CHECK(images.size() == cameras.size() && images.size() == kinematic.size() && !images.empty());
   const std::size_t n = images.size();
   PoseRefinementResult result;
+  // Expected failures come back as a status with the kinematic poses.
+  auto fail = [&](PoseRefinementResult::Status status, const std::string& message) {
+    result.status = status;
+    result.status_message = message;
+    result.world_from_camera = kinematic;
+    result.kinematic_camera_from_camera = Rigid3d();
+    return result;
+  };
   std::mutex progress_mutex;
   std::size_t done = 0;
   auto report = [&](const char* stage, std::size_t total) {
@@ -107,15 +167,9 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
                                     options.matching, p)};
     report("matching", pairs.size());
   });
-  result.num_pairs = static_cast<int>(pairs.size());
-  result.num_matched_pairs = static_cast<int>(std::count_if(matches.begin(), matches.end(),
-                                                            [](const PairMatches& m) { return !m.matches.empty(); }));
   std::vector<int> keypoint_counts;
   for (const FrameFeatures& f : features) keypoint_counts.push_back(static_cast<int>(f.keypoints.size()));
-  const std::vector<Track> all_tracks = BuildTracks(matches, keypoint_counts);
-  result.matching_s = timer.ElapsedSeconds();
-
-  timer.Restart();
+  std::vector<Track> all_tracks = BuildTracks(matches, keypoint_counts);
   std::vector<const Camera*> camera_pointers;
   for (const Camera& camera : cameras) camera_pointers.push_back(&camera);
   BundleAdjustmentProblem problem;
@@ -123,6 +177,60 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   problem.cameras = camera_pointers;
   for (const FrameFeatures& f : features) problem.keypoints.push_back(f.keypoints);
   TriangulateAll(all_tracks, features, camera_pointers, kinematic, options.triangulation, &problem.tracks, &problem.points);
+
+  // A frame that far fewer tracks reach than the median frame has a prior that the epipolar
+  // band disagrees with: about a degree off (ordinary noise at 3 sigma) moves its true matches
+  // out of the band; centimetres off along the baseline lets a few through, and the prior would
+  // hold the pose where it is. Such a frame is matched again without the band and resected from
+  // those matches to its partners' track points (triangulated from their priors, so the hand-eye
+  // error is common to both). A pose farther from its prior than `max_correction_sigmas` allow
+  // means the prior is off, an error; a nearer one replaces the prior for the band, and the
+  // frame's pairs are matched again.
+  const BundleAdjustmentOptions& ba = options.bundle_adjustment;
+  const double max_rotation_deg = options.max_correction_sigmas * ba.prior_rotation_sigma_deg;
+  const double max_translation_m = options.max_correction_sigmas * ba.prior_translation_sigma_m;
+  MatchingOptions unguided = options.matching;
+  unguided.epipolar_band_px = 200;
+  std::vector<Rigid3d> band_poses = kinematic;
+  std::vector<bool> resected_frame(n, false);
+  std::vector<int> contradicted;
+  for (const int f : WeakFrames(problem.tracks, n)) {
+    const std::optional<Rigid3d> resected =
+        ResectWithoutBand(f, pairs, features, cameras, kinematic, problem.tracks, problem.points, unguided);
+    if (!resected) continue;
+    if (RotationDistanceDeg(*resected, kinematic[f]) > max_rotation_deg ||
+        (resected->translation - kinematic[f].translation).norm() > max_translation_m) {
+      contradicted.push_back(f);
+    } else {
+      band_poses[f] = *resected;
+      resected_frame[f] = true;
+    }
+  }
+  if (!contradicted.empty()) {
+    std::ostringstream frames;
+    for (const int f : contradicted) frames << (frames.tellp() > 0 ? ", " : "") << f;
+    return fail(PoseRefinementResult::Status::kContradictsPriors,
+                "the images of frames " + frames.str() +
+                    " contradict the kinematic poses: they match their neighbours only far from where their poses "
+                    "put them, farther than the priors allow; check that images and poses belong together");
+  }
+  if (std::find(resected_frame.begin(), resected_frame.end(), true) != resected_frame.end()) {
+    tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t p) {
+      const auto [a, b] = pairs[p];
+      if (!resected_frame[a] && !resected_frame[b]) return;
+      matches[p].matches = MatchGuided(features[a], features[b], cameras[a], cameras[b], band_poses[a], band_poses[b],
+                                       options.matching, p);
+    });
+    all_tracks = BuildTracks(matches, keypoint_counts);
+    TriangulateAll(all_tracks, features, camera_pointers, band_poses, options.triangulation, &problem.tracks,
+                   &problem.points);
+  }
+  result.num_pairs = static_cast<int>(pairs.size());
+  result.num_matched_pairs = static_cast<int>(std::count_if(matches.begin(), matches.end(),
+                                                            [](const PairMatches& m) { return !m.matches.empty(); }));
+  result.matching_s = timer.ElapsedSeconds();
+
+  timer.Restart();
   if (progress) progress("adjustment", 0, 2);
   // The first round only has to bring the outliers out; a few iterations do.
   BundleAdjustmentOptions first_round = options.bundle_adjustment;
@@ -164,14 +272,6 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     result.visibility.frames.push_back(std::move(frames));
   }
   result.depth_ranges = DepthRangesFromSparsePoints(result.world_from_camera, result.visibility);
-  // Expected failures come back as a status with the kinematic poses.
-  auto fail = [&](PoseRefinementResult::Status status, const std::string& message) {
-    result.status = status;
-    result.status_message = message;
-    result.world_from_camera = kinematic;
-    result.kinematic_camera_from_camera = Rigid3d();
-    return result;
-  };
   if (result.num_tracks == 0) {
     return fail(PoseRefinementResult::Status::kNoTracks,
                 "no feature tracks (images without texture, or views that do not overlap)");
@@ -186,9 +286,6 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   for (std::size_t f = 0; f < n; ++f) {
     if (observations[f] == 0) result.unobserved_frames.push_back(static_cast<int>(f));
   }
-  const BundleAdjustmentOptions& ba = options.bundle_adjustment;
-  const double max_rotation_deg = options.max_correction_sigmas * ba.prior_rotation_sigma_deg;
-  const double max_translation_m = options.max_correction_sigmas * ba.prior_translation_sigma_m;
   std::size_t implausible = 0;
   double worst_rotation_deg = 0, worst_translation_m = 0;
   for (const Rigid3d& delta : second.deltas) {
@@ -209,39 +306,6 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
             << " deg / " << 1000 * ba.prior_translation_sigma_m << " mm) and a hand-eye offset of " << hand_eye_deg
             << " deg / " << 1000 * hand_eye_m << " mm; check that images and poses belong together";
     return fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
-  }
-  // Which frames the prior contradicts: those no track reaches, and those with far fewer
-  // observations than the median frame (a pose off along the baseline lets a few matches through
-  // the band, and the prior then holds the pose where it is), are matched again without the
-  // epipolar band. When a pair of theirs then finds at least twice the matches, and
-  // `min_inliers`, the band (from the kinematic poses) rejected a consistent geometry. With a
-  // right prior the band rejects no true match, and the wider search only adds rivals.
-  std::vector<int> sorted_observations = observations;
-  std::nth_element(sorted_observations.begin(), sorted_observations.begin() + n / 2, sorted_observations.end());
-  const int median_observations = sorted_observations[n / 2];
-  std::vector<int> contradicted;
-  MatchingOptions unguided = options.matching;
-  unguided.epipolar_band_px = 200;
-  for (std::size_t f = 0; f < n; ++f) {
-    if (observations[f] > 0 && 4 * observations[f] >= median_observations) continue;
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const auto [a, b] = pairs[p];
-      if (a != static_cast<int>(f) && b != static_cast<int>(f)) continue;
-      const std::size_t wide =
-          MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b], unguided, p).size();
-      if (wide > 0 && wide >= 2 * matches[p].matches.size()) {
-        contradicted.push_back(static_cast<int>(f));
-        break;
-      }
-    }
-  }
-  if (!contradicted.empty()) {
-    std::ostringstream frames;
-    for (const int f : contradicted) frames << (frames.tellp() > 0 ? ", " : "") << f;
-    return fail(PoseRefinementResult::Status::kContradictsPriors,
-                "the images of frames " + frames.str() +
-                    " match their neighbours only far from where their kinematic poses put them: their poses are off "
-                    "by more than the priors allow; check that images and poses belong together");
   }
   return result;
 }

@@ -53,8 +53,8 @@ struct PoseRefinementResult {
   SparseVisibility visibility;                // the same points with the frames observing each
   std::vector<std::pair<double, double>> depth_ranges;  // per frame (min, max) z of its points; (0, 0) if none
   // Frames no track reaches and that overlap no other image well enough (matched without the
-  // pose prior they match nothing either; with a match there, refinement fails with
-  // kContradictsPriors): their poses stay kinematic, unchecked.
+  // epipolar band they match nothing that resects them far from their prior; where they do,
+  // refinement fails with kContradictsPriors): their poses stay kinematic, unchecked.
   std::vector<int> unobserved_frames;
   int num_pairs = 0, num_matched_pairs = 0, num_tracks = 0, num_observations = 0;
   double initial_rms_px = 0, final_rms_px = 0;

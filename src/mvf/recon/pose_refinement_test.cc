@@ -78,7 +78,8 @@ TEST(RefinePoses, RefusesImagesThatContradictThePoses) {
 
 // One prior 10 cm off, in each direction: off along the baseline a few matches still pass the
 // epipolar band and the prior would hold the pose where it is; the frame is named either way.
-TEST(RefinePoses, NamesAFrameWhosePriorIsTenCentimetresOff) {
+// One 1 deg off is within the priors.
+TEST(RefinePoses, NamesAFrameWhosePriorIsTenCentimetresOffButNotOneDegreeOff) {
   testing::ScopedTempDir dir;
   const Scene scene = MakeScene(dir, 8);
   for (int axis = 0; axis < 3; ++axis) {
@@ -86,8 +87,14 @@ TEST(RefinePoses, NamesAFrameWhosePriorIsTenCentimetresOff) {
     kinematic[3].translation[axis] += 0.1;
     const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, kinematic, PoseRefinementOptions());
     EXPECT_EQ(result.status, PoseRefinementResult::Status::kContradictsPriors) << "axis " << axis;
-    EXPECT_NE(result.status_message.find("frames 3 match"), std::string::npos) << result.status_message;
+    EXPECT_NE(result.status_message.find("frames 3 contradict"), std::string::npos) << result.status_message;
   }
+  // A prior 1 deg off (3 sigma) loses most of its matches to the epipolar band, but is no error.
+  std::vector<Rigid3d> kinematic = scene.kinematic;
+  kinematic[3] = kinematic[3] * Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitX())),
+                                        Eigen::Vector3d::Zero());
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, kinematic, PoseRefinementOptions());
+  EXPECT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
 }
 
 TEST(RefinePoses, ReportsTexturelessImages) {
