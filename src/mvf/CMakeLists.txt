@@ -10,13 +10,14 @@ mvf_add_test(util/text_table_test DEPS mvf_util)
 
 mvf_add_library(geometry
   SRCS geometry/rigid3d.cc geometry/camera.cc geometry/mesh.cc geometry/primitive.cc
-       geometry/cuboid_keypoints.cc geometry/sim3d.cc geometry/pnp.cc
-  DEPS mvf_util opencv_core opencv_calib3d)
+       geometry/cuboid_keypoints.cc geometry/sim3d.cc geometry/sift.cc geometry/pnp.cc
+  DEPS mvf_util opencv_core opencv_calib3d opencv_features2d opencv_imgproc)
 mvf_add_test(geometry/rigid3d_test DEPS mvf_geometry)
 mvf_add_test(geometry/camera_test DEPS mvf_geometry)
 mvf_add_test(geometry/mesh_test DEPS mvf_geometry)
 mvf_add_test(geometry/primitive_test DEPS mvf_geometry)
 mvf_add_test(geometry/sim3d_test DEPS mvf_geometry)
+mvf_add_test(geometry/sift_test DEPS mvf_geometry)
 mvf_add_test(geometry/pnp_test DEPS mvf_geometry)
 
 mvf_add_library(io

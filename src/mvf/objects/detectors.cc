@@ -49,7 +49,7 @@ class FileDetector final : public KeypointDetector {
     for (const ObjectModel& model : models) names_.push_back(model.name);
   }
 
-  std::vector<CuboidDetection> Detect(std::size_t frame, const cv::Mat&, const Camera&) const override {
+  std::vector<CuboidDetection> Detect(std::size_t frame, const cv::Mat&, const Camera&, const SiftFeatures*) const override {
     THROW_CHECK(frame < images_.size());
     const std::filesystem::path file = DetectionFilePath(folder_, images_[frame]);
     if (!std::filesystem::exists(file)) return {};
@@ -65,6 +65,11 @@ class FileDetector final : public KeypointDetector {
 };
 
 }  // namespace
+
+std::optional<SiftRequest> ImageSiftRequest(const ObjectDetectionOptions& options) {
+  if (options.detector == "textured") return options.textured.ImageSift();
+  return std::nullopt;
+}
 
 std::unique_ptr<KeypointDetector> MakeKeypointDetector(const ObjectDetectionOptions& options, const Capture& capture,
                                                        const std::vector<ObjectModel>& models) {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct ObjectDetectionOptions {
   std::string detections;
   bool Check(std::string* why) const;
 };
+
+// What the chosen detector asks of each image's SIFT pass; nullopt when it uses none. A run
+// that makes these passes for an earlier stage passes them to Detect.
+std::optional<SiftRequest> ImageSiftRequest(const ObjectDetectionOptions& options);
 
 // The chosen detector for `capture`'s known objects. Throws std::runtime_error for what cannot
 // be loaded (DOPE weights, a detection folder that is missing or has no file for any frame) and

@@ -35,7 +35,8 @@ class DopeDetector final : public KeypointDetector {
     }
   }
 
-  std::vector<CuboidDetection> Detect(std::size_t /*frame*/, const cv::Mat& image, const Camera& /*camera*/) const override {
+  std::vector<CuboidDetection> Detect(std::size_t /*frame*/, const cv::Mat& image, const Camera& /*camera*/,
+                                      const SiftFeatures* /*sift*/) const override {
     THROW_CHECK(image.type() == CV_8UC3);
     const double scale = image.rows > options_.max_height ? static_cast<double>(options_.max_height) / image.rows : 1.0;
     cv::Mat scaled = image;

@@ -28,11 +28,12 @@ std::string ObjectPosesResult::BriefReport() const {
 
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
-                                      const ObjectPosesOptions& options, const ProgressCallback& progress) {
+                                      const ObjectPosesOptions& options, const ProgressCallback& progress,
+                                      const SharedSift* sift) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   const std::size_t n = capture.frames.size();
-  THROW_CHECK(images.size() == n && world_from_camera.size() == n);
+  THROW_CHECK(images.size() == n && world_from_camera.size() == n && (sift == nullptr || sift->size() == n));
   ObjectPosesResult result;
   Timer timer;
   const std::unique_ptr<KeypointDetector> detector = MakeKeypointDetector(options.detection, capture, models);
@@ -40,10 +41,13 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   result.setup_s = timer.ElapsedSeconds();
   timer.Restart();
   result.detections.resize(n);
+  const bool wants_sift = ImageSiftRequest(options.detection).has_value();
   std::size_t done = 0;
   std::mutex progress_mutex;
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t f) {
-    result.detections[f] = detector->Detect(f, images[f], capture.frames[f].camera);
+    // A pass is only made for a detector that uses it.
+    const SiftFeatures* features = sift && wants_sift ? &sift->Frame(f) : nullptr;
+    result.detections[f] = detector->Detect(f, images[f], capture.frames[f].camera, features);
     std::lock_guard<std::mutex> lock(progress_mutex);
     ++done;
     if (progress) progress("detection", done, n);

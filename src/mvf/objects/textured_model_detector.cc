@@ -3,13 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
-#include <opencv2/features2d.hpp>
 #include <opencv2/flann.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
+#include "mvf/geometry/pnp.h"
 #include "mvf/render/render_scene.h"
 #include "mvf/render/renderer.h"
 #include "mvf/util/check.h"
@@ -41,34 +39,25 @@ bool TexturedModelDetectorOptions::Check(std::string* why) const {
 
 namespace {
 
-// SIFT features of a BGR or grey 8-bit image as RootSIFT descriptors (L1-normalised, square
-// rooted: Euclidean distance then compares like the Hellinger kernel, which matches better).
+// The features of a SIFT pass that `request` asks for, with RootSIFT descriptors (L1-normalised,
+// square rooted: Euclidean distance then compares like the Hellinger kernel, which matches
+// better).
 // Reference: Arandjelovic, Zisserman, Three things everyone should know to improve object
 // retrieval, CVPR 2012.
-void RootSift(const cv::Mat& gray, int max_features, double contrast, std::vector<cv::KeyPoint>* keypoints,
+void RootSift(const SiftFeatures& sift, const SiftRequest& request, std::vector<cv::KeyPoint>* keypoints,
               cv::Mat* descriptors) {
-  const cv::Ptr<cv::SIFT> sift = cv::SIFT::create(max_features, 3, contrast);
-  sift->detectAndCompute(gray, cv::noArray(), *keypoints, *descriptors);
-  CHECK(descriptors->empty() || (descriptors->type() == CV_32F && descriptors->isContinuous()));
-  for (int r = 0; r < descriptors->rows; ++r) {
-    float* row = descriptors->ptr<float>(r);
+  const std::vector<int> selected = SelectSift(sift, request);
+  keypoints->clear();
+  descriptors->create(static_cast<int>(selected.size()), sift.descriptors.cols, CV_32F);
+  for (std::size_t k = 0; k < selected.size(); ++k) {
+    keypoints->push_back(sift.keypoints[selected[k]]);
+    const std::uint8_t* in = sift.descriptors.ptr<std::uint8_t>(selected[k]);
+    float* row = descriptors->ptr<float>(static_cast<int>(k));
     float l1 = 0;
-    for (int c = 0; c < descriptors->cols; ++c) l1 += std::abs(row[c]);
+    for (int c = 0; c < descriptors->cols; ++c) l1 += in[c];
     const float scale = l1 > 0 ? 1.0f / l1 : 0.0f;
-    for (int c = 0; c < descriptors->cols; ++c) row[c] = std::sqrt(std::abs(row[c]) * scale);
+    for (int c = 0; c < descriptors->cols; ++c) row[c] = std::sqrt(in[c] * scale);
   }
-}
-
-cv::Mat ToGray8(const cv::Mat& image) {
-  cv::Mat gray;
-  if (image.type() == CV_32FC3) {
-    cv::Mat bytes;
-    image.convertTo(bytes, CV_8UC3, 255.0);
-    cv::cvtColor(bytes, gray, cv::COLOR_BGR2GRAY);
-  } else {
-    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  }
-  return gray;
 }
 
 // Unit directions spread evenly over the sphere (a Fibonacci lattice).
@@ -107,7 +96,10 @@ TemplateFeatures RenderTemplate(const RenderScene& scene, const ObjectModel& mod
   const RenderedView view = RenderView(scene, camera, object_from_camera, render);
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
-  RootSift(ToGray8(view.color), options.max_template_features, options.sift_contrast_threshold, &keypoints, &descriptors);
+  const SiftRequest request{options.max_template_features, options.sift_contrast_threshold};
+  cv::Mat bytes;
+  view.color.convertTo(bytes, CV_8UC3, 255.0);
+  RootSift(DetectSift(bytes, request), request, &keypoints, &descriptors);
   TemplateFeatures features;
   const double max_step = 0.1 * radius;
   for (std::size_t k = 0; k < keypoints.size(); ++k) {
@@ -177,12 +169,15 @@ TexturedModelDetector::~TexturedModelDetector() = default;
 int TexturedModelDetector::NumTemplateFeatures() const { return database_->descriptors.rows; }
 
 std::vector<CuboidDetection> TexturedModelDetector::Detect(std::size_t /*frame*/, const cv::Mat& image,
-                                                           const Camera& camera) const {
+                                                           const Camera& camera, const SiftFeatures* sift) const {
   THROW_CHECK(image.type() == CV_8UC3);
   std::vector<CuboidDetection> detections;
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
-  RootSift(ToGray8(image), options_.max_image_features, options_.sift_contrast_threshold, &keypoints, &descriptors);
+  const SiftRequest request = options_.ImageSift();
+  const bool shared = sift != nullptr && sift->request.Covers(request);
+  const SiftFeatures own = shared ? SiftFeatures() : DetectSift(image, request);
+  RootSift(shared ? *sift : own, request, &keypoints, &descriptors);
   if (descriptors.rows == 0 || !database_->index) return detections;
   const int neighbours = std::min(8, database_->descriptors.rows);
   cv::Mat indices, distances;
@@ -211,31 +206,19 @@ std::vector<CuboidDetection> TexturedModelDetector::Detect(std::size_t /*frame*/
     const Eigen::Vector3f& p = database_->points[best];
     model_points[m].emplace_back(p.x(), p.y(), p.z());
   }
-  cv::Mat K;
-  cv::eigen2cv(camera.K(), K);
-  const cv::Mat distortion(1, 5, CV_64F, const_cast<double*>(camera.distortion.data()));
+  PnpRansacOptions pnp;
+  pnp.threshold_px = options_.ransac_reprojection_px;
+  pnp.iterations = options_.ransac_iterations;
+  pnp.min_inliers = options_.min_inliers;
   for (std::size_t m = 0; m < models_.size(); ++m) {
     std::vector<cv::Point2f> pixels = image_points[m];
     std::vector<cv::Point3f> points = model_points[m];
     for (int instance = 0; instance < options_.max_instances && static_cast<int>(pixels.size()) >= options_.min_inliers;
          ++instance) {
-      cv::Mat rvec, tvec;
-      std::vector<int> inliers;
-      const bool found = cv::solvePnPRansac(points, pixels, K, distortion, rvec, tvec, false, options_.ransac_iterations,
-                                            static_cast<float>(options_.ransac_reprojection_px), 0.999, inliers,
-                                            cv::SOLVEPNP_AP3P);
-      if (!found || static_cast<int>(inliers.size()) < options_.min_inliers) break;
-      std::vector<cv::Point3f> inlier_points;
-      std::vector<cv::Point2f> inlier_pixels;
-      for (int i : inliers) {
-        inlier_points.push_back(points[i]);
-        inlier_pixels.push_back(pixels[i]);
-      }
-      cv::solvePnPRefineLM(inlier_points, inlier_pixels, K, distortion, rvec, tvec);
-      Eigen::Vector3d rotation_vector, translation;
-      cv::cv2eigen(rvec, rotation_vector);
-      cv::cv2eigen(tvec, translation);
-      const Rigid3d camera_from_object = Rigid3d::FromRotationVector(rotation_vector, translation);
+      const std::optional<PnpRansacResult> found = SolvePnpRansac(points, pixels, camera, pnp);
+      if (!found) break;
+      const std::vector<int>& inliers = found->inliers;
+      const Rigid3d& camera_from_object = found->camera_from_points;
       const Eigen::Vector3d centre = camera_from_object * models_[m].keypoints[8];
       // The projected cuboid: the detection, and the region whose matches this instance explains.
       CuboidDetection detection;

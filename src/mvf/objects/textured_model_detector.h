@@ -41,6 +41,8 @@ struct TexturedModelDetectorOptions {
   int max_instances = 3;  // per object per image, [1, 20]
   std::uint64_t seed = 1;  // kd-tree randomisation
   bool Check(std::string* why) const;
+  // What the detector asks of an image's SIFT pass.
+  SiftRequest ImageSift() const { return {max_image_features, sift_contrast_threshold}; }
 };
 
 class TexturedModelDetector final : public KeypointDetector {
@@ -49,7 +51,8 @@ class TexturedModelDetector final : public KeypointDetector {
   TexturedModelDetector(const std::vector<ObjectModel>& models, const TexturedModelDetectorOptions& options);
   ~TexturedModelDetector() override;
 
-  std::vector<CuboidDetection> Detect(std::size_t frame, const cv::Mat& image, const Camera& camera) const override;
+  std::vector<CuboidDetection> Detect(std::size_t frame, const cv::Mat& image, const Camera& camera,
+                                      const SiftFeatures* sift = nullptr) const override;
   std::string Name() const override { return "textured"; }
 
   int NumTemplateFeatures() const;

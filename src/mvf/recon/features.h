@@ -7,6 +7,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "mvf/geometry/sift.h"
+
 namespace mvf {
 
 struct FeatureOptions {
@@ -15,6 +17,7 @@ struct FeatureOptions {
   // plain boxes) still give features; textured ones hit max_features first. (0, 0.2]
   double contrast_threshold = 0.008;
   bool Check(std::string* why) const;
+  SiftRequest Sift() const { return {max_features, contrast_threshold}; }
 };
 
 struct FrameFeatures {
@@ -23,7 +26,10 @@ struct FrameFeatures {
   std::vector<Eigen::Vector3f> colors;     // RGB in [0, 1] at each keypoint
 };
 
-// SIFT on one BGR image.
+// The features of one BGR image from its SIFT pass (`sift`, which must cover options.Sift()).
+FrameFeatures ExtractFeatures(const cv::Mat& image, const SiftFeatures& sift, const FeatureOptions& options);
+
+// The same with a pass of its own.
 FrameFeatures ExtractFeatures(const cv::Mat& image, const FeatureOptions& options);
 
 }  // namespace mvf

@@ -127,10 +127,13 @@ std::string PoseRefinementResult::BriefReport() const {
 
 PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                                  const std::vector<Rigid3d>& kinematic, const PoseRefinementOptions& options,
-                                 const ProgressCallback& progress) {
+                                 const ProgressCallback& progress, const SharedSift* sift) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   THROW_CHECK(images.size() == cameras.size() && images.size() == kinematic.size() && !images.empty());
+  THROW_CHECK(sift == nullptr || (sift->size() == images.size() && sift->request().Covers(options.features.Sift())));
+  const SharedSift own_sift(images, options.features.Sift());
+  const SharedSift& passes = sift ? *sift : own_sift;
   const std::size_t n = images.size();
   PoseRefinementResult result;
   // Expected failures come back as a status with the kinematic poses.
@@ -152,7 +155,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   Timer timer;
   std::vector<FrameFeatures> features(n);
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-    features[i] = ExtractFeatures(images[i], options.features);
+    features[i] = ExtractFeatures(images[i], passes.Frame(i), options.features);
     report("features", n);
   });
   result.features_s = timer.ElapsedSeconds();

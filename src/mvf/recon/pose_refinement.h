@@ -12,6 +12,7 @@
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/geometry/sift.h"
 #include "mvf/recon/bundle_adjustment.h"
 #include "mvf/recon/features.h"
 #include "mvf/recon/matching.h"
@@ -62,9 +63,12 @@ struct PoseRefinementResult {
   std::string BriefReport() const;
 };
 
-// `images` (CV_8UC3) with their cameras and kinematic poses, in capture order.
+// `images` (CV_8UC3) with their cameras and kinematic poses, in capture order. `sift`, when
+// given, holds the images' SIFT passes, shared with later stages (its request must cover
+// options.features.Sift()); otherwise each image gets a pass of its own.
 PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                                  const std::vector<Rigid3d>& kinematic_world_from_camera,
-                                 const PoseRefinementOptions& options, const ProgressCallback& progress = {});
+                                 const PoseRefinementOptions& options, const ProgressCallback& progress = {},
+                                 const SharedSift* sift = nullptr);
 
 }  // namespace mvf

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 
+#include "mvf/geometry/sift.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/colmap_text.h"
@@ -195,8 +197,8 @@ RefinedSparse RefineWithColmap(const Capture& capture, const std::vector<Rigid3d
 RefinedSparse RefineWithOurs(const Capture& capture, const std::vector<cv::Mat>& images,
                              const std::vector<Camera>& cameras, const std::vector<Rigid3d>& kinematic,
                              const PoseRefinementOptions& options, const std::filesystem::path& out,
-                             const ProgressCallback& progress, PipelineResult* result) {
-  result->pose_refinement = RefinePoses(images, cameras, kinematic, options, progress);
+                             const SharedSift& sift, const ProgressCallback& progress, PipelineResult* result) {
+  result->pose_refinement = RefinePoses(images, cameras, kinematic, options, progress, &sift);
   const PoseRefinementResult& refined = *result->pose_refinement;
   if (refined.status != PoseRefinementResult::Status::kSuccess) {
     throw std::runtime_error((capture.folder / "scene.json").string() + ": pose refinement failed: " +
@@ -387,11 +389,11 @@ void WriteShapesDebug(const PrimitiveShapesResult& shapes, const std::filesystem
 
 // Level 3: known-object poses into the model; with `debug`, the detections as detection files.
 void EstimateObjects(const Capture& capture, const std::vector<ObjectModel>& models, const std::vector<cv::Mat>& images,
-                     const ObjectPosesOptions& options, bool debug, const std::filesystem::path& out,
-                     const ProgressCallback& progress, PipelineResult* result) {
+                     const SharedSift& sift, const ObjectPosesOptions& options, bool debug,
+                     const std::filesystem::path& out, const ProgressCallback& progress, PipelineResult* result) {
   std::vector<Rigid3d> poses;
   for (const SceneFrame& frame : result->model.frames) poses.push_back(frame.world_from_camera);
-  result->objects = EstimateObjectPoses(capture, models, images, poses, options, progress);
+  result->objects = EstimateObjectPoses(capture, models, images, poses, options, progress, &sift);
   const ObjectPosesResult& objects = *result->objects;
   Timer timer;
   for (const FusedObject& object : objects.fusion.objects) {
@@ -520,6 +522,14 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     WriteSceneModel(result.model, cache.File(stage));
     cache.Record(stage, key);
   };
+  // Level 1's matching and Level 3's textured detector each want SIFT features of every image:
+  // one pass per image serves both (geometry/sift.h), made when the first of them asks.
+  std::optional<SiftRequest> sift_request;
+  if (level1 && options.pose_refiner != "colmap") sift_request = options.pose_refinement.features.Sift();
+  if (const std::optional<SiftRequest> detector = ImageSiftRequest(options.objects.detection); detector && requested(3)) {
+    sift_request = sift_request ? sift_request->Covering(*detector) : *detector;
+  }
+  const SharedSift sift(images, sift_request.value_or(SiftRequest()));
   if (level1 && !cached(1, level1_key)) {
     std::filesystem::create_directories(out);
     timer.Restart();
@@ -529,7 +539,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     const RefinedSparse sparse =
         options.pose_refiner == "colmap"
             ? RefineWithColmap(capture, kinematic, options.colmap, out, &result)
-            : RefineWithOurs(capture, images, cameras, kinematic, options.pose_refinement, out, progress, &result);
+            : RefineWithOurs(capture, images, cameras, kinematic, options.pose_refinement, out, sift, progress, &result);
     for (std::size_t i = 0; i < capture.frames.size(); ++i) {
       if (sparse.depth_ranges[i].second > 0) result.model.frames[i].depth_range = sparse.depth_ranges[i];
     }
@@ -555,7 +565,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   }
   if (requested(3) && !cached(3, level3_key)) {
     std::filesystem::create_directories(out);
-    EstimateObjects(capture, known_models, images, options.objects, options.debug, out, progress, &result);
+    EstimateObjects(capture, known_models, images, sift, options.objects, options.debug, out, progress, &result);
     remember(3, level3_key);
   }
   // Known objects win over primitives: Level 2 also fitted solids to the known objects.

@@ -1,0 +1,78 @@
+#include "mvf/geometry/sift.h"
+
+#include <algorithm>
+
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "mvf/util/check.h"
+
+namespace mvf {
+
+namespace {
+
+constexpr int kOctaveLayers = 3;
+
+// The count a request keeps from `available` keypoints.
+std::size_t Kept(const SiftRequest& request, std::size_t available) {
+  return request.max_features == 0 ? available : std::min<std::size_t>(request.max_features, available);
+}
+
+}  // namespace
+
+SiftRequest SiftRequest::Covering(const SiftRequest& other) const {
+  SiftRequest both;
+  both.max_features = max_features == 0 || other.max_features == 0 ? 0 : std::max(max_features, other.max_features);
+  both.contrast_threshold = std::min(contrast_threshold, other.contrast_threshold);
+  return both;
+}
+
+bool SiftRequest::Covers(const SiftRequest& other) const {
+  // The strongest max_features at a lower threshold hold the strongest other.max_features at a
+  // higher one when there are at least as many.
+  const bool count = max_features == 0 || (other.max_features != 0 && other.max_features <= max_features);
+  return count && contrast_threshold <= other.contrast_threshold;
+}
+
+SiftFeatures DetectSift(const cv::Mat& image, const SiftRequest& request) {
+  THROW_CHECK(image.type() == CV_8UC3 || image.type() == CV_8UC1);
+  THROW_CHECK(request.max_features >= 0 && request.contrast_threshold > 0);
+  cv::Mat gray = image;
+  if (image.type() == CV_8UC3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  const cv::Ptr<cv::SIFT> sift =
+      cv::SIFT::create(request.max_features, kOctaveLayers, request.contrast_threshold, /*edgeThreshold=*/10,
+                       /*sigma=*/1.6, CV_8U);
+  SiftFeatures features;
+  features.request = request;
+  sift->detectAndCompute(gray, cv::noArray(), features.keypoints, features.descriptors);
+  return features;
+}
+
+std::vector<int> SelectSift(const SiftFeatures& features, const SiftRequest& request) {
+  THROW_CHECK(features.request.Covers(request));
+  // OpenCV's own test, in its float arithmetic.
+  const float threshold = static_cast<float>(request.contrast_threshold);
+  std::vector<int> selected;
+  for (std::size_t k = 0; k < features.keypoints.size(); ++k) {
+    if (features.keypoints[k].response * kOctaveLayers >= threshold) selected.push_back(static_cast<int>(k));
+  }
+  const std::size_t kept = Kept(request, selected.size());
+  if (kept < selected.size()) {
+    const auto stronger = [&](int a, int b) { return features.keypoints[a].response > features.keypoints[b].response; };
+    std::nth_element(selected.begin(), selected.begin() + kept, selected.end(), stronger);
+    selected.resize(kept);
+    std::sort(selected.begin(), selected.end());
+  }
+  return selected;
+}
+
+SharedSift::SharedSift(const std::vector<cv::Mat>& images, const SiftRequest& request)
+    : images_(images), request_(request), once_(new std::once_flag[images.size()]), features_(images.size()) {}
+
+const SiftFeatures& SharedSift::Frame(std::size_t frame) const {
+  THROW_CHECK(frame < images_.size());
+  std::call_once(once_[frame], [&] { features_[frame] = DetectSift(images_[frame], request_); });
+  return features_[frame];
+}
+
+}  // namespace mvf

@@ -1,0 +1,61 @@
+// SIFT features (OpenCV) of an image, detected once for every stage that uses them. Level 1's
+// matching and Level 3's textured-model detector ask for different counts and contrast
+// thresholds; one pass at the most permissive of both holds the keypoints that each stage's own
+// pass would give, and each takes its part with SelectSift. SharedSift keeps the passes of a
+// run's images for the stages that come later.
+// Reference: D. Lowe, Distinctive Image Features from Scale-Invariant Keypoints, IJCV 2004.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace mvf {
+
+// What a stage asks of a SIFT pass (OpenCV's SIFT, 3 layers per octave).
+struct SiftRequest {
+  int max_features = 0;              // the strongest this many; 0 for all
+  double contrast_threshold = 0.04;  // OpenCV's contrastThreshold, > 0
+
+  // One pass that holds what `this` and `other` each ask for.
+  SiftRequest Covering(const SiftRequest& other) const;
+  // Whether a pass made for `this` holds what `other` asks for.
+  bool Covers(const SiftRequest& other) const;
+};
+
+struct SiftFeatures {
+  SiftRequest request;                   // the pass these came from
+  std::vector<cv::KeyPoint> keypoints;   // in OpenCV's order; positions as OpenCV gives them
+  cv::Mat descriptors;                   // CV_8U, a row of 128 per keypoint: OpenCV's values, which are integers
+};
+
+// One pass over `image` (CV_8UC3 BGR or CV_8UC1).
+SiftFeatures DetectSift(const cv::Mat& image, const SiftRequest& request);
+
+// The indices into `features` (ascending, so in the pass's order) of what a pass of its own for
+// `request` would give: OpenCV keeps an extremum whose contrast response is at least
+// contrast_threshold / 3, and then the strongest max_features. `features.request` must cover
+// `request`.
+std::vector<int> SelectSift(const SiftFeatures& features, const SiftRequest& request);
+
+// The passes of a set of images for one request, each made on first use (thread-safe: frames
+// may be asked for in parallel) and kept until this is destroyed. The images must outlive it.
+class SharedSift {
+ public:
+  SharedSift(const std::vector<cv::Mat>& images, const SiftRequest& request);
+
+  const SiftFeatures& Frame(std::size_t frame) const;
+  const SiftRequest& request() const { return request_; }
+  std::size_t size() const { return images_.size(); }
+
+ private:
+  const std::vector<cv::Mat>& images_;
+  SiftRequest request_;
+  std::unique_ptr<std::once_flag[]> once_;
+  mutable std::vector<SiftFeatures> features_;
+};
+
+}  // namespace mvf

@@ -1,0 +1,104 @@
+#include "mvf/geometry/sift.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
+
+namespace mvf {
+namespace {
+
+// A seeded clutter of blurred discs and boxes of every contrast: many SIFT extrema of spread
+// responses.
+cv::Mat Clutter(std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat image(360, 480, CV_8UC3, cv::Scalar(120, 120, 120));
+  for (int i = 0; i < 400; ++i) {
+    const cv::Point centre(rng.uniform(0, image.cols), rng.uniform(0, image.rows));
+    const cv::Scalar colour(rng.uniform(0, 256), rng.uniform(0, 256), rng.uniform(0, 256));
+    if (i % 2 == 0) {
+      cv::circle(image, centre, rng.uniform(2, 14), colour, cv::FILLED, cv::LINE_AA);
+    } else {
+      cv::rectangle(image, centre, centre + cv::Point(rng.uniform(3, 20), rng.uniform(3, 20)), colour, cv::FILLED);
+    }
+  }
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 1.0);
+  return image;
+}
+
+// For each of `own`'s keypoints, the index of the same keypoint (position, size, orientation)
+// among `selected` (indices into `shared`), or -1.
+std::vector<int> Correspondence(const SiftFeatures& own, const SiftFeatures& shared, const std::vector<int>& selected) {
+  std::vector<int> same(own.keypoints.size(), -1);
+  for (std::size_t k = 0; k < own.keypoints.size(); ++k) {
+    const cv::KeyPoint& a = own.keypoints[k];
+    for (int s : selected) {
+      const cv::KeyPoint& b = shared.keypoints[s];
+      if (std::abs(b.pt.x - a.pt.x) < 1e-3f && std::abs(b.pt.y - a.pt.y) < 1e-3f && std::abs(b.angle - a.angle) < 1e-2f &&
+          std::abs(b.size - a.size) < 1e-3f) {
+        same[k] = s;
+        break;
+      }
+    }
+  }
+  return same;
+}
+
+TEST(SiftRequest, CoveringHoldsBothAndCoversMeansAsMuch) {
+  const SiftRequest matching{3000, 0.008}, detector{4000, 0.01};
+  const SiftRequest both = matching.Covering(detector);
+  EXPECT_EQ(both.max_features, 4000);
+  EXPECT_DOUBLE_EQ(both.contrast_threshold, 0.008);
+  EXPECT_TRUE(both.Covers(matching));
+  EXPECT_TRUE(both.Covers(detector));
+  EXPECT_FALSE(matching.Covers(detector));  // too few
+  EXPECT_FALSE(detector.Covers(matching));  // threshold too high
+  const SiftRequest all{0, 0.008}, capped{5000, 0.008}, all_strong{0, 0.02};
+  EXPECT_TRUE(all.Covers(all_strong));
+  EXPECT_FALSE(capped.Covers(all_strong));  // a cap cannot hold "all"
+}
+
+// What a stage selects from a shared pass is what its own pass gives: the same keypoints, the
+// same descriptors, under both a count cap and a contrast threshold.
+TEST(SelectSift, GivesWhatAPassOfItsOwnGives) {
+  const cv::Mat image = Clutter(7);
+  const SiftRequest capped{300, 0.008}, thresholded{0, 0.03};
+  const SiftFeatures shared = DetectSift(image, capped.Covering(thresholded));
+  ASSERT_GT(shared.keypoints.size(), 600u);
+  for (const SiftRequest& request : {capped, thresholded}) {
+    const SiftFeatures own = DetectSift(image, request);
+    const std::vector<int> selected = SelectSift(shared, request);
+    EXPECT_NEAR(static_cast<double>(selected.size()), static_cast<double>(own.keypoints.size()), 0.01 * own.keypoints.size() + 1)
+        << request.max_features << " " << request.contrast_threshold;
+    const std::vector<int> same = Correspondence(own, shared, selected);
+    int found = 0;
+    for (std::size_t k = 0; k < same.size(); ++k) {
+      if (same[k] < 0) continue;
+      ++found;
+      // A keypoint's descriptor does not depend on the pass it came from.
+      EXPECT_EQ(cv::norm(own.descriptors.row(static_cast<int>(k)), shared.descriptors.row(same[k]), cv::NORM_L1), 0);
+    }
+    EXPECT_GT(found, 0.98 * own.keypoints.size()) << request.max_features << " " << request.contrast_threshold;
+  }
+  const SiftFeatures own = DetectSift(image, capped);
+  EXPECT_THROW(SelectSift(own, thresholded), std::invalid_argument);
+}
+
+TEST(SharedSift, MakesEachFramesPassOnceForParallelCallers) {
+  const std::vector<cv::Mat> images = {Clutter(1), Clutter(2), Clutter(3)};
+  const SharedSift shared(images, {500, 0.01});
+  std::vector<const SiftFeatures*> first(images.size());
+  tbb::parallel_for(std::size_t{0}, std::size_t{12}, [&](std::size_t i) {
+    const SiftFeatures* features = &shared.Frame(i % images.size());
+    if (i < images.size()) first[i] = features;
+  });
+  for (std::size_t f = 0; f < images.size(); ++f) {
+    EXPECT_EQ(&shared.Frame(f), first[f]);
+    EXPECT_EQ(shared.Frame(f).keypoints.size(), DetectSift(images[f], {500, 0.01}).keypoints.size());
+  }
+  EXPECT_THROW(shared.Frame(3), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mvf
