@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <functional>
+#include <iomanip>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -278,8 +279,11 @@ void CheckPlyStructure(const std::filesystem::path& path) {
   };
   const auto check_index = [&](double index, std::uint64_t item) {
     if (!(index >= 0 && index < static_cast<double>(num_vertices))) {
-      Fail(path, "PLY face " + std::to_string(item) + " has vertex index " + std::to_string(static_cast<long long>(index)) +
-                     " outside the " + std::to_string(num_vertices) + " vertices");
+      // As a double: an index may be any number (1e300, nan), which no integer type holds.
+      std::ostringstream text;
+      text << std::setprecision(17) << index;
+      Fail(path, "PLY face " + std::to_string(item) + " has vertex index " + text.str() + " outside the " +
+                     std::to_string(num_vertices) + " vertices");
     }
   };
   // Open3D's ear clipping reads the first corner of every face: a face needs three.

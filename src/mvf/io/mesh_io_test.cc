@@ -72,6 +72,9 @@ TEST(MeshIo, RejectsPlyFaceIndicesOutOfRangeAndShortElements) {
   WriteFileAtomically(dir.path() / "index.ply", header + "3 0 1 29\n");
   EXPECT_THAT([&] { ReadMesh(dir.path() / "index.ply"); },
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("face 0 has vertex index 29 outside the 3 vertices")));
+  WriteFileAtomically(dir.path() / "huge.ply", header + "3 0 1 1e300\n");  // no integer holds it (found by fuzzing)
+  EXPECT_THAT([&] { ReadMesh(dir.path() / "huge.ply"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("face 0 has vertex index 1.0000000000000001e+300 outside")));
   WriteFileAtomically(dir.path() / "corners.ply", header + "0\n");
   EXPECT_THAT([&] { ReadMesh(dir.path() / "corners.ply"); },
               ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("face 0 has 0 corners")));
