@@ -62,17 +62,31 @@ std::vector<int> WeakFrames(const std::vector<Track>& tracks, std::size_t n) {
   return weak;
 }
 
+// The track of each observation.
+class TrackIndex {
+ public:
+  explicit TrackIndex(const std::vector<Track>& tracks) {
+    for (std::size_t t = 0; t < tracks.size(); ++t) {
+      for (const Observation& o : tracks[t].observations) track_of_[Key(o.frame, o.keypoint)] = static_cast<int>(t);
+    }
+  }
+  // The track that keypoint `keypoint` of frame `frame` belongs to, or -1.
+  int Find(int frame, int keypoint) const {
+    const auto found = track_of_.find(Key(frame, keypoint));
+    return found == track_of_.end() ? -1 : found->second;
+  }
+
+ private:
+  static std::int64_t Key(int frame, int keypoint) { return (static_cast<std::int64_t>(frame) << 32) | keypoint; }
+  std::unordered_map<std::int64_t, int> track_of_;
+};
+
 // Frame `f` resected from its matches without the epipolar band (`unguided`) to the points of
 // its partners' tracks (PnP-RANSAC at 4 px); nullopt when too few of them resect it.
 std::optional<Rigid3d> ResectWithoutBand(int f, const std::vector<std::pair<int, int>>& pairs,
                                          const std::vector<FrameFeatures>& features, const std::vector<Camera>& cameras,
-                                         const std::vector<Rigid3d>& kinematic, const std::vector<Track>& tracks,
+                                         const std::vector<Rigid3d>& kinematic, const TrackIndex& track_of,
                                          const std::vector<Eigen::Vector3d>& points, const MatchingOptions& unguided) {
-  std::unordered_map<std::int64_t, int> track_of;  // (frame, keypoint) -> track
-  const auto key = [](int frame, int keypoint) { return (static_cast<std::int64_t>(frame) << 32) | keypoint; };
-  for (std::size_t t = 0; t < tracks.size(); ++t) {
-    for (const Observation& o : tracks[t].observations) track_of[key(o.frame, o.keypoint)] = static_cast<int>(t);
-  }
   std::vector<cv::Point2f> pixels;
   std::vector<cv::Point3f> world_points;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
@@ -80,10 +94,10 @@ std::optional<Rigid3d> ResectWithoutBand(int f, const std::vector<std::pair<int,
     if (a != f && b != f) continue;
     for (const auto& [ka, kb] :
          MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b], unguided, p)) {
-      const auto track = a == f ? track_of.find(key(b, kb)) : track_of.find(key(a, ka));
-      if (track == track_of.end()) continue;
+      const int track = a == f ? track_of.Find(b, kb) : track_of.Find(a, ka);
+      if (track < 0) continue;
       const Eigen::Vector2d& pixel = features[f].keypoints[a == f ? ka : kb];
-      const Eigen::Vector3d& point = points[track->second];
+      const Eigen::Vector3d& point = points[track];
       pixels.emplace_back(pixel.x(), pixel.y());
       world_points.emplace_back(point.x(), point.y(), point.z());
     }
@@ -197,16 +211,20 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   std::vector<Rigid3d> band_poses = kinematic;
   std::vector<bool> resected_frame(n, false);
   std::vector<int> contradicted;
-  for (const int f : WeakFrames(problem.tracks, n)) {
-    const std::optional<Rigid3d> resected =
-        ResectWithoutBand(f, pairs, features, cameras, kinematic, problem.tracks, problem.points, unguided);
-    if (!resected) continue;
-    if (RotationDistanceDeg(*resected, kinematic[f]) > max_rotation_deg ||
-        (resected->translation - kinematic[f].translation).norm() > max_translation_m) {
-      contradicted.push_back(f);
-    } else {
-      band_poses[f] = *resected;
-      resected_frame[f] = true;
+  const std::vector<int> weak = WeakFrames(problem.tracks, n);
+  if (!weak.empty()) {
+    const TrackIndex track_of(problem.tracks);
+    for (const int f : weak) {
+      const std::optional<Rigid3d> resected =
+          ResectWithoutBand(f, pairs, features, cameras, kinematic, track_of, problem.points, unguided);
+      if (!resected) continue;
+      if (RotationDistanceDeg(*resected, kinematic[f]) > max_rotation_deg ||
+          (resected->translation - kinematic[f].translation).norm() > max_translation_m) {
+        contradicted.push_back(f);
+      } else {
+        band_poses[f] = *resected;
+        resected_frame[f] = true;
+      }
     }
   }
   if (!contradicted.empty()) {
@@ -279,15 +297,14 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     return fail(PoseRefinementResult::Status::kNoTracks,
                 "no feature tracks (images without texture, or views that do not overlap)");
   }
-  // A frame that no track reaches: either its matches all disagreed with its pose prior (a pose
-  // off by centimetres fails the epipolar test), an error, or it overlaps no other image well
-  // enough (e.g. an edge frame on a bare table), no reason to fail the run.
-  std::vector<int> observations(n, 0);
+  // A frame that no track reaches even so overlaps no other image well enough (e.g. an edge frame
+  // on a bare table; one whose prior is off was refused above): no reason to fail the run.
+  std::vector<bool> observed(n, false);
   for (const std::vector<int>& frames : result.visibility.frames) {
-    for (const int f : frames) ++observations[f];
+    for (const int f : frames) observed[f] = true;
   }
   for (std::size_t f = 0; f < n; ++f) {
-    if (observations[f] == 0) result.unobserved_frames.push_back(static_cast<int>(f));
+    if (!observed[f]) result.unobserved_frames.push_back(static_cast<int>(f));
   }
   std::size_t implausible = 0;
   double worst_rotation_deg = 0, worst_translation_m = 0;
