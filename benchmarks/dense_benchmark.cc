@@ -24,8 +24,8 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
-#include "mvf/io/json_fields.h"
 #include "mvf/io/image_io.h"
+#include "mvf/io/json_fields.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/dense_reconstruction.h"
@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> names;
       for (const mvf::CaptureFrame& frame : capture.frames) names.push_back(frame.image);
       mvf::ColmapBackendOptions colmap_options;
-      colmap_options.matcher = "sequential";
+      colmap_options.matcher = mvf::ColmapMatcher::kSequential;
       const mvf::ColmapBackendResult reference = mvf::RefinePosesWithColmap(
           scratch, names, capture.camera, kinematic, scratch.parent_path() / "mvf_dense_benchmark_colmap", colmap_options);
       run(kColmap, reference.world_from_camera, reference.visibility, dense_options, reference.seconds);

@@ -24,6 +24,7 @@
 #include "mvf/io/mesh_io.h"
 #include "mvf/scene/integration.h"
 #include "mvf/scene/pipeline.h"
+#include "mvf/scene/stage_names.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/text_table.h"
 #include "mvf/util/threads.h"
@@ -57,9 +58,10 @@ int main(int argc, char** argv) {
   const std::filesystem::path scratch =
       cache.empty() ? std::filesystem::temp_directory_path() / "mvf_e2e_benchmark" : std::filesystem::path(cache);
 
-  const std::vector<std::string> stages = {"validate", "pose_refinement", "stereo", "fusion", "write_dense",
-                                           "depth_refinement", "segmentation", "voting", "fitting", "write_shapes",
-                                           "detection", "pose_fusion", "write"};
+  using namespace mvf::stage_names;
+  const std::vector<std::string> stages = {kValidate,        kPoseRefinement, kStereo,  kFusion,  kWriteDense,
+                                           kDepthRefinement, kSegmentation,   kVoting,  kFitting, kWriteShapes,
+                                           kDetection,       kPoseFusion,     kWrite};
   std::vector<std::string> header = {"frames"};
   header.insert(header.end(), stages.begin(), stages.end());
   header.insert(header.end(), {"total s", "s/frame", "peak GiB"});

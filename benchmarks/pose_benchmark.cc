@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> names;
       for (const mvf::CaptureFrame& frame : capture.frames) names.push_back(frame.image);
       mvf::ColmapBackendOptions colmap_options;
-      colmap_options.matcher = "sequential";  // exhaustive takes ~190 s per scene here, for worse poses
+      colmap_options.matcher = mvf::ColmapMatcher::kSequential;  // exhaustive takes ~190 s per scene here, for worse poses
       const mvf::ColmapBackendResult reference = mvf::RefinePosesWithColmap(
           scratch, names, capture.camera, kinematic, scratch.parent_path() / "mvf_pose_benchmark_colmap", colmap_options);
       results[methods[3]].seconds += reference.seconds / seeds;

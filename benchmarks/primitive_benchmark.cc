@@ -80,9 +80,11 @@ int main(int argc, char** argv) {
   std::map<std::string, std::map<std::string, Score>> scores;  // clutter -> method (+ DR) -> score
   nlohmann::json json;
   for (const std::string& clutter_name : clutters) {
-    const std::optional<mvf::Clutter> clutter = mvf::ParseClutter(clutter_name);
-    if (!clutter) {
-      std::fprintf(stderr, "unknown clutter level %s\n", clutter_name.c_str());
+    std::optional<mvf::Clutter> clutter;
+    try {
+      clutter = mvf::ParseEnum<mvf::Clutter>(clutter_name);
+    } catch (const std::runtime_error& error) {
+      std::fprintf(stderr, "--clutter: %s\n", error.what());
       return 2;
     }
     for (int seed = 1; seed <= seeds; ++seed) {

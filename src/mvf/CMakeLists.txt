@@ -1,5 +1,15 @@
+# util/version.h: the version and a hash of the sources, regenerated whenever a source changes
+# (the command reruns when any file under src/ changes; the file is rewritten only when its text
+# changes).
+file(GLOB_RECURSE MVF_ALL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/build_id.cc
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/build_id.cc -P ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake
+  DEPENDS ${MVF_ALL_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake ${PROJECT_SOURCE_DIR}/CMakeLists.txt
+  COMMENT "Hashing the sources for the build id")
 mvf_add_library(util SRCS util/check.cc util/random.cc util/text_table.cc util/threads.cc
-  DEPS Eigen3::Eigen spdlog::spdlog TBB::tbb)
+  ${CMAKE_CURRENT_BINARY_DIR}/build_id.cc
+  DEPS Eigen3::Eigen spdlog::spdlog TBB::tbb nlohmann_json::nlohmann_json)
 if(MVF_BUILD_TESTS)
   add_library(mvf_testing STATIC util/test_main.cc)
   target_include_directories(mvf_testing PUBLIC ${PROJECT_SOURCE_DIR}/src)
@@ -7,6 +17,7 @@ if(MVF_BUILD_TESTS)
 endif()
 
 mvf_add_test(util/text_table_test DEPS mvf_util)
+mvf_add_test(util/options_test DEPS mvf_util)
 
 mvf_add_library(geometry
   SRCS geometry/rigid3d.cc geometry/camera.cc geometry/mesh.cc geometry/primitive.cc
@@ -30,6 +41,7 @@ mvf_add_test(io/colmap_text_test DEPS mvf_io)
 mvf_add_test(io/mesh_io_test DEPS mvf_io)
 mvf_add_test(io/scene_model_test DEPS mvf_io)
 mvf_add_test(io/detection_io_test DEPS mvf_io)
+mvf_add_test(io/groundtruth_test DEPS mvf_io)
 
 mvf_add_library(optim SRCS optim/ransac.cc optim/xmeans.cc DEPS mvf_util)
 mvf_add_test(optim/ransac_test DEPS mvf_optim)
@@ -134,7 +146,8 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
           -DSYMBOL=kViewerScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   DEPENDS ${VIEWER_BUILD}/viewer_bundle.js ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
 
-mvf_add_library(scene SRCS scene/pipeline.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc
+mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
+  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
   DEPS mvf_io mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
@@ -142,6 +155,7 @@ mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
 mvf_add_test(scene/integration_test DEPS mvf_scene)
 mvf_add_test(scene/pages_test DEPS mvf_scene)
 mvf_add_test(scene/cloud_labels_test DEPS mvf_scene)
+mvf_add_test(scene/pipeline_options_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion

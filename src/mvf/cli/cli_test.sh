@@ -34,7 +34,7 @@ check "synth writes scene.json" test -f "$DIR/capture/scene.json"
 check "synth writes ground truth" test -f "$DIR/capture/groundtruth.json" -a -f "$DIR/capture/groundtruth_surface.ply"
 check "synth writes truth masks" test -f "$DIR/capture/truth/instance/000002.png"
 expect_error "synth into an existing folder" "already exists" "$MVF" synth --frames 1 -o "$DIR/capture"
-expect_error "synth with a bad size" "options: width and height must be in" "$MVF" synth --width 10 -o "$DIR/tiny"
+expect_error "synth with a bad size" "options: width = 10: must be in \[64, 4096\]" "$MVF" synth --width 10 -o "$DIR/tiny"
 
 "$MVF" run "$DIR/capture" -o "$DIR/out" --levels 3 >/dev/null 2>&1
 check "run writes the scene model" test -f "$DIR/out/scene_model.json"
@@ -65,7 +65,7 @@ rm "$DIR/bad/images/000001.png"
 expect_error "missing image" "image not found" "$MVF" run "$DIR/bad" -o "$DIR/bad_out"
 expect_error "missing capture" "capture folder not found" "$MVF" run "$DIR/nothing" -o "$DIR/bad_out"
 expect_error "bad --levels" "levels" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" --levels 4
-expect_error "files detector without a folder" "needs detections" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" \
+expect_error "files detector without a folder" "objects.detection.detections = \"\": detector \"files\" needs a folder of detection files" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" \
   --levels 3 --detector files
 expect_error "missing detection folder" "no such folder of detection files" "$MVF" run "$DIR/capture" \
   -o "$DIR/bad_out" --levels 3 --detector files --detections "$DIR/nowhere"
@@ -153,6 +153,17 @@ check "an empty table runs" test -f "$DIR/empty_out/scene_model.json"
 check "an unmatched edge frame is only a warning" grep -q "overlap no other image well enough" <<<"$empty_log"
 check "an empty table has no primitives" grep -q '"primitives": \[\]' "$DIR/empty_out/scene_model.json"
 check "an empty table has a table plane" grep -q '"table"' "$DIR/empty_out/scene_model.json"
+
+# demo --config: the generator's and the run's options from one file.
+echo '{"synth": {"num_frames": 3, "width": 160, "height": 120, "supersampling": 1}, "run": {"levels": [3]}}' \
+  >"$DIR/demo.json"
+"$MVF" demo -o "$DIR/demo" --config "$DIR/demo.json" >/dev/null 2>&1
+check "demo --config sets the generator's options" test "$(ls "$DIR/demo/capture/images" | wc -l)" -eq 3
+check "demo --config sets the run's options" bash -c "grep -A1 '\"levels\"' '$DIR/demo/output/options.json' | grep -q 3"
+echo '{"run": {"levelz": [2]}}' >"$DIR/bad_demo.json"
+expect_error "unknown demo config key" "unknown option 'levelz'" "$MVF" demo -o "$DIR/demo2" --config "$DIR/bad_demo.json"
+echo '{"run": {"levels": [4]}}' >"$DIR/bad_demo.json"
+expect_error "bad demo run option" "options: run.levels = \[4\]" "$MVF" demo -o "$DIR/demo2" --config "$DIR/bad_demo.json"
 
 echo "$passed passed, $failed failed"
 test "$failed" -eq 0

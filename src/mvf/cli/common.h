@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
+#include "mvf/util/options.h"
+
 namespace mvf::cli {
 
 // The JSON of `--config FILE` if it is among the arguments (read before the flags are parsed,
@@ -25,6 +27,16 @@ struct CommonFlags {
   void Add(CLI::App& app);
   void ApplyThreads();
 };
+
+// A flag whose value is one of the names of enum E (util/options.h): its help lists them, and
+// another value is a usage error.
+template <class E>
+void AddChoice(CLI::App& app, const std::string& flag, E* value, const std::string& help) {
+  app.add_option_function<std::string>(
+         flag, [value](const std::string& name) { *value = ParseEnum<E>(name); },
+         help + ": " + EnumChoices<E>() + " (default " + EnumName(*value) + ")")
+      ->check(CLI::IsMember(EnumNameList<E>()));
+}
 
 // Parses with CLI11; prints help or usage errors itself. Returns an exit code to return now
 // (0 after --help, 2 on a usage error), or nullopt to go on.

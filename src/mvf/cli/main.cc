@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "mvf/cli/commands.h"
+#include "mvf/util/version.h"
 
 namespace {
 
@@ -28,12 +29,10 @@ constexpr Command kCommands[] = {
     {"export-colmap", "write cameras as a COLMAP text model", mvf::cli::ExportColmapCommand},
 };
 
-constexpr const char* kVersion = "0.1.0";
-
 void PrintHelp() {
   std::printf("mvfusion %s: multi-level tabletop scene understanding from wrist-camera images\n\n"
               "usage: mvfusion <command> [options]   (mvfusion <command> --help for its options)\n\n"
-              "commands:\n", kVersion);
+              "commands:\n", std::string(mvf::ProgramVersion()).c_str());
   for (const Command& command : kCommands) std::printf("  %-14s %s\n", command.name, command.summary);
   std::printf("  %-14s %s\n  %-14s %s\n", "help", "show this list", "--version", "print the version");
 }
@@ -49,7 +48,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   if (std::strcmp(argv[1], "--version") == 0) {
-    std::printf("mvfusion %s\n", kVersion);
+    std::printf("mvfusion %s (build %s)\n", std::string(mvf::ProgramVersion()).c_str(), std::string(mvf::BuildId()).c_str());
     return 0;
   }
   for (const Command& command : kCommands) {

@@ -19,14 +19,12 @@ int RunCommand(int argc, char** argv) {
   app.add_option("--levels", options.levels, "levels to run, e.g. --levels 1,2 (default 1,2,3)")->delimiter(',');
   app.add_flag("--debug", options.debug,
                "also write Level 2's virtual depth maps and instance labels and Level 3's detections to OUT/debug/");
-  app.add_option("--detector", options.objects.detection.detector, "Level 3 detector: textured, dope or files")
-      ->check(CLI::IsMember({"textured", "dope", "files"}));
+  AddChoice(app, "--detector", &options.objects.detection.detector, "Level 3 detector");
   app.add_option("--detections", options.objects.detection.detections,
                  "folder of per-frame detection files (with --detector files)");
   std::vector<std::string> dope_weights;
   app.add_option("--dope-weights", dope_weights, "NAME=FILE.pth: DOPE weights of a known object (repeatable)");
-  app.add_option("--pose-refiner", options.pose_refiner, "Level 1 pose refiner: mvfusion or colmap (COLMAP 3.8 CLI)")
-      ->check(CLI::IsMember({"mvfusion", "colmap"}));
+  AddChoice(app, "--pose-refiner", &options.pose_refiner, "Level 1 pose refiner (colmap: the COLMAP 3.8 CLI)");
   CommonFlags common;
   common.Add(app);
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;

@@ -28,11 +28,7 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
   app.add_option("--primitives", options.layout.num_primitives, "unknown objects (cuboids, cylinders)");
   app.add_option("--boxes", options.num_known_boxes, "procedural known grocery boxes");
   app.add_option("--cans", options.num_known_cans, "procedural known cans");
-  app.add_option_function<std::string>(
-         "--clutter",
-         [&options](const std::string& name) { options.layout.clutter = *ParseClutter(name); },
-         "sparse, default or touching")
-      ->check(CLI::IsMember({"sparse", "default", "touching"}));
+  AddChoice(app, "--clutter", &options.layout.clutter, "how close the objects stand");
   app.add_option("--path", options.path.type, "camera path: arc or lawnmower")
       ->check(CLI::IsMember({"arc", "lawnmower"}));
   app.add_option("--roll-jitter-deg", options.path.roll_jitter_deg,

@@ -9,18 +9,18 @@
 
 #include "mvf/geometry/mesh.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options.h"
 #include "mvf/util/random.h"
 
 namespace mvf {
 
 bool PrimitiveEvalOptions::Check(std::string* why) const {
-  const bool ok = min_coverage > 0 && min_coverage <= 1 && max_volume_ratio >= 1 && volume_samples_per_axis >= 2 &&
-                  surface_spacing_m > 0 && max_threshold_m > 0;
-  if (!ok && why) {
-    *why = "need min_coverage in (0, 1], max_volume_ratio >= 1, volume_samples_per_axis >= 2, "
-           "surface_spacing_m > 0 and max_threshold_m > 0";
-  }
-  return ok;
+  return OptionChecks(why)
+      .InOpenClosed("min_coverage", min_coverage, 0.0, 1.0)
+      .AtLeast("max_volume_ratio", max_volume_ratio, 1)
+      .AtLeast("volume_samples_per_axis", volume_samples_per_axis, 2)
+      .Greater("surface_spacing_m", surface_spacing_m, 0)
+      .Greater("max_threshold_m", max_threshold_m, 0);
 }
 
 namespace {

@@ -128,9 +128,16 @@ std::vector<Primitive> KnownObjectSolids(const Capture& capture, const GroundTru
       throw std::runtime_error((capture.folder / "groundtruth.json").string() + ": objects: '" + object.name +
                                "' is not an object of scene.json");
     }
-    TriangleMesh mesh = ReadMesh(capture.folder / known->mesh);
-    mesh.Scale(known->mesh_scale);
-    const Eigen::AlignedBox3d box = mesh.BoundingBox();
+    // The object's cuboid as scene.json gives it, as Level 3's predictions use it
+    // (objects/object_model.h), else the mesh's bounding box.
+    Eigen::AlignedBox3d box;
+    if (known->cuboid) {
+      box = *known->cuboid;
+    } else {
+      TriangleMesh mesh = ReadMesh(capture.folder / known->mesh);
+      mesh.Scale(known->mesh_scale);
+      box = mesh.BoundingBox();
+    }
     solids.push_back(Primitive::Cuboid(object.world_from_object * Rigid3d({1, 0, 0, 0}, box.center()),
                                        box.sizes().cwiseMax(1e-4)));
   }

@@ -67,6 +67,21 @@ class JsonFields {
 void RejectUnknownKeys(const nlohmann::json& given, const nlohmann::json& reference,
                        const std::string& context, const std::string& field = "");
 
+// Options of type T (util/options.h) from `json`, e.g. a --config file: keys absent keep their
+// defaults; a key that `reference` (the defaults as JSON) lacks, a value of the wrong type or an
+// unknown choice throws std::runtime_error "CONTEXT: PROBLEM".
+template <class T>
+T OptionsFromJson(const nlohmann::json& json, const nlohmann::json& reference, const std::string& context) {
+  RejectUnknownKeys(json, reference, context);
+  try {
+    return json.get<T>();
+  } catch (const nlohmann::json::exception& error) {
+    throw std::runtime_error(context + ": " + error.what());
+  } catch (const std::runtime_error& error) {  // an unknown choice (util/options.h)
+    throw std::runtime_error(context + ": " + error.what());
+  }
+}
+
 // A transform as 4 rows of 4 numbers.
 nlohmann::json RigidToJson(const Rigid3d& transform);
 nlohmann::json Vector3ToJson(const Eigen::Vector3d& v);

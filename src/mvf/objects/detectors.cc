@@ -4,18 +4,18 @@
 
 #include "mvf/io/detection_io.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(ObjectDetectionOptions, detector, textured, dope, detections)
+
 bool ObjectDetectionOptions::Check(std::string* why) const {
-  if (detector != "textured" && detector != "dope" && detector != "files") {
-    return *why = "detector must be \"textured\", \"dope\" or \"files\"", false;
-  }
-  std::string part;
-  if (!textured.Check(&part)) return *why = "textured: " + part, false;
-  if (!dope.Check(&part)) return *why = "dope: " + part, false;
-  if (detector == "files" && detections.empty()) return *why = "detector \"files\" needs detections (a folder)", false;
-  return true;
+  return OptionChecks(why)
+      .Part("textured", textured)
+      .Part("dope", dope)
+      .That(detector != DetectorKind::kFiles || !detections.empty(), "detections", detections,
+            "detector \"files\" needs a folder of detection files");
 }
 
 #ifndef MVF_WITH_DOPE
@@ -67,7 +67,7 @@ class FileDetector final : public KeypointDetector {
 }  // namespace
 
 std::optional<SiftRequest> ImageSiftRequest(const ObjectDetectionOptions& options) {
-  if (options.detector == "textured") return options.textured.ImageSift();
+  if (options.detector == DetectorKind::kTextured) return options.textured.ImageSift();
   return std::nullopt;
 }
 
@@ -75,8 +75,8 @@ std::unique_ptr<KeypointDetector> MakeKeypointDetector(const ObjectDetectionOpti
                                                        const std::vector<ObjectModel>& models) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
-  if (options.detector == "files") return std::make_unique<FileDetector>(options.detections, capture, models);
-  if (options.detector == "dope") return MakeDopeDetector(models, options.dope, std::filesystem::current_path());
+  if (options.detector == DetectorKind::kFiles) return std::make_unique<FileDetector>(options.detections, capture, models);
+  if (options.detector == DetectorKind::kDope) return MakeDopeDetector(models, options.dope, std::filesystem::current_path());
   return std::make_unique<TexturedModelDetector>(models, options.textured);
 }
 

@@ -13,11 +13,17 @@
 #include "mvf/objects/keypoint_detector.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/objects/textured_model_detector.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
+// The detectors: the textured-model detector, DOPE, detection files.
+enum class DetectorKind { kTextured, kDope, kFiles };
+MVF_DEFINE_ENUM_NAMES(DetectorKind, {DetectorKind::kTextured, "textured"}, {DetectorKind::kDope, "dope"},
+                      {DetectorKind::kFiles, "files"});
+
 struct ObjectDetectionOptions {
-  std::string detector = "textured";  // "textured", "dope" or "files"
+  DetectorKind detector = DetectorKind::kTextured;
   TexturedModelDetectorOptions textured;
   DopeDetectorOptions dope;
   // "files": the folder of per-frame detection files (io/detection_io.h), relative paths from
@@ -25,6 +31,7 @@ struct ObjectDetectionOptions {
   std::string detections;
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(ObjectDetectionOptions);
 
 // What the chosen detector asks of each image's SIFT pass; nullopt when it uses none. A run
 // that makes these passes for an earlier stage passes them to Detect.

@@ -8,21 +8,22 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(DopeDecodingOptions, smoothing_sigma, peak_threshold, object_threshold, corner_threshold, refinement, window, max_affinity_difference, min_keypoints, output_stride, upsampling_offset)
+
 bool DopeDecodingOptions::Check(std::string* why) const {
-  if (!(smoothing_sigma >= 0)) return *why = "smoothing_sigma must be >= 0", false;
-  for (double t : {peak_threshold, object_threshold, corner_threshold}) {
-    if (!(t >= 0 && t <= 1)) return *why = "thresholds must be in [0, 1]", false;
-  }
-  if (window < 1 || window % 2 == 0) return *why = "window must be odd and >= 1", false;
-  if (!(max_affinity_difference >= 0 && max_affinity_difference <= 2)) {
-    return *why = "max_affinity_difference must be in [0, 2]", false;
-  }
-  if (min_keypoints < 1 || min_keypoints > kNumCuboidKeypoints) return *why = "min_keypoints must be in [1, 9]", false;
-  if (output_stride < 1) return *why = "output_stride must be >= 1", false;
-  return true;
+  return OptionChecks(why)
+      .AtLeast("smoothing_sigma", smoothing_sigma, 0)
+      .InRange("peak_threshold", peak_threshold, 0.0, 1.0)
+      .InRange("object_threshold", object_threshold, 0.0, 1.0)
+      .InRange("corner_threshold", corner_threshold, 0.0, 1.0)
+      .That(window >= 1 && window % 2 == 1, "window", window, "must be odd and >= 1")
+      .InRange("max_affinity_difference", max_affinity_difference, 0.0, 2.0)
+      .InRange("min_keypoints", min_keypoints, 1, kNumCuboidKeypoints)
+      .AtLeast("output_stride", output_stride, 1);
 }
 
 namespace {

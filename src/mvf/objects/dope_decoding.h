@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "mvf/geometry/cuboid_keypoints.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -38,6 +39,9 @@ struct DopeDecodingOptions {
   double upsampling_offset = 0.4395;
   bool Check(std::string* why) const;
 };
+MVF_DEFINE_ENUM_NAMES(DopeDecodingOptions::Refinement, {DopeDecodingOptions::Refinement::kGaussian, "gaussian"},
+                      {DopeDecodingOptions::Refinement::kWindowMean, "window_mean"});
+MVF_DECLARE_OPTIONS_JSON(DopeDecodingOptions);
 
 // `belief`: 9 maps (8 corners, centroid), `affinity`: 16 maps (x, y per corner), all CV_32F of one
 // size. Keypoints come out in input-image pixels (pixel-centre convention) with the raw belief

@@ -14,6 +14,7 @@
 #include "mvf/objects/dope_decoding.h"
 #include "mvf/objects/keypoint_detector.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -28,6 +29,7 @@ struct DopeDetectorOptions {
   DopeDecodingOptions decoding;
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(DopeDetectorOptions);
 
 // Whether this build has libtorch and so the DOPE detector.
 bool DopeAvailable();

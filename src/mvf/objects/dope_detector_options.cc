@@ -1,16 +1,17 @@
 #include "mvf/objects/dope_detector.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(DopeDetectorOptions, weights, normalization, max_height, device, decoding)
+
 bool DopeDetectorOptions::Check(std::string* why) const {
-  if (normalization != "imagenet" && normalization != "half") {
-    return *why = "normalization must be \"imagenet\" or \"half\"", false;
-  }
-  if (max_height < 64 || max_height > 4096) return *why = "max_height must be in [64, 4096]", false;
-  if (device != "cpu" && device != "cuda") return *why = "device must be \"cpu\" or \"cuda\"", false;
-  std::string decoding_why;
-  if (!decoding.Check(&decoding_why)) return *why = "decoding: " + decoding_why, false;
-  return true;
+  return OptionChecks(why)
+      .That(normalization == "imagenet" || normalization == "half", "normalization", normalization,
+            "must be \"imagenet\" or \"half\"")
+      .InRange("max_height", max_height, 64, 4096)
+      .That(device == "cpu" || device == "cuda", "device", device, "must be \"cpu\" or \"cuda\"")
+      .Part("decoding", decoding);
 }
 
 }  // namespace mvf

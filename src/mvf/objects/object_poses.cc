@@ -6,15 +6,15 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(ObjectPosesOptions, detection, fusion)
+
 bool ObjectPosesOptions::Check(std::string* why) const {
-  std::string part;
-  if (!detection.Check(&part)) return *why = "detection." + part, false;
-  if (!fusion.Check(&part)) return *why = "fusion." + part, false;
-  return true;
+  return OptionChecks(why).Part("detection", detection).Part("fusion", fusion);
 }
 
 std::string ObjectPosesResult::BriefReport() const {

@@ -11,6 +11,7 @@
 #include "mvf/objects/detectors.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/objects/pose_fusion.h"
+#include "mvf/util/options.h"
 #include "mvf/util/progress.h"
 
 namespace mvf {
@@ -20,6 +21,7 @@ struct ObjectPosesOptions {
   PoseFusionOptions fusion;
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(ObjectPosesOptions);
 
 struct ObjectPosesResult {
   std::vector<std::vector<CuboidDetection>> detections;  // per frame

@@ -12,41 +12,37 @@
 
 #include "mvf/objects/cuboid_pnp.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/random.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(PoseFusionOptions, min_keypoints, min_confidence, pnp_sigma_px, pnp_weight_4, instance_radius, max_instances_per_group, max_overlap, min_views, min_view_share, rotation_samples, rotation_sigma, second_translation_samples, second_translation_sigma_m, second_rotation_samples, second_rotation_sigma, resample_sigma_deg, xmeans, robust_loss_px, max_lm_iterations, inlier_threshold_px, symmetry_steps, seed)
+
 bool PoseFusionOptions::Check(std::string* why) const {
-  if (min_keypoints < 4 || min_keypoints > kNumCuboidKeypoints) return *why = "min_keypoints must be in [4, 9]", false;
-  if (!(min_confidence >= 0 && min_confidence <= 1)) return *why = "min_confidence must be in [0, 1]", false;
-  if (!(pnp_sigma_px > 0)) return *why = "pnp_sigma_px must be > 0", false;
-  if (!(pnp_weight_4 >= 0 && pnp_weight_4 <= 1)) return *why = "pnp_weight_4 must be in [0, 1]", false;
-  if (!(instance_radius >= 0.1 && instance_radius <= 5)) return *why = "instance_radius must be in [0.1, 5]", false;
-  if (max_instances_per_group < 1 || max_instances_per_group > 20) {
-    return *why = "max_instances_per_group must be in [1, 20]", false;
-  }
-  if (!(max_overlap >= 0 && max_overlap <= 1)) return *why = "max_overlap must be in [0, 1]", false;
-  if (min_views < 1 || min_views > 1000) return *why = "min_views must be in [1, 1000]", false;
-  if (!(min_view_share >= 0 && min_view_share <= 1)) return *why = "min_view_share must be in [0, 1]", false;
-  if (rotation_samples < 0 || rotation_samples > 1000) return *why = "rotation_samples must be in [0, 1000]", false;
-  if (second_translation_samples < 0 || second_translation_samples > 10000) {
-    return *why = "second_translation_samples must be in [0, 10000]", false;
-  }
-  if (second_rotation_samples < 0 || second_rotation_samples > 1000) {
-    return *why = "second_rotation_samples must be in [0, 1000]", false;
-  }
-  if (!(rotation_sigma >= 0) || !(second_rotation_sigma >= 0) || !(second_translation_sigma_m >= 0)) {
-    return *why = "sampling sigmas must be >= 0", false;
-  }
-  if (!(resample_sigma_deg > 0)) return *why = "resample_sigma_deg must be > 0", false;
-  if (!(robust_loss_px >= 0)) return *why = "robust_loss_px must be >= 0", false;
-  if (max_lm_iterations < 0 || max_lm_iterations > 1000) return *why = "max_lm_iterations must be in [0, 1000]", false;
-  if (!(inlier_threshold_px > 0)) return *why = "inlier_threshold_px must be > 0", false;
-  if (symmetry_steps < 4 || symmetry_steps > 360) return *why = "symmetry_steps must be in [4, 360]", false;
-  std::string xmeans_why;
-  if (!xmeans.Check(&xmeans_why)) return *why = "xmeans: " + xmeans_why, false;
-  return true;
+  return OptionChecks(why)
+      .InRange("min_keypoints", min_keypoints, 4, kNumCuboidKeypoints)
+      .InRange("min_confidence", min_confidence, 0.0, 1.0)
+      .Greater("pnp_sigma_px", pnp_sigma_px, 0)
+      .InRange("pnp_weight_4", pnp_weight_4, 0.0, 1.0)
+      .InRange("instance_radius", instance_radius, 0.1, 5.0)
+      .InRange("max_instances_per_group", max_instances_per_group, 1, 20)
+      .InRange("max_overlap", max_overlap, 0.0, 1.0)
+      .InRange("min_views", min_views, 1, 1000)
+      .InRange("min_view_share", min_view_share, 0.0, 1.0)
+      .InRange("rotation_samples", rotation_samples, 0, 1000)
+      .AtLeast("rotation_sigma", rotation_sigma, 0)
+      .InRange("second_translation_samples", second_translation_samples, 0, 10000)
+      .AtLeast("second_translation_sigma_m", second_translation_sigma_m, 0)
+      .InRange("second_rotation_samples", second_rotation_samples, 0, 1000)
+      .AtLeast("second_rotation_sigma", second_rotation_sigma, 0)
+      .Greater("resample_sigma_deg", resample_sigma_deg, 0)
+      .Part("xmeans", xmeans)
+      .AtLeast("robust_loss_px", robust_loss_px, 0)
+      .InRange("max_lm_iterations", max_lm_iterations, 0, 1000)
+      .Greater("inlier_threshold_px", inlier_threshold_px, 0)
+      .InRange("symmetry_steps", symmetry_steps, 4, 360);
 }
 
 std::string PoseFusionResult::BriefReport() const {

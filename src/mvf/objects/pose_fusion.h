@@ -31,6 +31,7 @@
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/optim/xmeans.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -82,6 +83,7 @@ struct PoseFusionOptions {
   std::uint64_t seed = 1;
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(PoseFusionOptions);
 
 struct FusedObject {
   std::string name;

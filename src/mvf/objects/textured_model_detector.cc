@@ -11,30 +11,29 @@
 #include "mvf/render/render_scene.h"
 #include "mvf/render/renderer.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(TexturedModelDetectorOptions, template_views, template_size_px, template_fill, max_template_features, max_image_features, sift_contrast_threshold, ratio, distinct_point_m, flann_checks, ransac_reprojection_px, ransac_iterations, min_inliers, confidence_inliers, max_instances, seed)
+
 bool TexturedModelDetectorOptions::Check(std::string* why) const {
-  if (template_views < 4 || template_views > 1000) return *why = "template_views must be in [4, 1000]", false;
-  if (template_size_px < 64 || template_size_px > 2048) return *why = "template_size_px must be in [64, 2048]", false;
-  if (!(template_fill > 0 && template_fill <= 1)) return *why = "template_fill must be in (0, 1]", false;
-  if (max_template_features < 10 || max_template_features > 10000) {
-    return *why = "max_template_features must be in [10, 10000]", false;
-  }
-  if (max_image_features < 100 || max_image_features > 50000) return *why = "max_image_features must be in [100, 50000]", false;
-  if (!(sift_contrast_threshold > 0 && sift_contrast_threshold <= 0.2)) {
-    return *why = "sift_contrast_threshold must be in (0, 0.2]", false;
-  }
-  if (!(ratio >= 0.5 && ratio <= 1)) return *why = "ratio must be in [0.5, 1]", false;
-  if (!(distinct_point_m >= 0)) return *why = "distinct_point_m must be >= 0", false;
-  if (flann_checks < 1 || flann_checks > 4096) return *why = "flann_checks must be in [1, 4096]", false;
-  if (!(ransac_reprojection_px > 0)) return *why = "ransac_reprojection_px must be > 0", false;
-  if (ransac_iterations < 10 || ransac_iterations > 100000) return *why = "ransac_iterations must be in [10, 100000]", false;
-  if (min_inliers < 6 || min_inliers > 10000) return *why = "min_inliers must be in [6, 10000]", false;
-  if (!(confidence_inliers > 0 && confidence_inliers <= 1000)) return *why = "confidence_inliers must be in (0, 1000]", false;
-  if (max_instances < 1 || max_instances > 20) return *why = "max_instances must be in [1, 20]", false;
-  return true;
+  return OptionChecks(why)
+      .InRange("template_views", template_views, 4, 1000)
+      .InRange("template_size_px", template_size_px, 64, 2048)
+      .InOpenClosed("template_fill", template_fill, 0.0, 1.0)
+      .InRange("max_template_features", max_template_features, 10, 10000)
+      .InRange("max_image_features", max_image_features, 100, 50000)
+      .InOpenClosed("sift_contrast_threshold", sift_contrast_threshold, 0.0, 0.2)
+      .InRange("ratio", ratio, 0.5, 1.0)
+      .AtLeast("distinct_point_m", distinct_point_m, 0)
+      .InRange("flann_checks", flann_checks, 1, 4096)
+      .Greater("ransac_reprojection_px", ransac_reprojection_px, 0)
+      .InRange("ransac_iterations", ransac_iterations, 10, 100000)
+      .InRange("min_inliers", min_inliers, 6, 10000)
+      .InOpenClosed("confidence_inliers", confidence_inliers, 0.0, 1000.0)
+      .InRange("max_instances", max_instances, 1, 20);
 }
 
 namespace {

@@ -17,6 +17,7 @@
 
 #include "mvf/objects/keypoint_detector.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -44,6 +45,7 @@ struct TexturedModelDetectorOptions {
   // What the detector asks of an image's SIFT pass.
   SiftRequest ImageSift() const { return {max_image_features, sift_contrast_threshold}; }
 };
+MVF_DECLARE_OPTIONS_JSON(TexturedModelDetectorOptions);
 
 class TexturedModelDetector final : public KeypointDetector {
  public:

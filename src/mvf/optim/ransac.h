@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "mvf/util/options.h"
 #include "mvf/util/random.h"
 
 namespace mvf {
@@ -30,6 +31,7 @@ struct RansacOptions {
   std::uint64_t seed = 1;
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(RansacOptions);
 
 template <typename Model>
 struct RansacResult {

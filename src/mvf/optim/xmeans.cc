@@ -5,15 +5,18 @@
 #include <limits>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/random.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(XMeansOptions, max_clusters, max_iterations, min_variance, seed)
+
 bool XMeansOptions::Check(std::string* why) const {
-  if (max_clusters < 1 || max_clusters > 64) return *why = "max_clusters must be in [1, 64]", false;
-  if (max_iterations < 1 || max_iterations > 1000) return *why = "max_iterations must be in [1, 1000]", false;
-  if (!(min_variance > 0)) return *why = "min_variance must be > 0", false;
-  return true;
+  return OptionChecks(why)
+      .InRange("max_clusters", max_clusters, 1, 64)
+      .InRange("max_iterations", max_iterations, 1, 1000)
+      .Greater("min_variance", min_variance, 0);
 }
 
 namespace {

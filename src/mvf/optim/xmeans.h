@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -25,6 +26,7 @@ struct XMeansOptions {
   std::uint64_t seed = 1;  // k-means++ seeding
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(XMeansOptions);
 
 struct XMeansResult {
   std::vector<int> labels;                 // per point, in [0, centres.size())

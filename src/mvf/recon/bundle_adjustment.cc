@@ -8,6 +8,7 @@
 #include <ceres/rotation.h>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/threads.h"
 
 namespace mvf {
@@ -82,11 +83,17 @@ Rigid3d FromParameters(const std::array<double, 6>& p) {
 
 }  // namespace
 
+MVF_DEFINE_OPTIONS_JSON(BundleAdjustmentOptions, prior_rotation_sigma_deg, prior_translation_sigma_m, estimate_hand_eye, hand_eye_prior_rotation_deg, hand_eye_prior_translation_m, loss_scale_px, max_iterations, num_threads)
+
 bool BundleAdjustmentOptions::Check(std::string* why) const {
-  const bool ok = prior_rotation_sigma_deg > 0 && prior_translation_sigma_m > 0 && hand_eye_prior_rotation_deg > 0 &&
-                  hand_eye_prior_translation_m > 0 && loss_scale_px > 0 && max_iterations >= 1 && num_threads >= 0;
-  if (!ok && why) *why = "prior sigmas and loss_scale_px must be positive, max_iterations >= 1, num_threads >= 0";
-  return ok;
+  return OptionChecks(why)
+      .Greater("prior_rotation_sigma_deg", prior_rotation_sigma_deg, 0)
+      .Greater("prior_translation_sigma_m", prior_translation_sigma_m, 0)
+      .Greater("hand_eye_prior_rotation_deg", hand_eye_prior_rotation_deg, 0)
+      .Greater("hand_eye_prior_translation_m", hand_eye_prior_translation_m, 0)
+      .Greater("loss_scale_px", loss_scale_px, 0)
+      .AtLeast("max_iterations", max_iterations, 1)
+      .AtLeast("num_threads", num_threads, 0);
 }
 
 BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, const BundleAdjustmentOptions& options,

@@ -15,6 +15,7 @@
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/recon/tracks.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -33,6 +34,7 @@ struct BundleAdjustmentOptions {
   int num_threads = 0;            // 0 = all cores
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(BundleAdjustmentOptions);
 
 struct BundleAdjustmentProblem {
   std::vector<Rigid3d> kinematic_world_from_camera;  // fixed priors

@@ -13,6 +13,7 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/colmap_text.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/threads.h"
 #include "mvf/util/timer.h"
 
@@ -61,11 +62,13 @@ std::string LogTail(const std::filesystem::path& log) {
 
 }  // namespace
 
+MVF_DEFINE_OPTIONS_JSON(ColmapBackendOptions, executable, matcher, sequential_overlap, num_threads)
+
 bool ColmapBackendOptions::Check(std::string* why) const {
-  const bool ok = !executable.empty() && (matcher == "exhaustive" || matcher == "sequential") &&
-                  sequential_overlap >= 1 && num_threads >= 0;
-  if (!ok && why) *why = "executable must be set, matcher exhaustive or sequential, sequential_overlap >= 1";
-  return ok;
+  return OptionChecks(why)
+      .That(!executable.empty(), "executable", executable, "must name the COLMAP program")
+      .AtLeast("sequential_overlap", sequential_overlap, 1)
+      .AtLeast("num_threads", num_threads, 0);
 }
 
 bool ColmapAvailable(const std::string& executable) {
@@ -109,7 +112,7 @@ ColmapBackendResult RefinePosesWithColmap(const std::filesystem::path& image_roo
        (workspace / "images.txt").string(), "--ImageReader.camera_model", camera.HasDistortion() ? "OPENCV" : "PINHOLE",
        "--ImageReader.single_camera", "1", "--ImageReader.camera_params", params.str(), "--SiftExtraction.use_gpu", "0",
        "--SiftExtraction.num_threads", threads});
-  if (options.matcher == "exhaustive") {
+  if (options.matcher == ColmapMatcher::kExhaustive) {
     run({"exhaustive_matcher", "--database_path", database, "--SiftMatching.use_gpu", "0",
          "--SiftMatching.num_threads", threads});
   } else {

@@ -11,16 +11,22 @@
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/recon/view_selection.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
+// COLMAP's feature matcher: every pair, or each image with its `sequential_overlap` successors.
+enum class ColmapMatcher { kExhaustive, kSequential };
+MVF_DEFINE_ENUM_NAMES(ColmapMatcher, {ColmapMatcher::kExhaustive, "exhaustive"}, {ColmapMatcher::kSequential, "sequential"});
+
 struct ColmapBackendOptions {
   std::string executable = "colmap";  // found on PATH unless a path is given
-  std::string matcher = "exhaustive";  // "exhaustive" or "sequential"
+  ColmapMatcher matcher = ColmapMatcher::kExhaustive;
   int sequential_overlap = 10;         // frames each frame is matched with (sequential), >= 1
   int num_threads = 0;                 // 0 = all cores
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(ColmapBackendOptions);
 
 struct ColmapBackendResult {
   std::vector<Rigid3d> world_from_camera;  // refined; kinematic for frames COLMAP left out

@@ -25,7 +25,7 @@ TEST(RefinePosesWithColmap, RegistersEveryFrameInTheWorldFrame) {
   for (const CaptureFrame& frame : capture.frames) names.push_back(frame.image);
   const std::vector<Rigid3d> kinematic = capture.WorldFromCameras();
   ColmapBackendOptions options;
-  options.matcher = "sequential";
+  options.matcher = ColmapMatcher::kSequential;
   const ColmapBackendResult result =
       RefinePosesWithColmap(capture.folder, names, capture.camera, kinematic, dir.path() / "colmap", options);
   EXPECT_EQ(result.num_registered, 12);

@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
@@ -50,21 +51,15 @@ Undistortion MakeUndistortion(const Camera& camera) {
 
 }  // namespace
 
+MVF_DEFINE_OPTIONS_JSON(DenseOptions, keyframes, sources, stereo, fusion, fusion_neighbours)
+
 bool DenseOptions::Check(std::string* why) const {
-  std::string sub;
-  auto nested = [&](bool ok, const char* name) {
-    if (!ok && why) *why = std::string(name) + "." + sub;
-    return ok;
-  };
-  if (!nested(keyframes.Check(&sub), "keyframes") || !nested(sources.Check(&sub), "sources") ||
-      !nested(stereo.Check(&sub), "stereo") || !nested(fusion.Check(&sub), "fusion")) {
-    return false;
-  }
-  if (fusion_neighbours < 1) {
-    if (why) *why = "fusion_neighbours must be >= 1";
-    return false;
-  }
-  return true;
+  return OptionChecks(why)
+      .Part("keyframes", keyframes)
+      .Part("sources", sources)
+      .Part("stereo", stereo)
+      .Part("fusion", fusion)
+      .AtLeast("fusion_neighbours", fusion_neighbours, 1);
 }
 
 std::string DenseResult::BriefReport() const {

@@ -15,6 +15,7 @@
 #include "mvf/recon/depth_fusion.h"
 #include "mvf/recon/plane_sweep.h"
 #include "mvf/recon/view_selection.h"
+#include "mvf/util/options.h"
 #include "mvf/util/progress.h"
 
 namespace mvf {
@@ -27,6 +28,7 @@ struct DenseOptions {
   int fusion_neighbours = 8;  // reference views each depth map is checked against, >= 1
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(DenseOptions);
 
 struct DenseResult {
   PointCloud cloud;                   // world frame, colours and normals

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
@@ -53,16 +54,16 @@ Eigen::Vector3f DepthNormal(const cv::Mat& depth, const Eigen::Matrix3f& k_inver
 
 }  // namespace
 
+MVF_DEFINE_OPTIONS_JSON(FusionOptions, max_reprojection_px, max_relative_depth, min_consistent_views, voxel_size_m, outlier_neighbours, outlier_std_ratio)
+
 bool FusionOptions::Check(std::string* why) const {
-  if (!(max_reprojection_px > 0) || !(max_relative_depth > 0) || min_consistent_views < 0 || !(voxel_size_m >= 0) ||
-      outlier_neighbours < 0 || !(outlier_std_ratio > 0)) {
-    if (why) {
-      *why = "max_reprojection_px, max_relative_depth and outlier_std_ratio must be > 0, min_consistent_views, "
-             "voxel_size_m and outlier_neighbours >= 0";
-    }
-    return false;
-  }
-  return true;
+  return OptionChecks(why)
+      .Greater("max_reprojection_px", max_reprojection_px, 0)
+      .Greater("max_relative_depth", max_relative_depth, 0)
+      .AtLeast("min_consistent_views", min_consistent_views, 0)
+      .AtLeast("voxel_size_m", voxel_size_m, 0)
+      .AtLeast("outlier_neighbours", outlier_neighbours, 0)
+      .Greater("outlier_std_ratio", outlier_std_ratio, 0);
 }
 
 FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOptions& options) {

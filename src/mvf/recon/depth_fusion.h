@@ -17,6 +17,7 @@
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -37,6 +38,7 @@ struct FusionOptions {
   double outlier_std_ratio = 2.0;    // > 0
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(FusionOptions);
 
 struct FusionResult {
   PointCloud cloud;                  // world frame, with colours (RGB [0, 1]) and unit normals

@@ -3,13 +3,16 @@
 #include <algorithm>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(FeatureOptions, max_features, contrast_threshold)
+
 bool FeatureOptions::Check(std::string* why) const {
-  const bool ok = max_features >= 100 && max_features <= 20000 && contrast_threshold > 0 && contrast_threshold <= 0.2;
-  if (!ok && why) *why = "max_features must be in [100, 20000] and contrast_threshold in (0, 0.2]";
-  return ok;
+  return OptionChecks(why)
+      .InRange("max_features", max_features, 100, 20000)
+      .InOpenClosed("contrast_threshold", contrast_threshold, 0.0, 0.2);
 }
 
 FrameFeatures ExtractFeatures(const cv::Mat& image, const SiftFeatures& sift, const FeatureOptions& options) {

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "mvf/geometry/sift.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -19,6 +20,7 @@ struct FeatureOptions {
   bool Check(std::string* why) const;
   SiftRequest Sift() const { return {max_features, contrast_threshold}; }
 };
+MVF_DECLARE_OPTIONS_JSON(FeatureOptions);
 
 struct FrameFeatures {
   std::vector<Eigen::Vector2d> keypoints;  // pixels, as detected (distorted), pixel-centre convention

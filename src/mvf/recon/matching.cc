@@ -7,6 +7,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/random.h"
 
 namespace mvf {
@@ -21,18 +22,23 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
 
 }  // namespace
 
+MVF_DEFINE_OPTIONS_JSON(PairSelectionOptions, max_partners, max_view_angle_deg, min_baseline_m)
+
 bool PairSelectionOptions::Check(std::string* why) const {
-  const bool ok = max_partners >= 1 && max_partners <= 50 && max_view_angle_deg > 0 && max_view_angle_deg <= 90 &&
-                  min_baseline_m >= 0;
-  if (!ok && why) *why = "max_partners in [1, 50], max_view_angle_deg in (0, 90], min_baseline_m >= 0";
-  return ok;
+  return OptionChecks(why)
+      .InRange("max_partners", max_partners, 1, 50)
+      .InOpenClosed("max_view_angle_deg", max_view_angle_deg, 0.0, 90.0)
+      .AtLeast("min_baseline_m", min_baseline_m, 0);
 }
 
+MVF_DEFINE_OPTIONS_JSON(MatchingOptions, max_ratio, epipolar_band_px, ransac_threshold_px, min_inliers, seed)
+
 bool MatchingOptions::Check(std::string* why) const {
-  const bool ok = max_ratio > 0 && max_ratio <= 1 && epipolar_band_px > 0 && epipolar_band_px <= 200 &&
-                  ransac_threshold_px > 0 && ransac_threshold_px <= 10 && min_inliers >= 8;
-  if (!ok && why) *why = "max_ratio in (0, 1], epipolar_band_px in (0, 200], ransac_threshold_px in (0, 10], min_inliers >= 8";
-  return ok;
+  return OptionChecks(why)
+      .InOpenClosed("max_ratio", max_ratio, 0.0, 1.0)
+      .InOpenClosed("epipolar_band_px", epipolar_band_px, 0.0, 200.0)
+      .InOpenClosed("ransac_threshold_px", ransac_threshold_px, 0.0, 10.0)
+      .AtLeast("min_inliers", min_inliers, 8);
 }
 
 std::vector<std::pair<int, int>> SelectImagePairs(const std::vector<Rigid3d>& world_from_camera,

@@ -10,6 +10,7 @@
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/recon/features.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -19,6 +20,7 @@ struct PairSelectionOptions {
   double min_baseline_m = 0.01;    // camera centres at least this far apart, >= 0
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(PairSelectionOptions);
 
 // Pairs (i < j) whose kinematic views overlap: the optical axes meet in front of both cameras
 // at a point both see, at most `max_view_angle_deg` apart, with a baseline of at least
@@ -37,6 +39,7 @@ struct MatchingOptions {
   std::uint64_t seed = 0;            // RANSAC sampling; with `stream`, one sequence per pair
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(MatchingOptions);
 
 // Matches (index in a, index in b) that pass the band, the ratio test, a mutual check and an
 // essential-matrix RANSAC. Empty when fewer than `min_inliers` survive. The RANSAC draws from

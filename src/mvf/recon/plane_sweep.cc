@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
@@ -187,26 +188,23 @@ StereoView MakeStereoView(const cv::Mat& undistorted_bgr, const Camera& pinhole,
   return view;
 }
 
+MVF_DEFINE_OPTIONS_JSON(PlaneSweepOptions, num_hypotheses, interval_ratios, window_radius, num_best_views, max_cost, min_uniqueness, min_texture, depth_margin)
+
 bool PlaneSweepOptions::Check(std::string* why) const {
-  auto fail = [&](const char* message) {
-    if (why) *why = message;
-    return false;
-  };
-  if (num_hypotheses.empty() || num_hypotheses.size() != interval_ratios.size()) {
-    return fail("num_hypotheses and interval_ratios must be non-empty and of one length");
+  OptionChecks checks(why);
+  checks.That(!num_hypotheses.empty(), "num_hypotheses", num_hypotheses, "must not be empty")
+      .That(interval_ratios.size() == num_hypotheses.size(), "interval_ratios", interval_ratios,
+            "must have one ratio per stage of num_hypotheses");
+  for (std::size_t s = 0; s < num_hypotheses.size() && s < interval_ratios.size(); ++s) {
+    checks.AtLeast("num_hypotheses[" + std::to_string(s) + "]", num_hypotheses[s], 3)
+        .Greater("interval_ratios[" + std::to_string(s) + "]", interval_ratios[s], 0);
   }
-  for (std::size_t s = 0; s < num_hypotheses.size(); ++s) {
-    if (num_hypotheses[s] < 3 || !(interval_ratios[s] > 0)) {
-      return fail("every stage needs at least 3 hypotheses and a positive interval ratio");
-    }
-  }
-  if (window_radius < 1 || window_radius > 10) return fail("window_radius must be in [1, 10]");
-  if (num_best_views < 1 || num_best_views > 16) return fail("num_best_views must be in [1, 16]");
-  if (!(max_cost > 0 && max_cost <= 2)) return fail("max_cost must be in (0, 2]");
-  if (!(min_uniqueness >= 0) || !(min_texture >= 0) || !(depth_margin >= 0)) {
-    return fail("min_uniqueness, min_texture and depth_margin must be >= 0");
-  }
-  return true;
+  return checks.InRange("window_radius", window_radius, 1, 10)
+      .InRange("num_best_views", num_best_views, 1, 16)
+      .InOpenClosed("max_cost", max_cost, 0.0, 2.0)
+      .AtLeast("min_uniqueness", min_uniqueness, 0)
+      .AtLeast("min_texture", min_texture, 0)
+      .AtLeast("depth_margin", depth_margin, 0);
 }
 
 DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const StereoView*>& sources,

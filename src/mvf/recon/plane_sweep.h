@@ -22,6 +22,7 @@
 
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -54,6 +55,7 @@ struct PlaneSweepOptions {
   double depth_margin = 0.15;  // the sparse depth range widened by this fraction each way, >= 0
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(PlaneSweepOptions);
 
 struct DepthMap {
   cv::Mat depth;  // CV_32F z-depth (metres) at pyramid level 0; 0 = no estimate

@@ -128,7 +128,7 @@ TEST(PlaneSweepOptions, RejectsBadValues) {
   options.interval_ratios = {4, 2};
   std::string why;
   EXPECT_FALSE(options.Check(&why));
-  EXPECT_THAT(why, ::testing::HasSubstr("one length"));
+  EXPECT_EQ(why, "interval_ratios = [4, 2]: must have one ratio per stage of num_hypotheses");
   options = PlaneSweepOptions();
   options.num_best_views = 0;
   EXPECT_FALSE(options.Check(&why));

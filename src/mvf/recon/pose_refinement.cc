@@ -11,6 +11,7 @@
 
 #include "mvf/geometry/pnp.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
@@ -111,23 +112,19 @@ std::optional<Rigid3d> ResectWithoutBand(int f, const std::vector<std::pair<int,
 
 }  // namespace
 
+MVF_DEFINE_OPTIONS_JSON(PoseRefinementOptions, features, pairs, matching, triangulation, bundle_adjustment, max_final_reprojection_px, max_correction_sigmas, max_hand_eye_rotation_deg, max_hand_eye_translation_m)
+
 bool PoseRefinementOptions::Check(std::string* why) const {
-  std::string sub;
-  auto fail = [&](const std::string& prefix) {
-    if (why) *why = prefix + ": " + sub;
-    return false;
-  };
-  if (!features.Check(&sub)) return fail("features");
-  if (!pairs.Check(&sub)) return fail("pairs");
-  if (!matching.Check(&sub)) return fail("matching");
-  if (!triangulation.Check(&sub)) return fail("triangulation");
-  if (!bundle_adjustment.Check(&sub)) return fail("bundle_adjustment");
-  if (!(max_final_reprojection_px > 0 && max_correction_sigmas > 0 && max_hand_eye_rotation_deg > 0 &&
-        max_hand_eye_translation_m > 0)) {
-    sub = "must be positive";
-    return fail("max_final_reprojection_px, max_correction_sigmas and the hand-eye bounds");
-  }
-  return true;
+  return OptionChecks(why)
+      .Part("features", features)
+      .Part("pairs", pairs)
+      .Part("matching", matching)
+      .Part("triangulation", triangulation)
+      .Part("bundle_adjustment", bundle_adjustment)
+      .Greater("max_final_reprojection_px", max_final_reprojection_px, 0)
+      .Greater("max_correction_sigmas", max_correction_sigmas, 0)
+      .Greater("max_hand_eye_rotation_deg", max_hand_eye_rotation_deg, 0)
+      .Greater("max_hand_eye_translation_m", max_hand_eye_translation_m, 0);
 }
 
 std::string PoseRefinementResult::BriefReport() const {

@@ -18,6 +18,7 @@
 #include "mvf/recon/matching.h"
 #include "mvf/recon/tracks.h"
 #include "mvf/recon/view_selection.h"
+#include "mvf/util/options.h"
 #include "mvf/util/progress.h"
 
 namespace mvf {
@@ -39,6 +40,7 @@ struct PoseRefinementOptions {
   double max_hand_eye_translation_m = 0.05;  // > 0
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(PoseRefinementOptions);
 
 struct PoseRefinementResult {
   enum class Status {

@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
@@ -65,10 +66,12 @@ std::vector<Track> BuildTracks(const std::vector<PairMatches>& pairs, const std:
   return tracks;
 }
 
+MVF_DEFINE_OPTIONS_JSON(TriangulationOptions, min_angle_deg, max_reprojection_px)
+
 bool TriangulationOptions::Check(std::string* why) const {
-  const bool ok = min_angle_deg > 0 && min_angle_deg <= 45 && max_reprojection_px > 0;
-  if (!ok && why) *why = "min_angle_deg in (0, 45] and max_reprojection_px > 0";
-  return ok;
+  return OptionChecks(why)
+      .InOpenClosed("min_angle_deg", min_angle_deg, 0.0, 45.0)
+      .Greater("max_reprojection_px", max_reprojection_px, 0);
 }
 
 std::optional<TriangulatedPoint> TriangulateTrack(const std::vector<Eigen::Vector2d>& pixels,

@@ -10,6 +10,7 @@
 
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -37,6 +38,7 @@ struct TriangulationOptions {
   double max_reprojection_px = 12.0;  // every observation within this of the point's projection
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(TriangulationOptions);
 
 struct TriangulatedPoint {
   Eigen::Vector3d point;

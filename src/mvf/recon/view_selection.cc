@@ -4,15 +4,17 @@
 #include <cmath>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(KeyframeOptions, min_baseline_m, min_rotation_deg, max_keyframes)
+
 bool KeyframeOptions::Check(std::string* why) const {
-  if (!(min_baseline_m >= 0) || !(min_rotation_deg >= 0) || max_keyframes < 2) {
-    if (why) *why = "min_baseline_m and min_rotation_deg must be >= 0 and max_keyframes >= 2";
-    return false;
-  }
-  return true;
+  return OptionChecks(why)
+      .AtLeast("min_baseline_m", min_baseline_m, 0)
+      .AtLeast("min_rotation_deg", min_rotation_deg, 0)
+      .AtLeast("max_keyframes", max_keyframes, 2);
 }
 
 std::vector<int> SelectKeyframes(const std::vector<Rigid3d>& world_from_camera, const KeyframeOptions& options) {
@@ -40,15 +42,15 @@ std::vector<int> SelectKeyframes(const std::vector<Rigid3d>& world_from_camera, 
   return keyframes;
 }
 
+MVF_DEFINE_OPTIONS_JSON(SourceViewOptions, max_source_views, preferred_angle_deg, sigma_below_deg, sigma_above_deg, min_score)
+
 bool SourceViewOptions::Check(std::string* why) const {
-  if (max_source_views < 1 || !(preferred_angle_deg > 0 && preferred_angle_deg < 90) || !(sigma_below_deg > 0) ||
-      !(sigma_above_deg > 0) || !(min_score >= 0)) {
-    if (why) {
-      *why = "max_source_views must be >= 1, preferred_angle_deg in (0, 90), the sigmas > 0 and min_score >= 0";
-    }
-    return false;
-  }
-  return true;
+  return OptionChecks(why)
+      .AtLeast("max_source_views", max_source_views, 1)
+      .InOpen("preferred_angle_deg", preferred_angle_deg, 0.0, 90.0)
+      .Greater("sigma_below_deg", sigma_below_deg, 0)
+      .Greater("sigma_above_deg", sigma_above_deg, 0)
+      .AtLeast("min_score", min_score, 0);
 }
 
 std::vector<int> SelectSourceViews(int reference, const std::vector<int>& candidates,

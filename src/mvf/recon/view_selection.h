@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -28,6 +29,7 @@ struct KeyframeOptions {
   int max_keyframes = 30;
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(KeyframeOptions);
 
 // Keyframe indexes in capture order (at least 2 when there are 2 frames).
 std::vector<int> SelectKeyframes(const std::vector<Rigid3d>& world_from_camera, const KeyframeOptions& options);
@@ -40,6 +42,7 @@ struct SourceViewOptions {
   double min_score = 1.0;              // views scoring less are not sources, >= 0
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(SourceViewOptions);
 
 // For `reference`, candidate frames `candidates` (the reference itself is skipped) ranked by the
 // colmap2mvsnet score: the sum over the sparse points both observe of

@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -56,17 +57,11 @@ Eigen::Vector3f ShadingNormal(const TriangleMesh& mesh, const RenderScene::Hit& 
 }  // namespace
 
 bool RenderOptions::Check(std::string* why) const {
-  auto fail = [why](const char* text) {
-    if (why) *why = text;
-    return false;
-  };
-  if (!(direction_to_light.norm() > 0.5 && direction_to_light.norm() < 1.5)) {
-    return fail("direction_to_light must be a unit vector");
-  }
-  if (!(light_intensity >= 0 && light_intensity <= 2)) return fail("light_intensity must be in [0, 2]");
-  if (!(ambient >= 0 && ambient <= 1)) return fail("ambient must be in [0, 1]");
-  if (supersampling < 1 || supersampling > 4) return fail("supersampling must be in [1, 4]");
-  return true;
+  return OptionChecks(why)
+      .InOpen("direction_to_light.norm()", direction_to_light.norm(), 0.5, 1.5)
+      .InRange("light_intensity", light_intensity, 0.0, 2.0)
+      .InRange("ambient", ambient, 0.0, 1.0)
+      .InRange("supersampling", supersampling, 1, 4);
 }
 
 RenderedView RenderView(const RenderScene& scene, const Camera& camera,

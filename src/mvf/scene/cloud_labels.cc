@@ -10,15 +10,14 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/scene/integration.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(CloudLabelOptions, max_distance_m)
+
 bool CloudLabelOptions::Check(std::string* why) const {
-  if (!(max_distance_m > 0 && max_distance_m <= 0.1)) {
-    if (why) *why = "max_distance_m must be in (0, 0.1]";
-    return false;
-  }
-  return true;
+  return OptionChecks(why).InOpenClosed("max_distance_m", max_distance_m, 0.0, 0.1);
 }
 
 std::size_t CloudLabels::Count(PointLabel which) const { return std::count(label.begin(), label.end(), which); }

@@ -10,6 +10,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -19,6 +20,7 @@ struct CloudLabelOptions {
   double max_distance_m = 0.01;
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(CloudLabelOptions);
 
 enum class PointLabel : std::uint8_t { kNone = 0, kTable = 1, kPrimitive = 2, kKnownObject = 3 };
 

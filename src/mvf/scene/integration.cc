@@ -3,12 +3,14 @@
 #include <algorithm>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(IntegrationOptions, min_known_overlap)
+
 bool IntegrationOptions::Check(std::string* why) const {
-  if (!(min_known_overlap > 0 && min_known_overlap <= 1)) return *why = "min_known_overlap must be in (0, 1]", false;
-  return true;
+  return OptionChecks(why).InOpenClosed("min_known_overlap", min_known_overlap, 0.0, 1.0);
 }
 
 std::vector<std::optional<Primitive>> KnownObjectCuboids(const SceneModel& model, const std::vector<ObjectModel>& models) {

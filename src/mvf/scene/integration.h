@@ -12,6 +12,7 @@
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -21,6 +22,7 @@ struct IntegrationOptions {
   double min_known_overlap = 0.5;
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(IntegrationOptions);
 
 // Per object of `model.objects`: its model's DOPE cuboid at its pose (ObjectModel::CuboidSolid),
 // or nullopt when `models` has no model of that name.

@@ -73,7 +73,7 @@ TEST_F(PipelineTest, DopeDetectorNamesAMissingWeightFile) {
   ASSERT_FALSE(input.objects.empty());
   PipelineOptions options;
   options.levels = {3};
-  options.objects.detection.detector = "dope";
+  options.objects.detection.detector = DetectorKind::kDope;
   options.objects.detection.dope.weights[input.objects[0].name] = (dir_.path() / "missing.pth").string();
   EXPECT_THAT([&] { RunPipeline(capture(), out(), options); },
               ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr(
@@ -202,7 +202,7 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   // The detections written by --debug, read back as detection files, give the same poses.
   std::filesystem::copy(dir.path() / "out", dir.path() / "out_files", std::filesystem::copy_options::recursive);
   options.debug = false;
-  options.objects.detection.detector = "files";
+  options.objects.detection.detector = DetectorKind::kFiles;
   options.objects.detection.detections = (dir.path() / "out_files/debug/detections").string();
   RunPipeline(dir.path() / "capture", dir.path() / "out_files", options);
   const SceneModel from_files = ReadSceneModel(dir.path() / "out_files/scene_model.json", 10);
@@ -243,19 +243,6 @@ TEST(Pipeline, RerunsLoadUnchangedLevelsAndRedoChangedOnes) {
   const std::filesystem::path image = capture / "images/000002.png";
   std::filesystem::last_write_time(image, std::filesystem::last_write_time(image) + std::chrono::seconds(5));
   EXPECT_TRUE(RunPipeline(capture, out, options).cached_levels.empty());
-}
-
-TEST(PipelineOptions, RejectsBadLevelsAndUnknownKeys) {
-  PipelineOptions options;
-  options.levels = {1, 1};
-  EXPECT_FALSE(options.Check(nullptr));
-  options.levels = {4};
-  EXPECT_FALSE(options.Check(nullptr));
-  EXPECT_THROW(PipelineOptionsFromJson({{"level", {1}}}, "config.json"), std::runtime_error);
-  EXPECT_EQ(PipelineOptionsFromJson({{"levels", {2}}}, "config.json").levels, std::vector<int>{2});
-  // Maps with free keys load; their values are still checked by type.
-  const nlohmann::json dope = {{"objects", {{"detection", {{"dope", {{"weights", {{"Ketchup", "k.pth"}}}}}}}}}};
-  EXPECT_EQ(PipelineOptionsFromJson(dope, "config.json").objects.detection.dope.weights.at("Ketchup"), "k.pth");
 }
 
 }  // namespace

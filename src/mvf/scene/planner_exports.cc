@@ -10,6 +10,7 @@
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
@@ -67,9 +68,10 @@ void WriteMoveItScene(const std::filesystem::path& path, const std::string& scen
   WriteFileAtomically(path, out.str());
 }
 
+MVF_DEFINE_OPTIONS_JSON(OctoMapOptions, resolution_m)
+
 bool OctoMapOptions::Check(std::string* why) const {
-  if (!(resolution_m > 0.001 && resolution_m <= 1)) return *why = "resolution_m must be in (0.001, 1]", false;
-  return true;
+  return OptionChecks(why).InOpenClosed("resolution_m", resolution_m, 0.001, 1.0);
 }
 
 std::size_t WriteOctoMap(const std::filesystem::path& path, const PointCloud& cloud, const SceneModel& model,

@@ -9,6 +9,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -27,6 +28,7 @@ struct OctoMapOptions {
   double resolution_m = 0.01;  // leaf size, (0.001, 1]
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(OctoMapOptions);
 
 // An OctoMap (liboctomap OcTree, `.bt` as OcTree::writeBinary writes it; MoveIt and RViz load it)
 // whose occupied leaves are the cloud's points, the primitives' volumes and the known objects'

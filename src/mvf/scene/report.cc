@@ -10,17 +10,17 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/render/renderer.h"
 #include "mvf/scene/html.h"
+#include "mvf/scene/stage_names.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/text_table.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(ReportOptions, picture_width_px)
+
 bool ReportOptions::Check(std::string* why) const {
-  if (picture_width_px < 64 || picture_width_px > 4096) {
-    if (why) *why = "picture_width_px must be in [64, 4096]";
-    return false;
-  }
-  return true;
+  return OptionChecks(why).InRange("picture_width_px", picture_width_px, 64, 4096);
 }
 
 namespace {
@@ -184,7 +184,7 @@ std::string Timings(const SceneModel& model) {
   double total = 0;
   for (const auto& [stage, seconds] : model.timings_s) total += seconds;
   // Stages in the order they ran, then the bookkeeping entries (validate, write...).
-  std::vector<std::string> order = {"validate"};
+  std::vector<std::string> order = {stage_names::kValidate};
   order.insert(order.end(), model.stages.begin(), model.stages.end());
   for (const auto& [stage, seconds] : model.timings_s) {
     if (std::find(order.begin(), order.end(), stage) == order.end()) order.push_back(stage);

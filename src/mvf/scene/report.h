@@ -14,6 +14,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -21,6 +22,7 @@ struct ReportOptions {
   int picture_width_px = 480;  // pictures are 4:3, [64, 4096]
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(ReportOptions);
 
 // Writes the page atomically. `evaluation` may be null (a run without ground truth).
 void WriteReportPage(const std::filesystem::path& path, const std::string& title, const SceneModel& model,

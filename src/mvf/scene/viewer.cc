@@ -8,17 +8,16 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/scene/html.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
 extern const char kViewerScript[];  // scene/viewer/viewer.js with three.js, made by the build
 
+MVF_DEFINE_OPTIONS_JSON(ViewerOptions, max_points)
+
 bool ViewerOptions::Check(std::string* why) const {
-  if (max_points == 0) {
-    if (why) *why = "max_points must be > 0";
-    return false;
-  }
-  return true;
+  return OptionChecks(why).Greater("max_points", max_points, 0u);
 }
 
 namespace {

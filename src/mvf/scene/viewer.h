@@ -15,6 +15,7 @@
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/scene/cloud_labels.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -40,6 +41,7 @@ struct ViewerOptions {
   std::size_t max_points = 400000;  // cloud points on the page (an even subsample beyond), > 0
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(ViewerOptions);
 
 // The model's layers: `cloud` (its dense cloud, with `labels` when given), the cameras, the
 // primitives (cuboids orange, cylinders blue) and the known objects (`models` by name; an object

@@ -11,39 +11,36 @@
 
 #include "mvf/shapes/region_growing.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(DepthRefinementOptions, table, table_band_m, object_height_m, bottom_radius_m, below_table_m, table_margin_m, max_object_height_m, denoise_radius_m, denoise_min_neighbours,
+                        free_space_views, free_space_tolerance, max_free_space_share, image_scale, max_views, splat_radius_m, refine, connectivity_relative_depth, min_region_share, temporal_radius, temporal_relative_depth, median_radius_px, fill_table)
+
 bool DepthRefinementOptions::Check(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  std::string sub;
-  if (!table.Check(&sub)) return fail("table." + sub);
-  if (!(table_band_m > 0)) return fail("table_band_m must be > 0");
-  if (!(object_height_m >= table_band_m)) return fail("object_height_m must be >= table_band_m");
-  if (!(bottom_radius_m >= 0) || !(below_table_m >= 0) || !(table_margin_m >= 0)) {
-    return fail("bottom_radius_m, below_table_m and table_margin_m must be >= 0");
-  }
-  if (!(max_object_height_m > object_height_m)) return fail("max_object_height_m must be > object_height_m");
-  if (!(denoise_radius_m > 0) || denoise_min_neighbours < 0) {
-    return fail("denoise_radius_m must be > 0 and denoise_min_neighbours >= 0");
-  }
-  if (free_space_views < 0 || !(free_space_tolerance > 0) ||
-      !(max_free_space_share > 0 && max_free_space_share <= 1)) {
-    return fail("need free_space_views >= 0, free_space_tolerance > 0, max_free_space_share in (0, 1]");
-  }
-  if (!(image_scale > 0 && image_scale <= 1)) return fail("image_scale must be in (0, 1]");
-  if (max_views < 1) return fail("max_views must be >= 1");
-  if (!(splat_radius_m > 0)) return fail("splat_radius_m must be > 0");
-  if (!(connectivity_relative_depth > 0) || !(temporal_relative_depth > 0)) {
-    return fail("connectivity_relative_depth and temporal_relative_depth must be > 0");
-  }
-  if (!(min_region_share >= 0 && min_region_share < 1)) return fail("min_region_share must be in [0, 1)");
-  if (temporal_radius < 0 || median_radius_px < 0) return fail("temporal_radius and median_radius_px must be >= 0");
-  return true;
+  return OptionChecks(why)
+      .Part("table", table)
+      .Greater("table_band_m", table_band_m, 0)
+      .AtLeast("object_height_m", object_height_m, table_band_m)
+      .AtLeast("bottom_radius_m", bottom_radius_m, 0)
+      .AtLeast("below_table_m", below_table_m, 0)
+      .AtLeast("table_margin_m", table_margin_m, 0)
+      .Greater("max_object_height_m", max_object_height_m, object_height_m)
+      .Greater("denoise_radius_m", denoise_radius_m, 0)
+      .AtLeast("denoise_min_neighbours", denoise_min_neighbours, 0)
+      .AtLeast("free_space_views", free_space_views, 0)
+      .Greater("free_space_tolerance", free_space_tolerance, 0)
+      .InOpenClosed("max_free_space_share", max_free_space_share, 0.0, 1.0)
+      .InOpenClosed("image_scale", image_scale, 0.0, 1.0)
+      .AtLeast("max_views", max_views, 1)
+      .Greater("splat_radius_m", splat_radius_m, 0)
+      .Greater("connectivity_relative_depth", connectivity_relative_depth, 0)
+      .Greater("temporal_relative_depth", temporal_relative_depth, 0)
+      .InClosedOpen("min_region_share", min_region_share, 0.0, 1.0)
+      .AtLeast("temporal_radius", temporal_radius, 0)
+      .AtLeast("median_radius_px", median_radius_px, 0);
 }
 
 std::string DepthRefinementResult::BriefReport() const {

@@ -25,6 +25,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/shapes/table_plane.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -73,6 +74,7 @@ struct DepthRefinementOptions {
   bool fill_table = true;            // missing pixels whose ray meets the table get the plane's depth
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(DepthRefinementOptions);
 
 // A depth map of Level 1: z-depth (CV_32F metres, 0 = none) on the frame's own pixel grid.
 struct ObservedDepth {

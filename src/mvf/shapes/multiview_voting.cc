@@ -11,6 +11,7 @@
 #include <open3d/geometry/PointCloud.h>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
@@ -36,24 +37,19 @@ std::vector<InstancePoints> UnprojectInstances(int view, const ViewSurface& surf
   return out;
 }
 
-std::string VotingMethodName(VotingMethod method) {
-  return method == VotingMethod::kSequential ? "sequential" : "majority";
-}
+MVF_DEFINE_OPTIONS_JSON(MultiViewVotingOptions, method, voxel_size_m, min_overlap, dbscan_eps_m, dbscan_min_points, nms_overlap, min_views, min_voxel_votes, min_voxels, min_view_share)
 
 bool MultiViewVotingOptions::Check(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  if (!(voxel_size_m > 0) || !(dbscan_eps_m > 0)) return fail("voxel_size_m and dbscan_eps_m must be > 0");
-  if (!(min_overlap > 0 && min_overlap <= 1) || !(nms_overlap > 0 && nms_overlap <= 1)) {
-    return fail("min_overlap and nms_overlap must be in (0, 1]");
-  }
-  if (!(min_view_share >= 0 && min_view_share <= 1)) return fail("min_view_share must be in [0, 1]");
-  if (dbscan_min_points < 1 || min_views < 1 || min_voxel_votes < 1 || min_voxels < 1) {
-    return fail("dbscan_min_points, min_views, min_voxel_votes and min_voxels must be >= 1");
-  }
-  return true;
+  return OptionChecks(why)
+      .Greater("voxel_size_m", voxel_size_m, 0)
+      .InOpenClosed("min_overlap", min_overlap, 0.0, 1.0)
+      .Greater("dbscan_eps_m", dbscan_eps_m, 0)
+      .AtLeast("dbscan_min_points", dbscan_min_points, 1)
+      .InOpenClosed("nms_overlap", nms_overlap, 0.0, 1.0)
+      .AtLeast("min_views", min_views, 1)
+      .AtLeast("min_voxel_votes", min_voxel_votes, 1)
+      .AtLeast("min_voxels", min_voxels, 1)
+      .InRange("min_view_share", min_view_share, 0.0, 1.0);
 }
 
 namespace {

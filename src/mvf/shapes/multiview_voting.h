@@ -22,6 +22,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/shapes/depth_refinement.h"
 #include "mvf/shapes/primitive_segmentation.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -39,7 +40,7 @@ std::vector<InstancePoints> UnprojectInstances(int view, const ViewSurface& surf
                                                const std::vector<SegmentedInstance>& instances, int border_px);
 
 enum class VotingMethod { kSequential, kMajority };
-std::string VotingMethodName(VotingMethod method);
+MVF_DEFINE_ENUM_NAMES(VotingMethod, {VotingMethod::kSequential, "sequential"}, {VotingMethod::kMajority, "majority"});
 
 struct MultiViewVotingOptions {
   VotingMethod method = VotingMethod::kSequential;
@@ -54,6 +55,7 @@ struct MultiViewVotingOptions {
   double min_view_share = 0.3;  // of the views that see an object, that must have detected it, [0, 1]
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(MultiViewVotingOptions);
 
 struct MergedObject {
   PrimitiveClass label = PrimitiveClass::kCuboid;

@@ -7,24 +7,21 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/random.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(PrimitiveFitOptions, ransac, inlier_threshold_m, extent_quantile, side_normal_max_cos, lying_max_tilt_deg, upright_max_tilt_deg, least_squares)
+
 bool PrimitiveFitOptions::Check(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  std::string sub;
-  if (!ransac.Check(&sub)) return fail("ransac." + sub);
-  if (!(inlier_threshold_m > 0)) return fail("inlier_threshold_m must be > 0");
-  if (!(extent_quantile >= 0 && extent_quantile <= 0.2)) return fail("extent_quantile must be in [0, 0.2]");
-  if (!(side_normal_max_cos > 0 && side_normal_max_cos < 1)) return fail("side_normal_max_cos must be in (0, 1)");
-  if (!(lying_max_tilt_deg >= 0 && lying_max_tilt_deg <= 90) || !(upright_max_tilt_deg >= 0 && upright_max_tilt_deg <= 90)) {
-    return fail("lying_max_tilt_deg and upright_max_tilt_deg must be in [0, 90]");
-  }
-  return true;
+  return OptionChecks(why)
+      .Part("ransac", ransac)
+      .Greater("inlier_threshold_m", inlier_threshold_m, 0)
+      .InRange("extent_quantile", extent_quantile, 0.0, 0.2)
+      .InOpen("side_normal_max_cos", side_normal_max_cos, 0.0, 1.0)
+      .InRange("lying_max_tilt_deg", lying_max_tilt_deg, 0.0, 90.0)
+      .InRange("upright_max_tilt_deg", upright_max_tilt_deg, 0.0, 90.0);
 }
 
 std::pair<double, double> SurfaceInliers(const Primitive& shape, const std::vector<Eigen::Vector3d>& points,

@@ -25,6 +25,7 @@
 #include "mvf/geometry/primitive.h"
 #include "mvf/optim/ransac.h"
 #include "mvf/shapes/table_plane.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -38,6 +39,7 @@ struct PrimitiveFitOptions {
   bool least_squares = true;          // refine the RANSAC fit (Ceres, Huber loss)
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(PrimitiveFitOptions);
 
 struct PrimitiveFit {
   Primitive shape;

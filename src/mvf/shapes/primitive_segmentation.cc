@@ -7,6 +7,7 @@
 
 #include "mvf/shapes/region_growing.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
@@ -28,37 +29,28 @@ std::optional<Primitive::Type> FittedType(PrimitiveClass label) {
   return std::nullopt;
 }
 
+MVF_DEFINE_OPTIONS_JSON(GeometricSegmenterOptions, min_height_m, max_height_m, surface, concave_step_px, concave_threshold, max_height_step_m, min_region_share, max_fit_points, fit)
+
 bool GeometricSegmenterOptions::Check(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  std::string sub;
-  if (!(min_height_m > 0) || !(max_height_m > min_height_m)) return fail("need 0 < min_height_m < max_height_m");
-  if (!surface.Check(&sub)) return fail("surface." + sub);
-  if (concave_step_px < 1 || concave_step_px > 10) return fail("concave_step_px must be in [1, 10]");
-  if (!(concave_threshold > 0)) return fail("concave_threshold must be > 0");
-  if (!(max_height_step_m > 0)) return fail("max_height_step_m must be > 0");
-  if (!(min_region_share >= 0 && min_region_share < 1)) return fail("min_region_share must be in [0, 1)");
-  if (max_fit_points < 20) return fail("max_fit_points must be >= 20");
-  if (!fit.Check(&sub)) return fail("fit." + sub);
-  return true;
+  return OptionChecks(why)
+      .Greater("min_height_m", min_height_m, 0)
+      .Greater("max_height_m", max_height_m, min_height_m)
+      .Part("surface", surface)
+      .InRange("concave_step_px", concave_step_px, 1, 10)
+      .Greater("concave_threshold", concave_threshold, 0)
+      .Greater("max_height_step_m", max_height_step_m, 0)
+      .InClosedOpen("min_region_share", min_region_share, 0.0, 1.0)
+      .AtLeast("max_fit_points", max_fit_points, 20)
+      .Part("fit", fit);
 }
 
+MVF_DEFINE_OPTIONS_JSON(ViewSurfaceOptions, normal_step_px, max_relative_step, border_px)
+
 bool ViewSurfaceOptions::Check(std::string* why) const {
-  if (normal_step_px < 1 || normal_step_px > 10) {
-    if (why) *why = "normal_step_px must be in [1, 10]";
-    return false;
-  }
-  if (!(max_relative_step > 0)) {
-    if (why) *why = "max_relative_step must be > 0";
-    return false;
-  }
-  if (border_px < 0 || border_px > 5) {
-    if (why) *why = "border_px must be in [0, 5]";
-    return false;
-  }
-  return true;
+  return OptionChecks(why)
+      .InRange("normal_step_px", normal_step_px, 1, 10)
+      .Greater("max_relative_step", max_relative_step, 0)
+      .InRange("border_px", border_px, 0, 5);
 }
 
 cv::Mat MaskInterior(const cv::Mat& mask, int border_px) {

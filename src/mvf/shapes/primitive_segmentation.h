@@ -37,6 +37,7 @@
 #include "mvf/shapes/depth_refinement.h"
 #include "mvf/shapes/primitive_fitting.h"
 #include "mvf/shapes/table_plane.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -61,6 +62,7 @@ struct ViewSurfaceOptions {
   int border_px = 2;
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(ViewSurfaceOptions);
 
 // World-frame points and unit normals (facing the camera) of every pixel of a view: CV_32FC3;
 // normals are zero where the neighbourhood has no depth or jumps.
@@ -98,6 +100,7 @@ struct GeometricSegmenterOptions {
                           .inlier_threshold_m = 0.003};
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(GeometricSegmenterOptions);
 
 class GeometricSegmenter final : public PrimitiveSegmenter {
  public:

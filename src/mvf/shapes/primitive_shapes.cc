@@ -6,23 +6,21 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
 
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, fit_cloud_points, min_points)
+
 bool PrimitiveShapesOptions::Check(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  std::string sub;
-  if (!refinement.Check(&sub)) return fail("refinement." + sub);
-  if (!segmentation.Check(&sub)) return fail("segmentation." + sub);
-  if (!voting.Check(&sub)) return fail("voting." + sub);
-  if (!fit.Check(&sub)) return fail("fit." + sub);
-  if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) return fail("min_inlier_ratio must be in [0, 1]");
-  if (min_points < 10) return fail("min_points must be >= 10");
-  return true;
+  return OptionChecks(why)
+      .Part("refinement", refinement)
+      .Part("segmentation", segmentation)
+      .Part("voting", voting)
+      .Part("fit", fit)
+      .InRange("min_inlier_ratio", min_inlier_ratio, 0.0, 1.0)
+      .AtLeast("min_points", min_points, 10);
 }
 
 std::string PrimitiveShapesResult::BriefReport() const {

@@ -18,6 +18,7 @@
 #include "mvf/shapes/multiview_voting.h"
 #include "mvf/shapes/primitive_fitting.h"
 #include "mvf/shapes/primitive_segmentation.h"
+#include "mvf/util/options.h"
 #include "mvf/util/progress.h"
 
 namespace mvf {
@@ -34,6 +35,7 @@ struct PrimitiveShapesOptions {
   int min_points = 50;            // >= 10
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(PrimitiveShapesOptions);
 
 struct FittedPrimitive {
   Primitive shape;

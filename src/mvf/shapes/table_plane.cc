@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 namespace {
@@ -50,19 +51,16 @@ Eigen::Vector4d FitPlane(const std::vector<Eigen::Vector3d>& points, Eigen::Vect
 
 }  // namespace
 
+MVF_DEFINE_OPTIONS_JSON(TablePlaneOptions, ransac, max_sample_points, max_planes, min_inlier_share, min_camera_share, min_camera_height)
+
 bool TablePlaneOptions::Check(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  std::string sub;
-  if (!ransac.Check(&sub)) return fail("ransac." + sub);
-  if (max_sample_points < 100) return fail("max_sample_points must be >= 100");
-  if (max_planes < 1) return fail("max_planes must be >= 1");
-  if (!(min_inlier_share > 0 && min_inlier_share <= 1)) return fail("min_inlier_share must be in (0, 1]");
-  if (!(min_camera_share > 0 && min_camera_share <= 1)) return fail("min_camera_share must be in (0, 1]");
-  if (!(min_camera_height > 0)) return fail("min_camera_height must be > 0");
-  return true;
+  return OptionChecks(why)
+      .Part("ransac", ransac)
+      .AtLeast("max_sample_points", max_sample_points, 100)
+      .AtLeast("max_planes", max_planes, 1)
+      .InOpenClosed("min_inlier_share", min_inlier_share, 0.0, 1.0)
+      .InOpenClosed("min_camera_share", min_camera_share, 0.0, 1.0)
+      .Greater("min_camera_height", min_camera_height, 0);
 }
 
 bool TablePlane::OverTable(const Eigen::Vector3d& p_in_world, double margin) const {

@@ -10,6 +10,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/optim/ransac.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
@@ -38,6 +39,7 @@ struct TablePlaneOptions {
   double min_camera_height = 0.05;  // metres, > 0
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(TablePlaneOptions);
 
 // The largest plane (RANSAC, then least squares on its inliers) that qualifies as the table;
 // nullopt when none does (e.g. no plane holds min_inlier_share of the points). The normal is

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
@@ -31,22 +32,20 @@ Rigid3d Look(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double r
 
 }  // namespace
 
+MVF_DEFINE_OPTIONS_JSON(CameraPathOptions, type, min_distance, max_distance, min_elevation_deg, max_elevation_deg, azimuth_span_deg, look_at_jitter, roll_jitter_deg)
+
 bool CameraPathOptions::Check(std::string* why) const {
-  auto fail = [why](const char* text) {
-    if (why) *why = text;
-    return false;
-  };
-  if (type != "arc" && type != "lawnmower") return fail("type must be \"arc\" or \"lawnmower\"");
-  if (!(min_distance >= 0.35 && min_distance <= max_distance && max_distance <= 0.9)) {
-    return fail("distances must satisfy 0.35 <= min_distance <= max_distance <= 0.9");
-  }
-  if (!(min_elevation_deg >= 20 && min_elevation_deg <= max_elevation_deg && max_elevation_deg <= 80)) {
-    return fail("elevations must satisfy 20 <= min <= max <= 80 degrees");
-  }
-  if (!(azimuth_span_deg > 0 && azimuth_span_deg <= 360)) return fail("azimuth_span_deg must be in (0, 360]");
-  if (!(look_at_jitter >= 0 && look_at_jitter <= 0.2)) return fail("look_at_jitter must be in [0, 0.2]");
-  if (!(roll_jitter_deg >= 0 && roll_jitter_deg <= 30)) return fail("roll_jitter_deg must be in [0, 30]");
-  return true;
+  return OptionChecks(why)
+      .That(type == "arc" || type == "lawnmower", "type", type, "must be \"arc\" or \"lawnmower\"")
+      .AtLeast("min_distance", min_distance, 0.35)
+      .AtLeast("max_distance", max_distance, min_distance)
+      .AtMost("max_distance", max_distance, 0.9)
+      .AtLeast("min_elevation_deg", min_elevation_deg, 20)
+      .AtLeast("max_elevation_deg", max_elevation_deg, min_elevation_deg)
+      .AtMost("max_elevation_deg", max_elevation_deg, 80)
+      .InOpenClosed("azimuth_span_deg", azimuth_span_deg, 0.0, 360.0)
+      .InRange("look_at_jitter", look_at_jitter, 0.0, 0.2)
+      .InRange("roll_jitter_deg", roll_jitter_deg, 0.0, 30.0);
 }
 
 std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int num_frames,

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/util/options.h"
 #include "mvf/util/random.h"
 
 namespace mvf {
@@ -24,6 +25,7 @@ struct CameraPathOptions {
   double roll_jitter_deg = 4;     // standard deviation of the roll about the optical axis, [0, 30]
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(CameraPathOptions);
 
 // `num_frames` poses that look at `target` (with jitter) along a smooth path. The world z axis
 // is up.

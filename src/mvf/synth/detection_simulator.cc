@@ -3,19 +3,20 @@
 #include <utility>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options.h"
 
 namespace mvf {
 
 bool DetectionNoiseOptions::Check(std::string* why) const {
-  if (!(pixel_sigma >= 0 && pixel_sigma <= 100)) return *why = "pixel_sigma must be in [0, 100]", false;
-  if (!(missing_rate >= 0 && missing_rate < 1)) return *why = "missing_rate must be in [0, 1)", false;
-  if (!(swap_rate >= 0 && swap_rate <= 1)) return *why = "swap_rate must be in [0, 1]", false;
-  if (!(outlier_rate >= 0 && outlier_rate <= 1)) return *why = "outlier_rate must be in [0, 1]", false;
-  if (!(outlier_offset_m >= 0)) return *why = "outlier_offset_m must be >= 0", false;
-  if (!(missed_view_rate >= 0 && missed_view_rate <= 1)) return *why = "missed_view_rate must be in [0, 1]", false;
-  if (min_visible_pixels < 0) return *why = "min_visible_pixels must be >= 0", false;
-  if (!(min_confidence > 0 && min_confidence <= 1)) return *why = "min_confidence must be in (0, 1]", false;
-  return true;
+  return OptionChecks(why)
+      .InRange("pixel_sigma", pixel_sigma, 0.0, 100.0)
+      .InClosedOpen("missing_rate", missing_rate, 0.0, 1.0)
+      .InRange("swap_rate", swap_rate, 0.0, 1.0)
+      .InRange("outlier_rate", outlier_rate, 0.0, 1.0)
+      .AtLeast("outlier_offset_m", outlier_offset_m, 0)
+      .InRange("missed_view_rate", missed_view_rate, 0.0, 1.0)
+      .AtLeast("min_visible_pixels", min_visible_pixels, 0)
+      .InOpenClosed("min_confidence", min_confidence, 0.0, 1.0);
 }
 
 std::vector<CuboidDetection> SimulateDetections(const Camera& camera, const std::vector<TrueObjectInView>& objects,

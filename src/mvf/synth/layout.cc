@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
@@ -121,31 +122,16 @@ Primitive RandomPrimitive(const LayoutOptions& options, Rng& rng) {
 
 }  // namespace
 
-std::optional<Clutter> ParseClutter(const std::string& name) {
-  if (name == "sparse") return Clutter::kSparse;
-  if (name == "default") return Clutter::kDefault;
-  if (name == "touching") return Clutter::kTouching;
-  return std::nullopt;
-}
-
-std::string ClutterName(Clutter clutter) {
-  return clutter == Clutter::kSparse ? "sparse" : clutter == Clutter::kDefault ? "default" : "touching";
-}
+MVF_DEFINE_OPTIONS_JSON(LayoutOptions, num_primitives, cylinder_fraction, lying_cylinder_fraction, clutter, table_min_height, table_max_height)
 
 bool LayoutOptions::Check(std::string* why) const {
-  auto fail = [why](const char* text) {
-    if (why) *why = text;
-    return false;
-  };
-  if (num_primitives < 0 || num_primitives > 40) return fail("num_primitives must be in [0, 40]");
-  if (!(cylinder_fraction >= 0 && cylinder_fraction <= 1)) return fail("cylinder_fraction must be in [0, 1]");
-  if (!(lying_cylinder_fraction >= 0 && lying_cylinder_fraction <= 1)) {
-    return fail("lying_cylinder_fraction must be in [0, 1]");
-  }
-  if (!(table_min_height > 0.2 && table_min_height <= table_max_height && table_max_height < 1.5)) {
-    return fail("table heights must satisfy 0.2 < min <= max < 1.5");
-  }
-  return true;
+  return OptionChecks(why)
+      .InRange("num_primitives", num_primitives, 0, 40)
+      .InRange("cylinder_fraction", cylinder_fraction, 0.0, 1.0)
+      .InRange("lying_cylinder_fraction", lying_cylinder_fraction, 0.0, 1.0)
+      .Greater("table_min_height", table_min_height, 0.2)
+      .AtLeast("table_max_height", table_max_height, table_min_height)
+      .Less("table_max_height", table_max_height, 1.5);
 }
 
 Eigen::Vector3d TabletopLayout::ObjectsCentre() const {

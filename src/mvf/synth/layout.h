@@ -11,13 +11,14 @@
 #include "mvf/geometry/mesh.h"
 #include "mvf/geometry/primitive.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/util/options.h"
 #include "mvf/util/random.h"
 
 namespace mvf {
 
 enum class Clutter { kSparse, kDefault, kTouching };
-std::optional<Clutter> ParseClutter(const std::string& name);
-std::string ClutterName(Clutter clutter);
+MVF_DEFINE_ENUM_NAMES(Clutter, {Clutter::kSparse, "sparse"}, {Clutter::kDefault, "default"},
+                      {Clutter::kTouching, "touching"});
 
 struct LayoutOptions {
   int num_primitives = 8;  // unknown objects (cuboids and cylinders), [0, 40]
@@ -29,6 +30,7 @@ struct LayoutOptions {
   double table_min_height = 0.70, table_max_height = 0.80;  // metres, top above the floor
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(LayoutOptions);
 
 // An object placed on the table: the unknown ones carry their primitive, the known ones the index
 // of their mesh in the list given to GenerateLayout.

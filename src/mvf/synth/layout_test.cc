@@ -47,7 +47,7 @@ TEST_P(LayoutTest, ObjectsNeverInterpenetrateAndRestOnTheTable) {
 
 INSTANTIATE_TEST_SUITE_P(AllClutterLevels, LayoutTest,
                          ::testing::Values(Clutter::kSparse, Clutter::kDefault, Clutter::kTouching),
-                         [](const auto& info) { return ClutterName(info.param); });
+                         [](const auto& info) { return EnumName(info.param); });
 
 TEST(GenerateLayout, TouchingLevelPutsObjectsAgainstEachOther) {
   LayoutOptions options;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
@@ -16,12 +17,17 @@ Eigen::Vector3d RandomUnitVector(Rng& rng) {
 }
 }  // namespace
 
+MVF_DEFINE_OPTIONS_JSON(PoseNoiseOptions, rotation_sigma_deg, translation_sigma_m, hand_eye_rotation_deg, hand_eye_translation_m)
+
 bool PoseNoiseOptions::Check(std::string* why) const {
-  const bool ok = rotation_sigma_deg >= 0 && translation_sigma_m >= 0 && hand_eye_rotation_deg >= 0 &&
-                  hand_eye_translation_m >= 0 && rotation_sigma_deg < 20 && hand_eye_rotation_deg < 20 &&
-                  translation_sigma_m < 0.5 && hand_eye_translation_m < 0.5;
-  if (!ok && why) *why = "noise magnitudes must be >= 0 (and below 20 deg, 0.5 m)";
-  return ok;
+  return OptionChecks(why)
+      .That(rotation_sigma_deg >= 0 && rotation_sigma_deg < 20, "rotation_sigma_deg", rotation_sigma_deg, "must be in [0, 20)")
+      .That(translation_sigma_m >= 0 && translation_sigma_m < 0.5, "translation_sigma_m", translation_sigma_m,
+            "must be in [0, 0.5)")
+      .That(hand_eye_rotation_deg >= 0 && hand_eye_rotation_deg < 20, "hand_eye_rotation_deg", hand_eye_rotation_deg,
+            "must be in [0, 20)")
+      .That(hand_eye_translation_m >= 0 && hand_eye_translation_m < 0.5, "hand_eye_translation_m", hand_eye_translation_m,
+            "must be in [0, 0.5)");
 }
 
 NoisyPoses ApplyKinematicNoise(const std::vector<Rigid3d>& true_world_from_camera,

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/util/options.h"
 #include "mvf/util/random.h"
 
 namespace mvf {
@@ -17,6 +18,7 @@ struct PoseNoiseOptions {
   double hand_eye_translation_m = 0.005;  // constant error: length in a random direction, >= 0
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(PoseNoiseOptions);
 
 struct NoisyPoses {
   std::vector<Rigid3d> kinematic_world_from_camera;

@@ -24,92 +24,53 @@
 #include "mvf/synth/known_objects.h"
 #include "mvf/synth/texture.h"
 #include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
-
-// Option (de)serialisation; the macros need the types' namespace.
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ExternalModelOptions, path, scale, name, symmetry)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SensorOptions, noise_sigma, blur_sigma_px)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CameraPathOptions, type, min_distance, max_distance,
-                                                min_elevation_deg, max_elevation_deg, azimuth_span_deg,
-                                                look_at_jitter, roll_jitter_deg)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseNoiseOptions, rotation_sigma_deg, translation_sigma_m,
-                                                hand_eye_rotation_deg, hand_eye_translation_m)
-
-void to_json(nlohmann::json& json, const LayoutOptions& options) {
-  json = {{"num_primitives", options.num_primitives},
-          {"cylinder_fraction", options.cylinder_fraction},
-          {"lying_cylinder_fraction", options.lying_cylinder_fraction},
-          {"clutter", ClutterName(options.clutter)},
-          {"table_min_height", options.table_min_height},
-          {"table_max_height", options.table_max_height}};
-}
-
-void from_json(const nlohmann::json& json, LayoutOptions& options) {
-  options.num_primitives = json.value("num_primitives", options.num_primitives);
-  options.cylinder_fraction = json.value("cylinder_fraction", options.cylinder_fraction);
-  options.lying_cylinder_fraction = json.value("lying_cylinder_fraction", options.lying_cylinder_fraction);
-  options.table_min_height = json.value("table_min_height", options.table_min_height);
-  options.table_max_height = json.value("table_max_height", options.table_max_height);
-  if (json.contains("clutter")) {
-    const std::optional<Clutter> clutter = ParseClutter(json.at("clutter").get<std::string>());
-    if (!clutter) throw std::invalid_argument("layout.clutter must be sparse, default or touching");
-    options.clutter = *clutter;
-  }
-}
-
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SynthOptions, seed, num_frames, width, height, min_fx, max_fx,
-                                                num_known_boxes, num_known_cans, models, layout, path, noise,
-                                                sensor, shadows, supersampling, surface_spacing)
 
 nlohmann::json SynthOptionsToJson(const SynthOptions& options) { return options; }
 
 SynthOptions SynthOptionsFromJson(const nlohmann::json& json, const std::string& context) {
   SynthOptions reference;
   reference.models.emplace_back();
-  RejectUnknownKeys(json, SynthOptionsToJson(reference), context);
-  try {
-    return json.get<SynthOptions>();
-  } catch (const nlohmann::json::exception& error) {
-    throw std::runtime_error(context + ": " + error.what());
-  } catch (const std::invalid_argument& error) {
-    throw std::runtime_error(context + ": " + error.what());
-  }
+  return OptionsFromJson<SynthOptions>(json, SynthOptionsToJson(reference), context);
 }
+
+MVF_DEFINE_OPTIONS_JSON(ExternalModelOptions, path, scale, name, symmetry)
+
+MVF_DEFINE_OPTIONS_JSON(SensorOptions, noise_sigma, blur_sigma_px)
 
 bool SensorOptions::Check(std::string* why) const {
-  const bool ok = noise_sigma >= 0 && noise_sigma <= 0.2 && blur_sigma_px >= 0 && blur_sigma_px <= 3;
-  if (!ok && why) *why = "sensor.noise_sigma must be in [0, 0.2] and sensor.blur_sigma_px in [0, 3]";
-  return ok;
+  return OptionChecks(why)
+      .InRange("noise_sigma", noise_sigma, 0.0, 0.2)
+      .InRange("blur_sigma_px", blur_sigma_px, 0.0, 3.0);
 }
 
+MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, num_known_boxes, num_known_cans, models, layout, path, noise, sensor, shadows, supersampling, surface_spacing)
+
 bool SynthOptions::Check(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  if (num_frames < 1 || num_frames > 2000) return fail("num_frames must be in [1, 2000]");
-  if (width < 64 || height < 64 || width > 4096 || height > 4096) return fail("width and height must be in [64, 4096]");
-  if (!(min_fx > 0 && min_fx <= max_fx)) return fail("fx range must satisfy 0 < min_fx <= max_fx");
-  if (num_known_boxes < 0 || num_known_boxes > 10 || num_known_cans < 0 || num_known_cans > 10) {
-    return fail("num_known_boxes and num_known_cans must be in [0, 10]");
+  OptionChecks checks(why);
+  checks.InRange("num_frames", num_frames, 1, 2000)
+      .InRange("width", width, 64, 4096)
+      .InRange("height", height, 64, 4096)
+      .Greater("min_fx", min_fx, 0)
+      .AtLeast("max_fx", max_fx, min_fx)
+      .InRange("num_known_boxes", num_known_boxes, 0, 10)
+      .InRange("num_known_cans", num_known_cans, 0, 10);
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    const std::string key = "models[" + std::to_string(m) + "]";
+    checks.That(!models[m].path.empty(), key + ".path", models[m].path, "must name a mesh file")
+        .Greater(key + ".scale", models[m].scale, 0)
+        .That(models[m].symmetry == "none" || models[m].symmetry == "cylindrical", key + ".symmetry",
+              models[m].symmetry, "must be \"none\" or \"cylindrical\"");
   }
-  for (const ExternalModelOptions& model : models) {
-    if (model.path.empty()) return fail("models[].path is empty");
-    if (!(model.scale > 0)) return fail("models[].scale must be positive");
-    if (model.symmetry != "none" && model.symmetry != "cylindrical") {
-      return fail("models[].symmetry must be none or cylindrical");
-    }
-  }
-  if (supersampling < 1 || supersampling > 4) return fail("supersampling must be in [1, 4]");
-  if (!(surface_spacing >= 0.0005 && surface_spacing <= 0.02)) return fail("surface_spacing must be in [0.0005, 0.02]");
-  std::string sub;
-  if (!layout.Check(&sub)) return fail("layout: " + sub);
-  if (!path.Check(&sub)) return fail("path: " + sub);
-  if (!noise.Check(&sub)) return fail("noise: " + sub);
-  if (!sensor.Check(&sub)) return fail("sensor: " + sub);
-  return true;
+  return checks.Part("layout", layout)
+      .Part("path", path)
+      .Part("noise", noise)
+      .Part("sensor", sensor)
+      .InRange("supersampling", supersampling, 1, 4)
+      .InRange("surface_spacing", surface_spacing, 0.0005, 0.02);
 }
 
 std::string SynthResult::BriefReport() const {

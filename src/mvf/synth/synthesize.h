@@ -18,6 +18,7 @@
 #include "mvf/synth/camera_path.h"
 #include "mvf/synth/layout.h"
 #include "mvf/synth/pose_noise.h"
+#include "mvf/util/options.h"
 #include "mvf/util/progress.h"
 
 namespace mvf {
@@ -29,12 +30,14 @@ struct ExternalModelOptions {
   std::string name;         // object name; default: the file's stem
   std::string symmetry = "none";  // "none" or "cylindrical"
 };
+MVF_DECLARE_OPTIONS_JSON(ExternalModelOptions);
 
 struct SensorOptions {
   double noise_sigma = 0.01;  // per-channel Gaussian noise on [0, 1] intensities, [0, 0.2]
   double blur_sigma_px = 0.5;  // Gaussian optical blur, pixels, [0, 3] (0 = none)
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(SensorOptions);
 
 struct SynthOptions {
   std::uint64_t seed = 1;  // everything random derives from it
@@ -56,6 +59,7 @@ struct SynthOptions {
   double surface_spacing = 0.002;  // metres between ground-truth surface samples, [0.0005, 0.02]
   bool Check(std::string* why) const;
 };
+MVF_DECLARE_OPTIONS_JSON(SynthOptions);
 
 nlohmann::json SynthOptionsToJson(const SynthOptions& options);
 // Fields absent from `json` keep their defaults; unknown keys throw std::runtime_error naming

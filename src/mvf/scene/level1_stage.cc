@@ -1,0 +1,187 @@
+// Level 1 as a stage of `run`: refined poses (ours or COLMAP's), the dense cloud and the fused
+// depth maps; writes sparse_points.ply, point_cloud.ply and depth/NNNNNN.png.
+#include <algorithm>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+
+#include "mvf/io/image_io.h"
+#include "mvf/io/mesh_io.h"
+#include "mvf/scene/level_stage.h"
+#include "mvf/scene/pipeline.h"
+#include "mvf/scene/stage_names.h"
+#include "mvf/util/timer.h"
+
+namespace mvf {
+
+namespace {
+
+bool HasLevel1(const SceneModel& model) {
+  return std::find(model.levels.begin(), model.levels.end(), 1) != model.levels.end() && !model.point_cloud.empty();
+}
+
+// Level 1's files that `model` names (its cloud and fused depth maps), read from `out`.
+void ReadLevel1Files(const std::filesystem::path& out, const SceneModel& model, PointCloud* cloud,
+                     std::vector<ObservedDepth>* depth_maps) {
+  *cloud = ReadPointCloudPly(out / model.point_cloud);
+  depth_maps->clear();
+  for (std::size_t i = 0; i < model.frames.size(); ++i) {
+    if (model.frames[i].depth_map.empty()) continue;
+    depth_maps->push_back({static_cast<int>(i), MillimetresToDepth(ReadDepthImage(out / model.frames[i].depth_map))});
+  }
+}
+
+// What Level 1's stereo needs from either pose refiner.
+struct RefinedSparse {
+  SparseVisibility visibility;
+  std::vector<std::pair<double, double>> depth_ranges;
+};
+
+// Level 1 poses from the COLMAP backend (one shared camera needed).
+RefinedSparse RefineWithColmap(const RunInputs& inputs, PipelineResult* result) {
+  const Capture& capture = inputs.capture;
+  std::vector<std::string> names;
+  for (const CaptureFrame& frame : capture.frames) {
+    if (frame.has_own_camera) {
+      throw std::runtime_error((capture.folder / "scene.json").string() +
+                               ": the COLMAP backend needs one shared camera, and a frame has its own");
+    }
+    names.push_back(frame.image);
+  }
+  result->colmap = RefinePosesWithColmap(capture.folder, names, capture.camera, capture.WorldFromCameras(),
+                                         inputs.out / "colmap_backend", inputs.options.colmap);
+  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+    result->model.frames[i].world_from_camera = result->colmap->world_from_camera[i];
+  }
+  RefinedSparse sparse{result->colmap->visibility, {}};
+  sparse.depth_ranges = DepthRangesFromSparsePoints(result->colmap->world_from_camera, sparse.visibility);
+  return sparse;
+}
+
+// Level 1 poses, hand-eye offset, sparse points and depth ranges from our refinement.
+RefinedSparse RefineWithOurs(const RunInputs& inputs, PipelineResult* result) {
+  const Capture& capture = inputs.capture;
+  result->pose_refinement = RefinePoses(inputs.images, capture.Cameras(), capture.WorldFromCameras(),
+                                        inputs.options.pose_refinement, inputs.progress, &inputs.sift);
+  const PoseRefinementResult& refined = *result->pose_refinement;
+  if (refined.status != PoseRefinementResult::Status::kSuccess) {
+    throw std::runtime_error((capture.folder / "scene.json").string() + ": pose refinement failed: " +
+                             refined.status_message);
+  }
+  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+    result->model.frames[i].world_from_camera = refined.world_from_camera[i];
+  }
+  if (!refined.unobserved_frames.empty()) {
+    std::string images;
+    for (const int f : refined.unobserved_frames) images += (images.empty() ? "" : ", ") + capture.frames[f].image;
+    spdlog::warn("run: {} overlap no other image well enough to be matched: their poses stay kinematic, unchecked",
+                 images);
+  }
+  result->model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
+  return {refined.visibility, refined.depth_ranges};
+}
+
+class PosesAndCloudStage final : public LevelStage {
+ public:
+  int Level() const override { return 1; }
+
+  std::vector<std::string_view> Stages() const override {
+    using namespace stage_names;
+    return {kPoseRefinement, kPoseRefinementColmap, kStereo, kFusion, kWriteDense};
+  }
+
+  std::string Key(const RunInputs& inputs) const override {
+    const PipelineOptions& options = inputs.options;
+    return nlohmann::json({options.pose_refiner, options.pose_refinement, options.colmap, options.dense}).dump();
+  }
+
+  void Run(const RunInputs& inputs, RunState* state) const override {
+    PipelineResult& result = state->result;
+    std::filesystem::create_directories(inputs.out);
+    Timer timer;
+    const bool colmap = inputs.options.pose_refiner == PoseRefiner::kColmap;
+    const RefinedSparse sparse = colmap ? RefineWithColmap(inputs, &result) : RefineWithOurs(inputs, &result);
+    for (std::size_t i = 0; i < inputs.capture.frames.size(); ++i) {
+      if (sparse.depth_ranges[i].second > 0) result.model.frames[i].depth_range = sparse.depth_ranges[i];
+    }
+    state->RecordStage(colmap ? stage_names::kPoseRefinementColmap : stage_names::kPoseRefinement,
+                       timer.ElapsedSeconds());
+    result.dense = ReconstructDense(inputs.images, inputs.capture.Cameras(), ModelPoses(result.model),
+                                    sparse.visibility, sparse.depth_ranges, inputs.options.dense, inputs.progress);
+    if (result.dense->cloud.points.empty()) {
+      throw std::runtime_error("dense reconstruction: no pixel of any depth map was confirmed by other views");
+    }
+    state->RecordStage(stage_names::kStereo, result.dense->stereo_s);
+    state->RecordStage(stage_names::kFusion, result.dense->fusion_s);
+    result.model.levels.push_back(1);
+    for (std::size_t r = 0; r < result.dense->reference_frames.size(); ++r) {
+      state->depth_maps.push_back({result.dense->reference_frames[r], result.dense->depth_maps[r]});
+    }
+  }
+
+  void Write(const RunInputs& inputs, RunState* state) const override {
+    PipelineResult& result = state->result;
+    const std::filesystem::path& out = inputs.out;
+    Timer timer;
+    if (result.pose_refinement && !result.pose_refinement->sparse_points.points.empty()) {
+      WritePointCloudPly(out / "sparse_points.ply", result.pose_refinement->sparse_points);
+      result.model.sparse_points = "sparse_points.ply";
+    }
+    const DenseResult& dense = *result.dense;
+    WritePointCloudPly(out / "point_cloud.ply", dense.cloud);
+    result.model.point_cloud = "point_cloud.ply";
+    std::filesystem::create_directories(out / "depth");
+    std::vector<std::string> names(dense.reference_frames.size());
+    tbb::parallel_for(std::size_t{0}, dense.reference_frames.size(), [&](std::size_t r) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "depth/%06d.png", dense.reference_frames[r]);
+      WriteImage(out / name, DepthToMillimetres(dense.depth_maps[r]));
+      names[r] = name;
+    });
+    for (std::size_t r = 0; r < names.size(); ++r) result.model.frames[dense.reference_frames[r]].depth_map = names[r];
+    state->RecordTiming(stage_names::kWriteDense, timer.ElapsedSeconds());
+  }
+
+  void Load(const RunInputs& inputs, SceneModel earlier, RunState* state) const override {
+    const SceneModel& model = earlier;
+    if (!HasLevel1(model)) throw std::runtime_error("levels: has no level 1 result (run with --levels 1 first)");
+    PointCloud cloud;
+    std::vector<ObservedDepth> depth_maps;
+    ReadLevel1Files(inputs.out, model, &cloud, &depth_maps);  // before anything changes: it may throw
+    state->loaded_cloud = std::move(cloud);
+    state->depth_maps = std::move(depth_maps);
+    SceneModel& into = state->result.model;
+    into.frames = model.frames;
+    into.point_cloud = model.point_cloud;
+    into.sparse_points = model.sparse_points;
+    into.kinematic_camera_from_camera = model.kinematic_camera_from_camera;
+    TakeStagesOf(*this, model, &into);
+  }
+};
+
+}  // namespace
+
+const LevelStage& Level1Stage() {
+  static const PosesAndCloudStage stage;
+  return stage;
+}
+
+Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames,
+                                const std::filesystem::path& model_file) {
+  const std::filesystem::path file = model_file.empty() ? out / "scene_model.json" : model_file;
+  if (!std::filesystem::exists(file)) {
+    throw std::runtime_error(file.string() + ": not found; levels 2 and 3 without level 1 need level 1's outputs in " +
+                             out.string() + " (run with --levels 1 first)");
+  }
+  Level1Outputs level1;
+  level1.model = ReadSceneModel(file, num_frames);
+  if (!HasLevel1(level1.model)) {
+    throw std::runtime_error(file.string() + ": levels: has no level 1 result (run with --levels 1 first)");
+  }
+  ReadLevel1Files(out, level1.model, &level1.cloud, &level1.depth_maps);
+  return level1;
+}
+
+}  // namespace mvf

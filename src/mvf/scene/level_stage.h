@@ -1,0 +1,95 @@
+// The levels of `mvfusion run` as stages (docs/architecture.md, "How run flows"). Each level is
+// one LevelStage in a file of its own (level1_stage.cc, level2_stage.cc, level3_stage.cc): it
+// knows its stage names, the key of what its result depends on, how to compute itself, how to
+// write its files and how to take its part of an earlier scene model back (OUT/cache/,
+// stage_cache.h). RunPipeline (pipeline.cc) is a loop over them, then the integration
+// (integration_stage.cc) and the run's outputs (run_outputs.cc).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/geometry/sift.h"
+#include "mvf/io/capture.h"
+#include "mvf/io/scene_model.h"
+#include "mvf/objects/object_model.h"
+#include "mvf/scene/pipeline_options.h"
+#include "mvf/scene/run_result.h"
+#include "mvf/shapes/depth_refinement.h"
+#include "mvf/util/progress.h"
+
+namespace mvf {
+
+// What every stage reads: the capture, what the run loaded once for all levels, the options.
+struct RunInputs {
+  const Capture& capture;
+  const std::vector<ObjectModel>& known_models;  // every known object's mesh, in capture order
+  const std::vector<cv::Mat>& images;  // decoded when Level 1 or 3 runs, else empty
+  const SharedSift& sift;              // SIFT passes shared by Level 1 and Level 3's detector
+  const PipelineOptions& options;
+  const std::filesystem::path& out;
+  const ProgressCallback& progress;
+};
+
+// The frames' poses in `model` (kinematic until Level 1 refines them).
+std::vector<Rigid3d> ModelPoses(const SceneModel& model);
+
+// What the levels hand on: the result (with the scene model) and Level 1's cloud and fused depth
+// maps, computed in this run or read from OUT.
+struct RunState {
+  PipelineResult result;
+  PointCloud loaded_cloud;  // Level 1's cloud when it was read from OUT
+  std::vector<ObservedDepth> depth_maps;
+  // Level 1's cloud: computed in this run, else read from OUT (empty without Level 1).
+  const PointCloud& Cloud() const { return result.dense ? result.dense->cloud : loaded_cloud; }
+  // Records a stage that ran: in the model's `stages` and `timings_s`, and in the result's list.
+  void RecordStage(std::string_view stage, double seconds);
+  // Records a bookkeeping entry (validating, writing): in `timings_s` and the result's list only.
+  void RecordTiming(std::string_view entry, double seconds);
+};
+
+class LevelStage {
+ public:
+  virtual ~LevelStage() = default;
+  virtual int Level() const = 0;
+  // Its stages and timing entries (stage_names.h), as the scene model names them.
+  virtual std::vector<std::string_view> Stages() const = 0;
+  // What its result depends on besides the capture, the program and the levels below (the caller
+  // adds those): the options it reads and the files it reads besides the capture.
+  virtual std::string Key(const RunInputs& inputs) const = 0;
+  // Computes the level into `state` (its part of the scene model, its stages and timings).
+  virtual void Run(const RunInputs& inputs, RunState* state) const = 0;
+  // Writes its files into OUT and names them in the scene model.
+  virtual void Write(const RunInputs& inputs, RunState* state) const = 0;
+  // Takes its part of `earlier` (a model of an earlier run: OUT/cache/ or OUT/scene_model.json)
+  // into `state`, reading its files from OUT; its stages and timings come along. Throws
+  // std::runtime_error when they cannot be read.
+  virtual void Load(const RunInputs& inputs, SceneModel earlier, RunState* state) const = 0;
+};
+
+// The three levels, in the order they run.
+const LevelStage& Level1Stage();
+const LevelStage& Level2Stage();
+const LevelStage& Level3Stage();
+const std::vector<const LevelStage*>& LevelStages();
+
+// Moves `earlier`'s stages and timing entries that belong to `stage` into `model`, and adds its
+// level to `model.levels` (for LevelStage::Load).
+void TakeStagesOf(const LevelStage& stage, const SceneModel& earlier, SceneModel* model);
+
+// Known objects win over primitives (integration.h): Level 2's solids that a posed known object
+// explains move from `primitives` to `explained_primitives`.
+void IntegrateLevels(const RunInputs& inputs, RunState* state);
+
+// Everything `run` writes after the levels (docs/formats.md): primitives.ply, colmap/, the
+// planner files, options.json, labelled_cloud.ply, index.html, report.html and, last,
+// scene_model.json, each atomically.
+void WriteRunOutputs(const RunInputs& inputs, RunState* state);
+
+}  // namespace mvf

@@ -1,0 +1,54 @@
+// The options of `mvfusion run`: one part per level and per output, each bound to JSON beside its
+// own struct (util/options.h); this file composes them. `run --config FILE` reads this JSON, and
+// every run writes it to OUT/options.json.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "mvf/objects/object_poses.h"
+#include "mvf/recon/colmap_backend.h"
+#include "mvf/recon/dense_reconstruction.h"
+#include "mvf/recon/pose_refinement.h"
+#include "mvf/scene/cloud_labels.h"
+#include "mvf/scene/integration.h"
+#include "mvf/scene/planner_exports.h"
+#include "mvf/scene/report.h"
+#include "mvf/scene/viewer.h"
+#include "mvf/shapes/primitive_shapes.h"
+#include "mvf/util/options.h"
+
+namespace mvf {
+
+// Level 1's pose refiner: ours, or the COLMAP 3.8 CLI (the reference).
+enum class PoseRefiner { kMvfusion, kColmap };
+MVF_DEFINE_ENUM_NAMES(PoseRefiner, {PoseRefiner::kMvfusion, "mvfusion"}, {PoseRefiner::kColmap, "colmap"});
+
+struct PipelineOptions {
+  std::vector<int> levels = {1, 2, 3};  // levels requested, each in {1, 2, 3}, no repeats
+  PoseRefiner pose_refiner = PoseRefiner::kMvfusion;
+  PoseRefinementOptions pose_refinement;
+  ColmapBackendOptions colmap;
+  DenseOptions dense;  // Level 1 stereo and fusion
+  PrimitiveShapesOptions shapes;  // Level 2
+  ObjectPosesOptions objects;     // Level 3
+  IntegrationOptions integration;  // known objects win over primitives
+  CloudLabelOptions labels;        // OUT/labelled_cloud.ply
+  OctoMapOptions octomap;         // OUT/occupancy.bt
+  ViewerOptions viewer;           // OUT/index.html
+  ReportOptions report;           // OUT/report.html
+  // Also write intermediate files to `out`/debug/: Level 2's raw and refined virtual depth maps
+  // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none); Level 3's
+  // per-frame detections (detection files, loadable with objects.detection.detector "files").
+  bool debug = false;
+  bool Check(std::string* why) const;
+};
+MVF_DECLARE_OPTIONS_JSON(PipelineOptions);
+
+nlohmann::json PipelineOptionsToJson(const PipelineOptions& options);
+// Fields absent keep their defaults; unknown keys throw std::runtime_error naming them.
+PipelineOptions PipelineOptionsFromJson(const nlohmann::json& json, const std::string& context);
+
+}  // namespace mvf

@@ -1,0 +1,147 @@
+#include "mvf/scene/pipeline_options.h"
+
+#include <functional>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "mvf/synth/synthesize.h"
+
+namespace mvf {
+namespace {
+
+// Every choice name of the options' enums: a string leaf that is a choice takes another one of
+// these (any other string would not read back).
+const std::vector<std::string> kChoiceNames = {"mvfusion", "colmap", "exhaustive", "sequential", "majority",
+                                               "textured", "dope", "files", "gaussian", "window_mean",
+                                               "sparse", "default", "touching"};
+
+// Maps with free keys (empty objects in the defaults) gain one.
+nlohmann::json FillFreeMaps(const nlohmann::json& json) {
+  if (json.is_object() && json.empty()) return {{"extra", "value"}};
+  if (!json.is_structured()) return json;
+  nlohmann::json out = json;
+  for (auto& [key, value] : out.items()) value = FillFreeMaps(value);
+  return out;
+}
+
+// `json` with every leaf changed so that `reads` still accepts it: numbers grow, booleans flip,
+// strings change (a choice becomes another choice of the same enum: the first name it reads).
+nlohmann::json Perturbed(const nlohmann::json& json, const std::function<bool(const nlohmann::json&)>& reads) {
+  nlohmann::json leaves = FillFreeMaps(json).flatten();
+  for (auto& [pointer, value] : leaves.items()) {
+    if (value.is_boolean()) {
+      value = !value.get<bool>();
+    } else if (value.is_number_unsigned()) {
+      value = value.get<std::uint64_t>() + 1;
+    } else if (value.is_number_integer()) {
+      value = value.get<std::int64_t>() + 1;
+    } else if (value.is_number_float()) {
+      value = value.get<double>() * 1.5 + 0.25;
+    } else if (value.is_string()) {
+      std::vector<std::string> candidates = {value.get<std::string>() + "_changed"};
+      candidates.insert(candidates.end(), kChoiceNames.begin(), kChoiceNames.end());
+      for (const std::string& candidate : candidates) {
+        if (candidate == value.get<std::string>()) continue;
+        nlohmann::json trial = FillFreeMaps(json);
+        trial[nlohmann::json::json_pointer(pointer)] = candidate;
+        if (!reads(trial)) continue;
+        value = candidate;
+        break;
+      }
+    }
+  }
+  return leaves.unflatten();
+}
+
+// Every field of T and of every struct inside it is bound: a value other than its default at
+// every leaf reads and writes back unchanged (a field read but not written, or written under
+// another key, would not), and no key is lost.
+template <class T>
+void ExpectEveryFieldRoundTrips(const T& defaults) {
+  const nlohmann::json original = defaults;
+  const nlohmann::json perturbed = Perturbed(original, [](const nlohmann::json& json) {
+    try {
+      (void)json.get<T>();
+      return true;
+    } catch (const std::exception&) {
+      return false;
+    }
+  });
+  const nlohmann::json original_leaves = original.flatten(), perturbed_leaves = perturbed.flatten();
+  for (const auto& [pointer, value] : original_leaves.items()) {
+    if (!value.is_null()) {
+      EXPECT_NE(perturbed_leaves.value(pointer, nlohmann::json()), value) << pointer;
+    }
+  }
+  T read;
+  ASSERT_NO_THROW(read = perturbed.get<T>()) << perturbed.dump(2);
+  EXPECT_EQ(nlohmann::json(read), perturbed);
+}
+
+TEST(PipelineOptions, EveryFieldRoundTripsThroughJson) {
+  ExpectEveryFieldRoundTrips(PipelineOptions());
+}
+
+TEST(PipelineOptions, SynthOptionsRoundTripThroughJsonToo) {
+  SynthOptions options;
+  options.models.emplace_back();  // the list's element type too
+  ExpectEveryFieldRoundTrips(options);
+}
+
+TEST(PipelineOptions, FreeSpaceTestIsAnOptionOfTheRun) {
+  const PipelineOptions options = PipelineOptionsFromJson(
+      nlohmann::json::parse(R"({"shapes": {"refinement": {"free_space_views": 0, "max_free_space_share": 0.5}}})"),
+      "config.json");
+  EXPECT_EQ(options.shapes.refinement.free_space_views, 0);
+  EXPECT_EQ(options.shapes.refinement.max_free_space_share, 0.5);
+  EXPECT_EQ(options.shapes.refinement.free_space_tolerance, DepthRefinementOptions().free_space_tolerance);
+  const nlohmann::json written = PipelineOptionsToJson(options);
+  EXPECT_EQ(written["shapes"]["refinement"]["free_space_views"], 0);
+}
+
+TEST(PipelineOptions, ChecksNameTheFullKeyAndTheValue) {
+  PipelineOptions options;
+  std::string why;
+  EXPECT_TRUE(options.Check(&why)) << why;
+  options.shapes.refinement.free_space_views = -1;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_EQ(why, "shapes.refinement.free_space_views = -1: must be >= 0");
+  options = PipelineOptions();
+  options.pose_refinement.bundle_adjustment.prior_rotation_sigma_deg = 0;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_EQ(why, "pose_refinement.bundle_adjustment.prior_rotation_sigma_deg = 0: must be > 0");
+  options = PipelineOptions();
+  options.objects.fusion.xmeans.max_clusters = 100;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_EQ(why, "objects.fusion.xmeans.max_clusters = 100: must be in [1, 64]");
+  options = PipelineOptions();
+  options.dense.stereo.interval_ratios = {4, 2};
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_EQ(why, "dense.stereo.interval_ratios = [4, 2]: must have one ratio per stage of num_hypotheses");
+}
+
+TEST(PipelineOptions, RejectsBadLevelsUnknownKeysAndUnknownChoices) {
+  PipelineOptions options;
+  std::string why;
+  options.levels = {1, 1};
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_EQ(why, "levels = [1, 1]: must be distinct values among 1, 2, 3");
+  options.levels = {4};
+  EXPECT_FALSE(options.Check(nullptr));
+  EXPECT_THROW(PipelineOptionsFromJson({{"level", {1}}}, "config.json"), std::runtime_error);
+  EXPECT_EQ(PipelineOptionsFromJson({{"levels", {2}}}, "config.json").levels, std::vector<int>{2});
+  try {
+    PipelineOptionsFromJson({{"pose_refiner", "colmapp"}}, "config.json");
+    FAIL() << "an unknown pose refiner must throw";
+  } catch (const std::runtime_error& error) {
+    EXPECT_STREQ(error.what(), "config.json: unknown choice 'colmapp' (one of: mvfusion, colmap)");
+  }
+  EXPECT_EQ(PipelineOptionsFromJson({{"pose_refiner", "colmap"}}, "config.json").pose_refiner, PoseRefiner::kColmap);
+  // Maps with free keys load; their values are still checked by type.
+  const nlohmann::json dope = {{"objects", {{"detection", {{"dope", {{"weights", {{"Ketchup", "k.pth"}}}}}}}}}};
+  EXPECT_EQ(PipelineOptionsFromJson(dope, "config.json").objects.detection.dope.weights.at("Ketchup"), "k.pth");
+}
+
+}  // namespace
+}  // namespace mvf

@@ -1,0 +1,95 @@
+// After the levels: the integration (known objects win over primitives) and every output `run`
+// writes besides the levels' own files (docs/formats.md).
+#include <algorithm>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "mvf/io/atomic_file.h"
+#include "mvf/io/colmap_text.h"
+#include "mvf/io/mesh_io.h"
+#include "mvf/scene/html.h"
+#include "mvf/scene/integration.h"
+#include "mvf/scene/level_stage.h"
+#include "mvf/scene/pipeline.h"
+#include "mvf/scene/planner_exports.h"
+#include "mvf/scene/report.h"
+#include "mvf/scene/stage_names.h"
+#include "mvf/scene/viewer.h"
+#include "mvf/util/timer.h"
+
+namespace mvf {
+
+namespace {
+
+// primitives.ply: the model's solids as one coloured mesh (removed when there are none).
+void WriteSolidsPly(const SceneModel& model, const std::filesystem::path& out) {
+  TriangleMesh solids;
+  std::vector<Eigen::Vector3f> colours;
+  for (const ScenePrimitive& primitive : model.primitives) {
+    const TriangleMesh mesh = primitive.shape.ToMesh();
+    const int offset = static_cast<int>(solids.vertices.size());
+    solids.vertices.insert(solids.vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
+    for (const Eigen::Vector3i& t : mesh.triangles) solids.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+    colours.insert(colours.end(), mesh.vertices.size(), PrimitiveColour(primitive.shape.type));
+  }
+  std::filesystem::remove(out / "primitives.ply");
+  if (!solids.triangles.empty()) WriteMeshPly(out / "primitives.ply", solids, colours);
+}
+
+}  // namespace
+
+void IntegrateLevels(const RunInputs& inputs, RunState* state) {
+  PipelineResult& result = state->result;
+  const std::vector<bool> explained = ExplainedByKnownObjects(result.model, inputs.known_models, inputs.options.integration);
+  if (std::find(explained.begin(), explained.end(), true) == explained.end()) return;
+  std::vector<ScenePrimitive> kept;
+  for (std::size_t p = 0; p < explained.size(); ++p) {
+    (explained[p] ? result.model.explained_primitives : kept).push_back(result.model.primitives[p]);
+  }
+  result.num_primitives_explained = static_cast<int>(result.model.primitives.size() - kept.size());
+  result.model.primitives = std::move(kept);
+  spdlog::info("run: {} primitives are known objects and were dropped", result.num_primitives_explained);
+}
+
+void WriteRunOutputs(const RunInputs& inputs, RunState* state) {
+  const std::filesystem::path& out = inputs.out;
+  const PipelineOptions& options = inputs.options;
+  PipelineResult& result = state->result;
+  SceneModel& model = result.model;
+  const auto requested = [&](int level) {
+    return std::find(options.levels.begin(), options.levels.end(), level) != options.levels.end();
+  };
+  if (requested(2)) WriteSolidsPly(model, out);
+  std::sort(model.levels.begin(), model.levels.end());
+
+  Timer timer;
+  std::vector<CaptureFrame> refined_frames = inputs.capture.frames;
+  for (std::size_t i = 0; i < refined_frames.size(); ++i) {
+    refined_frames[i].world_from_camera = model.frames[i].world_from_camera;
+  }
+  WriteColmapText(ColmapModelFromFrames(refined_frames), out / "colmap");
+  // What planners load: the solids and known objects as a MoveIt scene, the occupied space as an
+  // OctoMap (the dense cloud where Level 1 is in the model).
+  const std::string scene_name = CaptureName(inputs.capture.folder);
+  const PointCloud& cloud = state->Cloud();
+  WriteMoveItScene(out / "planning_scene.scene", scene_name, model, inputs.known_models);
+  WriteOctoMap(out / "occupancy.bt", cloud, model, inputs.known_models, options.octomap);
+  WriteJsonAtomically(out / "options.json", PipelineOptionsToJson(options));
+  std::filesystem::remove(out / "labelled_cloud.ply");
+  model.labelled_cloud.clear();
+  const bool later_levels = std::any_of(model.levels.begin(), model.levels.end(), [](int l) { return l > 1; });
+  if (!cloud.points.empty() && later_levels) {
+    result.labels = LabelCloud(cloud, model, inputs.known_models, options.labels);
+    WriteLabelledCloudPly(out / "labelled_cloud.ply", cloud, *result.labels);
+    model.labelled_cloud = "labelled_cloud.ply";
+  }
+  WriteViewerPage(out / "index.html",
+                  SceneViewerContent(scene_name, model, cloud, inputs.known_models, result.labels ? &*result.labels : nullptr),
+                  options.viewer);
+  WriteReportPage(out / "report.html", scene_name, model, cloud, inputs.known_models, nullptr, options.report);
+  state->RecordTiming(stage_names::kWrite, timer.ElapsedSeconds());
+  WriteSceneModel(model, out / "scene_model.json");
+}
+
+}  // namespace mvf

@@ -1,0 +1,57 @@
+// The definitions behind util/options.h that need the whole of nlohmann/json: included by the
+// .cc files that define an options struct's binding, so that headers include only json_fwd.
+#pragma once
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "mvf/util/options.h"
+
+namespace mvf::options_internal {
+
+// Where a bound field lies in its struct.
+struct FieldSpan {
+  std::size_t offset, size, align;
+};
+
+// Whether `fields`, given in declaration order, are every field of a struct of `size` bytes and
+// alignment `align`: each starts where the previous one ends, rounded up to its alignment, and the
+// last ends where the struct's tail padding begins. A field left out leaves a gap that no padding
+// explains; only a field narrower than the padding it would sit in goes unseen (a bool between
+// a bool and a double), which the JSON round-trip test in util/options_test.cc covers.
+constexpr bool CoversStruct(std::initializer_list<FieldSpan> fields, std::size_t size, std::size_t align) {
+  std::size_t end = 0;
+  for (const FieldSpan& field : fields) {
+    const std::size_t expected = (end + field.align - 1) / field.align * field.align;
+    if (field.offset != expected) return false;
+    end = field.offset + field.size;
+  }
+  return (end + align - 1) / align * align == size;
+}
+
+}  // namespace mvf::options_internal
+
+#define MVF_INTERNAL_FIELD_SPAN(field) \
+  ::mvf::options_internal::FieldSpan{offsetof(MvfSelf, field), sizeof(MvfSelf::field), alignof(decltype(MvfSelf::field))},
+
+// In the struct's .cc, in its namespace, beside its Check(): the JSON binding of every field,
+// listed in declaration order. Fields absent from the JSON keep their defaults. It does not
+// compile when a field is missing from the list or the list is out of order.
+#define MVF_DEFINE_OPTIONS_JSON(Type, ...)                                                              \
+  void to_json(nlohmann::json& nlohmann_json_j, const Type& nlohmann_json_t) {                          \
+    using MvfSelf = Type;                                                                               \
+    _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Winvalid-offsetof\"")            \
+    static_assert(::mvf::options_internal::CoversStruct(                                               \
+                      {NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(MVF_INTERNAL_FIELD_SPAN, __VA_ARGS__))}, \
+                      sizeof(MvfSelf), alignof(MvfSelf)),                                               \
+                  #Type ": every field must be bound, in declaration order");                            \
+    _Pragma("GCC diagnostic pop")                                                                        \
+    NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(NLOHMANN_JSON_TO, __VA_ARGS__))                             \
+  }                                                                                                     \
+  void from_json(const nlohmann::json& nlohmann_json_j, Type& nlohmann_json_t) {                        \
+    const Type nlohmann_json_default_obj{};                                                             \
+    NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(NLOHMANN_JSON_FROM_WITH_DEFAULT, __VA_ARGS__))              \
+  }
