@@ -7,7 +7,7 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/build_id.cc
           -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/build_id.cc -P ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake
   DEPENDS ${MVF_ALL_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake ${PROJECT_SOURCE_DIR}/CMakeLists.txt
   COMMENT "Hashing the sources for the build id")
-mvf_add_library(util SRCS util/check.cc util/random.cc util/text_table.cc util/threads.cc
+mvf_add_library(util SRCS util/check.cc util/random.cc util/registry.cc util/text_table.cc util/threads.cc
   ${CMAKE_CURRENT_BINARY_DIR}/build_id.cc
   DEPS Eigen3::Eigen spdlog::spdlog TBB::tbb nlohmann_json::nlohmann_json)
 if(MVF_BUILD_TESTS)
@@ -32,7 +32,7 @@ mvf_add_test(geometry/sift_test DEPS mvf_geometry)
 mvf_add_test(geometry/pnp_test DEPS mvf_geometry)
 
 mvf_add_library(io
-  SRCS io/atomic_file.cc io/json_fields.cc io/image_io.cc io/mesh_io.cc io/capture.cc
+  SRCS io/atomic_file.cc io/file_stamp.cc io/json_fields.cc io/image_io.cc io/mesh_io.cc io/capture.cc
        io/groundtruth.cc io/scene_model.cc io/colmap_text.cc io/detection_io.cc
   DEPS mvf_geometry nlohmann_json::nlohmann_json opencv_imgcodecs tinyobjloader::tinyobjloader
        Open3D::Open3D TBB::tbb)
@@ -156,6 +156,7 @@ mvf_add_test(scene/integration_test DEPS mvf_scene)
 mvf_add_test(scene/pages_test DEPS mvf_scene)
 mvf_add_test(scene/cloud_labels_test DEPS mvf_scene)
 mvf_add_test(scene/pipeline_options_test DEPS mvf_scene mvf_synth)
+mvf_add_test(scene/backend_registration_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion

@@ -11,6 +11,7 @@
 #include <tbb/global_control.h>
 
 #include "mvf/util/options.h"
+#include "mvf/util/registry.h"
 
 namespace mvf::cli {
 
@@ -36,6 +37,15 @@ void AddChoice(CLI::App& app, const std::string& flag, E* value, const std::stri
          flag, [value](const std::string& name) { *value = ParseEnum<E>(name); },
          help + ": " + EnumChoices<E>() + " (default " + EnumName(*value) + ")")
       ->check(CLI::IsMember(EnumNameList<E>()));
+}
+
+// A flag choosing a backend of `choice`'s registry (util/registry.h): its help lists the
+// registered names, and another value is a usage error.
+inline void AddBackendChoice(CLI::App& app, const std::string& flag, BackendChoice* choice, const std::string& help) {
+  app.add_option_function<std::string>(
+         flag, [choice](const std::string& name) { choice->SetBackend(name); },
+         help + ": " + choice->registry().Choices() + " (default " + choice->backend() + ")")
+      ->check(CLI::IsMember(choice->registry().Names()));
 }
 
 // Parses with CLI11; prints help or usage errors itself. Returns an exit code to return now

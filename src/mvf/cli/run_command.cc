@@ -19,22 +19,25 @@ int RunCommand(int argc, char** argv) {
   app.add_option("--levels", options.levels, "levels to run, e.g. --levels 1,2 (default 1,2,3)")->delimiter(',');
   app.add_flag("--debug", options.debug,
                "also write Level 2's virtual depth maps and instance labels and Level 3's detections to OUT/debug/");
-  AddChoice(app, "--detector", &options.objects.detection.detector, "Level 3 detector");
-  app.add_option("--detections", options.objects.detection.detections,
-                 "folder of per-frame detection files (with --detector files)");
+  AddBackendChoice(app, "--detector", &options.objects.detection, "Level 3 keypoint detector");
+  std::string detections;
+  app.add_option("--detections", detections, "folder of per-frame detection files (with --detector files)");
   std::vector<std::string> dope_weights;
   app.add_option("--dope-weights", dope_weights, "NAME=FILE.pth: DOPE weights of a known object (repeatable)");
   AddChoice(app, "--pose-refiner", &options.pose_refiner, "Level 1 pose refiner (colmap: the COLMAP 3.8 CLI)");
   CommonFlags common;
   common.Add(app);
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
+  nlohmann::json dope = options.objects.detection.Options("dope");
   for (const std::string& entry : dope_weights) {
     const std::size_t equals = entry.find('=');
     if (equals == std::string::npos || equals == 0 || equals + 1 == entry.size()) {
       throw std::invalid_argument("--dope-weights: expected NAME=FILE, got '" + entry + "'");
     }
-    options.objects.detection.dope.weights[entry.substr(0, equals)] = entry.substr(equals + 1);
+    dope["weights"][entry.substr(0, equals)] = entry.substr(equals + 1);
   }
+  if (!dope_weights.empty()) options.objects.detection.SetOptions("dope", dope);
+  if (!detections.empty()) options.objects.detection.SetOptions("files", {{"folder", detections}});
   std::string why;
   if (!options.Check(&why)) throw std::invalid_argument("options: " + why);
   common.ApplyThreads();

@@ -1,21 +1,22 @@
 #include "mvf/objects/detectors.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "mvf/io/detection_io.h"
+#include "mvf/objects/dope_detector.h"
+#include "mvf/objects/textured_model_detector.h"
+#include "mvf/io/file_stamp.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
+#include "mvf/util/registry_json.h"
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(ObjectDetectionOptions, detector, textured, dope, detections)
+MVF_DEFINE_OPTIONS_JSON(DetectionFilesOptions, folder)
 
-bool ObjectDetectionOptions::Check(std::string* why) const {
-  return OptionChecks(why)
-      .Part("textured", textured)
-      .Part("dope", dope)
-      .That(detector != DetectorKind::kFiles || !detections.empty(), "detections", detections,
-            "detector \"files\" needs a folder of detection files");
+bool DetectionFilesOptions::Check(std::string* why) const {
+  return OptionChecks(why).That(!folder.empty(), "folder", folder, "detector \"files\" needs a folder of detection files");
 }
 
 #ifndef MVF_WITH_DOPE
@@ -24,7 +25,7 @@ bool DopeAvailable() { return false; }
 std::unique_ptr<KeypointDetector> MakeDopeDetector(const std::vector<ObjectModel>&, const DopeDetectorOptions&,
                                                    const std::filesystem::path&) {
   throw std::runtime_error(
-      "objects.detector \"dope\": this build has no libtorch (install libtorch-dev and rebuild); "
+      "objects.detection \"dope\": this build has no libtorch (install libtorch-dev and rebuild); "
       "use \"textured\" or \"files\"");
 }
 #endif
@@ -64,20 +65,53 @@ class FileDetector final : public KeypointDetector {
   std::vector<std::string> names_;
 };
 
-}  // namespace
-
-std::optional<SiftRequest> ImageSiftRequest(const ObjectDetectionOptions& options) {
-  if (options.detector == DetectorKind::kTextured) return options.textured.ImageSift();
-  return std::nullopt;
+// The path, size and time of every file under `folder` (or of the folder when it is missing).
+std::string FolderStamp(const std::filesystem::path& folder) {
+  std::vector<std::string> stamps;
+  if (std::filesystem::is_directory(folder)) {
+    for (const auto& entry : std::filesystem::directory_iterator(folder)) stamps.push_back(FileStamp(entry.path()));
+    std::sort(stamps.begin(), stamps.end());
+  }
+  std::string stamp = folder.string();
+  for (const std::string& s : stamps) stamp += "\n" + s;
+  return stamp;
 }
 
-std::unique_ptr<KeypointDetector> MakeKeypointDetector(const ObjectDetectionOptions& options, const Capture& capture,
-                                                       const std::vector<ObjectModel>& models) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
-  if (options.detector == DetectorKind::kFiles) return std::make_unique<FileDetector>(options.detections, capture, models);
-  if (options.detector == DetectorKind::kDope) return MakeDopeDetector(models, options.dope, std::filesystem::current_path());
-  return std::make_unique<TexturedModelDetector>(models, options.textured);
+}  // namespace
+
+KeypointDetectorRegistry& KeypointDetectors() {
+  static KeypointDetectorRegistry registry = [] {
+    KeypointDetectorRegistry detectors("keypoint detector");
+    KeypointDetectorRegistry* r = &detectors;
+    // One line per built-in detector.
+    AddBackend<TexturedModelDetectorOptions>(
+        r, "textured", "SIFT against rendered templates of each textured model, PnP-RANSAC (no training)",
+        {[](const TexturedModelDetectorOptions& o, const Capture&, const std::vector<ObjectModel>& models)
+             -> std::unique_ptr<KeypointDetector> { return std::make_unique<TexturedModelDetector>(models, o); }});
+    AddBackend<DopeDetectorOptions>(
+        r, "dope", "DOPE's network with one weight file per object (builds with libtorch)",
+        {[](const DopeDetectorOptions& o, const Capture&, const std::vector<ObjectModel>& models) {
+          return MakeDopeDetector(models, o, std::filesystem::current_path());
+        }},
+        {[](const DopeDetectorOptions& o) {
+          std::string stamp;
+          for (const auto& [name, file] : o.weights) stamp += FileStamp(file) + "\n";
+          return stamp;
+        }});
+    AddBackend<DetectionFilesOptions>(
+        r, "files", "per-frame detection files of any other detector (docs/formats.md)",
+        {[](const DetectionFilesOptions& o, const Capture& capture, const std::vector<ObjectModel>& models)
+             -> std::unique_ptr<KeypointDetector> { return std::make_unique<FileDetector>(o.folder, capture, models); }},
+        {[](const DetectionFilesOptions& o) { return FolderStamp(o.folder); }});
+    return detectors;
+  }();
+  return registry;
+}
+
+std::optional<SiftRequest> ImageSiftRequest(const BackendChoice& detector) {
+  // The textured detector's features come from the run's shared SIFT passes (geometry/sift.h).
+  if (detector.backend() == "textured") return detector.ChosenOptions().get<TexturedModelDetectorOptions>().ImageSift();
+  return std::nullopt;
 }
 
 }  // namespace mvf

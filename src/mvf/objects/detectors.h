@@ -1,46 +1,42 @@
-// Level 3's detector choice: the textured-model detector (default, no training), DOPE (with
-// weight files, in builds with libtorch) or detection files that any other detector wrote.
+// Level 3's keypoint detectors, a registry (util/registry.h): "textured" (the textured-model
+// detector, default, no training), "dope" (DOPE's network, with weight files, in builds with
+// libtorch) and "files" (detection files that any other detector wrote). A detector is made for
+// a capture's known objects.
 #pragma once
 
-#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "mvf/geometry/sift.h"
 #include "mvf/io/capture.h"
-#include "mvf/objects/dope_detector.h"
 #include "mvf/objects/keypoint_detector.h"
 #include "mvf/objects/object_model.h"
-#include "mvf/objects/textured_model_detector.h"
 #include "mvf/util/options.h"
+#include "mvf/util/registry.h"
 
 namespace mvf {
 
-// The detectors: the textured-model detector, DOPE, detection files.
-enum class DetectorKind { kTextured, kDope, kFiles };
-MVF_DEFINE_ENUM_NAMES(DetectorKind, {DetectorKind::kTextured, "textured"}, {DetectorKind::kDope, "dope"},
-                      {DetectorKind::kFiles, "files"});
+using KeypointDetectorRegistry =
+    BackendRegistry<KeypointDetector, const Capture& /*capture*/, const std::vector<ObjectModel>& /*models*/>;
 
-struct ObjectDetectionOptions {
-  DetectorKind detector = DetectorKind::kTextured;
-  TexturedModelDetectorOptions textured;
-  DopeDetectorOptions dope;
-  // "files": the folder of per-frame detection files (io/detection_io.h), relative paths from
-  // the working directory. A frame without a file has no detections.
-  std::string detections;
+// The registry, with the built-in detectors added on first use. Making a detector throws
+// std::runtime_error for what cannot be loaded (DOPE weights, a detection folder that is missing
+// or has no file for any frame; "dope" in a build without libtorch).
+KeypointDetectorRegistry& KeypointDetectors();
+
+// "files": the folder of per-frame detection files (io/detection_io.h), a relative path from
+// the working directory. A frame without a file has no detections.
+struct DetectionFilesOptions {
+  std::string folder;  // must be given
   bool Check(std::string* why) const;
 };
-MVF_DECLARE_OPTIONS_JSON(ObjectDetectionOptions);
+MVF_DECLARE_OPTIONS_JSON(DetectionFilesOptions);
 
-// What the chosen detector asks of each image's SIFT pass; nullopt when it uses none. A run
-// that makes these passes for an earlier stage passes them to Detect.
-std::optional<SiftRequest> ImageSiftRequest(const ObjectDetectionOptions& options);
-
-// The chosen detector for `capture`'s known objects. Throws std::runtime_error for what cannot
-// be loaded (DOPE weights, a detection folder that is missing or has no file for any frame) and
-// for "dope" in a build without libtorch.
-std::unique_ptr<KeypointDetector> MakeKeypointDetector(const ObjectDetectionOptions& options, const Capture& capture,
-                                                       const std::vector<ObjectModel>& models);
+// What the chosen detector (a choice of KeypointDetectors()) asks of each image's SIFT pass;
+// nullopt when it uses none. A run that makes these passes for an earlier stage passes them to
+// Detect.
+std::optional<SiftRequest> ImageSiftRequest(const BackendChoice& detector);
 
 }  // namespace mvf

@@ -3,6 +3,7 @@
 #include <mutex>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 
 #include "mvf/util/check.h"
@@ -36,7 +37,8 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   THROW_CHECK(images.size() == n && world_from_camera.size() == n && (sift == nullptr || sift->size() == n));
   ObjectPosesResult result;
   Timer timer;
-  const std::unique_ptr<KeypointDetector> detector = MakeKeypointDetector(options.detection, capture, models);
+  const std::unique_ptr<KeypointDetector> detector =
+      KeypointDetectors().Make(options.detection.backend(), options.detection.ChosenOptions(), capture, models);
   result.detector = detector->Name();
   result.setup_s = timer.ElapsedSeconds();
   timer.Restart();

@@ -17,7 +17,7 @@
 namespace mvf {
 
 struct ObjectPosesOptions {
-  ObjectDetectionOptions detection;
+  BackendChoice detection{KeypointDetectors(), "textured"};  // the per-view detector (detectors.h)
   PoseFusionOptions fusion;
   bool Check(std::string* why) const;
 };
@@ -36,7 +36,7 @@ struct ObjectPosesResult {
 // `images` (BGR, per frame) seen from `world_from_camera` (the refined poses where Level 1 ran,
 // else the kinematic ones). `sift`, when given, holds the images' SIFT passes that Level 1 made
 // (see ImageSiftRequest). Throws std::runtime_error for a detector that cannot be made (see
-// MakeKeypointDetector).
+// KeypointDetectors).
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
                                       const ObjectPosesOptions& options, const ProgressCallback& progress = {},

@@ -1,8 +1,6 @@
 // Level 3 as a stage of `run`: the known objects' poses by multi-view fusion of per-view
 // detections; with --debug, writes the detections it used as detection files in
 // debug/detections/.
-#include <algorithm>
-
 #include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 
@@ -16,19 +14,6 @@ namespace mvf {
 
 namespace {
 
-// The files Level 3 reads besides the capture (detection files, network weights), for its key.
-std::string DetectionInputsStamp(const ObjectDetectionOptions& options) {
-  std::vector<std::string> stamps;
-  if (options.detector == DetectorKind::kFiles && std::filesystem::is_directory(options.detections)) {
-    for (const auto& entry : std::filesystem::directory_iterator(options.detections)) stamps.push_back(FileStamp(entry.path()));
-    std::sort(stamps.begin(), stamps.end());
-  }
-  if (options.detector == DetectorKind::kDope) {
-    for (const auto& [name, file] : options.dope.weights) stamps.push_back(FileStamp(file));
-  }
-  return HashKey(stamps);
-}
-
 class KnownObjectsStage final : public LevelStage {
  public:
   int Level() const override { return 3; }
@@ -40,7 +25,7 @@ class KnownObjectsStage final : public LevelStage {
 
   std::string Key(const RunInputs& inputs) const override {
     const PipelineOptions& options = inputs.options;
-    return HashKey({nlohmann::json(options.objects).dump(), DetectionInputsStamp(options.objects.detection),
+    return HashKey({nlohmann::json(options.objects).dump(), options.objects.detection.Stamp(),
                     std::to_string(options.debug)});
   }
 

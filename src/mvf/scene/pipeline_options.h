@@ -41,7 +41,7 @@ struct PipelineOptions {
   ReportOptions report;           // OUT/report.html
   // Also write intermediate files to `out`/debug/: Level 2's raw and refined virtual depth maps
   // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none); Level 3's
-  // per-frame detections (detection files, loadable with objects.detection.detector "files").
+  // per-frame detections (detection files, loadable with the "files" detector).
   bool debug = false;
   bool Check(std::string* why) const;
 };

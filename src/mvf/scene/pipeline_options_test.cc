@@ -140,7 +140,7 @@ TEST(PipelineOptions, RejectsBadLevelsUnknownKeysAndUnknownChoices) {
   EXPECT_EQ(PipelineOptionsFromJson({{"pose_refiner", "colmap"}}, "config.json").pose_refiner, PoseRefiner::kColmap);
   // Maps with free keys load; their values are still checked by type.
   const nlohmann::json dope = {{"objects", {{"detection", {{"dope", {{"weights", {{"Ketchup", "k.pth"}}}}}}}}}};
-  EXPECT_EQ(PipelineOptionsFromJson(dope, "config.json").objects.detection.dope.weights.at("Ketchup"), "k.pth");
+  EXPECT_EQ(PipelineOptionsFromJson(dope, "config.json").objects.detection.Options("dope")["weights"]["Ketchup"], "k.pth");
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
 #include "mvf/io/mesh_io.h"
+#include "mvf/objects/dope_detector.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/testing.h"
 
@@ -73,8 +74,8 @@ TEST_F(PipelineTest, DopeDetectorNamesAMissingWeightFile) {
   ASSERT_FALSE(input.objects.empty());
   PipelineOptions options;
   options.levels = {3};
-  options.objects.detection.detector = DetectorKind::kDope;
-  options.objects.detection.dope.weights[input.objects[0].name] = (dir_.path() / "missing.pth").string();
+  options.objects.detection.SetBackend("dope");
+  options.objects.detection.SetOptions("dope", {{"weights", {{input.objects[0].name, (dir_.path() / "missing.pth").string()}}}});
   EXPECT_THAT([&] { RunPipeline(capture(), out(), options); },
               ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr(
                   DopeAvailable() ? "missing.pth: cannot open the DOPE weight file" : "this build has no libtorch")));
@@ -202,8 +203,8 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   // The detections written by --debug, read back as detection files, give the same poses.
   std::filesystem::copy(dir.path() / "out", dir.path() / "out_files", std::filesystem::copy_options::recursive);
   options.debug = false;
-  options.objects.detection.detector = DetectorKind::kFiles;
-  options.objects.detection.detections = (dir.path() / "out_files/debug/detections").string();
+  options.objects.detection.SetBackend("files");
+  options.objects.detection.SetOptions("files", {{"folder", (dir.path() / "out_files/debug/detections").string()}});
   RunPipeline(dir.path() / "capture", dir.path() / "out_files", options);
   const SceneModel from_files = ReadSceneModel(dir.path() / "out_files/scene_model.json", 10);
   ASSERT_EQ(from_files.objects.size(), all.objects.size());

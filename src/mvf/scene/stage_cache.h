@@ -10,15 +10,9 @@
 #include <vector>
 
 #include "mvf/io/capture.h"
+#include "mvf/io/file_stamp.h"
 
 namespace mvf {
-
-// 64-bit FNV-1a of the parts (each length-prefixed), as 16 hex digits: a change detector, not a
-// cryptographic hash (a few lines, so no library).
-std::string HashKey(const std::vector<std::string>& parts);
-
-// A file's path, size and modification time ("PATH:missing" when it is not there).
-std::string FileStamp(const std::filesystem::path& file);
 
 // What a capture's results depend on: scene.json's bytes, and the path, size and modification
 // time of every image and mesh file it names (an edited image changes its size or time).

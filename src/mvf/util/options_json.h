@@ -37,9 +37,15 @@ constexpr bool CoversStruct(std::initializer_list<FieldSpan> fields, std::size_t
 #define MVF_INTERNAL_FIELD_SPAN(field) \
   ::mvf::options_internal::FieldSpan{offsetof(MvfSelf, field), sizeof(MvfSelf::field), alignof(decltype(MvfSelf::field))},
 
+#define MVF_INTERNAL_FIELD_FROM_JSON(field)                                         \
+  if (const auto it = nlohmann_json_j.find(#field); it != nlohmann_json_j.end()) { \
+    it->get_to(nlohmann_json_t.field);                                            \
+  }
+
 // In the struct's .cc, in its namespace, beside its Check(): the JSON binding of every field,
-// listed in declaration order. Fields absent from the JSON keep their defaults. It does not
-// compile when a field is missing from the list or the list is out of order.
+// listed in declaration order. Reading keeps the value of every field the JSON does not name (the
+// default, when it reads into a new struct). It does not compile when a field is missing from the
+// list or the list is out of order.
 #define MVF_DEFINE_OPTIONS_JSON(Type, ...)                                                              \
   void to_json(nlohmann::json& nlohmann_json_j, const Type& nlohmann_json_t) {                          \
     using MvfSelf = Type;                                                                               \
@@ -52,6 +58,8 @@ constexpr bool CoversStruct(std::initializer_list<FieldSpan> fields, std::size_t
     NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(NLOHMANN_JSON_TO, __VA_ARGS__))                             \
   }                                                                                                     \
   void from_json(const nlohmann::json& nlohmann_json_j, Type& nlohmann_json_t) {                        \
-    const Type nlohmann_json_default_obj{};                                                             \
-    NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(NLOHMANN_JSON_FROM_WITH_DEFAULT, __VA_ARGS__))              \
+    if (!nlohmann_json_j.is_object()) {                                                                 \
+      throw std::runtime_error(std::string("expected an object of options, got ") + nlohmann_json_j.type_name()); \
+    }                                                                                                   \
+    NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(MVF_INTERNAL_FIELD_FROM_JSON, __VA_ARGS__))                 \
   }

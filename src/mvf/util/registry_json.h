@@ -1,0 +1,43 @@
+// Making a registry's backend from its options struct (util/registry.h), where the backend is
+// registered: its default options, check and stamp through the struct's JSON binding and Check().
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "mvf/util/registry.h"
+
+namespace mvf {
+
+// Adds backend `name` to `registry`: made by `make` from its options (an Options struct with a
+// JSON binding and Check(), util/options.h) and the registry's arguments; `stamp`, when given,
+// stamps the files it reads besides the capture (scene/stage_cache.h's FileStamp).
+template <class Options, class Interface, class... Args>
+void AddBackend(BackendRegistry<Interface, Args...>* registry, std::string name, std::string summary,
+                std::function<std::unique_ptr<Interface>(const Options& options, Args... args)> make,
+                std::function<std::string(const Options& options)> stamp = {}) {
+  BackendInfo info;
+  info.name = std::move(name);
+  info.summary = std::move(summary);
+  info.default_options = [] { return nlohmann::json(Options()); };
+  info.check = [](const nlohmann::json& json, std::string* why) {
+    Options options;
+    try {
+      options = json.get<Options>();
+    } catch (const std::exception& error) {
+      if (why) *why = error.what();
+      return false;
+    }
+    return options.Check(why);
+  };
+  if (stamp) info.stamp = [stamp](const nlohmann::json& json) { return stamp(json.get<Options>()); };
+  registry->Add(std::move(info), [make](const nlohmann::json& json, Args... args) {
+    return make(json.get<Options>(), args...);
+  });
+}
+
+}  // namespace mvf
