@@ -72,6 +72,7 @@ mvf_add_test(eval/detection_rate_test DEPS mvf_eval)
 
 mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc
+       recon/pose_refiner.cc recon/depth_estimator.cc
        recon/colmap_backend.cc recon/view_selection.cc recon/plane_sweep.cc recon/depth_fusion.cc
        recon/dense_reconstruction.cc
   DEPS mvf_io Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc Open3D::Open3D TBB::tbb)

@@ -24,7 +24,7 @@ int RunCommand(int argc, char** argv) {
   app.add_option("--detections", detections, "folder of per-frame detection files (with --detector files)");
   std::vector<std::string> dope_weights;
   app.add_option("--dope-weights", dope_weights, "NAME=FILE.pth: DOPE weights of a known object (repeatable)");
-  AddChoice(app, "--pose-refiner", &options.pose_refiner, "Level 1 pose refiner (colmap: the COLMAP 3.8 CLI)");
+  AddBackendChoice(app, "--pose-refiner", &options.pose_refiner, "Level 1 pose refiner (colmap: the COLMAP 3.8 CLI)");
   CommonFlags common;
   common.Add(app);
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;

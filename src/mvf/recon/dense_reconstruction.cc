@@ -113,7 +113,9 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     }
     if (!undistortion_of[i]) undistortion_of[i] = &(undistortions[i] = MakeUndistortion(cameras[i]));
   }
-  const int levels = static_cast<int>(options.stereo.num_hypotheses.size());
+  const std::unique_ptr<DepthEstimator> estimator =
+      DepthEstimators().Make(options.stereo.backend(), options.stereo.ChosenOptions());
+  const int levels = estimator->NumLevels();
   std::vector<cv::Mat> undistorted(n);
   std::vector<StereoView> views(n);
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
@@ -135,8 +137,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     const int frame = result.reference_frames[r];
     std::vector<const StereoView*> source_views;
     for (int s : sources[r]) source_views.push_back(&views[s]);
-    depth[r] = EstimateDepthMap(views[frame], source_views, depth_ranges[frame].first, depth_ranges[frame].second,
-                                options.stereo);
+    depth[r] = estimator->Estimate(views[frame], source_views, depth_ranges[frame].first, depth_ranges[frame].second);
     const int finished = ++done;
     if (progress) progress("stereo", finished, static_cast<int>(num_references));
   });

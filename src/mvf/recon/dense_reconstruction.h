@@ -1,5 +1,6 @@
 // Level 1, part 2: the dense coloured cloud. Keyframes become reference views; each gets a depth
-// map from its best source views (plane_sweep.h) within its sparse depth range; the depth maps
+// map from its best source views (the chosen depth estimator, depth_estimator.h) within its sparse
+// depth range; the depth maps
 // are fused by geometric consistency (depth_fusion.h).
 #pragma once
 
@@ -12,8 +13,8 @@
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/recon/depth_estimator.h"
 #include "mvf/recon/depth_fusion.h"
-#include "mvf/recon/plane_sweep.h"
 #include "mvf/recon/view_selection.h"
 #include "mvf/util/options.h"
 #include "mvf/util/progress.h"
@@ -23,7 +24,7 @@ namespace mvf {
 struct DenseOptions {
   KeyframeOptions keyframes;
   SourceViewOptions sources;
-  PlaneSweepOptions stereo;
+  BackendChoice stereo{DepthEstimators(), "plane_sweep"};  // the depth estimator (depth_estimator.h)
   FusionOptions fusion;
   int fusion_neighbours = 8;  // reference views each depth map is checked against, >= 1
   bool Check(std::string* why) const;

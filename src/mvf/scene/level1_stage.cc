@@ -1,5 +1,5 @@
-// Level 1 as a stage of `run`: refined poses (ours or COLMAP's), the dense cloud and the fused
-// depth maps; writes sparse_points.ply, point_cloud.ply and depth/NNNNNN.png.
+// Level 1 as a stage of `run`: refined poses (the chosen pose refiner), the dense cloud and the
+// fused depth maps; writes sparse_points.ply, point_cloud.ply and depth/NNNNNN.png.
 #include <algorithm>
 #include <cstdio>
 
@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 
+#include "mvf/io/file_stamp.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/scene/level_stage.h"
@@ -33,83 +34,52 @@ void ReadLevel1Files(const std::filesystem::path& out, const SceneModel& model, 
   }
 }
 
-// What Level 1's stereo needs from either pose refiner.
-struct RefinedSparse {
-  SparseVisibility visibility;
-  std::vector<std::pair<double, double>> depth_ranges;
-};
-
-// Level 1 poses from the COLMAP backend (one shared camera needed).
-RefinedSparse RefineWithColmap(const RunInputs& inputs, PipelineResult* result) {
-  const Capture& capture = inputs.capture;
-  std::vector<std::string> names;
-  for (const CaptureFrame& frame : capture.frames) {
-    if (frame.has_own_camera) {
-      throw std::runtime_error((capture.folder / "scene.json").string() +
-                               ": the COLMAP backend needs one shared camera, and a frame has its own");
-    }
-    names.push_back(frame.image);
-  }
-  result->colmap = RefinePosesWithColmap(capture.folder, names, capture.camera, capture.WorldFromCameras(),
-                                         inputs.out / "colmap_backend", inputs.options.colmap);
-  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
-    result->model.frames[i].world_from_camera = result->colmap->world_from_camera[i];
-  }
-  RefinedSparse sparse{result->colmap->visibility, {}};
-  sparse.depth_ranges = DepthRangesFromSparsePoints(result->colmap->world_from_camera, sparse.visibility);
-  return sparse;
-}
-
-// Level 1 poses, hand-eye offset, sparse points and depth ranges from our refinement.
-RefinedSparse RefineWithOurs(const RunInputs& inputs, PipelineResult* result) {
-  const Capture& capture = inputs.capture;
-  result->pose_refinement = RefinePoses(inputs.images, capture.Cameras(), capture.WorldFromCameras(),
-                                        inputs.options.pose_refinement, inputs.progress, &inputs.sift);
-  const PoseRefinementResult& refined = *result->pose_refinement;
-  if (refined.status != PoseRefinementResult::Status::kSuccess) {
-    throw std::runtime_error((capture.folder / "scene.json").string() + ": pose refinement failed: " +
-                             refined.status_message);
-  }
-  for (std::size_t i = 0; i < capture.frames.size(); ++i) {
-    result->model.frames[i].world_from_camera = refined.world_from_camera[i];
-  }
-  if (!refined.unobserved_frames.empty()) {
-    std::string images;
-    for (const int f : refined.unobserved_frames) images += (images.empty() ? "" : ", ") + capture.frames[f].image;
-    spdlog::warn("run: {} overlap no other image well enough to be matched: their poses stay kinematic, unchecked",
-                 images);
-  }
-  result->model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
-  return {refined.visibility, refined.depth_ranges};
+// The stage of pose refiner `name`: "pose_refinement" for ours, "pose_refinement_NAME" for another.
+std::string PoseRefinementStage(const std::string& name) {
+  return name == "mvfusion" ? std::string(stage_names::kPoseRefinement)
+                            : std::string(stage_names::kPoseRefinement) + "_" + name;
 }
 
 class PosesAndCloudStage final : public LevelStage {
  public:
   int Level() const override { return 1; }
 
-  std::vector<std::string_view> Stages() const override {
-    using namespace stage_names;
-    return {kPoseRefinement, kPoseRefinementColmap, kStereo, kFusion, kWriteDense};
+  std::vector<std::string> Stages() const override {
+    std::vector<std::string> stages;
+    for (const std::string& name : PoseRefiners().Names()) stages.push_back(PoseRefinementStage(name));
+    for (const char* stage : {stage_names::kStereo, stage_names::kFusion, stage_names::kWriteDense}) stages.push_back(stage);
+    return stages;
   }
 
   std::string Key(const RunInputs& inputs) const override {
     const PipelineOptions& options = inputs.options;
-    return nlohmann::json({options.pose_refiner, options.pose_refinement, options.colmap, options.dense}).dump();
+    return HashKey({nlohmann::json({options.pose_refiner, options.dense}).dump(), options.pose_refiner.Stamp(),
+                    options.dense.stereo.Stamp()});
   }
 
   void Run(const RunInputs& inputs, RunState* state) const override {
     PipelineResult& result = state->result;
-    std::filesystem::create_directories(inputs.out);
+    const Capture& capture = inputs.capture;
     Timer timer;
-    const bool colmap = inputs.options.pose_refiner == PoseRefiner::kColmap;
-    const RefinedSparse sparse = colmap ? RefineWithColmap(inputs, &result) : RefineWithOurs(inputs, &result);
-    for (std::size_t i = 0; i < inputs.capture.frames.size(); ++i) {
-      if (sparse.depth_ranges[i].second > 0) result.model.frames[i].depth_range = sparse.depth_ranges[i];
+    const BackendChoice& choice = inputs.options.pose_refiner;
+    const std::unique_ptr<PoseRefiner> refiner = PoseRefiners().Make(choice.backend(), choice.ChosenOptions());
+    result.poses = refiner->Refine({capture, inputs.images, &inputs.sift, inputs.out / (choice.backend() + "_backend"),
+                                    inputs.progress});
+    const RefinedPoses& refined = *result.poses;
+    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+      result.model.frames[i].world_from_camera = refined.world_from_camera[i];
+      if (refined.depth_ranges[i].second > 0) result.model.frames[i].depth_range = refined.depth_ranges[i];
     }
-    state->RecordStage(colmap ? stage_names::kPoseRefinementColmap : stage_names::kPoseRefinement,
-                       timer.ElapsedSeconds());
-    result.dense = ReconstructDense(inputs.images, inputs.capture.Cameras(), ModelPoses(result.model),
-                                    sparse.visibility, sparse.depth_ranges, inputs.options.dense, inputs.progress);
+    result.model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
+    if (!refined.unobserved_frames.empty()) {
+      std::string images;
+      for (const int f : refined.unobserved_frames) images += (images.empty() ? "" : ", ") + capture.frames[f].image;
+      spdlog::warn("run: {} overlap no other image well enough to be matched: their poses stay kinematic, unchecked",
+                   images);
+    }
+    state->RecordStage(PoseRefinementStage(choice.backend()), timer.ElapsedSeconds());
+    result.dense = ReconstructDense(inputs.images, capture.Cameras(), ModelPoses(result.model), refined.visibility,
+                                    refined.depth_ranges, inputs.options.dense, inputs.progress);
     if (result.dense->cloud.points.empty()) {
       throw std::runtime_error("dense reconstruction: no pixel of any depth map was confirmed by other views");
     }
@@ -125,8 +95,8 @@ class PosesAndCloudStage final : public LevelStage {
     PipelineResult& result = state->result;
     const std::filesystem::path& out = inputs.out;
     Timer timer;
-    if (result.pose_refinement && !result.pose_refinement->sparse_points.points.empty()) {
-      WritePointCloudPly(out / "sparse_points.ply", result.pose_refinement->sparse_points);
+    if (!result.poses->sparse_points.points.empty()) {
+      WritePointCloudPly(out / "sparse_points.ply", result.poses->sparse_points);
       result.model.sparse_points = "sparse_points.ply";
     }
     const DenseResult& dense = *result.dense;

@@ -42,7 +42,7 @@ class PrimitiveShapesStage final : public LevelStage {
  public:
   int Level() const override { return 2; }
 
-  std::vector<std::string_view> Stages() const override {
+  std::vector<std::string> Stages() const override {
     using namespace stage_names;
     return {kDepthRefinement, kSegmentation, kVoting, kFitting, kWriteShapes};
   }

@@ -18,7 +18,7 @@ class KnownObjectsStage final : public LevelStage {
  public:
   int Level() const override { return 3; }
 
-  std::vector<std::string_view> Stages() const override {
+  std::vector<std::string> Stages() const override {
     using namespace stage_names;
     return {kDetection, kPoseFusion, kWriteObjects};
   }

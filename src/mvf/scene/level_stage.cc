@@ -26,7 +26,7 @@ const std::vector<const LevelStage*>& LevelStages() {
 }
 
 void TakeStagesOf(const LevelStage& stage, const SceneModel& earlier, SceneModel* model) {
-  const std::vector<std::string_view> names = stage.Stages();
+  const std::vector<std::string> names = stage.Stages();
   const auto owns = [&](const std::string& name) { return std::find(names.begin(), names.end(), name) != names.end(); };
   for (const std::string& name : earlier.stages) {
     if (owns(name)) model->stages.push_back(name);

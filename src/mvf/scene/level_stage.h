@@ -59,7 +59,7 @@ class LevelStage {
   virtual ~LevelStage() = default;
   virtual int Level() const = 0;
   // Its stages and timing entries (stage_names.h), as the scene model names them.
-  virtual std::vector<std::string_view> Stages() const = 0;
+  virtual std::vector<std::string> Stages() const = 0;
   // What its result depends on besides the capture, the program and the levels below (the caller
   // adds those): the options it reads and the files it reads besides the capture.
   virtual std::string Key(const RunInputs& inputs) const = 0;

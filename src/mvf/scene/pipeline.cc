@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <optional>
 
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "mvf/io/capture.h"
@@ -104,7 +105,10 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   // Level 1's matching and Level 3's textured detector each want SIFT features of every image:
   // one pass per image serves both (geometry/sift.h), made when the first of them asks.
   std::optional<SiftRequest> sift_request;
-  if (level1 && options.pose_refiner != PoseRefiner::kColmap) sift_request = options.pose_refinement.features.Sift();
+  if (level1) {
+    sift_request =
+        PoseRefiners().Make(options.pose_refiner.backend(), options.pose_refiner.ChosenOptions())->ImageSift();
+  }
   if (const std::optional<SiftRequest> detector = ImageSiftRequest(options.objects.detection); detector && requested(3)) {
     sift_request = sift_request ? sift_request->Covering(*detector) : *detector;
   }

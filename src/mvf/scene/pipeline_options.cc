@@ -8,7 +8,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PipelineOptions, levels, pose_refiner, pose_refinement, colmap, dense, shapes, objects, integration, labels, octomap, viewer, report, debug)
+MVF_DEFINE_OPTIONS_JSON(PipelineOptions, levels, pose_refiner, dense, shapes, objects, integration, labels, octomap, viewer, report, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -17,8 +17,7 @@ bool PipelineOptions::Check(std::string* why) const {
       .That(std::all_of(levels.begin(), levels.end(), [](int l) { return l >= 1 && l <= 3; }) &&
                 std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end(),
             "levels", levels, "must be distinct values among 1, 2, 3")
-      .Part("pose_refinement", pose_refinement)
-      .Part("colmap", colmap)
+      .Part("pose_refiner", pose_refiner)
       .Part("dense", dense)
       .Part("shapes", shapes)
       .Part("objects", objects)

@@ -9,9 +9,8 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "mvf/objects/object_poses.h"
-#include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/dense_reconstruction.h"
-#include "mvf/recon/pose_refinement.h"
+#include "mvf/recon/pose_refiner.h"
 #include "mvf/scene/cloud_labels.h"
 #include "mvf/scene/integration.h"
 #include "mvf/scene/planner_exports.h"
@@ -22,15 +21,9 @@
 
 namespace mvf {
 
-// Level 1's pose refiner: ours, or the COLMAP 3.8 CLI (the reference).
-enum class PoseRefiner { kMvfusion, kColmap };
-MVF_DEFINE_ENUM_NAMES(PoseRefiner, {PoseRefiner::kMvfusion, "mvfusion"}, {PoseRefiner::kColmap, "colmap"});
-
 struct PipelineOptions {
   std::vector<int> levels = {1, 2, 3};  // levels requested, each in {1, 2, 3}, no repeats
-  PoseRefiner pose_refiner = PoseRefiner::kMvfusion;
-  PoseRefinementOptions pose_refinement;
-  ColmapBackendOptions colmap;
+  BackendChoice pose_refiner{PoseRefiners(), "mvfusion"};  // Level 1's poses (recon/pose_refiner.h)
   DenseOptions dense;  // Level 1 stereo and fusion
   PrimitiveShapesOptions shapes;  // Level 2
   ObjectPosesOptions objects;     // Level 3

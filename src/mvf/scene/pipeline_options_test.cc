@@ -108,17 +108,17 @@ TEST(PipelineOptions, ChecksNameTheFullKeyAndTheValue) {
   EXPECT_FALSE(options.Check(&why));
   EXPECT_EQ(why, "shapes.refinement.free_space_views = -1: must be >= 0");
   options = PipelineOptions();
-  options.pose_refinement.bundle_adjustment.prior_rotation_sigma_deg = 0;
+  options.pose_refiner.SetOptions("mvfusion", {{"bundle_adjustment", {{"prior_rotation_sigma_deg", 0}}}});
   EXPECT_FALSE(options.Check(&why));
-  EXPECT_EQ(why, "pose_refinement.bundle_adjustment.prior_rotation_sigma_deg = 0: must be > 0");
+  EXPECT_EQ(why, "pose_refiner.mvfusion.bundle_adjustment.prior_rotation_sigma_deg = 0: must be > 0");
   options = PipelineOptions();
   options.objects.fusion.xmeans.max_clusters = 100;
   EXPECT_FALSE(options.Check(&why));
   EXPECT_EQ(why, "objects.fusion.xmeans.max_clusters = 100: must be in [1, 64]");
   options = PipelineOptions();
-  options.dense.stereo.interval_ratios = {4, 2};
+  options.dense.stereo.SetOptions("plane_sweep", {{"interval_ratios", {4, 2}}});
   EXPECT_FALSE(options.Check(&why));
-  EXPECT_EQ(why, "dense.stereo.interval_ratios = [4, 2]: must have one ratio per stage of num_hypotheses");
+  EXPECT_EQ(why, "dense.stereo.plane_sweep.interval_ratios = [4, 2]: must have one ratio per stage of num_hypotheses");
 }
 
 TEST(PipelineOptions, RejectsBadLevelsUnknownKeysAndUnknownChoices) {
@@ -131,13 +131,13 @@ TEST(PipelineOptions, RejectsBadLevelsUnknownKeysAndUnknownChoices) {
   EXPECT_FALSE(options.Check(nullptr));
   EXPECT_THROW(PipelineOptionsFromJson({{"level", {1}}}, "config.json"), std::runtime_error);
   EXPECT_EQ(PipelineOptionsFromJson({{"levels", {2}}}, "config.json").levels, std::vector<int>{2});
-  try {
-    PipelineOptionsFromJson({{"pose_refiner", "colmapp"}}, "config.json");
-    FAIL() << "an unknown pose refiner must throw";
-  } catch (const std::runtime_error& error) {
-    EXPECT_STREQ(error.what(), "config.json: unknown choice 'colmapp' (one of: mvfusion, colmap)");
-  }
-  EXPECT_EQ(PipelineOptionsFromJson({{"pose_refiner", "colmap"}}, "config.json").pose_refiner, PoseRefiner::kColmap);
+  const PipelineOptions colmapp = PipelineOptionsFromJson({{"pose_refiner", {{"backend", "colmapp"}}}}, "config.json");
+  EXPECT_FALSE(colmapp.Check(&why));
+  EXPECT_EQ(why, "pose_refiner.backend = \"colmapp\": not a pose refiner (one of: mvfusion, colmap)");
+  EXPECT_THROW(PipelineOptionsFromJson({{"pose_refiner", {{"colmapp", nlohmann::json::object()}}}}, "config.json"),
+               std::runtime_error);
+  EXPECT_EQ(PipelineOptionsFromJson({{"pose_refiner", {{"backend", "colmap"}}}}, "config.json").pose_refiner.backend(),
+            "colmap");
   // Maps with free keys load; their values are still checked by type.
   const nlohmann::json dope = {{"objects", {{"detection", {{"dope", {{"weights", {{"Ketchup", "k.pth"}}}}}}}}}};
   EXPECT_EQ(PipelineOptionsFromJson(dope, "config.json").objects.detection.Options("dope")["weights"]["Ketchup"], "k.pth");

@@ -7,10 +7,7 @@ namespace mvf {
 std::string PipelineResult::BriefReport() const {
   std::ostringstream text;
   text << num_frames << " frames, " << num_known_objects << " known objects";
-  if (pose_refinement) text << "; pose refinement: " << pose_refinement->BriefReport();
-  if (colmap) {
-    text << "; COLMAP backend: " << colmap->num_registered << " frames registered in " << colmap->seconds << " s";
-  }
+  if (poses) text << "; pose refinement: " << poses->summary;
   if (dense) text << "; dense: " << dense->BriefReport();
   if (shapes) text << "; shapes: " << shapes->BriefReport();
   if (objects) text << "; objects: " << objects->BriefReport();

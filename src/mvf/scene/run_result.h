@@ -9,9 +9,8 @@
 
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_poses.h"
-#include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/dense_reconstruction.h"
-#include "mvf/recon/pose_refinement.h"
+#include "mvf/recon/pose_refiner.h"
 #include "mvf/scene/cloud_labels.h"
 #include "mvf/shapes/primitive_shapes.h"
 
@@ -21,8 +20,7 @@ struct PipelineResult {
   SceneModel model;
   std::size_t num_frames = 0;
   std::size_t num_known_objects = 0;
-  std::optional<PoseRefinementResult> pose_refinement;  // ours
-  std::optional<ColmapBackendResult> colmap;              // the COLMAP backend
+  std::optional<RefinedPoses> poses;                      // Level 1's pose refiner
   std::optional<DenseResult> dense;                       // Level 1 stereo and fusion
   std::optional<PrimitiveShapesResult> shapes;            // Level 2
   std::optional<ObjectPosesResult> objects;               // Level 3

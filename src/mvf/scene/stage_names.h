@@ -7,8 +7,8 @@ namespace mvf::stage_names {
 
 inline constexpr char kValidate[] = "validate";  // reading and checking the capture
 // Level 1.
+// "pose_refinement" with our pose refiner, "pose_refinement_NAME" with another (level1_stage.cc).
 inline constexpr char kPoseRefinement[] = "pose_refinement";
-inline constexpr char kPoseRefinementColmap[] = "pose_refinement_colmap";
 inline constexpr char kStereo[] = "stereo";
 inline constexpr char kFusion[] = "fusion";
 inline constexpr char kWriteDense[] = "write_dense";

@@ -1,0 +1,33 @@
+// Level 1's depth estimators, a registry (util/registry.h): each reference view's depth map from
+// its source views within its sparse depth range. Built in: "plane_sweep" (plane_sweep.h, the
+// default); a PatchMatch or learned estimator joins as a file pair and one line in
+// depth_estimator.cc.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mvf/recon/plane_sweep.h"
+#include "mvf/util/registry.h"
+
+namespace mvf {
+
+class DepthEstimator {
+ public:
+  virtual ~DepthEstimator() = default;
+  virtual std::string Name() const = 0;
+  // The pyramid levels every StereoView given to Estimate must have (MakeStereoView).
+  virtual int NumLevels() const = 0;
+  // Depth of `reference` from `sources` (at least one) within the sparse depth range
+  // [min_depth, max_depth]. Thread-safe: callers run reference views in parallel.
+  virtual DepthMap Estimate(const StereoView& reference, const std::vector<const StereoView*>& sources,
+                            double min_depth, double max_depth) const = 0;
+};
+
+using DepthEstimatorRegistry = BackendRegistry<DepthEstimator>;
+
+// The registry, with the built-in estimators added on first use.
+DepthEstimatorRegistry& DepthEstimators();
+
+}  // namespace mvf

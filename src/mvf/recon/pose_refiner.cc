@@ -1,0 +1,90 @@
+#include "mvf/recon/pose_refiner.h"
+
+#include <sstream>
+
+#include "mvf/recon/colmap_backend.h"
+#include "mvf/recon/pose_refinement.h"
+#include "mvf/util/registry_json.h"
+
+namespace mvf {
+
+namespace {
+
+std::string SceneJson(const Capture& capture) { return (capture.folder / "scene.json").string(); }
+
+// Ours (pose_refinement.h): structure from motion anchored on the kinematic poses.
+class OurPoseRefiner final : public PoseRefiner {
+ public:
+  explicit OurPoseRefiner(const PoseRefinementOptions& options) : options_(options) {}
+  std::string Name() const override { return "mvfusion"; }
+  std::optional<SiftRequest> ImageSift() const override { return options_.features.Sift(); }
+
+  RefinedPoses Refine(const PoseRefinerInput& input) const override {
+    const Capture& capture = input.capture;
+    PoseRefinementResult refined =
+        RefinePoses(input.images, capture.Cameras(), capture.WorldFromCameras(), options_, input.progress, input.sift);
+    if (refined.status != PoseRefinementResult::Status::kSuccess) {
+      throw std::runtime_error(SceneJson(capture) + ": pose refinement failed: " + refined.status_message);
+    }
+    return {std::move(refined.world_from_camera), refined.kinematic_camera_from_camera, std::move(refined.visibility),
+            std::move(refined.depth_ranges),      std::move(refined.sparse_points),      refined.unobserved_frames,
+            refined.BriefReport()};
+  }
+
+ private:
+  PoseRefinementOptions options_;
+};
+
+// The COLMAP 3.8 CLI's known-pose recipe (colmap_backend.h); one shared camera needed.
+class ColmapPoseRefiner final : public PoseRefiner {
+ public:
+  explicit ColmapPoseRefiner(const ColmapBackendOptions& options) : options_(options) {}
+  std::string Name() const override { return "colmap"; }
+  std::optional<SiftRequest> ImageSift() const override { return std::nullopt; }
+
+  RefinedPoses Refine(const PoseRefinerInput& input) const override {
+    const Capture& capture = input.capture;
+    std::vector<std::string> names;
+    for (const CaptureFrame& frame : capture.frames) {
+      if (frame.has_own_camera) {
+        throw std::runtime_error(SceneJson(capture) + ": the COLMAP backend needs one shared camera, and a frame has its own");
+      }
+      names.push_back(frame.image);
+    }
+    ColmapBackendResult colmap = RefinePosesWithColmap(capture.folder, names, capture.camera, capture.WorldFromCameras(),
+                                                       input.work_folder, options_);
+    RefinedPoses refined;
+    refined.depth_ranges = DepthRangesFromSparsePoints(colmap.world_from_camera, colmap.visibility);
+    refined.world_from_camera = std::move(colmap.world_from_camera);
+    refined.visibility = std::move(colmap.visibility);
+    std::ostringstream summary;
+    summary << colmap.num_registered << " frames registered in " << colmap.seconds << " s";
+    refined.summary = summary.str();
+    return refined;
+  }
+
+ private:
+  ColmapBackendOptions options_;
+};
+
+}  // namespace
+
+PoseRefinerRegistry& PoseRefiners() {
+  static PoseRefinerRegistry registry = [] {
+    PoseRefinerRegistry refiners("pose refiner");
+    // One line per built-in refiner.
+    AddBackend<PoseRefinementOptions>(&refiners, "mvfusion",
+                                      "structure from motion anchored on the kinematic poses (ours)",
+                                      {[](const PoseRefinementOptions& o) -> std::unique_ptr<PoseRefiner> {
+                                        return std::make_unique<OurPoseRefiner>(o);
+                                      }});
+    AddBackend<ColmapBackendOptions>(&refiners, "colmap", "the COLMAP 3.8 CLI's known-pose recipe (the reference)",
+                                     {[](const ColmapBackendOptions& o) -> std::unique_ptr<PoseRefiner> {
+                                       return std::make_unique<ColmapPoseRefiner>(o);
+                                     }});
+    return refiners;
+  }();
+  return registry;
+}
+
+}  // namespace mvf

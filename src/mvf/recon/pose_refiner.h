@@ -1,0 +1,60 @@
+// Level 1's pose refiners, a registry (util/registry.h): the kinematic poses refined from the
+// images, with the sparse points the stereo's depth ranges and source views come from. Built in:
+// "mvfusion" (pose_refinement.h, the default) and "colmap" (colmap_backend.h, the COLMAP 3.8
+// CLI, the reference); another joins as a file pair and one line in pose_refiner.cc.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/geometry/sift.h"
+#include "mvf/io/capture.h"
+#include "mvf/recon/view_selection.h"
+#include "mvf/util/progress.h"
+#include "mvf/util/registry.h"
+
+namespace mvf {
+
+struct PoseRefinerInput {
+  const Capture& capture;               // frames, cameras, image names, kinematic poses
+  const std::vector<cv::Mat>& images;   // decoded (CV_8UC3 BGR), in capture order
+  const SharedSift* sift = nullptr;     // the run's shared SIFT passes (covering ImageSift())
+  std::filesystem::path work_folder;    // where a refiner may keep files of its own (created on demand)
+  ProgressCallback progress;
+};
+
+struct RefinedPoses {
+  std::vector<Rigid3d> world_from_camera;  // refined, robot world frame, in capture order
+  std::optional<Rigid3d> kinematic_camera_from_camera;  // the hand-eye offset, where estimated
+  SparseVisibility visibility;             // sparse points with the frames observing each
+  std::vector<std::pair<double, double>> depth_ranges;  // per frame (min, max) z; (0, 0) if none
+  PointCloud sparse_points;                // coloured, for sparse_points.ply; may be empty
+  std::vector<int> unobserved_frames;      // frames left at their kinematic pose, unchecked
+  std::string summary;                     // one line for the run's report
+};
+
+class PoseRefiner {
+ public:
+  virtual ~PoseRefiner() = default;
+  virtual std::string Name() const = 0;
+  // What it asks of each image's SIFT pass (geometry/sift.h); nullopt when it makes none.
+  virtual std::optional<SiftRequest> ImageSift() const = 0;
+  // Throws std::runtime_error naming the capture's scene.json and the problem when the images
+  // and the kinematic poses cannot be reconciled (nothing matched, poses far off the priors).
+  virtual RefinedPoses Refine(const PoseRefinerInput& input) const = 0;
+};
+
+using PoseRefinerRegistry = BackendRegistry<PoseRefiner>;
+
+// The registry, with the built-in refiners added on first use.
+PoseRefinerRegistry& PoseRefiners();
+
+}  // namespace mvf
