@@ -131,8 +131,9 @@ int main(int argc, char** argv) {
         }
         const mvf::TablePlane& table = *refinement.table;
         std::vector<mvf::InstancePoints> points;
-        mvf::SegmentViews(refinement.views, table, mvf::GeometricSegmenter(variant.segmentation), variant.segmentation.surface,
-                          &points);
+        const std::unique_ptr<mvf::PrimitiveSegmenter> segmenter =
+            mvf::PrimitiveSegmenters().Make(variant.segmentation.backend(), variant.segmentation.ChosenOptions());
+        mvf::SegmentViews(refinement.views, table, *segmenter, &points);
         const double shared_s = timer.ElapsedSeconds();
         for (const mvf::VotingMethod method : {mvf::VotingMethod::kSequential, mvf::VotingMethod::kMajority}) {
           if (method == mvf::VotingMethod::kMajority && !v.baselines) continue;

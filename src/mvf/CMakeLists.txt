@@ -91,6 +91,7 @@ mvf_add_test(recon/dense_reconstruction_test DEPS mvf_recon mvf_synth mvf_eval)
 
 mvf_add_library(shapes
   SRCS shapes/table_plane.cc shapes/depth_refinement.cc shapes/primitive_fitting.cc shapes/primitive_segmentation.cc
+       shapes/segmenters.cc
        shapes/multiview_voting.cc shapes/primitive_shapes.cc
   DEPS mvf_optim mvf_geometry Ceres::ceres opencv_imgproc Open3D::Open3D TBB::tbb)
 mvf_add_test(shapes/table_plane_test DEPS mvf_shapes mvf_synth)

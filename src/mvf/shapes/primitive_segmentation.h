@@ -78,6 +78,8 @@ class PrimitiveSegmenter {
  public:
   virtual ~PrimitiveSegmenter() = default;
   virtual std::string Name() const = 0;
+  // How the surfaces given to Segment are computed (ComputeViewSurface).
+  virtual ViewSurfaceOptions Surface() const = 0;
   // The instances of one view; `surface` its points and normals (ComputeViewSurface), `table` as
   // estimated by the depth refinement.
   virtual std::vector<SegmentedInstance> Segment(const VirtualView& view, const ViewSurface& surface,
@@ -87,7 +89,7 @@ class PrimitiveSegmenter {
 struct GeometricSegmenterOptions {
   double min_height_m = 0.01;        // foreground: higher above the table than this, > 0
   double max_height_m = 0.5;         // and lower than this
-  // How the surfaces given to Segment are computed (SegmentViews uses these); regions are also
+  // How the surfaces given to Segment are computed (Surface()); regions are also
   // split where neighbours' depths jump by more than its max_relative_step.
   ViewSurfaceOptions surface;
   int concave_step_px = 3;           // half width of the second differences, [1, 10]
@@ -106,6 +108,7 @@ class GeometricSegmenter final : public PrimitiveSegmenter {
  public:
   explicit GeometricSegmenter(const GeometricSegmenterOptions& options);
   std::string Name() const override { return "geometric"; }
+  ViewSurfaceOptions Surface() const override { return options_.surface; }
   std::vector<SegmentedInstance> Segment(const VirtualView& view, const ViewSurface& surface,
                                          const TablePlane& table) const override;
 

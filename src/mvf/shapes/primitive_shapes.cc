@@ -36,8 +36,8 @@ std::string PrimitiveShapesResult::BriefReport() const {
 
 std::vector<std::vector<SegmentedInstance>> SegmentViews(const std::vector<VirtualView>& views, const TablePlane& table,
                                                          const PrimitiveSegmenter& segmenter,
-                                                         const ViewSurfaceOptions& surface,
                                                          std::vector<InstancePoints>* points) {
+  const ViewSurfaceOptions surface = segmenter.Surface();
   std::vector<std::vector<SegmentedInstance>> instances(views.size());
   std::vector<std::vector<InstancePoints>> per_view(views.size());
   tbb::parallel_for(std::size_t{0}, views.size(), [&](std::size_t k) {
@@ -134,9 +134,10 @@ PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std
   }
   const TablePlane& table = *result.refinement.table;
   timer.Restart();
-  const GeometricSegmenter segmenter(options.segmentation);
+  const std::unique_ptr<PrimitiveSegmenter> segmenter =
+      PrimitiveSegmenters().Make(options.segmentation.backend(), options.segmentation.ChosenOptions());
   std::vector<InstancePoints> points;
-  result.instances = SegmentViews(result.refinement.views, table, segmenter, options.segmentation.surface, &points);
+  result.instances = SegmentViews(result.refinement.views, table, *segmenter, &points);
   result.segmentation_s = timer.ElapsedSeconds();
   if (progress) progress("segmentation", 1, 1);
   timer.Restart();

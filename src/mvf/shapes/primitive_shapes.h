@@ -18,6 +18,7 @@
 #include "mvf/shapes/multiview_voting.h"
 #include "mvf/shapes/primitive_fitting.h"
 #include "mvf/shapes/primitive_segmentation.h"
+#include "mvf/shapes/segmenters.h"
 #include "mvf/util/options.h"
 #include "mvf/util/progress.h"
 
@@ -25,7 +26,7 @@ namespace mvf {
 
 struct PrimitiveShapesOptions {
   DepthRefinementOptions refinement;
-  GeometricSegmenterOptions segmentation;
+  BackendChoice segmentation{PrimitiveSegmenters(), "geometric"};  // the per-view segmenter (segmenters.h)
   MultiViewVotingOptions voting;
   PrimitiveFitOptions fit;
   double min_inlier_ratio = 0.5;  // fits explaining fewer of their points are rejected, [0, 1]
@@ -65,11 +66,10 @@ PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std
                                               const ProgressCallback& progress = {});
 
 // The per-view instances of the virtual views (parallel over views), with their points and
-// normals in view order; each view's surface is computed once with `surface`, for the
+// normals in view order; each view's surface is computed once (segmenter.Surface()), for the
 // segmenter and for the points.
 std::vector<std::vector<SegmentedInstance>> SegmentViews(const std::vector<VirtualView>& views, const TablePlane& table,
                                                          const PrimitiveSegmenter& segmenter,
-                                                         const ViewSurfaceOptions& surface,
                                                          std::vector<InstancePoints>* points);
 
 // Fits each merged object with the solid of its class; rejects as described above. `cloud` is the
