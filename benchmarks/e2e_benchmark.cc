@@ -8,6 +8,7 @@
 //   build/benchmarks/e2e_benchmark [--frames 60,120] [--seed 1] [--cache DIR] [--json out.json]
 // --cache keeps the generated captures in DIR between runs (the pipeline always reruns).
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,12 +18,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "mvf/eval/point_cloud_metrics.h"
 #include "mvf/io/atomic_file.h"
-#include "mvf/io/capture.h"
-#include "mvf/io/groundtruth.h"
-#include "mvf/io/mesh_io.h"
-#include "mvf/scene/integration.h"
+#include "mvf/scene/evaluation.h"
 #include "mvf/scene/pipeline.h"
 #include "mvf/scene/stage_names.h"
 #include "mvf/synth/synthesize.h"
@@ -85,13 +82,13 @@ int main(int argc, char** argv) {
     const double total = timer.ElapsedSeconds();
     const double peak = PeakMemoryGiB();
 
-    const mvf::Capture capture = mvf::ReadCapture(capture_folder, {.check_images = false});
-    const mvf::GroundTruth truth = mvf::ReadGroundTruth(capture_folder / "groundtruth.json", capture.frames.size());
-    const mvf::DetectionRates rates =
-        mvf::EvaluateSceneDetection(capture, truth, result.model, mvf::LoadObjectModels(capture));
-    const mvf::PointCloud surface = mvf::ReadPointCloudPly(capture_folder / truth.surface);
-    const mvf::FScore fscore =
-        mvf::ComputeFScores(result.dense->cloud, surface, {0.005}, mvf::BoundsWithMargin(surface, 0.05)).front();
+    // As `mvfusion eval` scores it (scene/evaluation.h).
+    const mvf::SceneEvaluation evaluation = mvf::EvaluateScene(capture_folder, out);
+    const mvf::DetectionRates rates = evaluation.detection_rates.value();
+    const auto dense = std::find_if(evaluation.clouds.begin(), evaluation.clouds.end(),
+                                    [](const mvf::CloudEvaluation& c) { return c.name == "dense cloud (absolute)"; });
+    const mvf::FScore fscore = *std::find_if(dense->scores.begin(), dense->scores.end(),
+                                             [](const mvf::FScore& f) { return f.threshold_m == 0.005; });
 
     std::vector<std::string> row = {std::to_string(frames)};
     nlohmann::json entry = {{"frames", frames}, {"seed", seed}};

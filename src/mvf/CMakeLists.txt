@@ -149,7 +149,7 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
   DEPENDS ${VIEWER_BUILD}/viewer_bundle.js ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
 
 mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
-  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc
+  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
   DEPS mvf_io mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})

@@ -10,9 +10,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "mvf/scene/evaluation.h"
 #include "mvf/scene/report.h"
 #include "mvf/scene/viewer.h"
 #include "mvf/util/testing.h"
+#include "mvf/util/text_table.h"
 
 namespace mvf {
 namespace {
@@ -120,21 +122,27 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   model.levels = {1, 2};
   model.stages = {"pose_refinement", "stereo"};
   model.timings_s = {{"validate", 0.5}, {"pose_refinement", 3.0}, {"stereo", 1.5}};
-  const nlohmann::json evaluation = {
-      {"primitives",
-       {{"true", 2}, {"detected", 1}, {"add_s_auc", 0.5},
-        {"add_s_curve", {{"threshold_mm", {10, 50, 100}}, {"accuracy", {0.2, 0.5, 0.5}}}}}},
-      {"detection_rates",
-       {{"objects", 2}, {"primitives_detected", 1}, {"primitives_rate", 0.5}, {"integrated_detected", 1},
-        {"integrated_rate", 0.5}}}};
+  SceneEvaluation evaluation;
+  evaluation.primitives.emplace();
+  PrimitiveMetrics& primitives = evaluation.primitives->metrics;
+  primitives.num_truth = 2;
+  primitives.num_detected = 1;
+  // The errors of two true primitives: 10 mm and a miss.
+  primitives.add_s = ComputeAccuracyCurve({0.01, std::numeric_limits<double>::infinity()});
+  evaluation.detection_rates = DetectionRates{};
+  DetectionRates& rates = *evaluation.detection_rates;
+  rates.num_objects = 2;
+  rates.primitives_detected = rates.integrated_detected = 1;
+  rates.primitives_rate = rates.integrated_rate = 0.5;
   WriteReportPage(dir.path() / "report.html", "my scene", model, content.cloud, {}, &evaluation);
   const std::string page = ReadText(dir.path() / "report.html");
   EXPECT_NE(page.find("<td>pose_refinement</td><td>3.00</td><td>60.0</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>total</td><td>5.00</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>integrated scene</td><td>1 / 2</td><td>0.500</td>"), std::string::npos);
-  // The ADD-S curve: (0, 0) then the three points, x over 0-100 mm.
+  // The ADD-S curve: (0, 0) then 60 points, x over 0-100 mm; half the objects are within 10 mm.
   EXPECT_NE(page.find("<polyline"), std::string::npos);
-  EXPECT_NE(page.find("AUC 0.500"), std::string::npos);
+  EXPECT_NE(page.find("AUC " + FormatFixed(primitives.add_s.auc, 3)), std::string::npos);
+  EXPECT_NEAR(primitives.add_s.auc, 0.45, 0.01);
   // Two pictures (the cloud; the primitive over it), inline PNGs.
   std::size_t pictures = 0;
   for (std::size_t at = page.find("data:image/png;base64,"); at != std::string::npos;

@@ -9,6 +9,7 @@
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/render/renderer.h"
+#include "mvf/scene/evaluation.h"
 #include "mvf/scene/html.h"
 #include "mvf/scene/stage_names.h"
 #include "mvf/util/check.h"
@@ -38,9 +39,9 @@ std::string Table(const std::vector<std::string>& header, const std::vector<std:
   return html + "</table>\n";
 }
 
-// An accuracy-threshold curve ({"threshold_mm": [...], "accuracy": [...]}) as an SVG plot over
-// 0-100 mm and 0-1.
-std::string CurveSvg(const nlohmann::json& curve, const std::string& label, double auc) {
+// An accuracy-threshold curve as an SVG plot over 0-100 mm and 0-1: every 5th of its thresholds
+// (60 of 300), as eval.json keeps them.
+std::string CurveSvg(const AccuracyCurve& curve, const std::string& label) {
   constexpr double kWidth = 420, kHeight = 260, kLeft = 48, kBottom = 36, kTop = 12, kRight = 12;
   const auto x = [&](double mm) { return kLeft + (kWidth - kLeft - kRight) * mm / 100.0; };
   const auto y = [&](double a) { return kHeight - kBottom - (kHeight - kBottom - kTop) * a; };
@@ -59,12 +60,10 @@ std::string CurveSvg(const nlohmann::json& curve, const std::string& label, doub
   }
   svg << "<text x=\"" << x(50) << "\" y=\"" << kHeight - 4 << "\" text-anchor=\"middle\">threshold (mm)</text>\n";
   svg << "<polyline fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"2\" points=\"" << x(0) << "," << y(0);
-  const nlohmann::json& thresholds = curve.at("threshold_mm");
-  const nlohmann::json& accuracy = curve.at("accuracy");
-  for (std::size_t k = 0; k < thresholds.size() && k < accuracy.size(); ++k) {
-    svg << " " << x(thresholds[k].get<double>()) << "," << y(accuracy[k].get<double>());
+  for (std::size_t k = 4; k < curve.thresholds.size() && k < curve.accuracy.size(); k += 5) {
+    svg << " " << x(1000 * curve.thresholds[k]) << "," << y(curve.accuracy[k]);
   }
-  svg << "\"/>\n<text x=\"" << x(60) << "\" y=\"" << y(0.1) << "\">" << HtmlEscape(label) << ", AUC " << FormatFixed(auc, 3)
+  svg << "\"/>\n<text x=\"" << x(60) << "\" y=\"" << y(0.1) << "\">" << HtmlEscape(label) << ", AUC " << FormatFixed(curve.auc, 3)
       << "</text>\n</svg>\n";
   return svg.str();
 }
@@ -215,71 +214,65 @@ std::string Counts(const SceneModel& model, const PointCloud& cloud) {
                 {"known objects found", std::to_string(model.objects.size())}});
 }
 
-double Number(const nlohmann::json& json, const char* key) { return json.value(key, 0.0); }
-
-// The sections of an evaluation (eval.json's fields).
-std::string Evaluation(const nlohmann::json& eval) {
+// The sections of an evaluation (scene/evaluation.h).
+std::string Evaluation(const SceneEvaluation& eval) {
   std::string html = "<h2>Against the ground truth</h2>\n";
-  if (eval.contains("cameras")) {
-    const std::pair<const char*, const char*> rows[] = {{"kinematic_absolute", "kinematic input (absolute)"},
-                                                        {"model_absolute", "scene model (absolute)"},
-                                                        {"model_aligned", "scene model (Sim3-aligned)"},
-                                                        {"limit_absolute", "information limit (absolute)"}};
+  if (!eval.cameras.empty()) {
     std::vector<std::vector<std::string>> table;
-    for (const auto& [key, label] : rows) {
-      if (!eval.at("cameras").contains(key)) continue;
-      const nlohmann::json& c = eval.at("cameras").at(key);
-      table.push_back({label, FormatFixed(c.at("rotation_deg").at("mean"), 3), FormatFixed(c.at("rotation_deg").at("max"), 3),
-                       FormatFixed(c.at("position_mm").at("mean"), 2), FormatFixed(c.at("position_mm").at("max"), 2)});
+    for (const CameraPoseErrors& c : eval.cameras) {
+      if (c.key == "limit_without_hand_eye") continue;
+      table.push_back({c.label, FormatFixed(c.rotation_deg.mean, 3), FormatFixed(c.rotation_deg.max, 3),
+                       FormatFixed(1000 * c.translation_m.mean, 2), FormatFixed(1000 * c.translation_m.max, 2)});
     }
     html += "<h3>Camera poses</h3>\n" + Table({"poses", "rot mean deg", "rot max deg", "pos mean mm", "pos max mm"}, table);
   }
-  if (eval.contains("clouds")) {
+  if (!eval.clouds.empty()) {
+    // By name, as eval.json lists them.
+    std::vector<const CloudEvaluation*> clouds;
+    for (const CloudEvaluation& cloud : eval.clouds) clouds.push_back(&cloud);
+    std::sort(clouds.begin(), clouds.end(), [](const CloudEvaluation* a, const CloudEvaluation* b) { return a->name < b->name; });
     std::vector<std::vector<std::string>> table;
-    for (const auto& [name, scores] : eval.at("clouds").items()) {
-      for (const nlohmann::json& f : scores) {
-        table.push_back({name, FormatFixed(f.at("threshold_mm"), 0), FormatFixed(f.at("precision"), 3), FormatFixed(f.at("recall"), 3),
-                         FormatFixed(f.at("fscore"), 3)});
+    for (const CloudEvaluation* cloud : clouds) {
+      for (const FScore& f : cloud->scores) {
+        table.push_back({cloud->name, FormatFixed(1000 * f.threshold_m, 0), FormatFixed(f.precision, 3),
+                         FormatFixed(f.recall, 3), FormatFixed(f.fscore, 3)});
       }
     }
     html += "<h3>Level 1: cloud F-score</h3>\n" + Table({"cloud", "tau mm", "precision", "recall", "F-score"}, table);
   }
-  if (eval.contains("primitives")) {
-    const nlohmann::json& p = eval.at("primitives");
+  if (eval.primitives) {
+    const PrimitiveMetrics& p = eval.primitives->metrics;
     html += "<h3>Level 2: primitives</h3>\n" +
             Table({"true", "predicted", "detected", "false pos", "type acc", "ADD-S AUC", "ADD-S < 2 cm"},
-                  {{std::to_string(p.value("true", 0)), std::to_string(p.value("predicted", 0)),
-                    std::to_string(p.value("detected", 0)), std::to_string(p.value("false_positives", 0)),
-                    FormatFixed(Number(p, "type_accuracy"), 3), FormatFixed(Number(p, "add_s_auc"), 3),
-                    FormatFixed(Number(p, "add_s_accuracy_2cm"), 3)}});
-    if (p.contains("add_s_curve")) html += CurveSvg(p.at("add_s_curve"), "primitives ADD-S", Number(p, "add_s_auc"));
+                  {{std::to_string(p.num_truth), std::to_string(p.num_predictions), std::to_string(p.num_detected),
+                    std::to_string(p.num_false_positives), FormatFixed(p.type_accuracy, 3), FormatFixed(p.add_s.auc, 3),
+                    FormatFixed(p.add_s_accuracy_2cm, 3)}});
+    html += CurveSvg(p.add_s, "primitives ADD-S");
   }
-  if (eval.contains("objects")) {
-    const nlohmann::json& o = eval.at("objects");
+  if (eval.objects) {
+    const PoseMetrics& o = eval.objects->metrics;
     std::vector<std::vector<std::string>> table;
-    for (const nlohmann::json& m : o.at("objects")) {
-      const bool found = m.value("prediction", -1) >= 0;
-      table.push_back({m.value("name", ""), found ? "yes" : "no", found ? FormatFixed(Number(m, "add_mm"), 1) : "-",
-                       found ? FormatFixed(Number(m, "rotation_deg"), 2) : "-", found ? FormatFixed(Number(m, "translation_mm"), 1) : "-"});
+    for (const PoseMatch& m : o.matches) {
+      const bool found = m.predicted >= 0;
+      table.push_back({eval.objects->true_names[m.truth], found ? "yes" : "no", found ? FormatFixed(1000 * m.add_m, 1) : "-",
+                       found ? FormatFixed(m.rotation_deg, 2) : "-", found ? FormatFixed(1000 * m.translation_m, 1) : "-"});
     }
     html += "<h3>Level 3: known-object poses (ADD, ADD-S if symmetric)</h3>\n" +
-            Table({"true object", "found", "ADD mm", "rot deg", "trans mm"}, table) +
-            "<p>ADD AUC " + FormatFixed(Number(o, "add_auc"), 3) + ", ADD &lt; 2 cm " + FormatFixed(Number(o, "add_accuracy_2cm"), 3) +
-            ", false positives " + std::to_string(o.value("false_positives", 0)) + "</p>\n";
-    if (o.contains("add_curve")) html += CurveSvg(o.at("add_curve"), "known objects ADD", Number(o, "add_auc"));
+            Table({"true object", "found", "ADD mm", "rot deg", "trans mm"}, table) + "<p>ADD AUC " +
+            FormatFixed(o.auc, 3) + ", ADD &lt; 2 cm " + FormatFixed(o.accuracy_2cm, 3) + ", false positives " +
+            std::to_string(o.num_false_positives) + "</p>\n";
+    html += CurveSvg(o.curve, "known objects ADD");
   }
-  if (eval.contains("detection_rates")) {
-    const nlohmann::json& d = eval.at("detection_rates");
-    const int n = d.value("objects", 0);
-    const auto row = [&](const char* label, const char* detected, const char* rate) {
-      return std::vector<std::string>{label, std::to_string(d.value(detected, 0)) + " / " + std::to_string(n),
-                                      FormatFixed(Number(d, rate), 3)};
+  if (const std::optional<DetectionRates>& d = eval.detection_rates) {
+    const auto row = [&](const char* label, int detected, double rate) {
+      return std::vector<std::string>{label, std::to_string(detected) + " / " + std::to_string(d->num_objects),
+                                      FormatFixed(rate, 3)};
     };
     html += "<h3>Detection rate (the paper's Table I rule)</h3>\n" +
             Table({"module", "detected", "rate"},
-                  {row("Level 2 primitives alone", "primitives_detected", "primitives_rate"),
-                   row("Level 3 known objects alone", "known_detected", "known_rate"),
-                   row("integrated scene", "integrated_detected", "integrated_rate")});
+                  {row("Level 2 primitives alone", d->primitives_detected, d->primitives_rate),
+                   row("Level 3 known objects alone", d->known_detected, d->known_rate),
+                   row("integrated scene", d->integrated_detected, d->integrated_rate)});
   }
   return html;
 }
@@ -287,7 +280,7 @@ std::string Evaluation(const nlohmann::json& eval) {
 }  // namespace
 
 void WriteReportPage(const std::filesystem::path& path, const std::string& title, const SceneModel& model,
-                     const PointCloud& cloud, const std::vector<ObjectModel>& models, const nlohmann::json* evaluation,
+                     const PointCloud& cloud, const std::vector<ObjectModel>& models, const SceneEvaluation* evaluation,
                      const ReportOptions& options) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
