@@ -1,4 +1,5 @@
-# The two commands of the README: `make demo` and `make test`. Both set up first (idempotent).
+# The two commands of the README: `make demo` and `make test`. Both set up first (idempotent);
+# the demo builds only the binary it runs, the tests and benchmarks build everything.
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 
@@ -7,7 +8,8 @@ JOBS ?= $(shell nproc)
 setup:
 	BUILD_DIR=$(BUILD_DIR) scripts/setup
 
-demo: setup
+demo:
+	BUILD_DIR=$(BUILD_DIR) scripts/setup mvfusion
 	$(BUILD_DIR)/mvfusion demo --out demo_out
 
 test: setup

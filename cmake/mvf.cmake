@@ -3,7 +3,7 @@
 set(MVF_WARNINGS -Wall -Wextra -Wno-unknown-pragmas)
 
 # mvf_add_library(NAME SRCS a.cc b.cc DEPS mvf_util ...)
-# A module library `mvf_NAME`; its public dependencies are the arrows of STYLE.md.
+# A module library `mvf_NAME`; its public dependencies are the arrows of docs/architecture.md.
 function(mvf_add_library name)
   cmake_parse_arguments(ARG "" "" "SRCS;DEPS" ${ARGN})
   add_library(mvf_${name} STATIC ${ARG_SRCS})

@@ -1,6 +1,6 @@
 // The shared part of the libFuzzer targets: each reader reads files, so an input is written to a
 // file (one per process, under the temp folder) and the reader is called on it. Bad data must end
-// in std::runtime_error (the tier for bad external data, STYLE.md); any other exception, a crash
+// in std::runtime_error (the tier for bad external data, docs/architecture.md); any other exception, a crash
 // or a sanitizer report is a finding.
 #pragma once
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the DOPE network test fixture: a DOPE network (REFERENCE.md) with every channel count
+"""Writes the DOPE network test fixture: a DOPE network (docs/references.md) with every channel count
 divided by 32, seeded random weights saved as a DOPE weight file is (a `module.`-prefixed
 state_dict, converted to a plain dict because libtorch's pickle_load cannot read an OrderedDict),
 and a reference input with the last stage's outputs as PyTorch computes them.

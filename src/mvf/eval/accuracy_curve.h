@@ -1,4 +1,4 @@
-// Accuracy-threshold curves and their area (REFERENCE.md): accuracy(tau) = share of the true
+// Accuracy-threshold curves and their area (docs/references.md): accuracy(tau) = share of the true
 // instances whose error is below tau, a missed instance (infinite error) counting as a failure;
 // tau in (0, max_threshold] in `steps` steps; AUC = area / max_threshold, in [0, 1], higher is better.
 #pragma once

@@ -1,4 +1,4 @@
-// Known-object pose accuracy (REFERENCE.md): ADD, the mean distance between the model's points
+// Known-object pose accuracy (docs/references.md): ADD, the mean distance between the model's points
 // under the true and the estimated pose, and ADD-S for symmetric objects, the mean distance from
 // each estimated point to the closest true one. Predictions are matched to the true instances of
 // their class one to one, least ADD first; an unmatched true instance counts as a failure.

@@ -1,4 +1,4 @@
-// DOPE's decoding of belief and affinity maps into cuboid-keypoint detections (REFERENCE.md):
+// DOPE's decoding of belief and affinity maps into cuboid-keypoint detections (docs/references.md):
 // smoothed belief peaks, sub-pixel refinement by the raw-map weighted mean over a window,
 // centroid peaks start objects, corner peaks join the nearest object whose affinity direction
 // agrees; partial detections are kept for multi-view fusion.

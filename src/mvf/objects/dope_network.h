@@ -1,4 +1,4 @@
-// DOPE's network in libtorch (REFERENCE.md): VGG19 feature layers 0-22, DOPE's two reducing
+// DOPE's network in libtorch (docs/references.md): VGG19 feature layers 0-22, DOPE's two reducing
 // convolutions, then six stages, each with a belief branch `m{s}_2` (9 maps) and an affinity
 // branch `m{s}_1` (16 maps); output stride 8; inference uses the last stage. Module and parameter
 // names are those of DOPE's state_dict (`vgg.0.weight`, ..., `m6_1.12.bias`), so its weight files

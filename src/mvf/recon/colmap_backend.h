@@ -1,5 +1,5 @@
 // The reference pose refiner: the real COLMAP 3.8 CLI (CPU) with the known-pose recipe of
-// REFERENCE.md (features, matching, point_triangulator on the kinematic poses, bundle_adjuster
+// docs/references.md (features, matching, point_triangulator on the kinematic poses, bundle_adjuster
 // with intrinsics fixed), realigned to the kinematic camera centres by a similarity (COLMAP's
 // gauge keeps neither the world frame nor the scale exactly).
 #pragma once

@@ -14,7 +14,7 @@
 namespace mvf {
 
 // The MoveIt planning-scene text format (read by moveit_core's
-// PlanningScene::loadGeometryFromStream; REFERENCE.md): line 1 the scene name, then per object
+// PlanningScene::loadGeometryFromStream; docs/references.md): line 1 the scene name, then per object
 // `* NAME`, its number of shapes and per shape its type, dimensions, position, orientation
 // quaternion (x y z w) and colour (r g b a); `.` ends the file. Primitives become `box` (x y z) and
 // `cylinder` (radius length, axis z) objects named primitive_NNN; known objects become `mesh`

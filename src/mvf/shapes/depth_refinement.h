@@ -1,6 +1,6 @@
 // Level 2, stage 1: virtual depth maps of the dense cloud, refined for primitive segmentation.
 //
-// The paper's depth refinement (REFERENCE.md), with a visibility test added to its denoising:
+// The paper's depth refinement (docs/references.md), with a visibility test added to its denoising:
 // the table plane by RANSAC; double thresholding of
 // the cloud against it (points in a thin band around the plane are table and are dropped, to be
 // replaced by the exact plane; points above a higher threshold are objects; points between the

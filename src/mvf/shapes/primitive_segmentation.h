@@ -1,6 +1,6 @@
 // Level 2, stage 2: per-view segmentation of a refined virtual depth map into primitive instances.
 //
-// `PrimitiveSegmenter` is the interface a learned network (PS-CNN, REFERENCE.md) implements:
+// `PrimitiveSegmenter` is the interface a learned network (PS-CNN, docs/references.md) implements:
 // a view in, instances out, each a mask with a PS-CNN class and a score. `GeometricSegmenter` is
 // the learning-free one built here:
 //   1. Back-project every pixel; normals from central differences of the back-projected points.
@@ -41,7 +41,7 @@
 
 namespace mvf {
 
-// PS-CNN's class ids (REFERENCE.md); only cuboids and cylinders are fitted so far.
+// PS-CNN's class ids (docs/references.md); only cuboids and cylinders are fitted so far.
 enum class PrimitiveClass { kSemisphere = 1, kCuboid = 2, kCylinder = 3, kRing = 4, kStick = 5, kSphere = 6 };
 std::string_view PrimitiveClassName(PrimitiveClass label);
 // The solid fitted for a class: cuboid, or cylinder (also for sticks); nullopt for the others.

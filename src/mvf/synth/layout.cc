@@ -98,7 +98,7 @@ std::vector<Eigen::Vector3d> CylinderRim(double radius, double height) {
   return rim;
 }
 
-// A random PS-CNN-like primitive in its own frame (REFERENCE.md size families).
+// A random PS-CNN-like primitive in its own frame (docs/references.md size families).
 Primitive RandomPrimitive(const LayoutOptions& options, Rng& rng) {
   if (rng.Bernoulli(options.cylinder_fraction)) {
     double radius, height;

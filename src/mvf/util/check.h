@@ -1,4 +1,4 @@
-// Error tiers of mvfusion (see STYLE.md):
+// Error tiers of mvfusion (docs/architecture.md, Conventions):
 //   CHECK(cond)        a bug in mvfusion: logs and aborts.
 //   THROW_CHECK(cond)  a caller passed a bad argument: throws std::invalid_argument
 //                      carrying file:line and the failed condition.
