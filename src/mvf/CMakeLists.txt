@@ -163,7 +163,7 @@ mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion
   cli/main.cc cli/common.cc cli/progress_display.cc cli/synth_command.cc cli/run_command.cc
-  cli/eval_command.cc cli/demo_command.cc cli/colmap_commands.cc)
+  cli/eval_command.cc cli/demo_command.cc cli/colmap_commands.cc cli/options_command.cc)
 target_compile_options(mvfusion PRIVATE ${MVF_WARNINGS})
 target_link_libraries(mvfusion PRIVATE mvf_scene mvf_synth mvf_eval CLI11::CLI11)
 set_target_properties(mvfusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

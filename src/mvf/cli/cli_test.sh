@@ -154,6 +154,14 @@ check "an unmatched edge frame is only a warning" grep -q "overlap no other imag
 check "an empty table has no primitives" grep -q '"primitives": \[\]' "$DIR/empty_out/scene_model.json"
 check "an empty table has a table plane" grep -q '"table"' "$DIR/empty_out/scene_model.json"
 
+# options: every option with its default, readable back as a config file.
+"$MVF" options >"$DIR/defaults.json"
+check "options prints the backend choices" grep -q '"backend": "plane_sweep"' "$DIR/defaults.json"
+"$MVF" run "$DIR/capture" -o "$DIR/out_defaults" --levels 3 --config "$DIR/defaults.json" >/dev/null 2>&1
+check "the printed options are a config file" bash -c "grep -A1 '\"levels\"' '$DIR/out_defaults/options.json' | grep -q 3"
+"$MVF" options --synth >"$DIR/synth_defaults.json"
+check "options --synth prints the generator's" grep -q '"num_frames": 60' "$DIR/synth_defaults.json"
+
 # demo --config: the generator's and the run's options from one file.
 echo '{"synth": {"num_frames": 3, "width": 160, "height": 120, "supersampling": 1}, "run": {"levels": [3]}}' \
   >"$DIR/demo.json"

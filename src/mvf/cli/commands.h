@@ -17,6 +17,7 @@ int EvalCommand(int argc, char** argv);
 int DemoCommand(int argc, char** argv);
 int ImportColmapCommand(int argc, char** argv);
 int ExportColmapCommand(int argc, char** argv);
+int OptionsCommand(int argc, char** argv);
 
 // Shared by `synth` and `demo`: the flags of SynthOptions.
 void AddSynthFlags(CLI::App& app, SynthOptions& options);

@@ -27,6 +27,7 @@ constexpr Command kCommands[] = {
     {"demo", "synth the default scene, run and evaluate it", mvf::cli::DemoCommand},
     {"import-colmap", "make a capture from a COLMAP text model and its images", mvf::cli::ImportColmapCommand},
     {"export-colmap", "write cameras as a COLMAP text model", mvf::cli::ExportColmapCommand},
+    {"options", "print every option with its default (the JSON --config reads)", mvf::cli::OptionsCommand},
 };
 
 void PrintHelp() {
