@@ -60,11 +60,14 @@ class TruthDetector final : public KeypointDetector {
 };
 
 TEST(BackendRegistration, ADetectorRegisteredOutsideRunsThroughThePipeline) {
-  // The one registration line.
-  AddBackend<TruthDetectorOptions>(
-      &KeypointDetectors(), "truth", "the generator's true keypoints (tests only)",
-      {[](const TruthDetectorOptions& o, const Capture& capture, const std::vector<ObjectModel>& models)
-           -> std::unique_ptr<KeypointDetector> { return std::make_unique<TruthDetector>(o, capture, models); }});
+  // The one registration line (once per process: --gtest_repeat runs the test again).
+  if (!KeypointDetectors().Has("truth")) {
+    AddBackend<TruthDetectorOptions>(
+        &KeypointDetectors(), "truth", "the generator's true keypoints (tests only)",
+        {[](const TruthDetectorOptions& o, const Capture& capture, const std::vector<ObjectModel>& models)
+             -> std::unique_ptr<KeypointDetector> { return std::make_unique<TruthDetector>(o, capture, models); }});
+  }
+  EXPECT_THROW(AddBackend<TruthDetectorOptions>(&KeypointDetectors(), "truth", "twice", {}), std::logic_error);
 
   testing::ScopedTempDir dir;
   SynthOptions synth;

@@ -1,8 +1,8 @@
 // Registered backends (docs/architecture.md, "Adding a backend"). A seam with interchangeable
 // methods (the pose refiner, the depth estimator, the primitive segmenter, the keypoint detector)
-// has one interface and one BackendRegistry; each method is a Backend: its name, its options
-// (through its options struct's JSON binding, util/options.h), how to make it, and the files it
-// reads besides the capture (its cache stamp). An options struct holds the choice as a
+// has one interface and one BackendRegistry; each method is registered with a BackendInfo (its
+// name, its options through its options struct's JSON binding, util/options.h, and the files it
+// reads besides the capture: its cache stamp) and a function that makes it. An options struct holds the choice as a
 // BackendChoice, whose JSON is {"backend": NAME, NAME: {options}, ...} with every registered
 // backend's options under its name; the CLI offers the registered names (cli/common.h).
 #pragma once
