@@ -1,20 +1,22 @@
-# util/version.h: the version and a hash of the sources, regenerated whenever a source changes
-# (the command reruns when any file under src/ changes; the file is rewritten only when its text
-# changes).
-file(GLOB_RECURSE MVF_ALL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*)
-add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/build_id.cc
-  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
-          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/build_id.cc -P ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake
-  DEPENDS ${MVF_ALL_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake ${PROJECT_SOURCE_DIR}/CMakeLists.txt
-  COMMENT "Hashing the sources for the build id")
 mvf_add_library(util SRCS util/check.cc util/random.cc util/registry.cc util/text_table.cc util/threads.cc
-  ${CMAKE_CURRENT_BINARY_DIR}/build_id.cc
   DEPS Eigen3::Eigen spdlog::spdlog TBB::tbb nlohmann_json::nlohmann_json)
 if(MVF_BUILD_TESTS)
   add_library(mvf_testing STATIC util/test_main.cc)
   target_include_directories(mvf_testing PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(mvf_testing PUBLIC mvf_util GTest::gtest GTest::gmock)
 endif()
+
+# util/version.h: the version and a hash of the sources, regenerated whenever a source changes
+# (the command reruns when any file under src/ changes; the file is rewritten only when its text
+# changes). A library of its own, linked by scene and cli alone, so that a changed source relinks
+# only what depends on those.
+file(GLOB_RECURSE MVF_ALL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/build_id.cc
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/build_id.cc -P ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake
+  DEPENDS ${MVF_ALL_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/build_id.cmake ${PROJECT_SOURCE_DIR}/CMakeLists.txt
+  COMMENT "Hashing the sources for the build id")
+mvf_add_library(version SRCS ${CMAKE_CURRENT_BINARY_DIR}/build_id.cc DEPS)
 
 mvf_add_test(util/text_table_test DEPS mvf_util)
 mvf_add_test(util/options_test DEPS mvf_util)
@@ -151,7 +153,7 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
 mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
   scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
-  DEPS mvf_io mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses ${OCTOMAP_LIBRARIES})
+  DEPS mvf_io mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
 mvf_add_test(scene/integration_test DEPS mvf_scene)
