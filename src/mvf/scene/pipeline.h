@@ -2,11 +2,11 @@
 //
 // It validates the capture (JSON, every image, every known-object mesh), runs the stages of the
 // requested levels (level_stage.h; their names in stage_names.h), and writes the scene model, the
-// COLMAP text export of the cameras and the options used: Level 1 (stages "pose_refinement" or
-// "pose_refinement_colmap" with the COLMAP backend, "stereo", "fusion"), Level 2 (stages
+// COLMAP text export of the cameras and the options used: Level 1 (stages "pose_refinement", or
+// "pose_refinement_NAME" with another pose refiner, "stereo", "fusion"), Level 2 (stages
 // "depth_refinement", "segmentation", "voting", "fitting") and Level 3 (stages "detection",
-// "pose_fusion"); with Levels 2 and 3 in the model,
-// primitives that a posed known object explains are dropped. Level 2 without Level 1 in the same
+// "pose_fusion"); with Levels 2 and 3 in the model, primitives that a posed known object explains
+// are dropped. Level 2 without Level 1 in the same
 // run reads Level 1's outputs from the output folder; Level 3 without Level 1 uses Level 1's
 // refined poses from the output folder when it has them, else the kinematic poses. `stages` in
 // the scene model lists the stages that ran, `levels` the levels all of whose stages ran.
