@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
     const double peak = PeakMemoryGiB();
 
     // As `mvfusion eval` scores it (scene/evaluation.h).
-    const mvf::SceneEvaluation evaluation = mvf::EvaluateScene(capture_folder, out);
+    const mvf::SceneEvaluation evaluation = mvf::EvaluateScene(mvf::ReadEvaluationInputs(capture_folder, out));
     const mvf::DetectionRates rates = evaluation.detection_rates.value();
     const auto dense = std::find_if(evaluation.clouds.begin(), evaluation.clouds.end(),
                                     [](const mvf::CloudEvaluation& c) { return c.name == "dense cloud (absolute)"; });

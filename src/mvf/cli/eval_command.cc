@@ -7,9 +7,10 @@
 namespace mvf::cli {
 
 void EvaluateOutput(const std::filesystem::path& capture_folder, const std::filesystem::path& out) {
-  const SceneEvaluation evaluation = EvaluateScene(capture_folder, out);
+  const EvaluationInputs inputs = ReadEvaluationInputs(capture_folder, out);
+  const SceneEvaluation evaluation = EvaluateScene(inputs);
   std::printf("%s", EvaluationTables(evaluation).c_str());
-  WriteEvaluation(capture_folder, out, evaluation);
+  WriteEvaluation(inputs, evaluation);
 }
 
 int EvalCommand(int argc, char** argv) {

@@ -2,6 +2,7 @@
 // (docs/formats.md): fields may be added, never changed.
 #pragma once
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -60,6 +61,7 @@ struct SceneModel {
   // per-frame correction * kinematic_camera_from_camera. nullopt when not estimated.
   std::optional<Rigid3d> kinematic_camera_from_camera;
   std::vector<int> levels;  // the levels that produced this model (all of their stages ran)
+  bool HasLevel(int level) const { return std::find(levels.begin(), levels.end(), level) != levels.end(); }
   std::vector<std::string> stages;  // the stages that ran, e.g. "pose_refinement"
   std::map<std::string, double> timings_s;  // wall seconds per stage
 };

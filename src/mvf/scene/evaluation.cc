@@ -26,10 +26,6 @@ namespace mvf {
 
 namespace {
 
-bool HasLevel(const SceneModel& model, int level) {
-  return std::find(model.levels.begin(), model.levels.end(), level) != model.levels.end();
-}
-
 // Level 2: the model's primitives (and their segmented points) against the true ones.
 PrimitiveEvaluation EvaluateModelPrimitives(const Capture& capture, const GroundTruth& truth, const SceneModel& model,
                                             const std::filesystem::path& out) {
@@ -128,10 +124,22 @@ std::string ObjectTables(const ObjectEvaluation& evaluation) {
 
 }  // namespace
 
-SceneEvaluation EvaluateScene(const std::filesystem::path& capture_folder, const std::filesystem::path& out) {
-  const Capture capture = ReadCapture(capture_folder, {.check_images = false});
-  const GroundTruth truth = ReadGroundTruth(capture.folder / "groundtruth.json", capture.frames.size());
-  const SceneModel model = ReadSceneModel(out / "scene_model.json", capture.frames.size());
+EvaluationInputs ReadEvaluationInputs(const std::filesystem::path& capture_folder, const std::filesystem::path& out) {
+  EvaluationInputs inputs;
+  inputs.out = out;
+  inputs.capture = ReadCapture(capture_folder, {.check_images = false});
+  const std::size_t n = inputs.capture.frames.size();
+  inputs.truth = ReadGroundTruth(inputs.capture.folder / "groundtruth.json", n);
+  inputs.model = ReadSceneModel(out / "scene_model.json", n);
+  inputs.known_models = LoadObjectModels(inputs.capture);
+  return inputs;
+}
+
+SceneEvaluation EvaluateScene(const EvaluationInputs& inputs) {
+  const Capture& capture = inputs.capture;
+  const GroundTruth& truth = inputs.truth;
+  const SceneModel& model = inputs.model;
+  const std::filesystem::path& out = inputs.out;
   const std::vector<Rigid3d> kinematic = capture.WorldFromCameras();
   std::vector<Rigid3d> estimated;
   for (const SceneFrame& frame : model.frames) estimated.push_back(frame.world_from_camera);
@@ -193,10 +201,10 @@ SceneEvaluation EvaluateScene(const std::filesystem::path& capture_folder, const
       }
     }
   }
-  const std::vector<ObjectModel> models = LoadObjectModels(capture);
-  if (HasLevel(model, 2)) evaluation.primitives = EvaluateModelPrimitives(capture, truth, model, out);
-  if (HasLevel(model, 3) && !truth.objects.empty()) evaluation.objects = EvaluateModelObjects(models, truth, model);
-  if (HasLevel(model, 2) || HasLevel(model, 3)) {
+  const std::vector<ObjectModel>& models = inputs.known_models;
+  if (model.HasLevel(2)) evaluation.primitives = EvaluateModelPrimitives(capture, truth, model, out);
+  if (model.HasLevel(3) && !truth.objects.empty()) evaluation.objects = EvaluateModelObjects(models, truth, model);
+  if (model.HasLevel(2) || model.HasLevel(3)) {
     evaluation.detection_rates = EvaluateSceneDetection(capture, truth, model, models);
   }
   return evaluation;
@@ -301,14 +309,13 @@ nlohmann::json EvaluationToJson(const SceneEvaluation& evaluation) {
   return json;
 }
 
-void WriteEvaluation(const std::filesystem::path& capture_folder, const std::filesystem::path& out,
-                     const SceneEvaluation& evaluation) {
+void WriteEvaluation(const EvaluationInputs& inputs, const SceneEvaluation& evaluation) {
+  const std::filesystem::path& out = inputs.out;
+  const Capture& capture = inputs.capture;
+  const SceneModel& model = inputs.model;
+  const std::vector<ObjectModel>& models = inputs.known_models;
   WriteJsonAtomically(out / "eval.json", EvaluationToJson(evaluation));
   // The pages, now with the evaluation and the true solids (the options `run` wrote, if any).
-  const Capture capture = ReadCapture(capture_folder, {.check_images = false});
-  const GroundTruth truth = ReadGroundTruth(capture.folder / "groundtruth.json", capture.frames.size());
-  const SceneModel model = ReadSceneModel(out / "scene_model.json", capture.frames.size());
-  const std::vector<ObjectModel> models = LoadObjectModels(capture);
   const PointCloud cloud = model.point_cloud.empty() ? PointCloud() : ReadPointCloudPly(out / model.point_cloud);
   // The page options the run wrote, when it wrote them (other keys of options.json are not read).
   PipelineOptions options;
@@ -328,8 +335,8 @@ void WriteEvaluation(const std::filesystem::path& capture_folder, const std::fil
   const std::string title = CaptureName(capture.folder);
   const CloudLabels labels = LabelCloud(cloud, model, models, options.labels);
   ViewerContent content = SceneViewerContent(title, model, cloud, models, &labels);
-  std::vector<Primitive> true_solids = KnownObjectSolids(capture, truth);
-  for (const GroundTruthPrimitive& p : truth.primitives) true_solids.push_back(p.shape);
+  std::vector<Primitive> true_solids = KnownObjectSolids(capture, inputs.truth);
+  for (const GroundTruthPrimitive& p : inputs.truth.primitives) true_solids.push_back(p.shape);
   AddTruthSolids(true_solids, &content);
   WriteViewerPage(out / "index.html", content, options.viewer);
   WriteReportPage(out / "report.html", title, model, cloud, models, &evaluation, options.report);

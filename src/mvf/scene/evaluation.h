@@ -16,7 +16,10 @@
 #include "mvf/eval/point_cloud_metrics.h"
 #include "mvf/eval/pose_metrics.h"
 #include "mvf/eval/primitive_metrics.h"
+#include "mvf/io/capture.h"
+#include "mvf/io/groundtruth.h"
 #include "mvf/io/scene_model.h"
+#include "mvf/objects/object_model.h"
 
 namespace mvf {
 
@@ -61,9 +64,23 @@ struct SceneEvaluation {
   std::optional<DetectionRates> detection_rates;  // with Level 2 or 3
 };
 
-// The run in `out` (its scene_model.json and files) against `capture_folder`'s ground truth.
-// Writes nothing. Throws std::runtime_error naming the file for a missing or bad file.
-SceneEvaluation EvaluateScene(const std::filesystem::path& capture_folder, const std::filesystem::path& out);
+// What an evaluation reads, once: the capture, its ground truth, the run's scene model and the
+// known objects' models.
+struct EvaluationInputs {
+  std::filesystem::path out;  // the run's output folder
+  Capture capture;
+  GroundTruth truth;
+  SceneModel model;
+  std::vector<ObjectModel> known_models;
+};
+
+// Reads them from `capture_folder` and `out`. Throws std::runtime_error naming the file for a
+// missing or bad file.
+EvaluationInputs ReadEvaluationInputs(const std::filesystem::path& capture_folder, const std::filesystem::path& out);
+
+// The run against the ground truth (reading the run's files that the model names). Writes
+// nothing.
+SceneEvaluation EvaluateScene(const EvaluationInputs& inputs);
 
 // The tables `mvfusion eval` prints (plain text).
 std::string EvaluationTables(const SceneEvaluation& evaluation);
@@ -73,7 +90,6 @@ nlohmann::json EvaluationToJson(const SceneEvaluation& evaluation);
 
 // Writes `out`/eval.json and rewrites `out`/index.html (with the true solids) and
 // `out`/report.html (with the evaluation), each atomically.
-void WriteEvaluation(const std::filesystem::path& capture_folder, const std::filesystem::path& out,
-                     const SceneEvaluation& evaluation);
+void WriteEvaluation(const EvaluationInputs& inputs, const SceneEvaluation& evaluation);
 
 }  // namespace mvf

@@ -20,7 +20,7 @@ namespace mvf {
 namespace {
 
 bool HasLevel1(const SceneModel& model) {
-  return std::find(model.levels.begin(), model.levels.end(), 1) != model.levels.end() && !model.point_cloud.empty();
+  return model.HasLevel(1) && !model.point_cloud.empty();
 }
 
 // Level 1's files that `model` names (its cloud and fused depth maps), read from `out`.

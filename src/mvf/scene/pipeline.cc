@@ -18,14 +18,10 @@ namespace mvf {
 
 namespace {
 
-bool HasLevel(const SceneModel& model, int level) {
-  return std::find(model.levels.begin(), model.levels.end(), level) != model.levels.end();
-}
-
 // Whether `out` holds a scene model with Level 1 (of `num_frames` frames; another count throws).
 bool HoldsLevel1(const std::filesystem::path& out, std::size_t num_frames) {
   const std::filesystem::path file = out / "scene_model.json";
-  return std::filesystem::exists(file) && HasLevel(ReadSceneModel(file, num_frames), 1);
+  return std::filesystem::exists(file) && ReadSceneModel(file, num_frames).HasLevel(1);
 }
 
 // Later levels run without Level 1 build on the earlier run in `out`: its Level 1, and its Level 2
@@ -37,11 +33,11 @@ void LoadEarlierLevels(const RunInputs& inputs, bool keep_level2, RunState* stat
                              inputs.out.string() + " (run with --levels 1 first)");
   }
   SceneModel earlier = ReadSceneModel(file, inputs.capture.frames.size());
-  if (!HasLevel(earlier, 1) || earlier.point_cloud.empty()) {
+  if (!earlier.HasLevel(1) || earlier.point_cloud.empty()) {
     throw std::runtime_error(file.string() + ": levels: has no level 1 result (run with --levels 1 first)");
   }
   Level1Stage().Load(inputs, earlier, state);
-  if (keep_level2 && HasLevel(earlier, 2)) {
+  if (keep_level2 && earlier.HasLevel(2)) {
     earlier.primitives.insert(earlier.primitives.end(), earlier.explained_primitives.begin(),
                               earlier.explained_primitives.end());
     Level2Stage().Load(inputs, std::move(earlier), state);
@@ -78,12 +74,9 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   RunState state;
   PipelineResult& result = state.result;
   Timer timer;
-  auto requested = [&](int level) {
-    return std::find(options.levels.begin(), options.levels.end(), level) != options.levels.end();
-  };
-  const bool level1 = requested(1);
+  const bool level1 = options.Requests(1);
   // Levels 1 and 3 decode every image anyway, with the same checks: read them once.
-  const bool decode = level1 || requested(3);
+  const bool decode = level1 || options.Requests(3);
   const Capture capture = ReadCapture(capture_folder, {.check_images = !decode});
   if (capture.frames.size() < 2) {
     throw std::runtime_error((capture.folder / "scene.json").string() +
@@ -109,7 +102,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     sift_request =
         PoseRefiners().Make(options.pose_refiner.backend(), options.pose_refiner.ChosenOptions())->ImageSift();
   }
-  if (const std::optional<SiftRequest> detector = ImageSiftRequest(options.objects.detection); detector && requested(3)) {
+  if (const std::optional<SiftRequest> detector = ImageSiftRequest(options.objects.detection); detector && options.Requests(3)) {
     sift_request = sift_request ? sift_request->Covering(*detector) : *detector;
   }
   const SharedSift sift(images, sift_request.value_or(SiftRequest()));
@@ -117,9 +110,9 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
 
   // Later levels on their own build on Level 1 in `out`: Level 2 needs it; Level 3 alone uses its
   // poses when it is there and the kinematic ones otherwise. A run with Level 1 never reads `out`.
-  const bool level3_alone = !level1 && !requested(2) && requested(3);
-  if (!level1 && (requested(2) || (level3_alone && HoldsLevel1(out, capture.frames.size())))) {
-    LoadEarlierLevels(inputs, !requested(2), &state);
+  const bool level3_alone = !level1 && !options.Requests(2) && options.Requests(3);
+  if (!level1 && (options.Requests(2) || (level3_alone && HoldsLevel1(out, capture.frames.size())))) {
+    LoadEarlierLevels(inputs, !options.Requests(2), &state);
   } else if (level3_alone) {
     spdlog::info("run: no level 1 in {}: level 3 uses the kinematic poses", out.string());
   }
@@ -131,7 +124,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   const std::string run_key = HashKey({std::string(ProgramVersion()), std::string(BuildId()), CaptureFingerprint(capture)});
   std::string level1_key;
   for (const LevelStage* stage : LevelStages()) {
-    if (!requested(stage->Level())) continue;
+    if (!options.Requests(stage->Level())) continue;
     const std::string key = HashKey({stage->Level() == 1 ? run_key : level1_key, stage->Key(inputs)});
     if (stage->Level() == 1) level1_key = key;
     if (level1 && LoadCached(*stage, key, cache, inputs, &state)) continue;

@@ -3,6 +3,7 @@
 // every run writes it to OUT/options.json.
 #pragma once
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,7 @@ struct PipelineOptions {
   // per-frame detections (detection files, loadable with the "files" detector).
   bool debug = false;
   bool Check(std::string* why) const;
+  bool Requests(int level) const { return std::find(levels.begin(), levels.end(), level) != levels.end(); }
 };
 MVF_DECLARE_OPTIONS_JSON(PipelineOptions);
 

@@ -57,10 +57,7 @@ void WriteRunOutputs(const RunInputs& inputs, RunState* state) {
   const PipelineOptions& options = inputs.options;
   PipelineResult& result = state->result;
   SceneModel& model = result.model;
-  const auto requested = [&](int level) {
-    return std::find(options.levels.begin(), options.levels.end(), level) != options.levels.end();
-  };
-  if (requested(2)) WriteSolidsPly(model, out);
+  if (options.Requests(2)) WriteSolidsPly(model, out);
   std::sort(model.levels.begin(), model.levels.end());
 
   Timer timer;
