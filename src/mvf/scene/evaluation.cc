@@ -131,6 +131,7 @@ EvaluationInputs ReadEvaluationInputs(const std::filesystem::path& capture_folde
   const std::size_t n = inputs.capture.frames.size();
   inputs.truth = ReadGroundTruth(inputs.capture.folder / "groundtruth.json", n);
   inputs.model = ReadSceneModel(out / "scene_model.json", n);
+  if (!inputs.model.point_cloud.empty()) inputs.cloud = ReadPointCloudPly(out / inputs.model.point_cloud);
   inputs.known_models = LoadObjectModels(inputs.capture);
   return inputs;
 }
@@ -190,7 +191,7 @@ SceneEvaluation EvaluateScene(const EvaluationInputs& inputs) {
     for (const auto& [label, file] : {std::pair<std::string, std::string>{"dense cloud", model.point_cloud},
                                       {"sparse points", model.sparse_points}}) {
       if (file.empty()) continue;
-      PointCloud cloud = ReadPointCloudPly(out / file);
+      PointCloud cloud = label == "dense cloud" ? inputs.cloud : ReadPointCloudPly(out / file);
       for (const bool aligned : {false, true}) {
         if (aligned) {
           if (!output.alignment) continue;
@@ -316,7 +317,7 @@ void WriteEvaluation(const EvaluationInputs& inputs, const SceneEvaluation& eval
   const std::vector<ObjectModel>& models = inputs.known_models;
   WriteJsonAtomically(out / "eval.json", EvaluationToJson(evaluation));
   // The pages, now with the evaluation and the true solids (the options `run` wrote, if any).
-  const PointCloud cloud = model.point_cloud.empty() ? PointCloud() : ReadPointCloudPly(out / model.point_cloud);
+  const PointCloud& cloud = inputs.cloud;
   // The page options the run wrote, when it wrote them (other keys of options.json are not read).
   PipelineOptions options;
   if (const std::filesystem::path file = out / "options.json"; std::filesystem::exists(file)) {

@@ -16,6 +16,7 @@
 #include "mvf/eval/point_cloud_metrics.h"
 #include "mvf/eval/pose_metrics.h"
 #include "mvf/eval/primitive_metrics.h"
+#include "mvf/geometry/point_cloud.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/scene_model.h"
@@ -64,13 +65,14 @@ struct SceneEvaluation {
   std::optional<DetectionRates> detection_rates;  // with Level 2 or 3
 };
 
-// What an evaluation reads, once: the capture, its ground truth, the run's scene model and the
-// known objects' models.
+// What an evaluation reads, once: the capture, its ground truth, the run's scene model and dense
+// cloud, and the known objects' models.
 struct EvaluationInputs {
   std::filesystem::path out;  // the run's output folder
   Capture capture;
   GroundTruth truth;
   SceneModel model;
+  PointCloud cloud;  // the model's point_cloud; empty without Level 1
   std::vector<ObjectModel> known_models;
 };
 

@@ -138,18 +138,22 @@ const LevelStage& Level1Stage() {
   return stage;
 }
 
-Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames,
-                                const std::filesystem::path& model_file) {
-  const std::filesystem::path file = model_file.empty() ? out / "scene_model.json" : model_file;
+SceneModel ReadLevel1Model(const std::filesystem::path& out, std::size_t num_frames) {
+  const std::filesystem::path file = out / "scene_model.json";
   if (!std::filesystem::exists(file)) {
     throw std::runtime_error(file.string() + ": not found; levels 2 and 3 without level 1 need level 1's outputs in " +
                              out.string() + " (run with --levels 1 first)");
   }
-  Level1Outputs level1;
-  level1.model = ReadSceneModel(file, num_frames);
-  if (!HasLevel1(level1.model)) {
+  SceneModel model = ReadSceneModel(file, num_frames);
+  if (!HasLevel1(model)) {
     throw std::runtime_error(file.string() + ": levels: has no level 1 result (run with --levels 1 first)");
   }
+  return model;
+}
+
+Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames) {
+  Level1Outputs level1;
+  level1.model = ReadLevel1Model(out, num_frames);
   ReadLevel1Files(out, level1.model, &level1.cloud, &level1.depth_maps);
   return level1;
 }

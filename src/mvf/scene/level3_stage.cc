@@ -5,8 +5,8 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/io/detection_io.h"
+#include "mvf/io/file_stamp.h"
 #include "mvf/scene/level_stage.h"
-#include "mvf/scene/stage_cache.h"
 #include "mvf/scene/stage_names.h"
 #include "mvf/util/timer.h"
 

@@ -27,15 +27,7 @@ bool HoldsLevel1(const std::filesystem::path& out, std::size_t num_frames) {
 // Later levels run without Level 1 build on the earlier run in `out`: its Level 1, and its Level 2
 // when `keep_level2` (only Level 3 runs, so Level 3 and the primitives it explains are redone).
 void LoadEarlierLevels(const RunInputs& inputs, bool keep_level2, RunState* state) {
-  const std::filesystem::path file = inputs.out / "scene_model.json";
-  if (!std::filesystem::exists(file)) {
-    throw std::runtime_error(file.string() + ": not found; levels 2 and 3 without level 1 need level 1's outputs in " +
-                             inputs.out.string() + " (run with --levels 1 first)");
-  }
-  SceneModel earlier = ReadSceneModel(file, inputs.capture.frames.size());
-  if (!earlier.HasLevel(1) || earlier.point_cloud.empty()) {
-    throw std::runtime_error(file.string() + ": levels: has no level 1 result (run with --levels 1 first)");
-  }
+  SceneModel earlier = ReadLevel1Model(inputs.out, inputs.capture.frames.size());
   Level1Stage().Load(inputs, earlier, state);
   if (keep_level2 && earlier.HasLevel(2)) {
     earlier.primitives.insert(earlier.primitives.end(), earlier.explained_primitives.begin(),

@@ -35,11 +35,11 @@ struct Level1Outputs {
   PointCloud cloud;
   std::vector<ObservedDepth> depth_maps;  // the fused depth maps, metres
 };
-// Reads `model_file` (default `out`/scene_model.json), which must hold Level 1 for `num_frames`
-// frames, and its cloud and depth maps (paths relative to `out`). Throws std::runtime_error naming
-// the file and the problem.
-Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames,
-                                const std::filesystem::path& model_file = {});
+// Reads `out`/scene_model.json, which must hold Level 1 for `num_frames` frames. Throws
+// std::runtime_error naming the file and the problem (missing, unreadable, without Level 1).
+SceneModel ReadLevel1Model(const std::filesystem::path& out, std::size_t num_frames);
+// The same model and its cloud and depth maps (paths relative to `out`).
+Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames);
 
 // Reads `capture`, writes `out`/scene_model.json, `out`/colmap/, `out`/options.json, the planner
 // files, the viewer (index.html) and the report (report.html), and each level's files

@@ -5,16 +5,31 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "mvf/objects/detectors.h"
+#include "mvf/objects/dope_decoding.h"
+#include "mvf/recon/colmap_backend.h"
+#include "mvf/recon/depth_estimator.h"
+#include "mvf/recon/pose_refiner.h"
+#include "mvf/shapes/multiview_voting.h"
+#include "mvf/shapes/segmenters.h"
+#include "mvf/synth/layout.h"
 #include "mvf/synth/synthesize.h"
 
 namespace mvf {
 namespace {
 
-// Every choice name of the options' enums: a string leaf that is a choice takes another one of
-// these (any other string would not read back).
-const std::vector<std::string> kChoiceNames = {"mvfusion", "colmap", "exhaustive", "sequential", "majority",
-                                               "textured", "dope", "files", "gaussian", "window_mean",
-                                               "sparse", "default", "touching"};
+// Every choice name of the options' enums and registries, from their own tables: a string leaf
+// that is a choice takes another one of these (any other string would not read back).
+std::vector<std::string> ChoiceNames() {
+  std::vector<std::string> names;
+  for (const std::vector<std::string>& table :
+       {EnumNameList<ColmapMatcher>(), EnumNameList<VotingMethod>(), EnumNameList<DopeDecodingOptions::Refinement>(),
+        EnumNameList<Clutter>(), PoseRefiners().Names(), DepthEstimators().Names(), PrimitiveSegmenters().Names(),
+        KeypointDetectors().Names()}) {
+    names.insert(names.end(), table.begin(), table.end());
+  }
+  return names;
+}
 
 // Maps with free keys (empty objects in the defaults) gain one.
 nlohmann::json FillFreeMaps(const nlohmann::json& json) {
@@ -40,7 +55,8 @@ nlohmann::json Perturbed(const nlohmann::json& json, const std::function<bool(co
       value = value.get<double>() * 1.5 + 0.25;
     } else if (value.is_string()) {
       std::vector<std::string> candidates = {value.get<std::string>() + "_changed"};
-      candidates.insert(candidates.end(), kChoiceNames.begin(), kChoiceNames.end());
+      const std::vector<std::string> choices = ChoiceNames();
+      candidates.insert(candidates.end(), choices.begin(), choices.end());
       for (const std::string& candidate : candidates) {
         if (candidate == value.get<std::string>()) continue;
         nlohmann::json trial = FillFreeMaps(json);
