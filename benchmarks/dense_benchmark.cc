@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
     const std::vector<mvf::Camera>& cameras = scene.cameras;
     const std::vector<mvf::Rigid3d>& kinematic = scene.kinematic;
     mvf::Timer timer;
-    const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, mvf::PoseRefinementOptions());
+    const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, scene.capture.pose_accuracy, mvf::PoseRefinementOptions());
     const double pose_s = timer.ElapsedSeconds();
 
     auto run = [&](const std::string& method, const std::vector<mvf::Rigid3d>& poses,

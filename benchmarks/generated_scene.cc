@@ -8,6 +8,10 @@ GeneratedScene GenerateScene(std::uint64_t seed, int frames, const std::filesyst
   SynthOptions synth;
   synth.seed = seed;
   synth.num_frames = frames;
+  return GenerateScene(synth, folder);
+}
+
+GeneratedScene GenerateScene(const SynthOptions& synth, const std::filesystem::path& folder) {
   Synthesize(synth, folder, /*overwrite=*/true);
   GeneratedScene scene;
   scene.capture = ReadCapture(folder);

@@ -11,6 +11,7 @@
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
+#include "mvf/synth/synthesize.h"
 
 namespace mvf::bench {
 
@@ -25,5 +26,8 @@ struct GeneratedScene {
 // Synthesizes the default scene of `seed` with `frames` frames into `folder` (replacing it) and
 // reads it back.
 GeneratedScene GenerateScene(std::uint64_t seed, int frames, const std::filesystem::path& folder);
+
+// The same with every option of the generator given.
+GeneratedScene GenerateScene(const SynthOptions& options, const std::filesystem::path& folder);
 
 }  // namespace mvf::bench

@@ -1,11 +1,17 @@
-// Level 1 pose refinement suite: generated 60-frame 640x480 scenes with the default kinematic
-// noise; per method, camera errors (absolute and after a similarity alignment) and time, in one
-// table; writes JSON. The information limit (true relative geometry placed by the priors) is
-// the floor no method beats on average.
-// Then, when ../shared/data/middlebury is present (real photos with true cameras), the same
-// refinement on each Middlebury ring with perturbed cameras (0.5 deg and 5 mm per frame plus a
-// constant 0.5 deg / 5 mm hand-eye error).
-//   build/benchmarks/pose_benchmark [--seeds 3] [--frames 60] [--middlebury DIR] [--json out.json]
+// Level 1 pose refinement suite, in four tables; writes JSON.
+// 1. Generated 60-frame 640x480 scenes with the default kinematic noise: per method, camera
+//    errors (absolute and after a similarity alignment), the priors used and time. Ours runs
+//    with the accuracy the capture states and with it estimated. The information limit (true
+//    relative geometry placed by the priors) is the floor no method beats on average.
+// 2. One of them with 5 frames made bad (black, blurred to nothing, another scene's image, its
+//    neighbour's image, a pose 10 cm off): what became of them, and how far the other 55 poses
+//    are from a run without the bad frames.
+// 3. A 1280x720 capture of 120 frames.
+// 4. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
+//    its true cameras perturbed like an arm per axis (0.5 deg / 5 mm and 1 deg / 10 mm, plus a
+//    constant hand-eye error of the same size), with the accuracy stated and estimated.
+//   build/benchmarks/pose_benchmark [--seeds 3] [--frames 60] [--middlebury DIR] [--no-colmap]
+//                                   [--no-large] [--json out.json]
 
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "generated_scene.h"
 #include "mvf/eval/camera_errors.h"
@@ -35,6 +42,7 @@ namespace {
 struct MethodErrors {
   std::vector<double> rotation_deg, translation_m, aligned_rotation_deg, aligned_translation_m;
   double seconds = 0;
+  std::vector<double> prior_rotation_deg, prior_translation_m;  // the accuracy the priors used, per scene
   void Add(const mvf::CameraErrors& errors) {
     rotation_deg.insert(rotation_deg.end(), errors.rotation_deg.begin(), errors.rotation_deg.end());
     translation_m.insert(translation_m.end(), errors.translation_m.begin(), errors.translation_m.end());
@@ -88,6 +96,48 @@ Ring ReadMiddleburyRing(const std::filesystem::path& folder) {
   return ring;
 }
 
+// One table row of camera errors and the same as JSON.
+struct ErrorRow {
+  std::vector<std::string> cells;
+  nlohmann::json json;
+};
+
+ErrorRow MakeErrorRow(const std::string& method, const MethodErrors& e) {
+  const mvf::ErrorStats r = mvf::ComputeErrorStats(e.rotation_deg), t = mvf::ComputeErrorStats(e.translation_m);
+  const mvf::ErrorStats ar = mvf::ComputeErrorStats(e.aligned_rotation_deg);
+  const mvf::ErrorStats at = mvf::ComputeErrorStats(e.aligned_translation_m);
+  auto mean = [](const std::vector<double>& values) {
+    double sum = 0;
+    for (double v : values) sum += v;
+    return values.empty() ? 0.0 : sum / values.size();
+  };
+  const std::string priors = e.prior_rotation_deg.empty() ? "-"
+                                                          : mvf::FormatFixed(mean(e.prior_rotation_deg), 3) + " / " +
+                                                                mvf::FormatFixed(1000 * mean(e.prior_translation_m), 2);
+  return {{method, mvf::FormatFixed(r.median, 3), mvf::FormatFixed(r.p90, 3), mvf::FormatFixed(1000 * t.median, 2),
+           mvf::FormatFixed(1000 * t.p90, 2), mvf::FormatFixed(ar.median, 3), mvf::FormatFixed(1000 * at.median, 2),
+           priors, mvf::FormatFixed(e.seconds, 2)},
+          {{"method", method}, {"rotation_deg_median", r.median}, {"rotation_deg_p90", r.p90},
+           {"position_mm_median", 1000 * t.median}, {"position_mm_p90", 1000 * t.p90},
+           {"aligned_rotation_deg_median", ar.median}, {"aligned_position_mm_median", 1000 * at.median},
+           {"prior_rotation_deg", mean(e.prior_rotation_deg)}, {"prior_translation_mm", 1000 * mean(e.prior_translation_m)},
+           {"time_s", e.seconds}}};
+}
+
+const std::vector<std::string> kErrorColumns = {"rot median deg", "rot p90", "pos median mm", "pos p90",
+                                                "aligned rot median deg", "aligned pos median mm",
+                                                "priors deg / mm", "time s"};
+
+std::string LeftOutList(const mvf::PoseRefinementResult& result, bool replaced) {
+  std::string list;
+  for (std::size_t f = 0; f < result.frames.size(); ++f) {
+    if (replaced ? result.frames[f].prior_replaced : !result.frames[f].registered) {
+      list += (list.empty() ? "" : " ") + std::to_string(f);
+    }
+  }
+  return list.empty() ? "none" : list;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -95,71 +145,158 @@ int main(int argc, char** argv) {
   int seeds = 3, frames = 60;
   std::string middlebury = "../shared/data/middlebury";
   std::string json_path = "pose_benchmark.json";
+  bool no_colmap = false, no_large = false;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--json", json_path, "where to write the results");
   app.add_option("--middlebury", middlebury, "folder of Middlebury rings (skipped when absent)");
+  app.add_flag("--no-colmap", no_colmap, "leave the COLMAP rows out (they take most of the time)");
+  app.add_flag("--no-large", no_large, "leave the 1280x720, 120-frame capture out");
   CLI11_PARSE(app, argc, argv);
 
-  const bool colmap = mvf::ColmapAvailable();
-  std::vector<std::string> methods = {"kinematic prior (input)", "information limit", "ours (pose refinement)"};
+  const bool colmap = !no_colmap && mvf::ColmapAvailable();
+  const std::string stated = "ours (accuracy stated)", estimated = "ours (accuracy estimated)";
+  std::vector<std::string> methods = {"kinematic prior (input)", "information limit", stated, estimated};
   if (colmap) methods.push_back("COLMAP 3.8 backend (sequential, overlap 10)");
   std::map<std::string, MethodErrors> results;
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_pose_benchmark";
+  const mvf::PoseRefinementOptions options;
+  nlohmann::json json;
+  // Ours on `scene`, into `errors`, with the accuracy stated or estimated.
+  auto run_ours = [&](const mvf::bench::GeneratedScene& scene, bool state_accuracy, MethodErrors* errors, int runs) {
+    mvf::Timer timer;
+    const mvf::PoseRefinementResult refined =
+        mvf::RefinePoses(scene.images, scene.cameras, scene.kinematic,
+                         state_accuracy ? scene.capture.pose_accuracy : std::nullopt, options);
+    errors->seconds += timer.ElapsedSeconds() / runs;
+    errors->Add(mvf::EvaluateCameraPoses(refined.world_from_camera, scene.truth.world_from_camera));
+    errors->prior_rotation_deg.push_back(refined.accuracy.rotation_deg);
+    errors->prior_translation_m.push_back(refined.accuracy.translation_m);
+    std::fprintf(stderr, "%s\n", refined.BriefReport().c_str());
+    return refined;
+  };
   for (int seed = 1; seed <= seeds; ++seed) {
     const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(seed, frames, scratch);
-    const mvf::Capture& capture = scene.capture;
     const mvf::GroundTruth& truth = scene.truth;
-    const std::vector<cv::Mat>& images = scene.images;
-    const std::vector<mvf::Camera>& cameras = scene.cameras;
-    const std::vector<mvf::Rigid3d>& kinematic = scene.kinematic;
-    results[methods[0]].Add(mvf::EvaluateCameraPoses(kinematic, truth.world_from_camera));
-    mvf::Timer timer;
+    results[methods[0]].Add(mvf::EvaluateCameraPoses(scene.kinematic, truth.world_from_camera));
     results[methods[1]].Add(mvf::EvaluateCameraPoses(
-        mvf::InformationLimitPoses(truth.world_from_camera, kinematic, mvf::InformationLimitOptions()),
+        mvf::InformationLimitPoses(truth.world_from_camera, scene.kinematic, mvf::InformationLimitOptions()),
         truth.world_from_camera));
-    timer.Restart();
-    const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, mvf::PoseRefinementOptions());
-    results[methods[2]].seconds += timer.ElapsedSeconds() / seeds;
-    results[methods[2]].Add(mvf::EvaluateCameraPoses(refined.world_from_camera, truth.world_from_camera));
+    run_ours(scene, true, &results[stated], seeds);
+    run_ours(scene, false, &results[estimated], seeds);
     if (colmap) {
       std::vector<std::string> names;
-      for (const mvf::CaptureFrame& frame : capture.frames) names.push_back(frame.image);
+      for (const mvf::CaptureFrame& frame : scene.capture.frames) names.push_back(frame.image);
       mvf::ColmapBackendOptions colmap_options;
       colmap_options.matcher = mvf::ColmapMatcher::kSequential;  // exhaustive takes ~190 s per scene here, for worse poses
-      const mvf::ColmapBackendResult reference = mvf::RefinePosesWithColmap(
-          scratch, names, capture.camera, kinematic, scratch.parent_path() / "mvf_pose_benchmark_colmap", colmap_options);
-      results[methods[3]].seconds += reference.seconds / seeds;
-      results[methods[3]].Add(mvf::EvaluateCameraPoses(reference.world_from_camera, truth.world_from_camera));
+      const mvf::ColmapBackendResult reference =
+          mvf::RefinePosesWithColmap(scratch, names, scene.capture.camera, scene.kinematic,
+                                     scratch.parent_path() / "mvf_pose_benchmark_colmap", colmap_options);
+      results[methods[4]].seconds += reference.seconds / seeds;
+      results[methods[4]].Add(mvf::EvaluateCameraPoses(reference.world_from_camera, truth.world_from_camera));
     }
+  }
+  std::vector<std::string> header = {"method (" + std::to_string(seeds) + " scenes x " + std::to_string(frames) + " frames)"};
+  header.insert(header.end(), kErrorColumns.begin(), kErrorColumns.end());
+  mvf::TextTable table(header);
+  json["results"] = nlohmann::json::array();
+  for (const std::string& method : methods) {
+    const ErrorRow row = MakeErrorRow(method, results[method]);
+    table.AddRow(row.cells);
+    json["results"].push_back(row.json);
+  }
+  std::printf("%s", table.ToString().c_str());
+  std::printf("true per-frame accuracy of the generated arm: %.3f deg / %.2f mm per axis\n",
+              mvf::PoseNoiseOptions().rotation_sigma_deg, 1000 * mvf::PoseNoiseOptions().translation_sigma_m);
+
+  // 5 bad frames of 60.
+  {
+    mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(1, 60, scratch);
+    const mvf::bench::GeneratedScene other = mvf::bench::GenerateScene(101, 60, scratch);
+    const std::vector<int> bad = {10, 20, 30, 40, 50};
+    scene.images[10].setTo(cv::Scalar(0, 0, 0));
+    cv::GaussianBlur(scene.images[20], scene.images[20], cv::Size(), 40);
+    scene.images[30] = other.images[30].clone();
+    scene.images[40] = scene.images[39].clone();
+    scene.kinematic[50].translation += Eigen::Vector3d(0.06, -0.06, 0.05);  // 10 cm
+    mvf::bench::GeneratedScene good = scene;
+    good.images.clear();
+    good.cameras.clear();
+    good.kinematic.clear();
+    good.truth.world_from_camera.clear();
+    std::vector<int> good_frames;
+    for (int f = 0; f < 60; ++f) {
+      if (std::find(bad.begin(), bad.end(), f) != bad.end()) continue;
+      good_frames.push_back(f);
+      good.images.push_back(scene.images[f]);
+      good.cameras.push_back(scene.cameras[f]);
+      good.kinematic.push_back(scene.kinematic[f]);
+      good.truth.world_from_camera.push_back(scene.truth.world_from_camera[f]);
+    }
+    mvf::TextTable bad_table({"5 bad frames of 60 (10 black, 20 blurred, 30 other scene, 40 = 39's image, 50 pose 10 cm off)",
+                              "left out", "resected", "frame 50 error deg / mm", "others vs clean run max deg",
+                              "max mm", "time s"});
+    json["bad_frames"] = nlohmann::json::array();
+    for (const bool state : {true, false}) {
+      MethodErrors with, without;
+      const mvf::PoseRefinementResult all = run_ours(scene, state, &with, 1);
+      const mvf::PoseRefinementResult clean = run_ours(good, state, &without, 1);
+      double max_deg = 0, max_m = 0;
+      for (std::size_t k = 0; k < good_frames.size(); ++k) {
+        max_deg = std::max(max_deg, mvf::RotationDistanceDeg(all.world_from_camera[good_frames[k]], clean.world_from_camera[k]));
+        max_m = std::max(max_m, (all.world_from_camera[good_frames[k]].translation - clean.world_from_camera[k].translation).norm());
+      }
+      const double frame50_deg = mvf::RotationDistanceDeg(all.world_from_camera[50], scene.truth.world_from_camera[50]);
+      const double frame50_m = (all.world_from_camera[50].translation - scene.truth.world_from_camera[50].translation).norm();
+      const std::string method = state ? stated : estimated;
+      bad_table.AddRow({method, LeftOutList(all, false), LeftOutList(all, true),
+                        mvf::FormatFixed(frame50_deg, 3) + " / " + mvf::FormatFixed(1000 * frame50_m, 2),
+                        mvf::FormatFixed(max_deg, 4), mvf::FormatFixed(1000 * max_m, 3), mvf::FormatFixed(with.seconds, 2)});
+      json["bad_frames"].push_back({{"method", method}, {"left_out", LeftOutList(all, false)},
+                                    {"resected", LeftOutList(all, true)}, {"frame50_error_deg", frame50_deg},
+                                    {"frame50_error_mm", 1000 * frame50_m}, {"others_max_deg", max_deg},
+                                    {"others_max_mm", 1000 * max_m}, {"time_s", with.seconds}});
+      for (std::size_t f = 0; f < all.frames.size(); ++f) {
+        std::fprintf(stderr, "frame %zu: %d observations, correction %.3f deg / %.2f mm %s\n", f, all.observations[f],
+                     mvf::RotationDistanceDeg(all.world_from_camera[f], scene.kinematic[f]),
+                     1000 * (all.world_from_camera[f].translation - scene.kinematic[f].translation).norm(),
+                     all.frames[f].note.c_str());
+      }
+    }
+    std::printf("\n%s", bad_table.ToString().c_str());
+  }
+
+  // A large capture.
+  if (!no_large) {
+    mvf::SynthOptions synth;
+    synth.num_frames = 120;
+    synth.width = 1280;
+    synth.height = 720;
+    const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
+    std::map<std::string, MethodErrors> large;
+    large["kinematic prior (input)"].Add(mvf::EvaluateCameraPoses(scene.kinematic, scene.truth.world_from_camera));
+    run_ours(scene, true, &large[stated], 1);
+    run_ours(scene, false, &large[estimated], 1);
+    std::vector<std::string> large_header = {"1280x720, 120 frames"};
+    large_header.insert(large_header.end(), kErrorColumns.begin(), kErrorColumns.end());
+    mvf::TextTable large_table(large_header);
+    json["large"] = nlohmann::json::array();
+    for (const std::string& method : {std::string("kinematic prior (input)"), stated, estimated}) {
+      const ErrorRow row = MakeErrorRow(method, large[method]);
+      large_table.AddRow(row.cells);
+      json["large"].push_back(row.json);
+    }
+    std::printf("\n%s", large_table.ToString().c_str());
   }
   std::filesystem::remove_all(scratch);
   std::filesystem::remove_all(scratch.parent_path() / "mvf_pose_benchmark_colmap");
 
-  mvf::TextTable table({"method (" + std::to_string(seeds) + " scenes x " + std::to_string(frames) + " frames)",
-                        "rot median deg", "rot p90", "pos median mm", "pos p90", "aligned rot median deg",
-                        "aligned pos median mm", "time s"});
-  nlohmann::json json = nlohmann::json::array();
-  for (const std::string& method : methods) {
-    const MethodErrors& e = results[method];
-    const mvf::ErrorStats r = mvf::ComputeErrorStats(e.rotation_deg), t = mvf::ComputeErrorStats(e.translation_m);
-    const mvf::ErrorStats ar = mvf::ComputeErrorStats(e.aligned_rotation_deg);
-    const mvf::ErrorStats at = mvf::ComputeErrorStats(e.aligned_translation_m);
-    table.AddRow({method, mvf::FormatFixed(r.median, 3), mvf::FormatFixed(r.p90, 3), mvf::FormatFixed(1000 * t.median, 2),
-                  mvf::FormatFixed(1000 * t.p90, 2), mvf::FormatFixed(ar.median, 3), mvf::FormatFixed(1000 * at.median, 2),
-                  mvf::FormatFixed(e.seconds, 2)});
-    json.push_back({{"method", method}, {"rotation_deg_median", r.median}, {"rotation_deg_p90", r.p90},
-                    {"position_mm_median", 1000 * t.median}, {"position_mm_p90", 1000 * t.p90},
-                    {"aligned_rotation_deg_median", ar.median}, {"aligned_position_mm_median", 1000 * at.median},
-                    {"time_s", e.seconds}});
-  }
-  std::printf("%s", table.ToString().c_str());
-
   // Real photographs: Middlebury rings with perturbed true cameras.
-  nlohmann::json ring_json = nlohmann::json::array();
+  json["middlebury"] = nlohmann::json::array();
   if (std::filesystem::is_directory(middlebury)) {
-    mvf::TextTable ring_table({"Middlebury ring (perturbed 0.5 deg, 5 mm + hand-eye)", "frames", "aligned rot median deg",
-                               "aligned rot max", "aligned pos median mm", "aligned pos max", "time s"});
+    mvf::TextTable ring_table({"Middlebury ring (true cameras perturbed per axis, + hand-eye of the same size; errors over the registered frames)", "frames",
+                               "registered", "aligned rot median deg", "aligned rot max", "aligned pos median mm",
+                               "aligned pos max", "priors deg / mm", "time s"});
     std::vector<std::filesystem::path> folders;
     for (const auto& entry : std::filesystem::directory_iterator(middlebury)) {
       if (entry.is_directory()) folders.push_back(entry.path());
@@ -167,40 +304,70 @@ int main(int argc, char** argv) {
     std::sort(folders.begin(), folders.end());
     for (const std::filesystem::path& folder : folders) {
       const Ring ring = ReadMiddleburyRing(folder);
-      mvf::PoseNoiseOptions noise;
-      noise.rotation_sigma_deg = 0.5 / std::sqrt(3.0);  // 0.5 deg and 5 mm in all, per frame
-      noise.translation_sigma_m = 0.005 / std::sqrt(3.0);
-      noise.hand_eye_rotation_deg = 0.5;
-      noise.hand_eye_translation_m = 0.005;
-      mvf::Rng rng(7);
-      const mvf::NoisyPoses noisy = mvf::ApplyKinematicNoise(ring.truth, noise, rng);
-      mvf::PoseRefinementOptions options;
-      options.bundle_adjustment.prior_rotation_sigma_deg = noise.rotation_sigma_deg;
-      options.bundle_adjustment.prior_translation_sigma_m = noise.translation_sigma_m;
-      options.matching.epipolar_band_px = 60;  // f = 1520 px: 1.2 deg of pose error is ~30 px
-      options.triangulation.max_reprojection_px = 60;
-      options.pairs.max_view_angle_deg = 60;  // a sparse ring: 22.5 deg between neighbours
-      auto add = [&](const std::string& method, const std::vector<mvf::Rigid3d>& poses, double seconds) {
-        const mvf::CameraErrors errors = mvf::EvaluateCameraPoses(poses, ring.truth);
-        const mvf::ErrorStats r = mvf::ComputeErrorStats(errors.aligned_rotation_deg);
-        const mvf::ErrorStats t = mvf::ComputeErrorStats(errors.aligned_translation_m);
-        ring_table.AddRow({ring.name + ": " + method, std::to_string(ring.images.size()), mvf::FormatFixed(r.median, 3),
-                           mvf::FormatFixed(r.max, 3), mvf::FormatFixed(1000 * t.median, 2), mvf::FormatFixed(1000 * t.max, 2),
-                           mvf::FormatFixed(seconds, 2)});
-        ring_json.push_back({{"ring", ring.name}, {"method", method}, {"aligned_rotation_deg_median", r.median},
-                             {"aligned_rotation_deg_max", r.max}, {"aligned_position_mm_median", 1000 * t.median},
-                             {"aligned_position_mm_max", 1000 * t.max}, {"time_s", seconds}});
-      };
-      add("perturbed input", noisy.kinematic_world_from_camera, 0);
-      mvf::Timer timer;
-      const mvf::PoseRefinementResult refined =
-          mvf::RefinePoses(ring.images, ring.cameras, noisy.kinematic_world_from_camera, options);
-      add("ours", refined.world_from_camera, timer.ElapsedSeconds());
+      for (const double scale : {1.0, 2.0}) {
+        mvf::PoseNoiseOptions noise;
+        noise.rotation_sigma_deg = 0.5 * scale;
+        noise.translation_sigma_m = 0.005 * scale;
+        noise.hand_eye_rotation_deg = 0.5 * scale;
+        noise.hand_eye_translation_m = 0.005 * scale;
+        mvf::Rng rng(7);
+        const mvf::NoisyPoses noisy = mvf::ApplyKinematicNoise(ring.truth, noise, rng);
+        const std::string perturbation = mvf::FormatFixed(noise.rotation_sigma_deg, 1) + " deg / " +
+                                         mvf::FormatFixed(1000 * noise.translation_sigma_m, 0) + " mm";
+        // Errors over the frames in `used` (all when empty): a left-out frame keeps its
+        // kinematic pose, flagged as unusable.
+        auto add = [&](const std::string& method, const std::vector<mvf::Rigid3d>& poses, const std::string& registered,
+                       const std::string& priors, double seconds, const std::vector<mvf::FrameRegistration>& used = {}) {
+          std::vector<mvf::Rigid3d> estimated, truth;
+          for (std::size_t f = 0; f < poses.size(); ++f) {
+            if (!used.empty() && !used[f].registered) continue;
+            estimated.push_back(poses[f]);
+            truth.push_back(ring.truth[f]);
+          }
+          const mvf::CameraErrors errors = mvf::EvaluateCameraPoses(estimated, truth);
+          const mvf::ErrorStats r = mvf::ComputeErrorStats(errors.aligned_rotation_deg);
+          const mvf::ErrorStats t = mvf::ComputeErrorStats(errors.aligned_translation_m);
+          const std::string name = ring.name + " " + perturbation + ": " + method;
+          ring_table.AddRow({name, std::to_string(ring.images.size()), registered, mvf::FormatFixed(r.median, 3),
+                             mvf::FormatFixed(r.max, 3), mvf::FormatFixed(1000 * t.median, 2),
+                             mvf::FormatFixed(1000 * t.max, 2), priors, mvf::FormatFixed(seconds, 2)});
+          json["middlebury"].push_back({{"ring", ring.name}, {"perturbation", perturbation}, {"method", method},
+                                        {"registered", registered}, {"aligned_rotation_deg_median", r.median},
+                                        {"aligned_rotation_deg_max", r.max}, {"aligned_position_mm_median", 1000 * t.median},
+                                        {"aligned_position_mm_max", 1000 * t.max}, {"time_s", seconds}});
+        };
+        add("perturbed input", noisy.kinematic_world_from_camera, "-", "-", 0);
+        for (const bool state : {true, false}) {
+          mvf::PoseRefinementOptions ring_options;
+          ring_options.pairs.max_view_angle_deg = 60;  // a sparse ring: 22.5 deg between neighbours
+          mvf::Timer timer;
+          const mvf::PoseRefinementResult refined = mvf::RefinePoses(
+              ring.images, ring.cameras, noisy.kinematic_world_from_camera,
+              state ? std::optional(mvf::PoseAccuracy{noise.rotation_sigma_deg, noise.translation_sigma_m}) : std::nullopt,
+              ring_options);
+          const double seconds = timer.ElapsedSeconds();
+          std::fprintf(stderr, "%s: %s %s\n", ring.name.c_str(), refined.status_message.c_str(), refined.BriefReport().c_str());
+          for (std::size_t f = 0; f < refined.frames.size(); ++f) {
+            std::fprintf(stderr, "  frame %zu: %d observations, error %.3f deg %s\n", f, refined.observations[f],
+                         mvf::RotationDistanceDeg(refined.world_from_camera[f], ring.truth[f]), refined.frames[f].note.c_str());
+          }
+          const auto registered = std::count_if(refined.frames.begin(), refined.frames.end(),
+                                                [](const mvf::FrameRegistration& f) { return f.registered; });
+          const bool ok = refined.status == mvf::PoseRefinementResult::Status::kSuccess;
+          add(state ? "ours (accuracy stated)" : "ours (accuracy estimated)", refined.world_from_camera,
+              ok ? std::to_string(registered) : "refused",
+              mvf::FormatFixed(refined.accuracy.rotation_deg, 3) + " / " +
+                  mvf::FormatFixed(1000 * refined.accuracy.translation_m, 2),
+              seconds, refined.frames);
+        }
+      }
     }
     std::printf("\n%s", ring_table.ToString().c_str());
   }
-  mvf::WriteJsonAtomically(json_path, {{"benchmark", "pose_refinement"}, {"seeds", seeds}, {"frames", frames},
-                                       {"results", json}, {"middlebury", ring_json}});
+  json["benchmark"] = "pose_refinement";
+  json["seeds"] = seeds;
+  json["frames"] = frames;
+  mvf::WriteJsonAtomically(json_path, json);
   std::printf("json: %s\n", json_path.c_str());
   return 0;
 }

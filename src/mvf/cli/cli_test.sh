@@ -135,22 +135,25 @@ cp -r "$DIR/six" "$DIR/same"
 for image in "$DIR"/same/images/*.png; do cp "$DIR/six/images/000000.png" "$image"; done
 expect_error "all images identical" "contradict the kinematic poses" "$MVF" run "$DIR/same" -o "$DIR/same_out" --levels 1
 
-# One pose prior 10 cm off: its frame's matches all fail the epipolar test under it, and match
-# without it: an error naming the frame.
+# One pose prior 10 cm off: its frame's matches all fail the epipolar band under it, and match
+# without it: the run goes on, with the frame resected from its images or left out, and named.
 cp -r "$DIR/six" "$DIR/off"
 awk '/"world_from_camera"/ { seen++ } seen == 3 && ++line == 6 { sub(/[-0-9.e]+/, $1 + 0.1) } { print }' \
   "$DIR/six/scene.json" >"$DIR/off/scene.json"
 check "the 10 cm offset is in place" test "$(cmp -l "$DIR/six/scene.json" "$DIR/off/scene.json" | wc -l)" -gt 0
-expect_error "pose prior 10 cm off" "the images of frames 2 contradict the kinematic poses" "$MVF" run "$DIR/off" \
-  -o "$DIR/off_out" --levels 1
-check "pose prior 10 cm off leaves no scene model" test ! -e "$DIR/off_out/scene_model.json"
+"$MVF" run "$DIR/off" -o "$DIR/off_out" --levels 1 >/dev/null 2>"$DIR/off.log"
+check "pose prior 10 cm off is no error" test -f "$DIR/off_out/scene_model.json"
+check "pose prior 10 cm off is resected or left out" \
+  grep -Eq '"prior_replaced": true|"registered": false' "$DIR/off_out/scene_model.json"
+check "a frame left out is named in one warning line" \
+  bash -c "! grep -q '\"registered\": false' '$DIR/off_out/scene_model.json' || test \$(grep -c 'left out' '$DIR/off.log') -eq 1"
 
 # An empty table is no error: the table and nothing on it.
 "$MVF" synth --seed 5 --frames 6 --width 320 --height 240 --primitives 0 --boxes 0 --cans 0 --supersampling 1 \
   -o "$DIR/empty" >/dev/null 2>&1
 empty_log=$("$MVF" run "$DIR/empty" -o "$DIR/empty_out" 2>&1 >/dev/null)
 check "an empty table runs" test -f "$DIR/empty_out/scene_model.json"
-check "an unmatched edge frame is only a warning" grep -q "overlap no other image well enough" <<<"$empty_log"
+check "an empty table runs without an error line" bash -c "! grep -q error <<<'$empty_log'"
 check "an empty table has no primitives" grep -q '"primitives": \[\]' "$DIR/empty_out/scene_model.json"
 check "an empty table has a table plane" grep -q '"table"' "$DIR/empty_out/scene_model.json"
 

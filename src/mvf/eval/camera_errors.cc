@@ -50,4 +50,20 @@ CameraErrors EvaluateCameraPoses(const std::vector<Rigid3d>& estimated,
   return errors;
 }
 
+NoiseSpread KinematicNoiseSpread(const std::vector<Rigid3d>& true_world_from_camera,
+                                 const std::vector<Rigid3d>& kinematic_world_from_camera,
+                                 const Rigid3d& true_camera_from_kinematic_camera) {
+  THROW_CHECK(true_world_from_camera.size() == kinematic_world_from_camera.size() && !true_world_from_camera.empty());
+  double rotation = 0, translation = 0;
+  for (std::size_t i = 0; i < true_world_from_camera.size(); ++i) {
+    const Rigid3d noise =
+        (true_world_from_camera[i] * true_camera_from_kinematic_camera).Inverse() * kinematic_world_from_camera[i];
+    const Eigen::AngleAxisd angle_axis(noise.rotation);
+    rotation += (angle_axis.angle() * angle_axis.axis() * 180 / M_PI).squaredNorm();
+    translation += noise.translation.squaredNorm();
+  }
+  const double count = 3.0 * true_world_from_camera.size();
+  return {std::sqrt(rotation / count), std::sqrt(translation / count)};
+}
+
 }  // namespace mvf

@@ -33,4 +33,14 @@ struct CameraErrors {
 CameraErrors EvaluateCameraPoses(const std::vector<Rigid3d>& estimated_world_from_camera,
                                  const std::vector<Rigid3d>& true_world_from_camera);
 
+// The true per-frame error of kinematic poses made as synth/pose_noise.h makes them
+// (kinematic_i = true_i * hand_eye * noise_i): the RMS per axis of the noise's rotation vector
+// (degrees) and translation (metres), the spread the arm's accuracy estimate is compared with.
+struct NoiseSpread {
+  double rotation_deg = 0, translation_m = 0;
+};
+NoiseSpread KinematicNoiseSpread(const std::vector<Rigid3d>& true_world_from_camera,
+                                 const std::vector<Rigid3d>& kinematic_world_from_camera,
+                                 const Rigid3d& true_camera_from_kinematic_camera);
+
 }  // namespace mvf

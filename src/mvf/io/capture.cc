@@ -177,6 +177,11 @@ Capture ReadCapture(const std::filesystem::path& folder_or_file, const CaptureRe
       capture.objects.push_back(std::move(object));
     }
   }
+  if (const nlohmann::json* accuracy = fields.OptionalMember(root, "", "pose_accuracy")) {
+    capture.pose_accuracy = PoseAccuracy{
+        fields.PositiveNumber(fields.Member(*accuracy, "pose_accuracy", "rotation_deg"), "pose_accuracy.rotation_deg"),
+        fields.PositiveNumber(fields.Member(*accuracy, "pose_accuracy", "translation_m"), "pose_accuracy.translation_m")};
+  }
   if (options.check_images) DecodeImages(capture, /*keep=*/false);
   return capture;
 }
@@ -191,6 +196,10 @@ void WriteCapture(const Capture& capture) {
                            {"world_from_camera", RigidToJson(frame.world_from_camera)}};
     if (frame.has_own_camera) json["camera"] = CameraToJson(frame.camera);
     root["frames"].push_back(std::move(json));
+  }
+  if (capture.pose_accuracy) {
+    root["pose_accuracy"] = {{"rotation_deg", capture.pose_accuracy->rotation_deg},
+                             {"translation_m", capture.pose_accuracy->translation_m}};
   }
   root["objects"] = nlohmann::json::array();
   for (const KnownObject& object : capture.objects) {

@@ -24,6 +24,13 @@ struct CaptureFrame {
   bool has_own_camera = false;
 };
 
+// How accurate the arm's kinematic poses are: one sigma per axis of the per-frame error (the
+// rotation as a rotation vector), the robot's repeatability as its maker or its user states it.
+struct PoseAccuracy {
+  double rotation_deg = 0;
+  double translation_m = 0;
+};
+
 enum class Symmetry { kNone, kCylindrical };
 
 struct KnownObject {
@@ -40,6 +47,8 @@ struct Capture {
   Camera camera;
   std::vector<CaptureFrame> frames;
   std::vector<KnownObject> objects;
+  // scene.json "pose_accuracy", where the capture states it; nullopt: Level 1 estimates it.
+  std::optional<PoseAccuracy> pose_accuracy;
 
   std::filesystem::path ImagePath(std::size_t frame) const { return folder / frames[frame].image; }
   std::filesystem::path MeshPath(std::size_t object) const { return folder / objects[object].mesh; }

@@ -71,6 +71,11 @@ std::string JsonFields::String(const nlohmann::json& value, const std::string& f
   return value.get<std::string>();
 }
 
+bool JsonFields::Bool(const nlohmann::json& value, const std::string& field) const {
+  if (!value.is_boolean()) Fail(field, "expected true or false, got " + std::string(value.type_name()));
+  return value.get<bool>();
+}
+
 const nlohmann::json& JsonFields::Array(const nlohmann::json& value, const std::string& field,
                                         int size) const {
   if (!value.is_array()) Fail(field, "expected an array, got " + std::string(value.type_name()));

@@ -42,6 +42,7 @@ class JsonFields {
   double PositiveNumber(const nlohmann::json& value, const std::string& field) const;
   int Integer(const nlohmann::json& value, const std::string& field) const;
   std::string String(const nlohmann::json& value, const std::string& field) const;
+  bool Bool(const nlohmann::json& value, const std::string& field) const;
   // Fails unless an array, and of `size` elements when size >= 0.
   const nlohmann::json& Array(const nlohmann::json& value, const std::string& field,
                               int size = -1) const;

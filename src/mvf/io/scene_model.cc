@@ -46,6 +46,15 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
     if (const nlohmann::json* depth_map = fields.OptionalMember(frames[i], at, "depth_map")) {
       frame.depth_map = fields.String(*depth_map, Field(at, "depth_map"));
     }
+    if (const nlohmann::json* registered = fields.OptionalMember(frames[i], at, "registered")) {
+      frame.registration.registered = fields.Bool(*registered, Field(at, "registered"));
+    }
+    if (const nlohmann::json* replaced = fields.OptionalMember(frames[i], at, "prior_replaced")) {
+      frame.registration.prior_replaced = fields.Bool(*replaced, Field(at, "prior_replaced"));
+    }
+    if (const nlohmann::json* note = fields.OptionalMember(frames[i], at, "registration_note")) {
+      frame.registration.note = fields.String(*note, Field(at, "registration_note"));
+    }
     model.frames.push_back(std::move(frame));
   }
   if (const nlohmann::json* cloud = fields.OptionalMember(root, "", "point_cloud")) {
@@ -97,6 +106,22 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
         fields.Rigid(fields.Member(*hand_eye, "hand_eye", "kinematic_camera_from_camera"),
                      "hand_eye.kinematic_camera_from_camera");
   }
+  if (const nlohmann::json* accuracy = fields.OptionalMember(root, "", "pose_accuracy")) {
+    const auto read = [&](const nlohmann::json& value, const std::string& at) {
+      return PoseAccuracy{fields.PositiveNumber(fields.Member(value, at, "rotation_deg"), Field(at, "rotation_deg")),
+                          fields.PositiveNumber(fields.Member(value, at, "translation_m"), Field(at, "translation_m"))};
+    };
+    ScenePoseAccuracy pose_accuracy;
+    pose_accuracy.used = read(*accuracy, "pose_accuracy");
+    pose_accuracy.source = fields.String(fields.Member(*accuracy, "pose_accuracy", "source"), "pose_accuracy.source");
+    if (pose_accuracy.source != "capture" && pose_accuracy.source != "estimated") {
+      fields.Fail("pose_accuracy.source", "expected \"capture\" or \"estimated\", got \"" + pose_accuracy.source + "\"");
+    }
+    if (const nlohmann::json* estimated = fields.OptionalMember(*accuracy, "pose_accuracy", "estimated")) {
+      pose_accuracy.estimated = read(*estimated, "pose_accuracy.estimated");
+    }
+    model.pose_accuracy = pose_accuracy;
+  }
   if (const nlohmann::json* stages = fields.OptionalMember(root, "", "stages")) {
     fields.Array(*stages, "stages");
     for (std::size_t k = 0; k < stages->size(); ++k) model.stages.push_back(fields.String((*stages)[k], Field("stages", k)));
@@ -124,6 +149,9 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
     nlohmann::json json = {{"image", frame.image}, {"world_from_camera", RigidToJson(frame.world_from_camera)}};
     if (frame.depth_range) json["depth_range"] = {frame.depth_range->first, frame.depth_range->second};
     if (!frame.depth_map.empty()) json["depth_map"] = frame.depth_map;
+    json["registered"] = frame.registration.registered;
+    if (frame.registration.prior_replaced) json["prior_replaced"] = true;
+    if (!frame.registration.note.empty()) json["registration_note"] = frame.registration.note;
     root["frames"].push_back(std::move(json));
   }
   if (!model.point_cloud.empty()) root["point_cloud"] = model.point_cloud;
@@ -155,6 +183,15 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
   if (!model.labelled_cloud.empty()) root["labelled_cloud"] = model.labelled_cloud;
   if (model.kinematic_camera_from_camera) {
     root["hand_eye"] = {{"kinematic_camera_from_camera", RigidToJson(*model.kinematic_camera_from_camera)}};
+  }
+  if (model.pose_accuracy) {
+    const auto json = [](const PoseAccuracy& a) {
+      return nlohmann::json{{"rotation_deg", a.rotation_deg}, {"translation_m", a.translation_m}};
+    };
+    nlohmann::json accuracy = json(model.pose_accuracy->used);
+    accuracy["source"] = model.pose_accuracy->source;
+    if (model.pose_accuracy->estimated) accuracy["estimated"] = json(*model.pose_accuracy->estimated);
+    root["pose_accuracy"] = std::move(accuracy);
   }
   root["levels"] = model.levels;
   root["stages"] = model.stages;

@@ -14,10 +14,23 @@
 
 #include "mvf/geometry/primitive.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/io/capture.h"
 
 namespace mvf {
 
 inline constexpr const char* kSceneModelFormat = "mvfusion-scene/1";
+
+// What pose refinement made of a frame.
+struct FrameRegistration {
+  // false: left out of the refinement (unreadable image, one that repeats another's, a view that
+  // matches nothing, a pose its images contradict): kept at its kinematic pose and used by no
+  // later stage.
+  bool registered = true;
+  // Its kinematic pose was replaced by a resection from its images (centimetres off, on strong
+  // evidence) before the adjustment.
+  bool prior_replaced = false;
+  std::string note;  // why it was left out, or what was corrected; empty otherwise
+};
 
 struct SceneFrame {
   std::string image;
@@ -28,6 +41,15 @@ struct SceneFrame {
   // Relative path of this frame's fused depth map (16-bit PNG, z-depth in millimetres on the
   // image's own pixel grid, 0 = none); empty when the frame was no stereo reference view.
   std::string depth_map;
+  FrameRegistration registration;
+};
+
+// The kinematic accuracy Level 1's priors used, where it came from, and the spread of the
+// per-frame corrections it found.
+struct ScenePoseAccuracy {
+  PoseAccuracy used;
+  std::string source;  // "capture" (scene.json pose_accuracy) or "estimated" (from the corrections)
+  std::optional<PoseAccuracy> estimated;  // nullopt when too few frames were registered to tell
 };
 
 struct ScenePrimitive {
@@ -60,6 +82,7 @@ struct SceneModel {
   // The estimated hand-eye offset: refined world_from_camera = kinematic world_from_camera *
   // per-frame correction * kinematic_camera_from_camera. nullopt when not estimated.
   std::optional<Rigid3d> kinematic_camera_from_camera;
+  std::optional<ScenePoseAccuracy> pose_accuracy;  // nullopt without Level 1 (or from a refiner that has none)
   std::vector<int> levels;  // the levels that produced this model (all of their stages ran)
   bool HasLevel(int level) const { return std::find(levels.begin(), levels.end(), level) != levels.end(); }
   std::vector<std::string> stages;  // the stages that ran, e.g. "pose_refinement"

@@ -14,7 +14,7 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   SceneModel model;
   for (int i = 0; i < 3; ++i) {
     model.frames.push_back({"images/" + std::to_string(i) + ".png",
-                            Rigid3d::FromRotationVector(rng.NormalVector3(1), rng.NormalVector3(1)), std::nullopt, ""});
+                            Rigid3d::FromRotationVector(rng.NormalVector3(1), rng.NormalVector3(1)), std::nullopt, "", {}});
   }
   model.point_cloud = "point_cloud.ply";
   model.table_plane = Eigen::Vector4d(0, 0, 1, -0.75);
@@ -28,6 +28,9 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   model.frames[1].depth_range = std::pair(0.3, 0.9);
   model.frames[2].depth_map = "depth/000002.png";
   model.timings_s["level1"] = 1.5;
+  model.frames[1].registration = {false, false, "the same image as frame 0"};
+  model.frames[2].registration = {true, true, "replaced by a resection"};
+  model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.25, 0.0025}};
   testing::ScopedTempDir dir;
   WriteSceneModel(model, dir.path() / "scene_model.json");
   const SceneModel read = ReadSceneModel(dir.path() / "scene_model.json");
@@ -51,6 +54,13 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   EXPECT_EQ(read.frames[0].depth_map, "");
   EXPECT_EQ(read.frames[2].depth_map, "depth/000002.png");
   EXPECT_EQ(read.timings_s.at("level1"), 1.5);
+  EXPECT_TRUE(read.frames[0].registration.registered);
+  EXPECT_FALSE(read.frames[1].registration.registered);
+  EXPECT_EQ(read.frames[1].registration.note, "the same image as frame 0");
+  EXPECT_TRUE(read.frames[2].registration.prior_replaced);
+  EXPECT_EQ(read.pose_accuracy->used.translation_m, 0.003);
+  EXPECT_EQ(read.pose_accuracy->source, "estimated");
+  EXPECT_EQ(read.pose_accuracy->estimated->rotation_deg, 0.25);
   EXPECT_THAT([&] { ReadSceneModel(dir.path() / "scene_model.json", 4); },
               ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("has 3 frames but the capture has 4")));
 }

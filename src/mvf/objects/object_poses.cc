@@ -29,12 +29,13 @@ std::string ObjectPosesResult::BriefReport() const {
 
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
-                                      const ObjectPosesOptions& options, const ProgressCallback& progress,
+                                      const std::vector<bool>& use_frame, const ObjectPosesOptions& options, const ProgressCallback& progress,
                                       const SharedSift* sift) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   const std::size_t n = capture.frames.size();
   THROW_CHECK(images.size() == n && world_from_camera.size() == n && (sift == nullptr || sift->size() == n));
+  THROW_CHECK(use_frame.empty() || use_frame.size() == n);
   ObjectPosesResult result;
   Timer timer;
   const std::unique_ptr<KeypointDetector> detector =
@@ -47,9 +48,11 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   std::size_t done = 0;
   std::mutex progress_mutex;
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t f) {
-    // A pass is only made for a detector that uses it.
-    const SiftFeatures* features = sift && wants_sift ? &sift->Frame(f) : nullptr;
-    result.detections[f] = detector->Detect(f, images[f], capture.frames[f].camera, features);
+    if (use_frame.empty() || use_frame[f]) {
+      // A pass is only made for a detector that uses it.
+      const SiftFeatures* features = sift && wants_sift ? &sift->Frame(f) : nullptr;
+      result.detections[f] = detector->Detect(f, images[f], capture.frames[f].camera, features);
+    }
     std::lock_guard<std::mutex> lock(progress_mutex);
     ++done;
     if (progress) progress("detection", done, n);

@@ -34,12 +34,13 @@ struct ObjectPosesResult {
 };
 
 // `images` (BGR, per frame) seen from `world_from_camera` (the refined poses where Level 1 ran,
-// else the kinematic ones). `sift`, when given, holds the images' SIFT passes that Level 1 made
+// else the kinematic ones); only the frames with `use_frame` true are detected in (all when
+// empty: Level 1 leaves out the frames it could not register). `sift`, when given, holds the images' SIFT passes that Level 1 made
 // (see ImageSiftRequest). Throws std::runtime_error for a detector that cannot be made (see
 // KeypointDetectors).
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
-                                      const ObjectPosesOptions& options, const ProgressCallback& progress = {},
+                                      const std::vector<bool>& use_frame, const ObjectPosesOptions& options, const ProgressCallback& progress = {},
                                       const SharedSift* sift = nullptr);
 
 }  // namespace mvf

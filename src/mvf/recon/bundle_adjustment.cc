@@ -83,28 +83,34 @@ Rigid3d FromParameters(const std::array<double, 6>& p) {
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(BundleAdjustmentOptions, prior_rotation_sigma_deg, prior_translation_sigma_m, estimate_hand_eye, hand_eye_prior_rotation_deg, hand_eye_prior_translation_m, loss_scale_px, max_iterations, num_threads)
+MVF_DEFINE_OPTIONS_JSON(BundleAdjustmentOptions, estimate_hand_eye, hand_eye_prior_rotation_deg, hand_eye_prior_translation_m, loss_scale_px, prior_loss_sigmas, max_iterations, num_threads)
 
 bool BundleAdjustmentOptions::Check(std::string* why) const {
   return OptionChecks(why)
-      .Greater("prior_rotation_sigma_deg", prior_rotation_sigma_deg, 0)
-      .Greater("prior_translation_sigma_m", prior_translation_sigma_m, 0)
       .Greater("hand_eye_prior_rotation_deg", hand_eye_prior_rotation_deg, 0)
       .Greater("hand_eye_prior_translation_m", hand_eye_prior_translation_m, 0)
       .Greater("loss_scale_px", loss_scale_px, 0)
+      .Greater("prior_loss_sigmas", prior_loss_sigmas, 0)
       .AtLeast("max_iterations", max_iterations, 1)
       .AtLeast("num_threads", num_threads, 0);
 }
 
 BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, const BundleAdjustmentOptions& options,
-                                           const Rigid3d& initial_hand_eye) {
+                                           const BundleAdjustmentResult* start) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   const std::size_t num_frames = problem.kinematic_world_from_camera.size();
   THROW_CHECK(problem.cameras.size() == num_frames && problem.keypoints.size() == num_frames);
   THROW_CHECK(problem.points.size() == problem.tracks.size());
+  THROW_CHECK(problem.prior.rotation_deg > 0 && problem.prior.translation_m > 0);
+  THROW_CHECK(problem.prior_scale.empty() || problem.prior_scale.size() == num_frames);
+  THROW_CHECK(start == nullptr || start->deltas.size() == num_frames);
   std::vector<std::array<double, 6>> deltas(num_frames, std::array<double, 6>{});
-  std::array<double, 6> hand_eye = ToParameters(initial_hand_eye);
+  std::array<double, 6> hand_eye{};
+  if (start) {
+    for (std::size_t i = 0; i < num_frames; ++i) deltas[i] = ToParameters(start->deltas[i]);
+    hand_eye = ToParameters(start->kinematic_camera_from_camera);
+  }
 
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -127,12 +133,13 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
     }
   }
   if (!reprojection_blocks.empty()) loss_owner.release();
-  const double rotation_sigma = options.prior_rotation_sigma_deg * M_PI / 180;
+  const double rotation_sigma = problem.prior.rotation_deg * M_PI / 180;
   for (std::size_t i = 0; i < num_frames; ++i) {
+    const double scale = problem.prior_scale.empty() ? 1.0 : problem.prior_scale[i];
     ceres_problem.AddParameterBlock(deltas[i].data(), 6);
-    ceres_problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 6, 6>(
-                                       new PriorCost(rotation_sigma, options.prior_translation_sigma_m)),
-                                   nullptr, deltas[i].data());
+    ceres_problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 6, 6>(new PriorCost(
+                                       scale * rotation_sigma, scale * problem.prior.translation_m)),
+                                   new ceres::HuberLoss(options.prior_loss_sigmas), deltas[i].data());
   }
   ceres_problem.AddParameterBlock(hand_eye.data(), 6);
   if (!options.estimate_hand_eye || reprojection_blocks.empty()) {

@@ -14,14 +14,13 @@
 
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/io/capture.h"
 #include "mvf/recon/tracks.h"
 #include "mvf/util/options.h"
 
 namespace mvf {
 
 struct BundleAdjustmentOptions {
-  double prior_rotation_sigma_deg = 0.3;    // per-frame kinematic rotation accuracy, per axis, > 0
-  double prior_translation_sigma_m = 0.003;  // per-frame kinematic translation accuracy, per axis, > 0
   bool estimate_hand_eye = true;  // the shared offset; false: hand_eye stays identity
   // A weak prior on the hand-eye offset (how far the calibration may be off), per axis, > 0. It
   // matters only where the images cannot tell the offset: when every optical axis passes through
@@ -30,6 +29,9 @@ struct BundleAdjustmentOptions {
   double hand_eye_prior_rotation_deg = 2.0;
   double hand_eye_prior_translation_m = 0.02;
   double loss_scale_px = 1.0;     // Huber loss on reprojection errors, pixels, > 0
+  // Huber loss on each frame's prior residual (its 6 components in sigmas): a frame far off its
+  // prior pulls the shared hand-eye offset (and with it every frame) no harder than this. > 0
+  double prior_loss_sigmas = 5.0;
   int max_iterations = 50;        // Levenberg-Marquardt iterations, >= 1
   int num_threads = 0;            // 0 = all cores
   bool Check(std::string* why) const;
@@ -38,10 +40,14 @@ MVF_DECLARE_OPTIONS_JSON(BundleAdjustmentOptions);
 
 struct BundleAdjustmentProblem {
   std::vector<Rigid3d> kinematic_world_from_camera;  // fixed priors
+  PoseAccuracy prior{0.3, 0.003};                    // their accuracy (both > 0)
   std::vector<const Camera*> cameras;                // per frame
   std::vector<Track> tracks;
   std::vector<Eigen::Vector3d> points;               // per track, world; refined in place
   std::vector<std::vector<Eigen::Vector2d>> keypoints;  // per frame, pixels
+  // Per frame, a factor on the prior sigmas (empty: 1 for all): a frame whose kinematic pose was
+  // replaced by a resection (pose_refinement.cc) is held by its images, not by that pose.
+  std::vector<double> prior_scale;
 };
 
 struct BundleAdjustmentResult {
@@ -53,8 +59,9 @@ struct BundleAdjustmentResult {
   bool converged = false;
 };
 
-// Runs LM from deltas = identity and hand_eye = `initial_hand_eye`; refines problem.points.
+// Runs LM from `start`'s deltas and hand-eye offset (identity without one); refines
+// problem.points.
 BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, const BundleAdjustmentOptions& options,
-                                           const Rigid3d& initial_hand_eye = Rigid3d());
+                                           const BundleAdjustmentResult* start = nullptr);
 
 }  // namespace mvf

@@ -43,7 +43,10 @@ TEST(RunBundleAdjustment, HandEyePriorHoldsTheOffsetARingCannotObserve) {
   // images pull it nowhere and only the prior brings it back.
   const Rigid3d start({1, 0, 0, 0}, {0, 0, 0.05});
   BundleAdjustmentProblem problem = RingProblem(camera, rng);
-  const BundleAdjustmentResult result = RunBundleAdjustment(problem, BundleAdjustmentOptions(), start);
+  BundleAdjustmentResult from;
+  from.deltas.assign(problem.kinematic_world_from_camera.size(), Rigid3d());
+  from.kinematic_camera_from_camera = start;
+  const BundleAdjustmentResult result = RunBundleAdjustment(problem, BundleAdjustmentOptions(), &from);
   EXPECT_LT(result.final_rms_px, 0.5);
   EXPECT_LT(result.kinematic_camera_from_camera.translation.norm(), 0.002);
   for (const Rigid3d& pose : result.world_from_camera) {

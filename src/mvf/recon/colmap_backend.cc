@@ -154,7 +154,11 @@ ColmapBackendResult RefinePosesWithColmap(const std::filesystem::path& image_roo
   }
   ColmapBackendResult result;
   result.world_from_camera = kinematic;
-  for (std::size_t i : registered) result.world_from_camera[i] = *colmap_to_world * refined_by_name[names[i]];
+  result.registered.assign(names.size(), false);
+  for (std::size_t i : registered) {
+    result.world_from_camera[i] = *colmap_to_world * refined_by_name[names[i]];
+    result.registered[i] = true;
+  }
   std::map<int, int> frame_of_image;
   for (const ColmapImage& image : model.images) {
     const auto at = std::find(names.begin(), names.end(), image.name);

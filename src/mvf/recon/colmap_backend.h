@@ -31,6 +31,7 @@ MVF_DECLARE_OPTIONS_JSON(ColmapBackendOptions);
 struct ColmapBackendResult {
   std::vector<Rigid3d> world_from_camera;  // refined; kinematic for frames COLMAP left out
   SparseVisibility visibility;             // COLMAP's points, realigned, with the frames of their tracks
+  std::vector<bool> registered;            // per frame: in COLMAP's model
   int num_registered = 0;                  // frames in COLMAP's model
   double seconds = 0;
 };

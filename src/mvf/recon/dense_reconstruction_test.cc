@@ -35,7 +35,7 @@ TEST(ReconstructDense, FusesAGeneratedTabletopIntoACloudOnTheTrueSurface) {
   const std::vector<Rigid3d> kinematic = capture.WorldFromCameras();
   // The sparse points come from the refinement; the stereo runs on the true poses, so that the
   // numbers below measure it alone (pose errors are the refinement's tests).
-  const PoseRefinementResult poses = RefinePoses(images, cameras, kinematic, PoseRefinementOptions());
+  const PoseRefinementResult poses = RefinePoses(images, cameras, kinematic, capture.pose_accuracy, PoseRefinementOptions());
   ASSERT_EQ(poses.status, PoseRefinementResult::Status::kSuccess);
   DenseOptions options;
   options.fusion.voxel_size_m = 0.004;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <set>
 
 #include <opencv2/calib3d.hpp>
 
@@ -31,25 +33,26 @@ bool PairSelectionOptions::Check(std::string* why) const {
       .AtLeast("min_baseline_m", min_baseline_m, 0);
 }
 
-MVF_DEFINE_OPTIONS_JSON(MatchingOptions, max_ratio, epipolar_band_px, ransac_threshold_px, min_inliers, seed)
+MVF_DEFINE_OPTIONS_JSON(MatchingOptions, max_ratio, ransac_threshold_px, min_inliers, seed)
 
 bool MatchingOptions::Check(std::string* why) const {
   return OptionChecks(why)
       .InOpenClosed("max_ratio", max_ratio, 0.0, 1.0)
-      .InOpenClosed("epipolar_band_px", epipolar_band_px, 0.0, 200.0)
       .InOpenClosed("ransac_threshold_px", ransac_threshold_px, 0.0, 10.0)
       .AtLeast("min_inliers", min_inliers, 8);
 }
 
-std::vector<std::pair<int, int>> SelectImagePairs(const std::vector<Rigid3d>& world_from_camera,
-                                                  const std::vector<Camera>& cameras,
-                                                  const PairSelectionOptions& options) {
+double ImageScale(const Camera& camera) { return std::hypot(camera.width, camera.height) / 800.0; }
+
+std::vector<ImagePair> SelectImagePairs(const std::vector<Rigid3d>& world_from_camera, const std::vector<Camera>& cameras,
+                                        const PairSelectionOptions& options) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   THROW_CHECK(world_from_camera.size() == cameras.size());
   const int n = static_cast<int>(world_from_camera.size());
   const double max_angle = options.max_view_angle_deg * M_PI / 180;
   std::vector<std::vector<std::pair<double, int>>> partners(n);
+  std::map<std::pair<int, int>, double> depth_of;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d ci = world_from_camera[i].translation;
     const Eigen::Vector3d di = world_from_camera[i].rotation * Eigen::Vector3d::UnitZ();
@@ -72,27 +75,29 @@ std::vector<std::pair<int, int>> SelectImagePairs(const std::vector<Rigid3d>& wo
         seen &= p.z() > 0 && cameras[k].InImage(cameras[k].Project(p));
       }
       if (!seen) continue;
+      depth_of[{i, j}] = std::min(si, sj);
       partners[i].emplace_back(angle, j);
       partners[j].emplace_back(angle, i);
     }
   }
-  std::vector<std::pair<int, int>> pairs;
+  std::set<std::pair<int, int>> kept;
   for (int i = 0; i < n; ++i) {
     std::sort(partners[i].begin(), partners[i].end());
     if (static_cast<int>(partners[i].size()) > options.max_partners) partners[i].resize(options.max_partners);
-    for (const auto& [angle, j] : partners[i]) pairs.emplace_back(std::min(i, j), std::max(i, j));
+    for (const auto& [angle, j] : partners[i]) kept.emplace(std::min(i, j), std::max(i, j));
   }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::vector<ImagePair> pairs;
+  for (const auto& [a, b] : kept) pairs.push_back({a, b, depth_of.at({a, b})});
   return pairs;
 }
 
 std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const FrameFeatures& b,
                                              const Camera& camera_a, const Camera& camera_b,
-                                             const Rigid3d& world_from_a, const Rigid3d& world_from_b,
-                                             const MatchingOptions& options, std::uint64_t stream) {
+                                             const Rigid3d& world_from_a, const Rigid3d& world_from_b, double band_px,
+                                             const MatchingOptions& options) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK(band_px > 0);
   if (a.keypoints.size() < 8 || b.keypoints.size() < 8) return {};
   // Undistorted normalised coordinates; the epipolar band is measured in b's pixels.
   auto normalise = [](const FrameFeatures& features, const Camera& camera) {
@@ -104,7 +109,7 @@ std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const Frame
   const std::vector<Eigen::Vector3d> rays_a = normalise(a, camera_a), rays_b = normalise(b, camera_b);
   const Rigid3d b_from_a = world_from_b.Inverse() * world_from_a;
   const Eigen::Matrix3d essential = Skew(b_from_a.translation) * b_from_a.RotationMatrix();
-  const double band = options.epipolar_band_px / std::sqrt(camera_b.fx * camera_b.fy);
+  const double band = band_px / std::sqrt(camera_b.fx * camera_b.fy);
   const int na = static_cast<int>(rays_a.size()), nb = static_cast<int>(rays_b.size());
   const float max_ratio_squared = static_cast<float>(options.max_ratio * options.max_ratio);
 
@@ -150,10 +155,19 @@ std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const Frame
     pb.emplace_back(focal * rays_b[j].x(), focal * rays_b[j].y());
   }
   cv::Mat inliers;
-  // OpenCV's RANSAC draws from the calling thread's cv::theRNG().
-  cv::theRNG().state = Rng::DeriveSeed(options.seed, stream);
+  // OpenCV's RANSAC draws from the calling thread's cv::theRNG(), seeded from what the two
+  // frames are (their keypoints), not from where they stand in the capture.
+  const auto fingerprint = [](const FrameFeatures& features) {
+    std::uint64_t hash = features.keypoints.size();
+    for (std::size_t k = 0; k < std::min<std::size_t>(features.keypoints.size(), 8); ++k) {
+      hash = Rng::DeriveSeed(hash, static_cast<std::uint64_t>(std::llround(64 * features.keypoints[k].x())) * 65536 +
+                                       static_cast<std::uint64_t>(std::llround(64 * features.keypoints[k].y())));
+    }
+    return hash;
+  };
+  cv::theRNG().state = Rng::DeriveSeed(Rng::DeriveSeed(options.seed, fingerprint(a)), fingerprint(b));
   const cv::Mat found = cv::findEssentialMat(pa, pb, focal, cv::Point2d(0, 0), cv::RANSAC, 0.999,
-                                             options.ransac_threshold_px, inliers);
+                                             options.ransac_threshold_px * ImageScale(camera_b), inliers);
   if (found.empty() || found.rows != 3) return {};
   std::vector<std::pair<int, int>> matches;
   for (std::size_t k = 0; k < candidates.size(); ++k) {

@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
+#include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 
+#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
 #include "mvf/geometry/pnp.h"
@@ -19,10 +23,11 @@ namespace mvf {
 namespace {
 
 // Triangulates every track with the given poses; returns the kept tracks (inlier observations
-// only) and their points.
+// only), their points and, where asked, the index in `tracks` of each.
 void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFeatures>& features,
                     const std::vector<const Camera*>& cameras, const std::vector<Rigid3d>& poses,
-                    const TriangulationOptions& options, std::vector<Track>* kept, std::vector<Eigen::Vector3d>* points) {
+                    const TriangulationOptions& options, std::vector<Track>* kept, std::vector<Eigen::Vector3d>* points,
+                    std::vector<int>* sources = nullptr) {
   std::vector<std::optional<TriangulatedPoint>> triangulated(tracks.size());
   tbb::parallel_for(std::size_t{0}, tracks.size(), [&](std::size_t t) {
     std::vector<Eigen::Vector2d> pixels;
@@ -37,8 +42,10 @@ void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFea
   });
   kept->clear();
   points->clear();
+  if (sources) sources->clear();
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     if (!triangulated[t]) continue;
+    if (sources) sources->push_back(static_cast<int>(t));
     Track track;
     for (std::size_t k = 0; k < tracks[t].observations.size(); ++k) {
       if (triangulated[t]->inliers[k]) track.observations.push_back(tracks[t].observations[k]);
@@ -48,17 +55,21 @@ void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFea
   }
 }
 
-// Frames that far fewer tracks reach than the median frame (under a quarter; none included).
-std::vector<int> WeakFrames(const std::vector<Track>& tracks, std::size_t n) {
+// Frames among `candidates` that far fewer tracks reach than the median of them (under a
+// quarter; none included).
+std::vector<int> WeakFrames(const std::vector<Track>& tracks, std::size_t n, const std::vector<int>& candidates) {
+  if (candidates.empty()) return {};
   std::vector<int> observations(n, 0);
   for (const Track& track : tracks) {
     for (const Observation& o : track.observations) ++observations[o.frame];
   }
-  std::vector<int> sorted = observations;
-  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  std::vector<int> sorted;
+  for (const int f : candidates) sorted.push_back(observations[f]);
+  const std::size_t middle = sorted.size() / 2;
+  std::nth_element(sorted.begin(), sorted.begin() + middle, sorted.end());
   std::vector<int> weak;
-  for (std::size_t f = 0; f < n; ++f) {
-    if (4 * observations[f] < sorted[n / 2] || observations[f] == 0) weak.push_back(static_cast<int>(f));
+  for (const int f : candidates) {
+    if (4 * observations[f] < sorted[middle] || observations[f] == 0) weak.push_back(f);
   }
   return weak;
 }
@@ -82,45 +93,164 @@ class TrackIndex {
   std::unordered_map<std::int64_t, int> track_of_;
 };
 
-// Frame `f` resected from its matches without the epipolar band (`unguided`) to the points of
-// its partners' tracks (PnP-RANSAC at 4 px); nullopt when too few of them resect it.
-std::optional<Rigid3d> ResectWithoutBand(int f, const std::vector<std::pair<int, int>>& pairs,
-                                         const std::vector<FrameFeatures>& features, const std::vector<Camera>& cameras,
-                                         const std::vector<Rigid3d>& kinematic, const TrackIndex& track_of,
-                                         const std::vector<Eigen::Vector3d>& points, const MatchingOptions& unguided) {
+struct Resection {
+  Rigid3d world_from_camera;
+  int inliers = 0;
+  int partners = 0;      // partner frames with at least 8 inliers
+  double spread = 0;     // the smaller of the inliers' standard deviations along x and y over the image size
+};
+
+// Correspondences of one frame's keypoints with world points, and the partner frame each came
+// through.
+struct Correspondences {
   std::vector<cv::Point2f> pixels;
-  std::vector<cv::Point3f> world_points;
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    const auto [a, b] = pairs[p];
-    if (a != f && b != f) continue;
-    for (const auto& [ka, kb] :
-         MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b], unguided, p)) {
-      const int track = a == f ? track_of.Find(b, kb) : track_of.Find(a, ka);
-      if (track < 0) continue;
-      const Eigen::Vector2d& pixel = features[f].keypoints[a == f ? ka : kb];
-      const Eigen::Vector3d& point = points[track];
-      pixels.emplace_back(pixel.x(), pixel.y());
-      world_points.emplace_back(point.x(), point.y(), point.z());
+  std::vector<cv::Point3f> points;
+  std::vector<int> partners;
+  void Add(const Eigen::Vector2d& pixel, const Eigen::Vector3d& point, int partner) {
+    pixels.emplace_back(pixel.x(), pixel.y());
+    points.emplace_back(point.x(), point.y(), point.z());
+    partners.push_back(partner);
+  }
+};
+
+// PnP-RANSAC at 4 px (scaled with the image) and its evidence; nullopt under `min_inliers`.
+std::optional<Resection> Resect(const Correspondences& c, const Camera& camera, int min_inliers) {
+  PnpRansacOptions pnp;
+  pnp.min_inliers = min_inliers;
+  pnp.threshold_px *= ImageScale(camera);
+  const std::optional<PnpRansacResult> resected = SolvePnpRansac(c.points, c.pixels, camera, pnp);
+  if (!resected) return std::nullopt;
+  Resection resection;
+  resection.world_from_camera = resected->camera_from_points.Inverse();
+  resection.inliers = static_cast<int>(resected->inliers.size());
+  std::map<int, int> per_partner;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero(), sum_squares = Eigen::Vector2d::Zero();
+  for (const int k : resected->inliers) {
+    ++per_partner[c.partners[k]];
+    const Eigen::Vector2d pixel(c.pixels[k].x, c.pixels[k].y);
+    sum += pixel;
+    sum_squares += pixel.cwiseProduct(pixel);
+  }
+  for (const auto& [partner, count] : per_partner) resection.partners += count >= 8;
+  const Eigen::Vector2d mean = sum / resection.inliers;
+  const Eigen::Vector2d deviation = (sum_squares / resection.inliers - mean.cwiseProduct(mean)).cwiseMax(0).cwiseSqrt();
+  resection.spread = std::min(deviation.x() / camera.width, deviation.y() / camera.height);
+  return resection;
+}
+
+// Frame `f` resected from its matches without the epipolar band to the points of its partners'
+// tracks.
+std::optional<Resection> ResectWithoutBand(int f, const std::vector<int>& partners,
+                                           const std::vector<FrameFeatures>& features, const std::vector<Camera>& cameras,
+                                           const std::vector<Rigid3d>& poses, const TrackIndex& track_of,
+                                           const std::vector<Eigen::Vector3d>& points, const MatchingOptions& matching) {
+  Correspondences c;
+  for (const int partner : partners) {
+    for (const auto& [kf, kp] : MatchGuided(features[f], features[partner], cameras[f], cameras[partner], poses[f],
+                                            poses[partner], std::numeric_limits<double>::infinity(), matching)) {
+      const int track = track_of.Find(partner, kp);
+      if (track >= 0) c.Add(features[f].keypoints[kf], points[track], partner);
     }
   }
-  PnpRansacOptions pnp;
-  pnp.min_inliers = unguided.min_inliers;
-  const std::optional<PnpRansacResult> resected = SolvePnpRansac(world_points, pixels, cameras[f], pnp);
-  if (!resected) return std::nullopt;
-  return resected->camera_from_points.Inverse();
+  return Resect(c, cameras[f], matching.min_inliers);
+}
+
+// Frame `f` resected from its own tracks (its guided matches) to their points where at least two
+// other frames hold them. The band keeps a prior off along the baseline (it moves the epipolar
+// lines little), and these matches are then true ones that put the frame where it really is.
+std::optional<Resection> ResectFromTracks(int f, const std::vector<Track>& all_tracks, const std::vector<Track>& kept,
+                                          const std::vector<int>& sources, const std::vector<Eigen::Vector3d>& points,
+                                          const std::vector<FrameFeatures>& features, const Camera& camera,
+                                          int min_inliers) {
+  Correspondences c;
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    int others = 0, partner = -1;
+    for (const Observation& o : kept[k].observations) {
+      if (o.frame == f) continue;
+      ++others;
+      partner = o.frame;
+    }
+    if (others < 2) continue;
+    for (const Observation& o : all_tracks[sources[k]].observations) {
+      if (o.frame == f) c.Add(features[f].keypoints[o.keypoint], points[k], partner);
+    }
+  }
+  return Resect(c, camera, min_inliers);
+}
+
+// The per-axis spread of the corrections of `frames` (1.4826 x the median absolute component:
+// robust to a few frames whose corrections are off).
+PoseAccuracy CorrectionSpread(const std::vector<Rigid3d>& deltas, const std::vector<int>& frames) {
+  std::vector<double> rotation, translation;
+  for (const int f : frames) {
+    const Eigen::AngleAxisd angle_axis(deltas[f].rotation);
+    const Eigen::Vector3d r = angle_axis.angle() * angle_axis.axis() * 180 / M_PI;
+    for (int k = 0; k < 3; ++k) {
+      rotation.push_back(std::abs(r[k]));
+      translation.push_back(std::abs(deltas[f].translation[k]));
+    }
+  }
+  const auto median = [](std::vector<double> values) {
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    return values[values.size() / 2];
+  };
+  return {1.4826 * median(rotation), 1.4826 * median(translation)};
+}
+
+std::string FormatCorrection(double rotation_deg, double translation_m) {
+  std::ostringstream text;
+  text.precision(3);
+  text << rotation_deg << " deg / " << 1000 * translation_m << " mm";
+  return text.str();
+}
+
+// Mean absolute difference of two 64x48 grey thumbnails (grey levels).
+cv::Mat Thumbnail(const cv::Mat& image) {
+  cv::Mat grey, small;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  cv::resize(grey, small, cv::Size(64, 48), 0, 0, cv::INTER_AREA);
+  small.convertTo(small, CV_32F);
+  return small;
 }
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(PoseRefinementOptions, features, pairs, matching, triangulation, bundle_adjustment, max_final_reprojection_px, max_correction_sigmas, max_hand_eye_rotation_deg, max_hand_eye_translation_m)
+MVF_DEFINE_OPTIONS_JSON(FrameScreeningOptions, min_feature_share, max_duplicate_difference, min_motion_m, min_motion_deg)
+
+bool FrameScreeningOptions::Check(std::string* why) const {
+  return OptionChecks(why)
+      .InClosedOpen("min_feature_share", min_feature_share, 0.0, 1.0)
+      .AtLeast("max_duplicate_difference", max_duplicate_difference, 0)
+      .AtLeast("min_motion_m", min_motion_m, 0)
+      .AtLeast("min_motion_deg", min_motion_deg, 0);
+}
+
+MVF_DEFINE_OPTIONS_JSON(ResectionEvidenceOptions, min_inliers, min_partners, min_spread)
+
+bool ResectionEvidenceOptions::Check(std::string* why) const {
+  return OptionChecks(why)
+      .AtLeast("min_inliers", min_inliers, 6)
+      .AtLeast("min_partners", min_partners, 1)
+      .InRange("min_spread", min_spread, 0.0, 0.5);
+}
+
+MVF_DEFINE_OPTIONS_JSON(PoseAccuracy, rotation_deg, translation_m)
+
+MVF_DEFINE_OPTIONS_JSON(PoseRefinementOptions, features, pairs, matching, bundle_adjustment, screening, resection, unstated_accuracy, band_sigmas, min_triangulation_angle_deg, min_frame_observations, max_final_reprojection_px, max_correction_sigmas, max_hand_eye_rotation_deg, max_hand_eye_translation_m)
 
 bool PoseRefinementOptions::Check(std::string* why) const {
   return OptionChecks(why)
       .Part("features", features)
       .Part("pairs", pairs)
       .Part("matching", matching)
-      .Part("triangulation", triangulation)
       .Part("bundle_adjustment", bundle_adjustment)
+      .Part("screening", screening)
+      .Part("resection", resection)
+      .Greater("unstated_accuracy.rotation_deg", unstated_accuracy.rotation_deg, 0)
+      .Greater("unstated_accuracy.translation_m", unstated_accuracy.translation_m, 0)
+      .Greater("band_sigmas", band_sigmas, 0)
+      .InOpenClosed("min_triangulation_angle_deg", min_triangulation_angle_deg, 0.0, 45.0)
+      .AtLeast("min_frame_observations", min_frame_observations, 1)
       .Greater("max_final_reprojection_px", max_final_reprojection_px, 0)
       .Greater("max_correction_sigmas", max_correction_sigmas, 0)
       .Greater("max_hand_eye_rotation_deg", max_hand_eye_rotation_deg, 0)
@@ -128,25 +258,36 @@ bool PoseRefinementOptions::Check(std::string* why) const {
 }
 
 std::string PoseRefinementResult::BriefReport() const {
+  const auto left_out = std::count_if(frames.begin(), frames.end(), [](const FrameRegistration& f) { return !f.registered; });
+  const auto replaced = std::count_if(frames.begin(), frames.end(), [](const FrameRegistration& f) { return f.prior_replaced; });
   std::ostringstream text;
   text.precision(3);
   text << num_matched_pairs << "/" << num_pairs << " pairs matched, " << num_tracks << " tracks, " << num_observations
-       << " observations, reprojection RMS " << initial_rms_px << " -> " << final_rms_px << " px; features "
-       << features_s << " s, matching " << matching_s << " s, adjustment " << adjustment_s << " s";
+       << " observations, reprojection RMS " << initial_rms_px << " -> " << final_rms_px << " px; "
+       << frames.size() - left_out << "/" << frames.size() << " frames registered";
+  if (replaced > 0) text << " (" << replaced << " resected far from their kinematic poses)";
+  text << "; priors " << FormatCorrection(accuracy.rotation_deg, accuracy.translation_m)
+       << (accuracy_stated ? " (stated)" : " (estimated)") << "; features " << features_s << " s, matching "
+       << matching_s << " s, adjustment " << adjustment_s << " s";
   return text.str();
 }
 
 PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
-                                 const std::vector<Rigid3d>& kinematic, const PoseRefinementOptions& options,
-                                 const ProgressCallback& progress, const SharedSift* sift) {
+                                 const std::vector<Rigid3d>& kinematic, const std::optional<PoseAccuracy>& stated_accuracy,
+                                 const PoseRefinementOptions& options, const ProgressCallback& progress,
+                                 const SharedSift* sift) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   THROW_CHECK(images.size() == cameras.size() && images.size() == kinematic.size() && !images.empty());
   THROW_CHECK(sift == nullptr || (sift->size() == images.size() && sift->request().Covers(options.features.Sift())));
+  THROW_CHECK(!stated_accuracy || (stated_accuracy->rotation_deg > 0 && stated_accuracy->translation_m > 0));
   const SharedSift own_sift(images, options.features.Sift());
   const SharedSift& passes = sift ? *sift : own_sift;
-  const std::size_t n = images.size();
+  const int n = static_cast<int>(images.size());
   PoseRefinementResult result;
+  result.frames.resize(n);
+  result.accuracy_stated = stated_accuracy.has_value();
+  PoseAccuracy prior = stated_accuracy.value_or(options.unstated_accuracy);
   // Expected failures come back as a status with the kinematic poses.
   auto fail = [&](PoseRefinementResult::Status status, const std::string& message) {
     result.status = status;
@@ -155,6 +296,12 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     result.kinematic_camera_from_camera = Rigid3d();
     return result;
   };
+  auto leave_out = [&](int f, const std::string& note) {
+    result.frames[f].registered = false;
+    result.frames[f].prior_replaced = false;
+    result.frames[f].note = note;
+  };
+  auto registered = [&](int f) { return result.frames[f].registered; };
   std::mutex progress_mutex;
   std::size_t done = 0;
   auto report = [&](const char* stage, std::size_t total) {
@@ -165,83 +312,207 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
 
   Timer timer;
   std::vector<FrameFeatures> features(n);
-  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+  std::vector<cv::Mat> thumbnails(n);
+  tbb::parallel_for(0, n, [&](int i) {
     features[i] = ExtractFeatures(images[i], passes.Frame(i), options.features);
+    thumbnails[i] = Thumbnail(images[i]);
     report("features", n);
   });
   result.features_s = timer.ElapsedSeconds();
 
+  // Screening: images without features, and an image that repeats its predecessor's although
+  // the arm moved.
   timer.Restart();
-  const std::vector<std::pair<int, int>> pairs = SelectImagePairs(kinematic, cameras, options.pairs);
-  std::vector<PairMatches> matches(pairs.size());
-  done = 0;
-  tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t p) {
-    const auto [a, b] = pairs[p];
-    matches[p] = {a, b, MatchGuided(features[a], features[b], cameras[a], cameras[b], kinematic[a], kinematic[b],
-                                    options.matching, p)};
-    report("matching", pairs.size());
-  });
   std::vector<int> keypoint_counts;
   for (const FrameFeatures& f : features) keypoint_counts.push_back(static_cast<int>(f.keypoints.size()));
-  std::vector<Track> all_tracks = BuildTracks(matches, keypoint_counts);
-  std::vector<const Camera*> camera_pointers;
-  for (const Camera& camera : cameras) camera_pointers.push_back(&camera);
-  BundleAdjustmentProblem problem;
-  problem.kinematic_world_from_camera = kinematic;
-  problem.cameras = camera_pointers;
-  for (const FrameFeatures& f : features) problem.keypoints.push_back(f.keypoints);
-  TriangulateAll(all_tracks, features, camera_pointers, kinematic, options.triangulation, &problem.tracks, &problem.points);
-
-  // A frame that far fewer tracks reach than the median frame has a prior that the epipolar
-  // band disagrees with: about a degree off (ordinary noise at 3 sigma) moves its true matches
-  // out of the band; centimetres off along the baseline lets a few through, and the prior would
-  // hold the pose where it is. Such a frame is matched again without the band and resected from
-  // those matches to its partners' track points (triangulated from their priors, so the hand-eye
-  // error is common to both). A pose farther from its prior than `max_correction_sigmas` allow
-  // means the prior is off, an error; a nearer one replaces the prior for the band, and the
-  // frame's pairs are matched again.
-  const BundleAdjustmentOptions& ba = options.bundle_adjustment;
-  const double max_rotation_deg = options.max_correction_sigmas * ba.prior_rotation_sigma_deg;
-  const double max_translation_m = options.max_correction_sigmas * ba.prior_translation_sigma_m;
-  MatchingOptions unguided = options.matching;
-  unguided.epipolar_band_px = 200;
-  std::vector<Rigid3d> band_poses = kinematic;
-  std::vector<bool> resected_frame(n, false);
-  std::vector<int> contradicted;
-  const std::vector<int> weak = WeakFrames(problem.tracks, n);
-  if (!weak.empty()) {
-    const TrackIndex track_of(problem.tracks);
-    for (const int f : weak) {
-      const std::optional<Rigid3d> resected =
-          ResectWithoutBand(f, pairs, features, cameras, kinematic, track_of, problem.points, unguided);
-      if (!resected) continue;
-      if (RotationDistanceDeg(*resected, kinematic[f]) > max_rotation_deg ||
-          (resected->translation - kinematic[f].translation).norm() > max_translation_m) {
-        contradicted.push_back(f);
-      } else {
-        band_poses[f] = *resected;
-        resected_frame[f] = true;
-      }
+  std::vector<int> sorted_counts = keypoint_counts;
+  std::nth_element(sorted_counts.begin(), sorted_counts.begin() + n / 2, sorted_counts.end());
+  const int median_count = sorted_counts[n / 2];
+  int featureless = 0;
+  for (int f = 0; f < n; ++f) {
+    if (keypoint_counts[f] < std::max<double>(options.matching.min_inliers, options.screening.min_feature_share * median_count)) {
+      ++featureless;
+      leave_out(f, "only " + std::to_string(keypoint_counts[f]) + " features (the median frame has " +
+                       std::to_string(median_count) + "): a dark, blurred or bare image");
     }
   }
-  if (!contradicted.empty()) {
-    std::ostringstream frames;
-    for (const int f : contradicted) frames << (frames.tellp() > 0 ? ", " : "") << f;
-    return fail(PoseRefinementResult::Status::kContradictsPriors,
-                "the images of frames " + frames.str() +
-                    " contradict the kinematic poses: they match their neighbours only far from where their poses "
-                    "put them, farther than the priors allow; check that images and poses belong together");
+  for (int f = 1; f < n; ++f) {
+    if (!registered(f) || !registered(f - 1)) continue;
+    const double difference = cv::mean(cv::abs(thumbnails[f] - thumbnails[f - 1]))[0];
+    const double moved_deg = RotationDistanceDeg(kinematic[f], kinematic[f - 1]);
+    const double moved_m = (kinematic[f].translation - kinematic[f - 1].translation).norm();
+    if (difference < options.screening.max_duplicate_difference &&
+        (moved_deg >= options.screening.min_motion_deg || moved_m >= options.screening.min_motion_m)) {
+      leave_out(f, "the same image as frame " + std::to_string(f - 1) + " although the arm moved " +
+                       FormatCorrection(moved_deg, moved_m) + " between them: a pose that does not belong to its image");
+    }
   }
-  if (std::find(resected_frame.begin(), resected_frame.end(), true) != resected_frame.end()) {
+
+  // The epipolar band of a pair: band_sigmas times the offset the priors allow at the depth
+  // where the pair's optical axes meet (both frames' errors, per axis, hence the sqrt(2)).
+  auto band_px = [&](const ImagePair& pair, const PoseAccuracy& accuracy) {
+    const Camera& camera = cameras[pair.b];
+    const double rotation = accuracy.rotation_deg * M_PI / 180;
+    const double translation = accuracy.translation_m / std::max(pair.depth_m, 0.05);
+    const double sigma = std::sqrt(camera.fx * camera.fy) * std::sqrt(2 * (rotation * rotation + translation * translation));
+    return std::max(options.band_sigmas * sigma, 2 * ImageScale(camera));
+  };
+  // Pairs among the registered frames, from `poses`.
+  auto select_pairs = [&](const std::vector<Rigid3d>& poses) {
+    std::vector<int> usable;
+    std::vector<Rigid3d> usable_poses;
+    std::vector<Camera> usable_cameras;
+    for (int f = 0; f < n; ++f) {
+      if (!registered(f)) continue;
+      usable.push_back(f);
+      usable_poses.push_back(poses[f]);
+      usable_cameras.push_back(cameras[f]);
+    }
+    std::vector<ImagePair> pairs = SelectImagePairs(usable_poses, usable_cameras, options.pairs);
+    for (ImagePair& pair : pairs) pair = {usable[pair.a], usable[pair.b], pair.depth_m};
+    return pairs;
+  };
+  std::vector<Rigid3d> band_poses = kinematic;
+  std::vector<ImagePair> pairs = select_pairs(band_poses);
+  std::vector<PairMatches> matches(pairs.size());
+  auto match_pairs = [&](const std::vector<bool>& redo) {
+    done = 0;
     tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t p) {
-      const auto [a, b] = pairs[p];
-      if (!resected_frame[a] && !resected_frame[b]) return;
-      matches[p].matches = MatchGuided(features[a], features[b], cameras[a], cameras[b], band_poses[a], band_poses[b],
-                                       options.matching, p);
+      const auto [a, b, depth] = pairs[p];
+      if (redo.empty() || redo[p]) {
+        matches[p] = {a, b, MatchGuided(features[a], features[b], cameras[a], cameras[b], band_poses[a], band_poses[b],
+                                        band_px(pairs[p], prior), options.matching)};
+      }
+      report("matching", pairs.size());
     });
-    all_tracks = BuildTracks(matches, keypoint_counts);
-    TriangulateAll(all_tracks, features, camera_pointers, band_poses, options.triangulation, &problem.tracks,
-                   &problem.points);
+  };
+  match_pairs({});
+  std::vector<const Camera*> camera_pointers;
+  for (const Camera& camera : cameras) camera_pointers.push_back(&camera);
+  std::vector<double> bands;
+  for (const ImagePair& pair : pairs) bands.push_back(band_px(pair, prior));
+  TriangulationOptions triangulation;
+  triangulation.min_angle_deg = options.min_triangulation_angle_deg;
+  if (!bands.empty()) {
+    std::nth_element(bands.begin(), bands.begin() + bands.size() / 2, bands.end());
+    triangulation.max_reprojection_px = bands[bands.size() / 2];
+  }
+  BundleAdjustmentProblem problem;
+  problem.kinematic_world_from_camera = kinematic;
+  problem.prior_scale.assign(n, 1.0);
+  problem.cameras = camera_pointers;
+  for (const FrameFeatures& f : features) problem.keypoints.push_back(f.keypoints);
+  // Tracks of the registered frames' matches, triangulated from `poses`.
+  std::vector<Track> all_tracks;
+  std::vector<int> track_sources;  // per problem track, its index in all_tracks
+  auto build_problem = [&](const std::vector<Rigid3d>& poses, const TriangulationOptions& tolerance) {
+    std::vector<PairMatches> kept;
+    for (const PairMatches& m : matches) {
+      if (registered(m.frame_a) && registered(m.frame_b)) kept.push_back(m);
+    }
+    all_tracks = BuildTracks(kept, keypoint_counts);
+    TriangulateAll(all_tracks, features, camera_pointers, poses, tolerance, &problem.tracks, &problem.points,
+                   &track_sources);
+  };
+  build_problem(kinematic, triangulation);
+
+  // A frame that far fewer tracks reach than the median frame has a prior that the epipolar band
+  // disagrees with: a few sigmas off moves its true matches out of the band. Such a frame is
+  // matched again without the band (with its pairs and its neighbours in capture order) and
+  // resected to its partners' track points (triangulated from their priors, so the hand-eye
+  // error is common to both). Near its prior, the resection replaces it for the band; far from
+  // it (beyond max_correction_sigmas), the resection replaces the prior itself when the evidence
+  // is strong (enough inliers, spread over the image, from several partners), and the frame is
+  // left out when it is not.
+  const double max_sigmas = options.max_correction_sigmas;
+  std::vector<std::optional<Resection>> strong_resections(n);  // by frame, where the evidence is strong
+  // The kinematic pose of `f` replaced by its strong resection: held by its images (the
+  // resection is good to a few times the priors at best), not by the arm.
+  auto replace_prior = [&](int f) {
+    const Resection& resection = *strong_resections[f];
+    const double off_deg = RotationDistanceDeg(resection.world_from_camera, kinematic[f]);
+    const double off_m = (resection.world_from_camera.translation - kinematic[f].translation).norm();
+    std::ostringstream note;
+    note.precision(2);
+    note << "its images put it " << FormatCorrection(off_deg, off_m)
+         << " from its kinematic pose: the pose was replaced by a resection (" << resection.inliers << " matches with "
+         << resection.partners << " frames, spread " << resection.spread << ")";
+    problem.kinematic_world_from_camera[f] = resection.world_from_camera;
+    problem.prior_scale[f] = options.max_correction_sigmas;
+    band_poses[f] = resection.world_from_camera;
+    result.frames[f].prior_replaced = true;
+    result.frames[f].note = note.str();
+  };
+  std::vector<bool> resected_frame(n, false);
+  std::vector<int> registered_frames;
+  for (int f = 0; f < n; ++f) {
+    if (registered(f)) registered_frames.push_back(f);
+  }
+  const std::vector<int> weak = WeakFrames(problem.tracks, n, registered_frames);
+  std::vector<std::optional<Resection>> resections(n);
+  {
+    const TrackIndex track_of(problem.tracks);
+    tbb::parallel_for(std::size_t{0}, registered_frames.size(), [&](std::size_t k) {
+      const int f = registered_frames[k];
+      if (std::find(weak.begin(), weak.end(), f) == weak.end()) {
+        resections[f] = ResectFromTracks(f, all_tracks, problem.tracks, track_sources, problem.points, features,
+                                         cameras[f], options.matching.min_inliers);
+        return;
+      }
+      std::set<int> partners;
+      for (const ImagePair& pair : pairs) {
+        if (pair.a == f || pair.b == f) partners.insert(pair.a == f ? pair.b : pair.a);
+      }
+      for (const int g : {f - 2, f - 1, f + 1, f + 2}) {
+        if (g >= 0 && g < n && registered(g)) partners.insert(g);
+      }
+      resections[f] = ResectWithoutBand(f, std::vector<int>(partners.begin(), partners.end()), features, cameras,
+                                        kinematic, track_of, problem.points, options.matching);
+    });
+  }
+  for (const int f : registered_frames) {
+    const std::optional<Resection>& resected = resections[f];
+    if (!resected) continue;  // judged by its observations after the adjustment
+    const bool is_weak = std::find(weak.begin(), weak.end(), f) != weak.end();
+    const double off_deg = RotationDistanceDeg(resected->world_from_camera, kinematic[f]);
+    const double off_m = (resected->world_from_camera.translation - kinematic[f].translation).norm();
+    const bool near = off_deg <= max_sigmas * prior.rotation_deg && off_m <= max_sigmas * prior.translation_m;
+    const bool strong = resected->inliers >= options.resection.min_inliers &&
+                        resected->partners >= options.resection.min_partners &&
+                        resected->spread >= options.resection.min_spread;
+    // A frame its tracks reach: acted on only when its own matches put it far away on strong
+    // evidence (on weak evidence, a neighbour's bad prior can bend the points it is resected to).
+    if (!is_weak && (near || !strong)) continue;
+    if (strong) strong_resections[f] = resected;
+    if (near) {
+      band_poses[f] = resected->world_from_camera;
+      resected_frame[f] = true;
+    } else if (strong) {
+      resected_frame[f] = true;
+      replace_prior(f);
+    } else {
+      std::ostringstream evidence;
+      evidence.precision(2);
+      evidence << resected->inliers << " matches with " << resected->partners << " frames, spread " << resected->spread;
+      leave_out(f, "its images match its neighbours only " + FormatCorrection(off_deg, off_m) +
+                       " from its kinematic pose, with too little evidence to correct it (" + evidence.str() + ")");
+    }
+  }
+  if (std::find(resected_frame.begin(), resected_frame.end(), true) != resected_frame.end() ||
+      std::any_of(registered_frames.begin(), registered_frames.end(), [&](int f) { return !registered(f); })) {
+    // Pairs again from the corrected poses; those of resected frames (and new ones) matched again.
+    std::map<std::pair<int, int>, PairMatches> earlier;
+    for (std::size_t p = 0; p < pairs.size(); ++p) earlier[{pairs[p].a, pairs[p].b}] = std::move(matches[p]);
+    pairs = select_pairs(band_poses);
+    matches.assign(pairs.size(), PairMatches{});
+    std::vector<bool> redo(pairs.size(), false);
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto found = earlier.find({pairs[p].a, pairs[p].b});
+      redo[p] = found == earlier.end() || resected_frame[pairs[p].a] || resected_frame[pairs[p].b];
+      if (!redo[p]) matches[p] = std::move(found->second);
+    }
+    match_pairs(redo);
+    build_problem(band_poses, triangulation);
   }
   result.num_pairs = static_cast<int>(pairs.size());
   result.num_matched_pairs = static_cast<int>(std::count_if(matches.begin(), matches.end(),
@@ -250,30 +521,116 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
 
   timer.Restart();
   if (progress) progress("adjustment", 0, 2);
+  problem.prior = prior;
   // The first round only has to bring the outliers out; a few iterations do.
   BundleAdjustmentOptions first_round = options.bundle_adjustment;
   first_round.max_iterations = std::min(first_round.max_iterations, 10);
   BundleAdjustmentResult first = RunBundleAdjustment(problem, first_round);
   result.initial_rms_px = first.initial_rms_px;
-
+  auto observation_counts = [&] {
+    std::vector<int> counts(n, 0);
+    for (const Track& track : problem.tracks) {
+      for (const Observation& o : track.observations) ++counts[o.frame];
+    }
+    return counts;
+  };
   // Second round: retriangulate all tracks from the refined poses, drop observations that
-  // still reproject badly, and adjust again from the first round's hand-eye estimate.
-  TriangulationOptions strict = options.triangulation;
-  strict.max_reprojection_px = options.max_final_reprojection_px;
+  // still reproject badly, and adjust again from the first round's result.
+  TriangulationOptions strict = triangulation;
+  strict.max_reprojection_px = options.max_final_reprojection_px * ImageScale(cameras[0]);
   std::vector<Track> kept;
   std::vector<Eigen::Vector3d> points;
   TriangulateAll(all_tracks, features, camera_pointers, first.world_from_camera, strict, &kept, &points);
   problem.tracks = std::move(kept);
   problem.points = std::move(points);
   if (progress) progress("adjustment", 1, 2);
-  const BundleAdjustmentResult second = RunBundleAdjustment(problem, options.bundle_adjustment,
-                                                            first.kinematic_camera_from_camera);
+  // Every observation left is within max_final_reprojection_px: the loss need not cut them off
+  // any more, and with all of them in its quadratic part LM converges in a few iterations (at
+  // 1 px, Ceres's robust step kept the trust-region ratio at 2 and took 50 iterations).
+  BundleAdjustmentOptions final_round = options.bundle_adjustment;
+  final_round.loss_scale_px = std::max(final_round.loss_scale_px, strict.max_reprojection_px);
+  BundleAdjustmentResult second = RunBundleAdjustment(problem, final_round, &first);
+  // The spread of the corrections of the frames the images hold well: the arm's accuracy as the
+  // images see it. Where the capture states none, the adjustment runs again with it as the priors.
+  {
+    const std::vector<int> counts = observation_counts();
+    std::vector<int> well_observed;
+    for (int f = 0; f < n; ++f) {
+      if (registered(f) && !result.frames[f].prior_replaced && counts[f] >= 50) well_observed.push_back(f);
+    }
+    if (well_observed.size() >= 5) result.estimated_accuracy = CorrectionSpread(second.deltas, well_observed);
+    if (!stated_accuracy && result.estimated_accuracy) {
+      // Bounded below: the images cannot tell corrections much under the reprojection noise.
+      prior = {std::max(result.estimated_accuracy->rotation_deg, 0.01),
+               std::max(result.estimated_accuracy->translation_m, 0.0001)};
+      problem.prior = prior;
+      second = RunBundleAdjustment(problem, final_round, &second);
+    }
+  }
+
+  // Frames the images no longer reach are left out; a frame whose correction is beyond the
+  // priors gets its strong resection as its prior, or is left out without one. Then the pairs
+  // are chosen again among the registered frames (a left-out frame's partners get others), the
+  // new ones matched, and the whole adjusted again from where it stands.
+  bool changed = false;
+  {
+    const std::vector<int> counts = observation_counts();
+    for (int f = 0; f < n; ++f) {
+      if (!registered(f)) continue;
+      const double scale = problem.prior_scale[f];
+      const double rotation_deg = RotationDistanceDeg(second.deltas[f], Rigid3d());
+      const double translation_m = second.deltas[f].translation.norm();
+      if (counts[f] < options.min_frame_observations) {
+        // A handful of tracks is more likely chance than a view.
+        leave_out(f, counts[f] == 0 ? "it matches no other frame: a view of something else, past the table, or without texture"
+                                    : "it matches its neighbours too little to be registered (" +
+                                          std::to_string(counts[f]) +
+                                          " observations): a view of something else, past the table, or without texture");
+        changed = true;
+      } else if (rotation_deg > max_sigmas * scale * prior.rotation_deg ||
+                 translation_m > max_sigmas * scale * prior.translation_m) {
+        if (strong_resections[f] && !result.frames[f].prior_replaced) {
+          replace_prior(f);
+          second.deltas[f] = Rigid3d();
+          second.world_from_camera[f] = band_poses[f];
+        } else {
+          leave_out(f, "its images need a correction of " + FormatCorrection(rotation_deg, translation_m) +
+                           ", beyond the priors (" + FormatCorrection(prior.rotation_deg, prior.translation_m) +
+                           " per axis)");
+        }
+        changed = true;
+      }
+    }
+  }
+  if (changed) {
+    std::map<std::pair<int, int>, PairMatches> earlier;
+    for (std::size_t p = 0; p < pairs.size(); ++p) earlier[{pairs[p].a, pairs[p].b}] = std::move(matches[p]);
+    pairs = select_pairs(band_poses);
+    matches.assign(pairs.size(), PairMatches{});
+    std::vector<bool> redo(pairs.size(), false);
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto found = earlier.find({pairs[p].a, pairs[p].b});
+      redo[p] = found == earlier.end() || result.frames[pairs[p].a].prior_replaced || result.frames[pairs[p].b].prior_replaced;
+      if (!redo[p]) matches[p] = std::move(found->second);
+    }
+    match_pairs(redo);
+    for (int f = 0; f < n; ++f) {
+      if (!registered(f)) second.deltas[f] = Rigid3d();
+    }
+    build_problem(second.world_from_camera, strict);
+    second = RunBundleAdjustment(problem, final_round, &second);
+  }
   if (progress) progress("adjustment", 2, 2);
   result.adjustment_s = timer.ElapsedSeconds();
+  result.accuracy = prior;
   result.final_rms_px = second.final_rms_px;
   result.world_from_camera = second.world_from_camera;
+  for (int f = 0; f < n; ++f) {
+    if (!registered(f)) result.world_from_camera[f] = kinematic[f];
+  }
   result.kinematic_camera_from_camera = second.kinematic_camera_from_camera;
   result.num_tracks = static_cast<int>(problem.tracks.size());
+  result.observations = observation_counts();
 
   // Sparse cloud with its visibility, and per-frame depth ranges.
   for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
@@ -290,38 +647,20 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     result.visibility.frames.push_back(std::move(frames));
   }
   result.depth_ranges = DepthRangesFromSparsePoints(result.world_from_camera, result.visibility);
-  if (result.num_tracks == 0) {
+  if (result.num_tracks == 0 && 2 * featureless >= n) {
     return fail(PoseRefinementResult::Status::kNoTracks,
                 "no feature tracks (images without texture, or views that do not overlap)");
   }
-  // A frame that no track reaches even so overlaps no other image well enough (e.g. an edge frame
-  // on a bare table; one whose prior is off was refused above): no reason to fail the run.
-  std::vector<bool> observed(n, false);
-  for (const std::vector<int>& frames : result.visibility.frames) {
-    for (const int f : frames) observed[f] = true;
-  }
-  for (std::size_t f = 0; f < n; ++f) {
-    if (!observed[f]) result.unobserved_frames.push_back(static_cast<int>(f));
-  }
-  std::size_t implausible = 0;
-  double worst_rotation_deg = 0, worst_translation_m = 0;
-  for (const Rigid3d& delta : second.deltas) {
-    const double rotation_deg = RotationDistanceDeg(delta, Rigid3d());
-    const double translation_m = delta.translation.norm();
-    implausible += rotation_deg > max_rotation_deg || translation_m > max_translation_m;
-    worst_rotation_deg = std::max(worst_rotation_deg, rotation_deg);
-    worst_translation_m = std::max(worst_translation_m, translation_m);
-  }
+  const int left_out = static_cast<int>(
+      std::count_if(result.frames.begin(), result.frames.end(), [](const FrameRegistration& f) { return !f.registered; }));
   const double hand_eye_deg = RotationDistanceDeg(second.kinematic_camera_from_camera, Rigid3d());
   const double hand_eye_m = second.kinematic_camera_from_camera.translation.norm();
-  if (implausible * 10 > n || hand_eye_deg > options.max_hand_eye_rotation_deg ||
+  if (2 * left_out > n || result.num_tracks == 0 || hand_eye_deg > options.max_hand_eye_rotation_deg ||
       hand_eye_m > options.max_hand_eye_translation_m) {
     std::ostringstream message;
-    message.precision(3);
-    message << "the images contradict the kinematic poses: fitting them needs per-frame corrections of up to "
-            << worst_rotation_deg << " deg / " << 1000 * worst_translation_m << " mm (priors " << ba.prior_rotation_sigma_deg
-            << " deg / " << 1000 * ba.prior_translation_sigma_m << " mm) and a hand-eye offset of " << hand_eye_deg
-            << " deg / " << 1000 * hand_eye_m << " mm; check that images and poses belong together";
+    message << "the images contradict the kinematic poses: " << left_out << " of " << n
+            << " frames could not be registered and fitting the others needs a hand-eye offset of "
+            << FormatCorrection(hand_eye_deg, hand_eye_m) << "; check that images and poses belong together";
     return fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
   }
   return result;

@@ -1,8 +1,11 @@
 // Level 1, part 1: refines the kinematic camera poses by structure from motion anchored on them
-// (features, pairs from the kinematic poses, guided matching, tracks, triangulation, two rounds
-// of bundle adjustment with kinematic priors and a shared hand-eye offset).
+// (features, frames screened, pairs from the kinematic poses, matching guided by an epipolar band
+// sized from the priors, tracks, triangulation, weak frames resected, two rounds of bundle
+// adjustment with kinematic priors and a shared hand-eye offset). A frame that cannot be
+// registered reliably is left out and named, never the end of the run.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -13,6 +16,8 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/geometry/sift.h"
+#include "mvf/io/capture.h"
+#include "mvf/io/scene_model.h"
 #include "mvf/recon/bundle_adjustment.h"
 #include "mvf/recon/features.h"
 #include "mvf/recon/matching.h"
@@ -23,18 +28,57 @@
 
 namespace mvf {
 
+// Frames left out before matching.
+struct FrameScreeningOptions {
+  // Fewer features than this share of the median frame's: a dark, blurred or bare image. [0, 1)
+  double min_feature_share = 0.1;
+  // Two consecutive frames whose 64x48 grey thumbnails differ by less than this mean (grey levels
+  // of 255) hold the same image; when their kinematic poses are at least min_motion apart (a
+  // frame whose timestamp missed the arm's pose), the later one is left out. >= 0 (0: never)
+  double max_duplicate_difference = 1.0;
+  double min_motion_m = 0.005;     // >= 0
+  double min_motion_deg = 0.5;     // >= 0
+  bool Check(std::string* why) const;
+};
+MVF_DECLARE_OPTIONS_JSON(FrameScreeningOptions);
+
+// What a pose from matches without the epipolar band needs before it is trusted.
+struct ResectionEvidenceOptions {
+  int min_inliers = 40;   // PnP inliers, >= 6
+  int min_partners = 2;   // partner frames with at least 8 of them each, >= 1
+  // Standard deviation of the inlier pixels along each image axis, over the image's size. [0, 0.5]
+  double min_spread = 0.1;
+  bool Check(std::string* why) const;
+};
+MVF_DECLARE_OPTIONS_JSON(ResectionEvidenceOptions);
+
+MVF_DECLARE_OPTIONS_JSON(PoseAccuracy);
+
 struct PoseRefinementOptions {
   FeatureOptions features;
   PairSelectionOptions pairs;
   MatchingOptions matching;
-  TriangulationOptions triangulation;
   BundleAdjustmentOptions bundle_adjustment;
+  FrameScreeningOptions screening;
+  ResectionEvidenceOptions resection;
+  // The priors of the first pass where the capture states no accuracy (scene.json pose_accuracy):
+  // wide, to cover most arms; the second pass uses the spread of the first pass's corrections.
+  // Both > 0.
+  PoseAccuracy unstated_accuracy{1.0, 0.01};
+  // The epipolar band (and the triangulation tolerance before the adjustment) is this many sigmas
+  // of the offset the priors allow in a pair: f sqrt(2 (sigma_r^2 + (sigma_t / depth)^2)), depth
+  // where the pair's optical axes meet. > 0
+  double band_sigmas = 2.5;
+  double min_triangulation_angle_deg = 1.0;  // (0, 45]
+  // A frame with fewer observations in the adjustment is left out: so few tracks are more
+  // likely chance matches than a view of the scene. >= 1
+  int min_frame_observations = 40;
   // After the first adjustment, observations that reproject farther than this are dropped
-  // before the second, pixels, > 0.
+  // before the second, pixels at 640x480 (ImageScale), > 0.
   double max_final_reprojection_px = 2.0;
-  // Plausibility of the result: a frame whose correction exceeds this many prior sigmas (on its
-  // rotation or its translation) is implausible; when more than 10% of the frames are, or the
-  // hand-eye offset exceeds the bounds below, the images contradict the poses. > 0
+  // A frame whose correction exceeds this many prior sigmas (norm over the axes, rotation or
+  // translation) is left out; a hand-eye offset beyond the bounds below means that the images
+  // contradict the poses as a whole. > 0
   double max_correction_sigmas = 10.0;
   double max_hand_eye_rotation_deg = 5.0;    // > 0
   double max_hand_eye_translation_m = 0.05;  // > 0
@@ -46,30 +90,35 @@ struct PoseRefinementResult {
   enum class Status {
     kSuccess,
     kNoTracks,              // nothing matched: poses stay kinematic
-    kContradictsPriors,     // images and kinematic poses disagree far beyond the priors: poses stay kinematic
+    kContradictsPriors,     // images and kinematic poses disagree as a whole: poses stay kinematic
   };
   Status status = Status::kSuccess;
   std::string status_message;  // what went wrong, for users; empty on success
-  std::vector<Rigid3d> world_from_camera;     // refined, robot world frame (kinematic on failure)
+  std::vector<Rigid3d> world_from_camera;     // refined, robot world frame (kinematic on failure and where left out)
   Rigid3d kinematic_camera_from_camera;       // estimated hand-eye offset (identity if not estimated)
+  std::vector<FrameRegistration> frames;      // per frame: registered or left out, and why
+  std::vector<int> observations;              // per frame, in the final adjustment
   PointCloud sparse_points;                   // triangulated tracks, coloured
   SparseVisibility visibility;                // the same points with the frames observing each
   std::vector<std::pair<double, double>> depth_ranges;  // per frame (min, max) z of its points; (0, 0) if none
-  // Frames no track reaches and that overlap no other image well enough (matched without the
-  // epipolar band they match nothing that resects them far from their prior; where they do,
-  // refinement fails with kContradictsPriors): their poses stay kinematic, unchecked.
-  std::vector<int> unobserved_frames;
+  PoseAccuracy accuracy;        // the priors of the final adjustment
+  bool accuracy_stated = false;  // they came from the capture, not from the corrections
+  // The spread of the per-frame corrections of the adjustment on the first priors (per axis,
+  // robust); nullopt with fewer than 5 well-observed frames.
+  std::optional<PoseAccuracy> estimated_accuracy;
   int num_pairs = 0, num_matched_pairs = 0, num_tracks = 0, num_observations = 0;
   double initial_rms_px = 0, final_rms_px = 0;
   double features_s = 0, matching_s = 0, adjustment_s = 0;
   std::string BriefReport() const;
 };
 
-// `images` (CV_8UC3) with their cameras and kinematic poses, in capture order. `sift`, when
-// given, holds the images' SIFT passes, shared with later stages (its request must cover
-// options.features.Sift()); otherwise each image gets a pass of its own.
+// `images` (CV_8UC3) with their cameras and kinematic poses, in capture order, and the arm's
+// stated accuracy (nullopt: estimated). `sift`, when given, holds the images' SIFT passes,
+// shared with later stages (its request must cover options.features.Sift()); otherwise each
+// image gets a pass of its own.
 PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                                  const std::vector<Rigid3d>& kinematic_world_from_camera,
+                                 const std::optional<PoseAccuracy>& stated_accuracy,
                                  const PoseRefinementOptions& options, const ProgressCallback& progress = {},
                                  const SharedSift* sift = nullptr);
 

@@ -16,6 +16,8 @@ struct Scene {
   std::vector<cv::Mat> images;
   std::vector<Camera> cameras;
   std::vector<Rigid3d> kinematic, truth;
+  std::optional<PoseAccuracy> accuracy;  // as the capture states it
+  Rigid3d true_camera_from_kinematic_camera;
 };
 
 Scene MakeScene(const testing::ScopedTempDir& dir, int frames) {
@@ -31,13 +33,15 @@ Scene MakeScene(const testing::ScopedTempDir& dir, int frames) {
   scene.cameras = capture.Cameras();
   scene.kinematic = capture.WorldFromCameras();
   scene.truth = truth.world_from_camera;
+  scene.accuracy = capture.pose_accuracy;
+  scene.true_camera_from_kinematic_camera = *truth.true_camera_from_kinematic_camera;
   return scene;
 }
 
 TEST(RefinePoses, RecoversPosesFromNoisyKinematicPriorsNearTheInformationLimit) {
   testing::ScopedTempDir dir;
   const Scene scene = MakeScene(dir, 24);
-  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, PoseRefinementOptions());
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy, PoseRefinementOptions());
   EXPECT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
   EXPECT_GT(result.num_tracks, 1000);
   EXPECT_LT(result.final_rms_px, 0.6);
@@ -68,7 +72,7 @@ TEST(RefinePoses, RefusesImagesThatContradictThePoses) {
   testing::ScopedTempDir dir;
   Scene scene = MakeScene(dir, 8);
   for (cv::Mat& image : scene.images) image = scene.images[0].clone();  // the camera never moved
-  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, PoseRefinementOptions());
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy, PoseRefinementOptions());
   EXPECT_EQ(result.status, PoseRefinementResult::Status::kContradictsPriors);
   EXPECT_NE(result.status_message.find("contradict"), std::string::npos);
   for (std::size_t i = 0; i < scene.kinematic.size(); ++i) {
@@ -76,32 +80,86 @@ TEST(RefinePoses, RefusesImagesThatContradictThePoses) {
   }
 }
 
-// One prior 10 cm off, in each direction: off along the baseline a few matches still pass the
-// epipolar band and the prior would hold the pose where it is; the frame is named either way.
-// One 1 deg off is within the priors.
-TEST(RefinePoses, NamesAFrameWhosePriorIsTenCentimetresOffButNotOneDegreeOff) {
+// One prior 10 cm off across the line of its neighbours: its matches fail the epipolar band, it
+// is resected from matches without the band, and on strong evidence the resection replaces its
+// prior (the frame is named). Off along that line, the band lets its matches through and, seen
+// from neighbours on one line, the offset is nearly a change of scale: this 8-frame scan cannot
+// tell it (docs/architecture.md, Level 1). One 1 deg off (3 sigma) loses most of its matches to
+// the band, but is no error either.
+TEST(RefinePoses, ResectsAFrameWhosePriorIsTenCentimetresOff) {
   testing::ScopedTempDir dir;
   const Scene scene = MakeScene(dir, 8);
-  for (int axis = 0; axis < 3; ++axis) {
+  for (int axis = 1; axis < 3; ++axis) {
     std::vector<Rigid3d> kinematic = scene.kinematic;
     kinematic[3].translation[axis] += 0.1;
-    const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, kinematic, PoseRefinementOptions());
-    EXPECT_EQ(result.status, PoseRefinementResult::Status::kContradictsPriors) << "axis " << axis;
-    EXPECT_NE(result.status_message.find("frames 3 contradict"), std::string::npos) << result.status_message;
+    const PoseRefinementResult result =
+        RefinePoses(scene.images, scene.cameras, kinematic, scene.accuracy, PoseRefinementOptions());
+    ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << "axis " << axis << ": " << result.status_message;
+    const FrameRegistration& frame = result.frames[3];
+    ASSERT_TRUE(frame.registered) << "axis " << axis << ": " << frame.note;
+    EXPECT_TRUE(frame.prior_replaced) << "axis " << axis;
+    EXPECT_NE(frame.note.find("replaced by a resection"), std::string::npos) << frame.note;
+    EXPECT_THAT(result.world_from_camera[3], testing::Rigid3dNear(scene.truth[3], 1.0, 0.015)) << "axis " << axis;
+    for (int f = 0; f < 8; ++f) {
+      EXPECT_TRUE(result.frames[f].registered) << "axis " << axis << " frame " << f << ": " << result.frames[f].note;
+    }
   }
-  // A prior 1 deg off (3 sigma) loses most of its matches to the epipolar band, but is no error.
   std::vector<Rigid3d> kinematic = scene.kinematic;
   kinematic[3] = kinematic[3] * Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitX())),
                                         Eigen::Vector3d::Zero());
-  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, kinematic, PoseRefinementOptions());
+  const PoseRefinementResult result =
+      RefinePoses(scene.images, scene.cameras, kinematic, scene.accuracy, PoseRefinementOptions());
   EXPECT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
+  EXPECT_TRUE(result.frames[3].registered);
+  EXPECT_FALSE(result.frames[3].prior_replaced);
+}
+
+// Bad frames in a scan are left out and named, at their kinematic poses; the run goes on.
+TEST(RefinePoses, LeavesOutABlackFrameAndARepeatedImage) {
+  testing::ScopedTempDir dir;
+  Scene scene = MakeScene(dir, 12);
+  scene.images[2].setTo(cv::Scalar(0, 0, 0));
+  scene.images[7] = scene.images[6].clone();
+  const PoseRefinementResult result =
+      RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy, PoseRefinementOptions());
+  ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
+  for (int f = 0; f < 12; ++f) EXPECT_EQ(result.frames[f].registered, f != 2 && f != 7) << "frame " << f;
+  EXPECT_NE(result.frames[2].note.find("only 0 features"), std::string::npos) << result.frames[2].note;
+  EXPECT_NE(result.frames[7].note.find("the same image as frame 6"), std::string::npos) << result.frames[7].note;
+  EXPECT_THAT(result.world_from_camera[2], testing::Rigid3dNear(scene.kinematic[2], 0, 0));
+  EXPECT_THAT(result.world_from_camera[7], testing::Rigid3dNear(scene.kinematic[7], 0, 0));
+  EXPECT_EQ(result.observations[2], 0);
+  EXPECT_EQ(result.observations[7], 0);
+  for (const std::vector<int>& frames : result.visibility.frames) {
+    for (const int f : frames) EXPECT_TRUE(f != 2 && f != 7);
+  }
+}
+
+// Without a stated accuracy, the adjustment runs on wide priors, then again on the spread of its
+// corrections: within a factor 1.5 of the true spread of this capture's noise.
+TEST(RefinePoses, EstimatesTheArmsAccuracyWhereTheCaptureStatesNone) {
+  testing::ScopedTempDir dir;
+  const Scene scene = MakeScene(dir, 24);
+  const PoseRefinementResult result =
+      RefinePoses(scene.images, scene.cameras, scene.kinematic, std::nullopt, PoseRefinementOptions());
+  ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
+  EXPECT_FALSE(result.accuracy_stated);
+  ASSERT_TRUE(result.estimated_accuracy);
+  const NoiseSpread truth = KinematicNoiseSpread(scene.truth, scene.kinematic, scene.true_camera_from_kinematic_camera);
+  EXPECT_GT(result.accuracy.rotation_deg, truth.rotation_deg / 1.5) << result.BriefReport();
+  EXPECT_LT(result.accuracy.rotation_deg, truth.rotation_deg * 1.5) << truth.rotation_deg;
+  EXPECT_GT(result.accuracy.translation_m, truth.translation_m / 1.5) << truth.translation_m;
+  EXPECT_LT(result.accuracy.translation_m, truth.translation_m * 1.5) << truth.translation_m;
+  const CameraErrors after = EvaluateCameraPoses(result.world_from_camera, scene.truth);
+  EXPECT_LT(ComputeErrorStats(after.aligned_rotation_deg).median, 0.06);
+  EXPECT_LT(ComputeErrorStats(after.aligned_translation_m).median, 0.001);
 }
 
 TEST(RefinePoses, ReportsTexturelessImages) {
   testing::ScopedTempDir dir;
   Scene scene = MakeScene(dir, 4);
   for (cv::Mat& image : scene.images) image.setTo(cv::Scalar(128, 128, 128));
-  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, PoseRefinementOptions());
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy, PoseRefinementOptions());
   EXPECT_EQ(result.status, PoseRefinementResult::Status::kNoTracks);
 }
 
@@ -115,10 +173,13 @@ TEST(SelectImagePairs, LinearInFramesAndOnlyOverlappingViews) {
     cameras.push_back(camera);
   }
   PairSelectionOptions options;
-  const std::vector<std::pair<int, int>> pairs = SelectImagePairs(poses, cameras, options);
+  const std::vector<ImagePair> pairs = SelectImagePairs(poses, cameras, options);
   EXPECT_LE(pairs.size(), 100u * options.max_partners);
   EXPECT_GE(pairs.size(), 100u * options.max_partners / 2);
-  for (const auto& [i, j] : pairs) {
+  for (const auto& [i, j, depth] : pairs) {
+    EXPECT_LT(i, j);
+    EXPECT_GT(depth, 0.3);  // the axes meet at the origin, 0.64 m from every camera
+    EXPECT_LT(depth, 0.7);
     const double angle = RotationDistanceDeg(poses[i], poses[j]);
     EXPECT_LT(angle, options.max_view_angle_deg + 1e-9);
   }

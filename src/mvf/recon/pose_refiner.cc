@@ -21,14 +21,16 @@ class OurPoseRefiner final : public PoseRefiner {
 
   RefinedPoses Refine(const PoseRefinerInput& input) const override {
     const Capture& capture = input.capture;
-    PoseRefinementResult refined =
-        RefinePoses(input.images, capture.Cameras(), capture.WorldFromCameras(), options_, input.progress, input.sift);
+    PoseRefinementResult refined = RefinePoses(input.images, capture.Cameras(), capture.WorldFromCameras(),
+                                               capture.pose_accuracy, options_, input.progress, input.sift);
     if (refined.status != PoseRefinementResult::Status::kSuccess) {
       throw std::runtime_error(SceneJson(capture) + ": pose refinement failed: " + refined.status_message);
     }
+    const ScenePoseAccuracy accuracy{refined.accuracy, refined.accuracy_stated ? "capture" : "estimated",
+                                     refined.estimated_accuracy};
     return {std::move(refined.world_from_camera), refined.kinematic_camera_from_camera, std::move(refined.visibility),
-            std::move(refined.depth_ranges),      std::move(refined.sparse_points),      refined.unobserved_frames,
-            refined.BriefReport()};
+            std::move(refined.depth_ranges),      std::move(refined.sparse_points),      std::move(refined.frames),
+            accuracy,                             refined.BriefReport()};
   }
 
  private:
@@ -54,6 +56,10 @@ class ColmapPoseRefiner final : public PoseRefiner {
     ColmapBackendResult colmap = RefinePosesWithColmap(capture.folder, names, capture.camera, capture.WorldFromCameras(),
                                                        input.work_folder, options_);
     RefinedPoses refined;
+    refined.frames.resize(names.size());
+    for (std::size_t f = 0; f < names.size(); ++f) {
+      if (!colmap.registered[f]) refined.frames[f] = {false, false, "COLMAP did not register it"};
+    }
     refined.depth_ranges = DepthRangesFromSparsePoints(colmap.world_from_camera, colmap.visibility);
     refined.world_from_camera = std::move(colmap.world_from_camera);
     refined.visibility = std::move(colmap.visibility);

@@ -17,6 +17,7 @@
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/geometry/sift.h"
 #include "mvf/io/capture.h"
+#include "mvf/io/scene_model.h"
 #include "mvf/recon/view_selection.h"
 #include "mvf/util/progress.h"
 #include "mvf/util/registry.h"
@@ -37,7 +38,9 @@ struct RefinedPoses {
   SparseVisibility visibility;             // sparse points with the frames observing each
   std::vector<std::pair<double, double>> depth_ranges;  // per frame (min, max) z; (0, 0) if none
   PointCloud sparse_points;                // coloured, for sparse_points.ply; may be empty
-  std::vector<int> unobserved_frames;      // frames left at their kinematic pose, unchecked
+  // Per frame, in capture order: registered, or left out (at its kinematic pose) and why.
+  std::vector<FrameRegistration> frames;
+  std::optional<ScenePoseAccuracy> pose_accuracy;  // the priors' accuracy, where the refiner has priors
   std::string summary;                     // one line for the run's report
 };
 

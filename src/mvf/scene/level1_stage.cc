@@ -71,11 +71,18 @@ class PosesAndCloudStage final : public LevelStage {
       if (refined.depth_ranges[i].second > 0) result.model.frames[i].depth_range = refined.depth_ranges[i];
     }
     result.model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
-    if (!refined.unobserved_frames.empty()) {
-      std::string images;
-      for (const int f : refined.unobserved_frames) images += (images.empty() ? "" : ", ") + capture.frames[f].image;
-      spdlog::warn("run: {} overlap no other image well enough to be matched: their poses stay kinematic, unchecked",
-                   images);
+    result.model.pose_accuracy = refined.pose_accuracy;
+    std::string left_out;
+    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+      const FrameRegistration& registration = refined.frames[i];
+      result.model.frames[i].registration = registration;
+      if (!registration.registered) {
+        left_out += (left_out.empty() ? "" : "; ") + capture.frames[i].image + " (" + registration.note + ")";
+      }
+    }
+    if (!left_out.empty()) {
+      spdlog::warn("run: frames left out of the refinement, kept at their kinematic poses and used by no later stage: {}",
+                   left_out);
     }
     state->RecordStage(PoseRefinementStage(choice.backend()), timer.ElapsedSeconds());
     result.dense = ReconstructDense(inputs.images, capture.Cameras(), ModelPoses(result.model), refined.visibility,

@@ -31,7 +31,9 @@ class KnownObjectsStage final : public LevelStage {
 
   void Run(const RunInputs& inputs, RunState* state) const override {
     PipelineResult& result = state->result;
-    result.objects = EstimateObjectPoses(inputs.capture, inputs.known_models, inputs.images, ModelPoses(result.model),
+    std::vector<bool> registered;
+    for (const SceneFrame& frame : result.model.frames) registered.push_back(frame.registration.registered);
+    result.objects = EstimateObjectPoses(inputs.capture, inputs.known_models, inputs.images, ModelPoses(result.model), registered,
                                          inputs.options.objects, inputs.progress, &inputs.sift);
     for (const FusedObject& object : result.objects->fusion.objects) {
       result.model.objects.push_back({object.name, object.world_from_object, object.score, object.views});

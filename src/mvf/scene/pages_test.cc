@@ -34,7 +34,7 @@ ViewerContent MakeContent() {
   for (int k = 0; k < 8; ++k) {
     const double angle = 0.4 * k;
     const Eigen::Vector3d centre(0.4 * std::cos(angle), 0.4 * std::sin(angle), 0.4);
-    model.frames.push_back({"", Rigid3d(Eigen::Quaterniond::Identity(), centre), std::nullopt, ""});
+    model.frames.push_back({"", Rigid3d(Eigen::Quaterniond::Identity(), centre), std::nullopt, "", {}});
   }
   const CloudLabels labels{std::vector<PointLabel>(content.cloud.points.size(), PointLabel::kTable),
                            std::vector<int>(content.cloud.points.size(), -1)};

@@ -85,7 +85,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   if (progress) progress(stage_names::kValidate, 1, 1);
 
   for (const CaptureFrame& frame : capture.frames) {
-    result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt, ""});
+    result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt, "", {}});
   }
   // Level 1's matching and Level 3's textured detector each want SIFT features of every image:
   // one pass per image serves both (geometry/sift.h), made when the first of them asks.

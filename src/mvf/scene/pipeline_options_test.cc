@@ -124,9 +124,9 @@ TEST(PipelineOptions, ChecksNameTheFullKeyAndTheValue) {
   EXPECT_FALSE(options.Check(&why));
   EXPECT_EQ(why, "shapes.refinement.free_space_views = -1: must be >= 0");
   options = PipelineOptions();
-  options.pose_refiner.SetOptions("mvfusion", {{"bundle_adjustment", {{"prior_rotation_sigma_deg", 0}}}});
+  options.pose_refiner.SetOptions("mvfusion", {{"bundle_adjustment", {{"loss_scale_px", 0}}}});
   EXPECT_FALSE(options.Check(&why));
-  EXPECT_EQ(why, "pose_refiner.mvfusion.bundle_adjustment.prior_rotation_sigma_deg = 0: must be > 0");
+  EXPECT_EQ(why, "pose_refiner.mvfusion.bundle_adjustment.loss_scale_px = 0: must be > 0");
   options = PipelineOptions();
   options.objects.fusion.xmeans.max_clusters = 100;
   EXPECT_FALSE(options.Check(&why));

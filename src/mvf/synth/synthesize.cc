@@ -47,7 +47,7 @@ bool SensorOptions::Check(std::string* why) const {
       .InRange("blur_sigma_px", blur_sigma_px, 0.0, 3.0);
 }
 
-MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, num_known_boxes, num_known_cans, models, layout, path, noise, sensor, shadows, supersampling, surface_spacing)
+MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, num_known_boxes, num_known_cans, models, layout, path, noise, state_pose_accuracy, sensor, shadows, supersampling, surface_spacing)
 
 bool SynthOptions::Check(std::string* why) const {
   OptionChecks checks(why);
@@ -400,6 +400,9 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
     capture.camera = camera;
     for (int i = 0; i < options.num_frames; ++i) {
       capture.frames.push_back({"images/" + FrameName(i), noisy.kinematic_world_from_camera[i], camera, false});
+    }
+    if (options.state_pose_accuracy && options.noise.rotation_sigma_deg > 0 && options.noise.translation_sigma_m > 0) {
+      capture.pose_accuracy = PoseAccuracy{options.noise.rotation_sigma_deg, options.noise.translation_sigma_m};
     }
     for (std::size_t m = 0; m < models.size(); ++m) {
       if (known_instance_of_model[m] == 0) continue;  // not placed

@@ -53,6 +53,9 @@ struct SynthOptions {
   LayoutOptions layout;
   CameraPathOptions path;
   PoseNoiseOptions noise;
+  // Write the per-frame noise sigmas as scene.json "pose_accuracy" (the arm's stated
+  // accuracy); false: the capture states none and Level 1 estimates it.
+  bool state_pose_accuracy = true;
   SensorOptions sensor;
   bool shadows = true;     // cast shadows from the directional light
   int supersampling = 2;   // colour rays per pixel side (anti-aliasing), [1, 4]
