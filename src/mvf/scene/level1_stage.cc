@@ -134,6 +134,7 @@ class PosesAndCloudStage final : public LevelStage {
     into.point_cloud = model.point_cloud;
     into.sparse_points = model.sparse_points;
     into.kinematic_camera_from_camera = model.kinematic_camera_from_camera;
+    into.pose_accuracy = model.pose_accuracy;
     TakeStagesOf(*this, model, &into);
   }
 };

@@ -122,6 +122,9 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   model.levels = {1, 2};
   model.stages = {"pose_refinement", "stereo"};
   model.timings_s = {{"validate", 0.5}, {"pose_refinement", 3.0}, {"stereo", 1.5}};
+  model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.3, 0.003}};
+  model.frames.push_back({"images/000000.png", Rigid3d(), std::nullopt, "", {}});
+  model.frames.push_back({"images/000001.png", Rigid3d(), std::nullopt, "", {false, false, "the same image as frame 0"}});
   SceneEvaluation evaluation;
   evaluation.primitives.emplace();
   PrimitiveMetrics& primitives = evaluation.primitives->metrics;
@@ -139,6 +142,10 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   EXPECT_NE(page.find("<td>pose_refinement</td><td>3.00</td><td>60.0</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>total</td><td>5.00</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>integrated scene</td><td>1 / 2</td><td>0.500</td>"), std::string::npos);
+  // Level 1's priors and the frame it left out, with why.
+  EXPECT_NE(page.find("<td>0.300 deg / 3.00 mm (estimated)</td>"), std::string::npos);
+  EXPECT_NE(page.find("<td>frames registered</td><td>1 of 2</td>"), std::string::npos);
+  EXPECT_NE(page.find("<td>images/000001.png</td><td>left out</td><td>the same image as frame 0</td>"), std::string::npos);
   // The ADD-S curve: (0, 0) then 60 points, x over 0-100 mm; half the objects are within 10 mm.
   EXPECT_NE(page.find("<polyline"), std::string::npos);
   EXPECT_NE(page.find("AUC " + FormatFixed(primitives.add_s.auc, 3)), std::string::npos);

@@ -214,6 +214,39 @@ std::string Counts(const SceneModel& model, const PointCloud& cloud) {
                 {"known objects found", std::to_string(model.objects.size())}});
 }
 
+// Level 1's poses: the accuracy its priors used, the hand-eye offset, and every frame it left out
+// or resected, with why.
+std::string Poses(const SceneModel& model) {
+  if (!model.pose_accuracy && !model.kinematic_camera_from_camera) return "";
+  std::vector<std::vector<std::string>> rows;
+  if (model.pose_accuracy) {
+    const ScenePoseAccuracy& accuracy = *model.pose_accuracy;
+    const auto text = [](const PoseAccuracy& a) {
+      return FormatFixed(a.rotation_deg, 3) + " deg / " + FormatFixed(1000 * a.translation_m, 2) + " mm";
+    };
+    rows.push_back({"priors (per axis, one sigma)",
+                    text(accuracy.used) + (accuracy.source == "capture" ? " (stated in scene.json)" : " (estimated)")});
+    rows.push_back({"spread of the corrections", accuracy.estimated ? text(*accuracy.estimated) : "too few frames to tell"});
+  }
+  if (model.kinematic_camera_from_camera) {
+    const Rigid3d& hand_eye = *model.kinematic_camera_from_camera;
+    rows.push_back({"hand-eye offset", FormatFixed(RotationDistanceDeg(hand_eye, Rigid3d()), 3) + " deg / " +
+                                           FormatFixed(1000 * hand_eye.translation.norm(), 2) + " mm"});
+  }
+  std::vector<std::vector<std::string>> frames;
+  int registered = 0;
+  for (const SceneFrame& frame : model.frames) {
+    registered += frame.registration.registered;
+    if (frame.registration.note.empty()) continue;
+    frames.push_back({HtmlEscape(frame.image), frame.registration.registered ? "resected" : "left out",
+                      HtmlEscape(frame.registration.note)});
+  }
+  rows.push_back({"frames registered", std::to_string(registered) + " of " + std::to_string(model.frames.size())});
+  std::string html = "<h2>Camera poses</h2>\n" + Table({"what", "value"}, rows);
+  if (!frames.empty()) html += Table({"frame", "outcome", "why"}, frames);
+  return html;
+}
+
 // The sections of an evaluation (scene/evaluation.h).
 std::string Evaluation(const SceneEvaluation& eval) {
   std::string html = "<h2>Against the ground truth</h2>\n";
@@ -295,6 +328,7 @@ void WriteReportPage(const std::filesystem::path& path, const std::string& title
                      HtmlEscape(title) + "</h1>\n<p>The 3D view is in <a href=\"index.html\">index.html</a>.</p>\n";
   page += Pictures(model, cloud, models, options);
   page += Timings(model);
+  page += Poses(model);
   page += Counts(model, cloud);
   if (evaluation) page += Evaluation(*evaluation);
   page += "</body>\n</html>\n";
