@@ -115,17 +115,35 @@ std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const Frame
 
   // For each keypoint of a: best and second-best descriptor distance among b's keypoints in the
   // band. Track the best a for every b for the mutual check.
+  // The band test runs on float copies of b's normalised coordinates in a loop of its own, which
+  // the compiler vectorises; the descriptors are compared only for b's keypoints in the band.
   std::vector<int> best_of_a(na, -1);
   std::vector<float> best_distance_of_b(nb, std::numeric_limits<float>::max());
   std::vector<int> best_a_of_b(nb, -1);
+  std::vector<float> xb(nb), yb(nb), offset(nb);
+  for (int j = 0; j < nb; ++j) {
+    xb[j] = static_cast<float>(rays_b[j].x());
+    yb[j] = static_cast<float>(rays_b[j].y());
+  }
+  std::vector<int> in_band;
+  in_band.reserve(nb);
   for (int i = 0; i < na; ++i) {
     const Eigen::Vector3d line = essential * rays_a[i];
-    const double scale = 1.0 / std::max(1e-12, line.head<2>().norm());
+    in_band.clear();
+    if (std::isinf(band)) {
+      for (int j = 0; j < nb; ++j) in_band.push_back(j);
+    } else {
+      const float l0 = static_cast<float>(line.x()), l1 = static_cast<float>(line.y()), l2 = static_cast<float>(line.z());
+      const float limit = static_cast<float>(band * line.head<2>().norm());
+      for (int j = 0; j < nb; ++j) offset[j] = std::abs(l0 * xb[j] + l1 * yb[j] + l2);
+      for (int j = 0; j < nb; ++j) {
+        if (offset[j] <= limit) in_band.push_back(j);
+      }
+    }
     const Eigen::Map<const Eigen::Matrix<float, 128, 1>> da(a.descriptors.ptr<float>(i));
     float best = std::numeric_limits<float>::max(), second = best;
     int best_j = -1;
-    for (int j = 0; j < nb; ++j) {
-      if (std::abs(line.dot(rays_b[j])) * scale > band) continue;
+    for (const int j : in_band) {
       const Eigen::Map<const Eigen::Matrix<float, 128, 1>> db(b.descriptors.ptr<float>(j));
       const float distance = (da - db).squaredNorm();
       if (distance < best) {

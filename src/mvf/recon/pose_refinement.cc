@@ -387,6 +387,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     });
   };
   match_pairs({});
+
   std::vector<const Camera*> camera_pointers;
   for (const Camera& camera : cameras) camera_pointers.push_back(&camera);
   std::vector<double> bands;
@@ -448,6 +449,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   for (int f = 0; f < n; ++f) {
     if (registered(f)) registered_frames.push_back(f);
   }
+
   const std::vector<int> weak = WeakFrames(problem.tracks, n, registered_frames);
   std::vector<std::optional<Resection>> resections(n);
   {
@@ -470,6 +472,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
                                         kinematic, track_of, problem.points, options.matching);
     });
   }
+
   for (const int f : registered_frames) {
     const std::optional<Resection>& resected = resections[f];
     if (!resected) continue;  // judged by its observations after the adjustment
@@ -524,7 +527,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   problem.prior = prior;
   // The first round only has to bring the outliers out; a few iterations do.
   BundleAdjustmentOptions first_round = options.bundle_adjustment;
-  first_round.max_iterations = std::min(first_round.max_iterations, 10);
+  first_round.max_iterations = std::min(first_round.max_iterations, 5);
   BundleAdjustmentResult first = RunBundleAdjustment(problem, first_round);
   result.initial_rms_px = first.initial_rms_px;
   auto observation_counts = [&] {
