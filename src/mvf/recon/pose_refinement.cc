@@ -96,6 +96,8 @@ class TrackIndex {
 struct Resection {
   Rigid3d world_from_camera;
   int inliers = 0;
+  int correspondences = 0;
+  int prior_inliers = 0;  // the correspondences that the kinematic pose fits as well
   int partners = 0;      // partner frames with at least 8 inliers
   double spread = 0;     // the smaller of the inliers' standard deviations along x and y over the image size
 };
@@ -113,16 +115,25 @@ struct Correspondences {
   }
 };
 
-// PnP-RANSAC at 4 px (scaled with the image) and its evidence; nullopt under `min_inliers`.
-std::optional<Resection> Resect(const Correspondences& c, const Camera& camera, int min_inliers) {
+// PnP-RANSAC at `threshold_px` and its evidence, `prior` the frame's kinematic pose; nullopt under
+// `min_inliers`.
+std::optional<Resection> Resect(const Correspondences& c, const Camera& camera, const Rigid3d& prior,
+                                double threshold_px, int min_inliers) {
   PnpRansacOptions pnp;
   pnp.min_inliers = min_inliers;
-  pnp.threshold_px *= ImageScale(camera);
+  pnp.threshold_px = threshold_px;
   const std::optional<PnpRansacResult> resected = SolvePnpRansac(c.points, c.pixels, camera, pnp);
   if (!resected) return std::nullopt;
   Resection resection;
   resection.world_from_camera = resected->camera_from_points.Inverse();
   resection.inliers = static_cast<int>(resected->inliers.size());
+  resection.correspondences = static_cast<int>(c.pixels.size());
+  const Rigid3d camera_from_world = prior.Inverse();
+  for (std::size_t k = 0; k < c.pixels.size(); ++k) {
+    const Eigen::Vector3d p = camera_from_world * Eigen::Vector3d(c.points[k].x, c.points[k].y, c.points[k].z);
+    if (p.z() <= 0) continue;
+    resection.prior_inliers += (camera.Project(p) - Eigen::Vector2d(c.pixels[k].x, c.pixels[k].y)).norm() <= threshold_px;
+  }
   std::map<int, int> per_partner;
   Eigen::Vector2d sum = Eigen::Vector2d::Zero(), sum_squares = Eigen::Vector2d::Zero();
   for (const int k : resected->inliers) {
@@ -143,7 +154,8 @@ std::optional<Resection> Resect(const Correspondences& c, const Camera& camera, 
 std::optional<Resection> ResectWithoutBand(int f, const std::vector<int>& partners,
                                            const std::vector<FrameFeatures>& features, const std::vector<Camera>& cameras,
                                            const std::vector<Rigid3d>& poses, const TrackIndex& track_of,
-                                           const std::vector<Eigen::Vector3d>& points, const MatchingOptions& matching) {
+                                           const std::vector<Eigen::Vector3d>& points, const MatchingOptions& matching,
+                                           double threshold_px) {
   Correspondences c;
   for (const int partner : partners) {
     for (const auto& [kf, kp] : MatchGuided(features[f], features[partner], cameras[f], cameras[partner], poses[f],
@@ -152,7 +164,7 @@ std::optional<Resection> ResectWithoutBand(int f, const std::vector<int>& partne
       if (track >= 0) c.Add(features[f].keypoints[kf], points[track], partner);
     }
   }
-  return Resect(c, cameras[f], matching.min_inliers);
+  return Resect(c, cameras[f], poses[f], threshold_px, matching.min_inliers);
 }
 
 // Frame `f` resected from its own tracks (its guided matches) to their points where at least two
@@ -161,7 +173,7 @@ std::optional<Resection> ResectWithoutBand(int f, const std::vector<int>& partne
 std::optional<Resection> ResectFromTracks(int f, const std::vector<Track>& all_tracks, const std::vector<Track>& kept,
                                           const std::vector<int>& sources, const std::vector<Eigen::Vector3d>& points,
                                           const std::vector<FrameFeatures>& features, const Camera& camera,
-                                          int min_inliers) {
+                                          const Rigid3d& prior, double threshold_px, int min_inliers) {
   Correspondences c;
   for (std::size_t k = 0; k < kept.size(); ++k) {
     int others = 0, partner = -1;
@@ -175,7 +187,7 @@ std::optional<Resection> ResectFromTracks(int f, const std::vector<Track>& all_t
       if (o.frame == f) c.Add(features[f].keypoints[o.keypoint], points[k], partner);
     }
   }
-  return Resect(c, camera, min_inliers);
+  return Resect(c, camera, prior, threshold_px, min_inliers);
 }
 
 // The per-axis spread of the corrections of `frames` (1.4826 x the median absolute component:
@@ -350,10 +362,10 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
 
   // The epipolar band of a pair: band_sigmas times the offset the priors allow at the depth
   // where the pair's optical axes meet (both frames' errors, per axis, hence the sqrt(2)).
-  auto band_px = [&](const ImagePair& pair, const PoseAccuracy& accuracy) {
+  auto band_px = [&](const ImagePair& pair) {
     const Camera& camera = cameras[pair.b];
-    const double rotation = accuracy.rotation_deg * M_PI / 180;
-    const double translation = accuracy.translation_m / std::max(pair.depth_m, 0.05);
+    const double rotation = prior.rotation_deg * M_PI / 180;
+    const double translation = prior.translation_m / std::max(pair.depth_m, 0.05);
     const double sigma = std::sqrt(camera.fx * camera.fy) * std::sqrt(2 * (rotation * rotation + translation * translation));
     return std::max(options.band_sigmas * sigma, 2 * ImageScale(camera));
   };
@@ -381,17 +393,32 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
       const auto [a, b, depth] = pairs[p];
       if (redo.empty() || redo[p]) {
         matches[p] = {a, b, MatchGuided(features[a], features[b], cameras[a], cameras[b], band_poses[a], band_poses[b],
-                                        band_px(pairs[p], prior), options.matching)};
+                                        band_px(pairs[p]), options.matching)};
       }
       report("matching", pairs.size());
     });
   };
   match_pairs({});
+  // The pairs chosen again among the registered frames from `band_poses` (a left-out frame's
+  // partners get others); new pairs and those of the frames in `touched` are matched again.
+  auto rematch = [&](const std::vector<bool>& touched) {
+    std::map<std::pair<int, int>, PairMatches> earlier;
+    for (std::size_t p = 0; p < pairs.size(); ++p) earlier[{pairs[p].a, pairs[p].b}] = std::move(matches[p]);
+    pairs = select_pairs(band_poses);
+    matches.assign(pairs.size(), PairMatches{});
+    std::vector<bool> redo(pairs.size(), false);
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto found = earlier.find({pairs[p].a, pairs[p].b});
+      redo[p] = found == earlier.end() || touched[pairs[p].a] || touched[pairs[p].b];
+      if (!redo[p]) matches[p] = std::move(found->second);
+    }
+    match_pairs(redo);
+  };
 
   std::vector<const Camera*> camera_pointers;
   for (const Camera& camera : cameras) camera_pointers.push_back(&camera);
   std::vector<double> bands;
-  for (const ImagePair& pair : pairs) bands.push_back(band_px(pair, prior));
+  for (const ImagePair& pair : pairs) bands.push_back(band_px(pair));
   TriangulationOptions triangulation;
   triangulation.min_angle_deg = options.min_triangulation_angle_deg;
   if (!bands.empty()) {
@@ -417,14 +444,15 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   };
   build_problem(kinematic, triangulation);
 
-  // A frame that far fewer tracks reach than the median frame has a prior that the epipolar band
-  // disagrees with: a few sigmas off moves its true matches out of the band. Such a frame is
-  // matched again without the band (with its pairs and its neighbours in capture order) and
-  // resected to its partners' track points (triangulated from their priors, so the hand-eye
-  // error is common to both). Near its prior, the resection replaces it for the band; far from
-  // it (beyond max_correction_sigmas), the resection replaces the prior itself when the evidence
-  // is strong (enough inliers, spread over the image, from several partners), and the frame is
-  // left out when it is not.
+  // A frame that far fewer tracks reach than the median frame (weak) has a prior that the
+  // epipolar band disagrees with: a few sigmas off moves its true matches out of the band. Such a
+  // frame is matched again without the band (with its pairs and its neighbours in capture order)
+  // and resected to its partners' track points (triangulated from their priors, so the hand-eye
+  // error is common to both); every other frame is resected from its own tracks. Near its prior,
+  // a weak frame's resection replaces that prior for the band; far from it (beyond
+  // max_correction_sigmas), the resection replaces the prior itself when the evidence is strong
+  // (enough inliers, spread over the image, from several partners), and a weak frame is left out
+  // when it is not.
   const double max_sigmas = options.max_correction_sigmas;
   std::vector<std::optional<Resection>> strong_resections(n);  // by frame, where the evidence is strong
   // The kinematic pose of `f` replaced by its strong resection: held by its images (the
@@ -452,13 +480,16 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
 
   const std::vector<int> weak = WeakFrames(problem.tracks, n, registered_frames);
   std::vector<std::optional<Resection>> resections(n);
+  // The points come from the priors, so they are as far off as the priors allow: the PnP
+  // threshold is half the triangulation tolerance (at least 4 px at 640x480).
+  auto pnp_threshold = [&](int f) { return std::max(4 * ImageScale(cameras[f]), triangulation.max_reprojection_px / 2); };
   {
     const TrackIndex track_of(problem.tracks);
     tbb::parallel_for(std::size_t{0}, registered_frames.size(), [&](std::size_t k) {
       const int f = registered_frames[k];
       if (std::find(weak.begin(), weak.end(), f) == weak.end()) {
         resections[f] = ResectFromTracks(f, all_tracks, problem.tracks, track_sources, problem.points, features,
-                                         cameras[f], options.matching.min_inliers);
+                                         cameras[f], kinematic[f], pnp_threshold(f), options.matching.min_inliers);
         return;
       }
       std::set<int> partners;
@@ -469,7 +500,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
         if (g >= 0 && g < n && registered(g)) partners.insert(g);
       }
       resections[f] = ResectWithoutBand(f, std::vector<int>(partners.begin(), partners.end()), features, cameras,
-                                        kinematic, track_of, problem.points, options.matching);
+                                        kinematic, track_of, problem.points, options.matching, pnp_threshold(f));
     });
   }
 
@@ -480,12 +511,19 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     const double off_deg = RotationDistanceDeg(resected->world_from_camera, kinematic[f]);
     const double off_m = (resected->world_from_camera.translation - kinematic[f].translation).norm();
     const bool near = off_deg <= max_sigmas * prior.rotation_deg && off_m <= max_sigmas * prior.translation_m;
+    // Far from the prior is a contradiction only where the resection fits at least twice as many
+    // matches as the kinematic pose (where the pose fits them about as well, as a narrow field of
+    // view lets a rotation pass for a translation, the images do not tell the two apart). Strong:
+    // many inliers from several frames, spread over the image.
+    const bool contradicted = !near && 2 * resected->prior_inliers <= resected->inliers;
     const bool strong = resected->inliers >= options.resection.min_inliers &&
                         resected->partners >= options.resection.min_partners &&
                         resected->spread >= options.resection.min_spread;
-    // A frame its tracks reach: acted on only when its own matches put it far away on strong
-    // evidence (on weak evidence, a neighbour's bad prior can bend the points it is resected to).
-    if (!is_weak && (near || !strong)) continue;
+    // A frame its tracks reach is acted on only when most of its own matches contradict its prior
+    // on strong evidence (on less, a neighbour's bad prior can bend the points it is resected to,
+    // and RANSAC can find a far pose that a minority of them fit).
+    if (!is_weak && (!contradicted || !strong || 2 * resected->inliers < resected->correspondences)) continue;
+    if (!near && !contradicted) continue;  // a weak frame whose prior its images do not contradict
     if (strong) strong_resections[f] = resected;
     if (near) {
       band_poses[f] = resected->world_from_camera;
@@ -503,18 +541,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   }
   if (std::find(resected_frame.begin(), resected_frame.end(), true) != resected_frame.end() ||
       std::any_of(registered_frames.begin(), registered_frames.end(), [&](int f) { return !registered(f); })) {
-    // Pairs again from the corrected poses; those of resected frames (and new ones) matched again.
-    std::map<std::pair<int, int>, PairMatches> earlier;
-    for (std::size_t p = 0; p < pairs.size(); ++p) earlier[{pairs[p].a, pairs[p].b}] = std::move(matches[p]);
-    pairs = select_pairs(band_poses);
-    matches.assign(pairs.size(), PairMatches{});
-    std::vector<bool> redo(pairs.size(), false);
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const auto found = earlier.find({pairs[p].a, pairs[p].b});
-      redo[p] = found == earlier.end() || resected_frame[pairs[p].a] || resected_frame[pairs[p].b];
-      if (!redo[p]) matches[p] = std::move(found->second);
-    }
-    match_pairs(redo);
+    rematch(resected_frame);
     build_problem(band_poses, triangulation);
   }
   result.num_pairs = static_cast<int>(pairs.size());
@@ -527,7 +554,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   problem.prior = prior;
   // The first round only has to bring the outliers out; a few iterations do.
   BundleAdjustmentOptions first_round = options.bundle_adjustment;
-  first_round.max_iterations = std::min(first_round.max_iterations, 5);
+  first_round.max_iterations = std::min(first_round.max_iterations, 10);
   BundleAdjustmentResult first = RunBundleAdjustment(problem, first_round);
   result.initial_rms_px = first.initial_rms_px;
   auto observation_counts = [&] {
@@ -606,17 +633,9 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     }
   }
   if (changed) {
-    std::map<std::pair<int, int>, PairMatches> earlier;
-    for (std::size_t p = 0; p < pairs.size(); ++p) earlier[{pairs[p].a, pairs[p].b}] = std::move(matches[p]);
-    pairs = select_pairs(band_poses);
-    matches.assign(pairs.size(), PairMatches{});
-    std::vector<bool> redo(pairs.size(), false);
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const auto found = earlier.find({pairs[p].a, pairs[p].b});
-      redo[p] = found == earlier.end() || result.frames[pairs[p].a].prior_replaced || result.frames[pairs[p].b].prior_replaced;
-      if (!redo[p]) matches[p] = std::move(found->second);
-    }
-    match_pairs(redo);
+    std::vector<bool> replaced(n);
+    for (int f = 0; f < n; ++f) replaced[f] = result.frames[f].prior_replaced;
+    rematch(replaced);
     for (int f = 0; f < n; ++f) {
       if (!registered(f)) second.deltas[f] = Rigid3d();
     }
