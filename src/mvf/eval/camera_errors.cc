@@ -58,8 +58,7 @@ NoiseSpread KinematicNoiseSpread(const std::vector<Rigid3d>& true_world_from_cam
   for (std::size_t i = 0; i < true_world_from_camera.size(); ++i) {
     const Rigid3d noise =
         (true_world_from_camera[i] * true_camera_from_kinematic_camera).Inverse() * kinematic_world_from_camera[i];
-    const Eigen::AngleAxisd angle_axis(noise.rotation);
-    rotation += (angle_axis.angle() * angle_axis.axis() * 180 / M_PI).squaredNorm();
+    rotation += (noise.RotationVector() * 180 / M_PI).squaredNorm();
     translation += noise.translation.squaredNorm();
   }
   const double count = 3.0 * true_world_from_camera.size();

@@ -28,6 +28,12 @@ struct Rigid3d {
   static std::optional<Rigid3d> FromMatrix(const Eigen::Matrix4d& matrix, double tolerance,
                                            std::string* why);
 
+  // The rotation as a rotation vector (axis * angle, radians, angle in [0, pi]): the inverse of
+  // FromRotationVector.
+  Eigen::Vector3d RotationVector() const {
+    const Eigen::AngleAxisd angle_axis(rotation);
+    return angle_axis.angle() * angle_axis.axis();
+  }
   Eigen::Matrix3d RotationMatrix() const { return rotation.toRotationMatrix(); }
   Eigen::Matrix4d ToMatrix() const;
   Rigid3d Inverse() const;

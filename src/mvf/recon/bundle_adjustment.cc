@@ -72,8 +72,7 @@ struct PriorCost {
 };
 
 std::array<double, 6> ToParameters(const Rigid3d& transform) {
-  const Eigen::AngleAxisd axis_angle(transform.rotation);
-  const Eigen::Vector3d r = axis_angle.angle() * axis_angle.axis();
+  const Eigen::Vector3d r = transform.RotationVector();
   return {r.x(), r.y(), r.z(), transform.translation.x(), transform.translation.y(), transform.translation.z()};
 }
 

@@ -44,7 +44,7 @@ struct MatchingOptions {
   // Final essential-matrix RANSAC, pixels at 640x480 (ImageScale), (0, 10].
   double ransac_threshold_px = 1.5;
   int min_inliers = 15;              // fewer: the pair gives no matches, >= 8
-  std::uint64_t seed = 0;            // RANSAC sampling; with `stream`, one sequence per pair
+  std::uint64_t seed = 0;            // RANSAC sampling, one sequence per pair of frames
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(MatchingOptions);

@@ -23,11 +23,11 @@ namespace mvf {
 namespace {
 
 // Triangulates every track with the given poses; returns the kept tracks (inlier observations
-// only), their points and, where asked, the index in `tracks` of each.
+// only), their points and the index in `tracks` of each.
 void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFeatures>& features,
                     const std::vector<const Camera*>& cameras, const std::vector<Rigid3d>& poses,
                     const TriangulationOptions& options, std::vector<Track>* kept, std::vector<Eigen::Vector3d>* points,
-                    std::vector<int>* sources = nullptr) {
+                    std::vector<int>* sources) {
   std::vector<std::optional<TriangulatedPoint>> triangulated(tracks.size());
   tbb::parallel_for(std::size_t{0}, tracks.size(), [&](std::size_t t) {
     std::vector<Eigen::Vector2d> pixels;
@@ -42,10 +42,10 @@ void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFea
   });
   kept->clear();
   points->clear();
-  if (sources) sources->clear();
+  sources->clear();
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     if (!triangulated[t]) continue;
-    if (sources) sources->push_back(static_cast<int>(t));
+    sources->push_back(static_cast<int>(t));
     Track track;
     for (std::size_t k = 0; k < tracks[t].observations.size(); ++k) {
       if (triangulated[t]->inliers[k]) track.observations.push_back(tracks[t].observations[k]);
@@ -55,22 +55,26 @@ void TriangulateAll(const std::vector<Track>& tracks, const std::vector<FrameFea
   }
 }
 
-// Frames among `candidates` that far fewer tracks reach than the median of them (under a
-// quarter; none included).
-std::vector<int> WeakFrames(const std::vector<Track>& tracks, std::size_t n, const std::vector<int>& candidates) {
-  if (candidates.empty()) return {};
+// Per frame, the observations `tracks` hold of it.
+std::vector<int> ObservationsPerFrame(const std::vector<Track>& tracks, std::size_t n) {
   std::vector<int> observations(n, 0);
   for (const Track& track : tracks) {
     for (const Observation& o : track.observations) ++observations[o.frame];
   }
+  return observations;
+}
+
+// Per frame, whether it is among `candidates` and far fewer tracks reach it than the median of
+// them (under a quarter; none included).
+std::vector<bool> WeakFrames(const std::vector<Track>& tracks, std::size_t n, const std::vector<int>& candidates) {
+  std::vector<bool> weak(n, false);
+  if (candidates.empty()) return weak;
+  const std::vector<int> observations = ObservationsPerFrame(tracks, n);
   std::vector<int> sorted;
   for (const int f : candidates) sorted.push_back(observations[f]);
   const std::size_t middle = sorted.size() / 2;
   std::nth_element(sorted.begin(), sorted.begin() + middle, sorted.end());
-  std::vector<int> weak;
-  for (const int f : candidates) {
-    if (4 * observations[f] < sorted[middle] || observations[f] == 0) weak.push_back(f);
-  }
+  for (const int f : candidates) weak[f] = 4 * observations[f] < sorted[middle] || observations[f] == 0;
   return weak;
 }
 
@@ -195,8 +199,7 @@ std::optional<Resection> ResectFromTracks(int f, const std::vector<Track>& all_t
 PoseAccuracy CorrectionSpread(const std::vector<Rigid3d>& deltas, const std::vector<int>& frames) {
   std::vector<double> rotation, translation;
   for (const int f : frames) {
-    const Eigen::AngleAxisd angle_axis(deltas[f].rotation);
-    const Eigen::Vector3d r = angle_axis.angle() * angle_axis.axis() * 180 / M_PI;
+    const Eigen::Vector3d r = deltas[f].RotationVector() * 180 / M_PI;
     for (int k = 0; k < 3; ++k) {
       rotation.push_back(std::abs(r[k]));
       translation.push_back(std::abs(deltas[f].translation[k]));
@@ -216,7 +219,7 @@ std::string FormatCorrection(double rotation_deg, double translation_m) {
   return text.str();
 }
 
-// Mean absolute difference of two 64x48 grey thumbnails (grey levels).
+// The 64x48 grey thumbnail (CV_32F, grey levels) that repeated images are found by.
 cv::Mat Thumbnail(const cv::Mat& image) {
   cv::Mat grey, small;
   cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
@@ -478,7 +481,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     if (registered(f)) registered_frames.push_back(f);
   }
 
-  const std::vector<int> weak = WeakFrames(problem.tracks, n, registered_frames);
+  const std::vector<bool> weak = WeakFrames(problem.tracks, n, registered_frames);
   std::vector<std::optional<Resection>> resections(n);
   // The points come from the priors, so they are as far off as the priors allow: the PnP
   // threshold is half the triangulation tolerance (at least 4 px at 640x480).
@@ -487,7 +490,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     const TrackIndex track_of(problem.tracks);
     tbb::parallel_for(std::size_t{0}, registered_frames.size(), [&](std::size_t k) {
       const int f = registered_frames[k];
-      if (std::find(weak.begin(), weak.end(), f) == weak.end()) {
+      if (!weak[f]) {
         resections[f] = ResectFromTracks(f, all_tracks, problem.tracks, track_sources, problem.points, features,
                                          cameras[f], kinematic[f], pnp_threshold(f), options.matching.min_inliers);
         return;
@@ -507,7 +510,6 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   for (const int f : registered_frames) {
     const std::optional<Resection>& resected = resections[f];
     if (!resected) continue;  // judged by its observations after the adjustment
-    const bool is_weak = std::find(weak.begin(), weak.end(), f) != weak.end();
     const double off_deg = RotationDistanceDeg(resected->world_from_camera, kinematic[f]);
     const double off_m = (resected->world_from_camera.translation - kinematic[f].translation).norm();
     const bool near = off_deg <= max_sigmas * prior.rotation_deg && off_m <= max_sigmas * prior.translation_m;
@@ -522,7 +524,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     // A frame its tracks reach is acted on only when most of its own matches contradict its prior
     // on strong evidence (on less, a neighbour's bad prior can bend the points it is resected to,
     // and RANSAC can find a far pose that a minority of them fit).
-    if (!is_weak && (!contradicted || !strong || 2 * resected->inliers < resected->correspondences)) continue;
+    if (!weak[f] && (!contradicted || !strong || 2 * resected->inliers < resected->correspondences)) continue;
     if (!near && !contradicted) continue;  // a weak frame whose prior its images do not contradict
     if (strong) strong_resections[f] = resected;
     if (near) {
@@ -557,22 +559,12 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   first_round.max_iterations = std::min(first_round.max_iterations, 10);
   BundleAdjustmentResult first = RunBundleAdjustment(problem, first_round);
   result.initial_rms_px = first.initial_rms_px;
-  auto observation_counts = [&] {
-    std::vector<int> counts(n, 0);
-    for (const Track& track : problem.tracks) {
-      for (const Observation& o : track.observations) ++counts[o.frame];
-    }
-    return counts;
-  };
   // Second round: retriangulate all tracks from the refined poses, drop observations that
   // still reproject badly, and adjust again from the first round's result.
   TriangulationOptions strict = triangulation;
   strict.max_reprojection_px = options.max_final_reprojection_px * ImageScale(cameras[0]);
-  std::vector<Track> kept;
-  std::vector<Eigen::Vector3d> points;
-  TriangulateAll(all_tracks, features, camera_pointers, first.world_from_camera, strict, &kept, &points);
-  problem.tracks = std::move(kept);
-  problem.points = std::move(points);
+  TriangulateAll(all_tracks, features, camera_pointers, first.world_from_camera, strict, &problem.tracks,
+                 &problem.points, &track_sources);
   if (progress) progress("adjustment", 1, 2);
   // Every observation left is within max_final_reprojection_px: the loss need not cut them off
   // any more, and with all of them in its quadratic part LM converges in a few iterations (at
@@ -583,7 +575,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   // The spread of the corrections of the frames the images hold well: the arm's accuracy as the
   // images see it. Where the capture states none, the adjustment runs again with it as the priors.
   {
-    const std::vector<int> counts = observation_counts();
+    const std::vector<int> counts = ObservationsPerFrame(problem.tracks, n);
     std::vector<int> well_observed;
     for (int f = 0; f < n; ++f) {
       if (registered(f) && !result.frames[f].prior_replaced && counts[f] >= 50) well_observed.push_back(f);
@@ -604,7 +596,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   // new ones matched, and the whole adjusted again from where it stands.
   bool changed = false;
   {
-    const std::vector<int> counts = observation_counts();
+    const std::vector<int> counts = ObservationsPerFrame(problem.tracks, n);
     for (int f = 0; f < n; ++f) {
       if (!registered(f)) continue;
       const double scale = problem.prior_scale[f];
@@ -652,7 +644,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   }
   result.kinematic_camera_from_camera = second.kinematic_camera_from_camera;
   result.num_tracks = static_cast<int>(problem.tracks.size());
-  result.observations = observation_counts();
+  result.observations = ObservationsPerFrame(problem.tracks, n);
 
   // Sparse cloud with its visibility, and per-frame depth ranges.
   for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
