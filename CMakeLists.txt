@@ -44,6 +44,14 @@ find_package(tinyobjloader REQUIRED)
 find_package(Open3D REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(octomap REQUIRED)
+# The importers of robot recordings (src/mvf/import/): sqlite3 and the chunk codecs of bags.
+find_package(yaml-cpp REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 # libtorch (CPU here, CUDA where the user's build has it) for the DOPE detector; without it the
 # rest builds and the "dope" detector is reported as not in this build.
 option(MVF_WITH_DOPE "Build the DOPE network (needs libtorch)" ON)

@@ -45,6 +45,38 @@ mvf_add_test(io/scene_model_test DEPS mvf_io)
 mvf_add_test(io/detection_io_test DEPS mvf_io)
 mvf_add_test(io/groundtruth_test DEPS mvf_io)
 
+# Importers of other tools' recordings (ROS bags, transforms.json, TUM RGB-D, BOP) as captures.
+mvf_add_library(import
+  SRCS import/ros_messages.cc import/tf_buffer.cc import/decompress.cc import/mapped_file.cc import/mcap_bag.cc
+       import/ros2_bag.cc import/ros1_bag.cc import/capture_folder.cc import/bag_import.cc import/text_captures.cc
+  DEPS mvf_io opencv_imgproc TBB::tbb yaml-cpp SQLite::SQLite3 BZip2::BZip2 ZLIB::ZLIB PkgConfig::LZ4 PkgConfig::ZSTD)
+mvf_add_test(import/ros_messages_test DEPS mvf_import)
+mvf_add_test(import/tf_buffer_test DEPS mvf_import)
+mvf_add_test(import/text_captures_test DEPS mvf_import mvf_synth)
+mvf_add_test(import/bag_import_test DEPS mvf_import mvf_synth)
+if(MVF_BUILD_TESTS)
+  # The importer tests' independent writers: Python scripts run by Debian's python3 (rosbag), and
+  # the ROS 2 bag writer with its npm packages (versions pinned by package-lock.json), installed
+  # beside a copy of the script so that node resolves them.
+  find_program(NPM_PROGRAM npm REQUIRED)
+  set(BAG_WRITERS_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/import/testdata)
+  set(BAG_WRITERS ${CMAKE_CURRENT_BINARY_DIR}/bag_writers)
+  add_custom_command(OUTPUT ${BAG_WRITERS}/node_modules/.package-lock.json
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${BAG_WRITERS}
+    COMMAND ${CMAKE_COMMAND} -E copy ${BAG_WRITERS_SOURCE}/package.json ${BAG_WRITERS_SOURCE}/package-lock.json ${BAG_WRITERS}
+    COMMAND ${NPM_PROGRAM} ci --no-audit --no-fund --loglevel=error --prefix ${BAG_WRITERS}
+    DEPENDS ${BAG_WRITERS_SOURCE}/package.json ${BAG_WRITERS_SOURCE}/package-lock.json
+    COMMENT "Installing the bag writers' npm packages (@mcap/core, @foxglove/rosmsg2-serialization)")
+  add_custom_command(OUTPUT ${BAG_WRITERS}/write_ros2_bag.mjs
+    COMMAND ${CMAKE_COMMAND} -E copy ${BAG_WRITERS_SOURCE}/write_ros2_bag.mjs ${BAG_WRITERS}/write_ros2_bag.mjs
+    DEPENDS ${BAG_WRITERS_SOURCE}/write_ros2_bag.mjs ${BAG_WRITERS}/node_modules/.package-lock.json)
+  add_custom_target(bag_writers ALL DEPENDS ${BAG_WRITERS}/write_ros2_bag.mjs)
+  foreach(test import_bag_import_test import_text_captures_test)
+    target_compile_definitions(${test} PRIVATE MVF_IMPORT_TESTDATA="${BAG_WRITERS_SOURCE}" MVF_IMPORT_WRITERS="${BAG_WRITERS}")
+  endforeach()
+  add_dependencies(import_bag_import_test bag_writers)
+endif()
+
 mvf_add_library(optim SRCS optim/ransac.cc optim/xmeans.cc DEPS mvf_util)
 mvf_add_test(optim/ransac_test DEPS mvf_optim)
 mvf_add_test(optim/xmeans_test DEPS mvf_optim)
@@ -165,9 +197,9 @@ mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion
   cli/main.cc cli/common.cc cli/progress_display.cc cli/synth_command.cc cli/run_command.cc
-  cli/eval_command.cc cli/demo_command.cc cli/colmap_commands.cc cli/options_command.cc)
+  cli/eval_command.cc cli/demo_command.cc cli/colmap_commands.cc cli/import_commands.cc cli/options_command.cc)
 target_compile_options(mvfusion PRIVATE ${MVF_WARNINGS})
-target_link_libraries(mvfusion PRIVATE mvf_scene mvf_synth mvf_eval CLI11::CLI11)
+target_link_libraries(mvfusion PRIVATE mvf_scene mvf_synth mvf_eval mvf_import CLI11::CLI11)
 set_target_properties(mvfusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 if(MVF_BUILD_TESTS)
   add_test(NAME cli/cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:mvfusion>)

@@ -131,6 +131,22 @@ expect_bad_capture bad_json "invalid JSON"
 "$MVF" run "$DIR/six" -o "$DIR/six_out" --levels 1 >/dev/null 2>&1
 check "level 1 writes sparse points" test -f "$DIR/six_out/sparse_points.ply"
 check "level 1 reports its stage" grep -q '"pose_refinement"' "$DIR/six_out/scene_model.json"
+
+# The same capture as a robot recording: a ROS 1 bag written by python3-rosbag (TF of world, arm
+# base, wrist and optical frame; a camera clock 50 ms behind TF), imported and run.
+WRITERS="$(cd "$(dirname "$0")/../import/testdata" && pwd)"
+/usr/bin/python3 "$WRITERS/capture_to_recipe.py" "$DIR/six" "$DIR/six_recipe.json"
+/usr/bin/python3 "$WRITERS/write_ros1_bag.py" "$DIR/six_recipe.json" "$DIR/six.bag" --compression lz4
+import_output=$("$MVF" import-ros1 "$DIR/six.bag" -o "$DIR/six_from_bag" --time-offset-s 0.05 2>&1)
+check "import-ros1 names the image topic" grep -q "6 of 6 images on /camera/color/image_raw/compressed" <<<"$import_output"
+check "import-ros1 names the frames and the TF gap" grep -q "'world' from 'camera_color_optical_frame' along 7 TF edges (2 moving), largest TF gap 0.0340 s" <<<"$import_output"
+"$MVF" run "$DIR/six_from_bag" -o "$DIR/six_bag_out" --levels 1 >/dev/null 2>&1
+check "the imported bag runs Level 1" grep -q '"pose_refinement"' "$DIR/six_bag_out/scene_model.json"
+expect_error "import-ros1 without the clock offset" "outside the TF samples of 'base_link' -> 'wrist_link'" \
+  "$MVF" import-ros1 "$DIR/six.bag" -o "$DIR/bad_bag"
+check "a failed import leaves no capture" test ! -e "$DIR/bad_bag"
+expect_error "import-ros2 of a ROS 1 bag" "not a ROS 2 bag" "$MVF" import-ros2 "$DIR/six.bag" -o "$DIR/bad_bag"
+expect_error "import into an existing capture" "already exists" "$MVF" import-ros1 "$DIR/six.bag" -o "$DIR/six_from_bag" --time-offset-s 0.05
 cp -r "$DIR/six" "$DIR/same"
 for image in "$DIR"/same/images/*.png; do cp "$DIR/six/images/000000.png" "$image"; done
 expect_error "all images identical" "contradict the kinematic poses" "$MVF" run "$DIR/same" -o "$DIR/same_out" --levels 1

@@ -17,6 +17,11 @@ int EvalCommand(int argc, char** argv);
 int DemoCommand(int argc, char** argv);
 int ImportColmapCommand(int argc, char** argv);
 int ExportColmapCommand(int argc, char** argv);
+int ImportRos2Command(int argc, char** argv);
+int ImportRos1Command(int argc, char** argv);
+int ImportTransformsCommand(int argc, char** argv);
+int ImportTumCommand(int argc, char** argv);
+int ImportBopCommand(int argc, char** argv);
 int OptionsCommand(int argc, char** argv);
 
 // Shared by `synth` and `demo`: the flags of SynthOptions.

@@ -26,6 +26,11 @@ constexpr Command kCommands[] = {
     {"eval", "compare a scene model with the capture's ground truth", mvf::cli::EvalCommand},
     {"demo", "synth the default scene, run and evaluate it", mvf::cli::DemoCommand},
     {"import-colmap", "make a capture from a COLMAP text model and its images", mvf::cli::ImportColmapCommand},
+    {"import-ros2", "make a capture from a ROS 2 bag (MCAP or sqlite3): images, CameraInfo, TF", mvf::cli::ImportRos2Command},
+    {"import-ros1", "make a capture from a ROS 1 bag: images, CameraInfo, TF", mvf::cli::ImportRos1Command},
+    {"import-transforms", "make a capture from a nerfstudio / instant-ngp transforms.json", mvf::cli::ImportTransformsCommand},
+    {"import-tum", "make a capture from a TUM RGB-D folder (rgb.txt, groundtruth.txt)", mvf::cli::ImportTumCommand},
+    {"import-bop", "make a capture from a BOP scene with its models (and ground truth)", mvf::cli::ImportBopCommand},
     {"export-colmap", "write cameras as a COLMAP text model", mvf::cli::ExportColmapCommand},
     {"options", "print every option with its default (the JSON --config reads)", mvf::cli::OptionsCommand},
 };
@@ -34,8 +39,8 @@ void PrintHelp() {
   std::printf("mvfusion %s: multi-level tabletop scene understanding from wrist-camera images\n\n"
               "usage: mvfusion <command> [options]   (mvfusion <command> --help for its options)\n\n"
               "commands:\n", std::string(mvf::ProgramVersion()).c_str());
-  for (const Command& command : kCommands) std::printf("  %-14s %s\n", command.name, command.summary);
-  std::printf("  %-14s %s\n  %-14s %s\n", "help", "show this list", "--version", "print the version");
+  for (const Command& command : kCommands) std::printf("  %-17s %s\n", command.name, command.summary);
+  std::printf("  %-17s %s\n  %-17s %s\n", "help", "show this list", "--version", "print the version");
 }
 
 }  // namespace

@@ -164,6 +164,9 @@ Capture ReadCapture(const std::filesystem::path& folder_or_file, const CaptureRe
     } else {
       frame.camera = capture.camera;
     }
+    if (const nlohmann::json* stamp = fields.OptionalMember(frames[i], at, "stamp_s")) {
+      frame.stamp_s = fields.Number(*stamp, Field(at, "stamp_s"));
+    }
     capture.frames.push_back(std::move(frame));
   }
   if (const nlohmann::json* objects = fields.OptionalMember(root, "", "objects")) {
@@ -195,6 +198,7 @@ void WriteCapture(const Capture& capture) {
     nlohmann::json json = {{"image", frame.image},
                            {"world_from_camera", RigidToJson(frame.world_from_camera)}};
     if (frame.has_own_camera) json["camera"] = CameraToJson(frame.camera);
+    if (frame.stamp_s) json["stamp_s"] = *frame.stamp_s;
     root["frames"].push_back(std::move(json));
   }
   if (capture.pose_accuracy) {

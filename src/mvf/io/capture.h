@@ -22,6 +22,9 @@ struct CaptureFrame {
   Rigid3d world_from_camera;  // from the arm's forward kinematics (approximate)
   Camera camera;              // the shared camera, or this frame's own
   bool has_own_camera = false;
+  // When the image was taken, seconds on the recording's clock (an imported ROS bag's header
+  // stamp, a TUM timestamp); nullopt when the capture does not say.
+  std::optional<double> stamp_s;
 };
 
 // How accurate the arm's kinematic poses are: one sigma per axis of the per-frame error (the

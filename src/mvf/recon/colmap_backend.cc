@@ -121,7 +121,7 @@ ColmapBackendResult RefinePosesWithColmap(const std::filesystem::path& image_roo
   }
   // The known poses as a text model; point_triangulator re-keys the images by name.
   std::vector<CaptureFrame> frames;
-  for (std::size_t i = 0; i < names.size(); ++i) frames.push_back({names[i], kinematic[i], camera, false});
+  for (std::size_t i = 0; i < names.size(); ++i) frames.push_back({names[i], kinematic[i], camera, false, std::nullopt});
   WriteColmapText(ColmapModelFromFrames(frames), workspace / "known");
   run({"point_triangulator", "--database_path", database, "--image_path", image_root.string(), "--input_path",
        (workspace / "known").string(), "--output_path", (workspace / "triangulated").string(), "--clear_points", "1"});

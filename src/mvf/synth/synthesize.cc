@@ -399,7 +399,7 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
     capture.folder = staging;
     capture.camera = camera;
     for (int i = 0; i < options.num_frames; ++i) {
-      capture.frames.push_back({"images/" + FrameName(i), noisy.kinematic_world_from_camera[i], camera, false});
+      capture.frames.push_back({"images/" + FrameName(i), noisy.kinematic_world_from_camera[i], camera, false, std::nullopt});
     }
     if (options.state_pose_accuracy && options.noise.rotation_sigma_deg > 0 && options.noise.translation_sigma_m > 0) {
       capture.pose_accuracy = PoseAccuracy{options.noise.rotation_sigma_deg, options.noise.translation_sigma_m};

@@ -1,0 +1,8 @@
+// libFuzzer target: an MCAP file, every record and every known message decoded.
+#include "fuzz/bag_fuzz.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::filesystem::path file = mvf::fuzz::WriteInput("input.mcap", data, size);
+  mvf::fuzz::Expect([&] { mvf::fuzz::DecodeEveryMessage(*mvf::OpenMcap(file)); });
+  return 0;
+}

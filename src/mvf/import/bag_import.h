@@ -1,0 +1,53 @@
+// A capture from a ROS bag (import/bag.h): the images of one topic, the camera of its
+// CameraInfo, and each image's world_from_camera composed along TF at its header stamp.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "mvf/import/bag.h"
+
+namespace mvf {
+
+struct BagImportOptions {
+  // sensor_msgs/Image or CompressedImage topic; empty: the bag's only image topic.
+  std::string image_topic;
+  // sensor_msgs/CameraInfo topic; empty: the image topic's sibling `camera_info` (as
+  // image_transport names it: /cam/image_raw and /cam/image_raw/compressed -> /cam/camera_info),
+  // else the bag's only CameraInfo topic.
+  std::string camera_info_topic;
+  // The capture's world frame; empty: the root of the camera frame's TF tree.
+  std::string world_frame;
+  // The camera's optical frame (x right, y down, z forward); empty: the images' header.frame_id.
+  std::string camera_frame;
+  // Keyframes: every `every`-th image; of those, when a minimum below is > 0, only one that moved
+  // at least `min_baseline_m` or turned at least `min_rotation_deg` from the last one kept.
+  int every = 1;                 // >= 1
+  double min_baseline_m = 0;     // >= 0
+  double min_rotation_deg = 0;   // >= 0
+  // Added to each image's header stamp before TF is looked up (the camera's clock offset).
+  double time_offset_s = 0;
+
+  bool Check(std::string* why) const;
+};
+
+struct BagImportSummary {
+  std::string image_topic, image_type, camera_info_topic, world_frame, camera_frame;
+  std::size_t images_on_topic = 0;
+  std::size_t frames = 0;  // the keyframes written
+  std::size_t tf_edges = 0, moving_tf_edges = 0;
+  // The longest interval between the two TF samples any image pose was interpolated between.
+  double largest_tf_gap_s = 0;
+  double first_stamp_s = 0, last_stamp_s = 0;  // of the frames written
+};
+
+// Reads `bag` twice (headers and TF, then the chosen images) and writes the capture folder `out`
+// (import/capture_folder.h): images/NNNNNN.png for raw images (identical pixels), the jpeg or png
+// bytes as they are for compressed ones, scene.json with the camera and every frame's pose and
+// stamp. Throws std::runtime_error naming the bag, the topic or frame and the problem: a missing
+// topic, an unknown encoding, a CameraInfo that changes or has a model other than plumb_bob,
+// binning or a region of interest, TF that does not connect the frames, an image stamp outside
+// the TF samples.
+BagImportSummary ImportBag(const Bag& bag, const BagImportOptions& options, const std::filesystem::path& out);
+
+}  // namespace mvf

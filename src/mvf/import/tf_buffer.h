@@ -1,0 +1,58 @@
+// A ROS TF tree over a whole recording: static edges (/tf_static) and moving edges (/tf) with
+// every sample, looked up at any stamp inside each moving edge's samples by interpolation
+// (translation linear, rotation slerp) and never extrapolated. tf2's BufferCore does the same
+// with a cache window; a recording is read once, so here every sample is kept.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/import/ros_messages.h"
+
+namespace mvf {
+
+struct TfLookup {
+  Rigid3d target_from_source;
+  // The longest interval between the two samples a moving edge was interpolated between
+  // (0 when every edge on the path is static or hit a sample exactly).
+  double largest_gap_s = 0;
+};
+
+class TfBuffer {
+ public:
+  // Adds one transform; `is_static` for /tf_static. Throws std::runtime_error naming both
+  // parents when a frame gets a second parent, or a frame that is both static and moving.
+  void Add(const RosTransform& transform, bool is_static);
+
+  // target_from_source at `stamp_ns`, composed along the tree through the frames' common
+  // ancestor. Throws std::runtime_error saying which frame is unknown, that the two frames are
+  // not connected (naming each one's root), or which moving edge has no samples around the stamp
+  // (with its sample range).
+  TfLookup Lookup(const std::string& target, const std::string& source, RosTimeNs stamp_ns) const;
+
+  // The root of the tree `frame` belongs to (the frame itself when it has no parent).
+  std::string Root(const std::string& frame) const;
+  bool HasFrame(const std::string& frame) const;
+  std::size_t EdgeCount() const { return edges_.size(); }
+  std::size_t MovingEdgeCount() const;
+
+ private:
+  struct Sample {
+    RosTimeNs stamp_ns;
+    Rigid3d parent_from_child;
+  };
+  struct Edge {
+    std::string parent;
+    bool is_static = false;
+    std::vector<Sample> samples;  // sorted by stamp
+  };
+  // parent_from_child of `child`'s edge at the stamp; updates `largest_gap_s`.
+  Rigid3d EdgeAt(const std::string& child, const Edge& edge, RosTimeNs stamp_ns, double* largest_gap_s) const;
+  std::vector<std::string> PathToRoot(const std::string& frame) const;
+
+  std::map<std::string, Edge> edges_;  // by child frame
+};
+
+}  // namespace mvf
