@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # End-to-end test of the mvfusion binary: commands, exit codes, one-line errors, outputs.
-#   cli_test.sh PATH/TO/mvfusion
+#   cli_test.sh PATH/TO/mvfusion PATH/TO/bag_writers (write_ros2_bag.mjs beside its node_modules)
 set -uo pipefail
 MVF="$1"
+BAG_WRITERS="$2"
 DIR=$(mktemp -d)
 trap 'rm -rf "$DIR"' EXIT
 passed=0
@@ -147,6 +148,18 @@ expect_error "import-ros1 without the clock offset" "outside the TF samples of '
 check "a failed import leaves no capture" test ! -e "$DIR/bad_bag"
 expect_error "import-ros2 of a ROS 1 bag" "not a ROS 2 bag" "$MVF" import-ros2 "$DIR/six.bag" -o "$DIR/bad_bag"
 expect_error "import into an existing capture" "already exists" "$MVF" import-ros1 "$DIR/six.bag" -o "$DIR/six_from_bag" --time-offset-s 0.05
+# ... as a ROS 2 bag folder (MCAP by @mcap/core), a transforms.json and a BOP scene, each run.
+node "$BAG_WRITERS/write_ros2_bag.mjs" "$DIR/six_recipe.json" "$DIR/six_ros2" --storage mcap --compression zstd --folder
+"$MVF" import-ros2 "$DIR/six_ros2" -o "$DIR/six_from_ros2" --time-offset-s 0.05 >/dev/null 2>&1
+/usr/bin/python3 "$WRITERS/write_text_formats.py" "$DIR/six" "$DIR/six_nerf" --format transforms
+"$MVF" import-transforms "$DIR/six_nerf/transforms.json" -o "$DIR/six_from_nerf" >/dev/null 2>&1
+/usr/bin/python3 "$WRITERS/write_text_formats.py" "$DIR/six" "$DIR/six_bop" --format bop
+"$MVF" import-bop "$DIR/six_bop/test/000001" -o "$DIR/six_from_bop" >/dev/null 2>&1
+for format in ros2 nerf bop; do
+  "$MVF" run "$DIR/six_from_$format" -o "$DIR/six_${format}_out" --levels 1 >/dev/null 2>&1
+  check "the imported $format capture runs Level 1" grep -q '"pose_refinement"' "$DIR/six_${format}_out/scene_model.json"
+done
+check "eval scores the imported BOP scene" grep -q "kinematic input (absolute)" <<<"$("$MVF" eval "$DIR/six_from_bop" "$DIR/six_bop_out" 2>&1)"
 cp -r "$DIR/six" "$DIR/same"
 for image in "$DIR"/same/images/*.png; do cp "$DIR/six/images/000000.png" "$image"; done
 expect_error "all images identical" "contradict the kinematic poses" "$MVF" run "$DIR/same" -o "$DIR/same_out" --levels 1

@@ -2,6 +2,7 @@
 // (testdata/write_text_formats.py, pure Python) from a generated capture.
 #include "mvf/import/text_captures.h"
 
+#include <cmath>
 #include <cstdlib>
 
 #include <gtest/gtest.h>
@@ -79,6 +80,24 @@ TEST_F(TextImport, TransformsJsonUndoesAxesScaleAndAppliedTransform) {
   EXPECT_TRUE(imported.frames[1].has_own_camera);  // its own fl_x
   EXPECT_NEAR(imported.frames[1].camera.fx, 1.01 * original_->camera.fx, 1e-9);
   EXPECT_FALSE(imported.frames[0].has_own_camera);
+}
+
+TEST_F(TextImport, TransformsJsonWithCameraAngleX) {
+  // instant-ngp's form: the horizontal field of view, the size from the images, the principal
+  // point at the image centre.
+  const fs::path folder = Write("transforms", "transforms_angle");
+  nlohmann::json doc = ReadJsonFile(folder / "transforms.json");
+  for (const char* key : {"fl_x", "fl_y", "cx", "cy", "w", "h", "camera_model"}) doc.erase(key);
+  doc["camera_angle_x"] = 1.0;
+  WriteJsonAtomically(folder / "transforms.json", doc);
+  ImportTransformsJson(folder / "transforms.json", dir_->path() / "from_angle");
+  const Capture imported = ReadCapture(dir_->path() / "from_angle");
+  EXPECT_EQ(imported.camera.width, 160);
+  EXPECT_NEAR(imported.camera.fx, 80 / std::tan(0.5), 1e-9);
+  EXPECT_NEAR(imported.camera.fy, imported.camera.fx, 1e-12);
+  EXPECT_NEAR(imported.camera.cx, 79.5, 1e-12);
+  EXPECT_NEAR(imported.camera.cy, 59.5, 1e-12);
+  ExpectSamePoses(imported, 1e-9);
 }
 
 TEST_F(TextImport, TumPairsImagesWithPosesWithinTheLimit) {

@@ -15,9 +15,13 @@ std::string Seconds(RosTimeNs stamp_ns) {
 
 }  // namespace
 
+std::string TfBuffer::Normalized(const std::string& frame) {
+  return !frame.empty() && frame[0] == '/' ? frame.substr(1) : frame;
+}
+
 void TfBuffer::Add(const RosTransform& transform, bool is_static) {
-  const std::string& child = transform.child_frame_id;
-  const std::string& parent = transform.header.frame_id;
+  const std::string child = Normalized(transform.child_frame_id);
+  const std::string parent = Normalized(transform.header.frame_id);
   if (child.empty() || parent.empty()) {
     throw std::runtime_error("a transform with an empty frame id ('" + parent + "' -> '" + child + "')");
   }
@@ -43,7 +47,8 @@ void TfBuffer::Add(const RosTransform& transform, bool is_static) {
   edge.samples.insert(position, {transform.header.stamp_ns, transform.parent_from_child});
 }
 
-bool TfBuffer::HasFrame(const std::string& frame) const {
+bool TfBuffer::HasFrame(const std::string& frame_id) const {
+  const std::string frame = Normalized(frame_id);
   if (edges_.count(frame) > 0) return true;
   return std::any_of(edges_.begin(), edges_.end(), [&](const auto& entry) { return entry.second.parent == frame; });
 }
@@ -54,9 +59,9 @@ std::size_t TfBuffer::MovingEdgeCount() const {
 }
 
 std::vector<std::string> TfBuffer::PathToRoot(const std::string& frame) const {
-  std::vector<std::string> path{frame};
-  for (auto edge = edges_.find(frame); edge != edges_.end(); edge = edges_.find(edge->second.parent)) {
-    if (path.size() > edges_.size()) throw std::runtime_error("TF has a cycle through frame '" + frame + "'");
+  std::vector<std::string> path{Normalized(frame)};
+  for (auto edge = edges_.find(path[0]); edge != edges_.end(); edge = edges_.find(edge->second.parent)) {
+    if (path.size() > edges_.size()) throw std::runtime_error("TF has a cycle through frame '" + path[0] + "'");
     path.push_back(edge->second.parent);
   }
   return path;

@@ -1,7 +1,8 @@
 // A ROS TF tree over a whole recording: static edges (/tf_static) and moving edges (/tf) with
 // every sample, looked up at any stamp inside each moving edge's samples by interpolation
 // (translation linear, rotation slerp) and never extrapolated. tf2's BufferCore does the same
-// with a cache window; a recording is read once, so here every sample is kept.
+// with a cache window; a recording is read once, so here every sample is kept. Frame ids are
+// compared without a leading '/' (ROS 1's tf wrote "/base_link"; tf2 strips it the same way).
 #pragma once
 
 #include <map>
@@ -32,6 +33,8 @@ class TfBuffer {
   // (with its sample range).
   TfLookup Lookup(const std::string& target, const std::string& source, RosTimeNs stamp_ns) const;
 
+  // `frame` without its leading '/', as the buffer keeps it.
+  static std::string Normalized(const std::string& frame);
   // The root of the tree `frame` belongs to (the frame itself when it has no parent).
   std::string Root(const std::string& frame) const;
   bool HasFrame(const std::string& frame) const;

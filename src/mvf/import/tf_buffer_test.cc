@@ -49,6 +49,7 @@ TEST(TfBuffer, InterpolatesMovingEdgesAndComposesThroughTheCommonAncestor) {
   const Rigid3d direct = Pose(0.0, 3.0).Inverse() * world_from_base * Pose(0.4, 2.0) * wrist_from_camera;
   EXPECT_LT((table_from_camera.translation - direct.translation).norm(), 1e-12);
   EXPECT_EQ(tf.Root("camera"), "world");
+  EXPECT_EQ(tf.Root("/camera"), "world");  // ROS 1's leading slash names the same frame
   EXPECT_EQ(tf.EdgeCount(), 4u);
   EXPECT_EQ(tf.MovingEdgeCount(), 1u);
 }

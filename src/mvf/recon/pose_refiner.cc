@@ -28,9 +28,10 @@ class OurPoseRefiner final : public PoseRefiner {
     }
     const ScenePoseAccuracy accuracy{refined.accuracy, refined.accuracy_stated ? "capture" : "estimated",
                                      refined.estimated_accuracy};
+    std::string summary = refined.BriefReport();  // before the frames move out (it counts them)
     return {std::move(refined.world_from_camera), refined.kinematic_camera_from_camera, std::move(refined.visibility),
             std::move(refined.depth_ranges),      std::move(refined.sparse_points),      std::move(refined.frames),
-            accuracy,                             refined.BriefReport()};
+            accuracy,                             std::move(summary)};
   }
 
  private:
