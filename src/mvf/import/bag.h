@@ -37,8 +37,8 @@ class Bag {
 };
 
 // A ROS 2 bag: a folder with metadata.yaml (storage `mcap` or `sqlite3`, every file of
-// relative_file_paths in order), or one `.mcap` or `.db3` file. Throws std::runtime_error
-// naming the file for anything else, or for compressed bags (compression_mode FILE or MESSAGE).
+// relative_file_paths in order, compressed with zstd per file or per message or not at all), or
+// one `.mcap` or `.db3` file. Throws std::runtime_error naming the file for anything else.
 std::unique_ptr<Bag> OpenRos2Bag(const std::filesystem::path& path);
 
 // One MCAP file (ROS 2 profile, messages in `cdr`; a `ros1` channel is read as ROS 1 bytes).

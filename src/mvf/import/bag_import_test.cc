@@ -78,11 +78,15 @@ class BagImport : public ::testing::Test {
     }
     return bag;
   }
-  static fs::path WriteRos2(const std::string& recipe, const std::string& storage, const std::string& compression, bool folder) {
-    const fs::path bag = Path(recipe + "_" + storage + "_" + compression + (folder ? "_folder" : storage == "mcap" ? ".mcap" : ".db3"));
+  // `bag_compression` "file" or "message": a bag folder compressed as rosbag2's zstd compressor does.
+  static fs::path WriteRos2(const std::string& recipe, const std::string& storage, const std::string& compression, bool folder,
+                            const std::string& bag_compression = "") {
+    const fs::path bag = Path(recipe + "_" + storage + "_" + compression + bag_compression +
+                              (folder ? "_folder" : storage == "mcap" ? ".mcap" : ".db3"));
     if (!fs::exists(bag)) {
       RunCommand("node " + (kWriters / "write_ros2_bag.mjs").string() + " " + Path(recipe + ".json").string() + " " + bag.string() +
-          " --storage " + storage + " --compression " + compression + (folder ? " --folder" : ""));
+                 " --storage " + storage + " --compression " + compression + (folder ? " --folder" : "") +
+                 (bag_compression.empty() ? "" : " --bag-compression " + bag_compression));
     }
     return bag;
   }
@@ -156,6 +160,11 @@ TEST_F(BagImport, Sqlite3BagsAsFileAndFolder) {
   ExpectRoundTrip(*OpenRos2Bag(WriteRos2("compressed", "sqlite3", "none", true)), true, "db3_folder");
 }
 
+TEST_F(BagImport, BagsCompressedByRosbag2PerFileOrPerMessage) {
+  ExpectRoundTrip(*OpenRos2Bag(WriteRos2("raw", "sqlite3", "none", true, "file")), false, "db3_file_zstd");
+  ExpectRoundTrip(*OpenRos2Bag(WriteRos2("compressed", "mcap", "none", true, "message")), true, "mcap_message_zstd");
+}
+
 TEST_F(BagImport, KeyframesByCountAndByMotion) {
   const std::unique_ptr<Bag> bag = OpenRos2Bag(WriteRos2("compressed", "mcap", "zstd", false));
   BagImportOptions options = Options();
@@ -220,7 +229,8 @@ TEST_F(BagImport, BadBagsGiveOneErrorAndNoCapture) {
     }
     return std::string();
   };
-  EXPECT_NE(open_error("compression_mode: \"\"", "compression_mode: FILE").find("compression_mode: FILE: compressed bags are not read"),
+  EXPECT_NE(open_error("compression_format: \"\"\n  compression_mode: \"\"", "compression_format: lz4\n  compression_mode: FILE")
+                .find("compression_format: 'lz4' (known: zstd)"),
             std::string::npos);
   EXPECT_NE(open_error("storage_identifier: mcap", "storage_identifier: sqlite4").find("storage_identifier: 'sqlite4'"), std::string::npos);
   EXPECT_NE(open_error("- bag_0.mcap", "- bag_1.mcap").find("bag_1.mcap: no such file"), std::string::npos);

@@ -1,6 +1,8 @@
 #include "mvf/import/decompress.h"
 
+#include <fstream>
 #include <stdexcept>
+#include <vector>
 
 #include <bzlib.h>
 #include <lz4frame.h>
@@ -57,6 +59,35 @@ ByteBuffer DecompressZstd(std::span<const std::uint8_t> data, std::size_t size, 
     throw std::runtime_error(context + ": zstd: " + std::to_string(result) + " bytes, the header says " + std::to_string(size));
   }
   return out;
+}
+
+ByteBuffer DecompressZstdFrame(std::span<const std::uint8_t> data, const std::string& context) {
+  const unsigned long long size = ZSTD_getFrameContentSize(data.data(), data.size());
+  if (size == ZSTD_CONTENTSIZE_ERROR) throw std::runtime_error(context + ": zstd: not a zstd frame");
+  if (size == ZSTD_CONTENTSIZE_UNKNOWN) throw std::runtime_error(context + ": zstd: the frame does not state its size");
+  return DecompressZstd(data, static_cast<std::size_t>(size), context);
+}
+
+void DecompressZstdFile(const std::filesystem::path& in, const std::filesystem::path& out) {
+  std::ifstream input(in, std::ios::binary);
+  std::ofstream output(out, std::ios::binary | std::ios::trunc);
+  if (!input) throw std::runtime_error(in.string() + ": cannot be read");
+  if (!output) throw std::runtime_error(out.string() + ": cannot be written");
+  std::unique_ptr<ZSTD_DCtx, std::size_t (*)(ZSTD_DCtx*)> context(ZSTD_createDCtx(), ZSTD_freeDCtx);
+  std::vector<char> in_buffer(ZSTD_DStreamInSize()), out_buffer(ZSTD_DStreamOutSize());
+  std::size_t last = 0;
+  while (input) {
+    input.read(in_buffer.data(), static_cast<std::streamsize>(in_buffer.size()));
+    ZSTD_inBuffer chunk{in_buffer.data(), static_cast<std::size_t>(input.gcount()), 0};
+    while (chunk.pos < chunk.size) {
+      ZSTD_outBuffer produced{out_buffer.data(), out_buffer.size(), 0};
+      last = ZSTD_decompressStream(context.get(), &produced, &chunk);
+      if (ZSTD_isError(last)) throw std::runtime_error(in.string() + ": zstd: " + ZSTD_getErrorName(last));
+      output.write(out_buffer.data(), static_cast<std::streamsize>(produced.pos));
+    }
+  }
+  if (last != 0) throw std::runtime_error(in.string() + ": zstd: the file ends inside a frame (truncated)");
+  if (!output) throw std::runtime_error(out.string() + ": write failed");
 }
 
 ByteBuffer DecompressBz2(std::span<const std::uint8_t> data, std::size_t size, const std::string& context) {

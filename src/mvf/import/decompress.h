@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <span>
 #include <string>
@@ -28,6 +29,12 @@ class ByteBuffer {
 ByteBuffer DecompressLz4Frame(std::span<const std::uint8_t> data, std::size_t size, const std::string& context);
 ByteBuffer DecompressZstd(std::span<const std::uint8_t> data, std::size_t size, const std::string& context);
 ByteBuffer DecompressBz2(std::span<const std::uint8_t> data, std::size_t size, const std::string& context);
+
+// A zstd frame whose header states its size (rosbag2's per-message compression).
+ByteBuffer DecompressZstdFrame(std::span<const std::uint8_t> data, const std::string& context);
+// The zstd file `in` decompressed into the file `out`, streaming (rosbag2's per-file compression
+// writes frames without their size). Throws std::runtime_error naming `in`.
+void DecompressZstdFile(const std::filesystem::path& in, const std::filesystem::path& out);
 
 // CRC-32 (ISO-HDLC, as zlib and MCAP compute it).
 std::uint32_t Crc32(std::span<const std::uint8_t> data);

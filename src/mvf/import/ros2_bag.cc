@@ -1,14 +1,17 @@
 // rosbag2's bag folder (metadata.yaml, read with yaml-cpp) and its sqlite3 storage (read with
 // libsqlite3: tables `topics` and `messages`, as rosbag2_storage_default_plugins writes them).
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <stdexcept>
 #include <vector>
 
 #include <sqlite3.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include "mvf/import/bag.h"
+#include "mvf/import/decompress.h"
 
 namespace mvf {
 namespace {
@@ -71,19 +74,57 @@ class SqliteBag : public Bag {
   sqlite3* db_ = nullptr;
 };
 
-// The files of a bag folder, in order, each opened by its storage.
+// A folder of this process's own for the decompressed storage files of a bag compressed per
+// file, removed with the bag.
+class ScratchFolder {
+ public:
+  ScratchFolder() {
+    path_ = std::filesystem::temp_directory_path() / ("mvf_bag_" + std::to_string(getpid()) + "_" + std::to_string(next_++));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~ScratchFolder() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  static inline int next_ = 0;
+  std::filesystem::path path_;
+};
+
+// The files of a bag folder, in order, each opened by its storage; messages compressed one by one
+// (compression_mode MESSAGE) are decompressed for the visitor.
 class BagFolder : public Bag {
  public:
-  BagFolder(std::filesystem::path folder, std::vector<std::unique_ptr<Bag>> files)
-      : path_(std::move(folder)), files_(std::move(files)) {}
+  BagFolder(std::filesystem::path folder, std::vector<std::unique_ptr<Bag>> files, bool message_compressed,
+            std::unique_ptr<ScratchFolder> scratch)
+      : path_(std::move(folder)), files_(std::move(files)), message_compressed_(message_compressed), scratch_(std::move(scratch)) {}
+  ~BagFolder() override { files_.clear(); }  // the storage files close before the scratch folder goes
   const std::filesystem::path& path() const override { return path_; }
   void ForEachMessage(const std::function<void(const BagMessage&)>& visit) const override {
-    for (const std::unique_ptr<Bag>& file : files_) file->ForEachMessage(visit);
+    for (const std::unique_ptr<Bag>& file : files_) {
+      if (!message_compressed_) {
+        file->ForEachMessage(visit);
+        continue;
+      }
+      file->ForEachMessage([&](const BagMessage& message) {
+        const ByteBuffer data = DecompressZstdFrame(message.data, std::string(message.where));
+        BagMessage plain = message;
+        plain.data = data.bytes();
+        visit(plain);
+      });
+    }
   }
 
  private:
   std::filesystem::path path_;
   std::vector<std::unique_ptr<Bag>> files_;
+  bool message_compressed_;
+  std::unique_ptr<ScratchFolder> scratch_;
 };
 
 std::unique_ptr<Bag> OpenStorageFile(const std::filesystem::path& file, const std::string& storage) {
@@ -119,19 +160,28 @@ std::unique_ptr<Bag> OpenRos2Bag(const std::filesystem::path& path) {
   try {
     const std::string storage = info["storage_identifier"] ? info["storage_identifier"].as<std::string>() : "";
     if (storage != "mcap" && storage != "sqlite3") fail("storage_identifier", "'" + storage + "' (known: mcap, sqlite3)");
-    const std::string compression = info["compression_mode"] ? info["compression_mode"].as<std::string>() : "";
-    if (!compression.empty() && compression != "NONE") {
-      fail("compression_mode", compression + ": compressed bags are not read; decompress first (`ros2 bag convert`)");
-    }
+    // rosbag2's compression: zstd, of each storage file (FILE) or of each message (MESSAGE).
+    std::string mode = info["compression_mode"] ? info["compression_mode"].as<std::string>() : "";
+    std::transform(mode.begin(), mode.end(), mode.begin(), [](unsigned char c) { return std::toupper(c); });
+    if (mode == "NONE") mode.clear();
+    if (!mode.empty() && mode != "FILE" && mode != "MESSAGE") fail("compression_mode", "'" + mode + "' (known: none, file, message)");
+    const std::string format = info["compression_format"] ? info["compression_format"].as<std::string>() : "";
+    if (!mode.empty() && format != "zstd") fail("compression_format", "'" + format + "' (known: zstd)");
     const YAML::Node files = info["relative_file_paths"];
     if (!files.IsSequence() || files.size() == 0) fail("relative_file_paths", "missing or empty");
+    std::unique_ptr<ScratchFolder> scratch = mode == "FILE" ? std::make_unique<ScratchFolder>() : nullptr;
     std::vector<std::unique_ptr<Bag>> bags;
     for (const YAML::Node& file : files) {
-      const std::filesystem::path storage_file = path / file.as<std::string>();
+      std::filesystem::path storage_file = path / file.as<std::string>();
       if (!std::filesystem::is_regular_file(storage_file)) fail("relative_file_paths", storage_file.string() + ": no such file");
+      if (scratch) {
+        const std::filesystem::path plain = scratch->path() / storage_file.filename().replace_extension();
+        DecompressZstdFile(storage_file, plain);
+        storage_file = plain;
+      }
       bags.push_back(OpenStorageFile(storage_file, storage));
     }
-    return std::make_unique<BagFolder>(path, std::move(bags));
+    return std::make_unique<BagFolder>(path, std::move(bags), mode == "MESSAGE", std::move(scratch));
   } catch (const YAML::Exception& error) {
     throw std::runtime_error(metadata.string() + ": " + error.what());
   }

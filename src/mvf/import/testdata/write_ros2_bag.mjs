@@ -4,9 +4,11 @@
 // line. The importer test (import/bag_import_test.cc) reads what this writes.
 //
 //   node write_ros2_bag.mjs RECIPE.json OUT --storage mcap|sqlite3 [--compression none|lz4|zstd] [--folder]
+//                           [--bag-compression file|message]
 //
 // --folder writes OUT as a bag folder (metadata.yaml and bag_0.mcap or bag_0.db3); otherwise OUT
-// is the one storage file.
+// is the one storage file. --bag-compression (with --folder) compresses as rosbag2's zstd
+// compressor does: the storage file as a whole (bag_0.db3.zstd), or each message's bytes.
 import { execFileSync } from "node:child_process";
 import fs from "node:fs";
 import path from "node:path";
@@ -41,6 +43,7 @@ const [recipePath, out] = args;
 const storage = option("--storage", "mcap");
 const compression = option("--compression", "none");
 const asFolder = args.includes("--folder");
+const bagCompression = option("--bag-compression", "");
 const recipe = JSON.parse(fs.readFileSync(recipePath, "utf8"));
 const writers = Object.fromEntries(
   Object.entries(DEFINITIONS).map(([type, text]) => [type, new MessageWriter(parse(text, { ros2: true }))]));
@@ -70,8 +73,13 @@ function rosMessages() {
   });
 }
 
+// The stored bytes of a message: its CDR, compressed on its own in rosbag2's MESSAGE mode.
+function stored(m) {
+  const cdr = writers[m.type].writeMessage(m.message);
+  return bagCompression === "message" ? new Uint8Array(zstd.compress(cdr)) : cdr;
+}
+
 async function writeMcap(file, messages) {
-  await zstd.isLoaded;
   const chunks = [];
   let position = 0n;
   const writable = { position: () => position, write: async (buffer) => { chunks.push(Buffer.from(buffer)); position += BigInt(buffer.byteLength); } };
@@ -88,7 +96,7 @@ async function writeMcap(file, messages) {
       channels.set(m.topic, await writer.registerChannel({ topic: m.topic, messageEncoding: "cdr", schemaId, metadata: new Map() }));
     }
     await writer.addMessage({ channelId: channels.get(m.topic), sequence: sequence++, logTime: m.log, publishTime: m.log,
-      data: writers[m.type].writeMessage(m.message) });
+      data: stored(m) });
   }
   await writer.end();
   fs.writeFileSync(file, Buffer.concat(chunks));
@@ -104,13 +112,14 @@ function writeSqlite(file, messages) {
   topics.forEach(([name, type], i) => lines.push(`INSERT INTO topics VALUES (${i + 1}, '${name}', '${type}', 'cdr', '');`));
   messages.forEach((m, i) => {
     const topic = topics.findIndex(([name]) => name === m.topic) + 1;
-    lines.push(`INSERT INTO messages VALUES (${i + 1}, ${topic}, ${m.log}, X'${Buffer.from(writers[m.type].writeMessage(m.message)).toString("hex")}');`);
+    lines.push(`INSERT INTO messages VALUES (${i + 1}, ${topic}, ${m.log}, X'${Buffer.from(stored(m)).toString("hex")}');`);
   });
   lines.push("COMMIT;");
   fs.rmSync(file, { force: true });
   execFileSync("sqlite3", [file], { input: lines.join("\n") });
 }
 
+await zstd.isLoaded;
 const messages = rosMessages();
 let file = out;
 if (asFolder) {
@@ -119,6 +128,11 @@ if (asFolder) {
 }
 if (storage === "mcap") await writeMcap(file, messages);
 else writeSqlite(file, messages);
+if (bagCompression === "file") {
+  fs.writeFileSync(file + ".zstd", zstd.compress(fs.readFileSync(file)));
+  fs.rmSync(file);
+  file += ".zstd";
+}
 if (asFolder) {
   const counts = new Map();
   for (const m of messages) counts.set(m.topic, { type: m.type, count: (counts.get(m.topic)?.count ?? 0) + 1 });
@@ -130,6 +144,7 @@ if (asFolder) {
     yaml.push("    - topic_metadata:", `        name: ${topic}`, `        type: ${type}`, "        serialization_format: cdr",
       "        offered_qos_profiles: \"\"", `      message_count: ${count}`);
   }
-  yaml.push("  compression_format: \"\"", "  compression_mode: \"\"", "  relative_file_paths:", `    - ${path.basename(file)}`);
+  yaml.push(`  compression_format: "${bagCompression ? "zstd" : ""}"`, `  compression_mode: "${bagCompression.toUpperCase()}"`,
+    "  relative_file_paths:", `    - ${path.basename(file)}`);
   fs.writeFileSync(path.join(out, "metadata.yaml"), yaml.join("\n") + "\n");
 }
