@@ -141,6 +141,9 @@ WRITERS="$(cd "$(dirname "$0")/../import/testdata" && pwd)"
 import_output=$("$MVF" import-ros1 "$DIR/six.bag" -o "$DIR/six_from_bag" --time-offset-s 0.05 2>&1)
 check "import-ros1 names the image topic" grep -q "6 of 6 images on /camera/color/image_raw/compressed" <<<"$import_output"
 check "import-ros1 names the frames and the TF gap" grep -q "'world' from 'camera_color_optical_frame' along 7 TF edges (2 moving), largest TF gap 0.0340 s" <<<"$import_output"
+list_output=$("$MVF" import-ros1 "$DIR/six.bag" --list 2>&1)
+check "import-ros1 --list shows the topics" grep -qE "/camera/color/camera_info +sensor_msgs/CameraInfo +6" <<<"$list_output"
+check "import-ros1 --list shows the TF edges" grep -qE "base_link +wrist_link +moving +12" <<<"$list_output"
 "$MVF" run "$DIR/six_from_bag" -o "$DIR/six_bag_out" --levels 1 >/dev/null 2>&1
 check "the imported bag runs Level 1" grep -q '"pose_refinement"' "$DIR/six_bag_out/scene_model.json"
 expect_error "import-ros1 without the clock offset" "outside the TF samples of 'base_link' -> 'wrist_link'" \
@@ -148,14 +151,18 @@ expect_error "import-ros1 without the clock offset" "outside the TF samples of '
 check "a failed import leaves no capture" test ! -e "$DIR/bad_bag"
 expect_error "import-ros2 of a ROS 1 bag" "not a ROS 2 bag" "$MVF" import-ros2 "$DIR/six.bag" -o "$DIR/bad_bag"
 expect_error "import into an existing capture" "already exists" "$MVF" import-ros1 "$DIR/six.bag" -o "$DIR/six_from_bag" --time-offset-s 0.05
-# ... as a ROS 2 bag folder (MCAP by @mcap/core), a transforms.json and a BOP scene, each run.
+# ... as a ROS 2 bag folder (MCAP by @mcap/core), a transforms.json, a BOP scene and a TUM RGB-D
+# folder, each run.
 node "$BAG_WRITERS/write_ros2_bag.mjs" "$DIR/six_recipe.json" "$DIR/six_ros2" --storage mcap --compression zstd --folder
 "$MVF" import-ros2 "$DIR/six_ros2" -o "$DIR/six_from_ros2" --time-offset-s 0.05 >/dev/null 2>&1
 /usr/bin/python3 "$WRITERS/write_text_formats.py" "$DIR/six" "$DIR/six_nerf" --format transforms
 "$MVF" import-transforms "$DIR/six_nerf/transforms.json" -o "$DIR/six_from_nerf" >/dev/null 2>&1
 /usr/bin/python3 "$WRITERS/write_text_formats.py" "$DIR/six" "$DIR/six_bop" --format bop
 "$MVF" import-bop "$DIR/six_bop/test/000001" -o "$DIR/six_from_bop" >/dev/null 2>&1
-for format in ros2 nerf bop; do
+/usr/bin/python3 "$WRITERS/write_text_formats.py" "$DIR/six" "$DIR/six_tum" --format tum
+camera=$(/usr/bin/python3 -c "import json,sys; c=json.load(open(sys.argv[1]))['camera']; print('%r,%r,%r,%r' % (c['fx'], c['fy'], c['cx'], c['cy']))" "$DIR/six/scene.json")
+"$MVF" import-tum "$DIR/six_tum" --camera "$camera" -o "$DIR/six_from_tum" >/dev/null 2>&1
+for format in ros2 nerf bop tum; do
   "$MVF" run "$DIR/six_from_$format" -o "$DIR/six_${format}_out" --levels 1 >/dev/null 2>&1
   check "the imported $format capture runs Level 1" grep -q '"pose_refinement"' "$DIR/six_${format}_out/scene_model.json"
 done

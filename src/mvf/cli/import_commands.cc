@@ -6,18 +6,21 @@
 #include "mvf/cli/common.h"
 #include "mvf/import/bag_import.h"
 #include "mvf/import/text_captures.h"
+#include "mvf/util/text_table.h"
 
 namespace mvf::cli {
 namespace {
 
 struct BagFlags {
   std::string bag, out;
+  bool list = false;
   BagImportOptions options;
 };
 
 void AddBagFlags(CLI::App& app, BagFlags* flags, const char* what) {
   app.add_option("bag", flags->bag, what)->required();
-  app.add_option("-o,--out", flags->out, "capture folder to create")->required();
+  app.add_option("-o,--out", flags->out, "capture folder to create (required unless --list)");
+  app.add_flag("--list", flags->list, "list the bag's topics and TF edges, import nothing");
   BagImportOptions& o = flags->options;
   app.add_option("--image-topic", o.image_topic, "sensor_msgs Image or CompressedImage topic (default: the bag's only one)");
   app.add_option("--camera-info-topic", o.camera_info_topic,
@@ -31,7 +34,28 @@ void AddBagFlags(CLI::App& app, BagFlags* flags, const char* what) {
   app.add_option("--time-offset-s", o.time_offset_s, "added to each image stamp before TF is looked up (camera clock offset)");
 }
 
-int PrintBagSummary(const char* command, const BagImportSummary& s, const std::string& out) {
+// --list: the topics as `ros2 bag info` shows them, then the TF tree's edges.
+int PrintBagDescription(const Bag& bag) {
+  const BagDescription description = DescribeBag(bag);
+  std::printf("bag: %s\n%zu messages, %.6f to %.6f s\n\n", bag.path().c_str(), description.messages, description.first_log_s,
+              description.last_log_s);
+  TextTable topics({"topic", "type", "messages"});
+  for (const BagDescription::Topic& topic : description.topics) topics.AddRow({topic.name, topic.type, std::to_string(topic.messages)});
+  TextTable edges({"TF parent", "child", "kind", "samples", "first s", "last s"});
+  for (const TfBuffer::EdgeInfo& edge : description.tf_edges) {
+    edges.AddRow({edge.parent, edge.child, edge.is_static ? "static" : "moving", std::to_string(edge.samples),
+                  FormatFixed(static_cast<double>(edge.first_ns) * 1e-9, 6), FormatFixed(static_cast<double>(edge.last_ns) * 1e-9, 6)});
+  }
+  std::printf("%s\n%s", topics.ToString().c_str(), edges.ToString().c_str());
+  return 0;
+}
+
+// The bag imported into --out, or listed with --list.
+int ImportOrList(const char* command, const Bag& bag, const BagFlags& flags) {
+  if (flags.list) return PrintBagDescription(bag);
+  if (flags.out.empty()) throw std::runtime_error("-o/--out: the capture folder to create is required (or --list)");
+  const BagImportSummary s = ImportBag(bag, flags.options, flags.out);
+  const std::string& out = flags.out;
   std::printf("%s: %zu of %zu images on %s (%s), camera from %s\n", command, s.frames, s.images_on_topic, s.image_topic.c_str(),
               s.image_type.c_str(), s.camera_info_topic.c_str());
   std::printf("poses: world_from_camera = '%s' from '%s' along %zu TF edges (%zu moving), largest TF gap %.4f s\n",
@@ -72,8 +96,7 @@ int ImportRos2Command(int argc, char** argv) {
   BagFlags flags;
   AddBagFlags(app, &flags, "bag folder, .mcap or .db3 file");
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
-  const std::unique_ptr<Bag> bag = OpenRos2Bag(flags.bag);
-  return PrintBagSummary("import-ros2", ImportBag(*bag, flags.options, flags.out), flags.out);
+  return ImportOrList("import-ros2", *OpenRos2Bag(flags.bag), flags);
 }
 
 int ImportRos1Command(int argc, char** argv) {
@@ -83,8 +106,7 @@ int ImportRos1Command(int argc, char** argv) {
   BagFlags flags;
   AddBagFlags(app, &flags, ".bag file");
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;
-  const std::unique_ptr<Bag> bag = OpenRos1Bag(flags.bag);
-  return PrintBagSummary("import-ros1", ImportBag(*bag, flags.options, flags.out), flags.out);
+  return ImportOrList("import-ros1", *OpenRos1Bag(flags.bag), flags);
 }
 
 int ImportTransformsCommand(int argc, char** argv) {

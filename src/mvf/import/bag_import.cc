@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -38,6 +39,8 @@ struct CameraInfoRecord {
 // What the first pass over a bag learns: every topic, TF, the image stamps, the CameraInfos.
 struct BagContents {
   std::map<std::string, TopicInfo> topics;
+  RosTimeNs first_log_ns = std::numeric_limits<RosTimeNs>::max(), last_log_ns = std::numeric_limits<RosTimeNs>::min();
+  std::size_t messages = 0;
   TfBuffer tf;
   std::map<std::string, std::vector<ImageStamp>> images;  // by topic
   std::map<std::string, CameraInfoRecord> camera_infos;   // by topic
@@ -69,6 +72,9 @@ std::string CameraInfoDifference(const RosCameraInfo& a, const RosCameraInfo& b)
 BagContents ReadContents(const Bag& bag) {
   BagContents contents;
   bag.ForEachMessage([&](const BagMessage& message) {
+    ++contents.messages;
+    contents.first_log_ns = std::min(contents.first_log_ns, message.log_time_ns);
+    contents.last_log_ns = std::max(contents.last_log_ns, message.log_time_ns);
     TopicInfo& topic = contents.topics[std::string(message.topic)];
     topic.type = message.type;
     const std::size_t ordinal = topic.count++;
@@ -225,6 +231,19 @@ std::vector<std::size_t> ChooseKeyframes(const std::vector<Rigid3d>& poses, cons
 }
 
 }  // namespace
+
+BagDescription DescribeBag(const Bag& bag) {
+  const BagContents contents = ReadContents(bag);
+  BagDescription description;
+  for (const auto& [name, topic] : contents.topics) description.topics.push_back({name, topic.type, topic.count});
+  description.tf_edges = contents.tf.Edges();
+  description.messages = contents.messages;
+  if (contents.messages > 0) {
+    description.first_log_s = static_cast<double>(contents.first_log_ns) * 1e-9;
+    description.last_log_s = static_cast<double>(contents.last_log_ns) * 1e-9;
+  }
+  return description;
+}
 
 bool BagImportOptions::Check(std::string* why) const {
   if (every < 1) { *why = "every = " + std::to_string(every) + ": must be >= 1"; return false; }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "mvf/import/bag.h"
+#include "mvf/import/tf_buffer.h"
 
 namespace mvf {
 
@@ -40,6 +41,19 @@ struct BagImportSummary {
   double largest_tf_gap_s = 0;
   double first_stamp_s = 0, last_stamp_s = 0;  // of the frames written
 };
+
+// What a bag holds, as `ros2 bag info` and `tf2_monitor` would show it (one pass).
+struct BagDescription {
+  struct Topic {
+    std::string name, type;
+    std::size_t messages = 0;
+  };
+  std::vector<Topic> topics;  // by name
+  std::vector<TfBuffer::EdgeInfo> tf_edges;
+  double first_log_s = 0, last_log_s = 0;
+  std::size_t messages = 0;
+};
+BagDescription DescribeBag(const Bag& bag);
 
 // Reads `bag` twice (headers and TF, then the chosen images) and writes the capture folder `out`
 // (import/capture_folder.h): images/NNNNNN.png for raw images (identical pixels), the jpeg or png

@@ -58,6 +58,14 @@ std::size_t TfBuffer::MovingEdgeCount() const {
       std::count_if(edges_.begin(), edges_.end(), [](const auto& entry) { return !entry.second.is_static; }));
 }
 
+std::vector<TfBuffer::EdgeInfo> TfBuffer::Edges() const {
+  std::vector<EdgeInfo> edges;
+  for (const auto& [child, edge] : edges_) {
+    edges.push_back({edge.parent, child, edge.is_static, edge.samples.size(), edge.samples.front().stamp_ns, edge.samples.back().stamp_ns});
+  }
+  return edges;
+}
+
 std::vector<std::string> TfBuffer::PathToRoot(const std::string& frame) const {
   std::vector<std::string> path{Normalized(frame)};
   for (auto edge = edges_.find(path[0]); edge != edges_.end(); edge = edges_.find(edge->second.parent)) {

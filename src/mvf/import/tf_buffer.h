@@ -41,6 +41,15 @@ class TfBuffer {
   std::size_t EdgeCount() const { return edges_.size(); }
   std::size_t MovingEdgeCount() const;
 
+  struct EdgeInfo {
+    std::string parent, child;
+    bool is_static = false;
+    std::size_t samples = 0;
+    RosTimeNs first_ns = 0, last_ns = 0;
+  };
+  // Every edge, by child frame name.
+  std::vector<EdgeInfo> Edges() const;
+
  private:
   struct Sample {
     RosTimeNs stamp_ns;
