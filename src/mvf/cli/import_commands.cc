@@ -32,6 +32,9 @@ void AddBagFlags(CLI::App& app, BagFlags* flags, const char* what) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--min-rotation-deg", o.min_rotation_deg, "... or turned this far")->check(CLI::NonNegativeNumber);
   app.add_option("--time-offset-s", o.time_offset_s, "added to each image stamp before TF is looked up (camera clock offset)");
+  app.add_option("--max-outside-tf", o.max_outside_tf_fraction,
+                 "images outside TF's samples are left out up to this share of them; more is an error")
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 // --list: the topics as `ros2 bag info` shows them, then the TF tree's edges.

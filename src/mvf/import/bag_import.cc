@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 
 #include "mvf/import/capture_folder.h"
@@ -250,6 +251,10 @@ bool BagImportOptions::Check(std::string* why) const {
   if (!(min_baseline_m >= 0)) { *why = "min_baseline_m = " + std::to_string(min_baseline_m) + ": must be >= 0"; return false; }
   if (!(min_rotation_deg >= 0)) { *why = "min_rotation_deg = " + std::to_string(min_rotation_deg) + ": must be >= 0"; return false; }
   if (!std::isfinite(time_offset_s)) { *why = "time_offset_s must be finite"; return false; }
+  if (!(max_outside_tf_fraction >= 0 && max_outside_tf_fraction <= 1)) {
+    *why = "max_outside_tf_fraction = " + std::to_string(max_outside_tf_fraction) + ": must be in [0, 1]";
+    return false;
+  }
   return true;
 }
 
@@ -286,18 +291,35 @@ BagImportSummary ImportBag(const Bag& bag, const BagImportOptions& options, cons
     throw tf_error(error.what());
   }
   const RosTimeNs offset_ns = static_cast<RosTimeNs>(std::llround(options.time_offset_s * 1e9));
-  std::vector<Rigid3d> poses(images.size());
-  for (std::size_t i = 0; i < images.size(); ++i) {
+  const auto image_context = [&](const ImageStamp& image) {
+    return "image " + std::to_string(image.ordinal) + " on " + summary.image_topic + " (stamp " + Seconds(image.stamp_ns) + " s" +
+           (offset_ns != 0 ? ", TF time " + Seconds(image.stamp_ns + offset_ns) + " s" : "") + "): ";
+  };
+  std::vector<Rigid3d> poses;
+  std::vector<ImageStamp> posed;
+  std::string first_outside;
+  for (const ImageStamp& image : images) {
     try {
-      const TfLookup lookup = contents.tf.Lookup(summary.world_frame, summary.camera_frame, images[i].stamp_ns + offset_ns);
-      poses[i] = lookup.target_from_source;
+      const TfLookup lookup = contents.tf.Lookup(summary.world_frame, summary.camera_frame, image.stamp_ns + offset_ns);
+      poses.push_back(lookup.target_from_source);
+      posed.push_back(image);
       summary.largest_tf_gap_s = std::max(summary.largest_tf_gap_s, lookup.largest_gap_s);
+    } catch (const TfExtrapolationError& error) {
+      if (first_outside.empty()) first_outside = image_context(image) + error.what();
+      ++summary.outside_tf;
     } catch (const std::runtime_error& error) {
-      throw tf_error("image " + std::to_string(images[i].ordinal) + " on " + summary.image_topic + " (stamp " +
-                     Seconds(images[i].stamp_ns) + " s" + (offset_ns != 0 ? ", TF time " + Seconds(images[i].stamp_ns + offset_ns) + " s" : "") +
-                     "): " + error.what());
+      throw tf_error(image_context(image) + error.what());
     }
   }
+  if (summary.outside_tf > options.max_outside_tf_fraction * static_cast<double>(images.size()) || posed.empty()) {
+    throw tf_error(std::to_string(summary.outside_tf) + " of " + std::to_string(images.size()) + " images outside TF's samples, the first: " +
+                   first_outside);
+  }
+  if (summary.outside_tf > 0) {
+    spdlog::warn("{}: {} of {} images left out: their stamps lie outside TF's samples (the first: {})", bag.path().string(),
+                 summary.outside_tf, images.size(), first_outside);
+  }
+  images = std::move(posed);
   summary.tf_edges = contents.tf.EdgeCount();
   summary.moving_tf_edges = contents.tf.MovingEdgeCount();
   const std::vector<std::size_t> keyframes = ChooseKeyframes(poses, options);

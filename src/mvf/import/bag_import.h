@@ -28,6 +28,10 @@ struct BagImportOptions {
   double min_rotation_deg = 0;   // >= 0
   // Added to each image's header stamp before TF is looked up (the camera's clock offset).
   double time_offset_s = 0;
+  // Images whose stamp lies outside a moving TF edge's samples (the camera ran before TF was
+  // recorded or after it stopped) are left out and counted while they are at most this share of
+  // the images; more is an error (a clock offset or the wrong frames). [0, 1]
+  double max_outside_tf_fraction = 0.1;
 
   bool Check(std::string* why) const;
 };
@@ -36,6 +40,7 @@ struct BagImportSummary {
   std::string image_topic, image_type, camera_info_topic, world_frame, camera_frame;
   std::size_t images_on_topic = 0;
   std::size_t frames = 0;  // the keyframes written
+  std::size_t outside_tf = 0;  // images left out: their stamps lie outside TF's samples
   std::size_t tf_edges = 0, moving_tf_edges = 0;
   // The longest interval between the two TF samples any image pose was interpolated between.
   double largest_tf_gap_s = 0;

@@ -175,6 +175,19 @@ TEST_F(BagImport, KeyframesByCountAndByMotion) {
   EXPECT_EQ(ImportBag(*bag, options, Path("baseline")).frames, 1u);
 }
 
+TEST_F(BagImport, ImagesBeforeTfBeganAreLeftOutWhileFew) {
+  // Without the clock offset the first image's stamp comes before TF's first sample.
+  const std::unique_ptr<Bag> bag = OpenRos2Bag(WriteRos2("compressed", "mcap", "zstd", false));
+  BagImportOptions options;
+  options.max_outside_tf_fraction = 0.25;
+  const BagImportSummary summary = ImportBag(*bag, options, Path("trimmed"));
+  EXPECT_EQ(summary.outside_tf, 1u);
+  EXPECT_EQ(summary.frames, 4u);
+  EXPECT_NEAR(summary.first_stamp_s, 100.05, 1e-9);
+  options.max_outside_tf_fraction = 0.1;  // 1 of 5 is too many
+  ExpectError(*bag, options, "1 of 5 images outside TF's samples, the first: image 0");
+}
+
 TEST_F(BagImport, BadBagsGiveOneErrorAndNoCapture) {
   const fs::path good = WriteRos2("compressed", "mcap", "none", false);
   const std::string bytes = ReadFileToString(good);

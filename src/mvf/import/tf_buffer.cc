@@ -84,7 +84,7 @@ Rigid3d TfBuffer::EdgeAt(const std::string& child, const Edge& edge, RosTimeNs s
                                       [](const Sample& sample, RosTimeNs stamp) { return sample.stamp_ns < stamp; });
   if (after != samples.end() && after->stamp_ns == stamp_ns) return after->parent_from_child;
   if (after == samples.begin() || after == samples.end()) {
-    throw std::runtime_error("stamp " + Seconds(stamp_ns) + " s is outside the TF samples of '" + edge.parent + "' -> '" +
+    throw TfExtrapolationError("stamp " + Seconds(stamp_ns) + " s is outside the TF samples of '" + edge.parent + "' -> '" +
                              child + "' [" + Seconds(samples.front().stamp_ns) + ", " + Seconds(samples.back().stamp_ns) +
                              "] s (TF is not extrapolated)");
   }

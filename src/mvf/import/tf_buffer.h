@@ -6,6 +6,7 @@
 #pragma once
 
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,12 @@
 #include "mvf/import/ros_messages.h"
 
 namespace mvf {
+
+// A lookup at a stamp outside a moving edge's samples (TF is not extrapolated).
+class TfExtrapolationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct TfLookup {
   Rigid3d target_from_source;
@@ -29,8 +36,8 @@ class TfBuffer {
 
   // target_from_source at `stamp_ns`, composed along the tree through the frames' common
   // ancestor. Throws std::runtime_error saying which frame is unknown, that the two frames are
-  // not connected (naming each one's root), or which moving edge has no samples around the stamp
-  // (with its sample range).
+  // not connected (naming each one's root); throws TfExtrapolationError saying which moving edge
+  // has no samples around the stamp (with its sample range).
   TfLookup Lookup(const std::string& target, const std::string& source, RosTimeNs stamp_ns) const;
 
   // `frame` without its leading '/', as the buffer keeps it.
