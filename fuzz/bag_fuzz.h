@@ -2,7 +2,7 @@
 #pragma once
 
 #include "fuzz/fuzz_input.h"
-#include "mvf/import/bag.h"
+#include "mvf/ros/bag.h"
 
 namespace mvf::fuzz {
 

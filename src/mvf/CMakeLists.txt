@@ -45,13 +45,19 @@ mvf_add_test(io/scene_model_test DEPS mvf_io)
 mvf_add_test(io/detection_io_test DEPS mvf_io)
 mvf_add_test(io/groundtruth_test DEPS mvf_io)
 
+# ROS's wire formats and recordings: CDR and ROS 1 messages, MCAP, rosbag2 (sqlite3,
+# metadata.yaml), ROS 1 bags, the TF tree.
+mvf_add_library(ros
+  SRCS ros/ros_messages.cc ros/tf_buffer.cc ros/decompress.cc ros/mapped_file.cc ros/mcap_bag.cc ros/ros2_bag.cc
+       ros/ros1_bag.cc
+  DEPS mvf_geometry TBB::tbb yaml-cpp SQLite::SQLite3 BZip2::BZip2 ZLIB::ZLIB PkgConfig::LZ4 PkgConfig::ZSTD)
+mvf_add_test(ros/ros_messages_test DEPS mvf_ros)
+mvf_add_test(ros/tf_buffer_test DEPS mvf_ros)
+
 # Importers of other tools' recordings (ROS bags, transforms.json, TUM RGB-D, BOP) as captures.
 mvf_add_library(import
-  SRCS import/ros_messages.cc import/tf_buffer.cc import/decompress.cc import/mapped_file.cc import/mcap_bag.cc
-       import/ros2_bag.cc import/ros1_bag.cc import/capture_folder.cc import/bag_import.cc import/text_captures.cc
-  DEPS mvf_io opencv_imgproc TBB::tbb yaml-cpp SQLite::SQLite3 BZip2::BZip2 ZLIB::ZLIB PkgConfig::LZ4 PkgConfig::ZSTD)
-mvf_add_test(import/ros_messages_test DEPS mvf_import)
-mvf_add_test(import/tf_buffer_test DEPS mvf_import)
+  SRCS import/capture_folder.cc import/bag_import.cc import/text_captures.cc
+  DEPS mvf_io mvf_ros opencv_imgproc TBB::tbb)
 mvf_add_test(import/text_captures_test DEPS mvf_import mvf_synth)
 mvf_add_test(import/bag_import_test DEPS mvf_import mvf_synth)
 if(MVF_BUILD_TESTS)

@@ -14,7 +14,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/import/capture_folder.h"
-#include "mvf/import/tf_buffer.h"
+#include "mvf/ros/tf_buffer.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/image_io.h"
 

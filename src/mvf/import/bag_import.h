@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <string>
 
-#include "mvf/import/bag.h"
-#include "mvf/import/tf_buffer.h"
+#include "mvf/ros/bag.h"
+#include "mvf/ros/tf_buffer.h"
 
 namespace mvf {
 

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mvf/import/capture_folder.h"
-#include "mvf/import/tf_buffer.h"
+#include "mvf/ros/tf_buffer.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"

@@ -1,6 +1,6 @@
 // Error paths and wire details of the message decoder; the decoding of real messages is tested
 // against independent writers in bag_import_test.cc.
-#include "mvf/import/ros_messages.h"
+#include "mvf/ros/ros_messages.h"
 
 #include <gtest/gtest.h>
 

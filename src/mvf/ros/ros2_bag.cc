@@ -10,8 +10,8 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-#include "mvf/import/bag.h"
-#include "mvf/import/decompress.h"
+#include "mvf/ros/bag.h"
+#include "mvf/ros/decompress.h"
 
 namespace mvf {
 namespace {

@@ -1,4 +1,4 @@
-#include "mvf/import/decompress.h"
+#include "mvf/ros/decompress.h"
 
 #include <fstream>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "mvf/import/tf_buffer.h"
+#include "mvf/ros/tf_buffer.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "mvf/import/ros_messages.h"
+#include "mvf/ros/ros_messages.h"
 
 #include <cstring>
 #include <stdexcept>

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "mvf/geometry/rigid3d.h"
-#include "mvf/import/ros_messages.h"
+#include "mvf/ros/ros_messages.h"
 
 namespace mvf {
 

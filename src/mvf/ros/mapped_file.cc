@@ -1,4 +1,4 @@
-#include "mvf/import/mapped_file.h"
+#include "mvf/ros/mapped_file.h"
 
 #include <cerrno>
 #include <cstring>

@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "mvf/import/ros_messages.h"
+#include "mvf/ros/ros_messages.h"
 
 namespace mvf {
 

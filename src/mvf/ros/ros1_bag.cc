@@ -10,11 +10,11 @@
 #include <stdexcept>
 #include <vector>
 
-#include "mvf/import/bag.h"
-#include "mvf/import/byte_cursor.h"
-#include "mvf/import/decompress.h"
-#include "mvf/import/mapped_file.h"
-#include "mvf/import/ordered_pipeline.h"
+#include "mvf/ros/bag.h"
+#include "mvf/ros/byte_cursor.h"
+#include "mvf/ros/decompress.h"
+#include "mvf/ros/mapped_file.h"
+#include "mvf/ros/ordered_pipeline.h"
 
 namespace mvf {
 namespace {
