@@ -48,8 +48,8 @@ mvf_add_test(io/groundtruth_test DEPS mvf_io)
 # ROS's wire formats and recordings: CDR and ROS 1 messages, MCAP, rosbag2 (sqlite3,
 # metadata.yaml), ROS 1 bags, the TF tree.
 mvf_add_library(ros
-  SRCS ros/ros_messages.cc ros/tf_buffer.cc ros/decompress.cc ros/mapped_file.cc ros/mcap_bag.cc ros/ros2_bag.cc
-       ros/ros1_bag.cc
+  SRCS ros/ros_messages.cc ros/ros_message_writer.cc ros/tf_buffer.cc ros/decompress.cc ros/mapped_file.cc ros/mcap_bag.cc
+       ros/mcap_writer.cc ros/ros2_bag.cc ros/ros1_bag.cc
   DEPS mvf_geometry TBB::tbb yaml-cpp SQLite::SQLite3 BZip2::BZip2 ZLIB::ZLIB PkgConfig::LZ4 PkgConfig::ZSTD)
 mvf_add_test(ros/ros_messages_test DEPS mvf_ros)
 mvf_add_test(ros/tf_buffer_test DEPS mvf_ros)
@@ -73,10 +73,10 @@ if(MVF_BUILD_TESTS)
     COMMAND ${NPM_PROGRAM} ci --no-audit --no-fund --loglevel=error --prefix ${BAG_WRITERS}
     DEPENDS ${BAG_WRITERS_SOURCE}/package.json ${BAG_WRITERS_SOURCE}/package-lock.json
     COMMENT "Installing the bag writers' npm packages (@mcap/core, @foxglove/rosmsg2-serialization)")
-  add_custom_command(OUTPUT ${BAG_WRITERS}/write_ros2_bag.mjs
-    COMMAND ${CMAKE_COMMAND} -E copy ${BAG_WRITERS_SOURCE}/write_ros2_bag.mjs ${BAG_WRITERS}/write_ros2_bag.mjs
-    DEPENDS ${BAG_WRITERS_SOURCE}/write_ros2_bag.mjs ${BAG_WRITERS}/node_modules/.package-lock.json)
-  add_custom_target(bag_writers ALL DEPENDS ${BAG_WRITERS}/write_ros2_bag.mjs)
+  add_custom_command(OUTPUT ${BAG_WRITERS}/write_ros2_bag.mjs ${BAG_WRITERS}/read_mcap.mjs
+    COMMAND ${CMAKE_COMMAND} -E copy ${BAG_WRITERS_SOURCE}/write_ros2_bag.mjs ${BAG_WRITERS_SOURCE}/read_mcap.mjs ${BAG_WRITERS}
+    DEPENDS ${BAG_WRITERS_SOURCE}/write_ros2_bag.mjs ${BAG_WRITERS_SOURCE}/read_mcap.mjs ${BAG_WRITERS}/node_modules/.package-lock.json)
+  add_custom_target(bag_writers ALL DEPENDS ${BAG_WRITERS}/write_ros2_bag.mjs ${BAG_WRITERS}/read_mcap.mjs)
   foreach(test import_bag_import_test import_text_captures_test)
     target_compile_definitions(${test} PRIVATE MVF_IMPORT_TESTDATA="${BAG_WRITERS_SOURCE}" MVF_IMPORT_WRITERS="${BAG_WRITERS}")
   endforeach()
@@ -189,11 +189,16 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
   DEPENDS ${VIEWER_BUILD}/viewer_bundle.js ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
 
 mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
-  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc
+  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc scene/mcap_export.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
-  DEPS mvf_io mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version ${OCTOMAP_LIBRARIES})
+  DEPS mvf_io mvf_ros mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
+mvf_add_test(scene/mcap_export_test DEPS mvf_scene mvf_synth)
+if(MVF_BUILD_TESTS)  # reads the exported file with @mcap/core (the bag writers' npm packages)
+  target_compile_definitions(scene_mcap_export_test PRIVATE MVF_IMPORT_WRITERS="${BAG_WRITERS}")
+  add_dependencies(scene_mcap_export_test bag_writers)
+endif()
 mvf_add_test(scene/integration_test DEPS mvf_scene)
 mvf_add_test(scene/pages_test DEPS mvf_scene)
 mvf_add_test(scene/cloud_labels_test DEPS mvf_scene)
@@ -203,7 +208,7 @@ mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion
   cli/main.cc cli/common.cc cli/progress_display.cc cli/synth_command.cc cli/run_command.cc
-  cli/eval_command.cc cli/demo_command.cc cli/colmap_commands.cc cli/import_commands.cc cli/options_command.cc)
+  cli/eval_command.cc cli/demo_command.cc cli/colmap_commands.cc cli/import_commands.cc cli/export_commands.cc cli/options_command.cc)
 target_compile_options(mvfusion PRIVATE ${MVF_WARNINGS})
 target_link_libraries(mvfusion PRIVATE mvf_scene mvf_synth mvf_eval mvf_import CLI11::CLI11)
 set_target_properties(mvfusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

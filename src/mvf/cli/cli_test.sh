@@ -167,6 +167,18 @@ for format in ros2 nerf bop tum; do
   check "the imported $format capture runs Level 1" grep -q '"pose_refinement"' "$DIR/six_${format}_out/scene_model.json"
 done
 check "eval scores the imported BOP scene" grep -q "kinematic input (absolute)" <<<"$("$MVF" eval "$DIR/six_from_bop" "$DIR/six_bop_out" 2>&1)"
+
+# A run out as a ROS 2 bag (MCAP), and back in through import-ros2: the refined poses.
+export_output=$("$MVF" export-mcap "$DIR/six" "$DIR/six_out" 2>&1)
+check "export-mcap writes the bag" test -f "$DIR/six_out/rosbag/scene.mcap" -a -f "$DIR/six_out/rosbag/metadata.yaml"
+check "export-mcap counts the messages" grep -q "6 images" <<<"$export_output"
+"$MVF" import-ros2 "$DIR/six_out/rosbag" -o "$DIR/six_from_export" >/dev/null 2>&1
+check "the exported bag imports with the refined poses" /usr/bin/python3 -c "
+import json, sys
+a = json.load(open(sys.argv[1]))['frames']; b = json.load(open(sys.argv[2]))['frames']
+assert len(a) == len(b) == 6
+assert max(abs(x - y) for fa, fb in zip(a, b) for ra, rb in zip(fa['world_from_camera'], fb['world_from_camera']) for x, y in zip(ra, rb)) < 1e-12
+" "$DIR/six_out/scene_model.json" "$DIR/six_from_export/scene.json"
 cp -r "$DIR/six" "$DIR/same"
 for image in "$DIR"/same/images/*.png; do cp "$DIR/six/images/000000.png" "$image"; done
 expect_error "all images identical" "contradict the kinematic poses" "$MVF" run "$DIR/same" -o "$DIR/same_out" --levels 1

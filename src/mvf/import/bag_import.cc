@@ -44,6 +44,7 @@ struct BagContents {
   std::size_t messages = 0;
   TfBuffer tf;
   std::map<std::string, std::vector<ImageStamp>> images;  // by topic
+  std::map<std::string, std::string> encodings;           // of each raw image topic's first image
   std::map<std::string, CameraInfoRecord> camera_infos;   // by topic
 };
 
@@ -101,6 +102,10 @@ BagContents ReadContents(const Bag& bag) {
         const std::string field = CameraInfoDifference(record->second.first, info);
         if (!field.empty()) record->second.change = "message " + std::to_string(ordinal) + " changes " + field;
       }
+    } else if (*type == RosMessageType::kImage) {
+      const RosImage image = DecodeRosImage(message.data, message.wire, MessageContext(message));
+      contents.images[std::string(message.topic)].push_back({image.header.stamp_ns, image.header.frame_id, ordinal});
+      contents.encodings.try_emplace(std::string(message.topic), image.encoding);
     } else {
       const RosHeader header = DecodeRosHeader(message.data, message.wire, MessageContext(message));
       contents.images[std::string(message.topic)].push_back({header.stamp_ns, header.frame_id, ordinal});
@@ -119,6 +124,10 @@ std::string ListTopics(const BagContents& contents, const std::set<RosMessageTyp
   return list.empty() ? "none" : list;
 }
 
+bool IsReadEncoding(const std::string& encoding) {
+  return encoding == "rgb8" || encoding == "bgr8" || encoding == "rgba8" || encoding == "bgra8" || encoding == "mono8";
+}
+
 std::string ChooseImageTopic(const Bag& bag, const BagContents& contents, const std::string& requested) {
   const std::set<RosMessageType> image_types{RosMessageType::kImage, RosMessageType::kCompressedImage};
   if (!requested.empty()) {
@@ -128,13 +137,21 @@ std::string ChooseImageTopic(const Bag& bag, const BagContents& contents, const 
     }
     return requested;
   }
-  if (contents.images.size() != 1) {
+  // The colour topics: compressed ones, raw ones in an encoding the import reads (not a depth
+  // camera's 16UC1 or 32FC1).
+  std::vector<std::string> colour;
+  for (const auto& [topic, stamps] : contents.images) {
+    const auto encoding = contents.encodings.find(topic);
+    if (encoding == contents.encodings.end() || IsReadEncoding(encoding->second)) colour.push_back(topic);
+  }
+  if (colour.size() != 1) {
     throw std::runtime_error(bag.path().string() + ": " +
                              (contents.images.empty() ? std::string("no sensor_msgs Image or CompressedImage topic")
+                              : colour.empty()        ? "no image topic in a colour encoding: " + ListTopics(contents, image_types)
                                                       : "several image topics: " + ListTopics(contents, image_types) +
                                                             "; choose one with --image-topic"));
   }
-  return contents.images.begin()->first;
+  return colour.front();
 }
 
 std::string ChooseCameraInfoTopic(const Bag& bag, const BagContents& contents, const std::string& image_topic,

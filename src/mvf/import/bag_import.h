@@ -11,7 +11,8 @@
 namespace mvf {
 
 struct BagImportOptions {
-  // sensor_msgs/Image or CompressedImage topic; empty: the bag's only image topic.
+  // sensor_msgs/Image or CompressedImage topic; empty: the bag's only colour image topic (raw
+  // topics in other encodings than the ones read, such as depth, are passed over).
   std::string image_topic;
   // sensor_msgs/CameraInfo topic; empty: the image topic's sibling `camera_info` (as
   // image_transport names it: /cam/image_raw and /cam/image_raw/compressed -> /cam/camera_info),

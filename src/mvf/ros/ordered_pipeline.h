@@ -4,7 +4,9 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <utility>
+#include <vector>
 
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
@@ -17,6 +19,9 @@ namespace mvf {
 template <class Prepare, class Consume>
 void PrepareInParallelConsumeInOrder(std::size_t count, Prepare prepare, Consume consume) {
   using Prepared = decltype(prepare(std::size_t{0}));
+  // The prepared items live here, not in the pipeline's tokens: when a stage throws, TBB cancels
+  // the pipeline without destroying the items in flight, and these are destroyed with the vector.
+  std::vector<std::optional<Prepared>> slots(count);
   std::size_t next = 0;
   const std::size_t tokens = 2 * static_cast<std::size_t>(tbb::this_task_arena::max_concurrency());
   tbb::parallel_pipeline(
@@ -26,10 +31,16 @@ void PrepareInParallelConsumeInOrder(std::size_t count, Prepare prepare, Consume
                                             if (next == count) control.stop();
                                             return next++;
                                           }) &
-          tbb::make_filter<std::size_t, std::pair<std::size_t, Prepared>>(
-              tbb::filter_mode::parallel, [&](std::size_t i) { return std::pair<std::size_t, Prepared>(i, prepare(i)); }) &
-          tbb::make_filter<std::pair<std::size_t, Prepared>, void>(
-              tbb::filter_mode::serial_in_order, [&](std::pair<std::size_t, Prepared> item) { consume(item.first, std::move(item.second)); }));
+          tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
+                                                     [&](std::size_t i) {
+                                                       slots[i].emplace(prepare(i));
+                                                       return i;
+                                                     }) &
+          tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t i) {
+            Prepared item = std::move(*slots[i]);
+            slots[i].reset();
+            consume(i, std::move(item));
+          }));
 }
 
 }  // namespace mvf
