@@ -189,12 +189,13 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
   DEPENDS ${VIEWER_BUILD}/viewer_bundle.js ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
 
 mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
-  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc scene/mcap_export.cc
+  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc scene/mcap_export.cc scene/bop_export.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
   DEPS mvf_io mvf_ros mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
 mvf_add_test(scene/mcap_export_test DEPS mvf_scene mvf_synth)
+mvf_add_test(scene/bop_export_test DEPS mvf_scene mvf_synth)
 if(MVF_BUILD_TESTS)  # reads the exported file with @mcap/core (the bag writers' npm packages)
   target_compile_definitions(scene_mcap_export_test PRIVATE MVF_IMPORT_WRITERS="${BAG_WRITERS}")
   add_dependencies(scene_mcap_export_test bag_writers)

@@ -179,6 +179,18 @@ a = json.load(open(sys.argv[1]))['frames']; b = json.load(open(sys.argv[2]))['fr
 assert len(a) == len(b) == 6
 assert max(abs(x - y) for fa, fb in zip(a, b) for ra, rb in zip(fa['world_from_camera'], fb['world_from_camera']) for x, y in zip(ra, rb)) < 1e-12
 " "$DIR/six_out/scene_model.json" "$DIR/six_from_export/scene.json"
+# ... and as a BOP scene with its ground truth, back in through import-bop: the true cameras and objects.
+"$MVF" export-bop "$DIR/six" -o "$DIR/six_bop_dataset" --results "$DIR/six_out" --scene-id 3 >/dev/null 2>&1
+check "export-bop writes the scene and the results" test -f "$DIR/six_bop_dataset/test/000003/scene_gt.json" -a -f "$DIR/six_bop_dataset/mvfusion_six_bop_dataset-test.csv"
+"$MVF" import-bop "$DIR/six_bop_dataset/test/000003" -o "$DIR/six_from_bop_export" >/dev/null 2>&1
+check "the exported BOP scene imports with the true poses" /usr/bin/python3 -c "
+import json, sys
+a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))
+assert len(a['frames']) == len(b['frames']) == 6
+diff = lambda p, q: max(abs(x - y) for rp, rq in zip(p, q) for x, y in zip(rp, rq))
+assert max(diff(p['world_from_camera'], q['world_from_camera']) for p, q in zip(a['frames'], b['frames'])) < 1e-9
+assert len(a['objects']) == len(b['objects']) and all(diff(o['world_from_object'], p['world_from_object']) < 1e-9 for o, p in zip(a['objects'], b['objects']))
+" "$DIR/six/groundtruth.json" "$DIR/six_from_bop_export/groundtruth.json"
 cp -r "$DIR/six" "$DIR/same"
 for image in "$DIR"/same/images/*.png; do cp "$DIR/six/images/000000.png" "$image"; done
 expect_error "all images identical" "contradict the kinematic poses" "$MVF" run "$DIR/same" -o "$DIR/same_out" --levels 1

@@ -23,6 +23,7 @@ int ImportTransformsCommand(int argc, char** argv);
 int ImportTumCommand(int argc, char** argv);
 int ImportBopCommand(int argc, char** argv);
 int ExportMcapCommand(int argc, char** argv);
+int ExportBopCommand(int argc, char** argv);
 int OptionsCommand(int argc, char** argv);
 
 // Shared by `synth` and `demo`: the flags of SynthOptions.

@@ -33,6 +33,7 @@ constexpr Command kCommands[] = {
     {"import-bop", "make a capture from a BOP scene with its models (and ground truth)", mvf::cli::ImportBopCommand},
     {"export-colmap", "write cameras as a COLMAP text model", mvf::cli::ExportColmapCommand},
     {"export-mcap", "write a finished run as a ROS 2 bag (MCAP) for Foxglove, Rerun, ros2 bag play", mvf::cli::ExportMcapCommand},
+    {"export-bop", "write a capture as a BOP scene and a run's object poses as BOP results", mvf::cli::ExportBopCommand},
     {"options", "print every option with its default (the JSON --config reads)", mvf::cli::OptionsCommand},
 };
 

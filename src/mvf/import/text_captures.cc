@@ -447,7 +447,8 @@ TextImportSummary ImportBopScene(const fs::path& scene, const fs::path& models_f
     capture.camera = views[0].camera;
     for (std::size_t j = 0; j < views.size(); ++j) {
       CaptureFrame frame;
-      frame.image = CopyImage(views[j].image, staging, j, camera_file.string() + ": " + std::to_string(views[j].id));
+      // Named by its BOP image id, so that export-bop and BOP results refer to the same images.
+      frame.image = CopyImage(views[j].image, staging, static_cast<std::size_t>(views[j].id), camera_file.string() + ": " + std::to_string(views[j].id));
       frame.world_from_camera = views[j].world_from_camera;
       frame.camera = views[j].camera;
       frame.has_own_camera = !(views[j].camera == capture.camera);
