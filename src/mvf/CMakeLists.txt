@@ -194,6 +194,10 @@ mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/lev
   DEPS mvf_io mvf_ros mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
+if(MVF_BUILD_TESTS)  # the URDF is read back by liburdfdom, the parser of ROS and Gazebo
+  pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+  target_link_libraries(scene_planner_exports_test PRIVATE PkgConfig::URDFDOM)
+endif()
 mvf_add_test(scene/mcap_export_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/bop_export_test DEPS mvf_scene mvf_synth)
 if(MVF_BUILD_TESTS)  # reads the exported file with @mcap/core (the bag writers' npm packages)

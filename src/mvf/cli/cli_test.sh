@@ -41,6 +41,7 @@ expect_error "synth with a bad size" "options: width = 10: must be in \[64, 4096
 check "run writes the scene model" test -f "$DIR/out/scene_model.json"
 check "run writes the options it used" grep -q '"levels"' "$DIR/out/options.json"
 check "run writes a COLMAP model" test -f "$DIR/out/colmap/images.txt"
+check "run writes the scene as a URDF" grep -q "<link name=\"world\"/>" "$DIR/out/scene.urdf"
 eval_output=$("$MVF" eval "$DIR/capture" "$DIR/out" 2>&1)
 check "eval prints the pose table" grep -q "kinematic input (absolute)" <<<"$eval_output"
 check "eval writes eval.json" test -f "$DIR/out/eval.json"

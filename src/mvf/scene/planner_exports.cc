@@ -30,7 +30,90 @@ void WritePose(std::ostream& out, const Rigid3d& pose, const Eigen::Vector4d& co
       << colour[0] << ' ' << colour[1] << ' ' << colour[2] << ' ' << colour[3] << '\n';
 }
 
+// An XML attribute value.
+std::string Xml(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// A link with one geometry as its visual and collision, and its fixed joint to `world`.
+void WriteUrdfLink(std::ostream& out, const std::string& name, const std::string& geometry, const Rigid3d& world_from_link,
+                   const Eigen::Vector4d& colour) {
+  // URDF's rpy: R = Rz(yaw) Ry(pitch) Rx(roll); Eigen's eulerAngles(2, 1, 0) returns (yaw, pitch, roll).
+  const Eigen::Vector3d ypr = world_from_link.RotationMatrix().eulerAngles(2, 1, 0);
+  const Eigen::Vector3d& t = world_from_link.translation;
+  out << "  <link name=\"" << Xml(name) << "\">\n";
+  for (const char* element : {"visual", "collision"}) {
+    out << "    <" << element << ">\n      <geometry>" << geometry << "</geometry>\n";
+    if (std::string(element) == "visual") {
+      out << "      <material name=\"" << Xml(name) << "_material\"><color rgba=\"" << colour[0] << ' ' << colour[1] << ' ' << colour[2]
+          << ' ' << colour[3] << "\"/></material>\n";
+    }
+    out << "    </" << element << ">\n";
+  }
+  out << "  </link>\n  <joint name=\"" << Xml(name) << "_joint\" type=\"fixed\">\n    <parent link=\"world\"/>\n    <child link=\""
+      << Xml(name) << "\"/>\n    <origin xyz=\"" << t.x() << ' ' << t.y() << ' ' << t.z() << "\" rpy=\"" << ypr[2] << ' ' << ypr[1] << ' '
+      << ypr[0] << "\"/>\n  </joint>\n";
+}
+
 }  // namespace
+
+void WriteSceneUrdf(const std::filesystem::path& path, const std::string& scene_name, const SceneModel& model,
+                    const Capture& capture) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "<?xml version=\"1.0\"?>\n<!-- The static scene mvfusion reconstructed (docs/formats.md, scene.urdf). -->\n"
+      << "<robot name=\"" << Xml(SceneName(scene_name)) << "\">\n  <link name=\"world\"/>\n";
+  if (model.table_plane && !model.frames.empty()) {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const SceneFrame& frame : model.frames) centre += frame.world_from_camera.translation / static_cast<double>(model.frames.size());
+    const Eigen::Vector3d normal = model.table_plane->head<3>();
+    const Eigen::Vector3d on_plane = centre - (normal.dot(centre) + (*model.table_plane)[3]) * normal;
+    const Rigid3d world_from_table(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), normal), on_plane - 0.01 * normal);
+    WriteUrdfLink(out, "table", "<box size=\"1 1 0.02\"/>", world_from_table, {0.6, 0.5, 0.4, 1.0});
+  }
+  for (std::size_t i = 0; i < model.primitives.size(); ++i) {
+    const Primitive& shape = model.primitives[i].shape;
+    char name[32];
+    std::snprintf(name, sizeof name, "primitive_%03zu", i);
+    std::ostringstream geometry;
+    geometry.precision(17);
+    if (shape.type == Primitive::Type::kCuboid) {
+      geometry << "<box size=\"" << shape.size.x() << ' ' << shape.size.y() << ' ' << shape.size.z() << "\"/>";
+      WriteUrdfLink(out, name, geometry.str(), shape.world_from_shape, {0.95, 0.55, 0.1, 1.0});
+    } else {
+      geometry << "<cylinder radius=\"" << shape.radius() << "\" length=\"" << shape.height() << "\"/>";
+      WriteUrdfLink(out, name, geometry.str(), shape.world_from_shape, {0.2, 0.5, 0.95, 1.0});
+    }
+  }
+  std::map<std::string, int> instances;
+  for (const SceneObject& object : model.objects) {
+    const auto known = std::find_if(capture.objects.begin(), capture.objects.end(), [&](const KnownObject& o) { return o.name == object.name; });
+    if (known == capture.objects.end()) {
+      spdlog::warn("URDF: no mesh for known object '{}': left out", object.name);
+      continue;
+    }
+    const int instance = ++instances[object.name];
+    const std::string mesh = std::filesystem::absolute(capture.MeshPath(static_cast<std::size_t>(known - capture.objects.begin()))).lexically_normal().string();
+    std::ostringstream geometry;
+    geometry.precision(17);
+    geometry << "<mesh filename=\"file://" << Xml(mesh) << "\" scale=\"" << known->mesh_scale << ' ' << known->mesh_scale << ' '
+             << known->mesh_scale << "\"/>";
+    WriteUrdfLink(out, SceneName(object.name) + (instance > 1 ? "_" + std::to_string(instance) : ""), geometry.str(),
+                  object.world_from_object, {0.3, 0.8, 0.3, 1.0});
+  }
+  out << "</robot>\n";
+  WriteFileAtomically(path, out.str());
+}
 
 void WriteMoveItScene(const std::filesystem::path& path, const std::string& scene_name, const SceneModel& model,
                       const std::vector<ObjectModel>& models) {

@@ -24,6 +24,17 @@ namespace mvf {
 void WriteMoveItScene(const std::filesystem::path& path, const std::string& scene_name, const SceneModel& model,
                       const std::vector<ObjectModel>& models);
 
+// A URDF of the static scene, for simulators (Isaac Sim, Gazebo, PyBullet) and planners: a `world`
+// link; the table (a 2 cm slab under the plane, 1 m square about the cameras' centre, when the
+// model has one) as link `table`; each primitive as link primitive_NNN with a box or cylinder
+// (axis z) visual and collision; each known object as a link named after it (NAME_2, ... for
+// further instances) whose visual and collision are its capture mesh (`file://` absolute path,
+// `scale` its mesh_scale); each joined to `world` by a fixed joint at its pose (xyz, rpy: roll about
+// x, then pitch about y, then yaw about z, fixed axes). No inertias: every link is static.
+// Written atomically.
+void WriteSceneUrdf(const std::filesystem::path& path, const std::string& scene_name, const SceneModel& model,
+                    const Capture& capture);
+
 struct OctoMapOptions {
   double resolution_m = 0.01;  // leaf size, (0.001, 1]
   bool Check(std::string* why) const;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include "mvf/util/testing.h"
 
@@ -36,6 +37,59 @@ std::vector<std::string> Lines(const std::filesystem::path& file) {
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) lines.push_back(line);
   return lines;
+}
+
+// The URDF read back by liburdfdom (Debian), the parser ROS, Gazebo and MoveIt use.
+TEST(WriteSceneUrdf, LiburdfdomReadsEveryLinkAtItsPose) {
+  testing::ScopedTempDir dir;
+  Scene scene = MakeScene();
+  scene.model.table_plane = Eigen::Vector4d(0, 0, 1, 0);
+  SceneFrame frame;
+  frame.world_from_camera = Rigid3d({1, 0, 0, 0}, {0.2, 0.1, 0.5});
+  scene.model.frames.push_back(frame);
+  scene.model.primitives[1].shape.world_from_shape = Rigid3d::FromRotationVector({0.4, -0.2, 2.5}, {-0.1, 0, 0.06});
+  Capture capture;
+  capture.folder = "/data/capture";
+  capture.objects.push_back({"Cube", "models/cube.obj", 0.01, Symmetry::kNone, std::nullopt});
+  WriteSceneUrdf(dir.path() / "scene.urdf", "my table", scene.model, capture);
+  std::ifstream file(dir.path() / "scene.urdf");
+  const std::string xml((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const urdf::ModelInterfaceSharedPtr robot = urdf::parseURDF(xml);
+  ASSERT_NE(robot, nullptr);
+  EXPECT_EQ(robot->getName(), "my_table");
+  EXPECT_EQ(robot->getRoot()->name, "world");
+  EXPECT_EQ(robot->links_.size(), 1u + 1 + 2 + 2);  // world, table, two primitives, two cubes
+  const auto expect_pose = [&](const std::string& link, const Rigid3d& expected) {
+    const urdf::JointConstSharedPtr joint = robot->getJoint(link + "_joint");
+    ASSERT_NE(joint, nullptr) << link;
+    EXPECT_EQ(joint->type, urdf::Joint::FIXED);
+    EXPECT_EQ(joint->parent_link_name, "world");
+    const urdf::Pose& pose = joint->parent_to_joint_origin_transform;
+    EXPECT_NEAR(pose.position.x, expected.translation.x(), 1e-12) << link;
+    EXPECT_NEAR(pose.position.y, expected.translation.y(), 1e-12) << link;
+    EXPECT_NEAR(pose.position.z, expected.translation.z(), 1e-12) << link;
+    double x, y, z, w;
+    pose.rotation.getQuaternion(x, y, z, w);
+    EXPECT_LT(Eigen::Quaterniond(w, x, y, z).angularDistance(expected.rotation), 1e-9) << link;
+  };
+  expect_pose("primitive_000", scene.model.primitives[0].shape.world_from_shape);
+  expect_pose("primitive_001", scene.model.primitives[1].shape.world_from_shape);
+  expect_pose("Cube", scene.model.objects[0].world_from_object);
+  expect_pose("Cube_2", scene.model.objects[1].world_from_object);
+  const auto box = std::dynamic_pointer_cast<urdf::Box>(robot->getLink("primitive_000")->collision->geometry);
+  ASSERT_NE(box, nullptr);
+  EXPECT_DOUBLE_EQ(box->dim.y, 0.06);
+  const auto cylinder = std::dynamic_pointer_cast<urdf::Cylinder>(robot->getLink("primitive_001")->visual->geometry);
+  ASSERT_NE(cylinder, nullptr);
+  EXPECT_DOUBLE_EQ(cylinder->radius, 0.03);
+  EXPECT_DOUBLE_EQ(cylinder->length, 0.12);
+  const auto mesh = std::dynamic_pointer_cast<urdf::Mesh>(robot->getLink("Cube")->visual->geometry);
+  ASSERT_NE(mesh, nullptr);
+  EXPECT_EQ(mesh->filename, "file:///data/capture/models/cube.obj");
+  EXPECT_DOUBLE_EQ(mesh->scale.x, 0.01);
+  const urdf::JointConstSharedPtr table = robot->getJoint("table_joint");
+  ASSERT_NE(table, nullptr);
+  EXPECT_NEAR(table->parent_to_joint_origin_transform.position.z, -0.01, 1e-12);  // the slab's centre under the plane
 }
 
 TEST(WriteMoveItScene, WritesEveryObjectInTheMoveItTextFormat) {

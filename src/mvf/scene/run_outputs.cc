@@ -66,11 +66,12 @@ void WriteRunOutputs(const RunInputs& inputs, RunState* state) {
     refined_frames[i].world_from_camera = model.frames[i].world_from_camera;
   }
   WriteColmapText(ColmapModelFromFrames(refined_frames), out / "colmap");
-  // What planners load: the solids and known objects as a MoveIt scene, the occupied space as an
-  // OctoMap (the dense cloud where Level 1 is in the model).
+  // What planners and simulators load: the solids and known objects as a MoveIt scene and a URDF,
+  // the occupied space as an OctoMap (the dense cloud where Level 1 is in the model).
   const std::string scene_name = CaptureName(inputs.capture.folder);
   const PointCloud& cloud = state->Cloud();
   WriteMoveItScene(out / "planning_scene.scene", scene_name, model, inputs.known_models);
+  WriteSceneUrdf(out / "scene.urdf", scene_name, model, inputs.capture);
   WriteOctoMap(out / "occupancy.bt", cloud, model, inputs.known_models, options.octomap);
   WriteJsonAtomically(out / "options.json", PipelineOptionsToJson(options));
   std::filesystem::remove(out / "labelled_cloud.ply");
