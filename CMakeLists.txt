@@ -46,6 +46,7 @@ find_package(Ceres REQUIRED)
 find_package(octomap REQUIRED)
 # The importers of robot recordings (src/mvf/import/): sqlite3 and the chunk codecs of bags.
 find_package(yaml-cpp REQUIRED)
+find_package(TinyGLTF REQUIRED)  # OUT/scene.glb
 find_package(SQLite3 REQUIRED)
 find_package(BZip2 REQUIRED)
 find_package(ZLIB REQUIRED)

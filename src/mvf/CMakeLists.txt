@@ -73,10 +73,13 @@ if(MVF_BUILD_TESTS)
     COMMAND ${NPM_PROGRAM} ci --no-audit --no-fund --loglevel=error --prefix ${BAG_WRITERS}
     DEPENDS ${BAG_WRITERS_SOURCE}/package.json ${BAG_WRITERS_SOURCE}/package-lock.json
     COMMENT "Installing the bag writers' npm packages (@mcap/core, @foxglove/rosmsg2-serialization)")
-  add_custom_command(OUTPUT ${BAG_WRITERS}/write_ros2_bag.mjs ${BAG_WRITERS}/read_mcap.mjs
-    COMMAND ${CMAKE_COMMAND} -E copy ${BAG_WRITERS_SOURCE}/write_ros2_bag.mjs ${BAG_WRITERS_SOURCE}/read_mcap.mjs ${BAG_WRITERS}
-    DEPENDS ${BAG_WRITERS_SOURCE}/write_ros2_bag.mjs ${BAG_WRITERS_SOURCE}/read_mcap.mjs ${BAG_WRITERS}/node_modules/.package-lock.json)
-  add_custom_target(bag_writers ALL DEPENDS ${BAG_WRITERS}/write_ros2_bag.mjs ${BAG_WRITERS}/read_mcap.mjs)
+  set(BAG_SCRIPTS write_ros2_bag.mjs read_mcap.mjs validate_gltf.mjs)
+  list(TRANSFORM BAG_SCRIPTS PREPEND ${BAG_WRITERS}/ OUTPUT_VARIABLE BAG_SCRIPT_COPIES)
+  list(TRANSFORM BAG_SCRIPTS PREPEND ${BAG_WRITERS_SOURCE}/ OUTPUT_VARIABLE BAG_SCRIPT_SOURCES)
+  add_custom_command(OUTPUT ${BAG_SCRIPT_COPIES}
+    COMMAND ${CMAKE_COMMAND} -E copy ${BAG_SCRIPT_SOURCES} ${BAG_WRITERS}
+    DEPENDS ${BAG_SCRIPT_SOURCES} ${BAG_WRITERS}/node_modules/.package-lock.json)
+  add_custom_target(bag_writers ALL DEPENDS ${BAG_SCRIPT_COPIES})
   foreach(test import_bag_import_test import_text_captures_test)
     target_compile_definitions(${test} PRIVATE MVF_IMPORT_TESTDATA="${BAG_WRITERS_SOURCE}" MVF_IMPORT_WRITERS="${BAG_WRITERS}")
   endforeach()
@@ -189,9 +192,9 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
   DEPENDS ${VIEWER_BUILD}/viewer_bundle.js ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
 
 mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
-  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc scene/mcap_export.cc scene/bop_export.cc
+  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc scene/mcap_export.cc scene/bop_export.cc scene/gltf_export.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
-  DEPS mvf_io mvf_ros mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version ${OCTOMAP_LIBRARIES})
+  DEPS mvf_io mvf_ros mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version TinyGLTF::TinyGLTF ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
 if(MVF_BUILD_TESTS)  # the URDF is read back by liburdfdom, the parser of ROS and Gazebo
@@ -200,9 +203,12 @@ if(MVF_BUILD_TESTS)  # the URDF is read back by liburdfdom, the parser of ROS an
 endif()
 mvf_add_test(scene/mcap_export_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/bop_export_test DEPS mvf_scene mvf_synth)
-if(MVF_BUILD_TESTS)  # reads the exported file with @mcap/core (the bag writers' npm packages)
-  target_compile_definitions(scene_mcap_export_test PRIVATE MVF_IMPORT_WRITERS="${BAG_WRITERS}")
-  add_dependencies(scene_mcap_export_test bag_writers)
+mvf_add_test(scene/gltf_export_test DEPS mvf_scene)
+if(MVF_BUILD_TESTS)  # read the exported files with @mcap/core and gltf-validator (the bag writers' npm packages)
+  foreach(test scene_mcap_export_test scene_gltf_export_test)
+    target_compile_definitions(${test} PRIVATE MVF_IMPORT_WRITERS="${BAG_WRITERS}")
+    add_dependencies(${test} bag_writers)
+  endforeach()
 endif()
 mvf_add_test(scene/integration_test DEPS mvf_scene)
 mvf_add_test(scene/pages_test DEPS mvf_scene)

@@ -11,6 +11,7 @@
 #include "mvf/ros/mcap_writer.h"
 #include "mvf/ros/ros_message_writer.h"
 #include "mvf/scene/cloud_labels.h"
+#include "mvf/scene/planner_exports.h"
 
 namespace mvf {
 namespace {
@@ -46,12 +47,6 @@ std::string Quoted(const std::string& text) {
     else out += c;
   }
   return out + "\"";
-}
-
-Rigid3d TablePose(const Eigen::Vector4d& plane, const Eigen::Vector3d& near) {
-  const Eigen::Vector3d normal = plane.head<3>();
-  const Eigen::Vector3d on_plane = near - (normal.dot(near) + plane[3]) * normal;
-  return Rigid3d(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), normal), on_plane);
 }
 
 }  // namespace
@@ -116,14 +111,11 @@ McapExportSummary ExportSceneMcap(const Capture& capture, const SceneModel& mode
     summary.cloud_points = cloud.size();
   }
   std::vector<RosMarker> markers;
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const SceneFrame& frame : model.frames) centre += frame.world_from_camera.translation / static_cast<double>(model.frames.size());
-  if (model.table_plane) {
+  if (const std::optional<Rigid3d> world_from_table = TableSlabPose(model, 0.001)) {
     RosMarker table;
     table.ns = "table";
     table.type = RosMarker::kCube;
-    table.pose = TablePose(*model.table_plane, centre);
-    table.pose.translation -= 0.0005 * model.table_plane->head<3>();  // a 1 mm slab under the plane
+    table.pose = *world_from_table;
     table.scale = Eigen::Vector3d(1.0, 1.0, 0.001);
     table.color = Eigen::Vector4f(0.6f, 0.5f, 0.4f, 0.5f);
     markers.push_back(table);

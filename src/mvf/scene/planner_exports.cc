@@ -67,19 +67,23 @@ void WriteUrdfLink(std::ostream& out, const std::string& name, const std::string
 
 }  // namespace
 
+std::optional<Rigid3d> TableSlabPose(const SceneModel& model, double thickness) {
+  if (!model.table_plane || model.frames.empty()) return std::nullopt;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const SceneFrame& frame : model.frames) centre += frame.world_from_camera.translation / static_cast<double>(model.frames.size());
+  const Eigen::Vector3d normal = model.table_plane->head<3>();
+  const Eigen::Vector3d on_plane = centre - (normal.dot(centre) + (*model.table_plane)[3]) * normal;
+  return Rigid3d(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), normal), on_plane - 0.5 * thickness * normal);
+}
+
 void WriteSceneUrdf(const std::filesystem::path& path, const std::string& scene_name, const SceneModel& model,
                     const Capture& capture) {
   std::ostringstream out;
   out.precision(17);
   out << "<?xml version=\"1.0\"?>\n<!-- The static scene mvfusion reconstructed (docs/formats.md, scene.urdf). -->\n"
       << "<robot name=\"" << Xml(SceneName(scene_name)) << "\">\n  <link name=\"world\"/>\n";
-  if (model.table_plane && !model.frames.empty()) {
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    for (const SceneFrame& frame : model.frames) centre += frame.world_from_camera.translation / static_cast<double>(model.frames.size());
-    const Eigen::Vector3d normal = model.table_plane->head<3>();
-    const Eigen::Vector3d on_plane = centre - (normal.dot(centre) + (*model.table_plane)[3]) * normal;
-    const Rigid3d world_from_table(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), normal), on_plane - 0.01 * normal);
-    WriteUrdfLink(out, "table", "<box size=\"1 1 0.02\"/>", world_from_table, {0.6, 0.5, 0.4, 1.0});
+  if (const std::optional<Rigid3d> world_from_table = TableSlabPose(model, 0.02)) {
+    WriteUrdfLink(out, "table", "<box size=\"1 1 0.02\"/>", *world_from_table, {0.6, 0.5, 0.4, 1.0});
   }
   for (std::size_t i = 0; i < model.primitives.size(); ++i) {
     const Primitive& shape = model.primitives[i].shape;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,11 @@ namespace mvf {
 // meshes by name; an object without one is skipped (logged). Written atomically.
 void WriteMoveItScene(const std::filesystem::path& path, const std::string& scene_name, const SceneModel& model,
                       const std::vector<ObjectModel>& models);
+
+// The table as the exports draw it: a slab `size` wide and `thickness` thick whose top face lies
+// on the model's table plane, centred under the cameras' mean position; its frame at the slab's
+// centre, z along the plane's normal. nullopt without a table plane or frames.
+std::optional<Rigid3d> TableSlabPose(const SceneModel& model, double thickness);
 
 // A URDF of the static scene, for simulators (Isaac Sim, Gazebo, PyBullet) and planners: a `world`
 // link; the table (a 2 cm slab under the plane, 1 m square about the cameras' centre, when the

@@ -12,6 +12,7 @@
 #include "mvf/scene/integration.h"
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/pipeline.h"
+#include "mvf/scene/gltf_export.h"
 #include "mvf/scene/planner_exports.h"
 #include "mvf/scene/report.h"
 #include "mvf/scene/stage_names.h"
@@ -72,6 +73,7 @@ void WriteRunOutputs(const RunInputs& inputs, RunState* state) {
   const PointCloud& cloud = state->Cloud();
   WriteMoveItScene(out / "planning_scene.scene", scene_name, model, inputs.known_models);
   WriteSceneUrdf(out / "scene.urdf", scene_name, model, inputs.capture);
+  WriteSceneGlb(out / "scene.glb", scene_name, model, cloud, inputs.known_models);
   WriteOctoMap(out / "occupancy.bt", cloud, model, inputs.known_models, options.octomap);
   WriteJsonAtomically(out / "options.json", PipelineOptionsToJson(options));
   std::filesystem::remove(out / "labelled_cloud.ply");
