@@ -32,6 +32,21 @@ if(MVF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# `import mvfusion` (src/mvf/python/, pybind11). Not with the sanitizers: Python would have to
+# load their runtime first.
+option(MVF_PYTHON "Build the Python module" ON)
+if(MVF_SANITIZE OR MVF_FUZZ)
+  set(MVF_PYTHON OFF)
+endif()
+if(MVF_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the module libraries link into the Python module
+  if(EXISTS /usr/bin/python3 AND NOT Python_EXECUTABLE)
+    set(Python_EXECUTABLE /usr/bin/python3)  # Debian's, which python3-pybind11 and python3-numpy serve
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)

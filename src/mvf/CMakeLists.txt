@@ -186,6 +186,13 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.js
           --log-level=warning --outfile=${VIEWER_BUILD}/viewer_bundle.js
   DEPENDS ${VIEWER_SOURCE}/viewer.js ${VIEWER_BUILD}/node_modules/.package-lock.json
   COMMENT "Bundling the viewer")
+# The glTF export's browser check (scene/gltf_export_test.cc): three.js's GLTFLoader in one script.
+add_custom_command(OUTPUT ${VIEWER_BUILD}/gltf_check_bundle.js
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/scene/testdata/gltf_check.js ${VIEWER_BUILD}/gltf_check.js
+  COMMAND ${VIEWER_BUILD}/node_modules/.bin/esbuild ${VIEWER_BUILD}/gltf_check.js --bundle --minify --format=iife
+          --log-level=warning --outfile=${VIEWER_BUILD}/gltf_check_bundle.js
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scene/testdata/gltf_check.js ${VIEWER_BUILD}/node_modules/.package-lock.json
+  COMMENT "Bundling the glTF browser check")
 add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
   COMMAND ${CMAKE_COMMAND} -DINPUT=${VIEWER_BUILD}/viewer_bundle.js -DOUTPUT=${VIEWER_BUILD}/viewer_bundle.cc
           -DSYMBOL=kViewerScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
@@ -209,6 +216,9 @@ if(MVF_BUILD_TESTS)  # read the exported files with @mcap/core and gltf-validato
     target_compile_definitions(${test} PRIVATE MVF_IMPORT_WRITERS="${BAG_WRITERS}")
     add_dependencies(${test} bag_writers)
   endforeach()
+  add_custom_target(gltf_check DEPENDS ${VIEWER_BUILD}/gltf_check_bundle.js)
+  add_dependencies(scene_gltf_export_test gltf_check)
+  target_compile_definitions(scene_gltf_export_test PRIVATE MVF_GLTF_CHECK="${VIEWER_BUILD}/gltf_check_bundle.js")
 endif()
 mvf_add_test(scene/integration_test DEPS mvf_scene)
 mvf_add_test(scene/pages_test DEPS mvf_scene)
@@ -225,4 +235,18 @@ target_link_libraries(mvfusion PRIVATE mvf_scene mvf_synth mvf_eval mvf_import C
 set_target_properties(mvfusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 if(MVF_BUILD_TESTS)
   add_test(NAME cli/cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:mvfusion> ${BAG_WRITERS})
+endif()
+
+# `import mvfusion`: build/python/mvfusion*.so (PYTHONPATH=build/python), tested with pytest.
+if(MVF_PYTHON)
+  pybind11_add_module(mvfusion_python NO_EXTRAS python/mvfusion_module.cc)  # no LTO: it relinks every library serially
+  set_target_properties(mvfusion_python PROPERTIES OUTPUT_NAME mvfusion LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+  target_compile_options(mvfusion_python PRIVATE ${MVF_WARNINGS})
+  target_link_libraries(mvfusion_python PRIVATE mvf_scene)
+  if(MVF_BUILD_TESTS)
+    add_test(NAME python/test_mvfusion
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/tests)
+    set_tests_properties(python/test_mvfusion PROPERTIES TIMEOUT 300
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MVFUSION_BINARY=$<TARGET_FILE:mvfusion>")
+  endif()
 endif()

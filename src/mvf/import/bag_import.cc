@@ -144,6 +144,8 @@ std::string ChooseImageTopic(const Bag& bag, const BagContents& contents, const 
     const auto encoding = contents.encodings.find(topic);
     if (encoding == contents.encodings.end() || IsReadEncoding(encoding->second)) colour.push_back(topic);
   }
+  // A bag with one image topic takes it whatever its encoding (the import then names the encoding).
+  if (colour.empty() && contents.images.size() == 1) colour.push_back(contents.images.begin()->first);
   if (colour.size() != 1) {
     throw std::runtime_error(bag.path().string() + ": " +
                              (contents.images.empty() ? std::string("no sensor_msgs Image or CompressedImage topic")

@@ -1,5 +1,6 @@
-// The glTF export checked by the Khronos glTF validator (npm gltf-validator) and read back by
-// Python's json (the GLB's JSON chunk): every node by name at its pose, the cloud's points.
+// The glTF export checked by the Khronos glTF validator (npm gltf-validator), read back by
+// Python's json (the GLB's JSON chunk: every node by name at its pose, the cloud's points) and
+// loaded in headless Chromium by three.js's GLTFLoader (scene/testdata/gltf_check.js).
 #include "mvf/scene/gltf_export.h"
 
 #include <cstdio>
@@ -33,6 +34,16 @@ assert magic == b"glTF" and version == 2 and length == len(data)
 chunk_length, chunk_type = struct.unpack_from("<I4s", data, 12)
 assert chunk_type == b"JSON"
 print(data[20:20 + chunk_length].decode())
+)PY";
+
+// A page with the bundled GLTFLoader check and the GLB as base64.
+constexpr const char* kPage = R"PY(
+import base64, sys
+bundle, glb, page = sys.argv[1:4]
+with open(page, "w") as f:
+    f.write('<!DOCTYPE html><html><body><div id="status">loading</div><script id="glb" type="text/plain">')
+    f.write(base64.b64encode(open(glb, "rb").read()).decode())
+    f.write('</script><script>' + open(bundle).read() + '</script></body></html>')
 )PY";
 
 TEST(WriteSceneGlb, TheValidatorFindsNoErrorsAndEveryItemIsANode) {
@@ -91,6 +102,22 @@ TEST(WriteSceneGlb, TheValidatorFindsNoErrorsAndEveryItemIsANode) {
   const nlohmann::json& points = gltf["meshes"][nodes["point_cloud"]["mesh"].get<int>()]["primitives"][0];
   EXPECT_EQ(points["mode"], 0);
   EXPECT_EQ(gltf["accessors"][points["attributes"]["POSITION"].get<int>()]["count"], 334);
+
+  // three.js loads it in a browser.
+  ASSERT_EQ(std::system("command -v chromium >/dev/null"), 0) << "chromium not found: run scripts/setup";
+  WriteFileAtomically(dir.path() / "page.py", kPage);
+  const fs::path page = dir.path() / "page.html";
+  ASSERT_EQ(std::system(("/usr/bin/python3 " + (dir.path() / "page.py").string() + " " + MVF_GLTF_CHECK + " " + file.string() + " " +
+                         page.string()).c_str()),
+            0);
+  const std::string dom = Output("timeout 120 chromium --headless=new --no-sandbox --no-first-run --disable-dev-shm-usage "
+                                 "--user-data-dir=" + (dir.path() / "profile").string() +
+                                 " --virtual-time-budget=5000 --dump-dom file://" + page.string() + " 2>/dev/null");
+  const std::string tag = "<div id=\"status\">";
+  const std::size_t status = dom.find(tag);
+  ASSERT_NE(status, std::string::npos) << dom;
+  EXPECT_EQ(dom.substr(status + tag.size(), dom.find('<', status + 1) - status - tag.size()),
+            "ready: Cube,Cube_2,point_cloud,primitive_000,primitive_001,table; 5 meshes, 334 points");
 }
 
 }  // namespace
