@@ -40,6 +40,7 @@ class CaptureReaderTest : public ::testing::Test {
       frame.image = "images/" + std::to_string(i) + ".png";
       frame.world_from_camera.translation = Eigen::Vector3d(0.1 * i, 0, 0.5);
       frame.camera = capture.camera;
+      if (i == 1) frame.stamp_s = 1734264000.125;
       capture.frames.push_back(frame);
     }
     capture.objects.push_back({"Box", "models/box.ply", 0.01, Symmetry::kCylindrical, std::nullopt});
@@ -71,6 +72,14 @@ TEST_F(CaptureReaderTest, AcceptsValidCaptureAndRoundTrips) {
   ASSERT_EQ(capture.objects.size(), 1u);
   EXPECT_EQ(capture.objects[0].symmetry, Symmetry::kCylindrical);
   EXPECT_EQ(capture.objects[0].mesh_scale, 0.01);
+  EXPECT_FALSE(capture.frames[0].stamp_s.has_value());
+  ASSERT_TRUE(capture.frames[1].stamp_s.has_value());
+  EXPECT_EQ(*capture.frames[1].stamp_s, 1734264000.125);
+}
+
+TEST_F(CaptureReaderTest, RejectsANonNumericStamp) {
+  json_["frames"][0]["stamp_s"] = "noon";
+  EXPECT_NE(ReadError().find("frames[0].stamp_s"), std::string::npos);
 }
 
 TEST_F(CaptureReaderTest, RejectsMissingSceneJson) {
