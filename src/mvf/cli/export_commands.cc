@@ -66,10 +66,18 @@ int ExportBopCommand(int argc, char** argv) {
     for (std::size_t i = 0; i < cameras.size(); ++i) cameras[i] = model->frames[i].world_from_camera;
     cameras_from = "refined";
   }
+  // scene_gt.json: the ground truth where the capture has it, else the run's objects.
+  std::optional<GroundTruth> placed = truth;
+  const char* poses_from = truth ? "ground truth" : "none";
+  if (!placed && model) {
+    placed.emplace();
+    for (const SceneObject& object : model->objects) placed->objects.push_back({object.name, object.world_from_object, 0});
+    poses_from = "the run's objects";
+  }
   const BopSceneExportSummary summary =
-      ExportBopScene(capture, LoadObjectModels(capture), cameras, truth ? &*truth : nullptr, scene_id, dataset);
-  std::printf("export-bop: %zu images (%s cameras), %zu models, %zu ground-truth poses\n", summary.images, cameras_from,
-              summary.models, summary.ground_truth_poses);
+      ExportBopScene(capture, LoadObjectModels(capture), cameras, placed ? &*placed : nullptr, scene_id, dataset);
+  std::printf("export-bop: %zu images (%s cameras), %zu models, %zu poses in scene_gt.json (%s)\n", summary.images, cameras_from,
+              summary.models, summary.ground_truth_poses, poses_from);
   if (model) {
     const std::filesystem::path csv =
         std::filesystem::path(dataset) / ("mvfusion_" + std::filesystem::absolute(dataset).lexically_normal().filename().string() + "-test.csv");

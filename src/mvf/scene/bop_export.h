@@ -30,7 +30,8 @@ struct BopSceneExportSummary {
 // Writes `dataset`/models/ (models_info.json: diameter, extent and a continuous symmetry about z
 // for `cylindrical` objects; obj_NNNNNN.ply in mm) and `dataset`/test/SCENE/ (scene_camera.json
 // with cam_K and cam_R_w2c / cam_t_w2c in mm from `world_from_camera`, rgb/ with the images
-// copied, and with `truth` scene_gt.json of every placed object in every frame that sees it).
+// copied, and with `truth` scene_gt.json of each of its objects in every frame that sees it; the
+// command passes the ground truth, or a run's objects when the capture has none).
 // Throws std::runtime_error naming a file that cannot be written.
 BopSceneExportSummary ExportBopScene(const Capture& capture, const std::vector<ObjectModel>& models,
                                      const std::vector<Rigid3d>& world_from_camera, const GroundTruth* truth, int scene_id,
