@@ -73,6 +73,7 @@ McapWriter::~McapWriter() {
 }
 
 void McapWriter::Append(std::span<const std::uint8_t> bytes) {
+  if (bytes.empty()) return;  // (a type's schema is written once: later channels have none)
   if (std::fwrite(bytes.data(), 1, bytes.size(), out_) != bytes.size()) {
     throw std::runtime_error(file_.string() + ": write failed (" + std::strerror(errno) + ")");
   }
