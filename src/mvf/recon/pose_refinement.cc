@@ -602,7 +602,9 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
       const double scale = problem.prior_scale[f];
       const double rotation_deg = RotationDistanceDeg(second.deltas[f], Rigid3d());
       const double translation_m = second.deltas[f].translation.norm();
-      if (counts[f] < options.min_frame_observations) {
+      const double area = static_cast<double>(cameras[f].width) * cameras[f].height / (640.0 * 480.0);
+      const int min_observations = std::max(1, static_cast<int>(std::ceil(options.min_frame_observations * std::min(1.0, area))));
+      if (counts[f] < min_observations) {
         // A handful of tracks is more likely chance than a view.
         leave_out(f, counts[f] == 0 ? "it matches no other frame: a view of something else, past the table, or without texture"
                                     : "it matches its neighbours too little to be registered (" +

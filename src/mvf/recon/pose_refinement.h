@@ -71,7 +71,8 @@ struct PoseRefinementOptions {
   double band_sigmas = 2.5;
   double min_triangulation_angle_deg = 1.0;  // (0, 45]
   // A frame with fewer observations in the adjustment is left out: so few tracks are more
-  // likely chance matches than a view of the scene. >= 1
+  // likely chance matches than a view of the scene. Stated at 640x480; a smaller image needs
+  // fewer in proportion to its area (features scale with it), a larger one as many. >= 1
   int min_frame_observations = 40;
   // After the first adjustment, observations that reproject farther than this are dropped
   // before the second, pixels at 640x480 (ImageScale), > 0.
