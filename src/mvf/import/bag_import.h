@@ -66,8 +66,8 @@ BagDescription DescribeBag(const Bag& bag);
 // bytes as they are for compressed ones, scene.json with the camera and every frame's pose and
 // stamp. Throws std::runtime_error naming the bag, the topic or frame and the problem: a missing
 // topic, an unknown encoding, a CameraInfo that changes or has a model other than plumb_bob,
-// binning or a region of interest, TF that does not connect the frames, an image stamp outside
-// the TF samples.
+// binning or a region of interest, TF that does not connect the frames, more images outside the
+// TF samples than `max_outside_tf_fraction` (fewer are left out, with a warning).
 BagImportSummary ImportBag(const Bag& bag, const BagImportOptions& options, const std::filesystem::path& out);
 
 }  // namespace mvf
