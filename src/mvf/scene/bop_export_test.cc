@@ -3,8 +3,6 @@
 // with the generator's ground truth.
 #include "mvf/scene/bop_export.h"
 
-#include <cstdio>
-#include <memory>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -46,14 +44,6 @@ for row in csv.DictReader(open(csv_path)):
 print(json.dumps({"gt": gt, "results": results}))
 )PY";
 
-std::string Output(const std::string& command) {
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
-  std::string text;
-  char buffer[65536];
-  for (std::size_t n; (n = std::fread(buffer, 1, sizeof(buffer), pipe.get())) > 0;) text.append(buffer, n);
-  return text;
-}
-
 Rigid3d FromJson(const nlohmann::json& rows) {
   return JsonFields("reader").Rigid(rows, "world_from_object");
 }
@@ -92,7 +82,7 @@ TEST(BopExport, ThePosesComeBackThroughTheBopFiles) {
 
   const fs::path reader = dir.path() / "read_bop.py";
   WriteFileAtomically(reader, kReader);
-  const nlohmann::json read = nlohmann::json::parse(Output("/usr/bin/python3 " + reader.string() + " " +
+  const nlohmann::json read = nlohmann::json::parse(testing::CommandOutput("/usr/bin/python3 " + reader.string() + " " +
                                                            (dataset / "test" / "000007").string() + " " + (dataset / "results.csv").string()));
   ASSERT_EQ(read["gt"].size(), summary.ground_truth_poses);
   ASSERT_EQ(read["results"].size(), rows);

@@ -3,8 +3,6 @@
 // loaded in headless Chromium by three.js's GLTFLoader (scene/testdata/gltf_check.js).
 #include "mvf/scene/gltf_export.h"
 
-#include <cstdio>
-#include <memory>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -16,14 +14,6 @@ namespace mvf {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Output(const std::string& command) {
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
-  std::string text;
-  char buffer[65536];
-  for (std::size_t n; (n = std::fread(buffer, 1, sizeof(buffer), pipe.get())) > 0;) text.append(buffer, n);
-  return text;
-}
 
 // The JSON chunk of a GLB (header: magic, version, length; then chunk length, type, data).
 constexpr const char* kGlbJson = R"PY(
@@ -81,12 +71,12 @@ TEST(WriteSceneGlb, TheValidatorFindsNoErrorsAndEveryItemIsANode) {
   EXPECT_EQ(summary.textures, 1u);
 
   const nlohmann::json report =
-      nlohmann::json::parse(Output("node " + (fs::path(MVF_IMPORT_WRITERS) / "validate_gltf.mjs").string() + " " + file.string()));
+      nlohmann::json::parse(testing::CommandOutput("node " + (fs::path(MVF_IMPORT_WRITERS) / "validate_gltf.mjs").string() + " " + file.string()));
   EXPECT_EQ(report["errors"], 0) << report["messages"].dump(1);
   EXPECT_EQ(report["warnings"], 0) << report["messages"].dump(1);
 
   WriteFileAtomically(dir.path() / "glb_json.py", kGlbJson);
-  const nlohmann::json gltf = nlohmann::json::parse(Output("/usr/bin/python3 " + (dir.path() / "glb_json.py").string() + " " + file.string()));
+  const nlohmann::json gltf = nlohmann::json::parse(testing::CommandOutput("/usr/bin/python3 " + (dir.path() / "glb_json.py").string() + " " + file.string()));
   ASSERT_EQ(gltf["scenes"].size(), 1u);
   const nlohmann::json& root = gltf["nodes"][gltf["scenes"][0]["nodes"][0].get<int>()];
   EXPECT_EQ(root["name"], "tabletop");
@@ -110,7 +100,7 @@ TEST(WriteSceneGlb, TheValidatorFindsNoErrorsAndEveryItemIsANode) {
   ASSERT_EQ(std::system(("/usr/bin/python3 " + (dir.path() / "page.py").string() + " " + MVF_GLTF_CHECK + " " + file.string() + " " +
                          page.string()).c_str()),
             0);
-  const std::string dom = Output("timeout 120 chromium --headless=new --no-sandbox --no-first-run --disable-dev-shm-usage "
+  const std::string dom = testing::CommandOutput("timeout 120 chromium --headless=new --no-sandbox --no-first-run --disable-dev-shm-usage "
                                  "--user-data-dir=" + (dir.path() / "profile").string() +
                                  " --virtual-time-budget=5000 --dump-dom file://" + page.string() + " 2>/dev/null");
   const std::string tag = "<div id=\"status\">";

@@ -4,8 +4,6 @@
 // known object).
 #include "mvf/scene/mcap_export.h"
 
-#include <cstdio>
-#include <memory>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -20,14 +18,6 @@ namespace mvf {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Output(const std::string& command) {
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
-  std::string text;
-  char buffer[65536];
-  for (std::size_t n; (n = std::fread(buffer, 1, sizeof(buffer), pipe.get())) > 0;) text.append(buffer, n);
-  return text;
-}
 
 std::vector<const nlohmann::json*> On(const nlohmann::json& read, const std::string& topic) {
   std::vector<const nlohmann::json*> messages;
@@ -90,7 +80,7 @@ TEST(McapExport, IndependentReadersGetEveryMessageBack) {
   EXPECT_TRUE(fs::is_regular_file(out / "rosbag" / "metadata.yaml"));
 
   const nlohmann::json read = nlohmann::json::parse(
-      Output("node " + (fs::path(MVF_IMPORT_WRITERS) / "read_mcap.mjs").string() + " " + summary.file.string()));
+      testing::CommandOutput("node " + (fs::path(MVF_IMPORT_WRITERS) / "read_mcap.mjs").string() + " " + summary.file.string()));
   EXPECT_EQ(read["profile"], "ros2");
   EXPECT_EQ(read["message_count"], summary.messages);
   EXPECT_EQ(read["messages"].size(), summary.messages);

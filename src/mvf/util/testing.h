@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <string>
 
 #include <Eigen/Core>
 #include <gmock/gmock.h>
@@ -15,6 +16,10 @@ namespace mvf::testing {
 // A seed derived from the running test's full name: every test starts from its own fixed seed,
 // whatever ran before it.
 std::uint64_t TestSeed();
+
+// What `command` (run by the shell) prints on its standard output, for tests that read our files
+// back with an independent tool.
+std::string CommandOutput(const std::string& command);
 
 // A fresh empty folder under the system temp dir, removed with everything in it on destruction.
 class ScopedTempDir {
