@@ -124,8 +124,21 @@ std::string ListTopics(const BagContents& contents, const std::set<RosMessageTyp
   return list.empty() ? "none" : list;
 }
 
-bool IsReadEncoding(const std::string& encoding) {
-  return encoding == "rgb8" || encoding == "bgr8" || encoding == "rgba8" || encoding == "bgra8" || encoding == "mono8";
+// The raw encodings a camera driver publishes that the import reads: channels and the OpenCV
+// conversion to BGR (-1: none).
+struct RawEncoding {
+  const char* name;
+  int channels;
+  int conversion;
+};
+constexpr RawEncoding kRawEncodings[] = {
+    {"rgb8", 3, cv::COLOR_RGB2BGR}, {"bgr8", 3, -1}, {"rgba8", 4, cv::COLOR_RGBA2BGR}, {"bgra8", 4, cv::COLOR_BGRA2BGR}, {"mono8", 1, -1}};
+
+const RawEncoding* FindRawEncoding(const std::string& encoding) {
+  for (const RawEncoding& known : kRawEncodings) {
+    if (encoding == known.name) return &known;
+  }
+  return nullptr;
 }
 
 std::string ChooseImageTopic(const Bag& bag, const BagContents& contents, const std::string& requested) {
@@ -142,7 +155,7 @@ std::string ChooseImageTopic(const Bag& bag, const BagContents& contents, const 
   std::vector<std::string> colour;
   for (const auto& [topic, stamps] : contents.images) {
     const auto encoding = contents.encodings.find(topic);
-    if (encoding == contents.encodings.end() || IsReadEncoding(encoding->second)) colour.push_back(topic);
+    if (encoding == contents.encodings.end() || FindRawEncoding(encoding->second) != nullptr) colour.push_back(topic);
   }
   // A bag with one image topic takes it whatever its encoding (the import then names the encoding).
   if (colour.empty() && contents.images.size() == 1) colour.push_back(contents.images.begin()->first);
@@ -205,15 +218,13 @@ Camera CameraFromInfo(const Bag& bag, const std::string& topic, const CameraInfo
   return camera;
 }
 
-// The pixels of a raw image as BGR (or grey) with the encodings a camera driver publishes.
+// The pixels of a raw image as BGR (or grey).
 cv::Mat RawImageToBgr(const RosImage& image, const std::string& context) {
-  int channels = 0, conversion = -1;
-  if (image.encoding == "rgb8") { channels = 3; conversion = cv::COLOR_RGB2BGR; }
-  else if (image.encoding == "bgr8") { channels = 3; }
-  else if (image.encoding == "rgba8") { channels = 4; conversion = cv::COLOR_RGBA2BGR; }
-  else if (image.encoding == "bgra8") { channels = 4; conversion = cv::COLOR_BGRA2BGR; }
-  else if (image.encoding == "mono8") { channels = 1; }
-  else throw std::runtime_error(context + ": encoding '" + image.encoding + "' is not read (rgb8, bgr8, rgba8, bgra8, mono8)");
+  const RawEncoding* encoding = FindRawEncoding(image.encoding);
+  if (encoding == nullptr) {
+    throw std::runtime_error(context + ": encoding '" + image.encoding + "' is not read (rgb8, bgr8, rgba8, bgra8, mono8)");
+  }
+  const int channels = encoding->channels, conversion = encoding->conversion;
   const std::size_t row = static_cast<std::size_t>(image.width) * channels;
   if (image.step < row || image.data.size() < static_cast<std::size_t>(image.step) * image.height) {
     throw std::runtime_error(context + ": " + std::to_string(image.data.size()) + " bytes for " + std::to_string(image.width) + "x" +
