@@ -26,6 +26,7 @@
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/objects/cuboid_pnp.h"
+#include "mvf/objects/object_poses.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/objects/pose_fusion.h"
 #include "mvf/objects/textured_model_detector.h"
@@ -41,6 +42,10 @@ struct Source {
   std::string name;
   bool textured = false;
   mvf::DetectionNoiseOptions noise;
+  // The shape detector (objects/shape_detector.h) on Level 1's cloud and depth maps, alone or
+  // combined with the textured detector's fused objects: multi-view on Level 1 only.
+  bool shape = false, combined = false;
+  bool PerView() const { return !shape && !combined; }
 };
 
 struct Tally {
@@ -89,8 +94,10 @@ int main(int argc, char** argv) {
   sources.push_back({"simulated 1 px, 10% missing, 5% outliers", false, simulated(1, 0.1, 0.05)});
   sources.push_back({"simulated 3 px, 20% missing, 10% outliers", false, simulated(3, 0.2, 0.1)});
   sources.push_back({"simulated 6 px, 30% missing, 20% outliers", false, simulated(6, 0.3, 0.2)});
+  sources.push_back({"shape detector", false, {}, true, false});
+  sources.push_back({"combined (textured + shape)", true, {}, false, true});
   std::map<std::string, Tally> single, multi, multi_level1;
-  double template_s = 0, detect_s = 0;
+  double template_s = 0, detect_s = 0, shape_s = 0, combined_shape_s = 0;
   const mvf::PoseFusionOptions fusion_options;
 
   for (int seed = 1; seed <= seeds; ++seed) {
@@ -151,8 +158,51 @@ int main(int argc, char** argv) {
       detect_s += detect_timer.ElapsedSeconds();
       textured_s = timer.ElapsedSeconds();
     }
+    // The shape detector on Level 1's outputs, once per scene.
+    const mvf::Level1Outputs level1_outputs = mvf::ReadLevel1Outputs(level1_out, n);
+    const mvf::ObjectPosesOptions object_options;
+    const mvf::ShapeEvidence evidence = mvf::MakeShapeEvidence(level1_outputs.cloud, level1_outputs.depth_maps, cameras, refined, images,
+                                                               mvf::PipelineOptions().shapes.refinement.table);
+    const mvf::ShapeDetectionResult by_shape = mvf::DetectObjectsByShape(evidence, models, object_options.shape);
+    shape_s += by_shape.seconds;
+    if (verbose) std::fprintf(stderr, "  %s\n", by_shape.BriefReport().c_str());
+    std::vector<mvf::FusedObject> textured_level1;  // the textured detector's fused objects on Level 1's poses
+    double textured_fusion_s = 0;
     for (std::size_t s = 0; s < sources.size(); ++s) {
       const Source& source = sources[s];
+      if (!source.PerView()) {
+        // Combined, as `run` does it: the shape detector searches what the fused objects leave.
+        const mvf::ShapeDetectionResult rest =
+            source.shape ? mvf::ShapeDetectionResult{} : mvf::DetectObjectsByShape(evidence, models, object_options.shape, textured_level1);
+        const std::vector<mvf::FusedObject> objects =
+            source.shape ? by_shape.objects : mvf::CombineObjects(textured_level1, rest.objects, models, object_options.shape.max_overlap);
+        std::vector<mvf::PoseInstance> predicted;
+        for (const mvf::FusedObject& object : objects) predicted.push_back({object.name, object.world_from_object});
+        Tally& tally = multi_level1[source.name];
+        tally.parts.push_back(mvf::EvaluatePoses(world_truth, predicted, eval_models));
+        tally.seconds += source.shape ? by_shape.seconds : textured_s + textured_fusion_s + rest.seconds;
+        if (source.combined) combined_shape_s += rest.seconds;
+        ++tally.scenes;
+        for (const mvf::PoseMatch& match : tally.parts.back().matches) {
+          const mvf::ObjectModel& model = model_of(world_truth[match.truth].name);
+          tally.errors_by_kind[Kind(model.name, model.symmetry == mvf::Symmetry::kCylindrical)].push_back(match.add_m);
+          if (verbose) {
+            std::fprintf(stderr, "  %s | %-8s ADD %6.1f mm rot %5.2f deg\n", source.name.c_str(), world_truth[match.truth].name.c_str(),
+                         1000 * match.add_m, match.rotation_deg);
+          }
+        }
+        if (verbose) {
+          for (std::size_t i = 0; i < objects.size(); ++i) {
+            const auto& matches = tally.parts.back().matches;
+            if (std::any_of(matches.begin(), matches.end(), [&](const mvf::PoseMatch& m) { return m.predicted == static_cast<int>(i); })) continue;
+            const mvf::FusedObject& f = objects[i];
+            std::fprintf(stderr, "  %s | false positive %s (%s) at (%.3f %.3f %.3f) views %d score %.2f\n", source.name.c_str(),
+                         f.name.c_str(), f.source.c_str(), f.world_from_object.translation.x(), f.world_from_object.translation.y(),
+                         f.world_from_object.translation.z(), f.views, f.score);
+          }
+        }
+        continue;
+      }
       std::vector<std::vector<mvf::CuboidDetection>> simulated;
       if (!source.textured) {
         simulated.resize(n);
@@ -194,6 +244,10 @@ int main(int argc, char** argv) {
         for (const mvf::FusedObject& object : fused.objects) predicted.push_back({object.name, object.world_from_object});
         Tally& tally = (on_level1 ? multi_level1 : multi)[source.name];
         tally.parts.push_back(mvf::EvaluatePoses(world_truth, predicted, eval_models));
+        if (on_level1 && source.textured) {
+          textured_level1 = fused.objects;
+          textured_fusion_s = fused.time_s;
+        }
         tally.seconds += detection_s + fused.time_s;
         ++tally.scenes;
         if (!on_level1) continue;
@@ -228,6 +282,7 @@ int main(int argc, char** argv) {
   nlohmann::json json;
   for (const Source& source : sources) {
     for (const int variant : {0, 1, 2}) {
+      if (!source.PerView() && variant != 2) continue;
       const Tally& tally = (variant == 0 ? single : variant == 1 ? multi : multi_level1)[source.name];
       const mvf::PoseMetrics pooled = mvf::PoolPoseMetrics(tally.parts);
       const double scenes = std::max(1, tally.scenes);
@@ -268,8 +323,8 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("%s", kinds.ToString().c_str());
-  std::printf("textured-model detector: templates %.2f s, detection %.2f s per scene (all frames, parallel)\n",
-              template_s / seeds, detect_s / seeds);
+  std::printf("textured-model detector: templates %.2f s, detection %.2f s per scene (all frames, parallel); shape detector %.2f s per scene alone, %.2f s after the textured detector\n",
+              template_s / seeds, detect_s / seeds, shape_s / seeds, combined_shape_s / seeds);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::printf("peak memory %.2f GiB\n", usage.ru_maxrss / (1024.0 * 1024.0));
@@ -277,6 +332,8 @@ int main(int argc, char** argv) {
   json["frames"] = frames;
   json["template_s"] = template_s / seeds;
   json["detection_s"] = detect_s / seeds;
+  json["shape_detection_s"] = shape_s / seeds;
+  json["shape_detection_after_textured_s"] = combined_shape_s / seeds;
   mvf::WriteJsonAtomically(json_path, json);
   return 0;
 }

@@ -146,11 +146,13 @@ mvf_add_test(shapes/primitive_shapes_test DEPS mvf_shapes mvf_synth mvf_eval)
 
 mvf_add_library(objects
   SRCS objects/object_model.cc objects/cuboid_pnp.cc objects/pose_fusion.cc objects/textured_model_detector.cc
-       objects/dope_decoding.cc objects/dope_detector_options.cc
+       objects/dope_decoding.cc objects/dope_detector_options.cc objects/point_pair_features.cc
+       objects/shape_detector.cc
   DEPS mvf_optim mvf_io mvf_render mvf_eval Ceres::ceres opencv_calib3d opencv_features2d opencv_flann opencv_imgproc TBB::tbb)
 mvf_add_test(objects/pose_fusion_test DEPS mvf_objects)
 mvf_add_test(objects/dope_decoding_test DEPS mvf_objects)
 mvf_add_test(objects/textured_model_detector_test DEPS mvf_objects mvf_synth)
+mvf_add_test(objects/shape_detector_test DEPS mvf_objects mvf_synth)
 if(MVF_WITH_DOPE)
   mvf_add_library(dope SRCS objects/dope_network.cc objects/dope_detector.cc DEPS mvf_objects ${TORCH_LIBRARIES})
   target_compile_definitions(mvf_dope PUBLIC MVF_WITH_DOPE)

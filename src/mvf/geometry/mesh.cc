@@ -24,6 +24,38 @@ void TriangleMesh::Scale(double factor) {
   for (Eigen::Vector3f& v : vertices) v *= static_cast<float>(factor);
 }
 
+namespace {
+
+// Bilinear lookup with wrap-around, texture coordinates in OBJ convention (v up). Returns BGR in
+// [0, 1].
+Eigen::Vector3f SampleTexture(const cv::Mat& texture, const Eigen::Vector2f& uv) {
+  const float x = uv.x() * texture.cols - 0.5f;
+  const float y = (1.0f - uv.y()) * texture.rows - 0.5f;
+  const float fx = std::floor(x), fy = std::floor(y);
+  const float ax = x - fx, ay = y - fy;
+  auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
+  const int x0 = wrap(static_cast<int>(fx), texture.cols), x1 = wrap(x0 + 1, texture.cols);
+  const int y0 = wrap(static_cast<int>(fy), texture.rows), y1 = wrap(y0 + 1, texture.rows);
+  auto at = [&](int r, int c) {
+    const cv::Vec3b& p = texture.at<cv::Vec3b>(r, c);
+    return Eigen::Vector3f(p[0], p[1], p[2]);
+  };
+  const Eigen::Vector3f value = (1 - ay) * ((1 - ax) * at(y0, x0) + ax * at(y0, x1)) +
+                                ay * ((1 - ax) * at(y1, x0) + ax * at(y1, x1));
+  return value / 255.0f;
+}
+
+}  // namespace
+
+Eigen::Vector3f TriangleMesh::AlbedoAt(std::size_t t, float u, float v) const {
+  const Material& material = materials.empty() ? Material() : materials[MaterialOf(t)];
+  if (material.texture.empty() || !HasUvs()) {
+    return Eigen::Vector3f(material.diffuse.z(), material.diffuse.y(), material.diffuse.x());
+  }
+  const Eigen::Vector2f* uv = &triangle_uvs[3 * t];
+  return SampleTexture(material.texture, (1 - u - v) * uv[0] + u * uv[1] + v * uv[2]);
+}
+
 SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng) {
   THROW_CHECK(spacing > 0);
   SurfaceSamples samples;
@@ -40,6 +72,7 @@ SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng)
   const auto count = static_cast<std::size_t>(std::max(1.0, std::round(total / (spacing * spacing))));
   samples.points.reserve(count);
   samples.normals.reserve(count);
+  samples.colors.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {
     const double pick = rng.Uniform(0, total);
     const std::size_t t = std::min<std::size_t>(
@@ -56,6 +89,8 @@ SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng)
     const Eigen::Vector3f e2 = mesh.vertices[tri[2]] - p0;
     samples.points.push_back(p0 + static_cast<float>(a) * e1 + static_cast<float>(b) * e2);
     samples.normals.push_back(e1.cross(e2).normalized());
+    const Eigen::Vector3f bgr = mesh.AlbedoAt(t, static_cast<float>(a), static_cast<float>(b));
+    samples.colors.push_back(Eigen::Vector3f(bgr.z(), bgr.y(), bgr.x()));
   }
   return samples;
 }

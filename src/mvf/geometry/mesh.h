@@ -40,12 +40,16 @@ struct TriangleMesh {
   int MaterialOf(std::size_t t) const {
     return triangle_materials.empty() ? 0 : triangle_materials[t];
   }
+  // BGR albedo in [0, 1] at barycentric coordinates (u, v) of corners 1 and 2 of triangle t: its
+  // material's texture (bilinear, wrapping) where it has one and uvs, else its diffuse colour.
+  Eigen::Vector3f AlbedoAt(std::size_t t, float u, float v) const;
 };
 
 // Points drawn uniformly over the surface area, about one per spacing^2 (at least one per mesh).
 struct SurfaceSamples {
   std::vector<Eigen::Vector3f> points;
   std::vector<Eigen::Vector3f> normals;
+  std::vector<Eigen::Vector3f> colors;  // RGB albedo in [0, 1] (TriangleMesh::AlbedoAt)
 };
 SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng);
 

@@ -92,6 +92,12 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
       object.world_from_object =
           fields.Rigid(fields.Member(value, at, "world_from_object"), Field(at, "world_from_object"));
       ReadScoreAndViews(fields, value, at, &object.score, &object.views);
+      if (const nlohmann::json* d = fields.OptionalMember(value, at, "detector")) {
+        object.detector = fields.String(*d, Field(at, "detector"));
+        if (object.detector != "keypoints" && object.detector != "shape") {
+          fields.Fail(Field(at, "detector"), "\"" + object.detector + "\" is neither \"keypoints\" nor \"shape\"");
+        }
+      }
       model.objects.push_back(std::move(object));
     }
   }
@@ -177,7 +183,8 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
     root["objects"].push_back({{"name", object.name},
                                {"world_from_object", RigidToJson(object.world_from_object)},
                                {"score", object.score},
-                               {"views", object.views}});
+                               {"views", object.views},
+                               {"detector", object.detector}});
   }
   if (!model.sparse_points.empty()) root["sparse_points"] = model.sparse_points;
   if (!model.labelled_cloud.empty()) root["labelled_cloud"] = model.labelled_cloud;

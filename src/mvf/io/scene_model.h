@@ -64,6 +64,9 @@ struct SceneObject {
   Rigid3d world_from_object;
   double score = 0;  // higher is better, in [0, 1]
   int views = 0;
+  // What found it: "keypoints" (the fused per-view detections) or "shape" (the shape detector,
+  // objects/shape_detector.h: `views` = depth maps that confirm it).
+  std::string detector = "keypoints";
 };
 
 struct SceneModel {

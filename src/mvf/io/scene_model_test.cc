@@ -20,7 +20,7 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   model.table_plane = Eigen::Vector4d(0, 0, 1, -0.75);
   model.primitives.push_back({Primitive::Cylinder(model.frames[0].world_from_camera, 0.03, 0.1), 0.9, 12, "primitives/000.ply"});
   model.primitives.push_back({Primitive::Cuboid({}, {0.1, 0.2, 0.3}), 0.8, 5, ""});
-  model.objects.push_back({"Ketchup", model.frames[1].world_from_camera, 0.7, 9});
+  model.objects.push_back({"Ketchup", model.frames[1].world_from_camera, 0.7, 9, "shape"});
   model.levels = {1, 3};
   model.stages = {"pose_refinement"};
   model.sparse_points = "sparse_points.ply";
@@ -45,6 +45,7 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   EXPECT_EQ(read.primitives[1].views, 5);
   ASSERT_EQ(read.objects.size(), 1u);
   EXPECT_EQ(read.objects[0].name, "Ketchup");
+  EXPECT_EQ(read.objects[0].detector, "shape");
   EXPECT_EQ(read.levels, model.levels);
   EXPECT_EQ(read.stages, model.stages);
   EXPECT_EQ(read.sparse_points, "sparse_points.ply");

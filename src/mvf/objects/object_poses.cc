@@ -1,49 +1,84 @@
 #include "mvf/objects/object_poses.h"
 
+#include <algorithm>
 #include <mutex>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 
+#include "mvf/geometry/primitive.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(ObjectPosesOptions, detection, fusion)
+MVF_DEFINE_OPTIONS_JSON(ObjectPosesOptions, detector, detection, fusion, shape)
 
 bool ObjectPosesOptions::Check(std::string* why) const {
-  return OptionChecks(why).Part("detection", detection).Part("fusion", fusion);
+  return OptionChecks(why)
+      .That(detector == "combined" || detector == "keypoints" || detector == "shape", "detector", detector,
+            "\"combined\", \"keypoints\" or \"shape\"")
+      .Part("detection", detection)
+      .Part("fusion", fusion)
+      .Part("shape", shape);
+}
+
+std::vector<FusedObject> CombineObjects(const std::vector<FusedObject>& fused, const std::vector<FusedObject>& by_shape,
+                                        const std::vector<ObjectModel>& models, double max_overlap) {
+  std::vector<FusedObject> objects = fused;
+  const auto solid = [&](const FusedObject& object) {
+    const ObjectModel* model = FindObjectModel(models, object.name);
+    THROW_CHECK_MSG(model != nullptr, << "no model named " << object.name);
+    return model->CuboidSolid(object.world_from_object);
+  };
+  for (const FusedObject& candidate : by_shape) {
+    const std::vector<Eigen::Vector3d> samples = VolumeSamples(solid(candidate), 6);
+    const bool same = std::any_of(objects.begin(), objects.end(),
+                                  [&](const FusedObject& other) { return ShareInside(samples, solid(other)) > max_overlap; });
+    if (same) continue;
+    objects.push_back(candidate);
+    objects.back().source = "shape";
+  }
+  return objects;
 }
 
 std::string ObjectPosesResult::BriefReport() const {
   std::size_t count = 0;
   for (const auto& frame : detections) count += frame.size();
   std::ostringstream out;
-  out << count << " detections (" << detector << ", setup " << setup_s << " s, " << detection_s << " s), "
-      << fusion.BriefReport();
+  out << objects.size() << " objects";
+  if (!detector.empty()) {
+    out << "; " << count << " detections (" << detector << ", setup " << setup_s << " s, " << detection_s << " s), "
+        << fusion.BriefReport();
+  }
+  if (shape.seconds > 0) out << "; " << shape.BriefReport();
   return out.str();
 }
 
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
-                                      const std::vector<bool>& use_frame, const ObjectPosesOptions& options, const ProgressCallback& progress,
-                                      const SharedSift* sift) {
+                                      const std::vector<bool>& use_frame, const ObjectPosesOptions& options,
+                                      const ShapeEvidence& evidence, const ProgressCallback& progress, const SharedSift* sift) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   const std::size_t n = capture.frames.size();
   THROW_CHECK(images.size() == n && world_from_camera.size() == n && (sift == nullptr || sift->size() == n));
   THROW_CHECK(use_frame.empty() || use_frame.size() == n);
   ObjectPosesResult result;
+  result.detections.resize(n);
+  if (!options.UsesKeypoints()) {
+    result.shape = DetectObjectsByShape(evidence, models, options.shape);
+    result.objects = CombineObjects({}, result.shape.objects, models, options.shape.max_overlap);
+    return result;
+  }
   Timer timer;
   const std::unique_ptr<KeypointDetector> detector =
       KeypointDetectors().Make(options.detection.backend(), options.detection.ChosenOptions(), capture, models);
   result.detector = detector->Name();
   result.setup_s = timer.ElapsedSeconds();
   timer.Restart();
-  result.detections.resize(n);
   const bool wants_sift = ImageSiftRequest(options.detection).has_value();
   std::size_t done = 0;
   std::mutex progress_mutex;
@@ -62,6 +97,9 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   for (std::size_t f = 0; f < n; ++f) views[f] = {capture.frames[f].camera, world_from_camera[f], result.detections[f]};
   result.fusion = FusePoses(views, models, options.fusion);
   result.fusion_s = result.fusion.time_s;
+  // The shape detector searches what the fused objects leave.
+  if (options.UsesShape()) result.shape = DetectObjectsByShape(evidence, models, options.shape, result.fusion.objects);
+  result.objects = CombineObjects(result.fusion.objects, result.shape.objects, models, options.shape.max_overlap);
   return result;
 }
 

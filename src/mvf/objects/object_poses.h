@@ -1,5 +1,7 @@
 // The whole of Level 3: per-view cuboid-keypoint detections of the known objects (the chosen
-// detector, frames in parallel) fused across views into world poses (objects/pose_fusion.h).
+// keypoint detector, frames in parallel) fused across views into world poses
+// (objects/pose_fusion.h), and the known objects found by their shape in Level 1's cloud and
+// depth maps (objects/shape_detector.h); by default both, combined into one set of objects.
 #pragma once
 
 #include <string>
@@ -11,36 +13,54 @@
 #include "mvf/objects/detectors.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/objects/pose_fusion.h"
+#include "mvf/objects/shape_detector.h"
 #include "mvf/util/options.h"
 #include "mvf/util/progress.h"
 
 namespace mvf {
 
 struct ObjectPosesOptions {
-  BackendChoice detection{KeypointDetectors(), "textured"};  // the per-view detector (detectors.h)
+  // "combined" (the fused keypoint detections and the shape detector's objects, one set: a shape
+  // object whose solid overlaps a fused one's by more than shape.max_overlap is the same object),
+  // "keypoints" (the keypoint detector and the fusion alone) or "shape" (the shape detector alone).
+  std::string detector = "combined";
+  BackendChoice detection{KeypointDetectors(), "textured"};  // the per-view keypoint detector (detectors.h)
   PoseFusionOptions fusion;
+  ShapeDetectorOptions shape;
+  bool UsesKeypoints() const { return detector != "shape"; }
+  bool UsesShape() const { return detector != "keypoints"; }
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(ObjectPosesOptions);
 
 struct ObjectPosesResult {
+  std::vector<FusedObject> objects;  // what Level 3 found (the fused ones, then the shape detector's)
   std::vector<std::vector<CuboidDetection>> detections;  // per frame
   PoseFusionResult fusion;
-  std::string detector;      // the detector's name
+  ShapeDetectionResult shape;
+  std::string detector;      // the keypoint detector's name (empty when it did not run)
   double setup_s = 0;        // making the detector (templates, network weights)
   double detection_s = 0;    // every frame
   double fusion_s = 0;
   std::string BriefReport() const;
 };
 
+// `fused` (the keypoint fusion's objects), then each of `by_shape` whose DOPE cuboid overlaps
+// none of those (nor an earlier one) by more than `max_overlap` of its volume, marked "shape".
+std::vector<FusedObject> CombineObjects(const std::vector<FusedObject>& fused, const std::vector<FusedObject>& by_shape,
+                                        const std::vector<ObjectModel>& models, double max_overlap);
+
 // `images` (BGR, per frame) seen from `world_from_camera` (the refined poses where Level 1 ran,
 // else the kinematic ones); only the frames with `use_frame` true are detected in (all when
-// empty: Level 1 leaves out the frames it could not register). `sift`, when given, holds the images' SIFT passes that Level 1 made
-// (see ImageSiftRequest). Throws std::runtime_error for a detector that cannot be made (see
-// KeypointDetectors).
+// empty: Level 1 leaves out the frames it could not register). `sift`, when given, holds the
+// images' SIFT passes that Level 1 made (see ImageSiftRequest). `evidence` is what the shape
+// detector reads (Level 1's cloud and depth maps, the table); without it (not Usable()) the
+// shape detector finds nothing. Throws std::runtime_error for a detector that cannot be made
+// (see KeypointDetectors).
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
-                                      const std::vector<bool>& use_frame, const ObjectPosesOptions& options, const ProgressCallback& progress = {},
+                                      const std::vector<bool>& use_frame, const ObjectPosesOptions& options,
+                                      const ShapeEvidence& evidence, const ProgressCallback& progress = {},
                                       const SharedSift* sift = nullptr);
 
 }  // namespace mvf

@@ -94,6 +94,9 @@ struct FusedObject {
   int views = 0;       // views whose detection supports the pose
   int candidates = 0;  // candidates grouped into this instance
   double rms_reprojection_px = 0;  // over the supporting views' keypoints
+  // Which detector found it: "keypoints" (this fusion) or "shape" (shape_detector.h, where
+  // `views` counts the depth maps that confirm it and `score` is its verification score).
+  std::string source = "keypoints";
 };
 
 struct PoseFusionResult {

@@ -15,35 +15,6 @@ namespace {
 constexpr float kNear = 1e-4f;
 constexpr float kFar = 1e4f;
 
-// Bilinear lookup with wrap-around, texture coordinates in OBJ convention (v up). Returns BGR in
-// [0, 1].
-Eigen::Vector3f SampleTexture(const cv::Mat& texture, const Eigen::Vector2f& uv) {
-  const float x = uv.x() * texture.cols - 0.5f;
-  const float y = (1.0f - uv.y()) * texture.rows - 0.5f;
-  const float fx = std::floor(x), fy = std::floor(y);
-  const float ax = x - fx, ay = y - fy;
-  auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
-  const int x0 = wrap(static_cast<int>(fx), texture.cols), x1 = wrap(x0 + 1, texture.cols);
-  const int y0 = wrap(static_cast<int>(fy), texture.rows), y1 = wrap(y0 + 1, texture.rows);
-  auto at = [&](int r, int c) {
-    const cv::Vec3b& p = texture.at<cv::Vec3b>(r, c);
-    return Eigen::Vector3f(p[0], p[1], p[2]);
-  };
-  const Eigen::Vector3f value = (1 - ay) * ((1 - ax) * at(y0, x0) + ax * at(y0, x1)) +
-                                ay * ((1 - ax) * at(y1, x0) + ax * at(y1, x1));
-  return value / 255.0f;
-}
-
-// BGR albedo at a hit.
-Eigen::Vector3f Albedo(const TriangleMesh& mesh, const RenderScene::Hit& hit) {
-  const Material& material = mesh.materials.empty() ? Material() : mesh.materials[mesh.MaterialOf(hit.triangle)];
-  if (material.texture.empty() || !mesh.HasUvs()) {
-    return Eigen::Vector3f(material.diffuse.z(), material.diffuse.y(), material.diffuse.x());
-  }
-  const Eigen::Vector2f* uv = &mesh.triangle_uvs[3 * hit.triangle];
-  return SampleTexture(material.texture, (1 - hit.u - hit.v) * uv[0] + hit.u * uv[1] + hit.v * uv[2]);
-}
-
 Eigen::Vector3f ShadingNormal(const TriangleMesh& mesh, const RenderScene::Hit& hit) {
   if (mesh.vertex_normals.size() == mesh.vertices.size()) {
     const Eigen::Vector3i& t = mesh.triangles[hit.triangle];
@@ -100,7 +71,7 @@ RenderedView RenderView(const RenderScene& scene, const Camera& camera,
     }
     const float light = static_cast<float>(options.ambient) +
                         static_cast<float>(options.light_intensity) * diffuse;
-    *color = light * Albedo(mesh, *hit);
+    *color = light * mesh.AlbedoAt(hit->triangle, hit->u, hit->v);
     return hit;
   };
 

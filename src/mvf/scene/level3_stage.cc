@@ -7,6 +7,7 @@
 #include "mvf/io/detection_io.h"
 #include "mvf/io/file_stamp.h"
 #include "mvf/scene/level_stage.h"
+#include "mvf/scene/pipeline.h"
 #include "mvf/scene/stage_names.h"
 #include "mvf/util/timer.h"
 
@@ -20,26 +21,33 @@ class KnownObjectsStage final : public LevelStage {
 
   std::vector<std::string> Stages() const override {
     using namespace stage_names;
-    return {kDetection, kPoseFusion, kWriteObjects};
+    return {kDetection, kPoseFusion, kShapeDetection, kWriteObjects};
   }
 
   std::string Key(const RunInputs& inputs) const override {
     const PipelineOptions& options = inputs.options;
     return HashKey({nlohmann::json(options.objects).dump(), options.objects.detection.Stamp(),
-                    std::to_string(options.debug)});
+                    nlohmann::json(options.shapes.refinement.table).dump(), std::to_string(options.debug)});
   }
 
   void Run(const RunInputs& inputs, RunState* state) const override {
     PipelineResult& result = state->result;
     std::vector<bool> registered;
     for (const SceneFrame& frame : result.model.frames) registered.push_back(frame.registration.registered);
-    result.objects = EstimateObjectPoses(inputs.capture, inputs.known_models, inputs.images, ModelPoses(result.model), registered,
-                                         inputs.options.objects, inputs.progress, &inputs.sift);
-    for (const FusedObject& object : result.objects->fusion.objects) {
-      result.model.objects.push_back({object.name, object.world_from_object, object.score, object.views});
+    const std::vector<Rigid3d> poses = ModelPoses(result.model);
+    const ShapeEvidence evidence =
+        inputs.options.objects.UsesShape()
+            ? MakeShapeEvidence(state->Cloud(), state->depth_maps, inputs.capture.Cameras(), poses, inputs.images,
+                                inputs.options.shapes.refinement.table)
+            : ShapeEvidence{};
+    result.objects = EstimateObjectPoses(inputs.capture, inputs.known_models, inputs.images, poses, registered,
+                                         inputs.options.objects, evidence, inputs.progress, &inputs.sift);
+    for (const FusedObject& object : result.objects->objects) {
+      result.model.objects.push_back({object.name, object.world_from_object, object.score, object.views, object.source});
     }
     state->RecordStage(stage_names::kDetection, result.objects->setup_s + result.objects->detection_s);
     state->RecordStage(stage_names::kPoseFusion, result.objects->fusion_s);
+    state->RecordStage(stage_names::kShapeDetection, result.objects->shape.seconds);
     result.model.levels.push_back(3);
   }
 
@@ -62,6 +70,22 @@ class KnownObjectsStage final : public LevelStage {
 };
 
 }  // namespace
+
+ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<ObservedDepth>& depth_maps,
+                                const std::vector<Camera>& cameras, const std::vector<Rigid3d>& world_from_camera,
+                                const std::vector<cv::Mat>& images, const TablePlaneOptions& table) {
+  ShapeEvidence evidence;
+  evidence.cloud = &cloud;
+  for (const ObservedDepth& map : depth_maps) {
+    const cv::Mat image = images.empty() ? cv::Mat() : images.at(map.frame);
+    evidence.views.push_back({cameras.at(map.frame), world_from_camera.at(map.frame), map.depth, image});
+  }
+  if (cloud.size() == 0) return evidence;
+  std::vector<Eigen::Vector3d> centres;
+  for (const Rigid3d& pose : world_from_camera) centres.push_back(pose.translation);
+  if (const std::optional<TablePlane> plane = EstimateTablePlane(cloud, centres, table)) evidence.table_plane = plane->plane;
+  return evidence;
+}
 
 const LevelStage& Level3Stage() {
   static const KnownObjectsStage stage;

@@ -5,7 +5,7 @@
 // COLMAP text export of the cameras and the options used: Level 1 (stages "pose_refinement", or
 // "pose_refinement_NAME" with another pose refiner, "stereo", "fusion"), Level 2 (stages
 // "depth_refinement", "segmentation", "voting", "fitting") and Level 3 (stages "detection",
-// "pose_fusion"); with Levels 2 and 3 in the model, primitives that a posed known object explains
+// "pose_fusion", "shape_detection"); with Levels 2 and 3 in the model, primitives that a posed known object explains
 // are dropped. Level 2 without Level 1 in the same
 // run reads Level 1's outputs from the output folder; Level 3 without Level 1 uses Level 1's
 // refined poses from the output folder when it has them, else the kinematic poses. `stages` in
@@ -19,6 +19,7 @@
 
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/io/scene_model.h"
+#include "mvf/objects/shape_detector.h"
 #include "mvf/scene/pipeline_options.h"
 #include "mvf/scene/run_result.h"
 #include "mvf/shapes/depth_refinement.h"
@@ -40,6 +41,15 @@ struct Level1Outputs {
 SceneModel ReadLevel1Model(const std::filesystem::path& out, std::size_t num_frames);
 // The same model and its cloud and depth maps (paths relative to `out`).
 Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t num_frames);
+
+// What Level 3's shape detector reads of Level 1 (objects/shape_detector.h): its cloud, its fused
+// depth maps with the cameras, poses and images (BGR; may be empty) of their frames (each per
+// capture frame), and the table
+// plane estimated from the cloud as Level 2 estimates it (`table`; none when none qualifies), so
+// that Level 3 does not depend on Level 2. `cloud` is referenced and the maps shared, not copied.
+ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<ObservedDepth>& depth_maps,
+                                const std::vector<Camera>& cameras, const std::vector<Rigid3d>& world_from_camera,
+                                const std::vector<cv::Mat>& images, const TablePlaneOptions& table);
 
 // Reads `capture`, writes `out`/scene_model.json, `out`/colmap/, `out`/options.json, the planner
 // files, the viewer (index.html) and the report (report.html), and each level's files

@@ -21,6 +21,7 @@ inline constexpr char kWriteShapes[] = "write_shapes";
 // Level 3.
 inline constexpr char kDetection[] = "detection";
 inline constexpr char kPoseFusion[] = "pose_fusion";
+inline constexpr char kShapeDetection[] = "shape_detection";
 inline constexpr char kWriteObjects[] = "write_objects";
 // The outputs after the levels.
 inline constexpr char kWrite[] = "write";

@@ -1,0 +1,415 @@
+#include "mvf/objects/shape_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <limits>
+#include <sstream>
+
+#include <open3d/geometry/PointCloud.h>
+#include <open3d/pipelines/registration/Registration.h>
+#include <open3d/pipelines/registration/TransformationEstimation.h>
+#include <tbb/parallel_for.h>
+
+#include "mvf/geometry/mesh.h"
+#include "mvf/geometry/primitive.h"
+#include "mvf/util/check.h"
+#include "mvf/util/options_json.h"
+#include "mvf/util/timer.h"
+
+namespace mvf {
+namespace {
+
+namespace registration = open3d::pipelines::registration;
+
+// What the detector keeps of one model: its point pairs, its surface samples (the ICP target and
+// the verification's samples) and its extents.
+struct ShapeModel {
+  const ObjectModel* model = nullptr;
+  std::unique_ptr<PointPairModel> pairs;
+  open3d::geometry::PointCloud surface;  // model frame, with normals
+  std::vector<Eigen::Vector3f> colors;   // the surface samples' albedo, RGB
+  Eigen::AlignedBox3d box;  // the mesh's bounding box, model frame
+  // Cells of `near_cell` metres over the box grown by the clutter margin: true within about the
+  // depth tolerance of the surface (a sample's cell and its 26 neighbours).
+  Eigen::AlignedBox3d grown;
+  double near_cell = 0;
+  Eigen::Vector3i near_size;
+  std::vector<char> near_surface;
+  bool NearSurface(const Eigen::Vector3d& q) const {
+    const Eigen::Vector3i c = ((q - grown.min()) / near_cell).array().floor().cast<int>();
+    if ((c.array() < 0).any() || (c.array() >= near_size.array()).any()) return false;
+    return near_surface[(static_cast<std::size_t>(c.z()) * near_size.y() + c.y()) * near_size.x() + c.x()];
+  }
+  double min_extent = 0, max_extent = 0;
+};
+
+struct Candidate {
+  int model = -1;
+  Rigid3d world_from_object;
+  double coverage = 0, agreement = 0, below_table = 0;
+  int views = 0;
+  int explained = 0;    // cluster points within the tolerance of the posed surface
+  double clutter = 0;   // of the cluster points near the posed model, the share it does not explain
+  double lowest = 0;    // height of its lowest surface sample above the table
+  double colour = 1;    // share of the agreeing samples whose colour agrees (1 without images)
+  double Score() const { return coverage * agreement * colour; }
+};
+
+double TableHeight(const Eigen::Vector4d& plane, const Eigen::Vector3d& p) { return plane.head<3>().dot(p) + plane.w(); }
+
+// The points of `cluster` within `radius` of `centre`.
+open3d::geometry::PointCloud Crop(const open3d::geometry::PointCloud& cluster, const Eigen::Vector3d& centre, double radius) {
+  open3d::geometry::PointCloud near;
+  for (std::size_t i = 0; i < cluster.points_.size(); ++i) {
+    if ((cluster.points_[i] - centre).squaredNorm() > radius * radius) continue;
+    near.points_.push_back(cluster.points_[i]);
+    near.normals_.push_back(cluster.normals_[i]);
+  }
+  return near;
+}
+
+// Point-to-plane ICP of `points` (world) onto the model's surface, two rounds with the
+// correspondence distance halved.
+Rigid3d RefineByIcp(const open3d::geometry::PointCloud& points, const ShapeModel& model, const Rigid3d& world_from_object,
+                    const ShapeDetectorOptions& options) {
+  Eigen::Matrix4d object_from_world = world_from_object.Inverse().ToMatrix();
+  double distance = options.icp_distance_m;
+  registration::RegistrationResult result;
+  for (int round = 0; round < 2; ++round, distance /= 2) {
+    result = registration::RegistrationICP(points, model.surface, distance, object_from_world,
+                                           registration::TransformationEstimationPointToPlane(),
+                                           registration::ICPConvergenceCriteria(1e-6, 1e-6, options.icp_iterations));
+    object_from_world = result.transformation_;
+  }
+  std::string why;
+  const std::optional<Rigid3d> pose = Rigid3d::FromMatrix(object_from_world, 1e-6, &why);
+  THROW_CHECK_MSG(pose.has_value(), << "ICP returned a transform that is not rigid: " << why);
+  return pose->Inverse();
+}
+
+// Fills `explained` and `clutter` of `candidate`: of `points` (world) inside the posed model's box
+// grown by the clutter margin, those near its surface (NearSurface: within one to two depth
+// tolerances), and the share of the others (a model too small for the object it sits in leaves that object's surface
+// around it unexplained; a neighbour touching it, only a band).
+void ExplainPoints(const ShapeModel& model, const open3d::geometry::PointCloud& points, Candidate* candidate) {
+  const Rigid3d object_from_world = candidate->world_from_object.Inverse();
+  int inside = 0, explained = 0;
+  for (const Eigen::Vector3d& p : points.points_) {
+    const Eigen::Vector3d q = object_from_world * p;
+    if (!model.grown.contains(q)) continue;  // (the box grown by the margin and the tolerance)
+    ++inside;
+    explained += model.NearSurface(q);
+  }
+  candidate->explained = explained;
+  candidate->clutter = inside > 0 ? 1.0 - static_cast<double>(explained) / inside : 1.0;
+}
+
+// The share of (albedo, observed) colour pairs that agree within `tolerance`: a white balance
+// (per-channel gains, the ratio of the channel sums, mean 1) for the pose, then per pair the
+// brightness that fits best (the shading), and the residual's norm over the observed colour's.
+// 1 for no pairs.
+double ColourAgreement(const std::vector<std::pair<Eigen::Vector3f, Eigen::Vector3f>>& pairs, double tolerance) {
+  if (pairs.empty()) return 1.0;
+  Eigen::Vector3d albedo_sum = Eigen::Vector3d::Zero(), observed_sum = Eigen::Vector3d::Zero();
+  for (const auto& [albedo, observed] : pairs) {
+    albedo_sum += albedo.cast<double>();
+    observed_sum += observed.cast<double>();
+  }
+  Eigen::Vector3d gain = observed_sum.cwiseQuotient(albedo_sum.cwiseMax(1e-6));
+  gain /= gain.mean();
+  int agree = 0;
+  for (const auto& [albedo, observed] : pairs) {
+    const Eigen::Vector3d predicted = gain.cwiseProduct(albedo.cast<double>());
+    const Eigen::Vector3d o = observed.cast<double>();
+    const double norm_sq = predicted.squaredNorm();
+    if (norm_sq < 1e-12 || o.norm() < 1e-3) continue;  // black: no colour to compare
+    const double brightness = predicted.dot(o) / norm_sq;
+    agree += (o - brightness * predicted).norm() <= tolerance * o.norm();
+  }
+  return static_cast<double>(agree) / static_cast<double>(pairs.size());
+}
+
+// Fills coverage, agreement, below_table and views of `candidate` from the depth maps (at most
+// max_verification_views of them, evenly spread; every sample_stride-th surface sample).
+void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeDetectorOptions& options, Candidate* candidate) {
+  const std::vector<Eigen::Vector3d>& samples = model.surface.points_;
+  const std::vector<Eigen::Vector3d>& normals = model.surface.normals_;
+  const Rigid3d& pose = candidate->world_from_object;
+  const std::size_t stride = std::max<std::size_t>(1, samples.size() / static_cast<std::size_t>(options.max_verification_samples) + 1);
+  std::vector<Eigen::Vector3d> points, facing;
+  std::vector<Eigen::Vector3f> albedo;
+  int num_below = 0;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < samples.size(); i += stride) {
+    points.push_back(pose * samples[i]);
+    facing.push_back(pose.rotation * normals[i]);
+    albedo.push_back(model.colors[i]);
+    const double height = TableHeight(evidence.table_plane, points.back());
+    num_below += height < -options.depth_tolerance_m;
+    lowest = std::min(lowest, height);
+  }
+  // Per sample: seen (faces a camera whose depth map has a value there) and confirmed (agrees).
+  std::vector<char> seen(points.size(), 0), confirmed(points.size(), 0);
+  std::vector<std::pair<Eigen::Vector3f, Eigen::Vector3f>> colour_pairs;  // (albedo, observed), RGB
+  long agree = 0, seen_through = 0;
+  int views = 0;
+  const std::size_t num_views = evidence.views.size();
+  const std::size_t used = std::min<std::size_t>(num_views, static_cast<std::size_t>(options.max_verification_views));
+  for (std::size_t u = 0; u < used; ++u) {
+    const DepthView& view = evidence.views[u * num_views / used];
+    const Rigid3d camera_from_world = view.world_from_camera.Inverse();
+    const Eigen::Vector3d centre = view.world_from_camera.translation;
+    int view_agree = 0, view_seen = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d ray = centre - points[i];
+      // Grazing samples are left out: the depth at a silhouette is the background's as often as not.
+      if (facing[i].dot(ray) < 0.3 * ray.norm()) continue;
+      const Eigen::Vector3d p = camera_from_world * points[i];
+      if (p.z() <= 0) continue;
+      const Eigen::Vector2d pixel = view.camera.Project(p);
+      if (!view.camera.InImage(pixel)) continue;
+      const float observed = view.depth.at<float>(static_cast<int>(std::lround(pixel.y())), static_cast<int>(std::lround(pixel.x())));
+      if (observed <= 0) continue;
+      ++view_seen;
+      seen[i] = 1;
+      const double tolerance = std::max(options.depth_tolerance_m, options.depth_tolerance_share * p.z());
+      if (std::abs(observed - p.z()) <= tolerance) {
+        ++view_agree;
+        confirmed[i] = 1;
+        if (!view.image.empty()) {
+          const cv::Vec3b bgr = view.image.at<cv::Vec3b>(static_cast<int>(std::lround(pixel.y())), static_cast<int>(std::lround(pixel.x())));
+          colour_pairs.push_back({albedo[i], Eigen::Vector3f(bgr[2], bgr[1], bgr[0]) / 255.0f});
+        }
+      } else if (observed > p.z() + options.see_through_factor * tolerance) {
+        ++seen_through;  // (between the two: noise or a bled rim, neither for nor against)
+      }
+    }
+    agree += view_agree;
+    if (view_agree >= 20 && view_agree >= 0.3 * view_seen) ++views;
+  }
+  const long num_seen = std::count(seen.begin(), seen.end(), 1);
+  const long num_confirmed = std::count(confirmed.begin(), confirmed.end(), 1);
+  candidate->coverage = num_seen > 0 ? static_cast<double>(num_confirmed) / static_cast<double>(num_seen) : 0.0;
+  candidate->agreement = agree + seen_through > 0 ? static_cast<double>(agree) / static_cast<double>(agree + seen_through) : 0.0;
+  candidate->below_table = points.empty() ? 1.0 : static_cast<double>(num_below) / static_cast<double>(points.size());
+  candidate->views = views;
+  candidate->lowest = lowest;
+  candidate->colour = ColourAgreement(colour_pairs, options.colour_tolerance);
+}
+
+bool Accepted(const Candidate& c, const ShapeDetectorOptions& options) {
+  return c.coverage >= options.min_coverage && c.agreement >= options.min_agreement && c.Score() >= options.min_score &&
+         c.below_table <= options.max_below_table && c.colour >= options.min_colour_agreement && c.lowest <= options.max_lift_m &&
+         c.clutter <= options.max_clutter && c.explained >= options.min_cluster_points;
+}
+
+open3d::geometry::PointCloud ToOpen3d(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+                                      const std::vector<int>& indices) {
+  open3d::geometry::PointCloud cloud;
+  cloud.points_.reserve(indices.size());
+  cloud.normals_.reserve(indices.size());
+  for (int i : indices) {
+    cloud.points_.push_back(points[i].cast<double>());
+    cloud.normals_.push_back(normals[i].cast<double>());
+  }
+  return cloud;
+}
+
+}  // namespace
+
+MVF_DEFINE_OPTIONS_JSON(ShapeDetectorOptions, point_pairs, min_height_m, point_spacing_m, cluster_gap_m, min_cluster_points,
+                        min_height_share, poses_per_object, min_vote_share, icp_distance_m, icp_iterations, depth_tolerance_m, depth_tolerance_share, see_through_factor, min_coverage, min_agreement, min_score,
+                        max_below_table, min_colour_agreement, colour_tolerance, max_lift_m, max_clutter, clutter_margin_m, max_icp_points, max_verification_views, max_verification_samples, max_overlap)
+
+bool ShapeDetectorOptions::Check(std::string* why) const {
+  return OptionChecks(why)
+      .Part("point_pairs", point_pairs)
+      .AtLeast("min_height_m", min_height_m, 0.0)
+      .Greater("point_spacing_m", point_spacing_m, 0.0)
+      .Greater("cluster_gap_m", cluster_gap_m, 0.0)
+      .AtLeast("min_cluster_points", min_cluster_points, 10)
+      .InOpenClosed("min_height_share", min_height_share, 0.0, 1.0)
+      .InRange("poses_per_object", poses_per_object, 1, 100)
+      .InRange("min_vote_share", min_vote_share, 0.0, 1.0)
+      .Greater("icp_distance_m", icp_distance_m, 0.0)
+      .AtLeast("icp_iterations", icp_iterations, 1)
+      .Greater("depth_tolerance_m", depth_tolerance_m, 0.0)
+      .AtLeast("depth_tolerance_share", depth_tolerance_share, 0.0)
+      .AtLeast("see_through_factor", see_through_factor, 1.0)
+      .InOpenClosed("min_coverage", min_coverage, 0.0, 1.0)
+      .InOpenClosed("min_agreement", min_agreement, 0.0, 1.0)
+      .InRange("min_score", min_score, 0.0, 1.0)
+      .InOpenClosed("max_below_table", max_below_table, 0.0, 1.0)
+      .InOpenClosed("min_colour_agreement", min_colour_agreement, 0.0, 1.0)
+      .Greater("colour_tolerance", colour_tolerance, 0.0)
+      .AtLeast("max_lift_m", max_lift_m, 0.0)
+      .InOpenClosed("max_clutter", max_clutter, 0.0, 1.0)
+      .AtLeast("clutter_margin_m", clutter_margin_m, 0.0)
+      .AtLeast("max_icp_points", max_icp_points, 10)
+      .AtLeast("max_verification_views", max_verification_views, 1)
+      .AtLeast("max_verification_samples", max_verification_samples, 100)
+      .InRange("max_overlap", max_overlap, 0.0, 1.0);
+}
+
+std::string ShapeDetectionResult::BriefReport() const {
+  std::ostringstream out;
+  out << objects.size() << " objects by shape (" << num_object_points << " object points, " << num_clusters << " clusters, "
+      << num_matched << " matched, " << num_verified << " poses verified; matching " << matching_s << " s, ICP and verification "
+      << refinement_s << " s)";
+  return out.str();
+}
+
+ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const std::vector<ObjectModel>& models,
+                                          const ShapeDetectorOptions& options, const std::vector<FusedObject>& known) {
+  std::string why;
+  if (!options.Check(&why)) throw std::invalid_argument(why);
+  ShapeDetectionResult result;
+  if (!evidence.Usable() || models.empty()) return result;
+  Timer timer;
+
+  std::vector<ShapeModel> shapes(models.size());
+  double tallest = 0;
+  tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t m) {
+    ShapeModel& shape = shapes[m];
+    shape.model = &models[m];
+    shape.pairs = std::make_unique<PointPairModel>(models[m], options.point_pairs);
+    Rng rng(m + 1);
+    const SurfaceSamples samples = SampleSurface(models[m].mesh, options.point_spacing_m, rng);
+    for (std::size_t i = 0; i < samples.points.size(); ++i) {
+      shape.surface.points_.push_back(samples.points[i].cast<double>());
+      shape.surface.normals_.push_back(samples.normals[i].cast<double>());
+    }
+    shape.colors = samples.colors;
+    shape.box = models[m].mesh.BoundingBox();
+    shape.grown = shape.box;
+    shape.grown.min().array() -= options.clutter_margin_m + options.depth_tolerance_m;
+    shape.grown.max().array() += options.clutter_margin_m + options.depth_tolerance_m;
+    shape.near_cell = options.depth_tolerance_m;
+    shape.near_size = (shape.grown.sizes() / shape.near_cell).array().ceil().cast<int>();
+    shape.near_surface.assign(static_cast<std::size_t>(shape.near_size.prod()), 0);
+    for (const Eigen::Vector3d& p : shape.surface.points_) {
+      const Eigen::Vector3i c = ((p - shape.grown.min()) / shape.near_cell).array().floor().cast<int>();
+      for (int dz = -1; dz <= 1; ++dz) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
+            if ((n.array() < 0).any() || (n.array() >= shape.near_size.array()).any()) continue;
+            shape.near_surface[(static_cast<std::size_t>(n.z()) * shape.near_size.y() + n.y()) * shape.near_size.x() + n.x()] = 1;
+          }
+        }
+      }
+    }
+    const Eigen::Vector3d size = shape.box.sizes();
+    shape.min_extent = size.minCoeff();
+    shape.max_extent = size.maxCoeff();
+  });
+  for (const ShapeModel& shape : shapes) tallest = std::max(tallest, shape.max_extent);
+
+  // The object points: above the table, below the tallest model's reach, outside the objects
+  // found already, thinned.
+  std::vector<std::pair<Rigid3d, Eigen::AlignedBox3d>> taken;  // object_from_world, grown cuboid
+  for (const FusedObject& object : known) {
+    const ObjectModel* model = FindObjectModel(models, object.name);
+    THROW_CHECK_MSG(model != nullptr, << "no model named " << object.name);
+    Eigen::AlignedBox3d box = model->cuboid;
+    box.min().array() -= options.clutter_margin_m;
+    box.max().array() += options.clutter_margin_m;
+    taken.emplace_back(object.world_from_object.Inverse(), box);
+  }
+  const PointCloud& cloud = *evidence.cloud;
+  std::vector<Eigen::Vector3f> above, above_normals;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d p = cloud.points[i].cast<double>();
+    const double h = TableHeight(evidence.table_plane, p);
+    if (h < options.min_height_m || h > tallest + 0.03) continue;
+    if (std::any_of(taken.begin(), taken.end(), [&](const auto& t) { return t.second.contains(t.first * p); })) continue;
+    above.push_back(cloud.points[i]);
+    above_normals.push_back(cloud.normals[i]);
+  }
+  std::vector<Eigen::Vector3f> points, normals;
+  VoxelDownsample(above, above_normals, options.point_spacing_m, &points, &normals);
+  result.num_object_points = static_cast<int>(points.size());
+  open3d::geometry::PointCloud all;
+  all.points_.reserve(points.size());
+  for (const Eigen::Vector3f& p : points) all.points_.push_back(p.cast<double>());
+  const std::vector<int> labels = all.ClusterDBSCAN(options.cluster_gap_m, 4);
+  std::vector<std::vector<int>> clusters;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] < 0) continue;
+    if (static_cast<std::size_t>(labels[i]) >= clusters.size()) clusters.resize(labels[i] + 1);
+    clusters[labels[i]].push_back(static_cast<int>(i));
+  }
+  std::erase_if(clusters, [&](const std::vector<int>& c) { return static_cast<int>(c.size()) < options.min_cluster_points; });
+  result.num_clusters = static_cast<int>(clusters.size());
+
+  std::vector<Candidate> found;
+  for (const std::vector<int>& cluster : clusters) {
+    double top = 0;
+    for (int i : cluster) top = std::max(top, TableHeight(evidence.table_plane, points[i].cast<double>()));
+    std::vector<int> fitting;
+    for (std::size_t m = 0; m < shapes.size(); ++m) {
+      if (top >= options.min_height_share * shapes[m].min_extent) fitting.push_back(static_cast<int>(m));
+    }
+    const open3d::geometry::PointCloud source = ToOpen3d(points, normals, cluster);
+    std::vector<Eigen::Vector3f> cluster_points, cluster_normals;
+    for (int i : cluster) {
+      cluster_points.push_back(points[i]);
+      cluster_normals.push_back(normals[i]);
+    }
+    for (const int m : fitting) {
+      // Every fitting model's best poses, refined and verified (in parallel over the poses); a
+      // cluster larger than the model may hold several objects, so it gets more poses.
+      Timer part;
+      std::vector<Eigen::Vector3f> sparse, sparse_normals;
+      VoxelDownsample(cluster_points, cluster_normals, shapes[m].pairs->Spacing(), &sparse, &sparse_normals);
+      const double model_shares = static_cast<double>(sparse.size()) / (0.5 * static_cast<double>(shapes[m].pairs->NumPoints()));
+      const int max_poses = options.poses_per_object * std::clamp(static_cast<int>(std::ceil(model_shares)), 1, 5);
+      std::vector<PosePeak> peaks = shapes[m].pairs->Match(sparse, sparse_normals, max_poses);
+      std::erase_if(peaks, [&](const PosePeak& p) { return p.votes < options.min_vote_share * peaks.front().votes; });
+      result.matching_s += part.ElapsedSeconds();
+      ++result.num_matched;
+      std::vector<Candidate> verified(peaks.size());
+      part.Restart();
+      tbb::parallel_for(std::size_t{0}, peaks.size(), [&](std::size_t k) {
+        Candidate& c = verified[k];
+        c.model = m;
+        const double reach = 0.5 * shapes[m].pairs->Diameter() + options.icp_distance_m + options.clutter_margin_m;
+        const open3d::geometry::PointCloud near = Crop(source, peaks[k].scene_from_model * shapes[m].box.center(), reach);
+        // ICP needs far fewer points than the verification: at most max_icp_points, evenly taken.
+        const std::size_t stride = near.points_.size() / static_cast<std::size_t>(options.max_icp_points) + 1;
+        c.world_from_object = RefineByIcp(stride > 1 ? *near.UniformDownSample(stride) : near, shapes[m], peaks[k].scene_from_model, options);
+        ExplainPoints(shapes[m], near, &c);
+        Verify(shapes[m], evidence, options, &c);
+      });
+      result.refinement_s += part.ElapsedSeconds();
+      result.num_verified += static_cast<int>(peaks.size());
+      for (const Candidate& c : verified) {
+        if (Accepted(c, options)) found.push_back(c);
+      }
+    }
+  }
+
+  // Best score first; a solid overlapping a better one's is dropped.
+  std::stable_sort(found.begin(), found.end(), [](const Candidate& a, const Candidate& b) { return a.Score() > b.Score(); });
+  std::vector<const Candidate*> kept;
+  for (const Candidate& c : found) {
+    const std::vector<Eigen::Vector3d> samples = VolumeSamples(shapes[c.model].model->CuboidSolid(c.world_from_object), 6);
+    const bool overlaps = std::any_of(kept.begin(), kept.end(), [&](const Candidate* other) {
+      return ShareInside(samples, shapes[other->model].model->CuboidSolid(other->world_from_object)) > options.max_overlap;
+    });
+    if (overlaps) continue;
+    kept.push_back(&c);
+    FusedObject object;
+    object.name = shapes[c.model].model->name;
+    object.world_from_object = c.world_from_object;
+    object.score = c.Score();
+    object.views = c.views;
+    object.source = "shape";
+    result.objects.push_back(object);
+  }
+  result.seconds = timer.ElapsedSeconds();
+  return result;
+}
+
+}  // namespace mvf
