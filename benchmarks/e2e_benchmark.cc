@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   using namespace mvf::stage_names;
   const std::vector<std::string> stages = {kValidate,        kPoseRefinement, kStereo,  kFusion,  kWriteDense,
                                            kDepthRefinement, kSegmentation,   kVoting,  kFitting, kWriteShapes,
-                                           kDetection,       kPoseFusion,     kWrite};
+                                           kDetection,       kPoseFusion,     kShapeDetection, kWrite};
   std::vector<std::string> header = {"frames"};
   header.insert(header.end(), stages.begin(), stages.end());
   header.insert(header.end(), {"total s", "s/frame", "peak GiB"});

@@ -19,7 +19,7 @@ MVF_DEFINE_OPTIONS_JSON(ObjectPosesOptions, detector, detection, fusion, shape)
 bool ObjectPosesOptions::Check(std::string* why) const {
   return OptionChecks(why)
       .That(detector == "combined" || detector == "keypoints" || detector == "shape", "detector", detector,
-            "\"combined\", \"keypoints\" or \"shape\"")
+            "must be \"combined\", \"keypoints\" or \"shape\"")
       .Part("detection", detection)
       .Part("fusion", fusion)
       .Part("shape", shape);

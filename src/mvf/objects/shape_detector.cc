@@ -6,8 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include <open3d/geometry/KDTreeFlann.h>
 #include <open3d/geometry/PointCloud.h>
-#include <open3d/pipelines/registration/Registration.h>
 #include <open3d/pipelines/registration/TransformationEstimation.h>
 #include <tbb/parallel_for.h>
 
@@ -28,6 +28,7 @@ struct ShapeModel {
   const ObjectModel* model = nullptr;
   std::unique_ptr<PointPairModel> pairs;
   open3d::geometry::PointCloud surface;  // model frame, with normals
+  std::unique_ptr<open3d::geometry::KDTreeFlann> surface_tree;
   std::vector<Eigen::Vector3f> colors;   // the surface samples' albedo, RGB
   Eigen::AlignedBox3d box;  // the mesh's bounding box, model frame
   // Cells of `near_cell` metres over the box grown by the clutter margin: true within about the
@@ -70,17 +71,32 @@ open3d::geometry::PointCloud Crop(const open3d::geometry::PointCloud& cluster, c
 }
 
 // Point-to-plane ICP of `points` (world) onto the model's surface, two rounds with the
-// correspondence distance halved.
+// correspondence distance halved, each until the pose moves less than 0.1 mm / 0.01 deg.
+// Open3D's estimation step, with correspondences from the model's own kd-tree, built once per
+// model: RegistrationICP would rebuild it for every call, which cost more than the ICP itself.
 Rigid3d RefineByIcp(const open3d::geometry::PointCloud& points, const ShapeModel& model, const Rigid3d& world_from_object,
                     const ShapeDetectorOptions& options) {
+  const registration::TransformationEstimationPointToPlane estimation;
   Eigen::Matrix4d object_from_world = world_from_object.Inverse().ToMatrix();
+  open3d::geometry::PointCloud moved = points;
+  std::vector<int> index(1);
+  std::vector<double> distance_sq(1);
   double distance = options.icp_distance_m;
-  registration::RegistrationResult result;
   for (int round = 0; round < 2; ++round, distance /= 2) {
-    result = registration::RegistrationICP(points, model.surface, distance, object_from_world,
-                                           registration::TransformationEstimationPointToPlane(),
-                                           registration::ICPConvergenceCriteria(1e-6, 1e-6, options.icp_iterations));
-    object_from_world = result.transformation_;
+    for (int iteration = 0; iteration < options.icp_iterations; ++iteration) {
+      registration::CorrespondenceSet correspondences;
+      for (std::size_t i = 0; i < points.points_.size(); ++i) {
+        moved.points_[i] = object_from_world.topLeftCorner<3, 3>() * points.points_[i] + object_from_world.topRightCorner<3, 1>();
+        if (model.surface_tree->SearchHybrid(moved.points_[i], distance, 1, index, distance_sq) > 0) {
+          correspondences.emplace_back(static_cast<int>(i), index[0]);
+        }
+      }
+      if (correspondences.size() < 6) break;
+      const Eigen::Matrix4d step = estimation.ComputeTransformation(moved, model.surface, correspondences);
+      object_from_world = step * object_from_world;
+      const double angle = Eigen::AngleAxisd(Eigen::Matrix3d(step.topLeftCorner<3, 3>())).angle();
+      if (step.topRightCorner<3, 1>().norm() < 1e-4 && angle < 1.7e-4) break;
+    }
   }
   std::string why;
   const std::optional<Rigid3d> pose = Rigid3d::FromMatrix(object_from_world, 1e-6, &why);
@@ -130,8 +146,9 @@ double ColourAgreement(const std::vector<std::pair<Eigen::Vector3f, Eigen::Vecto
   return static_cast<double>(agree) / static_cast<double>(pairs.size());
 }
 
-// Fills coverage, agreement, below_table and views of `candidate` from the depth maps (at most
-// max_verification_views of them, evenly spread; every sample_stride-th surface sample).
+// Fills lowest and below_table of `candidate`, then, for a pose those do not reject, coverage,
+// agreement, colour and views from the depth maps and images (at most max_verification_views of
+// them, evenly spread; at most max_verification_samples surface samples, evenly taken).
 void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeDetectorOptions& options, Candidate* candidate) {
   const std::vector<Eigen::Vector3d>& samples = model.surface.points_;
   const std::vector<Eigen::Vector3d>& normals = model.surface.normals_;
@@ -149,6 +166,9 @@ void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeD
     num_below += height < -options.depth_tolerance_m;
     lowest = std::min(lowest, height);
   }
+  candidate->lowest = lowest;
+  candidate->below_table = points.empty() ? 1.0 : static_cast<double>(num_below) / static_cast<double>(points.size());
+  if (candidate->lowest > options.max_lift_m || candidate->below_table > options.max_below_table) return;  // rejected anyway
   // Per sample: seen (faces a camera whose depth map has a value there) and confirmed (agrees).
   std::vector<char> seen(points.size(), 0), confirmed(points.size(), 0);
   std::vector<std::pair<Eigen::Vector3f, Eigen::Vector3f>> colour_pairs;  // (albedo, observed), RGB
@@ -192,9 +212,7 @@ void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeD
   const long num_confirmed = std::count(confirmed.begin(), confirmed.end(), 1);
   candidate->coverage = num_seen > 0 ? static_cast<double>(num_confirmed) / static_cast<double>(num_seen) : 0.0;
   candidate->agreement = agree + seen_through > 0 ? static_cast<double>(agree) / static_cast<double>(agree + seen_through) : 0.0;
-  candidate->below_table = points.empty() ? 1.0 : static_cast<double>(num_below) / static_cast<double>(points.size());
   candidate->views = views;
-  candidate->lowest = lowest;
   candidate->colour = ColourAgreement(colour_pairs, options.colour_tolerance);
 }
 
@@ -281,6 +299,7 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
       shape.surface.normals_.push_back(samples.normals[i].cast<double>());
     }
     shape.colors = samples.colors;
+    shape.surface_tree = std::make_unique<open3d::geometry::KDTreeFlann>(shape.surface);
     shape.box = models[m].mesh.BoundingBox();
     shape.grown = shape.box;
     shape.grown.min().array() -= options.clutter_margin_m + options.depth_tolerance_m;
@@ -380,7 +399,8 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
         const std::size_t stride = near.points_.size() / static_cast<std::size_t>(options.max_icp_points) + 1;
         c.world_from_object = RefineByIcp(stride > 1 ? *near.UniformDownSample(stride) : near, shapes[m], peaks[k].scene_from_model, options);
         ExplainPoints(shapes[m], near, &c);
-        Verify(shapes[m], evidence, options, &c);
+        // The depth maps only for a pose that explains its neighbourhood (the cheap tests first).
+        if (c.clutter <= options.max_clutter && c.explained >= options.min_cluster_points) Verify(shapes[m], evidence, options, &c);
       });
       result.refinement_s += part.ElapsedSeconds();
       result.num_verified += static_cast<int>(peaks.size());

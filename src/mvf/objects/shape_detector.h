@@ -97,7 +97,7 @@ struct ShapeDetectorOptions {
   // this share may lie off its surface (beyond the depth tolerance), (0, 1].
   double max_clutter = 0.35;
   double clutter_margin_m = 0.01;
-  int max_icp_points = 1000;           // cloud points a pose is refined with (evenly taken), >= 10
+  int max_icp_points = 700;            // cloud points a pose is refined with (evenly taken), >= 10
   int max_verification_views = 15;     // depth maps a pose is verified in (evenly spread), >= 1
   int max_verification_samples = 1500;  // surface samples verified per pose (evenly taken), >= 100
   double max_overlap = 0.2;          // of two objects whose solids overlap by more (share of volume), the better stays, [0, 1]

@@ -118,7 +118,7 @@ BopSceneExportSummary ExportBopScene(const Capture& capture, const std::vector<O
 
 std::size_t WriteBopResults(const fs::path& csv, const Capture& capture, const SceneModel& model, int scene_id) {
   double level3_s = 0;
-  for (const char* stage : {stage_names::kDetection, stage_names::kPoseFusion}) {
+  for (const char* stage : {stage_names::kDetection, stage_names::kPoseFusion, stage_names::kShapeDetection}) {
     const auto found = model.timings_s.find(stage);
     if (found != model.timings_s.end()) level3_s += found->second;
   }

@@ -1,7 +1,8 @@
 // Level 3 as a stage of `run`: the known objects' poses by multi-view fusion of per-view
-// detections; with --debug, writes the detections it used as detection files in
-// debug/detections/.
+// detections and by the shape detector on Level 1's cloud and depth maps (objects/object_poses.h);
+// with --debug, writes the detections it used as detection files in debug/detections/.
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 
 #include "mvf/io/detection_io.h"
@@ -45,9 +46,19 @@ class KnownObjectsStage final : public LevelStage {
     for (const FusedObject& object : result.objects->objects) {
       result.model.objects.push_back({object.name, object.world_from_object, object.score, object.views, object.source});
     }
-    state->RecordStage(stage_names::kDetection, result.objects->setup_s + result.objects->detection_s);
-    state->RecordStage(stage_names::kPoseFusion, result.objects->fusion_s);
-    state->RecordStage(stage_names::kShapeDetection, result.objects->shape.seconds);
+    if (inputs.options.objects.UsesKeypoints()) {
+      state->RecordStage(stage_names::kDetection, result.objects->setup_s + result.objects->detection_s);
+      state->RecordStage(stage_names::kPoseFusion, result.objects->fusion_s);
+    }
+    // The shape detector runs only on Level 1's cloud and a table.
+    if (inputs.options.objects.UsesShape() && evidence.Usable()) {
+      state->RecordStage(stage_names::kShapeDetection, result.objects->shape.seconds);
+    } else if (inputs.options.objects.UsesShape()) {
+      const PointCloud& cloud = state->Cloud();
+      spdlog::warn("Level 3: no shape detection ({})", cloud.size() == 0        ? "no Level 1 cloud"
+                                                       : !cloud.HasNormals() ? "Level 1's cloud has no normals"
+                                                                             : "no table plane in Level 1's cloud");
+    }
     result.model.levels.push_back(3);
   }
 

@@ -135,6 +135,14 @@ TEST(PipelineOptions, ChecksNameTheFullKeyAndTheValue) {
   options.dense.stereo.SetOptions("plane_sweep", {{"interval_ratios", {4, 2}}});
   EXPECT_FALSE(options.Check(&why));
   EXPECT_EQ(why, "dense.stereo.plane_sweep.interval_ratios = [4, 2]: must have one ratio per stage of num_hypotheses");
+  options = PipelineOptions();
+  options.objects.detector = "shapes";
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_EQ(why, "objects.detector = \"shapes\": must be \"combined\", \"keypoints\" or \"shape\"");
+  options = PipelineOptions();
+  options.objects.shape.point_pairs.angle_bins = 4;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_EQ(why, "objects.shape.point_pairs.angle_bins = 4: must be in [6, 180]");
 }
 
 TEST(PipelineOptions, RejectsBadLevelsUnknownKeysAndUnknownChoices) {
