@@ -1,13 +1,15 @@
 // Level 3 suite: generated 60-frame 640x480 tabletops with known objects (procedural boxes and
-// cans, plus the scanned HOPE ketchup bottle when ../shared/data/hope_ketchup is there) among
-// unknown ones. Per detection source, the single-view baseline (every detection's PnP pose scored
+// cans, with --bottles plain-coloured bottles, plus the scanned HOPE ketchup bottle when
+// ../shared/data/hope_ketchup is there) among unknown ones. Per detection source, the single-view baseline (every detection's PnP pose scored
 // on its own in its camera, against the objects visible there, as DOPE is scored) and the
 // multi-view fusion (MV-DOPE) on the kinematic poses and on Level 1's refined poses (`mvfusion
 // run --levels 1`, cached) side by side: ADD(-S) AUC over 0-10 cm,
 // accuracy at 2 cm, median rotation and translation errors, false positives, and time. Sources:
-// the textured-model detector, and simulated detections at three noise levels. Writes JSON.
-//   build/benchmarks/object_benchmark [--seeds 3] [--frames 60] [--cache DIR] [--json out.json]
-//     [--hope PATH_TO_textured.obj]
+// the textured-model detector, simulated detections at three noise levels, the shape detector
+// on Level 1's cloud and depth maps, and the two detectors combined as `run` combines them.
+// Writes JSON.
+//   build/benchmarks/object_benchmark [--seeds 3] [--frames 60] [--bottles 0] [--cache DIR]
+//     [--json out.json] [--hope PATH_TO_textured.obj]
 
 #include <sys/resource.h>
 
@@ -56,10 +58,11 @@ struct Tally {
 };
 
 // What kind of known object a generated name is: textured boxes, labelled cans, banded
-// (texture-poor, symmetric) cans, or the user's mesh.
+// (texture-poor, symmetric) cans, plain bottles, or the user's mesh.
 std::string Kind(const std::string& name, bool symmetric) {
   if (name.rfind("GroceryBox", 0) == 0) return "grocery box";
   if (name.rfind("Can", 0) == 0) return symmetric ? "banded can (symmetric)" : "labelled can";
+  if (name.rfind("Bottle", 0) == 0) return "plain bottle (symmetric)";
   return name + " (scanned mesh)";
 }
 
@@ -67,10 +70,11 @@ std::string Kind(const std::string& name, bool symmetric) {
 
 int main(int argc, char** argv) {
   CLI::App app("Level 3 known-object pose benchmark.");
-  int seeds = 3, frames = 60;
+  int seeds = 3, frames = 60, bottles = 0;
   std::string json_path = "object_benchmark.json", cache, hope = "../shared/data/hope_ketchup/textured.obj";
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
+  app.add_option("--bottles", bottles, "plain-coloured known bottles per scene (use another --cache)");
   app.add_option("--cache", cache, "folder that keeps the captures between runs");
   app.add_option("--hope", hope, "HOPE ketchup mesh (centimetres); skipped when absent");
   app.add_option("--json", json_path, "where to write the results");
@@ -108,6 +112,7 @@ int main(int argc, char** argv) {
       synth.num_frames = frames;
       synth.num_known_boxes = 3;
       synth.num_known_cans = 2;
+      synth.num_known_bottles = bottles;
       synth.layout.num_primitives = 4;
       if (with_hope) synth.models.push_back({hope, 0.01, "Ketchup", "none"});
       mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);

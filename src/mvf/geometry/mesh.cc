@@ -189,4 +189,65 @@ TriangleMesh MakeCylinderMesh(double radius, double height, int segments) {
   return mesh;
 }
 
+TriangleMesh MakeRevolvedMesh(const std::vector<Eigen::Vector2d>& profile, int segments) {
+  THROW_CHECK(profile.size() >= 2 && segments >= 3);
+  for (std::size_t k = 0; k < profile.size(); ++k) {
+    THROW_CHECK(profile[k].x() > 0);
+    if (k > 0) THROW_CHECK(profile[k].y() > profile[k - 1].y());
+  }
+  TriangleMesh mesh;
+  const std::size_t rings = profile.size();
+  const double z0 = profile.front().y(), z1 = profile.back().y();
+  // Side: per ring, segments + 1 vertices (the texture seam has its own); the normal of a ring
+  // is perpendicular to the profile's mean tangent there.
+  for (std::size_t k = 0; k < rings; ++k) {
+    const Eigen::Vector2d tangent =
+        (profile[std::min(k + 1, rings - 1)] - profile[k == 0 ? 0 : k - 1]).normalized();
+    const Eigen::Vector2d outward(tangent.y(), -tangent.x());  // (radial, z)
+    for (int i = 0; i <= segments; ++i) {
+      const double phi = 2 * M_PI * i / segments;
+      const double c = std::cos(phi), s = std::sin(phi);
+      mesh.vertices.emplace_back(static_cast<float>(profile[k].x() * c), static_cast<float>(profile[k].x() * s),
+                                 static_cast<float>(profile[k].y()));
+      mesh.vertex_normals.push_back(Eigen::Vector3f(static_cast<float>(outward.x() * c), static_cast<float>(outward.x() * s),
+                                                    static_cast<float>(outward.y()))
+                                        .normalized());
+    }
+  }
+  const auto at = [&](std::size_t k, int i) { return static_cast<int>(k * (segments + 1) + i); };
+  for (std::size_t k = 0; k + 1 < rings; ++k) {
+    const float v0 = static_cast<float>((profile[k].y() - z0) / (z1 - z0));
+    const float v1 = static_cast<float>((profile[k + 1].y() - z0) / (z1 - z0));
+    for (int i = 0; i < segments; ++i) {
+      const float u0 = static_cast<float>(i) / segments, u1 = static_cast<float>(i + 1) / segments;
+      mesh.triangles.emplace_back(at(k, i), at(k, i + 1), at(k + 1, i + 1));
+      mesh.triangle_uvs.insert(mesh.triangle_uvs.end(), {{u0, v0}, {u1, v0}, {u1, v1}});
+      mesh.triangles.emplace_back(at(k, i), at(k + 1, i + 1), at(k + 1, i));
+      mesh.triangle_uvs.insert(mesh.triangle_uvs.end(), {{u0, v0}, {u1, v1}, {u0, v1}});
+    }
+  }
+  for (const bool top : {false, true}) {
+    const Eigen::Vector2d& end = top ? profile.back() : profile.front();
+    const Eigen::Vector3f n(0, 0, top ? 1.f : -1.f);
+    const int centre = static_cast<int>(mesh.vertices.size());
+    mesh.vertices.emplace_back(0, 0, static_cast<float>(end.y()));
+    mesh.vertex_normals.push_back(n);
+    for (int i = 0; i < segments; ++i) {
+      const double phi = 2 * M_PI * i / segments;
+      mesh.vertices.emplace_back(static_cast<float>(end.x() * std::cos(phi)), static_cast<float>(end.x() * std::sin(phi)),
+                                 static_cast<float>(end.y()));
+      mesh.vertex_normals.push_back(n);
+    }
+    const Eigen::Vector2f corner(0.01f, 0.01f);
+    for (int i = 0; i < segments; ++i) {
+      const int a = centre + 1 + i, b = centre + 1 + (i + 1) % segments;
+      if (top) mesh.triangles.emplace_back(centre, a, b);
+      else mesh.triangles.emplace_back(centre, b, a);
+      mesh.triangle_uvs.insert(mesh.triangle_uvs.end(), {corner, corner, corner});
+    }
+  }
+  mesh.materials.emplace_back();
+  return mesh;
+}
+
 }  // namespace mvf

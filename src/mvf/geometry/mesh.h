@@ -61,4 +61,9 @@ TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size);
 // three quarters of the texture (u around the axis); the caps map two discs in the bottom quarter.
 TriangleMesh MakeCylinderMesh(double radius, double height, int segments);
 
+// The solid of revolution about z of `profile`: (radius, z) pairs from the bottom to the top, z
+// increasing, radii > 0, closed by flat caps at both ends. Smooth-shaded side (u around the
+// axis, v along the profile over the whole texture); the caps map to the texture's corner.
+TriangleMesh MakeRevolvedMesh(const std::vector<Eigen::Vector2d>& profile, int segments);
+
 }  // namespace mvf

@@ -31,6 +31,30 @@ TEST(MakeCylinderMesh, ApproachesAnalyticVolume) {
   EXPECT_EQ(cylinder.vertex_normals.size(), cylinder.vertices.size());
 }
 
+// A cylinder of radius 5 cm and a cone frustum stacked (a bottle's body and shoulder): the
+// volumes of the two, the normals pointing out, and the albedo a texture gives its side.
+TEST(MakeRevolvedMesh, IsClosedOutwardWithTheVolumeOfItsProfile) {
+  const std::vector<Eigen::Vector2d> profile = {{0.05, 0.0}, {0.05, 0.1}, {0.02, 0.13}};
+  TriangleMesh mesh = MakeRevolvedMesh(profile, 256);
+  const double frustum = M_PI * 0.03 / 3 * (0.05 * 0.05 + 0.05 * 0.02 + 0.02 * 0.02);
+  EXPECT_NEAR(SignedVolume(mesh), M_PI * 0.05 * 0.05 * 0.1 + frustum, 1e-3 * (M_PI * 0.05 * 0.05 * 0.1 + frustum));
+  EXPECT_TRUE(mesh.HasUvs());
+  ASSERT_EQ(mesh.vertex_normals.size(), mesh.vertices.size());
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3f radial(mesh.vertices[i].x(), mesh.vertices[i].y(), 0);
+    if (radial.norm() > 1e-6f) {
+      EXPECT_GE(mesh.vertex_normals[i].dot(radial), -1e-6f) << i;
+    }
+  }
+  EXPECT_THROW(MakeRevolvedMesh({{0.05, 0.1}, {0.05, 0.0}}, 16), std::exception);
+  // Texture rows: the top half red, the bottom half blue (v up); the first side triangle at
+  // v = 0.23 (a third of the way up its edge to the body's top at v = 0.77) is blue.
+  cv::Mat texture(4, 1, CV_8UC3, cv::Scalar(255, 0, 0));
+  texture.rowRange(0, 2).setTo(cv::Scalar(0, 0, 255));
+  mesh.materials[0].texture = texture;
+  EXPECT_GT(mesh.AlbedoAt(0, 0.0f, 0.3f).x(), 0.99f);  // BGR
+}
+
 TEST(SampleSurface, DensityMatchesSpacingAndPointsLieOnSurface) {
   Rng rng(testing::TestSeed());
   const TriangleMesh box = MakeBoxMesh(Eigen::Vector3d(0.1, 0.1, 0.1));

@@ -1,5 +1,9 @@
 #include "mvf/synth/known_objects.h"
 
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
 #include "mvf/io/mesh_io.h"
 #include "mvf/synth/texture.h"
 
@@ -33,6 +37,30 @@ KnownModel MakeCan(const std::string& name, Rng& rng) {
   const bool symmetric = rng.Bernoulli(0.5);
   model.mesh.materials[0].texture = MakeLabelTexture(512, symmetric, rng);
   model.symmetry = symmetric ? Symmetry::kCylindrical : Symmetry::kNone;
+  return model;
+}
+
+KnownModel MakeBottle(const std::string& name, Rng& rng) {
+  KnownModel model;
+  model.name = name;
+  const double radius = rng.Uniform(0.028, 0.04), body = rng.Uniform(0.1, 0.15);
+  const double neck = rng.Uniform(0.3, 0.45) * radius, shoulder = rng.Uniform(0.025, 0.04);
+  std::vector<Eigen::Vector2d> profile = {{radius, 0.0}, {radius, body}};
+  // The shoulder: a quarter ellipse from the body's radius down to the neck's.
+  for (int k = 1; k <= 6; ++k) {
+    const double t = 0.5 * M_PI * k / 6;
+    profile.push_back({neck + (radius - neck) * std::cos(t), body + shoulder * std::sin(t)});
+  }
+  profile.push_back({neck, body + shoulder + rng.Uniform(0.02, 0.035)});
+  const double half = 0.5 * profile.back().y();
+  for (Eigen::Vector2d& p : profile) p.y() -= half;  // centred on its bounding box
+  model.mesh = MakeRevolvedMesh(profile, 64);
+  const Eigen::Vector3d hsv(rng.Uniform(0, 180), rng.Uniform(120, 230), rng.Uniform(110, 220));
+  cv::Mat pixel(1, 1, CV_8UC3, cv::Scalar(hsv.x(), hsv.y(), hsv.z()));
+  cv::cvtColor(pixel, pixel, cv::COLOR_HSV2RGB);
+  const cv::Vec3b rgb = pixel.at<cv::Vec3b>(0, 0);
+  model.mesh.materials[0].diffuse = Eigen::Vector3f(rgb[0], rgb[1], rgb[2]) / 255.0f;
+  model.symmetry = Symmetry::kCylindrical;
   return model;
 }
 

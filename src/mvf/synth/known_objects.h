@@ -26,6 +26,9 @@ struct KnownModel {
 KnownModel MakeGroceryBox(const std::string& name, Rng& rng);
 // A can with a label; half of them carry only horizontal bands and are marked cylindrical.
 KnownModel MakeCan(const std::string& name, Rng& rng);
+// A bottle of one plain colour (no print, so keypoint detectors find nothing on it): a body, a
+// rounded shoulder and a neck, revolved about z, marked cylindrical.
+KnownModel MakeBottle(const std::string& name, Rng& rng);
 // Reads a user's mesh (OBJ or PLY), scaled into metres. Throws naming the file.
 KnownModel LoadKnownModel(const std::filesystem::path& path, double scale, const std::string& name,
                           Symmetry symmetry);

@@ -47,7 +47,7 @@ bool SensorOptions::Check(std::string* why) const {
       .InRange("blur_sigma_px", blur_sigma_px, 0.0, 3.0);
 }
 
-MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, num_known_boxes, num_known_cans, models, layout, path, noise, state_pose_accuracy, sensor, shadows, supersampling, surface_spacing)
+MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, num_known_boxes, num_known_cans, num_known_bottles, models, layout, path, noise, state_pose_accuracy, sensor, shadows, supersampling, surface_spacing)
 
 bool SynthOptions::Check(std::string* why) const {
   OptionChecks checks(why);
@@ -57,7 +57,8 @@ bool SynthOptions::Check(std::string* why) const {
       .Greater("min_fx", min_fx, 0)
       .AtLeast("max_fx", max_fx, min_fx)
       .InRange("num_known_boxes", num_known_boxes, 0, 10)
-      .InRange("num_known_cans", num_known_cans, 0, 10);
+      .InRange("num_known_cans", num_known_cans, 0, 10)
+      .InRange("num_known_bottles", num_known_bottles, 0, 10);
   for (std::size_t m = 0; m < models.size(); ++m) {
     const std::string key = "models[" + std::to_string(m) + "]";
     checks.That(!models[m].path.empty(), key + ".path", models[m].path, "must name a mesh file")
@@ -159,6 +160,7 @@ std::vector<KnownModel> MakeKnownModels(const SynthOptions& options, Rng& rng) {
   std::vector<KnownModel> models;
   for (int i = 0; i < options.num_known_boxes; ++i) models.push_back(MakeGroceryBox("GroceryBox" + std::to_string(i), rng));
   for (int i = 0; i < options.num_known_cans; ++i) models.push_back(MakeCan("Can" + std::to_string(i), rng));
+  for (int i = 0; i < options.num_known_bottles; ++i) models.push_back(MakeBottle("Bottle" + std::to_string(i), rng));
   for (const ExternalModelOptions& external : options.models) {
     const std::filesystem::path path(external.path);
     const std::string name = external.name.empty() ? path.stem().string() : external.name;

@@ -49,6 +49,7 @@ struct SynthOptions {
   double min_fx = 600, max_fx = 620;
   int num_known_boxes = 1;  // procedural textured grocery boxes, [0, 10]
   int num_known_cans = 1;   // procedural textured cans, [0, 10]
+  int num_known_bottles = 0;  // procedural plain-coloured bottles (revolved profiles), [0, 10]
   std::vector<ExternalModelOptions> models;  // user meshes, each placed once
   LayoutOptions layout;
   CameraPathOptions path;
