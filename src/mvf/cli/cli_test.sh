@@ -67,6 +67,8 @@ rm "$DIR/bad/images/000001.png"
 expect_error "missing image" "image not found" "$MVF" run "$DIR/bad" -o "$DIR/bad_out"
 expect_error "missing capture" "capture folder not found" "$MVF" run "$DIR/nothing" -o "$DIR/bad_out"
 expect_error "bad --levels" "levels" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" --levels 4
+expect_error "bad --objects-by" 'objects.detector = "shapes": must be "combined", "keypoints" or "shape"' "$MVF" run "$DIR/capture" -o "$DIR/bad_out" \
+  --objects-by shapes
 expect_error "files detector without a folder" "objects.detection.files.folder = \"\": detector \"files\" needs a folder of detection files" "$MVF" run "$DIR/capture" -o "$DIR/bad_out" \
   --levels 3 --detector files
 expect_error "missing detection folder" "no such folder of detection files" "$MVF" run "$DIR/capture" \

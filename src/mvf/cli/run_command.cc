@@ -20,8 +20,7 @@ int RunCommand(int argc, char** argv) {
   app.add_flag("--debug", options.debug,
                "also write Level 2's virtual depth maps and instance labels and Level 3's detections to OUT/debug/");
   app.add_option("--objects-by", options.objects.detector,
-                 "Level 3: combined (keypoints and shape, default), keypoints (the keypoint detector alone) or shape (the shape detector alone)")
-      ->check(CLI::IsMember({"combined", "keypoints", "shape"}));
+                 "Level 3: combined (keypoints and shape, default), keypoints (the keypoint detector alone) or shape (the shape detector alone)");
   AddBackendChoice(app, "--detector", &options.objects.detection, "Level 3 keypoint detector");
   std::string detections;
   app.add_option("--detections", detections, "folder of per-frame detection files (with --detector files)");

@@ -74,7 +74,8 @@ PYBIND11_MODULE(mvfusion, m) {
       .def_readonly("name", &SceneObject::name)
       .def_property_readonly("world_from_object", [](const SceneObject& o) { return o.world_from_object.ToMatrix(); })
       .def_readonly("score", &SceneObject::score)
-      .def_readonly("views", &SceneObject::views);
+      .def_readonly("views", &SceneObject::views)
+      .def_readonly("detector", &SceneObject::detector);
   py::class_<LoadedScene>(m, "SceneModel")
       .def_property_readonly("out", [](const LoadedScene& s) { return s.out; })
       .def_property_readonly("frames", [](const LoadedScene& s) { return s.model.frames; })

@@ -110,14 +110,14 @@ std::string ObjectTables(const ObjectEvaluation& evaluation) {
   summary.AddRow({"ADD (ADD-S if symmetric)", std::to_string(m.num_truth), std::to_string(m.num_predicted),
                   std::to_string(m.num_false_positives), FormatFixed(m.auc, 3), FormatFixed(m.accuracy_2cm, 3),
                   FormatFixed(m.median_rotation_deg, 2), FormatFixed(1000 * m.median_translation_m, 1)});
-  TextTable objects({"true object", "found", "ADD mm", "rot deg", "trans mm", "views", "score"});
+  TextTable objects({"true object", "found", "ADD mm", "rot deg", "trans mm", "views", "score", "detector"});
   for (const PoseMatch& match : m.matches) {
     const bool found = match.predicted >= 0;
     const SceneObject* o = found ? &evaluation.predicted[match.predicted] : nullptr;
     objects.AddRow({evaluation.true_names[match.truth], found ? "yes" : "no",
                     found ? FormatFixed(1000 * match.add_m, 1) : "-", found ? FormatFixed(match.rotation_deg, 2) : "-",
                     found ? FormatFixed(1000 * match.translation_m, 1) : "-", found ? std::to_string(o->views) : "-",
-                    found ? FormatFixed(o->score, 2) : "-"});
+                    found ? FormatFixed(o->score, 2) : "-", found ? o->detector : "-"});
   }
   return "\n" + summary.ToString() + "\n" + objects.ToString();
 }

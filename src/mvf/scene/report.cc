@@ -288,10 +288,11 @@ std::string Evaluation(const SceneEvaluation& eval) {
     for (const PoseMatch& m : o.matches) {
       const bool found = m.predicted >= 0;
       table.push_back({eval.objects->true_names[m.truth], found ? "yes" : "no", found ? FormatFixed(1000 * m.add_m, 1) : "-",
-                       found ? FormatFixed(m.rotation_deg, 2) : "-", found ? FormatFixed(1000 * m.translation_m, 1) : "-"});
+                       found ? FormatFixed(m.rotation_deg, 2) : "-", found ? FormatFixed(1000 * m.translation_m, 1) : "-",
+                       found ? eval.objects->predicted[m.predicted].detector : "-"});
     }
     html += "<h3>Level 3: known-object poses (ADD, ADD-S if symmetric)</h3>\n" +
-            Table({"true object", "found", "ADD mm", "rot deg", "trans mm"}, table) + "<p>ADD AUC " +
+            Table({"true object", "found", "ADD mm", "rot deg", "trans mm", "detector"}, table) + "<p>ADD AUC " +
             FormatFixed(o.auc, 3) + ", ADD &lt; 2 cm " + FormatFixed(o.accuracy_2cm, 3) + ", false positives " +
             std::to_string(o.num_false_positives) + "</p>\n";
     html += CurveSvg(o.curve, "known objects ADD");
