@@ -28,6 +28,7 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
   app.add_option("--primitives", options.layout.num_primitives, "unknown objects (cuboids, cylinders)");
   app.add_option("--boxes", options.num_known_boxes, "procedural known grocery boxes");
   app.add_option("--cans", options.num_known_cans, "procedural known cans");
+  app.add_option("--bottles", options.num_known_bottles, "procedural known plain-coloured bottles");
   AddChoice(app, "--clutter", &options.layout.clutter, "how close the objects stand");
   app.add_option("--path", options.path.type, "camera path: arc or lawnmower")
       ->check(CLI::IsMember({"arc", "lawnmower"}));

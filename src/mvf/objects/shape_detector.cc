@@ -37,12 +37,17 @@ struct ShapeModel {
   double near_cell = 0;
   Eigen::Vector3i near_size;
   std::vector<char> near_surface;
-  bool NearSurface(const Eigen::Vector3d& q) const {
-    const Eigen::Vector3i c = ((q - grown.min()) / near_cell).array().floor().cast<int>();
-    if ((c.array() < 0).any() || (c.array() >= near_size.array()).any()) return false;
-    return near_surface[(static_cast<std::size_t>(c.z()) * near_size.y() + c.y()) * near_size.x() + c.x()];
+  Eigen::Vector3i CellOf(const Eigen::Vector3d& q) const { return ((q - grown.min()) / near_cell).array().floor().cast<int>(); }
+  // The cell's index in near_surface, or -1 outside the grid.
+  long CellIndex(const Eigen::Vector3i& c) const {
+    if ((c.array() < 0).any() || (c.array() >= near_size.array()).any()) return -1;
+    return (static_cast<long>(c.z()) * near_size.y() + c.y()) * near_size.x() + c.x();
   }
-  double min_extent = 0, max_extent = 0;
+  bool NearSurface(const Eigen::Vector3d& q) const {
+    const long index = CellIndex(CellOf(q));
+    return index >= 0 && near_surface[index];
+  }
+  double min_extent = 0, max_extent = 0;  // of the box
 };
 
 struct Candidate {
@@ -308,13 +313,12 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
     shape.near_size = (shape.grown.sizes() / shape.near_cell).array().ceil().cast<int>();
     shape.near_surface.assign(static_cast<std::size_t>(shape.near_size.prod()), 0);
     for (const Eigen::Vector3d& p : shape.surface.points_) {
-      const Eigen::Vector3i c = ((p - shape.grown.min()) / shape.near_cell).array().floor().cast<int>();
+      const Eigen::Vector3i c = shape.CellOf(p);
       for (int dz = -1; dz <= 1; ++dz) {
         for (int dy = -1; dy <= 1; ++dy) {
           for (int dx = -1; dx <= 1; ++dx) {
-            const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
-            if ((n.array() < 0).any() || (n.array() >= shape.near_size.array()).any()) continue;
-            shape.near_surface[(static_cast<std::size_t>(n.z()) * shape.near_size.y() + n.y()) * shape.near_size.x() + n.x()] = 1;
+            const long index = shape.CellIndex(c + Eigen::Vector3i(dx, dy, dz));
+            if (index >= 0) shape.near_surface[index] = 1;
           }
         }
       }
