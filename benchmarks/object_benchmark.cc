@@ -192,8 +192,9 @@ int main(int argc, char** argv) {
           const mvf::ObjectModel& model = model_of(world_truth[match.truth].name);
           tally.errors_by_kind[Kind(model.name, model.symmetry == mvf::Symmetry::kCylindrical)].push_back(match.add_m);
           if (verbose) {
-            std::fprintf(stderr, "  %s | %-8s ADD %6.1f mm rot %5.2f deg\n", source.name.c_str(), world_truth[match.truth].name.c_str(),
-                         1000 * match.add_m, match.rotation_deg);
+            std::fprintf(stderr, "  %s | %-8s ADD %6.1f mm rot %5.2f deg score %.2f\n", source.name.c_str(),
+                         world_truth[match.truth].name.c_str(), 1000 * match.add_m, match.rotation_deg,
+                         match.predicted >= 0 ? objects[match.predicted].score : 0.0);
           }
         }
         if (verbose) {
