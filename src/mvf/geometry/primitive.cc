@@ -49,6 +49,12 @@ double ShareInside(const std::vector<Eigen::Vector3d>& samples, const Primitive&
   return static_cast<double>(inside) / samples.size();
 }
 
+bool OverlapsAny(const Primitive& solid, const std::vector<Primitive>& others, double max_share) {
+  if (others.empty()) return false;
+  const std::vector<Eigen::Vector3d> samples = VolumeSamples(solid, 6);
+  return std::any_of(others.begin(), others.end(), [&](const Primitive& other) { return ShareInside(samples, other) > max_share; });
+}
+
 double Primitive::SignedDistance(const Eigen::Vector3d& p_in_world) const {
   const Eigen::Vector3d p = world_from_shape.Inverse() * p_in_world;
   if (type == Type::kCuboid) return BoxSignedDistance<double>(p, 0.5 * size);

@@ -48,6 +48,10 @@ std::vector<Eigen::Vector3d> VolumeSamples(const Primitive& shape, int per_axis)
 // Share of `samples` inside `shape` (0 for none).
 double ShareInside(const std::vector<Eigen::Vector3d>& samples, const Primitive& shape);
 
+// True when more than `max_share` of `solid`'s volume (VolumeSamples, 6 per axis) lies inside
+// one of `others`: for keeping the better of solids that cannot interpenetrate.
+bool OverlapsAny(const Primitive& solid, const std::vector<Primitive>& others, double max_share);
+
 // Signed distance of `p` (shape frame) to the surface of a box with half extents `half`, or of a
 // cylinder with axis z: negative inside. Templated for automatic differentiation.
 template <typename T>

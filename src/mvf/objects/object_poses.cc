@@ -1,6 +1,5 @@
 #include "mvf/objects/object_poses.h"
 
-#include <algorithm>
 #include <mutex>
 #include <sstream>
 
@@ -27,19 +26,20 @@ bool ObjectPosesOptions::Check(std::string* why) const {
 
 std::vector<FusedObject> CombineObjects(const std::vector<FusedObject>& fused, const std::vector<FusedObject>& by_shape,
                                         const std::vector<ObjectModel>& models, double max_overlap) {
-  std::vector<FusedObject> objects = fused;
   const auto solid = [&](const FusedObject& object) {
     const ObjectModel* model = FindObjectModel(models, object.name);
     THROW_CHECK_MSG(model != nullptr, << "no model named " << object.name);
     return model->CuboidSolid(object.world_from_object);
   };
+  std::vector<FusedObject> objects = fused;
+  std::vector<Primitive> solids;
+  for (const FusedObject& object : fused) solids.push_back(solid(object));
   for (const FusedObject& candidate : by_shape) {
-    const std::vector<Eigen::Vector3d> samples = VolumeSamples(solid(candidate), 6);
-    const bool same = std::any_of(objects.begin(), objects.end(),
-                                  [&](const FusedObject& other) { return ShareInside(samples, solid(other)) > max_overlap; });
-    if (same) continue;
+    const Primitive candidate_solid = solid(candidate);
+    if (OverlapsAny(candidate_solid, solids, max_overlap)) continue;
     objects.push_back(candidate);
     objects.back().source = "shape";
+    solids.push_back(candidate_solid);
   }
   return objects;
 }

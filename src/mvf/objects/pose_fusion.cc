@@ -477,12 +477,12 @@ PoseFusionResult FusePoses(const std::vector<DetectionView>& views, const std::v
       return a.views != b.views ? a.views > b.views : a.score > b.score;
     });
     std::vector<FusedObject> kept;
+    std::vector<Primitive> kept_solids;
     for (const FusedObject& object : fused) {
-      const std::vector<Eigen::Vector3d> samples = VolumeSamples(model.CuboidSolid(object.world_from_object), 6);
-      const bool duplicate = std::any_of(kept.begin(), kept.end(), [&](const FusedObject& other) {
-        return ShareInside(samples, model.CuboidSolid(other.world_from_object)) > options.max_overlap;
-      });
-      if (!duplicate) kept.push_back(object);
+      const Primitive solid = model.CuboidSolid(object.world_from_object);
+      if (OverlapsAny(solid, kept_solids, options.max_overlap)) continue;
+      kept.push_back(object);
+      kept_solids.push_back(solid);
     }
     std::stable_sort(kept.begin(), kept.end(), [](const FusedObject& a, const FusedObject& b) { return a.score > b.score; });
     result.objects.insert(result.objects.end(), kept.begin(), kept.end());

@@ -227,12 +227,11 @@ bool Accepted(const Candidate& c, const ShapeDetectorOptions& options) {
          c.clutter <= options.max_clutter && c.explained >= options.min_cluster_points;
 }
 
-open3d::geometry::PointCloud ToOpen3d(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
-                                      const std::vector<int>& indices) {
+open3d::geometry::PointCloud ToOpen3d(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals) {
   open3d::geometry::PointCloud cloud;
-  cloud.points_.reserve(indices.size());
-  cloud.normals_.reserve(indices.size());
-  for (int i : indices) {
+  cloud.points_.reserve(points.size());
+  cloud.normals_.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
     cloud.points_.push_back(points[i].cast<double>());
     cloud.normals_.push_back(normals[i].cast<double>());
   }
@@ -374,12 +373,12 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
     for (std::size_t m = 0; m < shapes.size(); ++m) {
       if (top >= options.min_height_share * shapes[m].min_extent) fitting.push_back(static_cast<int>(m));
     }
-    const open3d::geometry::PointCloud source = ToOpen3d(points, normals, cluster);
     std::vector<Eigen::Vector3f> cluster_points, cluster_normals;
     for (int i : cluster) {
       cluster_points.push_back(points[i]);
       cluster_normals.push_back(normals[i]);
     }
+    const open3d::geometry::PointCloud source = ToOpen3d(cluster_points, cluster_normals);
     for (const int m : fitting) {
       // Every fitting model's best poses, refined and verified (in parallel over the poses); a
       // cluster larger than the model may hold several objects, so it gets more poses.
@@ -416,14 +415,11 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
 
   // Best score first; a solid overlapping a better one's is dropped.
   std::stable_sort(found.begin(), found.end(), [](const Candidate& a, const Candidate& b) { return a.Score() > b.Score(); });
-  std::vector<const Candidate*> kept;
+  std::vector<Primitive> kept;
   for (const Candidate& c : found) {
-    const std::vector<Eigen::Vector3d> samples = VolumeSamples(shapes[c.model].model->CuboidSolid(c.world_from_object), 6);
-    const bool overlaps = std::any_of(kept.begin(), kept.end(), [&](const Candidate* other) {
-      return ShareInside(samples, shapes[other->model].model->CuboidSolid(other->world_from_object)) > options.max_overlap;
-    });
-    if (overlaps) continue;
-    kept.push_back(&c);
+    const Primitive solid = shapes[c.model].model->CuboidSolid(c.world_from_object);
+    if (OverlapsAny(solid, kept, options.max_overlap)) continue;
+    kept.push_back(solid);
     FusedObject object;
     object.name = shapes[c.model].model->name;
     object.world_from_object = c.world_from_object;
