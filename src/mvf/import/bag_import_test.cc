@@ -39,13 +39,8 @@ class BagImport : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::ScopedTempDir;
-    SynthOptions options;
+    SynthOptions options = SmallTestCaptureOptions(5, 2);
     options.seed = 5;
-    options.num_frames = 5;
-    options.width = 160;
-    options.height = 120;
-    options.supersampling = 1;
-    options.layout.num_primitives = 2;
     Synthesize(options, Path("capture"), false);
     // A lens distortion for CameraInfo to carry (the images need not show it).
     nlohmann::json scene = nlohmann::json::parse(ReadFileToString(Path("capture/scene.json")));

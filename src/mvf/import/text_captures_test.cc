@@ -23,13 +23,8 @@ class TextImport : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::ScopedTempDir;
-    SynthOptions options;
+    SynthOptions options = SmallTestCaptureOptions(4, 1);
     options.seed = 7;
-    options.num_frames = 4;
-    options.width = 160;
-    options.height = 120;
-    options.supersampling = 1;
-    options.layout.num_primitives = 1;
     Synthesize(options, dir_->path() / "capture", false);
     original_ = new Capture(ReadCapture(dir_->path() / "capture"));
   }

@@ -50,13 +50,7 @@ Rigid3d FromJson(const nlohmann::json& rows) {
 
 TEST(BopExport, ThePosesComeBackThroughTheBopFiles) {
   testing::ScopedTempDir dir;
-  SynthOptions options;
-  options.num_frames = 3;
-  options.width = 160;
-  options.height = 120;
-  options.supersampling = 1;
-  options.layout.num_primitives = 1;
-  Synthesize(options, dir.path() / "capture", false);
+  Synthesize(SmallTestCaptureOptions(3, 1), dir.path() / "capture", false);
   const Capture capture = ReadCapture(dir.path() / "capture");
   const GroundTruth truth = ReadGroundTruth(dir.path() / "capture" / "groundtruth.json", capture.frames.size());
   ASSERT_EQ(truth.objects.size(), 2u);  // a box and a can

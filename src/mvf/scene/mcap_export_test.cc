@@ -29,13 +29,7 @@ std::vector<const nlohmann::json*> On(const nlohmann::json& read, const std::str
 
 TEST(McapExport, IndependentReadersGetEveryMessageBack) {
   testing::ScopedTempDir dir;
-  SynthOptions options;
-  options.num_frames = 4;
-  options.width = 160;
-  options.height = 120;
-  options.supersampling = 1;
-  options.layout.num_primitives = 1;
-  Synthesize(options, dir.path() / "capture", false);
+  Synthesize(SmallTestCaptureOptions(4, 1), dir.path() / "capture", false);
   const Capture capture = ReadCapture(dir.path() / "capture");
   ASSERT_FALSE(capture.objects.empty());
 

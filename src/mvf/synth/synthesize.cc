@@ -264,6 +264,16 @@ void RemoveQuietly(const std::filesystem::path& path) {
 
 }  // namespace
 
+SynthOptions SmallTestCaptureOptions(int num_frames, int num_primitives) {
+  SynthOptions options;
+  options.num_frames = num_frames;
+  options.width = 160;
+  options.height = 120;
+  options.supersampling = 1;
+  options.layout.num_primitives = num_primitives;
+  return options;
+}
+
 SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path& out, bool overwrite,
                        const ProgressCallback& progress) {
   std::string why;

@@ -82,6 +82,11 @@ struct SynthResult {
   std::string BriefReport() const;
 };
 
+// A small capture that renders in well under a second, for the tests of formats, importers and
+// exports: 160x120, one colour ray per pixel, `num_frames` frames, `num_primitives` unknown
+// objects beside the default known box and can.
+SynthOptions SmallTestCaptureOptions(int num_frames, int num_primitives);
+
 // Generates the capture into `out`. An existing `out` is replaced only with `overwrite`
 // (otherwise std::runtime_error); a failure leaves it untouched. Throws std::invalid_argument
 // for invalid options and std::runtime_error for I/O problems.
