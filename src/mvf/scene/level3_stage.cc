@@ -36,11 +36,13 @@ class KnownObjectsStage final : public LevelStage {
     std::vector<bool> registered;
     for (const SceneFrame& frame : result.model.frames) registered.push_back(frame.registration.registered);
     const std::vector<Rigid3d> poses = ModelPoses(result.model);
+    Timer evidence_timer;  // the table plane's estimation counts as shape detection
     const ShapeEvidence evidence =
         inputs.options.objects.UsesShape()
             ? MakeShapeEvidence(state->Cloud(), state->depth_maps, inputs.capture.Cameras(), poses, inputs.images,
                                 inputs.options.shapes.refinement.table)
             : ShapeEvidence{};
+    const double evidence_s = evidence_timer.ElapsedSeconds();
     result.objects = EstimateObjectPoses(inputs.capture, inputs.known_models, inputs.images, poses, registered,
                                          inputs.options.objects, evidence, inputs.progress, &inputs.sift);
     for (const FusedObject& object : result.objects->objects) {
@@ -52,7 +54,7 @@ class KnownObjectsStage final : public LevelStage {
     }
     // The shape detector runs only on Level 1's cloud and a table.
     if (inputs.options.objects.UsesShape() && evidence.Usable()) {
-      state->RecordStage(stage_names::kShapeDetection, result.objects->shape.seconds);
+      state->RecordStage(stage_names::kShapeDetection, evidence_s + result.objects->shape.seconds);
     } else if (inputs.options.objects.UsesShape()) {
       const PointCloud& cloud = state->Cloud();
       spdlog::warn("Level 3: no shape detection ({})", cloud.size() == 0        ? "no Level 1 cloud"
