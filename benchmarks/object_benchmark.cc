@@ -8,7 +8,11 @@
 // the textured-model detector, simulated detections at three noise levels, the shape detector
 // on Level 1's cloud and depth maps, and the two detectors combined as `run` combines them.
 // Writes JSON.
-//   build/benchmarks/object_benchmark [--seeds 3] [--frames 60] [--bottles 0] [--cache DIR]
+// --hard: objects against each other (touching clutter, so partly hidden in most views), two
+// plain-coloured boxes (scored by ADD-S: a plain box looks the same under its 180 deg turns),
+// the first grocery box twice side by side, and a listed model that is not on the table: the
+// first plain box 10-15% longer.
+//   build/benchmarks/object_benchmark [--seeds 3] [--frames 60] [--bottles 0] [--hard] [--cache DIR]
 //     [--json out.json] [--hope PATH_TO_textured.obj]
 
 #include <sys/resource.h>
@@ -58,12 +62,15 @@ struct Tally {
 };
 
 // What kind of known object a generated name is: textured boxes, labelled cans, banded
-// (texture-poor, symmetric) cans, plain bottles, or the user's mesh.
-std::string Kind(const std::string& name, bool symmetric) {
-  if (name.rfind("GroceryBox", 0) == 0) return "grocery box";
-  if (name.rfind("Can", 0) == 0) return symmetric ? "banded can (symmetric)" : "labelled can";
-  if (name.rfind("Bottle", 0) == 0) return "plain bottle (symmetric)";
-  return name + " (scanned mesh)";
+// (texture-poor, symmetric) cans, plain bottles and boxes, or the user's mesh; `pair` when the
+// scene holds two instances of it side by side.
+std::string Kind(const std::string& name, bool symmetric, bool pair) {
+  std::string kind = name + " (scanned mesh)";
+  if (name.rfind("GroceryBox", 0) == 0) kind = "grocery box";
+  if (name.rfind("Can", 0) == 0) kind = symmetric ? "banded can (symmetric)" : "labelled can";
+  if (name.rfind("Bottle", 0) == 0) kind = "plain bottle (symmetric)";
+  if (name.rfind("PlainBox", 0) == 0) kind = "plain box (ADD-S)";
+  return pair ? kind + ", two side by side" : kind;
 }
 
 }  // namespace
@@ -75,6 +82,8 @@ int main(int argc, char** argv) {
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--bottles", bottles, "plain-coloured known bottles per scene (use another --cache)");
+  bool hard = false;
+  app.add_flag("--hard", hard, "touching clutter, plain boxes, a pair, a near-size model (use another --cache)");
   app.add_option("--cache", cache, "folder that keeps the captures between runs");
   app.add_option("--hope", hope, "HOPE ketchup mesh (centimetres); skipped when absent");
   app.add_option("--json", json_path, "where to write the results");
@@ -114,6 +123,15 @@ int main(int argc, char** argv) {
       synth.num_known_cans = 2;
       synth.num_known_bottles = bottles;
       synth.layout.num_primitives = 4;
+      if (hard) {
+        synth.num_known_boxes = 2;
+        synth.num_known_cans = 1;
+        synth.num_known_plain_boxes = 2;
+        synth.num_known_pairs = 1;
+        synth.near_size_decoy = true;
+        synth.layout.num_primitives = 3;
+        synth.layout.clutter = mvf::Clutter::kTouching;
+      }
       if (with_hope) synth.models.push_back({hope, 0.01, "Ketchup", "none"});
       mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
     }
@@ -133,7 +151,8 @@ int main(int argc, char** argv) {
     const std::vector<cv::Mat> images = mvf::ReadCaptureImages(capture);
     const std::vector<mvf::ObjectModel> models = mvf::LoadObjectModels(capture);
     mvf::Rng sample_rng(seed);
-    const std::vector<mvf::PoseEvalModel> eval_models = mvf::MakePoseEvalModels(models, 0.005, sample_rng);
+    std::vector<mvf::PoseEvalModel> eval_models = mvf::MakePoseEvalModels(models, 0.005, sample_rng);
+    for (mvf::PoseEvalModel& model : eval_models) model.symmetric |= model.name.rfind("PlainBox", 0) == 0;
     const auto model_of = [&](const std::string& name) -> const mvf::ObjectModel& {
       return *mvf::FindObjectModel(models, name);
     };
@@ -141,6 +160,11 @@ int main(int argc, char** argv) {
     const std::vector<mvf::Rigid3d> kinematic = capture.WorldFromCameras();
     std::vector<mvf::PoseInstance> world_truth;
     for (const mvf::GroundTruthObject& object : truth.objects) world_truth.push_back({object.name, object.world_from_object});
+    const auto kind_of = [&](const std::string& name) {
+      const bool pair = std::count_if(truth.objects.begin(), truth.objects.end(),
+                                      [&](const mvf::GroundTruthObject& o) { return o.name == name; }) > 1;
+      return Kind(name, model_of(name).symmetry == mvf::Symmetry::kCylindrical, pair);
+    };
     const std::size_t n = capture.frames.size();
     // The true pose of every known object in every camera: the simulator's input and the single
     // views' truth.
@@ -189,8 +213,7 @@ int main(int argc, char** argv) {
         if (source.combined) combined_shape_s += rest.seconds;
         ++tally.scenes;
         for (const mvf::PoseMatch& match : tally.parts.back().matches) {
-          const mvf::ObjectModel& model = model_of(world_truth[match.truth].name);
-          tally.errors_by_kind[Kind(model.name, model.symmetry == mvf::Symmetry::kCylindrical)].push_back(match.add_m);
+          tally.errors_by_kind[kind_of(world_truth[match.truth].name)].push_back(match.add_m);
           if (verbose) {
             std::fprintf(stderr, "  %s | %-8s ADD %6.1f mm rot %5.2f deg score %.2f\n", source.name.c_str(),
                          world_truth[match.truth].name.c_str(), 1000 * match.add_m, match.rotation_deg,
@@ -258,8 +281,7 @@ int main(int argc, char** argv) {
         ++tally.scenes;
         if (!on_level1) continue;
         for (const mvf::PoseMatch& match : tally.parts.back().matches) {
-          const mvf::ObjectModel& model = model_of(world_truth[match.truth].name);
-          tally.errors_by_kind[Kind(model.name, model.symmetry == mvf::Symmetry::kCylindrical)].push_back(match.add_m);
+          tally.errors_by_kind[kind_of(world_truth[match.truth].name)].push_back(match.add_m);
         }
         if (!verbose) continue;
         const mvf::PoseMetrics& m = tally.parts.back();
@@ -309,8 +331,9 @@ int main(int argc, char** argv) {
                                    {"seconds", tally.seconds / scenes}};
     }
   }
-  std::printf("%d scenes, %d frames each, %s\n%s", seeds, frames,
-              with_hope ? "with the HOPE ketchup" : "without the HOPE ketchup", table.ToString().c_str());
+  std::printf("%d scenes, %d frames each, %s%s\n%s", seeds, frames,
+              with_hope ? "with the HOPE ketchup" : "without the HOPE ketchup", hard ? ", hard scenes (--hard)" : "",
+              table.ToString().c_str());
   mvf::TextTable kinds({"detections", "object kind (multi-view, Level 1 poses)", "instances", "found", "acc < 2 cm",
                         "median ADD mm (found)"});
   for (const Source& source : sources) {
@@ -335,6 +358,7 @@ int main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &usage);
   std::printf("peak memory %.2f GiB\n", usage.ru_maxrss / (1024.0 * 1024.0));
   json["seeds"] = seeds;
+  json["hard"] = hard;
   json["frames"] = frames;
   json["template_s"] = template_s / seeds;
   json["detection_s"] = detect_s / seeds;

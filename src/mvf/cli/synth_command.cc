@@ -29,6 +29,10 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
   app.add_option("--boxes", options.num_known_boxes, "procedural known grocery boxes");
   app.add_option("--cans", options.num_known_cans, "procedural known cans");
   app.add_option("--bottles", options.num_known_bottles, "procedural known plain-coloured bottles");
+  app.add_option("--plain-boxes", options.num_known_plain_boxes, "procedural known boxes of one plain colour");
+  app.add_option("--pairs", options.num_known_pairs, "the first N known models are placed twice, side by side");
+  app.add_flag("--near-size-decoy", options.near_size_decoy,
+               "list one more model, not on the table: the first plain (else grocery) box 10-15% longer");
   AddChoice(app, "--clutter", &options.layout.clutter, "how close the objects stand");
   app.add_option("--path", options.path.type, "camera path: arc or lawnmower")
       ->check(CLI::IsMember({"arc", "lawnmower"}));

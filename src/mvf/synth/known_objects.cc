@@ -9,11 +9,28 @@
 
 namespace mvf {
 
-KnownModel MakeGroceryBox(const std::string& name, Rng& rng) {
-  // Sizes (m) around DOPE's cracker, gelatin and pudding boxes.
+namespace {
+
+// Sizes (m) around DOPE's cracker, gelatin and pudding boxes.
+Eigen::Vector3d RandomBoxSize(Rng& rng) {
   static const Eigen::Vector3d kSizes[] = {{0.16, 0.21, 0.07}, {0.09, 0.073, 0.03}, {0.11, 0.089, 0.035},
                                            {0.10, 0.14, 0.05}};
-  const Eigen::Vector3d size = kSizes[rng.UniformInt(0, 3)] * rng.Uniform(0.9, 1.1);
+  return kSizes[rng.UniformInt(0, 3)] * rng.Uniform(0.9, 1.1);
+}
+
+// A saturated, mid-bright colour, as plastic and painted cardboard have.
+Eigen::Vector3f RandomPlainColour(Rng& rng) {
+  const Eigen::Vector3d hsv(rng.Uniform(0, 180), rng.Uniform(120, 230), rng.Uniform(110, 220));
+  cv::Mat pixel(1, 1, CV_8UC3, cv::Scalar(hsv.x(), hsv.y(), hsv.z()));
+  cv::cvtColor(pixel, pixel, cv::COLOR_HSV2RGB);
+  const cv::Vec3b rgb = pixel.at<cv::Vec3b>(0, 0);
+  return Eigen::Vector3f(rgb[0], rgb[1], rgb[2]) / 255.0f;
+}
+
+}  // namespace
+
+KnownModel MakeGroceryBox(const std::string& name, Rng& rng) {
+  const Eigen::Vector3d size = RandomBoxSize(rng);
   KnownModel model;
   model.name = name;
   model.mesh = MakeBoxMesh(size);
@@ -55,13 +72,30 @@ KnownModel MakeBottle(const std::string& name, Rng& rng) {
   const double half = 0.5 * profile.back().y();
   for (Eigen::Vector2d& p : profile) p.y() -= half;  // centred on its bounding box
   model.mesh = MakeRevolvedMesh(profile, 64);
-  const Eigen::Vector3d hsv(rng.Uniform(0, 180), rng.Uniform(120, 230), rng.Uniform(110, 220));
-  cv::Mat pixel(1, 1, CV_8UC3, cv::Scalar(hsv.x(), hsv.y(), hsv.z()));
-  cv::cvtColor(pixel, pixel, cv::COLOR_HSV2RGB);
-  const cv::Vec3b rgb = pixel.at<cv::Vec3b>(0, 0);
-  model.mesh.materials[0].diffuse = Eigen::Vector3f(rgb[0], rgb[1], rgb[2]) / 255.0f;
+  model.mesh.materials[0].diffuse = RandomPlainColour(rng);
   model.symmetry = Symmetry::kCylindrical;
   return model;
+}
+
+KnownModel MakePlainBox(const std::string& name, Rng& rng) {
+  KnownModel model;
+  model.name = name;
+  model.mesh = MakeBoxMesh(RandomBoxSize(rng));
+  model.mesh.materials[0].diffuse = RandomPlainColour(rng);
+  return model;
+}
+
+KnownModel MakeNearSizeTwin(const KnownModel& box, Rng& rng) {
+  KnownModel twin = box;
+  twin.name = box.name + "Large";
+  twin.copies = 0;
+  Eigen::Vector3d size = box.mesh.BoundingBox().sizes();
+  int longest = 0;
+  size.maxCoeff(&longest);
+  size[longest] *= rng.Uniform(1.1, 1.15);
+  twin.mesh = MakeBoxMesh(size);
+  twin.mesh.materials = box.mesh.materials;
+  return twin;
 }
 
 KnownModel LoadKnownModel(const std::filesystem::path& path, double scale, const std::string& name,

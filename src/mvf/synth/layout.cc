@@ -166,8 +166,8 @@ double SeparatingDistance(const std::vector<Eigen::Vector2d>& a, const std::vect
   return best;
 }
 
-TabletopLayout GenerateLayout(const LayoutOptions& options,
-                              const std::vector<const TriangleMesh*>& known_meshes, Rng& rng) {
+TabletopLayout GenerateLayout(const LayoutOptions& options, const std::vector<const TriangleMesh*>& known_meshes,
+                              Rng& rng, const std::vector<int>& beside) {
   TabletopLayout layout;
   layout.table_size = Eigen::Vector2d(rng.Uniform(0.9, 1.4), rng.Uniform(0.7, 1.0));
   layout.table_height = rng.Uniform(options.table_min_height, options.table_max_height);
@@ -214,6 +214,7 @@ TabletopLayout GenerateLayout(const LayoutOptions& options,
     shapes.push_back({std::move(candidate), primitive, -1});
   }
 
+  std::vector<int> placed_of_known(known_meshes.size(), -1);  // index in layout.objects
   for (const ToPlace& shape : shapes) {
     // Centre the resting shape: footprint centre at x, y = 0 and bottom at z = 0.
     Eigen::AlignedBox3d bounds;
@@ -229,7 +230,17 @@ TabletopLayout GenerateLayout(const LayoutOptions& options,
       const Eigen::Quaterniond yaw_rotation(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
       Eigen::Vector2d xy(rng.Uniform(-clutter.area_half_x, clutter.area_half_x),
                          rng.Uniform(-clutter.area_half_y, clutter.area_half_y));
-      const double gap = rng.Uniform(clutter.min_gap, clutter.max_gap);
+      // A known mesh placed beside another goes against it (at most 1 cm apart); in touching
+      // clutter every object goes against a random placed one.
+      const int beside_known = shape.known_index >= 0 && shape.known_index < static_cast<int>(beside.size())
+                                   ? beside[shape.known_index]
+                                   : -1;
+      double gap = rng.Uniform(clutter.min_gap, clutter.max_gap);
+      if (beside_known >= 0) gap = std::min(gap, 0.01);
+      const int anchor_index = beside_known >= 0 ? placed_of_known[beside_known]
+                               : options.clutter == Clutter::kTouching && !layout.objects.empty()
+                                   ? rng.UniformInt(0, static_cast<int>(layout.objects.size()) - 1)
+                                   : -1;
       const Eigen::Rotation2Dd yaw_2d(yaw);
       auto footprint_at = [&](const Eigen::Vector2d& position) {
         std::vector<Eigen::Vector2d> footprint;
@@ -243,10 +254,10 @@ TabletopLayout GenerateLayout(const LayoutOptions& options,
         }
         return smallest;
       };
-      if (options.clutter == Clutter::kTouching && !layout.objects.empty()) {
-        // Slide towards a placed object until the gap is closed: bisection on the distance
-        // from that object's centre along a random direction.
-        const PlacedObject& anchor = layout.objects[rng.UniformInt(0, static_cast<int>(layout.objects.size()) - 1)];
+      if (anchor_index >= 0) {
+        // Slide towards the anchor until the gap is closed: bisection on the distance from its
+        // centre along a random direction.
+        const PlacedObject& anchor = layout.objects[anchor_index];
         const Eigen::Vector2d from = anchor.world_from_object.translation.head<2>();
         const double angle = rng.Uniform(-M_PI, M_PI);
         const Eigen::Vector2d direction(std::cos(angle), std::sin(angle));
@@ -276,6 +287,7 @@ TabletopLayout GenerateLayout(const LayoutOptions& options,
       }
       object.known_index = shape.known_index;
       object.footprint = std::move(footprint);
+      if (shape.known_index >= 0) placed_of_known[shape.known_index] = static_cast<int>(layout.objects.size());
       layout.objects.push_back(std::move(object));
       placed = true;
     }

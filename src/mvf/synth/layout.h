@@ -53,8 +53,10 @@ struct TabletopLayout {
 // Places `known_meshes` (metres, mesh frame) first, then the unknown primitives. Each rests on a
 // stable face (a face of its bounding box for meshes) with random yaw; footprints are kept apart
 // by the clutter gap. Objects that find no free spot after many tries are left out (logged).
-TabletopLayout GenerateLayout(const LayoutOptions& options,
-                              const std::vector<const TriangleMesh*>& known_meshes, Rng& rng);
+// beside[k] >= 0 (an earlier known mesh) places known mesh k against that one, at most 1 cm
+// apart: two instances of one object side by side.
+TabletopLayout GenerateLayout(const LayoutOptions& options, const std::vector<const TriangleMesh*>& known_meshes,
+                              Rng& rng, const std::vector<int>& beside = {});
 
 // Smallest separation of two convex polygons along their edge normals (negative when they
 // overlap); a lower bound of their distance.

@@ -67,6 +67,20 @@ TEST(GenerateLayout, TouchingLevelPutsObjectsAgainstEachOther) {
   EXPECT_GE(touching, static_cast<int>(layout.objects.size()) - 1);
 }
 
+TEST(GenerateLayout, BesidePutsTheSecondCopyNextToTheFirst) {
+  LayoutOptions options;
+  options.num_primitives = 6;
+  const TriangleMesh box = MakeBoxMesh(Eigen::Vector3d(0.1, 0.14, 0.05));
+  for (int trial = 0; trial < 8; ++trial) {
+    Rng rng(testing::TestSeed() + trial);
+    const TabletopLayout layout = GenerateLayout(options, {&box, &box}, rng, {-1, 0});
+    ASSERT_EQ(layout.objects[1].known_index, 1);
+    const double gap = SeparatingDistance(layout.objects[0].footprint, layout.objects[1].footprint);
+    EXPECT_GE(gap, 0.0);
+    EXPECT_LE(gap, 0.0101);  // the default clutter's gaps are 1.5-5 cm
+  }
+}
+
 TEST(SeparatingDistance, MatchesGapOfAlignedSquares) {
   const std::vector<Eigen::Vector2d> a = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   const std::vector<Eigen::Vector2d> b = {{1.25, 0.5}, {2.25, 0.5}, {2.25, 1.5}, {1.25, 1.5}};

@@ -47,7 +47,7 @@ bool SensorOptions::Check(std::string* why) const {
       .InRange("blur_sigma_px", blur_sigma_px, 0.0, 3.0);
 }
 
-MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, num_known_boxes, num_known_cans, num_known_bottles, models, layout, path, noise, state_pose_accuracy, sensor, shadows, supersampling, surface_spacing)
+MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, num_known_boxes, num_known_cans, num_known_bottles, num_known_plain_boxes, num_known_pairs, near_size_decoy, models, layout, path, noise, state_pose_accuracy, sensor, shadows, supersampling, surface_spacing)
 
 bool SynthOptions::Check(std::string* why) const {
   OptionChecks checks(why);
@@ -58,7 +58,9 @@ bool SynthOptions::Check(std::string* why) const {
       .AtLeast("max_fx", max_fx, min_fx)
       .InRange("num_known_boxes", num_known_boxes, 0, 10)
       .InRange("num_known_cans", num_known_cans, 0, 10)
-      .InRange("num_known_bottles", num_known_bottles, 0, 10);
+      .InRange("num_known_bottles", num_known_bottles, 0, 10)
+      .InRange("num_known_plain_boxes", num_known_plain_boxes, 0, 10)
+      .InRange("num_known_pairs", num_known_pairs, 0, 10);
   for (std::size_t m = 0; m < models.size(); ++m) {
     const std::string key = "models[" + std::to_string(m) + "]";
     checks.That(!models[m].path.empty(), key + ".path", models[m].path, "must name a mesh file")
@@ -161,11 +163,19 @@ std::vector<KnownModel> MakeKnownModels(const SynthOptions& options, Rng& rng) {
   for (int i = 0; i < options.num_known_boxes; ++i) models.push_back(MakeGroceryBox("GroceryBox" + std::to_string(i), rng));
   for (int i = 0; i < options.num_known_cans; ++i) models.push_back(MakeCan("Can" + std::to_string(i), rng));
   for (int i = 0; i < options.num_known_bottles; ++i) models.push_back(MakeBottle("Bottle" + std::to_string(i), rng));
+  for (int i = 0; i < options.num_known_plain_boxes; ++i) models.push_back(MakePlainBox("PlainBox" + std::to_string(i), rng));
   for (const ExternalModelOptions& external : options.models) {
     const std::filesystem::path path(external.path);
     const std::string name = external.name.empty() ? path.stem().string() : external.name;
     models.push_back(LoadKnownModel(path, external.scale, name,
                                     external.symmetry == "cylindrical" ? Symmetry::kCylindrical : Symmetry::kNone));
+  }
+  for (int i = 0; i < std::min<int>(options.num_known_pairs, models.size()); ++i) models[i].copies = 2;
+  if (options.near_size_decoy) {
+    const int box = options.num_known_plain_boxes > 0 ? options.num_known_boxes + options.num_known_cans + options.num_known_bottles
+                    : options.num_known_boxes > 0     ? 0
+                                                      : -1;
+    if (box >= 0) models.push_back(MakeNearSizeTwin(models[box], rng));
   }
   for (std::size_t i = 0; i < models.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
@@ -289,10 +299,18 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
   Timer timer;
   Rng model_rng(Rng::DeriveSeed(seed, kModelsStream));
   const std::vector<KnownModel> models = MakeKnownModels(options, model_rng);
+  // One mesh per instance to place; a second copy goes beside the first.
   std::vector<const TriangleMesh*> model_meshes;
-  for (const KnownModel& model : models) model_meshes.push_back(&model.mesh);
+  std::vector<int> model_of_mesh, beside;
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    for (int copy = 0; copy < models[m].copies; ++copy) {
+      beside.push_back(copy == 0 ? -1 : static_cast<int>(model_meshes.size()) - 1);
+      model_meshes.push_back(&models[m].mesh);
+      model_of_mesh.push_back(static_cast<int>(m));
+    }
+  }
   Rng layout_rng(Rng::DeriveSeed(seed, kLayoutStream));
-  const TabletopLayout layout = GenerateLayout(options.layout, model_meshes, layout_rng);
+  const TabletopLayout layout = GenerateLayout(options.layout, model_meshes, layout_rng, beside);
 
   Rng texture_rng(Rng::DeriveSeed(seed, kTextureStream));
   RenderScene scene;
@@ -300,7 +318,7 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
 
   GroundTruth truth;
   std::vector<TriangleMesh> object_meshes;  // world frame, for the surface samples
-  std::vector<int> known_instance_of_model(models.size(), 0);
+  std::vector<bool> model_placed(models.size(), false);
   int next_instance = 1;
   // Known objects first (instance ids 1..K), then primitives.
   for (int pass = 0; pass < 2; ++pass) {
@@ -311,11 +329,12 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
       RenderLabels labels;
       labels.instance_id = static_cast<std::uint16_t>(next_instance);
       if (known) {
-        mesh = models[object.known_index].mesh;
+        const int m = model_of_mesh[object.known_index];
+        mesh = models[m].mesh;
         mesh.Transform(object.world_from_object);
         labels.class_id = kClassKnown;
-        truth.objects.push_back({models[object.known_index].name, object.world_from_object, next_instance});
-        known_instance_of_model[object.known_index] = next_instance;
+        truth.objects.push_back({models[m].name, object.world_from_object, next_instance});
+        model_placed[m] = true;
         ++result.num_known;
       } else {
         // Fine tessellation: a 512-gon is within 1.2 um of the true cylinder, so the rendered
@@ -331,7 +350,7 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
       scene.AddMesh(std::move(mesh), labels);
     }
   }
-  result.num_left_out = options.layout.num_primitives + static_cast<int>(models.size()) -
+  result.num_left_out = options.layout.num_primitives + static_cast<int>(model_meshes.size()) -
                         result.num_primitives - result.num_known;
   scene.Commit();
 
@@ -417,7 +436,7 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
       capture.pose_accuracy = PoseAccuracy{options.noise.rotation_sigma_deg, options.noise.translation_sigma_m};
     }
     for (std::size_t m = 0; m < models.size(); ++m) {
-      if (known_instance_of_model[m] == 0) continue;  // not placed
+      if (!model_placed[m] && models[m].copies > 0) continue;  // found no free spot
       const KnownModel& model = models[m];
       const std::filesystem::path folder = std::filesystem::path("models") / model.name;
       KnownObject object;

@@ -50,6 +50,13 @@ struct SynthOptions {
   int num_known_boxes = 1;  // procedural textured grocery boxes, [0, 10]
   int num_known_cans = 1;   // procedural textured cans, [0, 10]
   int num_known_bottles = 0;  // procedural plain-coloured bottles (revolved profiles), [0, 10]
+  int num_known_plain_boxes = 0;  // procedural boxes of one plain colour, [0, 10]
+  // The first N known models (in the order above, user meshes last) are placed twice, side by
+  // side (at most 1 cm apart), [0, 10].
+  int num_known_pairs = 0;
+  // scene.json lists one more model that is not on the table: the first plain box (else the
+  // first grocery box) 10-15% longer along its longest side, same look, named "<box>Large".
+  bool near_size_decoy = false;
   std::vector<ExternalModelOptions> models;  // user meshes, each placed once
   LayoutOptions layout;
   CameraPathOptions path;

@@ -1,5 +1,7 @@
 #include "mvf/synth/synthesize.h"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -54,6 +56,35 @@ TEST(Synthesize, GroundTruthMatchesRenderedDepthWithinOneMillimetre) {
   }
   EXPECT_GT(checked, 200u);
   EXPECT_LT(max_error, 0.001);
+}
+
+TEST(Synthesize, PairsAndNearSizeDecoy) {
+  testing::ScopedTempDir dir;
+  SynthOptions options = SmallTestCaptureOptions(1, 1);
+  options.seed = testing::TestSeed();
+  options.num_known_cans = 0;
+  options.num_known_plain_boxes = 1;
+  options.num_known_pairs = 1;  // the grocery box twice
+  options.near_size_decoy = true;
+  Synthesize(options, dir.path() / "capture", false);
+  const Capture capture = ReadCapture(dir.path() / "capture");
+  const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", capture.frames.size());
+  std::vector<std::string> listed, placed;
+  for (const KnownObject& object : capture.objects) listed.push_back(object.name);
+  for (const GroundTruthObject& object : truth.objects) placed.push_back(object.name);
+  EXPECT_EQ(listed, (std::vector<std::string>{"GroceryBox0", "PlainBox0", "PlainBox0Large"}));
+  EXPECT_EQ(placed, (std::vector<std::string>{"GroceryBox0", "GroceryBox0", "PlainBox0"}));
+  const Eigen::Vector3d box = ReadMesh(dir.path() / "capture" / capture.objects[1].mesh).BoundingBox().sizes();
+  const Eigen::Vector3d decoy = ReadMesh(dir.path() / "capture" / capture.objects[2].mesh).BoundingBox().sizes();
+  const Eigen::Vector3d ratio = decoy.cwiseQuotient(box);
+  std::vector<double> sorted(ratio.data(), ratio.data() + 3);
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_NEAR(sorted[0], 1.0, 1e-5);
+  EXPECT_NEAR(sorted[1], 1.0, 1e-5);
+  EXPECT_GE(sorted[2], 1.1 - 1e-5);
+  EXPECT_LE(sorted[2], 1.15 + 1e-5);
+  const Eigen::Vector3d offset = truth.objects[1].world_from_object.translation - truth.objects[0].world_from_object.translation;
+  EXPECT_LT(offset.head<2>().norm(), 0.3);  // side by side
 }
 
 TEST(Synthesize, SameSeedGivesIdenticalCaptures) {
