@@ -91,12 +91,7 @@ PoseMetrics EvaluatePoses(const std::vector<PoseInstance>& truth, const std::vec
     match.add_m = add;
     const Rigid3d& a = truth[t].pose;
     const Rigid3d& b = predicted[p].pose;
-    if (model_of(truth[t].name).symmetric) {
-      const double cosine = (a.rotation * Eigen::Vector3d::UnitZ()).dot(b.rotation * Eigen::Vector3d::UnitZ());
-      match.rotation_deg = std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / M_PI;
-    } else {
-      match.rotation_deg = RotationDistanceDeg(a, b);
-    }
+    match.rotation_deg = RotationDistanceDeg(a, b, model_of(truth[t].name).symmetric);
     match.translation_m = (a.translation - b.translation).norm();
   }
   metrics.num_false_positives = static_cast<int>(std::count(used.begin(), used.end(), false));

@@ -1,5 +1,6 @@
 #include "mvf/geometry/rigid3d.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -51,6 +52,12 @@ Rigid3d Rigid3d::Inverse() const {
 
 double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b) {
   return a.rotation.angularDistance(b.rotation) * 180.0 / M_PI;
+}
+
+double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b, bool symmetric_about_z) {
+  if (!symmetric_about_z) return RotationDistanceDeg(a, b);
+  const double cosine = (a.rotation * Eigen::Vector3d::UnitZ()).dot(b.rotation * Eigen::Vector3d::UnitZ());
+  return std::acos(std::clamp(cosine, -1.0, 1.0)) * 180.0 / M_PI;
 }
 
 Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,

@@ -48,6 +48,9 @@ struct Rigid3d {
 
 // Angle of the relative rotation between two transforms, in degrees, in [0, 180].
 double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b);
+// The same for objects symmetric about their z axis when `symmetric_about_z`: the angle between
+// the two z axes.
+double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b, bool symmetric_about_z);
 
 // world_from_camera for a camera at `eye` looking at `target`, with OpenCV axes (x right, y down,
 // z forward) and image "up" as close to `up` as possible. Requires eye != target and a view

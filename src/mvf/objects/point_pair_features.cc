@@ -34,6 +34,13 @@ bool PairFeature(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eig
   return true;
 }
 
+// Both points on one plane: parallel normals (within one angle bin), each perpendicular to the
+// line between them (within one bin of pi / 2).
+bool Coplanar(const Feature& f, int bins) {
+  const float half = 0.5f * static_cast<float>(bins);
+  return f.angle3 < 1.0f && std::abs(f.angle1 - half) < 1.0f && std::abs(f.angle2 - half) < 1.0f;
+}
+
 // The transform that moves `p` to the origin and turns `n` onto +x.
 Rigid3d ToLocal(const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
   const Eigen::Quaterniond rotation = Eigen::Quaterniond::FromTwoVectors(n.cast<double>(), Eigen::Vector3d::UnitX());
@@ -44,16 +51,6 @@ Rigid3d ToLocal(const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
 float AlphaOf(const Rigid3d& local, const Eigen::Vector3f& q) {
   const Eigen::Vector3d v = local * q.cast<double>();
   return static_cast<float>(std::atan2(-v.z(), v.y()));
-}
-
-// The rotation angle (degrees) between two poses; for a model symmetric about its z axis, the
-// angle between the two z axes.
-double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b, bool symmetric) {
-  if (symmetric) {
-    const double cosine = (a.rotation * Eigen::Vector3d::UnitZ()).dot(b.rotation * Eigen::Vector3d::UnitZ());
-    return std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / std::numbers::pi;
-  }
-  return a.rotation.angularDistance(b.rotation) * 180 / std::numbers::pi;
 }
 
 // The bins a quantised value looks up: its own, and the neighbour it is within a quarter bin of
@@ -76,7 +73,7 @@ int NeighbourBins(float value, int count, bool spread, int bins[2]) {
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(PointPairOptions, sampling, angle_bins, spread_votes, reference_stride, cluster_translation, cluster_rotation_deg)
+MVF_DEFINE_OPTIONS_JSON(PointPairOptions, sampling, angle_bins, spread_votes, skip_coplanar_pairs, reference_stride, cluster_translation, cluster_rotation_deg)
 
 bool PointPairOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -151,7 +148,7 @@ PointPairModel::PointPairModel(const ObjectModel& model, const PointPairOptions&
       Feature f;
       if (i == r || !PairFeature(points_[r], normals_[r], points_[i], normals_[i], inverse_step, inverse_angle_bin, &f)) continue;
       const int db = static_cast<int>(f.distance);
-      if (db >= distance_bins_) continue;
+      if (db >= distance_bins_ || (options.skip_coplanar_pairs && Coplanar(f, bins))) continue;
       const int key = Key(db, std::min(static_cast<int>(f.angle1), bins - 1), std::min(static_cast<int>(f.angle2), bins - 1),
                           std::min(static_cast<int>(f.angle3), bins - 1));
       pairs.push_back({key, static_cast<int>(r), AlphaOf(model_to_local_[r], points_[i])});
@@ -204,6 +201,7 @@ std::vector<PosePeak> PointPairModel::Match(const std::vector<Eigen::Vector3f>& 
       if (i == r || (points[i] - points[r]).squaredNorm() > max_distance_sq) continue;
       Feature f;
       if (!PairFeature(points[r], normals[r], points[i], normals[i], inverse_step, inverse_angle_bin, &f)) continue;
+      if (options_.skip_coplanar_pairs && Coplanar(f, bins)) continue;
       int db[2], a1[2], a2[2], a3[2];
       const int nd = NeighbourBins(f.distance, distance_bins_, options_.spread_votes, db);
       if (static_cast<int>(f.distance) >= distance_bins_) continue;

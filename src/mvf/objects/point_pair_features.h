@@ -39,6 +39,10 @@ struct PointPairOptions {
   // A scene feature also looks up the neighbouring bins it is within a quarter bin of (Vidal et
   // al.): robust to noisy normals, up to 16 times the lookups.
   bool spread_votes = false;
+  // Pairs of points on one plane (parallel normals, both perpendicular to the line between them)
+  // neither stored nor voted with: on a box face every such pair matches every other, so they
+  // fill the largest bins with votes that fix no pose (the pairs across faces and edges do).
+  bool skip_coplanar_pairs = true;
   int reference_stride = 5;  // every this-th scene point is a reference point, >= 1
   // Poses closer than these form one cluster: share of the diameter, and degrees.
   double cluster_translation = 0.1;  // (0, 1]

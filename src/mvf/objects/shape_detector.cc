@@ -6,7 +6,6 @@
 #include <limits>
 #include <sstream>
 
-#include <open3d/geometry/KDTreeFlann.h>
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/pipelines/registration/TransformationEstimation.h>
 #include <tbb/parallel_for.h>
@@ -28,7 +27,6 @@ struct ShapeModel {
   const ObjectModel* model = nullptr;
   std::unique_ptr<PointPairModel> pairs;
   open3d::geometry::PointCloud surface;  // model frame, with normals
-  std::unique_ptr<open3d::geometry::KDTreeFlann> surface_tree;
   std::vector<Eigen::Vector3f> colors;   // the surface samples' albedo, RGB
   Eigen::AlignedBox3d box;  // the mesh's bounding box, model frame
   // Cells of `near_cell` metres over the box grown by the clutter margin: true within about the
@@ -37,6 +35,18 @@ struct ShapeModel {
   double near_cell = 0;
   Eigen::Vector3i near_size;
   std::vector<char> near_surface;
+  // Cells of icp_cell metres over the box grown by the ICP distance: the surface sample nearest
+  // to the cell's centre when one is within the ICP distance, else -1. ICP's correspondences
+  // are looked up here instead of in a kd-tree (which took most of ICP's time).
+  Eigen::AlignedBox3d icp_box;
+  double icp_cell = 0;
+  Eigen::Vector3i icp_size;
+  std::vector<int> nearest_sample;
+  int NearestSample(const Eigen::Vector3d& q) const {
+    const Eigen::Vector3i c = ((q - icp_box.min()) / icp_cell).array().floor().cast<int>();
+    if ((c.array() < 0).any() || (c.array() >= icp_size.array()).any()) return -1;
+    return nearest_sample[(static_cast<long>(c.z()) * icp_size.y() + c.y()) * icp_size.x() + c.x()];
+  }
   Eigen::Vector3i CellOf(const Eigen::Vector3d& q) const { return ((q - grown.min()) / near_cell).array().floor().cast<int>(); }
   // The cell's index in near_surface, or -1 outside the grid.
   long CellIndex(const Eigen::Vector3i& c) const {
@@ -77,23 +87,23 @@ open3d::geometry::PointCloud Crop(const open3d::geometry::PointCloud& cluster, c
 
 // Point-to-plane ICP of `points` (world) onto the model's surface, two rounds with the
 // correspondence distance halved, each until the pose moves less than 0.1 mm / 0.01 deg.
-// Open3D's estimation step, with correspondences from the model's own kd-tree, built once per
-// model: RegistrationICP would rebuild it for every call, which cost more than the ICP itself.
+// Open3D's estimation step, with correspondences from the model's nearest-sample grid, made
+// once per model: RegistrationICP would rebuild a kd-tree for every call, which cost more than
+// the ICP itself.
 Rigid3d RefineByIcp(const open3d::geometry::PointCloud& points, const ShapeModel& model, const Rigid3d& world_from_object,
                     const ShapeDetectorOptions& options) {
   const registration::TransformationEstimationPointToPlane estimation;
   Eigen::Matrix4d object_from_world = world_from_object.Inverse().ToMatrix();
   open3d::geometry::PointCloud moved = points;
-  std::vector<int> index(1);
-  std::vector<double> distance_sq(1);
   double distance = options.icp_distance_m;
   for (int round = 0; round < 2; ++round, distance /= 2) {
     for (int iteration = 0; iteration < options.icp_iterations; ++iteration) {
       registration::CorrespondenceSet correspondences;
       for (std::size_t i = 0; i < points.points_.size(); ++i) {
         moved.points_[i] = object_from_world.topLeftCorner<3, 3>() * points.points_[i] + object_from_world.topRightCorner<3, 1>();
-        if (model.surface_tree->SearchHybrid(moved.points_[i], distance, 1, index, distance_sq) > 0) {
-          correspondences.emplace_back(static_cast<int>(i), index[0]);
+        const int nearest = model.NearestSample(moved.points_[i]);
+        if (nearest >= 0 && (model.surface.points_[nearest] - moved.points_[i]).squaredNorm() <= distance * distance) {
+          correspondences.emplace_back(static_cast<int>(i), nearest);
         }
       }
       if (correspondences.size() < 6) break;
@@ -127,10 +137,11 @@ void ExplainPoints(const ShapeModel& model, const open3d::geometry::PointCloud& 
 }
 
 // The share of (albedo, observed) colour pairs that agree within `tolerance`: a white balance
-// (per-channel gains, the ratio of the channel sums, mean 1) for the pose, then per pair the
+// (per-channel gains, the ratio of the channel sums, mean 1, clamped to [1 / max_gain, max_gain]) for the pose, then per pair the
 // brightness that fits best (the shading), and the residual's norm over the observed colour's.
 // 1 for no pairs.
-double ColourAgreement(const std::vector<std::pair<Eigen::Vector3f, Eigen::Vector3f>>& pairs, double tolerance) {
+double ColourAgreement(const std::vector<std::pair<Eigen::Vector3f, Eigen::Vector3f>>& pairs, double tolerance,
+                       double max_gain) {
   if (pairs.empty()) return 1.0;
   Eigen::Vector3d albedo_sum = Eigen::Vector3d::Zero(), observed_sum = Eigen::Vector3d::Zero();
   for (const auto& [albedo, observed] : pairs) {
@@ -139,6 +150,7 @@ double ColourAgreement(const std::vector<std::pair<Eigen::Vector3f, Eigen::Vecto
   }
   Eigen::Vector3d gain = observed_sum.cwiseQuotient(albedo_sum.cwiseMax(1e-6));
   gain /= gain.mean();
+  gain = gain.cwiseMax(1.0 / max_gain).cwiseMin(max_gain);
   int agree = 0;
   for (const auto& [albedo, observed] : pairs) {
     const Eigen::Vector3d predicted = gain.cwiseProduct(albedo.cast<double>());
@@ -195,10 +207,11 @@ void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeD
       const Eigen::Vector2d pixel = view.camera.Project(p);
       if (!view.camera.InImage(pixel)) continue;
       const float observed = view.depth.at<float>(static_cast<int>(std::lround(pixel.y())), static_cast<int>(std::lround(pixel.x())));
-      if (observed <= 0) continue;
+      const double tolerance = std::max(options.depth_tolerance_m, options.depth_tolerance_share * p.z());
+      // No depth, or a nearer surface in front of the sample (a neighbour hides it): no evidence.
+      if (observed <= 0 || observed < p.z() - options.see_through_factor * tolerance) continue;
       ++view_seen;
       seen[i] = 1;
-      const double tolerance = std::max(options.depth_tolerance_m, options.depth_tolerance_share * p.z());
       if (std::abs(observed - p.z()) <= tolerance) {
         ++view_agree;
         confirmed[i] = 1;
@@ -218,7 +231,41 @@ void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeD
   candidate->coverage = num_seen > 0 ? static_cast<double>(num_confirmed) / static_cast<double>(num_seen) : 0.0;
   candidate->agreement = agree + seen_through > 0 ? static_cast<double>(agree) / static_cast<double>(agree + seen_through) : 0.0;
   candidate->views = views;
-  candidate->colour = ColourAgreement(colour_pairs, options.colour_tolerance);
+  candidate->colour = ColourAgreement(colour_pairs, options.colour_tolerance, options.max_white_balance_gain);
+}
+
+// The poses to refine: strongest first, at most `per_place` within `radius` of a stronger kept
+// pose's model centre (a place), none below `min_share` of its place's strongest, at most
+// `max_total`. A cluster of several touching objects gives the largest surfaces the most votes
+// (a small box matches a big box's face anywhere); per place, the small object's own pose still
+// gets its turn.
+std::vector<PosePeak> SelectByPlace(const std::vector<PosePeak>& peaks, const Eigen::Vector3d& centre, double radius,
+                                    int per_place, double min_share, int max_total) {
+  struct Place {
+    Eigen::Vector3d at;
+    double best_votes;
+    int kept;
+  };
+  std::vector<Place> places;
+  std::vector<PosePeak> kept;
+  for (const PosePeak& peak : peaks) {
+    if (static_cast<int>(kept.size()) >= max_total) break;
+    const Eigen::Vector3d at = peak.scene_from_model * centre;
+    Place* nearest = nullptr;
+    for (Place& place : places) {
+      if ((place.at - at).norm() <= radius && (nearest == nullptr || (place.at - at).norm() < (nearest->at - at).norm())) {
+        nearest = &place;
+      }
+    }
+    if (nearest == nullptr) {
+      places.push_back({at, peak.votes, 1});
+    } else {
+      if (nearest->kept >= per_place || peak.votes < min_share * nearest->best_votes) continue;
+      ++nearest->kept;
+    }
+    kept.push_back(peak);
+  }
+  return kept;
 }
 
 bool Accepted(const Candidate& c, const ShapeDetectorOptions& options) {
@@ -241,8 +288,8 @@ open3d::geometry::PointCloud ToOpen3d(const std::vector<Eigen::Vector3f>& points
 }  // namespace
 
 MVF_DEFINE_OPTIONS_JSON(ShapeDetectorOptions, point_pairs, min_height_m, point_spacing_m, cluster_gap_m, min_cluster_points,
-                        min_height_share, poses_per_object, min_vote_share, icp_distance_m, icp_iterations, depth_tolerance_m, depth_tolerance_share, see_through_factor, min_coverage, min_agreement, min_score,
-                        max_below_table, min_colour_agreement, colour_tolerance, max_lift_m, max_clutter, clutter_margin_m, max_icp_points, max_verification_views, max_verification_samples, max_overlap)
+                        min_height_share, poses_per_object, max_places, min_vote_share, icp_distance_m, icp_iterations, depth_tolerance_m, depth_tolerance_share, see_through_factor, min_coverage, min_agreement, min_score,
+                        max_below_table, min_colour_agreement, colour_tolerance, max_white_balance_gain, max_lift_m, max_clutter, clutter_margin_m, max_icp_points, max_verification_views, max_verification_samples, max_overlap)
 
 bool ShapeDetectorOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -253,6 +300,7 @@ bool ShapeDetectorOptions::Check(std::string* why) const {
       .AtLeast("min_cluster_points", min_cluster_points, 10)
       .InOpenClosed("min_height_share", min_height_share, 0.0, 1.0)
       .InRange("poses_per_object", poses_per_object, 1, 100)
+      .InRange("max_places", max_places, 1, 100)
       .InRange("min_vote_share", min_vote_share, 0.0, 1.0)
       .Greater("icp_distance_m", icp_distance_m, 0.0)
       .AtLeast("icp_iterations", icp_iterations, 1)
@@ -265,6 +313,7 @@ bool ShapeDetectorOptions::Check(std::string* why) const {
       .InOpenClosed("max_below_table", max_below_table, 0.0, 1.0)
       .InOpenClosed("min_colour_agreement", min_colour_agreement, 0.0, 1.0)
       .Greater("colour_tolerance", colour_tolerance, 0.0)
+      .AtLeast("max_white_balance_gain", max_white_balance_gain, 1.0)
       .AtLeast("max_lift_m", max_lift_m, 0.0)
       .InOpenClosed("max_clutter", max_clutter, 0.0, 1.0)
       .AtLeast("clutter_margin_m", clutter_margin_m, 0.0)
@@ -303,7 +352,34 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
       shape.surface.normals_.push_back(samples.normals[i].cast<double>());
     }
     shape.colors = samples.colors;
-    shape.surface_tree = std::make_unique<open3d::geometry::KDTreeFlann>(shape.surface);
+    // The nearest-sample grid: each sample claims the cells within the ICP distance that no
+    // nearer sample claims (exact within that band).
+    shape.icp_cell = 0.5 * options.point_spacing_m;
+    shape.icp_box = models[m].mesh.BoundingBox();
+    shape.icp_box.min().array() -= options.icp_distance_m + shape.icp_cell;
+    shape.icp_box.max().array() += options.icp_distance_m + shape.icp_cell;
+    shape.icp_size = (shape.icp_box.sizes() / shape.icp_cell).array().ceil().cast<int>();
+    shape.nearest_sample.assign(static_cast<std::size_t>(shape.icp_size.prod()), -1);
+    std::vector<float> nearest_sq(shape.nearest_sample.size(), std::numeric_limits<float>::infinity());
+    const int reach = static_cast<int>(std::ceil(options.icp_distance_m / shape.icp_cell));
+    const float max_sq = static_cast<float>(options.icp_distance_m * options.icp_distance_m);
+    for (std::size_t i = 0; i < shape.surface.points_.size(); ++i) {
+      const Eigen::Vector3d& p = shape.surface.points_[i];
+      const Eigen::Vector3i c = ((p - shape.icp_box.min()) / shape.icp_cell).array().floor().cast<int>();
+      for (int z = std::max(0, c.z() - reach); z <= std::min(shape.icp_size.z() - 1, c.z() + reach); ++z) {
+        for (int y = std::max(0, c.y() - reach); y <= std::min(shape.icp_size.y() - 1, c.y() + reach); ++y) {
+          for (int x = std::max(0, c.x() - reach); x <= std::min(shape.icp_size.x() - 1, c.x() + reach); ++x) {
+            const Eigen::Vector3d cell_centre = shape.icp_box.min() + (Eigen::Vector3d(x, y, z).array() + 0.5).matrix() * shape.icp_cell;
+            const float d_sq = static_cast<float>((cell_centre - p).squaredNorm());
+            const std::size_t index = (static_cast<std::size_t>(z) * shape.icp_size.y() + y) * shape.icp_size.x() + x;
+            if (d_sq <= max_sq && d_sq < nearest_sq[index]) {
+              nearest_sq[index] = d_sq;
+              shape.nearest_sample[index] = static_cast<int>(i);
+            }
+          }
+        }
+      }
+    }
     shape.box = models[m].mesh.BoundingBox();
     shape.grown = shape.box;
     shape.grown.min().array() -= options.clutter_margin_m + options.depth_tolerance_m;
@@ -386,15 +462,16 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
       std::vector<Eigen::Vector3f> sparse, sparse_normals;
       VoxelDownsample(cluster_points, cluster_normals, shapes[m].pairs->Spacing(), &sparse, &sparse_normals);
       const double model_shares = static_cast<double>(sparse.size()) / (0.5 * static_cast<double>(shapes[m].pairs->NumPoints()));
-      const int max_poses = options.poses_per_object * std::clamp(static_cast<int>(std::ceil(model_shares)), 1, 5);
-      std::vector<PosePeak> peaks = shapes[m].pairs->Match(sparse, sparse_normals, max_poses);
-      std::erase_if(peaks, [&](const PosePeak& p) { return p.votes < options.min_vote_share * peaks.front().votes; });
+      const int max_poses = options.poses_per_object * std::clamp(static_cast<int>(std::ceil(model_shares)), 1, options.max_places);
+      const std::vector<PosePeak> peaks =
+          SelectByPlace(shapes[m].pairs->Match(sparse, sparse_normals, std::numeric_limits<int>::max()), shapes[m].box.center(),
+                        0.5 * shapes[m].pairs->Diameter(), options.poses_per_object, options.min_vote_share, max_poses);
       result.matching_s += part.ElapsedSeconds();
       ++result.num_matched;
-      std::vector<Candidate> verified(peaks.size());
+      std::vector<Candidate> refined(peaks.size());
       part.Restart();
       tbb::parallel_for(std::size_t{0}, peaks.size(), [&](std::size_t k) {
-        Candidate& c = verified[k];
+        Candidate& c = refined[k];
         c.model = m;
         const double reach = 0.5 * shapes[m].pairs->Diameter() + options.icp_distance_m + options.clutter_margin_m;
         const open3d::geometry::PointCloud near = Crop(source, peaks[k].scene_from_model * shapes[m].box.center(), reach);
@@ -402,11 +479,23 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
         const std::size_t stride = near.points_.size() / static_cast<std::size_t>(options.max_icp_points) + 1;
         c.world_from_object = RefineByIcp(stride > 1 ? *near.UniformDownSample(stride) : near, shapes[m], peaks[k].scene_from_model, options);
         ExplainPoints(shapes[m], near, &c);
-        // The depth maps only for a pose that explains its neighbourhood (the cheap tests first).
-        if (c.clutter <= options.max_clutter && c.explained >= options.min_cluster_points) Verify(shapes[m], evidence, options, &c);
       });
+      // The depth maps only for a pose that explains its neighbourhood (the cheap tests first),
+      // and once for the peaks that ICP took to the same pose (within 2 mm and 2 deg).
+      std::vector<Candidate> verified;
+      const Eigen::Vector3d centre = shapes[m].box.center();
+      const bool symmetric = shapes[m].model->symmetry == Symmetry::kCylindrical;
+      for (const Candidate& c : refined) {
+        if (c.clutter > options.max_clutter || c.explained < options.min_cluster_points) continue;
+        const bool repeated = std::any_of(verified.begin(), verified.end(), [&](const Candidate& v) {
+          return (v.world_from_object * centre - c.world_from_object * centre).norm() < 0.002 &&
+                 RotationDistanceDeg(v.world_from_object, c.world_from_object, symmetric) < 2.0;
+        });
+        if (!repeated) verified.push_back(c);
+      }
+      tbb::parallel_for(std::size_t{0}, verified.size(), [&](std::size_t k) { Verify(shapes[m], evidence, options, &verified[k]); });
       result.refinement_s += part.ElapsedSeconds();
-      result.num_verified += static_cast<int>(peaks.size());
+      result.num_verified += static_cast<int>(verified.size());
       for (const Candidate& c : verified) {
         if (Accepted(c, options)) found.push_back(c);
       }

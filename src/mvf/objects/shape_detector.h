@@ -65,10 +65,13 @@ struct ShapeDetectorOptions {
   // A model is matched to a cluster whose top is at least this share of the model's smallest
   // extent above the table (a cluster may hold several objects, so no upper bound), (0, 1].
   double min_height_share = 0.5;
-  // Pose clusters of point-pair matching refined and verified per model-sized part of the
-  // cluster (half the model's surface points; at most 5 parts), [1, 100].
+  // Pose clusters of point-pair matching refined and verified per place (within half the
+  // model's diameter of a stronger pose), [1, 100], and per model-sized part of the cluster (half
+  // the model's surface points; at most max_places parts), [1, 100].
   int poses_per_object = 5;
-  double min_vote_share = 0.3;  // poses with fewer votes than this share of the model's best one are not refined, [0, 1]
+  int max_places = 12;
+  // Poses with fewer votes than this share of their place's strongest are not refined, [0, 1].
+  double min_vote_share = 0.3;
   double icp_distance_m = 0.012;  // ICP correspondence distance of the first round (the second halves it), > 0
   int icp_iterations = 20;        // per round, >= 1
   // A surface sample agrees with a depth map within the larger of these (metres, > 0; share of
@@ -89,6 +92,9 @@ struct ShapeDetectorOptions {
   // difference over the observed colour's, after white balance and brightness), (0, 1].
   double min_colour_agreement = 0.5;
   double colour_tolerance = 0.2;  // > 0
+  // The white balance's per-channel gains stay within [1 / g, g] of their mean, >= 1: a camera's
+  // white balance is off by tens of percent, not enough to turn a red object grey or green.
+  double max_white_balance_gain = 1.2;
   // The object rests on the table: its lowest point at most this far above it (metres, >= 0).
   // A smaller model fitted into the top of a larger object floats; a known object stacked on
   // another is left to the keypoint detector.
