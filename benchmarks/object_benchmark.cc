@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
         const mvf::ShapeDetectionResult rest =
             source.shape ? mvf::ShapeDetectionResult{} : mvf::DetectObjectsByShape(evidence, models, object_options.shape, textured_level1);
         const std::vector<mvf::FusedObject> objects =
-            source.shape ? by_shape.objects : mvf::CombineObjects(textured_level1, rest.objects, models, object_options.shape.max_overlap);
+            source.shape ? by_shape.objects : mvf::CombineObjects(rest.confirmed_known, rest.objects, models, object_options.shape.max_overlap);
         std::vector<mvf::PoseInstance> predicted;
         for (const mvf::FusedObject& object : objects) predicted.push_back({object.name, object.world_from_object});
         Tally& tally = multi_level1[source.name];

@@ -98,8 +98,12 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   result.fusion = FusePoses(views, models, options.fusion);
   result.fusion_s = result.fusion.time_s;
   // The shape detector searches what the fused objects leave.
-  if (options.UsesShape()) result.shape = DetectObjectsByShape(evidence, models, options.shape, result.fusion.objects);
-  result.objects = CombineObjects(result.fusion.objects, result.shape.objects, models, options.shape.max_overlap);
+  if (!options.UsesShape()) {
+    result.objects = result.fusion.objects;
+    return result;
+  }
+  result.shape = DetectObjectsByShape(evidence, models, options.shape, result.fusion.objects);
+  result.objects = CombineObjects(result.shape.confirmed_known, result.shape.objects, models, options.shape.max_overlap);
   return result;
 }
 

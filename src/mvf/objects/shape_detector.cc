@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 #include <open3d/geometry/PointCloud.h>
@@ -62,6 +63,7 @@ struct ShapeModel {
 
 struct Candidate {
   int model = -1;
+  int cluster = -1;  // index in the clusters' point sets
   Rigid3d world_from_object;
   double coverage = 0, agreement = 0, below_table = 0;
   int views = 0;
@@ -166,7 +168,8 @@ double ColourAgreement(const std::vector<std::pair<Eigen::Vector3f, Eigen::Vecto
 // Fills lowest and below_table of `candidate`, then, for a pose those do not reject, coverage,
 // agreement, colour and views from the depth maps and images (at most max_verification_views of
 // them, evenly spread; at most max_verification_samples surface samples, evenly taken).
-void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeDetectorOptions& options, Candidate* candidate) {
+void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeDetectorOptions& options, Candidate* candidate,
+            bool must_rest_on_table = true) {
   const std::vector<Eigen::Vector3d>& samples = model.surface.points_;
   const std::vector<Eigen::Vector3d>& normals = model.surface.normals_;
   const Rigid3d& pose = candidate->world_from_object;
@@ -185,7 +188,9 @@ void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeD
   }
   candidate->lowest = lowest;
   candidate->below_table = points.empty() ? 1.0 : static_cast<double>(num_below) / static_cast<double>(points.size());
-  if (candidate->lowest > options.max_lift_m || candidate->below_table > options.max_below_table) return;  // rejected anyway
+  if (must_rest_on_table && (candidate->lowest > options.max_lift_m || candidate->below_table > options.max_below_table)) {
+    return;  // rejected anyway
+  }
   // Per sample: seen (faces a camera whose depth map has a value there) and confirmed (agrees).
   std::vector<char> seen(points.size(), 0), confirmed(points.size(), 0);
   std::vector<std::pair<Eigen::Vector3f, Eigen::Vector3f>> colour_pairs;  // (albedo, observed), RGB
@@ -274,6 +279,74 @@ bool Accepted(const Candidate& c, const ShapeDetectorOptions& options) {
          c.clutter <= options.max_clutter && c.explained >= options.min_cluster_points;
 }
 
+// ICP from `start` on the cluster points near it, then how well the pose explains them.
+Candidate RefinePose(const ShapeModel& shape, int model, const open3d::geometry::PointCloud& cluster, int cluster_index,
+                     const Rigid3d& start, const ShapeDetectorOptions& options) {
+  Candidate c;
+  c.model = model;
+  c.cluster = cluster_index;
+  const double reach = 0.5 * shape.pairs->Diameter() + options.icp_distance_m + options.clutter_margin_m;
+  const open3d::geometry::PointCloud near = Crop(cluster, start * shape.box.center(), reach);
+  // ICP needs far fewer points than the verification: at most max_icp_points, evenly taken.
+  const std::size_t stride = near.points_.size() / static_cast<std::size_t>(options.max_icp_points) + 1;
+  c.world_from_object = RefineByIcp(stride > 1 ? *near.UniformDownSample(stride) : near, shape, start, options);
+  ExplainPoints(shape, near, &c);
+  return c;
+}
+
+bool ExplainsItsNeighbourhood(const Candidate& c, const ShapeDetectorOptions& options) {
+  return c.clutter <= options.max_clutter && c.explained >= options.min_cluster_points;
+}
+
+// `pose` turned by `angle` about the model's box axis `axis` through the box centre.
+Rigid3d TurnedAbout(const Rigid3d& pose, const Eigen::Vector3d& centre, int axis, double angle) {
+  const Rigid3d turn(Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis))), Eigen::Vector3d::Zero());
+  const Rigid3d to_centre(Eigen::Quaterniond::Identity(), centre);
+  return pose * to_centre * turn * to_centre.Inverse();
+}
+
+// The texture's turn: an object whose shape repeats under a turn about one of its axes (a
+// labelled can about its axis; a box by 180 deg) is placed by point pairs and ICP at any of
+// those turns, and only the colours tell them apart. Tries turns of 30 deg about each box axis
+// and then 10 and 5 deg either side of the best, each refined by ICP and verified in every view
+// at once; keeps the best-scoring accepted one (`c` itself when no turn beats it).
+Candidate BestTurn(const ShapeModel& shape, const open3d::geometry::PointCloud& cluster, const ShapeEvidence& evidence,
+                   const ShapeDetectorOptions& options, const Candidate& c) {
+  struct Turn {
+    int axis;
+    double angle;
+  };
+  const Eigen::Vector3d centre = shape.box.center();
+  const auto evaluate = [&](const std::vector<Turn>& turns, const Rigid3d& from) {
+    std::vector<Candidate> tried(turns.size());
+    tbb::parallel_for(std::size_t{0}, turns.size(), [&](std::size_t k) {
+      tried[k] = RefinePose(shape, c.model, cluster, c.cluster, TurnedAbout(from, centre, turns[k].axis, turns[k].angle), options);
+      if (ExplainsItsNeighbourhood(tried[k], options)) Verify(shape, evidence, options, &tried[k]);
+    });
+    int best = -1;
+    for (std::size_t k = 0; k < tried.size(); ++k) {
+      if (Accepted(tried[k], options) && (best < 0 || tried[k].Score() > tried[best].Score())) best = static_cast<int>(k);
+    }
+    return std::make_pair(best, tried);
+  };
+  std::vector<Turn> coarse;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int k = 1; k < 12; ++k) coarse.push_back({axis, k * std::numbers::pi / 6});
+  }
+  const auto [best_coarse, coarse_tried] = evaluate(coarse, c.world_from_object);
+  Candidate best = c;
+  int axis = 2;  // the fine turns about the axis of the best coarse turn (z when none won)
+  if (best_coarse >= 0 && coarse_tried[best_coarse].Score() > best.Score()) {
+    best = coarse_tried[best_coarse];
+    axis = coarse[best_coarse].axis;
+  }
+  std::vector<Turn> fine;
+  for (const double degrees : {-10.0, -5.0, 5.0, 10.0}) fine.push_back({axis, degrees * std::numbers::pi / 180});
+  const auto [best_fine, fine_tried] = evaluate(fine, best.world_from_object);
+  if (best_fine >= 0 && fine_tried[best_fine].Score() > best.Score()) best = fine_tried[best_fine];
+  return best;
+}
+
 open3d::geometry::PointCloud ToOpen3d(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals) {
   open3d::geometry::PointCloud cloud;
   cloud.points_.reserve(points.size());
@@ -289,7 +362,7 @@ open3d::geometry::PointCloud ToOpen3d(const std::vector<Eigen::Vector3f>& points
 
 MVF_DEFINE_OPTIONS_JSON(ShapeDetectorOptions, point_pairs, min_height_m, point_spacing_m, cluster_gap_m, min_cluster_points,
                         min_height_share, poses_per_object, max_places, min_vote_share, icp_distance_m, icp_iterations, depth_tolerance_m, depth_tolerance_share, see_through_factor, min_coverage, min_agreement, min_score,
-                        max_below_table, min_colour_agreement, colour_tolerance, max_white_balance_gain, max_lift_m, max_clutter, clutter_margin_m, max_icp_points, max_verification_views, max_verification_samples, max_overlap)
+                        max_below_table, min_colour_agreement, colour_tolerance, max_white_balance_gain, max_lift_m, max_clutter, clutter_margin_m, max_icp_points, max_verification_views, max_verification_samples, max_overlap, search_turns)
 
 bool ShapeDetectorOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -336,7 +409,10 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
   std::string why;
   if (!options.Check(&why)) throw std::invalid_argument(why);
   ShapeDetectionResult result;
-  if (!evidence.Usable() || models.empty()) return result;
+  if (!evidence.Usable() || models.empty()) {
+    result.confirmed_known = known;
+    return result;
+  }
   Timer timer;
 
   std::vector<ShapeModel> shapes(models.size());
@@ -404,12 +480,25 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
   });
   for (const ShapeModel& shape : shapes) tallest = std::max(tallest, shape.max_extent);
 
+  // The known objects the depth maps do not contradict (they may rest on others: no table test).
+  std::vector<Candidate> known_checks(known.size());
+  tbb::parallel_for(std::size_t{0}, known.size(), [&](std::size_t k) {
+    const ObjectModel* model = FindObjectModel(models, known[k].name);
+    THROW_CHECK_MSG(model != nullptr, << "no model named " << known[k].name);
+    known_checks[k].world_from_object = known[k].world_from_object;
+    Verify(shapes[model - models.data()], evidence, options, &known_checks[k], /*must_rest_on_table=*/false);
+  });
+  for (std::size_t k = 0; k < known.size(); ++k) {
+    if (known_checks[k].agreement >= options.min_agreement && known_checks[k].coverage >= options.min_coverage) {
+      result.confirmed_known.push_back(known[k]);
+    }
+  }
+
   // The object points: above the table, below the tallest model's reach, outside the objects
   // found already, thinned.
   std::vector<std::pair<Rigid3d, Eigen::AlignedBox3d>> taken;  // object_from_world, grown cuboid
-  for (const FusedObject& object : known) {
+  for (const FusedObject& object : result.confirmed_known) {
     const ObjectModel* model = FindObjectModel(models, object.name);
-    THROW_CHECK_MSG(model != nullptr, << "no model named " << object.name);
     Eigen::AlignedBox3d box = model->cuboid;
     box.min().array() -= options.clutter_margin_m;
     box.max().array() += options.clutter_margin_m;
@@ -442,7 +531,9 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
   result.num_clusters = static_cast<int>(clusters.size());
 
   std::vector<Candidate> found;
-  for (const std::vector<int>& cluster : clusters) {
+  std::vector<open3d::geometry::PointCloud> sources(clusters.size());
+  for (std::size_t cluster_index = 0; cluster_index < clusters.size(); ++cluster_index) {
+    const std::vector<int>& cluster = clusters[cluster_index];
     double top = 0;
     for (int i : cluster) top = std::max(top, TableHeight(evidence.table_plane, points[i].cast<double>()));
     std::vector<int> fitting;
@@ -454,7 +545,8 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
       cluster_points.push_back(points[i]);
       cluster_normals.push_back(normals[i]);
     }
-    const open3d::geometry::PointCloud source = ToOpen3d(cluster_points, cluster_normals);
+    sources[cluster_index] = ToOpen3d(cluster_points, cluster_normals);
+    const open3d::geometry::PointCloud& source = sources[cluster_index];
     for (const int m : fitting) {
       // Every fitting model's best poses, refined and verified (in parallel over the poses); a
       // cluster larger than the model may hold several objects, so it gets more poses.
@@ -471,14 +563,7 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
       std::vector<Candidate> refined(peaks.size());
       part.Restart();
       tbb::parallel_for(std::size_t{0}, peaks.size(), [&](std::size_t k) {
-        Candidate& c = refined[k];
-        c.model = m;
-        const double reach = 0.5 * shapes[m].pairs->Diameter() + options.icp_distance_m + options.clutter_margin_m;
-        const open3d::geometry::PointCloud near = Crop(source, peaks[k].scene_from_model * shapes[m].box.center(), reach);
-        // ICP needs far fewer points than the verification: at most max_icp_points, evenly taken.
-        const std::size_t stride = near.points_.size() / static_cast<std::size_t>(options.max_icp_points) + 1;
-        c.world_from_object = RefineByIcp(stride > 1 ? *near.UniformDownSample(stride) : near, shapes[m], peaks[k].scene_from_model, options);
-        ExplainPoints(shapes[m], near, &c);
+        refined[k] = RefinePose(shapes[m], m, source, static_cast<int>(cluster_index), peaks[k].scene_from_model, options);
       });
       // The depth maps only for a pose that explains its neighbourhood (the cheap tests first),
       // and once for the peaks that ICP took to the same pose (within 2 mm and 2 deg).
@@ -486,7 +571,7 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
       const Eigen::Vector3d centre = shapes[m].box.center();
       const bool symmetric = shapes[m].model->symmetry == Symmetry::kCylindrical;
       for (const Candidate& c : refined) {
-        if (c.clutter > options.max_clutter || c.explained < options.min_cluster_points) continue;
+        if (!ExplainsItsNeighbourhood(c, options)) continue;
         const bool repeated = std::any_of(verified.begin(), verified.end(), [&](const Candidate& v) {
           return (v.world_from_object * centre - c.world_from_object * centre).norm() < 0.002 &&
                  RotationDistanceDeg(v.world_from_object, c.world_from_object, symmetric) < 2.0;
@@ -505,10 +590,15 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
   // Best score first; a solid overlapping a better one's is dropped.
   std::stable_sort(found.begin(), found.end(), [](const Candidate& a, const Candidate& b) { return a.Score() > b.Score(); });
   std::vector<Primitive> kept;
-  for (const Candidate& c : found) {
-    const Primitive solid = shapes[c.model].model->CuboidSolid(c.world_from_object);
+  for (const Candidate& candidate : found) {
+    const Primitive solid = shapes[candidate.model].model->CuboidSolid(candidate.world_from_object);
     if (OverlapsAny(solid, kept, options.max_overlap)) continue;
     kept.push_back(solid);
+    Timer part;
+    const Candidate c = options.search_turns && shapes[candidate.model].model->symmetry == Symmetry::kNone
+                            ? BestTurn(shapes[candidate.model], sources[candidate.cluster], evidence, options, candidate)
+                            : candidate;
+    result.refinement_s += part.ElapsedSeconds();
     FusedObject object;
     object.name = shapes[c.model].model->name;
     object.world_from_object = c.world_from_object;

@@ -107,6 +107,10 @@ struct ShapeDetectorOptions {
   int max_verification_views = 15;     // depth maps a pose is verified in (evenly spread), >= 1
   int max_verification_samples = 1500;  // surface samples verified per pose (evenly taken), >= 100
   double max_overlap = 0.2;          // of two objects whose solids overlap by more (share of volume), the better stays, [0, 1]
+  // Each found object whose model has no declared symmetry is tried at turns about its box axes
+  // (30 deg, then 10 and 5 deg about the best), each refined and verified in every view: its
+  // texture picks the turn its shape leaves open (a labelled can's about its axis).
+  bool search_turns = true;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(ShapeDetectorOptions);
@@ -115,6 +119,11 @@ struct ShapeDetectionResult {
   // Found objects (`score` = coverage x agreement x colour agreement; `views` = depth maps that
   // confirm it), best score first.
   std::vector<FusedObject> objects;
+  // Of the `known` objects given, those the depth maps do not contradict (in their order): a
+  // known object whose surface the depth maps see through (agreement below min_agreement) or do
+  // not confirm (coverage below min_coverage) is a false detection. All of them when the evidence
+  // is not usable.
+  std::vector<FusedObject> confirmed_known;
   int num_object_points = 0;  // above the table, after thinning
   int num_clusters = 0;
   int num_matched = 0;    // (cluster, model) pairs matched by point pairs
@@ -125,8 +134,8 @@ struct ShapeDetectionResult {
 };
 
 // The known objects in `evidence`; the cloud points inside the DOPE cuboids (grown by the
-// clutter margin) of `known` (objects another detector found, names among `models`) are left
-// out, so only the rest of the scene is searched. Returns no objects when the evidence has no
+// clutter margin) of the confirmed `known` (objects another detector found, names among
+// `models`) are left out, so only the rest of the scene is searched. Returns no objects when the evidence has no
 // cloud with normals or no table. Deterministic. Throws std::invalid_argument for invalid
 // options.
 ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const std::vector<ObjectModel>& models,
