@@ -215,9 +215,10 @@ int main(int argc, char** argv) {
         for (const mvf::PoseMatch& match : tally.parts.back().matches) {
           tally.errors_by_kind[kind_of(world_truth[match.truth].name)].push_back(match.add_m);
           if (verbose) {
-            std::fprintf(stderr, "  %s | %-8s ADD %6.1f mm rot %5.2f deg score %.2f\n", source.name.c_str(),
+            std::fprintf(stderr, "  %s | %-8s ADD %6.1f mm rot %5.2f deg score %.2f views %d\n", source.name.c_str(),
                          world_truth[match.truth].name.c_str(), 1000 * match.add_m, match.rotation_deg,
-                         match.predicted >= 0 ? objects[match.predicted].score : 0.0);
+                         match.predicted >= 0 ? objects[match.predicted].score : 0.0,
+                         match.predicted >= 0 ? objects[match.predicted].views : 0);
           }
         }
         if (verbose) {
