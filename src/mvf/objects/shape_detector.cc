@@ -139,9 +139,9 @@ void ExplainPoints(const ShapeModel& model, const open3d::geometry::PointCloud& 
 }
 
 // The share of (albedo, observed) colour pairs that agree within `tolerance`: a white balance
-// (per-channel gains, the ratio of the channel sums, mean 1, clamped to [1 / max_gain, max_gain]) for the pose, then per pair the
-// brightness that fits best (the shading), and the residual's norm over the observed colour's.
-// 1 for no pairs.
+// (per-channel gains, the ratio of the channel sums, mean 1, clamped to [1 / max_gain,
+// max_gain]) for the pose, then per pair the brightness that fits best (the shading), and the
+// residual's norm over the observed colour's. 1 for no pairs.
 double ColourAgreement(const std::vector<std::pair<Eigen::Vector3f, Eigen::Vector3f>>& pairs, double tolerance,
                        double max_gain) {
   if (pairs.empty()) return 1.0;
@@ -593,12 +593,12 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
   for (const Candidate& candidate : found) {
     const Primitive solid = shapes[candidate.model].model->CuboidSolid(candidate.world_from_object);
     if (OverlapsAny(solid, kept, options.max_overlap)) continue;
-    kept.push_back(solid);
     Timer part;
     const Candidate c = options.search_turns && shapes[candidate.model].model->symmetry == Symmetry::kNone
                             ? BestTurn(shapes[candidate.model], sources[candidate.cluster], evidence, options, candidate)
                             : candidate;
     result.refinement_s += part.ElapsedSeconds();
+    kept.push_back(shapes[c.model].model->CuboidSolid(c.world_from_object));
     FusedObject object;
     object.name = shapes[c.model].model->name;
     object.world_from_object = c.world_from_object;

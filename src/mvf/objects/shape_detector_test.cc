@@ -131,6 +131,19 @@ TEST_F(ShapeDetectorTest, SearchesOnlyWhatTheKnownObjectsLeave) {
   ASSERT_EQ(result.objects.size(), 1u) << result.BriefReport();
   EXPECT_EQ(result.objects[0].name, "can");
   EXPECT_LT(Error(result.objects[0].name, result.objects[0].world_from_object), 0.004);
+  ASSERT_EQ(result.confirmed_known.size(), 1u);
+}
+
+// A known object another detector put where the depth maps see through it (10 cm above the
+// box, in free space) is not confirmed, and the true box is then found by shape.
+TEST_F(ShapeDetectorTest, DropsKnownObjectsTheDepthMapsSeeThrough) {
+  FusedObject ghost;
+  ghost.name = "box";
+  ghost.world_from_object = truth_[1].second;
+  ghost.world_from_object.translation += Eigen::Vector3d(0.0, 0.0, 0.1);
+  const ShapeDetectionResult result = DetectObjectsByShape(evidence_, models_, {}, {ghost});
+  EXPECT_TRUE(result.confirmed_known.empty());
+  ASSERT_EQ(result.objects.size(), 2u) << result.BriefReport();
 }
 
 // Without a table or without normals there is nothing to search; bad options are an error.
