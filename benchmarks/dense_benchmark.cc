@@ -5,8 +5,8 @@
 // similarity alignment to the truth (plus the absolute F at 5 mm), depth-map errors against the
 // rendered depth, point count and time per stage; writes JSON. The last row gives Level 1 in total
 // (refinement + stereo + fusion) and the peak memory of the process.
-//   build/benchmarks/dense_benchmark [--seeds 1] [--frames 60] [--dense-config F.json] [--no-colmap] [--ours-only]
-//     [--json out.json]
+//   build/benchmarks/dense_benchmark [--seeds 1] [--frames 60] [--path arc] [--dense-config F.json] [--no-colmap]
+//     [--ours-only] [--json out.json]
 
 #include <sys/resource.h>
 
@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
   std::string json_path = "dense_benchmark.json", dense_config;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
+  std::string path = "arc";
+  app.add_option("--path", path, "camera path of the generated scenes: arc, two_heights, spiral or lawnmower");
   app.add_option("--dense-config", dense_config, "JSON of DenseOptions for our rows (as `dense` in run --config)");
   app.add_flag("--no-colmap", no_colmap, "skip the COLMAP-poses row");
   app.add_flag("--ours-only", ours_only, "only our row (for tuning)");
@@ -80,7 +82,11 @@ int main(int argc, char** argv) {
   double level1_s = 0;
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_dense_benchmark";
   for (int seed = 1; seed <= seeds; ++seed) {
-    const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(seed, frames, scratch);
+    mvf::SynthOptions synth;
+    synth.seed = seed;
+    synth.num_frames = frames;
+    synth.path.type = path;
+    const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
     const mvf::Capture& capture = scene.capture;
     const mvf::GroundTruth& truth = scene.truth;
     const mvf::PointCloud surface = mvf::ReadPointCloudPly(scratch / truth.surface);
@@ -160,10 +166,10 @@ int main(int argc, char** argv) {
                     {"depth_p90_mm", 1000 * depth.p90}, {"depth_completeness", r.depth.Completeness()},
                     {"points", r.points}, {"poses_s", r.pose_s}, {"stereo_s", r.stereo_s}, {"fusion_s", r.fusion_s}});
   }
-  std::printf("%s", table.ToString().c_str());
+  std::printf("%d scenes, %d frames each, path %s\n%s", seeds, frames, path.c_str(), table.ToString().c_str());
   std::printf("Level 1 in total (our refinement + stereo + fusion): %.1f s wall per scene; peak memory %.2f GiB\n",
               level1_s, peak_gib);
-  mvf::WriteJsonAtomically(json_path, {{"benchmark", "dense"}, {"seeds", seeds}, {"frames", frames},
+  mvf::WriteJsonAtomically(json_path, {{"benchmark", "dense"}, {"seeds", seeds}, {"frames", frames}, {"path", path},
                                        {"level1_s", level1_s}, {"peak_gib", peak_gib}, {"results", json}});
   std::printf("json: %s\n", json_path.c_str());
   return 0;

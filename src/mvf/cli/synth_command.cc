@@ -34,8 +34,8 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
   app.add_flag("--near-size-decoy", options.near_size_decoy,
                "list one more model, not on the table: the first plain (else grocery) box 10-15% longer");
   AddChoice(app, "--clutter", &options.layout.clutter, "how close the objects stand");
-  app.add_option("--path", options.path.type, "camera path: arc or lawnmower")
-      ->check(CLI::IsMember({"arc", "lawnmower"}));
+  app.add_option("--path", options.path.type, "camera path: arc, two_heights, spiral or lawnmower")
+      ->check(CLI::IsMember({"arc", "two_heights", "spiral", "lawnmower"}));
   app.add_option("--roll-jitter-deg", options.path.roll_jitter_deg,
                  "roll of the wrist about the optical axis along the path, deg (more makes the hand-eye observable)");
   app.add_option("--rotation-noise-deg", options.noise.rotation_sigma_deg, "per-frame pose rotation noise, deg per axis");

@@ -36,7 +36,8 @@ MVF_DEFINE_OPTIONS_JSON(CameraPathOptions, type, min_distance, max_distance, min
 
 bool CameraPathOptions::Check(std::string* why) const {
   return OptionChecks(why)
-      .That(type == "arc" || type == "lawnmower", "type", type, "must be \"arc\" or \"lawnmower\"")
+      .That(type == "arc" || type == "two_heights" || type == "spiral" || type == "lawnmower", "type", type,
+            "must be \"arc\", \"two_heights\", \"spiral\" or \"lawnmower\"")
       .AtLeast("min_distance", min_distance, 0.35)
       .AtLeast("max_distance", max_distance, min_distance)
       .AtMost("max_distance", max_distance, 0.9)
@@ -61,18 +62,30 @@ std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int nu
   const double roll_amplitude = options.roll_jitter_deg * kDegToRad;
   std::vector<Rigid3d> poses;
   poses.reserve(num_frames);
-  if (options.type == "arc") {
+  if (options.type != "lawnmower") {
     const double start = rng.Uniform(-M_PI, M_PI);
     const double span = options.azimuth_span_deg * kDegToRad;
     for (int i = 0; i < num_frames; ++i) {
       const double t = num_frames > 1 ? static_cast<double>(i) / (num_frames - 1) : 0.5;
-      const double azimuth = start + span * t;
-      const double elevation = mid_elevation + elevation_amplitude * elevation_wave(t);
+      double azimuth = start + span * t, elevation = mid_elevation + elevation_amplitude * elevation_wave(t);
+      double roll = roll_amplitude * roll_wave(t);
+      if (options.type == "two_heights") {
+        // Out on the upper arc, back on the lower one, each within a fifth of the elevation range
+        // of its end.
+        const bool upper = 2 * i < num_frames;
+        const double u = upper ? 2 * t : 2 * t - 1;  // [0, 1] along each arc
+        azimuth = start + span * (upper ? u : 1 - u);
+        const double sign = upper ? 1.0 : -1.0;
+        elevation = mid_elevation + sign * elevation_amplitude * (0.8 + 0.2 * elevation_wave(t));
+      } else if (options.type == "spiral") {
+        elevation = options.min_elevation_deg * kDegToRad + 2 * elevation_amplitude * t;
+        roll += (-45 + 90 * t) * kDegToRad;
+      }
       const double distance = mid_distance + distance_amplitude * distance_wave(t);
       const Eigen::Vector3d eye =
           target + distance * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
                                               std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
-      poses.push_back(Look(eye, target, roll_amplitude * roll_wave(t), rng, options.look_at_jitter));
+      poses.push_back(Look(eye, target, roll, rng, options.look_at_jitter));
     }
     return poses;
   }

@@ -13,8 +13,12 @@
 namespace mvf {
 
 struct CameraPathOptions {
-  // "arc": a sweep around the objects at varying elevation and distance; "lawnmower": parallel
-  // passes above the table, tilted towards the objects.
+  // "arc": a sweep around the objects at varying elevation and distance; "two_heights": the same
+  // sweep twice, first near max_elevation_deg and back near min_elevation_deg (vertical
+  // baselines between the two); "spiral": one sweep whose elevation climbs from the lowest to
+  // the highest while the wrist rolls from -45 to +45 deg about the optical axis (baselines in
+  // every image direction); "lawnmower": parallel passes above the table, tilted towards the
+  // objects.
   std::string type = "arc";
   double min_distance = 0.45;  // metres from the look-at target, [0.35, 0.9]
   double max_distance = 0.75;  // metres, [min_distance, 0.9]
