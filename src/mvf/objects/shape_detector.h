@@ -3,19 +3,25 @@
 // detectors (a plain or banded can, a bottle seen from its plain back). Training-free:
 //  1. the cloud's points above the table (Level 2's plane, or one estimated by the caller) are
 //     clustered (DBSCAN); a cluster whose height above the table can hold some known object is
-//     matched to each such model by point-pair features (point_pair_features.h);
-//  2. each of the best poses is refined by point-to-plane ICP (Open3D) against the cluster;
+//     matched to each such model by point-pair features (point_pair_features.h), keeping the
+//     best few poses of every place in the cluster (touching objects share one cluster);
+//  2. each of those poses is refined by point-to-plane ICP (Open3D's step) against the cluster;
 //  3. each refined pose is verified against every fused depth map: the model's surface samples
 //     that face a camera either agree with its depth, are seen through (free space: the object
-//     cannot be there) or are hidden by something in front; where a sample agrees, the image's
-//     colour there is compared with the model's albedo (after a white balance fitted per pose,
-//     and a brightness per sample, for the shading); a pose is kept when enough of its surface
-//     agrees in some view (coverage), little of it is seen through or lies under the table, its
-//     colours agree, it rests on the table, it explains enough of the cluster's points, and few
-//     of the points around it lie off its surface (a model too small for the object it sits in);
+//     cannot be there) or are hidden by something in front (no evidence); where a sample agrees,
+//     the image's colour there is compared with the model's albedo (after a white balance fitted
+//     per pose within bounds, and a brightness per sample, for the shading); a pose is kept when
+//     enough of its surface agrees in some view (coverage), little of it is seen through or lies
+//     under the table, its colours agree, it rests on the table, it explains enough of the
+//     cluster's points, and few of the points around it lie off its surface (a model too small
+//     for the object it sits in);
 //  4. of the kept poses, the best scoring ones win, one object at a time, and a pose whose solid
 //     overlaps an earlier one's is dropped; a cluster may hold several objects (touching ones),
-//     so a cluster larger than a model gets more poses.
+//     so a cluster larger than a model gets more poses;
+//  5. each winner whose model declares no symmetry is tried at turns about its axes, refined and
+//     verified in every view at once: the colours pick the turn its shape leaves open.
+// Objects that another detector found (`known`) are verified the same way first (without the
+// table test) and those the depth maps contradict are not kept (`confirmed_known`).
 // The score (coverage x agreement x colour agreement) decides between similar models (a box of one size and a
 // slightly larger one; a can and a bottle): the wrong one leaves surface unconfirmed or is seen
 // through.
