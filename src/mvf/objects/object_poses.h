@@ -45,8 +45,9 @@ struct ObjectPosesResult {
   std::string BriefReport() const;
 };
 
-// `fused` (the keypoint fusion's objects that the depth maps confirm), then each of `by_shape` whose DOPE cuboid overlaps
-// none of those (nor an earlier one) by more than `max_overlap` of its volume, marked "shape".
+// `fused` (the keypoint fusion's objects that the depth maps confirm), then each of `by_shape`
+// whose DOPE cuboid overlaps none of those (nor an earlier one) by more than `max_overlap` of its
+// volume, marked "shape".
 std::vector<FusedObject> CombineObjects(const std::vector<FusedObject>& fused, const std::vector<FusedObject>& by_shape,
                                         const std::vector<ObjectModel>& models, double max_overlap);
 

@@ -22,6 +22,28 @@ namespace {
 
 namespace registration = open3d::pipelines::registration;
 
+// Cells of `cell` metres over `box` (model frame): the two per-model lookup grids below.
+struct CellGrid {
+  Eigen::AlignedBox3d box;
+  double cell = 0;
+  Eigen::Vector3i size = Eigen::Vector3i::Zero();
+  CellGrid() = default;
+  // Over `inner` grown by `margin` on every side.
+  CellGrid(const Eigen::AlignedBox3d& inner, double margin, double cell_m) : box(inner), cell(cell_m) {
+    box.min().array() -= margin;
+    box.max().array() += margin;
+    size = (box.sizes() / cell).array().ceil().cast<int>();
+  }
+  std::size_t NumCells() const { return static_cast<std::size_t>(size.prod()); }
+  Eigen::Vector3i CellOf(const Eigen::Vector3d& q) const { return ((q - box.min()) / cell).array().floor().cast<int>(); }
+  Eigen::Vector3d Centre(const Eigen::Vector3i& c) const { return box.min() + (c.cast<double>().array() + 0.5).matrix() * cell; }
+  // The cell's index, or -1 outside the grid.
+  long Index(const Eigen::Vector3i& c) const {
+    if ((c.array() < 0).any() || (c.array() >= size.array()).any()) return -1;
+    return (static_cast<long>(c.z()) * size.y() + c.y()) * size.x() + c.x();
+  }
+};
+
 // What the detector keeps of one model: its point pairs, its surface samples (the ICP target and
 // the verification's samples) and its extents.
 struct ShapeModel {
@@ -30,32 +52,21 @@ struct ShapeModel {
   open3d::geometry::PointCloud surface;  // model frame, with normals
   std::vector<Eigen::Vector3f> colors;   // the surface samples' albedo, RGB
   Eigen::AlignedBox3d box;  // the mesh's bounding box, model frame
-  // Cells of `near_cell` metres over the box grown by the clutter margin: true within about the
-  // depth tolerance of the surface (a sample's cell and its 26 neighbours).
-  Eigen::AlignedBox3d grown;
-  double near_cell = 0;
-  Eigen::Vector3i near_size;
+  // Over the box grown by the clutter margin and the depth tolerance, cells of the tolerance:
+  // true within about the depth tolerance of the surface (a sample's cell and its 26 neighbours).
+  CellGrid near_grid;
   std::vector<char> near_surface;
-  // Cells of icp_cell metres over the box grown by the ICP distance: the surface sample nearest
-  // to the cell's centre when one is within the ICP distance, else -1. ICP's correspondences
-  // are looked up here instead of in a kd-tree (which took most of ICP's time).
-  Eigen::AlignedBox3d icp_box;
-  double icp_cell = 0;
-  Eigen::Vector3i icp_size;
+  // Over the box grown by the ICP distance, cells of half the point spacing: the surface sample
+  // nearest to the cell's centre when one is within the ICP distance, else -1. ICP's
+  // correspondences are looked up here instead of in a kd-tree (which took most of ICP's time).
+  CellGrid icp_grid;
   std::vector<int> nearest_sample;
   int NearestSample(const Eigen::Vector3d& q) const {
-    const Eigen::Vector3i c = ((q - icp_box.min()) / icp_cell).array().floor().cast<int>();
-    if ((c.array() < 0).any() || (c.array() >= icp_size.array()).any()) return -1;
-    return nearest_sample[(static_cast<long>(c.z()) * icp_size.y() + c.y()) * icp_size.x() + c.x()];
-  }
-  Eigen::Vector3i CellOf(const Eigen::Vector3d& q) const { return ((q - grown.min()) / near_cell).array().floor().cast<int>(); }
-  // The cell's index in near_surface, or -1 outside the grid.
-  long CellIndex(const Eigen::Vector3i& c) const {
-    if ((c.array() < 0).any() || (c.array() >= near_size.array()).any()) return -1;
-    return (static_cast<long>(c.z()) * near_size.y() + c.y()) * near_size.x() + c.x();
+    const long index = icp_grid.Index(icp_grid.CellOf(q));
+    return index >= 0 ? nearest_sample[index] : -1;
   }
   bool NearSurface(const Eigen::Vector3d& q) const {
-    const long index = CellIndex(CellOf(q));
+    const long index = near_grid.Index(near_grid.CellOf(q));
     return index >= 0 && near_surface[index];
   }
   double min_extent = 0, max_extent = 0;  // of the box
@@ -130,7 +141,7 @@ void ExplainPoints(const ShapeModel& model, const open3d::geometry::PointCloud& 
   int inside = 0, explained = 0;
   for (const Eigen::Vector3d& p : points.points_) {
     const Eigen::Vector3d q = object_from_world * p;
-    if (!model.grown.contains(q)) continue;  // (the box grown by the margin and the tolerance)
+    if (!model.near_grid.box.contains(q)) continue;  // (the box grown by the margin and the tolerance)
     ++inside;
     explained += model.NearSurface(q);
   }
@@ -428,26 +439,25 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
       shape.surface.normals_.push_back(samples.normals[i].cast<double>());
     }
     shape.colors = samples.colors;
+    shape.box = models[m].mesh.BoundingBox();
     // The nearest-sample grid: each sample claims the cells within the ICP distance that no
     // nearer sample claims (exact within that band).
-    shape.icp_cell = 0.5 * options.point_spacing_m;
-    shape.icp_box = models[m].mesh.BoundingBox();
-    shape.icp_box.min().array() -= options.icp_distance_m + shape.icp_cell;
-    shape.icp_box.max().array() += options.icp_distance_m + shape.icp_cell;
-    shape.icp_size = (shape.icp_box.sizes() / shape.icp_cell).array().ceil().cast<int>();
-    shape.nearest_sample.assign(static_cast<std::size_t>(shape.icp_size.prod()), -1);
+    const double icp_cell = 0.5 * options.point_spacing_m;
+    shape.icp_grid = CellGrid(shape.box, options.icp_distance_m + icp_cell, icp_cell);
+    shape.nearest_sample.assign(shape.icp_grid.NumCells(), -1);
     std::vector<float> nearest_sq(shape.nearest_sample.size(), std::numeric_limits<float>::infinity());
-    const int reach = static_cast<int>(std::ceil(options.icp_distance_m / shape.icp_cell));
+    const int reach = static_cast<int>(std::ceil(options.icp_distance_m / icp_cell));
     const float max_sq = static_cast<float>(options.icp_distance_m * options.icp_distance_m);
+    const Eigen::Vector3i& icp_size = shape.icp_grid.size;
     for (std::size_t i = 0; i < shape.surface.points_.size(); ++i) {
       const Eigen::Vector3d& p = shape.surface.points_[i];
-      const Eigen::Vector3i c = ((p - shape.icp_box.min()) / shape.icp_cell).array().floor().cast<int>();
-      for (int z = std::max(0, c.z() - reach); z <= std::min(shape.icp_size.z() - 1, c.z() + reach); ++z) {
-        for (int y = std::max(0, c.y() - reach); y <= std::min(shape.icp_size.y() - 1, c.y() + reach); ++y) {
-          for (int x = std::max(0, c.x() - reach); x <= std::min(shape.icp_size.x() - 1, c.x() + reach); ++x) {
-            const Eigen::Vector3d cell_centre = shape.icp_box.min() + (Eigen::Vector3d(x, y, z).array() + 0.5).matrix() * shape.icp_cell;
-            const float d_sq = static_cast<float>((cell_centre - p).squaredNorm());
-            const std::size_t index = (static_cast<std::size_t>(z) * shape.icp_size.y() + y) * shape.icp_size.x() + x;
+      const Eigen::Vector3i c = shape.icp_grid.CellOf(p);
+      for (int z = std::max(0, c.z() - reach); z <= std::min(icp_size.z() - 1, c.z() + reach); ++z) {
+        for (int y = std::max(0, c.y() - reach); y <= std::min(icp_size.y() - 1, c.y() + reach); ++y) {
+          for (int x = std::max(0, c.x() - reach); x <= std::min(icp_size.x() - 1, c.x() + reach); ++x) {
+            const Eigen::Vector3i cell(x, y, z);
+            const float d_sq = static_cast<float>((shape.icp_grid.Centre(cell) - p).squaredNorm());
+            const long index = shape.icp_grid.Index(cell);
             if (d_sq <= max_sq && d_sq < nearest_sq[index]) {
               nearest_sq[index] = d_sq;
               shape.nearest_sample[index] = static_cast<int>(i);
@@ -456,19 +466,14 @@ ShapeDetectionResult DetectObjectsByShape(const ShapeEvidence& evidence, const s
         }
       }
     }
-    shape.box = models[m].mesh.BoundingBox();
-    shape.grown = shape.box;
-    shape.grown.min().array() -= options.clutter_margin_m + options.depth_tolerance_m;
-    shape.grown.max().array() += options.clutter_margin_m + options.depth_tolerance_m;
-    shape.near_cell = options.depth_tolerance_m;
-    shape.near_size = (shape.grown.sizes() / shape.near_cell).array().ceil().cast<int>();
-    shape.near_surface.assign(static_cast<std::size_t>(shape.near_size.prod()), 0);
+    shape.near_grid = CellGrid(shape.box, options.clutter_margin_m + options.depth_tolerance_m, options.depth_tolerance_m);
+    shape.near_surface.assign(shape.near_grid.NumCells(), 0);
     for (const Eigen::Vector3d& p : shape.surface.points_) {
-      const Eigen::Vector3i c = shape.CellOf(p);
+      const Eigen::Vector3i c = shape.near_grid.CellOf(p);
       for (int dz = -1; dz <= 1; ++dz) {
         for (int dy = -1; dy <= 1; ++dy) {
           for (int dx = -1; dx <= 1; ++dx) {
-            const long index = shape.CellIndex(c + Eigen::Vector3i(dx, dy, dz));
+            const long index = shape.near_grid.Index(c + Eigen::Vector3i(dx, dy, dz));
             if (index >= 0) shape.near_surface[index] = 1;
           }
         }
