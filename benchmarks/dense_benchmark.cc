@@ -6,12 +6,15 @@
 // rendered depth, point count and time per stage; writes JSON. The last row gives Level 1 in total
 // (refinement + stereo + fusion) and the peak memory of the process.
 //   build/benchmarks/dense_benchmark [--seeds 1] [--frames 60] [--path arc] [--dense-config F.json] [--no-colmap]
-//     [--ours-only] [--json out.json]
+//     [--ours-only] [--ablations] [--json out.json]
+// --ablations adds one row per step of the stereo and fusion with that step off (on our refined
+// poses), so that each step's contribution is measured on the same scenes.
 
 #include <sys/resource.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 
 #include <CLI/CLI.hpp>
@@ -42,6 +45,7 @@ struct MethodResult {
   std::vector<double> fscore_aligned = std::vector<double>(kThresholds.size(), 0.0);
   std::vector<double> precision = std::vector<double>(kThresholds.size(), 0.0), recall = precision;
   double fscore_absolute_5mm = 0;
+  double recall_table_5mm = 0, recall_objects_5mm = 0;
   mvf::DepthMapErrors depth;
   double points = 0, pose_s = 0, stereo_s = 0, fusion_s = 0;
   int runs = 0;
@@ -52,7 +56,7 @@ struct MethodResult {
 int main(int argc, char** argv) {
   CLI::App app("Level 1 dense reconstruction benchmark.");
   int seeds = 1, frames = 60;
-  bool no_colmap = false, ours_only = false;
+  bool no_colmap = false, ours_only = false, ablations = false;
   std::string json_path = "dense_benchmark.json", dense_config;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
@@ -61,6 +65,7 @@ int main(int argc, char** argv) {
   app.add_option("--dense-config", dense_config, "JSON of DenseOptions for our rows (as `dense` in run --config)");
   app.add_flag("--no-colmap", no_colmap, "skip the COLMAP-poses row");
   app.add_flag("--ours-only", ours_only, "only our row (for tuning)");
+  app.add_flag("--ablations", ablations, "add a row per stereo/fusion step with that step off");
   app.add_option("--json", json_path, "where to write the results");
   CLI11_PARSE(app, argc, argv);
 
@@ -68,14 +73,32 @@ int main(int argc, char** argv) {
   if (!dense_config.empty()) {
     dense_options = mvf::PipelineOptionsFromJson(nlohmann::json{{"dense", mvf::ReadJsonFile(dense_config)}}, dense_config).dense;
   }
-  mvf::DenseOptions single_view = dense_options;
+  // Only our row makes the mesh (its own row); the others compare clouds.
+  mvf::DenseOptions no_mesh = dense_options;
+  no_mesh.mesh.enabled = false;
+  mvf::DenseOptions single_view = no_mesh;
   single_view.fusion.min_consistent_views = 0;
 
   const bool colmap = !no_colmap && !ours_only && mvf::ColmapAvailable();
   const std::string kOurs = "ours: refined poses", kTrue = "ours: true poses (stereo alone)",
                     kKinematic = "ours: kinematic poses (no refinement)", kSingle = "single view: no consistency check",
-                    kColmap = "our stereo on COLMAP 3.8 poses";
+                    kColmap = "our stereo on COLMAP 3.8 poses",
+                    kMesh = "ours: surface mesh (TSDF), vertices";
+  // Each step of the stereo and fusion, off: the row's name and the options without it.
+  std::vector<std::pair<std::string, mvf::DenseOptions>> ablation_rows;
+  if (ablations) {
+    // Each as a change to the options' JSON, as a user would make it in --config.
+    auto without = [&](const std::string& name, const nlohmann::json& patch) {
+      nlohmann::json options = no_mesh;
+      options.merge_patch(patch);
+      ablation_rows.emplace_back(name, mvf::PipelineOptionsFromJson(nlohmann::json{{"dense", options}}, name).dense);
+    };
+    without("ablation: no free-space test", {{"fusion", {{"max_free_space_violations", -1}}}});
+    without("ablation: no table hypothesis", {{"stereo", {{"plane_sweep", {{"table_hypothesis", false}}}}}});
+  }
   std::vector<std::string> methods = {kOurs};
+  if (dense_options.mesh.enabled) methods.push_back(kMesh);
+  for (const auto& [name, options] : ablation_rows) methods.push_back(name);
   if (!ours_only) methods.insert(methods.end(), {kTrue, kKinematic, kSingle});
   if (colmap) methods.push_back(kColmap);
   std::map<std::string, MethodResult> results;
@@ -91,6 +114,14 @@ int main(int argc, char** argv) {
     const mvf::GroundTruth& truth = scene.truth;
     const mvf::PointCloud surface = mvf::ReadPointCloudPly(scratch / truth.surface);
     const Eigen::AlignedBox3d crop = mvf::BoundsWithMargin(surface, 0.05);
+    // The true surface split into the table top (its lowest part) and the objects on it, for
+    // recall per part.
+    float table_z = std::numeric_limits<float>::max();
+    for (const Eigen::Vector3f& p : surface.points) table_z = std::min(table_z, p.z());
+    mvf::PointCloud table_surface, object_surface;
+    for (const Eigen::Vector3f& p : surface.points) {
+      (p.z() < table_z + 0.001f ? table_surface : object_surface).points.push_back(p);
+    }
     const std::vector<cv::Mat>& images = scene.images;
     const std::vector<mvf::Camera>& cameras = scene.cameras;
     const std::vector<mvf::Rigid3d>& kinematic = scene.kinematic;
@@ -98,13 +129,9 @@ int main(int argc, char** argv) {
     const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, scene.capture.pose_accuracy, mvf::PoseRefinementOptions());
     const double pose_s = timer.ElapsedSeconds();
 
-    auto run = [&](const std::string& method, const std::vector<mvf::Rigid3d>& poses,
-                   const mvf::SparseVisibility& sparse, const mvf::DenseOptions& options, double seconds) {
-      MethodResult& r = results[method];
-      const mvf::DenseResult dense = mvf::ReconstructDense(
-          images, cameras, poses, sparse, mvf::DepthRangesFromSparsePoints(poses, sparse), options);
-      const mvf::CameraErrors errors = mvf::EvaluateCameraPoses(poses, truth.world_from_camera);
-      mvf::PointCloud aligned = dense.cloud;
+    // The cloud's (or mesh vertices') F-scores, aligned and absolute, into `r`.
+    auto score = [&](const mvf::PointCloud& cloud, const mvf::CameraErrors& errors, MethodResult& r) {
+      mvf::PointCloud aligned = cloud;
       for (Eigen::Vector3f& p : aligned.points) p = (*errors.alignment * p.cast<double>()).cast<float>();
       const std::vector<mvf::FScore> f = mvf::ComputeFScores(aligned, surface, kThresholds, crop);
       for (std::size_t k = 0; k < f.size(); ++k) {
@@ -112,21 +139,43 @@ int main(int argc, char** argv) {
         r.precision[k] += f[k].precision / seeds;
         r.recall[k] += f[k].recall / seeds;
       }
-      r.fscore_absolute_5mm += mvf::ComputeFScores(dense.cloud, surface, {0.005}, crop)[0].fscore / seeds;
+      r.fscore_absolute_5mm += mvf::ComputeFScores(cloud, surface, {0.005}, crop)[0].fscore / seeds;
+      r.recall_table_5mm += mvf::ComputeFScores(aligned, table_surface, {0.005}, crop)[0].recall / seeds;
+      r.recall_objects_5mm += mvf::ComputeFScores(aligned, object_surface, {0.005}, crop)[0].recall / seeds;
+      r.points += static_cast<double>(cloud.size()) / seeds;
+    };
+    auto run = [&](const std::string& method, const std::vector<mvf::Rigid3d>& poses,
+                   const mvf::SparseVisibility& sparse, const mvf::DenseOptions& options, double seconds) {
+      MethodResult& r = results[method];
+      const mvf::DenseResult dense = mvf::ReconstructDense(
+          images, cameras, poses, sparse, mvf::DepthRangesFromSparsePoints(poses, sparse), options);
+      const mvf::CameraErrors errors = mvf::EvaluateCameraPoses(poses, truth.world_from_camera);
+      score(dense.cloud, errors, r);
       for (std::size_t k = 0; k < dense.reference_frames.size(); ++k) {
         mvf::CompareDepthMaps(mvf::DepthToMillimetres(dense.depth_maps[k]),
                               mvf::ReadDepthImage(mvf::TrueDepthPath(scratch, dense.reference_frames[k])), &r.depth);
       }
-      r.points += static_cast<double>(dense.cloud.size()) / seeds;
       r.pose_s += seconds / seeds;
       r.stereo_s += dense.stereo_s / seeds;
       r.fusion_s += dense.fusion_s / seeds;
-      return dense.stereo_s + dense.fusion_s;
+      if (method == kOurs && !dense.mesh.mesh.vertices.empty()) {
+        MethodResult& m = results[kMesh];
+        mvf::PointCloud vertices;
+        vertices.points = dense.mesh.mesh.vertices;
+        score(vertices, errors, m);
+        m.pose_s += seconds / seeds;
+        m.stereo_s += dense.stereo_s / seeds;
+        m.fusion_s += (dense.fusion_s + dense.mesh_s) / seeds;
+      }
+      return dense.stereo_s + dense.fusion_s + dense.mesh_s;
     };
     level1_s += (pose_s + run(kOurs, refined.world_from_camera, refined.visibility, dense_options, pose_s)) / seeds;
+    for (const auto& [name, options] : ablation_rows) {
+      run(name, refined.world_from_camera, refined.visibility, options, pose_s);
+    }
     if (!ours_only) {
-      run(kTrue, truth.world_from_camera, refined.visibility, dense_options, 0);
-      run(kKinematic, kinematic, refined.visibility, dense_options, 0);
+      run(kTrue, truth.world_from_camera, refined.visibility, no_mesh, 0);
+      run(kKinematic, kinematic, refined.visibility, no_mesh, 0);
       run(kSingle, refined.world_from_camera, refined.visibility, single_view, pose_s);
     }
     if (colmap) {
@@ -136,7 +185,7 @@ int main(int argc, char** argv) {
       colmap_options.matcher = mvf::ColmapMatcher::kSequential;
       const mvf::ColmapBackendResult reference = mvf::RefinePosesWithColmap(
           scratch, names, capture.camera, kinematic, scratch.parent_path() / "mvf_dense_benchmark_colmap", colmap_options);
-      run(kColmap, reference.world_from_camera, reference.visibility, dense_options, reference.seconds);
+      run(kColmap, reference.world_from_camera, reference.visibility, no_mesh, reference.seconds);
     }
   }
   std::filesystem::remove_all(scratch);
@@ -146,7 +195,7 @@ int main(int argc, char** argv) {
   const double peak_gib = usage.ru_maxrss / (1024.0 * 1024.0);
 
   mvf::TextTable table({"method (" + std::to_string(seeds) + " x " + std::to_string(frames) + " frames)", "F@2mm",
-                        "F@5mm", "F@10mm", "F@25mm", "P@5mm", "R@5mm", "P@10mm", "R@10mm", "F@5mm abs", "depth median mm",
+                        "F@5mm", "F@10mm", "F@25mm", "P@5mm", "R@5mm", "P@10mm", "R@10mm", "R@5mm table", "R@5mm objects", "F@5mm abs", "depth median mm",
                         "depth p90 mm", "depth complete", "points", "poses s", "stereo s", "fusion s"});
   nlohmann::json json = nlohmann::json::array();
   for (const std::string& method : methods) {
@@ -156,12 +205,14 @@ int main(int argc, char** argv) {
                   mvf::FormatFixed(r.fscore_aligned[2], 3), mvf::FormatFixed(r.fscore_aligned[3], 3),
                   mvf::FormatFixed(r.precision[1], 3), mvf::FormatFixed(r.recall[1], 3),
                   mvf::FormatFixed(r.precision[2], 3), mvf::FormatFixed(r.recall[2], 3),
+                  mvf::FormatFixed(r.recall_table_5mm, 3), mvf::FormatFixed(r.recall_objects_5mm, 3),
                   mvf::FormatFixed(r.fscore_absolute_5mm, 3), mvf::FormatFixed(1000 * depth.median, 2),
                   mvf::FormatFixed(1000 * depth.p90, 2), mvf::FormatFixed(r.depth.Completeness(), 3),
                   std::to_string(static_cast<long>(r.points)), mvf::FormatFixed(r.pose_s, 1),
                   mvf::FormatFixed(r.stereo_s, 1), mvf::FormatFixed(r.fusion_s, 1)});
     json.push_back({{"method", method}, {"fscore_aligned", r.fscore_aligned}, {"thresholds_mm", {2, 5, 10, 25}},
                     {"precision", r.precision}, {"recall", r.recall},
+                    {"recall_table_5mm", r.recall_table_5mm}, {"recall_objects_5mm", r.recall_objects_5mm},
                     {"fscore_absolute_5mm", r.fscore_absolute_5mm}, {"depth_median_mm", 1000 * depth.median},
                     {"depth_p90_mm", 1000 * depth.p90}, {"depth_completeness", r.depth.Completeness()},
                     {"points", r.points}, {"poses_s", r.pose_s}, {"stereo_s", r.stereo_s}, {"fusion_s", r.fusion_s}});

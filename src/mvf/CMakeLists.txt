@@ -86,7 +86,7 @@ if(MVF_BUILD_TESTS)
   add_dependencies(import_bag_import_test bag_writers)
 endif()
 
-mvf_add_library(optim SRCS optim/ransac.cc optim/xmeans.cc DEPS mvf_util)
+mvf_add_library(optim SRCS optim/ransac.cc optim/xmeans.cc optim/table_plane.cc DEPS mvf_geometry opencv_imgproc)
 mvf_add_test(optim/ransac_test DEPS mvf_optim)
 mvf_add_test(optim/xmeans_test DEPS mvf_optim)
 
@@ -118,8 +118,8 @@ mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc
        recon/pose_refiner.cc recon/depth_estimator.cc
        recon/colmap_backend.cc recon/view_selection.cc recon/plane_sweep.cc recon/depth_fusion.cc
-       recon/dense_reconstruction.cc
-  DEPS mvf_io Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc Open3D::Open3D TBB::tbb)
+       recon/dense_reconstruction.cc recon/surface_mesh.cc
+  DEPS mvf_io mvf_optim Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc Open3D::Open3D TBB::tbb)
 # Lets the stereo's per-pixel loops vectorise: square roots without errno, and selects between
 # floating-point values without assuming that computing both could trap (nothing here reads the
 # floating-point environment).
@@ -134,11 +134,11 @@ mvf_add_test(recon/depth_fusion_test DEPS mvf_recon mvf_eval)
 mvf_add_test(recon/dense_reconstruction_test DEPS mvf_recon mvf_synth mvf_eval)
 
 mvf_add_library(shapes
-  SRCS shapes/table_plane.cc shapes/depth_refinement.cc shapes/primitive_fitting.cc shapes/primitive_segmentation.cc
+  SRCS shapes/depth_refinement.cc shapes/primitive_fitting.cc shapes/primitive_segmentation.cc
        shapes/segmenters.cc
        shapes/multiview_voting.cc shapes/primitive_shapes.cc
   DEPS mvf_optim mvf_geometry Ceres::ceres opencv_imgproc Open3D::Open3D TBB::tbb)
-mvf_add_test(shapes/table_plane_test DEPS mvf_shapes mvf_synth)
+mvf_add_test(optim/table_plane_test DEPS mvf_optim mvf_synth)
 mvf_add_test(shapes/depth_refinement_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/primitive_fitting_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/primitive_segmentation_test DEPS mvf_shapes mvf_synth)

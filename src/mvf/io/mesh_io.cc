@@ -321,10 +321,15 @@ void CheckPlyStructure(const std::filesystem::path& path) {
   }
 }
 
-TriangleMesh ReadPlyMesh(const std::filesystem::path& path) {
+open3d::geometry::TriangleMesh ReadOpen3dPlyMesh(const std::filesystem::path& path) {
   CheckPlyStructure(path);
   open3d::geometry::TriangleMesh source;
   if (!open3d::io::ReadTriangleMesh(path.string(), source)) Fail(path, "cannot parse PLY mesh");
+  return source;
+}
+
+TriangleMesh ReadPlyMesh(const std::filesystem::path& path) {
+  const open3d::geometry::TriangleMesh source = ReadOpen3dPlyMesh(path);
   TriangleMesh mesh;
   for (const Eigen::Vector3d& v : source.vertices_) mesh.vertices.push_back(v.cast<float>());
   mesh.triangles = source.triangles_;
@@ -393,6 +398,18 @@ void WriteObj(const std::filesystem::path& path, const TriangleMesh& mesh) {
   }
   WriteFileAtomically(path.parent_path() / (stem + ".mtl"), mtl.str());
   WriteFileAtomically(path, obj.str());
+}
+
+TriangleMesh ReadMeshPly(const std::filesystem::path& path, std::vector<Eigen::Vector3f>* vertex_colors) {
+  if (!std::filesystem::is_regular_file(path)) Fail(path, "mesh file not found");
+  const open3d::geometry::TriangleMesh source = ReadOpen3dPlyMesh(path);
+  TriangleMesh mesh;
+  for (const Eigen::Vector3d& v : source.vertices_) mesh.vertices.push_back(v.cast<float>());
+  mesh.triangles = source.triangles_;
+  ValidateMesh(path, mesh);
+  vertex_colors->clear();
+  for (const Eigen::Vector3d& c : source.vertex_colors_) vertex_colors->push_back(c.cast<float>());
+  return mesh;
 }
 
 void WriteMeshPly(const std::filesystem::path& path, const TriangleMesh& mesh,

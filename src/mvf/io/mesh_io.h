@@ -25,6 +25,10 @@ void WriteObj(const std::filesystem::path& path, const TriangleMesh& mesh);
 void WriteMeshPly(const std::filesystem::path& path, const TriangleMesh& mesh,
                   const std::vector<Eigen::Vector3f>& vertex_colors);
 
+// A PLY triangle mesh with its per-vertex RGB colours ([0, 1]; empty when the file has none), as
+// WriteMeshPly writes it. Throws naming the file on failure.
+TriangleMesh ReadMeshPly(const std::filesystem::path& path, std::vector<Eigen::Vector3f>* vertex_colors);
+
 // Binary little-endian PLY with colours and normals when present; written atomically. Requires a
 // non-empty cloud (Open3D writes none for zero points).
 void WritePointCloudPly(const std::filesystem::path& path, const PointCloud& cloud);

@@ -60,6 +60,9 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
   if (const nlohmann::json* cloud = fields.OptionalMember(root, "", "point_cloud")) {
     model.point_cloud = fields.String(*cloud, "point_cloud");
   }
+  if (const nlohmann::json* mesh = fields.OptionalMember(root, "", "surface_mesh")) {
+    model.surface_mesh = fields.String(*mesh, "surface_mesh");
+  }
   if (const nlohmann::json* table = fields.OptionalMember(root, "", "table")) {
     const nlohmann::json& plane = fields.Array(fields.Member(*table, "table", "plane"), "table.plane", 4);
     Eigen::Vector4d coefficients;
@@ -161,6 +164,7 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
     root["frames"].push_back(std::move(json));
   }
   if (!model.point_cloud.empty()) root["point_cloud"] = model.point_cloud;
+  if (!model.surface_mesh.empty()) root["surface_mesh"] = model.surface_mesh;
   if (model.table_plane) {
     const Eigen::Vector4d& p = *model.table_plane;
     root["table"] = {{"plane", {p[0], p[1], p[2], p[3]}}};

@@ -72,6 +72,7 @@ struct SceneObject {
 struct SceneModel {
   std::vector<SceneFrame> frames;
   std::string point_cloud;  // relative path of the dense cloud; empty without Level 1
+  std::string surface_mesh;  // relative path of Level 1's coloured surface mesh; may be empty
   std::optional<Eigen::Vector4d> table_plane;  // (n, d): n.x + d = 0, unit n pointing up
   std::vector<ScenePrimitive> primitives;
   std::vector<SceneObject> objects;

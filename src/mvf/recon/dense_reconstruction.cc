@@ -51,7 +51,7 @@ Undistortion MakeUndistortion(const Camera& camera) {
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(DenseOptions, keyframes, sources, stereo, fusion, fusion_neighbours)
+MVF_DEFINE_OPTIONS_JSON(DenseOptions, keyframes, sources, stereo, fusion, fusion_neighbours, mesh, table)
 
 bool DenseOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -59,13 +59,16 @@ bool DenseOptions::Check(std::string* why) const {
       .Part("sources", sources)
       .Part("stereo", stereo)
       .Part("fusion", fusion)
-      .AtLeast("fusion_neighbours", fusion_neighbours, 1);
+      .AtLeast("fusion_neighbours", fusion_neighbours, 1)
+      .Part("mesh", mesh)
+      .Part("table", table);
 }
 
 std::string DenseResult::BriefReport() const {
   std::ostringstream text;
   text << reference_frames.size() << " depth maps, " << num_consistent_pixels << " consistent pixels, "
-       << cloud.size() << " points; stereo " << stereo_s << " s, fusion " << fusion_s << " s";
+       << cloud.size() << " points, " << mesh.mesh.triangles.size() << " mesh triangles; stereo " << stereo_s
+       << " s, fusion " << fusion_s << " s, mesh " << mesh_s << " s";
   return text.str();
 }
 
@@ -129,6 +132,19 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     views[i] = MakeStereoView(undistorted[i], Pinhole(cameras[i]), world_from_camera[i], levels);
   });
 
+  // The table in the sparse points (of the frames that see them).
+  {
+    PointCloud sparse_cloud;
+    sparse_cloud.points = sparse.points;
+    std::vector<Eigen::Vector3d> centres;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (depth_ranges[i].second > 0) centres.push_back(world_from_camera[i].translation);
+    }
+    if (const std::optional<TablePlane> table = EstimateTablePlane(sparse_cloud, centres, options.table)) {
+      result.table_plane = table->plane;
+    }
+  }
+
   // Depth maps, views in parallel.
   const std::size_t num_references = result.reference_frames.size();
   std::vector<DepthMap> depth(num_references);
@@ -137,7 +153,8 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     const int frame = result.reference_frames[r];
     std::vector<const StereoView*> source_views;
     for (int s : sources[r]) source_views.push_back(&views[s]);
-    depth[r] = estimator->Estimate(views[frame], source_views, depth_ranges[frame].first, depth_ranges[frame].second);
+    depth[r] = estimator->Estimate(views[frame], source_views, depth_ranges[frame].first, depth_ranges[frame].second,
+                                   result.table_plane);
     const int finished = ++done;
     if (progress) progress("stereo", finished, static_cast<int>(num_references));
   });
@@ -174,11 +191,18 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
       cv::remap(fused.fused_depth[r], result.depth_maps[r], u->from_pinhole_x, u->from_pinhole_y, cv::INTER_NEAREST,
                 cv::BORDER_CONSTANT);
     } else {
-      result.depth_maps[r] = std::move(fused.fused_depth[r]);
+      result.depth_maps[r] = fused.fused_depth[r];  // shares the pixels (the mesh reads them too)
     }
   }
   result.fusion_s = timer.ElapsedSeconds();
   if (progress) progress("fusion", 1, 1);
+  if (options.mesh.enabled) {
+    timer.Restart();
+    for (std::size_t r = 0; r < num_references; ++r) fusion_views[r].depth = fused.fused_depth[r];
+    result.mesh = MeshFromDepthMaps(fusion_views, options.mesh);
+    result.mesh_s = timer.ElapsedSeconds();
+    if (progress) progress("mesh", 1, 1);
+  }
   return result;
 }
 

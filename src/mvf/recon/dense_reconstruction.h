@@ -1,7 +1,8 @@
 // Level 1, part 2: the dense coloured cloud. Keyframes become reference views; each gets a depth
 // map from its best source views (the chosen depth estimator, depth_estimator.h) within its sparse
 // depth range; the depth maps
-// are fused by geometric consistency (depth_fusion.h).
+// are fused by geometric consistency (depth_fusion.h), and the fused depth maps integrated into a
+// surface mesh (surface_mesh.h).
 #pragma once
 
 #include <string>
@@ -15,6 +16,8 @@
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/recon/depth_estimator.h"
 #include "mvf/recon/depth_fusion.h"
+#include "mvf/recon/surface_mesh.h"
+#include "mvf/optim/table_plane.h"
 #include "mvf/recon/view_selection.h"
 #include "mvf/util/options.h"
 #include "mvf/util/progress.h"
@@ -27,6 +30,9 @@ struct DenseOptions {
   BackendChoice stereo{DepthEstimators(), "plane_sweep"};  // the depth estimator (depth_estimator.h)
   FusionOptions fusion;
   int fusion_neighbours = 8;  // reference views each depth map is checked against, >= 1
+  SurfaceMeshOptions mesh;
+  // The table plane in the sparse points, handed to the depth estimator as a prior.
+  TablePlaneOptions table;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(DenseOptions);
@@ -34,11 +40,13 @@ MVF_DECLARE_OPTIONS_JSON(DenseOptions);
 struct DenseResult {
   PointCloud cloud;                   // world frame, colours and normals
   std::vector<int> reference_frames;  // frames that got a depth map
+  std::optional<Eigen::Vector4d> table_plane;  // the sparse points' table (n.x + d = 0), when found
   // Per reference frame: the fused depth (CV_32F metres, 0 = none) on the frame's own pixel grid
   // (distorted, like its image).
   std::vector<cv::Mat> depth_maps;
+  SurfaceMesh mesh;  // world frame; empty when options.mesh.enabled is false
   std::size_t num_consistent_pixels = 0;
-  double stereo_s = 0, fusion_s = 0;
+  double stereo_s = 0, fusion_s = 0, mesh_s = 0;
   std::string BriefReport() const;
 };
 

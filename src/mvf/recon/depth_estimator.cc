@@ -13,8 +13,8 @@ class PlaneSweepEstimator final : public DepthEstimator {
   std::string Name() const override { return "plane_sweep"; }
   int NumLevels() const override { return static_cast<int>(options_.num_hypotheses.size()); }
   DepthMap Estimate(const StereoView& reference, const std::vector<const StereoView*>& sources, double min_depth,
-                    double max_depth) const override {
-    return EstimateDepthMap(reference, sources, min_depth, max_depth, options_);
+                    double max_depth, const std::optional<Eigen::Vector4d>& table_plane) const override {
+    return EstimateDepthMap(reference, sources, min_depth, max_depth, options_, table_plane);
   }
 
  private:

@@ -20,9 +20,12 @@ class DepthEstimator {
   // The pyramid levels every StereoView given to Estimate must have (MakeStereoView).
   virtual int NumLevels() const = 0;
   // Depth of `reference` from `sources` (at least one) within the sparse depth range
-  // [min_depth, max_depth]. Thread-safe: callers run reference views in parallel.
+  // [min_depth, max_depth]; `table_plane` (world frame, n.x + d = 0) when Level 1 found one in the
+  // sparse points, a prior the estimator may use. Thread-safe: callers run reference views in
+  // parallel.
   virtual DepthMap Estimate(const StereoView& reference, const std::vector<const StereoView*>& sources,
-                            double min_depth, double max_depth) const = 0;
+                            double min_depth, double max_depth,
+                            const std::optional<Eigen::Vector4d>& table_plane) const = 0;
 };
 
 using DepthEstimatorRegistry = BackendRegistry<DepthEstimator>;

@@ -54,13 +54,15 @@ Eigen::Vector3f DepthNormal(const cv::Mat& depth, const Eigen::Matrix3f& k_inver
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(FusionOptions, max_reprojection_px, max_relative_depth, min_consistent_views, voxel_size_m, outlier_neighbours, outlier_std_ratio)
+MVF_DEFINE_OPTIONS_JSON(FusionOptions, max_reprojection_px, max_relative_depth, min_consistent_views, max_free_space_violations, free_space_margin, voxel_size_m, outlier_neighbours, outlier_std_ratio)
 
 bool FusionOptions::Check(std::string* why) const {
   return OptionChecks(why)
       .Greater("max_reprojection_px", max_reprojection_px, 0)
       .Greater("max_relative_depth", max_relative_depth, 0)
       .AtLeast("min_consistent_views", min_consistent_views, 0)
+      .AtLeast("max_free_space_violations", max_free_space_violations, -1)
+      .Greater("free_space_margin", free_space_margin, 0)
       .AtLeast("voxel_size_m", voxel_size_m, 0)
       .AtLeast("outlier_neighbours", outlier_neighbours, 0)
       .Greater("outlier_std_ratio", outlier_std_ratio, 0);
@@ -86,6 +88,7 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
   result.fused_depth.resize(views.size());
   const float max_reprojection_sq = static_cast<float>(options.max_reprojection_px * options.max_reprojection_px);
   const float max_relative_depth = static_cast<float>(options.max_relative_depth);
+  const float free_space_factor = static_cast<float>(1.0 + options.free_space_margin);
   tbb::parallel_for(std::size_t{0}, views.size(), [&](std::size_t r) {
     const FusionView& view = views[r];
     const ViewGeometry& g = geometry[r];
@@ -112,7 +115,7 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
         if (d <= 0) continue;
         const Eigen::Vector3f point = d * (g.k_inverse * Eigen::Vector3f(x, y, 1));
         Eigen::Vector3f sum = point;
-        int agreeing = 0;
+        int agreeing = 0, violations = 0;
         for (const Link& link : links) {
           const Eigen::Vector3f in_neighbour = link.rotation * point + link.translation;
           if (in_neighbour.z() <= 0) continue;
@@ -129,11 +132,17 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
           if (back.z() <= 0) continue;
           const Eigen::Vector3f reprojected = g.k * back;
           const float ex = reprojected.x() / reprojected.z() - x, ey = reprojected.y() / reprojected.z() - y;
-          if (ex * ex + ey * ey > max_reprojection_sq || std::abs(back.z() - d) > max_relative_depth * d) continue;
+          if (ex * ex + ey * ey > max_reprojection_sq || std::abs(back.z() - d) > max_relative_depth * d) {
+            violations += neighbour_depth > in_neighbour.z() * free_space_factor;
+            continue;
+          }
           sum += back;
           ++agreeing;
         }
-        if (agreeing < options.min_consistent_views) continue;
+        if (options.min_consistent_views > 0) {
+          if (agreeing < options.min_consistent_views) continue;
+          if (options.max_free_space_violations >= 0 && violations > options.max_free_space_violations) continue;
+        }
         const Eigen::Vector3f mean = sum / static_cast<float>(agreeing + 1);
         fused.at<float>(y, x) = mean.z();
         out.points.push_back((g.rotation * mean + g.translation).cast<double>());

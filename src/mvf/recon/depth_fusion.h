@@ -4,9 +4,13 @@
 // A pixel of a reference depth map survives when at least `min_consistent_views` of its
 // neighbour depth maps agree: its point, projected into the neighbour, read back at that pixel's
 // depth and projected into the reference again, lands within max_reprojection_px of the pixel
-// with a depth within max_relative_depth (CasMVSNet's check). Its fused point is the mean of its
-// own and the agreeing points; its colour that of the reference pixel; its normal from the depth
-// map's local gradient, facing the camera.
+// with a depth within max_relative_depth (CasMVSNet's check), and at most
+// `max_free_space_violations` neighbours see past it: their depth at its projection lies beyond it
+// by more than free_space_margin (relative), so the point would sit in space they saw empty (the
+// free-space test of Merrell et al.'s visibility-based fusion; it removes the foreground that
+// bleeds over the background at silhouettes, which neighbours with similar baselines confirm).
+// Its fused point is the mean of its own and the agreeing points; its colour that of the
+// reference pixel; its normal from the depth map's local gradient, facing the camera.
 #pragma once
 
 #include <string>
@@ -32,7 +36,9 @@ struct FusionView {
 struct FusionOptions {
   double max_reprojection_px = 1.0;  // > 0
   double max_relative_depth = 0.01;  // > 0
-  int min_consistent_views = 1;      // >= 0 (0 keeps every estimated pixel: no check)
+  int min_consistent_views = 1;      // >= 0 (0 keeps every estimated pixel: no check at all)
+  int max_free_space_violations = 0;  // -1 = no free-space test, >= -1
+  double free_space_margin = 0.03;    // > 0
   double voxel_size_m = 0.002;       // downsampling voxel, 0 = none
   int outlier_neighbours = 20;       // statistical outlier removal, 0 = none
   double outlier_std_ratio = 2.0;    // > 0

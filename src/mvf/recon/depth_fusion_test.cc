@@ -1,4 +1,5 @@
 #include "mvf/recon/depth_fusion.h"
+#include "mvf/recon/surface_mesh.h"
 
 #include <gtest/gtest.h>
 
@@ -106,6 +107,49 @@ TEST(FuseDepthMaps, WithoutConsistencyCheckKeepsEveryPixel) {
   options.outlier_neighbours = 0;
   const FusionResult result = FuseDepthMaps(views, options);
   EXPECT_EQ(cv::countNonZero(result.fused_depth[0]), cv::countNonZero(views[0].depth));
+}
+
+// The mesh shares this test's scenes (surface_mesh.h integrates the views fusion checked).
+TEST(MeshFromDepthMaps, AveragesTheViewsIntoAnUpFacingPlaneAndDropsASpeck) {
+  Rng rng(testing::TestSeed());
+  std::vector<FusionView> views = PlaneViews(0.0005, rng);
+  views[0].depth(cv::Rect(60, 40, 3, 3)) -= 0.05f;  // a speck 5 cm in front of the plane, in view 0 only
+  auto max_height = [](const SurfaceMesh& mesh) {
+    double max_abs = 0;
+    for (const Eigen::Vector3f& p : mesh.mesh.vertices) max_abs = std::max(max_abs, std::abs(static_cast<double>(p.z())));
+    return max_abs;
+  };
+  SurfaceMeshOptions keep_specks;
+  keep_specks.min_component_triangles = 0;
+  EXPECT_GT(max_height(MeshFromDepthMaps(views, keep_specks)), 0.035);
+  const SurfaceMesh result = MeshFromDepthMaps(views, SurfaceMeshOptions());
+  ASSERT_GT(result.mesh.triangles.size(), 10000u);
+  ASSERT_EQ(result.colors.size(), result.mesh.vertices.size());
+  ASSERT_EQ(result.mesh.vertex_normals.size(), result.mesh.vertices.size());
+  // The border of the surface, seen by one or two views, is the noisiest part.
+  EXPECT_LT(max_height(result), 0.003);
+  std::vector<double> heights, normal_z;
+  Eigen::AlignedBox2f extent;
+  for (std::size_t i = 0; i < result.mesh.vertices.size(); ++i) {
+    const Eigen::Vector3f& p = result.mesh.vertices[i];
+    heights.push_back(std::abs(p.z()));
+    normal_z.push_back(-result.mesh.vertex_normals[i].z());
+    extent.extend(p.head<2>());
+  }
+  // Up to five views of 0.5 mm noise averaged, on 2 mm voxels.
+  EXPECT_LT(ComputeErrorStats(heights).median, 0.0004);
+  EXPECT_LT(ComputeErrorStats(heights).p90, 0.0012);
+  EXPECT_LT(ComputeErrorStats(normal_z).median, -0.97);  // faces up, towards the cameras
+  EXPECT_LT(ComputeErrorStats(normal_z).p90, -0.85);
+  EXPECT_NEAR(result.colors[0].x(), 30 / 255.0, 0.01);  // RGB from the BGR image
+  EXPECT_GT(extent.volume(), 0.2 * 0.2);
+  // Counter-clockwise seen from outside: each triangle's normal faces up as its vertices' do.
+  int up = 0;
+  for (const Eigen::Vector3i& t : result.mesh.triangles) {
+    const Eigen::Vector3f& a = result.mesh.vertices[t[0]];
+    up += (result.mesh.vertices[t[1]] - a).cross(result.mesh.vertices[t[2]] - a).z() > 0;
+  }
+  EXPECT_GT(up, 0.99 * result.mesh.triangles.size());
 }
 
 }  // namespace

@@ -15,6 +15,8 @@ namespace mvf {
 namespace {
 
 constexpr float kNoCost = 2.0f;  // the cost of a pixel with no valid comparison (1 - NCC is in [0, 2])
+// A sweep depth nearer than the table plane's by more than 0.5% is a surface in front of it.
+constexpr float kInFrontOfPlane = 1.005f;
 
 // The camera of an image resized from `camera.width` to `width` pixels (pixel centres at integers).
 Camera ScaledCamera(const Camera& camera, int width, int height) {
@@ -71,6 +73,29 @@ cv::Mat StepInPixels(const std::vector<Warp>& warps, const cv::Mat& inverse_dept
     }
   }
   return step;
+}
+
+// Per pixel of the reference at pyramid `level`, the inverse z-depth where its ray meets the world
+// plane n.x + d = 0; 0 where it meets it behind the camera or outside [inverse_far, inverse_near].
+cv::Mat PlaneInverseDepth(const Eigen::Vector4d& world_plane, const StereoView& reference, int level,
+                          float inverse_far, float inverse_near) {
+  // In the camera frame the plane is n_c.X + d_c = 0; X = z K^-1 (x, y, 1) gives
+  // 1 / z = -n_c.K^-1 (x, y, 1) / d_c, linear in x and y.
+  const Eigen::Matrix3d rotation = reference.world_from_camera.rotation.toRotationMatrix();
+  const Eigen::Vector3d n_c = rotation.transpose() * world_plane.head<3>();
+  const double d_c = world_plane.head<3>().dot(reference.world_from_camera.translation) + world_plane.w();
+  const Camera& camera = reference.cameras[level];
+  cv::Mat inverse_depth(camera.height, camera.width, CV_32F, cv::Scalar(0));
+  if (std::abs(d_c) < 1e-9) return inverse_depth;
+  const Eigen::Vector3d coefficients = -(camera.K().inverse().transpose() * n_c) / d_c;
+  for (int y = 0; y < camera.height; ++y) {
+    float* row = inverse_depth.ptr<float>(y);
+    for (int x = 0; x < camera.width; ++x) {
+      const float w = static_cast<float>(coefficients.x() * x + coefficients.y() * y + coefficients.z());
+      row[x] = w >= inverse_far && w <= inverse_near ? w : 0.0f;
+    }
+  }
+  return inverse_depth;
 }
 
 // Buffers of one stage, allocated once and reused by every hypothesis and view.
@@ -188,7 +213,7 @@ StereoView MakeStereoView(const cv::Mat& undistorted_bgr, const Camera& pinhole,
   return view;
 }
 
-MVF_DEFINE_OPTIONS_JSON(PlaneSweepOptions, num_hypotheses, interval_ratios, window_radius, num_best_views, max_cost, min_uniqueness, min_texture, depth_margin)
+MVF_DEFINE_OPTIONS_JSON(PlaneSweepOptions, num_hypotheses, interval_ratios, window_radius, num_best_views, max_cost, min_uniqueness, min_texture, depth_margin, table_hypothesis, table_max_cost)
 
 bool PlaneSweepOptions::Check(std::string* why) const {
   OptionChecks checks(why);
@@ -204,11 +229,13 @@ bool PlaneSweepOptions::Check(std::string* why) const {
       .InOpenClosed("max_cost", max_cost, 0.0, 2.0)
       .AtLeast("min_uniqueness", min_uniqueness, 0)
       .AtLeast("min_texture", min_texture, 0)
-      .AtLeast("depth_margin", depth_margin, 0);
+      .AtLeast("depth_margin", depth_margin, 0)
+      .InOpenClosed("table_max_cost", table_max_cost, 0.0, 2.0);
 }
 
 DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const StereoView*>& sources,
-                          double min_depth, double max_depth, const PlaneSweepOptions& options) {
+                          double min_depth, double max_depth, const PlaneSweepOptions& options,
+                          const std::optional<Eigen::Vector4d>& table_plane) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   THROW_CHECK_MSG(!sources.empty(), << "EstimateDepthMap needs at least one source view");
@@ -261,6 +288,18 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
       }
       costs[k].create(gray.size(), CV_32F);
       AggregateBestViews(view_costs, options.num_best_views, smallest, costs[k]);
+    }
+    // The last stage's table hypothesis: the plane's inverse depth at every pixel (0 where the
+    // ray misses it or leaves the depth range) and its cost.
+    cv::Mat plane_inverse_depth, plane_cost;
+    if (stage + 1 == stages && table_plane && options.table_hypothesis) {
+      plane_inverse_depth = PlaneInverseDepth(*table_plane, reference, level, inverse_far, inverse_near);
+      for (std::size_t v = 0; v < sources.size(); ++v) {
+        WarpedCost(gray, mean_r, var_r, sources[v]->gray[level], warps[v], plane_inverse_depth, options.window_radius,
+                   buffers, view_costs[v]);
+      }
+      plane_cost.create(gray.size(), CV_32F);
+      AggregateBestViews(view_costs, options.num_best_views, smallest, plane_cost);
     }
     cv::Mat stage_margin;
     if (stage == 0) {
@@ -335,11 +374,24 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
         const float* vr = var_r.ptr<float>(y);
         float* d = result.depth.ptr<float>(y);
         float* c = result.cost.ptr<float>(y);
+        const float* pw = plane_cost.empty() ? nullptr : plane_inverse_depth.ptr<float>(y);
+        const float* pc = plane_cost.empty() ? nullptr : plane_cost.ptr<float>(y);
         for (int x = 0; x < gray.cols; ++x) {
           const int k = best_index[y * gray.cols + x];
           const bool inside = k > 0 && k < n - 1;
           const bool unique = margin.at<float>(y, x) >= options.min_uniqueness;
-          if (inside && unique && c[x] <= options.max_cost && vr[x] >= min_variance && w[x] > 0) {
+          // The table wins where it matches better than the sweep's answer or the sweep has none,
+          // but not over a surface the sweep found in front of it (an object standing on it, whose
+          // faces the plane's warp may match where they are plain). The plane is a prior, not an
+          // ambiguous sweep, so the uniqueness test is not asked.
+          const bool sweep = inside && unique && c[x] <= options.max_cost;
+          const bool in_front = pc != nullptr && c[x] <= options.max_cost && w[x] > pw[x] * kInFrontOfPlane;
+          const bool plane = pc != nullptr && pw[x] > 0 && pc[x] <= options.table_max_cost && !in_front &&
+                             (!sweep || pc[x] < c[x]);
+          if (vr[x] >= min_variance && plane) {
+            d[x] = 1.0f / pw[x];
+            c[x] = pc[x];
+          } else if (vr[x] >= min_variance && sweep && w[x] > 0) {
             d[x] = 1.0f / w[x];
           } else {
             c[x] = kNoCost;

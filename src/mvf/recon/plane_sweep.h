@@ -12,11 +12,17 @@
 // hypothesised depth of each pixel (cv::remap), the NCC of 7x7 windows comes from box filters,
 // and the cost of a pixel is the mean of (1 - NCC) over its best `num_best_views` source views
 // (COLMAP's occlusion-robust aggregation). The winner per pixel is refined by a parabola through
-// its neighbours' costs. Hypotheses are uniform in inverse depth.
+// its neighbours' costs. Hypotheses are uniform in inverse depth. When the table plane is known,
+// the last stage also tries it at every pixel: its windows are warped through the plane, slant
+// included, so the table seen at grazing angles (where the fronto-parallel first stage fails and
+// the later stages only search near its answer) gets its depth where the plane's cost wins.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include <opencv2/core.hpp>
 
@@ -53,6 +59,10 @@ struct PlaneSweepOptions {
   double min_uniqueness = 0.02;
   double min_texture = 0.01;   // reference windows with an intensity std below this: no depth, >= 0
   double depth_margin = 0.15;  // the sparse depth range widened by this fraction each way, >= 0
+  bool table_hypothesis = true;  // try the table plane (when given) at every pixel of the last stage
+  // The plane's cost must be below this (and the sweep's): a plain face of an object matches
+  // the table behind it by chance more often than a sweep hypothesis, as nothing confirms it, (0, 2].
+  double table_max_cost = 0.1;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(PlaneSweepOptions);
@@ -63,8 +73,10 @@ struct DepthMap {
 };
 
 // Depth of `reference` from `sources` (at least one) within the sparse depth range
-// [min_depth, max_depth] (widened by the margin). Single-threaded: callers run views in parallel.
+// [min_depth, max_depth] (widened by the margin); `table_plane` (world frame, n.x + d = 0) when
+// known. Single-threaded: callers run views in parallel.
 DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const StereoView*>& sources,
-                          double min_depth, double max_depth, const PlaneSweepOptions& options);
+                          double min_depth, double max_depth, const PlaneSweepOptions& options,
+                          const std::optional<Eigen::Vector4d>& table_plane = std::nullopt);
 
 }  // namespace mvf

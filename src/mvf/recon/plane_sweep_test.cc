@@ -82,10 +82,11 @@ struct StereoScene {
   std::vector<cv::Mat> true_depth, instances;
 };
 
-DepthMap Estimate(const StereoScene& scene, const PlaneSweepOptions& options = PlaneSweepOptions()) {
+DepthMap Estimate(const StereoScene& scene, const PlaneSweepOptions& options = PlaneSweepOptions(),
+                  const std::optional<Eigen::Vector4d>& table_plane = std::nullopt) {
   std::vector<const StereoView*> sources;
   for (std::size_t i = 1; i < scene.views.size(); ++i) sources.push_back(&scene.views[i]);
-  return EstimateDepthMap(scene.views[0], sources, 0.35, 0.7, options);
+  return EstimateDepthMap(scene.views[0], sources, 0.35, 0.7, options, table_plane);
 }
 
 TEST(EstimateDepthMap, RecoversASlantedTexturedPlane) {
@@ -112,6 +113,28 @@ TEST(EstimateDepthMap, RecoversABoxOnThePlaneWithSharpEdges) {
   EXPECT_LT(floor_errors.median, 0.001);
   EXPECT_LT(floor_errors.p90, 0.004);
   EXPECT_GT(floor_coverage, 0.85);
+}
+
+TEST(EstimateDepthMap, TriesTheTablePlaneEverywhereWithoutPaintingItOverTheBox) {
+  const StereoScene scene(/*with_box=*/true);
+  const auto [floor_before, floor_coverage_before] = scene.Errors(Estimate(scene), 1);
+  const DepthMap with_table = Estimate(scene, PlaneSweepOptions(), Eigen::Vector4d(0, 0, 1, 0));
+  const auto [floor_errors, floor_coverage] = scene.Errors(with_table, 1);
+  const auto [box_errors, box_coverage] = scene.Errors(with_table, 2);
+  // The plane's windows are warped exactly: the floor gains depth and accuracy (its depth is the
+  // plane's, without the sweep's 2 mm steps) ...
+  EXPECT_GT(floor_coverage, floor_coverage_before + 0.005);
+  EXPECT_LT(floor_errors.median, 0.5 * floor_before.median);
+  EXPECT_LT(floor_errors.p90, 0.5 * floor_before.p90);
+  // ... and the box's pixels, which the sweep finds in front of the plane, keep their own depths.
+  EXPECT_LT(box_errors.median, 0.002);
+  EXPECT_LT(box_errors.p90, 0.0075);
+  EXPECT_GT(box_coverage, 0.8);
+  // A plane 2 cm off the floor matches nothing: the floor keeps the sweep's depths.
+  const auto [off_errors, off_coverage] = scene.Errors(Estimate(scene, PlaneSweepOptions(), Eigen::Vector4d(0, 0, 1, -0.02)), 1);
+  EXPECT_LT(off_errors.median, 0.001);
+  EXPECT_LT(off_errors.p90, 0.004);
+  EXPECT_GT(off_coverage, 0.85);
 }
 
 TEST(EstimateDepthMap, LeavesTexturelessSurfacesWithoutDepth) {

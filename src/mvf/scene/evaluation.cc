@@ -336,6 +336,7 @@ void WriteEvaluation(const EvaluationInputs& inputs, const SceneEvaluation& eval
   const std::string title = CaptureName(capture.folder);
   const CloudLabels labels = LabelCloud(cloud, model, models, options.labels);
   ViewerContent content = SceneViewerContent(title, model, cloud, models, &labels);
+  if (!model.surface_mesh.empty()) AddSurfaceMesh(out / model.surface_mesh, &content);
   std::vector<Primitive> true_solids = KnownObjectSolids(capture, inputs.truth);
   for (const GroundTruthPrimitive& p : inputs.truth.primitives) true_solids.push_back(p.shape);
   AddTruthSolids(true_solids, &content);

@@ -1,5 +1,6 @@
 // Level 1 as a stage of `run`: refined poses (the chosen pose refiner), the dense cloud and the
-// fused depth maps; writes sparse_points.ply, point_cloud.ply and depth/NNNNNN.png.
+// fused depth maps and the surface mesh; writes sparse_points.ply, point_cloud.ply, mesh.ply and
+// depth/NNNNNN.png.
 #include <algorithm>
 #include <cstdio>
 
@@ -47,7 +48,9 @@ class PosesAndCloudStage final : public LevelStage {
   std::vector<std::string> Stages() const override {
     std::vector<std::string> stages;
     for (const std::string& name : PoseRefiners().Names()) stages.push_back(PoseRefinementStage(name));
-    for (const char* stage : {stage_names::kStereo, stage_names::kFusion, stage_names::kWriteDense}) stages.push_back(stage);
+    for (const char* stage : {stage_names::kStereo, stage_names::kFusion, stage_names::kSurfaceMesh, stage_names::kWriteDense}) {
+      stages.push_back(stage);
+    }
     return stages;
   }
 
@@ -92,6 +95,7 @@ class PosesAndCloudStage final : public LevelStage {
     }
     state->RecordStage(stage_names::kStereo, result.dense->stereo_s);
     state->RecordStage(stage_names::kFusion, result.dense->fusion_s);
+    if (inputs.options.dense.mesh.enabled) state->RecordStage(stage_names::kSurfaceMesh, result.dense->mesh_s);
     result.model.levels.push_back(1);
     for (std::size_t r = 0; r < result.dense->reference_frames.size(); ++r) {
       state->depth_maps.push_back({result.dense->reference_frames[r], result.dense->depth_maps[r]});
@@ -109,6 +113,12 @@ class PosesAndCloudStage final : public LevelStage {
     const DenseResult& dense = *result.dense;
     WritePointCloudPly(out / "point_cloud.ply", dense.cloud);
     result.model.point_cloud = "point_cloud.ply";
+    std::filesystem::remove(out / "mesh.ply");  // an earlier run's, when this one makes none
+    result.model.surface_mesh.clear();
+    if (!dense.mesh.mesh.triangles.empty()) {
+      WriteMeshPly(out / "mesh.ply", dense.mesh.mesh, dense.mesh.colors);
+      result.model.surface_mesh = "mesh.ply";
+    }
     std::filesystem::create_directories(out / "depth");
     std::vector<std::string> names(dense.reference_frames.size());
     tbb::parallel_for(std::size_t{0}, dense.reference_frames.size(), [&](std::size_t r) {
@@ -132,6 +142,7 @@ class PosesAndCloudStage final : public LevelStage {
     SceneModel& into = state->result.model;
     into.frames = model.frames;
     into.point_cloud = model.point_cloud;
+    into.surface_mesh = model.surface_mesh;
     into.sparse_points = model.sparse_points;
     into.kinematic_camera_from_camera = model.kinematic_camera_from_camera;
     into.pose_accuracy = model.pose_accuracy;

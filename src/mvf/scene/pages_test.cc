@@ -19,7 +19,24 @@
 namespace mvf {
 namespace {
 
-// A red table of points, an orange box (a cuboid primitive) on it, a camera path above.
+// A square of n x n cells of `cell` metres at z = 0, two triangles per cell.
+TriangleMesh GridMesh(int n, float cell) {
+  TriangleMesh mesh;
+  for (int i = 0; i <= n; ++i) {
+    for (int j = 0; j <= n; ++j) mesh.vertices.emplace_back(cell * (i - n / 2), cell * (j - n / 2), 0.0f);
+  }
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const int a = i * (n + 1) + j, b = a + n + 1;
+      mesh.triangles.emplace_back(a, b, a + 1);
+      mesh.triangles.emplace_back(a + 1, b, b + 1);
+    }
+  }
+  return mesh;
+}
+
+// A red table of points, an orange box (a cuboid primitive) on it, a camera path above, and a
+// blue surface mesh under the points (its layer off at first).
 ViewerContent MakeContent() {
   ViewerContent content;
   content.title = "test <scene>";
@@ -40,6 +57,8 @@ ViewerContent MakeContent() {
                            std::vector<int>(content.cloud.points.size(), -1)};
   ViewerContent scene = SceneViewerContent(content.title, model, content.cloud, {}, &labels);
   AddTruthSolids({Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0.12, 0, 0.05}), 0.03, 0.1)}, &scene);
+  scene.surface = GridMesh(40, 0.005);
+  scene.surface_colors.assign(scene.surface.vertices.size(), Eigen::Vector3f(0.1f, 0.2f, 0.9f));
   return scene;
 }
 
@@ -76,6 +95,7 @@ TEST(ViewerPage, LoadsInChromiumAndShowsTheScene) {
             "ready: 6561 points, 2 meshes, 8 cameras");
   EXPECT_NE(dom.find("<b id=\"mvf-title\">test &lt;scene&gt;</b>"), std::string::npos);  // the title, as text
   EXPECT_NE(dom.find("id=\"toggle-labels\""), std::string::npos);  // colour by label, offered as the cloud has labels
+  EXPECT_NE(dom.find("id=\"toggle-surface\""), std::string::npos);  // the surface mesh's layer
 
   ASSERT_EQ(Chromium(dir.path() / "profile", "--window-size=640,480 --screenshot=" + (dir.path() / "shot.png").string(),
                      dir.path() / "index.html"),
@@ -112,6 +132,22 @@ TEST(ViewerPage, LoadsInChromiumAndShowsTheScene) {
     }
   }
   EXPECT_LT(still_red, red / 20);
+}
+
+TEST(ViewerPage, SimplifiesALargeSurfaceMeshToTheCap) {
+  testing::ScopedTempDir dir;
+  ViewerContent content;
+  content.surface = GridMesh(300, 0.002);  // 180k triangles
+  ViewerOptions options;
+  options.max_surface_triangles = 20000;
+  WriteViewerPage(dir.path() / "index.html", content, options);
+  const std::string page = ReadText(dir.path() / "index.html");
+  const std::string key = "\"triangles\":";
+  const std::size_t at = page.find(key);
+  ASSERT_NE(at, std::string::npos);
+  const long triangles = std::stol(page.substr(at + key.size()));
+  EXPECT_LE(triangles, 20000);
+  EXPECT_GT(triangles, 5000);
 }
 
 TEST(ReportPage, HasTheTablesCurvesAndPictures) {

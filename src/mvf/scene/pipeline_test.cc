@@ -110,12 +110,19 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   const PipelineResult result = RunPipeline(dir.path() / "capture", dir.path() / "out", options);
   const SceneModel model = ReadSceneModel(dir.path() / "out/scene_model.json", 10);
   EXPECT_EQ(model.levels, std::vector<int>{1});
-  EXPECT_EQ(model.stages, (std::vector<std::string>{"pose_refinement", "stereo", "fusion"}));
-  for (const char* stage : {"pose_refinement", "stereo", "fusion"}) EXPECT_GT(model.timings_s.at(stage), 0);
+  EXPECT_EQ(model.stages, (std::vector<std::string>{"pose_refinement", "stereo", "fusion", "surface_mesh"}));
+  for (const char* stage : {"pose_refinement", "stereo", "fusion", "surface_mesh"}) {
+    EXPECT_GT(model.timings_s.at(stage), 0);
+  }
   ASSERT_TRUE(model.kinematic_camera_from_camera);
   const PointCloud cloud = ReadPointCloudPly(dir.path() / "out" / model.point_cloud);
   EXPECT_GT(cloud.size(), 10000u);
   EXPECT_TRUE(cloud.HasColors() && cloud.HasNormals());
+  ASSERT_EQ(model.surface_mesh, "mesh.ply");
+  std::vector<Eigen::Vector3f> mesh_colors;
+  const TriangleMesh mesh = ReadMeshPly(dir.path() / "out" / model.surface_mesh, &mesh_colors);
+  EXPECT_GT(mesh.triangles.size(), 10000u);
+  EXPECT_EQ(mesh_colors.size(), mesh.vertices.size());
   int depth_maps = 0;
   double depth_pixels = 0;
   for (const SceneFrame& frame : model.frames) {
@@ -139,8 +146,8 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   RunPipeline(dir.path() / "capture", dir.path() / "out", options);
   const SceneModel both = ReadSceneModel(dir.path() / "out/scene_model.json", 10);
   EXPECT_EQ(both.levels, (std::vector<int>{1, 2}));
-  EXPECT_EQ(both.stages, (std::vector<std::string>{"pose_refinement", "stereo", "fusion", "depth_refinement",
-                                                   "segmentation", "voting", "fitting"}));
+  EXPECT_EQ(both.stages, (std::vector<std::string>{"pose_refinement", "stereo", "fusion", "surface_mesh",
+                                                   "depth_refinement", "segmentation", "voting", "fitting"}));
   ASSERT_TRUE(both.table_plane);
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out/primitives.ply"));
   const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", 10);

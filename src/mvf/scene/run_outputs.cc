@@ -84,9 +84,10 @@ void WriteRunOutputs(const RunInputs& inputs, RunState* state) {
     WriteLabelledCloudPly(out / "labelled_cloud.ply", cloud, *result.labels);
     model.labelled_cloud = "labelled_cloud.ply";
   }
-  WriteViewerPage(out / "index.html",
-                  SceneViewerContent(scene_name, model, cloud, inputs.known_models, result.labels ? &*result.labels : nullptr),
-                  options.viewer);
+  ViewerContent content =
+      SceneViewerContent(scene_name, model, cloud, inputs.known_models, result.labels ? &*result.labels : nullptr);
+  if (!model.surface_mesh.empty()) AddSurfaceMesh(out / model.surface_mesh, &content);
+  WriteViewerPage(out / "index.html", content, options.viewer);
   WriteReportPage(out / "report.html", scene_name, model, cloud, inputs.known_models, nullptr, options.report);
   state->RecordTiming(stage_names::kWrite, timer.ElapsedSeconds());
   WriteSceneModel(model, out / "scene_model.json");

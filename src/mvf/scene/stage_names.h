@@ -11,6 +11,7 @@ inline constexpr char kValidate[] = "validate";  // reading and checking the cap
 inline constexpr char kPoseRefinement[] = "pose_refinement";
 inline constexpr char kStereo[] = "stereo";
 inline constexpr char kFusion[] = "fusion";
+inline constexpr char kSurfaceMesh[] = "surface_mesh";
 inline constexpr char kWriteDense[] = "write_dense";
 // Level 2.
 inline constexpr char kDepthRefinement[] = "depth_refinement";

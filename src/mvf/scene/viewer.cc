@@ -5,7 +5,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <open3d/geometry/TriangleMesh.h>
+
 #include "mvf/io/atomic_file.h"
+#include "mvf/io/mesh_io.h"
 #include "mvf/scene/html.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
@@ -14,10 +17,10 @@ namespace mvf {
 
 extern const char kViewerScript[];  // scene/viewer/viewer.js with three.js, made by the build
 
-MVF_DEFINE_OPTIONS_JSON(ViewerOptions, max_points)
+MVF_DEFINE_OPTIONS_JSON(ViewerOptions, max_points, max_surface_triangles)
 
 bool ViewerOptions::Check(std::string* why) const {
-  return OptionChecks(why).Greater("max_points", max_points, 0u);
+  return OptionChecks(why).Greater("max_points", max_points, 0u).Greater("max_surface_triangles", max_surface_triangles, 0u);
 }
 
 namespace {
@@ -25,6 +28,38 @@ namespace {
 template <typename T>
 std::string Base64Of(const std::vector<T>& values) {
   return Base64(std::string_view(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T)));
+}
+
+// The surface mesh as the page draws it: at most `max_triangles`, by Open3D's vertex clustering
+// on cells sized from the mean edge (triangle count falls with the square of the cell).
+nlohmann::json SurfaceJson(const TriangleMesh& surface, const std::vector<Eigen::Vector3f>& colors,
+                           std::size_t max_triangles) {
+  open3d::geometry::TriangleMesh mesh;
+  for (const Eigen::Vector3f& v : surface.vertices) mesh.vertices_.push_back(v.cast<double>());
+  mesh.triangles_ = surface.triangles;
+  for (const Eigen::Vector3f& c : colors) mesh.vertex_colors_.push_back(c.cast<double>());
+  for (int attempt = 0; attempt < 4 && mesh.triangles_.size() > max_triangles; ++attempt) {
+    double edge = 0;
+    for (const Eigen::Vector3i& t : mesh.triangles_) edge += (mesh.vertices_[t[0]] - mesh.vertices_[t[1]]).norm();
+    edge /= static_cast<double>(mesh.triangles_.size());
+    const double cell = 1.2 * edge * std::sqrt(static_cast<double>(mesh.triangles_.size()) / max_triangles);
+    mesh = *mesh.SimplifyVertexClustering(cell, open3d::geometry::MeshBase::SimplificationContraction::Average);
+  }
+  std::vector<float> positions;
+  std::vector<std::uint32_t> indices;
+  std::vector<std::uint8_t> colours;
+  for (const Eigen::Vector3d& v : mesh.vertices_) {
+    positions.insert(positions.end(), {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())});
+  }
+  for (const Eigen::Vector3i& t : mesh.triangles_) {
+    for (int k = 0; k < 3; ++k) indices.push_back(static_cast<std::uint32_t>(t[k]));
+  }
+  for (std::size_t i = 0; i < mesh.vertices_.size(); ++i) {
+    const Eigen::Vector3d c = mesh.HasVertexColors() ? mesh.vertex_colors_[i] : Eigen::Vector3d::Constant(0.7);
+    for (int k = 0; k < 3; ++k) colours.push_back(static_cast<std::uint8_t>(std::clamp(c[k], 0.0, 1.0) * 255.0 + 0.5));
+  }
+  return {{"positions", Base64Of(positions)}, {"indices", Base64Of(indices)}, {"colours", Base64Of(colours)},
+          {"triangles", mesh.triangles_.size()}};
 }
 
 nlohmann::json MeshJson(const ViewerMesh& item) {
@@ -90,6 +125,10 @@ ViewerContent SceneViewerContent(const std::string& title, const SceneModel& mod
   return content;
 }
 
+void AddSurfaceMesh(const std::filesystem::path& file, ViewerContent* content) {
+  content->surface = ReadMeshPly(file, &content->surface_colors);
+}
+
 void AddTruthSolids(const std::vector<Primitive>& solids, ViewerContent* content) {
   for (std::size_t k = 0; k < solids.size(); ++k) {
     content->meshes.push_back({"true solid " + std::to_string(k), "truth", solids[k].ToMesh(24),
@@ -120,6 +159,11 @@ void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& con
     }
     data["cloud"] = {{"positions", Base64Of(positions)}, {"colours", Base64Of(colours)}};
     if (labelled) data["cloud"]["labels"] = Base64Of(labels);
+  }
+  if (!content.surface.triangles.empty()) {
+    THROW_CHECK(content.surface_colors.empty() || content.surface_colors.size() == content.surface.vertices.size());
+    for (const Eigen::Vector3f& v : content.surface.vertices) bounds.extend(v);
+    data["surface"] = SurfaceJson(content.surface, content.surface_colors, options.max_surface_triangles);
   }
   for (const ViewerMesh& item : content.meshes) {
     for (const Eigen::Vector3f& v : item.mesh.vertices) {

@@ -1,5 +1,5 @@
 // OUT/index.html: a self-contained page that shows a scene model in 3D (three.js, bundled into the
-// page, so it opens offline from disk): the dense cloud, the camera path, the primitives (coloured
+// page, so it opens offline from disk): the dense cloud, the surface mesh, the camera path, the primitives (coloured
 // by type), the known objects' models at their poses and, when given, the true solids as
 // wireframes, each layer with a toggle.
 #pragma once
@@ -32,6 +32,8 @@ struct ViewerMesh {
 struct ViewerContent {
   std::string title;
   PointCloud cloud;  // may be empty; colours in [0, 1] when present
+  TriangleMesh surface;  // Level 1's surface mesh (vertices, triangles); may be empty
+  std::vector<Eigen::Vector3f> surface_colors;  // per surface vertex, RGB in [0, 1], or empty
   std::vector<PointLabel> labels;  // per cloud point, or empty: the page can colour points by label
   std::vector<Rigid3d> world_from_camera;  // the camera path
   std::vector<ViewerMesh> meshes;
@@ -39,6 +41,8 @@ struct ViewerContent {
 
 struct ViewerOptions {
   std::size_t max_points = 400000;  // cloud points on the page (an even subsample beyond), > 0
+  // Surface mesh triangles on the page: a larger mesh is simplified by vertex clustering, > 0.
+  std::size_t max_surface_triangles = 150000;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(ViewerOptions);
@@ -48,6 +52,9 @@ MVF_DECLARE_OPTIONS_JSON(ViewerOptions);
 // without one is skipped).
 ViewerContent SceneViewerContent(const std::string& title, const SceneModel& model, PointCloud cloud,
                                  const std::vector<ObjectModel>& models, const CloudLabels* labels = nullptr);
+
+// Adds the surface mesh of `file` (a coloured PLY, `surface_mesh` of the scene model).
+void AddSurfaceMesh(const std::filesystem::path& file, ViewerContent* content);
 
 // Adds the true solids as wireframes (layer "truth").
 void AddTruthSolids(const std::vector<Primitive>& solids, ViewerContent* content);

@@ -24,7 +24,7 @@
 #include "mvf/geometry/camera.h"
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
-#include "mvf/shapes/table_plane.h"
+#include "mvf/optim/table_plane.h"
 #include "mvf/util/options.h"
 
 namespace mvf {

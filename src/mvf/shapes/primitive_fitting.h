@@ -24,7 +24,7 @@
 
 #include "mvf/geometry/primitive.h"
 #include "mvf/optim/ransac.h"
-#include "mvf/shapes/table_plane.h"
+#include "mvf/optim/table_plane.h"
 #include "mvf/util/options.h"
 
 namespace mvf {

@@ -36,7 +36,7 @@
 #include "mvf/geometry/primitive.h"
 #include "mvf/shapes/depth_refinement.h"
 #include "mvf/shapes/primitive_fitting.h"
-#include "mvf/shapes/table_plane.h"
+#include "mvf/optim/table_plane.h"
 #include "mvf/util/options.h"
 
 namespace mvf {

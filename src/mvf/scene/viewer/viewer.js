@@ -113,6 +113,19 @@ function main() {
       });
     }
   }
+  if (data.surface) {
+    // Level 1's surface mesh (recon/surface_mesh.h) with its vertex colours, unlit like the
+    // photographs it comes from; off at first, as it hides the cloud.
+    const group = addLayer(scene, panel, 'surface', 'Level 1: surface mesh', false);
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(decode(data.surface.positions, Float32Array), 3));
+    geometry.setAttribute('color', new THREE.BufferAttribute(decode(data.surface.colours, Uint8Array), 3, true));
+    geometry.setIndex(new THREE.BufferAttribute(decode(data.surface.indices, Uint32Array), 1));
+    geometry.computeBoundingBox();
+    bounds.union(geometry.boundingBox);
+    const material = new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide });
+    group.add(new THREE.Mesh(geometry, material));
+  }
   if (data.cameras.length > 0) {
     const group = addLayer(scene, panel, 'cameras', 'camera path', true);
     const path = [];

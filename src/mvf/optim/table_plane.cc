@@ -1,4 +1,4 @@
-#include "mvf/shapes/table_plane.h"
+#include "mvf/optim/table_plane.h"
 
 #include <algorithm>
 #include <numeric>

@@ -1,0 +1,47 @@
+// A coloured surface mesh of the scene by TSDF fusion of the fused depth maps (Open3D's
+// ScalableTSDFVolume: truncated signed distances averaged over the views in a sparse voxel hash,
+// then marching cubes), as KinectFusion does with a depth camera. The depth maps it integrates
+// are the consistency-checked ones (depth_fusion.h), so the mesh covers what the cloud covers,
+// with the views' depths averaged along each surface instead of point by point. The volume only
+// holds voxels near some view's surface, so it does not carve away an outlier far from every
+// other surface: the fusion's consistency and free-space tests do that before.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mvf/geometry/mesh.h"
+#include "mvf/recon/depth_fusion.h"
+#include "mvf/util/options.h"
+
+namespace mvf {
+
+struct SurfaceMeshOptions {
+  bool enabled = true;            // false: no mesh
+  // TSDF voxel edge, > 0; at least the views' median pixel footprint (depth / focal length), the
+  // truncation growing with it.
+  double voxel_size_m = 0.002;
+  double truncation_m = 0.008;    // signed distances are truncated at this, > voxel_size_m
+  double max_depth_m = 3.0;       // depths beyond this are not integrated, > 0
+  int max_views = 0;              // integrate at most this many views, evenly spaced; 0 = all, >= 0
+  // Voxels per edge of the volume's allocation unit: a view updates every voxel of each unit its
+  // surface's truncation band touches, so smaller units waste fewer, [4, 64].
+  int unit_resolution = 8;
+  // Connected pieces of fewer triangles are dropped (specks of one stray depth), >= 0.
+  int min_component_triangles = 500;
+  bool Check(std::string* why) const;
+};
+MVF_DECLARE_OPTIONS_JSON(SurfaceMeshOptions);
+
+struct SurfaceMesh {
+  TriangleMesh mesh;                        // world frame, with vertex normals
+  std::vector<Eigen::Vector3f> colors;      // per vertex, RGB in [0, 1]
+};
+
+// Integrates `views` (depth in metres, 0 = none; pinhole cameras) into one TSDF and extracts its
+// zero crossing. Views with no depth are skipped; an empty mesh when none has any.
+SurfaceMesh MeshFromDepthMaps(const std::vector<FusionView>& views, const SurfaceMeshOptions& options);
+
+}  // namespace mvf
