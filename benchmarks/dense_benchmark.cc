@@ -7,8 +7,8 @@
 // (refinement + stereo + fusion) and the peak memory of the process.
 //   build/benchmarks/dense_benchmark [--seeds 1] [--frames 60] [--path arc] [--dense-config F.json] [--no-colmap]
 //     [--ours-only] [--ablations] [--json out.json]
-// --ablations adds one row per step of the stereo and fusion with that step off (on our refined
-// poses), so that each step's contribution is measured on the same scenes.
+// --ablations adds one row per step of the stereo and fusion with that step off, or on for a step
+// that is off by default (on our refined poses), so that each step is measured on the same scenes.
 
 #include <sys/resource.h>
 
@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   app.add_option("--dense-config", dense_config, "JSON of DenseOptions for our rows (as `dense` in run --config)");
   app.add_flag("--no-colmap", no_colmap, "skip the COLMAP-poses row");
   app.add_flag("--ours-only", ours_only, "only our row (for tuning)");
-  app.add_flag("--ablations", ablations, "add a row per stereo/fusion step with that step off");
+  app.add_flag("--ablations", ablations, "add a row per stereo/fusion step with that step switched");
   app.add_option("--json", json_path, "where to write the results");
   CLI11_PARSE(app, argc, argv);
 
@@ -93,8 +93,9 @@ int main(int argc, char** argv) {
       options.merge_patch(patch);
       ablation_rows.emplace_back(name, mvf::PipelineOptionsFromJson(nlohmann::json{{"dense", options}}, name).dense);
     };
-    without("ablation: no free-space test", {{"fusion", {{"max_free_space_violations", -1}}}});
     without("ablation: no table hypothesis", {{"stereo", {{"plane_sweep", {{"table_hypothesis", false}}}}}});
+    // Off by default (Level 2 loses touching objects with it: docs/benchmarks.md), so its row turns it on.
+    without("variant: free-space test on", {{"fusion", {{"max_free_space_violations", 0}}}});
   }
   std::vector<std::string> methods = {kOurs};
   if (dense_options.mesh.enabled) methods.push_back(kMesh);

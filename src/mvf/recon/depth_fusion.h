@@ -9,6 +9,8 @@
 // by more than free_space_margin (relative), so the point would sit in space they saw empty (the
 // free-space test of Merrell et al.'s visibility-based fusion; it removes the foreground that
 // bleeds over the background at silhouettes, which neighbours with similar baselines confirm).
+// Off by default: it raises the cloud's precision, but it also removes the points between
+// touching objects that Level 2 separates them by (docs/benchmarks.md, Level 1).
 // Its fused point is the mean of its own and the agreeing points; its colour that of the
 // reference pixel; its normal from the depth map's local gradient, facing the camera.
 #pragma once
@@ -37,7 +39,7 @@ struct FusionOptions {
   double max_reprojection_px = 1.0;  // > 0
   double max_relative_depth = 0.01;  // > 0
   int min_consistent_views = 1;      // >= 0 (0 keeps every estimated pixel: no check at all)
-  int max_free_space_violations = 0;  // -1 = no free-space test, >= -1
+  int max_free_space_violations = -1;  // -1 = no free-space test, >= -1
   double free_space_margin = 0.03;    // > 0
   double voxel_size_m = 0.002;       // downsampling voxel, 0 = none
   int outlier_neighbours = 20;       // statistical outlier removal, 0 = none

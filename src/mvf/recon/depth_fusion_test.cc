@@ -109,6 +109,38 @@ TEST(FuseDepthMaps, WithoutConsistencyCheckKeepsEveryPixel) {
   EXPECT_EQ(cv::countNonZero(result.fused_depth[0]), cv::countNonZero(views[0].depth));
 }
 
+TEST(FuseDepthMaps, TheFreeSpaceTestDropsASurfaceTheOtherViewsSeePast) {
+  Rng rng(testing::TestSeed());
+  std::vector<FusionView> views = PlaneViews(0.0005, rng);
+  // A 6 cm square 5 cm above the plane in views 0 and 1 only (they confirm each other, as two
+  // neighbours bleeding the same foreground do); views 2-4 see the plane through it.
+  for (int k = 0; k < 2; ++k) {
+    FusionView& view = views[k];
+    const Eigen::Vector3d centre = view.world_from_camera.translation;
+    for (int v = 0; v < view.camera.height; ++v) {
+      for (int u = 0; u < view.camera.width; ++u) {
+        const Eigen::Vector3d direction = view.world_from_camera.rotation * view.camera.PixelToRay({u, v});
+        const double t = (0.05 - centre.z()) / direction.z();
+        const Eigen::Vector3d p = centre + t * direction;
+        if (std::abs(p.x()) < 0.03 && std::abs(p.y()) < 0.03) view.depth.at<float>(v, u) = static_cast<float>(t);
+      }
+    }
+  }
+  FusionOptions options;
+  options.voxel_size_m = 0;
+  options.outlier_neighbours = 0;
+  auto raised = [](const FusionResult& result) {
+    int n = 0;
+    for (const Eigen::Vector3f& p : result.cloud.points) n += p.z() > 0.04f;
+    return n;
+  };
+  EXPECT_GT(raised(FuseDepthMaps(views, options)), 300);  // off by default: views 0 and 1 agree
+  options.max_free_space_violations = 0;
+  const FusionResult checked = FuseDepthMaps(views, options);
+  EXPECT_EQ(raised(checked), 0);
+  EXPECT_GT(checked.num_consistent_pixels, 0.6 * 5 * 160 * 120);  // the plane stays
+}
+
 // The mesh shares this test's scenes (surface_mesh.h integrates the views fusion checked).
 TEST(MeshFromDepthMaps, AveragesTheViewsIntoAnUpFacingPlaneAndDropsASpeck) {
   Rng rng(testing::TestSeed());
