@@ -39,6 +39,9 @@ TEST(ReconstructDense, FusesAGeneratedTabletopIntoACloudOnTheTrueSurface) {
   ASSERT_EQ(poses.status, PoseRefinementResult::Status::kSuccess);
   DenseOptions options;
   options.fusion.voxel_size_m = 0.004;
+  // With the free-space test (off by default for Level 2's sake: docs/benchmarks.md); without it
+  // precision at 1 cm is 0.93 on this short arc.
+  options.fusion.max_free_space_violations = 0;
   const DenseResult dense =
       ReconstructDense(images, cameras, truth.world_from_camera, poses.visibility,
                        DepthRangesFromSparsePoints(truth.world_from_camera, poses.visibility), options);

@@ -246,7 +246,9 @@ std::optional<PrimitiveFit> FitFreeCylinder(const TableFramePoints& local, const
   const RansacResult<AxisCylinder> found = Ransac(AxisCylinderEstimator(local.p, local.n), options.ransac);
   if (!found.model) return std::nullopt;
   AxisCylinder c = *found.model;
-  if (options.least_squares) {
+  // Least squares on the inliers (a model RANSAC kept with none has nothing to refine, and Ceres
+  // refuses a manifold for a block no residual uses).
+  if (options.least_squares && found.num_inliers > 0) {
     double point[3] = {c.point.x(), c.point.y(), c.point.z()}, axis[3] = {c.axis.x(), c.axis.y(), c.axis.z()};
     double radius = c.radius;
     ceres::Problem problem;
