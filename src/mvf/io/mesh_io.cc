@@ -321,26 +321,30 @@ void CheckPlyStructure(const std::filesystem::path& path) {
   }
 }
 
-open3d::geometry::TriangleMesh ReadOpen3dPlyMesh(const std::filesystem::path& path) {
+// A PLY mesh's vertices and triangles, checked, and its per-vertex colours (empty without).
+TriangleMesh ReadPlyGeometry(const std::filesystem::path& path, std::vector<Eigen::Vector3f>* vertex_colors) {
   CheckPlyStructure(path);
   open3d::geometry::TriangleMesh source;
   if (!open3d::io::ReadTriangleMesh(path.string(), source)) Fail(path, "cannot parse PLY mesh");
-  return source;
-}
-
-TriangleMesh ReadPlyMesh(const std::filesystem::path& path) {
-  const open3d::geometry::TriangleMesh source = ReadOpen3dPlyMesh(path);
   TriangleMesh mesh;
   for (const Eigen::Vector3d& v : source.vertices_) mesh.vertices.push_back(v.cast<float>());
   mesh.triangles = source.triangles_;
+  ValidateMesh(path, mesh);
+  vertex_colors->clear();
+  for (const Eigen::Vector3d& c : source.vertex_colors_) vertex_colors->push_back(c.cast<float>());
+  return mesh;
+}
+
+TriangleMesh ReadPlyMesh(const std::filesystem::path& path) {
+  std::vector<Eigen::Vector3f> colors;
+  TriangleMesh mesh = ReadPlyGeometry(path, &colors);
   Material material;
-  if (source.HasVertexColors()) {
+  if (!colors.empty()) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& c : source.vertex_colors_) mean += c;
-    material.diffuse = (mean / static_cast<double>(source.vertex_colors_.size())).cast<float>();
+    for (const Eigen::Vector3f& c : colors) mean += c.cast<double>();
+    material.diffuse = (mean / static_cast<double>(colors.size())).cast<float>();
   }
   mesh.materials.push_back(std::move(material));
-  ValidateMesh(path, mesh);
   ComputeVertexNormals(mesh);
   return mesh;
 }
@@ -402,14 +406,7 @@ void WriteObj(const std::filesystem::path& path, const TriangleMesh& mesh) {
 
 TriangleMesh ReadMeshPly(const std::filesystem::path& path, std::vector<Eigen::Vector3f>* vertex_colors) {
   if (!std::filesystem::is_regular_file(path)) Fail(path, "mesh file not found");
-  const open3d::geometry::TriangleMesh source = ReadOpen3dPlyMesh(path);
-  TriangleMesh mesh;
-  for (const Eigen::Vector3d& v : source.vertices_) mesh.vertices.push_back(v.cast<float>());
-  mesh.triangles = source.triangles_;
-  ValidateMesh(path, mesh);
-  vertex_colors->clear();
-  for (const Eigen::Vector3d& c : source.vertex_colors_) vertex_colors->push_back(c.cast<float>());
-  return mesh;
+  return ReadPlyGeometry(path, vertex_colors);
 }
 
 void WriteMeshPly(const std::filesystem::path& path, const TriangleMesh& mesh,

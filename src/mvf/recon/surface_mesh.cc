@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mvf/util/check.h"
+#include "mvf/util/disjoint_sets.h"
 #include "mvf/util/options_json.h"
 
 namespace mvf {
@@ -20,22 +21,15 @@ namespace {
 // over the vertices; Open3D's ClusterConnectedTriangles builds an edge hash map instead, which
 // cost more than the integration here.
 std::vector<int> TriangleComponents(const open3d::geometry::TriangleMesh& mesh) {
-  std::vector<int> parent(mesh.vertices_.size());
-  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
-  const auto find = [&parent](int v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
+  DisjointSets sets(static_cast<int>(mesh.vertices_.size()));
   for (const Eigen::Vector3i& t : mesh.triangles_) {
-    for (int k = 1; k < 3; ++k) {
-      const int a = find(t[0]), b = find(t[k]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
+    sets.Union(t[0], t[1]);
+    sets.Union(t[0], t[2]);
   }
-  std::vector<int> label(parent.size(), -1), component(mesh.triangles_.size());
+  std::vector<int> label(mesh.vertices_.size(), -1), component(mesh.triangles_.size());
   int next = 0;
   for (std::size_t t = 0; t < mesh.triangles_.size(); ++t) {
-    int& l = label[find(mesh.triangles_[t][0])];
+    int& l = label[sets.Find(mesh.triangles_[t][0])];
     if (l < 0) l = next++;
     component[t] = l;
   }

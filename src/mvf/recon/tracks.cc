@@ -3,43 +3,27 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <unordered_map>
 
 #include <Eigen/LU>
 
 #include "mvf/util/check.h"
+#include "mvf/util/disjoint_sets.h"
 #include "mvf/util/options_json.h"
 
 namespace mvf {
 
-namespace {
-
-int Find(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
-}  // namespace
-
 std::vector<Track> BuildTracks(const std::vector<PairMatches>& pairs, const std::vector<int>& keypoints_per_frame) {
   std::vector<int> offset(keypoints_per_frame.size() + 1, 0);
   for (std::size_t f = 0; f < keypoints_per_frame.size(); ++f) offset[f + 1] = offset[f] + keypoints_per_frame[f];
-  std::vector<int> parent(offset.back());
-  std::iota(parent.begin(), parent.end(), 0);
+  DisjointSets sets(offset.back());
   for (const PairMatches& pair : pairs) {
-    for (const auto& [ka, kb] : pair.matches) {
-      const int a = Find(parent, offset[pair.frame_a] + ka), b = Find(parent, offset[pair.frame_b] + kb);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
+    for (const auto& [ka, kb] : pair.matches) sets.Union(offset[pair.frame_a] + ka, offset[pair.frame_b] + kb);
   }
   std::unordered_map<int, std::vector<Observation>> components;
   for (std::size_t f = 0; f < keypoints_per_frame.size(); ++f) {
     for (int k = 0; k < keypoints_per_frame[f]; ++k) {
-      components[Find(parent, offset[f] + k)].push_back({static_cast<int>(f), k});
+      components[sets.Find(offset[f] + k)].push_back({static_cast<int>(f), k});
     }
   }
   std::vector<Track> tracks;
