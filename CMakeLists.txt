@@ -15,6 +15,13 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(MVF_BUILD_TESTS "Build the unit tests" ON)
+# Each module library compiles its sources in batches of a few files (CMake's unity build): they
+# parse the headers and instantiate the templates of Eigen, Ceres and nlohmann::json once, which
+# costs more than their own code (five files of scene/ compile in 29 s instead of 63 s; the whole
+# sanitizer build of scripts/sanitize takes 16.5 minutes instead of 22 on two cores). Off for a
+# quicker rebuild after an edit of one file. A name at namespace scope of a .cc file (anonymous
+# namespace included) must be unique within its library.
+option(MVF_UNITY_BUILD "Compile each module library in batches of files" ON)
 option(MVF_BUILD_BENCHMARKS "Build the benchmarks" ON)
 # AddressSanitizer + UndefinedBehaviorSanitizer for every target (CI runs the tests once so, in a
 # build directory of its own: scripts/sanitize).
@@ -77,6 +84,9 @@ if(MVF_WITH_DOPE)
     message(STATUS "libtorch not found: building without the DOPE detector")
     set(MVF_WITH_DOPE OFF)
   endif()
+endif()
+if(MVF_WITH_DOPE)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the module libraries also link into the DOPE module
 endif()
 
 include(cmake/mvf.cmake)

@@ -10,6 +10,7 @@ function(mvf_add_library name)
   target_include_directories(mvf_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_compile_options(mvf_${name} PRIVATE ${MVF_WARNINGS})
   target_link_libraries(mvf_${name} PUBLIC ${ARG_DEPS})
+  set_target_properties(mvf_${name} PROPERTIES UNITY_BUILD ${MVF_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 6)
 endfunction()
 
 # mvf_add_test(MODULE/NAME DEPS ...): builds MODULE/NAME.cc into a gtest binary registered

@@ -155,21 +155,27 @@ mvf_add_test(objects/dope_decoding_test DEPS mvf_objects)
 mvf_add_test(objects/textured_model_detector_test DEPS mvf_objects mvf_synth)
 mvf_add_test(objects/shape_detector_test DEPS mvf_objects mvf_synth)
 if(MVF_WITH_DOPE)
-  mvf_add_library(dope SRCS objects/dope_network.cc objects/dope_detector.cc DEPS mvf_objects ${TORCH_LIBRARIES})
-  target_compile_definitions(mvf_dope PUBLIC MVF_WITH_DOPE)
-  # GCC 12 reports false -Wrestrict positives inside libtorch's headers.
-  target_compile_options(mvf_dope PUBLIC -Wno-restrict)
+  # The DOPE detector is a shared library that Level 3 loads (objects/detectors.cc) only when a run
+  # chooses it: libtorch costs every process that links it about a second at start (its operator
+  # registrations and most of the 170k symbol relocations), and most runs and every other command
+  # never use it.
+  add_library(mvf_dope SHARED objects/dope_network.cc objects/dope_detector.cc)
+  target_compile_options(mvf_dope PRIVATE ${MVF_WARNINGS} -Wno-restrict)  # GCC 12: false positives in libtorch
+  target_link_libraries(mvf_dope PUBLIC mvf_objects ${TORCH_LIBRARIES})
+  # Its copies of the module libraries stay its own: the process's are not interposed on them.
+  target_link_options(mvf_dope PRIVATE -Wl,-Bsymbolic)
   mvf_add_test(objects/dope_network_test DEPS mvf_dope)
   if(TARGET objects_dope_network_test)
     target_compile_definitions(objects_dope_network_test PRIVATE
       MVF_OBJECTS_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/objects/testdata")
   endif()
 endif()
-# The detector choice and the whole of Level 3; with libtorch it links the DOPE detector.
-mvf_add_library(object_poses SRCS objects/detectors.cc objects/object_poses.cc
-  DEPS mvf_objects $<$<BOOL:${MVF_WITH_DOPE}>:mvf_dope>)
+# The detector choice and the whole of Level 3.
+mvf_add_library(object_poses SRCS objects/detectors.cc objects/object_poses.cc DEPS mvf_objects)
 if(MVF_WITH_DOPE)
-  target_compile_definitions(mvf_object_poses PRIVATE MVF_WITH_DOPE)
+  target_compile_definitions(mvf_object_poses PRIVATE MVF_DOPE_LIBRARY="$<TARGET_FILE:mvf_dope>")
+  target_link_libraries(mvf_object_poses PUBLIC ${CMAKE_DL_LIBS})
+  add_dependencies(mvf_object_poses mvf_dope)
 endif()
 
 # The viewer of OUT/index.html: scene/viewer/viewer.js and three.js (from npm, versions pinned by
@@ -206,6 +212,8 @@ mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/lev
   ${VIEWER_BUILD}/viewer_bundle.cc
   DEPS mvf_io mvf_ros mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version TinyGLTF::TinyGLTF ${OCTOMAP_LIBRARIES})
 target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
+# The generated bundle is one large string: alone, so that a change of the viewer rebuilds only it.
+set_source_files_properties(${VIEWER_BUILD}/viewer_bundle.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
 if(MVF_BUILD_TESTS)  # the URDF is read back by liburdfdom, the parser of ROS and Gazebo
   pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
@@ -235,7 +243,8 @@ add_executable(mvfusion
   cli/eval_command.cc cli/demo_command.cc cli/colmap_commands.cc cli/import_commands.cc cli/export_commands.cc cli/options_command.cc)
 target_compile_options(mvfusion PRIVATE ${MVF_WARNINGS})
 target_link_libraries(mvfusion PRIVATE mvf_scene mvf_synth mvf_eval mvf_import CLI11::CLI11)
-set_target_properties(mvfusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+set_target_properties(mvfusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+  UNITY_BUILD ${MVF_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 6)
 if(MVF_BUILD_TESTS)
   add_test(NAME cli/cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:mvfusion> ${BAG_WRITERS})
 endif()

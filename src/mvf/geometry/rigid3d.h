@@ -1,6 +1,7 @@
 // Rigid transforms. Frames are named in variables: `world_from_camera * p_in_camera = p_in_world`.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -45,6 +46,8 @@ struct Rigid3d {
     return rotation * point + translation;
   }
 };
+
+inline constexpr double kDegToRad = M_PI / 180;
 
 // Angle of the relative rotation between two transforms, in degrees, in [0, 180].
 double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b);

@@ -1,5 +1,7 @@
 #include "mvf/objects/detectors.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -19,7 +21,33 @@ bool DetectionFilesOptions::Check(std::string* why) const {
   return OptionChecks(why).That(!folder.empty(), "folder", folder, "detector \"files\" needs a folder of detection files");
 }
 
-#ifndef MVF_WITH_DOPE
+#ifdef MVF_DOPE_LIBRARY
+bool DopeAvailable() { return true; }
+
+// The DOPE detector lives in a library of its own that links libtorch (src/mvf/CMakeLists.txt
+// says why), loaded on the first DOPE detector a run makes and kept for the process's lifetime
+// (libtorch does not support being unloaded).
+std::unique_ptr<KeypointDetector> MakeDopeDetector(const std::vector<ObjectModel>& models,
+                                                   const DopeDetectorOptions& options,
+                                                   const std::filesystem::path& base) {
+  using Make = decltype(&MvfMakeDopeDetector);
+  static const Make make = [] {
+    void* library = dlopen(MVF_DOPE_LIBRARY, RTLD_NOW | RTLD_LOCAL);
+    if (library == nullptr) {
+      throw std::runtime_error(std::string("objects.detection \"dope\": cannot load the DOPE library: ") + dlerror());
+    }
+    void* symbol = dlsym(library, "MvfMakeDopeDetector");
+    if (symbol == nullptr) {
+      throw std::runtime_error(std::string("objects.detection \"dope\": ") + MVF_DOPE_LIBRARY +
+                               " has no MvfMakeDopeDetector");
+    }
+    return reinterpret_cast<Make>(symbol);
+  }();
+  std::unique_ptr<KeypointDetector> detector;
+  make(models, options, base, &detector);
+  return detector;
+}
+#else
 bool DopeAvailable() { return false; }
 
 std::unique_ptr<KeypointDetector> MakeDopeDetector(const std::vector<ObjectModel>&, const DopeDetectorOptions&,

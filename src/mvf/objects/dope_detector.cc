@@ -10,8 +10,6 @@
 
 namespace mvf {
 
-bool DopeAvailable() { return true; }
-
 namespace {
 
 class DopeDetector final : public KeypointDetector {
@@ -92,12 +90,11 @@ class DopeDetector final : public KeypointDetector {
 
 }  // namespace
 
-std::unique_ptr<KeypointDetector> MakeDopeDetector(const std::vector<ObjectModel>& models,
-                                                   const DopeDetectorOptions& options,
-                                                   const std::filesystem::path& base) {
+}  // namespace mvf
+
+void MvfMakeDopeDetector(const std::vector<mvf::ObjectModel>& models, const mvf::DopeDetectorOptions& options,
+                         const std::filesystem::path& base, std::unique_ptr<mvf::KeypointDetector>* detector) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
-  return std::make_unique<DopeDetector>(options, base, models);
+  *detector = std::make_unique<mvf::DopeDetector>(options, base, models);
 }
-
-}  // namespace mvf

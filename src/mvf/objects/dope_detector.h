@@ -2,7 +2,7 @@
 // file loaded by name, the image scaled to a height of at most 400 pixels (the keypoints are
 // mapped back to the full image, which is scaling K with the image), both of DOPE's input
 // normalisations, and DOPE's decoding. This header needs no libtorch; the detector exists in
-// builds with it (DopeAvailable()).
+// builds with it (DopeAvailable()), in a library of its own that is loaded when first made.
 #pragma once
 
 #include <filesystem>
@@ -42,3 +42,9 @@ std::unique_ptr<KeypointDetector> MakeDopeDetector(const std::vector<ObjectModel
                                                    const std::filesystem::path& base);
 
 }  // namespace mvf
+
+// The entry point of the DOPE library (objects/dope_detector.cc), which MakeDopeDetector loads:
+// C linkage, so that it is found by its name. Throws as MakeDopeDetector does.
+extern "C" void MvfMakeDopeDetector(const std::vector<mvf::ObjectModel>& models,
+                                    const mvf::DopeDetectorOptions& options, const std::filesystem::path& base,
+                                    std::unique_ptr<mvf::KeypointDetector>* detector);

@@ -9,17 +9,12 @@
 #include "mvf/ros/bag.h"
 #include "mvf/ros/byte_cursor.h"
 #include "mvf/ros/decompress.h"
+#include "mvf/ros/mcap_format.h"
 #include "mvf/ros/mapped_file.h"
 #include "mvf/ros/ordered_pipeline.h"
 
 namespace mvf {
 namespace {
-
-constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-
-enum Opcode : std::uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06, kDataEnd = 0x0F,
-};
 
 struct Channel {
   std::string topic;
@@ -32,10 +27,10 @@ class McapBag : public Bag {
  public:
   explicit McapBag(const std::filesystem::path& file) : path_(file), file_(file) {
     const std::span<const std::uint8_t> bytes = file_.bytes();
-    if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) {
+    if (bytes.size() < 8 || std::memcmp(bytes.data(), mcap::kMagic, 8) != 0) {
       throw std::runtime_error(file.string() + ": not an MCAP file (no MCAP magic at its start)");
     }
-    if (bytes.size() < 16 || std::memcmp(bytes.data() + bytes.size() - 8, kMagic, 8) != 0) {
+    if (bytes.size() < 16 || std::memcmp(bytes.data() + bytes.size() - 8, mcap::kMagic, 8) != 0) {
       throw std::runtime_error(file.string() + ": truncated: the MCAP magic that ends the file is missing (the recording did not finish?)");
     }
   }
@@ -56,16 +51,16 @@ class McapBag : public Bag {
       const std::size_t at = cursor.position() + 8;
       const std::uint8_t opcode = cursor.Read<std::uint8_t>("record opcode");
       const std::span<const std::uint8_t> content = cursor.Take(cursor.Read<std::uint64_t>("record length"), "record");
-      if (opcode == kDataEnd || opcode == kFooter) break;
+      if (opcode == mcap::kDataEnd || opcode == mcap::kFooter) break;
       records.push_back({opcode, content, path_.string() + ": record at byte " + std::to_string(at)});
     }
     std::map<std::uint16_t, std::string> schemas;
     std::map<std::uint16_t, Channel> channels;
     PrepareInParallelConsumeInOrder(
         records.size(),
-        [&](std::size_t i) { return records[i].opcode == kChunk ? OpenChunk(records[i].content, records[i].where) : Chunk{}; },
+        [&](std::size_t i) { return records[i].opcode == mcap::kChunk ? OpenChunk(records[i].content, records[i].where) : Chunk{}; },
         [&](std::size_t i, Chunk chunk) {
-          if (records[i].opcode != kChunk) {
+          if (records[i].opcode != mcap::kChunk) {
             ReadRecord(records[i].opcode, records[i].content, records[i].where, &schemas, &channels, visit);
             return;
           }
@@ -116,10 +111,10 @@ class McapBag : public Bag {
                   std::map<std::uint16_t, std::string>* schemas, std::map<std::uint16_t, Channel>* channels,
                   const std::function<void(const BagMessage&)>& visit) const {
     ByteCursor record(content, where);
-    if (opcode == kSchema) {
+    if (opcode == mcap::kSchema) {
       const std::uint16_t id = record.Read<std::uint16_t>("schema id");
       (*schemas)[id] = std::string(record.PrefixedString("schema name"));
-    } else if (opcode == kChannel) {
+    } else if (opcode == mcap::kChannel) {
       const std::uint16_t id = record.Read<std::uint16_t>("channel id");
       const std::uint16_t schema_id = record.Read<std::uint16_t>("schema id");
       Channel channel;
@@ -131,7 +126,7 @@ class McapBag : public Bag {
       if (schema_id != 0 && schema == schemas->end()) record.Fail("channel '" + channel.topic + "' names schema " + std::to_string(schema_id) + ", which comes nowhere before it");
       if (schema != schemas->end()) channel.type = schema->second;
       (*channels)[id] = std::move(channel);
-    } else if (opcode == kMessage) {
+    } else if (opcode == mcap::kMessage) {
       const std::uint16_t channel_id = record.Read<std::uint16_t>("channel id");
       record.Read<std::uint32_t>("sequence");
       const std::uint64_t log_time = record.Read<std::uint64_t>("log_time");
@@ -147,10 +142,10 @@ class McapBag : public Bag {
       message.data = record.Take(record.remaining(), "message data");
       message.where = where;
       visit(message);
-    } else if (opcode == kHeader) {
+    } else if (opcode == mcap::kHeader) {
       const std::string_view profile = record.PrefixedString("profile");
       if (!profile.empty() && profile != "ros2" && profile != "ros1") record.Fail("MCAP profile '" + std::string(profile) + "' is not ROS (ros2 or ros1)");
-    } else if (opcode == 0 || opcode == kFooter || opcode == kDataEnd) {
+    } else if (opcode == 0 || opcode == mcap::kFooter || opcode == mcap::kDataEnd) {
       record.Fail("record opcode " + std::to_string(opcode) + " inside a chunk");
     }
     // Other records (indexes, attachments, metadata, statistics) carry nothing the import needs.

@@ -8,16 +8,11 @@
 #include <zstd.h>
 
 #include "mvf/ros/decompress.h"
+#include "mvf/ros/mcap_format.h"
 #include "mvf/ros/ros_message_writer.h"
 
 namespace mvf {
 namespace {
-
-constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-enum Opcode : std::uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06, kMessageIndex = 0x07,
-  kChunkIndex = 0x08, kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
-};
 
 // Appends little-endian fields to a record's content. (A std::string holds the bytes: GCC 12
 // reports false overflows for the same appends to a std::vector once they are inlined.)
@@ -59,9 +54,9 @@ McapWriter::McapWriter(const std::filesystem::path& file, const McapWriterOption
   if (!file.parent_path().empty()) std::filesystem::create_directories(file.parent_path());
   out_ = std::fopen(temporary_.c_str(), "wb");
   if (out_ == nullptr) throw std::runtime_error(file.string() + ": cannot be written (" + std::strerror(errno) + ")");
-  Append(kMagic);
+  Append(mcap::kMagic);
   std::vector<std::uint8_t> header;
-  Record().Text("ros2").Text("mvfusion").AppendTo(kHeader, &header);
+  Record().Text("ros2").Text("mvfusion").AppendTo(mcap::kHeader, &header);
   Append(header);
 }
 
@@ -87,7 +82,7 @@ std::uint16_t McapWriter::AddChannel(const std::string& topic, const std::string
   std::vector<std::uint8_t> schema_record, channel_record;
   auto [schema, inserted] = schema_of_type_.try_emplace(type_name, static_cast<std::uint16_t>(schema_of_type_.size() + 1));
   if (inserted) {
-    Record().Add<std::uint16_t>(schema->second).Text(type_name).Text("ros2msg").Text(definition).AppendTo(kSchema, &schema_record);
+    Record().Add<std::uint16_t>(schema->second).Text(type_name).Text("ros2msg").Text(definition).AppendTo(mcap::kSchema, &schema_record);
   }
   const std::uint16_t id = channel_count_++;
   Record map;
@@ -96,7 +91,7 @@ std::uint16_t McapWriter::AddChannel(const std::string& topic, const std::string
   channel.Add<std::uint16_t>(id).Add<std::uint16_t>(schema->second).Text(topic).Text("cdr");
   channel.Add<std::uint32_t>(static_cast<std::uint32_t>(map.size()));
   channel.Bytes(map.bytes());
-  channel.AppendTo(kChannel, &channel_record);
+  channel.AppendTo(mcap::kChannel, &channel_record);
   channels_.push_back({topic, type_name, metadata, 0});
   // Schemas and channels go outside the chunks, before any message that needs them.
   FlushChunk();
@@ -118,7 +113,7 @@ void McapWriter::Write(std::uint16_t channel, RosTimeNs log_time_ns, std::span<c
   Record record;
   record.Add<std::uint16_t>(channel).Add<std::uint32_t>(static_cast<std::uint32_t>(channel_message_counts_[channel]));
   record.Add<std::uint64_t>(time).Add<std::uint64_t>(time).Bytes(cdr);
-  record.AppendTo(kMessage, &chunk_records_);
+  record.AppendTo(mcap::kMessage, &chunk_records_);
   ++channel_message_counts_[channel];
   ++message_count_;
   first_time_ = std::min(first_time_, time);
@@ -153,7 +148,7 @@ void McapWriter::FlushChunk() {
       .Text(options_.compress ? "zstd" : "")
       .Add<std::uint64_t>(stored.size())
       .Bytes(stored)
-      .AppendTo(kChunk, &bytes);
+      .AppendTo(mcap::kChunk, &bytes);
   const std::uint64_t chunk_length = bytes.size();
   Append(bytes);
   // A message index per channel, right after the chunk.
@@ -165,7 +160,7 @@ void McapWriter::FlushChunk() {
     Record index;
     index.Add<std::uint16_t>(channel).Add<std::uint32_t>(static_cast<std::uint32_t>(16 * entries.size()));
     for (const auto& [time, offset] : entries) index.Add<std::uint64_t>(time).Add<std::uint64_t>(offset);
-    index.AppendTo(kMessageIndex, &bytes);
+    index.AppendTo(mcap::kMessageIndex, &bytes);
   }
   Append(bytes);
   Record chunk_index;
@@ -174,7 +169,7 @@ void McapWriter::FlushChunk() {
   for (const auto& [channel, offset] : index_offsets) chunk_index.Add<std::uint16_t>(channel).Add<std::uint64_t>(offset);
   chunk_index.Add<std::uint64_t>(bytes.size()).Text(options_.compress ? "zstd" : "");
   chunk_index.Add<std::uint64_t>(stored.size()).Add<std::uint64_t>(chunk_records_.size());
-  chunk_index.AppendTo(kChunkIndex, &chunk_indexes_);
+  chunk_index.AppendTo(mcap::kChunkIndex, &chunk_indexes_);
   ++chunk_count_;
   chunk_records_.clear();
   chunk_index_.clear();
@@ -183,7 +178,7 @@ void McapWriter::FlushChunk() {
 void McapWriter::Close() {
   FlushChunk();
   std::vector<std::uint8_t> bytes;
-  Record().Add<std::uint32_t>(0).AppendTo(kDataEnd, &bytes);  // no data section CRC
+  Record().Add<std::uint32_t>(0).AppendTo(mcap::kDataEnd, &bytes);  // no data section CRC
   Append(bytes);
   // Summary: schemas, channels, statistics, chunk indexes, each group located by an offset.
   const std::uint64_t summary_start = position_;
@@ -198,24 +193,24 @@ void McapWriter::Close() {
   statistics.Add<std::uint64_t>(message_count_ > 0 ? first_time_ : 0).Add<std::uint64_t>(last_time_);
   statistics.Add<std::uint32_t>(static_cast<std::uint32_t>(10 * channel_message_counts_.size()));
   for (const auto& [channel, count] : channel_message_counts_) statistics.Add<std::uint16_t>(channel).Add<std::uint64_t>(count);
-  statistics.AppendTo(kStatistics, &summary);
+  statistics.AppendTo(mcap::kStatistics, &summary);
   const std::uint64_t chunk_indexes_start = summary_start + summary.size();
   summary.insert(summary.end(), chunk_indexes_.begin(), chunk_indexes_.end());
   const std::uint64_t summary_offset_start = summary_start + summary.size();
   std::vector<std::uint8_t> offsets;
   const auto group = [&](std::uint8_t opcode, std::uint64_t start, std::uint64_t length) {
-    if (length > 0) Record().Add<std::uint8_t>(opcode).Add<std::uint64_t>(start).Add<std::uint64_t>(length).AppendTo(kSummaryOffset, &offsets);
+    if (length > 0) Record().Add<std::uint8_t>(opcode).Add<std::uint64_t>(start).Add<std::uint64_t>(length).AppendTo(mcap::kSummaryOffset, &offsets);
   };
-  group(kSchema, summary_start, channels_start - summary_start);
-  group(kChannel, channels_start, statistics_start - channels_start);
-  group(kStatistics, statistics_start, chunk_indexes_start - statistics_start);
-  group(kChunkIndex, chunk_indexes_start, chunk_indexes_.size());
+  group(mcap::kSchema, summary_start, channels_start - summary_start);
+  group(mcap::kChannel, channels_start, statistics_start - channels_start);
+  group(mcap::kStatistics, statistics_start, chunk_indexes_start - statistics_start);
+  group(mcap::kChunkIndex, chunk_indexes_start, chunk_indexes_.size());
   summary.insert(summary.end(), offsets.begin(), offsets.end());
   Append(summary);
   bytes.clear();
-  Record().Add<std::uint64_t>(summary_start).Add<std::uint64_t>(summary_offset_start).Add<std::uint32_t>(0).AppendTo(kFooter, &bytes);
+  Record().Add<std::uint64_t>(summary_start).Add<std::uint64_t>(summary_offset_start).Add<std::uint32_t>(0).AppendTo(mcap::kFooter, &bytes);
   Append(bytes);
-  Append(kMagic);
+  Append(mcap::kMagic);
   if (std::fclose(out_) != 0) {
     out_ = nullptr;
     throw std::runtime_error(file_.string() + ": write failed");

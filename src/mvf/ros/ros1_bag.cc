@@ -19,9 +19,9 @@
 namespace mvf {
 namespace {
 
-constexpr std::string_view kMagic = "#ROSBAG V2.0\n";
+constexpr std::string_view kRos1Magic = "#ROSBAG V2.0\n";
 
-enum Op : std::uint8_t { kMessageData = 0x02, kBagHeader = 0x03, kChunk = 0x05, kConnection = 0x07 };
+enum Op : std::uint8_t { kRos1MessageData = 0x02, kRos1BagHeader = 0x03, kRos1Chunk = 0x05, kRos1Connection = 0x07 };
 
 // The `name=value` fields of a record header.
 class RecordHeader {
@@ -70,7 +70,7 @@ class Ros1Bag : public Bag {
  public:
   explicit Ros1Bag(const std::filesystem::path& file) : path_(file), file_(file) {
     const std::span<const std::uint8_t> bytes = file_.bytes();
-    if (bytes.size() < kMagic.size() || std::memcmp(bytes.data(), kMagic.data(), kMagic.size()) != 0) {
+    if (bytes.size() < kRos1Magic.size() || std::memcmp(bytes.data(), kRos1Magic.data(), kRos1Magic.size()) != 0) {
       throw std::runtime_error(file.string() + ": not a ROS 1 bag of format 2.0 (no '#ROSBAG V2.0' at its start)");
     }
   }
@@ -79,7 +79,7 @@ class Ros1Bag : public Bag {
 
   void ForEachMessage(const std::function<void(const BagMessage&)>& visit) const override {
     const std::span<const std::uint8_t> bytes = file_.bytes();
-    ByteCursor cursor(bytes.subspan(kMagic.size()), path_.string());
+    ByteCursor cursor(bytes.subspan(kRos1Magic.size()), path_.string());
     struct Record {
       std::uint8_t op;
       RecordHeader header;
@@ -89,14 +89,14 @@ class Ros1Bag : public Bag {
     std::vector<Record> records;  // the chunks and the connections outside them
     bool header_seen = false;
     while (!cursor.done()) {
-      const std::size_t at = cursor.position() + kMagic.size();
+      const std::size_t at = cursor.position() + kRos1Magic.size();
       const std::string where = path_.string() + ": record at byte " + std::to_string(at);
       const std::span<const std::uint8_t> header_bytes = cursor.Take(cursor.Read<std::uint32_t>("record header length"), "record header");
       const std::span<const std::uint8_t> data = cursor.Take(cursor.Read<std::uint32_t>("record data length"), "record data");
       const RecordHeader header(header_bytes, where);
       const std::uint8_t op = header.Number<std::uint8_t>("op");
       if (!header_seen) {
-        if (op != kBagHeader) throw std::runtime_error(where + ": the first record is not the bag header");
+        if (op != kRos1BagHeader) throw std::runtime_error(where + ": the first record is not the bag header");
         const std::uint64_t index_position = header.Number<std::uint64_t>("index_pos");
         if (index_position == 0) {
           throw std::runtime_error(path_.string() + ": the bag was not closed (index_pos = 0): the recording did not finish; `rosbag reindex` repairs it");
@@ -106,7 +106,7 @@ class Ros1Bag : public Bag {
                                    ", the file has " + std::to_string(bytes.size()));
         }
         header_seen = true;
-      } else if (op == kChunk || op == kConnection) {
+      } else if (op == kRos1Chunk || op == kRos1Connection) {
         records.push_back({op, header, data, where});
       }
       // Index data (0x04) and chunk info (0x06) records only index what the chunks hold.
@@ -114,9 +114,9 @@ class Ros1Bag : public Bag {
     std::map<std::uint32_t, Connection> connections;
     PrepareInParallelConsumeInOrder(
         records.size(),
-        [&](std::size_t i) { return records[i].op == kChunk ? OpenChunk(records[i].header, records[i].data, records[i].where) : Chunk{}; },
+        [&](std::size_t i) { return records[i].op == kRos1Chunk ? OpenChunk(records[i].header, records[i].data, records[i].where) : Chunk{}; },
         [&](std::size_t i, Chunk chunk) {
-          if (records[i].op == kConnection) AddConnection(records[i].header, records[i].data, records[i].where, &connections);
+          if (records[i].op == kRos1Connection) AddConnection(records[i].header, records[i].data, records[i].where, &connections);
           else ReadChunk(chunk, &connections, visit);
         });
   }
@@ -166,11 +166,11 @@ class Ros1Bag : public Bag {
       const std::span<const std::uint8_t> record_data = cursor.Take(cursor.Read<std::uint32_t>("record data length"), "record data");
       const RecordHeader fields(record_header, message_where);
       const std::uint8_t op = fields.Number<std::uint8_t>("op");
-      if (op == kConnection) {
+      if (op == kRos1Connection) {
         AddConnection(fields, record_data, message_where, connections);
         continue;
       }
-      if (op != kMessageData) continue;
+      if (op != kRos1MessageData) continue;
       const auto connection = connections->find(fields.Number<std::uint32_t>("conn"));
       if (connection == connections->end()) throw std::runtime_error(message_where + ": a message on a connection defined nowhere before it");
       const std::uint64_t time = fields.Number<std::uint64_t>("time");

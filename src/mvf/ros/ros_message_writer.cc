@@ -17,7 +17,7 @@ std::string Definition(std::initializer_list<std::string_view> parts) {
   return text;
 }
 
-constexpr std::string_view kHeader = "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id";
+constexpr std::string_view kHeaderDefinition = "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id";
 constexpr std::string_view kTime = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec";
 constexpr std::string_view kDuration = "MSG: builtin_interfaces/Duration\nint32 sec\nuint32 nanosec";
 constexpr std::string_view kVector3 = "MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z";
@@ -31,23 +31,23 @@ const std::map<std::string_view, std::string>& Definitions() {
       {"tf2_msgs/msg/TFMessage",
        Definition({"geometry_msgs/TransformStamped[] transforms",
                    "MSG: geometry_msgs/TransformStamped\nstd_msgs/Header header\nstring child_frame_id\nTransform transform",
-                   "MSG: geometry_msgs/Transform\nVector3 translation\nQuaternion rotation", kVector3, kQuaternion, kHeader, kTime})},
-      {"sensor_msgs/msg/CompressedImage", Definition({"std_msgs/Header header\nstring format\nuint8[] data", kHeader, kTime})},
+                   "MSG: geometry_msgs/Transform\nVector3 translation\nQuaternion rotation", kVector3, kQuaternion, kHeaderDefinition, kTime})},
+      {"sensor_msgs/msg/CompressedImage", Definition({"std_msgs/Header header\nstring format\nuint8[] data", kHeaderDefinition, kTime})},
       {"sensor_msgs/msg/Image",
        Definition({"std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\nuint32 step\nuint8[] data",
-                   kHeader, kTime})},
+                   kHeaderDefinition, kTime})},
       {"sensor_msgs/msg/CameraInfo",
        Definition({"std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\nfloat64[] d\nfloat64[9] k\n"
                    "float64[9] r\nfloat64[12] p\nuint32 binning_x\nuint32 binning_y\nRegionOfInterest roi",
                    "MSG: sensor_msgs/RegionOfInterest\nuint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify",
-                   kHeader, kTime})},
+                   kHeaderDefinition, kTime})},
       {"sensor_msgs/msg/PointCloud2",
        Definition({"std_msgs/Header header\nuint32 height\nuint32 width\nPointField[] fields\nbool is_bigendian\nuint32 point_step\n"
                    "uint32 row_step\nuint8[] data\nbool is_dense",
                    "MSG: sensor_msgs/PointField\nuint8 INT8=1\nuint8 UINT8=2\nuint8 INT16=3\nuint8 UINT16=4\nuint8 INT32=5\n"
                    "uint8 UINT32=6\nuint8 FLOAT32=7\nuint8 FLOAT64=8\nstring name\nuint32 offset\nuint8 datatype\nuint32 count",
-                   kHeader, kTime})},
-      {"geometry_msgs/msg/PoseStamped", Definition({"std_msgs/Header header\nPose pose", kPose, kPoint, kQuaternion, kHeader, kTime})},
+                   kHeaderDefinition, kTime})},
+      {"geometry_msgs/msg/PoseStamped", Definition({"std_msgs/Header header\nPose pose", kPose, kPoint, kQuaternion, kHeaderDefinition, kTime})},
       {"visualization_msgs/msg/MarkerArray",
        Definition({"Marker[] markers",
                    "MSG: visualization_msgs/Marker\nint32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\nint32 LINE_STRIP=4\n"
@@ -57,7 +57,7 @@ const std::map<std::string_view, std::string>& Definitions() {
                    "geometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\nbuiltin_interfaces/Duration lifetime\nbool frame_locked\n"
                    "geometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\nstring text\nstring mesh_resource\n"
                    "bool mesh_use_embedded_materials",
-                   kPose, kPoint, kQuaternion, kVector3, kColor, kDuration, kHeader, kTime})},
+                   kPose, kPoint, kQuaternion, kVector3, kColor, kDuration, kHeaderDefinition, kTime})},
   };
   return definitions;
 }

@@ -9,7 +9,6 @@ namespace mvf {
 
 namespace {
 
-constexpr double kDegToRad = M_PI / 180;
 
 // A smooth random function of t in [0, 1] with values in [-1, 1]: a sum of two sines of random
 // phase.

@@ -8,7 +8,6 @@
 namespace mvf {
 
 namespace {
-constexpr double kDegToRad = M_PI / 180;
 
 Eigen::Vector3d RandomUnitVector(Rng& rng) {
   Eigen::Vector3d v = rng.NormalVector3(1.0);
