@@ -1,10 +1,14 @@
 #include "mvf/recon/depth_fusion.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <optional>
 
 #include <open3d/geometry/PointCloud.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
@@ -52,6 +56,61 @@ Eigen::Vector3f DepthNormal(const cv::Mat& depth, const Eigen::Matrix3f& k_inver
   return normal.dot(centre) > 0 ? -normal : normal;
 }
 
+// The points of all views averaged per voxel (points, colours and normals), on Open3D's grid:
+// cells counted from the points' minimum corner less half a voxel. Open3D 0.16's VoxelDownSample
+// does the same but hashes one point after the other into a map on one thread, and wants the
+// points in its own cloud of doubles first; here the 64-bit cell keys are sorted in parallel and
+// each run of equal keys is averaged.
+PointCloud VoxelAverage(const std::vector<PointCloud>& clouds, double voxel) {
+  std::vector<std::size_t> offsets(clouds.size() + 1, 0);
+  for (std::size_t v = 0; v < clouds.size(); ++v) offsets[v + 1] = offsets[v] + clouds[v].size();
+  Eigen::Vector3f low = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+  for (const PointCloud& cloud : clouds) {
+    for (const Eigen::Vector3f& p : cloud.points) low = low.cwiseMin(p);
+  }
+  const Eigen::Vector3d origin = low.cast<double>() - Eigen::Vector3d::Constant(voxel / 2);
+  constexpr int kBits = 21;  // per axis: 2^21 cells, 4 km at 2 mm
+  struct Entry {
+    std::uint64_t key;
+    std::uint32_t view, index;
+  };
+  std::vector<Entry> entries(offsets.back());
+  tbb::parallel_for(std::size_t{0}, clouds.size(), [&](std::size_t v) {
+    for (std::size_t i = 0; i < clouds[v].size(); ++i) {
+      const Eigen::Vector3d cell = ((clouds[v].points[i].cast<double>() - origin) / voxel).array().floor();
+      THROW_CHECK_MSG((cell.array() < (1 << kBits)).all(), << "fusion: the cloud spans more than 2^21 voxels");
+      const auto axis = [&](int a) { return static_cast<std::uint64_t>(cell[a]); };
+      entries[offsets[v] + i] = {(axis(0) << (2 * kBits)) | (axis(1) << kBits) | axis(2), static_cast<std::uint32_t>(v),
+                                 static_cast<std::uint32_t>(i)};
+    }
+  });
+  tbb::parallel_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });
+  std::vector<std::size_t> starts;
+  for (std::size_t e = 0; e < entries.size(); ++e) {
+    if (e == 0 || entries[e].key != entries[e - 1].key) starts.push_back(e);
+  }
+  starts.push_back(entries.size());
+  const std::size_t cells = starts.size() - 1;
+  PointCloud out;
+  out.points.resize(cells);
+  out.colors.resize(cells);
+  out.normals.resize(cells);
+  tbb::parallel_for(std::size_t{0}, cells, [&](std::size_t c) {
+    Eigen::Vector3d point = Eigen::Vector3d::Zero(), color = point, normal = point;
+    for (std::size_t e = starts[c]; e < starts[c + 1]; ++e) {
+      const PointCloud& cloud = clouds[entries[e].view];
+      point += cloud.points[entries[e].index].cast<double>();
+      color += cloud.colors[entries[e].index].cast<double>();
+      normal += cloud.normals[entries[e].index].cast<double>();
+    }
+    const double count = static_cast<double>(starts[c + 1] - starts[c]);
+    out.points[c] = (point / count).cast<float>();
+    out.colors[c] = (color / count).cast<float>();
+    out.normals[c] = (normal / count).cast<float>();
+  });
+  return out;
+}
+
 }  // namespace
 
 MVF_DEFINE_OPTIONS_JSON(FusionOptions, max_reprojection_px, max_relative_depth, min_consistent_views, max_free_space_violations, free_space_margin, voxel_size_m, outlier_neighbours, outlier_std_ratio)
@@ -80,10 +139,7 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
     geometry.push_back(MakeGeometry(view));
   }
 
-  struct ViewPoints {
-    std::vector<Eigen::Vector3d> points, colors, normals;
-  };
-  std::vector<ViewPoints> per_view(views.size());
+  std::vector<PointCloud> per_view(views.size());
   FusionResult result;
   result.fused_depth.resize(views.size());
   const float max_reprojection_sq = static_cast<float>(options.max_reprojection_px * options.max_reprojection_px);
@@ -107,7 +163,7 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
       links.push_back({&views[n], &geometry[n], relative.rotation.toRotationMatrix().cast<float>(),
                        relative.translation.cast<float>()});
     }
-    ViewPoints& out = per_view[r];
+    PointCloud& out = per_view[r];
     for (int y = 0; y < view.depth.rows; ++y) {
       const float* depth_row = view.depth.ptr<float>(y);
       for (int x = 0; x < view.depth.cols; ++x) {
@@ -145,33 +201,44 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
         }
         const Eigen::Vector3f mean = sum / static_cast<float>(agreeing + 1);
         fused.at<float>(y, x) = mean.z();
-        out.points.push_back((g.rotation * mean + g.translation).cast<double>());
+        out.points.push_back(g.rotation * mean + g.translation);
         const cv::Vec3b bgr = view.color.at<cv::Vec3b>(y, x);
-        out.colors.emplace_back(bgr[2] / 255.0, bgr[1] / 255.0, bgr[0] / 255.0);
-        out.normals.push_back((g.rotation * DepthNormal(view.depth, g.k_inverse, x, y, point)).cast<double>());
+        out.colors.emplace_back(bgr[2] / 255.0f, bgr[1] / 255.0f, bgr[0] / 255.0f);
+        out.normals.push_back(g.rotation * DepthNormal(view.depth, g.k_inverse, x, y, point));
       }
     }
     result.fused_depth[r] = fused;
   });
 
-  auto cloud = std::make_shared<open3d::geometry::PointCloud>();
-  for (ViewPoints& v : per_view) {
-    cloud->points_.insert(cloud->points_.end(), v.points.begin(), v.points.end());
-    cloud->colors_.insert(cloud->colors_.end(), v.colors.begin(), v.colors.end());
-    cloud->normals_.insert(cloud->normals_.end(), v.normals.begin(), v.normals.end());
-    v = ViewPoints();
+  for (const PointCloud& cloud : per_view) result.num_consistent_pixels += cloud.size();
+  PointCloud cloud;
+  if (options.voxel_size_m > 0 && result.num_consistent_pixels > 0) {
+    cloud = VoxelAverage(per_view, options.voxel_size_m);
+  } else {
+    for (const PointCloud& v : per_view) {
+      cloud.points.insert(cloud.points.end(), v.points.begin(), v.points.end());
+      cloud.colors.insert(cloud.colors.end(), v.colors.begin(), v.colors.end());
+      cloud.normals.insert(cloud.normals.end(), v.normals.begin(), v.normals.end());
+    }
   }
-  result.num_consistent_pixels = cloud->points_.size();
-  if (options.voxel_size_m > 0 && !cloud->points_.empty()) cloud = cloud->VoxelDownSample(options.voxel_size_m);
-  if (options.outlier_neighbours > 0 && cloud->points_.size() > static_cast<std::size_t>(options.outlier_neighbours)) {
-    cloud = std::get<0>(cloud->RemoveStatisticalOutliers(options.outlier_neighbours, options.outlier_std_ratio));
+  per_view.clear();
+  if (options.outlier_neighbours > 0 && cloud.size() > static_cast<std::size_t>(options.outlier_neighbours)) {
+    open3d::geometry::PointCloud positions;
+    positions.points_.reserve(cloud.size());
+    for (const Eigen::Vector3f& p : cloud.points) positions.points_.push_back(p.cast<double>());
+    const std::vector<std::size_t> kept =
+        std::get<1>(positions.RemoveStatisticalOutliers(options.outlier_neighbours, options.outlier_std_ratio));
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+      cloud.points[k] = cloud.points[kept[k]];
+      cloud.colors[k] = cloud.colors[kept[k]];
+      cloud.normals[k] = cloud.normals[kept[k]];
+    }
+    cloud.points.resize(kept.size());
+    cloud.colors.resize(kept.size());
+    cloud.normals.resize(kept.size());
   }
-  cloud->NormalizeNormals();
-  for (std::size_t i = 0; i < cloud->points_.size(); ++i) {
-    result.cloud.points.push_back(cloud->points_[i].cast<float>());
-    result.cloud.colors.push_back(cloud->colors_[i].cast<float>());
-    result.cloud.normals.push_back(cloud->normals_[i].cast<float>());
-  }
+  for (Eigen::Vector3f& n : cloud.normals) n.normalize();
+  result.cloud = std::move(cloud);
   return result;
 }
 

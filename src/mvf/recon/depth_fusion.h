@@ -1,5 +1,6 @@
 // Geometric-consistency fusion of depth maps into one coloured cloud with normals, then voxel
-// downsampling and statistical outlier removal (Open3D).
+// averaging (in parallel, depth_fusion.cc says why not Open3D's) and Open3D's statistical outlier
+// removal.
 //
 // A pixel of a reference depth map survives when at least `min_consistent_views` of its
 // neighbour depth maps agree: its point, projected into the neighbour, read back at that pixel's

@@ -145,8 +145,9 @@ void WriteMoveItScene(const std::filesystem::path& path, const std::string& scen
       continue;
     }
     const int instance = ++instances[object.name];
-    out << "* " << SceneName(object.name) << (instance > 1 ? "_" + std::to_string(instance) : "") << "\n1\nmesh\n"
-        << known->mesh.vertices.size() << ' ' << known->mesh.triangles.size() << '\n';
+    out << "* " << SceneName(object.name);
+    if (instance > 1) out << '_' << instance;
+    out << "\n1\nmesh\n" << known->mesh.vertices.size() << ' ' << known->mesh.triangles.size() << '\n';
     for (const Eigen::Vector3f& v : known->mesh.vertices) out << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
     for (const Eigen::Vector3i& t : known->mesh.triangles) out << t.x() << ' ' << t.y() << ' ' << t.z() << '\n';
     WritePose(out, object.world_from_object, {0.3, 0.8, 0.3, 1.0});
