@@ -1,10 +1,10 @@
 #include "mvf/recon/depth_fusion.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <tuple>
 
 #include <open3d/geometry/PointCloud.h>
 #include <tbb/parallel_for.h>
