@@ -9,6 +9,7 @@
 #include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
+#include "mvf/geometry/cell_key.h"
 #include "mvf/geometry/mesh.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
@@ -87,12 +88,7 @@ bool PointPairOptions::Check(std::string* why) const {
 void VoxelDownsample(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals, double cell,
                      std::vector<Eigen::Vector3f>* out_points, std::vector<Eigen::Vector3f>* out_normals) {
   THROW_CHECK(points.size() == normals.size() && cell > 0);
-  const auto cell_key = [&](const Eigen::Vector3f& p) {
-    const Eigen::Vector3i c = (p.cast<double>() / cell).array().floor().cast<int>();
-    // 21 bits per axis: cells within +-1e6 of the origin are distinct (+-10 km at 1 cm).
-    return (static_cast<std::int64_t>(c.x() & 0x1fffff) << 42) | (static_cast<std::int64_t>(c.y() & 0x1fffff) << 21) |
-           static_cast<std::int64_t>(c.z() & 0x1fffff);
-  };
+  const auto cell_key = [&](const Eigen::Vector3f& p) { return CellKey(GridCell(p, cell)); };
   std::unordered_map<std::int64_t, int> index_of;
   std::vector<Eigen::Vector3f> sum_points, sum_normals;
   std::vector<int> counts;

@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include "mvf/geometry/cell_key.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 
@@ -69,19 +70,16 @@ PointCloud VoxelAverage(const std::vector<PointCloud>& clouds, double voxel) {
     for (const Eigen::Vector3f& p : cloud.points) low = low.cwiseMin(p);
   }
   const Eigen::Vector3d origin = low.cast<double>() - Eigen::Vector3d::Constant(voxel / 2);
-  constexpr int kBits = 21;  // per axis: 2^21 cells, 4 km at 2 mm
   struct Entry {
-    std::uint64_t key;
+    std::int64_t key;
     std::uint32_t view, index;
   };
   std::vector<Entry> entries(offsets.back());
   tbb::parallel_for(std::size_t{0}, clouds.size(), [&](std::size_t v) {
     for (std::size_t i = 0; i < clouds[v].size(); ++i) {
-      const Eigen::Vector3d cell = ((clouds[v].points[i].cast<double>() - origin) / voxel).array().floor();
-      THROW_CHECK_MSG((cell.array() < (1 << kBits)).all(), << "fusion: the cloud spans more than 2^21 voxels");
-      const auto axis = [&](int a) { return static_cast<std::uint64_t>(cell[a]); };
-      entries[offsets[v] + i] = {(axis(0) << (2 * kBits)) | (axis(1) << kBits) | axis(2), static_cast<std::uint32_t>(v),
-                                 static_cast<std::uint32_t>(i)};
+      const Eigen::Vector3i cell = ((clouds[v].points[i].cast<double>() - origin) / voxel).array().floor().cast<int>();
+      THROW_CHECK_MSG((cell.array() < (1 << 21)).all(), << "fusion: the cloud spans more than 2^21 voxels");
+      entries[offsets[v] + i] = {CellKey(cell), static_cast<std::uint32_t>(v), static_cast<std::uint32_t>(i)};
     }
   });
   tbb::parallel_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });

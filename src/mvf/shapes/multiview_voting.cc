@@ -10,6 +10,7 @@
 
 #include <open3d/geometry/PointCloud.h>
 
+#include "mvf/geometry/cell_key.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
@@ -56,10 +57,7 @@ namespace {
 
 using Key = std::int64_t;
 
-Key VoxelKey(const Eigen::Vector3f& p, double voxel) {
-  const auto cell = [voxel](float x) { return static_cast<std::int64_t>(std::floor(x / voxel)) & 0x1FFFFF; };
-  return (cell(p.x()) << 42) | (cell(p.y()) << 21) | cell(p.z());
-}
+Key VoxelKey(const Eigen::Vector3f& p, double voxel) { return CellKey(GridCell(p, voxel)); }
 
 struct Voxel {
   int votes = 0;  // instances (sequential) that put points here
