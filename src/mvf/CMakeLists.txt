@@ -126,12 +126,12 @@ mvf_add_library(recon
 target_compile_options(mvf_recon PRIVATE -fno-math-errno -fno-trapping-math)
 mvf_add_test(recon/features_test DEPS mvf_recon)
 mvf_add_test(recon/bundle_adjustment_test DEPS mvf_recon)
-mvf_add_test(recon/pose_refinement_test DEPS mvf_recon mvf_synth mvf_eval)
+mvf_add_test(recon/pose_refinement_test END_TO_END DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/colmap_backend_test DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/view_selection_test DEPS mvf_recon)
 mvf_add_test(recon/plane_sweep_test DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/depth_fusion_test DEPS mvf_recon mvf_eval)
-mvf_add_test(recon/dense_reconstruction_test DEPS mvf_recon mvf_synth mvf_eval)
+mvf_add_test(recon/dense_reconstruction_test END_TO_END DEPS mvf_recon mvf_synth mvf_eval)
 
 mvf_add_library(shapes
   SRCS shapes/depth_refinement.cc shapes/primitive_fitting.cc shapes/primitive_segmentation.cc
@@ -236,7 +236,7 @@ mvf_add_test(scene/pages_test DEPS mvf_scene)
 mvf_add_test(scene/cloud_labels_test DEPS mvf_scene)
 mvf_add_test(scene/pipeline_options_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/backend_registration_test DEPS mvf_scene mvf_synth)
-mvf_add_test(scene/pipeline_test DEPS mvf_scene mvf_synth mvf_eval)
+mvf_add_test(scene/pipeline_test END_TO_END DEPS mvf_scene mvf_synth mvf_eval)
 
 add_executable(mvfusion
   cli/main.cc cli/common.cc cli/progress_display.cc cli/synth_command.cc cli/run_command.cc
@@ -247,6 +247,7 @@ set_target_properties(mvfusion PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
   UNITY_BUILD ${MVF_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 6)
 if(MVF_BUILD_TESTS)
   add_test(NAME cli/cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:mvfusion> ${BAG_WRITERS})
+  set_tests_properties(cli/cli_test PROPERTIES LABELS end_to_end)
 endif()
 
 # `import mvfusion`: build/python/mvfusion*.so (PYTHONPATH=build/python), tested with pytest.
