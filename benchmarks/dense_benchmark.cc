@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
       ablation_rows.emplace_back(name, mvf::PipelineOptionsFromJson(nlohmann::json{{"dense", options}}, name).dense);
     };
     without("ablation: no table hypothesis", {{"stereo", {{"plane_sweep", {{"table_hypothesis", false}}}}}});
+    without("ablation: no geometric consistency", {{"geometric_consistency", false}});
     // Off by default (Level 2 loses touching objects with it: docs/benchmarks.md), so its row turns it on.
     without("variant: free-space test on", {{"fusion", {{"max_free_space_violations", 0}}}});
   }

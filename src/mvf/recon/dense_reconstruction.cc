@@ -1,5 +1,6 @@
 #include "mvf/recon/dense_reconstruction.h"
 
+#include <algorithm>
 #include <atomic>
 #include <map>
 #include <sstream>
@@ -51,13 +52,14 @@ Undistortion MakeUndistortion(const Camera& camera) {
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(DenseOptions, keyframes, sources, stereo, fusion, fusion_neighbours, mesh, table)
+MVF_DEFINE_OPTIONS_JSON(DenseOptions, keyframes, sources, stereo, geometric_consistency, geometric_neighbours, fusion, fusion_neighbours, mesh, table)
 
 bool DenseOptions::Check(std::string* why) const {
   return OptionChecks(why)
       .Part("keyframes", keyframes)
       .Part("sources", sources)
       .Part("stereo", stereo)
+      .AtLeast("geometric_neighbours", geometric_neighbours, 1)
       .Part("fusion", fusion)
       .AtLeast("fusion_neighbours", fusion_neighbours, 1)
       .Part("mesh", mesh)
@@ -158,15 +160,45 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     const int finished = ++done;
     if (progress) progress("stereo", finished, static_cast<int>(num_references));
   });
+
+  // Each depth map's best-scoring fellow reference views: the geometric pass's neighbours (the
+  // first geometric_neighbours) and the fusion's.
+  SourceViewOptions neighbour_options = options.sources;
+  neighbour_options.max_source_views = std::max(options.fusion_neighbours, options.geometric_neighbours);
+  std::vector<int> index_of(n, -1);
+  for (std::size_t q = 0; q < num_references; ++q) index_of[result.reference_frames[q]] = static_cast<int>(q);
+  std::vector<std::vector<int>> neighbours(num_references);
+  for (std::size_t r = 0; r < num_references; ++r) {
+    for (int neighbour : SelectSourceViews(result.reference_frames[r], result.reference_frames, world_from_camera,
+                                           sparse, neighbour_options)) {
+      neighbours[r].push_back(index_of[neighbour]);
+    }
+  }
+  if (options.geometric_consistency) {
+    std::vector<DepthMap> refined(num_references);
+    done = 0;
+    tbb::parallel_for(std::size_t{0}, num_references, [&](std::size_t r) {
+      const int frame = result.reference_frames[r];
+      std::vector<const StereoView*> source_views;
+      for (int s : sources[r]) source_views.push_back(&views[s]);
+      std::vector<DepthNeighbour> geometric;
+      for (std::size_t j = 0; j < neighbours[r].size() && static_cast<int>(j) < options.geometric_neighbours; ++j) {
+        const int q = neighbours[r][j];
+        geometric.push_back({&views[result.reference_frames[q]], &depth[q].depth});
+      }
+      refined[r] = estimator->RefineGeometric(views[frame], source_views, depth[r].depth, geometric,
+                                              depth_ranges[frame].first, depth_ranges[frame].second,
+                                              result.table_plane);
+      const int finished = ++done;
+      if (progress) progress("geometric consistency", finished, static_cast<int>(num_references));
+    });
+    depth = std::move(refined);
+  }
   result.stereo_s = timer.ElapsedSeconds();
   timer.Restart();
 
   // Fusion: each depth map against its best-scoring fellow reference views.
   std::vector<FusionView> fusion_views(num_references);
-  SourceViewOptions neighbour_options = options.sources;
-  neighbour_options.max_source_views = options.fusion_neighbours;
-  std::vector<int> index_of(n, -1);
-  for (std::size_t q = 0; q < num_references; ++q) index_of[result.reference_frames[q]] = static_cast<int>(q);
   for (std::size_t r = 0; r < num_references; ++r) {
     const int frame = result.reference_frames[r];
     FusionView& view = fusion_views[r];
@@ -174,9 +206,8 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     view.color = undistorted[frame];
     view.camera = Pinhole(cameras[frame]);
     view.world_from_camera = world_from_camera[frame];
-    for (int neighbour :
-         SelectSourceViews(frame, result.reference_frames, world_from_camera, sparse, neighbour_options)) {
-      view.neighbours.push_back(index_of[neighbour]);
+    for (std::size_t j = 0; j < neighbours[r].size() && static_cast<int>(j) < options.fusion_neighbours; ++j) {
+      view.neighbours.push_back(neighbours[r][j]);
     }
   }
   depth.clear();

@@ -16,6 +16,12 @@ class PlaneSweepEstimator final : public DepthEstimator {
                     double max_depth, const std::optional<Eigen::Vector4d>& table_plane) const override {
     return EstimateDepthMap(reference, sources, min_depth, max_depth, options_, table_plane);
   }
+  DepthMap RefineGeometric(const StereoView& reference, const std::vector<const StereoView*>& sources,
+                           const cv::Mat& first_depth, const std::vector<DepthNeighbour>& neighbours, double min_depth,
+                           double max_depth, const std::optional<Eigen::Vector4d>& table_plane) const override {
+    return RefineDepthMapGeometric(reference, sources, first_depth, neighbours, min_depth, max_depth, options_,
+                                   table_plane);
+  }
 
  private:
   PlaneSweepOptions options_;

@@ -26,6 +26,13 @@ class DepthEstimator {
   virtual DepthMap Estimate(const StereoView& reference, const std::vector<const StereoView*>& sources,
                             double min_depth, double max_depth,
                             const std::optional<Eigen::Vector4d>& table_plane) const = 0;
+  // The second pass after every reference view has its first (Estimate): `first_depth` again,
+  // made consistent with the neighbours' first-pass depth maps (for the plane sweep,
+  // RefineDepthMapGeometric). Thread-safe.
+  virtual DepthMap RefineGeometric(const StereoView& reference, const std::vector<const StereoView*>& sources,
+                                   const cv::Mat& first_depth, const std::vector<DepthNeighbour>& neighbours,
+                                   double min_depth, double max_depth,
+                                   const std::optional<Eigen::Vector4d>& table_plane) const = 0;
 };
 
 using DepthEstimatorRegistry = BackendRegistry<DepthEstimator>;

@@ -103,22 +103,19 @@ struct StageBuffers {
   cv::Mat map_x, map_y, warped, mean_w, mean_ww, mean_rw, product;
 };
 
-// 1 - NCC of the (2r+1)^2 windows of the reference and `source` warped at inverse depths
-// `inverse_depth` (per pixel). kNoCost where the centre leaves the source image or a window is flat.
-void WarpedCost(const cv::Mat& reference, const cv::Mat& mean_r, const cv::Mat& var_r, const cv::Mat& source,
-                const Warp& warp, const cv::Mat& inverse_depth, int radius, StageBuffers& buffers, cv::Mat& cost) {
-  const int rows = reference.rows, cols = reference.cols;
-  const float max_x = static_cast<float>(source.cols - 1), max_y = static_cast<float>(source.rows - 1);
-  // Locals and restrict-qualified rows: no aliasing, so the loops below vectorise.
+// Where each reference pixel at inverse depth `inverse_depth` lands in the view of `warp`
+// (-1e4 where behind that camera or without a depth).
+void WarpMaps(const Warp& warp, const cv::Mat& inverse_depth, cv::Mat& map_x, cv::Mat& map_y) {
+  // Locals and restrict-qualified rows: no aliasing, so the loop vectorises.
   const float a0 = warp.a[0], a1 = warp.a[1], a2 = warp.a[2], a3 = warp.a[3], a4 = warp.a[4], a5 = warp.a[5];
   const float a6 = warp.a[6], a7 = warp.a[7], a8 = warp.a[8], b0 = warp.b[0], b1 = warp.b[1], b2 = warp.b[2];
-  for (int y = 0; y < rows; ++y) {
+  for (int y = 0; y < inverse_depth.rows; ++y) {
     const float* __restrict w = inverse_depth.ptr<float>(y);
-    float* __restrict mx = buffers.map_x.ptr<float>(y);
-    float* __restrict my = buffers.map_y.ptr<float>(y);
+    float* __restrict mx = map_x.ptr<float>(y);
+    float* __restrict my = map_y.ptr<float>(y);
     const float fy = static_cast<float>(y);
     const float u0 = a1 * fy + a2, v0 = a4 * fy + a5, z0 = a7 * fy + a8;
-    for (int x = 0; x < cols; ++x) {
+    for (int x = 0; x < inverse_depth.cols; ++x) {
       const float fx = static_cast<float>(x);
       const float u = a0 * fx + u0 + b0 * w[x];
       const float v = a3 * fx + v0 + b1 * w[x];
@@ -129,6 +126,15 @@ void WarpedCost(const cv::Mat& reference, const cv::Mat& mean_r, const cv::Mat& 
       my[x] = in_front ? v * inv_z : -1e4f;
     }
   }
+}
+
+// 1 - NCC of the (2r+1)^2 windows of the reference and `source` warped at inverse depths
+// `inverse_depth` (per pixel). kNoCost where the centre leaves the source image or a window is flat.
+void WarpedCost(const cv::Mat& reference, const cv::Mat& mean_r, const cv::Mat& var_r, const cv::Mat& source,
+                const Warp& warp, const cv::Mat& inverse_depth, int radius, StageBuffers& buffers, cv::Mat& cost) {
+  const int rows = reference.rows, cols = reference.cols;
+  const float max_x = static_cast<float>(source.cols - 1), max_y = static_cast<float>(source.rows - 1);
+  WarpMaps(warp, inverse_depth, buffers.map_x, buffers.map_y);
   cv::remap(source, buffers.warped, buffers.map_x, buffers.map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   const cv::Size window(2 * radius + 1, 2 * radius + 1);
   cv::boxFilter(buffers.warped, buffers.mean_w, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
@@ -189,6 +195,44 @@ void AggregateBestViews(const std::vector<cv::Mat>& view_costs, int best, std::v
   }
 }
 
+// The geometric-consistency pass's view of one neighbour: its first-pass depth and the warps
+// between it and the reference at level 0.
+struct GeometricNeighbour {
+  const cv::Mat* depth;
+  Warp to_neighbour;    // reference pixel and inverse depth -> neighbour pixel
+  Warp to_reference;    // neighbour pixel and inverse depth -> reference pixel
+};
+
+// Per reference pixel at inverse depth `inverse_depth`: its point projected into the neighbour,
+// lifted at the neighbour's depth there and projected back; the distance (pixels) from where it
+// started, capped at `max_error` and divided by it. 1 where the neighbour has no depth there.
+void GeometricCost(const GeometricNeighbour& neighbour, const cv::Mat& inverse_depth, float max_error,
+                   StageBuffers& buffers, cv::Mat& cost) {
+  WarpMaps(neighbour.to_neighbour, inverse_depth, buffers.map_x, buffers.map_y);
+  cv::remap(*neighbour.depth, buffers.warped, buffers.map_x, buffers.map_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+            cv::Scalar(0));
+  const auto& a = neighbour.to_reference.a;
+  const auto& b = neighbour.to_reference.b;
+  const float max_squared = max_error * max_error, scale = 1.0f / max_error;
+  for (int y = 0; y < inverse_depth.rows; ++y) {
+    const float* __restrict u = buffers.map_x.ptr<float>(y);
+    const float* __restrict v = buffers.map_y.ptr<float>(y);
+    const float* __restrict d = buffers.warped.ptr<float>(y);
+    float* __restrict c = cost.ptr<float>(y);
+    const float fy = static_cast<float>(y);
+    for (int x = 0; x < inverse_depth.cols; ++x) {
+      const bool seen = d[x] > 0;
+      const float w = 1.0f / (seen ? d[x] : 1.0f);
+      const float z = a[6] * u[x] + a[7] * v[x] + a[8] + b[2] * w;
+      const float inv_z = 1.0f / (z > 1e-6f ? z : 1.0f);
+      const float dx = (a[0] * u[x] + a[1] * v[x] + a[2] + b[0] * w) * inv_z - static_cast<float>(x);
+      const float dy = (a[3] * u[x] + a[4] * v[x] + a[5] + b[1] * w) * inv_z - fy;
+      const float squared = std::min(dx * dx + dy * dy, max_squared);
+      c[x] = seen & (z > 1e-6f) ? std::sqrt(squared) * scale : 1.0f;
+    }
+  }
+}
+
 }  // namespace
 
 StereoView MakeStereoView(const cv::Mat& undistorted_bgr, const Camera& pinhole, const Rigid3d& world_from_camera,
@@ -213,7 +257,7 @@ StereoView MakeStereoView(const cv::Mat& undistorted_bgr, const Camera& pinhole,
   return view;
 }
 
-MVF_DEFINE_OPTIONS_JSON(PlaneSweepOptions, num_hypotheses, interval_ratios, window_radius, num_best_views, max_cost, min_uniqueness, min_texture, depth_margin, table_hypothesis, table_max_cost)
+MVF_DEFINE_OPTIONS_JSON(PlaneSweepOptions, num_hypotheses, interval_ratios, window_radius, num_best_views, max_cost, min_uniqueness, min_texture, depth_margin, table_hypothesis, table_max_cost, geometric_hypotheses, geometric_weight, geometric_max_error_px, geometric_views)
 
 bool PlaneSweepOptions::Check(std::string* why) const {
   OptionChecks checks(why);
@@ -230,12 +274,17 @@ bool PlaneSweepOptions::Check(std::string* why) const {
       .AtLeast("min_uniqueness", min_uniqueness, 0)
       .AtLeast("min_texture", min_texture, 0)
       .AtLeast("depth_margin", depth_margin, 0)
-      .InOpenClosed("table_max_cost", table_max_cost, 0.0, 2.0);
+      .InOpenClosed("table_max_cost", table_max_cost, 0.0, 2.0)
+      .AtLeast("geometric_hypotheses", geometric_hypotheses, 3)
+      .AtLeast("geometric_weight", geometric_weight, 0)
+      .Greater("geometric_max_error_px", geometric_max_error_px, 0)
+      .InRange("geometric_views", geometric_views, 1, 16);
 }
 
-DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const StereoView*>& sources,
-                          double min_depth, double max_depth, const PlaneSweepOptions& options,
-                          const std::optional<Eigen::Vector4d>& table_plane) {
+namespace {
+
+void CheckSweepInputs(const StereoView& reference, const std::vector<const StereoView*>& sources, double min_depth,
+                      double max_depth, const PlaneSweepOptions& options) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   THROW_CHECK_MSG(!sources.empty(), << "EstimateDepthMap needs at least one source view");
@@ -243,6 +292,19 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
   const int stages = static_cast<int>(options.num_hypotheses.size());
   THROW_CHECK_MSG(static_cast<int>(reference.gray.size()) >= stages, << "the pyramid has fewer levels than stages");
   for (const StereoView* source : sources) THROW_CHECK(static_cast<int>(source->gray.size()) >= stages);
+}
+
+// The cascade when `first_depth` is null; otherwise the geometric-consistency pass: the last
+// stage alone around `first_depth`, each hypothesis's cost plus geometric_weight times its
+// geometric cost through `neighbours` (the mean of the best geometric_views).
+DepthMap Sweep(const StereoView& reference, const std::vector<const StereoView*>& sources, double min_depth,
+               double max_depth, const PlaneSweepOptions& options, const std::optional<Eigen::Vector4d>& table_plane,
+               const cv::Mat* first_depth, const std::vector<GeometricNeighbour>& neighbours) {
+  const int stages = static_cast<int>(options.num_hypotheses.size());
+  const bool geometric = first_depth != nullptr;
+  const int first_stage = geometric ? stages - 1 : 0;
+  const float geometric_weight = static_cast<float>(options.geometric_weight);
+  const float geometric_max_error = static_cast<float>(options.geometric_max_error_px);
 
   const float inverse_near = static_cast<float>(1.0 / (min_depth / (1.0 + options.depth_margin)));
   const float inverse_far = static_cast<float>(1.0 / (max_depth * (1.0 + options.depth_margin)));
@@ -254,13 +316,15 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
   cv::Mat inverse_depth, best_cost;
   cv::Mat margin;  // per pixel, the smallest uniqueness margin of the coarse stages so far
   std::vector<int> best_index;
-  for (int stage = 0; stage < stages; ++stage) {
+  for (int stage = first_stage; stage < stages; ++stage) {
     const int level = stages - 1 - stage;
     const cv::Mat& gray = reference.gray[level];
-    const int n = options.num_hypotheses[stage];
+    const int n = geometric ? options.geometric_hypotheses : options.num_hypotheses[stage];
     const float spacing = unit * static_cast<float>(options.interval_ratios[stage]);
     cv::Mat base;
-    if (stage == 0) {
+    if (geometric) {
+      cv::divide(1.0, *first_depth, base, CV_32F);  // 0 where there is no depth (OpenCV's x / 0 = 0)
+    } else if (stage == 0) {
       base = cv::Mat(gray.size(), CV_32F, cv::Scalar(0.5f * (inverse_near + inverse_far)));
     } else {
       cv::resize(inverse_depth, base, gray.size(), 0, 0, cv::INTER_LINEAR);
@@ -276,33 +340,44 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
     for (cv::Mat* m : {&buffers.map_x, &buffers.map_y}) m->create(gray.size(), CV_32F);
     std::vector<cv::Mat> view_costs(sources.size());
     for (cv::Mat& c : view_costs) c.create(gray.size(), CV_32F);
-    std::vector<cv::Mat> costs(n);
+    // costs: what the winner minimises; photo: the photometric part (the same but for the
+    // geometric pass).
+    std::vector<cv::Mat> costs(n), photo(geometric ? n : 0);
+    std::vector<cv::Mat> geometric_views(neighbours.size());
+    for (cv::Mat& c : geometric_views) c.create(gray.size(), CV_32F);
+    cv::Mat geometric_cost(gray.size(), CV_32F);
     cv::Mat hypothesis;
     std::vector<float> smallest;
+    // The cost of the hypothesis `inverse`: photometric into `photometric`, the total into `total`.
+    auto evaluate = [&](const cv::Mat& inverse, cv::Mat& photometric, cv::Mat& total) {
+      for (std::size_t v = 0; v < sources.size(); ++v) {
+        WarpedCost(gray, mean_r, var_r, sources[v]->gray[level], warps[v], inverse, options.window_radius, buffers,
+                   view_costs[v]);
+      }
+      photometric.create(gray.size(), CV_32F);
+      AggregateBestViews(view_costs, options.num_best_views, smallest, photometric);
+      if (!geometric) return;
+      for (std::size_t g = 0; g < neighbours.size(); ++g) {
+        GeometricCost(neighbours[g], inverse, geometric_max_error, buffers, geometric_views[g]);
+      }
+      AggregateBestViews(geometric_views, options.geometric_views, smallest, geometric_cost);
+      cv::scaleAdd(geometric_cost, geometric_weight, photometric, total);
+    };
     for (int k = 0; k < n; ++k) {
       const float offset = (k - 0.5f * (n - 1)) * spacing;
       cv::add(base, cv::Scalar(offset), hypothesis);
-      for (std::size_t v = 0; v < sources.size(); ++v) {
-        WarpedCost(gray, mean_r, var_r, sources[v]->gray[level], warps[v], hypothesis, options.window_radius, buffers,
-                   view_costs[v]);
-      }
-      costs[k].create(gray.size(), CV_32F);
-      AggregateBestViews(view_costs, options.num_best_views, smallest, costs[k]);
+      evaluate(hypothesis, geometric ? photo[k] : costs[k], costs[k]);
     }
     // The last stage's table hypothesis: the plane's inverse depth at every pixel (0 where the
     // ray misses it or leaves the depth range) and its cost.
-    cv::Mat plane_inverse_depth, plane_cost;
+    cv::Mat plane_inverse_depth, plane_cost, plane_total;
     if (stage + 1 == stages && table_plane && options.table_hypothesis) {
       plane_inverse_depth = PlaneInverseDepth(*table_plane, reference, level, inverse_far, inverse_near);
-      for (std::size_t v = 0; v < sources.size(); ++v) {
-        WarpedCost(gray, mean_r, var_r, sources[v]->gray[level], warps[v], plane_inverse_depth, options.window_radius,
-                   buffers, view_costs[v]);
-      }
-      plane_cost.create(gray.size(), CV_32F);
-      AggregateBestViews(view_costs, options.num_best_views, smallest, plane_cost);
+      evaluate(plane_inverse_depth, plane_cost, plane_total);
+      if (!geometric) plane_total = plane_cost;
     }
     cv::Mat stage_margin;
-    if (stage == 0) {
+    if (stage == first_stage) {
       stage_margin = cv::Mat(gray.size(), CV_32F, cv::Scalar(kNoCost));
     } else {
       cv::resize(margin, stage_margin, gray.size(), 0, 0, cv::INTER_NEAREST);
@@ -376,10 +451,18 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
         float* c = result.cost.ptr<float>(y);
         const float* pw = plane_cost.empty() ? nullptr : plane_inverse_depth.ptr<float>(y);
         const float* pc = plane_cost.empty() ? nullptr : plane_cost.ptr<float>(y);
+        const float* pt = plane_cost.empty() ? nullptr : plane_total.ptr<float>(y);
+        const float* first = geometric ? first_depth->ptr<float>(y) : nullptr;
         for (int x = 0; x < gray.cols; ++x) {
           const int k = best_index[y * gray.cols + x];
           const bool inside = k > 0 && k < n - 1;
-          const bool unique = margin.at<float>(y, x) >= options.min_uniqueness;
+          // The geometric pass gives no pixel a depth the first pass did not (it passed the
+          // uniqueness test there). Its winner replaces the first depth where its photometric
+          // cost passes; where the winner lies at the end of the pass's range (the neighbours
+          // put the surface beyond it) the pixel loses its depth.
+          const bool unique = geometric ? first[x] > 0 : margin.at<float>(y, x) >= options.min_uniqueness;
+          const float total = c[x];
+          if (geometric) c[x] = photo[k].ptr<float>(y)[x];
           // The table wins where it matches better than the sweep's answer or the sweep has none,
           // but not over a surface the sweep found in front of it (an object standing on it, whose
           // faces the plane's warp may match where they are plain). The plane is a prior, not an
@@ -387,12 +470,14 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
           const bool sweep = inside && unique && c[x] <= options.max_cost;
           const bool in_front = pc != nullptr && c[x] <= options.max_cost && w[x] > pw[x] * kInFrontOfPlane;
           const bool plane = pc != nullptr && pw[x] > 0 && pc[x] <= options.table_max_cost && !in_front &&
-                             (!sweep || pc[x] < c[x]);
+                             (!sweep || pt[x] < total) && (!geometric || first[x] > 0);
           if (vr[x] >= min_variance && plane) {
             d[x] = 1.0f / pw[x];
             c[x] = pc[x];
           } else if (vr[x] >= min_variance && sweep && w[x] > 0) {
             d[x] = 1.0f / w[x];
+          } else if (geometric && first[x] > 0 && inside) {
+            d[x] = first[x];
           } else {
             c[x] = kNoCost;
           }
@@ -402,6 +487,30 @@ DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const S
     }
   }
   return {};
+}
+
+}  // namespace
+
+DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const StereoView*>& sources,
+                          double min_depth, double max_depth, const PlaneSweepOptions& options,
+                          const std::optional<Eigen::Vector4d>& table_plane) {
+  CheckSweepInputs(reference, sources, min_depth, max_depth, options);
+  return Sweep(reference, sources, min_depth, max_depth, options, table_plane, nullptr, {});
+}
+
+DepthMap RefineDepthMapGeometric(const StereoView& reference, const std::vector<const StereoView*>& sources,
+                                 const cv::Mat& first_depth, const std::vector<DepthNeighbour>& neighbours,
+                                 double min_depth, double max_depth, const PlaneSweepOptions& options,
+                                 const std::optional<Eigen::Vector4d>& table_plane) {
+  CheckSweepInputs(reference, sources, min_depth, max_depth, options);
+  THROW_CHECK(first_depth.type() == CV_32F && first_depth.size() == reference.gray[0].size());
+  std::vector<GeometricNeighbour> geometric;
+  for (const DepthNeighbour& neighbour : neighbours) {
+    THROW_CHECK(neighbour.depth->type() == CV_32F && neighbour.depth->size() == neighbour.view->gray[0].size());
+    geometric.push_back({neighbour.depth, MakeWarp(reference, *neighbour.view, 0), MakeWarp(*neighbour.view, reference, 0)});
+  }
+  if (geometric.empty()) return {first_depth.clone(), cv::Mat()};
+  return Sweep(reference, sources, min_depth, max_depth, options, table_plane, &first_depth, geometric);
 }
 
 }  // namespace mvf

@@ -63,6 +63,14 @@ struct PlaneSweepOptions {
   // The plane's cost must be below this (and the sweep's): a plain face of an object matches
   // the table behind it by chance more often than a sweep hypothesis, as nothing confirms it, (0, 2].
   double table_max_cost = 0.1;
+  // The geometric-consistency pass (RefineDepthMapGeometric): its hypotheses (at the finest
+  // spacing around the first pass's depth, >= 3), the weight of the geometric cost
+  // (in units of 1 - NCC at the largest error, >= 0), the error it is capped at (pixels, > 0) and
+  // how many of the neighbours' errors it averages (the smallest, [1, 16]).
+  int geometric_hypotheses = 5;
+  double geometric_weight = 0.5;
+  double geometric_max_error_px = 2.0;
+  int geometric_views = 2;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(PlaneSweepOptions);
@@ -78,5 +86,28 @@ struct DepthMap {
 DepthMap EstimateDepthMap(const StereoView& reference, const std::vector<const StereoView*>& sources,
                           double min_depth, double max_depth, const PlaneSweepOptions& options,
                           const std::optional<Eigen::Vector4d>& table_plane = std::nullopt);
+
+// A fellow reference view with its first-pass depth (CV_32F z-depth at pyramid level 0, metres,
+// 0 = none).
+struct DepthNeighbour {
+  const StereoView* view;
+  const cv::Mat* depth;
+};
+
+// The geometric-consistency pass (COLMAP's and ACMM's, after every view's first pass): the last
+// stage of the cascade again around `first_depth`, where each hypothesis's cost adds its
+// forward-backward reprojection error through the neighbours' first-pass depth maps (the
+// hypothesised point projected into a neighbour, lifted at the neighbour's depth there and
+// projected back: the distance from the pixel, capped at geometric_max_error_px, 1 where the
+// neighbour has no depth), so that each map moves towards the depths its neighbours agree on.
+// No pixel gains a depth. A pixel takes its new winner's depth where that winner's photometric
+// cost passes max_cost (the table hypothesis competing as in the last stage), keeps its first
+// depth where it does not, and loses it where the winner lies at either end of the pass's
+// geometric_hypotheses (the neighbours agree on a surface beyond them). Returns `first_depth`
+// unchanged (and no cost) when there are no neighbours.
+DepthMap RefineDepthMapGeometric(const StereoView& reference, const std::vector<const StereoView*>& sources,
+                                 const cv::Mat& first_depth, const std::vector<DepthNeighbour>& neighbours,
+                                 double min_depth, double max_depth, const PlaneSweepOptions& options,
+                                 const std::optional<Eigen::Vector4d>& table_plane = std::nullopt);
 
 }  // namespace mvf

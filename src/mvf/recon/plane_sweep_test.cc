@@ -146,6 +146,63 @@ TEST(EstimateDepthMap, LeavesTexturelessSurfacesWithoutDepth) {
   EXPECT_EQ(coverage, 0.0);
 }
 
+// The first pass of view `reference` of the scene, the other four views its sources.
+DepthMap EstimateView(const StereoScene& scene, std::size_t reference) {
+  std::vector<const StereoView*> sources;
+  for (std::size_t i = 0; i < scene.views.size(); ++i) {
+    if (i != reference) sources.push_back(&scene.views[i]);
+  }
+  return EstimateDepthMap(scene.views[reference], sources, 0.35, 0.7, PlaneSweepOptions());
+}
+
+TEST(RefineDepthMapGeometric, MovesTheDepthsTowardsTheNeighboursAndKeepsTheFirstPassPixels) {
+  const StereoScene scene(/*with_box=*/true);
+  const DepthMap first = EstimateView(scene, 0);
+  std::vector<const StereoView*> sources;
+  for (std::size_t i = 1; i < scene.views.size(); ++i) sources.push_back(&scene.views[i]);
+  auto refine = [&](const std::vector<cv::Mat>& neighbour_depths) {
+    std::vector<DepthNeighbour> neighbours;
+    for (std::size_t i = 0; i < neighbour_depths.size(); ++i) {
+      neighbours.push_back({&scene.views[i + 1], &neighbour_depths[i]});
+    }
+    return RefineDepthMapGeometric(scene.views[0], sources, first.depth, neighbours, 0.35, 0.7, PlaneSweepOptions());
+  };
+  // Without neighbours: the first pass unchanged.
+  const DepthMap alone = refine({});
+  EXPECT_EQ(cv::countNonZero(alone.depth != first.depth), 0);
+  // With the neighbours' own first passes: no pixel gains a depth, and the errors shrink (floor
+  // median 0.50 -> 0.34 mm, p90 1.8 -> 1.4 mm; box 1.5 -> 0.85 mm and 5.9 -> 3.8 mm). The box
+  // loses a tenth of its pixels, where the neighbours put the depth beyond the pass's +-2 steps.
+  std::vector<cv::Mat> estimated;
+  for (std::size_t i = 1; i < scene.views.size(); ++i) estimated.push_back(EstimateView(scene, i).depth);
+  const DepthMap refined = refine(estimated);
+  EXPECT_EQ(cv::countNonZero((refined.depth > 0) & (first.depth == 0)), 0);
+  for (int instance : {1, 2}) {
+    const auto [before, coverage_before] = scene.Errors(first, instance);
+    const auto [after, coverage_after] = scene.Errors(refined, instance);
+    EXPECT_LT(after.median, 0.85 * before.median) << instance;
+    EXPECT_LT(after.p90, 0.85 * before.p90) << instance;
+    EXPECT_GT(coverage_after, 0.85 * coverage_before) << instance;
+  }
+  // With the true depths as the neighbours': the box's errors at most half the first pass's
+  // (0.33 mm median, 1.9 mm p90).
+  std::vector<cv::Mat> truth(scene.true_depth.begin() + 1, scene.true_depth.end());
+  const ErrorStats box_before = scene.Errors(first, 2).first;
+  const ErrorStats box_true = scene.Errors(refine(truth), 2).first;
+  EXPECT_LT(box_true.median, 0.5 * box_before.median);
+  EXPECT_LT(box_true.p90, 0.5 * box_before.p90);
+  // With the table plane given to both passes, still no pixel gains a depth (not even the
+  // plane's, which the first pass refused in front of the box).
+  const Eigen::Vector4d table(0, 0, 1, 0);
+  std::vector<DepthNeighbour> neighbours;
+  for (std::size_t i = 0; i < estimated.size(); ++i) neighbours.push_back({&scene.views[i + 1], &estimated[i]});
+  const DepthMap first_with_table = Estimate(scene, PlaneSweepOptions(), table);
+  const DepthMap refined_with_table = RefineDepthMapGeometric(scene.views[0], sources, first_with_table.depth,
+                                                              neighbours, 0.35, 0.7, PlaneSweepOptions(), table);
+  EXPECT_EQ(cv::countNonZero((refined_with_table.depth > 0) & (first_with_table.depth == 0)), 0);
+  EXPECT_GT(scene.Errors(refined_with_table, 2).second, 0.7);
+}
+
 TEST(PlaneSweepOptions, RejectsBadValues) {
   PlaneSweepOptions options;
   options.interval_ratios = {4, 2};
