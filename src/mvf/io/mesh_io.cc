@@ -417,7 +417,11 @@ void WriteMeshPly(const std::filesystem::path& path, const TriangleMesh& mesh,
   for (const Eigen::Vector3f& v : mesh.vertices) target.vertices_.push_back(v.cast<double>());
   for (const Eigen::Vector3i& t : mesh.triangles) target.triangles_.push_back(t);
   for (const Eigen::Vector3f& c : vertex_colors) target.vertex_colors_.push_back(c.cast<double>());
-  target.ComputeVertexNormals();
+  if (mesh.vertex_normals.size() == mesh.vertices.size()) {
+    for (const Eigen::Vector3f& n : mesh.vertex_normals) target.vertex_normals_.push_back(n.cast<double>());
+  } else {
+    target.ComputeVertexNormals();
+  }
   WriteViaTemporary(path, [&target](const std::filesystem::path& temporary) {
     return open3d::io::WriteTriangleMesh(temporary.string(), target, /*write_ascii=*/false, /*compressed=*/false,
                                          /*write_vertex_normals=*/true, /*write_vertex_colors=*/target.HasVertexColors(),

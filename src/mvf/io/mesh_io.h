@@ -21,7 +21,8 @@ TriangleMesh ReadMesh(const std::filesystem::path& path);
 void WriteObj(const std::filesystem::path& path, const TriangleMesh& mesh);
 
 // Binary little-endian PLY of a triangle mesh with one RGB colour ([0, 1]) per vertex (or none
-// when `vertex_colors` is empty); written atomically. Requires at least one triangle.
+// when `vertex_colors` is empty) and vertex normals (the mesh's own, or Open3D's area-weighted
+// ones when it has none); written atomically. Requires at least one triangle.
 void WriteMeshPly(const std::filesystem::path& path, const TriangleMesh& mesh,
                   const std::vector<Eigen::Vector3f>& vertex_colors);
 
