@@ -45,6 +45,11 @@ SiftFeatures DetectSift(const cv::Mat& image, const SiftRequest& request) {
   SiftFeatures features;
   features.request = request;
   sift->detectAndCompute(gray, cv::noArray(), features.keypoints, features.descriptors);
+  // OpenCV 4.6's SIFT doubles the image first (a linear resize: pixel x of the doubled image lies
+  // at x / 2 - 1/4 of the image) but maps keypoints back as x / 2: every position is a quarter
+  // pixel too far right and down (docs/references.md; recon/features_test measures +0.21 to +0.26
+  // px at every octave), a camera rotation of 0.03 deg at f = 610 px.
+  for (cv::KeyPoint& keypoint : features.keypoints) keypoint.pt -= cv::Point2f(0.25f, 0.25f);
   return features;
 }
 

@@ -28,11 +28,12 @@ struct SiftRequest {
 
 struct SiftFeatures {
   SiftRequest request;                   // the pass these came from
-  std::vector<cv::KeyPoint> keypoints;   // in OpenCV's order; positions as OpenCV gives them
+  std::vector<cv::KeyPoint> keypoints;   // in OpenCV's order; positions corrected (DetectSift)
   cv::Mat descriptors;                   // CV_8U, a row of 128 per keypoint: OpenCV's values, which are integers
 };
 
-// One pass over `image` (CV_8UC3 BGR or CV_8UC1).
+// One pass over `image` (CV_8UC3 BGR or CV_8UC1). Keypoint positions are in the image's pixels
+// (centres at integers), without OpenCV 4.6's quarter-pixel bias.
 SiftFeatures DetectSift(const cv::Mat& image, const SiftRequest& request);
 
 // The indices into `features` (ascending, so in the pass's order) of what a pass of its own for

@@ -45,6 +45,41 @@ std::vector<int> Correspondence(const SiftFeatures& own, const SiftFeatures& sha
   return same;
 }
 
+// Gaussian blobs (sigma 4 and 8 px) at known sub-pixel centres: SIFT finds each where it is, in
+// the image's own pixel coordinates (OpenCV's own positions are a quarter pixel off, sift.cc).
+TEST(DetectSift, FindsBlobsWhereTheyAreAtEverySize) {
+  for (const auto& [size, sigma] : {std::pair(cv::Size(640, 480), 4.0), std::pair(cv::Size(1280, 720), 4.0),
+                                    std::pair(cv::Size(640, 480), 8.0), std::pair(cv::Size(1280, 720), 8.0)}) {
+    std::vector<cv::Point2f> centres;
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        centres.emplace_back(size.width * (i + 0.5f) / 6 + 0.17f * j, size.height * (j + 0.5f) / 4 + 0.13f * i);
+      }
+    }
+    cv::Mat image(size, CV_8UC1);
+    for (int y = 0; y < size.height; ++y) {
+      for (int x = 0; x < size.width; ++x) {
+        double value = 40;
+        for (const cv::Point2f& c : centres) {
+          const double r2 = (x - c.x) * (x - c.x) + (y - c.y) * (y - c.y);
+          if (r2 < 25 * sigma * sigma) value += 180 * std::exp(-r2 / (2 * sigma * sigma));
+        }
+        image.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(value);
+      }
+    }
+    const SiftFeatures features = DetectSift(image, SiftRequest{0, 0.01});
+    int found = 0;
+    for (const cv::Point2f& c : centres) {
+      double nearest = 1e9;
+      for (const cv::KeyPoint& k : features.keypoints) nearest = std::min(nearest, cv::norm(k.pt - c));
+      if (nearest > 2) continue;
+      ++found;
+      EXPECT_LT(nearest, 0.15) << size << " sigma " << sigma << " " << c;
+    }
+    EXPECT_GE(found, 22) << size << " sigma " << sigma;
+  }
+}
+
 TEST(SiftRequest, CoveringHoldsBothAndCoversMeansAsMuch) {
   const SiftRequest matching{3000, 0.008}, detector{4000, 0.01};
   const SiftRequest both = matching.Covering(detector);

@@ -26,12 +26,7 @@ FrameFeatures ExtractFeatures(const cv::Mat& image, const SiftFeatures& sift, co
   features.descriptors = cv::Mat(static_cast<int>(selected.size()), 128, CV_32F);
   for (std::size_t k = 0; k < selected.size(); ++k) {
     const cv::KeyPoint& keypoint = sift.keypoints[selected[k]];
-    // OpenCV's SIFT doubles the image first (with a pixel-centre-correct resize: doubled x maps
-    // to x / 2 - 0.25) but then scales keypoints back by 0.5 alone, so every keypoint comes out
-    // 0.25 px right of and below the truth (measured: +0.21 to +0.26 px at every octave). Left
-    // in, that bias is a camera rotation of 0.03 deg at f = 610 px, which the hand-eye absorbs.
-    constexpr double kOpenCvSiftBias = 0.25;
-    features.keypoints.emplace_back(keypoint.pt.x - kOpenCvSiftBias, keypoint.pt.y - kOpenCvSiftBias);
+    features.keypoints.emplace_back(keypoint.pt.x, keypoint.pt.y);  // unbiased (geometry/sift.h)
     cv::Mat row = features.descriptors.row(static_cast<int>(k));
     sift.descriptors.row(selected[k]).convertTo(row, CV_32F);
     cv::normalize(row, row);
