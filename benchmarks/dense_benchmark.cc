@@ -94,9 +94,10 @@ int main(int argc, char** argv) {
       ablation_rows.emplace_back(name, mvf::PipelineOptionsFromJson(nlohmann::json{{"dense", options}}, name).dense);
     };
     without("ablation: no table hypothesis", {{"stereo", {{"plane_sweep", {{"table_hypothesis", false}}}}}});
-    without("ablation: no geometric consistency", {{"geometric_consistency", false}});
-    // Off by default (Level 2 loses touching objects with it: docs/benchmarks.md), so its row turns it on.
+    // Off by default (Level 2 loses touching objects with them: docs/benchmarks.md), so their rows
+    // turn them on.
     without("variant: free-space test on", {{"fusion", {{"max_free_space_violations", 0}}}});
+    without("variant: geometric consistency on", {{"geometric_consistency", true}});
   }
   std::vector<std::string> methods = {kOurs};
   if (dense_options.mesh.enabled) methods.push_back(kMesh);

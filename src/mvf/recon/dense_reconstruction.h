@@ -1,6 +1,6 @@
 // Level 1, part 2: the dense coloured cloud. Keyframes become reference views; each gets a depth
 // map from its best source views (the chosen depth estimator, depth_estimator.h) within its sparse
-// depth range, then a second pass that makes it consistent with its neighbours' maps; the depth maps
+// depth range (optionally a second pass makes it consistent with its neighbours' maps); the depth maps
 // are fused by geometric consistency (depth_fusion.h), and the fused depth maps integrated into a
 // surface mesh (surface_mesh.h).
 #pragma once
@@ -30,7 +30,9 @@ struct DenseOptions {
   BackendChoice stereo{DepthEstimators(), "plane_sweep"};  // the depth estimator (depth_estimator.h)
   // After every depth map's first pass, a second that makes each consistent with its
   // geometric_neighbours best-scoring fellow reference views (DepthEstimator::RefineGeometric).
-  bool geometric_consistency = true;
+  // Off by default: a more precise cloud, but Level 2 then separates fewer touching objects
+  // (docs/benchmarks.md, Level 1).
+  bool geometric_consistency = false;
   int geometric_neighbours = 4;  // >= 1
   FusionOptions fusion;
   int fusion_neighbours = 8;  // reference views each depth map is checked against, >= 1

@@ -257,7 +257,7 @@ StereoView MakeStereoView(const cv::Mat& undistorted_bgr, const Camera& pinhole,
   return view;
 }
 
-MVF_DEFINE_OPTIONS_JSON(PlaneSweepOptions, num_hypotheses, interval_ratios, window_radius, num_best_views, max_cost, min_uniqueness, min_texture, depth_margin, table_hypothesis, table_max_cost, geometric_hypotheses, geometric_weight, geometric_max_error_px, geometric_views)
+MVF_DEFINE_OPTIONS_JSON(PlaneSweepOptions, num_hypotheses, interval_ratios, window_radius, num_best_views, max_cost, min_uniqueness, min_texture, depth_margin, table_hypothesis, table_max_cost, geometric_hypotheses, geometric_weight, geometric_max_error_px, geometric_views, geometric_drops_outliers)
 
 bool PlaneSweepOptions::Check(std::string* why) const {
   OptionChecks checks(why);
@@ -458,8 +458,8 @@ DepthMap Sweep(const StereoView& reference, const std::vector<const StereoView*>
           const bool inside = k > 0 && k < n - 1;
           // The geometric pass gives no pixel a depth the first pass did not (it passed the
           // uniqueness test there). Its winner replaces the first depth where its photometric
-          // cost passes; where the winner lies at the end of the pass's range (the neighbours
-          // put the surface beyond it) the pixel loses its depth.
+          // cost passes; elsewhere the first depth stays, unless the winner lies at the end of
+          // the pass's range (the neighbours put the surface beyond it) and such pixels go.
           const bool unique = geometric ? first[x] > 0 : margin.at<float>(y, x) >= options.min_uniqueness;
           const float total = c[x];
           if (geometric) c[x] = photo[k].ptr<float>(y)[x];
@@ -476,7 +476,7 @@ DepthMap Sweep(const StereoView& reference, const std::vector<const StereoView*>
             c[x] = pc[x];
           } else if (vr[x] >= min_variance && sweep && w[x] > 0) {
             d[x] = 1.0f / w[x];
-          } else if (geometric && first[x] > 0 && inside) {
+          } else if (geometric && first[x] > 0 && (inside || !options.geometric_drops_outliers)) {
             d[x] = first[x];
           } else {
             c[x] = kNoCost;

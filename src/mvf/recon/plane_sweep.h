@@ -71,6 +71,9 @@ struct PlaneSweepOptions {
   double geometric_weight = 0.5;
   double geometric_max_error_px = 2.0;
   int geometric_views = 2;
+  // Whether a pixel whose winner lies at either end of the pass's range (the neighbours agree on a
+  // surface beyond it) loses its depth; otherwise it keeps its first one.
+  bool geometric_drops_outliers = true;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(PlaneSweepOptions);
@@ -94,17 +97,17 @@ struct DepthNeighbour {
   const cv::Mat* depth;
 };
 
-// The geometric-consistency pass (COLMAP's and ACMM's, after every view's first pass): the last
-// stage of the cascade again around `first_depth`, where each hypothesis's cost adds its
-// forward-backward reprojection error through the neighbours' first-pass depth maps (the
-// hypothesised point projected into a neighbour, lifted at the neighbour's depth there and
-// projected back: the distance from the pixel, capped at geometric_max_error_px, 1 where the
-// neighbour has no depth), so that each map moves towards the depths its neighbours agree on.
+// The geometric-consistency pass (COLMAP's and ACMM's, docs/references.md), after every view's
+// first pass: the last stage of the cascade again around `first_depth`, where each hypothesis's
+// cost adds its forward-backward reprojection error through the neighbours' first-pass depth
+// maps (the hypothesised point projected into a neighbour, lifted at the neighbour's depth there
+// and projected back: the distance from the pixel, capped at geometric_max_error_px, 1 where
+// the neighbour has no depth), so that each map moves towards the depths its neighbours agree on.
 // No pixel gains a depth. A pixel takes its new winner's depth where that winner's photometric
-// cost passes max_cost (the table hypothesis competing as in the last stage), keeps its first
-// depth where it does not, and loses it where the winner lies at either end of the pass's
-// geometric_hypotheses (the neighbours agree on a surface beyond them). Returns `first_depth`
-// unchanged (and no cost) when there are no neighbours.
+// cost passes max_cost (the table hypothesis competing as in the last stage) and keeps its first
+// depth where it does not; with geometric_drops_outliers it loses it where the winner lies at
+// either end of the pass's geometric_hypotheses (the neighbours agree on a surface beyond them).
+// Returns `first_depth` unchanged (and no cost) when there are no neighbours.
 DepthMap RefineDepthMapGeometric(const StereoView& reference, const std::vector<const StereoView*>& sources,
                                  const cv::Mat& first_depth, const std::vector<DepthNeighbour>& neighbours,
                                  double min_depth, double max_depth, const PlaneSweepOptions& options,

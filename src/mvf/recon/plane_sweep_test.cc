@@ -155,40 +155,51 @@ DepthMap EstimateView(const StereoScene& scene, std::size_t reference) {
   return EstimateDepthMap(scene.views[reference], sources, 0.35, 0.7, PlaneSweepOptions());
 }
 
-TEST(RefineDepthMapGeometric, MovesTheDepthsTowardsTheNeighboursAndKeepsTheFirstPassPixels) {
+TEST(RefineDepthMapGeometric, MovesTheDepthsTowardsTheNeighbours) {
   const StereoScene scene(/*with_box=*/true);
   const DepthMap first = EstimateView(scene, 0);
   std::vector<const StereoView*> sources;
   for (std::size_t i = 1; i < scene.views.size(); ++i) sources.push_back(&scene.views[i]);
-  auto refine = [&](const std::vector<cv::Mat>& neighbour_depths) {
+  auto refine = [&](const std::vector<cv::Mat>& neighbour_depths, const PlaneSweepOptions& options) {
     std::vector<DepthNeighbour> neighbours;
     for (std::size_t i = 0; i < neighbour_depths.size(); ++i) {
       neighbours.push_back({&scene.views[i + 1], &neighbour_depths[i]});
     }
-    return RefineDepthMapGeometric(scene.views[0], sources, first.depth, neighbours, 0.35, 0.7, PlaneSweepOptions());
+    return RefineDepthMapGeometric(scene.views[0], sources, first.depth, neighbours, 0.35, 0.7, options);
   };
+  PlaneSweepOptions keeps, drops;
+  keeps.geometric_drops_outliers = false;
+  drops.geometric_drops_outliers = true;
   // Without neighbours: the first pass unchanged.
-  const DepthMap alone = refine({});
+  const DepthMap alone = refine({}, keeps);
   EXPECT_EQ(cv::countNonZero(alone.depth != first.depth), 0);
-  // With the neighbours' own first passes: no pixel gains a depth, and the errors shrink (floor
-  // median 0.50 -> 0.34 mm, p90 1.8 -> 1.4 mm; box 1.5 -> 0.85 mm and 5.9 -> 3.8 mm). The box
-  // loses a tenth of its pixels, where the neighbours put the depth beyond the pass's +-2 steps.
+  // With the neighbours' own first passes no pixel gains a depth, and the errors shrink. Keeping
+  // every first-pass pixel: floor median 0.50 -> 0.35 mm, p90 1.8 -> 1.5 mm; box 1.5 -> 0.97 mm,
+  // p90 5.9 -> 5.6 mm. Dropping those whose neighbours put them beyond the pass's +-2 steps: the
+  // box's p90 3.8 mm, for a tenth of its pixels.
   std::vector<cv::Mat> estimated;
   for (std::size_t i = 1; i < scene.views.size(); ++i) estimated.push_back(EstimateView(scene, i).depth);
-  const DepthMap refined = refine(estimated);
-  EXPECT_EQ(cv::countNonZero((refined.depth > 0) & (first.depth == 0)), 0);
-  for (int instance : {1, 2}) {
-    const auto [before, coverage_before] = scene.Errors(first, instance);
-    const auto [after, coverage_after] = scene.Errors(refined, instance);
-    EXPECT_LT(after.median, 0.85 * before.median) << instance;
-    EXPECT_LT(after.p90, 0.85 * before.p90) << instance;
-    EXPECT_GT(coverage_after, 0.85 * coverage_before) << instance;
+  for (const PlaneSweepOptions& options : {keeps, drops}) {
+    const bool dropping = options.geometric_drops_outliers;
+    const DepthMap refined = refine(estimated, options);
+    EXPECT_EQ(cv::countNonZero((refined.depth > 0) & (first.depth == 0)), 0);
+    if (!dropping) {
+      EXPECT_EQ(cv::countNonZero((refined.depth == 0) & (first.depth > 0)), 0);
+    }
+    for (int instance : {1, 2}) {
+      const auto [before, coverage_before] = scene.Errors(first, instance);
+      const auto [after, coverage_after] = scene.Errors(refined, instance);
+      EXPECT_LT(after.median, 0.8 * before.median) << dropping << " " << instance;
+      EXPECT_LT(after.p90, (dropping ? 0.85 : 1.0) * before.p90) << dropping << " " << instance;
+      EXPECT_GT(coverage_after, 0.85 * coverage_before) << dropping << " " << instance;
+    }
   }
-  // With the true depths as the neighbours': the box's errors at most half the first pass's
-  // (0.33 mm median, 1.9 mm p90).
+  // With the true depths as the neighbours': the box's median error at most half the first
+  // pass's (0.42 mm keeping, 0.33 mm dropping), and dropping its p90 too (1.9 mm).
   std::vector<cv::Mat> truth(scene.true_depth.begin() + 1, scene.true_depth.end());
   const ErrorStats box_before = scene.Errors(first, 2).first;
-  const ErrorStats box_true = scene.Errors(refine(truth), 2).first;
+  EXPECT_LT(scene.Errors(refine(truth, keeps), 2).first.median, 0.5 * box_before.median);
+  const ErrorStats box_true = scene.Errors(refine(truth, drops), 2).first;
   EXPECT_LT(box_true.median, 0.5 * box_before.median);
   EXPECT_LT(box_true.p90, 0.5 * box_before.p90);
   // With the table plane given to both passes, still no pixel gains a depth (not even the
