@@ -343,9 +343,10 @@ DepthMap Sweep(const StereoView& reference, const std::vector<const StereoView*>
     // costs: what the winner minimises; photo: the photometric part (the same but for the
     // geometric pass).
     std::vector<cv::Mat> costs(n), photo(geometric ? n : 0);
-    std::vector<cv::Mat> geometric_views(neighbours.size());
+    std::vector<cv::Mat> geometric_views(neighbours.size());  // empty but for the geometric pass
     for (cv::Mat& c : geometric_views) c.create(gray.size(), CV_32F);
-    cv::Mat geometric_cost(gray.size(), CV_32F);
+    cv::Mat geometric_cost;
+    if (geometric) geometric_cost.create(gray.size(), CV_32F);
     cv::Mat hypothesis;
     std::vector<float> smallest;
     // The cost of the hypothesis `inverse`: photometric into `photometric`, the total into `total`.
