@@ -100,14 +100,9 @@ TEST(WriteSceneGlb, TheValidatorFindsNoErrorsAndEveryItemIsANode) {
   ASSERT_EQ(std::system(("/usr/bin/python3 " + (dir.path() / "page.py").string() + " " + MVF_GLTF_CHECK + " " + file.string() + " " +
                          page.string()).c_str()),
             0);
-  const std::string dom = testing::CommandOutput("timeout 120 chromium --headless=new --no-sandbox --no-first-run --disable-dev-shm-usage "
-                                 "--user-data-dir=" + (dir.path() / "profile").string() +
-                                 " --virtual-time-budget=5000 --dump-dom file://" + page.string() + " 2>/dev/null");
-  const std::string tag = "<div id=\"status\">";
-  const std::size_t status = dom.find(tag);
-  ASSERT_NE(status, std::string::npos) << dom;
-  EXPECT_EQ(dom.substr(status + tag.size(), dom.find('<', status + 1) - status - tag.size()),
-            "ready: Cube,Cube_2,point_cloud,primitive_000,primitive_001,table; 5 meshes, 334 points");
+  const std::string dom = testing::ChromiumDom(page, "--virtual-time-budget=5000", "<div id=\"status\">loading<");
+  EXPECT_EQ(testing::DivText(dom, "status"), "ready: Cube,Cube_2,point_cloud,primitive_000,primitive_001,table; 5 meshes, 334 points")
+      << dom.substr(0, 2000);
 }
 
 }  // namespace

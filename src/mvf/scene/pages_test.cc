@@ -83,16 +83,9 @@ TEST(ViewerPage, LoadsInChromiumAndShowsTheScene) {
   testing::ScopedTempDir dir;
   WriteViewerPage(dir.path() / "index.html", MakeContent());
   // The page reports its state in #mvf-status: "ready: ..." after drawing, "error: ..." on any error.
-  ASSERT_EQ(Chromium(dir.path() / "profile", "--virtual-time-budget=5000 --dump-dom > " +
-                                                 (dir.path() / "dom.html").string(),
-                     dir.path() / "index.html"),
-            0);
-  const std::string dom = ReadText(dir.path() / "dom.html");
-  const std::string status_tag = "<div id=\"mvf-status\">";
-  const std::size_t status = dom.find(status_tag);
-  ASSERT_NE(status, std::string::npos);
-  EXPECT_EQ(dom.substr(status + status_tag.size(), dom.find('<', status + 1) - status - status_tag.size()),
-            "ready: 6561 points, 2 meshes, 8 cameras");
+  const std::string dom = testing::ChromiumDom(dir.path() / "index.html", "--virtual-time-budget=5000 --use-angle=swiftshader --enable-unsafe-swiftshader",
+                                               "<div id=\"mvf-status\">loading");
+  EXPECT_EQ(testing::DivText(dom, "mvf-status"), "ready: 6561 points, 2 meshes, 8 cameras");
   EXPECT_NE(dom.find("<b id=\"mvf-title\">test &lt;scene&gt;</b>"), std::string::npos);  // the title, as text
   EXPECT_NE(dom.find("id=\"toggle-labels\""), std::string::npos);  // colour by label, offered as the cloud has labels
   EXPECT_NE(dom.find("id=\"toggle-surface\""), std::string::npos);  // the surface mesh's layer

@@ -32,6 +32,26 @@ std::string CommandOutput(const std::string& command) {
   return text;
 }
 
+std::string ChromiumDom(const std::filesystem::path& page, const std::string& arguments, const std::string& unfinished) {
+  std::string dom;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const ScopedTempDir profile;
+    dom = CommandOutput("timeout 120 chromium --headless=new --no-sandbox --no-first-run --disable-dev-shm-usage --user-data-dir=" +
+                        profile.path().string() + " " + arguments + " --dump-dom 'file://" +
+                        std::filesystem::absolute(page).string() + "' 2>/dev/null");
+    if (dom.find(unfinished) == std::string::npos) break;
+  }
+  return dom;
+}
+
+std::string DivText(const std::string& dom, const std::string& id) {
+  const std::string tag = "<div id=\"" + id + "\">";
+  const std::size_t start = dom.find(tag);
+  if (start == std::string::npos) return "";
+  const std::size_t text = start + tag.size();
+  return dom.substr(text, dom.find('<', text) - text);
+}
+
 ScopedTempDir::ScopedTempDir() {
   std::string pattern = (std::filesystem::temp_directory_path() / "mvf_test_XXXXXX").string();
   const char* made = mkdtemp(pattern.data());

@@ -21,6 +21,16 @@ std::uint64_t TestSeed();
 // back with an independent tool.
 std::string CommandOutput(const std::string& command);
 
+// The DOM headless Chromium (Debian's `chromium`, installed by scripts/setup) dumps after loading
+// `page` with `arguments` (for example --virtual-time-budget=5000). Virtual time does not wait
+// for work off the page's main thread (a texture's image decoding in three.js's GLTFLoader), so
+// on a loaded machine the dump can come before the page's scripts finish: while the DOM still
+// holds `unfinished`, Chromium runs again, three times at most. Empty when Chromium fails.
+std::string ChromiumDom(const std::filesystem::path& page, const std::string& arguments, const std::string& unfinished);
+
+// The text of the first `<div id="ID">` in `dom` up to the next tag; empty when there is none.
+std::string DivText(const std::string& dom, const std::string& id);
+
 // A fresh empty folder under the system temp dir, removed with everything in it on destruction.
 class ScopedTempDir {
  public:
