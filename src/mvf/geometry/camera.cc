@@ -25,38 +25,40 @@ Eigen::Vector2d Camera::Project(const Eigen::Vector3d& p_in_camera) const {
   return NormalizedToPixel(p_in_camera.head<2>() / p_in_camera.z());
 }
 
-Eigen::Vector2d Camera::NormalizedToPixel(const Eigen::Vector2d& normalized) const {
+Eigen::Vector2d Camera::NormalizedToPixel(const Eigen::Vector2d& normalized, Eigen::Matrix2d* jacobian) const {
   double x = normalized.x(), y = normalized.y();
+  Eigen::Matrix2d distortion_jacobian = Eigen::Matrix2d::Identity();
   if (HasDistortion()) {
     const auto& [k1, k2, p1, p2, k3] = distortion;
     const double r2 = x * x + y * y;
     const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    if (jacobian) {
+      const double radial_by_r2 = k1 + r2 * (2 * k2 + 3 * r2 * k3);
+      const double cross = 2 * x * y * radial_by_r2 + 2 * p1 * x + 2 * p2 * y;
+      distortion_jacobian << radial + 2 * x * x * radial_by_r2 + 2 * p1 * y + 6 * p2 * x, cross,
+          cross, radial + 2 * y * y * radial_by_r2 + 6 * p1 * y + 2 * p2 * x;
+    }
     const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
     const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
     x = xd;
     y = yd;
   }
+  if (jacobian) *jacobian = Eigen::Vector2d(fx, fy).asDiagonal() * distortion_jacobian;
   return Eigen::Vector2d(fx * x + cx, fy * y + cy);
 }
 
 Eigen::Vector2d Camera::PixelToNormalized(const Eigen::Vector2d& pixel) const {
   const Eigen::Vector2d distorted((pixel.x() - cx) / fx, (pixel.y() - cy) / fy);
   if (!HasDistortion()) return distorted;
-  // Newton iterations on f(n) = distort(n) - distorted with a numeric Jacobian; converges in a
-  // few steps from the distorted point for lens distortion of realistic size.
-  auto distort = [this](const Eigen::Vector2d& n) {
-    const Eigen::Vector2d p = NormalizedToPixel(n);
-    return Eigen::Vector2d((p.x() - cx) / fx, (p.y() - cy) / fy);
-  };
+  // Newton iterations on distort(n) - distorted, from the distorted point; a few steps for lens
+  // distortion of realistic size.
+  const Eigen::Vector2d inverse_focal(1 / fx, 1 / fy);
   Eigen::Vector2d n = distorted;
   for (int iteration = 0; iteration < 20; ++iteration) {
-    const Eigen::Vector2d residual = distort(n) - distorted;
-    if (residual.squaredNorm() < 1e-24) break;
-    constexpr double kStep = 1e-7;
     Eigen::Matrix2d jacobian;
-    jacobian.col(0) = (distort(n + Eigen::Vector2d(kStep, 0)) - distort(n)) / kStep;
-    jacobian.col(1) = (distort(n + Eigen::Vector2d(0, kStep)) - distort(n)) / kStep;
-    n -= jacobian.inverse() * residual;
+    const Eigen::Vector2d residual = (NormalizedToPixel(n, &jacobian) - Eigen::Vector2d(cx, cy)).cwiseProduct(inverse_focal) - distorted;
+    if (residual.squaredNorm() < 1e-24) break;
+    n -= (inverse_focal.asDiagonal() * jacobian).inverse() * residual;
   }
   return n;
 }

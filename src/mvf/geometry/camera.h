@@ -36,7 +36,9 @@ struct Camera {
   // Pixel of a point given in the camera frame. Requires z > 0.
   Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const;
   // Applies the distortion to normalised coordinates (x/z, y/z) and then K.
-  Eigen::Vector2d NormalizedToPixel(const Eigen::Vector2d& normalized) const;
+  Eigen::Vector2d NormalizedToPixel(const Eigen::Vector2d& normalized) const { return NormalizedToPixel(normalized, nullptr); }
+  // The same, with its derivative by the normalised coordinates in `jacobian` when not null.
+  Eigen::Vector2d NormalizedToPixel(const Eigen::Vector2d& normalized, Eigen::Matrix2d* jacobian) const;
   // Inverse of NormalizedToPixel (iterative undistortion, accurate to 1e-10 for the moderate
   // distortion of real lenses).
   Eigen::Vector2d PixelToNormalized(const Eigen::Vector2d& pixel) const;

@@ -31,6 +31,23 @@ TEST(Camera, ProjectUnprojectRoundTripWithDistortion) {
   }
 }
 
+TEST(Camera, DistortionJacobianMatchesCentralDifferences) {
+  Camera camera = RealSenseLike();
+  camera.distortion = {0.1, -0.2, 0.001, -0.002, 0.05};
+  Rng rng(testing::TestSeed());
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector2d n(rng.Uniform(-0.6, 0.6), rng.Uniform(-0.45, 0.45));
+    Eigen::Matrix2d jacobian;
+    EXPECT_THAT(camera.NormalizedToPixel(n, &jacobian), testing::MatrixNear(camera.NormalizedToPixel(n), 0.0));
+    Eigen::Matrix2d numeric;
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector2d step = 1e-6 * Eigen::Vector2d::Unit(k);
+      numeric.col(k) = (camera.NormalizedToPixel(n + step) - camera.NormalizedToPixel(n - step)) / 2e-6;
+    }
+    EXPECT_THAT(jacobian, testing::MatrixNear(numeric, 1e-5));  // pixels per unit of n: ~600
+  }
+}
+
 TEST(Camera, PrincipalPointProjectsOnAxis) {
   const Camera camera = RealSenseLike();
   EXPECT_THAT(camera.Project(Eigen::Vector3d(0, 0, 2)),

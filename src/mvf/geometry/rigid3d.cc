@@ -50,6 +50,26 @@ Rigid3d Rigid3d::Inverse() const {
   return Rigid3d(inverse, -(inverse * translation));
 }
 
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+Eigen::Matrix3d RightJacobianSO3(const Eigen::Vector3d& phi) {
+  const double theta2 = phi.squaredNorm();
+  const Eigen::Matrix3d skew = Skew(phi);
+  // J_r = I - (1 - cos t) / t^2 [phi]x + (t - sin t) / t^3 [phi]x^2; its series below 1e-4 rad,
+  // where the closed form loses digits.
+  double a = 0.5 - theta2 / 24, b = 1.0 / 6 - theta2 / 120;
+  if (theta2 > 1e-8) {
+    const double theta = std::sqrt(theta2);
+    a = (1 - std::cos(theta)) / theta2;
+    b = (theta - std::sin(theta)) / (theta2 * theta);
+  }
+  return Eigen::Matrix3d::Identity() - a * skew + b * skew * skew;
+}
+
 double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b) {
   return a.rotation.angularDistance(b.rotation) * 180.0 / M_PI;
 }

@@ -55,6 +55,13 @@ double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b);
 // the two z axes.
 double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b, bool symmetric_about_z);
 
+// [v]x, the matrix of the cross product: Skew(v) * x = v.cross(x).
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v);
+// SO(3)'s right Jacobian J_r(phi) of a rotation vector: Exp(phi + d) = Exp(phi) Exp(J_r(phi) d) to
+// first order in d, so the derivative of Exp(phi) x by phi is -Exp(phi) Skew(x) J_r(phi)
+// (docs/references.md).
+Eigen::Matrix3d RightJacobianSO3(const Eigen::Vector3d& phi);
+
 // world_from_camera for a camera at `eye` looking at `target`, with OpenCV axes (x right, y down,
 // z forward) and image "up" as close to `up` as possible. Requires eye != target and a view
 // direction not parallel to `up`.

@@ -66,6 +66,25 @@ TEST(Rigid3d, RotationDistanceOfKnownAngle) {
   EXPECT_NEAR(RotationDistanceDeg(a, b), 0.3, 1e-9);
 }
 
+// d(Exp(phi) x) / d phi = -Exp(phi) Skew(x) J_r(phi), against central differences, for rotations
+// of 2 rad, 0.02 rad and 1e-6 rad (the series).
+TEST(RightJacobianSO3, GivesTheDerivativeOfARotatedPoint) {
+  const Eigen::Vector3d x(0.3, -0.7, 1.1);
+  for (const double size : {2.0, 0.02, 1e-6}) {
+    const Eigen::Vector3d phi = size * Eigen::Vector3d(0.6, -0.48, 0.64);
+    const Eigen::Matrix3d rotation = Rigid3d::FromRotationVector(phi, Eigen::Vector3d::Zero()).RotationMatrix();
+    const Eigen::Matrix3d analytic = -rotation * Skew(x) * RightJacobianSO3(phi);
+    Eigen::Matrix3d numeric;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d step = 1e-6 * Eigen::Vector3d::Unit(k);
+      numeric.col(k) = (Rigid3d::FromRotationVector(phi + step, Eigen::Vector3d::Zero()) * x -
+                        Rigid3d::FromRotationVector(phi - step, Eigen::Vector3d::Zero()) * x) / 2e-6;
+    }
+    EXPECT_THAT(analytic, MatrixNear(numeric, 1e-8)) << size;
+  }
+  EXPECT_THAT(Skew(Eigen::Vector3d(1, 2, 3)) * x, MatrixNear(Eigen::Vector3d(1, 2, 3).cross(x), 1e-15));
+}
+
 TEST(LookAt, OpticalAxisPointsAtTargetAndImageYPointsDown) {
   const Eigen::Vector3d eye(0.5, -0.4, 1.2), target(0, 0, 0.75);
   const Rigid3d world_from_camera = LookAt(eye, target, Eigen::Vector3d::UnitZ());

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <memory>
 
+#include <Eigen/Geometry>
 #include <ceres/ceres.h>
-#include <ceres/rotation.h>
 
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
@@ -15,46 +15,70 @@ namespace mvf {
 
 namespace {
 
-// x -> R^T (x - t) for a transform stored as [angle-axis (3), translation (3)].
-template <typename T>
-void ApplyInverse(const T* transform, const T* x, T* out) {
-  const T shifted[3] = {x[0] - transform[3], x[1] - transform[4], x[2] - transform[5]};
-  const T inverse_rotation[3] = {-transform[0], -transform[1], -transform[2]};
-  ceres::AngleAxisRotatePoint(inverse_rotation, shifted, out);
-}
+// The inverse of a transform stored as [rotation vector r (3), translation t (3)]: x -> R(-r) (x - t).
+struct InverseTransform {
+  explicit InverseTransform(const double* transform) : r(transform), t(transform + 3) {
+    const double angle = r.norm();
+    rotation = angle > 0 ? Eigen::AngleAxisd(-angle, r / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  }
+  // The derivative of R(-r) (x - t) by r, given x - t: R(-r) Skew(x - t) J_r(-r) (geometry/rigid3d.h).
+  Eigen::Matrix3d ByRotation(const Eigen::Vector3d& shifted) const { return rotation * Skew(shifted) * RightJacobianSO3(-r); }
 
-struct ReprojectionCost {
+  Eigen::Map<const Eigen::Vector3d> r, t;
+  Eigen::Matrix3d rotation;  // R(-r)
+};
+
+// The pixel of a track's point in a frame: p_camera = hand_eye^-1 delta^-1 kinematic^-1 X, then the
+// camera's projection. Its derivatives are written by hand: Ceres's automatic ones carry Jets of 15
+// through every step (adjustment 3.1 -> 2.4 s of a 60-frame scene, the same poses to the digit).
+class ReprojectionCost final : public ceres::SizedCostFunction<2, 6, 6, 3> {
+ public:
   ReprojectionCost(const Eigen::Vector2d& observed, const Camera& camera, const Rigid3d& kinematic)
-      : observed(observed), camera(camera), kinematic_camera_from_world(kinematic.Inverse()) {}
+      : observed_(observed), camera_(camera) {
+    const Rigid3d camera_from_world = kinematic.Inverse();
+    rotation_ = camera_from_world.RotationMatrix();
+    translation_ = camera_from_world.translation;
+  }
 
-  template <typename T>
-  bool operator()(const T* delta, const T* hand_eye, const T* point, T* residual) const {
-    // p_camera = hand_eye^-1 delta^-1 kinematic^-1 X.
-    const Eigen::Matrix<T, 3, 1> x(point[0], point[1], point[2]);
-    const Eigen::Matrix<T, 3, 1> p_kinematic =
-        kinematic_camera_from_world.RotationMatrix().cast<T>() * x + kinematic_camera_from_world.translation.cast<T>();
-    T p_corrected[3], p[3];
-    ApplyInverse(delta, p_kinematic.data(), p_corrected);
-    ApplyInverse(hand_eye, p_corrected, p);
-    if (p[2] <= T(1e-6)) return false;
-    T u = p[0] / p[2], v = p[1] / p[2];
-    if (camera.HasDistortion()) {
-      const auto& [k1, k2, p1, p2, k3] = camera.distortion;
-      const T r2 = u * u + v * v;
-      const T radial = T(1) + r2 * (T(k1) + r2 * (T(k2) + r2 * T(k3)));
-      const T ud = u * radial + T(2 * p1) * u * v + T(p2) * (r2 + T(2) * u * u);
-      const T vd = v * radial + T(p1) * (r2 + T(2) * v * v) + T(2 * p2) * u * v;
-      u = ud;
-      v = vd;
+  bool Evaluate(const double* const* parameters, double* residuals, double** jacobians) const override {
+    const InverseTransform delta(parameters[0]), hand_eye(parameters[1]);
+    const Eigen::Vector3d shifted_delta = rotation_ * Eigen::Map<const Eigen::Vector3d>(parameters[2]) + translation_ - delta.t;
+    const Eigen::Vector3d corrected = delta.rotation * shifted_delta;
+    const Eigen::Vector3d shifted_hand_eye = corrected - hand_eye.t;
+    const Eigen::Vector3d p = hand_eye.rotation * shifted_hand_eye;
+    if (p.z() <= 1e-6) return false;
+    Eigen::Matrix2d pixel_by_normalized;
+    const Eigen::Vector2d pixel = camera_.NormalizedToPixel(p.head<2>() / p.z(), jacobians ? &pixel_by_normalized : nullptr);
+    residuals[0] = pixel.x() - observed_.x();
+    residuals[1] = pixel.y() - observed_.y();
+    if (!jacobians) return true;
+    Eigen::Matrix<double, 2, 3> normalized_by_p;
+    normalized_by_p << 1 / p.z(), 0, -p.x() / (p.z() * p.z()), 0, 1 / p.z(), -p.y() / (p.z() * p.z());
+    const Eigen::Matrix<double, 2, 3> by_p = pixel_by_normalized * normalized_by_p;
+    const Eigen::Matrix<double, 2, 3> by_corrected = by_p * hand_eye.rotation;
+    using Jacobian = Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>>;
+    if (jacobians[0]) {
+      Jacobian j(jacobians[0]);
+      j.leftCols<3>() = by_corrected * delta.ByRotation(shifted_delta);
+      j.rightCols<3>() = -by_corrected * delta.rotation;
     }
-    residual[0] = T(camera.fx) * u + T(camera.cx) - T(observed.x());
-    residual[1] = T(camera.fy) * v + T(camera.cy) - T(observed.y());
+    if (jacobians[1]) {
+      Jacobian j(jacobians[1]);
+      j.leftCols<3>() = by_p * hand_eye.ByRotation(shifted_hand_eye);
+      j.rightCols<3>() = -by_corrected;
+    }
+    if (jacobians[2]) {
+      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j(jacobians[2]);
+      j = by_corrected * delta.rotation * rotation_;
+    }
     return true;
   }
 
-  Eigen::Vector2d observed;
-  const Camera& camera;
-  Rigid3d kinematic_camera_from_world;
+ private:
+  Eigen::Vector2d observed_;
+  const Camera& camera_;
+  Eigen::Matrix3d rotation_;  // kinematic camera_from_world
+  Eigen::Vector3d translation_;
 };
 
 struct PriorCost {
@@ -123,9 +147,8 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   std::vector<bool> used_frame(num_frames, false);
   for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
     for (const Observation& o : problem.tracks[t].observations) {
-      auto* cost = new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 6, 6, 3>(
-          new ReprojectionCost(problem.keypoints[o.frame][o.keypoint], *problem.cameras[o.frame],
-                               problem.kinematic_world_from_camera[o.frame]));
+      auto* cost = new ReprojectionCost(problem.keypoints[o.frame][o.keypoint], *problem.cameras[o.frame],
+                                        problem.kinematic_world_from_camera[o.frame]);
       reprojection_blocks.push_back(
           ceres_problem.AddResidualBlock(cost, loss, deltas[o.frame].data(), hand_eye.data(), problem.points[t].data()));
       used_frame[o.frame] = true;

@@ -55,5 +55,39 @@ TEST(RunBundleAdjustment, HandEyePriorHoldsTheOffsetARingCannotObserve) {
   }
 }
 
+// Exact keypoints of a distorted camera, the kinematic poses off by a known per-frame error of up
+// to ~2 deg / 2 cm and a hand-eye offset of 1 deg / 1 cm, priors too wide to pull: the adjustment
+// lands on the exact reprojection, which it does in so few iterations only with correct
+// derivatives (recon/bundle_adjustment.cc writes them by hand).
+TEST(RunBundleAdjustment, ReachesTheExactSolutionFromAFewDegreesOff) {
+  Rng rng(testing::TestSeed());
+  Camera camera = Camera::Pinhole(640, 480, 600);
+  camera.distortion = {-0.2, 0.05, 0.001, -0.001, 0};
+  BundleAdjustmentProblem problem = RingProblem(camera, rng);
+  const Rigid3d hand_eye = Rigid3d::FromRotationVector(Eigen::Vector3d(0.01, -0.012, 0.008), {0.006, -0.005, 0.004});
+  std::vector<Rigid3d> truth;
+  for (std::size_t i = 0; i < problem.kinematic_world_from_camera.size(); ++i) {
+    truth.push_back(problem.kinematic_world_from_camera[i]);
+    const Rigid3d delta = Rigid3d::FromRotationVector(rng.NormalVector3(0.02), rng.NormalVector3(0.01));
+    // truth = kinematic * delta * hand_eye
+    problem.kinematic_world_from_camera[i] = truth[i] * (delta * hand_eye).Inverse();
+  }
+  for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
+    for (const Observation& o : problem.tracks[t].observations) {
+      problem.keypoints[o.frame][o.keypoint] = camera.Project(truth[o.frame].Inverse() * problem.points[t]);
+    }
+    problem.points[t] += rng.NormalVector3(0.005);
+  }
+  problem.prior = {20.0, 0.2};
+  BundleAdjustmentOptions options;
+  options.hand_eye_prior_rotation_deg = 20;
+  options.hand_eye_prior_translation_m = 0.2;
+  const BundleAdjustmentResult result = RunBundleAdjustment(problem, options);
+  EXPECT_GT(result.initial_rms_px, 10);
+  EXPECT_LT(result.final_rms_px, 1e-4);
+  EXPECT_TRUE(result.converged);
+  EXPECT_LE(result.iterations, 25);  // 23 with Ceres's automatic derivatives, to the same 1.7e-5 px
+}
+
 }  // namespace
 }  // namespace mvf

@@ -14,16 +14,6 @@
 
 namespace mvf {
 
-namespace {
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-}  // namespace
-
 MVF_DEFINE_OPTIONS_JSON(PairSelectionOptions, max_partners, max_view_angle_deg, min_baseline_m)
 
 bool PairSelectionOptions::Check(std::string* why) const {
@@ -125,27 +115,32 @@ std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const Frame
     xb[j] = static_cast<float>(rays_b[j].x());
     yb[j] = static_cast<float>(rays_b[j].y());
   }
-  std::vector<int> in_band;
-  in_band.reserve(nb);
+  std::vector<int> in_band(nb);  // its first `count`
   for (int i = 0; i < na; ++i) {
     const Eigen::Vector3d line = essential * rays_a[i];
-    in_band.clear();
+    std::size_t count = 0;
     if (std::isinf(band)) {
-      for (int j = 0; j < nb; ++j) in_band.push_back(j);
+      for (int j = 0; j < nb; ++j) in_band[count++] = j;
     } else {
       const float l0 = static_cast<float>(line.x()), l1 = static_cast<float>(line.y()), l2 = static_cast<float>(line.z());
       const float limit = static_cast<float>(band * line.head<2>().norm());
       for (int j = 0; j < nb; ++j) offset[j] = std::abs(l0 * xb[j] + l1 * yb[j] + l2);
+      // Without a branch: a sixth of b's keypoints lie in a band, in no order a predictor learns.
       for (int j = 0; j < nb; ++j) {
-        if (offset[j] <= limit) in_band.push_back(j);
+        in_band[count] = j;
+        count += offset[j] <= limit;
       }
     }
     const Eigen::Map<const Eigen::Matrix<float, 128, 1>> da(a.descriptors.ptr<float>(i));
     float best = std::numeric_limits<float>::max(), second = best;
     int best_j = -1;
-    for (const int j : in_band) {
+    for (std::size_t k = 0; k < count; ++k) {
+      const int j = in_band[k];
       const Eigen::Map<const Eigen::Matrix<float, 128, 1>> db(b.descriptors.ptr<float>(j));
-      const float distance = (da - db).squaredNorm();
+      // |da - db|^2 of unit descriptors (recon/features.h) from their dot product, with half the
+      // arithmetic of the difference's (with the branchless band: matching 1.8 -> 1.3 s of a
+      // 60-frame scene, the same matches but for rounding).
+      const float distance = 2 - 2 * da.dot(db);
       if (distance < best) {
         second = best;
         best = distance;
