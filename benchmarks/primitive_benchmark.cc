@@ -5,8 +5,11 @@
 // detection rate, false positives per scene (predictions on no true primitive and no known
 // object), type accuracy, ADD-S AUC of the fitted solids and of the segmented regions, accuracy at
 // 2 cm, median size error, and Level 2 wall time; and M without our free-space test. Writes JSON.
+// --real-shapes makes every unknown object a real shape (synth/layout.h: bottles, rounded boxes,
+// tapered cans, leaning boxes, scored against their best-fitting primitives) and adds M's
+// detection and type accuracy per kind.
 //   build/benchmarks/primitive_benchmark [--seeds 5] [--frames 60] [--clutter sparse,default,touching]
-//     [--cache DIR] [--json out.json]
+//     [--real-shapes] [--cache DIR] [--json out.json]
 // --cache keeps each scene's capture and Level 1 output in DIR and reuses them on the next run.
 
 #include <sys/resource.h>
@@ -29,6 +32,11 @@
 #include "mvf/util/timer.h"
 
 namespace {
+
+// Per kind of object (GroundTruthPrimitive::kind), for M.
+struct KindScore {
+  int objects = 0, detected = 0, right_type = 0;
+};
 
 struct Score {
   double detected = 0, truth = 0, false_positives = 0, right_type = 0, add_s_auc = 0, segmentation_auc = 0;
@@ -66,9 +74,12 @@ int main(int argc, char** argv) {
   int seeds = 5, frames = 60;
   std::vector<std::string> clutters = {"sparse", "default", "touching"};
   std::string json_path = "primitive_benchmark.json", cache;
+  bool real_shapes = false;
   app.add_option("--seeds", seeds, "scenes per clutter level (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--clutter", clutters, "clutter levels")->delimiter(',');
+  app.add_flag("--real-shapes", real_shapes,
+               "every unknown object a real shape (bottle, rounded box, tapered can, leaning box) instead of a perfect primitive");
   app.add_option("--cache", cache, "folder that keeps the captures and Level 1 outputs between runs");
   app.add_option("--json", json_path, "where to write the results");
   CLI11_PARSE(app, argc, argv);
@@ -78,6 +89,8 @@ int main(int argc, char** argv) {
   const mvf::PrimitiveShapesOptions options;
   const std::vector<std::string> methods = {"M: sequential voting (ours)", "M_s: majority voting", "single view (best)"};
   std::map<std::string, std::map<std::string, Score>> scores;  // clutter -> method (+ DR) -> score
+  std::map<std::string, std::map<std::string, KindScore>> kinds;  // clutter -> kind -> M's score
+  std::vector<std::string> labels;  // the clutter column
   nlohmann::json json;
   for (const std::string& clutter_name : clutters) {
     std::optional<mvf::Clutter> clutter;
@@ -87,14 +100,17 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "--clutter: %s\n", error.what());
       return 2;
     }
+    const std::string label = clutter_name + (real_shapes ? ", real shapes" : "");
+    labels.push_back(label);
     for (int seed = 1; seed <= seeds; ++seed) {
-      const std::filesystem::path folder = scratch / (clutter_name + "_" + std::to_string(seed));
+      const std::filesystem::path folder = scratch / (clutter_name + (real_shapes ? "_real_" : "_") + std::to_string(seed));
       const std::filesystem::path capture_folder = folder / "capture", out = folder / "out";
       if (!std::filesystem::exists(out / "scene_model.json")) {
         mvf::SynthOptions synth;
         synth.seed = seed;
         synth.num_frames = frames;
         synth.layout.clutter = *clutter;
+        synth.layout.real_shape_fraction = real_shapes ? 1 : 0;
         mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
         mvf::PipelineOptions level1;
         level1.levels = {1};
@@ -145,7 +161,15 @@ int main(int argc, char** argv) {
               mvf::FitMergedObjects(voting.objects, refinement.object_cloud, table, variant);
           const double seconds = shared_s + timer.ElapsedSeconds();
           const std::string name = (method == mvf::VotingMethod::kSequential ? methods[0] : methods[1]) + dr;
-          scores[clutter_name][name].Add(Evaluate(fitted, true_shapes, known, table), seconds);
+          const mvf::PrimitiveMetrics metrics = Evaluate(fitted, true_shapes, known, table);
+          scores[label][name].Add(metrics, seconds);
+          if (name != methods[0]) continue;
+          for (std::size_t i = 0; i < truth.primitives.size(); ++i) {
+            KindScore& kind = kinds[label][truth.primitives[i].kind];
+            ++kind.objects;
+            kind.detected += metrics.matches[i].detected;
+            kind.right_type += metrics.matches[i].detected && metrics.matches[i].type_correct;
+          }
         }
         if (!v.baselines) continue;
         // The best single view: the most detections, then the highest ADD-S AUC.
@@ -167,14 +191,14 @@ int main(int argc, char** argv) {
           }
         }
         // Its time: refinement and segmentation of one view's share, plus its fits.
-        scores[clutter_name][methods[2] + dr].Add(*best, shared_s / refinement.views.size() + best_s);
+        scores[label][methods[2] + dr].Add(*best, shared_s / refinement.views.size() + best_s);
       }
       std::fprintf(stderr, "%s seed %d done\n", clutter_name.c_str(), seed);
     }
   }
   mvf::TextTable table({"clutter", "method", "detection rate", "false pos / scene", "type acc", "ADD-S AUC", "seg AUC",
                         "ADD-S < 2 cm", "size err mm", "Level 2 s"});
-  for (const std::string& clutter : clutters) {
+  for (const std::string& clutter : labels) {
     for (const std::string& dr : {std::string(""), std::string(" without DR"), std::string(" without free-space test")}) {
       for (const std::string& method : methods) {
         if (!scores[clutter].count(method + dr)) continue;
@@ -198,6 +222,18 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("%d seeds x %zu clutter levels, %d frames each\n%s", seeds, clutters.size(), frames, table.ToString().c_str());
+  if (real_shapes) {
+    mvf::TextTable by_kind({"clutter", "kind (M: sequential voting)", "objects", "detection rate", "type acc"});
+    for (const std::string& clutter : labels) {
+      for (const auto& [kind, k] : kinds[clutter]) {
+        const double rate = k.objects > 0 ? static_cast<double>(k.detected) / k.objects : 0;
+        const double type = k.detected > 0 ? static_cast<double>(k.right_type) / k.detected : 0;
+        by_kind.AddRow({clutter, kind, std::to_string(k.objects), mvf::FormatFixed(rate, 3), mvf::FormatFixed(type, 3)});
+        json[clutter]["kinds"][kind] = {{"objects", k.objects}, {"detection_rate", rate}, {"type_accuracy", type}};
+      }
+    }
+    std::printf("%s", by_kind.ToString().c_str());
+  }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::printf("peak memory %.2f GiB\n", usage.ru_maxrss / (1024.0 * 1024.0));

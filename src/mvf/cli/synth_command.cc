@@ -26,6 +26,10 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
   app.add_option("--width", options.width, "image width, pixels");
   app.add_option("--height", options.height, "image height, pixels");
   app.add_option("--primitives", options.layout.num_primitives, "unknown objects (cuboids, cylinders)");
+  app.add_option("--real-shapes", options.layout.real_shape_fraction,
+                 "share of the unknown objects made as bottles, rounded boxes, tapered cans or leaning boxes (ground truth: "
+                 "their best-fitting primitives)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--boxes", options.num_known_boxes, "procedural known grocery boxes");
   app.add_option("--cans", options.num_known_cans, "procedural known cans");
   app.add_option("--bottles", options.num_known_bottles, "procedural known plain-coloured bottles");

@@ -137,6 +137,58 @@ TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size) {
   return mesh;
 }
 
+TriangleMesh MakeRoundedBoxMesh(const Eigen::Vector3d& size, double radius, int steps) {
+  THROW_CHECK(radius > 0 && (size.array() > 2 * radius).all() && steps >= 1);
+  const Eigen::Vector3d half = 0.5 * size, inner = half - Eigen::Vector3d::Constant(radius);
+  // Grid coordinates along one axis of a face: `steps` rows over each rounded band, the flat part
+  // in rows about `radius` apart.
+  auto coordinates = [&](int axis) {
+    std::vector<double> c;
+    for (int k = 0; k < steps; ++k) c.push_back(-half[axis] + radius * k / steps);
+    const int flat = std::max(1, static_cast<int>(std::ceil(2 * inner[axis] / radius)));
+    for (int k = 0; k < flat; ++k) c.push_back(-inner[axis] + 2 * inner[axis] * k / flat);
+    for (int k = 0; k <= steps; ++k) c.push_back(inner[axis] + radius * k / steps);
+    return c;
+  };
+  TriangleMesh mesh;
+  for (int f = 0; f < 6; ++f) {
+    // The faces, their tangent axes and atlas cells in MakeBoxMesh's order (+x, -x, +y, ...).
+    const int a = f / 2, ua = (a + 1) % 3, va = (a + 2) % 3;
+    const double sign = f % 2 == 0 ? 1 : -1;
+    const bool swapped = sign < 0;  // u x v = outward normal
+    const int u_axis = swapped ? va : ua, v_axis = swapped ? ua : va;
+    const std::vector<double> us = coordinates(u_axis), vs = coordinates(v_axis);
+    const int base = static_cast<int>(mesh.vertices.size());
+    std::vector<Eigen::Vector2f> uvs;
+    for (const double v : vs) {
+      for (const double u : us) {
+        Eigen::Vector3d on_box;
+        on_box[a] = sign * half[a];
+        on_box[u_axis] = u;
+        on_box[v_axis] = v;
+        // The nearest point of the inner box, grown by `radius` towards the grid point.
+        const Eigen::Vector3d centre = on_box.cwiseMax(-inner).cwiseMin(inner);
+        const Eigen::Vector3d normal = (on_box - centre).normalized();
+        mesh.vertices.push_back((centre + radius * normal).cast<float>());
+        mesh.vertex_normals.push_back(normal.cast<float>());
+        const float u0 = static_cast<float>(f % 3) / 3.0f, v0 = f < 3 ? 0.5f : 0.0f;
+        uvs.emplace_back(u0 + static_cast<float>((u / half[u_axis] + 1) / 6), v0 + static_cast<float>((v / half[v_axis] + 1) / 4));
+      }
+    }
+    const int nu = static_cast<int>(us.size());
+    for (int j = 0; j + 1 < static_cast<int>(vs.size()); ++j) {
+      for (int i = 0; i + 1 < nu; ++i) {
+        const int c00 = j * nu + i, c10 = c00 + 1, c11 = c00 + nu + 1, c01 = c00 + nu;
+        mesh.triangles.emplace_back(base + c00, base + c10, base + c11);
+        mesh.triangles.emplace_back(base + c00, base + c11, base + c01);
+        for (int corner : {c00, c10, c11, c00, c11, c01}) mesh.triangle_uvs.push_back(uvs[corner]);
+      }
+    }
+  }
+  mesh.materials.emplace_back();
+  return mesh;
+}
+
 TriangleMesh MakeCylinderMesh(double radius, double height, int segments) {
   THROW_CHECK(radius > 0 && height > 0 && segments >= 3);
   TriangleMesh mesh;

@@ -57,6 +57,11 @@ SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng)
 // vertices and flat normals; uvs put the six faces in a 3x2 atlas (+x, -x, +y / -y, +z, -z).
 TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size);
 
+// A box like MakeBoxMesh whose 12 edges and 8 corners are rounded with `radius` (the inner box of
+// size - 2 radius, grown by a ball of that radius), each rounded band in `steps` rows of vertices
+// per face; smooth normals, the same atlas uvs as MakeBoxMesh. Requires 0 < 2 radius < every side.
+TriangleMesh MakeRoundedBoxMesh(const Eigen::Vector3d& size, double radius, int steps);
+
 // Closed cylinder centred at the origin, axis z. The side is smooth-shaded and maps the top
 // three quarters of the texture (u around the axis); the caps map two discs in the bottom quarter.
 TriangleMesh MakeCylinderMesh(double radius, double height, int segments);

@@ -24,6 +24,28 @@ TEST(MakeBoxMesh, IsClosedOutwardWithExactVolume) {
   EXPECT_TRUE(box.HasUvs());
 }
 
+// The inner box (a, b, c) grown by a ball of radius r: volume abc + 2r(ab + bc + ca) + pi r^2 (a +
+// b + c) + 4/3 pi r^3, every vertex at distance r from the inner box, its normal pointing away.
+TEST(MakeRoundedBoxMesh, IsClosedOutwardWithTheVolumeOfARoundedBox) {
+  const Eigen::Vector3d size(0.06, 0.09, 0.18);
+  const double r = 0.01;
+  const TriangleMesh box = MakeRoundedBoxMesh(size, r, 8);
+  const Eigen::Vector3d inner = size - Eigen::Vector3d::Constant(2 * r);
+  const double a = inner.x(), b = inner.y(), c = inner.z();
+  const double volume = a * b * c + 2 * r * (a * b + b * c + c * a) + M_PI * r * r * (a + b + c) + 4.0 / 3 * M_PI * r * r * r;
+  EXPECT_NEAR(SignedVolume(box), volume, 2e-3 * volume);
+  EXPECT_TRUE(box.HasUvs());
+  ASSERT_EQ(box.vertex_normals.size(), box.vertices.size());
+  for (std::size_t i = 0; i < box.vertices.size(); ++i) {
+    const Eigen::Vector3d p = box.vertices[i].cast<double>();
+    const Eigen::Vector3d nearest = p.cwiseMax(-inner / 2).cwiseMin(inner / 2);
+    EXPECT_NEAR((p - nearest).norm(), r, 1e-6);
+    EXPECT_GT(box.vertex_normals[i].cast<double>().dot(p - nearest), 0.99 * r);
+  }
+  EXPECT_TRUE(box.BoundingBox().sizes().isApprox(size, 1e-6));
+  EXPECT_THROW(MakeRoundedBoxMesh(size, 0.031, 4), std::exception);
+}
+
 TEST(MakeCylinderMesh, ApproachesAnalyticVolume) {
   const TriangleMesh cylinder = MakeCylinderMesh(0.05, 0.2, 128);
   EXPECT_NEAR(SignedVolume(cylinder), M_PI * 0.05 * 0.05 * 0.2, 2e-3 * M_PI * 0.05 * 0.05 * 0.2);

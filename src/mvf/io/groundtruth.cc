@@ -78,6 +78,9 @@ GroundTruth ReadGroundTruth(const std::filesystem::path& file, std::size_t expec
       if (const nlohmann::json* id = fields.OptionalMember(value, at, "instance_id")) {
         primitive.instance_id = fields.Integer(*id, Field(at, "instance_id"));
       }
+      if (const nlohmann::json* kind = fields.OptionalMember(value, at, "kind")) {
+        primitive.kind = fields.String(*kind, Field(at, "kind"));
+      }
       truth.primitives.push_back(std::move(primitive));
     }
   }
@@ -109,6 +112,7 @@ void WriteGroundTruth(const GroundTruth& truth, const std::filesystem::path& fil
   for (const GroundTruthPrimitive& primitive : truth.primitives) {
     nlohmann::json json = PrimitiveToJson(primitive.shape);
     json["instance_id"] = primitive.instance_id;
+    if (primitive.kind != "primitive") json["kind"] = primitive.kind;
     root["primitives"].push_back(std::move(json));
   }
   if (!truth.surface.empty()) root["surface"] = truth.surface;

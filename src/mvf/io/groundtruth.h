@@ -23,6 +23,9 @@ struct GroundTruthObject {
 struct GroundTruthPrimitive {
   Primitive shape;
   int instance_id = 0;
+  // What the object is, where `shape` is only its best fit: "bottle", "rounded_box", ...
+  // (synth/layout.h); "primitive" for a perfect one.
+  std::string kind = "primitive";
 };
 
 struct GroundTruth {

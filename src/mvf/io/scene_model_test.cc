@@ -71,6 +71,7 @@ TEST(GroundTruth, RoundTripAndFrameCountCheck) {
   truth.world_from_camera.resize(4);
   truth.objects.push_back({"Can", Rigid3d({1, 0, 0, 0}, {0.1, 0, 0.8}), 3});
   truth.primitives.push_back({Primitive::Cuboid({}, {0.05, 0.06, 0.07}), 1});
+  truth.primitives.push_back({Primitive::Cylinder({}, 0.03, 0.2), 2, "bottle"});
   truth.surface = "groundtruth_surface.ply";
   truth.true_camera_from_kinematic_camera = Rigid3d({1, 0, 0, 0}, {0.005, 0, 0});
   testing::ScopedTempDir dir;
@@ -78,6 +79,8 @@ TEST(GroundTruth, RoundTripAndFrameCountCheck) {
   const GroundTruth read = ReadGroundTruth(dir.path() / "groundtruth.json", 4);
   EXPECT_EQ(read.objects[0].instance_id, 3);
   EXPECT_EQ(read.primitives[0].shape.size, Eigen::Vector3d(0.05, 0.06, 0.07));
+  EXPECT_EQ(read.primitives[0].kind, "primitive");
+  EXPECT_EQ(read.primitives[1].kind, "bottle");
   EXPECT_EQ(read.surface, "groundtruth_surface.ply");
   EXPECT_EQ(read.true_camera_from_kinematic_camera->translation.x(), 0.005);
   EXPECT_THAT([&] { ReadGroundTruth(dir.path() / "groundtruth.json", 5); },

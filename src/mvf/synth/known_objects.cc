@@ -57,10 +57,8 @@ KnownModel MakeCan(const std::string& name, Rng& rng) {
   return model;
 }
 
-KnownModel MakeBottle(const std::string& name, Rng& rng) {
-  KnownModel model;
-  model.name = name;
-  const double radius = rng.Uniform(0.028, 0.04), body = rng.Uniform(0.1, 0.15);
+std::vector<Eigen::Vector2d> BottleProfile(double radius, Rng& rng) {
+  const double body = rng.Uniform(0.1, 0.15);
   const double neck = rng.Uniform(0.3, 0.45) * radius, shoulder = rng.Uniform(0.025, 0.04);
   std::vector<Eigen::Vector2d> profile = {{radius, 0.0}, {radius, body}};
   // The shoulder: a quarter ellipse from the body's radius down to the neck's.
@@ -71,7 +69,14 @@ KnownModel MakeBottle(const std::string& name, Rng& rng) {
   profile.push_back({neck, body + shoulder + rng.Uniform(0.02, 0.035)});
   const double half = 0.5 * profile.back().y();
   for (Eigen::Vector2d& p : profile) p.y() -= half;  // centred on its bounding box
-  model.mesh = MakeRevolvedMesh(profile, 64);
+  return profile;
+}
+
+KnownModel MakeBottle(const std::string& name, Rng& rng) {
+  KnownModel model;
+  model.name = name;
+  const double radius = rng.Uniform(0.028, 0.04);
+  model.mesh = MakeRevolvedMesh(BottleProfile(radius, rng), 64);
   model.mesh.materials[0].diffuse = RandomPlainColour(rng);
   model.symmetry = Symmetry::kCylindrical;
   return model;

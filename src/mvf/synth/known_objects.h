@@ -29,6 +29,10 @@ struct KnownModel {
 KnownModel MakeGroceryBox(const std::string& name, Rng& rng);
 // A can with a label; half of them carry only horizontal bands and are marked cylindrical.
 KnownModel MakeCan(const std::string& name, Rng& rng);
+// A bottle's profile for MakeRevolvedMesh with a body of `radius`: 10-15 cm of body, a rounded
+// shoulder and a neck of 30-45% of the radius, centred on its bounding box.
+std::vector<Eigen::Vector2d> BottleProfile(double radius, Rng& rng);
+
 // A bottle of one plain colour (no print, so keypoint detectors find nothing on it): a body, a
 // rounded shoulder and a neck, revolved about z, marked cylindrical.
 KnownModel MakeBottle(const std::string& name, Rng& rng);

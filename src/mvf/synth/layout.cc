@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
+#include "mvf/synth/known_objects.h"
+#include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 
 namespace mvf {
@@ -98,7 +100,18 @@ std::vector<Eigen::Vector3d> CylinderRim(double radius, double height) {
   return rim;
 }
 
-// A random PS-CNN-like primitive in its own frame (docs/references.md size families).
+// A random PS-CNN-like box in its own frame (docs/references.md size families).
+Primitive RandomCuboid(Rng& rng) {
+  const Eigen::Vector3d base = rng.Bernoulli(0.5) ? Eigen::Vector3d(0.019, 0.184, 0.12)
+                                                  : Eigen::Vector3d(0.04, 0.11, 0.064);
+  Eigen::Vector3d size = base * rng.Uniform(0.6, 1.4);
+  for (int k = 0; k < 3; ++k) size[k] *= rng.Uniform(0.85, 1.15);
+  // The thin slab family is at least 2.5 cm thick so that it can stand and be seen.
+  size = size.cwiseMax(0.025);
+  return Primitive::Cuboid({}, size);
+}
+
+// A random PS-CNN-like primitive in its own frame.
 Primitive RandomPrimitive(const LayoutOptions& options, Rng& rng) {
   if (rng.Bernoulli(options.cylinder_fraction)) {
     double radius, height;
@@ -111,22 +124,54 @@ Primitive RandomPrimitive(const LayoutOptions& options, Rng& rng) {
     }
     return Primitive::Cylinder({}, radius, height * rng.Uniform(0.85, 1.15));
   }
-  const Eigen::Vector3d base = rng.Bernoulli(0.5) ? Eigen::Vector3d(0.019, 0.184, 0.12)
-                                                  : Eigen::Vector3d(0.04, 0.11, 0.064);
-  Eigen::Vector3d size = base * rng.Uniform(0.6, 1.4);
-  for (int k = 0; k < 3; ++k) size[k] *= rng.Uniform(0.85, 1.15);
-  // The thin slab family is at least 2.5 cm thick so that it can stand and be seen.
-  size = size.cwiseMax(0.025);
-  return Primitive::Cuboid({}, size);
+  return RandomCuboid(rng);
+}
+
+// An unknown object of `shape` (not kPrimitive): its surface in the object frame and the
+// primitive that fits it best there (layout.h).
+struct RealShape {
+  Primitive primitive;
+  std::shared_ptr<const TriangleMesh> mesh;  // null: the primitive is exact
+};
+
+RealShape RandomRealShape(UnknownShape shape, Rng& rng) {
+  switch (shape) {
+    case UnknownShape::kBottle: {
+      const double radius = rng.Uniform(0.028, 0.042);
+      const std::vector<Eigen::Vector2d> profile = BottleProfile(radius, rng);
+      const double height = profile.back().y() - profile.front().y();
+      return {Primitive::Cylinder({}, radius, height), std::make_shared<const TriangleMesh>(MakeRevolvedMesh(profile, 96))};
+    }
+    case UnknownShape::kTaperedCan: {
+      // A can or a tub: the top's radius 75-90% of the bottom's; the cylinder of the same volume.
+      const double bottom = rng.Uniform(0.03, 0.055), top = bottom * rng.Uniform(0.75, 0.9);
+      const double height = bottom * rng.Uniform(1.2, 3.0);
+      const double radius = std::sqrt((bottom * bottom + bottom * top + top * top) / 3);
+      return {Primitive::Cylinder({}, radius, height),
+              std::make_shared<const TriangleMesh>(MakeRevolvedMesh({{bottom, -0.5 * height}, {top, 0.5 * height}}, 96))};
+    }
+    case UnknownShape::kRoundedBox: {
+      // The box families of RandomPrimitive, edges rounded by 15-35% of the thinnest side's half.
+      const Primitive box = RandomCuboid(rng);
+      const double radius = 0.5 * box.size.minCoeff() * rng.Uniform(0.15, 0.35);
+      return {box, std::make_shared<const TriangleMesh>(MakeRoundedBoxMesh(box.size, radius, 4))};
+    }
+    case UnknownShape::kLeaningBox:
+      return {RandomCuboid(rng), nullptr};
+    case UnknownShape::kPrimitive: break;
+  }
+  THROW_CHECK_MSG(false, << "not a real shape");
+  return {};
 }
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(LayoutOptions, num_primitives, cylinder_fraction, lying_cylinder_fraction, clutter, table_min_height, table_max_height)
+MVF_DEFINE_OPTIONS_JSON(LayoutOptions, num_primitives, real_shape_fraction, cylinder_fraction, lying_cylinder_fraction, clutter, table_min_height, table_max_height)
 
 bool LayoutOptions::Check(std::string* why) const {
   return OptionChecks(why)
       .InRange("num_primitives", num_primitives, 0, 40)
+      .InRange("real_shape_fraction", real_shape_fraction, 0.0, 1.0)
       .InRange("cylinder_fraction", cylinder_fraction, 0.0, 1.0)
       .InRange("lying_cylinder_fraction", lying_cylinder_fraction, 0.0, 1.0)
       .Greater("table_min_height", table_min_height, 0.2)
@@ -179,6 +224,8 @@ TabletopLayout GenerateLayout(const LayoutOptions& options, const std::vector<co
     Candidate candidate;
     std::optional<Primitive> primitive;
     int known_index;
+    UnknownShape shape = UnknownShape::kPrimitive;
+    std::shared_ptr<const TriangleMesh> mesh;
   };
   std::vector<ToPlace> shapes;
   for (std::size_t k = 0; k < known_meshes.size(); ++k) {
@@ -190,12 +237,28 @@ TabletopLayout GenerateLayout(const LayoutOptions& options, const std::vector<co
       candidate.points_in_rest.push_back(candidate.rest * v.cast<double>());
       candidate.bottom_in_rest = std::min(candidate.bottom_in_rest, candidate.points_in_rest.back().z());
     }
-    shapes.push_back({std::move(candidate), std::nullopt, static_cast<int>(k)});
+    shapes.push_back({std::move(candidate), std::nullopt, static_cast<int>(k), UnknownShape::kPrimitive, nullptr});
   }
   for (int i = 0; i < options.num_primitives; ++i) {
-    Primitive primitive = RandomPrimitive(options, rng);
+    // (No draw without real shapes: the layouts of perfect primitives stay as they were.)
+    const UnknownShape shape = options.real_shape_fraction > 0 && rng.Bernoulli(options.real_shape_fraction)
+                                   ? static_cast<UnknownShape>(rng.UniformInt(1, 4))
+                                   : UnknownShape::kPrimitive;
+    std::shared_ptr<const TriangleMesh> mesh;
+    Primitive primitive;
+    if (shape == UnknownShape::kPrimitive) {
+      primitive = RandomPrimitive(options, rng);
+    } else {
+      RealShape real = RandomRealShape(shape, rng);
+      primitive = real.primitive;
+      mesh = std::move(real.mesh);
+    }
     Candidate candidate;
-    if (primitive.type == Primitive::Type::kCylinder) {
+    if (shape == UnknownShape::kBottle || shape == UnknownShape::kTaperedCan) {
+      // Standing on its base; its footprint from its own vertices.
+      for (const Eigen::Vector3f& v : mesh->vertices) candidate.points_in_rest.push_back(v.cast<double>());
+      candidate.bottom_in_rest = -0.5 * primitive.height();
+    } else if (primitive.type == Primitive::Type::kCylinder) {
       const bool lying = rng.Bernoulli(options.lying_cylinder_fraction);
       candidate.rest = Rigid3d(lying ? Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()))
                                      : Eigen::Quaterniond::Identity(),
@@ -207,11 +270,18 @@ TabletopLayout GenerateLayout(const LayoutOptions& options, const std::vector<co
       candidate.bottom_in_rest = lying ? -primitive.radius() : -0.5 * primitive.height();
     } else {
       candidate.rest = Rigid3d(StableBoxRotation(primitive.size, rng), Eigen::Vector3d::Zero());
+      if (shape == UnknownShape::kLeaningBox) {
+        // Tipped onto one bottom edge, as against a neighbour.
+        const double tilt = (rng.Bernoulli(0.5) ? 1 : -1) * rng.Uniform(8, 20) * M_PI / 180;
+        candidate.rest = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX())), Eigen::Vector3d::Zero()) *
+                         candidate.rest;
+      }
+      // A rounded box's bounding box: its exact bottom, a footprint a little wider at the corners.
       for (const Eigen::Vector3d& p : BoxCorners(primitive.size)) candidate.points_in_rest.push_back(candidate.rest * p);
       candidate.bottom_in_rest = std::numeric_limits<double>::infinity();
       for (const Eigen::Vector3d& p : candidate.points_in_rest) candidate.bottom_in_rest = std::min(candidate.bottom_in_rest, p.z());
     }
-    shapes.push_back({std::move(candidate), primitive, -1});
+    shapes.push_back({std::move(candidate), primitive, -1, shape, std::move(mesh)});
   }
 
   std::vector<int> placed_of_known(known_meshes.size(), -1);  // index in layout.objects
@@ -286,6 +356,8 @@ TabletopLayout GenerateLayout(const LayoutOptions& options, const std::vector<co
         object.primitive->world_from_shape = object.world_from_object;
       }
       object.known_index = shape.known_index;
+      object.shape = shape.shape;
+      object.mesh = shape.mesh;
       object.footprint = std::move(footprint);
       if (shape.known_index >= 0) placed_of_known[shape.known_index] = static_cast<int>(layout.objects.size());
       layout.objects.push_back(std::move(object));

@@ -2,6 +2,7 @@
 // interpenetration.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,8 +21,22 @@ enum class Clutter { kSparse, kDefault, kTouching };
 MVF_DEFINE_ENUM_NAMES(Clutter, {Clutter::kSparse, "sparse"}, {Clutter::kDefault, "default"},
                       {Clutter::kTouching, "touching"});
 
+// What an unknown object is made as: a perfect primitive, or a real shape whose ground truth is
+// the primitive that fits it best (docs/formats.md): a bottle (a body, a rounded shoulder and a
+// neck; truth: the cylinder of its body's radius and its whole height), a box with rounded edges
+// and corners (truth: its bounding cuboid), a can that tapers towards its top (truth: the cylinder
+// of its volume and height) or a box tilted 8-20 deg on one edge, as one leaning on another
+// (truth: itself).
+enum class UnknownShape { kPrimitive, kBottle, kRoundedBox, kTaperedCan, kLeaningBox };
+MVF_DEFINE_ENUM_NAMES(UnknownShape, {UnknownShape::kPrimitive, "primitive"}, {UnknownShape::kBottle, "bottle"},
+                      {UnknownShape::kRoundedBox, "rounded_box"}, {UnknownShape::kTaperedCan, "tapered_can"},
+                      {UnknownShape::kLeaningBox, "leaning_box"});
+
 struct LayoutOptions {
   int num_primitives = 8;  // unknown objects (cuboids and cylinders), [0, 40]
+  // Share of the unknown objects made as real shapes (UnknownShape, each kind equally likely)
+  // instead of perfect primitives, [0, 1].
+  double real_shape_fraction = 0;
   double cylinder_fraction = 0.5;  // share of unknown objects that are cylinders, [0, 1]
   double lying_cylinder_fraction = 0.3;  // share of cylinders lying on their side, [0, 1]
   // Sparse: gaps of 6-12 cm; default: 1.5-5 cm; touching: objects placed against each other
@@ -37,6 +52,10 @@ MVF_DECLARE_OPTIONS_JSON(LayoutOptions);
 struct PlacedObject {
   Rigid3d world_from_object;
   std::optional<Primitive> primitive;  // unknown objects (world_from_shape == world_from_object)
+  UnknownShape shape = UnknownShape::kPrimitive;
+  // A real shape's surface in the object frame (where `primitive` is its best fit); null for a
+  // perfect primitive (its own mesh) and a known object.
+  std::shared_ptr<const TriangleMesh> mesh;
   int known_index = -1;                // known objects
   std::vector<Eigen::Vector2d> footprint;  // convex polygon on the table, world xy, CCW
 };

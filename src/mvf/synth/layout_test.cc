@@ -1,5 +1,7 @@
 #include "mvf/synth/layout.h"
 
+#include <map>
+
 #include <gtest/gtest.h>
 
 #include "mvf/util/testing.h"
@@ -7,29 +9,33 @@
 namespace mvf {
 namespace {
 
-class LayoutTest : public ::testing::TestWithParam<Clutter> {};
+// The surface of a placed object in the world frame.
+TriangleMesh WorldMesh(const PlacedObject& object, const TriangleMesh& known) {
+  if (object.primitive && !object.mesh) return object.primitive->ToMesh(1024);
+  TriangleMesh mesh = object.mesh ? *object.mesh : known;
+  mesh.Transform(object.world_from_object);
+  return mesh;
+}
 
-TEST_P(LayoutTest, ObjectsNeverInterpenetrateAndRestOnTheTable) {
-  LayoutOptions options;
-  options.clutter = GetParam();
-  options.num_primitives = 12;
+// Layouts of `options` with one known box: at least `min_objects` placed, every object resting
+// on the table top, and no surface sample of one inside another's primitive (an independent 3D
+// check of the footprint test used for placement; a real shape's primitive, its best fit, holds
+// less than its surface, except the tapered can's, which holds less than its bottom).
+void ExpectRestingApart(const LayoutOptions& options, std::size_t min_objects) {
   const TriangleMesh box = MakeBoxMesh(Eigen::Vector3d(0.16, 0.21, 0.07));
   for (int trial = 0; trial < 8; ++trial) {
     Rng rng(testing::TestSeed() + trial);
     const TabletopLayout layout = GenerateLayout(options, {&box}, rng);
-    ASSERT_GE(layout.objects.size(), 8u);
+    ASSERT_GE(layout.objects.size(), min_objects);
     std::vector<TriangleMesh> meshes;
     for (const PlacedObject& object : layout.objects) {
-      TriangleMesh mesh = object.primitive ? object.primitive->ToMesh(1024) : box;
-      if (!object.primitive) mesh.Transform(object.world_from_object);
+      TriangleMesh mesh = WorldMesh(object, box);
       // Resting: the lowest point touches the table top.
       EXPECT_NEAR(mesh.BoundingBox().min().z(), layout.table_height, 1e-6);
       // On the table.
       EXPECT_LT(mesh.BoundingBox().max().head<2>().cwiseAbs().maxCoeff(), 0.5 * layout.table_size.maxCoeff());
       meshes.push_back(std::move(mesh));
     }
-    // No surface sample of one primitive lies inside another (an independent 3D check of the
-    // footprint test used for placement).
     Rng sample_rng(1);
     for (std::size_t a = 0; a < layout.objects.size(); ++a) {
       const SurfaceSamples samples = SampleSurface(meshes[a], 0.01, sample_rng);
@@ -43,6 +49,17 @@ TEST_P(LayoutTest, ObjectsNeverInterpenetrateAndRestOnTheTable) {
       }
     }
   }
+}
+
+class LayoutTest : public ::testing::TestWithParam<Clutter> {};
+
+TEST_P(LayoutTest, ObjectsNeverInterpenetrateAndRestOnTheTable) {
+  LayoutOptions options;
+  options.clutter = GetParam();
+  options.num_primitives = 12;
+  ExpectRestingApart(options, 8);
+  options.real_shape_fraction = 1;
+  ExpectRestingApart(options, 8);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllClutterLevels, LayoutTest,
@@ -78,6 +95,62 @@ TEST(GenerateLayout, BesidePutsTheSecondCopyNextToTheFirst) {
     const double gap = SeparatingDistance(layout.objects[0].footprint, layout.objects[1].footprint);
     EXPECT_GE(gap, 0.0);
     EXPECT_LE(gap, 0.0101);  // the default clutter's gaps are 1.5-5 cm
+  }
+}
+
+// Every kind of real shape, each with its best-fitting primitive as layout.h states: a bottle and a
+// rounded box inside theirs (touching it), a tapered can's cylinder between its top and bottom
+// radii with its volume, a leaning box tipped 8-20 deg.
+TEST(GenerateLayout, RealShapesComeWithTheirBestFittingPrimitives) {
+  LayoutOptions options;
+  options.num_primitives = 12;
+  options.real_shape_fraction = 1;
+  std::map<UnknownShape, int> seen;
+  for (int trial = 0; trial < 4; ++trial) {
+    Rng rng(testing::TestSeed() + trial);
+    for (const PlacedObject& object : GenerateLayout(options, {}, rng).objects) {
+      ASSERT_TRUE(object.primitive);
+      ++seen[object.shape];
+      const Primitive& fit = *object.primitive;
+      const TriangleMesh mesh = WorldMesh(object, TriangleMesh());
+      double outside = -1;
+      for (const Eigen::Vector3f& v : mesh.vertices) outside = std::max(outside, fit.SignedDistance(v.cast<double>()));
+      switch (object.shape) {
+        case UnknownShape::kBottle:
+        case UnknownShape::kRoundedBox:
+          EXPECT_EQ(fit.type, object.shape == UnknownShape::kBottle ? Primitive::Type::kCylinder : Primitive::Type::kCuboid);
+          EXPECT_NEAR(outside, 0.0, 1e-6);
+          break;
+        case UnknownShape::kTaperedCan: {
+          EXPECT_EQ(fit.type, Primitive::Type::kCylinder);
+          double bottom = 0, top = 0;
+          for (const Eigen::Vector3f& v : mesh.vertices) {
+            const Eigen::Vector3d p = fit.world_from_shape.Inverse() * v.cast<double>();
+            double& radius = p.z() < 0 ? bottom : top;
+            radius = std::max(radius, p.head<2>().norm());
+          }
+          EXPECT_LT(top, 0.91 * bottom);
+          EXPECT_NEAR(fit.radius() * fit.radius(), (bottom * bottom + bottom * top + top * top) / 3, 1e-5 * bottom * bottom);  // float vertices
+          EXPECT_GT(outside, 0.001);  // its bottom's rim, outside
+          break;
+        }
+        case UnknownShape::kLeaningBox: {
+          ASSERT_FALSE(object.mesh);
+          double upright = 180;
+          for (int k = 0; k < 3; ++k) {
+            const double cosine = std::abs(fit.world_from_shape.RotationMatrix().col(k).z());
+            upright = std::min(upright, std::acos(std::min(1.0, cosine)) * 180 / M_PI);
+          }
+          EXPECT_GE(upright, 8 - 1e-9);
+          EXPECT_LE(upright, 20 + 1e-9);
+          break;
+        }
+        case UnknownShape::kPrimitive: ADD_FAILURE() << "a perfect primitive"; break;
+      }
+    }
+  }
+  for (const UnknownShape shape : {UnknownShape::kBottle, UnknownShape::kRoundedBox, UnknownShape::kTaperedCan, UnknownShape::kLeaningBox}) {
+    EXPECT_GE(seen[shape], 3) << EnumName(shape);
   }
 }
 

@@ -339,10 +339,15 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
       } else {
         // Fine tessellation: a 512-gon is within 1.2 um of the true cylinder, so the rendered
         // depth stays within 1 mm of the analytic one even for grazing silhouette rays.
-        mesh = object.primitive->ToMesh(512);
+        if (object.mesh) {
+          mesh = *object.mesh;
+          mesh.Transform(object.world_from_object);
+        } else {
+          mesh = object.primitive->ToMesh(512);
+        }
         mesh.materials[0].texture = MakeObjectTexture(512, texture_rng);
         labels.class_id = object.primitive->type == Primitive::Type::kCuboid ? kClassCuboid : kClassCylinder;
-        truth.primitives.push_back({*object.primitive, next_instance});
+        truth.primitives.push_back({*object.primitive, next_instance, std::string(EnumName(object.shape))});
         ++result.num_primitives;
       }
       ++next_instance;
