@@ -4,7 +4,8 @@
 // with and without the depth refinement (the paper's DR ablation). Per clutter level and method:
 // detection rate, false positives per scene (predictions on no true primitive and no known
 // object), type accuracy, ADD-S AUC of the fitted solids and of the segmented regions, accuracy at
-// 2 cm, median size error, and Level 2 wall time; and M without our free-space test. Writes JSON.
+// 2 cm, median size error, and Level 2 wall time; and M without our free-space test and without
+// the type chosen by the fits (primitive_shapes.h: the class's solid only). Writes JSON.
 // --real-shapes makes every unknown object a real shape (synth/layout.h: bottles, rounded boxes,
 // tapered cans, leaning boxes, scored against their best-fitting primitives) and adds M's
 // detection and type accuracy per kind.
@@ -32,6 +33,8 @@
 #include "mvf/util/timer.h"
 
 namespace {
+
+constexpr const char* kWithoutTypeByFit = " without type by fit";
 
 // Per kind of object (GroundTruthPrimitive::kind), for M.
 struct KindScore {
@@ -128,16 +131,18 @@ int main(int argc, char** argv) {
       for (const mvf::SceneFrame& frame : level1.model.frames) poses.push_back(frame.world_from_camera);
       const std::vector<mvf::Camera> cameras = capture.Cameras();
       // The variants: as run; without the depth refinement of the virtual views (the paper's DR
-      // ablation); and without our free-space test (M only).
+      // ablation); without our free-space test and without the type chosen by the fits (M only).
       struct Variant {
         std::string suffix;
-        bool refine, free_space, baselines;
+        bool refine, free_space, type_by_fit, baselines;
       };
-      for (const Variant& v : {Variant{"", true, true, true}, Variant{" without DR", false, true, true},
-                               Variant{" without free-space test", true, false, false}}) {
+      for (const Variant& v : {Variant{"", true, true, true, true}, Variant{" without DR", false, true, true, true},
+                               Variant{" without free-space test", true, false, true, false},
+                               Variant{kWithoutTypeByFit, true, true, false, false}}) {
         mvf::PrimitiveShapesOptions variant = options;
         variant.refinement.refine = v.refine;
         if (!v.free_space) variant.refinement.free_space_views = 0;
+        if (!v.type_by_fit) variant.type_switch_margin = 1;
         const std::string& dr = v.suffix;
         mvf::Timer timer;
         const mvf::DepthRefinementResult refinement = mvf::RefineDepth(cloud, cameras, poses, depth_maps, variant.refinement);
@@ -199,7 +204,8 @@ int main(int argc, char** argv) {
   mvf::TextTable table({"clutter", "method", "detection rate", "false pos / scene", "type acc", "ADD-S AUC", "seg AUC",
                         "ADD-S < 2 cm", "size err mm", "Level 2 s"});
   for (const std::string& clutter : labels) {
-    for (const std::string& dr : {std::string(""), std::string(" without DR"), std::string(" without free-space test")}) {
+    for (const std::string& dr : {std::string(""), std::string(" without DR"), std::string(" without free-space test"),
+                                  std::string(kWithoutTypeByFit)}) {
       for (const std::string& method : methods) {
         if (!scores[clutter].count(method + dr)) continue;
         const Score& s = scores[clutter][method + dr];

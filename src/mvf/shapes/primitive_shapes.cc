@@ -11,7 +11,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, fit_cloud_points, min_points)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, fit_cloud_points, min_points)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -20,6 +20,7 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .Part("voting", voting)
       .Part("fit", fit)
       .InRange("min_inlier_ratio", min_inlier_ratio, 0.0, 1.0)
+      .InRange("type_switch_margin", type_switch_margin, 0.0, 1.0)
       .AtLeast("min_points", min_points, 10);
 }
 
@@ -69,7 +70,15 @@ std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points
     n.push_back(normals[i]);
   }
   if (static_cast<int>(p.size()) < options.min_points) return std::nullopt;
-  const std::optional<PrimitiveFit> fit = FitPrimitive(*type, p, n, table, options.fit);
+  std::optional<PrimitiveFit> fit = FitPrimitive(*type, p, n, table, options.fit);
+  if (options.type_switch_margin < 1) {
+    const Primitive::Type other = *type == Primitive::Type::kCuboid ? Primitive::Type::kCylinder : Primitive::Type::kCuboid;
+    std::optional<PrimitiveFit> alternative = FitPrimitive(other, p, n, table, options.fit);
+    if (alternative && (!fit || alternative->inlier_ratio > fit->inlier_ratio + options.type_switch_margin)) {
+      fit = std::move(alternative);
+      label = other == Primitive::Type::kCuboid ? PrimitiveClass::kCuboid : PrimitiveClass::kCylinder;
+    }
+  }
   if (!fit || fit->inlier_ratio < options.min_inlier_ratio) return std::nullopt;
   return FittedPrimitive{fit->shape, label, fit->inlier_ratio, views, points};
 }

@@ -48,5 +48,42 @@ TEST(EstimatePrimitiveShapes, FindsAndFitsEveryObjectOfAnAnalyticScene) {
   EXPECT_GT(metrics.segmentation.auc, 0.9);
 }
 
+// A squat can the views voted a cuboid and a flat box they voted a cylinder: each is fitted with the
+// solid that explains its points, unless type_switch_margin is 1 (the class alone decides).
+TEST(FitMergedObjects, TheSolidThatFitsAllThePointsDecidesTheType) {
+  const double z = 0.75;
+  TablePlane table;
+  table.plane = Eigen::Vector4d(0, 0, 1, -z);
+  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, z});
+  const std::vector<Primitive> truth = {Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {-0.1, 0, z + 0.03}), 0.04, 0.06),
+                                        Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.1, 0, z + 0.02}), {0.12, 0.09, 0.04})};
+  Rng rng(testing::TestSeed());
+  std::vector<MergedObject> objects(2);
+  for (int k = 0; k < 2; ++k) {
+    objects[k].label = k == 0 ? PrimitiveClass::kCuboid : PrimitiveClass::kCylinder;
+    objects[k].views = 10;
+    const SurfaceSamples samples = SampleSurface(truth[k].ToMesh(128), 0.003, rng);
+    for (std::size_t i = 0; i < samples.points.size(); ++i) {
+      if (samples.points[i].z() < z + 1e-4) continue;  // the resting face
+      objects[k].points.push_back(samples.points[i].cast<double>() + rng.NormalVector3(0.0005));
+      objects[k].normals.push_back(samples.normals[i].cast<double>());
+    }
+  }
+  PrimitiveShapesOptions options;
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), table, options);
+  ASSERT_EQ(fitted.size(), 2u);
+  EXPECT_EQ(fitted[0].shape.type, Primitive::Type::kCylinder);
+  EXPECT_EQ(fitted[0].label, PrimitiveClass::kCylinder);
+  EXPECT_NEAR(fitted[0].shape.radius(), 0.04, 0.002);
+  EXPECT_EQ(fitted[1].shape.type, Primitive::Type::kCuboid);
+  EXPECT_EQ(fitted[1].label, PrimitiveClass::kCuboid);
+  EXPECT_GT(fitted[1].score, 0.9);
+  options.type_switch_margin = 1;
+  for (const FittedPrimitive& fit : FitMergedObjects(objects, PointCloud(), table, options)) {
+    EXPECT_EQ(fit.shape.type, fit.label == PrimitiveClass::kCuboid ? Primitive::Type::kCuboid : Primitive::Type::kCylinder);
+    EXPECT_LT(fit.score, 0.9);
+  }
+}
+
 }  // namespace
 }  // namespace mvf
