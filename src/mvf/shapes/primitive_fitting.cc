@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/SVD>
 #include <ceres/ceres.h>
 #include <opencv2/imgproc.hpp>
 
@@ -12,7 +13,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveFitOptions, ransac, inlier_threshold_m, extent_quantile, side_normal_max_cos, lying_max_tilt_deg, upright_max_tilt_deg, least_squares)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveFitOptions, ransac, inlier_threshold_m, extent_quantile, side_normal_max_cos, lying_max_tilt_deg, upright_max_tilt_deg, cuboid_min_tilt_deg, least_squares)
 
 bool PrimitiveFitOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -21,7 +22,8 @@ bool PrimitiveFitOptions::Check(std::string* why) const {
       .InRange("extent_quantile", extent_quantile, 0.0, 0.2)
       .InOpen("side_normal_max_cos", side_normal_max_cos, 0.0, 1.0)
       .InRange("lying_max_tilt_deg", lying_max_tilt_deg, 0.0, 90.0)
-      .InRange("upright_max_tilt_deg", upright_max_tilt_deg, 0.0, 90.0);
+      .InRange("upright_max_tilt_deg", upright_max_tilt_deg, 0.0, 90.0)
+      .InRange("cuboid_min_tilt_deg", cuboid_min_tilt_deg, 0.0, 90.0);
 }
 
 std::pair<double, double> SurfaceInliers(const Primitive& shape, const std::vector<Eigen::Vector3d>& points,
@@ -341,6 +343,92 @@ struct BoxResidual {
   }
 };
 
+// Least squares on yaw, centre, sizes and top from `start`; `start_fit` where that explains fewer points.
+PrimitiveFit RefineUprightBox(const TableFramePoints& local, const std::vector<Eigen::Vector3d>& points,
+                              const TablePlane& table, const PrimitiveFitOptions& options, const BoxParams& start,
+                              const PrimitiveFit& start_fit) {
+  double b[6] = {start.yaw, start.cx, start.cy, start.hx, start.hy, start.top};
+  ceres::Problem problem;
+  for (const Eigen::Vector3d& p : local.p) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BoxResidual, 1, 6>(new BoxResidual{p}),
+                             new ceres::HuberLoss(options.ransac.inlier_threshold), b);
+  }
+  for (int i = 3; i < 6; ++i) problem.SetParameterLowerBound(b, i, 0.001);
+  ceres::Solver::Options solver = SmallProblemOptions();
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  const std::optional<PrimitiveFit> refined = Scored(BoxPrimitive({b[0], b[1], b[2], b[3], b[4], b[5]}, table), points, options);
+  return refined->inlier_ratio >= start_fit.inlier_ratio ? *refined : start_fit;
+}
+
+// --- Tilted cuboid (a box leaning on another, or on an edge): its axes from pairs of roughly
+// orthogonal normals, RANSAC style (the frame that the most normals lie within 15 deg of), its
+// extents from quantiles along them, then grown along its most vertical axis down to the table.
+// `tilt_deg`: that axis's angle from the table normal.
+std::optional<PrimitiveFit> FitTiltedCuboid(const TableFramePoints& local, const std::vector<Eigen::Vector3d>& points,
+                                            const TablePlane& table, const PrimitiveFitOptions& options,
+                                            double* tilt_deg) {
+  const std::size_t n = local.n.size();
+  const double aligned = std::cos(15 * M_PI / 180);
+  Rng rng(options.ransac.seed);
+  Eigen::Matrix3d best_axes = Eigen::Matrix3d::Identity();
+  std::size_t best_count = 0;
+  for (int k = 0; k < 64; ++k) {
+    const Eigen::Vector3d& a = local.n[rng.UniformInt(0, static_cast<int>(n) - 1)];
+    const Eigen::Vector3d& b = local.n[rng.UniformInt(0, static_cast<int>(n) - 1)];
+    if (std::abs(a.dot(b)) > 0.15) continue;
+    Eigen::Matrix3d axes;
+    axes.col(0) = a.normalized();
+    axes.col(1) = (b - b.dot(axes.col(0)) * axes.col(0)).normalized();
+    axes.col(2) = axes.col(0).cross(axes.col(1));
+    std::size_t count = 0;
+    for (const Eigen::Vector3d& normal : local.n) count += (axes.transpose() * normal).cwiseAbs().maxCoeff() > aligned;
+    if (count > best_count) {
+      best_count = count;
+      best_axes = axes;
+    }
+  }
+  if (best_count < 10) return std::nullopt;
+  // The axes from all the normals near them: the rotation nearest to their signed sums.
+  Eigen::Matrix3d sums = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& normal : local.n) {
+    const Eigen::Vector3d along = best_axes.transpose() * normal;
+    int axis = 0;
+    if (along.cwiseAbs().maxCoeff(&axis) > aligned) sums.col(axis) += (along[axis] < 0 ? -1.0 : 1.0) * normal;
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sums, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d flip = Eigen::Matrix3d::Identity();
+  flip(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  best_axes = svd.matrixU() * flip * svd.matrixV().transpose();
+  // The most vertical axis last, pointing up; right-handed.
+  int up = 0;
+  best_axes.row(2).cwiseAbs().maxCoeff(&up);
+  Eigen::Matrix3d axes;
+  axes.col(2) = best_axes.col(up) * (best_axes(2, up) < 0 ? -1 : 1);
+  axes.col(0) = best_axes.col((up + 1) % 3);
+  axes.col(1) = axes.col(2).cross(axes.col(0));
+  *tilt_deg = std::acos(std::clamp(axes(2, 2), -1.0, 1.0)) * 180 / M_PI;
+  Eigen::Vector3d low, high;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> along;
+    for (const Eigen::Vector3d& p : local.p) along.push_back(axes.col(k).dot(p));
+    low[k] = Quantile(along, options.extent_quantile);
+    high[k] = Quantile(along, 1 - options.extent_quantile);
+  }
+  // Down to the table: the lowest corner on the plane.
+  Eigen::Vector3d centre = axes * (0.5 * (low + high));
+  Eigen::Vector3d size = high - low;
+  const double lowest = centre.z() - 0.5 * (axes.row(2).transpose().cwiseAbs().cwiseProduct(size)).sum();
+  if (lowest > 0 && axes(2, 2) > 0.5) {
+    const double grow = lowest / axes(2, 2);
+    size.z() += grow;
+    centre -= 0.5 * grow * axes.col(2);
+  }
+  if ((size.array() < 0.004).any()) return std::nullopt;
+  const Rigid3d table_from_shape(Eigen::Quaterniond(axes), centre);
+  return Scored(Primitive::Cuboid(table.world_from_table * table_from_shape, size), points, options);
+}
+
 // The checks both fits start with, and the points in the table frame; nullopt for fewer than 10.
 std::optional<TableFramePoints> PrepareFit(const std::vector<Eigen::Vector3d>& points,
                                            const std::vector<Eigen::Vector3d>& normals, const TablePlane& table,
@@ -406,20 +494,14 @@ std::optional<PrimitiveFit> FitCuboid(const std::vector<Eigen::Vector3d>& points
       best_params = params;
     }
   }
-  if (!best || !options.least_squares) return best;
-  double b[6] = {best_params.yaw, best_params.cx, best_params.cy, best_params.hx, best_params.hy, best_params.top};
-  ceres::Problem problem;
-  for (const Eigen::Vector3d& p : local.p) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BoxResidual, 1, 6>(new BoxResidual{p}),
-                             new ceres::HuberLoss(options.ransac.inlier_threshold), b);
-  }
-  for (int i = 3; i < 6; ++i) problem.SetParameterLowerBound(b, i, 0.001);
-  ceres::Solver::Options solver = SmallProblemOptions();
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem, &summary);
-  const std::optional<PrimitiveFit> refined =
-      Scored(BoxPrimitive({b[0], b[1], b[2], b[3], b[4], b[5]}, table), points, options);
-  return refined->inlier_ratio >= best->inlier_ratio ? refined : best;
+  std::optional<PrimitiveFit> upright;
+  if (best) upright = options.least_squares ? RefineUprightBox(local, points, table, options, best_params, *best) : *best;
+  // The upright box wins unless a tilted one explains clearly more, as for cylinders.
+  double tilt_deg = 0;
+  const std::optional<PrimitiveFit> tilted = FitTiltedCuboid(local, points, table, options, &tilt_deg);
+  if (!tilted || tilt_deg < options.cuboid_min_tilt_deg) return upright;
+  if (!upright || tilted->inlier_ratio > upright->inlier_ratio + 0.05) return tilted;
+  return upright;
 }
 
 std::optional<PrimitiveFit> FitPrimitive(Primitive::Type type, const std::vector<Eigen::Vector3d>& points,

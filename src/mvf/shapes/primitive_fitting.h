@@ -11,7 +11,9 @@
 // - Cuboid: upright (a face on the table); yaw candidates from side normals (their mean modulo
 //   90 degrees and single normals, RANSAC style) and the minimum-area rectangle of the footprint;
 //   extents from robust quantiles in that frame, from the table to the top; then least squares
-//   on yaw, centre, sizes and top (Ceres).
+//   on yaw, centre, sizes and top (Ceres). A tilted cuboid (a box leaning on another): axes from
+//   pairs of orthogonal normals, RANSAC style, extents from quantiles, grown down to the table;
+//   it wins where it is tilted at least cuboid_min_tilt_deg and explains clearly more.
 // The score of a fit is its inlier ratio: the share of points within inlier_threshold_m of the
 // solid's surface.
 #pragma once
@@ -36,6 +38,9 @@ struct PrimitiveFitOptions {
   double side_normal_max_cos = 0.5;   // a point is on a side when |n . table normal| is below this, (0, 1)
   double lying_max_tilt_deg = 15;     // a free axis this close to the table plane lies on it, [0, 90]
   double upright_max_tilt_deg = 20;   // a free axis this close to the table normal counts as upright
+  // A tilted cuboid (axes from the normals) replaces the upright one when it is tilted at least
+  // this much and explains clearly more of the points; 90: cuboids stay upright. [0, 90]
+  double cuboid_min_tilt_deg = 5;
   bool least_squares = true;          // refine the RANSAC fit (Ceres, Huber loss)
   bool Check(std::string* why) const;
 };

@@ -74,6 +74,43 @@ TEST(FitCuboid, SizeWithin5PercentAndYaw) {
   EXPECT_NEAR(size.z(), 0.09, 0.05 * 0.09);
   EXPECT_LT((fit->shape.world_from_shape.translation - truth.world_from_shape.translation).norm(), 0.003);
   EXPECT_GT(fit->inlier_ratio, 0.95);
+  EXPECT_NEAR((fit->shape.world_from_shape.rotation * Eigen::Vector3d::UnitZ()).z(), 1.0, 1e-9);  // upright
+}
+
+// A box tipped 15 deg onto an edge, its downward faces unseen: the tilted fit finds its axes and
+// size; an upright box stays upright.
+TEST(FitCuboid, ABoxTippedOntoAnEdgeKeepsItsTilt) {
+  Rng rng(testing::TestSeed());
+  const Eigen::Matrix3d rotation =
+      (Eigen::AngleAxisd(15 * M_PI / 180, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())).toRotationMatrix();
+  const Eigen::Vector3d size(0.06, 0.12, 0.1);
+  const double lift = 0.5 * rotation.row(2).cwiseAbs().dot(size);
+  const Primitive truth = Primitive::Cuboid(Rigid3d(Eigen::Quaterniond(rotation), {0.05, 0.0, lift}), size);
+  std::vector<Eigen::Vector3d> all_points, all_normals, points, normals;
+  Sample(truth, 0.001, rng, &all_points, &all_normals);
+  for (std::size_t k = 0; k < all_points.size(); ++k) {
+    if (all_normals[k].z() < -0.3) continue;
+    points.push_back(all_points[k]);
+    normals.push_back(all_normals[k]);
+  }
+  const std::optional<PrimitiveFit> fit = FitCuboid(points, normals, FlatTable(), {});
+  ASSERT_TRUE(fit);
+  // Each true axis has a fitted one within 3 deg, with the same extent within 5 mm.
+  const Eigen::Matrix3d fitted = fit->shape.world_from_shape.RotationMatrix();
+  for (int k = 0; k < 3; ++k) {
+    int match = 0;
+    (fitted.transpose() * rotation.col(k)).cwiseAbs().maxCoeff(&match);
+    EXPECT_GT(std::abs(fitted.col(match).dot(rotation.col(k))), std::cos(3 * M_PI / 180)) << k;
+    EXPECT_NEAR(fit->shape.size[match], size[k], 0.005) << k;
+  }
+  EXPECT_GT(fit->inlier_ratio, 0.9);
+
+  PrimitiveFitOptions upright_only;
+  upright_only.cuboid_min_tilt_deg = 90;
+  const std::optional<PrimitiveFit> upright = FitCuboid(points, normals, FlatTable(), upright_only);
+  ASSERT_TRUE(upright);
+  EXPECT_LT(upright->inlier_ratio, fit->inlier_ratio - 0.05);
+  EXPECT_NEAR((upright->shape.world_from_shape.rotation * Eigen::Vector3d::UnitZ()).z(), 1.0, 1e-9);
 }
 
 TEST(FitPrimitive, NoiseBlobExplainsFewPoints) {

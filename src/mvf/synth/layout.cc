@@ -151,7 +151,7 @@ RealShape RandomRealShape(UnknownShape shape, Rng& rng) {
               std::make_shared<const TriangleMesh>(MakeRevolvedMesh({{bottom, -0.5 * height}, {top, 0.5 * height}}, 96))};
     }
     case UnknownShape::kRoundedBox: {
-      // The box families of RandomPrimitive, edges rounded by 15-35% of the thinnest side's half.
+      // The box families of RandomCuboid, edges rounded by 15-35% of the thinnest side's half.
       const Primitive box = RandomCuboid(rng);
       const double radius = 0.5 * box.size.minCoeff() * rng.Uniform(0.15, 0.35);
       return {box, std::make_shared<const TriangleMesh>(MakeRoundedBoxMesh(box.size, radius, 4))};
