@@ -95,26 +95,35 @@ SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng)
   return samples;
 }
 
+namespace {
+
+// Face f of a box in MakeBoxMesh's order (+x, -x, +y, -y, +z, -z): its normal's axis and sign,
+// its tangent axes (u x v = the outward normal) and the lower-left corner of its cell in the
+// 3 x 2 uv atlas (cells 1/3 wide, 1/2 high).
+struct BoxFace {
+  int axis;
+  float sign;
+  int u_axis, v_axis;
+  Eigen::Vector2f atlas_corner;
+};
+
+BoxFace BoxFaceOf(int f) {
+  BoxFace face{f / 2, f % 2 == 0 ? 1.0f : -1.0f, (f / 2 + 1) % 3, (f / 2 + 2) % 3, {}};
+  if (face.sign < 0) std::swap(face.u_axis, face.v_axis);
+  face.atlas_corner = Eigen::Vector2f(static_cast<float>(f % 3) / 3.0f, f < 3 ? 0.5f : 0.0f);
+  return face;
+}
+
+}  // namespace
+
 TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size) {
   THROW_CHECK((size.array() > 0).all());
   TriangleMesh mesh;
   const Eigen::Vector3f half = (0.5 * size).cast<float>();
-  // Each face: outward normal axis and sign; (u, v) axes chosen so the face is CCW from outside.
-  struct Face {
-    int axis;
-    float sign;
-  };
-  const Face faces[6] = {{0, 1}, {0, -1}, {1, 1}, {1, -1}, {2, 1}, {2, -1}};
   for (int f = 0; f < 6; ++f) {
-    const int a = faces[f].axis;
-    const float s = faces[f].sign;
-    Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-    normal[a] = s;
-    // Tangent axes u, v with u x v = normal.
-    Eigen::Vector3f u = Eigen::Vector3f::Zero(), v = Eigen::Vector3f::Zero();
-    u[(a + 1) % 3] = 1;
-    v[(a + 2) % 3] = 1;
-    if (s < 0) std::swap(u, v);
+    const BoxFace face = BoxFaceOf(f);
+    const Eigen::Vector3f normal = face.sign * Eigen::Vector3f::Unit(face.axis);
+    const Eigen::Vector3f u = Eigen::Vector3f::Unit(face.u_axis), v = Eigen::Vector3f::Unit(face.v_axis);
     const int base = static_cast<int>(mesh.vertices.size());
     const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
     for (const auto& c : corners) {
@@ -125,11 +134,9 @@ TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size) {
     }
     mesh.triangles.emplace_back(base, base + 1, base + 2);
     mesh.triangles.emplace_back(base, base + 2, base + 3);
-    // Atlas cell of this face, 3 columns x 2 rows.
-    const float u0 = static_cast<float>(f % 3) / 3.0f, v0 = (f < 3) ? 0.5f : 0.0f;
     auto uv = [&](int corner) {
-      return Eigen::Vector2f(u0 + (corners[corner][0] + 1) / 2 / 3.0f,
-                             v0 + (corners[corner][1] + 1) / 2 / 2.0f);
+      return Eigen::Vector2f(face.atlas_corner.x() + (corners[corner][0] + 1) / 2 / 3.0f,
+                             face.atlas_corner.y() + (corners[corner][1] + 1) / 2 / 2.0f);
     };
     for (int corner : {0, 1, 2, 0, 2, 3}) mesh.triangle_uvs.push_back(uv(corner));
   }
@@ -152,18 +159,15 @@ TriangleMesh MakeRoundedBoxMesh(const Eigen::Vector3d& size, double radius, int 
   };
   TriangleMesh mesh;
   for (int f = 0; f < 6; ++f) {
-    // The faces, their tangent axes and atlas cells in MakeBoxMesh's order (+x, -x, +y, ...).
-    const int a = f / 2, ua = (a + 1) % 3, va = (a + 2) % 3;
-    const double sign = f % 2 == 0 ? 1 : -1;
-    const bool swapped = sign < 0;  // u x v = outward normal
-    const int u_axis = swapped ? va : ua, v_axis = swapped ? ua : va;
+    const BoxFace face = BoxFaceOf(f);
+    const int a = face.axis, u_axis = face.u_axis, v_axis = face.v_axis;
     const std::vector<double> us = coordinates(u_axis), vs = coordinates(v_axis);
     const int base = static_cast<int>(mesh.vertices.size());
     std::vector<Eigen::Vector2f> uvs;
     for (const double v : vs) {
       for (const double u : us) {
         Eigen::Vector3d on_box;
-        on_box[a] = sign * half[a];
+        on_box[a] = face.sign * half[a];
         on_box[u_axis] = u;
         on_box[v_axis] = v;
         // The nearest point of the inner box, grown by `radius` towards the grid point.
@@ -171,8 +175,8 @@ TriangleMesh MakeRoundedBoxMesh(const Eigen::Vector3d& size, double radius, int 
         const Eigen::Vector3d normal = (on_box - centre).normalized();
         mesh.vertices.push_back((centre + radius * normal).cast<float>());
         mesh.vertex_normals.push_back(normal.cast<float>());
-        const float u0 = static_cast<float>(f % 3) / 3.0f, v0 = f < 3 ? 0.5f : 0.0f;
-        uvs.emplace_back(u0 + static_cast<float>((u / half[u_axis] + 1) / 6), v0 + static_cast<float>((v / half[v_axis] + 1) / 4));
+        uvs.push_back(face.atlas_corner + Eigen::Vector2f(static_cast<float>((u / half[u_axis] + 1) / 6),
+                                                          static_cast<float>((v / half[v_axis] + 1) / 4)));
       }
     }
     const int nu = static_cast<int>(us.size());

@@ -62,6 +62,8 @@ ViewerContent MakeContent() {
   return scene;
 }
 
+constexpr const char* kSwiftShader = "--use-angle=swiftshader --enable-unsafe-swiftshader";
+
 std::string ReadText(const std::filesystem::path& file) {
   std::ifstream in(file);
   std::stringstream text;
@@ -69,13 +71,9 @@ std::string ReadText(const std::filesystem::path& file) {
   return text.str();
 }
 
-// Runs headless Chromium on `page`; returns its exit status.
+// Runs headless Chromium on `page`, drawing WebGL with SwiftShader; returns its exit status.
 int Chromium(const std::filesystem::path& profile, const std::string& arguments, const std::filesystem::path& page) {
-  const std::string command = "timeout 120 chromium --headless=new --no-sandbox --no-first-run --disable-dev-shm-usage "
-                              "--use-angle=swiftshader --enable-unsafe-swiftshader --user-data-dir=" +
-                              profile.string() + " " + arguments + " file://" +
-                              std::filesystem::absolute(page).string() + " 2>/dev/null";
-  return std::system(command.c_str());
+  return std::system(testing::ChromiumCommand(page, kSwiftShader + std::string(" ") + arguments, profile).c_str());
 }
 
 TEST(ViewerPage, LoadsInChromiumAndShowsTheScene) {
@@ -83,7 +81,7 @@ TEST(ViewerPage, LoadsInChromiumAndShowsTheScene) {
   testing::ScopedTempDir dir;
   WriteViewerPage(dir.path() / "index.html", MakeContent());
   // The page reports its state in #mvf-status: "ready: ..." after drawing, "error: ..." on any error.
-  const std::string dom = testing::ChromiumDom(dir.path() / "index.html", "--virtual-time-budget=5000 --use-angle=swiftshader --enable-unsafe-swiftshader",
+  const std::string dom = testing::ChromiumDom(dir.path() / "index.html", kSwiftShader + std::string(" --virtual-time-budget=5000"),
                                                "<div id=\"mvf-status\">loading");
   EXPECT_EQ(testing::DivText(dom, "mvf-status"), "ready: 6561 points, 2 meshes, 8 cameras");
   EXPECT_NE(dom.find("<b id=\"mvf-title\">test &lt;scene&gt;</b>"), std::string::npos);  // the title, as text

@@ -496,7 +496,9 @@ std::optional<PrimitiveFit> FitCuboid(const std::vector<Eigen::Vector3d>& points
   }
   std::optional<PrimitiveFit> upright;
   if (best) upright = options.least_squares ? RefineUprightBox(local, points, table, options, best_params, *best) : *best;
-  // The upright box wins unless a tilted one explains clearly more, as for cylinders.
+  // The upright box wins unless a tilted one explains clearly more, as for cylinders. (No box's
+  // most vertical axis is tilted more than 55 deg, so 90 means upright only: nothing to fit.)
+  if (options.cuboid_min_tilt_deg >= 90) return upright;
   double tilt_deg = 0;
   const std::optional<PrimitiveFit> tilted = FitTiltedCuboid(local, points, table, options, &tilt_deg);
   if (!tilted || tilt_deg < options.cuboid_min_tilt_deg) return upright;

@@ -32,13 +32,17 @@ std::string CommandOutput(const std::string& command) {
   return text;
 }
 
+std::string ChromiumCommand(const std::filesystem::path& page, const std::string& arguments,
+                            const std::filesystem::path& profile) {
+  return "timeout 120 chromium --headless=new --no-sandbox --no-first-run --disable-dev-shm-usage --user-data-dir=" +
+         profile.string() + " " + arguments + " 'file://" + std::filesystem::absolute(page).string() + "' 2>/dev/null";
+}
+
 std::string ChromiumDom(const std::filesystem::path& page, const std::string& arguments, const std::string& unfinished) {
   std::string dom;
   for (int attempt = 0; attempt < 3; ++attempt) {
     const ScopedTempDir profile;
-    dom = CommandOutput("timeout 120 chromium --headless=new --no-sandbox --no-first-run --disable-dev-shm-usage --user-data-dir=" +
-                        profile.path().string() + " " + arguments + " --dump-dom 'file://" +
-                        std::filesystem::absolute(page).string() + "' 2>/dev/null");
+    dom = CommandOutput(ChromiumCommand(page, arguments + " --dump-dom", profile.path()));
     if (dom.find(unfinished) == std::string::npos) break;
   }
   return dom;

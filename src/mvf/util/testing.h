@@ -21,7 +21,13 @@ std::uint64_t TestSeed();
 // back with an independent tool.
 std::string CommandOutput(const std::string& command);
 
-// The DOM headless Chromium (Debian's `chromium`, installed by scripts/setup) dumps after loading
+// The shell command that runs headless Chromium (Debian's `chromium`, installed by scripts/setup)
+// on the file `page` (a #fragment may follow its name) with `arguments`, its profile in `profile`,
+// its messages discarded.
+std::string ChromiumCommand(const std::filesystem::path& page, const std::string& arguments,
+                            const std::filesystem::path& profile);
+
+// The DOM headless Chromium dumps after loading
 // `page` with `arguments` (for example --virtual-time-budget=5000). Virtual time does not wait
 // for work off the page's main thread (a texture's image decoding in three.js's GLTFLoader), so
 // on a loaded machine the dump can come before the page's scripts finish: while the DOM still
