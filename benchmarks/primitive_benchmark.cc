@@ -4,13 +4,14 @@
 // with and without the depth refinement (the paper's DR ablation). Per clutter level and method:
 // detection rate, false positives per scene (predictions on no true primitive and no known
 // object), type accuracy, ADD-S AUC of the fitted solids and of the segmented regions, accuracy at
-// 2 cm, median size error, and Level 2 wall time; and M without our free-space test and without
-// the type chosen by the fits (primitive_shapes.h: the class's solid only). Writes JSON.
+// 2 cm, median size error, and Level 2 wall time; and M without our free-space test, without
+// the type chosen by the fits (primitive_shapes.h: the class's solid only) and without the
+// fragment merge. Writes JSON.
 // --real-shapes makes every unknown object a real shape (synth/layout.h: bottles, rounded boxes,
 // tapered cans, leaning boxes, scored against their best-fitting primitives) and adds M's
 // detection and type accuracy per kind.
 //   build/benchmarks/primitive_benchmark [--seeds 5] [--frames 60] [--clutter sparse,default,touching]
-//     [--real-shapes] [--cache DIR] [--json out.json]
+//     [--real-shapes] [--cache DIR] [--json out.json] [--details]
 // --cache keeps each scene's capture and Level 1 output in DIR and reuses them on the next run.
 
 #include <sys/resource.h>
@@ -35,6 +36,7 @@
 namespace {
 
 constexpr const char* kWithoutTypeByFit = " without type by fit";
+constexpr const char* kWithoutFragmentMerge = " without fragment merge";
 
 // Per kind of object (GroundTruthPrimitive::kind), for M.
 struct KindScore {
@@ -70,6 +72,34 @@ mvf::PrimitiveMetrics Evaluate(const std::vector<mvf::FittedPrimitive>& fitted, 
   return mvf::EvaluatePrimitives(truth, predicted, regions, known, table.plane);
 }
 
+std::string Describe(const mvf::Primitive& p) {
+  const Eigen::Vector3d& c = p.world_from_shape.translation;
+  char text[160];
+  std::snprintf(text, sizeof(text), "%s at (%.3f, %.3f, %.3f) size (%.3f, %.3f, %.3f)",
+                p.type == mvf::Primitive::Type::kCuboid ? "cuboid" : "cylinder", c.x(), c.y(), c.z(), p.size.x(),
+                p.size.y(), p.size.z());
+  return text;
+}
+
+// --details: each true primitive with its match, and each of M's solids, unmatched ones marked.
+void PrintDetails(const std::string& clutter, int seed, const mvf::PrimitiveMetrics& metrics,
+                  const mvf::GroundTruth& truth, const std::vector<mvf::FittedPrimitive>& fitted) {
+  std::fprintf(stderr, "%s seed %d\n", clutter.c_str(), seed);
+  std::vector<bool> matched(fitted.size(), false);
+  for (std::size_t i = 0; i < metrics.matches.size(); ++i) {
+    const mvf::PrimitiveMatch& m = metrics.matches[i];
+    if (m.prediction >= 0) matched[m.prediction] = true;
+    std::fprintf(stderr, "  truth %zu %s %s: %s, coverage %.2f, volume ratio %.2f, match %d%s\n", i,
+                 truth.primitives[i].kind.c_str(), Describe(truth.primitives[i].shape).c_str(),
+                 m.detected ? "detected" : "missed", m.coverage, m.volume_ratio, m.prediction,
+                 m.detected && !m.type_correct ? ", wrong type" : "");
+  }
+  for (std::size_t k = 0; k < fitted.size(); ++k) {
+    std::fprintf(stderr, "  solid %zu %s, %d views, score %.2f, %zu points%s\n", k, Describe(fitted[k].shape).c_str(),
+                 fitted[k].views, fitted[k].score, fitted[k].points.size(), matched[k] ? "" : ", unmatched");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -77,7 +107,7 @@ int main(int argc, char** argv) {
   int seeds = 5, frames = 60;
   std::vector<std::string> clutters = {"sparse", "default", "touching"};
   std::string json_path = "primitive_benchmark.json", cache;
-  bool real_shapes = false;
+  bool real_shapes = false, details = false;
   app.add_option("--seeds", seeds, "scenes per clutter level (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--clutter", clutters, "clutter levels")->delimiter(',');
@@ -85,6 +115,9 @@ int main(int argc, char** argv) {
                "every unknown object a real shape (bottle, rounded box, tapered can, leaning box) instead of a perfect primitive");
   app.add_option("--cache", cache, "folder that keeps the captures and Level 1 outputs between runs");
   app.add_option("--json", json_path, "where to write the results");
+  app.add_flag("--details", details,
+               "print M's solids and the true primitives of each scene to stderr (unmatched solids: false positives "
+               "or known objects)");
   CLI11_PARSE(app, argc, argv);
 
   const std::filesystem::path scratch =
@@ -131,18 +164,20 @@ int main(int argc, char** argv) {
       for (const mvf::SceneFrame& frame : level1.model.frames) poses.push_back(frame.world_from_camera);
       const std::vector<mvf::Camera> cameras = capture.Cameras();
       // The variants: as run; without the depth refinement of the virtual views (the paper's DR
-      // ablation); without our free-space test and without the type chosen by the fits (M only).
+      // ablation); without our free-space test, the type chosen by the fits or the fragment merge (M only).
       struct Variant {
         std::string suffix;
-        bool refine, free_space, type_by_fit, baselines;
+        bool refine, free_space, type_by_fit, fragments, baselines;
       };
-      for (const Variant& v : {Variant{"", true, true, true, true}, Variant{" without DR", false, true, true, true},
-                               Variant{" without free-space test", true, false, true, false},
-                               Variant{kWithoutTypeByFit, true, true, false, false}}) {
+      for (const Variant& v : {Variant{"", true, true, true, true, true}, Variant{" without DR", false, true, true, true, true},
+                               Variant{" without free-space test", true, false, true, true, false},
+                               Variant{kWithoutTypeByFit, true, true, false, true, false},
+                               Variant{kWithoutFragmentMerge, true, true, true, false, false}}) {
         mvf::PrimitiveShapesOptions variant = options;
         variant.refinement.refine = v.refine;
         if (!v.free_space) variant.refinement.free_space_views = 0;
         if (!v.type_by_fit) variant.type_switch_margin = 1;
+        variant.merge_fragments = v.fragments;
         const std::string& dr = v.suffix;
         mvf::Timer timer;
         const mvf::DepthRefinementResult refinement = mvf::RefineDepth(cloud, cameras, poses, depth_maps, variant.refinement);
@@ -169,6 +204,7 @@ int main(int argc, char** argv) {
           const mvf::PrimitiveMetrics metrics = Evaluate(fitted, true_shapes, known, table);
           scores[label][name].Add(metrics, seconds);
           if (name != methods[0]) continue;
+          if (details) PrintDetails(clutter_name, seed, metrics, truth, fitted);
           for (std::size_t i = 0; i < truth.primitives.size(); ++i) {
             KindScore& kind = kinds[label][truth.primitives[i].kind];
             ++kind.objects;
@@ -205,7 +241,7 @@ int main(int argc, char** argv) {
                         "ADD-S < 2 cm", "size err mm", "Level 2 s"});
   for (const std::string& clutter : labels) {
     for (const std::string& dr : {std::string(""), std::string(" without DR"), std::string(" without free-space test"),
-                                  std::string(kWithoutTypeByFit)}) {
+                                  std::string(kWithoutTypeByFit), std::string(kWithoutFragmentMerge)}) {
       for (const std::string& method : methods) {
         if (!scores[clutter].count(method + dr)) continue;
         const Score& s = scores[clutter][method + dr];

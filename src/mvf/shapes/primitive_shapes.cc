@@ -1,5 +1,6 @@
 #include "mvf/shapes/primitive_shapes.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
@@ -11,7 +12,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, fit_cloud_points, min_points)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, fit_cloud_points, min_points, merge_fragments, fragment_margin_m, fragment_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -21,7 +22,9 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .Part("fit", fit)
       .InRange("min_inlier_ratio", min_inlier_ratio, 0.0, 1.0)
       .InRange("type_switch_margin", type_switch_margin, 0.0, 1.0)
-      .AtLeast("min_points", min_points, 10);
+      .AtLeast("min_points", min_points, 10)
+      .AtLeast("fragment_margin_m", fragment_margin_m, 0.0)
+      .InOpenClosed("fragment_share", fragment_share, 0.0, 1.0);
 }
 
 std::string PrimitiveShapesResult::BriefReport() const {
@@ -31,7 +34,7 @@ std::string PrimitiveShapesResult::BriefReport() const {
   text << refinement.BriefReport() << "; " << instances_total << " instances in " << instances.size() << " views; "
        << voting.objects.size() << " merged objects (" << voting.num_suppressed << " suppressed, " << voting.num_fragments
        << " fragments dropped); " << primitives.size()
-       << " primitives (" << num_rejected << " fits rejected)";
+       << " primitives (" << num_rejected << " fits rejected, " << num_absorbed << " fragments merged)";
   return text.str();
 }
 
@@ -83,11 +86,71 @@ std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points
   return FittedPrimitive{fit->shape, label, fit->inlier_ratio, views, points};
 }
 
+// Share of `points` inside `shape` grown by `margin` (so also those on its surface).
+double ShareInside(const Primitive& shape, const std::vector<Eigen::Vector3d>& points, double margin) {
+  if (points.empty()) return 0;
+  std::size_t inside = 0;
+  for (const Eigen::Vector3d& p : points) inside += shape.SignedDistance(p) <= margin;
+  return static_cast<double>(inside) / points.size();
+}
+
+// The fragment merge (see the header). `points` and `normals` are what each fit was made from;
+// a fit absorbed into another becomes nullopt. Returns the number absorbed.
+int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<std::vector<Eigen::Vector3d>>* points,
+                   std::vector<std::vector<Eigen::Vector3d>>* normals, const TablePlane& table,
+                   const PrimitiveShapesOptions& options) {
+  std::vector<std::size_t> order;  // by volume, largest first
+  for (std::size_t k = 0; k < fits->size(); ++k) {
+    if ((*fits)[k]) order.push_back(k);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return (*fits)[a]->shape.Volume() > (*fits)[b]->shape.Volume();
+  });
+  std::vector<char> grown(fits->size(), 0);
+  int absorbed = 0;
+  // Smallest first, so that a fragment of a fragment reaches the largest solid with the points.
+  for (std::size_t i = order.size(); i-- > 1;) {
+    const std::size_t small = order[i];
+    double best_share = 0;
+    std::size_t best = small;
+    for (std::size_t j = 0; j < i; ++j) {
+      if (!(*fits)[order[j]]) continue;
+      const double share = ShareInside((*fits)[order[j]]->shape, (*fits)[small]->points, options.fragment_margin_m);
+      if (share > best_share) {
+        best_share = share;
+        best = order[j];
+      }
+    }
+    if (best == small || best_share < options.fragment_share) continue;
+    auto append = [](std::vector<Eigen::Vector3d>* to, std::vector<Eigen::Vector3d>* from) {
+      to->insert(to->end(), from->begin(), from->end());
+      from->clear();
+    };
+    append(&(*points)[best], &(*points)[small]);
+    append(&(*normals)[best], &(*normals)[small]);
+    (*fits)[small].reset();
+    grown[best] = 1;
+    ++absorbed;
+  }
+  // Refitted with the fragments' points, as the solid its own points chose (the fragments' points
+  // lie off its surface by up to the margin, which should not decide the type); kept as it was
+  // when the refit is rejected.
+  PrimitiveShapesOptions same_type = options;
+  same_type.type_switch_margin = 1;
+  tbb::parallel_for(std::size_t{0}, fits->size(), [&](std::size_t k) {
+    if (!grown[k]) return;
+    const FittedPrimitive& before = *(*fits)[k];
+    std::optional<FittedPrimitive> refit = FitOne((*points)[k], (*normals)[k], before.label, before.views, table, same_type);
+    if (refit) (*fits)[k] = std::move(refit);
+  });
+  return absorbed;
+}
+
 }  // namespace
 
 std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const PointCloud& cloud,
                                               const TablePlane& table, const PrimitiveShapesOptions& options,
-                                              int* num_rejected) {
+                                              int* num_rejected, int* num_absorbed) {
   std::vector<std::vector<Eigen::Vector3d>> points(objects.size()), normals(objects.size());
   if (options.fit_cloud_points && cloud.HasNormals()) {
     const std::vector<int> owner = AssignToObjects(cloud, objects, options.voting.voxel_size_m);
@@ -99,15 +162,21 @@ std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& o
   }
   std::vector<std::optional<FittedPrimitive>> fits(objects.size());
   tbb::parallel_for(std::size_t{0}, objects.size(), [&](std::size_t k) {
-    const bool own = static_cast<int>(points[k].size()) >= options.min_points;
-    fits[k] = FitOne(own ? points[k] : objects[k].points, own ? normals[k] : objects[k].normals, objects[k].label,
-                     objects[k].views, table, options);
+    if (static_cast<int>(points[k].size()) < options.min_points) {
+      points[k] = objects[k].points;
+      normals[k] = objects[k].normals;
+    }
+    fits[k] = FitOne(points[k], normals[k], objects[k].label, objects[k].views, table, options);
   });
+  int fitted = 0;
+  for (const std::optional<FittedPrimitive>& fit : fits) fitted += fit.has_value();
+  const int absorbed = options.merge_fragments ? MergeFragments(&fits, &points, &normals, table, options) : 0;
   std::vector<FittedPrimitive> out;
   for (std::optional<FittedPrimitive>& fit : fits) {
     if (fit) out.push_back(std::move(*fit));
   }
-  if (num_rejected) *num_rejected = static_cast<int>(objects.size() - out.size());
+  if (num_rejected) *num_rejected = static_cast<int>(objects.size()) - fitted;
+  if (num_absorbed) *num_absorbed = absorbed;
   return out;
 }
 
@@ -157,7 +226,8 @@ PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std
   if (progress) progress("voting", 1, 1);
   timer.Restart();
   result.primitives =
-      FitMergedObjects(result.voting.objects, result.refinement.object_cloud, table, options, &result.num_rejected);
+      FitMergedObjects(result.voting.objects, result.refinement.object_cloud, table, options, &result.num_rejected,
+                       &result.num_absorbed);
   result.fitting_s = timer.ElapsedSeconds();
   if (progress) progress("fitting", 1, 1);
   return result;

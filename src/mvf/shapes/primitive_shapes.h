@@ -6,7 +6,10 @@
 // the other solid: the other wins where it explains clearly more of all the object's points (the
 // views' class votes can be outnumbered by views that see a can's flat top or a bottle from one
 // side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than min_points
-// points, is rejected.
+// points, is rejected. Then fragments: a solid with most of its points (fragment_share) inside a
+// larger solid grown by fragment_margin_m, or on its surface, is part of it (a face of a box
+// split off by a crease in some views, a bottle's base found twice): its points join the larger
+// one's, which is fitted again.
 #pragma once
 
 #include <memory>
@@ -40,6 +43,9 @@ struct PrimitiveShapesOptions {
   // than the virtual depth maps' points, whose splat widens silhouettes. Needs cloud normals.
   bool fit_cloud_points = true;
   int min_points = 50;            // >= 10
+  bool merge_fragments = true;
+  double fragment_margin_m = 0.005;  // >= 0
+  double fragment_share = 0.7;       // of the smaller solid's points, (0, 1]
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(PrimitiveShapesOptions);
@@ -58,6 +64,7 @@ struct PrimitiveShapesResult {
   MultiViewVotingResult voting;
   std::vector<FittedPrimitive> primitives;
   int num_rejected = 0;  // merged objects whose fit was rejected
+  int num_absorbed = 0;  // fitted solids merged into a larger one as its fragments
   double refinement_s = 0, segmentation_s = 0, voting_s = 0, fitting_s = 0;
   std::string BriefReport() const;
 };
@@ -78,11 +85,11 @@ std::vector<std::vector<SegmentedInstance>> SegmentViews(const std::vector<Virtu
                                                          const PrimitiveSegmenter& segmenter,
                                                          std::vector<InstancePoints>* points);
 
-// Fits each merged object with the solid of its class; rejects as described above. `cloud` is the
-// depth refinement's object cloud (for fit_cloud_points).
+// Fits each merged object with the solid of its class; rejects and merges fragments as described
+// above. `cloud` is the depth refinement's object cloud (for fit_cloud_points).
 std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const PointCloud& cloud,
                                               const TablePlane& table, const PrimitiveShapesOptions& options,
-                                              int* num_rejected = nullptr);
+                                              int* num_rejected = nullptr, int* num_absorbed = nullptr);
 
 // The single-view baseline: every instance of one view fitted on its own (views = 1).
 std::vector<FittedPrimitive> FitSingleView(const std::vector<InstancePoints>& view_instances, const TablePlane& table,

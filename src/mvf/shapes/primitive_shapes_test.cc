@@ -85,5 +85,46 @@ TEST(FitMergedObjects, TheSolidThatFitsAllThePointsDecidesTheType) {
   }
 }
 
+// A box's face and its edges found again as an object of its own (a crease split it off in some
+// views): a thin solid on the box's face, merged into the box, which is fitted again with all the
+// points.
+TEST(FitMergedObjects, AFaceSplitOffIsMergedBackIntoItsSolid) {
+  const double z = 0.75;
+  TablePlane table;
+  table.plane = Eigen::Vector4d(0, 0, 1, -z);
+  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, z});
+  const Primitive box = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.02, -0.01, z + 0.05}), {0.12, 0.09, 0.1});
+  Rng rng(testing::TestSeed());
+  std::vector<MergedObject> objects(2);
+  const SurfaceSamples samples = SampleSurface(box.ToMesh(), 0.003, rng);
+  for (std::size_t i = 0; i < samples.points.size(); ++i) {
+    const Eigen::Vector3d p = samples.points[i].cast<double>() + rng.NormalVector3(0.0005);
+    if (samples.points[i].z() < z + 1e-4) continue;  // the resting face
+    // Every other point of the face at +x and of its neighbours' strips within 15 mm goes to the
+    // fragment, 2 mm off the surface: the outer layer of voxels where the cloud's points spread.
+    const bool face = p.x() > 0.02 + 0.06 - 0.015 && i % 2 == 1;
+    MergedObject& object = objects[face ? 1 : 0];
+    object.points.push_back(face ? Eigen::Vector3d(p + 0.002 * samples.normals[i].cast<double>()) : p);
+    object.normals.push_back(samples.normals[i].cast<double>());
+  }
+  for (MergedObject& object : objects) object.views = 10;
+  PrimitiveShapesOptions options;
+  options.merge_fragments = false;
+  int absorbed = -1;
+  ASSERT_EQ(FitMergedObjects(objects, PointCloud(), table, options, nullptr, &absorbed).size(), 2u);
+  EXPECT_EQ(absorbed, 0);
+  options.merge_fragments = true;
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), table, options, nullptr, &absorbed);
+  ASSERT_EQ(fitted.size(), 1u);
+  EXPECT_EQ(absorbed, 1);
+  EXPECT_EQ(fitted[0].shape.type, Primitive::Type::kCuboid);
+  EXPECT_EQ(fitted[0].points.size(), objects[0].points.size() + objects[1].points.size());
+  Eigen::Vector3d size = fitted[0].shape.size;
+  if (size.x() < size.y()) std::swap(size.x(), size.y());
+  EXPECT_LT((size - box.size).cwiseAbs().maxCoeff(), 0.003);
+  EXPECT_LT((fitted[0].shape.world_from_shape.translation - box.world_from_shape.translation).norm(), 0.003);
+  EXPECT_GT(fitted[0].score, 0.9);
+}
+
 }  // namespace
 }  // namespace mvf
