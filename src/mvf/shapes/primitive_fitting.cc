@@ -45,6 +45,33 @@ std::pair<double, double> SurfaceInliers(const Primitive& shape, const std::vect
   return {static_cast<double>(inliers) / points.size(), inliers ? std::sqrt(sum_sq / inliers) : 0.0};
 }
 
+double NormalConsistentShare(const Primitive& shape, const std::vector<Eigen::Vector3d>& points,
+                             const std::vector<Eigen::Vector3d>& normals, double threshold, double min_cos) {
+  THROW_CHECK(points.size() == normals.size());
+  if (points.empty()) return 0;
+  const Rigid3d shape_from_world = shape.world_from_shape.Inverse();
+  const Eigen::Matrix3d rotation = shape_from_world.RotationMatrix();
+  const Eigen::Vector3d half = 0.5 * shape.size;
+  auto distance = [&](const Eigen::Vector3d& p) {
+    return shape.type == Primitive::Type::kCuboid ? BoxSignedDistance<double>(p, half)
+                                                  : CylinderSignedDistance<double>(p, half.x(), half.z());
+  };
+  constexpr double kStep = 1e-4;  // central differences of the signed distance, metres
+  std::size_t consistent = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d p = shape_from_world * points[i];
+    if (std::abs(distance(p)) >= threshold) continue;
+    Eigen::Vector3d gradient;
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Vector3d step = kStep * Eigen::Vector3d::Unit(axis);
+      gradient[axis] = distance(p + step) - distance(p - step);
+    }
+    const double norm = gradient.norm();
+    consistent += norm > 0 && gradient.dot(rotation * normals[i]) >= min_cos * norm;
+  }
+  return static_cast<double>(consistent) / points.size();
+}
+
 namespace {
 
 // A few parameters, many residuals: dense QR, which also copes with the gauge freedom of a free

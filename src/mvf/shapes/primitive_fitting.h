@@ -68,4 +68,10 @@ std::optional<PrimitiveFit> FitPrimitive(Primitive::Type type, const std::vector
 std::pair<double, double> SurfaceInliers(const Primitive& shape, const std::vector<Eigen::Vector3d>& points,
                                          double threshold);
 
+// Share of `points` within `threshold` of the solid's surface whose unit `normals` lie within
+// acos(min_cos) of the surface's outward normal there (the gradient of the signed distance):
+// a box explains a thin lying cylinder's points within a few mm, but not their normals.
+double NormalConsistentShare(const Primitive& shape, const std::vector<Eigen::Vector3d>& points,
+                             const std::vector<Eigen::Vector3d>& normals, double threshold, double min_cos);
+
 }  // namespace mvf

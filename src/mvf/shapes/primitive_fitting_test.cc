@@ -128,5 +128,22 @@ TEST(FitPrimitive, NoiseBlobExplainsFewPoints) {
   }
 }
 
+// A thin lying cylinder and the box around it: within 5 mm of the box's faces lie most of the
+// cylinder's points, but their normals agree with the box's only near the faces' middles.
+TEST(NormalConsistentShare, TellsACylinderFromTheBoxAroundIt) {
+  Rng rng(testing::TestSeed());
+  const Eigen::Quaterniond lying(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  const Primitive cylinder = Primitive::Cylinder(Rigid3d(lying, {0, 0, 0.024}), 0.024, 0.13);
+  const Primitive box = Primitive::Cuboid(Rigid3d(lying, {0, 0, 0.024}), {0.044, 0.044, 0.13});
+  std::vector<Eigen::Vector3d> points, normals;
+  Sample(cylinder, 0.0005, rng, &points, &normals);
+  const double min_cos = std::cos(25 * M_PI / 180);
+  EXPECT_GT(SurfaceInliers(box, points, 0.005).first, 0.85);
+  EXPECT_GT(NormalConsistentShare(cylinder, points, normals, 0.005, min_cos), 0.97);
+  EXPECT_LT(NormalConsistentShare(box, points, normals, 0.005, min_cos), 0.7);
+  // Every normal within 180 degrees: the plain inlier ratio.
+  EXPECT_DOUBLE_EQ(NormalConsistentShare(box, points, normals, 0.005, -1), SurfaceInliers(box, points, 0.005).first);
+}
+
 }  // namespace
 }  // namespace mvf

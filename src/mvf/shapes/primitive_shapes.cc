@@ -1,6 +1,7 @@
 #include "mvf/shapes/primitive_shapes.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
@@ -12,7 +13,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, fit_cloud_points, min_points, merge_fragments, fragment_margin_m, fragment_share)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, merge_fragments, fragment_margin_m, fragment_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -22,6 +23,7 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .Part("fit", fit)
       .InRange("min_inlier_ratio", min_inlier_ratio, 0.0, 1.0)
       .InRange("type_switch_margin", type_switch_margin, 0.0, 1.0)
+      .InOpenClosed("type_normal_max_deg", type_normal_max_deg, 0.0, 180.0)
       .AtLeast("min_points", min_points, 10)
       .AtLeast("fragment_margin_m", fragment_margin_m, 0.0)
       .InOpenClosed("fragment_share", fragment_share, 0.0, 1.0);
@@ -77,7 +79,11 @@ std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points
   if (options.type_switch_margin < 1) {
     const Primitive::Type other = *type == Primitive::Type::kCuboid ? Primitive::Type::kCylinder : Primitive::Type::kCuboid;
     std::optional<PrimitiveFit> alternative = FitPrimitive(other, p, n, table, options.fit);
-    if (alternative && (!fit || alternative->inlier_ratio > fit->inlier_ratio + options.type_switch_margin)) {
+    const double min_cos = std::cos(options.type_normal_max_deg * M_PI / 180);
+    auto share = [&](const PrimitiveFit& f) {
+      return NormalConsistentShare(f.shape, p, n, options.fit.inlier_threshold_m, min_cos);
+    };
+    if (alternative && (!fit || share(*alternative) > share(*fit) + options.type_switch_margin)) {
       fit = std::move(alternative);
       label = other == Primitive::Type::kCuboid ? PrimitiveClass::kCuboid : PrimitiveClass::kCylinder;
     }

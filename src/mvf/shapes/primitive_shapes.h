@@ -3,9 +3,9 @@
 // Stages (each its own file): depth refinement and virtual depth maps (depth_refinement.h),
 // per-view segmentation (primitive_segmentation.h), multi-view voting (multiview_voting.h), and
 // fitting (primitive_fitting.h). A merged object is fitted with the solid of its class and with
-// the other solid: the other wins where it explains clearly more of all the object's points (the
-// views' class votes can be outnumbered by views that see a can's flat top or a bottle from one
-// side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than min_points
+// the other solid: the other wins where it explains clearly more of all the object's points and
+// their normals (the views' class votes can be outnumbered by views that see a can's flat top or
+// a bottle from one side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than min_points
 // points, is rejected. Then fragments: a solid with most of its points (fragment_share) inside a
 // larger solid grown by fragment_margin_m, or on its surface, is part of it (a face of a box
 // split off by a crease in some views, a bottle's base found twice): its points join the larger
@@ -36,9 +36,11 @@ struct PrimitiveShapesOptions {
   MultiViewVotingOptions voting;
   PrimitiveFitOptions fit;
   double min_inlier_ratio = 0.5;  // fits explaining fewer of their points are rejected, [0, 1]
-  // The other solid replaces the class's when its inlier ratio is higher by more than this (1:
-  // the class alone decides), [0, 1].
+  // The other solid replaces the class's when its share of the points that lie on its surface
+  // with normals within type_normal_max_deg of its own (NormalConsistentShare) is higher by more
+  // than this (1: the class alone decides), [0, 1].
   double type_switch_margin = 0.05;
+  double type_normal_max_deg = 25;  // (0, 180]
   // Fit the depth-refined cloud's own points in each object's voxels (with their normals) rather
   // than the virtual depth maps' points, whose splat widens silhouettes. Needs cloud normals.
   bool fit_cloud_points = true;
