@@ -16,7 +16,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(DepthRefinementOptions, table, table_band_m, object_height_m, bottom_radius_m, below_table_m, table_margin_m, max_object_height_m, denoise_radius_m, denoise_min_neighbours,
+MVF_DEFINE_OPTIONS_JSON(DepthRefinementOptions, table, table_band_m, object_height_m, bottom_radius_m, below_table_m, table_margin_m, max_object_height_m, denoise_radius_m, denoise_min_neighbours, normal_radius_m,
                         free_space_views, free_space_tolerance, max_free_space_share, image_scale, max_views, splat_radius_m, refine, connectivity_relative_depth, min_region_share, temporal_radius, temporal_relative_depth, median_radius_px, fill_table)
 
 bool DepthRefinementOptions::Check(std::string* why) const {
@@ -30,6 +30,7 @@ bool DepthRefinementOptions::Check(std::string* why) const {
       .Greater("max_object_height_m", max_object_height_m, object_height_m)
       .Greater("denoise_radius_m", denoise_radius_m, 0)
       .AtLeast("denoise_min_neighbours", denoise_min_neighbours, 0)
+      .AtLeast("normal_radius_m", normal_radius_m, 0.0)
       .AtLeast("free_space_views", free_space_views, 0)
       .Greater("free_space_tolerance", free_space_tolerance, 0)
       .InOpenClosed("max_free_space_share", max_free_space_share, 0.0, 1.0)
@@ -194,6 +195,16 @@ void ThresholdCloud(const PointCloud& cloud, const TablePlane& table, const std:
     o3d = std::get<0>(o3d->RemoveRadiusOutliers(options.denoise_min_neighbours, options.denoise_radius_m));
   }
   result->num_dropped_points += before - o3d->points_.size();
+  if (options.normal_radius_m > 0 && o3d->HasNormals()) {
+    // Level 1's normals come from +-1 pixel differences of one depth map each, averaged per
+    // voxel; a plane through the neighbours within normal_radius_m is steadier (Open3D),
+    // turned to face the way Level 1's did.
+    const std::vector<Eigen::Vector3d> fused = o3d->normals_;
+    o3d->EstimateNormals(open3d::geometry::KDTreeSearchParamHybrid(options.normal_radius_m, 30));
+    for (std::size_t i = 0; i < fused.size(); ++i) {
+      if (o3d->normals_[i].dot(fused[i]) < 0) o3d->normals_[i] = -o3d->normals_[i];
+    }
+  }
   result->object_cloud.points.reserve(o3d->points_.size());
   for (const Eigen::Vector3d& p : o3d->points_) result->object_cloud.points.push_back(p.cast<float>());
   for (const Eigen::Vector3d& n : o3d->normals_) result->object_cloud.normals.push_back(n.cast<float>());

@@ -52,6 +52,9 @@ struct DepthRefinementOptions {
   // noise (Open3D). 0 neighbours = off.
   double denoise_radius_m = 0.01;
   int denoise_min_neighbours = 6;
+  // The object points' normals again, from the plane through their neighbours within this
+  // radius (0: Level 1's normals), >= 0.
+  double normal_radius_m = 0.006;
   // Free-space test (needs depth maps; see the header).
   int free_space_views = 12;             // depth maps used, evenly spaced, 0 = no test
   double free_space_tolerance = 0.01;    // relative depth band of a confirmation, > 0

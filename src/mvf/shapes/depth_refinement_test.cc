@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mvf/shapes/primitive_fitting.h"
 #include "mvf/synth/primitive_scene.h"
 #include "mvf/util/testing.h"
 
@@ -108,6 +109,37 @@ TEST(RefineDepth, TablePlaneVirtualDepthAndObjectBottoms) {
   }
   EXPECT_GT(refined_within, 0.97);
   EXPECT_GT(refined_within, raw_within + 0.02);
+}
+
+// Normals as Level 1 gives them (from +-1 pixel differences: tens of degrees off) are estimated
+// again from the points' neighbourhoods, facing the same way.
+TEST(RefineDepth, ObjectNormalsFromTheirNeighbourhoods) {
+  Rng rng(testing::TestSeed());
+  const PrimitiveScene scene = Scene();
+  PointCloud cloud = SampleScene(scene, 0.002, 0.0005, rng);
+  for (Eigen::Vector3f& n : cloud.normals) n = (n + rng.NormalVector3(0.5).cast<float>()).normalized();
+  auto consistent = [&](const PointCloud& objects) {
+    std::vector<Eigen::Vector3d> points, normals;
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      points.push_back(objects.points[i].cast<double>());
+      normals.push_back(objects.normals[i].cast<double>());
+    }
+    double share = 0;
+    for (const Primitive& object : scene.objects) {
+      share += NormalConsistentShare(object, points, normals, 0.003, std::cos(20 * M_PI / 180));
+    }
+    return share;
+  };
+  const std::vector<Rigid3d> poses = CirclePoses(scene, 4, 0.35, 0.35);
+  const std::vector<Camera> cameras(poses.size(), Camera::Pinhole(320, 240, 300));
+  DepthRefinementOptions options;
+  options.normal_radius_m = 0;
+  const double before = consistent(RefineDepth(cloud, cameras, poses, {}, options).object_cloud);
+  options.normal_radius_m = 0.006;
+  const DepthRefinementResult result = RefineDepth(cloud, cameras, poses, {}, options);
+  ASSERT_GT(result.object_cloud.size(), 1000u);
+  EXPECT_LT(before, 0.5);
+  EXPECT_GT(consistent(result.object_cloud), 0.85);
 }
 
 }  // namespace
