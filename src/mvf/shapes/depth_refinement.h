@@ -9,7 +9,7 @@
 // through, the nearest surface of the 3x3 pixels around its projection lying behind it, is a
 // stereo artefact such as the foreground fattening beside silhouettes: dropped when such views
 // are more than a share of the views that see it or its surface), then
-// radius outliers;
+// radius outliers; the object points' normals from their neighbourhoods (Open3D);
 // projection into each view as a z-buffer with a small splat (the virtual depth map);
 // region-connectivity denoising; temporal averaging over neighbouring views; a spatial median
 // filter; and the virtual table plane re-introduced where pixels are still missing.

@@ -117,6 +117,7 @@ int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vecto
   // Smallest first, so that a fragment of a fragment reaches the largest solid with the points.
   for (std::size_t i = order.size(); i-- > 1;) {
     const std::size_t small = order[i];
+    if (!(*fits)[small]) continue;  // absorbed by a smaller duplicate (below)
     double best_share = 0;
     std::size_t best = small;
     for (std::size_t j = 0; j < i; ++j) {
@@ -128,14 +129,25 @@ int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vecto
       }
     }
     if (best == small || best_share < options.fragment_share) continue;
-    auto append = [](std::vector<Eigen::Vector3d>* to, std::vector<Eigen::Vector3d>* from) {
-      to->insert(to->end(), from->begin(), from->end());
-      from->clear();
+    // A fragment is seen by fewer views than its solid. A smaller solid that more views found is
+    // no fragment: it keeps its own points, unless the larger one lies mostly on or inside it too
+    // (the same object found twice, the larger copy fattened), which then goes.
+    std::size_t from = small, to = best;
+    if ((*fits)[small]->views > (*fits)[best]->views) {
+      if (ShareInside((*fits)[small]->shape, (*fits)[best]->points, options.fragment_margin_m) < options.fragment_share) {
+        continue;
+      }
+      std::swap(from, to);
+    }
+    auto append = [](std::vector<Eigen::Vector3d>* target, std::vector<Eigen::Vector3d>* source) {
+      target->insert(target->end(), source->begin(), source->end());
+      source->clear();
     };
-    append(&(*points)[best], &(*points)[small]);
-    append(&(*normals)[best], &(*normals)[small]);
-    (*fits)[small].reset();
-    grown[best] = 1;
+    append(&(*points)[to], &(*points)[from]);
+    append(&(*normals)[to], &(*normals)[from]);
+    (*fits)[from].reset();
+    grown[from] = 0;
+    grown[to] = 1;
     ++absorbed;
   }
   // Refitted with the fragments' points, as the solid its own points chose (the fragments' points

@@ -7,9 +7,11 @@
 // their normals (the views' class votes can be outnumbered by views that see a can's flat top or
 // a bottle from one side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than min_points
 // points, is rejected. Then fragments: a solid with most of its points (fragment_share) inside a
-// larger solid grown by fragment_margin_m, or on its surface, is part of it (a face of a box
-// split off by a crease in some views, a bottle's base found twice): its points join the larger
-// one's, which is fitted again.
+// larger solid grown by fragment_margin_m, or on its surface, and found by no more views than
+// it, is part of it (a face of a box split off by a crease in some views, a bottle's base found
+// twice): its points join the larger one's, which is fitted again. Found by more views, it stays,
+// unless the larger one lies mostly inside it too (one object found twice): then the larger one
+// joins it.
 #pragma once
 
 #include <memory>
