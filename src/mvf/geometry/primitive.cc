@@ -49,6 +49,14 @@ double ShareInside(const std::vector<Eigen::Vector3d>& samples, const Primitive&
   return static_cast<double>(inside) / samples.size();
 }
 
+double ShareInsideGrown(const std::vector<Eigen::Vector3d>& points, const Primitive& shape, double margin) {
+  if (points.empty()) return 0;
+  const Rigid3d shape_from_world = shape.world_from_shape.Inverse();
+  std::size_t inside = 0;
+  for (const Eigen::Vector3d& p : points) inside += shape.SignedDistanceInShape(shape_from_world * p) <= margin;
+  return static_cast<double>(inside) / points.size();
+}
+
 bool OverlapsAny(const Primitive& solid, const std::vector<Primitive>& others, double max_share) {
   if (others.empty()) return false;
   const std::vector<Eigen::Vector3d> samples = VolumeSamples(solid, 6);
@@ -56,7 +64,10 @@ bool OverlapsAny(const Primitive& solid, const std::vector<Primitive>& others, d
 }
 
 double Primitive::SignedDistance(const Eigen::Vector3d& p_in_world) const {
-  const Eigen::Vector3d p = world_from_shape.Inverse() * p_in_world;
+  return SignedDistanceInShape(world_from_shape.Inverse() * p_in_world);
+}
+
+double Primitive::SignedDistanceInShape(const Eigen::Vector3d& p) const {
   if (type == Type::kCuboid) return BoxSignedDistance<double>(p, 0.5 * size);
   return CylinderSignedDistance<double>(p, radius(), 0.5 * height());
 }

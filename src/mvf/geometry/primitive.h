@@ -33,6 +33,8 @@ struct Primitive {
   bool Contains(const Eigen::Vector3d& p_in_world) const;
   // Signed distance of a world point to the surface: negative inside, positive outside (metres).
   double SignedDistance(const Eigen::Vector3d& p_in_world) const;
+  // The same for a point given in the shape's frame (for loops that transform once).
+  double SignedDistanceInShape(const Eigen::Vector3d& p_in_shape) const;
   // Distance along the ray to the first surface hit, or nullopt. `direction` needs no
   // normalisation: the result is in units of `direction`.
   std::optional<double> IntersectRay(const Eigen::Vector3d& origin_in_world,
@@ -47,6 +49,9 @@ std::vector<Eigen::Vector3d> VolumeSamples(const Primitive& shape, int per_axis)
 
 // Share of `samples` inside `shape` (0 for none).
 double ShareInside(const std::vector<Eigen::Vector3d>& samples, const Primitive& shape);
+// Share of `points` (world frame) inside `shape` grown by `margin` metres, so also those on its
+// surface (0 for none).
+double ShareInsideGrown(const std::vector<Eigen::Vector3d>& points, const Primitive& shape, double margin);
 
 // True when more than `max_share` of `solid`'s volume (VolumeSamples, 6 per axis) lies inside
 // one of `others`: for keeping the better of solids that cannot interpenetrate.

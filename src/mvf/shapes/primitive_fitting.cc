@@ -30,13 +30,10 @@ std::pair<double, double> SurfaceInliers(const Primitive& shape, const std::vect
                                          double threshold) {
   if (points.empty()) return {0.0, 0.0};
   const Rigid3d shape_from_world = shape.world_from_shape.Inverse();
-  const Eigen::Vector3d half = 0.5 * shape.size;
   std::size_t inliers = 0;
   double sum_sq = 0;
   for (const Eigen::Vector3d& p_in_world : points) {
-    const Eigen::Vector3d p = shape_from_world * p_in_world;
-    const double d = std::abs(shape.type == Primitive::Type::kCuboid ? BoxSignedDistance<double>(p, half)
-                                                                     : CylinderSignedDistance<double>(p, half.x(), half.z()));
+    const double d = std::abs(shape.SignedDistanceInShape(shape_from_world * p_in_world));
     if (d < threshold) {
       ++inliers;
       sum_sq += d * d;
@@ -51,11 +48,7 @@ double NormalConsistentShare(const Primitive& shape, const std::vector<Eigen::Ve
   if (points.empty()) return 0;
   const Rigid3d shape_from_world = shape.world_from_shape.Inverse();
   const Eigen::Matrix3d rotation = shape_from_world.RotationMatrix();
-  const Eigen::Vector3d half = 0.5 * shape.size;
-  auto distance = [&](const Eigen::Vector3d& p) {
-    return shape.type == Primitive::Type::kCuboid ? BoxSignedDistance<double>(p, half)
-                                                  : CylinderSignedDistance<double>(p, half.x(), half.z());
-  };
+  auto distance = [&](const Eigen::Vector3d& p) { return shape.SignedDistanceInShape(p); };
   constexpr double kStep = 1e-4;  // central differences of the signed distance, metres
   std::size_t consistent = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -73,6 +66,10 @@ double NormalConsistentShare(const Primitive& shape, const std::vector<Eigen::Ve
 }
 
 namespace {
+
+// How much more of the points a less constrained model (a free cylinder axis, a tilted box) must
+// explain to replace the constrained one.
+constexpr double kClearlyMore = 0.05;
 
 // A few parameters, many residuals: dense QR, which also copes with the gauge freedom of a free
 // axis (a point on it may slide along it), quietly.
@@ -481,7 +478,7 @@ std::optional<PrimitiveFit> FitCylinder(const std::vector<Eigen::Vector3d>& poin
   if (!free || tilt_deg <= options.upright_max_tilt_deg) return upright;
   if (!upright) return free;
   // The constrained model wins unless the free axis explains clearly more.
-  return free->inlier_ratio > upright->inlier_ratio + 0.05 ? free : upright;
+  return free->inlier_ratio > upright->inlier_ratio + kClearlyMore ? free : upright;
 }
 
 std::optional<PrimitiveFit> FitCuboid(const std::vector<Eigen::Vector3d>& points,
@@ -529,7 +526,7 @@ std::optional<PrimitiveFit> FitCuboid(const std::vector<Eigen::Vector3d>& points
   double tilt_deg = 0;
   const std::optional<PrimitiveFit> tilted = FitTiltedCuboid(local, points, table, options, &tilt_deg);
   if (!tilted || tilt_deg < options.cuboid_min_tilt_deg) return upright;
-  if (!upright || tilted->inlier_ratio > upright->inlier_ratio + 0.05) return tilted;
+  if (!upright || tilted->inlier_ratio > upright->inlier_ratio + kClearlyMore) return tilted;
   return upright;
 }
 

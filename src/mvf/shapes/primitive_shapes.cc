@@ -92,14 +92,6 @@ std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points
   return FittedPrimitive{fit->shape, label, fit->inlier_ratio, views, points};
 }
 
-// Share of `points` inside `shape` grown by `margin` (so also those on its surface).
-double ShareInside(const Primitive& shape, const std::vector<Eigen::Vector3d>& points, double margin) {
-  if (points.empty()) return 0;
-  std::size_t inside = 0;
-  for (const Eigen::Vector3d& p : points) inside += shape.SignedDistance(p) <= margin;
-  return static_cast<double>(inside) / points.size();
-}
-
 // The fragment merge (see the header). `points` and `normals` are what each fit was made from;
 // a fit absorbed into another becomes nullopt. Returns the number absorbed.
 int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<std::vector<Eigen::Vector3d>>* points,
@@ -122,7 +114,7 @@ int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vecto
     std::size_t best = small;
     for (std::size_t j = 0; j < i; ++j) {
       if (!(*fits)[order[j]]) continue;
-      const double share = ShareInside((*fits)[order[j]]->shape, (*fits)[small]->points, options.fragment_margin_m);
+      const double share = ShareInsideGrown((*fits)[small]->points, (*fits)[order[j]]->shape, options.fragment_margin_m);
       if (share > best_share) {
         best_share = share;
         best = order[j];
@@ -134,7 +126,7 @@ int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vecto
     // (the same object found twice, the larger copy fattened), which then goes.
     std::size_t from = small, to = best;
     if ((*fits)[small]->views > (*fits)[best]->views) {
-      if (ShareInside((*fits)[small]->shape, (*fits)[best]->points, options.fragment_margin_m) < options.fragment_share) {
+      if (ShareInsideGrown((*fits)[best]->points, (*fits)[small]->shape, options.fragment_margin_m) < options.fragment_share) {
         continue;
       }
       std::swap(from, to);
