@@ -23,13 +23,15 @@ FrameFeatures ExtractFeatures(const cv::Mat& image, const SiftFeatures& sift, co
   FrameFeatures features;
   features.keypoints.reserve(selected.size());
   features.colors.reserve(selected.size());
-  features.descriptors = cv::Mat(static_cast<int>(selected.size()), 128, CV_32F);
+  features.inverse_norms.reserve(selected.size());
+  features.descriptors = cv::Mat(static_cast<int>(selected.size()), 128, CV_16S);
   for (std::size_t k = 0; k < selected.size(); ++k) {
     const cv::KeyPoint& keypoint = sift.keypoints[selected[k]];
     features.keypoints.emplace_back(keypoint.pt.x, keypoint.pt.y);  // unbiased (geometry/sift.h)
     cv::Mat row = features.descriptors.row(static_cast<int>(k));
-    sift.descriptors.row(selected[k]).convertTo(row, CV_32F);
-    cv::normalize(row, row);
+    sift.descriptors.row(selected[k]).convertTo(row, CV_16S);
+    const double norm = cv::norm(row);
+    features.inverse_norms.push_back(norm > 0 ? static_cast<float>(1 / norm) : 0.f);
     const cv::Vec3b bgr = image.at<cv::Vec3b>(std::clamp(cvRound(keypoint.pt.y), 0, image.rows - 1),
                                               std::clamp(cvRound(keypoint.pt.x), 0, image.cols - 1));
     features.colors.emplace_back(bgr[2] / 255.f, bgr[1] / 255.f, bgr[0] / 255.f);

@@ -24,7 +24,11 @@ MVF_DECLARE_OPTIONS_JSON(FeatureOptions);
 
 struct FrameFeatures {
   std::vector<Eigen::Vector2d> keypoints;  // pixels, as detected (distorted), pixel-centre convention
-  cv::Mat descriptors;                     // CV_32F, one row of 128 per keypoint, L2-normalised
+  // SIFT's descriptors as OpenCV makes them (integers 0-255), one row of 128 per keypoint, in
+  // CV_16S so that the matcher's dot products are exact integer ones (recon/matching.cc), and
+  // the inverse of each row's length.
+  cv::Mat descriptors;
+  std::vector<float> inverse_norms;
   std::vector<Eigen::Vector3f> colors;     // RGB in [0, 1] at each keypoint
 };
 

@@ -41,10 +41,21 @@ TEST(ExtractFeatures, KeypointsAreUnbiasedInThePixelCentreConvention) {
   }
 }
 
-TEST(ExtractFeatures, DescriptorsAreUnitLength) {
-  const FrameFeatures features = ExtractFeatures(Blob(150, 100, 5), FeatureOptions());
+TEST(ExtractFeatures, DescriptorsAreSiftsIntegersWithTheirInverseLengths) {
+  const cv::Mat image = Blob(150, 100, 5);
+  const FeatureOptions options;
+  const SiftFeatures sift = DetectSift(image, options.Sift());
+  const FrameFeatures features = ExtractFeatures(image, sift, options);
   ASSERT_FALSE(features.keypoints.empty());
-  for (int k = 0; k < features.descriptors.rows; ++k) EXPECT_NEAR(cv::norm(features.descriptors.row(k)), 1.0, 1e-5);
+  ASSERT_EQ(features.descriptors.type(), CV_16S);
+  ASSERT_EQ(features.inverse_norms.size(), features.keypoints.size());
+  const std::vector<int> selected = SelectSift(sift, options.Sift());
+  for (int k = 0; k < features.descriptors.rows; ++k) {
+    cv::Mat original;
+    sift.descriptors.row(selected[k]).convertTo(original, CV_16S);
+    EXPECT_EQ(cv::norm(features.descriptors.row(k), original, cv::NORM_INF), 0);
+    EXPECT_NEAR(cv::norm(features.descriptors.row(k)) * features.inverse_norms[k], 1.0, 1e-6);
+  }
 }
 
 }  // namespace
