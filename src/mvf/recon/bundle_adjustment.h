@@ -33,7 +33,11 @@ struct BundleAdjustmentOptions {
   // prior pulls the shared hand-eye offset (and with it every frame) no harder than this. > 0
   double prior_loss_sigmas = 5.0;
   int max_iterations = 50;        // Levenberg-Marquardt iterations, >= 1
-  int num_threads = 0;            // 0 = all cores
+  // Ceres's threads (its own pool, beside TBB's), 0 = all cores. One by default: on two cores a
+  // second one made every part of the solve slower, not faster (the Schur elimination 2.6x,
+  // locking the reduced system's cells), the same iterations to the digit: 60 frames 2.45 ->
+  // 1.55 s, 120 at 1280x720 8.0 -> 4.4 s. >= 0
+  int num_threads = 1;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(BundleAdjustmentOptions);
