@@ -34,6 +34,7 @@
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refinement.h"
 #include "mvf/scene/pipeline.h"
+#include "mvf/util/memory.h"
 #include "mvf/util/text_table.h"
 #include "mvf/util/timer.h"
 
@@ -54,6 +55,7 @@ struct MethodResult {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mvf::KeepFreedMemory();
   CLI::App app("Level 1 dense reconstruction benchmark.");
   int seeds = 1, frames = 60;
   bool no_colmap = false, ours_only = false, ablations = false;

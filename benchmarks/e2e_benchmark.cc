@@ -23,6 +23,7 @@
 #include "mvf/scene/pipeline.h"
 #include "mvf/scene/stage_names.h"
 #include "mvf/synth/synthesize.h"
+#include "mvf/util/memory.h"
 #include "mvf/util/text_table.h"
 #include "mvf/util/threads.h"
 #include "mvf/util/timer.h"
@@ -43,6 +44,7 @@ double PeakMemoryGiB() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mvf::KeepFreedMemory();
   CLI::App app("End-to-end benchmark of mvfusion run.");
   std::vector<int> frame_counts = {60, 120};
   std::uint64_t seed = 1;

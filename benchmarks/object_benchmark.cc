@@ -32,13 +32,14 @@
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/objects/cuboid_pnp.h"
-#include "mvf/objects/object_poses.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/objects/object_poses.h"
 #include "mvf/objects/pose_fusion.h"
 #include "mvf/objects/textured_model_detector.h"
 #include "mvf/scene/pipeline.h"
 #include "mvf/synth/detection_simulator.h"
 #include "mvf/synth/synthesize.h"
+#include "mvf/util/memory.h"
 #include "mvf/util/text_table.h"
 #include "mvf/util/timer.h"
 
@@ -76,6 +77,7 @@ std::string Kind(const std::string& name, bool symmetric, bool pair) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mvf::KeepFreedMemory();
   CLI::App app("Level 3 known-object pose benchmark.");
   int seeds = 3, frames = 60, bottles = 0;
   std::string json_path = "object_benchmark.json", cache, hope = "../shared/data/hope_ketchup/textured.obj";

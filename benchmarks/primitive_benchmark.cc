@@ -30,6 +30,7 @@
 #include "mvf/scene/pipeline.h"
 #include "mvf/shapes/primitive_shapes.h"
 #include "mvf/synth/synthesize.h"
+#include "mvf/util/memory.h"
 #include "mvf/util/text_table.h"
 #include "mvf/util/timer.h"
 
@@ -104,6 +105,7 @@ void PrintDetails(const std::string& clutter, int seed, const mvf::PrimitiveMetr
 }  // namespace
 
 int main(int argc, char** argv) {
+  mvf::KeepFreedMemory();
   CLI::App app("Level 2 primitive-shape benchmark.");
   int seeds = 5, frames = 60;
   std::vector<std::string> clutters = {"sparse", "default", "touching"};

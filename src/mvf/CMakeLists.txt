@@ -1,4 +1,4 @@
-mvf_add_library(util SRCS util/check.cc util/random.cc util/registry.cc util/text_table.cc util/threads.cc
+mvf_add_library(util SRCS util/check.cc util/memory.cc util/random.cc util/registry.cc util/text_table.cc util/threads.cc
   DEPS Eigen3::Eigen spdlog::spdlog TBB::tbb nlohmann_json::nlohmann_json)
 if(MVF_BUILD_TESTS)
   add_library(mvf_testing STATIC util/test_main.cc)

@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "mvf/cli/commands.h"
+#include "mvf/util/memory.h"
 #include "mvf/util/version.h"
 
 namespace {
@@ -48,6 +49,7 @@ void PrintHelp() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mvf::KeepFreedMemory();
   spdlog::set_default_logger(spdlog::stderr_color_mt("mvfusion"));
   spdlog::set_pattern("[%l] %v");
   if (argc < 2 || std::strcmp(argv[1], "help") == 0 || std::strcmp(argv[1], "--help") == 0 ||
