@@ -11,7 +11,7 @@
 //    its true cameras perturbed like an arm per axis (0.5 deg / 5 mm and 1 deg / 10 mm, plus a
 //    constant hand-eye error of the same size), with the accuracy stated and estimated.
 //   build/benchmarks/pose_benchmark [--seeds 3] [--frames 60] [--middlebury DIR] [--no-colmap]
-//                                   [--no-large] [--json out.json]
+//                                   [--no-large] [--no-bad-frames] [--json out.json]
 
 #include <cstdio>
 #include <filesystem>
@@ -34,6 +34,7 @@
 #include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/pose_refinement.h"
 #include "mvf/synth/pose_noise.h"
+#include "mvf/util/memory.h"
 #include "mvf/util/text_table.h"
 #include "mvf/util/timer.h"
 
@@ -141,17 +142,19 @@ std::string LeftOutList(const mvf::PoseRefinementResult& result, bool replaced) 
 }  // namespace
 
 int main(int argc, char** argv) {
+  mvf::KeepFreedMemory();
   CLI::App app("Pose refinement benchmark.");
   int seeds = 3, frames = 60;
   std::string middlebury = "../shared/data/middlebury";
   std::string json_path = "pose_benchmark.json";
-  bool no_colmap = false, no_large = false;
+  bool no_colmap = false, no_large = false, no_bad_frames = false;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--json", json_path, "where to write the results");
   app.add_option("--middlebury", middlebury, "folder of Middlebury rings (skipped when absent)");
   app.add_flag("--no-colmap", no_colmap, "leave the COLMAP rows out (they take most of the time)");
   app.add_flag("--no-large", no_large, "leave the 1280x720, 120-frame capture out");
+  app.add_flag("--no-bad-frames", no_bad_frames, "leave the capture with 5 bad frames out");
   CLI11_PARSE(app, argc, argv);
 
   const bool colmap = !no_colmap && mvf::ColmapAvailable();
@@ -210,7 +213,7 @@ int main(int argc, char** argv) {
               mvf::PoseNoiseOptions().rotation_sigma_deg, 1000 * mvf::PoseNoiseOptions().translation_sigma_m);
 
   // 5 bad frames of 60.
-  {
+  if (!no_bad_frames) {
     mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(1, 60, scratch);
     const mvf::bench::GeneratedScene other = mvf::bench::GenerateScene(101, 60, scratch);
     const std::vector<int> bad = {10, 20, 30, 40, 50};
