@@ -11,7 +11,6 @@
 
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
-#include "mvf/util/random.h"
 
 namespace mvf {
 
@@ -24,7 +23,7 @@ bool PairSelectionOptions::Check(std::string* why) const {
       .AtLeast("min_baseline_m", min_baseline_m, 0);
 }
 
-MVF_DEFINE_OPTIONS_JSON(MatchingOptions, max_ratio, ransac_threshold_px, min_inliers, seed)
+MVF_DEFINE_OPTIONS_JSON(MatchingOptions, max_ratio, ransac_threshold_px, min_inliers)
 
 bool MatchingOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -218,17 +217,8 @@ std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const Frame
     pb.emplace_back(focal * rays_b[j].x(), focal * rays_b[j].y());
   }
   cv::Mat inliers;
-  // OpenCV's RANSAC draws from the calling thread's cv::theRNG(), seeded from what the two
-  // frames are (their keypoints), not from where they stand in the capture.
-  const auto fingerprint = [](const FrameFeatures& features) {
-    std::uint64_t hash = features.keypoints.size();
-    for (std::size_t k = 0; k < std::min<std::size_t>(features.keypoints.size(), 8); ++k) {
-      hash = Rng::DeriveSeed(hash, static_cast<std::uint64_t>(std::llround(64 * features.keypoints[k].x())) * 65536 +
-                                       static_cast<std::uint64_t>(std::llround(64 * features.keypoints[k].y())));
-    }
-    return hash;
-  };
-  cv::theRNG().state = Rng::DeriveSeed(Rng::DeriveSeed(options.seed, fingerprint(a)), fingerprint(b));
+  // OpenCV's RANSAC seeds a generator of its own on every call (cv::theRNG() does not enter), so
+  // the inliers depend only on the two frames' candidates.
   const cv::Mat found = cv::findEssentialMat(pa, pb, focal, cv::Point2d(0, 0), cv::RANSAC, 0.999,
                                              options.ransac_threshold_px * ImageScale(camera_b), inliers);
   if (found.empty() || found.rows != 3) return {};

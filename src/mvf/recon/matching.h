@@ -2,7 +2,6 @@
 // geometry of those poses.
 #pragma once
 
-#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -44,16 +43,15 @@ struct MatchingOptions {
   // Final essential-matrix RANSAC, pixels at 640x480 (ImageScale), (0, 10].
   double ransac_threshold_px = 1.5;
   int min_inliers = 15;              // fewer: the pair gives no matches, >= 8
-  std::uint64_t seed = 0;            // RANSAC sampling, one sequence per pair of frames
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(MatchingOptions);
 
 // Matches (index in a, index in b) that lie within `band_px` pixels of b of the epipolar line of
 // the given poses (infinity: anywhere) and pass the ratio test, a mutual check and an
-// essential-matrix RANSAC. Empty when fewer than `min_inliers` survive. The RANSAC draws from
-// (options.seed, a fingerprint of the two frames' features), so the result depends neither on
-// which thread runs it nor on which other frames the capture holds.
+// essential-matrix RANSAC. Empty when fewer than `min_inliers` survive. OpenCV's RANSAC seeds
+// itself on every call, so the result depends neither on which thread runs it nor on which other
+// frames the capture holds.
 std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const FrameFeatures& b,
                                              const Camera& camera_a, const Camera& camera_b,
                                              const Rigid3d& world_from_a, const Rigid3d& world_from_b, double band_px,
