@@ -5,7 +5,7 @@
 //    relative geometry placed by the priors) is the floor no method beats on average.
 // 2. One of them with 5 frames made bad (black, blurred to nothing, another scene's image, its
 //    neighbour's image, a pose 10 cm off): what became of them, and how far the other 55 poses
-//    are from a run without the bad frames.
+//    are from a run without the bad frames, and from one without the 4 that cannot be placed.
 // 3. A 1280x720 capture of 120 frames.
 // 4. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
 //    its true cameras perturbed like an arm per axis (0.5 deg / 5 mm and 1 deg / 10 mm, plus a
@@ -222,43 +222,62 @@ int main(int argc, char** argv) {
     scene.images[30] = other.images[30].clone();
     scene.images[40] = scene.images[39].clone();
     scene.kinematic[50].translation += Eigen::Vector3d(0.06, -0.06, 0.05);  // 10 cm
-    mvf::bench::GeneratedScene good = scene;
-    good.images.clear();
-    good.cameras.clear();
-    good.kinematic.clear();
-    good.truth.world_from_camera.clear();
-    std::vector<int> good_frames;
-    for (int f = 0; f < 60; ++f) {
-      if (std::find(bad.begin(), bad.end(), f) != bad.end()) continue;
-      good_frames.push_back(f);
-      good.images.push_back(scene.images[f]);
-      good.cameras.push_back(scene.cameras[f]);
-      good.kinematic.push_back(scene.kinematic[f]);
-      good.truth.world_from_camera.push_back(scene.truth.world_from_camera[f]);
-    }
+    // The scene without the frames in `dropped`, and the kept frames' indices in `scene`.
+    auto without_frames = [&](const std::vector<int>& dropped, std::vector<int>* kept) {
+      mvf::bench::GeneratedScene part = scene;
+      part.images.clear();
+      part.cameras.clear();
+      part.kinematic.clear();
+      part.truth.world_from_camera.clear();
+      for (int f = 0; f < 60; ++f) {
+        if (std::find(dropped.begin(), dropped.end(), f) != dropped.end()) continue;
+        kept->push_back(f);
+        part.images.push_back(scene.images[f]);
+        part.cameras.push_back(scene.cameras[f]);
+        part.kinematic.push_back(scene.kinematic[f]);
+        part.truth.world_from_camera.push_back(scene.truth.world_from_camera[f]);
+      }
+      return part;
+    };
+    // The clean run has none of the 5; the second leaves out only the 4 the images cannot place,
+    // so frame 50 (corrected, and then information for its neighbours) is in both runs it compares.
+    std::vector<int> good_frames, placeable_frames;
+    const mvf::bench::GeneratedScene good = without_frames(bad, &good_frames);
+    const mvf::bench::GeneratedScene placeable = without_frames({10, 20, 30, 40}, &placeable_frames);
     mvf::TextTable bad_table({"5 bad frames of 60 (10 black, 20 blurred, 30 other scene, 40 = 39's image, 50 pose 10 cm off)",
                               "left out", "resected", "frame 50 error deg / mm", "others vs clean run max deg",
-                              "max mm", "time s"});
+                              "max mm", "vs run without 10-40 max deg", "max mm", "time s"});
     json["bad_frames"] = nlohmann::json::array();
-    for (const bool state : {true, false}) {
-      MethodErrors with, without;
-      const mvf::PoseRefinementResult all = run_ours(scene, state, &with, 1);
-      const mvf::PoseRefinementResult clean = run_ours(good, state, &without, 1);
-      double max_deg = 0, max_m = 0;
-      for (std::size_t k = 0; k < good_frames.size(); ++k) {
-        max_deg = std::max(max_deg, mvf::RotationDistanceDeg(all.world_from_camera[good_frames[k]], clean.world_from_camera[k]));
-        max_m = std::max(max_m, (all.world_from_camera[good_frames[k]].translation - clean.world_from_camera[k].translation).norm());
+    // The largest difference of `run`'s poses from `reference`'s over the 55 good frames.
+    auto max_difference = [&](const mvf::PoseRefinementResult& run, const mvf::PoseRefinementResult& reference,
+                              const std::vector<int>& reference_frames) {
+      std::pair<double, double> max{0, 0};
+      for (std::size_t k = 0; k < reference_frames.size(); ++k) {
+        const int f = reference_frames[k];
+        if (std::find(bad.begin(), bad.end(), f) != bad.end()) continue;
+        max.first = std::max(max.first, mvf::RotationDistanceDeg(run.world_from_camera[f], reference.world_from_camera[k]));
+        max.second = std::max(max.second, (run.world_from_camera[f].translation - reference.world_from_camera[k].translation).norm());
       }
+      return max;
+    };
+    for (const bool state : {true, false}) {
+      MethodErrors with, without, without_unplaceable;
+      const mvf::PoseRefinementResult all = run_ours(scene, state, &with, 1);
+      const auto [max_deg, max_m] = max_difference(all, run_ours(good, state, &without, 1), good_frames);
+      const auto [placeable_deg, placeable_m] =
+          max_difference(all, run_ours(placeable, state, &without_unplaceable, 1), placeable_frames);
       const double frame50_deg = mvf::RotationDistanceDeg(all.world_from_camera[50], scene.truth.world_from_camera[50]);
       const double frame50_m = (all.world_from_camera[50].translation - scene.truth.world_from_camera[50].translation).norm();
       const std::string method = state ? stated : estimated;
       bad_table.AddRow({method, LeftOutList(all, false), LeftOutList(all, true),
                         mvf::FormatFixed(frame50_deg, 3) + " / " + mvf::FormatFixed(1000 * frame50_m, 2),
-                        mvf::FormatFixed(max_deg, 4), mvf::FormatFixed(1000 * max_m, 3), mvf::FormatFixed(with.seconds, 2)});
+                        mvf::FormatFixed(max_deg, 4), mvf::FormatFixed(1000 * max_m, 3), mvf::FormatFixed(placeable_deg, 4),
+                        mvf::FormatFixed(1000 * placeable_m, 3), mvf::FormatFixed(with.seconds, 2)});
       json["bad_frames"].push_back({{"method", method}, {"left_out", LeftOutList(all, false)},
                                     {"resected", LeftOutList(all, true)}, {"frame50_error_deg", frame50_deg},
                                     {"frame50_error_mm", 1000 * frame50_m}, {"others_max_deg", max_deg},
-                                    {"others_max_mm", 1000 * max_m}, {"time_s", with.seconds}});
+                                    {"others_max_mm", 1000 * max_m}, {"others_vs_placeable_max_deg", placeable_deg},
+                                    {"others_vs_placeable_max_mm", 1000 * placeable_m}, {"time_s", with.seconds}});
       for (std::size_t f = 0; f < all.frames.size(); ++f) {
         std::fprintf(stderr, "frame %zu: %d observations, correction %.3f deg / %.2f mm %s\n", f, all.observations[f],
                      mvf::RotationDistanceDeg(all.world_from_camera[f], scene.kinematic[f]),
