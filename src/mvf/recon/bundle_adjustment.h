@@ -36,7 +36,7 @@ struct BundleAdjustmentOptions {
   // Ceres's threads (its own pool, beside TBB's), 0 = all cores. One by default: on two cores a
   // second one made every part of the solve slower, not faster (the Schur elimination 2.6x,
   // locking the reduced system's cells), the same iterations to the digit: 60 frames 2.45 ->
-  // 1.55 s, 120 at 1280x720 8.0 -> 4.4 s. >= 0
+  // 1.55 s, 120 at 1280x720 8.0 -> 5.3 s. >= 0
   int num_threads = 1;
   bool Check(std::string* why) const;
 };
