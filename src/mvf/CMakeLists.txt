@@ -20,6 +20,7 @@ mvf_add_library(version SRCS ${CMAKE_CURRENT_BINARY_DIR}/build_id.cc DEPS)
 
 mvf_add_test(util/text_table_test DEPS mvf_util)
 mvf_add_test(util/options_test DEPS mvf_util)
+mvf_add_test(util/memory_test DEPS mvf_util)
 
 mvf_add_library(geometry
   SRCS geometry/rigid3d.cc geometry/camera.cc geometry/mesh.cc geometry/primitive.cc
