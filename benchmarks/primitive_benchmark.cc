@@ -5,8 +5,9 @@
 // detection rate, false positives per scene (predictions on no true primitive and no known
 // object), type accuracy, ADD-S AUC of the fitted solids and of the segmented regions, accuracy at
 // 2 cm, median size error, and Level 2 wall time; and M without our free-space test, without
-// the type chosen by the fits (primitive_shapes.h: the class's solid only), without the
-// fragment merge, and with Level 1's normals instead of the depth refinement's. Writes JSON.
+// the type chosen by the fits (primitive_shapes.h: the class's solid only), without the split of
+// touching objects at their footprints' necks, without the fragment merge, and with Level 1's
+// normals instead of the depth refinement's. Writes JSON.
 // --real-shapes makes every unknown object a real shape (synth/layout.h: bottles, rounded boxes,
 // tapered cans, leaning boxes, scored against their best-fitting primitives) and adds M's
 // detection and type accuracy per kind.
@@ -37,6 +38,7 @@
 namespace {
 
 constexpr const char* kWithoutTypeByFit = " without type by fit";
+constexpr const char* kWithoutTouchingSplit = " without touching split";
 constexpr const char* kWithoutFragmentMerge = " without fragment merge";
 constexpr const char* kWithLevel1Normals = " with Level 1's normals";
 
@@ -167,22 +169,25 @@ int main(int argc, char** argv) {
       for (const mvf::SceneFrame& frame : level1.model.frames) poses.push_back(frame.world_from_camera);
       const std::vector<mvf::Camera> cameras = capture.Cameras();
       // The variants: as run; without the depth refinement of the virtual views (the paper's DR
-      // ablation); without our free-space test, the type chosen by the fits, the fragment merge or
-      // the refinement's normals (M only).
+      // ablation); without our free-space test, the type chosen by the fits, the touching split,
+      // the fragment merge or the refinement's normals (M only).
       struct Variant {
         std::string suffix;
-        bool refine, free_space, type_by_fit, fragments, normals, baselines;
+        bool refine, free_space, type_by_fit, split, fragments, normals, baselines;
       };
       for (const Variant& v :
-           {Variant{"", true, true, true, true, true, true}, Variant{" without DR", false, true, true, true, true, true},
-            Variant{" without free-space test", true, false, true, true, true, false},
-            Variant{kWithoutTypeByFit, true, true, false, true, true, false},
-            Variant{kWithoutFragmentMerge, true, true, true, false, true, false},
-            Variant{kWithLevel1Normals, true, true, true, true, false, false}}) {
+           {Variant{"", true, true, true, true, true, true, true},
+            Variant{" without DR", false, true, true, true, true, true, true},
+            Variant{" without free-space test", true, false, true, true, true, true, false},
+            Variant{kWithoutTypeByFit, true, true, false, true, true, true, false},
+            Variant{kWithoutTouchingSplit, true, true, true, false, true, true, false},
+            Variant{kWithoutFragmentMerge, true, true, true, true, false, true, false},
+            Variant{kWithLevel1Normals, true, true, true, true, true, false, false}}) {
         mvf::PrimitiveShapesOptions variant = options;
         variant.refinement.refine = v.refine;
         if (!v.free_space) variant.refinement.free_space_views = 0;
         if (!v.type_by_fit) variant.type_switch_margin = 1;
+        variant.split_touching = v.split;
         variant.merge_fragments = v.fragments;
         if (!v.normals) variant.refinement.normal_radius_m = 0;
         const std::string& dr = v.suffix;
@@ -248,7 +253,8 @@ int main(int argc, char** argv) {
                         "ADD-S < 2 cm", "size err mm", "Level 2 s"});
   for (const std::string& clutter : labels) {
     for (const std::string& dr : {std::string(""), std::string(" without DR"), std::string(" without free-space test"),
-                                  std::string(kWithoutTypeByFit), std::string(kWithoutFragmentMerge),
+                                  std::string(kWithoutTypeByFit), std::string(kWithoutTouchingSplit),
+                                  std::string(kWithoutFragmentMerge),
                                   std::string(kWithLevel1Normals)}) {
       for (const std::string& method : methods) {
         if (!scores[clutter].count(method + dr)) continue;

@@ -137,7 +137,7 @@ mvf_add_test(recon/dense_reconstruction_test END_TO_END DEPS mvf_recon mvf_synth
 
 mvf_add_library(shapes
   SRCS shapes/depth_refinement.cc shapes/primitive_fitting.cc shapes/primitive_segmentation.cc
-       shapes/segmenters.cc
+       shapes/segmenters.cc shapes/footprint_split.cc
        shapes/multiview_voting.cc shapes/primitive_shapes.cc
   DEPS mvf_optim mvf_geometry Ceres::ceres opencv_imgproc Open3D::Open3D TBB::tbb)
 mvf_add_test(optim/table_plane_test DEPS mvf_optim mvf_synth)
@@ -145,6 +145,7 @@ mvf_add_test(shapes/depth_refinement_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/primitive_fitting_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/primitive_segmentation_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/multiview_voting_test DEPS mvf_shapes mvf_synth)
+mvf_add_test(shapes/footprint_split_test DEPS mvf_shapes mvf_synth)
 mvf_add_test(shapes/primitive_shapes_test DEPS mvf_shapes mvf_synth mvf_eval)
 
 mvf_add_library(objects

@@ -13,7 +13,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, merge_fragments, fragment_margin_m, fragment_share)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, merge_fragments, fragment_margin_m, fragment_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -25,6 +25,8 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .InRange("type_switch_margin", type_switch_margin, 0.0, 1.0)
       .InOpenClosed("type_normal_max_deg", type_normal_max_deg, 0.0, 180.0)
       .AtLeast("min_points", min_points, 10)
+      .Part("footprint_split", footprint_split)
+      .InRange("split_margin", split_margin, 0.0, 1.0)
       .AtLeast("fragment_margin_m", fragment_margin_m, 0.0)
       .InOpenClosed("fragment_share", fragment_share, 0.0, 1.0);
 }
@@ -36,7 +38,8 @@ std::string PrimitiveShapesResult::BriefReport() const {
   text << refinement.BriefReport() << "; " << instances_total << " instances in " << instances.size() << " views; "
        << voting.objects.size() << " merged objects (" << voting.num_suppressed << " suppressed, " << voting.num_fragments
        << " fragments dropped); " << primitives.size()
-       << " primitives (" << num_rejected << " fits rejected, " << num_absorbed << " fragments merged)";
+       << " primitives (" << counts.split << " objects split as touching, " << counts.rejected << " fits rejected, "
+       << counts.absorbed << " fragments merged)";
   return text.str();
 }
 
@@ -90,6 +93,67 @@ std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points
   }
   if (!fit || fit->inlier_ratio < options.min_inlier_ratio) return std::nullopt;
   return FittedPrimitive{fit->shape, label, fit->inlier_ratio, views, points};
+}
+
+// Parts of a split object are split again at most this many times (three levels in all).
+constexpr int kMaxSplitDepth = 2;
+
+// The points of one solid, what it was fitted from.
+struct FitInput {
+  std::vector<Eigen::Vector3d> points, normals;
+};
+
+// The points that `fit` explains with their normals (NormalConsistentShare, as for the type).
+double Explained(const FittedPrimitive& fit, const FitInput& input, const PrimitiveShapesOptions& options) {
+  const double min_cos = std::cos(options.type_normal_max_deg * M_PI / 180);
+  return NormalConsistentShare(fit.shape, input.points, input.normals, options.fit.inlier_threshold_m, min_cos) *
+         static_cast<double>(input.points.size());
+}
+
+// A solid of a split object, with the points it explains (Explained).
+struct SplitPart {
+  FittedPrimitive fit;
+  FitInput input;
+  double explained = 0;
+};
+
+// The footprint split of one object (see the header), its parts split again up to `depth` more
+// times: the parts with their fits, or nothing where the split is not kept. Where the object has
+// a solid (`whole`), every part must have one, and the parts' solids must explain more than
+// split_margin of their points more than the whole's does; where it has none, the parts whose
+// fits are rejected are left out.
+std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole, const FitInput& input,
+                                     const MergedObject& object, const TablePlane& table,
+                                     const PrimitiveShapesOptions& options, int depth) {
+  if (depth < 0 || static_cast<int>(input.points.size()) < 2 * options.min_points) return {};
+  int num_parts = 1;
+  const std::vector<int> part = SplitFootprint(input.points, table, options.footprint_split, &num_parts);
+  if (num_parts < 2) return {};
+  std::vector<FitInput> inputs(num_parts);
+  for (std::size_t i = 0; i < part.size(); ++i) {
+    inputs[part[i]].points.push_back(input.points[i]);
+    inputs[part[i]].normals.push_back(input.normals[i]);
+  }
+  std::vector<SplitPart> parts;
+  double explained = 0, explained_by_whole = 0;
+  std::size_t num_points = 0;
+  for (FitInput& piece : inputs) {
+    std::optional<FittedPrimitive> fit = FitOne(piece.points, piece.normals, object.label, object.views, table, options);
+    std::vector<SplitPart> pieces = SplitTouching(fit, piece, object, table, options, depth - 1);
+    if (pieces.empty() && fit) {
+      const double piece_explained = Explained(*fit, piece, options);
+      pieces.push_back({std::move(*fit), std::move(piece), piece_explained});
+    }
+    if (pieces.empty() && whole) return {};
+    for (SplitPart& p : pieces) {
+      explained += p.explained;
+      if (whole) explained_by_whole += Explained(*whole, p.input, options);
+      num_points += p.input.points.size();
+      parts.push_back(std::move(p));
+    }
+  }
+  if (parts.empty() || explained <= explained_by_whole + options.split_margin * static_cast<double>(num_points)) return {};
+  return parts;
 }
 
 // The fragment merge (see the header). `points` and `normals` are what each fit was made from;
@@ -160,7 +224,7 @@ int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vecto
 
 std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const PointCloud& cloud,
                                               const TablePlane& table, const PrimitiveShapesOptions& options,
-                                              int* num_rejected, int* num_absorbed) {
+                                              FitCounts* counts) {
   std::vector<std::vector<Eigen::Vector3d>> points(objects.size()), normals(objects.size());
   if (options.fit_cloud_points && cloud.HasNormals()) {
     const std::vector<int> owner = AssignToObjects(cloud, objects, options.voting.voxel_size_m);
@@ -171,22 +235,40 @@ std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& o
     }
   }
   std::vector<std::optional<FittedPrimitive>> fits(objects.size());
+  std::vector<std::vector<SplitPart>> parts(objects.size());
   tbb::parallel_for(std::size_t{0}, objects.size(), [&](std::size_t k) {
     if (static_cast<int>(points[k].size()) < options.min_points) {
       points[k] = objects[k].points;
       normals[k] = objects[k].normals;
     }
     fits[k] = FitOne(points[k], normals[k], objects[k].label, objects[k].views, table, options);
+    if (!options.split_touching) return;
+    FitInput input{std::move(points[k]), std::move(normals[k])};
+    parts[k] = SplitTouching(fits[k], input, objects[k], table, options, kMaxSplitDepth);
+    points[k] = std::move(input.points);
+    normals[k] = std::move(input.normals);
   });
-  int fitted = 0;
-  for (const std::optional<FittedPrimitive>& fit : fits) fitted += fit.has_value();
-  const int absorbed = options.merge_fragments ? MergeFragments(&fits, &points, &normals, table, options) : 0;
+  FitCounts fit_counts;
+  // The split objects' parts replace them, each a solid of its own from here on.
+  for (std::size_t k = 0, n = objects.size(); k < n; ++k) {
+    if (parts[k].empty()) continue;
+    ++fit_counts.split;
+    fits[k].reset();
+    points[k].clear();
+    normals[k].clear();
+    for (SplitPart& part : parts[k]) {
+      fits.emplace_back(std::move(part.fit));
+      points.push_back(std::move(part.input.points));
+      normals.push_back(std::move(part.input.normals));
+    }
+  }
+  for (std::size_t k = 0; k < objects.size(); ++k) fit_counts.rejected += !fits[k] && parts[k].empty();
+  fit_counts.absorbed = options.merge_fragments ? MergeFragments(&fits, &points, &normals, table, options) : 0;
   std::vector<FittedPrimitive> out;
   for (std::optional<FittedPrimitive>& fit : fits) {
     if (fit) out.push_back(std::move(*fit));
   }
-  if (num_rejected) *num_rejected = static_cast<int>(objects.size()) - fitted;
-  if (num_absorbed) *num_absorbed = absorbed;
+  if (counts) *counts = fit_counts;
   return out;
 }
 
@@ -236,8 +318,7 @@ PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std
   if (progress) progress("voting", 1, 1);
   timer.Restart();
   result.primitives =
-      FitMergedObjects(result.voting.objects, result.refinement.object_cloud, table, options, &result.num_rejected,
-                       &result.num_absorbed);
+      FitMergedObjects(result.voting.objects, result.refinement.object_cloud, table, options, &result.counts);
   result.fitting_s = timer.ElapsedSeconds();
   if (progress) progress("fitting", 1, 1);
   return result;

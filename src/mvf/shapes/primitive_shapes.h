@@ -6,7 +6,12 @@
 // the other solid: the other wins where it explains clearly more of all the object's points and
 // their normals (the views' class votes can be outnumbered by views that see a can's flat top or
 // a bottle from one side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than min_points
-// points, is rejected. Then fragments: a solid with most of its points (fragment_share) inside a
+// points, is rejected. Then touching objects: an object whose footprint on the table has necks
+// (footprint_split.h) is split there, and each part again, up to three levels deep. Where the
+// object has a solid, the split is kept when every part has one and the parts' solids explain
+// (normal-consistent points, as for the type) more than split_margin of the points more than the
+// one solid does; where its fit was rejected (a blob of several objects), the parts whose fits
+// are accepted are kept. Then fragments: a solid with most of its points (fragment_share) inside a
 // larger solid grown by fragment_margin_m, or on its surface, and found by no more views than
 // it, is part of it (a face of a box split off by a crease in some views, a bottle's base found
 // twice): its points join the larger one's, which is fitted again. Found by more views, it stays,
@@ -23,6 +28,7 @@
 #include "mvf/geometry/primitive.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/shapes/depth_refinement.h"
+#include "mvf/shapes/footprint_split.h"
 #include "mvf/shapes/multiview_voting.h"
 #include "mvf/shapes/primitive_fitting.h"
 #include "mvf/shapes/primitive_segmentation.h"
@@ -47,6 +53,9 @@ struct PrimitiveShapesOptions {
   // than the virtual depth maps' points, whose splat widens silhouettes. Needs cloud normals.
   bool fit_cloud_points = true;
   int min_points = 50;            // >= 10
+  bool split_touching = true;
+  FootprintSplitOptions footprint_split;
+  double split_margin = 0.1;  // of the object's points, [0, 1]
   bool merge_fragments = true;
   double fragment_margin_m = 0.005;  // >= 0
   double fragment_share = 0.7;       // of the smaller solid's points, (0, 1]
@@ -62,13 +71,18 @@ struct FittedPrimitive {
   std::vector<Eigen::Vector3d> points;  // the merged region (world frame)
 };
 
+struct FitCounts {
+  int rejected = 0;  // merged objects whose fit was rejected (and that no split saved)
+  int split = 0;     // merged objects split into touching objects
+  int absorbed = 0;  // fitted solids merged into a larger one as its fragments
+};
+
 struct PrimitiveShapesResult {
   DepthRefinementResult refinement;                       // table and virtual views
   std::vector<std::vector<SegmentedInstance>> instances;  // per virtual view
   MultiViewVotingResult voting;
   std::vector<FittedPrimitive> primitives;
-  int num_rejected = 0;  // merged objects whose fit was rejected
-  int num_absorbed = 0;  // fitted solids merged into a larger one as its fragments
+  FitCounts counts;
   double refinement_s = 0, segmentation_s = 0, voting_s = 0, fitting_s = 0;
   std::string BriefReport() const;
 };
@@ -89,11 +103,12 @@ std::vector<std::vector<SegmentedInstance>> SegmentViews(const std::vector<Virtu
                                                          const PrimitiveSegmenter& segmenter,
                                                          std::vector<InstancePoints>* points);
 
-// Fits each merged object with the solid of its class; rejects and merges fragments as described
-// above. `cloud` is the depth refinement's object cloud (for fit_cloud_points).
+// Fits each merged object with the solid of its class; splits touching objects, rejects and
+// merges fragments as described above. `cloud` is the depth refinement's object cloud (for
+// fit_cloud_points).
 std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const PointCloud& cloud,
                                               const TablePlane& table, const PrimitiveShapesOptions& options,
-                                              int* num_rejected = nullptr, int* num_absorbed = nullptr);
+                                              FitCounts* counts = nullptr);
 
 // The single-view baseline: every instance of one view fitted on its own (views = 1).
 std::vector<FittedPrimitive> FitSingleView(const std::vector<InstancePoints>& view_instances, const TablePlane& table,

@@ -110,13 +110,13 @@ TEST(FitMergedObjects, AFaceSplitOffIsMergedBackIntoItsSolid) {
   for (MergedObject& object : objects) object.views = 10;
   PrimitiveShapesOptions options;
   options.merge_fragments = false;
-  int absorbed = -1;
-  ASSERT_EQ(FitMergedObjects(objects, PointCloud(), table, options, nullptr, &absorbed).size(), 2u);
-  EXPECT_EQ(absorbed, 0);
+  FitCounts counts;
+  ASSERT_EQ(FitMergedObjects(objects, PointCloud(), table, options, &counts).size(), 2u);
+  EXPECT_EQ(counts.absorbed, 0);
   options.merge_fragments = true;
-  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), table, options, nullptr, &absorbed);
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), table, options, &counts);
   ASSERT_EQ(fitted.size(), 1u);
-  EXPECT_EQ(absorbed, 1);
+  EXPECT_EQ(counts.absorbed, 1);
   EXPECT_EQ(fitted[0].shape.type, Primitive::Type::kCuboid);
   EXPECT_EQ(fitted[0].points.size(), objects[0].points.size() + objects[1].points.size());
   Eigen::Vector3d size = fitted[0].shape.size;
@@ -124,6 +124,54 @@ TEST(FitMergedObjects, AFaceSplitOffIsMergedBackIntoItsSolid) {
   EXPECT_LT((size - box.size).cwiseAbs().maxCoeff(), 0.003);
   EXPECT_LT((fitted[0].shape.world_from_shape.translation - box.world_from_shape.translation).norm(), 0.003);
   EXPECT_GT(fitted[0].score, 0.9);
+}
+
+// Two touching cans and a box beside them, merged by the views into one object: split at the
+// footprint's necks into three solids, each fitted to its own points; without the split, the blob
+// has no solid.
+TEST(FitMergedObjects, TouchingObjectsMergedByTheViewsAreSplit) {
+  const double z = 0.75;
+  TablePlane table;
+  table.plane = Eigen::Vector4d(0, 0, 1, -z);
+  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, z});
+  const std::vector<Primitive> truth = {
+      Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0, 0, z + 0.05}), 0.03, 0.1),
+      Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0.061, 0.01, z + 0.04}), 0.028, 0.08),
+      Primitive::Cuboid(Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ())), {-0.02, 0.085, z + 0.025}),
+                        {0.1, 0.05, 0.05})};
+  Rng rng(testing::TestSeed());
+  std::vector<MergedObject> objects(1);
+  objects[0].views = 20;
+  for (const Primitive& solid : truth) {
+    const SurfaceSamples samples = SampleSurface(solid.ToMesh(), 0.003, rng);
+    for (std::size_t i = 0; i < samples.points.size(); ++i) {
+      if (samples.points[i].z() < z + 1e-4) continue;
+      objects[0].points.push_back(samples.points[i].cast<double>() + rng.NormalVector3(0.0005));
+      objects[0].normals.push_back(samples.normals[i].cast<double>());
+    }
+  }
+  PrimitiveShapesOptions options;
+  options.split_touching = false;
+  FitCounts counts;
+  EXPECT_TRUE(FitMergedObjects(objects, PointCloud(), table, options, &counts).empty());
+  EXPECT_EQ(counts.rejected, 1);
+  options.split_touching = true;
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), table, options, &counts);
+  EXPECT_EQ(counts.split, 1);
+  EXPECT_EQ(counts.rejected, 0);
+  ASSERT_EQ(fitted.size(), 3u);
+  for (const Primitive& solid : truth) {
+    SCOPED_TRACE(solid.size.transpose());
+    const FittedPrimitive* nearest = &fitted[0];
+    for (const FittedPrimitive& fit : fitted) {
+      if ((fit.shape.world_from_shape.translation - solid.world_from_shape.translation).norm() <
+          (nearest->shape.world_from_shape.translation - solid.world_from_shape.translation).norm()) {
+        nearest = &fit;
+      }
+    }
+    EXPECT_EQ(nearest->shape.type, solid.type);
+    EXPECT_LT((nearest->shape.world_from_shape.translation - solid.world_from_shape.translation).norm(), 0.004);
+  }
 }
 
 }  // namespace

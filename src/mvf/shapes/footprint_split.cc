@@ -1,0 +1,156 @@
+#include "mvf/shapes/footprint_split.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+
+#include <opencv2/imgproc.hpp>
+
+#include "mvf/shapes/region_growing.h"
+#include "mvf/util/options_json.h"
+
+namespace mvf {
+
+MVF_DEFINE_OPTIONS_JSON(FootprintSplitOptions, cell_m, close_cells, saddle_ratio, min_core_m, max_parts)
+
+bool FootprintSplitOptions::Check(std::string* why) const {
+  return OptionChecks(why)
+      .Greater("cell_m", cell_m, 0)
+      .AtLeast("close_cells", close_cells, 0)
+      .InOpen("saddle_ratio", saddle_ratio, 0.0, 1.0)
+      .Greater("min_core_m", min_core_m, 0)
+      .InRange("max_parts", max_parts, 2, 16);
+}
+
+namespace {
+
+// The footprint's largest side in cells above which no split is tried (a 2.5 m blob at 2.5 mm
+// cells): no tabletop object is that large, and the grid stays small.
+constexpr int kMaxGridCells = 1000;
+
+// Components of `distance` above `level` whose maxima reach `min_peak` (CV_32S labels 1..n, 0
+// elsewhere); returns n.
+int SignificantCores(const cv::Mat& distance, float level, float min_peak, int max_parts, cv::Mat* markers) {
+  cv::Mat above = distance > level;
+  cv::Mat labels;
+  const int n = cv::connectedComponents(above, labels, 8, CV_32S);
+  std::vector<float> peak(n, 0);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const float* d = distance.ptr<float>(y);
+    for (int x = 0; x < labels.cols; ++x) peak[l[x]] = std::max(peak[l[x]], d[x]);
+  }
+  std::vector<int> renumber(n, 0);
+  int kept = 0;
+  for (int c = 1; c < n; ++c) {
+    if (peak[c] >= min_peak) renumber[c] = ++kept;
+  }
+  if (kept < 2 || kept > max_parts) return kept;
+  *markers = cv::Mat(labels.size(), CV_32S);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    int* m = markers->ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) m[x] = renumber[l[x]];
+  }
+  return kept;
+}
+
+// Watershed by flooding: the occupied cells go to the markers in order of decreasing distance,
+// each to the marker of the neighbour that reached it first, so the parts meet at the necks.
+// Written here because OpenCV's watershed orders its flood by the colour difference between
+// neighbours, not by the relief's level.
+void FloodFromMarkers(const cv::Mat& distance, const cv::Mat& occupancy, cv::Mat* markers) {
+  std::priority_queue<std::pair<float, int>> queue;  // (distance, cell index)
+  const int w = distance.cols, h = distance.rows;
+  int* label = markers->ptr<int>();
+  const float* d = distance.ptr<float>();
+  const uchar* occupied = occupancy.ptr<uchar>();
+  int neighbours[4];
+  auto push_neighbours = [&](int i) {
+    FourNeighbours(i, w, h, neighbours);
+    for (int j : neighbours) {
+      if (j >= 0 && occupied[j] && label[j] == 0) queue.emplace(d[j], j);
+    }
+  };
+  for (int i = 0; i < w * h; ++i) {
+    if (label[i] > 0) push_neighbours(i);
+  }
+  while (!queue.empty()) {
+    const int i = queue.top().second;
+    queue.pop();
+    if (label[i] != 0) continue;
+    FourNeighbours(i, w, h, neighbours);
+    // The neighbour already labelled with the highest distance: the way the flood came.
+    float from = -1;
+    for (int j : neighbours) {
+      if (j >= 0 && label[j] > 0 && d[j] > from) {
+        from = d[j];
+        label[i] = label[j];
+      }
+    }
+    push_neighbours(i);
+  }
+}
+
+}  // namespace
+
+std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, const TablePlane& table,
+                                const FootprintSplitOptions& options, int* parts) {
+  *parts = 1;
+  std::vector<int> part(points.size(), 0);
+  if (points.empty()) return part;
+  const Rigid3d table_from_world = table.world_from_table.Inverse();
+  std::vector<Eigen::Vector2d> xy(points.size());
+  Eigen::Vector2d low = Eigen::Vector2d::Constant(1e30), high = -low;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    xy[i] = (table_from_world * points[i]).head<2>();
+    low = low.cwiseMin(xy[i]);
+    high = high.cwiseMax(xy[i]);
+  }
+  const double cell = options.cell_m;
+  const int pad = options.close_cells + 2;
+  const int cols = static_cast<int>(std::ceil((high.x() - low.x()) / cell)) + 1 + 2 * pad;
+  const int rows = static_cast<int>(std::ceil((high.y() - low.y()) / cell)) + 1 + 2 * pad;
+  if (cols > kMaxGridCells || rows > kMaxGridCells) return part;
+  std::vector<cv::Point> cells(points.size());
+  cv::Mat occupancy(rows, cols, CV_8U, cv::Scalar(0));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    cells[i] = cv::Point(static_cast<int>((xy[i].x() - low.x()) / cell) + pad,
+                         static_cast<int>((xy[i].y() - low.y()) / cell) + pad);
+    occupancy.at<uchar>(cells[i]) = 255;
+  }
+  if (options.close_cells > 0) {
+    const int size = 2 * options.close_cells + 1;
+    cv::morphologyEx(occupancy, occupancy, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {size, size}));
+  }
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(occupancy, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::drawContours(occupancy, contours, -1, cv::Scalar(255), cv::FILLED);
+  cv::Mat distance;
+  cv::distanceTransform(occupancy, distance, cv::DIST_L2, cv::DIST_MASK_5);
+  double max_distance = 0;
+  cv::minMaxLoc(distance, nullptr, &max_distance);
+  const float min_core = static_cast<float>(options.min_core_m / cell);
+  const float ratio = static_cast<float>(options.saddle_ratio);
+  if (max_distance < min_core) return part;
+  // The level that separates the most significant parts (the lowest such level: the largest markers).
+  cv::Mat markers;
+  int best = 1;
+  for (float level = 0.5f; level <= ratio * max_distance; level += 0.5f) {
+    cv::Mat candidate;
+    const int n = SignificantCores(distance, level, std::max(min_core, level / ratio), options.max_parts, &candidate);
+    if (n > best && n <= options.max_parts) {
+      best = n;
+      markers = candidate;
+    }
+  }
+  if (best < 2) return part;
+  FloodFromMarkers(distance, occupancy, &markers);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    part[i] = std::max(markers.at<int>(cells[i]), 1) - 1;
+  }
+  *parts = best;
+  return part;
+}
+
+}  // namespace mvf

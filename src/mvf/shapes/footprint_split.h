@@ -1,0 +1,48 @@
+// Level 2: touching objects merged into one object, split where their footprint on the table
+// narrows.
+//
+// Two objects that touch become one object when most views show no depth step or concave crease
+// between them (primitive_segmentation.h); the views cannot separate them, but their union seen
+// from above usually can: the footprint of two touching cans is two discs joined at a point, that
+// of two boxes at different yaws two rectangles joined along part of an edge. The object's points
+// are projected onto the table into an occupancy grid (cell_m), closed and hole-filled; its
+// distance transform has one maximum per convex part, and two parts are separate where the
+// lowest distance on the path between their maxima (the neck) is at most saddle_ratio of the
+// smaller maximum. Markers: the components of the distance above a level, taken at the level that
+// separates the most parts whose maxima reach min_core_m and saddle_ratio above the level; the
+// grid's cells go to the markers by a watershed: flooded in order of decreasing distance, so the
+// parts meet at the necks. The caller verifies a
+// split by fitting the parts (primitive_shapes.h): a split is kept only where the parts' solids
+// explain clearly more of the points than one solid does, so a box, a can, a bottle or a lying
+// cylinder, whose footprints have one maximum or none that the fits prefer, stay whole.
+// How it fails: two boxes that touch along a whole face at the same yaw form one rectangle (one
+// solid then explains them nearly as well, and the split is not kept); an object touching
+// another only under an overhang (a lying can against a box's side) shows no neck from above.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mvf/optim/table_plane.h"
+#include "mvf/util/options.h"
+
+namespace mvf {
+
+struct FootprintSplitOptions {
+  double cell_m = 0.0025;       // occupancy grid cell, > 0
+  int close_cells = 2;          // closing radius of the occupancy (cells), >= 0
+  double saddle_ratio = 0.7;    // neck distance over the smaller part's maximum to separate, (0, 1)
+  double min_core_m = 0.012;    // a part's maximum distance (its inscribed radius) at least, > 0
+  int max_parts = 4;            // [2, 16]
+  bool Check(std::string* why) const;
+};
+MVF_DECLARE_OPTIONS_JSON(FootprintSplitOptions);
+
+// Per point, the index of its footprint part in [0, parts), or all zero where the footprint has
+// one part. `parts` gets the number of parts (1 when none was split off).
+std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, const TablePlane& table,
+                                const FootprintSplitOptions& options, int* parts);
+
+}  // namespace mvf

@@ -1,0 +1,94 @@
+#include "mvf/shapes/footprint_split.h"
+
+#include <gtest/gtest.h>
+
+#include "mvf/geometry/primitive.h"
+#include "mvf/synth/primitive_scene.h"
+#include "mvf/util/testing.h"
+
+namespace mvf {
+namespace {
+
+constexpr double kTableZ = 0.75;
+
+TablePlane Table() {
+  TablePlane table;
+  table.plane = Eigen::Vector4d(0, 0, 1, -kTableZ);
+  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, kTableZ});
+  return table;
+}
+
+Rigid3d Upright(double yaw, double x, double y, double height) {
+  return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())), {x, y, kTableZ + height / 2});
+}
+
+// The surface points of the solids (without their resting faces, as a camera above sees them),
+// 1 mm noise; `owner` gets each point's solid.
+std::vector<Eigen::Vector3d> Points(const std::vector<Primitive>& solids, std::vector<int>* owner) {
+  Rng rng(testing::TestSeed());
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t k = 0; k < solids.size(); ++k) {
+    for (const Eigen::Vector3f& p : SampleSurface(solids[k].ToMesh(), 0.003, rng).points) {
+      if (p.z() < kTableZ + 1e-4) continue;
+      points.push_back(p.cast<double>() + rng.NormalVector3(0.001));
+      owner->push_back(static_cast<int>(k));
+    }
+  }
+  return points;
+}
+
+// Share of the points whose part is their solid's, the parts numbered as the solids are matched
+// by majority.
+double Agreement(const std::vector<int>& part, const std::vector<int>& owner, int parts) {
+  std::vector<std::vector<int>> votes(parts, std::vector<int>(parts, 0));
+  for (std::size_t i = 0; i < part.size(); ++i) ++votes[owner[i]][part[i]];
+  int agree = 0;
+  for (const std::vector<int>& row : votes) agree += *std::max_element(row.begin(), row.end());
+  return static_cast<double>(agree) / part.size();
+}
+
+// Two cans of the same height touching: one disc pair joined at a point from above, however the
+// views merged them.
+TEST(SplitFootprint, TwoTouchingCansAreSplitAtTheirNeck) {
+  const std::vector<Primitive> cans = {Primitive::Cylinder(Upright(0, 0, 0, 0.1), 0.03, 0.1),
+                                       Primitive::Cylinder(Upright(0, 0.061, 0.01, 0.1), 0.028, 0.1)};
+  std::vector<int> owner;
+  const std::vector<Eigen::Vector3d> points = Points(cans, &owner);
+  int parts = 0;
+  const std::vector<int> part = SplitFootprint(points, Table(), {}, &parts);
+  ASSERT_EQ(parts, 2);
+  EXPECT_GT(Agreement(part, owner, 2), 0.98);
+}
+
+// A box and a smaller one turned by 35 degrees whose corner touches the first's side.
+TEST(SplitFootprint, BoxesAtDifferentYawsAreSplitWhereTheyTouch) {
+  const double yaw = 0.6, w = 0.10, d = 0.06;
+  const double reach = (w * std::cos(yaw) + d * std::sin(yaw)) / 2;
+  const std::vector<Primitive> boxes = {Primitive::Cuboid(Upright(0, 0, 0, 0.03), {0.12, 0.08, 0.03}),
+                                        Primitive::Cuboid(Upright(yaw, 0.06 + reach + 0.001, 0.01, 0.03), {w, d, 0.03})};
+  std::vector<int> owner;
+  const std::vector<Eigen::Vector3d> points = Points(boxes, &owner);
+  int parts = 0;
+  const std::vector<int> part = SplitFootprint(points, Table(), {}, &parts);
+  ASSERT_EQ(parts, 2);
+  EXPECT_GT(Agreement(part, owner, 2), 0.95);
+}
+
+// One solid has one part, whatever its footprint's shape: a long thin box (its distance's ridge
+// is a line), a can, a lying cylinder, a cube.
+TEST(SplitFootprint, OneSolidIsOnePart) {
+  const Eigen::Quaterniond lying(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  for (const Primitive& solid : {Primitive::Cuboid(Upright(0.4, 0, 0, 0.05), {0.25, 0.05, 0.05}),
+                                 Primitive::Cylinder(Upright(0, 0, 0, 0.12), 0.04, 0.12),
+                                 Primitive::Cylinder(Rigid3d(lying, {0, 0, kTableZ + 0.03}), 0.03, 0.2),
+                                 Primitive::Cuboid(Upright(0.2, 0, 0, 0.07), {0.07, 0.07, 0.07})}) {
+    std::vector<int> owner;
+    int parts = 0;
+    SplitFootprint(Points({solid}, &owner), Table(), {}, &parts);
+    EXPECT_EQ(parts, 1);
+  }
+}
+
+}  // namespace
+}  // namespace mvf
