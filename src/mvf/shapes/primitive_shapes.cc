@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
@@ -156,6 +157,39 @@ std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole
   return parts;
 }
 
+// The parts' borders from the footprint are where it narrows, not always where the objects
+// touch (a box's corner against another's side goes to the side's part): each point of the parts
+// goes to the part whose solid's surface is nearest, and the parts are fitted again; kept where
+// every refit is accepted.
+void ReassignToNearestSolid(const MergedObject& object, const TablePlane& table, const PrimitiveShapesOptions& options,
+                            std::vector<SplitPart>* parts) {
+  std::vector<FitInput> inputs(parts->size());
+  for (const SplitPart& part : *parts) {
+    for (std::size_t i = 0; i < part.input.points.size(); ++i) {
+      const Eigen::Vector3d& p = part.input.points[i];
+      std::size_t nearest = 0;
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < parts->size(); ++k) {
+        const double d = std::abs((*parts)[k].fit.shape.SignedDistance(p));
+        if (d < best) {
+          best = d;
+          nearest = k;
+        }
+      }
+      inputs[nearest].points.push_back(p);
+      inputs[nearest].normals.push_back(part.input.normals[i]);
+    }
+  }
+  std::vector<SplitPart> refitted;
+  for (FitInput& input : inputs) {
+    std::optional<FittedPrimitive> fit = FitOne(input.points, input.normals, object.label, object.views, table, options);
+    if (!fit) return;
+    const double explained = Explained(*fit, input, options);
+    refitted.push_back({std::move(*fit), std::move(input), explained});
+  }
+  *parts = std::move(refitted);
+}
+
 // The fragment merge (see the header). `points` and `normals` are what each fit was made from;
 // a fit absorbed into another becomes nullopt. Returns the number absorbed.
 int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<std::vector<Eigen::Vector3d>>* points,
@@ -245,6 +279,7 @@ std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& o
     if (!options.split_touching) return;
     FitInput input{std::move(points[k]), std::move(normals[k])};
     parts[k] = SplitTouching(fits[k], input, objects[k], table, options, kMaxSplitDepth);
+    if (parts[k].size() > 1) ReassignToNearestSolid(objects[k], table, options, &parts[k]);
     points[k] = std::move(input.points);
     normals[k] = std::move(input.normals);
   });
