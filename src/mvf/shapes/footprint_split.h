@@ -8,16 +8,16 @@
 // are projected onto the table into an occupancy grid (cell_m), closed and hole-filled; its
 // distance transform has one maximum per convex part, and two parts are separate where the
 // lowest distance on the path between their maxima (the neck) is at most saddle_ratio of the
-// smaller maximum. Markers: the components of the distance above a level, taken at the level that
-// separates the most parts whose maxima reach min_core_m and saddle_ratio above the level; the
-// grid's cells go to the markers by a watershed: flooded in order of decreasing distance, so the
-// parts meet at the necks. The caller verifies a
-// split by fitting the parts (primitive_shapes.h): a split is kept only where the parts' solids
-// explain clearly more of the points than one solid does, so a box, a can, a bottle or a lying
-// cylinder, whose footprints have one maximum or none that the fits prefer, stay whole.
-// How it fails: two boxes that touch along a whole face at the same yaw form one rectangle (one
-// solid then explains them nearly as well, and the split is not kept); an object touching
-// another only under an overhang (a lying can against a box's side) shows no neck from above.
+// smaller maximum. Markers: the components of the distance above a level, at the lowest level
+// that separates the most parts whose maxima reach min_core_m and level / saddle_ratio; the
+// grid's cells go to the markers by a watershed (flooded in order of decreasing distance, so the
+// parts meet at the necks). The caller verifies a split by fitting the parts
+// (primitive_shapes.h), so a box, a can, a bottle or a lying cylinder, whose footprints have one
+// maximum, or parts that one solid explains as well, stay whole.
+// How it fails: two boxes side by side at the same yaw form one rectangle, or a rectangle with a
+// shallow neck where their rounded corners meet, which one flat solid explains as well as two;
+// an object touching another only under an overhang (a lying can against a box's side) shows no
+// neck from above.
 #pragma once
 
 #include <string>
