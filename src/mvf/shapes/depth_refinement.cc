@@ -159,10 +159,11 @@ void ThresholdCloud(const PointCloud& cloud, const TablePlane& table, const std:
     }
   }
   auto o3d = std::make_shared<open3d::geometry::PointCloud>();
-  const bool normals = cloud.HasNormals();
+  const bool normals = cloud.HasNormals(), colors = cloud.HasColors();
   auto add = [&](std::size_t i) {
     o3d->points_.push_back(cloud.points[i].cast<double>());
     if (normals) o3d->normals_.push_back(cloud.normals[i].cast<double>());
+    if (colors) o3d->colors_.push_back(cloud.colors[i].cast<double>());
   };
   for (std::size_t i : objects) add(i);
   std::vector<char> keep_uncertain(uncertain.size(), 0);
@@ -208,6 +209,7 @@ void ThresholdCloud(const PointCloud& cloud, const TablePlane& table, const std:
   result->object_cloud.points.reserve(o3d->points_.size());
   for (const Eigen::Vector3d& p : o3d->points_) result->object_cloud.points.push_back(p.cast<float>());
   for (const Eigen::Vector3d& n : o3d->normals_) result->object_cloud.normals.push_back(n.cast<float>());
+  for (const Eigen::Vector3d& c : o3d->colors_) result->object_cloud.colors.push_back(c.cast<float>());
   result->num_object_points = result->object_cloud.points.size();
 }
 

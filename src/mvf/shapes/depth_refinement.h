@@ -87,7 +87,7 @@ struct ObservedDepth {
 
 struct DepthRefinementResult {
   std::optional<TablePlane> table;  // nullopt when no table was found (views then empty)
-  PointCloud object_cloud;          // the cloud after thresholding and denoising (world frame; normals kept)
+  PointCloud object_cloud;          // the cloud after thresholding and denoising (world frame; normals and colours kept)
   std::vector<VirtualView> views;   // in capture order
   std::size_t num_table_points = 0, num_object_points = 0, num_dropped_points = 0;
   std::size_t num_free_space_points = 0;  // object points the free-space test dropped

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <queue>
 
+#include <open3d/geometry/KDTreeFlann.h>
+#include <open3d/geometry/PointCloud.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mvf/shapes/region_growing.h"
@@ -151,6 +153,37 @@ std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, cons
   }
   *parts = best;
   return part;
+}
+
+double ColourStep(const std::vector<Eigen::Vector3d>& points_a, const std::vector<Eigen::Vector3f>& colors_a,
+                  const std::vector<Eigen::Vector3d>& points_b, const std::vector<Eigen::Vector3f>& colors_b,
+                  double reach_m) {
+  if (colors_a.empty() || colors_b.empty()) return 0;
+  open3d::geometry::PointCloud cloud_a, cloud_b;
+  cloud_a.points_ = points_a;
+  cloud_b.points_ = points_b;
+  const open3d::geometry::KDTreeFlann tree_a(cloud_a), tree_b(cloud_b);
+  const double reach_sq = reach_m * reach_m;
+  double across = 0, within = 0;
+  auto side = [&](const std::vector<Eigen::Vector3d>& own, const std::vector<Eigen::Vector3f>& own_colors,
+                  const open3d::geometry::KDTreeFlann& own_tree, const std::vector<Eigen::Vector3d>& other,
+                  const std::vector<Eigen::Vector3f>& other_colors, const open3d::geometry::KDTreeFlann& other_tree) {
+    std::vector<int> index(1);
+    std::vector<double> distance_sq(1);
+    for (std::size_t i = 0; i < own.size(); ++i) {
+      if (other_tree.SearchKNN(own[i], 1, index, distance_sq) < 1 || distance_sq[0] > reach_sq) continue;
+      const int j = index[0];
+      if (own_tree.SearchKNN(Eigen::Vector3d(2 * own[i] - other[j]), 1, index, distance_sq) < 1 ||
+          distance_sq[0] > reach_sq) {
+        continue;
+      }
+      across += (own_colors[i] - other_colors[j]).norm();
+      within += (own_colors[i] - own_colors[index[0]]).norm();
+    }
+  };
+  side(points_a, colors_a, tree_a, points_b, colors_b, tree_b);
+  side(points_b, colors_b, tree_b, points_a, colors_a, tree_a);
+  return within > 0 ? across / within : 0;
 }
 
 }  // namespace mvf

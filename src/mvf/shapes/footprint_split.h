@@ -11,13 +11,14 @@
 // smaller maximum. Markers: the components of the distance above a level, at the lowest level
 // that separates the most parts whose maxima reach min_core_m and level / saddle_ratio; the
 // grid's cells go to the markers by a watershed (flooded in order of decreasing distance, so the
-// parts meet at the necks). The caller verifies a split by fitting the parts
-// (primitive_shapes.h), so a box, a can, a bottle or a lying cylinder, whose footprints have one
-// maximum, or parts that one solid explains as well, stay whole.
-// How it fails: two boxes side by side at the same yaw form one rectangle, or a rectangle with a
-// shallow neck where their rounded corners meet, which one flat solid explains as well as two;
-// an object touching another only under an overhang (a lying can against a box's side) shows no
-// neck from above.
+// parts meet at the necks). The caller verifies a split by fitting the parts, and where one
+// solid explains the points as well, by the colour step across the parts' border (ColourStep;
+// primitive_shapes.h), so a box, a can, a bottle or a lying cylinder, whose footprints have one
+// maximum, or parts of one texture that one solid explains as well, stay whole.
+// How it fails: two boxes side by side at the same yaw form one rectangle with no neck (or only
+// the shallow one where rounded corners meet, which the colours must then decide); an object
+// touching another only under an overhang (a lying can against a box's side) shows no neck from
+// above.
 #pragma once
 
 #include <string>
@@ -44,5 +45,15 @@ MVF_DECLARE_OPTIONS_JSON(FootprintSplitOptions);
 // one part. `parts` gets the number of parts (1 when none was split off).
 std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, const TablePlane& table,
                                 const FootprintSplitOptions& options, int* parts);
+
+// The colour step across the border between two parts (points with RGB colours in [0, 1]): over
+// the points of each part within reach_m of the other, the mean colour difference to the
+// nearest point of the other part, over the mean difference to the point of its own part as far
+// the other way (its mirror image through the other's point). About 1 where one texture runs
+// across the border, higher where two surfaces of different colours meet; 0 where either part
+// has no colours or no point within reach.
+double ColourStep(const std::vector<Eigen::Vector3d>& points_a, const std::vector<Eigen::Vector3f>& colors_a,
+                  const std::vector<Eigen::Vector3d>& points_b, const std::vector<Eigen::Vector3f>& colors_b,
+                  double reach_m = 0.006);
 
 }  // namespace mvf

@@ -90,5 +90,35 @@ TEST(SplitFootprint, OneSolidIsOnePart) {
   }
 }
 
+// Two patches 1 mm apart: one texture running across the border steps about as much as within
+// each patch; two textures of different base colours step several times more.
+TEST(ColourStep, IsAboutOneForOneTextureAndHigherForTwo) {
+  Rng rng(testing::TestSeed());
+  std::vector<Eigen::Vector3d> left, right;
+  std::vector<Eigen::Vector3f> left_colors, right_same, right_other;
+  auto texture = [&](double x, double y) -> Eigen::Vector3f {
+    return Eigen::Vector3f(0.5f + 0.2f * static_cast<float>(std::sin(300 * x + 100 * y)),
+                           0.4f + 0.1f * static_cast<float>(std::cos(250 * y)), 0.3f) +
+           rng.NormalVector3(0.03).cast<float>();
+  };
+  for (double y = -0.03; y <= 0.03; y += 0.002) {
+    for (double x = -0.05; x < 0; x += 0.002) {
+      left.emplace_back(x, y, 0);
+      left_colors.push_back(texture(x, y));
+    }
+    for (double x = 0.001; x <= 0.05; x += 0.002) {
+      right.emplace_back(x, y, 0);
+      right_same.push_back(texture(x, y));
+      right_other.push_back(texture(x, y) + Eigen::Vector3f(-0.3f, 0.3f, 0.4f));
+    }
+  }
+  const double same = ColourStep(left, left_colors, right, right_same);
+  const double other = ColourStep(left, left_colors, right, right_other);
+  EXPECT_GT(same, 0.7);
+  EXPECT_LT(same, 1.4);
+  EXPECT_GT(other, 3.0);
+  EXPECT_EQ(ColourStep(left, {}, right, right_same), 0.0);
+}
+
 }  // namespace
 }  // namespace mvf

@@ -14,7 +14,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, merge_fragments, fragment_margin_m, fragment_share)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -28,6 +28,7 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .AtLeast("min_points", min_points, 10)
       .Part("footprint_split", footprint_split)
       .InRange("split_margin", split_margin, 0.0, 1.0)
+      .AtLeast("split_min_colour_step", split_min_colour_step, 0.0)
       .AtLeast("fragment_margin_m", fragment_margin_m, 0.0)
       .InOpenClosed("fragment_share", fragment_share, 0.0, 1.0);
 }
@@ -102,6 +103,13 @@ constexpr int kMaxSplitDepth = 2;
 // The points of one solid, what it was fitted from.
 struct FitInput {
   std::vector<Eigen::Vector3d> points, normals;
+  std::vector<Eigen::Vector3f> colors;  // RGB in [0, 1], one per point, or empty
+  // Appends point i of `from`.
+  void Add(const FitInput& from, std::size_t i) {
+    points.push_back(from.points[i]);
+    normals.push_back(from.normals[i]);
+    if (!from.colors.empty()) colors.push_back(from.colors[i]);
+  }
 };
 
 // The points that `fit` explains with their normals (NormalConsistentShare, as for the type).
@@ -121,8 +129,9 @@ struct SplitPart {
 // The footprint split of one object (see the header), its parts split again up to `depth` more
 // times: the parts with their fits, or nothing where the split is not kept. Where the object has
 // a solid (`whole`), every part must have one, and the parts' solids must explain more than
-// split_margin of their points more than the whole's does; where it has none, the parts whose
-// fits are rejected are left out.
+// split_margin of their points more than the whole's does, or no less with a colour step of
+// split_min_colour_step across every part's border; where it has none, the parts whose fits are
+// rejected are left out.
 std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole, const FitInput& input,
                                      const MergedObject& object, const TablePlane& table,
                                      const PrimitiveShapesOptions& options, int depth) {
@@ -131,9 +140,20 @@ std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole
   const std::vector<int> part = SplitFootprint(input.points, table, options.footprint_split, &num_parts);
   if (num_parts < 2) return {};
   std::vector<FitInput> inputs(num_parts);
-  for (std::size_t i = 0; i < part.size(); ++i) {
-    inputs[part[i]].points.push_back(input.points[i]);
-    inputs[part[i]].normals.push_back(input.normals[i]);
+  for (std::size_t i = 0; i < part.size(); ++i) inputs[part[i]].Add(input, i);
+  // Where one solid explains the points as well, the colours decide: every part's border with
+  // the rest shows a colour step.
+  double colour_step = 0;
+  if (whole && options.split_min_colour_step > 0) {
+    colour_step = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < inputs.size(); ++k) {
+      FitInput rest;
+      for (std::size_t j = 0; j < inputs.size(); ++j) {
+        if (j == k) continue;
+        for (std::size_t i = 0; i < inputs[j].points.size(); ++i) rest.Add(inputs[j], i);
+      }
+      colour_step = std::min(colour_step, ColourStep(inputs[k].points, inputs[k].colors, rest.points, rest.colors));
+    }
   }
   std::vector<SplitPart> parts;
   double explained = 0, explained_by_whole = 0;
@@ -153,7 +173,10 @@ std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole
       parts.push_back(std::move(p));
     }
   }
-  if (parts.empty() || explained <= explained_by_whole + options.split_margin * static_cast<double>(num_points)) return {};
+  const double margin = options.split_margin * static_cast<double>(num_points);
+  const bool colours_differ =
+      colour_step > 0 && colour_step >= options.split_min_colour_step && explained >= explained_by_whole - margin;
+  if (parts.empty() || (explained <= explained_by_whole + margin && !colours_differ)) return {};
   return parts;
 }
 
@@ -176,8 +199,7 @@ void ReassignToNearestSolid(const MergedObject& object, const TablePlane& table,
           nearest = k;
         }
       }
-      inputs[nearest].points.push_back(p);
-      inputs[nearest].normals.push_back(part.input.normals[i]);
+      inputs[nearest].Add(part.input, i);
     }
   }
   std::vector<SplitPart> refitted;
@@ -260,12 +282,14 @@ std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& o
                                               const TablePlane& table, const PrimitiveShapesOptions& options,
                                               FitCounts* counts) {
   std::vector<std::vector<Eigen::Vector3d>> points(objects.size()), normals(objects.size());
+  std::vector<std::vector<Eigen::Vector3f>> colors(objects.size());
   if (options.fit_cloud_points && cloud.HasNormals()) {
     const std::vector<int> owner = AssignToObjects(cloud, objects, options.voting.voxel_size_m);
     for (std::size_t i = 0; i < cloud.size(); ++i) {
       if (owner[i] < 0) continue;
       points[owner[i]].push_back(cloud.points[i].cast<double>());
       normals[owner[i]].push_back(cloud.normals[i].cast<double>());
+      if (cloud.HasColors()) colors[owner[i]].push_back(cloud.colors[i]);
     }
   }
   std::vector<std::optional<FittedPrimitive>> fits(objects.size());
@@ -277,7 +301,9 @@ std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& o
     }
     fits[k] = FitOne(points[k], normals[k], objects[k].label, objects[k].views, table, options);
     if (!options.split_touching) return;
-    FitInput input{std::move(points[k]), std::move(normals[k])};
+    // The fallback points (the objects' voxel means) have no colours.
+    if (colors[k].size() != points[k].size()) colors[k].clear();
+    FitInput input{std::move(points[k]), std::move(normals[k]), std::move(colors[k])};
     parts[k] = SplitTouching(fits[k], input, objects[k], table, options, kMaxSplitDepth);
     if (parts[k].size() > 1) ReassignToNearestSolid(objects[k], table, options, &parts[k]);
     points[k] = std::move(input.points);

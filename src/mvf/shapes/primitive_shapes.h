@@ -10,8 +10,10 @@
 // (footprint_split.h) is split there, and each part again, up to three levels deep. Where the
 // object has a solid, the split is kept when every part has one and the parts' solids explain
 // (normal-consistent points, as for the type) more than split_margin of the points more than the
-// one solid does; where its fit was rejected (a blob of several objects), the parts whose fits
-// are accepted are kept. Then fragments: a solid with most of its points (fragment_share) inside a
+// one solid does, or, where they explain the points no worse, when the cloud's colours step
+// across every part's border (two boxes side by side whose tops one flat solid explains as
+// well); where its fit was rejected (a blob of several objects), the parts whose fits are
+// accepted are kept. Then fragments: a solid with most of its points (fragment_share) inside a
 // larger solid grown by fragment_margin_m, or on its surface, and found by no more views than
 // it, is part of it (a face of a box split off by a crease in some views, a bottle's base found
 // twice): its points join the larger one's, which is fitted again. Found by more views, it stays,
@@ -56,6 +58,10 @@ struct PrimitiveShapesOptions {
   bool split_touching = true;
   FootprintSplitOptions footprint_split;
   double split_margin = 0.1;  // of the object's points, [0, 1]
+  // Where the parts' solids explain the points no worse than one solid (within split_margin),
+  // the split is kept when the cloud's colours step by this much across every part's border
+  // (ColourStep, footprint_split.h: about 1 where one texture runs across); 0: off. >= 0
+  double split_min_colour_step = 1.5;
   bool merge_fragments = true;
   double fragment_margin_m = 0.005;  // >= 0
   double fragment_share = 0.7;       // of the smaller solid's points, (0, 1]
