@@ -119,11 +119,10 @@ double Explained(const FittedPrimitive& fit, const FitInput& input, const Primit
          static_cast<double>(input.points.size());
 }
 
-// A solid of a split object, with the points it explains (Explained).
+// A solid of a split object and its points.
 struct SplitPart {
   FittedPrimitive fit;
   FitInput input;
-  double explained = 0;
 };
 
 // The footprint split of one object (see the header), its parts split again up to `depth` more
@@ -141,42 +140,37 @@ std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole
   if (num_parts < 2) return {};
   std::vector<FitInput> inputs(num_parts);
   for (std::size_t i = 0; i < part.size(); ++i) inputs[part[i]].Add(input, i);
-  // Where one solid explains the points as well, the colours decide: every part's border with
-  // the rest shows a colour step.
-  double colour_step = 0;
-  if (whole && options.split_min_colour_step > 0) {
-    colour_step = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < inputs.size(); ++k) {
-      FitInput rest;
-      for (std::size_t j = 0; j < inputs.size(); ++j) {
-        if (j == k) continue;
-        for (std::size_t i = 0; i < inputs[j].points.size(); ++i) rest.Add(inputs[j], i);
-      }
-      colour_step = std::min(colour_step, ColourStep(inputs[k].points, inputs[k].colors, rest.points, rest.colors));
-    }
-  }
   std::vector<SplitPart> parts;
   double explained = 0, explained_by_whole = 0;
   std::size_t num_points = 0;
-  for (FitInput& piece : inputs) {
+  for (const FitInput& piece : inputs) {
     std::optional<FittedPrimitive> fit = FitOne(piece.points, piece.normals, object.label, object.views, table, options);
     std::vector<SplitPart> pieces = SplitTouching(fit, piece, object, table, options, depth - 1);
-    if (pieces.empty() && fit) {
-      const double piece_explained = Explained(*fit, piece, options);
-      pieces.push_back({std::move(*fit), std::move(piece), piece_explained});
-    }
+    if (pieces.empty() && fit) pieces.push_back({std::move(*fit), piece});
     if (pieces.empty() && whole) return {};
     for (SplitPart& p : pieces) {
-      explained += p.explained;
+      explained += Explained(p.fit, p.input, options);
       if (whole) explained_by_whole += Explained(*whole, p.input, options);
       num_points += p.input.points.size();
       parts.push_back(std::move(p));
     }
   }
+  if (parts.empty()) return {};
   const double margin = options.split_margin * static_cast<double>(num_points);
-  const bool colours_differ =
-      colour_step > 0 && colour_step >= options.split_min_colour_step && explained >= explained_by_whole - margin;
-  if (parts.empty() || (explained <= explained_by_whole + margin && !colours_differ)) return {};
+  if (explained > explained_by_whole + margin) return parts;
+  // Where one solid explains the points as well, the colours decide: every part's border with
+  // the rest shows a colour step (the step is symmetric: of two parts, one is enough).
+  if (!whole || options.split_min_colour_step == 0 || explained < explained_by_whole - margin) return {};
+  for (std::size_t k = 0; k < (inputs.size() == 2 ? 1 : inputs.size()); ++k) {
+    FitInput rest;
+    for (std::size_t j = 0; j < inputs.size(); ++j) {
+      if (j == k) continue;
+      for (std::size_t i = 0; i < inputs[j].points.size(); ++i) rest.Add(inputs[j], i);
+    }
+    if (ColourStep(inputs[k].points, inputs[k].colors, rest.points, rest.colors) < options.split_min_colour_step) {
+      return {};
+    }
+  }
   return parts;
 }
 
@@ -206,8 +200,7 @@ void ReassignToNearestSolid(const MergedObject& object, const TablePlane& table,
   for (FitInput& input : inputs) {
     std::optional<FittedPrimitive> fit = FitOne(input.points, input.normals, object.label, object.views, table, options);
     if (!fit) return;
-    const double explained = Explained(*fit, input, options);
-    refitted.push_back({std::move(*fit), std::move(input), explained});
+    refitted.push_back({std::move(*fit), std::move(input)});
   }
   *parts = std::move(refitted);
 }
@@ -283,13 +276,14 @@ std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& o
                                               FitCounts* counts) {
   std::vector<std::vector<Eigen::Vector3d>> points(objects.size()), normals(objects.size());
   std::vector<std::vector<Eigen::Vector3f>> colors(objects.size());
+  const bool with_colors = cloud.HasColors();
   if (options.fit_cloud_points && cloud.HasNormals()) {
     const std::vector<int> owner = AssignToObjects(cloud, objects, options.voting.voxel_size_m);
     for (std::size_t i = 0; i < cloud.size(); ++i) {
       if (owner[i] < 0) continue;
       points[owner[i]].push_back(cloud.points[i].cast<double>());
       normals[owner[i]].push_back(cloud.normals[i].cast<double>());
-      if (cloud.HasColors()) colors[owner[i]].push_back(cloud.colors[i]);
+      if (with_colors) colors[owner[i]].push_back(cloud.colors[i]);
     }
   }
   std::vector<std::optional<FittedPrimitive>> fits(objects.size());
