@@ -39,6 +39,7 @@ namespace {
 
 constexpr const char* kWithoutTypeByFit = " without type by fit";
 constexpr const char* kWithoutTouchingSplit = " without touching split";
+constexpr const char* kWithoutNotchCut = " without notch cut";
 constexpr const char* kWithoutFragmentMerge = " without fragment merge";
 constexpr const char* kWithLevel1Normals = " with Level 1's normals";
 
@@ -170,24 +171,26 @@ int main(int argc, char** argv) {
       const std::vector<mvf::Camera> cameras = capture.Cameras();
       // The variants: as run; without the depth refinement of the virtual views (the paper's DR
       // ablation); without our free-space test, the type chosen by the fits, the touching split,
-      // the fragment merge or the refinement's normals (M only).
+      // its notch cut, the fragment merge or the refinement's normals (M only).
       struct Variant {
         std::string suffix;
-        bool refine, free_space, type_by_fit, split, fragments, normals, baselines;
+        bool refine, free_space, type_by_fit, split, notch_cut, fragments, normals, baselines;
       };
       for (const Variant& v :
-           {Variant{"", true, true, true, true, true, true, true},
-            Variant{" without DR", false, true, true, true, true, true, true},
-            Variant{" without free-space test", true, false, true, true, true, true, false},
-            Variant{kWithoutTypeByFit, true, true, false, true, true, true, false},
-            Variant{kWithoutTouchingSplit, true, true, true, false, true, true, false},
-            Variant{kWithoutFragmentMerge, true, true, true, true, false, true, false},
-            Variant{kWithLevel1Normals, true, true, true, true, true, false, false}}) {
+           {Variant{"", true, true, true, true, true, true, true, true},
+            Variant{" without DR", false, true, true, true, true, true, true, true},
+            Variant{" without free-space test", true, false, true, true, true, true, true, false},
+            Variant{kWithoutTypeByFit, true, true, false, true, true, true, true, false},
+            Variant{kWithoutTouchingSplit, true, true, true, false, true, true, true, false},
+            Variant{kWithoutNotchCut, true, true, true, true, false, true, true, false},
+            Variant{kWithoutFragmentMerge, true, true, true, true, true, false, true, false},
+            Variant{kWithLevel1Normals, true, true, true, true, true, true, false, false}}) {
         mvf::PrimitiveShapesOptions variant = options;
         variant.refinement.refine = v.refine;
         if (!v.free_space) variant.refinement.free_space_views = 0;
         if (!v.type_by_fit) variant.type_switch_margin = 1;
         variant.split_touching = v.split;
+        if (!v.notch_cut) variant.footprint_split.min_notch_m = 0;
         variant.merge_fragments = v.fragments;
         if (!v.normals) variant.refinement.normal_radius_m = 0;
         const std::string& dr = v.suffix;
@@ -254,7 +257,7 @@ int main(int argc, char** argv) {
   for (const std::string& clutter : labels) {
     for (const std::string& dr : {std::string(""), std::string(" without DR"), std::string(" without free-space test"),
                                   std::string(kWithoutTypeByFit), std::string(kWithoutTouchingSplit),
-                                  std::string(kWithoutFragmentMerge),
+                                  std::string(kWithoutNotchCut), std::string(kWithoutFragmentMerge),
                                   std::string(kWithLevel1Normals)}) {
       for (const std::string& method : methods) {
         if (!scores[clutter].count(method + dr)) continue;

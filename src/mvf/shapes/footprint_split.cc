@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <queue>
 
 #include <open3d/geometry/KDTreeFlann.h>
@@ -13,7 +14,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(FootprintSplitOptions, cell_m, close_cells, saddle_ratio, min_core_m, max_parts)
+MVF_DEFINE_OPTIONS_JSON(FootprintSplitOptions, cell_m, close_cells, saddle_ratio, min_core_m, max_parts, min_notch_m)
 
 bool FootprintSplitOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -21,7 +22,8 @@ bool FootprintSplitOptions::Check(std::string* why) const {
       .AtLeast("close_cells", close_cells, 0)
       .InOpen("saddle_ratio", saddle_ratio, 0.0, 1.0)
       .Greater("min_core_m", min_core_m, 0)
-      .InRange("max_parts", max_parts, 2, 16);
+      .InRange("max_parts", max_parts, 2, 16)
+      .AtLeast("min_notch_m", min_notch_m, 0);
 }
 
 namespace {
@@ -94,6 +96,82 @@ void FloodFromMarkers(const cv::Mat& distance, const cv::Mat& occupancy, cv::Mat
   }
 }
 
+// The notch cut (see the header): markers 1 and 2 on the two sides of the shortest cut between
+// two notches of `occupancy`'s outline at least `min_notch` cells deep, the cut inside the
+// footprint and both sides reaching `min_core` cells from their outline. Returns 2, or 1 where
+// no cut qualifies.
+int CutAtNotches(const cv::Mat& occupancy, float min_notch, float min_core, cv::Mat* markers) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(occupancy, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  if (contours.empty()) return 1;
+  const auto largest = std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
+    return cv::contourArea(a) < cv::contourArea(b);
+  });
+  // The notches: per edge of the convex hull, the outline's point farthest inside it. Walked
+  // here over the hull's indices in outline order, because OpenCV's convexityDefects throws
+  // ("hull indices are not monotonous") on staircase outlines whose hull runs the other way.
+  const std::vector<cv::Point>& outline = *largest;
+  std::vector<int> hull;
+  cv::convexHull(outline, hull, /*clockwise=*/false, /*returnPoints=*/false);
+  if (hull.size() < 3) return 1;
+  std::sort(hull.begin(), hull.end());
+  std::vector<cv::Point> notches;
+  const int size = static_cast<int>(outline.size());
+  for (std::size_t h = 0; h < hull.size(); ++h) {
+    const int from = hull[h], to = hull[(h + 1) % hull.size()];
+    const cv::Point2d a = outline[from], edge = cv::Point2d(outline[to]) - a;
+    const double edge_length = cv::norm(edge);
+    if (edge_length < 1) continue;
+    double deepest = 0;
+    int at = -1;
+    for (int i = (from + 1) % size; i != to; i = (i + 1) % size) {
+      const cv::Point2d d = cv::Point2d(outline[i]) - a;
+      const double depth = std::abs(edge.x * d.y - edge.y * d.x) / edge_length;
+      if (depth > deepest) {
+        deepest = depth;
+        at = i;
+      }
+    }
+    if (at >= 0 && deepest >= min_notch) notches.push_back(outline[at]);
+  }
+  double best_length = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < notches.size(); ++a) {
+    for (std::size_t b = a + 1; b < notches.size(); ++b) {
+      const double length = cv::norm(notches[a] - notches[b]);
+      if (length >= best_length) continue;
+      // Inside: every cell the cut crosses is occupied.
+      cv::LineIterator line(occupancy, notches[a], notches[b], 8);
+      bool inside = true;
+      for (int i = 0; i < line.count && inside; ++i, ++line) inside = **line != 0;
+      if (!inside) continue;
+      cv::Mat cut = occupancy.clone();
+      cv::line(cut, notches[a], notches[b], cv::Scalar(0), 3);
+      cv::Mat labels, stats, centroids;
+      const int n = cv::connectedComponentsWithStats(cut, labels, stats, centroids, 4, CV_32S);
+      if (n < 3) continue;
+      // The two largest components are the sides; each must reach min_core.
+      std::vector<int> order(n - 1);
+      for (int c = 1; c < n; ++c) order[c - 1] = c;
+      std::sort(order.begin(), order.end(),
+                [&](int x, int y) { return stats.at<int>(x, cv::CC_STAT_AREA) > stats.at<int>(y, cv::CC_STAT_AREA); });
+      cv::Mat distance;
+      cv::distanceTransform(cut, distance, cv::DIST_L2, cv::DIST_MASK_5);
+      bool cores = true;
+      for (int side = 0; side < 2 && cores; ++side) {
+        double peak = 0;
+        cv::minMaxLoc(distance, nullptr, &peak, nullptr, nullptr, labels == order[side]);
+        cores = peak >= min_core;
+      }
+      if (!cores) continue;
+      best_length = length;
+      *markers = cv::Mat(labels.size(), CV_32S, cv::Scalar(0));
+      markers->setTo(1, labels == order[0]);
+      markers->setTo(2, labels == order[1]);
+    }
+  }
+  return std::isfinite(best_length) ? 2 : 1;
+}
+
 }  // namespace
 
 std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, const TablePlane& table,
@@ -145,6 +223,9 @@ std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, cons
       best = n;
       markers = candidate;
     }
+  }
+  if (best < 2 && options.min_notch_m > 0) {
+    best = CutAtNotches(occupancy, static_cast<float>(options.min_notch_m / cell), min_core, &markers);
   }
   if (best < 2) return part;
   FloodFromMarkers(distance, occupancy, &markers);

@@ -11,14 +11,19 @@
 // smaller maximum. Markers: the components of the distance above a level, at the lowest level
 // that separates the most parts whose maxima reach min_core_m and level / saddle_ratio; the
 // grid's cells go to the markers by a watershed (flooded in order of decreasing distance, so the
-// parts meet at the necks). The caller verifies a split by fitting the parts, and where one
-// solid explains the points as well, by the colour step across the parts' border (ColourStep;
-// primitive_shapes.h), so a box, a can, a bottle or a lying cylinder, whose footprints have one
-// maximum, or parts of one texture that one solid explains as well, stay whole.
-// How it fails: two boxes side by side at the same yaw form one rectangle with no neck (or only
-// the shallow one where rounded corners meet, which the colours must then decide); an object
-// touching another only under an overhang (a lying can against a box's side) shows no neck from
-// above.
+// parts meet at the necks). A box whose end abuts a can has no neck (its ridge rises into the
+// disc's), but its outline has a notch on either side of the contact: where the distance finds
+// no parts, the shortest cut inside the footprint between two notches at least min_notch_m deep
+// that leaves two parts reaching min_core_m splits it (the parts flooded as above). The caller
+// verifies a split by fitting the parts, and where one solid explains the points as well, by the
+// colour step across the parts' border (ColourStep; primitive_shapes.h), so a box, a can, a
+// bottle or a lying cylinder, whose footprints have one maximum and no notches, or parts of one
+// texture that one solid explains as well, stay whole.
+// How it fails: two boxes side by side at the same yaw form one rectangle with no neck and no
+// notch (or only the shallow ones where rounded corners meet, which the colours must then
+// decide); an object touching another only under an overhang (a lying can against a box's side)
+// shows nothing from above; a footprint whose outline lost a bite where no view saw the points
+// has a false notch, which only the fits can refuse.
 #pragma once
 
 #include <string>
@@ -37,6 +42,9 @@ struct FootprintSplitOptions {
   double saddle_ratio = 0.7;    // neck distance over the smaller part's maximum to separate, (0, 1)
   double min_core_m = 0.012;    // a part's maximum distance (its inscribed radius) at least, > 0
   int max_parts = 4;            // [2, 16]
+  // Where the distance finds no neck, a cut between two notches of the outline at least this
+  // deep (from its convex hull) that leaves two parts reaching min_core_m (0: no cut), >= 0.
+  double min_notch_m = 0.005;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(FootprintSplitOptions);

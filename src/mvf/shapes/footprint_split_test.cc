@@ -74,6 +74,28 @@ TEST(SplitFootprint, BoxesAtDifferentYawsAreSplitWhereTheyTouch) {
   EXPECT_GT(Agreement(part, owner, 2), 0.95);
 }
 
+// A box whose end abuts a can: the box's ridge rises into the disc's with no neck between them,
+// but the outline has a notch on either side of the contact.
+TEST(SplitFootprint, ABoxEndOnAgainstACanIsCutBetweenTheNotches) {
+  const double radius = 0.0415, length = 0.115;
+  const std::vector<Primitive> solids = {
+      Primitive::Cylinder(Upright(0, 0, 0, 0.1), radius, 0.1),
+      Primitive::Cuboid(Upright(0, radius + 0.001 + length / 2, 0.005, 0.07), {length, 0.045, 0.07})};
+  std::vector<int> owner;
+  const std::vector<Eigen::Vector3d> points = Points(solids, &owner);
+  FootprintSplitOptions without_cut;
+  without_cut.min_notch_m = 0;
+  int parts = 0;
+  SplitFootprint(points, Table(), without_cut, &parts);
+  EXPECT_EQ(parts, 1);  // no neck
+  const std::vector<int> part = SplitFootprint(points, Table(), {}, &parts);
+  ASSERT_EQ(parts, 2);
+  // The cut runs between the notches, 8 mm inside the box's end (where its sides meet the
+  // disc): that sliver goes to the can until the parts take the points nearest their solids
+  // (primitive_shapes.cc).
+  EXPECT_GT(Agreement(part, owner, 2), 0.93);
+}
+
 // One solid has one part, whatever its footprint's shape: a long thin box (its distance's ridge
 // is a line), a can, a lying cylinder, a cube.
 TEST(SplitFootprint, OneSolidIsOnePart) {

@@ -135,8 +135,13 @@ std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole
                                      const MergedObject& object, const TablePlane& table,
                                      const PrimitiveShapesOptions& options, int depth) {
   if (depth < 0 || static_cast<int>(input.points.size()) < 2 * options.min_points) return {};
+  // The notch cut only where the object has no solid (a blob of several): an outline loses bites
+  // where no view saw the points, and a solid's own fit explains such a can as well as its parts
+  // do (the sparse and default benchmark levels found false solids that way).
+  FootprintSplitOptions footprint = options.footprint_split;
+  if (whole) footprint.min_notch_m = 0;
   int num_parts = 1;
-  const std::vector<int> part = SplitFootprint(input.points, table, options.footprint_split, &num_parts);
+  const std::vector<int> part = SplitFootprint(input.points, table, footprint, &num_parts);
   if (num_parts < 2) return {};
   std::vector<FitInput> inputs(num_parts);
   for (std::size_t i = 0; i < part.size(); ++i) inputs[part[i]].Add(input, i);
