@@ -136,8 +136,9 @@ std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole
                                      const PrimitiveShapesOptions& options, int depth) {
   if (depth < 0 || static_cast<int>(input.points.size()) < 2 * options.min_points) return {};
   // The notch cut only where the object has no solid (a blob of several): an outline loses bites
-  // where no view saw the points, and a solid's own fit explains such a can as well as its parts
-  // do (the sparse and default benchmark levels found false solids that way).
+  // where no view saw the points, and the parts of a can cut at such bites can explain its
+  // points better than its one solid does (false solids on the sparse and default benchmark
+  // levels, docs/benchmarks.md).
   FootprintSplitOptions footprint = options.footprint_split;
   if (whole) footprint.min_notch_m = 0;
   int num_parts = 1;

@@ -7,10 +7,11 @@
 // their normals (the views' class votes can be outnumbered by views that see a can's flat top or
 // a bottle from one side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than min_points
 // points, is rejected. Then touching objects: an object whose footprint on the table has necks
-// or notches (footprint_split.h) is split there, and each part again, up to three levels deep. Where the
-// object has a solid, the split is kept when every part has one and the parts' solids explain
-// (normal-consistent points, as for the type) more than split_margin of the points more than the
-// one solid does, or, where they explain the points no worse, when the cloud's colours step
+// or notches (footprint_split.h; the notch cut only where its one fit was rejected: a solid's
+// outline has false notches where no view saw it) is split there, and each part again, up to
+// three levels deep. Where the object has a solid, the split is kept when every part has one
+// and the parts' solids explain (normal-consistent points, as for the type) more than
+// split_margin of the points more than the one solid does, or, where they explain the points no worse, when the cloud's colours step
 // across every part's border (two boxes side by side whose tops one flat solid explains as
 // well); where its fit was rejected (a blob of several objects), the parts whose fits are
 // accepted are kept. Then fragments: a solid with most of its points (fragment_share) inside a
