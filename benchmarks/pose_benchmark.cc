@@ -9,7 +9,9 @@
 // 3. A 1280x720 capture of 120 frames.
 // 4. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
 //    its true cameras perturbed like an arm per axis (0.5 deg / 5 mm and 1 deg / 10 mm, plus a
-//    constant hand-eye error of the same size), with the accuracy stated and estimated.
+//    constant hand-eye error of the same size), with the accuracy stated and estimated; and the
+//    true cameras under loose priors (where the images' own optimum lies). With COLMAP, its
+//    known-pose recipe on each.
 //   build/benchmarks/pose_benchmark [--seeds 3] [--frames 60] [--middlebury DIR] [--no-colmap]
 //                                   [--no-large] [--no-bad-frames] [--json out.json]
 
@@ -56,6 +58,8 @@ struct MethodErrors {
 
 struct Ring {
   std::string name;
+  std::filesystem::path folder;
+  std::vector<std::string> image_names;  // in `folder`
   std::vector<cv::Mat> images;
   std::vector<mvf::Camera> cameras;
   std::vector<mvf::Rigid3d> truth;
@@ -66,6 +70,7 @@ struct Ring {
 Ring ReadMiddleburyRing(const std::filesystem::path& folder) {
   Ring ring;
   ring.name = folder.filename().string();
+  ring.folder = folder;
   std::filesystem::path par;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
     if (entry.path().string().ends_with("_par.txt")) par = entry.path();
@@ -81,6 +86,7 @@ Ring ReadMiddleburyRing(const std::filesystem::path& folder) {
     for (double& v : r) stream >> v;
     for (double& v : t) stream >> v;
     if (!stream) throw std::runtime_error(par.string() + ": cannot parse camera " + std::to_string(i));
+    ring.image_names.push_back(name);
     ring.images.push_back(mvf::ReadColorImage(folder / name));
     mvf::Camera camera;
     camera.width = ring.images.back().cols;
@@ -326,7 +332,10 @@ int main(int argc, char** argv) {
     std::sort(folders.begin(), folders.end());
     for (const std::filesystem::path& folder : folders) {
       const Ring ring = ReadMiddleburyRing(folder);
-      for (const double scale : {1.0, 2.0}) {
+      // Scale 0: the true cameras themselves, refined under priors too loose to hold them (5 deg /
+      // 50 mm): how far the images' own optimum lies from Middlebury's cameras, for ours and for
+      // COLMAP's recipe. Then the two perturbations.
+      for (const double scale : {0.0, 1.0, 2.0}) {
         mvf::PoseNoiseOptions noise;
         noise.rotation_sigma_deg = 0.5 * scale;
         noise.translation_sigma_m = 0.005 * scale;
@@ -334,15 +343,16 @@ int main(int argc, char** argv) {
         noise.hand_eye_translation_m = 0.005 * scale;
         mvf::Rng rng(7);
         const mvf::NoisyPoses noisy = mvf::ApplyKinematicNoise(ring.truth, noise, rng);
-        const std::string perturbation = mvf::FormatFixed(noise.rotation_sigma_deg, 1) + " deg / " +
-                                         mvf::FormatFixed(1000 * noise.translation_sigma_m, 0) + " mm";
+        const std::string perturbation = scale == 0 ? std::string("true cameras")
+                                                    : mvf::FormatFixed(noise.rotation_sigma_deg, 1) + " deg / " +
+                                                          mvf::FormatFixed(1000 * noise.translation_sigma_m, 0) + " mm";
         // Errors over the frames in `used` (all when empty): a left-out frame keeps its
         // kinematic pose, flagged as unusable.
         auto add = [&](const std::string& method, const std::vector<mvf::Rigid3d>& poses, const std::string& registered,
-                       const std::string& priors, double seconds, const std::vector<mvf::FrameRegistration>& used = {}) {
+                       const std::string& priors, double seconds, const std::vector<bool>& used = {}) {
           std::vector<mvf::Rigid3d> estimated, truth;
           for (std::size_t f = 0; f < poses.size(); ++f) {
-            if (!used.empty() && !used[f].registered) continue;
+            if (!used.empty() && !used[f]) continue;
             estimated.push_back(poses[f]);
             truth.push_back(ring.truth[f]);
           }
@@ -358,32 +368,46 @@ int main(int argc, char** argv) {
                                         {"aligned_rotation_deg_max", r.max}, {"aligned_position_mm_median", 1000 * t.median},
                                         {"aligned_position_mm_max", 1000 * t.max}, {"time_s", seconds}});
         };
-        add("perturbed input", noisy.kinematic_world_from_camera, "-", "-", 0);
-        for (const bool state : {true, false}) {
+        if (scale > 0) add("perturbed input", noisy.kinematic_world_from_camera, "-", "-", 0);
+        const std::vector<std::optional<mvf::PoseAccuracy>> priors =
+            scale == 0 ? std::vector<std::optional<mvf::PoseAccuracy>>{mvf::PoseAccuracy{5, 0.05}}
+                       : std::vector<std::optional<mvf::PoseAccuracy>>{
+                             mvf::PoseAccuracy{noise.rotation_sigma_deg, noise.translation_sigma_m}, std::nullopt};
+        for (const std::optional<mvf::PoseAccuracy>& accuracy : priors) {
           mvf::PoseRefinementOptions ring_options;
           ring_options.pairs.max_view_angle_deg = 60;  // a sparse ring: 22.5 deg between neighbours
           mvf::Timer timer;
-          const mvf::PoseRefinementResult refined = mvf::RefinePoses(
-              ring.images, ring.cameras, noisy.kinematic_world_from_camera,
-              state ? std::optional(mvf::PoseAccuracy{noise.rotation_sigma_deg, noise.translation_sigma_m}) : std::nullopt,
-              ring_options);
+          const mvf::PoseRefinementResult refined =
+              mvf::RefinePoses(ring.images, ring.cameras, noisy.kinematic_world_from_camera, accuracy, ring_options);
           const double seconds = timer.ElapsedSeconds();
           std::fprintf(stderr, "%s: %s %s\n", ring.name.c_str(), refined.status_message.c_str(), refined.BriefReport().c_str());
           for (std::size_t f = 0; f < refined.frames.size(); ++f) {
             std::fprintf(stderr, "  frame %zu: %d observations, error %.3f deg %s\n", f, refined.observations[f],
                          mvf::RotationDistanceDeg(refined.world_from_camera[f], ring.truth[f]), refined.frames[f].note.c_str());
           }
-          const auto registered = std::count_if(refined.frames.begin(), refined.frames.end(),
-                                                [](const mvf::FrameRegistration& f) { return f.registered; });
+          std::vector<bool> used;
+          for (const mvf::FrameRegistration& frame : refined.frames) used.push_back(frame.registered);
           const bool ok = refined.status == mvf::PoseRefinementResult::Status::kSuccess;
-          add(state ? "ours (accuracy stated)" : "ours (accuracy estimated)", refined.world_from_camera,
-              ok ? std::to_string(registered) : "refused",
+          const std::string method = scale == 0 ? "ours, priors 5 deg / 50 mm (the images' optimum)"
+                                     : accuracy ? "ours (accuracy stated)"
+                                                : "ours (accuracy estimated)";
+          add(method, refined.world_from_camera,
+              ok ? std::to_string(std::count(used.begin(), used.end(), true)) : "refused",
               mvf::FormatFixed(refined.accuracy.rotation_deg, 3) + " / " +
                   mvf::FormatFixed(1000 * refined.accuracy.translation_m, 2),
-              seconds, refined.frames);
+              seconds, used);
+        }
+        if (colmap) {
+          // COLMAP's known-pose recipe (no priors: its bundle adjustment frees every pose).
+          const mvf::ColmapBackendResult reference =
+              mvf::RefinePosesWithColmap(ring.folder, ring.image_names, ring.cameras[0], noisy.kinematic_world_from_camera,
+                                         scratch.parent_path() / "mvf_pose_benchmark_colmap", mvf::ColmapBackendOptions());
+          add("COLMAP 3.8 backend (exhaustive)", reference.world_from_camera, std::to_string(reference.num_registered),
+              "-", reference.seconds, reference.registered);
         }
       }
     }
+    std::filesystem::remove_all(scratch.parent_path() / "mvf_pose_benchmark_colmap");
     std::printf("\n%s", ring_table.ToString().c_str());
   }
   json["benchmark"] = "pose_refinement";
