@@ -194,8 +194,16 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   solver.max_num_iterations = options.max_iterations;
   solver.num_threads = options.num_threads > 0 ? options.num_threads : AvailableThreads();
   solver.logging_type = ceres::SILENT;
-  solver.function_tolerance = 1e-8;
   solver.parameter_tolerance = 1e-10;
+  // From a previous round's result (start) the problem is nearly quadratic: a large first trust
+  // region makes LM's first steps Gauss-Newton's. From Ceres's default (1e4) its damping held back
+  // the directions that mainly the priors fix, and the later rounds took 6-8 iterations of cost
+  // changes under 1e-7 to walk them (120 frames at 1280x720: 3 instead of 7, and 2 instead of 8
+  // for the round on the estimated accuracy; the same poses to 0.001 deg / 0.01 mm). The
+  // function tolerance is Ceres's default (1e-6; it was 1e-8, which only added such iterations).
+  // The first round starts at the priors with the outliers in; a large region there is rejected
+  // three times before the first step.
+  if (start) solver.initial_trust_region_radius = 1e8;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &ceres_problem, &summary);
   result.final_rms_px = rms();

@@ -63,8 +63,8 @@ struct BundleAdjustmentResult {
   bool converged = false;
 };
 
-// Runs LM from `start`'s deltas and hand-eye offset (identity without one); refines
-// problem.points.
+// Runs LM from `start`'s deltas and hand-eye offset (identity without one; with one, LM's first
+// steps are Gauss-Newton's: bundle_adjustment.cc); refines problem.points.
 BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, const BundleAdjustmentOptions& options,
                                            const BundleAdjustmentResult* start = nullptr);
 
