@@ -21,6 +21,7 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -398,12 +399,19 @@ int main(int argc, char** argv) {
               seconds, used);
         }
         if (colmap) {
-          // COLMAP's known-pose recipe (no priors: its bundle adjustment frees every pose).
-          const mvf::ColmapBackendResult reference =
-              mvf::RefinePosesWithColmap(ring.folder, ring.image_names, ring.cameras[0], noisy.kinematic_world_from_camera,
-                                         scratch.parent_path() / "mvf_pose_benchmark_colmap", mvf::ColmapBackendOptions());
-          add("COLMAP 3.8 backend (exhaustive)", reference.world_from_camera, std::to_string(reference.num_registered),
-              "-", reference.seconds, reference.registered);
+          // COLMAP's known-pose recipe (no priors: its bundle adjustment frees every pose). A
+          // failure of COLMAP's is a row, not the end of the benchmark.
+          const std::string method = "COLMAP 3.8 backend (exhaustive)";
+          try {
+            const mvf::ColmapBackendResult reference = mvf::RefinePosesWithColmap(
+                ring.folder, ring.image_names, ring.cameras[0], noisy.kinematic_world_from_camera,
+                scratch.parent_path() / "mvf_pose_benchmark_colmap", mvf::ColmapBackendOptions());
+            add(method, reference.world_from_camera, std::to_string(reference.num_registered), "-", reference.seconds,
+                reference.registered);
+          } catch (const std::runtime_error& error) {
+            std::fprintf(stderr, "%s: COLMAP failed: %s\n", ring.name.c_str(), error.what());
+            add(method, noisy.kinematic_world_from_camera, "failed", "-", 0);
+          }
         }
       }
     }
