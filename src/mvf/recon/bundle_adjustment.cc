@@ -199,8 +199,9 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   // region makes LM's first steps Gauss-Newton's. From Ceres's default (1e4) its damping held back
   // the directions that mainly the priors fix, and the later rounds took 6-8 iterations of cost
   // changes under 1e-7 to walk them (120 frames at 1280x720: 3 instead of 7, and 2 instead of 8
-  // for the round on the estimated accuracy; the same poses to 0.001 deg / 0.01 mm). The
-  // function tolerance is Ceres's default (1e-6; it was 1e-8, which only added such iterations).
+  // for the round on the estimated accuracy; the same poses to 0.001 deg / 0.02 mm on the pose
+  // benchmark). The function tolerance is Ceres's default (1e-6; it was 1e-8, which added such
+  // iterations for the last 0.003 deg along those directions: bundle_adjustment_test).
   // The first round starts at the priors with the outliers in; a large region there is rejected
   // three times before the first step.
   if (start) solver.initial_trust_region_radius = 1e8;

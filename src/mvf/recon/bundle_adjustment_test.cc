@@ -10,13 +10,16 @@ namespace {
 
 // A ring of cameras at one distance from the origin, all looking at it, seeing points scattered
 // around it; keypoints are the exact projections plus 0.3 px noise, the kinematic poses exact.
-BundleAdjustmentProblem RingProblem(const Camera& camera, Rng& rng) {
+// With `uneven`, each camera's distance and height vary (0.4-0.6 m, 0.15-0.35 m), so that moving
+// the cameras along their axes is no longer a change of scale.
+BundleAdjustmentProblem RingProblem(const Camera& camera, Rng& rng, bool uneven = false) {
   BundleAdjustmentProblem problem;
   const int frames = 16;
   for (int i = 0; i < frames; ++i) {
     const double a = 2 * M_PI * i / frames;
+    const double radius = uneven ? rng.Uniform(0.4, 0.6) : 0.5, height = uneven ? rng.Uniform(0.15, 0.35) : 0.25;
     problem.kinematic_world_from_camera.push_back(
-        LookAt({0.5 * std::cos(a), 0.5 * std::sin(a), 0.25}, {0, 0, 0}, Eigen::Vector3d::UnitZ()));
+        LookAt({radius * std::cos(a), radius * std::sin(a), height}, {0, 0, 0}, Eigen::Vector3d::UnitZ()));
     problem.cameras.push_back(&camera);
   }
   problem.keypoints.resize(frames);
@@ -87,6 +90,34 @@ TEST(RunBundleAdjustment, ReachesTheExactSolutionFromAFewDegreesOff) {
   EXPECT_LT(result.final_rms_px, 1e-4);
   EXPECT_TRUE(result.converged);
   EXPECT_LE(result.iterations, 25);  // 23 with Ceres's automatic derivatives, to the same 1.7e-5 px
+}
+
+// The later rounds of pose refinement start from the previous round's result with other priors
+// (the estimated accuracy): from there LM's first step is Gauss-Newton's, so the round takes a
+// step or two, and lands near where a cold start with those priors does: within 0.003 deg /
+// 0.04 mm here, what Ceres's function tolerance (1e-6) leaves unconverged along the directions
+// that mainly the priors fix (1e-8 brings both to within 0.001 deg / 0.01 mm, for 5 and 7
+// iterations instead of 3 and 7). The ring is uneven: on an even one, the scale is left to the
+// weak hand-eye prior and both starts stop 0.7 mm apart along it.
+TEST(RunBundleAdjustment, AWarmStartTakesAFewStepsToTheColdStartsSolution) {
+  Rng rng(testing::TestSeed());
+  const Camera camera = Camera::Pinhole(640, 480, 600);
+  BundleAdjustmentProblem problem = RingProblem(camera, rng, /*uneven=*/true);
+  for (Rigid3d& pose : problem.kinematic_world_from_camera) {
+    pose = pose * Rigid3d::FromRotationVector(rng.NormalVector3(0.005), rng.NormalVector3(0.003));
+  }
+  BundleAdjustmentProblem first_problem = problem;
+  const BundleAdjustmentResult first = RunBundleAdjustment(first_problem, BundleAdjustmentOptions());
+  problem.prior = {0.15, 0.0015};
+  BundleAdjustmentProblem warm_problem = problem;
+  warm_problem.points = first_problem.points;
+  const BundleAdjustmentResult warm = RunBundleAdjustment(warm_problem, BundleAdjustmentOptions(), &first);
+  const BundleAdjustmentResult cold = RunBundleAdjustment(problem, BundleAdjustmentOptions());
+  EXPECT_GT(cold.iterations, 5);
+  EXPECT_LE(warm.iterations, 3);  // iteration 0 (the start) and at most two steps
+  for (std::size_t i = 0; i < cold.world_from_camera.size(); ++i) {
+    EXPECT_THAT(warm.world_from_camera[i], testing::Rigid3dNear(cold.world_from_camera[i], 0.005, 5e-5));
+  }
 }
 
 }  // namespace
