@@ -400,7 +400,8 @@ int main(int argc, char** argv) {
         }
         if (colmap) {
           // COLMAP's known-pose recipe (no priors: its bundle adjustment frees every pose). A
-          // failure of COLMAP's is a row, not the end of the benchmark.
+          // failure of COLMAP's is a row, not the end of the benchmark, with the input's errors
+          // (the poses stay kinematic, as the backend leaves a frame it did not register).
           const std::string method = "COLMAP 3.8 backend (exhaustive)";
           try {
             const mvf::ColmapBackendResult reference = mvf::RefinePosesWithColmap(

@@ -172,19 +172,20 @@ int main(int argc, char** argv) {
       // The variants: as run; without the depth refinement of the virtual views (the paper's DR
       // ablation); without our free-space test, the type chosen by the fits, the touching split,
       // its notch cut, the fragment merge or the refinement's normals (M only).
+      // Each turns one step off; `baselines`: the M_s and single-view rows run too.
       struct Variant {
         std::string suffix;
-        bool refine, free_space, type_by_fit, split, notch_cut, fragments, normals, baselines;
+        bool refine = true, free_space = true, type_by_fit = true, split = true, notch_cut = true, fragments = true,
+             normals = true, baselines = false;
       };
-      for (const Variant& v :
-           {Variant{"", true, true, true, true, true, true, true, true},
-            Variant{" without DR", false, true, true, true, true, true, true, true},
-            Variant{" without free-space test", true, false, true, true, true, true, true, false},
-            Variant{kWithoutTypeByFit, true, true, false, true, true, true, true, false},
-            Variant{kWithoutTouchingSplit, true, true, true, false, true, true, true, false},
-            Variant{kWithoutNotchCut, true, true, true, true, false, true, true, false},
-            Variant{kWithoutFragmentMerge, true, true, true, true, true, false, true, false},
-            Variant{kWithLevel1Normals, true, true, true, true, true, true, false, false}}) {
+      for (const Variant& v : {Variant{.suffix = "", .baselines = true},
+                               Variant{.suffix = " without DR", .refine = false, .baselines = true},
+                               Variant{.suffix = " without free-space test", .free_space = false},
+                               Variant{.suffix = kWithoutTypeByFit, .type_by_fit = false},
+                               Variant{.suffix = kWithoutTouchingSplit, .split = false},
+                               Variant{.suffix = kWithoutNotchCut, .notch_cut = false},
+                               Variant{.suffix = kWithoutFragmentMerge, .fragments = false},
+                               Variant{.suffix = kWithLevel1Normals, .normals = false}}) {
         mvf::PrimitiveShapesOptions variant = options;
         variant.refinement.refine = v.refine;
         if (!v.free_space) variant.refinement.free_space_views = 0;

@@ -13,8 +13,8 @@
 // and the parts' solids explain (normal-consistent points, as for the type) more than
 // split_margin of the points more than the one solid does, or, where they explain the points
 // no worse, when the cloud's colours step across every part's border (two boxes side by side
-// whose tops one flat solid explains as well); where its fit was rejected (a blob of several objects), the parts whose fits are
-// accepted are kept. Then fragments: a solid with most of its points (fragment_share) inside a
+// whose tops one flat solid explains as well); where its fit was rejected (a blob of several
+// objects), the parts whose fits are accepted are kept. Then fragments: a solid with most of its points (fragment_share) inside a
 // larger solid grown by fragment_margin_m, or on its surface, and found by no more views than
 // it, is part of it (a face of a box split off by a crease in some views, a bottle's base found
 // twice): its points join the larger one's, which is fitted again. Found by more views, it stays,
