@@ -97,20 +97,15 @@ void FloodFromMarkers(const cv::Mat& distance, const cv::Mat& occupancy, cv::Mat
 }
 
 // The notch cut (see the header): markers 1 and 2 on the two sides of the shortest cut between
-// two notches of `occupancy`'s outline at least `min_notch` cells deep, the cut inside the
-// footprint and both sides reaching `min_core` cells from their outline. Returns 2, or 1 where
-// no cut qualifies.
-int CutAtNotches(const cv::Mat& occupancy, float min_notch, float min_core, cv::Mat* markers) {
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(occupancy, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  if (contours.empty()) return 1;
-  const auto largest = std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
-    return cv::contourArea(a) < cv::contourArea(b);
-  });
-  // The notches: per edge of the convex hull, the outline's point farthest inside it. Walked
-  // here over the hull's indices in outline order, because OpenCV's convexityDefects throws
-  // ("hull indices are not monotonous") on staircase outlines whose hull runs the other way.
-  const std::vector<cv::Point>& outline = *largest;
+// two notches of `outline` (the footprint's largest outer contour, its vertices) at least
+// `min_notch` cells deep, the cut inside `occupancy` and both sides reaching `min_core` cells
+// from their outline. Returns 2, or 1 where no cut qualifies.
+int CutAtNotches(const cv::Mat& occupancy, const std::vector<cv::Point>& outline, float min_notch, float min_core,
+                 cv::Mat* markers) {
+  // The notches: per edge of the convex hull, the outline's vertex farthest inside it (the
+  // distance from the edge is linear along each straight run, so its largest is at a vertex).
+  // Walked here over the hull's indices in outline order, because OpenCV's convexityDefects
+  // throws ("hull indices are not monotonous") on staircase outlines whose hull runs the other way.
   std::vector<int> hull;
   cv::convexHull(outline, hull, /*clockwise=*/false, /*returnPoints=*/false);
   if (hull.size() < 3) return 1;
@@ -135,6 +130,7 @@ int CutAtNotches(const cv::Mat& occupancy, float min_notch, float min_core, cv::
     if (at >= 0 && deepest >= min_notch) notches.push_back(outline[at]);
   }
   double best_length = std::numeric_limits<double>::infinity();
+  cv::Mat cut, labels, stats, centroids, distance, sides[2];
   for (std::size_t a = 0; a < notches.size(); ++a) {
     for (std::size_t b = a + 1; b < notches.size(); ++b) {
       const double length = cv::norm(notches[a] - notches[b]);
@@ -144,9 +140,8 @@ int CutAtNotches(const cv::Mat& occupancy, float min_notch, float min_core, cv::
       bool inside = true;
       for (int i = 0; i < line.count && inside; ++i, ++line) inside = **line != 0;
       if (!inside) continue;
-      cv::Mat cut = occupancy.clone();
+      occupancy.copyTo(cut);
       cv::line(cut, notches[a], notches[b], cv::Scalar(0), 3);
-      cv::Mat labels, stats, centroids;
       const int n = cv::connectedComponentsWithStats(cut, labels, stats, centroids, 4, CV_32S);
       if (n < 3) continue;
       // The two largest components are the sides; each must reach min_core.
@@ -154,19 +149,19 @@ int CutAtNotches(const cv::Mat& occupancy, float min_notch, float min_core, cv::
       for (int c = 1; c < n; ++c) order[c - 1] = c;
       std::sort(order.begin(), order.end(),
                 [&](int x, int y) { return stats.at<int>(x, cv::CC_STAT_AREA) > stats.at<int>(y, cv::CC_STAT_AREA); });
-      cv::Mat distance;
       cv::distanceTransform(cut, distance, cv::DIST_L2, cv::DIST_MASK_5);
       bool cores = true;
       for (int side = 0; side < 2 && cores; ++side) {
+        sides[side] = labels == order[side];
         double peak = 0;
-        cv::minMaxLoc(distance, nullptr, &peak, nullptr, nullptr, labels == order[side]);
+        cv::minMaxLoc(distance, nullptr, &peak, nullptr, nullptr, sides[side]);
         cores = peak >= min_core;
       }
       if (!cores) continue;
       best_length = length;
       *markers = cv::Mat(labels.size(), CV_32S, cv::Scalar(0));
-      markers->setTo(1, labels == order[0]);
-      markers->setTo(2, labels == order[1]);
+      markers->setTo(1, sides[0]);
+      markers->setTo(2, sides[1]);
     }
   }
   return std::isfinite(best_length) ? 2 : 1;
@@ -205,6 +200,7 @@ std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, cons
   }
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(occupancy, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  // Holes filled; the outer contours (the notch cut's outlines) stay as they are.
   cv::drawContours(occupancy, contours, -1, cv::Scalar(255), cv::FILLED);
   cv::Mat distance;
   cv::distanceTransform(occupancy, distance, cv::DIST_L2, cv::DIST_MASK_5);
@@ -225,7 +221,10 @@ std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, cons
     }
   }
   if (best < 2 && options.min_notch_m > 0) {
-    best = CutAtNotches(occupancy, static_cast<float>(options.min_notch_m / cell), min_core, &markers);
+    const auto largest = std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
+      return cv::contourArea(a) < cv::contourArea(b);
+    });
+    best = CutAtNotches(occupancy, *largest, static_cast<float>(options.min_notch_m / cell), min_core, &markers);
   }
   if (best < 2) return part;
   FloodFromMarkers(distance, occupancy, &markers);
