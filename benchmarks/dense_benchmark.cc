@@ -2,9 +2,10 @@
 // our stereo and fusion from several pose sources side by side, and the baselines: the depth
 // maps without the consistency check (single view), and stereo on COLMAP's poses. Per method:
 // F-score against the true surface at 2, 5, 10 and 25 mm after moving the cloud by the cameras'
-// similarity alignment to the truth (plus the absolute F at 5 mm), depth-map errors against the
-// rendered depth, point count and time per stage; writes JSON. The last row gives Level 1 in total
-// (refinement + stereo + fusion) and the peak memory of the process.
+// similarity alignment to the truth (plus the absolute F at 5 mm, and F and recall against the
+// part of the true surface that at least two frames see: what the frames allow), depth-map errors
+// against the rendered depth, point count and time per stage; writes JSON. The last row gives
+// Level 1 in total (refinement + stereo + fusion) and the peak memory of the process.
 //   build/benchmarks/dense_benchmark [--seeds 1] [--frames 60] [--path arc] [--dense-config F.json] [--no-colmap]
 //     [--ours-only] [--ablations] [--json out.json]
 // --ablations adds one row per step of the stereo and fusion with that step off, or on for a step
@@ -47,6 +48,9 @@ struct MethodResult {
   std::vector<double> precision = std::vector<double>(kThresholds.size(), 0.0), recall = precision;
   double fscore_absolute_5mm = 0;
   double recall_table_5mm = 0, recall_objects_5mm = 0;
+  // Against the part of the true surface that at least two frames see (recall) and the whole of
+  // it (precision): what the stereo loses of what it could reconstruct.
+  std::vector<double> recall_seen = std::vector<double>(kThresholds.size(), 0.0), fscore_seen = recall_seen;
   mvf::DepthMapErrors depth;
   double points = 0, pose_s = 0, stereo_s = 0, fusion_s = 0;
   int runs = 0;
@@ -100,6 +104,7 @@ int main(int argc, char** argv) {
     // turn them on.
     without("variant: free-space test on", {{"fusion", {{"max_free_space_violations", 0}}}});
     without("variant: geometric consistency on", {{"geometric_consistency", true}});
+    without("variant: both on", {{"geometric_consistency", true}, {"fusion", {{"max_free_space_violations", 0}}}});
   }
   std::vector<std::string> methods = {kOurs};
   if (dense_options.mesh.enabled) methods.push_back(kMesh);
@@ -107,7 +112,7 @@ int main(int argc, char** argv) {
   if (!ours_only) methods.insert(methods.end(), {kTrue, kKinematic, kSingle});
   if (colmap) methods.push_back(kColmap);
   std::map<std::string, MethodResult> results;
-  double level1_s = 0;
+  double level1_s = 0, seen_share = 0;
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_dense_benchmark";
   for (int seed = 1; seed <= seeds; ++seed) {
     mvf::SynthOptions synth;
@@ -119,6 +124,13 @@ int main(int argc, char** argv) {
     const mvf::GroundTruth& truth = scene.truth;
     const mvf::PointCloud surface = mvf::ReadPointCloudPly(scratch / truth.surface);
     const Eigen::AlignedBox3d crop = mvf::BoundsWithMargin(surface, 0.05);
+    std::vector<cv::Mat> true_depths;
+    for (std::size_t k = 0; k < capture.frames.size(); ++k) {
+      true_depths.push_back(mvf::MillimetresToDepth(mvf::ReadDepthImage(mvf::TrueDepthPath(scratch, k))));
+    }
+    const mvf::PointCloud seen_surface =
+        mvf::SurfaceSeenByViews(surface, scene.cameras, truth.world_from_camera, true_depths, 2);
+    seen_share += static_cast<double>(seen_surface.size()) / surface.size() / seeds;
     // The true surface split into the table top (its lowest part) and the objects on it, for
     // recall per part.
     float table_z = std::numeric_limits<float>::max();
@@ -139,10 +151,14 @@ int main(int argc, char** argv) {
       mvf::PointCloud aligned = cloud;
       for (Eigen::Vector3f& p : aligned.points) p = (*errors.alignment * p.cast<double>()).cast<float>();
       const std::vector<mvf::FScore> f = mvf::ComputeFScores(aligned, surface, kThresholds, crop);
+      const std::vector<mvf::FScore> seen = mvf::ComputeFScores(aligned, seen_surface, kThresholds, crop);
       for (std::size_t k = 0; k < f.size(); ++k) {
         r.fscore_aligned[k] += f[k].fscore / seeds;
         r.precision[k] += f[k].precision / seeds;
         r.recall[k] += f[k].recall / seeds;
+        r.recall_seen[k] += seen[k].recall / seeds;
+        const double sum = f[k].precision + seen[k].recall;
+        r.fscore_seen[k] += (sum > 0 ? 2 * f[k].precision * seen[k].recall / sum : 0.0) / seeds;
       }
       r.fscore_absolute_5mm += mvf::ComputeFScores(cloud, surface, {0.005}, crop)[0].fscore / seeds;
       r.recall_table_5mm += mvf::ComputeFScores(aligned, table_surface, {0.005}, crop)[0].recall / seeds;
@@ -200,7 +216,7 @@ int main(int argc, char** argv) {
   const double peak_gib = usage.ru_maxrss / (1024.0 * 1024.0);
 
   mvf::TextTable table({"method (" + std::to_string(seeds) + " x " + std::to_string(frames) + " frames)", "F@2mm",
-                        "F@5mm", "F@10mm", "F@25mm", "P@5mm", "R@5mm", "P@10mm", "R@10mm", "R@5mm table", "R@5mm objects", "F@5mm abs", "depth median mm",
+                        "F@5mm", "F@10mm", "F@25mm", "P@5mm", "R@5mm", "P@10mm", "R@10mm", "R@5mm table", "R@5mm objects", "F@5mm seen", "F@10mm seen", "R@10mm seen", "F@5mm abs", "depth median mm",
                         "depth p90 mm", "depth complete", "points", "poses s", "stereo s", "fusion s"});
   nlohmann::json json = nlohmann::json::array();
   for (const std::string& method : methods) {
@@ -211,6 +227,8 @@ int main(int argc, char** argv) {
                   mvf::FormatFixed(r.precision[1], 3), mvf::FormatFixed(r.recall[1], 3),
                   mvf::FormatFixed(r.precision[2], 3), mvf::FormatFixed(r.recall[2], 3),
                   mvf::FormatFixed(r.recall_table_5mm, 3), mvf::FormatFixed(r.recall_objects_5mm, 3),
+                  mvf::FormatFixed(r.fscore_seen[1], 3), mvf::FormatFixed(r.fscore_seen[2], 3),
+                  mvf::FormatFixed(r.recall_seen[2], 3),
                   mvf::FormatFixed(r.fscore_absolute_5mm, 3), mvf::FormatFixed(1000 * depth.median, 2),
                   mvf::FormatFixed(1000 * depth.p90, 2), mvf::FormatFixed(r.depth.Completeness(), 3),
                   std::to_string(static_cast<long>(r.points)), mvf::FormatFixed(r.pose_s, 1),
@@ -218,15 +236,18 @@ int main(int argc, char** argv) {
     json.push_back({{"method", method}, {"fscore_aligned", r.fscore_aligned}, {"thresholds_mm", {2, 5, 10, 25}},
                     {"precision", r.precision}, {"recall", r.recall},
                     {"recall_table_5mm", r.recall_table_5mm}, {"recall_objects_5mm", r.recall_objects_5mm},
+                    {"fscore_seen", r.fscore_seen}, {"recall_seen", r.recall_seen},
                     {"fscore_absolute_5mm", r.fscore_absolute_5mm}, {"depth_median_mm", 1000 * depth.median},
                     {"depth_p90_mm", 1000 * depth.p90}, {"depth_completeness", r.depth.Completeness()},
                     {"points", r.points}, {"poses_s", r.pose_s}, {"stereo_s", r.stereo_s}, {"fusion_s", r.fusion_s}});
   }
   std::printf("%d scenes, %d frames each, path %s\n%s", seeds, frames, path.c_str(), table.ToString().c_str());
+  std::printf("true surface seen by at least 2 frames: %.1f%% of its samples (the \"seen\" columns' recall)\n",
+              100 * seen_share);
   std::printf("Level 1 in total (our refinement + stereo + fusion): %.1f s wall per scene; peak memory %.2f GiB\n",
               level1_s, peak_gib);
   mvf::WriteJsonAtomically(json_path, {{"benchmark", "dense"}, {"seeds", seeds}, {"frames", frames}, {"path", path},
-                                       {"level1_s", level1_s}, {"peak_gib", peak_gib}, {"results", json}});
+                                       {"level1_s", level1_s}, {"seen_share", seen_share}, {"peak_gib", peak_gib}, {"results", json}});
   std::printf("json: %s\n", json_path.c_str());
   return 0;
 }

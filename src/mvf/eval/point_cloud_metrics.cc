@@ -1,10 +1,13 @@
 #include "mvf/eval/point_cloud_metrics.h"
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include <open3d/geometry/KDTreeFlann.h>
 #include <open3d/geometry/PointCloud.h>
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include "mvf/util/check.h"
@@ -79,6 +82,43 @@ std::vector<FScore> ComputeFScores(const PointCloud& reconstruction, const Point
     scores.push_back(score);
   }
   return scores;
+}
+
+PointCloud SurfaceSeenByViews(const PointCloud& surface, const std::vector<Camera>& cameras,
+                              const std::vector<Rigid3d>& world_from_camera, const std::vector<cv::Mat>& true_depth_m,
+                              int min_views, double tolerance_m) {
+  THROW_CHECK(cameras.size() == world_from_camera.size() && cameras.size() == true_depth_m.size());
+  std::vector<Rigid3d> camera_from_world;
+  for (const Rigid3d& pose : world_from_camera) camera_from_world.push_back(pose.Inverse());
+  std::vector<char> seen(surface.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, surface.size()), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      int views = 0;
+      for (std::size_t v = 0; v < cameras.size() && views < min_views; ++v) {
+        const Eigen::Vector3d p = camera_from_world[v] * surface.points[i].cast<double>();
+        if (p.z() <= 0) continue;
+        const Eigen::Vector2d pixel = cameras[v].Project(p);
+        if (!cameras[v].InImage(pixel)) continue;
+        const cv::Mat& depth = true_depth_m[v];
+        const int x0 = static_cast<int>(std::floor(pixel.x())), y0 = static_cast<int>(std::floor(pixel.y()));
+        const double tolerance = tolerance_m + 0.01 * p.z();
+        bool visible = false;
+        for (int y = std::max(y0, 0); y <= std::min(y0 + 1, depth.rows - 1) && !visible; ++y) {
+          for (int x = std::max(x0, 0); x <= std::min(x0 + 1, depth.cols - 1) && !visible; ++x) {
+            const float d = depth.at<float>(y, x);
+            visible = d > 0 && std::abs(d - p.z()) <= tolerance;
+          }
+        }
+        views += visible;
+      }
+      seen[i] = views >= min_views;
+    }
+  });
+  PointCloud result;
+  for (std::size_t i = 0; i < surface.size(); ++i) {
+    if (seen[i]) result.points.push_back(surface.points[i]);
+  }
+  return result;
 }
 
 }  // namespace mvf

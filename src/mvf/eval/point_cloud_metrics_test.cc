@@ -52,5 +52,34 @@ TEST(ComputeFScores, CropDropsOutsidePointsAndEmptyCloudsScoreZero) {
   EXPECT_EQ(ComputeFScores(PointCloud(), truth, {0.01})[0].fscore, 0.0);
 }
 
+// A 0.4 m square of the plane z = 0.5 m in front of two cameras at the origin looking along +z: the
+// first sees the whole square except where its true depth has a nearer occluder (x < 0), the
+// second, moved 0.3 m along x, only the part its 100 x 100 image covers (x > 0.05).
+TEST(SurfaceSeenByViews, CountsTheViewsWhoseTrueDepthShowsEachPoint) {
+  PointCloud plane;
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 40; ++j) plane.points.emplace_back(-0.195f + 0.01f * i, -0.195f + 0.01f * j, 0.5f);
+  }
+  const Camera camera = Camera::Pinhole(100, 100, 100);
+  const std::vector<Camera> cameras = {camera, camera};
+  const std::vector<Rigid3d> poses = {Rigid3d(), Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.3, 0, 0))};
+  cv::Mat occluded(100, 100, CV_32F, cv::Scalar(0.5f));
+  occluded.colRange(0, 50).setTo(0.4f);
+  const std::vector<cv::Mat> depths = {occluded, cv::Mat(100, 100, CV_32F, cv::Scalar(0.5f))};
+  std::size_t left = 0, right_overlap = 0, right = 0;
+  for (const Eigen::Vector3f& p : plane.points) {
+    left += p.x() < 0;
+    right += p.x() > 0;
+    // The second camera's image spans x in [0.3 - 0.25, 0.3 + 0.25] at 0.5 m.
+    right_overlap += p.x() > 0 && p.x() > 0.05;
+  }
+  EXPECT_EQ(SurfaceSeenByViews(plane, cameras, poses, depths, 1).size(), right);
+  EXPECT_EQ(SurfaceSeenByViews(plane, cameras, poses, depths, 2).size(), right_overlap);
+  // A point behind the true depth by more than the tolerance is not seen.
+  std::vector<cv::Mat> nearer = {cv::Mat(100, 100, CV_32F, cv::Scalar(0.48f)), depths[1]};
+  EXPECT_EQ(SurfaceSeenByViews(plane, cameras, poses, nearer, 1).size(), right_overlap);
+  EXPECT_EQ(left, 800u);
+}
+
 }  // namespace
 }  // namespace mvf
