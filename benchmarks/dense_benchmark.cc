@@ -216,7 +216,8 @@ int main(int argc, char** argv) {
   const double peak_gib = usage.ru_maxrss / (1024.0 * 1024.0);
 
   mvf::TextTable table({"method (" + std::to_string(seeds) + " x " + std::to_string(frames) + " frames)", "F@2mm",
-                        "F@5mm", "F@10mm", "F@25mm", "P@5mm", "R@5mm", "P@10mm", "R@10mm", "R@5mm table", "R@5mm objects", "F@5mm seen", "F@10mm seen", "R@10mm seen", "F@5mm abs", "depth median mm",
+                        "F@5mm", "F@10mm", "F@25mm", "P@5mm", "R@5mm", "P@10mm", "R@10mm", "R@5mm table", "R@5mm objects",
+                        "F@5mm seen", "F@10mm seen", "R@10mm seen", "F@5mm abs", "depth median mm",
                         "depth p90 mm", "depth complete", "points", "poses s", "stereo s", "fusion s"});
   nlohmann::json json = nlohmann::json::array();
   for (const std::string& method : methods) {
@@ -247,7 +248,8 @@ int main(int argc, char** argv) {
   std::printf("Level 1 in total (our refinement + stereo + fusion): %.1f s wall per scene; peak memory %.2f GiB\n",
               level1_s, peak_gib);
   mvf::WriteJsonAtomically(json_path, {{"benchmark", "dense"}, {"seeds", seeds}, {"frames", frames}, {"path", path},
-                                       {"level1_s", level1_s}, {"seen_share", seen_share}, {"peak_gib", peak_gib}, {"results", json}});
+                                       {"level1_s", level1_s}, {"seen_share", seen_share}, {"peak_gib", peak_gib},
+                                       {"results", json}});
   std::printf("json: %s\n", json_path.c_str());
   return 0;
 }

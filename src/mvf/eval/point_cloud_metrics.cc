@@ -91,7 +91,8 @@ PointCloud SurfaceSeenByViews(const PointCloud& surface, const std::vector<Camer
   std::vector<Rigid3d> camera_from_world;
   for (const Rigid3d& pose : world_from_camera) camera_from_world.push_back(pose.Inverse());
   std::vector<char> seen(surface.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, surface.size()), [&](const tbb::blocked_range<std::size_t>& range) {
+  const tbb::blocked_range<std::size_t> all(0, surface.size());
+  tbb::parallel_for(all, [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       int views = 0;
       for (std::size_t v = 0; v < cameras.size() && views < min_views; ++v) {

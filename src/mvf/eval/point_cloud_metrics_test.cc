@@ -71,7 +71,7 @@ TEST(SurfaceSeenByViews, CountsTheViewsWhoseTrueDepthShowsEachPoint) {
     left += p.x() < 0;
     right += p.x() > 0;
     // The second camera's image spans x in [0.3 - 0.25, 0.3 + 0.25] at 0.5 m.
-    right_overlap += p.x() > 0 && p.x() > 0.05;
+    right_overlap += p.x() > 0.05;
   }
   EXPECT_EQ(SurfaceSeenByViews(plane, cameras, poses, depths, 1).size(), right);
   EXPECT_EQ(SurfaceSeenByViews(plane, cameras, poses, depths, 2).size(), right_overlap);
