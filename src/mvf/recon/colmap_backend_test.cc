@@ -30,9 +30,11 @@ TEST(RefinePosesWithColmap, RegistersEveryFrameInTheWorldFrame) {
       RefinePosesWithColmap(capture.folder, names, capture.camera, kinematic, dir.path() / "colmap", options);
   EXPECT_EQ(result.num_registered, 12);
   // COLMAP's plain recipe drifts from the priors (see docs/benchmarks.md); this checks that the
-  // realigned result is a sound reconstruction in the world frame, not its accuracy.
+  // realigned result is a sound reconstruction in the world frame, not its accuracy. Its result
+  // varies between runs (median aligned rotation 0.57-0.77 deg in five release runs, 1.05 deg in
+  // one sanitizer run): a broken reconstruction is off by tens of degrees.
   const CameraErrors after = EvaluateCameraPoses(result.world_from_camera, truth.world_from_camera);
-  EXPECT_LT(ComputeErrorStats(after.aligned_rotation_deg).median, 1.0);
+  EXPECT_LT(ComputeErrorStats(after.aligned_rotation_deg).median, 2.0);
   EXPECT_LT(ComputeErrorStats(after.aligned_translation_m).median, 0.01);
   EXPECT_LT(ComputeErrorStats(after.translation_m).median, 0.02);
 }
