@@ -124,9 +124,12 @@ int main(int argc, char** argv) {
     const mvf::GroundTruth& truth = scene.truth;
     const mvf::PointCloud surface = mvf::ReadPointCloudPly(scratch / truth.surface);
     const Eigen::AlignedBox3d crop = mvf::BoundsWithMargin(surface, 0.05);
-    std::vector<cv::Mat> true_depths;
+    // Every frame's rendered true depth, read once: millimetres for the depth columns, metres for
+    // the seen surface.
+    std::vector<cv::Mat> true_depths_mm, true_depths;
     for (std::size_t k = 0; k < capture.frames.size(); ++k) {
-      true_depths.push_back(mvf::MillimetresToDepth(mvf::ReadDepthImage(mvf::TrueDepthPath(scratch, k))));
+      true_depths_mm.push_back(mvf::ReadDepthImage(mvf::TrueDepthPath(scratch, k)));
+      true_depths.push_back(mvf::MillimetresToDepth(true_depths_mm.back()));
     }
     const mvf::PointCloud seen_surface =
         mvf::SurfaceSeenByViews(surface, scene.cameras, truth.world_from_camera, true_depths, 2);
@@ -173,8 +176,8 @@ int main(int argc, char** argv) {
       const mvf::CameraErrors errors = mvf::EvaluateCameraPoses(poses, truth.world_from_camera);
       score(dense.cloud, errors, r);
       for (std::size_t k = 0; k < dense.reference_frames.size(); ++k) {
-        mvf::CompareDepthMaps(mvf::DepthToMillimetres(dense.depth_maps[k]),
-                              mvf::ReadDepthImage(mvf::TrueDepthPath(scratch, dense.reference_frames[k])), &r.depth);
+        mvf::CompareDepthMaps(mvf::DepthToMillimetres(dense.depth_maps[k]), true_depths_mm[dense.reference_frames[k]],
+                              &r.depth);
       }
       r.pose_s += seconds / seeds;
       r.stereo_s += dense.stereo_s / seeds;

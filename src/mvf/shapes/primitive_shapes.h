@@ -14,12 +14,12 @@
 // split_margin of the points more than the one solid does, or, where they explain the points
 // no worse, when the cloud's colours step across every part's border (two boxes side by side
 // whose tops one flat solid explains as well); where its fit was rejected (a blob of several
-// objects), the parts whose fits are accepted are kept. Then fragments: a solid with most of its points (fragment_share) inside a
-// larger solid grown by fragment_margin_m, or on its surface, and found by no more views than
-// it, is part of it (a face of a box split off by a crease in some views, a bottle's base found
-// twice): its points join the larger one's, which is fitted again. Found by more views, it stays,
-// unless the larger one lies mostly inside it too (one object found twice): then the larger one
-// joins it.
+// objects), the parts whose fits are accepted are kept. Then fragments: a solid with most of its
+// points (fragment_share) inside a larger solid grown by fragment_margin_m, or on its surface,
+// and found by no more views than it, is part of it (a face of a box split off by a crease in
+// some views, a bottle's base found twice): its points join the larger one's, which is fitted
+// again. Found by more views, it stays, unless the larger one lies mostly inside it too (one
+// object found twice): then the larger one joins it.
 #pragma once
 
 #include <memory>
