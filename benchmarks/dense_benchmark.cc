@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
     without("variant: free-space test on", {{"fusion", {{"max_free_space_violations", 0}}}});
     without("variant: geometric consistency on", {{"geometric_consistency", true}});
     without("variant: both on", {{"geometric_consistency", true}, {"fusion", {{"max_free_space_violations", 0}}}});
+    without("variant: cost-weighted fusion on", {{"fusion", {{"weight_by_cost", true}}}});
   }
   std::vector<std::string> methods = {kOurs};
   if (dense_options.mesh.enabled) methods.push_back(kMesh);

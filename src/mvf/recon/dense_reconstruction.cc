@@ -203,6 +203,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     const int frame = result.reference_frames[r];
     FusionView& view = fusion_views[r];
     view.depth = depth[r].depth;
+    view.cost = depth[r].cost;
     view.color = undistorted[frame];
     view.camera = Pinhole(cameras[frame]);
     view.world_from_camera = world_from_camera[frame];

@@ -111,7 +111,7 @@ PointCloud VoxelAverage(const std::vector<PointCloud>& clouds, double voxel) {
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(FusionOptions, max_reprojection_px, max_relative_depth, min_consistent_views, max_free_space_violations, free_space_margin, voxel_size_m, outlier_neighbours, outlier_std_ratio)
+MVF_DEFINE_OPTIONS_JSON(FusionOptions, max_reprojection_px, max_relative_depth, min_consistent_views, max_free_space_violations, free_space_margin, weight_by_cost, cost_weight_offset, voxel_size_m, outlier_neighbours, outlier_std_ratio)
 
 bool FusionOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -120,6 +120,7 @@ bool FusionOptions::Check(std::string* why) const {
       .AtLeast("min_consistent_views", min_consistent_views, 0)
       .AtLeast("max_free_space_violations", max_free_space_violations, -1)
       .Greater("free_space_margin", free_space_margin, 0)
+      .Greater("cost_weight_offset", cost_weight_offset, 0)
       .AtLeast("voxel_size_m", voxel_size_m, 0)
       .AtLeast("outlier_neighbours", outlier_neighbours, 0)
       .Greater("outlier_std_ratio", outlier_std_ratio, 0);
@@ -134,6 +135,7 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
                 view.depth.cols == view.camera.width && view.depth.rows == view.camera.height &&
                 view.color.size() == view.depth.size());
     for (int n : view.neighbours) THROW_CHECK(n >= 0 && n < static_cast<int>(views.size()));
+    THROW_CHECK(view.cost.empty() || (view.cost.type() == CV_32F && view.cost.size() == view.depth.size()));
     geometry.push_back(MakeGeometry(view));
   }
 
@@ -143,6 +145,11 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
   const float max_reprojection_sq = static_cast<float>(options.max_reprojection_px * options.max_reprojection_px);
   const float max_relative_depth = static_cast<float>(options.max_relative_depth);
   const float free_space_factor = static_cast<float>(1.0 + options.free_space_margin);
+  const float cost_offset = static_cast<float>(options.cost_weight_offset);
+  // The weight of a view's depth at pixel (x, y) in the fused mean.
+  auto weight = [&](const FusionView& view, int x, int y) {
+    return options.weight_by_cost && !view.cost.empty() ? 1.0f / (view.cost.at<float>(y, x) + cost_offset) : 1.0f;
+  };
   tbb::parallel_for(std::size_t{0}, views.size(), [&](std::size_t r) {
     const FusionView& view = views[r];
     const ViewGeometry& g = geometry[r];
@@ -168,7 +175,9 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
         const float d = depth_row[x];
         if (d <= 0) continue;
         const Eigen::Vector3f point = d * (g.k_inverse * Eigen::Vector3f(x, y, 1));
-        Eigen::Vector3f sum = point;
+        const float own_weight = weight(view, x, y);
+        Eigen::Vector3f sum = own_weight * point;
+        float weights = own_weight;
         int agreeing = 0, violations = 0;
         for (const Link& link : links) {
           const Eigen::Vector3f in_neighbour = link.rotation * point + link.translation;
@@ -190,14 +199,16 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
             violations += neighbour_depth > in_neighbour.z() * free_space_factor;
             continue;
           }
-          sum += back;
+          const float neighbour_weight = weight(*link.view, u, v);
+          sum += neighbour_weight * back;
+          weights += neighbour_weight;
           ++agreeing;
         }
         if (options.min_consistent_views > 0) {
           if (agreeing < options.min_consistent_views) continue;
           if (options.max_free_space_violations >= 0 && violations > options.max_free_space_violations) continue;
         }
-        const Eigen::Vector3f mean = sum / static_cast<float>(agreeing + 1);
+        const Eigen::Vector3f mean = sum / weights;
         fused.at<float>(y, x) = mean.z();
         out.points.push_back(g.rotation * mean + g.translation);
         const cv::Vec3b bgr = view.color.at<cv::Vec3b>(y, x);

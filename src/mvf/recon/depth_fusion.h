@@ -12,8 +12,12 @@
 // bleeds over the background at silhouettes, which neighbours with similar baselines confirm).
 // Off by default: it raises the cloud's precision, but it also removes the points between
 // touching objects that Level 2 separates them by (docs/benchmarks.md, Level 1).
-// Its fused point is the mean of its own and the agreeing points; its colour that of the
-// reference pixel; its normal from the depth map's local gradient, facing the camera.
+// Its fused point is the mean of its own and the agreeing points; with weight_by_cost each is
+// weighted by its depth's matching confidence, 1 / (cost + cost_weight_offset) with the stereo's
+// 1 - NCC as the cost (OpenMVS's confidence-weighted fusion: the better-matched depths count
+// more; off by default: a more precise cloud at 2 mm, nothing at 5 mm, and Level 2 no better,
+// docs/benchmarks.md). Its colour is that of the reference pixel; its normal from the depth
+// map's local gradient, facing the camera.
 #pragma once
 
 #include <string>
@@ -31,6 +35,7 @@ namespace mvf {
 struct FusionView {
   cv::Mat depth;   // CV_32F z-depth, metres, 0 = none; the size of `camera`
   cv::Mat color;   // CV_8UC3 BGR, the same size (the undistorted image)
+  cv::Mat cost;    // CV_32F matching cost of each depth (1 - NCC), the same size; empty: all equal
   Camera camera;   // pinhole (no distortion)
   Rigid3d world_from_camera;
   std::vector<int> neighbours;  // indexes of the views its pixels are checked against
@@ -42,6 +47,8 @@ struct FusionOptions {
   int min_consistent_views = 1;      // >= 0 (0 keeps every estimated pixel: no check at all)
   int max_free_space_violations = -1;  // -1 = no free-space test, >= -1
   double free_space_margin = 0.03;    // > 0
+  bool weight_by_cost = false;        // the confidence-weighted mean (views without costs: equal)
+  double cost_weight_offset = 0.01;   // > 0; smaller trusts the best-matched depth more
   double voxel_size_m = 0.002;       // downsampling voxel, 0 = none
   int outlier_neighbours = 20;       // statistical outlier removal, 0 = none
   double outlier_std_ratio = 2.0;    // > 0

@@ -141,6 +141,32 @@ TEST(FuseDepthMaps, TheFreeSpaceTestDropsASurfaceTheOtherViewsSeePast) {
   EXPECT_GT(checked.num_consistent_pixels, 0.6 * 5 * 160 * 120);  // the plane stays
 }
 
+TEST(FuseDepthMaps, TheFusedMeanWeightsEachDepthByItsMatchingCost) {
+  Rng rng(testing::TestSeed());
+  std::vector<FusionView> views = PlaneViews(0, rng);
+  const cv::Mat exact = views[0].depth.clone();
+  // View 0 matched well (cost 0); the other four put the plane 2 mm further away and matched
+  // worse (cost 0.4): still within the 1% agreement, so all five are averaged.
+  views[0].cost = cv::Mat::zeros(exact.size(), CV_32F);
+  for (std::size_t k = 1; k < views.size(); ++k) {
+    cv::add(views[k].depth, cv::Scalar(0.002), views[k].depth, views[k].depth > 0);
+    views[k].cost = cv::Mat(exact.size(), CV_32F, cv::Scalar(0.4f));
+  }
+  FusionOptions options;
+  options.voxel_size_m = 0;
+  options.outlier_neighbours = 0;
+  options.weight_by_cost = true;
+  auto mean_offset_mm = [&](const FusionResult& result) {
+    const cv::Mat kept = result.fused_depth[0] > 0;
+    EXPECT_GT(cv::countNonZero(kept), 0.8 * cv::countNonZero(exact));
+    return 1000 * cv::mean(result.fused_depth[0] - exact, kept)[0];
+  };
+  // Weights 1 / (cost + 0.01): 100 for view 0, 2.4 for each of the others.
+  EXPECT_LT(mean_offset_mm(FuseDepthMaps(views, options)), 0.3);
+  options.weight_by_cost = false;
+  EXPECT_GT(mean_offset_mm(FuseDepthMaps(views, options)), 1.2);  // about 4 of 5 times 2 mm
+}
+
 // The mesh shares this test's scenes (surface_mesh.h integrates the views fusion checked).
 TEST(MeshFromDepthMaps, AveragesTheViewsIntoAnUpFacingPlaneAndDropsASpeck) {
   Rng rng(testing::TestSeed());
