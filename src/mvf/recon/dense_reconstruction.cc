@@ -203,7 +203,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     const int frame = result.reference_frames[r];
     FusionView& view = fusion_views[r];
     view.depth = depth[r].depth;
-    view.cost = depth[r].cost;
+    if (options.fusion.weight_by_cost) view.cost = depth[r].cost;  // else freed with `depth` below
     view.color = undistorted[frame];
     view.camera = Pinhole(cameras[frame]);
     view.world_from_camera = world_from_camera[frame];
