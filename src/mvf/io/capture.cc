@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
 
 namespace mvf {
@@ -43,13 +44,18 @@ nlohmann::json CameraToJson(const Camera& camera) {
   return json;
 }
 
-// A relative path inside the capture folder: no absolute paths and no empty names.
+// A relative path inside the capture folder: no absolute paths, no empty names, and none that
+// leaves the folder through "..", so that a capture from elsewhere opens only its own files.
 std::string ReadRelativePath(const JsonFields& fields, const nlohmann::json& value,
                              const std::string& field) {
   const std::string path = fields.String(value, field);
   if (path.empty()) fields.Fail(field, "empty path");
   if (std::filesystem::path(path).is_absolute()) {
     fields.Fail(field, "must be relative to the capture folder, got " + path);
+  }
+  const std::filesystem::path normal = std::filesystem::path(path).lexically_normal();
+  if (!normal.empty() && *normal.begin() == "..") {
+    fields.Fail(field, "must stay inside the capture folder, got " + path);
   }
   return path;
 }
@@ -98,18 +104,21 @@ std::vector<cv::Mat> DecodeImages(const Capture& capture, bool keep) {
       problems[i] = "image not found: " + path.string();
       return;
     }
+    const Camera& camera = capture.frames[i].camera;
+    auto check_size = [&](const cv::Size& size) {
+      if (size.width == camera.width && size.height == camera.height) return true;
+      problems[i] = path.string() + " is " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                    " but its camera is " + std::to_string(camera.width) + "x" + std::to_string(camera.height);
+      return false;
+    };
+    // The header's size first: a wrong or huge image is refused before it is decoded.
+    if (const std::optional<cv::Size> stated = ReadImageHeaderSize(path); stated && !check_size(*stated)) return;
     cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
     if (image.empty()) {
       problems[i] = "cannot decode image (corrupt or unsupported format): " + path.string();
       return;
     }
-    const Camera& camera = capture.frames[i].camera;
-    if (image.cols != camera.width || image.rows != camera.height) {
-      problems[i] = path.string() + " is " + std::to_string(image.cols) + "x" +
-                    std::to_string(image.rows) + " but its camera is " +
-                    std::to_string(camera.width) + "x" + std::to_string(camera.height);
-      return;
-    }
+    if (!check_size(image.size())) return;
     if (keep) images[i] = std::move(image);
   });
   for (std::size_t i = 0; i < problems.size(); ++i) {

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
 #include "mvf/util/testing.h"
 
@@ -161,6 +162,28 @@ TEST_F(CaptureReaderTest, RejectsEmptyFrameList) {
 TEST_F(CaptureReaderTest, RejectsAbsoluteImagePath) {
   json_["frames"][0]["image"] = "/etc/passwd";
   EXPECT_THAT(ReadError(), HasSubstr("must be relative to the capture folder"));
+}
+
+TEST_F(CaptureReaderTest, RejectsPathsThatLeaveTheCaptureFolder) {
+  json_["frames"][0]["image"] = "../../../etc/passwd";
+  EXPECT_THAT(ReadError(), HasSubstr("frames[0].image: must stay inside the capture folder, got ../../../etc/passwd"));
+  json_["frames"][0]["image"] = "images/../images/0.png";  // inside after all
+  json_["objects"][0]["mesh"] = "models/../../box.ply";
+  EXPECT_THAT(ReadError(), HasSubstr("objects[0].mesh: must stay inside the capture folder"));
+}
+
+// A PNG whose header states 20000x20000 pixels (the rest is no image): refused by its header's
+// size, not decoded, and ReadImageHeaderSize reads PNG and JPEG headers as OpenCV writes them.
+TEST_F(CaptureReaderTest, RefusesAWrongImageSizeFromItsHeaderBeforeDecoding) {
+  std::string png("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x4e\x20\0\0\x4e\x20\x08\x02\0\0\0", 29);
+  WriteFileAtomically(dir_.path() / "images/1.png", png + std::string(64, 'x'));
+  EXPECT_THAT(ReadError(), HasSubstr("frames[1].image: " + (dir_.path() / "images/1.png").string() +
+                                     " is 20000x20000 but its camera is 64x48"));
+  const std::filesystem::path jpeg = dir_.path() / "images/small.jpg";
+  cv::imwrite(jpeg.string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar(0, 128, 255)));
+  EXPECT_EQ(ReadImageHeaderSize(jpeg), cv::Size(32, 24));
+  EXPECT_EQ(ReadImageHeaderSize(dir_.path() / "images/0.png"), cv::Size(64, 48));
+  EXPECT_EQ(ReadImageHeaderSize(dir_.path() / "models/box.ply"), std::nullopt);
 }
 
 TEST_F(CaptureReaderTest, RejectsDuplicateObjectNames) {
