@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -46,6 +47,17 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
   app.add_option("--translation-noise-m", options.noise.translation_sigma_m, "per-frame pose translation noise, m per axis");
   app.add_option("--hand-eye-rotation-deg", options.noise.hand_eye_rotation_deg, "constant hand-eye rotation error, deg");
   app.add_option("--hand-eye-translation-m", options.noise.hand_eye_translation_m, "constant hand-eye translation error, m");
+  app.add_option_function<std::vector<double>>(
+         "--distortion",
+         [&options](const std::vector<double>& coefficients) {
+           if (coefficients.size() != 4 && coefficients.size() != 5) {
+             throw CLI::ValidationError("--distortion", "expected k1,k2,p1,p2[,k3]");
+           }
+           options.distortion = {};
+           std::copy(coefficients.begin(), coefficients.end(), options.distortion.begin());
+         },
+         "the lens's OpenCV distortion k1,k2,p1,p2[,k3]; the images are rendered through it")
+      ->delimiter(',');
   app.add_option("--image-noise", options.sensor.noise_sigma, "sensor noise sigma on [0, 1] intensities");
   app.add_option("--blur-px", options.sensor.blur_sigma_px, "optical blur sigma, pixels");
   app.add_option("--supersampling", options.supersampling, "colour rays per pixel side (anti-aliasing)");

@@ -7,7 +7,6 @@
 #include <stdexcept>
 
 #include "mvf/io/atomic_file.h"
-#include "mvf/util/check.h"
 
 namespace mvf {
 
@@ -54,16 +53,20 @@ Camera ParseCamera(const std::string& model, int width, int height, const std::v
     camera.cy = p[2];
     if (p.size() > 3) camera.distortion[0] = p[3];
     if (p.size() > 4) camera.distortion[1] = p[4];
-  } else if (model == "PINHOLE" || model == "OPENCV") {
-    need(model == "PINHOLE" ? 4 : 8);
+  } else if (model == "PINHOLE" || model == "OPENCV" || model == "FULL_OPENCV") {
+    need(model == "PINHOLE" ? 4 : model == "OPENCV" ? 8 : 12);
     camera.fx = p[0];
     camera.fy = p[1];
     camera.cx = p[2];
     camera.cy = p[3];
-    for (std::size_t k = 4; k < p.size(); ++k) camera.distortion[k - 4] = p[k];
+    // FULL_OPENCV: k1 k2 p1 p2 k3 k4 k5 k6, the last three the rational model's denominator.
+    for (std::size_t k = 4; k < std::min<std::size_t>(p.size(), 9); ++k) camera.distortion[k - 4] = p[k];
+    if (p.size() == 12 && (p[9] != 0 || p[10] != 0 || p[11] != 0)) {
+      fail("FULL_OPENCV with rational coefficients k4, k5, k6 != 0 is not read (k1 k2 p1 p2 k3 only)");
+    }
   } else {
     fail("unsupported camera model " + model +
-         " (supported: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV)");
+         " (supported: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, FULL_OPENCV)");
   }
   camera.cx -= kColmapPixelShift;
   camera.cy -= kColmapPixelShift;
@@ -73,6 +76,22 @@ Camera ParseCamera(const std::string& model, int width, int height, const std::v
 }
 
 }  // namespace
+
+ColmapCameraParams ToColmapCamera(const Camera& camera) {
+  ColmapCameraParams colmap;
+  colmap.params = {camera.fx, camera.fy, camera.cx + kColmapPixelShift, camera.cy + kColmapPixelShift};
+  if (!camera.HasDistortion()) {
+    colmap.model = "PINHOLE";
+  } else if (camera.distortion[4] == 0.0) {
+    colmap.model = "OPENCV";
+    colmap.params.insert(colmap.params.end(), camera.distortion.begin(), camera.distortion.begin() + 4);
+  } else {
+    colmap.model = "FULL_OPENCV";
+    colmap.params.insert(colmap.params.end(), camera.distortion.begin(), camera.distortion.end());
+    colmap.params.insert(colmap.params.end(), {0.0, 0.0, 0.0});
+  }
+  return colmap;
+}
 
 ColmapModel ReadColmapText(const std::filesystem::path& folder) {
   ColmapModel model;
@@ -163,14 +182,9 @@ void WriteColmapText(const ColmapModel& model, const std::filesystem::path& fold
              "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
              "# Number of cameras: " << model.cameras.size() << "\n";
   for (const auto& [id, camera] : model.cameras) {
-    const double cx = camera.cx + kColmapPixelShift, cy = camera.cy + kColmapPixelShift;
-    cameras << id << (camera.HasDistortion() ? " OPENCV " : " PINHOLE ") << camera.width << " "
-            << camera.height << " " << camera.fx << " " << camera.fy << " " << cx << " " << cy;
-    if (camera.HasDistortion()) {
-      THROW_CHECK_MSG(camera.distortion[4] == 0.0,
-                      << "COLMAP's OPENCV model has no k3; camera " << id << " has k3 != 0");
-      for (int k = 0; k < 4; ++k) cameras << " " << camera.distortion[k];
-    }
+    const ColmapCameraParams colmap = ToColmapCamera(camera);
+    cameras << id << " " << colmap.model << " " << camera.width << " " << camera.height;
+    for (const double value : colmap.params) cameras << " " << value;
     cameras << "\n";
   }
   std::ostringstream images;

@@ -32,13 +32,24 @@ struct ColmapModel {
   std::vector<ColmapPoint> points;  // empty when points3D.txt is absent
 };
 
+// A camera as COLMAP names it: the model with the fewest parameters that holds it exactly
+// (PINHOLE without distortion, OPENCV with k1 k2 p1 p2, FULL_OPENCV where k3 != 0, its k4..k6 zero)
+// and its parameters in COLMAP's pixel convention. The one mapping that the text model's writer
+// and the COLMAP backend's `--ImageReader.camera_params` share.
+struct ColmapCameraParams {
+  std::string model;
+  std::vector<double> params;
+};
+ColmapCameraParams ToColmapCamera(const Camera& camera);
+
 // Reads cameras.txt, images.txt and, when present, points3D.txt of `folder`. Supports the camera
-// models SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL and OPENCV. Throws std::runtime_error
-// naming the file, the line and the problem.
+// models SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV and FULL_OPENCV (without its
+// rational coefficients k4..k6, which mvfusion's camera does not have). Throws
+// std::runtime_error naming the file, the line and the problem.
 ColmapModel ReadColmapText(const std::filesystem::path& folder);
 
-// Writes cameras.txt (PINHOLE, or OPENCV with distortion), images.txt (no 2D points) and an empty
-// points3D.txt into `folder`, each atomically.
+// Writes cameras.txt (each camera as ToColmapCamera names it), images.txt (no 2D points) and an
+// empty points3D.txt into `folder`, each atomically.
 void WriteColmapText(const ColmapModel& model, const std::filesystem::path& folder);
 
 // One COLMAP camera per distinct camera, one image per frame (ids from 1, in frame order).

@@ -1,5 +1,7 @@
 #include "mvf/io/colmap_text.h"
 
+#include <cstdlib>
+
 #include <gtest/gtest.h>
 
 #include "mvf/io/atomic_file.h"
@@ -54,6 +56,41 @@ TEST(ColmapText, RoundTripKeepsPosesAndIntrinsics) {
     EXPECT_EQ(a.distortion, b.distortion);
     EXPECT_EQ(capture.frames[i].has_own_camera, frames[i].has_own_camera);
   }
+}
+
+// A five-coefficient calibration (ROS's plumb_bob) has k3: FULL_OPENCV with k4..k6 zero holds it.
+// The other side is COLMAP 3.8 itself: its model_converter reads our text model, writes it as
+// binary and back as text, and we read that.
+TEST(ColmapText, K3CameraRoundTripsThroughColmapAsFullOpencv) {
+  Camera camera = Camera::Pinhole(640, 480, 600);
+  camera.distortion = {-0.28, 0.07, 0.0004, -0.0002, 0.012};
+  const std::vector<CaptureFrame> frames = {{"a.png", Rigid3d(), camera, false, std::nullopt},
+                                            {"b.png", Rigid3d::FromRotationVector({0, 0.1, 0}, {0.1, 0, 0}), camera, false, std::nullopt}};
+  testing::ScopedTempDir dir;
+  WriteColmapText(ColmapModelFromFrames(frames), dir.path() / "ours");
+  EXPECT_THAT(ReadFileToString(dir.path() / "ours" / "cameras.txt"), HasSubstr("1 FULL_OPENCV 640 480 600 600 320 240 -0.28"));
+  EXPECT_EQ(ReadColmapText(dir.path() / "ours").cameras.at(1), camera);
+  if (std::system("command -v colmap > /dev/null") != 0) GTEST_SKIP() << "colmap is not installed (scripts/setup installs it)";
+  for (const char* format : {"BIN", "TXT"}) {
+    const std::filesystem::path from = dir.path() / (std::string(format) == "BIN" ? "ours" : "bin");
+    const std::filesystem::path to = dir.path() / (std::string(format) == "BIN" ? "bin" : "back");
+    std::filesystem::create_directories(to);
+    const std::string command = "colmap model_converter --input_path " + from.string() + " --output_path " +
+                                to.string() + " --output_type " + format + " > /dev/null 2>&1";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  }
+  const Camera back = ReadColmapText(dir.path() / "back").cameras.at(1);
+  EXPECT_EQ(back.distortion, camera.distortion);
+  EXPECT_EQ(back.fx, camera.fx);
+  EXPECT_NEAR(back.cx, camera.cx, 1e-12);
+}
+
+TEST(ColmapText, RejectsFullOpencvWithRationalCoefficients) {
+  testing::ScopedTempDir dir;
+  WriteFileAtomically(dir.path() / "cameras.txt", "1 FULL_OPENCV 640 480 600 600 320 240 0.1 0 0 0 0 0.2 0 0\n");
+  WriteFileAtomically(dir.path() / "images.txt", "1 1 0 0 0 0 0 0 1 a.png\n\n");
+  EXPECT_THAT([&] { ReadColmapText(dir.path()); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("cameras.txt: line 1: FULL_OPENCV with rational")));
 }
 
 TEST(ColmapText, ShiftsPrincipalPointByHalfPixel) {

@@ -101,15 +101,13 @@ ColmapBackendResult RefinePosesWithColmap(const std::filesystem::path& image_roo
   std::ostringstream list;
   for (const std::string& name : names) list << name << "\n";
   WriteFileAtomically(workspace / "images.txt", list.str());
-  // COLMAP's pixel centres sit at (0.5, 0.5): shift the principal point.
+  // The camera as the text model names it (its pixel convention, k3 as FULL_OPENCV).
+  const ColmapCameraParams colmap_camera = ToColmapCamera(camera);
   std::ostringstream params;
   params.precision(17);
-  params << camera.fx << "," << camera.fy << "," << camera.cx + 0.5 << "," << camera.cy + 0.5;
-  if (camera.HasDistortion()) {
-    for (int k = 0; k < 4; ++k) params << "," << camera.distortion[k];
-  }
+  for (std::size_t k = 0; k < colmap_camera.params.size(); ++k) params << (k ? "," : "") << colmap_camera.params[k];
   run({"feature_extractor", "--database_path", database, "--image_path", image_root.string(), "--image_list_path",
-       (workspace / "images.txt").string(), "--ImageReader.camera_model", camera.HasDistortion() ? "OPENCV" : "PINHOLE",
+       (workspace / "images.txt").string(), "--ImageReader.camera_model", colmap_camera.model,
        "--ImageReader.single_camera", "1", "--ImageReader.camera_params", params.str(), "--SiftExtraction.use_gpu", "0",
        "--SiftExtraction.num_threads", threads});
   if (options.matcher == ColmapMatcher::kExhaustive) {

@@ -47,7 +47,7 @@ bool SensorOptions::Check(std::string* why) const {
       .InRange("blur_sigma_px", blur_sigma_px, 0.0, 3.0);
 }
 
-MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, num_known_boxes, num_known_cans, num_known_bottles, num_known_plain_boxes, num_known_pairs, near_size_decoy, models, layout, path, noise, state_pose_accuracy, sensor, shadows, supersampling, surface_spacing)
+MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, distortion, num_known_boxes, num_known_cans, num_known_bottles, num_known_plain_boxes, num_known_pairs, near_size_decoy, models, layout, path, noise, state_pose_accuracy, sensor, shadows, supersampling, surface_spacing)
 
 bool SynthOptions::Check(std::string* why) const {
   OptionChecks checks(why);
@@ -61,6 +61,9 @@ bool SynthOptions::Check(std::string* why) const {
       .InRange("num_known_bottles", num_known_bottles, 0, 10)
       .InRange("num_known_plain_boxes", num_known_plain_boxes, 0, 10)
       .InRange("num_known_pairs", num_known_pairs, 0, 10);
+  for (std::size_t k = 0; k < distortion.size(); ++k) {
+    checks.InRange("distortion[" + std::to_string(k) + "]", distortion[k], -1.0, 1.0);
+  }
   for (std::size_t m = 0; m < models.size(); ++m) {
     const std::string key = "models[" + std::to_string(m) + "]";
     checks.That(!models[m].path.empty(), key + ".path", models[m].path, "must name a mesh file")
@@ -155,6 +158,7 @@ Camera RandomCamera(const SynthOptions& options, Rng& rng) {
   camera.fy = camera.fx * (1 + rng.Uniform(-0.002, 0.002));
   camera.cx = (options.width - 1) / 2.0 + rng.Uniform(-4, 4) * scale;
   camera.cy = (options.height - 1) / 2.0 + rng.Uniform(-4, 4) * scale;
+  camera.distortion = options.distortion;
   return camera;
 }
 

@@ -7,6 +7,7 @@
 // Formats: docs/formats.md.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -47,6 +48,9 @@ struct SynthOptions {
   // Intrinsics are drawn near a RealSense D415 colour camera: fx in [min_fx, max_fx] scaled by
   // width / 640, fy within 0.2% of fx, principal point within 4 px of the image centre.
   double min_fx = 600, max_fx = 620;
+  // The lens's OpenCV distortion k1, k2, p1, p2, k3 (all zero: none), each in [-1, 1]; the images
+  // are rendered through it and scene.json states it (a five-coefficient plumb_bob calibration).
+  std::array<double, 5> distortion{};
   int num_known_boxes = 1;  // procedural textured grocery boxes, [0, 10]
   int num_known_cans = 1;   // procedural textured cans, [0, 10]
   int num_known_bottles = 0;  // procedural plain-coloured bottles (revolved profiles), [0, 10]
