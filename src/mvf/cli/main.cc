@@ -4,12 +4,15 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <string_view>
 
+#include <glog/logging.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "mvf/cli/commands.h"
+#include "mvf/util/check.h"
 #include "mvf/util/memory.h"
 #include "mvf/util/version.h"
 
@@ -52,6 +55,9 @@ int main(int argc, char** argv) {
   mvf::KeepFreedMemory();
   spdlog::set_default_logger(spdlog::stderr_color_mt("mvfusion"));
   spdlog::set_pattern("[%l] %v");
+  // Ceres logs through glog; its warnings (a solve that ended early, which our code handles and
+  // reports in its own words) are for Ceres's developers, not a user's terminal.
+  FLAGS_minloglevel = google::GLOG_ERROR;
   if (argc < 2 || std::strcmp(argv[1], "help") == 0 || std::strcmp(argv[1], "--help") == 0 ||
       std::strcmp(argv[1], "-h") == 0) {
     PrintHelp();
@@ -65,6 +71,13 @@ int main(int argc, char** argv) {
     if (std::string_view(argv[1]) != command.name) continue;
     try {
       return command.function(argc - 1, argv + 1);
+    } catch (const mvf::InternalCheckError& error) {
+      // A bug, not the input: said so, with the file's name and line for the report, not the
+      // build machine's path.
+      std::fprintf(stderr, "mvfusion %s: internal error: %s; this is a bug in mvfusion, please report it (%s)\n",
+                   command.name, error.description().c_str(),
+                   std::filesystem::path(error.location()).filename().string().c_str());
+      return 1;
     } catch (const std::exception& error) {
       std::fprintf(stderr, "mvfusion %s: error: %s\n", command.name, error.what());
       return 1;

@@ -53,6 +53,41 @@ bool LoadCached(const LevelStage& stage, const std::string& key, const StageCach
   return true;
 }
 
+// The levels in order (each loaded from `inputs.out`/cache/ when its key matches), the
+// integration and the outputs. `written` gets each level as its files are written.
+void RunLevelsAndWrite(const RunInputs& inputs, bool level1, RunState* state_pointer, std::vector<int>* written) {
+  RunState& state = *state_pointer;
+  PipelineResult& result = state.result;
+  const Capture& capture = inputs.capture;
+  const PipelineOptions& options = inputs.options;
+  const std::filesystem::path& out = inputs.out;
+  // Levels run with Level 1 are resumable (stage_cache.h): each level's key covers the program,
+  // the capture's files, the options it reads and the key of Level 1; a level whose key matches is
+  // loaded from `out`/cache/ instead of computed. Levels run without Level 1 build on `out` as it is.
+  StageCache cache(out);
+  const std::string run_key = HashKey({std::string(ProgramVersion()), std::string(BuildId()), CaptureFingerprint(capture)});
+  std::string level1_key;
+  for (const LevelStage* stage : LevelStages()) {
+    if (!options.Requests(stage->Level())) continue;
+    const std::string key = HashKey({stage->Level() == 1 ? run_key : level1_key, stage->Key(inputs)});
+    if (stage->Level() == 1) level1_key = key;
+    if (level1 && LoadCached(*stage, key, cache, inputs, &state)) continue;
+    // Forgotten until it is done again, so that a run stopped halfway does not trust it.
+    const std::string name = "level" + std::to_string(stage->Level());
+    cache.Forget(name);
+    stage->Run(inputs, &state);
+    stage->Write(inputs, &state);
+    written->push_back(stage->Level());
+    if (level1) {
+      std::filesystem::create_directories(cache.File(name).parent_path());
+      WriteSceneModel(result.model, cache.File(name));
+      cache.Record(name, key);
+    }
+  }
+  IntegrateLevels(inputs, &state);
+  WriteRunOutputs(inputs, &state);
+}
+
 }  // namespace
 
 std::string CaptureName(const std::filesystem::path& capture_folder) {
@@ -109,30 +144,20 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     spdlog::info("run: no level 1 in {}: level 3 uses the kinematic poses", out.string());
   }
   std::filesystem::create_directories(out);
-  // Levels run with Level 1 are resumable (stage_cache.h): each level's key covers the program,
-  // the capture's files, the options it reads and the key of Level 1; a level whose key matches is
-  // loaded from `out`/cache/ instead of computed. Levels run without Level 1 build on `out` as it is.
-  StageCache cache(out);
-  const std::string run_key = HashKey({std::string(ProgramVersion()), std::string(BuildId()), CaptureFingerprint(capture)});
-  std::string level1_key;
-  for (const LevelStage* stage : LevelStages()) {
-    if (!options.Requests(stage->Level())) continue;
-    const std::string key = HashKey({stage->Level() == 1 ? run_key : level1_key, stage->Key(inputs)});
-    if (stage->Level() == 1) level1_key = key;
-    if (level1 && LoadCached(*stage, key, cache, inputs, &state)) continue;
-    // Forgotten until it is done again, so that a run stopped halfway does not trust it.
-    const std::string name = "level" + std::to_string(stage->Level());
-    cache.Forget(name);
-    stage->Run(inputs, &state);
-    stage->Write(inputs, &state);
-    if (level1) {
-      std::filesystem::create_directories(cache.File(name).parent_path());
-      WriteSceneModel(result.model, cache.File(name));
-      cache.Record(name, key);
-    }
+  std::vector<int> written;
+  try {
+    RunLevelsAndWrite(inputs, level1, &state, &written);
+  } catch (const std::runtime_error& error) {
+    if (written.empty()) throw;  // nothing of this run's is in OUT yet
+    // A failure after a level's files were written leaves them; scene_model.json, written last,
+    // says whether a run finished, and the error says what OUT holds.
+    std::string levels;
+    for (const int level : written) levels += (levels.empty() ? "" : ", ") + std::to_string(level);
+    std::string held = "this run wrote the files of level " + levels + "; OUT/scene_model.json " +
+                       (std::filesystem::exists(out / "scene_model.json") ? "is an earlier run's" : "was not written");
+    if (level1) held += "; a rerun resumes from the levels recorded in OUT/stages.json";
+    throw std::runtime_error(std::string(error.what()) + " (OUT is incomplete: " + held + ")");
   }
-  IntegrateLevels(inputs, &state);
-  WriteRunOutputs(inputs, &state);
   return std::move(state.result);
 }
 

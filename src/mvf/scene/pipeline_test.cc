@@ -225,6 +225,30 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
 }
 
 // stage_cache.h: a rerun loads the levels whose inputs and options did not change.
+// A five-coefficient calibration (k3 != 0, as ROS's plumb_bob): the run completes and every
+// output that holds the camera reads back with it (COLMAP's FULL_OPENCV). A failure after Level 1
+// wrote its files says in its error what OUT holds.
+TEST(Pipeline, ACameraWithK3RunsAndAFailureAfterALevelSaysWhatOutHolds) {
+  testing::ScopedTempDir dir;
+  SynthOptions synth = SmallScene(6, 320, 240, 2);
+  synth.distortion = {-0.12, 0.03, 0.0005, -0.0003, 0.02};
+  Synthesize(synth, dir.path() / "capture", false);
+  const Camera camera = ReadCapture(dir.path() / "capture").camera;
+  ASSERT_EQ(camera.distortion, synth.distortion);
+  PipelineOptions options;
+  options.levels = {1};
+  const PipelineResult result = RunPipeline(dir.path() / "capture", dir.path() / "out", options);
+  EXPECT_EQ(ReadColmapText(dir.path() / "out/colmap").cameras.at(1), camera);
+  EXPECT_TRUE(ReadSceneModel(dir.path() / "out/scene_model.json", 6).HasLevel(1));
+
+  std::filesystem::create_directories(dir.path() / "blocked");
+  WriteFileAtomically(dir.path() / "blocked/colmap", "a file where the run writes a folder");
+  EXPECT_THAT([&] { RunPipeline(dir.path() / "capture", dir.path() / "blocked", options); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr(
+                  "(OUT is incomplete: this run wrote the files of level 1; OUT/scene_model.json was not written; a rerun "
+                  "resumes from the levels recorded in OUT/stages.json)")));
+}
+
 TEST(Pipeline, RerunsLoadUnchangedLevelsAndRedoChangedOnes) {
   testing::ScopedTempDir dir;
   Synthesize(SmallScene(6, 320, 240, 3), dir.path() / "capture", false);

@@ -1,7 +1,7 @@
 // Error tiers of mvfusion (docs/architecture.md, Conventions):
 //   CHECK(cond)        a bug in mvfusion: logs and aborts.
-//   THROW_CHECK(cond)  a caller passed a bad argument: throws std::invalid_argument
-//                      carrying file:line and the failed condition.
+//   THROW_CHECK(cond)  a caller passed a bad argument: throws InternalCheckError (an
+//                      std::invalid_argument) carrying file:line and the failed condition.
 //   std::optional / status enums for expected failures (in the algorithms).
 //   std::runtime_error with the path and problem for bad external data (io/).
 #pragma once
@@ -10,6 +10,24 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+namespace mvf {
+
+// What THROW_CHECK throws: a bug (a caller broke a precondition), never bad input. what() is
+// "file:line: check failed: condition (message)"; the CLI shows users description() and the
+// file's name, and says that it is a bug to report.
+class InternalCheckError : public std::invalid_argument {
+ public:
+  InternalCheckError(const std::string& location, const std::string& description)
+      : std::invalid_argument(location + ": " + description), location_(location), description_(description) {}
+  const std::string& location() const { return location_; }        // source file and line
+  const std::string& description() const { return description_; }  // "check failed: ..."
+
+ private:
+  std::string location_, description_;
+};
+
+}  // namespace mvf
 
 namespace mvf::internal {
 
