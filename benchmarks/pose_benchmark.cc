@@ -1,4 +1,4 @@
-// Level 1 pose refinement suite, in four tables; writes JSON.
+// Level 1 pose refinement suite, in five tables; writes JSON.
 // 1. Generated 60-frame 640x480 scenes with the default kinematic noise: per method, camera
 //    errors (absolute and after a similarity alignment), the priors used and time. Ours runs
 //    with the accuracy the capture states and with it estimated. The information limit (true
@@ -6,14 +6,16 @@
 // 2. One of them with 5 frames made bad (black, blurred to nothing, another scene's image, its
 //    neighbour's image, a pose 10 cm off): what became of them, and how far the other 55 poses
 //    are from a run without the bad frames, and from one without the 4 that cannot be placed.
-// 3. A 1280x720 capture of 120 frames.
-// 4. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
+// 3. Faults of real rigs against the same scene without them: a camera mount 7 cm / 1 deg from
+//    its nominal hand-eye, a lens with k3; the estimated hand-eye offset's error.
+// 4. A 1280x720 capture of 120 frames.
+// 5. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
 //    its true cameras perturbed like an arm per axis (0.5 deg / 5 mm and 1 deg / 10 mm, plus a
 //    constant hand-eye error of the same size), with the accuracy stated and estimated; and the
 //    true cameras under loose priors (where the images' own optimum lies). With COLMAP, its
 //    known-pose recipe on each.
 //   build/benchmarks/pose_benchmark [--seeds 3] [--frames 60] [--middlebury DIR] [--no-colmap]
-//                                   [--no-large] [--no-bad-frames] [--json out.json]
+//                                   [--no-large] [--no-bad-frames] [--no-faults] [--json out.json]
 
 #include <cstdio>
 #include <filesystem>
@@ -154,7 +156,7 @@ int main(int argc, char** argv) {
   int seeds = 3, frames = 60;
   std::string middlebury = "../shared/data/middlebury";
   std::string json_path = "pose_benchmark.json";
-  bool no_colmap = false, no_large = false, no_bad_frames = false;
+  bool no_colmap = false, no_large = false, no_bad_frames = false, no_faults = false;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--json", json_path, "where to write the results");
@@ -162,6 +164,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-colmap", no_colmap, "leave the COLMAP rows out (they take most of the time)");
   app.add_flag("--no-large", no_large, "leave the 1280x720, 120-frame capture out");
   app.add_flag("--no-bad-frames", no_bad_frames, "leave the capture with 5 bad frames out");
+  app.add_flag("--no-faults", no_faults, "leave the real rig faults (hand-eye 7 cm / 1 deg, a k3 lens) out");
   CLI11_PARSE(app, argc, argv);
 
   const bool colmap = !no_colmap && mvf::ColmapAvailable();
@@ -293,6 +296,56 @@ int main(int argc, char** argv) {
       }
     }
     std::printf("\n%s", bad_table.ToString().c_str());
+  }
+
+  // Faults of real rigs, each against the same scene (seed 1) without it: a camera mount 7 cm /
+  // 1 deg from its nominal hand-eye calibration, a lens with k3 (a five-coefficient calibration).
+  if (!no_faults) {
+    mvf::TextTable fault_table({"real rig faults (seed 1, 60 frames; accuracy stated)", "registered",
+                                "rot median deg", "pos median mm", "aligned rot median deg", "aligned pos median mm",
+                                "hand-eye error deg / mm", "vs the limit's deg / mm", "time s"});
+    json["faults"] = nlohmann::json::array();
+    mvf::SynthOptions clean;
+    clean.seed = 1;
+    mvf::SynthOptions mount = clean;
+    mount.noise.hand_eye_rotation_deg = 1.0;
+    mount.noise.hand_eye_translation_m = 0.07;
+    mvf::SynthOptions lens = clean;
+    lens.distortion = {-0.21, 0.06, 0.0004, -0.0003, -0.015};
+    const std::vector<std::pair<std::string, mvf::SynthOptions>> variants = {
+        {"clean (hand-eye 0.5 deg / 5 mm, no distortion)", clean},
+        {"camera mount 7 cm / 1 deg off its hand-eye", mount},
+        {"lens with k3 (k1 -0.21, k2 0.06, k3 -0.015)", lens}};
+    for (const auto& [name, synth] : variants) {
+      const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
+      MethodErrors errors;
+      const mvf::PoseRefinementResult refined = run_ours(scene, true, &errors, 1);
+      const bool success = refined.status == mvf::PoseRefinementResult::Status::kSuccess;
+      const auto registered = std::count_if(refined.frames.begin(), refined.frames.end(),
+                                            [](const mvf::FrameRegistration& f) { return f.registered; });
+      // The estimate is kinematic_camera_from_camera, the inverse of the generator's error; what
+      // the images and priors determine of it is the information limit's.
+      const mvf::Rigid3d truth = scene.truth.true_camera_from_kinematic_camera.value_or(mvf::Rigid3d()).Inverse();
+      const double hand_eye_deg = mvf::RotationDistanceDeg(refined.kinematic_camera_from_camera, truth);
+      const double hand_eye_m = (refined.kinematic_camera_from_camera.translation - truth.translation).norm();
+      mvf::Rigid3d limit;
+      mvf::InformationLimitPoses(scene.truth.world_from_camera, scene.kinematic, mvf::InformationLimitOptions(), &limit);
+      const double limit_deg = mvf::RotationDistanceDeg(refined.kinematic_camera_from_camera, limit);
+      const double limit_m = (refined.kinematic_camera_from_camera.translation - limit.translation).norm();
+      const ErrorRow row = MakeErrorRow(name, errors);
+      fault_table.AddRow({name, success ? std::to_string(registered) + "/60" : "refused: " + refined.status_message,
+                          row.cells[1], row.cells[3], row.cells[5], row.cells[6],
+                          mvf::FormatFixed(hand_eye_deg, 3) + " / " + mvf::FormatFixed(1000 * hand_eye_m, 2),
+                          mvf::FormatFixed(limit_deg, 3) + " / " + mvf::FormatFixed(1000 * limit_m, 2), row.cells[8]});
+      nlohmann::json entry = row.json;
+      entry["registered"] = success ? registered : 0;
+      entry["hand_eye_error_deg"] = hand_eye_deg;
+      entry["hand_eye_error_mm"] = 1000 * hand_eye_m;
+      entry["hand_eye_vs_limit_deg"] = limit_deg;
+      entry["hand_eye_vs_limit_mm"] = 1000 * limit_m;
+      json["faults"].push_back(entry);
+    }
+    std::printf("\n%s", fault_table.ToString().c_str());
   }
 
   // A large capture.

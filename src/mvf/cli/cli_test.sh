@@ -197,6 +197,16 @@ assert len(a['objects']) == len(b['objects']) and all(diff(o['world_from_object'
 cp -r "$DIR/six" "$DIR/same"
 for image in "$DIR"/same/images/*.png; do cp "$DIR/six/images/000000.png" "$image"; done
 expect_error "all images identical" "contradict the kinematic poses" "$MVF" run "$DIR/same" -o "$DIR/same_out" --levels 1
+# A hand-eye offset beyond its bound: the error names the option by its full key and how to set it.
+echo '{"pose_refiner": {"mvfusion": {"max_hand_eye_translation_m": 0.001}}}' >"$DIR/tight_hand_eye.json"
+expect_error "a hand-eye offset beyond its bound" \
+  'beyond the bound pose_refiner.mvfusion.max_hand_eye_translation_m = 0.001: .* (--config FILE with {"pose_refiner": {"mvfusion": {"max_hand_eye_translation_m": ' \
+  "$MVF" run "$DIR/six" -o "$DIR/tight_out" --levels 1 --config "$DIR/tight_hand_eye.json"
+# An image path out of the capture folder is refused by the reader, naming the field.
+cp -r "$DIR/six" "$DIR/escape"
+sed -i '0,/"images\/000000.png"/s//"..\/..\/etc\/passwd"/' "$DIR/escape/scene.json"
+expect_error "an image path out of the capture folder" "frames\[0\].image: must stay inside the capture folder" \
+  "$MVF" run "$DIR/escape" -o "$DIR/escape_out" --levels 1
 
 # One pose prior 10 cm off: its frame's matches all fail the epipolar band under it, and match
 # without it: the run goes on, with the frame resected from its images or left out, and named.

@@ -53,7 +53,8 @@ struct PlacementCost {
 }  // namespace
 
 std::vector<Rigid3d> InformationLimitPoses(const std::vector<Rigid3d>& truth, const std::vector<Rigid3d>& kinematic,
-                                           const InformationLimitOptions& options) {
+                                           const InformationLimitOptions& options,
+                                           Rigid3d* kinematic_camera_from_camera) {
   THROW_CHECK(!truth.empty() && truth.size() == kinematic.size());
   THROW_CHECK(options.rotation_sigma_deg > 0 && options.translation_sigma_m > 0);
   std::array<double, 7> similarity{};
@@ -81,6 +82,12 @@ std::vector<Rigid3d> InformationLimitPoses(const std::vector<Rigid3d>& truth, co
   // The placed poses are S T_i; H only explains the offset between them and the priors.
   std::vector<Rigid3d> placed;
   for (const Rigid3d& t : truth) placed.push_back(placement * t);
+  if (kinematic_camera_from_camera) {
+    *kinematic_camera_from_camera =
+        Rigid3d::FromRotationVector(Eigen::Vector3d(hand_eye[0], hand_eye[1], hand_eye[2]),
+                                    Eigen::Vector3d(hand_eye[3], hand_eye[4], hand_eye[5]))
+            .Inverse();
+  }
   return placed;
 }
 

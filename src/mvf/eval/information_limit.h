@@ -18,9 +18,12 @@ struct InformationLimitOptions {
 
 // With S, H = argmin over a similarity S and a hand-eye offset H of
 // sum_i |log((S T_i H)^-1 K_i)|^2 (weighted), returns the placed poses S T_i per frame.
-// T_i: true world_from_camera; K_i: kinematic.
+// T_i: true world_from_camera; K_i: kinematic. `kinematic_camera_from_camera`, when not null,
+// gets H^-1: the hand-eye offset as a refinement reports it (bundle_adjustment.h), which is what
+// the images and priors determine of it at best.
 std::vector<Rigid3d> InformationLimitPoses(const std::vector<Rigid3d>& true_world_from_camera,
                                            const std::vector<Rigid3d>& kinematic_world_from_camera,
-                                           const InformationLimitOptions& options);
+                                           const InformationLimitOptions& options,
+                                           Rigid3d* kinematic_camera_from_camera = nullptr);
 
 }  // namespace mvf

@@ -55,6 +55,13 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
     if (const nlohmann::json* note = fields.OptionalMember(frames[i], at, "registration_note")) {
       frame.registration.note = fields.String(*note, Field(at, "registration_note"));
     }
+    if (const nlohmann::json* correction = fields.OptionalMember(frames[i], at, "correction")) {
+      const std::string correction_at = Field(at, "correction");
+      frame.registration.correction = FrameRegistration::Correction{
+          fields.Number(fields.Member(*correction, correction_at, "rotation_deg"), Field(correction_at, "rotation_deg")),
+          fields.Number(fields.Member(*correction, correction_at, "translation_m"), Field(correction_at, "translation_m")),
+          fields.Number(fields.Member(*correction, correction_at, "sigmas"), Field(correction_at, "sigmas"))};
+    }
     model.frames.push_back(std::move(frame));
   }
   if (const nlohmann::json* cloud = fields.OptionalMember(root, "", "point_cloud")) {
@@ -161,6 +168,11 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
     json["registered"] = frame.registration.registered;
     if (frame.registration.prior_replaced) json["prior_replaced"] = true;
     if (!frame.registration.note.empty()) json["registration_note"] = frame.registration.note;
+    if (const auto& correction = frame.registration.correction) {
+      json["correction"] = {{"rotation_deg", correction->rotation_deg},
+                            {"translation_m", correction->translation_m},
+                            {"sigmas", correction->sigmas}};
+    }
     root["frames"].push_back(std::move(json));
   }
   if (!model.point_cloud.empty()) root["point_cloud"] = model.point_cloud;

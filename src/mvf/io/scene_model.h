@@ -30,6 +30,14 @@ struct FrameRegistration {
   // evidence) before the adjustment.
   bool prior_replaced = false;
   std::string note;  // why it was left out, or what was corrected; empty otherwise
+  // A registered frame's correction of its kinematic pose by the refinement (its own delta,
+  // without the shared hand-eye offset): the angle, the length of the translation, and its size
+  // in sigmas of the priors' per-axis accuracy (the larger of rotation and translation). nullopt
+  // where the refiner does not say (COLMAP's backend) or the frame was left out.
+  struct Correction {
+    double rotation_deg = 0, translation_m = 0, sigmas = 0;
+  };
+  std::optional<Correction> correction;
 };
 
 struct SceneFrame {

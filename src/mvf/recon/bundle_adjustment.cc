@@ -147,10 +147,16 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   std::vector<bool> used_frame(num_frames, false);
   for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
     for (const Observation& o : problem.tracks[t].observations) {
-      auto* cost = new ReprojectionCost(problem.keypoints[o.frame][o.keypoint], *problem.cameras[o.frame],
-                                        problem.kinematic_world_from_camera[o.frame]);
+      auto cost = std::make_unique<ReprojectionCost>(problem.keypoints[o.frame][o.keypoint], *problem.cameras[o.frame],
+                                                     problem.kinematic_world_from_camera[o.frame]);
+      // An observation whose point lies behind its camera at the start cannot be evaluated, and
+      // one such residual makes Ceres fail the whole solve at its first evaluation (an initial
+      // RMS of inf, "Residual and Jacobian evaluation failed"): it is not added.
+      const double* start_parameters[3] = {deltas[o.frame].data(), hand_eye.data(), problem.points[t].data()};
+      double residual[2];
+      if (!cost->Evaluate(start_parameters, residual, nullptr)) continue;
       reprojection_blocks.push_back(
-          ceres_problem.AddResidualBlock(cost, loss, deltas[o.frame].data(), hand_eye.data(), problem.points[t].data()));
+          ceres_problem.AddResidualBlock(cost.release(), loss, deltas[o.frame].data(), hand_eye.data(), problem.points[t].data()));
       used_frame[o.frame] = true;
     }
   }

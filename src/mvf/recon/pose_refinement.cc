@@ -645,6 +645,17 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     if (!registered(f)) result.world_from_camera[f] = kinematic[f];
   }
   result.kinematic_camera_from_camera = second.kinematic_camera_from_camera;
+  // Each registered frame's own correction, against the accuracy its prior had (a replaced
+  // prior's is the resection's, held with wider sigmas: its correction is from that pose).
+  for (int f = 0; f < n; ++f) {
+    if (!registered(f)) continue;
+    const double rotation_deg = RotationDistanceDeg(second.deltas[f], Rigid3d());
+    const double translation_m = second.deltas[f].translation.norm();
+    const double scale = problem.prior_scale[f];
+    result.frames[f].correction = FrameRegistration::Correction{
+        rotation_deg, translation_m,
+        std::max(rotation_deg / (scale * prior.rotation_deg), translation_m / (scale * prior.translation_m))};
+  }
   result.num_tracks = static_cast<int>(problem.tracks.size());
   result.observations = ObservationsPerFrame(problem.tracks, n);
 
@@ -671,13 +682,37 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
       std::count_if(result.frames.begin(), result.frames.end(), [](const FrameRegistration& f) { return !f.registered; }));
   const double hand_eye_deg = RotationDistanceDeg(second.kinematic_camera_from_camera, Rigid3d());
   const double hand_eye_m = second.kinematic_camera_from_camera.translation.norm();
-  if (2 * left_out > n || result.num_tracks == 0 || hand_eye_deg > options.max_hand_eye_rotation_deg ||
-      hand_eye_m > options.max_hand_eye_translation_m) {
+  if (2 * left_out > n || result.num_tracks == 0) {
+    // The first frame left out, with its reason, as the user's first lead.
+    const auto first = std::find_if(result.frames.begin(), result.frames.end(),
+                                    [](const FrameRegistration& f) { return !f.registered; });
     std::ostringstream message;
     message << "the images contradict the kinematic poses: " << left_out << " of " << n
-            << " frames could not be registered and fitting the others needs a hand-eye offset of "
-            << FormatCorrection(hand_eye_deg, hand_eye_m) << "; check that images and poses belong together";
+            << " frames could not be registered";
+    if (first != result.frames.end()) message << " (frame " << first - result.frames.begin() << ": " << first->note << ")";
+    message << ", with priors of " << FormatCorrection(prior.rotation_deg, prior.translation_m) << " per axis ("
+            << (stated_accuracy ? "scene.json's pose_accuracy" : "estimated") << "); check that images and poses "
+            << "belong together (the same frames, the camera's and not another sensor's poses, in time), and that "
+            << "pose_accuracy is not smaller than the arm's";
     return fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
+  }
+  // A constant offset that the registered frames agree on, beyond the bounds: a camera mount
+  // farther from its nominal calibration than allowed, or poses of another frame; the user decides.
+  const bool rotation_beyond = hand_eye_deg > options.max_hand_eye_rotation_deg;
+  if (rotation_beyond || hand_eye_m > options.max_hand_eye_translation_m) {
+    const double asked = rotation_beyond ? std::ceil(hand_eye_deg * 1.2 * 10) / 10 : std::ceil(hand_eye_m * 1.2 * 100) / 100;
+    std::ostringstream message;
+    message << n - left_out << " of " << n << " frames agree on a constant hand-eye offset of "
+            << FormatCorrection(hand_eye_deg, hand_eye_m) << " (kinematic camera from camera), beyond the bound "
+            << (rotation_beyond ? "max_hand_eye_rotation_deg = " : "max_hand_eye_translation_m = ")
+            << (rotation_beyond ? options.max_hand_eye_rotation_deg : options.max_hand_eye_translation_m)
+            << ": if the camera's mount is that far from its nominal calibration, or the poses are another sensor's "
+            << "on the same rig, raise the bound to " << asked << " (or correct the hand-eye calibration); "
+            << "otherwise the poses do not belong to these images";
+    PoseRefinementResult refused = fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
+    refused.status_option = rotation_beyond ? "max_hand_eye_rotation_deg" : "max_hand_eye_translation_m";
+    refused.status_option_value = asked;
+    return refused;
   }
   return result;
 }

@@ -81,8 +81,11 @@ struct PoseRefinementOptions {
   // translation) is left out; a hand-eye offset beyond the bounds below means that the images
   // contradict the poses as a whole. > 0
   double max_correction_sigmas = 10.0;
-  double max_hand_eye_rotation_deg = 5.0;    // > 0
-  double max_hand_eye_translation_m = 0.05;  // > 0
+  // Camera mounts are often 5-10 cm and a few degrees from their nominal hand-eye calibration:
+  // such an offset, shared by the frames, is estimated and reported; beyond these bounds the run
+  // stops and names the bound and the value the data asks for. > 0
+  double max_hand_eye_rotation_deg = 5.0;
+  double max_hand_eye_translation_m = 0.15;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(PoseRefinementOptions);
@@ -95,6 +98,11 @@ struct PoseRefinementResult {
   };
   Status status = Status::kSuccess;
   std::string status_message;  // what went wrong, for users; empty on success
+  // Where a failure is a bound of these options that the data exceeds: the option's key within
+  // PoseRefinementOptions and the value the data asks for (empty key otherwise), so that the
+  // caller can say what to set under its own options key.
+  std::string status_option;
+  double status_option_value = 0;
   std::vector<Rigid3d> world_from_camera;     // refined, robot world frame (kinematic on failure and where left out)
   Rigid3d kinematic_camera_from_camera;       // estimated hand-eye offset (identity if not estimated)
   std::vector<FrameRegistration> frames;      // per frame: registered or left out, and why

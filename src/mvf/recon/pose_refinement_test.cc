@@ -80,6 +80,31 @@ TEST(RefinePoses, RefusesImagesThatContradictThePoses) {
   }
 }
 
+// A constant hand-eye offset beyond the bound that the frames agree on is refused with the bound
+// and the value the data asks for (the generated mount is 0.5 deg / 5 mm off); under the default
+// bounds the same scene runs, and each registered frame carries its correction.
+TEST(RefinePoses, AHandEyeOffsetBeyondItsBoundNamesTheBoundAndTheValueAskedFor) {
+  testing::ScopedTempDir dir;
+  const Scene scene = MakeScene(dir, 8);
+  PoseRefinementOptions options;
+  options.max_hand_eye_translation_m = 0.001;
+  const PoseRefinementResult refused = RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy, options);
+  EXPECT_EQ(refused.status, PoseRefinementResult::Status::kContradictsPriors);
+  EXPECT_THAT(refused.status_message, ::testing::HasSubstr("beyond the bound max_hand_eye_translation_m = 0.001"));
+  EXPECT_EQ(refused.status_option, "max_hand_eye_translation_m");
+  EXPECT_GE(refused.status_option_value, scene.true_camera_from_kinematic_camera.translation.norm());
+  EXPECT_LE(refused.status_option_value, 0.02);
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy, PoseRefinementOptions());
+  ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
+  for (const FrameRegistration& frame : result.frames) {
+    ASSERT_TRUE(frame.registered && frame.correction);
+    EXPECT_LT(frame.correction->sigmas, 5);  // the generated arm's noise is the stated accuracy
+    EXPECT_NEAR(frame.correction->sigmas,
+                std::max(frame.correction->rotation_deg / scene.accuracy->rotation_deg,
+                         frame.correction->translation_m / scene.accuracy->translation_m), 1e-12);
+  }
+}
+
 // One prior 10 cm off across the line of its neighbours: its matches fail the epipolar band, it
 // is resected from matches without the band, and on strong evidence the resection replaces its
 // prior (the frame is named). Off along that line, the band lets its matches through and, seen

@@ -24,7 +24,18 @@ class OurPoseRefiner final : public PoseRefiner {
     PoseRefinementResult refined = RefinePoses(input.images, capture.Cameras(), capture.WorldFromCameras(),
                                                capture.pose_accuracy, options_, input.progress, input.sift);
     if (refined.status != PoseRefinementResult::Status::kSuccess) {
-      throw std::runtime_error(SceneJson(capture) + ": pose refinement failed: " + refined.status_message);
+      std::string message = SceneJson(capture) + ": pose refinement failed: " + refined.status_message;
+      if (!refined.status_option.empty()) {
+        // The option by its full key (this backend's name under pose_refiner), and how to set it.
+        const std::string full_key = "pose_refiner." + Name() + "." + refined.status_option;
+        const std::size_t at = message.find(refined.status_option);
+        if (at != std::string::npos) message.replace(at, refined.status_option.size(), full_key);
+        std::ostringstream value;
+        value << refined.status_option_value;
+        message += " (--config FILE with {\"pose_refiner\": {\"" + Name() + "\": {\"" + refined.status_option +
+                   "\": " + value.str() + "}}})";
+      }
+      throw std::runtime_error(message);
     }
     const ScenePoseAccuracy accuracy{refined.accuracy, refined.accuracy_stated ? "capture" : "estimated",
                                      refined.estimated_accuracy};
@@ -59,7 +70,7 @@ class ColmapPoseRefiner final : public PoseRefiner {
     RefinedPoses refined;
     refined.frames.resize(names.size());
     for (std::size_t f = 0; f < names.size(); ++f) {
-      if (!colmap.registered[f]) refined.frames[f] = {false, false, "COLMAP did not register it"};
+      if (!colmap.registered[f]) refined.frames[f] = {false, false, "COLMAP did not register it", std::nullopt};
     }
     refined.depth_ranges = DepthRangesFromSparsePoints(colmap.world_from_camera, colmap.visibility);
     refined.world_from_camera = std::move(colmap.world_from_camera);

@@ -151,7 +151,7 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   model.timings_s = {{"validate", 0.5}, {"pose_refinement", 3.0}, {"stereo", 1.5}};
   model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.3, 0.003}};
   model.frames.push_back({"images/000000.png", Rigid3d(), std::nullopt, "", {}});
-  model.frames.push_back({"images/000001.png", Rigid3d(), std::nullopt, "", {false, false, "the same image as frame 0"}});
+  model.frames.push_back({"images/000001.png", Rigid3d(), std::nullopt, "", {false, false, "the same image as frame 0", std::nullopt}});
   SceneEvaluation evaluation;
   evaluation.primitives.emplace();
   PrimitiveMetrics& primitives = evaluation.primitives->metrics;
