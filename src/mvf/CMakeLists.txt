@@ -97,7 +97,7 @@ mvf_add_test(render/renderer_test DEPS mvf_render)
 
 mvf_add_library(synth
   SRCS synth/texture.cc synth/layout.cc synth/camera_path.cc synth/pose_noise.cc synth/known_objects.cc
-       synth/synthesize.cc synth/primitive_scene.cc synth/detection_simulator.cc
+       synth/synthesize.cc synth/primitive_scene.cc synth/detection_simulator.cc synth/rig_overlay.cc
   DEPS mvf_io mvf_render opencv_imgproc)
 mvf_add_test(synth/camera_path_test DEPS mvf_synth)
 mvf_add_test(synth/layout_test DEPS mvf_synth)
@@ -119,7 +119,7 @@ mvf_add_library(recon
   SRCS recon/features.cc recon/matching.cc recon/tracks.cc recon/bundle_adjustment.cc recon/pose_refinement.cc
        recon/pose_refiner.cc recon/depth_estimator.cc
        recon/colmap_backend.cc recon/view_selection.cc recon/plane_sweep.cc recon/depth_fusion.cc
-       recon/dense_reconstruction.cc recon/surface_mesh.cc
+       recon/dense_reconstruction.cc recon/surface_mesh.cc recon/camera_mask.cc
   DEPS mvf_io mvf_optim Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc Open3D::Open3D TBB::tbb)
 # Lets the stereo's per-pixel loops vectorise: square roots without errno, and selects between
 # floating-point values without assuming that computing both could trap (nothing here reads the

@@ -58,6 +58,12 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
          },
          "the lens's OpenCV distortion k1,k2,p1,p2[,k3]; the images are rendered through it")
       ->delimiter(',');
+  app.add_flag("--gripper", options.rig.gripper, "the gripper's two fingers in the lower corners of every frame");
+  app.add_flag("--cable", options.rig.cable, "a cable beside the gripper (with --gripper)");
+  app.add_option("--backdrop-share", options.rig.backdrop_share,
+                 "share of the frames (a run mid-path) whose background is a cloth backdrop that turns with the camera")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_flag("--timestamp", options.rig.timestamp, "a clock burnt into the top-left corner of every frame");
   app.add_option("--image-noise", options.sensor.noise_sigma, "sensor noise sigma on [0, 1] intensities");
   app.add_option("--blur-px", options.sensor.blur_sigma_px, "optical blur sigma, pixels");
   app.add_option("--supersampling", options.supersampling, "colour rays per pixel side (anti-aliasing)");

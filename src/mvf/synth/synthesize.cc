@@ -47,7 +47,7 @@ bool SensorOptions::Check(std::string* why) const {
       .InRange("blur_sigma_px", blur_sigma_px, 0.0, 3.0);
 }
 
-MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, distortion, num_known_boxes, num_known_cans, num_known_bottles, num_known_plain_boxes, num_known_pairs, near_size_decoy, models, layout, path, noise, state_pose_accuracy, sensor, shadows, supersampling, surface_spacing)
+MVF_DEFINE_OPTIONS_JSON(SynthOptions, seed, num_frames, width, height, min_fx, max_fx, distortion, num_known_boxes, num_known_cans, num_known_bottles, num_known_plain_boxes, num_known_pairs, near_size_decoy, models, layout, path, noise, state_pose_accuracy, sensor, rig, shadows, supersampling, surface_spacing)
 
 bool SynthOptions::Check(std::string* why) const {
   OptionChecks checks(why);
@@ -75,6 +75,7 @@ bool SynthOptions::Check(std::string* why) const {
       .Part("path", path)
       .Part("noise", noise)
       .Part("sensor", sensor)
+      .Part("rig", rig)
       .InRange("supersampling", supersampling, 1, 4)
       .InRange("surface_spacing", surface_spacing, 0.0005, 0.02);
 }
@@ -101,7 +102,7 @@ constexpr std::uint8_t kClassKnown = 200;
 // Streams of the master seed, one per independent random choice.
 enum Stream : std::uint64_t {
   kModelsStream = 1, kLayoutStream, kTextureStream, kPathStream, kNoiseStream, kCameraStream,
-  kLightStream, kSurfaceStream, kFrameStreamBase = 1000
+  kLightStream, kSurfaceStream, kRigStream, kFrameStreamBase = 1000
 };
 
 // Texture coordinates by projecting each triangle onto the plane of its dominant normal axis,
@@ -381,6 +382,8 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
   render_options.ambient = light_rng.Uniform(0.25, 0.4);
   render_options.shadows = options.shadows;
   render_options.supersampling = options.supersampling;
+  Rng rig_rng(Rng::DeriveSeed(seed, kRigStream));
+  const RigOverlay rig(options.rig, cv::Size(options.width, options.height), options.num_frames, rig_rng);
   result.layout_s = timer.ElapsedSeconds();
 
   // --- Render and write the frames into a folder beside `out`.
@@ -401,7 +404,9 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
     std::size_t done = 0;
     tbb::parallel_for(0, options.num_frames, [&](int i) {
       const Rigid3d& world_from_camera = truth.world_from_camera[i];
-      const RenderedView view = RenderView(scene, camera, world_from_camera, render_options);
+      RenderedView view = RenderView(scene, camera, world_from_camera, render_options);
+      // What the rig puts in view, rigid to the camera; the room is the backdrop's background.
+      if (rig.Any()) rig.Apply(i, view.class_id == 0, &view.color, &view.depth, &view.instance);
       const std::string name = FrameName(i);
       WriteImage(staging / "images" / name,
                  SimulateSensor(view.color, options.sensor, Rng::DeriveSeed(seed, kFrameStreamBase + i)));
@@ -432,6 +437,7 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
       ++done;
       if (progress) progress("render", done, options.num_frames);
     });
+    if (!rig.RigMask().empty()) WriteImage(staging / "truth/rig_mask.png", rig.RigMask());
     result.render_s = timer.ElapsedSeconds();
 
     timer.Restart();

@@ -3,7 +3,8 @@
 // Writes, into one folder (built beside it and renamed into place when complete):
 //   scene.json, images/NNNNNN.png, models/NAME/...      the capture (what the pipeline reads)
 //   groundtruth.json, groundtruth_surface.ply           the truth (eval, tests, benchmarks)
-//   truth/depth|instance|class/NNNNNN.png, truth/keypoints.json, truth/synth_options.json
+//   truth/depth|instance|class/NNNNNN.png, truth/keypoints.json, truth/synth_options.json,
+//   truth/rig_mask.png (where the gripper is, with options.rig.gripper)
 // Formats: docs/formats.md.
 #pragma once
 
@@ -19,6 +20,7 @@
 #include "mvf/synth/camera_path.h"
 #include "mvf/synth/layout.h"
 #include "mvf/synth/pose_noise.h"
+#include "mvf/synth/rig_overlay.h"
 #include "mvf/util/options.h"
 #include "mvf/util/progress.h"
 
@@ -69,6 +71,7 @@ struct SynthOptions {
   // accuracy); false: the capture states none and Level 1 estimates it.
   bool state_pose_accuracy = true;
   SensorOptions sensor;
+  RigOverlayOptions rig;  // the gripper, a cable, a backdrop, a clock: rigid to the camera
   bool shadows = true;     // cast shadows from the directional light
   int supersampling = 2;   // colour rays per pixel side (anti-aliasing), [1, 4]
   double surface_spacing = 0.002;  // metres between ground-truth surface samples, [0.0005, 0.02]
