@@ -3,6 +3,7 @@
 #include <set>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
 #include "mvf/io/atomic_file.h"
@@ -159,6 +160,12 @@ Capture ReadCapture(const std::filesystem::path& folder_or_file, const CaptureRe
     fields.Fail("format", "expected \"" + std::string(kCaptureFormat) + "\", got \"" + format + "\"");
   }
   capture.camera = ReadCamera(fields, fields.Member(root, "", "camera"), "camera");
+  if (const nlohmann::json* mask = fields.OptionalMember(fields.Member(root, "", "camera"), "camera", "mask")) {
+    capture.camera_mask = ReadRelativePath(fields, *mask, "camera.mask");
+    if (!std::filesystem::is_regular_file(capture.folder / capture.camera_mask)) {
+      fields.Fail("camera.mask", "mask image not found: " + (capture.folder / capture.camera_mask).string());
+    }
+  }
   const nlohmann::json& frames = fields.Array(fields.Member(root, "", "frames"), "frames");
   if (frames.empty()) fields.Fail("frames", "no frames");
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -194,14 +201,42 @@ Capture ReadCapture(const std::filesystem::path& folder_or_file, const CaptureRe
         fields.PositiveNumber(fields.Member(*accuracy, "pose_accuracy", "rotation_deg"), "pose_accuracy.rotation_deg"),
         fields.PositiveNumber(fields.Member(*accuracy, "pose_accuracy", "translation_m"), "pose_accuracy.translation_m")};
   }
-  if (options.check_images) DecodeImages(capture, /*keep=*/false);
+  if (!capture.camera_mask.empty()) {
+    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+      const Camera& camera = capture.frames[i].camera;
+      if (camera.width != capture.camera.width || camera.height != capture.camera.height) {
+        fields.Fail(Field(Field("frames", i), "camera"), "has another image size than camera, whose mask covers every frame");
+      }
+    }
+  }
+  if (options.check_images) {
+    DecodeImages(capture, /*keep=*/false);
+    ReadCameraMask(capture);
+  }
   return capture;
+}
+
+cv::Mat ReadCameraMask(const Capture& capture) {
+  if (capture.camera_mask.empty()) return cv::Mat();
+  const std::filesystem::path path = capture.folder / capture.camera_mask;
+  const JsonFields fields(capture.folder / "scene.json");
+  const cv::Mat mask = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+  if (mask.empty()) fields.Fail("camera.mask", "cannot decode image (corrupt or unsupported format): " + path.string());
+  if (mask.cols != capture.camera.width || mask.rows != capture.camera.height) {
+    fields.Fail("camera.mask", path.string() + " is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +
+                                   " but the camera is " + std::to_string(capture.camera.width) + "x" +
+                                   std::to_string(capture.camera.height));
+  }
+  cv::Mat binary;
+  cv::threshold(mask, binary, 127, 255, cv::THRESH_BINARY);
+  return binary;
 }
 
 void WriteCapture(const Capture& capture) {
   nlohmann::json root;
   root["format"] = kCaptureFormat;
   root["camera"] = CameraToJson(capture.camera);
+  if (!capture.camera_mask.empty()) root["camera"]["mask"] = capture.camera_mask;
   root["frames"] = nlohmann::json::array();
   for (const CaptureFrame& frame : capture.frames) {
     nlohmann::json json = {{"image", frame.image},

@@ -52,6 +52,10 @@ struct Capture {
   std::vector<KnownObject> objects;
   // scene.json "pose_accuracy", where the capture states it; nullopt: Level 1 estimates it.
   std::optional<PoseAccuracy> pose_accuracy;
+  // scene.json "camera.mask": an image of the camera's size, relative to the folder, white where
+  // the scene is and black where the camera always sees something else (its gripper, a cable, a
+  // mount; COLMAP's camera_mask_path, nerfstudio's mask_path); empty: none.
+  std::string camera_mask;
 
   std::filesystem::path ImagePath(std::size_t frame) const { return folder / frames[frame].image; }
   std::filesystem::path MeshPath(std::size_t object) const { return folder / objects[object].mesh; }
@@ -73,6 +77,11 @@ Capture ReadCapture(const std::filesystem::path& folder, const CaptureReadOption
 // Every frame's image (CV_8UC3, BGR), decoded in parallel, with the checks of
 // CaptureReadOptions::check_images (the same errors).
 std::vector<cv::Mat> ReadCaptureImages(const Capture& capture);
+
+// The capture's camera.mask as CV_8U, 255 where the scene is and 0 elsewhere (grey levels
+// from 128 count as white); empty without one. Throws std::runtime_error naming the field when it
+// does not decode or has another size than the camera.
+cv::Mat ReadCameraMask(const Capture& capture);
 
 // Writes capture.folder/scene.json atomically (images and meshes are the caller's).
 void WriteCapture(const Capture& capture);

@@ -111,6 +111,9 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
       model.objects.push_back(std::move(object));
     }
   }
+  if (const nlohmann::json* mask = fields.OptionalMember(root, "", "camera_mask")) {
+    model.camera_mask = fields.String(*mask, "camera_mask");
+  }
   if (const nlohmann::json* sparse = fields.OptionalMember(root, "", "sparse_points")) {
     model.sparse_points = fields.String(*sparse, "sparse_points");
   }
@@ -203,6 +206,7 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
                                {"detector", object.detector}});
   }
   if (!model.sparse_points.empty()) root["sparse_points"] = model.sparse_points;
+  if (!model.camera_mask.empty()) root["camera_mask"] = model.camera_mask;
   if (!model.labelled_cloud.empty()) root["labelled_cloud"] = model.labelled_cloud;
   if (model.kinematic_camera_from_camera) {
     root["hand_eye"] = {{"kinematic_camera_from_camera", RigidToJson(*model.kinematic_camera_from_camera)}};

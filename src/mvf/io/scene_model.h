@@ -88,6 +88,9 @@ struct SceneModel {
   // object), kept so that the levels can be scored on their own.
   std::vector<ScenePrimitive> explained_primitives;
   std::string sparse_points;  // relative path of the triangulated sparse points (PLY); empty if none
+  // Relative path of Level 1's camera mask (PNG, white = scene, black = rigid to the camera or
+  // masked by the capture); empty when every pixel is the scene.
+  std::string camera_mask;
   // Relative path of the dense cloud with a label per point (table, primitive, known object,
   // none: docs/formats.md); empty without Level 1 and a later level.
   std::string labelled_cloud;

@@ -24,6 +24,7 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   model.levels = {1, 3};
   model.stages = {"pose_refinement"};
   model.sparse_points = "sparse_points.ply";
+  model.camera_mask = "camera_mask.png";
   model.kinematic_camera_from_camera = Rigid3d({1, 0, 0, 0}, {0.001, 0.002, 0.003});
   model.frames[1].depth_range = std::pair(0.3, 0.9);
   model.frames[2].depth_map = "depth/000002.png";
@@ -49,6 +50,7 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   EXPECT_EQ(read.levels, model.levels);
   EXPECT_EQ(read.stages, model.stages);
   EXPECT_EQ(read.sparse_points, "sparse_points.ply");
+  EXPECT_EQ(read.camera_mask, "camera_mask.png");
   EXPECT_EQ(read.kinematic_camera_from_camera->translation, Eigen::Vector3d(0.001, 0.002, 0.003));
   EXPECT_FALSE(read.frames[0].depth_range);
   EXPECT_EQ(read.frames[1].depth_range->second, 0.9);

@@ -77,11 +77,14 @@ std::string DenseResult::BriefReport() const {
 DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                              const std::vector<Rigid3d>& world_from_camera, const SparseVisibility& sparse,
                              const std::vector<std::pair<double, double>>& depth_ranges, const DenseOptions& options,
-                             const ProgressCallback& progress) {
+                             const ProgressCallback& progress, const CameraMasks& masks) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   const std::size_t n = images.size();
   THROW_CHECK(cameras.size() == n && world_from_camera.size() == n && depth_ranges.size() == n);
+  THROW_CHECK(masks.Empty() || std::all_of(cameras.begin(), cameras.end(), [&](const Camera& c) {
+                return c.width == masks.capture.cols && c.height == masks.capture.rows;
+              }));
   Timer timer;
 
   // Reference views: keyframes with a depth range and at least one source view.
@@ -157,6 +160,16 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     for (int s : sources[r]) source_views.push_back(&views[s]);
     depth[r] = estimator->Estimate(views[frame], source_views, depth_ranges[frame].first, depth_ranges[frame].second,
                                    result.table_plane);
+    if (!masks.Empty()) {
+      // The frame's mask on the depth map's (pinhole) grid: what is not the scene gets no depth.
+      cv::Mat mask = masks.Frame(frame);
+      if (undistortion_of[frame]) {
+        cv::remap(masks.Frame(frame), mask, undistortion_of[frame]->to_pinhole_x, undistortion_of[frame]->to_pinhole_y,
+                  cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(255));
+      }
+      depth[r].depth.setTo(0, mask == 0);
+      if (!depth[r].cost.empty()) depth[r].cost.setTo(2, mask == 0);
+    }
     const int finished = ++done;
     if (progress) progress("stereo", finished, static_cast<int>(num_references));
   });

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "mvf/geometry/camera.h"
+#include "mvf/recon/camera_mask.h"
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/recon/depth_estimator.h"
@@ -58,11 +59,12 @@ struct DenseResult {
 
 // `images` (CV_8UC3 BGR) with their cameras and refined poses, in capture order; `sparse` and
 // `depth_ranges` (as DepthRangesFromSparsePoints) from the pose refinement. Frames without a
-// depth range are never reference views. Throws std::runtime_error when no reference view has a
-// source view (nothing to match).
+// depth range are never reference views. Where `masks` (the pose refinement's) say a frame does
+// not see the scene, its depth map has no depth. Throws std::runtime_error when no reference view
+// has a source view (nothing to match).
 DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                              const std::vector<Rigid3d>& world_from_camera, const SparseVisibility& sparse,
                              const std::vector<std::pair<double, double>>& depth_ranges, const DenseOptions& options,
-                             const ProgressCallback& progress = {});
+                             const ProgressCallback& progress = {}, const CameraMasks& masks = CameraMasks());
 
 }  // namespace mvf

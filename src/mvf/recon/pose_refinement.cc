@@ -14,6 +14,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/geometry/pnp.h"
+#include "mvf/recon/camera_mask.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 #include "mvf/util/timer.h"
@@ -251,11 +252,12 @@ bool ResectionEvidenceOptions::Check(std::string* why) const {
 
 MVF_DEFINE_OPTIONS_JSON(PoseAccuracy, rotation_deg, translation_m)
 
-MVF_DEFINE_OPTIONS_JSON(PoseRefinementOptions, features, pairs, matching, bundle_adjustment, screening, resection, unstated_accuracy, band_sigmas, min_triangulation_angle_deg, min_frame_observations, max_final_reprojection_px, max_correction_sigmas, max_hand_eye_rotation_deg, max_hand_eye_translation_m)
+MVF_DEFINE_OPTIONS_JSON(PoseRefinementOptions, features, camera_mask, pairs, matching, bundle_adjustment, screening, resection, unstated_accuracy, band_sigmas, min_triangulation_angle_deg, min_frame_observations, max_final_reprojection_px, max_correction_sigmas, max_hand_eye_rotation_deg, max_hand_eye_translation_m)
 
 bool PoseRefinementOptions::Check(std::string* why) const {
   return OptionChecks(why)
       .Part("features", features)
+      .Part("camera_mask", camera_mask)
       .Part("pairs", pairs)
       .Part("matching", matching)
       .Part("bundle_adjustment", bundle_adjustment)
@@ -281,6 +283,7 @@ std::string PoseRefinementResult::BriefReport() const {
        << " observations, reprojection RMS " << initial_rms_px << " -> " << final_rms_px << " px; "
        << frames.size() - left_out << "/" << frames.size() << " frames registered";
   if (replaced > 0) text << " (" << replaced << " resected far from their kinematic poses)";
+  if (rigid_to_camera_share > 0) text << "; " << 100 * rigid_to_camera_share << "% of the image rigid to the camera, masked";
   text << "; priors " << FormatCorrection(accuracy.rotation_deg, accuracy.translation_m)
        << (accuracy_stated ? " (stated)" : " (estimated)") << "; features " << features_s << " s, matching "
        << matching_s << " s, adjustment " << adjustment_s << " s";
@@ -290,7 +293,7 @@ std::string PoseRefinementResult::BriefReport() const {
 PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                                  const std::vector<Rigid3d>& kinematic, const std::optional<PoseAccuracy>& stated_accuracy,
                                  const PoseRefinementOptions& options, const ProgressCallback& progress,
-                                 const SharedSift* sift) {
+                                 const SharedSift* sift, const cv::Mat& given_mask) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   THROW_CHECK(images.size() == cameras.size() && images.size() == kinematic.size() && !images.empty());
@@ -389,6 +392,26 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   };
   std::vector<Rigid3d> band_poses = kinematic;
   std::vector<ImagePair> pairs = select_pairs(band_poses);
+  // What moves with the camera (camera_mask.h), with the capture's own mask: no feature there
+  // takes part. Found for a capture of one camera.
+  const bool one_camera = std::all_of(cameras.begin(), cameras.end(), [&](const Camera& c) { return c == cameras[0]; });
+  if (one_camera) {
+    const CameraMaskResult found = FindRigidToCamera(features, cameras[0], kinematic, pairs, options.camera_mask);
+    result.camera_masks = found.masks;
+    result.rigid_to_camera_share = found.masked_share;
+  }
+  if (!given_mask.empty()) {
+    THROW_CHECK(given_mask.type() == CV_8U && std::all_of(cameras.begin(), cameras.end(), [&](const Camera& c) {
+                  return c.width == given_mask.cols && c.height == given_mask.rows;
+                }));
+    CameraMasks& masks = result.camera_masks;
+    masks.given = given_mask.clone();
+    masks.capture = masks.capture.empty() ? given_mask.clone() : (masks.capture & given_mask);
+  }
+  if (!result.camera_masks.Empty()) {
+    tbb::parallel_for(0, n, [&](int f) { features[f] = FeaturesInMask(features[f], result.camera_masks.Frame(f)); });
+    for (int f = 0; f < n; ++f) keypoint_counts[f] = static_cast<int>(features[f].keypoints.size());
+  }
   std::vector<PairMatches> matches(pairs.size());
   auto match_pairs = [&](const std::vector<bool>& redo) {
     done = 0;
@@ -397,6 +420,10 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
       if (redo.empty() || redo[p]) {
         matches[p] = {a, b, MatchGuided(features[a], features[b], cameras[a], cameras[b], band_poses[a], band_poses[b],
                                         band_px(pairs[p]), options.matching)};
+        if (cameras[a] == cameras[b]) {
+          DropStaticMatches(features[a], features[b], cameras[a], kinematic[a], kinematic[b], depth, options.camera_mask,
+                            &matches[p].matches);
+        }
       }
       report("matching", pairs.size());
     });

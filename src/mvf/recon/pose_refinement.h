@@ -19,6 +19,7 @@
 #include "mvf/io/capture.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/recon/bundle_adjustment.h"
+#include "mvf/recon/camera_mask.h"
 #include "mvf/recon/features.h"
 #include "mvf/recon/matching.h"
 #include "mvf/recon/tracks.h"
@@ -56,6 +57,7 @@ MVF_DECLARE_OPTIONS_JSON(PoseAccuracy);
 
 struct PoseRefinementOptions {
   FeatureOptions features;
+  CameraMaskOptions camera_mask;  // what moves with the camera (camera_mask.h)
   PairSelectionOptions pairs;
   MatchingOptions matching;
   BundleAdjustmentOptions bundle_adjustment;
@@ -107,6 +109,10 @@ struct PoseRefinementResult {
   Rigid3d kinematic_camera_from_camera;       // estimated hand-eye offset (identity if not estimated)
   std::vector<FrameRegistration> frames;      // per frame: registered or left out, and why
   std::vector<int> observations;              // per frame, in the final adjustment
+  // Where each frame sees the scene: the regions found rigid to the camera (camera_mask.h) and
+  // the capture's own mask. No feature outside it took part.
+  CameraMasks camera_masks;
+  double rigid_to_camera_share = 0;  // of the image, found from the features
   PointCloud sparse_points;                   // triangulated tracks, coloured
   SparseVisibility visibility;                // the same points with the frames observing each
   std::vector<std::pair<double, double>> depth_ranges;  // per frame (min, max) z of its points; (0, 0) if none
@@ -124,11 +130,13 @@ struct PoseRefinementResult {
 // `images` (CV_8UC3) with their cameras and kinematic poses, in capture order, and the arm's
 // stated accuracy (nullopt: estimated). `sift`, when given, holds the images' SIFT passes,
 // shared with later stages (its request must cover options.features.Sift()); otherwise each
-// image gets a pass of its own.
+// image gets a pass of its own. `camera_mask` (CV_8U at the image size, 0 = not the scene: the
+// capture's camera.mask), when not empty, is combined with what the features show rigid to the
+// camera; it needs frames of one camera.
 PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                                  const std::vector<Rigid3d>& kinematic_world_from_camera,
                                  const std::optional<PoseAccuracy>& stated_accuracy,
                                  const PoseRefinementOptions& options, const ProgressCallback& progress = {},
-                                 const SharedSift* sift = nullptr);
+                                 const SharedSift* sift = nullptr, const cv::Mat& camera_mask = cv::Mat());
 
 }  // namespace mvf

@@ -22,7 +22,8 @@ class OurPoseRefiner final : public PoseRefiner {
   RefinedPoses Refine(const PoseRefinerInput& input) const override {
     const Capture& capture = input.capture;
     PoseRefinementResult refined = RefinePoses(input.images, capture.Cameras(), capture.WorldFromCameras(),
-                                               capture.pose_accuracy, options_, input.progress, input.sift);
+                                               capture.pose_accuracy, options_, input.progress, input.sift,
+                                               ReadCameraMask(capture));
     if (refined.status != PoseRefinementResult::Status::kSuccess) {
       std::string message = SceneJson(capture) + ": pose refinement failed: " + refined.status_message;
       if (!refined.status_option.empty()) {
@@ -42,7 +43,7 @@ class OurPoseRefiner final : public PoseRefiner {
     std::string summary = refined.BriefReport();  // before the frames move out (it counts them)
     return {std::move(refined.world_from_camera), refined.kinematic_camera_from_camera, std::move(refined.visibility),
             std::move(refined.depth_ranges),      std::move(refined.sparse_points),      std::move(refined.frames),
-            accuracy,                             std::move(summary)};
+            accuracy,                             std::move(refined.camera_masks),       std::move(summary)};
   }
 
  private:

@@ -16,6 +16,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/geometry/sift.h"
+#include "mvf/recon/camera_mask.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/recon/view_selection.h"
@@ -41,6 +42,9 @@ struct RefinedPoses {
   // Per frame, in capture order: registered, or left out (at its kinematic pose) and why.
   std::vector<FrameRegistration> frames;
   std::optional<ScenePoseAccuracy> pose_accuracy;  // the priors' accuracy, where the refiner has priors
+  // Where each frame sees the scene, not something rigid to the camera (a gripper, a backdrop
+  // that turns with it) or what the capture's camera.mask excludes (recon/camera_mask.h).
+  CameraMasks camera_masks;
   std::string summary;                     // one line for the run's report
 };
 

@@ -89,7 +89,7 @@ class PosesAndCloudStage final : public LevelStage {
     }
     state->RecordStage(PoseRefinementStage(choice.backend()), timer.ElapsedSeconds());
     result.dense = ReconstructDense(inputs.images, capture.Cameras(), ModelPoses(result.model), refined.visibility,
-                                    refined.depth_ranges, inputs.options.dense, inputs.progress);
+                                    refined.depth_ranges, inputs.options.dense, inputs.progress, refined.camera_masks);
     if (result.dense->cloud.points.empty()) {
       throw std::runtime_error("dense reconstruction: no pixel of any depth map was confirmed by other views");
     }
@@ -109,6 +109,12 @@ class PosesAndCloudStage final : public LevelStage {
     if (!result.poses->sparse_points.points.empty()) {
       WritePointCloudPly(out / "sparse_points.ply", result.poses->sparse_points);
       result.model.sparse_points = "sparse_points.ply";
+    }
+    std::filesystem::remove(out / "camera_mask.png");  // an earlier run's, when this one masks nothing
+    result.model.camera_mask.clear();
+    if (const cv::Mat& mask = result.poses->camera_masks.capture; !mask.empty() && cv::countNonZero(mask) < static_cast<int>(mask.total())) {
+      WriteImage(out / "camera_mask.png", mask);
+      result.model.camera_mask = "camera_mask.png";
     }
     const DenseResult& dense = *result.dense;
     WritePointCloudPly(out / "point_cloud.ply", dense.cloud);
@@ -144,6 +150,7 @@ class PosesAndCloudStage final : public LevelStage {
     into.point_cloud = model.point_cloud;
     into.surface_mesh = model.surface_mesh;
     into.sparse_points = model.sparse_points;
+    into.camera_mask = model.camera_mask;
     into.kinematic_camera_from_camera = model.kinematic_camera_from_camera;
     into.pose_accuracy = model.pose_accuracy;
     TakeStagesOf(*this, model, &into);
