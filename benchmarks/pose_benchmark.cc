@@ -7,7 +7,9 @@
 //    neighbour's image, a pose 10 cm off): what became of them, and how far the other 55 poses
 //    are from a run without the bad frames, and from one without the 4 that cannot be placed.
 // 3. Faults of real rigs against the same scene without them: a camera mount 7 cm / 1 deg from
-//    its nominal hand-eye, a lens with k3; the estimated hand-eye offset's error.
+//    its nominal hand-eye, a lens with k3, a gripper and a cable in view, a backdrop that turns
+//    with the camera over a third of the path, a burnt-in clock; the estimated hand-eye offset's
+//    error, the frames refined farther from the truth than their kinematic poses.
 // 4. A 1280x720 capture of 120 frames.
 // 5. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
 //    its true cameras perturbed like an arm per axis (0.5 deg / 5 mm and 1 deg / 10 mm, plus a
@@ -164,7 +166,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-colmap", no_colmap, "leave the COLMAP rows out (they take most of the time)");
   app.add_flag("--no-large", no_large, "leave the 1280x720, 120-frame capture out");
   app.add_flag("--no-bad-frames", no_bad_frames, "leave the capture with 5 bad frames out");
-  app.add_flag("--no-faults", no_faults, "leave the real rig faults (hand-eye 7 cm / 1 deg, a k3 lens) out");
+  app.add_flag("--no-faults", no_faults, "leave the real rig faults (hand-eye, k3 lens, gripper, backdrop, timestamp) out");
   CLI11_PARSE(app, argc, argv);
 
   const bool colmap = !no_colmap && mvf::ColmapAvailable();
@@ -299,23 +301,33 @@ int main(int argc, char** argv) {
   }
 
   // Faults of real rigs, each against the same scene (seed 1) without it: a camera mount 7 cm /
-  // 1 deg from its nominal hand-eye calibration, a lens with k3 (a five-coefficient calibration).
+  // 1 deg from its nominal hand-eye calibration, a lens with k3 (a five-coefficient calibration),
+  // the gripper's fingers and a cable in view, a backdrop that turns with the camera over a third
+  // of the path, a burnt-in clock.
   if (!no_faults) {
-    mvf::TextTable fault_table({"real rig faults (seed 1, 60 frames; accuracy stated)", "registered",
+    mvf::TextTable fault_table({"real rig faults (seed 1, 60 frames; accuracy stated)", "registered", "masked %",
                                 "rot median deg", "pos median mm", "aligned rot median deg", "aligned pos median mm",
-                                "hand-eye error deg / mm", "vs the limit's deg / mm", "time s"});
+                                "vs clean max deg / mm", "worse than kinematic + 1 sigma", "hand-eye error deg / mm",
+                                "vs the limit's deg / mm", "time s"});
     json["faults"] = nlohmann::json::array();
     mvf::SynthOptions clean;
     clean.seed = 1;
-    mvf::SynthOptions mount = clean;
-    mount.noise.hand_eye_rotation_deg = 1.0;
-    mount.noise.hand_eye_translation_m = 0.07;
-    mvf::SynthOptions lens = clean;
-    lens.distortion = {-0.21, 0.06, 0.0004, -0.0003, -0.015};
-    const std::vector<std::pair<std::string, mvf::SynthOptions>> variants = {
-        {"clean (hand-eye 0.5 deg / 5 mm, no distortion)", clean},
-        {"camera mount 7 cm / 1 deg off its hand-eye", mount},
-        {"lens with k3 (k1 -0.21, k2 0.06, k3 -0.015)", lens}};
+    std::vector<std::pair<std::string, mvf::SynthOptions>> variants = {{"clean (hand-eye 0.5 deg / 5 mm)", clean}};
+    auto variant = [&](const std::string& name, auto change) {
+      mvf::SynthOptions synth = clean;
+      change(synth);
+      variants.emplace_back(name, synth);
+    };
+    variant("camera mount 7 cm / 1 deg off its hand-eye", [](mvf::SynthOptions& o) {
+      o.noise.hand_eye_rotation_deg = 1.0;
+      o.noise.hand_eye_translation_m = 0.07;
+    });
+    variant("lens with k3 (k1 -0.21, k2 0.06, k3 -0.015)",
+            [](mvf::SynthOptions& o) { o.distortion = {-0.21, 0.06, 0.0004, -0.0003, -0.015}; });
+    variant("gripper fingers and a cable in view", [](mvf::SynthOptions& o) { o.rig.gripper = o.rig.cable = true; });
+    variant("backdrop turning with the camera, a third of the path", [](mvf::SynthOptions& o) { o.rig.backdrop_share = 1.0 / 3; });
+    variant("burnt-in timestamp", [](mvf::SynthOptions& o) { o.rig.timestamp = true; });
+    std::vector<mvf::Rigid3d> clean_poses;
     for (const auto& [name, synth] : variants) {
       const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
       MethodErrors errors;
@@ -332,13 +344,36 @@ int main(int argc, char** argv) {
       mvf::InformationLimitPoses(scene.truth.world_from_camera, scene.kinematic, mvf::InformationLimitOptions(), &limit);
       const double limit_deg = mvf::RotationDistanceDeg(refined.kinematic_camera_from_camera, limit);
       const double limit_m = (refined.kinematic_camera_from_camera.translation - limit.translation).norm();
+      // Frames the refinement put farther from the truth than their kinematic poses by more than
+      // a sigma of the priors (norm over the axes), and the largest difference from the clean run.
+      int worse = 0;
+      double vs_clean_deg = 0, vs_clean_m = 0;
+      if (clean_poses.empty()) clean_poses = refined.world_from_camera;
+      for (int f = 0; f < 60; ++f) {
+        const mvf::Rigid3d& t = scene.truth.world_from_camera[f];
+        const double sigma_deg = std::sqrt(3.0) * refined.accuracy.rotation_deg;
+        const double sigma_m = std::sqrt(3.0) * refined.accuracy.translation_m;
+        worse += mvf::RotationDistanceDeg(refined.world_from_camera[f], t) >
+                     mvf::RotationDistanceDeg(scene.kinematic[f], t) + sigma_deg ||
+                 (refined.world_from_camera[f].translation - t.translation).norm() >
+                     (scene.kinematic[f].translation - t.translation).norm() + sigma_m;
+        vs_clean_deg = std::max(vs_clean_deg, mvf::RotationDistanceDeg(refined.world_from_camera[f], clean_poses[f]));
+        vs_clean_m = std::max(vs_clean_m, (refined.world_from_camera[f].translation - clean_poses[f].translation).norm());
+      }
       const ErrorRow row = MakeErrorRow(name, errors);
       fault_table.AddRow({name, success ? std::to_string(registered) + "/60" : "refused: " + refined.status_message,
-                          row.cells[1], row.cells[3], row.cells[5], row.cells[6],
+                          mvf::FormatFixed(100 * refined.rigid_to_camera_share, 1), row.cells[1], row.cells[3],
+                          row.cells[5], row.cells[6],
+                          mvf::FormatFixed(vs_clean_deg, 4) + " / " + mvf::FormatFixed(1000 * vs_clean_m, 3),
+                          std::to_string(worse),
                           mvf::FormatFixed(hand_eye_deg, 3) + " / " + mvf::FormatFixed(1000 * hand_eye_m, 2),
                           mvf::FormatFixed(limit_deg, 3) + " / " + mvf::FormatFixed(1000 * limit_m, 2), row.cells[8]});
       nlohmann::json entry = row.json;
       entry["registered"] = success ? registered : 0;
+      entry["masked_share"] = refined.rigid_to_camera_share;
+      entry["vs_clean_max_deg"] = vs_clean_deg;
+      entry["vs_clean_max_mm"] = 1000 * vs_clean_m;
+      entry["worse_than_kinematic_by_a_sigma"] = worse;
       entry["hand_eye_error_deg"] = hand_eye_deg;
       entry["hand_eye_error_mm"] = 1000 * hand_eye_m;
       entry["hand_eye_vs_limit_deg"] = limit_deg;

@@ -127,6 +127,7 @@ mvf_add_library(recon
 target_compile_options(mvf_recon PRIVATE -fno-math-errno -fno-trapping-math)
 mvf_add_test(recon/features_test DEPS mvf_recon)
 mvf_add_test(recon/matching_test DEPS mvf_recon)
+mvf_add_test(recon/camera_mask_test DEPS mvf_recon)
 mvf_add_test(recon/bundle_adjustment_test DEPS mvf_recon)
 mvf_add_test(recon/pose_refinement_test END_TO_END DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/colmap_backend_test DEPS mvf_recon mvf_synth mvf_eval)

@@ -186,6 +186,29 @@ TEST_F(CaptureReaderTest, RefusesAWrongImageSizeFromItsHeaderBeforeDecoding) {
   EXPECT_EQ(ReadImageHeaderSize(dir_.path() / "models/box.ply"), std::nullopt);
 }
 
+// camera.mask: an image of the camera's size inside the folder, white = scene, read as 0 / 255.
+TEST_F(CaptureReaderTest, ReadsTheCameraMaskAndRejectsOneOfAnotherSize) {
+  cv::Mat mask(48, 64, CV_8U, cv::Scalar(255));
+  mask(cv::Rect(0, 40, 20, 8)).setTo(30);
+  mask.at<std::uint8_t>(0, 0) = 200;
+  cv::imwrite((dir_.path() / "mask.png").string(), mask);
+  json_["camera"]["mask"] = "mask.png";
+  EXPECT_EQ(ReadError(), "");
+  const Capture capture = ReadCapture(dir_.path());
+  EXPECT_EQ(capture.camera_mask, "mask.png");
+  const cv::Mat read = ReadCameraMask(capture);
+  EXPECT_EQ(read.at<std::uint8_t>(44, 10), 0);
+  EXPECT_EQ(read.at<std::uint8_t>(0, 0), 255);
+  EXPECT_EQ(cv::countNonZero(read), 48 * 64 - 160);
+  WriteCapture(capture);  // written back as it was read
+  EXPECT_EQ(ReadJsonFile(dir_.path() / "scene.json")["camera"]["mask"], "mask.png");
+  cv::imwrite((dir_.path() / "mask.png").string(), cv::Mat(24, 32, CV_8U, cv::Scalar(255)));
+  EXPECT_THAT(ReadError(), HasSubstr("camera.mask: " + (dir_.path() / "mask.png").string() +
+                                     " is 32x24 but the camera is 64x48"));
+  json_["camera"]["mask"] = "../mask.png";
+  EXPECT_THAT(ReadError(), HasSubstr("camera.mask: must stay inside the capture folder"));
+}
+
 TEST_F(CaptureReaderTest, RejectsDuplicateObjectNames) {
   json_["objects"].push_back(json_["objects"][0]);
   EXPECT_THAT(ReadError(), HasSubstr("objects[1].name: duplicate object name \"Box\""));

@@ -51,7 +51,7 @@ Eigen::Vector4d FitPlane(const std::vector<Eigen::Vector3d>& points, Eigen::Vect
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(TablePlaneOptions, ransac, max_sample_points, max_planes, min_inlier_share, min_camera_share, min_camera_height, max_under_share, max_support_depth, max_support_rounds)
+MVF_DEFINE_OPTIONS_JSON(TablePlaneOptions, ransac, max_sample_points, max_planes, min_inlier_share, min_camera_share, min_camera_height, max_under_share, max_support_depth, max_support_rounds, min_lowered_share)
 
 bool TablePlaneOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -63,7 +63,8 @@ bool TablePlaneOptions::Check(std::string* why) const {
       .Greater("min_camera_height", min_camera_height, 0)
       .InRange("max_under_share", max_under_share, 0.0, 1.0)
       .Greater("max_support_depth", max_support_depth, 0)
-      .AtLeast("max_support_rounds", max_support_rounds, 0);
+      .AtLeast("max_support_rounds", max_support_rounds, 0)
+      .InRange("min_lowered_share", min_lowered_share, 0.0, 1.0);
 }
 
 bool TablePlane::OverTable(const Eigen::Vector3d& p_in_world, double margin) const {
@@ -115,29 +116,31 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
     }
     // The plane the objects stand on has nothing just under it. A plane through part of the table
     // and the tops of flat boxes on the other part, tilted a few degrees, can hold more points
-    // than the table itself; the part of the table it leaves under it tells. Then the plane is
-    // found again among its inliers and the points under it, where the table holds the most.
+    // than the table itself; the part of the table it leaves under it tells. The plane of those
+    // points, refitted to them and the inliers it shares with them, is the next guess.
     for (int lower = 0; lower < options.max_support_rounds; ++lower) {
-      std::vector<Eigen::Vector3d> support;
-      std::size_t under = 0;
+      std::vector<Eigen::Vector3d> under;
       for (const Eigen::Vector3d& p : remaining) {
         const double h = plane.head<3>().dot(p) + plane.w();
-        const bool is_under = h < -3 * options.ransac.inlier_threshold && h > -options.max_support_depth;
-        if (std::abs(h) < options.ransac.inlier_threshold || is_under) support.push_back(p);
-        under += is_under;
+        if (h < -3 * options.ransac.inlier_threshold && h > -options.max_support_depth) under.push_back(p);
       }
-      if (under < options.max_under_share * inliers.size()) break;
+      if (under.size() < 3 || under.size() < options.max_under_share * inliers.size()) break;
       ransac.seed = Rng::DeriveSeed(options.ransac.seed, 1000 + lower);
-      const RansacResult<Eigen::Vector4d> lowered = Ransac(PlaneEstimator(support), ransac);
-      if (!lowered.model) break;
+      const RansacResult<Eigen::Vector4d> found_under = Ransac(PlaneEstimator(under), ransac);
+      if (!found_under.model) break;
       std::vector<Eigen::Vector3d> lowered_inliers;
-      for (std::size_t i = 0; i < support.size(); ++i) {
-        if (lowered.inliers[i]) lowered_inliers.push_back(support[i]);
+      for (const Eigen::Vector3d& p : remaining) {
+        if (std::abs(found_under.model->head<3>().dot(p) + found_under.model->w()) < options.ransac.inlier_threshold) {
+          lowered_inliers.push_back(p);
+        }
       }
+      // The table holds about as many points as the plane it hides under (the edge of a table
+      // seen from the side lies under it too, and holds few).
+      if (lowered_inliers.size() < 3 || lowered_inliers.size() < options.min_lowered_share * inliers.size()) break;
       Eigen::Vector4d candidate = FitPlane(lowered_inliers, &centroid);
       if (candidate.head<3>().dot(plane.head<3>()) < 0) candidate = -candidate;
-      spdlog::debug("table plane: {} points under plane {} ({} inliers): lowered to one of {} inliers", under, attempt,
-                    inliers.size(), lowered_inliers.size());
+      spdlog::debug("table plane: {} points under plane {} ({} inliers): lowered to one of {} inliers", under.size(),
+                    attempt, inliers.size(), lowered_inliers.size());
       plane = candidate;
       inliers = std::move(lowered_inliers);
     }

@@ -38,12 +38,14 @@ struct TablePlaneOptions {
   double min_camera_share = 0.9;   // (0, 1]
   double min_camera_height = 0.05;  // metres, > 0
   // A plane with more points than this share of its inliers lying 3 inlier thresholds to
-  // max_support_depth under it (the side away from the cameras) is not what the objects stand on
-  // (a tilted plane through the table and box tops): it is found again among its inliers and
-  // those points, at most max_support_rounds times. [0, 1], > 0 (metres), >= 0 (0: never).
+  // max_support_depth under it (the side away from the cameras) may not be what the objects stand
+  // on (a tilted plane through the table and box tops): the plane of those points, refitted to
+  // every point near it, replaces it where it holds at least min_lowered_share of its inliers, at
+  // most max_support_rounds times. [0, 1], > 0 (metres), >= 0 (0: never), [0, 1].
   double max_under_share = 0.05;
   double max_support_depth = 0.05;
   int max_support_rounds = 3;
+  double min_lowered_share = 0.5;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(TablePlaneOptions);

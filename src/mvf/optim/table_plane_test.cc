@@ -49,6 +49,37 @@ TEST(TablePlane, SkipsALargerPlaneWithCamerasOnBothSides) {
   EXPECT_LT(std::abs(table->Height({0, 0, 0.75})), 0.002);
 }
 
+// Sparse points as a textured scene gives them: many on one end of the table and on the tops of
+// flat boxes 3 cm tall at the other end, few on the table between. A plane tilted 3.4 deg through
+// both holds more of them (1800) than the table (1100): RANSAC run long enough finds it. The
+// table it leaves under it gives the table back.
+TEST(TablePlane, APlaneThroughTheTableAndBoxTopsIsLoweredToTheTable) {
+  Rng rng(testing::TestSeed());
+  PointCloud cloud;
+  auto add = [&](int count, double x0, double x1, double z) {
+    for (int i = 0; i < count; ++i) {
+      cloud.points.emplace_back(static_cast<float>(rng.Uniform(x0, x1)), static_cast<float>(rng.Uniform(-0.2, 0.2)),
+                                static_cast<float>(0.75 + z + rng.Normal(0, 0.0005)));
+    }
+  };
+  add(800, -0.3, -0.2, 0);     // the table's textured end
+  add(300, -0.2, 0.2, 0);      // the table between
+  add(1000, 0.2, 0.3, 0.03);   // box tops
+  const std::vector<Eigen::Vector3d> centres = {{0, -0.4, 1.3}, {0.3, 0, 1.3}, {0, 0.4, 1.3}, {-0.3, 0, 1.3}};
+  TablePlaneOptions options;
+  options.ransac.min_iterations = 3000;
+  options.ransac.max_iterations = 3000;
+  TablePlaneOptions no_lowering = options;
+  no_lowering.max_support_rounds = 0;
+  const std::optional<TablePlane> tilted = EstimateTablePlane(cloud, centres, no_lowering);
+  ASSERT_TRUE(tilted);
+  EXPECT_LT(tilted->normal().z(), std::cos(2 * M_PI / 180));  // the trap is real
+  const std::optional<TablePlane> table = EstimateTablePlane(cloud, centres, options);
+  ASSERT_TRUE(table);
+  EXPECT_GT(table->normal().z(), std::cos(0.2 * M_PI / 180));
+  EXPECT_LT(std::abs(table->Height({0, 0, 0.75})), 0.001);
+}
+
 TEST(TablePlane, NoPlaneInABlob) {
   Rng rng(testing::TestSeed());
   PointCloud cloud;

@@ -51,7 +51,7 @@ double DescriptorCosine(const FrameFeatures& a, int i, const FrameFeatures& b, i
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(CameraMaskOptions, enabled, max_flow_px, min_descriptor_cosine, min_scene_flow_px, cell_px, min_pairs, min_pair_share)
+MVF_DEFINE_OPTIONS_JSON(CameraMaskOptions, enabled, max_flow_px, min_descriptor_cosine, min_scene_flow_px, cell_px, min_pairs, min_pair_share, max_constant_range, constancy_frames)
 
 bool CameraMaskOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -60,7 +60,9 @@ bool CameraMaskOptions::Check(std::string* why) const {
       .Greater("min_scene_flow_px", min_scene_flow_px, 0)
       .InRange("cell_px", cell_px, 4.0, 64.0)
       .AtLeast("min_pairs", min_pairs, 1)
-      .InRange("min_pair_share", min_pair_share, 0.0, 1.0);
+      .InRange("min_pair_share", min_pair_share, 0.0, 1.0)
+      .AtLeast("max_constant_range", max_constant_range, 0)
+      .AtLeast("constancy_frames", constancy_frames, 2);
 }
 
 CameraMaskResult FindRigidToCamera(const std::vector<FrameFeatures>& features, const Camera& camera,
@@ -167,6 +169,49 @@ cv::Mat CameraMasks::Frame(int frame) const {
   cv::Mat mask = given.empty() ? cv::Mat(capture.size(), CV_8U, cv::Scalar(255)) : given.clone();
   if (!frame_cells.empty()) ClearCells(frame_cells[frame], cell_px, &mask);
   return mask;
+}
+
+void AddConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOptions& options, CameraMasks* masks) {
+  if (masks->Empty() || options.max_constant_range <= 0 || images.size() < 2) return;
+  const cv::Size size = masks->capture.size();
+  const cv::Size small((size.width + 3) / 4, (size.height + 3) / 4);
+  // The grey range of each pixel over frames spread over the capture.
+  const int count = std::min<int>(options.constancy_frames, static_cast<int>(images.size()));
+  cv::Mat low(small, CV_8U, cv::Scalar(255)), high(small, CV_8U, cv::Scalar(0));
+  for (int k = 0; k < count; ++k) {
+    const cv::Mat& image = images[static_cast<std::size_t>(k) * (images.size() - 1) / std::max(1, count - 1)];
+    if (image.size() != size) return;
+    cv::Mat grey, reduced;
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    cv::resize(grey, reduced, small, 0, 0, cv::INTER_AREA);
+    low = cv::min(low, reduced);
+    high = cv::max(high, reduced);
+  }
+  cv::Mat constant = (high - low) <= options.max_constant_range;
+  // Joined to what the features found: the parts of the constant pixels that touch it.
+  cv::Mat found_small;
+  cv::resize(masks->capture == 0, found_small, small, 0, 0, cv::INTER_NEAREST);
+  cv::Mat parts;
+  const int num_parts = cv::connectedComponents(constant | found_small, parts, 8, CV_32S);
+  std::vector<char> joined(num_parts, 0);
+  for (int y = 0; y < small.height; ++y) {
+    for (int x = 0; x < small.width; ++x) {
+      if (found_small.at<std::uint8_t>(y, x)) joined[parts.at<int>(y, x)] = 1;
+    }
+  }
+  cv::Mat rigid_small(small, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < small.height; ++y) {
+    for (int x = 0; x < small.width; ++x) {
+      const int part = parts.at<int>(y, x);
+      if (part > 0 && joined[part] && constant.at<std::uint8_t>(y, x)) rigid_small.at<std::uint8_t>(y, x) = 255;
+    }
+  }
+  cv::dilate(rigid_small, rigid_small, cv::Mat::ones(3, 3, CV_8U));
+  cv::Mat rigid;
+  cv::resize(rigid_small, rigid, size, 0, 0, cv::INTER_NEAREST);
+  if (masks->given.empty()) masks->given = cv::Mat(size, CV_8U, cv::Scalar(255));
+  masks->given.setTo(0, rigid);
+  masks->capture.setTo(0, rigid);
 }
 
 void DropStaticMatches(const FrameFeatures& a, const FrameFeatures& b, const Camera& camera, const Rigid3d& world_from_a,

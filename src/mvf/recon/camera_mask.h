@@ -39,6 +39,13 @@ struct CameraMaskOptions {
   double cell_px = 16.0;
   int min_pairs = 8;
   double min_pair_share = 0.05;
+  // What holds no feature of the rig (its plain parts) is found by its colour: pixels whose grey
+  // level (at a quarter of the resolution) varies by at most this much over up to
+  // constancy_frames frames spread over the capture, joined to what the features found, are in
+  // every frame's mask. Plain parts of the scene so joined hold no feature and get no depth
+  // either. >= 0 grey levels of 255 (0: off), >= 2.
+  double max_constant_range = 6.0;
+  int constancy_frames = 24;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(CameraMaskOptions);
@@ -48,7 +55,9 @@ MVF_DECLARE_OPTIONS_JSON(CameraMaskOptions);
 // turns with the camera over part of the path is masked in those frames only.
 struct CameraMasks {
   cv::Mat capture;  // CV_8U at the image size: 255 = scene, 0 = rigid to the camera or masked
-  cv::Mat given;    // the capture's camera.mask in the same convention; empty: none
+  // Masked in every frame: the capture's camera.mask and what is rigid to the camera throughout,
+  // in the same convention; empty: none.
+  cv::Mat given;
   // Per frame, CV_8U cells of cell_px pixels: 255 where that frame sees something rigid to the
   // camera; empty when nothing was found.
   std::vector<cv::Mat> frame_cells;
@@ -73,6 +82,11 @@ struct CameraMaskResult {
 CameraMaskResult FindRigidToCamera(const std::vector<FrameFeatures>& features, const Camera& camera,
                                    const std::vector<Rigid3d>& kinematic_world_from_camera,
                                    const std::vector<ImagePair>& pairs, const CameraMaskOptions& options);
+
+// Adds to `masks` (found by FindRigidToCamera) the pixels of constant colour joined to what it
+// found: the plain parts of a rig (`images`, CV_8UC3, the capture's frames). No change when
+// nothing was found.
+void AddConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOptions& options, CameraMasks* masks);
 
 // `matches` (index in a, index in b) of the pair without those that stayed in place (within
 // max_flow_px) where a point of the scene would have moved (min_scene_flow_px): features on the

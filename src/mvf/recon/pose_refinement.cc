@@ -396,16 +396,20 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   // takes part. Found for a capture of one camera.
   const bool one_camera = std::all_of(cameras.begin(), cameras.end(), [&](const Camera& c) { return c == cameras[0]; });
   if (one_camera) {
-    const CameraMaskResult found = FindRigidToCamera(features, cameras[0], kinematic, pairs, options.camera_mask);
-    result.camera_masks = found.masks;
-    result.rigid_to_camera_share = found.masked_share;
+    CameraMaskResult found = FindRigidToCamera(features, cameras[0], kinematic, pairs, options.camera_mask);
+    AddConstantPixels(images, options.camera_mask, &found.masks);
+    result.camera_masks = std::move(found.masks);
+    if (!result.camera_masks.Empty()) {
+      const cv::Mat& mask = result.camera_masks.capture;
+      result.rigid_to_camera_share = 1.0 - cv::countNonZero(mask) / static_cast<double>(mask.total());
+    }
   }
   if (!given_mask.empty()) {
     THROW_CHECK(given_mask.type() == CV_8U && std::all_of(cameras.begin(), cameras.end(), [&](const Camera& c) {
                   return c.width == given_mask.cols && c.height == given_mask.rows;
                 }));
     CameraMasks& masks = result.camera_masks;
-    masks.given = given_mask.clone();
+    masks.given = masks.given.empty() ? given_mask.clone() : (masks.given & given_mask);
     masks.capture = masks.capture.empty() ? given_mask.clone() : (masks.capture & given_mask);
   }
   if (!result.camera_masks.Empty()) {

@@ -1,6 +1,7 @@
 #include "mvf/recon/pose_refinement.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "mvf/eval/camera_errors.h"
 #include "mvf/eval/information_limit.h"
@@ -20,9 +21,10 @@ struct Scene {
   Rigid3d true_camera_from_kinematic_camera;
 };
 
-Scene MakeScene(const testing::ScopedTempDir& dir, int frames) {
+Scene MakeScene(const testing::ScopedTempDir& dir, int frames, const RigOverlayOptions& rig = {}) {
   SynthOptions options;
   options.num_frames = frames;
+  options.rig = rig;
   options.supersampling = 1;
   options.surface_spacing = 0.01;
   Synthesize(options, dir.path() / "capture", false);
@@ -66,6 +68,32 @@ TEST(RefinePoses, RecoversPosesFromNoisyKinematicPriorsNearTheInformationLimit) 
     EXPECT_LT(far, 6.0);  // the room walls are in view
     EXPECT_LT(near, far);
   }
+}
+
+// The gripper's fingers in every frame: what of them holds features is found rigid to the camera
+// and masked (in every frame), no scene point is lost to the mask beyond the cells on its rim, and
+// the poses stay near the information limit.
+TEST(RefinePoses, MasksTheGripperInView) {
+  testing::ScopedTempDir dir;
+  RigOverlayOptions rig;
+  rig.gripper = rig.cable = true;
+  const Scene scene = MakeScene(dir, 16, rig);
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy, PoseRefinementOptions());
+  ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
+  ASSERT_FALSE(result.camera_masks.Empty());
+  const cv::Mat truth = cv::imread((dir.path() / "capture/truth/rig_mask.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat& found = result.camera_masks.capture;
+  const double covered = cv::countNonZero(truth & (found == 0)) / static_cast<double>(cv::countNonZero(truth));
+  EXPECT_GT(covered, 0.9);
+  EXPECT_LT(result.rigid_to_camera_share, 2.0 * cv::countNonZero(truth) / static_cast<double>(truth.total()));
+  for (int f : {0, 7, 15}) {
+    const cv::Mat frame = result.camera_masks.Frame(f);
+    EXPECT_GT(cv::countNonZero(truth & (frame == 0)), 0.8 * cv::countNonZero(truth)) << "frame " << f;
+  }
+  const CameraErrors after = EvaluateCameraPoses(result.world_from_camera, scene.truth);
+  const CameraErrors limit =
+      EvaluateCameraPoses(InformationLimitPoses(scene.truth, scene.kinematic, InformationLimitOptions()), scene.truth);
+  EXPECT_LT(ComputeErrorStats(after.rotation_deg).median, 1.5 * ComputeErrorStats(limit.rotation_deg).median);
 }
 
 TEST(RefinePoses, RefusesImagesThatContradictThePoses) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "mvf/eval/depth_errors.h"
 #include "mvf/io/atomic_file.h"
@@ -56,6 +57,45 @@ TEST(Synthesize, GroundTruthMatchesRenderedDepthWithinOneMillimetre) {
   }
   EXPECT_GT(checked, 200u);
   EXPECT_LT(max_error, 0.001);
+}
+
+// The gripper sits at the same pixels in every frame, with no true depth or instance there and
+// truth/rig_mask.png marking it; the backdrop replaces the room in the middle run of frames only;
+// the clock changes from frame to frame.
+TEST(Synthesize, TheRigInViewIsRigidToTheCamera) {
+  testing::ScopedTempDir dir;
+  SynthOptions options = SmallScene();
+  options.num_frames = 6;
+  options.rig.gripper = true;
+  options.rig.backdrop_share = 0.34;
+  options.rig.timestamp = true;
+  options.sensor.noise_sigma = 0;
+  Synthesize(options, dir.path() / "capture", false);
+  const std::filesystem::path folder = dir.path() / "capture";
+  const cv::Mat rig = cv::imread((folder / "truth/rig_mask.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_EQ(rig.size(), cv::Size(200, 150));
+  const double share = cv::countNonZero(rig) / 30000.0;
+  EXPECT_GT(share, 0.05);
+  EXPECT_LT(share, 0.15);
+  EXPECT_EQ(rig.at<std::uint8_t>(145, 30), 255);  // a finger's foot, lower left
+  EXPECT_EQ(rig.at<std::uint8_t>(75, 100), 0);
+  std::vector<cv::Mat> images;
+  for (int f = 0; f < 6; ++f) {
+    images.push_back(cv::imread((folder / "images" / (std::string("00000") + std::to_string(f) + ".png")).string()));
+    const cv::Mat depth = cv::imread((folder / "truth/depth" / (std::string("00000") + std::to_string(f) + ".png")).string(),
+                                     cv::IMREAD_UNCHANGED);
+    cv::Mat depth_on_rig = cv::Mat::zeros(depth.size(), depth.type());
+    depth.copyTo(depth_on_rig, rig);
+    EXPECT_EQ(cv::countNonZero(depth_on_rig), 0) << "frame " << f;
+  }
+  cv::Mat difference;
+  cv::absdiff(images[0], images[5], difference);
+  cv::Mat grey;
+  cv::cvtColor(difference, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_LE(cv::mean(grey, rig)[0], 1.0);  // the fingers do not move (no sensor noise here)
+  EXPECT_GT(cv::mean(grey, rig == 0)[0], 5.0);  // the scene does
+  const cv::Rect clock(0, 0, 70, 8);
+  EXPECT_GT(cv::norm(images[1](clock), images[2](clock), cv::NORM_L1), 0);
 }
 
 TEST(Synthesize, PairsAndNearSizeDecoy) {

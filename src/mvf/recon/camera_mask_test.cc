@@ -1,0 +1,140 @@
+#include "mvf/recon/camera_mask.h"
+
+#include <cstdint>
+
+#include <gtest/gtest.h>
+
+#include "mvf/util/random.h"
+
+namespace mvf {
+namespace {
+
+cv::Mat RandomDescriptor(Rng& rng) {
+  cv::Mat descriptor(1, 128, CV_16S);
+  for (int d = 0; d < 128; ++d) descriptor.at<std::int16_t>(d) = static_cast<std::int16_t>(rng.UniformInt(0, 120));
+  return descriptor;
+}
+
+void AddKeypoint(FrameFeatures* features, const Eigen::Vector2d& pixel, const cv::Mat& descriptor) {
+  features->keypoints.push_back(pixel);
+  features->descriptors.push_back(descriptor);
+  features->inverse_norms.push_back(static_cast<float>(1 / cv::norm(descriptor)));
+  features->colors.emplace_back(0.5f, 0.5f, 0.5f);
+}
+
+// Frames on an arc 0.5 m from the scene's centre, looking at it: 300 scene points (each with its
+// own descriptor in every frame), and 40 features of a "gripper" at the same pixels with the same
+// descriptors in every frame, in the lower-left corner ([20, 140] x [380, 470]); in frames 8-11
+// also a "backdrop" at the top right ([500, 620] x [10, 90]).
+struct ArcScene {
+  Camera camera = Camera::Pinhole(640, 480, 600);
+  std::vector<Rigid3d> world_from_camera;
+  std::vector<FrameFeatures> features;
+  std::vector<ImagePair> pairs;
+};
+
+ArcScene MakeArcScene() {
+  ArcScene scene;
+  Rng rng(11);
+  const int frames = 16;
+  for (int f = 0; f < frames; ++f) {
+    const double angle = (f - frames / 2) * 4.0 * M_PI / 180;  // 4 deg apart, 3.5 cm at 0.5 m
+    const Eigen::Vector3d centre(0.5 * std::sin(angle), 0, -0.5 * std::cos(angle));
+    // Looking at the origin: the camera's z towards it, turned about y by -angle.
+    scene.world_from_camera.push_back(Rigid3d::FromRotationVector(Eigen::Vector3d(0, -angle, 0), centre));
+  }
+  std::vector<Eigen::Vector3d> points;
+  std::vector<cv::Mat> point_descriptors;
+  for (int k = 0; k < 300; ++k) {
+    points.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.12, 0.12), rng.Uniform(-0.05, 0.1));
+    point_descriptors.push_back(RandomDescriptor(rng));
+  }
+  std::vector<Eigen::Vector2d> gripper, backdrop;
+  std::vector<cv::Mat> gripper_descriptors, backdrop_descriptors;
+  for (int k = 0; k < 40; ++k) {
+    gripper.emplace_back(rng.Uniform(20, 140), rng.Uniform(380, 470));
+    gripper_descriptors.push_back(RandomDescriptor(rng));
+    backdrop.emplace_back(rng.Uniform(500, 620), rng.Uniform(10, 90));
+    backdrop_descriptors.push_back(RandomDescriptor(rng));
+  }
+  scene.features.resize(frames);
+  for (int f = 0; f < frames; ++f) {
+    const Rigid3d camera_from_world = scene.world_from_camera[f].Inverse();
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const Eigen::Vector3d p = camera_from_world * points[k];
+      const Eigen::Vector2d pixel = scene.camera.Project(p);
+      if (scene.camera.InImage(pixel)) AddKeypoint(&scene.features[f], pixel, point_descriptors[k]);
+    }
+    for (int k = 0; k < 40; ++k) {
+      AddKeypoint(&scene.features[f], gripper[k] + Eigen::Vector2d(rng.Uniform(-0.3, 0.3), rng.Uniform(-0.3, 0.3)),
+                  gripper_descriptors[k]);
+      if (f >= 8 && f < 12) AddKeypoint(&scene.features[f], backdrop[k], backdrop_descriptors[k]);
+    }
+  }
+  for (int f = 0; f < frames; ++f) {
+    for (int g = f + 1; g < std::min(frames, f + 4); ++g) scene.pairs.push_back({f, g, 0.5});
+  }
+  return scene;
+}
+
+TEST(FindRigidToCamera, MasksWhatStaysInPlaceAndInTheFramesThatSeeIt) {
+  const ArcScene scene = MakeArcScene();
+  CameraMaskOptions options;
+  options.min_pairs = 3;
+  const CameraMaskResult found = FindRigidToCamera(scene.features, scene.camera, scene.world_from_camera, scene.pairs, options);
+  ASSERT_FALSE(found.masks.Empty());
+  const cv::Mat& mask = found.masks.capture;
+  EXPECT_EQ(mask.at<std::uint8_t>(420, 80), 0);   // the gripper
+  EXPECT_EQ(mask.at<std::uint8_t>(50, 560), 0);   // the backdrop
+  EXPECT_EQ(mask.at<std::uint8_t>(240, 320), 255);  // the scene
+  EXPECT_LT(found.masked_share, 0.15);
+  // The backdrop only in the frames that see it; the gripper in all.
+  EXPECT_EQ(found.masks.Frame(2).at<std::uint8_t>(420, 80), 0);
+  EXPECT_EQ(found.masks.Frame(2).at<std::uint8_t>(50, 560), 255);
+  EXPECT_EQ(found.masks.Frame(9).at<std::uint8_t>(50, 560), 0);
+  // No scene point is masked.
+  for (int f = 0; f < 16; ++f) {
+    const cv::Mat frame = found.masks.Frame(f);
+    const FrameFeatures kept = FeaturesInMask(scene.features[f], frame);
+    int scene_points = 0;
+    for (const Eigen::Vector2d& k : scene.features[f].keypoints) scene_points += k.y() < 370 && k.x() > 150 && k.x() < 490;
+    int kept_scene = 0;
+    for (const Eigen::Vector2d& k : kept.keypoints) kept_scene += k.y() < 370 && k.x() > 150 && k.x() < 490;
+    EXPECT_EQ(kept_scene, scene_points) << "frame " << f;
+    for (const Eigen::Vector2d& k : kept.keypoints) EXPECT_FALSE(k.x() < 150 && k.y() > 370) << "frame " << f;
+  }
+}
+
+TEST(FindRigidToCamera, FindsNothingInAScene) {
+  ArcScene scene = MakeArcScene();
+  for (FrameFeatures& f : scene.features) {
+    FrameFeatures scene_only;
+    for (std::size_t k = 0; k < f.keypoints.size(); ++k) {
+      if (f.keypoints[k].x() < 150 && f.keypoints[k].y() > 370) continue;
+      if (f.keypoints[k].x() > 490 && f.keypoints[k].y() < 100) continue;
+      AddKeypoint(&scene_only, f.keypoints[k], f.descriptors.row(static_cast<int>(k)));
+    }
+    f = scene_only;
+  }
+  const CameraMaskResult found = FindRigidToCamera(scene.features, scene.camera, scene.world_from_camera, scene.pairs, {});
+  EXPECT_TRUE(found.masks.Empty());
+  EXPECT_EQ(found.rigid_cells, 0);
+  EXPECT_GT(found.pairs_used, 30);
+}
+
+// A match that stays in place where the arm moved the camera 10 cm about the scene goes; one that
+// moved stays.
+TEST(DropStaticMatches, DropsMatchesThatStayedWhereTheSceneMoved) {
+  const ArcScene scene = MakeArcScene();
+  const FrameFeatures &a = scene.features[0], &b = scene.features[3];
+  // Keypoint indexes: the gripper's are the last 40 of each frame; the first scene point seen in
+  // both is found by its descriptor.
+  const int gripper_a = static_cast<int>(a.keypoints.size()) - 40, gripper_b = static_cast<int>(b.keypoints.size()) - 40;
+  std::vector<std::pair<int, int>> matches = {{gripper_a, gripper_b}, {0, 0}};
+  ASSERT_EQ(cv::norm(a.descriptors.row(0), b.descriptors.row(0)), 0);  // the same scene point
+  DropStaticMatches(a, b, scene.camera, scene.world_from_camera[0], scene.world_from_camera[3], 0.5, {}, &matches);
+  EXPECT_EQ(matches, (std::vector<std::pair<int, int>>{{0, 0}}));
+}
+
+}  // namespace
+}  // namespace mvf
