@@ -150,8 +150,12 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   model.stages = {"pose_refinement", "stereo"};
   model.timings_s = {{"validate", 0.5}, {"pose_refinement", 3.0}, {"stereo", 1.5}};
   model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.3, 0.003}};
-  model.frames.push_back({"images/000000.png", Rigid3d(), std::nullopt, "", {}});
+  model.frames.push_back({"images/000000.png", Rigid3d(), std::nullopt, "", {true, false, "", FrameRegistration::Correction{0.2, 0.002, 1.5}}});
   model.frames.push_back({"images/000001.png", Rigid3d(), std::nullopt, "", {false, false, "the same image as frame 0", std::nullopt}});
+  cv::Mat mask(30, 40, CV_8U, cv::Scalar(255));
+  mask(cv::Rect(0, 20, 10, 10)).setTo(0);  // 100 of 1200 pixels
+  cv::imwrite((dir.path() / "camera_mask.png").string(), mask);
+  model.camera_mask = "camera_mask.png";
   SceneEvaluation evaluation;
   evaluation.primitives.emplace();
   PrimitiveMetrics& primitives = evaluation.primitives->metrics;
@@ -173,17 +177,21 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   EXPECT_NE(page.find("<td>0.300 deg / 3.00 mm (estimated)</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>frames registered</td><td>1 of 2</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>images/000001.png</td><td>left out</td><td>the same image as frame 0</td>"), std::string::npos);
+  // The corrections along the sequence (one dot, one frame left out) and the camera mask.
+  EXPECT_NE(page.find("<circle cx=\"40\" cy=\"83\""), std::string::npos);  // 1.5 of 3 sigmas over 146 px
+  EXPECT_NE(page.find("fill=\"#d62728\""), std::string::npos);
+  EXPECT_NE(page.find("<td>rigid to the camera (masked)</td><td>8.3% of the image</td>"), std::string::npos);
   // The ADD-S curve: (0, 0) then 60 points, x over 0-100 mm; half the objects are within 10 mm.
   EXPECT_NE(page.find("<polyline"), std::string::npos);
   EXPECT_NE(page.find("AUC " + FormatFixed(primitives.add_s.auc, 3)), std::string::npos);
   EXPECT_NEAR(primitives.add_s.auc, 0.45, 0.01);
-  // Two pictures (the cloud; the primitive over it), inline PNGs.
+  // Three pictures (the cloud; the primitive over it; the camera mask), inline PNGs.
   std::size_t pictures = 0;
   for (std::size_t at = page.find("data:image/png;base64,"); at != std::string::npos;
        at = page.find("data:image/png;base64,", at + 1)) {
     ++pictures;
   }
-  EXPECT_EQ(pictures, 2u);
+  EXPECT_EQ(pictures, 3u);
 }
 
 }  // namespace

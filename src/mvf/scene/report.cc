@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/render/renderer.h"
@@ -214,9 +215,43 @@ std::string Counts(const SceneModel& model, const PointCloud& cloud) {
                 {"known objects found", std::to_string(model.objects.size())}});
 }
 
-// Level 1's poses: the accuracy its priors used, the hand-eye offset, and every frame it left out
-// or resected, with why.
-std::string Poses(const SceneModel& model) {
+// Each registered frame's correction in sigmas of the priors along the sequence (dots), the
+// frames left out in red at the bottom: an arc that the images pulled off its priors shows as a
+// hump.
+std::string CorrectionsSvg(const SceneModel& model) {
+  constexpr int kWidth = 640, kHeight = 180, kLeft = 40, kBottom = 24;
+  double top = 3;
+  for (const SceneFrame& frame : model.frames) {
+    if (frame.registration.correction) top = std::max(top, frame.registration.correction->sigmas);
+  }
+  const double n = std::max<std::size_t>(1, model.frames.size() - 1);
+  const auto x = [&](std::size_t i) { return kLeft + (kWidth - kLeft - 10) * (i / n); };
+  const auto y = [&](double sigmas) { return kHeight - kBottom - (kHeight - kBottom - 10) * sigmas / top; };
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\"" << kHeight
+      << "\" font-size=\"11\">\n<line x1=\"" << kLeft << "\" y1=\"" << y(0) << "\" x2=\"" << kWidth - 10 << "\" y2=\""
+      << y(0) << "\" stroke=\"#888\"/>\n";
+  for (int sigmas = 1; sigmas <= static_cast<int>(top); ++sigmas) {
+    svg << "<text x=\"" << kLeft - 6 << "\" y=\"" << y(sigmas) + 4 << "\" text-anchor=\"end\">" << sigmas << "</text>\n";
+  }
+  svg << "<text x=\"" << kWidth / 2 << "\" y=\"" << kHeight - 4
+      << "\" text-anchor=\"middle\">frame (correction in sigmas of the priors; red: left out)</text>\n";
+  for (std::size_t i = 0; i < model.frames.size(); ++i) {
+    const FrameRegistration& r = model.frames[i].registration;
+    if (r.correction) {
+      svg << "<circle cx=\"" << x(i) << "\" cy=\"" << y(r.correction->sigmas) << "\" r=\"2.5\" fill=\"#1f77b4\"/>\n";
+    } else if (!r.registered) {
+      svg << "<circle cx=\"" << x(i) << "\" cy=\"" << y(0) << "\" r=\"3\" fill=\"#d62728\"/>\n";
+    }
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+// Level 1's poses: the accuracy its priors used, the hand-eye offset, what was found rigid to the
+// camera (the mask in `out`), every frame it left out or resected, with why, and the corrections
+// along the sequence.
+std::string Poses(const SceneModel& model, const std::filesystem::path& out) {
   if (!model.pose_accuracy && !model.kinematic_camera_from_camera) return "";
   std::vector<std::vector<std::string>> rows;
   if (model.pose_accuracy) {
@@ -242,8 +277,21 @@ std::string Poses(const SceneModel& model) {
                       HtmlEscape(frame.registration.note)});
   }
   rows.push_back({"frames registered", std::to_string(registered) + " of " + std::to_string(model.frames.size())});
+  cv::Mat mask;
+  if (!model.camera_mask.empty()) mask = cv::imread((out / model.camera_mask).string(), cv::IMREAD_GRAYSCALE);
+  if (!mask.empty()) {
+    rows.push_back({"rigid to the camera (masked)",
+                    FormatFixed(100.0 * (1.0 - cv::countNonZero(mask) / static_cast<double>(mask.total())), 1) +
+                        "% of the image"});
+  }
   std::string html = "<h2>Camera poses</h2>\n" + Table({"what", "value"}, rows);
   if (!frames.empty()) html += Table({"frame", "outcome", "why"}, frames);
+  html += CorrectionsSvg(model);
+  if (!mask.empty()) {
+    cv::Mat shown;
+    cv::cvtColor(mask, shown, cv::COLOR_GRAY2BGR);
+    html += PictureHtml(shown, "what Level 1 found rigid to the camera (black: masked in the frames that see it)");
+  }
   return html;
 }
 
@@ -329,7 +377,7 @@ void WriteReportPage(const std::filesystem::path& path, const std::string& title
                      HtmlEscape(title) + "</h1>\n<p>The 3D view is in <a href=\"index.html\">index.html</a>.</p>\n";
   page += Pictures(model, cloud, models, options);
   page += Timings(model);
-  page += Poses(model);
+  page += Poses(model, path.parent_path());
   page += Counts(model, cloud);
   if (evaluation) page += Evaluation(*evaluation);
   page += "</body>\n</html>\n";
