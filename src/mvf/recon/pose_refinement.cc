@@ -584,47 +584,57 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
 
   timer.Restart();
   if (progress) progress("adjustment", 0, 2);
-  problem.prior = prior;
   // The first round only has to bring the outliers out; a few iterations do.
   BundleAdjustmentOptions first_round = options.bundle_adjustment;
   first_round.max_iterations = std::min(first_round.max_iterations, 10);
-  BundleAdjustmentResult first = RunBundleAdjustment(problem, first_round);
-  result.initial_rms_px = first.initial_rms_px;
-  // Second round: retriangulate all tracks from the refined poses, drop observations that
-  // still reproject badly, and adjust again from the first round's result.
   TriangulationOptions strict = triangulation;
   strict.max_reprojection_px = options.max_final_reprojection_px * ImageScale(cameras[0]);
-  TriangulateAll(all_tracks, features, camera_pointers, first.world_from_camera, strict, &problem.tracks,
-                 &problem.points, &track_sources);
-  if (progress) progress("adjustment", 1, 2);
-  // Every observation left is within max_final_reprojection_px: the loss need not cut them off
-  // any more, and with all of them in its quadratic part LM converges in a few iterations (at
-  // 1 px, Ceres's robust step kept the trust-region ratio at 2 and took 50 iterations).
+  // Every observation left after the first round is within max_final_reprojection_px: the loss
+  // need not cut them off any more, and with all of them in its quadratic part LM converges in a
+  // few iterations (at 1 px, Ceres's robust step kept the trust-region ratio at 2 and took 50
+  // iterations).
   BundleAdjustmentOptions final_round = options.bundle_adjustment;
   final_round.loss_scale_px = std::max(final_round.loss_scale_px, strict.max_reprojection_px);
-  BundleAdjustmentResult second = RunBundleAdjustment(problem, final_round, &first);
-  // The spread of the corrections of the frames the images hold well: the arm's accuracy as the
-  // images see it. Where the capture states none, the adjustment runs again with it as the priors.
-  {
+  const PoseAccuracy first_prior = prior;
+  // The adjustment of the problem as it stands, from the priors: the first round; the tracks
+  // triangulated again from its poses, observations that still reproject badly dropped; the
+  // second round from the first's result; and where the capture states no accuracy, a third on
+  // the spread of the second's corrections (the arm's accuracy as the images see it).
+  auto adjust = [&]() {
+    prior = first_prior;
+    problem.prior = prior;
+    BundleAdjustmentResult first = RunBundleAdjustment(problem, first_round);
+    result.initial_rms_px = first.initial_rms_px;
+    TriangulateAll(all_tracks, features, camera_pointers, first.world_from_camera, strict, &problem.tracks,
+                   &problem.points, &track_sources);
+    if (progress) progress("adjustment", 1, 2);
+    BundleAdjustmentResult adjusted = RunBundleAdjustment(problem, final_round, &first);
     const std::vector<int> counts = ObservationsPerFrame(problem.tracks, n);
     std::vector<int> well_observed;
     for (int f = 0; f < n; ++f) {
       if (registered(f) && !result.frames[f].prior_replaced && counts[f] >= 50) well_observed.push_back(f);
     }
-    if (well_observed.size() >= 5) result.estimated_accuracy = CorrectionSpread(second.deltas, well_observed);
+    result.estimated_accuracy.reset();
+    if (well_observed.size() >= 5) result.estimated_accuracy = CorrectionSpread(adjusted.deltas, well_observed);
     if (!stated_accuracy && result.estimated_accuracy) {
       // Bounded below: the images cannot tell corrections much under the reprojection noise.
       prior = {std::max(result.estimated_accuracy->rotation_deg, 0.01),
                std::max(result.estimated_accuracy->translation_m, 0.0001)};
       problem.prior = prior;
-      second = RunBundleAdjustment(problem, final_round, &second);
+      adjusted = RunBundleAdjustment(problem, final_round, &adjusted);
     }
-  }
+    return adjusted;
+  };
+  BundleAdjustmentResult second = adjust();
 
   // Frames the images no longer reach are left out; a frame whose correction is beyond the
   // priors gets its strong resection as its prior, or is left out without one. Then the pairs
   // are chosen again among the registered frames (a left-out frame's partners get others), the
-  // new ones matched, and the whole adjusted again from where it stands.
+  // new ones matched with the bands of the first priors, and the whole adjusted again from the
+  // priors: the frames left out leave no trace in the first round, the retriangulation or the
+  // estimated accuracy of the others (5 bad frames of 60, the others against a run without the 4
+  // that cannot be placed: 0.0131 -> 0.0032 deg, 0.266 -> 0.030 mm with the accuracy estimated;
+  // 0.0110 -> 0.0149 deg, 0.117 -> 0.142 mm stated; docs/benchmarks.md).
   bool changed = false;
   {
     const std::vector<int> counts = ObservationsPerFrame(problem.tracks, n);
@@ -660,12 +670,10 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   if (changed) {
     std::vector<bool> replaced(n);
     for (int f = 0; f < n; ++f) replaced[f] = result.frames[f].prior_replaced;
+    prior = first_prior;  // the bands the other pairs were matched with
     rematch(replaced);
-    for (int f = 0; f < n; ++f) {
-      if (!registered(f)) second.deltas[f] = Rigid3d();
-    }
-    build_problem(second.world_from_camera, strict);
-    second = RunBundleAdjustment(problem, final_round, &second);
+    build_problem(band_poses, triangulation);
+    second = adjust();
   }
   if (progress) progress("adjustment", 2, 2);
   result.adjustment_s = timer.ElapsedSeconds();
