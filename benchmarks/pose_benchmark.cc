@@ -305,7 +305,7 @@ int main(int argc, char** argv) {
   // the gripper's fingers and a cable in view, a backdrop that turns with the camera over a third
   // of the path, a burnt-in clock.
   if (!no_faults) {
-    mvf::TextTable fault_table({"real rig faults (seed 1, 60 frames; accuracy stated)", "registered", "masked %",
+    mvf::TextTable fault_table({"real rig faults (seed 1, 60 frames; accuracy stated)", "registered, suspect", "masked %",
                                 "rot median deg", "pos median mm", "aligned rot median deg", "aligned pos median mm",
                                 "vs clean max deg / mm", "worse than kinematic + 1 sigma", "hand-eye error deg / mm",
                                 "vs the limit's deg / mm", "time s"});
@@ -361,7 +361,11 @@ int main(int argc, char** argv) {
         vs_clean_m = std::max(vs_clean_m, (refined.world_from_camera[f].translation - clean_poses[f].translation).norm());
       }
       const ErrorRow row = MakeErrorRow(name, errors);
-      fault_table.AddRow({name, success ? std::to_string(registered) + "/60" : "refused: " + refined.status_message,
+      const auto suspect = std::count_if(refined.frames.begin(), refined.frames.end(),
+                                         [](const mvf::FrameRegistration& f) { return !f.suspect.empty(); });
+      fault_table.AddRow({name,
+                          success ? std::to_string(registered) + "/60, " + std::to_string(suspect) + " suspect"
+                                  : "refused: " + refined.status_message,
                           mvf::FormatFixed(100 * refined.rigid_to_camera_share, 1), row.cells[1], row.cells[3],
                           row.cells[5], row.cells[6],
                           mvf::FormatFixed(vs_clean_deg, 4) + " / " + mvf::FormatFixed(1000 * vs_clean_m, 3),
@@ -370,6 +374,7 @@ int main(int argc, char** argv) {
                           mvf::FormatFixed(limit_deg, 3) + " / " + mvf::FormatFixed(1000 * limit_m, 2), row.cells[8]});
       nlohmann::json entry = row.json;
       entry["registered"] = success ? registered : 0;
+      entry["suspect"] = suspect;
       entry["masked_share"] = refined.rigid_to_camera_share;
       entry["vs_clean_max_deg"] = vs_clean_deg;
       entry["vs_clean_max_mm"] = 1000 * vs_clean_m;

@@ -55,6 +55,9 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
     if (const nlohmann::json* note = fields.OptionalMember(frames[i], at, "registration_note")) {
       frame.registration.note = fields.String(*note, Field(at, "registration_note"));
     }
+    if (const nlohmann::json* suspect = fields.OptionalMember(frames[i], at, "suspect")) {
+      frame.registration.suspect = fields.String(*suspect, Field(at, "suspect"));
+    }
     if (const nlohmann::json* correction = fields.OptionalMember(frames[i], at, "correction")) {
       const std::string correction_at = Field(at, "correction");
       frame.registration.correction = FrameRegistration::Correction{
@@ -171,6 +174,7 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
     json["registered"] = frame.registration.registered;
     if (frame.registration.prior_replaced) json["prior_replaced"] = true;
     if (!frame.registration.note.empty()) json["registration_note"] = frame.registration.note;
+    if (!frame.registration.suspect.empty()) json["suspect"] = frame.registration.suspect;
     if (const auto& correction = frame.registration.correction) {
       json["correction"] = {{"rotation_deg", correction->rotation_deg},
                             {"translation_m", correction->translation_m},

@@ -38,6 +38,9 @@ struct FrameRegistration {
     double rotation_deg = 0, translation_m = 0, sigmas = 0;
   };
   std::optional<Correction> correction;
+  // Why a registered frame's refined pose is suspect (empty: it is not): its correction is beyond
+  // what the arm's accuracy makes likely, so its images may hold something that is not the scene.
+  std::string suspect;
 };
 
 struct SceneFrame {

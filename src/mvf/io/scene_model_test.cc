@@ -29,8 +29,9 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   model.frames[1].depth_range = std::pair(0.3, 0.9);
   model.frames[2].depth_map = "depth/000002.png";
   model.timings_s["level1"] = 1.5;
-  model.frames[1].registration = {false, false, "the same image as frame 0", std::nullopt};
-  model.frames[2].registration = {true, true, "replaced by a resection", FrameRegistration::Correction{2.5, 0.1, 4.0}};
+  model.frames[1].registration = {false, false, "the same image as frame 0", std::nullopt, ""};
+  model.frames[2].registration = {true, true, "replaced by a resection", FrameRegistration::Correction{2.5, 0.1, 4.0},
+                                  "a correction of 4 sigmas"};
   model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.25, 0.0025}};
   testing::ScopedTempDir dir;
   WriteSceneModel(model, dir.path() / "scene_model.json");
@@ -65,6 +66,8 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   EXPECT_EQ(read.frames[2].registration.correction->rotation_deg, 2.5);
   EXPECT_EQ(read.frames[2].registration.correction->translation_m, 0.1);
   EXPECT_EQ(read.frames[2].registration.correction->sigmas, 4.0);
+  EXPECT_EQ(read.frames[2].registration.suspect, "a correction of 4 sigmas");
+  EXPECT_EQ(read.frames[1].registration.suspect, "");
   EXPECT_TRUE(read.frames[2].registration.prior_replaced);
   EXPECT_EQ(read.pose_accuracy->used.translation_m, 0.003);
   EXPECT_EQ(read.pose_accuracy->source, "estimated");

@@ -252,7 +252,7 @@ bool ResectionEvidenceOptions::Check(std::string* why) const {
 
 MVF_DEFINE_OPTIONS_JSON(PoseAccuracy, rotation_deg, translation_m)
 
-MVF_DEFINE_OPTIONS_JSON(PoseRefinementOptions, features, camera_mask, pairs, matching, bundle_adjustment, screening, resection, unstated_accuracy, band_sigmas, min_triangulation_angle_deg, min_frame_observations, max_final_reprojection_px, max_correction_sigmas, max_hand_eye_rotation_deg, max_hand_eye_translation_m)
+MVF_DEFINE_OPTIONS_JSON(PoseRefinementOptions, features, camera_mask, pairs, matching, bundle_adjustment, screening, resection, unstated_accuracy, band_sigmas, min_triangulation_angle_deg, min_frame_observations, max_final_reprojection_px, max_correction_sigmas, max_hand_eye_rotation_deg, max_hand_eye_translation_m, suspect_sigmas)
 
 bool PoseRefinementOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -271,7 +271,8 @@ bool PoseRefinementOptions::Check(std::string* why) const {
       .Greater("max_final_reprojection_px", max_final_reprojection_px, 0)
       .Greater("max_correction_sigmas", max_correction_sigmas, 0)
       .Greater("max_hand_eye_rotation_deg", max_hand_eye_rotation_deg, 0)
-      .Greater("max_hand_eye_translation_m", max_hand_eye_translation_m, 0);
+      .Greater("max_hand_eye_translation_m", max_hand_eye_translation_m, 0)
+      .Greater("suspect_sigmas", suspect_sigmas, 0);
 }
 
 std::string PoseRefinementResult::BriefReport() const {
@@ -283,6 +284,8 @@ std::string PoseRefinementResult::BriefReport() const {
        << " observations, reprojection RMS " << initial_rms_px << " -> " << final_rms_px << " px; "
        << frames.size() - left_out << "/" << frames.size() << " frames registered";
   if (replaced > 0) text << " (" << replaced << " resected far from their kinematic poses)";
+  const auto suspect = std::count_if(frames.begin(), frames.end(), [](const FrameRegistration& f) { return !f.suspect.empty(); });
+  if (suspect > 0) text << ", " << suspect << " suspect (corrections beyond the arm's accuracy)";
   if (rigid_to_camera_share > 0) text << "; " << 100 * rigid_to_camera_share << "% of the image rigid to the camera, masked";
   text << "; priors " << FormatCorrection(accuracy.rotation_deg, accuracy.translation_m)
        << (accuracy_stated ? " (stated)" : " (estimated)") << "; features " << features_s << " s, matching "
@@ -691,9 +694,18 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     const double rotation_deg = RotationDistanceDeg(second.deltas[f], Rigid3d());
     const double translation_m = second.deltas[f].translation.norm();
     const double scale = problem.prior_scale[f];
-    result.frames[f].correction = FrameRegistration::Correction{
+    const FrameRegistration::Correction correction{
         rotation_deg, translation_m,
         std::max(rotation_deg / (scale * prior.rotation_deg), translation_m / (scale * prior.translation_m))};
+    result.frames[f].correction = correction;
+    if (correction.sigmas > options.suspect_sigmas) {
+      std::ostringstream why;
+      why.precision(2);
+      why << "its images correct its pose by " << FormatCorrection(rotation_deg, translation_m) << ", "
+          << correction.sigmas << " sigmas of the priors: more than the arm's accuracy makes likely (something that "
+          << "moves with the camera, or a pose that does not belong to its image)";
+      result.frames[f].suspect = why.str();
+    }
   }
   result.num_tracks = static_cast<int>(problem.tracks.size());
   result.observations = ObservationsPerFrame(problem.tracks, n);

@@ -88,6 +88,12 @@ struct PoseRefinementOptions {
   // stops and names the bound and the value the data asks for. > 0
   double max_hand_eye_rotation_deg = 5.0;
   double max_hand_eye_translation_m = 0.15;
+  // A registered frame whose correction is beyond this many sigmas of the final priors (the norm
+  // over the axes against the per-axis sigma, the larger of rotation and translation) is flagged
+  // suspect: its images pulled it farther from the arm's pose than the arm's accuracy makes likely
+  // (chance: 0.1% a frame at 4), as something that moves with the camera and was not masked does.
+  // > 0
+  double suspect_sigmas = 4.0;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(PoseRefinementOptions);

@@ -126,11 +126,33 @@ TEST(RefinePoses, AHandEyeOffsetBeyondItsBoundNamesTheBoundAndTheValueAskedFor) 
   ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
   for (const FrameRegistration& frame : result.frames) {
     ASSERT_TRUE(frame.registered && frame.correction);
-    EXPECT_LT(frame.correction->sigmas, 5);  // the generated arm's noise is the stated accuracy
+    EXPECT_LT(frame.correction->sigmas, 4);  // the generated arm's noise is the stated accuracy
+    EXPECT_EQ(frame.suspect, "");
     EXPECT_NEAR(frame.correction->sigmas,
                 std::max(frame.correction->rotation_deg / scene.accuracy->rotation_deg,
                          frame.correction->translation_m / scene.accuracy->translation_m), 1e-12);
   }
+}
+
+// Priors stated 4x tighter than the arm's true accuracy: the frames whose corrections go beyond
+// 4 of those sigmas are flagged suspect, with why.
+TEST(RefinePoses, FlagsFramesCorrectedBeyondTheArmsAccuracy) {
+  testing::ScopedTempDir dir;
+  const Scene scene = MakeScene(dir, 8);
+  const PoseAccuracy tight{scene.accuracy->rotation_deg / 4, scene.accuracy->translation_m / 4};
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, tight, PoseRefinementOptions());
+  ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
+  int suspect = 0;
+  for (const FrameRegistration& frame : result.frames) {
+    if (!frame.registered) continue;
+    EXPECT_EQ(!frame.suspect.empty(), frame.correction->sigmas > 4);
+    if (!frame.suspect.empty()) {
+      ++suspect;
+      EXPECT_THAT(frame.suspect, ::testing::HasSubstr("sigmas of the priors"));
+    }
+  }
+  EXPECT_GE(suspect, 2);
+  EXPECT_THAT(result.BriefReport(), ::testing::HasSubstr(std::to_string(suspect) + " suspect"));
 }
 
 // One prior 10 cm off across the line of its neighbours: its matches fail the epipolar band, it

@@ -71,7 +71,7 @@ class ColmapPoseRefiner final : public PoseRefiner {
     RefinedPoses refined;
     refined.frames.resize(names.size());
     for (std::size_t f = 0; f < names.size(); ++f) {
-      if (!colmap.registered[f]) refined.frames[f] = {false, false, "COLMAP did not register it", std::nullopt};
+      if (!colmap.registered[f]) refined.frames[f] = {false, false, "COLMAP did not register it", std::nullopt, ""};
     }
     refined.depth_ranges = DepthRangesFromSparsePoints(colmap.world_from_camera, colmap.visibility);
     refined.world_from_camera = std::move(colmap.world_from_camera);

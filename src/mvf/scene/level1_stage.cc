@@ -75,17 +75,23 @@ class PosesAndCloudStage final : public LevelStage {
     }
     result.model.kinematic_camera_from_camera = refined.kinematic_camera_from_camera;
     result.model.pose_accuracy = refined.pose_accuracy;
-    std::string left_out;
+    std::string left_out, suspect;
     for (std::size_t i = 0; i < capture.frames.size(); ++i) {
       const FrameRegistration& registration = refined.frames[i];
       result.model.frames[i].registration = registration;
       if (!registration.registered) {
         left_out += (left_out.empty() ? "" : "; ") + capture.frames[i].image + " (" + registration.note + ")";
       }
+      if (!registration.suspect.empty()) suspect += (suspect.empty() ? "" : ", ") + capture.frames[i].image;
     }
     if (!left_out.empty()) {
       spdlog::warn("run: frames left out of the refinement, kept at their kinematic poses and used by no later stage: {}",
                    left_out);
+    }
+    if (!suspect.empty()) {
+      spdlog::warn("run: frames whose refined poses are suspect (corrected beyond the arm's accuracy; scene model "
+                   "frames[i].suspect): {}",
+                   suspect);
     }
     state->RecordStage(PoseRefinementStage(choice.backend()), timer.ElapsedSeconds());
     result.dense = ReconstructDense(inputs.images, capture.Cameras(), ModelPoses(result.model), refined.visibility,

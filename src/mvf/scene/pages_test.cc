@@ -150,8 +150,8 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   model.stages = {"pose_refinement", "stereo"};
   model.timings_s = {{"validate", 0.5}, {"pose_refinement", 3.0}, {"stereo", 1.5}};
   model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.3, 0.003}};
-  model.frames.push_back({"images/000000.png", Rigid3d(), std::nullopt, "", {true, false, "", FrameRegistration::Correction{0.2, 0.002, 1.5}}});
-  model.frames.push_back({"images/000001.png", Rigid3d(), std::nullopt, "", {false, false, "the same image as frame 0", std::nullopt}});
+  model.frames.push_back({"images/000000.png", Rigid3d(), std::nullopt, "", {true, false, "", FrameRegistration::Correction{0.2, 0.002, 1.5}, ""}});
+  model.frames.push_back({"images/000001.png", Rigid3d(), std::nullopt, "", {false, false, "the same image as frame 0", std::nullopt, ""}});
   cv::Mat mask(30, 40, CV_8U, cv::Scalar(255));
   mask(cv::Rect(0, 20, 10, 10)).setTo(0);  // 100 of 1200 pixels
   cv::imwrite((dir.path() / "camera_mask.png").string(), mask);

@@ -272,6 +272,9 @@ std::string Poses(const SceneModel& model, const std::filesystem::path& out) {
   int registered = 0;
   for (const SceneFrame& frame : model.frames) {
     registered += frame.registration.registered;
+    if (!frame.registration.suspect.empty()) {
+      frames.push_back({HtmlEscape(frame.image), "suspect", HtmlEscape(frame.registration.suspect)});
+    }
     if (frame.registration.note.empty()) continue;
     frames.push_back({HtmlEscape(frame.image), frame.registration.registered ? "resected" : "left out",
                       HtmlEscape(frame.registration.note)});
