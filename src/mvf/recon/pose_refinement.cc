@@ -415,6 +415,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     masks.given = masks.given.empty() ? given_mask.clone() : (masks.given & given_mask);
     masks.capture = masks.capture.empty() ? given_mask.clone() : (masks.capture & given_mask);
   }
+  const bool rigid_found = result.rigid_to_camera_share > 0;
   if (!result.camera_masks.Empty()) {
     tbb::parallel_for(0, n, [&](int f) { features[f] = FeaturesInMask(features[f], result.camera_masks.Frame(f)); });
     for (int f = 0; f < n; ++f) keypoint_counts[f] = static_cast<int>(features[f].keypoints.size());
@@ -427,7 +428,10 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
       if (redo.empty() || redo[p]) {
         matches[p] = {a, b, MatchGuided(features[a], features[b], cameras[a], cameras[b], band_poses[a], band_poses[b],
                                         band_px(pairs[p]), options.matching)};
-        if (cameras[a] == cameras[b]) {
+        // Only where something rigid to the camera was found: on a capture without, such matches
+        // are scene points near the pair's horopter (dropping them cost the dense cloud 0.009 of
+        // F at 2 mm on the benchmark's clean scenes).
+        if (rigid_found && cameras[a] == cameras[b]) {
           DropStaticMatches(features[a], features[b], cameras[a], kinematic[a], kinematic[b], depth, options.camera_mask,
                             &matches[p].matches);
         }
