@@ -640,8 +640,8 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   // new ones matched with the bands of the first priors, and the whole adjusted again from the
   // priors: the frames left out leave no trace in the first round, the retriangulation or the
   // estimated accuracy of the others (5 bad frames of 60, the others against a run without the 4
-  // that cannot be placed: 0.0131 -> 0.0032 deg, 0.266 -> 0.030 mm with the accuracy estimated;
-  // 0.0110 -> 0.0149 deg, 0.117 -> 0.142 mm stated; docs/benchmarks.md).
+  // that cannot be placed: 0.0131 -> 0.0034 deg, 0.266 -> 0.030 mm with the accuracy estimated;
+  // 0.0110 -> 0.0148 deg, 0.117 -> 0.142 mm stated; about a second more; docs/benchmarks.md).
   bool changed = false;
   {
     const std::vector<int> counts = ObservationsPerFrame(problem.tracks, n);
