@@ -42,10 +42,7 @@ void ClearCells(const cv::Mat& cells, double cell, cv::Mat* mask) {
 }
 
 double DescriptorCosine(const FrameFeatures& a, int i, const FrameFeatures& b, int j) {
-  const std::int16_t* da = a.descriptors.ptr<std::int16_t>(i);
-  const std::int16_t* db = b.descriptors.ptr<std::int16_t>(j);
-  std::int32_t dot = 0;
-  for (int d = 0; d < 128; ++d) dot += std::int32_t{da[d]} * db[d];
+  const std::int32_t dot = DescriptorDot(a.descriptors.ptr<std::int16_t>(i), b.descriptors.ptr<std::int16_t>(j));
   return dot * static_cast<double>(a.inverse_norms[i]) * b.inverse_norms[j];
 }
 
@@ -160,8 +157,11 @@ CameraMaskResult FindRigidToCamera(const std::vector<FrameFeatures>& features, c
   cv::dilate(rigid, capture_cells, grow);
   masks.capture = cv::Mat(camera.height, camera.width, CV_8U, cv::Scalar(255));
   ClearCells(capture_cells, cell, &masks.capture);
-  result.masked_share = 1.0 - cv::countNonZero(masks.capture) / static_cast<double>(camera.width * camera.height);
   return result;
+}
+
+double CameraMasks::MaskedShare() const {
+  return Empty() ? 0.0 : 1.0 - cv::countNonZero(capture) / static_cast<double>(capture.total());
 }
 
 cv::Mat CameraMasks::Frame(int frame) const {

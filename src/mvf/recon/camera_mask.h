@@ -65,6 +65,8 @@ struct CameraMasks {
 
   // True when every pixel of every frame is the scene.
   bool Empty() const { return capture.empty(); }
+  // The share of the image that the capture-wide mask takes (0 when Empty()).
+  double MaskedShare() const;
   // Frame `frame`'s mask at the image size (255 = scene); empty when Empty().
   cv::Mat Frame(int frame) const;
 };
@@ -74,7 +76,6 @@ struct CameraMaskResult {
   int rigid_cells = 0, cells = 0;
   int pairs_used = 0;        // pairs whose motion could tell somewhere
   int static_matches = 0;    // feature pairs that stayed in place where the scene would have moved
-  double masked_share = 0;   // of the image's pixels, in the capture-wide mask
 };
 
 // From the features of frames with one camera (`camera`) and their kinematic poses, over the

@@ -87,7 +87,7 @@ TEST(FindRigidToCamera, MasksWhatStaysInPlaceAndInTheFramesThatSeeIt) {
   EXPECT_EQ(mask.at<std::uint8_t>(420, 80), 0);   // the gripper
   EXPECT_EQ(mask.at<std::uint8_t>(50, 560), 0);   // the backdrop
   EXPECT_EQ(mask.at<std::uint8_t>(240, 320), 255);  // the scene
-  EXPECT_LT(found.masked_share, 0.15);
+  EXPECT_LT(found.masks.MaskedShare(), 0.15);
   // The backdrop only in the frames that see it; the gripper in all.
   EXPECT_EQ(found.masks.Frame(2).at<std::uint8_t>(420, 80), 0);
   EXPECT_EQ(found.masks.Frame(2).at<std::uint8_t>(50, 560), 255);

@@ -162,9 +162,11 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
                                    result.table_plane);
     if (!masks.Empty()) {
       // The frame's mask on the depth map's (pinhole) grid: what is not the scene gets no depth.
-      cv::Mat mask = masks.Frame(frame);
+      const cv::Mat on_image_grid = masks.Frame(frame);
+      cv::Mat mask = on_image_grid;
       if (undistortion_of[frame]) {
-        cv::remap(masks.Frame(frame), mask, undistortion_of[frame]->to_pinhole_x, undistortion_of[frame]->to_pinhole_y,
+        mask = cv::Mat();  // remap does not write over its input
+        cv::remap(on_image_grid, mask, undistortion_of[frame]->to_pinhole_x, undistortion_of[frame]->to_pinhole_y,
                   cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(255));
       }
       depth[r].depth.setTo(0, mask == 0);

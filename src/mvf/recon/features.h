@@ -1,6 +1,7 @@
 // Local features of every frame (SIFT, OpenCV), the input of pose refinement.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,14 @@ struct FrameFeatures {
   std::vector<float> inverse_norms;
   std::vector<Eigen::Vector3f> colors;     // RGB in [0, 1] at each keypoint
 };
+
+// The exact dot product of two descriptor rows of FrameFeatures (128 integers of CV_16S each);
+// inline, so that the compiler makes it pmaddwd in the matcher's loop (8 products an instruction).
+inline std::int32_t DescriptorDot(const std::int16_t* a, const std::int16_t* b) {
+  std::int32_t dot = 0;
+  for (int d = 0; d < 128; ++d) dot += std::int32_t{a[d]} * b[d];
+  return dot;
+}
 
 // The features of one BGR image from its SIFT pass (`sift`, which must cover options.Sift()).
 FrameFeatures ExtractFeatures(const cv::Mat& image, const SiftFeatures& sift, const FeatureOptions& options);

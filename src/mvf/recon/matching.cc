@@ -180,9 +180,7 @@ std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const Frame
     // band first, then the comparisons.
     for (std::size_t c = 0; c < count; ++c) {
       const int k = in_band[c];
-      const std::int16_t* db = descriptors_b.ptr<std::int16_t>(k);
-      std::int32_t dot = 0;
-      for (int d = 0; d < 128; ++d) dot += std::int32_t{da[d]} * db[d];
+      const std::int32_t dot = DescriptorDot(da, descriptors_b.ptr<std::int16_t>(k));
       distances[c] = 2 - 2 * static_cast<float>(dot) * inverse_norm_a * inverse_norm_b[k];
     }
     float best = std::numeric_limits<float>::max(), second = best;

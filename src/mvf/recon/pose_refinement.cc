@@ -402,10 +402,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
     CameraMaskResult found = FindRigidToCamera(features, cameras[0], kinematic, pairs, options.camera_mask);
     AddConstantPixels(images, options.camera_mask, &found.masks);
     result.camera_masks = std::move(found.masks);
-    if (!result.camera_masks.Empty()) {
-      const cv::Mat& mask = result.camera_masks.capture;
-      result.rigid_to_camera_share = 1.0 - cv::countNonZero(mask) / static_cast<double>(mask.total());
-    }
+    result.rigid_to_camera_share = result.camera_masks.MaskedShare();
   }
   if (!given_mask.empty()) {
     THROW_CHECK(given_mask.type() == CV_8U && std::all_of(cameras.begin(), cameras.end(), [&](const Camera& c) {

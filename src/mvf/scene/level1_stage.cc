@@ -118,8 +118,8 @@ class PosesAndCloudStage final : public LevelStage {
     }
     std::filesystem::remove(out / "camera_mask.png");  // an earlier run's, when this one masks nothing
     result.model.camera_mask.clear();
-    if (const cv::Mat& mask = result.poses->camera_masks.capture; !mask.empty() && cv::countNonZero(mask) < static_cast<int>(mask.total())) {
-      WriteImage(out / "camera_mask.png", mask);
+    if (const CameraMasks& masks = result.poses->camera_masks; masks.MaskedShare() > 0) {
+      WriteImage(out / "camera_mask.png", masks.capture);
       result.model.camera_mask = "camera_mask.png";
     }
     const DenseResult& dense = *result.dense;

@@ -55,12 +55,13 @@ bool LoadCached(const LevelStage& stage, const std::string& key, const StageCach
 
 // The levels in order (each loaded from `inputs.out`/cache/ when its key matches), the
 // integration and the outputs. `written` gets each level as its files are written.
-void RunLevelsAndWrite(const RunInputs& inputs, bool level1, RunState* state_pointer, std::vector<int>* written) {
+void RunLevelsAndWrite(const RunInputs& inputs, RunState* state_pointer, std::vector<int>* written) {
   RunState& state = *state_pointer;
   PipelineResult& result = state.result;
   const Capture& capture = inputs.capture;
   const PipelineOptions& options = inputs.options;
   const std::filesystem::path& out = inputs.out;
+  const bool level1 = options.Requests(1);
   // Levels run with Level 1 are resumable (stage_cache.h): each level's key covers the program,
   // the capture's files, the options it reads and the key of Level 1; a level whose key matches is
   // loaded from `out`/cache/ instead of computed. Levels run without Level 1 build on `out` as it is.
@@ -146,7 +147,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   std::filesystem::create_directories(out);
   std::vector<int> written;
   try {
-    RunLevelsAndWrite(inputs, level1, &state, &written);
+    RunLevelsAndWrite(inputs, &state, &written);
   } catch (const std::runtime_error& error) {
     if (written.empty()) throw;  // nothing of this run's is in OUT yet
     // A failure after a level's files were written leaves them; scene_model.json, written last,
