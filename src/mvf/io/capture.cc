@@ -264,7 +264,11 @@ void WriteCapture(const Capture& capture) {
   WriteJsonAtomically(capture.folder / "scene.json", root);
 }
 
-std::vector<cv::Mat> ReadCaptureImages(const Capture& capture) { return DecodeImages(capture, /*keep=*/true); }
+std::vector<cv::Mat> ReadCaptureImages(const Capture& capture) {
+  std::vector<cv::Mat> images = DecodeImages(capture, /*keep=*/true);
+  ReadCameraMask(capture);  // the checks of check_images, the mask's too
+  return images;
+}
 
 std::string_view SymmetryName(Symmetry symmetry) {
   return symmetry == Symmetry::kNone ? "none" : "cylindrical";

@@ -75,7 +75,7 @@ struct CaptureReadOptions {
 Capture ReadCapture(const std::filesystem::path& folder, const CaptureReadOptions& options = {});
 
 // Every frame's image (CV_8UC3, BGR), decoded in parallel, with the checks of
-// CaptureReadOptions::check_images (the same errors).
+// CaptureReadOptions::check_images (the same errors, the camera mask's included).
 std::vector<cv::Mat> ReadCaptureImages(const Capture& capture);
 
 // The capture's camera.mask as CV_8U, 255 where the scene is and 0 elsewhere (grey levels

@@ -205,6 +205,9 @@ TEST_F(CaptureReaderTest, ReadsTheCameraMaskAndRejectsOneOfAnotherSize) {
   cv::imwrite((dir_.path() / "mask.png").string(), cv::Mat(24, 32, CV_8U, cv::Scalar(255)));
   EXPECT_THAT(ReadError(), HasSubstr("camera.mask: " + (dir_.path() / "mask.png").string() +
                                      " is 32x24 but the camera is 64x48"));
+  // The pipeline reads the JSON alone and then every image: that refuses the mask as early.
+  EXPECT_THAT([&] { ReadCaptureImages(ReadCapture(dir_.path(), {.check_images = false})); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("camera.mask: ")));
   json_["camera"]["mask"] = "../mask.png";
   EXPECT_THAT(ReadError(), HasSubstr("camera.mask: must stay inside the capture folder"));
 }
