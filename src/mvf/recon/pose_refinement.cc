@@ -293,194 +293,267 @@ std::string PoseRefinementResult::BriefReport() const {
   return text.str();
 }
 
-PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
-                                 const std::vector<Rigid3d>& kinematic, const std::optional<PoseAccuracy>& stated_accuracy,
-                                 const PoseRefinementOptions& options, const ProgressCallback& progress,
-                                 const SharedSift* sift, const cv::Mat& given_mask) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
-  THROW_CHECK(images.size() == cameras.size() && images.size() == kinematic.size() && !images.empty());
-  THROW_CHECK(sift == nullptr || (sift->size() == images.size() && sift->request().Covers(options.features.Sift())));
-  THROW_CHECK(!stated_accuracy || (stated_accuracy->rotation_deg > 0 && stated_accuracy->translation_m > 0));
-  const SharedSift own_sift(images, options.features.Sift());
-  const SharedSift& passes = sift ? *sift : own_sift;
-  const int n = static_cast<int>(images.size());
-  PoseRefinementResult result;
-  result.frames.resize(n);
-  result.accuracy_stated = stated_accuracy.has_value();
-  PoseAccuracy prior = stated_accuracy.value_or(options.unstated_accuracy);
-  // Expected failures come back as a status with the kinematic poses.
-  auto fail = [&](PoseRefinementResult::Status status, const std::string& message) {
-    result.status = status;
-    result.status_message = message;
-    result.world_from_camera = kinematic;
-    result.kinematic_camera_from_camera = Rigid3d();
-    return result;
-  };
-  auto leave_out = [&](int f, const std::string& note) {
-    result.frames[f].registered = false;
-    result.frames[f].prior_replaced = false;
-    result.frames[f].note = note;
-  };
-  auto registered = [&](int f) { return result.frames[f].registered; };
-  std::mutex progress_mutex;
-  std::size_t done = 0;
-  auto report = [&](const char* stage, std::size_t total) {
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    ++done;
-    if (progress) progress(stage, done, total);
-  };
+namespace {
 
-  Timer timer;
-  std::vector<FrameFeatures> features(n);
-  std::vector<cv::Mat> thumbnails(n);
-  tbb::parallel_for(0, n, [&](int i) {
-    features[i] = ExtractFeatures(images[i], passes.Frame(i), options.features);
-    thumbnails[i] = Thumbnail(images[i]);
-    report("features", n);
-  });
-  result.features_s = timer.ElapsedSeconds();
-
-  // Screening: images without features, and an image that repeats its predecessor's although
-  // the arm moved.
-  timer.Restart();
-  std::vector<int> keypoint_counts;
-  for (const FrameFeatures& f : features) keypoint_counts.push_back(static_cast<int>(f.keypoints.size()));
-  std::vector<int> sorted_counts = keypoint_counts;
-  std::nth_element(sorted_counts.begin(), sorted_counts.begin() + n / 2, sorted_counts.end());
-  const int median_count = sorted_counts[n / 2];
-  int featureless = 0;
-  for (int f = 0; f < n; ++f) {
-    if (keypoint_counts[f] < std::max<double>(options.matching.min_inliers, options.screening.min_feature_share * median_count)) {
-      ++featureless;
-      leave_out(f, "only " + std::to_string(keypoint_counts[f]) + " features (the median frame has " +
-                       std::to_string(median_count) + "): a dark, blurred or bare image");
-    }
+// One capture's refinement. Run() is the method's outline, each step a member function over the
+// state the steps share (as COLMAP's IncrementalMapper is): features; frames screened; pairs from
+// the kinematic poses and what moves with the camera; guided matching; tracks triangulated from
+// the priors; weak frames resected; the adjustment; frames left out or given their resection as
+// prior and the whole adjusted again; the corrections judged. Lives for one RefinePoses call.
+class Refinement {
+ public:
+  Refinement(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
+             const std::vector<Rigid3d>& kinematic, const std::optional<PoseAccuracy>& stated_accuracy,
+             const PoseRefinementOptions& options, const ProgressCallback& progress, const SharedSift& sift)
+      : images_(images),
+        cameras_(cameras),
+        kinematic_(kinematic),
+        stated_accuracy_(stated_accuracy),
+        options_(options),
+        progress_(progress),
+        sift_(sift),
+        n_(static_cast<int>(images.size())),
+        first_prior_(stated_accuracy.value_or(options.unstated_accuracy)),
+        prior_(first_prior_),
+        band_poses_(kinematic) {
+    result_.frames.resize(n_);
+    result_.accuracy_stated = stated_accuracy.has_value();
+    for (const Camera& camera : cameras_) camera_pointers_.push_back(&camera);
   }
-  for (int f = 1; f < n; ++f) {
-    if (!registered(f) || !registered(f - 1)) continue;
-    const double difference = cv::mean(cv::abs(thumbnails[f] - thumbnails[f - 1]))[0];
-    const double moved_deg = RotationDistanceDeg(kinematic[f], kinematic[f - 1]);
-    const double moved_m = (kinematic[f].translation - kinematic[f - 1].translation).norm();
-    if (difference < options.screening.max_duplicate_difference &&
-        (moved_deg >= options.screening.min_motion_deg || moved_m >= options.screening.min_motion_m)) {
-      leave_out(f, "the same image as frame " + std::to_string(f - 1) + " although the arm moved " +
-                       FormatCorrection(moved_deg, moved_m) + " between them: a pose that does not belong to its image");
+
+  PoseRefinementResult Run(const cv::Mat& given_mask) {
+    Timer timer;
+    ExtractAllFeatures();
+    result_.features_s = timer.ElapsedSeconds();
+
+    timer.Restart();
+    ScreenFrames();
+    pairs_ = SelectPairs();
+    FindCameraMask(given_mask);
+    MatchPairs({});
+    SetTriangulationTolerance();
+    InitProblem();
+    BuildProblem(kinematic_, triangulation_);
+    ResectFrames();
+    result_.num_pairs = static_cast<int>(pairs_.size());
+    result_.num_matched_pairs = static_cast<int>(
+        std::count_if(matches_.begin(), matches_.end(), [](const PairMatches& m) { return !m.matches.empty(); }));
+    result_.matching_s = timer.ElapsedSeconds();
+
+    timer.Restart();
+    if (progress_) progress_("adjustment", 0, 2);
+    BundleAdjustmentResult adjusted = Adjust();
+    if (LeaveOutOrReplaceBeyondPriors(&adjusted)) {
+      std::vector<bool> replaced(n_);
+      for (int f = 0; f < n_; ++f) replaced[f] = result_.frames[f].prior_replaced;
+      prior_ = first_prior_;  // the bands the other pairs were matched with
+      Rematch(replaced);
+      BuildProblem(band_poses_, triangulation_);
+      adjusted = Adjust();
+    }
+    if (progress_) progress_("adjustment", 2, 2);
+    result_.adjustment_s = timer.ElapsedSeconds();
+    WriteResult(adjusted);
+    return Verdict(adjusted);
+  }
+
+ private:
+  bool Registered(int f) const { return result_.frames[f].registered; }
+
+  void LeaveOut(int f, const std::string& note) {
+    result_.frames[f].registered = false;
+    result_.frames[f].prior_replaced = false;
+    result_.frames[f].note = note;
+  }
+
+  // Expected failures come back as a status with the kinematic poses.
+  PoseRefinementResult Fail(PoseRefinementResult::Status status, const std::string& message) {
+    result_.status = status;
+    result_.status_message = message;
+    result_.world_from_camera = kinematic_;
+    result_.kinematic_camera_from_camera = Rigid3d();
+    return std::move(result_);
+  }
+
+  // One more item of `stage` done, from whichever thread.
+  void Report(const char* stage, std::size_t total) {
+    std::lock_guard<std::mutex> lock(progress_mutex_);
+    ++done_;
+    if (progress_) progress_(stage, done_, total);
+  }
+
+  void ExtractAllFeatures() {
+    features_.resize(n_);
+    thumbnails_.resize(n_);
+    tbb::parallel_for(0, n_, [&](int i) {
+      features_[i] = ExtractFeatures(images_[i], sift_.Frame(i), options_.features);
+      thumbnails_[i] = Thumbnail(images_[i]);
+      Report("features", n_);
+    });
+    for (const FrameFeatures& f : features_) keypoint_counts_.push_back(static_cast<int>(f.keypoints.size()));
+  }
+
+  // Images without features, and an image that repeats its predecessor's although the arm moved.
+  void ScreenFrames() {
+    std::vector<int> sorted_counts = keypoint_counts_;
+    std::nth_element(sorted_counts.begin(), sorted_counts.begin() + n_ / 2, sorted_counts.end());
+    const int median_count = sorted_counts[n_ / 2];
+    for (int f = 0; f < n_; ++f) {
+      if (keypoint_counts_[f] <
+          std::max<double>(options_.matching.min_inliers, options_.screening.min_feature_share * median_count)) {
+        ++featureless_;
+        LeaveOut(f, "only " + std::to_string(keypoint_counts_[f]) + " features (the median frame has " +
+                        std::to_string(median_count) + "): a dark, blurred or bare image");
+      }
+    }
+    for (int f = 1; f < n_; ++f) {
+      if (!Registered(f) || !Registered(f - 1)) continue;
+      const double difference = cv::mean(cv::abs(thumbnails_[f] - thumbnails_[f - 1]))[0];
+      const double moved_deg = RotationDistanceDeg(kinematic_[f], kinematic_[f - 1]);
+      const double moved_m = (kinematic_[f].translation - kinematic_[f - 1].translation).norm();
+      if (difference < options_.screening.max_duplicate_difference &&
+          (moved_deg >= options_.screening.min_motion_deg || moved_m >= options_.screening.min_motion_m)) {
+        LeaveOut(f, "the same image as frame " + std::to_string(f - 1) + " although the arm moved " +
+                        FormatCorrection(moved_deg, moved_m) + " between them: a pose that does not belong to its image");
+      }
     }
   }
 
   // The epipolar band of a pair: band_sigmas times the offset the priors allow at the depth
   // where the pair's optical axes meet (both frames' errors, per axis, hence the sqrt(2)).
-  auto band_px = [&](const ImagePair& pair) {
-    const Camera& camera = cameras[pair.b];
-    const double rotation = prior.rotation_deg * M_PI / 180;
-    const double translation = prior.translation_m / std::max(pair.depth_m, 0.05);
+  double BandPx(const ImagePair& pair) const {
+    const Camera& camera = cameras_[pair.b];
+    const double rotation = prior_.rotation_deg * M_PI / 180;
+    const double translation = prior_.translation_m / std::max(pair.depth_m, 0.05);
     const double sigma = std::sqrt(camera.fx * camera.fy) * std::sqrt(2 * (rotation * rotation + translation * translation));
-    return std::max(options.band_sigmas * sigma, 2 * ImageScale(camera));
-  };
-  // Pairs among the registered frames, from `poses`.
-  auto select_pairs = [&](const std::vector<Rigid3d>& poses) {
+    return std::max(options_.band_sigmas * sigma, 2 * ImageScale(camera));
+  }
+
+  // Pairs among the registered frames, from the band poses.
+  std::vector<ImagePair> SelectPairs() const {
     std::vector<int> usable;
     std::vector<Rigid3d> usable_poses;
     std::vector<Camera> usable_cameras;
-    for (int f = 0; f < n; ++f) {
-      if (!registered(f)) continue;
+    for (int f = 0; f < n_; ++f) {
+      if (!Registered(f)) continue;
       usable.push_back(f);
-      usable_poses.push_back(poses[f]);
-      usable_cameras.push_back(cameras[f]);
+      usable_poses.push_back(band_poses_[f]);
+      usable_cameras.push_back(cameras_[f]);
     }
-    std::vector<ImagePair> pairs = SelectImagePairs(usable_poses, usable_cameras, options.pairs);
+    std::vector<ImagePair> pairs = SelectImagePairs(usable_poses, usable_cameras, options_.pairs);
     for (ImagePair& pair : pairs) pair = {usable[pair.a], usable[pair.b], pair.depth_m};
     return pairs;
-  };
-  std::vector<Rigid3d> band_poses = kinematic;
-  std::vector<ImagePair> pairs = select_pairs(band_poses);
+  }
+
   // What moves with the camera (camera_mask.h), with the capture's own mask: no feature there
   // takes part. Found for a capture of one camera.
-  const bool one_camera = std::all_of(cameras.begin(), cameras.end(), [&](const Camera& c) { return c == cameras[0]; });
-  if (one_camera) {
-    CameraMaskResult found = FindRigidToCamera(features, cameras[0], kinematic, pairs, options.camera_mask);
-    AddConstantPixels(images, options.camera_mask, &found.masks);
-    result.camera_masks = std::move(found.masks);
-    result.rigid_to_camera_share = result.camera_masks.MaskedShare();
+  void FindCameraMask(const cv::Mat& given_mask) {
+    const bool one_camera =
+        std::all_of(cameras_.begin(), cameras_.end(), [&](const Camera& c) { return c == cameras_[0]; });
+    if (one_camera) {
+      CameraMaskResult found = FindRigidToCamera(features_, cameras_[0], kinematic_, pairs_, options_.camera_mask);
+      AddConstantPixels(images_, options_.camera_mask, &found.masks);
+      result_.camera_masks = std::move(found.masks);
+      result_.rigid_to_camera_share = result_.camera_masks.MaskedShare();
+    }
+    if (!given_mask.empty()) {
+      THROW_CHECK(given_mask.type() == CV_8U && std::all_of(cameras_.begin(), cameras_.end(), [&](const Camera& c) {
+                    return c.width == given_mask.cols && c.height == given_mask.rows;
+                  }));
+      CameraMasks& masks = result_.camera_masks;
+      masks.given = masks.given.empty() ? given_mask.clone() : (masks.given & given_mask);
+      masks.capture = masks.capture.empty() ? given_mask.clone() : (masks.capture & given_mask);
+    }
+    rigid_found_ = result_.rigid_to_camera_share > 0;
+    if (!result_.camera_masks.Empty()) {
+      tbb::parallel_for(0, n_, [&](int f) { features_[f] = FeaturesInMask(features_[f], result_.camera_masks.Frame(f)); });
+      for (int f = 0; f < n_; ++f) keypoint_counts_[f] = static_cast<int>(features_[f].keypoints.size());
+    }
   }
-  if (!given_mask.empty()) {
-    THROW_CHECK(given_mask.type() == CV_8U && std::all_of(cameras.begin(), cameras.end(), [&](const Camera& c) {
-                  return c.width == given_mask.cols && c.height == given_mask.rows;
-                }));
-    CameraMasks& masks = result.camera_masks;
-    masks.given = masks.given.empty() ? given_mask.clone() : (masks.given & given_mask);
-    masks.capture = masks.capture.empty() ? given_mask.clone() : (masks.capture & given_mask);
-  }
-  const bool rigid_found = result.rigid_to_camera_share > 0;
-  if (!result.camera_masks.Empty()) {
-    tbb::parallel_for(0, n, [&](int f) { features[f] = FeaturesInMask(features[f], result.camera_masks.Frame(f)); });
-    for (int f = 0; f < n; ++f) keypoint_counts[f] = static_cast<int>(features[f].keypoints.size());
-  }
-  std::vector<PairMatches> matches(pairs.size());
-  auto match_pairs = [&](const std::vector<bool>& redo) {
-    done = 0;
-    tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t p) {
-      const auto [a, b, depth] = pairs[p];
+
+  // The pairs in `redo` (all where empty) matched in their bands.
+  void MatchPairs(const std::vector<bool>& redo) {
+    matches_.resize(pairs_.size());
+    done_ = 0;
+    tbb::parallel_for(std::size_t{0}, pairs_.size(), [&](std::size_t p) {
+      const auto [a, b, depth] = pairs_[p];
       if (redo.empty() || redo[p]) {
-        matches[p] = {a, b, MatchGuided(features[a], features[b], cameras[a], cameras[b], band_poses[a], band_poses[b],
-                                        band_px(pairs[p]), options.matching)};
+        matches_[p] = {a, b, MatchGuided(features_[a], features_[b], cameras_[a], cameras_[b], band_poses_[a],
+                                         band_poses_[b], BandPx(pairs_[p]), options_.matching)};
         // Only where something rigid to the camera was found: on a capture without, such matches
         // are scene points near the pair's horopter (dropping them cost the dense cloud 0.009 of
         // F at 2 mm on the benchmark's clean scenes).
-        if (rigid_found && cameras[a] == cameras[b]) {
-          DropStaticMatches(features[a], features[b], cameras[a], kinematic[a], kinematic[b], depth, options.camera_mask,
-                            &matches[p].matches);
+        if (rigid_found_ && cameras_[a] == cameras_[b]) {
+          DropStaticMatches(features_[a], features_[b], cameras_[a], kinematic_[a], kinematic_[b], depth,
+                            options_.camera_mask, &matches_[p].matches);
         }
       }
-      report("matching", pairs.size());
+      Report("matching", pairs_.size());
     });
-  };
-  match_pairs({});
-  // The pairs chosen again among the registered frames from `band_poses` (a left-out frame's
-  // partners get others); new pairs and those of the frames in `touched` are matched again.
-  auto rematch = [&](const std::vector<bool>& touched) {
-    std::map<std::pair<int, int>, PairMatches> earlier;
-    for (std::size_t p = 0; p < pairs.size(); ++p) earlier[{pairs[p].a, pairs[p].b}] = std::move(matches[p]);
-    pairs = select_pairs(band_poses);
-    matches.assign(pairs.size(), PairMatches{});
-    std::vector<bool> redo(pairs.size(), false);
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const auto found = earlier.find({pairs[p].a, pairs[p].b});
-      redo[p] = found == earlier.end() || touched[pairs[p].a] || touched[pairs[p].b];
-      if (!redo[p]) matches[p] = std::move(found->second);
-    }
-    match_pairs(redo);
-  };
-
-  std::vector<const Camera*> camera_pointers;
-  for (const Camera& camera : cameras) camera_pointers.push_back(&camera);
-  std::vector<double> bands;
-  for (const ImagePair& pair : pairs) bands.push_back(band_px(pair));
-  TriangulationOptions triangulation;
-  triangulation.min_angle_deg = options.min_triangulation_angle_deg;
-  if (!bands.empty()) {
-    std::nth_element(bands.begin(), bands.begin() + bands.size() / 2, bands.end());
-    triangulation.max_reprojection_px = bands[bands.size() / 2];
   }
-  BundleAdjustmentProblem problem;
-  problem.kinematic_world_from_camera = kinematic;
-  problem.prior_scale.assign(n, 1.0);
-  problem.cameras = camera_pointers;
-  for (const FrameFeatures& f : features) problem.keypoints.push_back(f.keypoints);
-  // Tracks of the registered frames' matches, triangulated from `poses`.
-  std::vector<Track> all_tracks;
-  std::vector<int> track_sources;  // per problem track, its index in all_tracks
-  auto build_problem = [&](const std::vector<Rigid3d>& poses, const TriangulationOptions& tolerance) {
-    std::vector<PairMatches> kept;
-    for (const PairMatches& m : matches) {
-      if (registered(m.frame_a) && registered(m.frame_b)) kept.push_back(m);
+
+  // The pairs chosen again among the registered frames from the band poses (a left-out frame's
+  // partners get others); new pairs and those of the frames in `touched` are matched again.
+  void Rematch(const std::vector<bool>& touched) {
+    std::map<std::pair<int, int>, PairMatches> earlier;
+    for (std::size_t p = 0; p < pairs_.size(); ++p) earlier[{pairs_[p].a, pairs_[p].b}] = std::move(matches_[p]);
+    pairs_ = SelectPairs();
+    matches_.assign(pairs_.size(), PairMatches{});
+    std::vector<bool> redo(pairs_.size(), false);
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const auto found = earlier.find({pairs_[p].a, pairs_[p].b});
+      redo[p] = found == earlier.end() || touched[pairs_[p].a] || touched[pairs_[p].b];
+      if (!redo[p]) matches_[p] = std::move(found->second);
     }
-    all_tracks = BuildTracks(kept, keypoint_counts);
-    TriangulateAll(all_tracks, features, camera_pointers, poses, tolerance, &problem.tracks, &problem.points,
-                   &track_sources);
-  };
-  build_problem(kinematic, triangulation);
+    MatchPairs(redo);
+  }
+
+  // Before the adjustment, a track is triangulated within the median pair's band.
+  void SetTriangulationTolerance() {
+    triangulation_.min_angle_deg = options_.min_triangulation_angle_deg;
+    std::vector<double> bands;
+    for (const ImagePair& pair : pairs_) bands.push_back(BandPx(pair));
+    if (!bands.empty()) {
+      std::nth_element(bands.begin(), bands.begin() + bands.size() / 2, bands.end());
+      triangulation_.max_reprojection_px = bands[bands.size() / 2];
+    }
+  }
+
+  void InitProblem() {
+    problem_.kinematic_world_from_camera = kinematic_;
+    problem_.prior_scale.assign(n_, 1.0);
+    problem_.cameras = camera_pointers_;
+    for (const FrameFeatures& f : features_) problem_.keypoints.push_back(f.keypoints);
+  }
+
+  // Tracks of the registered frames' matches, triangulated from `poses`.
+  void BuildProblem(const std::vector<Rigid3d>& poses, const TriangulationOptions& tolerance) {
+    std::vector<PairMatches> kept;
+    for (const PairMatches& m : matches_) {
+      if (Registered(m.frame_a) && Registered(m.frame_b)) kept.push_back(m);
+    }
+    all_tracks_ = BuildTracks(kept, keypoint_counts_);
+    TriangulateAll(all_tracks_, features_, camera_pointers_, poses, tolerance, &problem_.tracks, &problem_.points,
+                   &track_sources_);
+  }
+
+  // The kinematic pose of `f` replaced by its strong resection: held by its images (the
+  // resection is good to a few times the priors at best), not by the arm.
+  void ReplacePrior(int f) {
+    const Resection& resection = *strong_resections_[f];
+    const double off_deg = RotationDistanceDeg(resection.world_from_camera, kinematic_[f]);
+    const double off_m = (resection.world_from_camera.translation - kinematic_[f].translation).norm();
+    std::ostringstream note;
+    note.precision(2);
+    note << "its images put it " << FormatCorrection(off_deg, off_m)
+         << " from its kinematic pose: the pose was replaced by a resection (" << resection.inliers << " matches with "
+         << resection.partners << " frames, spread " << resection.spread << ")";
+    problem_.kinematic_world_from_camera[f] = resection.world_from_camera;
+    problem_.prior_scale[f] = options_.max_correction_sigmas;
+    band_poses_[f] = resection.world_from_camera;
+    result_.frames[f].prior_replaced = true;
+    result_.frames[f].note = note.str();
+  }
 
   // A frame that far fewer tracks reach than the median frame (weak) has a prior that the
   // epipolar band disagrees with: a few sigmas off moves its true matches out of the band. Such a
@@ -490,283 +563,314 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
   // a weak frame's resection replaces that prior for the band; far from it (beyond
   // max_correction_sigmas), the resection replaces the prior itself when the evidence is strong
   // (enough inliers, spread over the image, from several partners), and a weak frame is left out
-  // when it is not.
-  const double max_sigmas = options.max_correction_sigmas;
-  std::vector<std::optional<Resection>> strong_resections(n);  // by frame, where the evidence is strong
-  // The kinematic pose of `f` replaced by its strong resection: held by its images (the
-  // resection is good to a few times the priors at best), not by the arm.
-  auto replace_prior = [&](int f) {
-    const Resection& resection = *strong_resections[f];
-    const double off_deg = RotationDistanceDeg(resection.world_from_camera, kinematic[f]);
-    const double off_m = (resection.world_from_camera.translation - kinematic[f].translation).norm();
-    std::ostringstream note;
-    note.precision(2);
-    note << "its images put it " << FormatCorrection(off_deg, off_m)
-         << " from its kinematic pose: the pose was replaced by a resection (" << resection.inliers << " matches with "
-         << resection.partners << " frames, spread " << resection.spread << ")";
-    problem.kinematic_world_from_camera[f] = resection.world_from_camera;
-    problem.prior_scale[f] = options.max_correction_sigmas;
-    band_poses[f] = resection.world_from_camera;
-    result.frames[f].prior_replaced = true;
-    result.frames[f].note = note.str();
-  };
-  std::vector<bool> resected_frame(n, false);
-  std::vector<int> registered_frames;
-  for (int f = 0; f < n; ++f) {
-    if (registered(f)) registered_frames.push_back(f);
-  }
+  // when it is not. Those resected are matched again, and the tracks built again.
+  void ResectFrames() {
+    const double max_sigmas = options_.max_correction_sigmas;
+    strong_resections_.assign(n_, std::nullopt);
+    std::vector<int> registered_frames;
+    for (int f = 0; f < n_; ++f) {
+      if (Registered(f)) registered_frames.push_back(f);
+    }
+    const std::vector<bool> weak = WeakFrames(problem_.tracks, n_, registered_frames);
+    std::vector<std::optional<Resection>> resections(n_);
+    // The points come from the priors, so they are as far off as the priors allow: the PnP
+    // threshold is half the triangulation tolerance (at least 4 px at 640x480).
+    const auto pnp_threshold = [&](int f) {
+      return std::max(4 * ImageScale(cameras_[f]), triangulation_.max_reprojection_px / 2);
+    };
+    {
+      const TrackIndex track_of(problem_.tracks);
+      tbb::parallel_for(std::size_t{0}, registered_frames.size(), [&](std::size_t k) {
+        const int f = registered_frames[k];
+        if (!weak[f]) {
+          resections[f] = ResectFromTracks(f, all_tracks_, problem_.tracks, track_sources_, problem_.points, features_,
+                                           cameras_[f], kinematic_[f], pnp_threshold(f), options_.matching.min_inliers);
+          return;
+        }
+        std::set<int> partners;
+        for (const ImagePair& pair : pairs_) {
+          if (pair.a == f || pair.b == f) partners.insert(pair.a == f ? pair.b : pair.a);
+        }
+        for (const int g : {f - 2, f - 1, f + 1, f + 2}) {
+          if (g >= 0 && g < n_ && Registered(g)) partners.insert(g);
+        }
+        resections[f] = ResectWithoutBand(f, std::vector<int>(partners.begin(), partners.end()), features_, cameras_,
+                                          kinematic_, track_of, problem_.points, options_.matching, pnp_threshold(f));
+      });
+    }
 
-  const std::vector<bool> weak = WeakFrames(problem.tracks, n, registered_frames);
-  std::vector<std::optional<Resection>> resections(n);
-  // The points come from the priors, so they are as far off as the priors allow: the PnP
-  // threshold is half the triangulation tolerance (at least 4 px at 640x480).
-  auto pnp_threshold = [&](int f) { return std::max(4 * ImageScale(cameras[f]), triangulation.max_reprojection_px / 2); };
-  {
-    const TrackIndex track_of(problem.tracks);
-    tbb::parallel_for(std::size_t{0}, registered_frames.size(), [&](std::size_t k) {
-      const int f = registered_frames[k];
-      if (!weak[f]) {
-        resections[f] = ResectFromTracks(f, all_tracks, problem.tracks, track_sources, problem.points, features,
-                                         cameras[f], kinematic[f], pnp_threshold(f), options.matching.min_inliers);
-        return;
+    std::vector<bool> resected_frame(n_, false);
+    for (const int f : registered_frames) {
+      const std::optional<Resection>& resected = resections[f];
+      if (!resected) continue;  // judged by its observations after the adjustment
+      const double off_deg = RotationDistanceDeg(resected->world_from_camera, kinematic_[f]);
+      const double off_m = (resected->world_from_camera.translation - kinematic_[f].translation).norm();
+      const bool near = off_deg <= max_sigmas * prior_.rotation_deg && off_m <= max_sigmas * prior_.translation_m;
+      // Far from the prior is a contradiction only where the resection fits at least twice as many
+      // matches as the kinematic pose (where the pose fits them about as well, as a narrow field of
+      // view lets a rotation pass for a translation, the images do not tell the two apart). Strong:
+      // many inliers from several frames, spread over the image.
+      const bool contradicted = !near && 2 * resected->prior_inliers <= resected->inliers;
+      const bool strong = resected->inliers >= options_.resection.min_inliers &&
+                          resected->partners >= options_.resection.min_partners &&
+                          resected->spread >= options_.resection.min_spread;
+      // A frame its tracks reach is acted on only when most of its own matches contradict its prior
+      // on strong evidence (on less, a neighbour's bad prior can bend the points it is resected to,
+      // and RANSAC can find a far pose that a minority of them fit).
+      if (!weak[f] && (!contradicted || !strong || 2 * resected->inliers < resected->correspondences)) continue;
+      if (!near && !contradicted) continue;  // a weak frame whose prior its images do not contradict
+      if (strong) strong_resections_[f] = resected;
+      if (near) {
+        band_poses_[f] = resected->world_from_camera;
+        resected_frame[f] = true;
+      } else if (strong) {
+        resected_frame[f] = true;
+        ReplacePrior(f);
+      } else {
+        std::ostringstream evidence;
+        evidence.precision(2);
+        evidence << resected->inliers << " matches with " << resected->partners << " frames, spread " << resected->spread;
+        LeaveOut(f, "its images match its neighbours only " + FormatCorrection(off_deg, off_m) +
+                        " from its kinematic pose, with too little evidence to correct it (" + evidence.str() + ")");
       }
-      std::set<int> partners;
-      for (const ImagePair& pair : pairs) {
-        if (pair.a == f || pair.b == f) partners.insert(pair.a == f ? pair.b : pair.a);
-      }
-      for (const int g : {f - 2, f - 1, f + 1, f + 2}) {
-        if (g >= 0 && g < n && registered(g)) partners.insert(g);
-      }
-      resections[f] = ResectWithoutBand(f, std::vector<int>(partners.begin(), partners.end()), features, cameras,
-                                        kinematic, track_of, problem.points, options.matching, pnp_threshold(f));
-    });
-  }
-
-  for (const int f : registered_frames) {
-    const std::optional<Resection>& resected = resections[f];
-    if (!resected) continue;  // judged by its observations after the adjustment
-    const double off_deg = RotationDistanceDeg(resected->world_from_camera, kinematic[f]);
-    const double off_m = (resected->world_from_camera.translation - kinematic[f].translation).norm();
-    const bool near = off_deg <= max_sigmas * prior.rotation_deg && off_m <= max_sigmas * prior.translation_m;
-    // Far from the prior is a contradiction only where the resection fits at least twice as many
-    // matches as the kinematic pose (where the pose fits them about as well, as a narrow field of
-    // view lets a rotation pass for a translation, the images do not tell the two apart). Strong:
-    // many inliers from several frames, spread over the image.
-    const bool contradicted = !near && 2 * resected->prior_inliers <= resected->inliers;
-    const bool strong = resected->inliers >= options.resection.min_inliers &&
-                        resected->partners >= options.resection.min_partners &&
-                        resected->spread >= options.resection.min_spread;
-    // A frame its tracks reach is acted on only when most of its own matches contradict its prior
-    // on strong evidence (on less, a neighbour's bad prior can bend the points it is resected to,
-    // and RANSAC can find a far pose that a minority of them fit).
-    if (!weak[f] && (!contradicted || !strong || 2 * resected->inliers < resected->correspondences)) continue;
-    if (!near && !contradicted) continue;  // a weak frame whose prior its images do not contradict
-    if (strong) strong_resections[f] = resected;
-    if (near) {
-      band_poses[f] = resected->world_from_camera;
-      resected_frame[f] = true;
-    } else if (strong) {
-      resected_frame[f] = true;
-      replace_prior(f);
-    } else {
-      std::ostringstream evidence;
-      evidence.precision(2);
-      evidence << resected->inliers << " matches with " << resected->partners << " frames, spread " << resected->spread;
-      leave_out(f, "its images match its neighbours only " + FormatCorrection(off_deg, off_m) +
-                       " from its kinematic pose, with too little evidence to correct it (" + evidence.str() + ")");
+    }
+    if (std::find(resected_frame.begin(), resected_frame.end(), true) != resected_frame.end() ||
+        std::any_of(registered_frames.begin(), registered_frames.end(), [&](int f) { return !Registered(f); })) {
+      Rematch(resected_frame);
+      BuildProblem(band_poses_, triangulation_);
     }
   }
-  if (std::find(resected_frame.begin(), resected_frame.end(), true) != resected_frame.end() ||
-      std::any_of(registered_frames.begin(), registered_frames.end(), [&](int f) { return !registered(f); })) {
-    rematch(resected_frame);
-    build_problem(band_poses, triangulation);
-  }
-  result.num_pairs = static_cast<int>(pairs.size());
-  result.num_matched_pairs = static_cast<int>(std::count_if(matches.begin(), matches.end(),
-                                                            [](const PairMatches& m) { return !m.matches.empty(); }));
-  result.matching_s = timer.ElapsedSeconds();
 
-  timer.Restart();
-  if (progress) progress("adjustment", 0, 2);
-  // The first round only has to bring the outliers out; a few iterations do.
-  BundleAdjustmentOptions first_round = options.bundle_adjustment;
-  first_round.max_iterations = std::min(first_round.max_iterations, 10);
-  TriangulationOptions strict = triangulation;
-  strict.max_reprojection_px = options.max_final_reprojection_px * ImageScale(cameras[0]);
-  // Every observation left after the first round is within max_final_reprojection_px: the loss
-  // need not cut them off any more, and with all of them in its quadratic part LM converges in a
-  // few iterations (at 1 px, Ceres's robust step kept the trust-region ratio at 2 and took 50
-  // iterations).
-  BundleAdjustmentOptions final_round = options.bundle_adjustment;
-  final_round.loss_scale_px = std::max(final_round.loss_scale_px, strict.max_reprojection_px);
-  const PoseAccuracy first_prior = prior;
-  // The adjustment of the problem as it stands, from the priors: the first round; the tracks
-  // triangulated again from its poses, observations that still reproject badly dropped; the
-  // second round from the first's result; and where the capture states no accuracy, a third on
-  // the spread of the second's corrections (the arm's accuracy as the images see it).
-  auto adjust = [&]() {
-    prior = first_prior;
-    problem.prior = prior;
-    BundleAdjustmentResult first = RunBundleAdjustment(problem, first_round);
-    result.initial_rms_px = first.initial_rms_px;
-    TriangulateAll(all_tracks, features, camera_pointers, first.world_from_camera, strict, &problem.tracks,
-                   &problem.points, &track_sources);
-    if (progress) progress("adjustment", 1, 2);
-    BundleAdjustmentResult adjusted = RunBundleAdjustment(problem, final_round, &first);
-    const std::vector<int> counts = ObservationsPerFrame(problem.tracks, n);
+  // The adjustment of the problem as it stands, from the priors: a first round of a few
+  // iterations (it only has to bring the outliers out); the tracks triangulated again from its
+  // poses, observations that still reproject beyond max_final_reprojection_px dropped; the second
+  // round from the first's result; and where the capture states no accuracy, a third on the
+  // spread of the second's corrections (the arm's accuracy as the images see it).
+  BundleAdjustmentResult Adjust() {
+    BundleAdjustmentOptions first_round = options_.bundle_adjustment;
+    first_round.max_iterations = std::min(first_round.max_iterations, 10);
+    TriangulationOptions strict = triangulation_;
+    strict.max_reprojection_px = options_.max_final_reprojection_px * ImageScale(cameras_[0]);
+    // Every observation left after the first round is within max_final_reprojection_px: the loss
+    // need not cut them off any more, and with all of them in its quadratic part LM converges in a
+    // few iterations (at 1 px, Ceres's robust step kept the trust-region ratio at 2 and took 50
+    // iterations).
+    BundleAdjustmentOptions final_round = options_.bundle_adjustment;
+    final_round.loss_scale_px = std::max(final_round.loss_scale_px, strict.max_reprojection_px);
+
+    prior_ = first_prior_;
+    problem_.prior = prior_;
+    BundleAdjustmentResult first = RunBundleAdjustment(problem_, first_round);
+    result_.initial_rms_px = first.initial_rms_px;
+    TriangulateAll(all_tracks_, features_, camera_pointers_, first.world_from_camera, strict, &problem_.tracks,
+                   &problem_.points, &track_sources_);
+    if (progress_) progress_("adjustment", 1, 2);
+    BundleAdjustmentResult adjusted = RunBundleAdjustment(problem_, final_round, &first);
+    const std::vector<int> counts = ObservationsPerFrame(problem_.tracks, n_);
     std::vector<int> well_observed;
-    for (int f = 0; f < n; ++f) {
-      if (registered(f) && !result.frames[f].prior_replaced && counts[f] >= 50) well_observed.push_back(f);
+    for (int f = 0; f < n_; ++f) {
+      if (Registered(f) && !result_.frames[f].prior_replaced && counts[f] >= 50) well_observed.push_back(f);
     }
-    result.estimated_accuracy.reset();
-    if (well_observed.size() >= 5) result.estimated_accuracy = CorrectionSpread(adjusted.deltas, well_observed);
-    if (!stated_accuracy && result.estimated_accuracy) {
+    result_.estimated_accuracy.reset();
+    if (well_observed.size() >= 5) result_.estimated_accuracy = CorrectionSpread(adjusted.deltas, well_observed);
+    if (!stated_accuracy_ && result_.estimated_accuracy) {
       // Bounded below: the images cannot tell corrections much under the reprojection noise.
-      prior = {std::max(result.estimated_accuracy->rotation_deg, 0.01),
-               std::max(result.estimated_accuracy->translation_m, 0.0001)};
-      problem.prior = prior;
-      adjusted = RunBundleAdjustment(problem, final_round, &adjusted);
+      prior_ = {std::max(result_.estimated_accuracy->rotation_deg, 0.01),
+                std::max(result_.estimated_accuracy->translation_m, 0.0001)};
+      problem_.prior = prior_;
+      adjusted = RunBundleAdjustment(problem_, final_round, &adjusted);
     }
     return adjusted;
-  };
-  BundleAdjustmentResult second = adjust();
+  }
 
   // Frames the images no longer reach are left out; a frame whose correction is beyond the
-  // priors gets its strong resection as its prior, or is left out without one. Then the pairs
-  // are chosen again among the registered frames (a left-out frame's partners get others), the
-  // new ones matched with the bands of the first priors, and the whole adjusted again from the
-  // priors: the frames left out leave no trace in the first round, the retriangulation or the
-  // estimated accuracy of the others (5 bad frames of 60, the others against a run without the 4
-  // that cannot be placed: 0.0131 -> 0.0034 deg, 0.266 -> 0.030 mm with the accuracy estimated;
-  // 0.0110 -> 0.0148 deg, 0.117 -> 0.142 mm stated; about a second more; docs/benchmarks.md).
-  bool changed = false;
-  {
-    const std::vector<int> counts = ObservationsPerFrame(problem.tracks, n);
-    for (int f = 0; f < n; ++f) {
-      if (!registered(f)) continue;
-      const double scale = problem.prior_scale[f];
-      const double rotation_deg = RotationDistanceDeg(second.deltas[f], Rigid3d());
-      const double translation_m = second.deltas[f].translation.norm();
-      const double area = static_cast<double>(cameras[f].width) * cameras[f].height / (640.0 * 480.0);
-      const int min_observations = std::max(1, static_cast<int>(std::ceil(options.min_frame_observations * std::min(1.0, area))));
+  // priors gets its strong resection as its prior, or is left out without one. Whether any was:
+  // then the pairs are chosen again among the registered frames (a left-out frame's partners get
+  // others), the new ones matched with the bands of the first priors, and the whole adjusted
+  // again from the priors, so that the frames left out leave no trace in the first round, the
+  // retriangulation or the estimated accuracy of the others (5 bad frames of 60, the others
+  // against a run without the 4 that cannot be placed: 0.0131 -> 0.0034 deg, 0.266 -> 0.030 mm
+  // with the accuracy estimated; 0.0110 -> 0.0148 deg, 0.117 -> 0.142 mm stated; about a second
+  // more; docs/benchmarks.md).
+  bool LeaveOutOrReplaceBeyondPriors(BundleAdjustmentResult* adjusted) {
+    const double max_sigmas = options_.max_correction_sigmas;
+    bool changed = false;
+    const std::vector<int> counts = ObservationsPerFrame(problem_.tracks, n_);
+    for (int f = 0; f < n_; ++f) {
+      if (!Registered(f)) continue;
+      const double scale = problem_.prior_scale[f];
+      const double rotation_deg = RotationDistanceDeg(adjusted->deltas[f], Rigid3d());
+      const double translation_m = adjusted->deltas[f].translation.norm();
+      const double area = static_cast<double>(cameras_[f].width) * cameras_[f].height / (640.0 * 480.0);
+      const int min_observations =
+          std::max(1, static_cast<int>(std::ceil(options_.min_frame_observations * std::min(1.0, area))));
       if (counts[f] < min_observations) {
         // A handful of tracks is more likely chance than a view.
-        leave_out(f, counts[f] == 0 ? "it matches no other frame: a view of something else, past the table, or without texture"
-                                    : "it matches its neighbours too little to be registered (" +
-                                          std::to_string(counts[f]) +
-                                          " observations): a view of something else, past the table, or without texture");
+        LeaveOut(f, counts[f] == 0 ? "it matches no other frame: a view of something else, past the table, or without texture"
+                                   : "it matches its neighbours too little to be registered (" +
+                                         std::to_string(counts[f]) +
+                                         " observations): a view of something else, past the table, or without texture");
         changed = true;
-      } else if (rotation_deg > max_sigmas * scale * prior.rotation_deg ||
-                 translation_m > max_sigmas * scale * prior.translation_m) {
-        if (strong_resections[f] && !result.frames[f].prior_replaced) {
-          replace_prior(f);
-          second.deltas[f] = Rigid3d();
-          second.world_from_camera[f] = band_poses[f];
+      } else if (rotation_deg > max_sigmas * scale * prior_.rotation_deg ||
+                 translation_m > max_sigmas * scale * prior_.translation_m) {
+        if (strong_resections_[f] && !result_.frames[f].prior_replaced) {
+          ReplacePrior(f);
+          adjusted->deltas[f] = Rigid3d();
+          adjusted->world_from_camera[f] = band_poses_[f];
         } else {
-          leave_out(f, "its images need a correction of " + FormatCorrection(rotation_deg, translation_m) +
-                           ", beyond the priors (" + FormatCorrection(prior.rotation_deg, prior.translation_m) +
-                           " per axis)");
+          LeaveOut(f, "its images need a correction of " + FormatCorrection(rotation_deg, translation_m) +
+                          ", beyond the priors (" + FormatCorrection(prior_.rotation_deg, prior_.translation_m) +
+                          " per axis)");
         }
         changed = true;
       }
     }
+    return changed;
   }
-  if (changed) {
-    std::vector<bool> replaced(n);
-    for (int f = 0; f < n; ++f) replaced[f] = result.frames[f].prior_replaced;
-    prior = first_prior;  // the bands the other pairs were matched with
-    rematch(replaced);
-    build_problem(band_poses, triangulation);
-    second = adjust();
-  }
-  if (progress) progress("adjustment", 2, 2);
-  result.adjustment_s = timer.ElapsedSeconds();
-  result.accuracy = prior;
-  result.final_rms_px = second.final_rms_px;
-  result.world_from_camera = second.world_from_camera;
-  for (int f = 0; f < n; ++f) {
-    if (!registered(f)) result.world_from_camera[f] = kinematic[f];
-  }
-  result.kinematic_camera_from_camera = second.kinematic_camera_from_camera;
-  // Each registered frame's own correction, against the accuracy its prior had (a replaced
-  // prior's is the resection's, held with wider sigmas: its correction is from that pose).
-  for (int f = 0; f < n; ++f) {
-    if (!registered(f)) continue;
-    const double rotation_deg = RotationDistanceDeg(second.deltas[f], Rigid3d());
-    const double translation_m = second.deltas[f].translation.norm();
-    const double scale = problem.prior_scale[f];
-    const FrameRegistration::Correction correction{
-        rotation_deg, translation_m,
-        std::max(rotation_deg / (scale * prior.rotation_deg), translation_m / (scale * prior.translation_m))};
-    result.frames[f].correction = correction;
-    if (correction.sigmas > options.suspect_sigmas) {
-      std::ostringstream why;
-      why.precision(2);
-      why << "its images correct its pose by " << FormatCorrection(rotation_deg, translation_m) << ", "
-          << correction.sigmas << " sigmas of the priors: more than the arm's accuracy makes likely (something that "
-          << "moves with the camera, or a pose that does not belong to its image)";
-      result.frames[f].suspect = why.str();
-    }
-  }
-  result.num_tracks = static_cast<int>(problem.tracks.size());
-  result.observations = ObservationsPerFrame(problem.tracks, n);
 
-  // Sparse cloud with its visibility, and per-frame depth ranges.
-  for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
-    Eigen::Vector3f color = Eigen::Vector3f::Zero();
-    std::vector<int> frames;
-    for (const Observation& o : problem.tracks[t].observations) {
-      color += features[o.frame].colors[o.keypoint];
-      frames.push_back(o.frame);
-      ++result.num_observations;
+  // The poses, each registered frame's correction (against the accuracy its prior had: a replaced
+  // prior's is the resection's, held with wider sigmas, its correction from that pose) and
+  // suspect flag, the sparse cloud with its visibility, and per-frame depth ranges.
+  void WriteResult(const BundleAdjustmentResult& adjusted) {
+    result_.accuracy = prior_;
+    result_.final_rms_px = adjusted.final_rms_px;
+    result_.world_from_camera = adjusted.world_from_camera;
+    for (int f = 0; f < n_; ++f) {
+      if (!Registered(f)) result_.world_from_camera[f] = kinematic_[f];
     }
-    result.sparse_points.points.push_back(problem.points[t].cast<float>());
-    result.sparse_points.colors.push_back(color / static_cast<float>(problem.tracks[t].observations.size()));
-    result.visibility.points.push_back(problem.points[t].cast<float>());
-    result.visibility.frames.push_back(std::move(frames));
+    result_.kinematic_camera_from_camera = adjusted.kinematic_camera_from_camera;
+    for (int f = 0; f < n_; ++f) {
+      if (!Registered(f)) continue;
+      const double rotation_deg = RotationDistanceDeg(adjusted.deltas[f], Rigid3d());
+      const double translation_m = adjusted.deltas[f].translation.norm();
+      const double scale = problem_.prior_scale[f];
+      const FrameRegistration::Correction correction{
+          rotation_deg, translation_m,
+          std::max(rotation_deg / (scale * prior_.rotation_deg), translation_m / (scale * prior_.translation_m))};
+      result_.frames[f].correction = correction;
+      if (correction.sigmas > options_.suspect_sigmas) {
+        std::ostringstream why;
+        why.precision(2);
+        why << "its images correct its pose by " << FormatCorrection(rotation_deg, translation_m) << ", "
+            << correction.sigmas << " sigmas of the priors: more than the arm's accuracy makes likely (something that "
+            << "moves with the camera, or a pose that does not belong to its image)";
+        result_.frames[f].suspect = why.str();
+      }
+    }
+    result_.num_tracks = static_cast<int>(problem_.tracks.size());
+    result_.observations = ObservationsPerFrame(problem_.tracks, n_);
+    for (std::size_t t = 0; t < problem_.tracks.size(); ++t) {
+      Eigen::Vector3f color = Eigen::Vector3f::Zero();
+      std::vector<int> frames;
+      for (const Observation& o : problem_.tracks[t].observations) {
+        color += features_[o.frame].colors[o.keypoint];
+        frames.push_back(o.frame);
+        ++result_.num_observations;
+      }
+      result_.sparse_points.points.push_back(problem_.points[t].cast<float>());
+      result_.sparse_points.colors.push_back(color / static_cast<float>(problem_.tracks[t].observations.size()));
+      result_.visibility.points.push_back(problem_.points[t].cast<float>());
+      result_.visibility.frames.push_back(std::move(frames));
+    }
+    result_.depth_ranges = DepthRangesFromSparsePoints(result_.world_from_camera, result_.visibility);
   }
-  result.depth_ranges = DepthRangesFromSparsePoints(result.world_from_camera, result.visibility);
-  if (result.num_tracks == 0 && 2 * featureless >= n) {
-    return fail(PoseRefinementResult::Status::kNoTracks,
-                "no feature tracks (images without texture, or views that do not overlap)");
+
+  // The result, or a failure where the images contradict the poses as a whole: nothing tracked,
+  // most frames left out, or a shared hand-eye offset beyond its bounds.
+  PoseRefinementResult Verdict(const BundleAdjustmentResult& adjusted) {
+    if (result_.num_tracks == 0 && 2 * featureless_ >= n_) {
+      return Fail(PoseRefinementResult::Status::kNoTracks,
+                  "no feature tracks (images without texture, or views that do not overlap)");
+    }
+    const int left_out = static_cast<int>(std::count_if(result_.frames.begin(), result_.frames.end(),
+                                                        [](const FrameRegistration& f) { return !f.registered; }));
+    const double hand_eye_deg = RotationDistanceDeg(adjusted.kinematic_camera_from_camera, Rigid3d());
+    const double hand_eye_m = adjusted.kinematic_camera_from_camera.translation.norm();
+    if (2 * left_out > n_ || result_.num_tracks == 0) {
+      // The first frame left out, with its reason, as the user's first lead.
+      const auto first = std::find_if(result_.frames.begin(), result_.frames.end(),
+                                      [](const FrameRegistration& f) { return !f.registered; });
+      std::ostringstream message;
+      message << "the images contradict the kinematic poses: " << left_out << " of " << n_
+              << " frames could not be registered";
+      if (first != result_.frames.end()) {
+        message << " (frame " << first - result_.frames.begin() << ": " << first->note << ")";
+      }
+      message << ", with priors of " << FormatCorrection(prior_.rotation_deg, prior_.translation_m) << " per axis ("
+              << (stated_accuracy_ ? "scene.json's pose_accuracy" : "estimated") << "); check that images and poses "
+              << "belong together (the same frames, the camera's and not another sensor's poses, in time), and that "
+              << "pose_accuracy is not smaller than the arm's";
+      return Fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
+    }
+    // A constant offset that the registered frames agree on, beyond the bounds: a camera mount
+    // farther from its nominal calibration than allowed, or poses of another frame; the user decides.
+    const bool rotation_beyond = hand_eye_deg > options_.max_hand_eye_rotation_deg;
+    if (rotation_beyond || hand_eye_m > options_.max_hand_eye_translation_m) {
+      const double asked =
+          rotation_beyond ? std::ceil(hand_eye_deg * 1.2 * 10) / 10 : std::ceil(hand_eye_m * 1.2 * 100) / 100;
+      std::ostringstream message;
+      message << n_ - left_out << " of " << n_ << " frames agree on a constant hand-eye offset of "
+              << FormatCorrection(hand_eye_deg, hand_eye_m) << " (kinematic camera from camera), beyond the bound "
+              << (rotation_beyond ? "max_hand_eye_rotation_deg = " : "max_hand_eye_translation_m = ")
+              << (rotation_beyond ? options_.max_hand_eye_rotation_deg : options_.max_hand_eye_translation_m)
+              << ": if the camera's mount is that far from its nominal calibration, or the poses are another sensor's "
+              << "on the same rig, raise the bound to " << asked << " (or correct the hand-eye calibration); "
+              << "otherwise the poses do not belong to these images";
+      PoseRefinementResult refused = Fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
+      refused.status_option = rotation_beyond ? "max_hand_eye_rotation_deg" : "max_hand_eye_translation_m";
+      refused.status_option_value = asked;
+      return refused;
+    }
+    return std::move(result_);
   }
-  const int left_out = static_cast<int>(
-      std::count_if(result.frames.begin(), result.frames.end(), [](const FrameRegistration& f) { return !f.registered; }));
-  const double hand_eye_deg = RotationDistanceDeg(second.kinematic_camera_from_camera, Rigid3d());
-  const double hand_eye_m = second.kinematic_camera_from_camera.translation.norm();
-  if (2 * left_out > n || result.num_tracks == 0) {
-    // The first frame left out, with its reason, as the user's first lead.
-    const auto first = std::find_if(result.frames.begin(), result.frames.end(),
-                                    [](const FrameRegistration& f) { return !f.registered; });
-    std::ostringstream message;
-    message << "the images contradict the kinematic poses: " << left_out << " of " << n
-            << " frames could not be registered";
-    if (first != result.frames.end()) message << " (frame " << first - result.frames.begin() << ": " << first->note << ")";
-    message << ", with priors of " << FormatCorrection(prior.rotation_deg, prior.translation_m) << " per axis ("
-            << (stated_accuracy ? "scene.json's pose_accuracy" : "estimated") << "); check that images and poses "
-            << "belong together (the same frames, the camera's and not another sensor's poses, in time), and that "
-            << "pose_accuracy is not smaller than the arm's";
-    return fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
-  }
-  // A constant offset that the registered frames agree on, beyond the bounds: a camera mount
-  // farther from its nominal calibration than allowed, or poses of another frame; the user decides.
-  const bool rotation_beyond = hand_eye_deg > options.max_hand_eye_rotation_deg;
-  if (rotation_beyond || hand_eye_m > options.max_hand_eye_translation_m) {
-    const double asked = rotation_beyond ? std::ceil(hand_eye_deg * 1.2 * 10) / 10 : std::ceil(hand_eye_m * 1.2 * 100) / 100;
-    std::ostringstream message;
-    message << n - left_out << " of " << n << " frames agree on a constant hand-eye offset of "
-            << FormatCorrection(hand_eye_deg, hand_eye_m) << " (kinematic camera from camera), beyond the bound "
-            << (rotation_beyond ? "max_hand_eye_rotation_deg = " : "max_hand_eye_translation_m = ")
-            << (rotation_beyond ? options.max_hand_eye_rotation_deg : options.max_hand_eye_translation_m)
-            << ": if the camera's mount is that far from its nominal calibration, or the poses are another sensor's "
-            << "on the same rig, raise the bound to " << asked << " (or correct the hand-eye calibration); "
-            << "otherwise the poses do not belong to these images";
-    PoseRefinementResult refused = fail(PoseRefinementResult::Status::kContradictsPriors, message.str());
-    refused.status_option = rotation_beyond ? "max_hand_eye_rotation_deg" : "max_hand_eye_translation_m";
-    refused.status_option_value = asked;
-    return refused;
-  }
-  return result;
+
+  // Inputs.
+  const std::vector<cv::Mat>& images_;
+  const std::vector<Camera>& cameras_;
+  const std::vector<Rigid3d>& kinematic_;
+  const std::optional<PoseAccuracy>& stated_accuracy_;
+  const PoseRefinementOptions& options_;
+  const ProgressCallback& progress_;
+  const SharedSift& sift_;
+  const int n_;
+  std::vector<const Camera*> camera_pointers_;
+
+  PoseRefinementResult result_;
+  // The priors of the first pass, and those in use (the estimated accuracy after Adjust()).
+  const PoseAccuracy first_prior_;
+  PoseAccuracy prior_;
+  std::vector<FrameFeatures> features_;
+  std::vector<int> keypoint_counts_;  // per frame, after the camera mask
+  std::vector<cv::Mat> thumbnails_;
+  int featureless_ = 0;
+  bool rigid_found_ = false;  // something rigid to the camera is masked
+  // The poses the bands are drawn from: the kinematic ones, or a weak frame's resection.
+  std::vector<Rigid3d> band_poses_;
+  std::vector<ImagePair> pairs_;
+  std::vector<PairMatches> matches_;  // per pair
+  TriangulationOptions triangulation_;
+  BundleAdjustmentProblem problem_;
+  std::vector<Track> all_tracks_;  // of the registered frames' matches
+  std::vector<int> track_sources_;  // per problem track, its index in all_tracks_
+  std::vector<std::optional<Resection>> strong_resections_;  // by frame, where the evidence is strong
+  std::mutex progress_mutex_;
+  std::size_t done_ = 0;
+};
+
+}  // namespace
+
+PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
+                                 const std::vector<Rigid3d>& kinematic, const std::optional<PoseAccuracy>& stated_accuracy,
+                                 const PoseRefinementOptions& options, const ProgressCallback& progress,
+                                 const SharedSift* sift, const cv::Mat& given_mask) {
+  std::string why;
+  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK(images.size() == cameras.size() && images.size() == kinematic.size() && !images.empty());
+  THROW_CHECK(sift == nullptr || (sift->size() == images.size() && sift->request().Covers(options.features.Sift())));
+  THROW_CHECK(!stated_accuracy || (stated_accuracy->rotation_deg > 0 && stated_accuracy->translation_m > 0));
+  const SharedSift own_sift(images, options.features.Sift());  // lazy: passes made only where asked for
+  return Refinement(images, cameras, kinematic, stated_accuracy, options, progress, sift ? *sift : own_sift)
+      .Run(given_mask);
 }
 
 }  // namespace mvf
