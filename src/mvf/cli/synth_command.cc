@@ -47,6 +47,8 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
   app.add_option("--translation-noise-m", options.noise.translation_sigma_m, "per-frame pose translation noise, m per axis");
   app.add_option("--hand-eye-rotation-deg", options.noise.hand_eye_rotation_deg, "constant hand-eye rotation error, deg");
   app.add_option("--hand-eye-translation-m", options.noise.hand_eye_translation_m, "constant hand-eye translation error, m");
+  app.add_option("--smooth-noise-frames", options.noise.smooth_frames,
+                 "the pose noise changes smoothly over this many frames, as a real arm's joint errors do (0: independent)");
   app.add_option_function<std::vector<double>>(
          "--distortion",
          [&options](const std::vector<double>& coefficients) {

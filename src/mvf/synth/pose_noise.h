@@ -16,6 +16,11 @@ struct PoseNoiseOptions {
   double translation_sigma_m = 0.003;  // per-frame translation noise, each axis N(0, sigma), >= 0
   double hand_eye_rotation_deg = 0.5;  // constant error: angle about a random axis, >= 0
   double hand_eye_translation_m = 0.005;  // constant error: length in a random direction, >= 0
+  // A real arm's error comes from its joints' offsets and changes smoothly along the path: each
+  // frame keeps exp(-1 / smooth_frames) of its predecessor's error, fresh noise keeping sigma per
+  // axis (an AR(1) process over about this many frames), so that neighbours' relative motions are
+  // nearly exact. 0: independent per frame. >= 0
+  double smooth_frames = 0;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(PoseNoiseOptions);
