@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
   if (colmap) methods.push_back("COLMAP 3.8 backend (sequential, overlap 10)");
   std::map<std::string, MethodErrors> results;
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_pose_benchmark";
-  const mvf::PoseRefinementOptions options;
+  mvf::PoseRefinementOptions options;  // the defaults; one row of the faults table turns the camera mask off
   nlohmann::json json;
   // Ours on `scene`, into `errors`, with the accuracy stated or estimated.
   auto run_ours = [&](const mvf::bench::GeneratedScene& scene, bool state_accuracy, MethodErrors* errors, int runs) {
@@ -307,16 +307,18 @@ int main(int argc, char** argv) {
   if (!no_faults) {
     mvf::TextTable fault_table({"real rig faults (seed 1, 60 frames; accuracy stated)", "registered, suspect", "masked %",
                                 "rot median deg", "pos median mm", "aligned rot median deg", "aligned pos median mm",
-                                "vs clean max deg / mm", "worse than kinematic + 1 sigma", "hand-eye error deg / mm",
+                                "vs clean max deg / mm", "worse than kinematic + 1 sigma (unflagged)", "hand-eye error deg / mm",
                                 "vs the limit's deg / mm", "time s"});
     json["faults"] = nlohmann::json::array();
     mvf::SynthOptions clean;
     clean.seed = 1;
-    std::vector<std::pair<std::string, mvf::SynthOptions>> variants = {{"clean (hand-eye 0.5 deg / 5 mm)", clean}};
-    auto variant = [&](const std::string& name, auto change) {
+    // Each with the camera mask on, but for the last: the backdrop with it off, where nothing
+    // stops the backdrop's features from pulling poses, and the flags are what is left.
+    std::vector<std::tuple<std::string, mvf::SynthOptions, bool>> variants = {{"clean (hand-eye 0.5 deg / 5 mm)", clean, true}};
+    auto variant = [&](const std::string& name, auto change, bool mask = true) {
       mvf::SynthOptions synth = clean;
       change(synth);
-      variants.emplace_back(name, synth);
+      variants.emplace_back(name, synth, mask);
     };
     variant("camera mount 7 cm / 1 deg off its hand-eye", [](mvf::SynthOptions& o) {
       o.noise.hand_eye_rotation_deg = 1.0;
@@ -327,11 +329,21 @@ int main(int argc, char** argv) {
     variant("gripper fingers and a cable in view", [](mvf::SynthOptions& o) { o.rig.gripper = o.rig.cable = true; });
     variant("backdrop turning with the camera, a third of the path", [](mvf::SynthOptions& o) { o.rig.backdrop_share = 1.0 / 3; });
     variant("burnt-in timestamp", [](mvf::SynthOptions& o) { o.rig.timestamp = true; });
+    variant("the backdrop, camera mask off", [](mvf::SynthOptions& o) { o.rig.backdrop_share = 1.0 / 3; }, false);
+    // A real arm's errors change smoothly along the path (its joints' offsets): neighbours'
+    // relative motions are nearly exact, which is what the flags test the corrections against.
+    variant("clean, arm errors smooth over 10 frames", [](mvf::SynthOptions& o) { o.noise.smooth_frames = 10; });
+    variant("the backdrop, camera mask off, smooth errors", [](mvf::SynthOptions& o) {
+      o.rig.backdrop_share = 1.0 / 3;
+      o.noise.smooth_frames = 10;
+    }, false);
     std::vector<mvf::Rigid3d> clean_poses;
-    for (const auto& [name, synth] : variants) {
+    for (const auto& [name, synth, mask] : variants) {
       const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
       MethodErrors errors;
+      options.camera_mask.enabled = mask;
       const mvf::PoseRefinementResult refined = run_ours(scene, true, &errors, 1);
+      options.camera_mask.enabled = true;
       const bool success = refined.status == mvf::PoseRefinementResult::Status::kSuccess;
       const auto registered = std::count_if(refined.frames.begin(), refined.frames.end(),
                                             [](const mvf::FrameRegistration& f) { return f.registered; });
@@ -353,12 +365,22 @@ int main(int argc, char** argv) {
         const mvf::Rigid3d& t = scene.truth.world_from_camera[f];
         const double sigma_deg = std::sqrt(3.0) * refined.accuracy.rotation_deg;
         const double sigma_m = std::sqrt(3.0) * refined.accuracy.translation_m;
-        worse += mvf::RotationDistanceDeg(refined.world_from_camera[f], t) >
-                     mvf::RotationDistanceDeg(scene.kinematic[f], t) + sigma_deg ||
-                 (refined.world_from_camera[f].translation - t.translation).norm() >
-                     (scene.kinematic[f].translation - t.translation).norm() + sigma_m;
+        worse += refined.frames[f].suspect.empty() &&
+                 (mvf::RotationDistanceDeg(refined.world_from_camera[f], t) >
+                      mvf::RotationDistanceDeg(scene.kinematic[f], t) + sigma_deg ||
+                  (refined.world_from_camera[f].translation - t.translation).norm() >
+                      (scene.kinematic[f].translation - t.translation).norm() + sigma_m);
         vs_clean_deg = std::max(vs_clean_deg, mvf::RotationDistanceDeg(refined.world_from_camera[f], clean_poses[f]));
         vs_clean_m = std::max(vs_clean_m, (refined.world_from_camera[f].translation - clean_poses[f].translation).norm());
+      }
+      for (int f = 0; f < 60; ++f) {
+        if (refined.frames[f].suspect.empty()) continue;
+        std::fprintf(stderr, "%s: frame %d, %.3f deg / %.2f mm from the truth (kinematic %.3f / %.2f), suspect: %s\n",
+                     name.c_str(), f, mvf::RotationDistanceDeg(refined.world_from_camera[f], scene.truth.world_from_camera[f]),
+                     1000 * (refined.world_from_camera[f].translation - scene.truth.world_from_camera[f].translation).norm(),
+                     mvf::RotationDistanceDeg(scene.kinematic[f], scene.truth.world_from_camera[f]),
+                     1000 * (scene.kinematic[f].translation - scene.truth.world_from_camera[f].translation).norm(),
+                     refined.frames[f].suspect.c_str());
       }
       const ErrorRow row = MakeErrorRow(name, errors);
       const auto suspect = std::count_if(refined.frames.begin(), refined.frames.end(),

@@ -354,6 +354,7 @@ class Refinement {
     if (progress_) progress_("adjustment", 2, 2);
     result_.adjustment_s = timer.ElapsedSeconds();
     WriteResult(adjusted);
+    FlagRelativeMotions();
     return Verdict(adjusted);
   }
 
@@ -773,6 +774,54 @@ class Refinement {
       result_.visibility.frames.push_back(std::move(frames));
     }
     result_.depth_ranges = DepthRangesFromSparsePoints(result_.world_from_camera, result_.visibility);
+  }
+
+  // The arm's relative motions are the part of its poses that a smooth joint error (a real arm's)
+  // leaves nearly exact: a frame's correction can stay within the priors while the motion to its
+  // neighbours changes far beyond what the others' changes do, as an arc that something moving
+  // with the camera pulls along does (1.0-1.4 deg per step where the rest changed 0.04-0.2). Per
+  // pair of consecutive registered frames (neither with a replaced prior: its arm motion is the
+  // bad one), the refined relative motion against the arm's (with the hand-eye offset), in units
+  // of the robust spread of those changes over the scan (CorrectionSpread; at least 0.01 deg /
+  // 0.1 mm per axis); a frame whose motions to both neighbours (its one, at an end) are
+  // beyond suspect_sigmas is flagged suspect, with the larger.
+  void FlagRelativeMotions() {
+    std::vector<int> frames;
+    for (int f = 0; f < n_; ++f) {
+      if (Registered(f) && !result_.frames[f].prior_replaced) frames.push_back(f);
+    }
+    if (frames.size() < 6) return;
+    const Rigid3d& hand_eye = result_.kinematic_camera_from_camera;
+    std::vector<Rigid3d> changes;  // per consecutive pair of `frames`
+    for (std::size_t k = 0; k + 1 < frames.size(); ++k) {
+      const int f = frames[k], g = frames[k + 1];
+      const Rigid3d arm = (kinematic_[f] * hand_eye).Inverse() * (kinematic_[g] * hand_eye);
+      changes.push_back(arm.Inverse() * (result_.world_from_camera[f].Inverse() * result_.world_from_camera[g]));
+    }
+    std::vector<int> all(changes.size());
+    for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+    const PoseAccuracy spread = CorrectionSpread(changes, all);
+    const double sigma_deg = std::max(spread.rotation_deg, 0.01), sigma_m = std::max(spread.translation_m, 0.0001);
+    // In spreads, the larger of rotation and translation (norm over the axes against the per-axis spread).
+    std::vector<double> sigmas;
+    for (const Rigid3d& change : changes) {
+      sigmas.push_back(std::max(RotationDistanceDeg(change, Rigid3d()) / sigma_deg, change.translation.norm() / sigma_m));
+    }
+    const double beyond = options_.suspect_sigmas;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const bool before = k > 0, after = k + 1 < frames.size();
+      if ((before && sigmas[k - 1] <= beyond) || (after && sigmas[k] <= beyond)) continue;
+      const std::size_t worst = !before ? k : !after ? k - 1 : (sigmas[k - 1] > sigmas[k] ? k - 1 : k);
+      std::ostringstream why;
+      why.precision(2);
+      why << "its motion " << (worst == k ? "to frame " + std::to_string(frames[k + 1]) : "from frame " + std::to_string(frames[k - 1]))
+          << " differs from the arm's by " << FormatCorrection(RotationDistanceDeg(changes[worst], Rigid3d()), changes[worst].translation.norm())
+          << ", " << sigmas[worst] << " times the spread of the scan's (" << FormatCorrection(sigma_deg, sigma_m)
+          << " per axis): the images and the arm disagree on its path (something that moves with the camera pulled it, "
+          << "or the arm's reading is off in time)";
+      std::string& suspect = result_.frames[frames[k]].suspect;
+      suspect += (suspect.empty() ? "" : "; and ") + why.str();
+    }
   }
 
   // The result, or a failure where the images contradict the poses as a whole: nothing tracked,

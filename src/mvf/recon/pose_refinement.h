@@ -92,6 +92,8 @@ struct PoseRefinementOptions {
   // over the axes against the per-axis sigma, the larger of rotation and translation) is flagged
   // suspect: its images pulled it farther from the arm's pose than the arm's accuracy makes likely
   // (chance: 0.1% a frame at 4), as something that moves with the camera and was not masked does.
+  // So is one whose motions to both registered neighbours the refinement changed by more than this
+  // many robust spreads of those changes over the scan (pose_refinement.cc, FlagRelativeMotions).
   // > 0
   double suspect_sigmas = 4.0;
   bool Check(std::string* why) const;

@@ -21,10 +21,12 @@ struct Scene {
   Rigid3d true_camera_from_kinematic_camera;
 };
 
-Scene MakeScene(const testing::ScopedTempDir& dir, int frames, const RigOverlayOptions& rig = {}) {
+Scene MakeScene(const testing::ScopedTempDir& dir, int frames, const RigOverlayOptions& rig = {},
+                double smooth_noise_frames = 0) {
   SynthOptions options;
   options.num_frames = frames;
   options.rig = rig;
+  options.noise.smooth_frames = smooth_noise_frames;
   options.supersampling = 1;
   options.surface_spacing = 0.01;
   Synthesize(options, dir.path() / "capture", false);
@@ -153,6 +155,27 @@ TEST(RefinePoses, FlagsFramesCorrectedBeyondTheArmsAccuracy) {
   }
   EXPECT_GE(suspect, 2);
   EXPECT_THAT(result.BriefReport(), ::testing::HasSubstr(std::to_string(suspect) + " suspect"));
+}
+
+// With a real arm's smooth errors, the relative motions of neighbours are nearly exact: one
+// frame's kinematic pose 1 deg off (3.3 sigmas: within what the absolute test lets pass) changes
+// its motions to both neighbours by far more than the scan's others change, and it is flagged.
+TEST(RefinePoses, FlagsAFrameWhoseMotionToItsNeighboursTheArmDisagreesWith) {
+  testing::ScopedTempDir dir;
+  const Scene scene = MakeScene(dir, 24, {}, 10);
+  std::vector<Rigid3d> kinematic = scene.kinematic;
+  kinematic[12] = kinematic[12] * Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitX())),
+                                          Eigen::Vector3d::Zero());
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, kinematic, scene.accuracy, PoseRefinementOptions());
+  ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
+  ASSERT_TRUE(result.frames[12].registered);
+  EXPECT_LT(result.frames[12].correction->sigmas, 4);
+  EXPECT_THAT(result.frames[12].suspect, ::testing::HasSubstr("disagree on its path"));
+  for (int f = 0; f < 24; ++f) {
+    if (f != 12) EXPECT_EQ(result.frames[f].suspect, "") << "frame " << f;
+  }
+  // The images put it back where it was.
+  EXPECT_THAT(result.world_from_camera[12], testing::Rigid3dNear(scene.truth[12], 0.3, 0.01));
 }
 
 // One prior 10 cm off across the line of its neighbours: its matches fail the epipolar band, it
