@@ -1,10 +1,12 @@
 #include "mvf/optim/table_plane.h"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgproc.hpp>
+#include <spdlog/fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "mvf/util/check.h"
@@ -51,7 +53,7 @@ Eigen::Vector4d FitPlane(const std::vector<Eigen::Vector3d>& points, Eigen::Vect
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(TablePlaneOptions, ransac, max_sample_points, max_planes, min_inlier_share, min_camera_share, min_camera_height, max_under_share, max_support_depth, max_support_rounds, min_lowered_share)
+MVF_DEFINE_OPTIONS_JSON(TablePlaneOptions, ransac, max_sample_points, max_planes, min_inlier_share, min_camera_share, min_camera_height, max_under_share, max_support_depth, max_support_rounds, min_lowered_share, min_support_area_m2, hull_margin_m)
 
 bool TablePlaneOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -64,7 +66,9 @@ bool TablePlaneOptions::Check(std::string* why) const {
       .InRange("max_under_share", max_under_share, 0.0, 1.0)
       .Greater("max_support_depth", max_support_depth, 0)
       .AtLeast("max_support_rounds", max_support_rounds, 0)
-      .InRange("min_lowered_share", min_lowered_share, 0.0, 1.0);
+      .InRange("min_lowered_share", min_lowered_share, 0.0, 1.0)
+      .AtLeast("min_support_area_m2", min_support_area_m2, 0.0)
+      .AtLeast("hull_margin_m", hull_margin_m, 0.0);
 }
 
 bool TablePlane::OverTable(const Eigen::Vector3d& p_in_world, double margin) const {
@@ -81,26 +85,112 @@ bool TablePlane::OverTable(const Eigen::Vector3d& p_in_world, double margin) con
   return true;
 }
 
-std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std::vector<Eigen::Vector3d>& camera_centres,
+namespace {
+
+// The plane's frame and the convex hull of the cloud's points within `threshold` of it.
+TablePlane MakeTable(const Eigen::Vector4d& plane, const Eigen::Vector3d& centroid, const PointCloud& cloud,
+                     double threshold) {
+  TablePlane table;
+  table.plane = plane;
+  const Eigen::Vector3d n = plane.head<3>();
+  const Eigen::Vector3d x_axis = (std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).cross(n).normalized();
+  Eigen::Matrix3d rotation;
+  rotation << x_axis, n.cross(x_axis), n;
+  table.world_from_table = Rigid3d(Eigen::Quaterniond(rotation), centroid - n * (n.dot(centroid) + plane.w()));
+  const Rigid3d table_from_world = table.world_from_table.Inverse();
+  std::vector<cv::Point2f> foot;
+  for (const Eigen::Vector3f& p : cloud.points) {
+    if (std::abs(table.Height(p.cast<double>())) < threshold) {
+      const Eigen::Vector3d q = table_from_world * p.cast<double>();
+      foot.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+    }
+  }
+  table.num_inliers = foot.size();
+  std::vector<cv::Point2f> hull;
+  cv::convexHull(foot, hull, /*clockwise=*/false);
+  // OpenCV's orientation flag assumes image axes (y down): check the signed area instead.
+  double area = 0;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const cv::Point2f& a = hull[i];
+    const cv::Point2f& b = hull[(i + 1) % hull.size()];
+    area += a.x * b.y - a.y * b.x;
+  }
+  if (area < 0) std::reverse(hull.begin(), hull.end());
+  for (const cv::Point2f& h : hull) table.hull.emplace_back(h.x, h.y);
+  return table;
+}
+
+// The largest connected patch of `table`'s inliers among `points` (2 cm cells of its frame, 4-
+// connected): its area, and how many of `points` lie more than `depth` under the plane over it.
+// A plane's inliers can reach far beyond the surface it holds (a wall crossing its height), so
+// the patch, not the hull, is what tells a support from the tops of objects.
+struct SupportPatch {
+  double area_m2 = 0;
+  std::size_t under = 0;
+};
+SupportPatch LargestPatch(const TablePlane& table, const std::vector<Eigen::Vector3d>& points, double threshold,
+                          double depth) {
+  const Rigid3d table_from_world = table.world_from_table.Inverse();
+  std::vector<Eigen::Vector3d> local;
+  Eigen::Vector2d low = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), high = -low;
+  for (const Eigen::Vector3d& p : points) {
+    local.push_back(table_from_world * p);
+    if (std::abs(local.back().z()) < threshold) {
+      low = low.cwiseMin(local.back().head<2>());
+      high = high.cwiseMax(local.back().head<2>());
+    }
+  }
+  SupportPatch patch;
+  if (!(low.x() <= high.x())) return patch;
+  const double cell = std::max(0.02, (high - low).maxCoeff() / 1000);  // at most 1000 cells a side
+  const auto cell_of = [&](const Eigen::Vector3d& q) {
+    return cv::Point(static_cast<int>((q.x() - low.x()) / cell), static_cast<int>((q.y() - low.y()) / cell));
+  };
+  cv::Mat occupied = cv::Mat::zeros(static_cast<int>((high.y() - low.y()) / cell) + 1,
+                                    static_cast<int>((high.x() - low.x()) / cell) + 1, CV_8U);
+  for (const Eigen::Vector3d& q : local) {
+    if (std::abs(q.z()) < threshold) occupied.at<uchar>(cell_of(q)) = 1;
+  }
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(occupied, labels, stats, centroids, 4, CV_32S);
+  int largest = 0;
+  for (int label = 1; label < count; ++label) {
+    if (largest == 0 || stats.at<int>(label, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = label;
+  }
+  if (largest == 0) return patch;
+  patch.area_m2 = stats.at<int>(largest, cv::CC_STAT_AREA) * cell * cell;
+  for (const Eigen::Vector3d& q : local) {
+    if (q.z() >= -depth) continue;
+    const cv::Point c = cell_of(q);
+    patch.under += c.x >= 0 && c.y >= 0 && c.x < labels.cols && c.y < labels.rows && labels.at<int>(c) == largest;
+  }
+  return patch;
+}
+
+}  // namespace
+
+std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std::vector<Rigid3d>& world_from_camera,
                                              const TablePlaneOptions& options) {
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
-  THROW_CHECK(!camera_centres.empty());
+  THROW_CHECK(!world_from_camera.empty());
   const std::size_t stride = std::max<std::size_t>(1, cloud.size() / options.max_sample_points);
   std::vector<Eigen::Vector3d> remaining;
   for (std::size_t i = 0; i < cloud.size(); i += stride) remaining.push_back(cloud.points[i].cast<double>());
+  const std::vector<Eigen::Vector3d> sample = remaining;
   RansacOptions ransac = options.ransac;
+  std::vector<TablePlane> candidates;  // largest first
   for (int attempt = 0; attempt < options.max_planes && remaining.size() >= 3; ++attempt) {
     ransac.seed = Rng::DeriveSeed(options.ransac.seed, attempt);
     const RansacResult<Eigen::Vector4d> found = Ransac(PlaneEstimator(remaining), ransac);
-    if (!found.model || found.num_inliers < options.min_inlier_share * remaining.size()) return std::nullopt;
+    if (!found.model || found.num_inliers < options.min_inlier_share * remaining.size()) break;
     std::vector<Eigen::Vector3d> inliers, outliers;
     for (std::size_t i = 0; i < remaining.size(); ++i) (found.inliers[i] ? inliers : outliers).push_back(remaining[i]);
     Eigen::Vector3d centroid;
     Eigen::Vector4d plane = FitPlane(inliers, &centroid);
     int above = 0, below = 0;
-    for (const Eigen::Vector3d& c : camera_centres) {
-      const double h = plane.head<3>().dot(c) + plane.w();
+    for (const Rigid3d& camera : world_from_camera) {
+      const double h = plane.head<3>().dot(camera.translation) + plane.w();
       above += h > options.min_camera_height;
       below += h < -options.min_camera_height;
     }
@@ -108,7 +198,7 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
       plane = -plane;
       std::swap(above, below);
     }
-    if (above < options.min_camera_share * static_cast<double>(camera_centres.size())) {
+    if (above < options.min_camera_share * static_cast<double>(world_from_camera.size())) {
       spdlog::debug("table plane: plane {} with {} points has cameras on both sides; trying the next", attempt,
                     inliers.size());
       remaining = std::move(outliers);
@@ -145,36 +235,59 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
       inliers = std::move(lowered_inliers);
     }
     // Inliers of the refined plane over the whole cloud.
-    TablePlane table;
-    table.plane = plane;
-    const Eigen::Vector3d n = plane.head<3>();
-    const Eigen::Vector3d x_axis = (std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).cross(n).normalized();
-    Eigen::Matrix3d rotation;
-    rotation << x_axis, n.cross(x_axis), n;
-    table.world_from_table = Rigid3d(Eigen::Quaterniond(rotation), centroid - n * (n.dot(centroid) + plane.w()));
-    const Rigid3d table_from_world = table.world_from_table.Inverse();
-    std::vector<cv::Point2f> foot;
-    for (const Eigen::Vector3f& p : cloud.points) {
-      if (std::abs(table.Height(p.cast<double>())) < options.ransac.inlier_threshold) {
-        const Eigen::Vector3d q = table_from_world * p.cast<double>();
-        foot.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+    TablePlane table = MakeTable(plane, centroid, cloud, options.ransac.inlier_threshold);
+    // Beside the first, a candidate is a surface larger than the objects that stand on it, with
+    // nothing under it: not a box top, nor the plane of several box tops (the sides of the boxes
+    // lie under their tops); and another surface than the earlier ones, not a second sheet of one
+    // of them a few millimetres off (max_support_depth at least from each it is parallel to).
+    const bool distinct = std::all_of(candidates.begin(), candidates.end(), [&](const TablePlane& earlier) {
+      return std::abs(earlier.normal().dot(table.normal())) < std::cos(10 * M_PI / 180) ||
+             std::abs(earlier.Height(table.world_from_table.translation)) >= options.max_support_depth;
+    });
+    const SupportPatch patch =
+        candidates.empty() ? SupportPatch{}
+                           : LargestPatch(table, sample, options.ransac.inlier_threshold, 3 * options.ransac.inlier_threshold);
+    const std::size_t sampled_inliers = table.num_inliers / stride;
+    if (candidates.empty() || (distinct && patch.area_m2 >= options.min_support_area_m2 &&
+                               patch.under <= options.max_under_share * sampled_inliers)) {
+      candidates.push_back(std::move(table));
+    } else {
+      spdlog::debug("table plane: plane {} ({} inliers, a patch of {:.3f} m^2, {} points under it{}) is no support",
+                    attempt, table.num_inliers, patch.area_m2, patch.under, distinct ? "" : ", a sheet of an earlier one");
+    }
+    std::vector<Eigen::Vector3d> rest;
+    for (const Eigen::Vector3d& p : remaining) {
+      if (std::abs(plane.head<3>().dot(p) + plane.w()) >= options.ransac.inlier_threshold) rest.push_back(p);
+    }
+    remaining = std::move(rest);
+  }
+  if (candidates.empty()) return std::nullopt;
+  // Among floors, counters and walls the cameras look down on, the table is the one they look at:
+  // per camera, the candidate its optical axis meets first inside that candidate's hull (grown by
+  // hull_margin_m); the candidate most cameras meet first, the largest on a tie (none met: the
+  // largest).
+  std::vector<int> met_first(candidates.size(), 0);
+  for (const Rigid3d& camera : world_from_camera) {
+    const Eigen::Vector3d axis = camera.rotation * Eigen::Vector3d::UnitZ();
+    int first = -1;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      const double along = candidates[c].normal().dot(axis);
+      if (along >= 0) continue;  // looking away from its side
+      const double t = -candidates[c].Height(camera.translation) / along;
+      if (t > 0 && t < nearest && candidates[c].OverTable(camera.translation + t * axis, options.hull_margin_m)) {
+        nearest = t;
+        first = static_cast<int>(c);
       }
     }
-    table.num_inliers = foot.size();
-    std::vector<cv::Point2f> hull;
-    cv::convexHull(foot, hull, /*clockwise=*/false);
-    // OpenCV's orientation flag assumes image axes (y down): check the signed area instead.
-    double area = 0;
-    for (std::size_t i = 0; i < hull.size(); ++i) {
-      const cv::Point2f& a = hull[i];
-      const cv::Point2f& b = hull[(i + 1) % hull.size()];
-      area += a.x * b.y - a.y * b.x;
-    }
-    if (area < 0) std::reverse(hull.begin(), hull.end());
-    for (const cv::Point2f& h : hull) table.hull.emplace_back(h.x, h.y);
-    return table;
+    if (first >= 0) ++met_first[first];
   }
-  return std::nullopt;
+  const std::size_t chosen = std::max_element(met_first.begin(), met_first.end()) - met_first.begin();
+  if (candidates.size() > 1) {
+    spdlog::debug("table plane: {} candidates; cameras looking at each first: {}; chose {}", candidates.size(),
+                  fmt::join(met_first, ", "), chosen);
+  }
+  return std::move(candidates[chosen]);
 }
 
 }  // namespace mvf

@@ -46,14 +46,22 @@ struct TablePlaneOptions {
   double max_support_depth = 0.05;
   int max_support_rounds = 3;
   double min_lowered_share = 0.5;
+  // Planes after the largest qualifying one are candidates too (floors, counters, walls the
+  // cameras are on one side of) where their largest connected patch of inliers is at least this
+  // large (larger than an object that stands on a table) and holds under it at most
+  // max_under_share of their inliers, at least max_support_depth from each earlier parallel one; the
+  // table is the candidate most cameras' optical axes meet first, within its hull grown by
+  // hull_margin_m. >= 0 (m^2), >= 0 (m).
+  double min_support_area_m2 = 0.1;
+  double hull_margin_m = 0.05;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(TablePlaneOptions);
 
-// The largest plane (RANSAC, then least squares on its inliers) that qualifies as the table;
-// nullopt when none does (e.g. no plane holds min_inlier_share of the points). The normal is
-// oriented towards the camera centres.
-std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std::vector<Eigen::Vector3d>& camera_centres,
+// The table: among the largest planes (RANSAC, then least squares on their inliers) that the
+// cameras look down on, the one their optical axes meet first; nullopt when none qualifies (e.g.
+// no plane holds min_inlier_share of the points). The normal is oriented towards the cameras.
+std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std::vector<Rigid3d>& world_from_camera,
                                              const TablePlaneOptions& options);
 
 }  // namespace mvf

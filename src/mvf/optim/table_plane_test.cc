@@ -15,17 +15,18 @@ PrimitiveScene TwoBoxes() {
   return scene;
 }
 
-std::vector<Eigen::Vector3d> Centres(const PrimitiveScene& scene) {
-  std::vector<Eigen::Vector3d> centres;
-  for (const Rigid3d& pose : CirclePoses(scene, 12, 0.4, 0.4)) centres.push_back(pose.translation);
-  return centres;
+std::vector<Rigid3d> Cameras(const PrimitiveScene& scene) { return CirclePoses(scene, 12, 0.4, 0.4); }
+
+// A camera at `centre` looking straight down.
+Rigid3d LookingDown(const Eigen::Vector3d& centre) {
+  return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())), centre);
 }
 
 TEST(TablePlane, RecoversNoisyTableWithin2mm) {
   Rng rng(testing::TestSeed());
   const PrimitiveScene scene = TwoBoxes();
   const PointCloud cloud = SampleScene(scene, 0.004, 0.001, rng);
-  const std::optional<TablePlane> table = EstimateTablePlane(cloud, Centres(scene), {});
+  const std::optional<TablePlane> table = EstimateTablePlane(cloud, Cameras(scene), {});
   ASSERT_TRUE(table);
   EXPECT_GT(table->normal().z(), std::cos(0.5 * M_PI / 180));  // oriented up, within 0.5 deg
   for (const Eigen::Vector3d& corner : {Eigen::Vector3d(-0.4, -0.4, 0.75), Eigen::Vector3d(0.4, 0.4, 0.75)}) {
@@ -43,7 +44,7 @@ TEST(TablePlane, SkipsALargerPlaneWithCamerasOnBothSides) {
   for (double y = -0.8; y <= 0.8; y += 0.003) {
     for (double z = 0.0; z <= 1.6; z += 0.003) cloud.points.emplace_back(0.0f, float(y), float(z) + 0.3f);
   }
-  const std::optional<TablePlane> table = EstimateTablePlane(cloud, Centres(scene), {});
+  const std::optional<TablePlane> table = EstimateTablePlane(cloud, Cameras(scene), {});
   ASSERT_TRUE(table);
   EXPECT_GT(table->normal().z(), 0.999);
   EXPECT_LT(std::abs(table->Height({0, 0, 0.75})), 0.002);
@@ -65,7 +66,8 @@ TEST(TablePlane, APlaneThroughTheTableAndBoxTopsIsLoweredToTheTable) {
   add(800, -0.3, -0.2, 0);     // the table's textured end
   add(300, -0.2, 0.2, 0);      // the table between
   add(1000, 0.2, 0.3, 0.03);   // box tops
-  const std::vector<Eigen::Vector3d> centres = {{0, -0.4, 1.3}, {0.3, 0, 1.3}, {0, 0.4, 1.3}, {-0.3, 0, 1.3}};
+  const std::vector<Rigid3d> centres = {LookingDown({0, -0.4, 1.3}), LookingDown({0.3, 0, 1.3}),
+                                       LookingDown({0, 0.4, 1.3}), LookingDown({-0.3, 0, 1.3})};
   TablePlaneOptions options;
   options.ransac.min_iterations = 3000;
   options.ransac.max_iterations = 3000;
@@ -84,7 +86,37 @@ TEST(TablePlane, NoPlaneInABlob) {
   Rng rng(testing::TestSeed());
   PointCloud cloud;
   for (int i = 0; i < 3000; ++i) cloud.points.push_back(rng.NormalVector3(0.1).cast<float>());
-  EXPECT_FALSE(EstimateTablePlane(cloud, {Eigen::Vector3d(0, 0, 1)}, {}));
+  EXPECT_FALSE(EstimateTablePlane(cloud, {LookingDown({0, 0, 1})}, {}));
+}
+
+// A room as a kitchen recording sees it: the floor and a wall hold far more points than the table
+// (the floor 3.6x, the wall 2.4x), and the cameras are on one side of each. The table is the
+// plane the cameras look at: their optical axes meet it first.
+TEST(TablePlane, FindsTheTableTheCamerasLookAtAmongFloorAndWalls) {
+  Rng rng(testing::TestSeed());
+  const PrimitiveScene scene = TwoBoxes();
+  PointCloud cloud = SampleScene(scene, 0.01, 0.001, rng);
+  const std::size_t table_points = cloud.size();
+  auto add = [&](int count, auto point) {
+    for (int i = 0; i < count; ++i) cloud.points.push_back(point().template cast<float>());
+  };
+  // The floor around the table (not under it), and a wall 1.5 m away.
+  add(static_cast<int>(3.6 * table_points), [&] {
+    Eigen::Vector3d p(rng.Uniform(-2.0, 2.0), rng.Uniform(-2.0, 2.0), rng.Normal(0, 0.001));
+    while (std::abs(p.x()) < 0.45 && std::abs(p.y()) < 0.45) p.head<2>() = Eigen::Vector2d(rng.Uniform(-2.0, 2.0), rng.Uniform(-2.0, 2.0));
+    return p;
+  });
+  add(static_cast<int>(2.4 * table_points),
+      [&] { return Eigen::Vector3d(1.5 + rng.Normal(0, 0.001), rng.Uniform(-2.0, 2.0), rng.Uniform(0.0, 2.0)); });
+  TablePlaneOptions first_only;
+  first_only.max_planes = 1;
+  const std::optional<TablePlane> largest = EstimateTablePlane(cloud, Cameras(scene), first_only);
+  ASSERT_TRUE(largest);
+  EXPECT_LT(std::abs(largest->Height({0, 0, 0})), 0.002);  // the trap is real: the floor
+  const std::optional<TablePlane> table = EstimateTablePlane(cloud, Cameras(scene), {});
+  ASSERT_TRUE(table);
+  EXPECT_GT(table->normal().z(), std::cos(0.5 * M_PI / 180));
+  EXPECT_LT(std::abs(table->Height({0, 0, 0.75})), 0.002);
 }
 
 }  // namespace

@@ -141,11 +141,11 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
   {
     PointCloud sparse_cloud;
     sparse_cloud.points = sparse.points;
-    std::vector<Eigen::Vector3d> centres;
+    std::vector<Rigid3d> seeing;
     for (std::size_t i = 0; i < n; ++i) {
-      if (depth_ranges[i].second > 0) centres.push_back(world_from_camera[i].translation);
+      if (depth_ranges[i].second > 0) seeing.push_back(world_from_camera[i]);
     }
-    if (const std::optional<TablePlane> table = EstimateTablePlane(sparse_cloud, centres, options.table)) {
+    if (const std::optional<TablePlane> table = EstimateTablePlane(sparse_cloud, seeing, options.table)) {
       result.table_plane = table->plane;
     }
   }

@@ -94,9 +94,9 @@ ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<Obser
     evidence.views.push_back({cameras.at(map.frame), world_from_camera.at(map.frame), map.depth, image});
   }
   if (cloud.size() == 0) return evidence;
-  std::vector<Eigen::Vector3d> centres;
-  for (const Rigid3d& pose : world_from_camera) centres.push_back(pose.translation);
-  if (const std::optional<TablePlane> plane = EstimateTablePlane(cloud, centres, table)) evidence.table_plane = plane->plane;
+  if (const std::optional<TablePlane> plane = EstimateTablePlane(cloud, world_from_camera, table)) {
+    evidence.table_plane = plane->plane;
+  }
   return evidence;
 }
 

@@ -329,9 +329,7 @@ DepthRefinementResult RefineDepth(const PointCloud& cloud, const std::vector<Cam
   THROW_CHECK(cameras.size() == world_from_camera.size() && !cameras.empty());
   Timer timer;
   DepthRefinementResult result;
-  std::vector<Eigen::Vector3d> centres;
-  for (const Rigid3d& pose : world_from_camera) centres.push_back(pose.translation);
-  result.table = EstimateTablePlane(cloud, centres, options.table);
+  result.table = EstimateTablePlane(cloud, world_from_camera, options.table);
   if (!result.table) return result;
   const TablePlane& table = *result.table;
   for (const ObservedDepth& map : depth_maps) {
