@@ -312,8 +312,8 @@ int main(int argc, char** argv) {
     json["faults"] = nlohmann::json::array();
     mvf::SynthOptions clean;
     clean.seed = 1;
-    // Each with the camera mask on, but for the last: the backdrop with it off, where nothing
-    // stops the backdrop's features from pulling poses, and the flags are what is left.
+    // Each with the camera mask on, but for the rows "camera mask off": the backdrop with it off,
+    // where nothing stops the backdrop's features from pulling poses, and the flags are what is left.
     std::vector<std::tuple<std::string, mvf::SynthOptions, bool>> variants = {{"clean (hand-eye 0.5 deg / 5 mm)", clean, true}};
     auto variant = [&](const std::string& name, auto change, bool mask = true) {
       mvf::SynthOptions synth = clean;

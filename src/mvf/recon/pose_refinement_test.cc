@@ -158,8 +158,9 @@ TEST(RefinePoses, FlagsFramesCorrectedBeyondTheArmsAccuracy) {
 }
 
 // With a real arm's smooth errors, the relative motions of neighbours are nearly exact: one
-// frame's kinematic pose 1 deg off (3.3 sigmas: within what the absolute test lets pass) changes
-// its motions to both neighbours by far more than the scan's others change, and it is flagged.
+// frame's kinematic pose 1 deg off (its correction comes out 2.7 sigmas of the priors: within
+// what the absolute test lets pass) changes its motions to both neighbours by 9 times the
+// spread of the scan's such changes, and it is flagged.
 TEST(RefinePoses, FlagsAFrameWhoseMotionToItsNeighboursTheArmDisagreesWith) {
   testing::ScopedTempDir dir;
   const Scene scene = MakeScene(dir, 24, {}, 10);
