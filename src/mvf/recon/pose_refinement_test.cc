@@ -173,7 +173,9 @@ TEST(RefinePoses, FlagsAFrameWhoseMotionToItsNeighboursTheArmDisagreesWith) {
   EXPECT_LT(result.frames[12].correction->sigmas, 4);
   EXPECT_THAT(result.frames[12].suspect, ::testing::HasSubstr("disagree on its path"));
   for (int f = 0; f < 24; ++f) {
-    if (f != 12) EXPECT_EQ(result.frames[f].suspect, "") << "frame " << f;
+    if (f != 12) {
+      EXPECT_EQ(result.frames[f].suspect, "") << "frame " << f;
+    }
   }
   // The images put it back where it was.
   EXPECT_THAT(result.world_from_camera[12], testing::Rigid3dNear(scene.truth[12], 0.3, 0.01));
