@@ -162,12 +162,12 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
                                    result.table_plane);
     if (!masks.Empty()) {
       // The frame's mask on the depth map's (pinhole) grid: what is not the scene gets no depth.
-      const cv::Mat on_image_grid = masks.Frame(frame);
-      cv::Mat mask = on_image_grid;
+      cv::Mat mask = masks.Frame(frame);
       if (undistortion_of[frame]) {
-        mask = cv::Mat();  // remap does not write over its input
-        cv::remap(on_image_grid, mask, undistortion_of[frame]->to_pinhole_x, undistortion_of[frame]->to_pinhole_y,
+        cv::Mat pinhole;  // remap does not write over its input
+        cv::remap(mask, pinhole, undistortion_of[frame]->to_pinhole_x, undistortion_of[frame]->to_pinhole_y,
                   cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(255));
+        mask = pinhole;
       }
       depth[r].depth.setTo(0, mask == 0);
       if (!depth[r].cost.empty()) depth[r].cost.setTo(2, mask == 0);

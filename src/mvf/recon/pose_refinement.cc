@@ -213,6 +213,12 @@ PoseAccuracy CorrectionSpread(const std::vector<Rigid3d>& deltas, const std::vec
   return {1.4826 * median(rotation), 1.4826 * median(translation)};
 }
 
+// How far `delta` is from the identity in units of `sigma` per axis: the larger of its rotation
+// angle over sigma.rotation_deg and its translation's length over sigma.translation_m.
+double Sigmas(const Rigid3d& delta, const PoseAccuracy& sigma) {
+  return std::max(RotationDistanceDeg(delta, Rigid3d()) / sigma.rotation_deg, delta.translation.norm() / sigma.translation_m);
+}
+
 std::string FormatCorrection(double rotation_deg, double translation_m) {
   std::ostringstream text;
   text.precision(3);
@@ -465,7 +471,6 @@ class Refinement {
       masks.given = masks.given.empty() ? given_mask.clone() : (masks.given & given_mask);
       masks.capture = masks.capture.empty() ? given_mask.clone() : (masks.capture & given_mask);
     }
-    rigid_found_ = result_.rigid_to_camera_share > 0;
     if (!result_.camera_masks.Empty()) {
       tbb::parallel_for(0, n_, [&](int f) { features_[f] = FeaturesInMask(features_[f], result_.camera_masks.Frame(f)); });
       for (int f = 0; f < n_; ++f) keypoint_counts_[f] = static_cast<int>(features_[f].keypoints.size());
@@ -484,7 +489,7 @@ class Refinement {
         // Only where something rigid to the camera was found: on a capture without, such matches
         // are scene points near the pair's horopter (dropping them cost the dense cloud 0.009 of
         // F at 2 mm on the benchmark's clean scenes).
-        if (rigid_found_ && cameras_[a] == cameras_[b]) {
+        if (result_.rigid_to_camera_share > 0 && cameras_[a] == cameras_[b]) {
           DropStaticMatches(features_[a], features_[b], cameras_[a], kinematic_[a], kinematic_[b], depth,
                             options_.camera_mask, &matches_[p].matches);
         }
@@ -747,7 +752,7 @@ class Refinement {
       const double scale = problem_.prior_scale[f];
       const FrameRegistration::Correction correction{
           rotation_deg, translation_m,
-          std::max(rotation_deg / (scale * prior_.rotation_deg), translation_m / (scale * prior_.translation_m))};
+          Sigmas(adjusted.deltas[f], {scale * prior_.rotation_deg, scale * prior_.translation_m})};
       result_.frames[f].correction = correction;
       if (correction.sigmas > options_.suspect_sigmas) {
         std::ostringstream why;
@@ -800,13 +805,10 @@ class Refinement {
     }
     std::vector<int> all(changes.size());
     for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
-    const PoseAccuracy spread = CorrectionSpread(changes, all);
-    const double sigma_deg = std::max(spread.rotation_deg, 0.01), sigma_m = std::max(spread.translation_m, 0.0001);
-    // In spreads, the larger of rotation and translation (norm over the axes against the per-axis spread).
+    const PoseAccuracy measured = CorrectionSpread(changes, all);
+    const PoseAccuracy spread{std::max(measured.rotation_deg, 0.01), std::max(measured.translation_m, 0.0001)};
     std::vector<double> sigmas;
-    for (const Rigid3d& change : changes) {
-      sigmas.push_back(std::max(RotationDistanceDeg(change, Rigid3d()) / sigma_deg, change.translation.norm() / sigma_m));
-    }
+    for (const Rigid3d& change : changes) sigmas.push_back(Sigmas(change, spread));
     const double beyond = options_.suspect_sigmas;
     for (std::size_t k = 0; k < frames.size(); ++k) {
       const bool before = k > 0, after = k + 1 < frames.size();
@@ -816,7 +818,8 @@ class Refinement {
       why.precision(2);
       why << "its motion " << (worst == k ? "to frame " + std::to_string(frames[k + 1]) : "from frame " + std::to_string(frames[k - 1]))
           << " differs from the arm's by " << FormatCorrection(RotationDistanceDeg(changes[worst], Rigid3d()), changes[worst].translation.norm())
-          << ", " << sigmas[worst] << " times the spread of the scan's (" << FormatCorrection(sigma_deg, sigma_m)
+          << ", " << sigmas[worst] << " times the spread of the scan's ("
+          << FormatCorrection(spread.rotation_deg, spread.translation_m)
           << " per axis): the images and the arm disagree on its path (something that moves with the camera pulled it, "
           << "or the arm's reading is off in time)";
       std::string& suspect = result_.frames[frames[k]].suspect;
@@ -892,7 +895,6 @@ class Refinement {
   std::vector<int> keypoint_counts_;  // per frame, after the camera mask
   std::vector<cv::Mat> thumbnails_;
   int featureless_ = 0;
-  bool rigid_found_ = false;  // something rigid to the camera is masked
   // The poses the bands are drawn from: the kinematic ones, or a weak frame's resection.
   std::vector<Rigid3d> band_poses_;
   std::vector<ImagePair> pairs_;
