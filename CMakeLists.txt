@@ -89,6 +89,11 @@ if(MVF_WITH_DOPE)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the module libraries also link into the DOPE module
 endif()
 
+include(GNUInstallDirs)
+# Where `cmake --install` puts the DOPE plugin (src/mvf/CMakeLists.txt): a folder of its own, as
+# plugins go on Debian. Programs of the build tree find it in the build's src/mvf/.
+set(MVF_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/mvfusion)
+set(CMAKE_BUILD_RPATH ${PROJECT_BINARY_DIR}/src/mvf)
 include(cmake/mvf.cmake)
 if(MVF_BUILD_TESTS)
   enable_testing()
@@ -105,3 +110,4 @@ endif()
 if(MVF_FUZZ)
   add_subdirectory(fuzz)
 endif()
+include(cmake/install.cmake)

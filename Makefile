@@ -3,7 +3,9 @@
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: setup demo test bench clean
+PREFIX ?= /usr/local
+
+.PHONY: setup demo test bench install package clean
 
 setup:
 	BUILD_DIR=$(BUILD_DIR) scripts/setup
@@ -24,6 +26,14 @@ bench: setup
 	$(BUILD_DIR)/benchmarks/e2e_benchmark --frames 60,120 --json $(BUILD_DIR)/e2e_benchmark.json
 	$(BUILD_DIR)/benchmarks/import_benchmark --json $(BUILD_DIR)/import_benchmark.json
 	$(BUILD_DIR)/benchmarks/render_benchmark
+
+# docs/install.md: the binary, the Python module, the libraries and the CMake package under PREFIX;
+# the two Debian packages (mvfusion, libmvfusion-dev) in BUILD_DIR.
+install: setup
+	cmake --install $(BUILD_DIR) --prefix $(PREFIX)
+
+package: setup
+	cd $(BUILD_DIR) && cpack
 
 clean:
 	rm -rf $(BUILD_DIR) demo_out

@@ -4,13 +4,18 @@ set(MVF_WARNINGS -Wall -Wextra -Wno-unknown-pragmas)
 
 # mvf_add_library(NAME SRCS a.cc b.cc DEPS mvf_util ...)
 # A module library `mvf_NAME`; its public dependencies are the arrows of docs/architecture.md.
+# Installed and exported as `mvfusion::NAME` (cmake/install.cmake), its headers then under
+# include/mvfusion/mvf/NAME/.
 function(mvf_add_library name)
   cmake_parse_arguments(ARG "" "" "SRCS;DEPS" ${ARGN})
   add_library(mvf_${name} STATIC ${ARG_SRCS})
-  target_include_directories(mvf_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(mvf_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mvfusion>)
   target_compile_options(mvf_${name} PRIVATE ${MVF_WARNINGS})
   target_link_libraries(mvf_${name} PUBLIC ${ARG_DEPS})
-  set_target_properties(mvf_${name} PROPERTIES UNITY_BUILD ${MVF_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 6)
+  set_target_properties(mvf_${name} PROPERTIES UNITY_BUILD ${MVF_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 6
+    EXPORT_NAME ${name})
+  set_property(GLOBAL APPEND PROPERTY MVF_LIBRARIES mvf_${name})
 endfunction()
 
 # mvf_add_test(MODULE/NAME [END_TO_END] DEPS ...): builds MODULE/NAME.cc into a gtest binary

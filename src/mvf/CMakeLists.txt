@@ -177,8 +177,13 @@ endif()
 # The detector choice and the whole of Level 3.
 mvf_add_library(object_poses SRCS objects/detectors.cc objects/object_poses.cc DEPS mvf_objects)
 if(MVF_WITH_DOPE)
-  target_compile_definitions(mvf_object_poses PRIVATE MVF_DOPE_LIBRARY="$<TARGET_FILE:mvf_dope>")
+  # Loaded by its file name: every program of the build tree finds it through CMAKE_BUILD_RPATH
+  # (CMakeLists.txt), installed ones through their install RPATH, a downstream program through
+  # the link option below (cmake/install.cmake says where the plugin goes).
+  target_compile_definitions(mvf_object_poses PRIVATE MVF_DOPE_LIBRARY="$<TARGET_FILE_NAME:mvf_dope>")
   target_link_libraries(mvf_object_poses PUBLIC ${CMAKE_DL_LIBS})
+  target_link_options(mvf_object_poses INTERFACE
+    "$<INSTALL_INTERFACE:LINKER:-rpath,$<INSTALL_PREFIX>/${MVF_PLUGIN_INSTALL_DIR}>")
   add_dependencies(mvf_object_poses mvf_dope)
 endif()
 
@@ -214,8 +219,7 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
 mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
   scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc scene/mcap_export.cc scene/bop_export.cc scene/gltf_export.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
-  DEPS mvf_io mvf_ros mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version TinyGLTF::TinyGLTF ${OCTOMAP_LIBRARIES})
-target_include_directories(mvf_scene PUBLIC ${OCTOMAP_INCLUDE_DIRS})
+  DEPS mvf_io mvf_ros mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version TinyGLTF::TinyGLTF octomap)
 # The generated bundle is one large string: alone, so that a change of the viewer rebuilds only it.
 set_source_files_properties(${VIEWER_BUILD}/viewer_bundle.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 mvf_add_test(scene/planner_exports_test DEPS mvf_scene)

@@ -43,10 +43,10 @@ constexpr Command kCommands[] = {
 
 void PrintHelp() {
   std::printf("mvfusion %s: multi-level tabletop scene understanding from wrist-camera images\n\n"
-              "usage: mvfusion <command> [options]   (mvfusion <command> --help for its options)\n\n"
+              "Usage: mvfusion <command> [options]   (mvfusion <command> --help for its options)\n\n"
               "commands:\n", std::string(mvf::ProgramVersion()).c_str());
-  for (const Command& command : kCommands) std::printf("  %-17s %s\n", command.name, command.summary);
-  std::printf("  %-17s %s\n  %-17s %s\n", "help", "show this list", "--version", "print the version");
+  for (const Command& command : kCommands) std::printf("  %-19s %s\n", command.name, command.summary);
+  std::printf("  %-19s %s\n  %-19s %s\n", "help", "show this list", "--version", "print the version");
 }
 
 }  // namespace

@@ -26,7 +26,8 @@ bool DopeAvailable() { return true; }
 
 // The DOPE detector lives in a library of its own that links libtorch (src/mvf/CMakeLists.txt
 // says why), loaded on the first DOPE detector a run makes and kept for the process's lifetime
-// (libtorch does not support being unloaded).
+// (libtorch does not support being unloaded). It is found by its file name through the program's
+// run path, which points at the build tree or at the installed plugin (cmake/install.cmake).
 std::unique_ptr<KeypointDetector> MakeDopeDetector(const std::vector<ObjectModel>& models,
                                                    const DopeDetectorOptions& options,
                                                    const std::filesystem::path& base) {
@@ -34,7 +35,8 @@ std::unique_ptr<KeypointDetector> MakeDopeDetector(const std::vector<ObjectModel
   static const Make make = [] {
     void* library = dlopen(MVF_DOPE_LIBRARY, RTLD_NOW | RTLD_LOCAL);
     if (library == nullptr) {
-      throw std::runtime_error(std::string("objects.detection \"dope\": cannot load the DOPE library: ") + dlerror());
+      throw std::runtime_error(std::string("objects.detection \"dope\": cannot load the DOPE plugin (installed in "
+                                           "lib/mvfusion/ beside mvfusion's libraries): ") + dlerror());
     }
     void* symbol = dlsym(library, "MvfMakeDopeDetector");
     if (symbol == nullptr) {
