@@ -1,8 +1,10 @@
-# What `cmake --install` puts where, the CMake package that downstream projects find, and the two
-# Debian packages that `cpack` makes (docs/install.md). Components: `runtime` (the binary, the DOPE
-# plugin, the Python module, the man page, the bash completion, the docs) and `development` (the
-# module libraries, their headers, the CMake package), as Debian splits a tool from its -dev
-# package. The viewer needs nothing installed: its script is embedded in the binary.
+# What `cmake --install` puts where, the CMake package that downstream projects find, and the
+# three Debian packages that `cpack` makes (docs/install.md). Components: `runtime` (the binary,
+# the Python module, the man page, the bash completion, the docs), `dope` (the DOPE plugin, the
+# only file that needs libtorch, which with what it pulls in adds 164 Debian packages and 464 MB
+# to the runtime's) and `development` (the module libraries, their headers, the CMake package),
+# as Debian splits a tool from its plugins and its -dev package. The viewer needs nothing
+# installed: its script is embedded in the binary.
 include(CMakePackageConfigHelpers)
 
 get_property(MVF_LIBRARIES GLOBAL PROPERTY MVF_LIBRARIES)
@@ -36,7 +38,7 @@ endfunction()
 install(TARGETS mvfusion RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 mvf_install_rpath(mvfusion ${CMAKE_INSTALL_BINDIR})
 if(MVF_WITH_DOPE)
-  install(TARGETS mvf_dope LIBRARY DESTINATION ${MVF_PLUGIN_INSTALL_DIR} COMPONENT runtime)
+  install(TARGETS mvf_dope LIBRARY DESTINATION ${MVF_PLUGIN_INSTALL_DIR} COMPONENT dope)
 endif()
 if(MVF_PYTHON)
   # Debian's interpreter reads <prefix>/lib/python3.X/dist-packages for /usr and /usr/local alike;
@@ -77,9 +79,9 @@ else()
   message(STATUS "help2man not found: no man page")
 endif()
 
-# `cpack` (or `make package` in build/): mvfusion_VERSION_ARCH.deb and
-# libmvfusion-dev_VERSION_ARCH.deb. The runtime's library dependencies come from dpkg-shlibdeps,
-# so that they name the Debian packages the binary was linked against.
+# `cpack` (or `make package`): mvfusion_VERSION_ARCH.deb, mvfusion-dope_VERSION_ARCH.deb and
+# libmvfusion-dev_VERSION_ARCH.deb. The library dependencies of the first two come from
+# dpkg-shlibdeps, so that they name the Debian packages the binaries were linked against.
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME mvfusion)
 set(CPACK_PACKAGE_VENDOR mvfusion)
@@ -91,8 +93,12 @@ the arm's kinematic poses, in one scene model that planners load.")
 # CPack puts the summary first and indents the rest as Debian's Description field wants.
 set(CPACK_DEBIAN_RUNTIME_DESCRIPTION "${MVF_DESCRIPTION}
 
-This package has the mvfusion command, its Python module (import mvfusion), the DOPE plugin,
-the man page, the bash completion and the documentation.")
+This package has the mvfusion command, its Python module (import mvfusion), the man page, the
+bash completion and the documentation.")
+set(CPACK_DEBIAN_DOPE_DESCRIPTION "${MVF_DESCRIPTION}
+
+This package has the DOPE plugin: the keypoint detector of Level 3 that runs DOPE networks
+(libtorch), which mvfusion loads when a run chooses --detector dope.")
 set(CPACK_DEBIAN_DEVELOPMENT_DESCRIPTION "${MVF_DESCRIPTION}
 
 This package has the development files: the module libraries, their headers
@@ -101,6 +107,9 @@ set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL runtime development)
+if(MVF_WITH_DOPE)
+  list(APPEND CPACK_COMPONENTS_ALL dope)
+endif()
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME mvfusion)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
@@ -110,7 +119,12 @@ if(MVF_PYTHON)  # what dpkg-shlibdeps cannot see: the Python module's interprete
   set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "python3 (>= ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}~), \
 python3 (<< ${Python_VERSION_MAJOR}.${python_next_minor}), python3-numpy")
 endif()
-set(CPACK_DEBIAN_RUNTIME_PACKAGE_SUGGESTS colmap)  # the `--pose-refiner colmap` backend
+# The DOPE plugin and the `--pose-refiner colmap` backend.
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SUGGESTS "mvfusion-dope, colmap")
+set(CPACK_DEBIAN_DOPE_PACKAGE_NAME mvfusion-dope)
+set(CPACK_DEBIAN_DOPE_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_DOPE_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_DOPE_PACKAGE_DEPENDS "mvfusion (= ${PROJECT_VERSION})")
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME libmvfusion-dev)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
 # The -dev packages of what mvfusionConfig.cmake finds (cmake/mvfusionConfig.cmake.in).
@@ -120,6 +134,7 @@ string(JOIN ", " CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS "mvfusion (= ${PROJECT
   liblz4-dev libbz2-dev zlib1g-dev)
 include(CPack)
 cpack_add_component(runtime DISPLAY_NAME "mvfusion")
+cpack_add_component(dope DISPLAY_NAME "mvfusion's DOPE plugin" DEPENDS runtime)
 cpack_add_component(development DISPLAY_NAME "mvfusion development files" DEPENDS runtime)
 
 # install/install_test: a temporary install used as a user would, and the packages' contents.

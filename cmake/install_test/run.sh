@@ -2,7 +2,7 @@
 # Installs a build into a temporary prefix and uses it as a user would (cmake/install.cmake): the
 # installed binary on a tiny capture, a downstream CMake project that finds mvfusion and reads the
 # run's scene model, the installed Python module, the man page and the bash completion; then the
-# two Debian packages that cpack makes, their declared dependencies and contents, and the
+# Debian packages that cpack makes, their declared dependencies and contents, and the
 # runtime package's binary and module unpacked elsewhere.
 #   cmake/install_test/run.sh BUILD_DIR PYTHON PYTHON_INSTALL_DIR
 set -euo pipefail
@@ -29,6 +29,13 @@ step "ran the installed binary"
 cmake -S "$HERE/downstream" -B "$WORK/downstream" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$PREFIX" > "$WORK/downstream.log" 2>&1 ||
   { cat "$WORK/downstream.log"; fail "configuring the downstream project"; }
 cmake --build "$WORK/downstream" > "$WORK/downstream.log" 2>&1 || { cat "$WORK/downstream.log"; fail "building the downstream project"; }
+# The installed programs find the plugin through their run path ($ORIGIN-relative).
+if [ -f "$BUILD/src/mvf/libmvf_dope.so" ]; then
+  for program in "$MVF" "$PREFIX/$PYTHON_DIR"/mvfusion.*.so; do
+    runpath=$(readelf -d "$program" | sed -n 's/.*(RUNPATH).*\[\(.*\)\]/\1/p')
+    [ -f "${runpath/\$ORIGIN/$(dirname "$program")}/libmvf_dope.so" ] || fail "$program's run path $runpath has no plugin"
+  done
+fi
 summary=$("$WORK/downstream/read_scene" "$WORK/out/scene_model.json")
 [ "$summary" = "8 frames, 2 levels, 2 primitives" ] || fail "the downstream program printed '$summary'"
 step "built and ran the downstream project"
@@ -51,12 +58,14 @@ step "Python module, man page, completion"
 
 cpack --config "$BUILD/CPackConfig.cmake" -B "$WORK/packages" > "$WORK/cpack.log" 2>&1 || { cat "$WORK/cpack.log"; fail cpack; }
 RUNTIME=$(echo "$WORK"/packages/mvfusion_*.deb)
+DOPE=$(echo "$WORK"/packages/mvfusion-dope_*.deb)
 DEV=$(echo "$WORK"/packages/libmvfusion-dev_*.deb)
 [ -f "$RUNTIME" ] && [ -f "$DEV" ] || fail "cpack made $(ls "$WORK/packages")"
 depends=$(dpkg-deb --field "$RUNTIME" Depends)
 for package in libopen3d libopencv-core libembree3 libtbb liboctomap python3-numpy 'python3 (>= 3'; do
   [[ $depends == *"$package"* ]] || fail "$RUNTIME does not depend on $package: $depends"
 done
+[[ $depends != *libtorch* ]] || fail "$RUNTIME depends on libtorch, which only the DOPE plugin needs"
 [[ $(dpkg-deb --field "$DEV" Depends) == *"mvfusion (= "*"libopen3d-dev"* ]] || fail "$DEV's dependencies"
 contents=$(dpkg-deb --contents "$RUNTIME")
 for file in usr/bin/mvfusion "usr/$PYTHON_DIR/mvfusion." usr/share/man/man1/mvfusion.1 \
@@ -64,7 +73,8 @@ for file in usr/bin/mvfusion "usr/$PYTHON_DIR/mvfusion." usr/share/man/man1/mvfu
   [[ $contents == *"./$file"* ]] || fail "$RUNTIME lacks $file"
 done
 if [ -f "$BUILD/src/mvf/libmvf_dope.so" ]; then
-  [[ $contents == *./usr/lib/mvfusion/libmvf_dope.so* ]] || fail "$RUNTIME lacks the DOPE plugin"
+  [[ $(dpkg-deb --contents "$DOPE") == *./usr/lib/mvfusion/libmvf_dope.so* ]] || fail "$DOPE lacks the plugin"
+  [[ $(dpkg-deb --field "$DOPE" Depends) == *"mvfusion (= "*libtorch* ]] || fail "$DOPE's dependencies"
 fi
 contents=$(dpkg-deb --contents "$DEV")
 for file in usr/include/mvfusion/mvf/io/scene_model.h usr/include/mvfusion/mvf/scene/pipeline.h \

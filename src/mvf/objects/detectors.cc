@@ -36,7 +36,7 @@ std::unique_ptr<KeypointDetector> MakeDopeDetector(const std::vector<ObjectModel
     void* library = dlopen(MVF_DOPE_LIBRARY, RTLD_NOW | RTLD_LOCAL);
     if (library == nullptr) {
       throw std::runtime_error(std::string("objects.detection \"dope\": cannot load the DOPE plugin (installed in "
-                                           "lib/mvfusion/ beside mvfusion's libraries): ") + dlerror());
+                                           "lib/mvfusion/; on Debian the package mvfusion-dope): ") + dlerror());
     }
     void* symbol = dlsym(library, "MvfMakeDopeDetector");
     if (symbol == nullptr) {
