@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/util/options_json.h"
 
 namespace mvf {
 
@@ -139,21 +140,9 @@ nlohmann::json PrimitiveToJson(const Primitive& shape) {
   return json;
 }
 
-void RejectUnknownKeys(const nlohmann::json& given, const nlohmann::json& reference,
-                       const std::string& context, const std::string& field) {
-  if (given.is_object() && reference.is_object()) {
-    if (reference.empty()) return;  // a map with free keys (e.g. DOPE weights per object name)
-    for (const auto& [key, value] : given.items()) {
-      const auto it = reference.find(key);
-      if (it == reference.end()) {
-        throw std::runtime_error(context + ": unknown option '" + Field(field, key) + "'");
-      }
-      RejectUnknownKeys(value, *it, context, Field(field, key));
-    }
-  } else if (given.is_array() && reference.is_array() && !reference.empty()) {
-    for (std::size_t i = 0; i < given.size(); ++i) {
-      RejectUnknownKeys(given[i], reference[0], context, Field(field, i));
-    }
+void RejectUnknownKeys(const nlohmann::json& given, const nlohmann::json& reference, const std::string& context) {
+  if (const std::optional<std::string> key = UnknownOptionKey(given, reference)) {
+    throw std::runtime_error(context + ": unknown option '" + *key + "'");
   }
 }
 

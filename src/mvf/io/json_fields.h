@@ -62,11 +62,8 @@ class JsonFields {
 };
 
 // Throws std::runtime_error "CONTEXT: unknown option 'a.b'" for a key of `given` that
-// `reference` (the defaults, as JSON) lacks; recurses into objects, and into arrays against the
-// first element of the reference array. An empty object in `reference` is a map whose keys are
-// free (e.g. weight files per object name).
-void RejectUnknownKeys(const nlohmann::json& given, const nlohmann::json& reference,
-                       const std::string& context, const std::string& field = "");
+// `reference` (the defaults, as JSON) lacks (util/options_json.h's UnknownOptionKey).
+void RejectUnknownKeys(const nlohmann::json& given, const nlohmann::json& reference, const std::string& context);
 
 // Options of type T (util/options.h) from `json`, e.g. a --config file: keys absent keep their
 // defaults; a key that `reference` (the defaults as JSON) lacks, a value of the wrong type or an

@@ -14,6 +14,7 @@
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/pipeline.h"
 #include "mvf/scene/stage_names.h"
+#include "mvf/util/registry_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
@@ -56,8 +57,7 @@ class PosesAndCloudStage final : public LevelStage {
 
   std::string Key(const RunInputs& inputs) const override {
     const PipelineOptions& options = inputs.options;
-    return HashKey({nlohmann::json({options.pose_refiner, options.dense}).dump(), options.pose_refiner.Stamp(),
-                    options.dense.stereo.Stamp()});
+    return HashKey(OptionsWithStamps(options.pose_refiner, options.dense));
   }
 
   void Run(const RunInputs& inputs, RunState* state) const override {

@@ -6,10 +6,12 @@
 #include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 
+#include "mvf/io/file_stamp.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/stage_names.h"
+#include "mvf/util/registry_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
@@ -48,7 +50,9 @@ class PrimitiveShapesStage final : public LevelStage {
   }
 
   std::string Key(const RunInputs& inputs) const override {
-    return nlohmann::json(inputs.options.shapes).dump() + std::to_string(inputs.options.debug);
+    std::vector<std::string> parts = OptionsWithStamps(inputs.options.shapes);
+    parts.push_back(std::to_string(inputs.options.debug));
+    return HashKey(parts);
   }
 
   void Run(const RunInputs& inputs, RunState* state) const override {

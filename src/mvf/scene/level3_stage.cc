@@ -10,6 +10,7 @@
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/pipeline.h"
 #include "mvf/scene/stage_names.h"
+#include "mvf/util/registry_json.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
@@ -27,8 +28,9 @@ class KnownObjectsStage final : public LevelStage {
 
   std::string Key(const RunInputs& inputs) const override {
     const PipelineOptions& options = inputs.options;
-    return HashKey({nlohmann::json(options.objects).dump(), options.objects.detection.Stamp(),
-                    nlohmann::json(options.shapes.refinement.table).dump(), std::to_string(options.debug)});
+    std::vector<std::string> parts = OptionsWithStamps(options.objects, options.shapes.refinement.table);
+    parts.push_back(std::to_string(options.debug));
+    return HashKey(parts);
   }
 
   void Run(const RunInputs& inputs, RunState* state) const override {

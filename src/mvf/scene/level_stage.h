@@ -3,7 +3,7 @@
 // knows its stage names, the key of what its result depends on, how to compute itself, how to
 // write its files and how to take its part of an earlier scene model back (OUT/cache/,
 // stage_cache.h). RunPipeline (pipeline.cc) is a loop over them, then the integration
-// (integration_stage.cc) and the run's outputs (run_outputs.cc).
+// (integration.cc) and the run's outputs (run_outputs.cc).
 #pragma once
 
 #include <filesystem>
@@ -61,7 +61,8 @@ class LevelStage {
   // Its stages and timing entries (stage_names.h), as the scene model names them.
   virtual std::vector<std::string> Stages() const = 0;
   // What its result depends on besides the capture, the program and the levels below (the caller
-  // adds those): the options it reads and the files it reads besides the capture.
+  // adds those): the options it reads and the files its backends read besides the capture
+  // (util/registry_json.h's OptionsWithStamps: every backend chosen in those options).
   virtual std::string Key(const RunInputs& inputs) const = 0;
   // Computes the level into `state` (its part of the scene model, its stages and timings).
   virtual void Run(const RunInputs& inputs, RunState* state) const = 0;

@@ -1,5 +1,6 @@
 #include "mvf/scene/pipeline_options.h"
 
+#include <fstream>
 #include <functional>
 
 #include <gtest/gtest.h>
@@ -11,9 +12,13 @@
 #include "mvf/recon/depth_estimator.h"
 #include "mvf/recon/pose_refiner.h"
 #include "mvf/shapes/multiview_voting.h"
+#include "mvf/scene/level_stage.h"
 #include "mvf/shapes/segmenters.h"
 #include "mvf/synth/layout.h"
 #include "mvf/synth/synthesize.h"
+#include "mvf/util/options_json.h"
+#include "mvf/util/registry_json.h"
+#include "mvf/util/testing.h"
 
 namespace mvf {
 namespace {
@@ -165,6 +170,73 @@ TEST(PipelineOptions, RejectsBadLevelsUnknownKeysAndUnknownChoices) {
   // Maps with free keys load; their values are still checked by type.
   const nlohmann::json dope = {{"objects", {{"detection", {{"dope", {{"weights", {{"Ketchup", "k.pth"}}}}}}}}}};
   EXPECT_EQ(PipelineOptionsFromJson(dope, "config.json").objects.detection.Options("dope")["weights"]["Ketchup"], "k.pth");
+}
+
+// Options set through SetOptions (the CLI's flags, tests, programs) are checked against the
+// backend's keys as --config's are: a misspelt key was once kept and silently ignored.
+TEST(PipelineOptions, SetOptionsRejectsAMisspeltKeyOfAnyBackend) {
+  PipelineOptions options;
+  const auto error_of = [](const std::function<void()>& set) -> std::string {
+    try {
+      set();
+    } catch (const std::runtime_error& error) {
+      return error.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(error_of([&] { options.objects.detection.SetOptions("dope", {{"wieghts", nlohmann::json::object()}}); }),
+            "keypoint detector 'dope': unknown option 'wieghts'");
+  EXPECT_EQ(error_of([&] { options.pose_refiner.SetOptions("mvfusion", {{"camera_mask", {{"tresh", 1}}}}); }),
+            "pose refiner 'mvfusion': unknown option 'camera_mask.tresh'");
+  EXPECT_EQ(error_of([&] { options.shapes.segmentation.SetOptions("geometric", {{"min_heigth_m", 0.02}}); }),
+            "primitive segmenter 'geometric': unknown option 'min_heigth_m'");
+  EXPECT_EQ(error_of([&] { options.objects.detection.SetOptions("dope", {{"weights", {{"AnyName", "a.pth"}}}}); }), "");
+  EXPECT_THROW(PipelineOptionsFromJson({{"dense", {{"stereo", {{"plane_sweep", {{"windw", 3}}}}}}}}, "config.json"),
+               std::runtime_error);
+}
+
+// A segmenter that reads a file: its stamp is the file's text.
+struct StampedSegmenterOptions {
+  std::string file;
+  bool Check(std::string*) const { return true; }
+};
+MVF_DEFINE_OPTIONS_JSON(StampedSegmenterOptions, file)
+
+// Each level's cache key covers the files of every backend chosen in its options (Level 2's
+// once left out its segmenter's, so new weights of a learned segmenter would have reused a
+// stale cache).
+TEST(LevelKeys, ChangeWithTheFilesOfEveryChosenBackend) {
+  static const bool registered = [] {
+    AddBackend<StampedSegmenterOptions>(
+        &PrimitiveSegmenters(), "stamped_for_test", "reads a file",
+        std::function<std::unique_ptr<PrimitiveSegmenter>(const StampedSegmenterOptions&)>(
+            [](const StampedSegmenterOptions&) -> std::unique_ptr<PrimitiveSegmenter> { return nullptr; }),
+        std::function<std::string(const StampedSegmenterOptions&)>([](const StampedSegmenterOptions& options) {
+          std::ifstream file(options.file);
+          return std::string(std::istreambuf_iterator<char>(file), {});
+        }));
+    return true;
+  }();
+  ASSERT_TRUE(registered);
+  const testing::ScopedTempDir dir;
+  const std::filesystem::path weights = dir.path() / "weights.txt";
+  std::ofstream(weights) << "first";
+  PipelineOptions options;
+  options.shapes.segmentation.SetBackend("stamped_for_test");
+  options.shapes.segmentation.SetOptions("stamped_for_test", {{"file", weights.string()}});
+  const Capture capture;
+  const std::vector<ObjectModel> models;
+  const std::vector<cv::Mat> images;
+  const SharedSift sift(images, SiftRequest());
+  const ProgressCallback progress;
+  const RunInputs inputs{capture, models, images, sift, options, dir.path(), progress};
+  const std::string level1 = Level1Stage().Key(inputs), level2 = Level2Stage().Key(inputs);
+  std::ofstream(weights) << "second";
+  EXPECT_NE(Level2Stage().Key(inputs), level2);
+  EXPECT_EQ(Level1Stage().Key(inputs), level1);  // reads no segmenter
+  options.debug = true;
+  EXPECT_NE(Level2Stage().Key(inputs), Level2Stage().Key(RunInputs{capture, models, images, sift, PipelineOptions(),
+                                                                   dir.path(), progress}));
 }
 
 }  // namespace

@@ -3,12 +3,23 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "mvf/util/options.h"
+
+namespace mvf {
+
+// The first key of `given` that `reference` (the defaults, as JSON) lacks, as a path from the
+// top ("dense.stereo.windw", "views[2].nme"); nullopt when there is none. Recurses into objects,
+// and into arrays against the first element of the reference array; an empty object in
+// `reference` is a map whose keys are free (e.g. weight files per object name).
+std::optional<std::string> UnknownOptionKey(const nlohmann::json& given, const nlohmann::json& reference);
+
+}  // namespace mvf
 
 namespace mvf::options_internal {
 

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mvf/util/options_json.h"
+
 namespace mvf {
 
 std::vector<std::string> BackendRegistryBase::Names() const {
@@ -76,7 +78,9 @@ nlohmann::json BackendChoice::Options(const std::string& name) const {
 nlohmann::json BackendChoice::ChosenOptions() const { return Options(backend_); }
 
 void BackendChoice::SetOptions(const std::string& name, const nlohmann::json& options) {
-  registry_->Info(name);  // throws for an unknown name
+  if (const std::optional<std::string> key = UnknownOptionKey(options, registry_->DefaultOptions(name))) {
+    throw std::runtime_error(registry_->seam() + " '" + name + "': unknown option '" + *key + "'");
+  }
   (*given_)[name] = options;
 }
 
@@ -95,9 +99,18 @@ bool BackendChoice::Check(std::string* why) const {
 
 std::string BackendChoice::Stamp() const { return registry_->Stamp(backend_, ChosenOptions()); }
 
+namespace {
+thread_local BackendStampRecorder* active_stamp_recorder = nullptr;
+}  // namespace
+
+BackendStampRecorder::BackendStampRecorder() : outer_(active_stamp_recorder) { active_stamp_recorder = this; }
+
+BackendStampRecorder::~BackendStampRecorder() { active_stamp_recorder = outer_; }
+
 void to_json(nlohmann::json& json, const BackendChoice& choice) {
   json = {{"backend", choice.backend()}};
   for (const std::string& name : choice.registry().Names()) json[name] = choice.Options(name);
+  if (active_stamp_recorder != nullptr) active_stamp_recorder->stamps_.push_back(choice.Stamp());
 }
 
 void from_json(const nlohmann::json& json, BackendChoice& choice) {
@@ -106,7 +119,8 @@ void from_json(const nlohmann::json& json, BackendChoice& choice) {
     if (key == "backend") {
       choice.SetBackend(value.get<std::string>());
     } else {
-      // Its own keys are checked against its defaults by the caller (io/json_fields.h).
+      // SetOptions rejects a key the backend's options lack (a --config file's keys were checked
+      // before, each named with its whole path: io/json_fields.h).
       choice.SetOptions(key, value);
     }
   }

@@ -97,6 +97,8 @@ class BackendChoice {
   nlohmann::json Options(const std::string& name) const;
   nlohmann::json ChosenOptions() const;
   // Sets backend `name`'s options (all of them: absent keys take its defaults when read).
+  // std::runtime_error "SEAM 'name': unknown option 'a.b'" for a key its options lack, and for an
+  // unknown name.
   void SetOptions(const std::string& name, const nlohmann::json& options);
   // The chosen backend is registered and its options pass its check (the others are not used);
   // `why` names the key relative to this choice: "dope.max_height = 10: must be in [64, 4096]".
@@ -114,5 +116,23 @@ class BackendChoice {
 // and the options of the backends it names (other keys throw std::runtime_error).
 void to_json(nlohmann::json& json, const BackendChoice& choice);
 void from_json(const nlohmann::json& json, BackendChoice& choice);
+
+// While one is alive, every BackendChoice that its thread writes as JSON adds its stamp here
+// (the innermost recorder's), so that a cache key made from the JSON of some options and these
+// stamps covers every backend chosen in them, however deep: registry_json.h's OptionsWithStamps.
+class BackendStampRecorder {
+ public:
+  BackendStampRecorder();
+  ~BackendStampRecorder();
+  BackendStampRecorder(const BackendStampRecorder&) = delete;
+  BackendStampRecorder& operator=(const BackendStampRecorder&) = delete;
+  // The stamps of the choices written so far, in the order written.
+  const std::vector<std::string>& stamps() const { return stamps_; }
+
+ private:
+  friend void to_json(nlohmann::json& json, const BackendChoice& choice);
+  BackendStampRecorder* outer_;
+  std::vector<std::string> stamps_;
+};
 
 }  // namespace mvf

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -38,6 +39,17 @@ void AddBackend(BackendRegistry<Interface, Args...>* registry, std::string name,
   registry->Add(std::move(info), [make](const nlohmann::json& json, Args... args) {
     return make(json.get<Options>(), args...);
   });
+}
+
+// What a cache key hashes for `options` (structs with a JSON binding): their JSON, as one array,
+// then the stamp of every backend chosen in them (BackendStampRecorder), so that a key covers the
+// files each backend reads without anyone listing the backends.
+template <class... Options>
+std::vector<std::string> OptionsWithStamps(const Options&... options) {
+  BackendStampRecorder recorder;
+  std::vector<std::string> parts = {nlohmann::json::array({nlohmann::json(options)...}).dump()};
+  parts.insert(parts.end(), recorder.stamps().begin(), recorder.stamps().end());
+  return parts;
 }
 
 }  // namespace mvf

@@ -52,3 +52,7 @@ def test_bad_input_raises_with_the_file_named(tmp_path):
         mvfusion.run(str(tmp_path / "missing"), str(tmp_path / "out"))
     with pytest.raises(RuntimeError, match="unknown option 'levelz'"):
         mvfusion.run(str(tmp_path / "missing"), str(tmp_path / "out"), config={"levelz": [1]})
+    # A backend's own keys, however deep, are named with their whole path.
+    with pytest.raises(RuntimeError, match=r"unknown option 'objects\.detection\.dope\.wieghts'"):
+        mvfusion.run(str(tmp_path / "missing"), str(tmp_path / "out"),
+                     config={"objects": {"detection": {"dope": {"wieghts": {}}}}})
