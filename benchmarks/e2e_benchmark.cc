@@ -19,9 +19,9 @@
 #include <nlohmann/json.hpp>
 
 #include "mvf/io/atomic_file.h"
-#include "mvf/scene/evaluation.h"
+#include "mvf/report/evaluation.h"
 #include "mvf/scene/pipeline.h"
-#include "mvf/scene/stage_names.h"
+#include "mvf/io/stage_names.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/memory.h"
 #include "mvf/util/text_table.h"
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
     const double total = timer.ElapsedSeconds();
     const double peak = PeakMemoryGiB();
 
-    // As `mvfusion eval` scores it (scene/evaluation.h).
+    // As `mvfusion eval` scores it (report/evaluation.h).
     const mvf::SceneEvaluation evaluation = mvf::EvaluateScene(mvf::ReadEvaluationInputs(capture_folder, out));
     const mvf::DetectionRates rates = evaluation.detection_rates.value();
     const auto dense = std::find_if(evaluation.clouds.begin(), evaluation.clouds.end(),

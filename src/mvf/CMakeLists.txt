@@ -188,10 +188,15 @@ if(MVF_WITH_DOPE)
   add_dependencies(mvf_object_poses mvf_dope)
 endif()
 
-# The viewer of OUT/index.html: scene/viewer/viewer.js and three.js (from npm, versions pinned by
+# Where the levels meet: known objects over primitives, the dense cloud's labels.
+mvf_add_library(integration SRCS integration/integration.cc integration/cloud_labels.cc DEPS mvf_objects)
+mvf_add_test(integration/integration_test DEPS mvf_integration)
+mvf_add_test(integration/cloud_labels_test DEPS mvf_integration)
+
+# The viewer of OUT/index.html: report/viewer/viewer.js and three.js (from npm, versions pinned by
 # package-lock.json) bundled by esbuild into one script, embedded in the binary.
 find_program(NPM_PROGRAM npm REQUIRED)
-set(VIEWER_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/scene/viewer)
+set(VIEWER_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/report/viewer)
 set(VIEWER_BUILD ${CMAKE_CURRENT_BINARY_DIR}/viewer)
 add_custom_command(OUTPUT ${VIEWER_BUILD}/node_modules/.package-lock.json
   COMMAND ${CMAKE_COMMAND} -E make_directory ${VIEWER_BUILD}
@@ -205,44 +210,53 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.js
           --log-level=warning --outfile=${VIEWER_BUILD}/viewer_bundle.js
   DEPENDS ${VIEWER_SOURCE}/viewer.js ${VIEWER_BUILD}/node_modules/.package-lock.json
   COMMENT "Bundling the viewer")
-# The glTF export's browser check (scene/gltf_export_test.cc): three.js's GLTFLoader in one script.
+# The glTF export's browser check (export/gltf_export_test.cc): three.js's GLTFLoader in one script.
 add_custom_command(OUTPUT ${VIEWER_BUILD}/gltf_check_bundle.js
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/scene/testdata/gltf_check.js ${VIEWER_BUILD}/gltf_check.js
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/export/testdata/gltf_check.js ${VIEWER_BUILD}/gltf_check.js
   COMMAND ${VIEWER_BUILD}/node_modules/.bin/esbuild ${VIEWER_BUILD}/gltf_check.js --bundle --minify --format=iife
           --log-level=warning --outfile=${VIEWER_BUILD}/gltf_check_bundle.js
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scene/testdata/gltf_check.js ${VIEWER_BUILD}/node_modules/.package-lock.json
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/export/testdata/gltf_check.js ${VIEWER_BUILD}/node_modules/.package-lock.json
   COMMENT "Bundling the glTF browser check")
 add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
   COMMAND ${CMAKE_COMMAND} -DINPUT=${VIEWER_BUILD}/viewer_bundle.js -DOUTPUT=${VIEWER_BUILD}/viewer_bundle.cc
           -DSYMBOL=kViewerScript -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   DEPENDS ${VIEWER_BUILD}/viewer_bundle.js ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake)
 
-mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
-  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/evaluation.cc scene/planner_exports.cc scene/integration.cc scene/viewer.cc scene/html.cc scene/report.cc scene/cloud_labels.cc scene/stage_cache.cc scene/mcap_export.cc scene/bop_export.cc scene/gltf_export.cc
+# The pages of a run: the viewer (index.html), the report (report.html), and the evaluation
+# against the ground truth that `eval` adds to them.
+mvf_add_library(report SRCS report/evaluation.cc report/report.cc report/viewer.cc report/html.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
-  DEPS mvf_io mvf_ros mvf_render mvf_eval mvf_recon mvf_shapes mvf_object_poses mvf_version TinyGLTF::TinyGLTF octomap)
+  DEPS mvf_integration mvf_render mvf_eval)
 # The generated bundle is one large string: alone, so that a change of the viewer rebuilds only it.
 set_source_files_properties(${VIEWER_BUILD}/viewer_bundle.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-mvf_add_test(scene/planner_exports_test DEPS mvf_scene)
+mvf_add_test(report/pages_test DEPS mvf_report mvf_synth)
+
+# The exports of a scene: planner files (MoveIt, URDF, OctoMap), glTF, MCAP, BOP. The only
+# library that links ROS's writers, TinyGLTF and OctoMap.
+mvf_add_library(export SRCS export/planner_exports.cc export/gltf_export.cc export/mcap_export.cc export/bop_export.cc
+  DEPS mvf_integration mvf_ros TinyGLTF::TinyGLTF octomap)
+mvf_add_test(export/planner_exports_test DEPS mvf_export)
 if(MVF_BUILD_TESTS)  # the URDF is read back by liburdfdom, the parser of ROS and Gazebo
   pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
-  target_link_libraries(scene_planner_exports_test PRIVATE PkgConfig::URDFDOM)
+  target_link_libraries(export_planner_exports_test PRIVATE PkgConfig::URDFDOM)
 endif()
-mvf_add_test(scene/mcap_export_test DEPS mvf_scene mvf_synth)
-mvf_add_test(scene/bop_export_test DEPS mvf_scene mvf_synth)
-mvf_add_test(scene/gltf_export_test DEPS mvf_scene)
+mvf_add_test(export/mcap_export_test DEPS mvf_export mvf_synth)
+mvf_add_test(export/bop_export_test DEPS mvf_export mvf_synth)
+mvf_add_test(export/gltf_export_test DEPS mvf_export)
 if(MVF_BUILD_TESTS)  # read the exported files with @mcap/core and gltf-validator (the bag writers' npm packages)
-  foreach(test scene_mcap_export_test scene_gltf_export_test)
+  foreach(test export_mcap_export_test export_gltf_export_test)
     target_compile_definitions(${test} PRIVATE MVF_IMPORT_WRITERS="${BAG_WRITERS}")
     add_dependencies(${test} bag_writers)
   endforeach()
   add_custom_target(gltf_check DEPENDS ${VIEWER_BUILD}/gltf_check_bundle.js)
-  add_dependencies(scene_gltf_export_test gltf_check)
-  target_compile_definitions(scene_gltf_export_test PRIVATE MVF_GLTF_CHECK="${VIEWER_BUILD}/gltf_check_bundle.js")
+  add_dependencies(export_gltf_export_test gltf_check)
+  target_compile_definitions(export_gltf_export_test PRIVATE MVF_GLTF_CHECK="${VIEWER_BUILD}/gltf_check_bundle.js")
 endif()
-mvf_add_test(scene/integration_test DEPS mvf_scene)
-mvf_add_test(scene/pages_test DEPS mvf_scene)
-mvf_add_test(scene/cloud_labels_test DEPS mvf_scene)
+
+# `mvfusion run`: the levels as stages, their caches, the integration and the outputs.
+mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
+  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/stage_cache.cc
+  DEPS mvf_recon mvf_shapes mvf_object_poses mvf_report mvf_export mvf_version)
 mvf_add_test(scene/pipeline_options_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/backend_registration_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/pipeline_test END_TO_END DEPS mvf_scene mvf_synth mvf_eval)

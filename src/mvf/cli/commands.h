@@ -29,7 +29,7 @@ int OptionsCommand(int argc, char** argv);
 // Shared by `synth` and `demo`: the flags of SynthOptions.
 void AddSynthFlags(CLI::App& app, SynthOptions& options);
 // Shared by `eval` and `demo`: evaluates `out`/scene_model.json against the capture's ground
-// truth (scene/evaluation.h), prints the tables, writes `out`/eval.json and rewrites
+// truth (report/evaluation.h), prints the tables, writes `out`/eval.json and rewrites
 // `out`/report.html (with the evaluation) and `out`/index.html (with the true solids).
 void EvaluateOutput(const std::filesystem::path& capture_folder, const std::filesystem::path& out);
 

@@ -2,7 +2,7 @@
 
 #include "mvf/cli/commands.h"
 #include "mvf/cli/common.h"
-#include "mvf/scene/evaluation.h"
+#include "mvf/report/evaluation.h"
 
 namespace mvf::cli {
 

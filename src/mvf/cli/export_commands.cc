@@ -8,8 +8,8 @@
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/io/groundtruth.h"
-#include "mvf/scene/bop_export.h"
-#include "mvf/scene/mcap_export.h"
+#include "mvf/export/bop_export.h"
+#include "mvf/export/mcap_export.h"
 
 namespace mvf::cli {
 

@@ -274,4 +274,8 @@ std::string_view SymmetryName(Symmetry symmetry) {
   return symmetry == Symmetry::kNone ? "none" : "cylindrical";
 }
 
+std::string CaptureName(const std::filesystem::path& capture_folder) {
+  return std::filesystem::absolute(capture_folder / "scene.json").parent_path().filename().string();
+}
+
 }  // namespace mvf

@@ -86,6 +86,9 @@ cv::Mat ReadCameraMask(const Capture& capture);
 // Writes capture.folder/scene.json atomically (images and meshes are the caller's).
 void WriteCapture(const Capture& capture);
 
+// The capture's name in titles: its folder's name.
+std::string CaptureName(const std::filesystem::path& capture_folder);
+
 std::string_view SymmetryName(Symmetry symmetry);
 
 }  // namespace mvf

@@ -10,7 +10,7 @@
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/scene/level_stage.h"
-#include "mvf/scene/stage_names.h"
+#include "mvf/io/stage_names.h"
 #include "mvf/util/registry_json.h"
 #include "mvf/util/timer.h"
 

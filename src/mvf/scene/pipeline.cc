@@ -9,7 +9,7 @@
 #include "mvf/io/capture.h"
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/stage_cache.h"
-#include "mvf/scene/stage_names.h"
+#include "mvf/io/stage_names.h"
 #include "mvf/util/check.h"
 #include "mvf/util/timer.h"
 #include "mvf/util/version.h"
@@ -90,10 +90,6 @@ void RunLevelsAndWrite(const RunInputs& inputs, RunState* state_pointer, std::ve
 }
 
 }  // namespace
-
-std::string CaptureName(const std::filesystem::path& capture_folder) {
-  return std::filesystem::absolute(capture_folder / "scene.json").parent_path().filename().string();
-}
 
 PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const std::filesystem::path& out,
                            const PipelineOptions& options, const ProgressCallback& progress) {

@@ -27,9 +27,6 @@
 
 namespace mvf {
 
-// The capture's name in titles: its folder's name.
-std::string CaptureName(const std::filesystem::path& capture_folder);
-
 // What later levels need from a finished Level 1 in an output folder.
 struct Level1Outputs {
   SceneModel model;

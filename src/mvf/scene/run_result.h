@@ -11,7 +11,7 @@
 #include "mvf/objects/object_poses.h"
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refiner.h"
-#include "mvf/scene/cloud_labels.h"
+#include "mvf/integration/cloud_labels.h"
 #include "mvf/shapes/primitive_shapes.h"
 
 namespace mvf {

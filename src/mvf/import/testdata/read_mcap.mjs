@@ -1,4 +1,4 @@
-// Reads an MCAP file with independent readers, for the exporter's test (scene/mcap_export_test.cc):
+// Reads an MCAP file with independent readers, for the exporter's test (export/mcap_export_test.cc):
 // @mcap/core's indexed reader (footer, summary, chunk indexes; zstd chunks by
 // @foxglove/wasm-zstd) and every message decoded by @foxglove/rosmsg2-serialization with the schema
 // embedded in the file. Prints one JSON document: the header's profile, the statistics, the channels

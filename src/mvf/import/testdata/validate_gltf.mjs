@@ -1,5 +1,5 @@
 // Validates a .glb with the Khronos glTF validator (npm gltf-validator), for the exporter's test
-// (scene/gltf_export_test.cc). Prints the report's issue counts and messages as JSON.
+// (export/gltf_export_test.cc). Prints the report's issue counts and messages as JSON.
 //
 //   node validate_gltf.mjs FILE.glb
 import fs from "node:fs";

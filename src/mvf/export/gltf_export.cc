@@ -1,4 +1,4 @@
-#include "mvf/scene/gltf_export.h"
+#include "mvf/export/gltf_export.h"
 
 #include <cstring>
 #include <map>
@@ -10,7 +10,7 @@
 #include <tiny_gltf.h>
 
 #include "mvf/io/atomic_file.h"
-#include "mvf/scene/planner_exports.h"
+#include "mvf/export/planner_exports.h"
 
 namespace mvf {
 namespace {

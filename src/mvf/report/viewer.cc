@@ -1,4 +1,4 @@
-#include "mvf/scene/viewer.h"
+#include "mvf/report/viewer.h"
 
 #include <algorithm>
 #include <cstring>
@@ -9,13 +9,13 @@
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/mesh_io.h"
-#include "mvf/scene/html.h"
+#include "mvf/report/html.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 
 namespace mvf {
 
-extern const char kViewerScript[];  // scene/viewer/viewer.js with three.js, made by the build
+extern const char kViewerScript[];  // report/viewer/viewer.js with three.js, made by the build
 
 MVF_DEFINE_OPTIONS_JSON(ViewerOptions, max_points, max_surface_triangles)
 

@@ -1,4 +1,4 @@
-#include "mvf/scene/integration.h"
+#include "mvf/integration/integration.h"
 
 #include <algorithm>
 
@@ -35,19 +35,6 @@ std::vector<bool> ExplainedByKnownObjects(const SceneModel& model, const std::ve
     }
   }
   return explained;
-}
-
-DetectionRates EvaluateSceneDetection(const Capture& capture, const GroundTruth& truth, const SceneModel& model,
-                                      const std::vector<ObjectModel>& models) {
-  std::vector<Primitive> true_unknown, kept, known_solids;
-  for (const GroundTruthPrimitive& p : truth.primitives) true_unknown.push_back(p.shape);
-  for (const ScenePrimitive& p : model.primitives) kept.push_back(p.shape);
-  std::vector<Primitive> all_primitives = kept;
-  for (const ScenePrimitive& p : model.explained_primitives) all_primitives.push_back(p.shape);
-  for (const std::optional<Primitive>& cuboid : KnownObjectCuboids(model, models)) {
-    if (cuboid) known_solids.push_back(*cuboid);
-  }
-  return EvaluateDetectionRates(true_unknown, KnownObjectSolids(capture, truth), all_primitives, kept, known_solids);
 }
 
 }  // namespace mvf

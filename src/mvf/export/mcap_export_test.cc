@@ -2,7 +2,7 @@
 // @foxglove/rosmsg2-serialization (import/testdata/read_mcap.mjs), on a generated capture with a
 // scene model made by hand (refined poses, two depth maps, a cloud, a primitive of each kind and a
 // known object).
-#include "mvf/scene/mcap_export.h"
+#include "mvf/export/mcap_export.h"
 
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "mvf/scene/evaluation.h"
+#include "mvf/report/evaluation.h"
 
 #include <algorithm>
 #include <utility>
@@ -14,17 +14,32 @@
 #include "mvf/io/json_fields.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/objects/object_model.h"
-#include "mvf/scene/cloud_labels.h"
-#include "mvf/scene/integration.h"
-#include "mvf/scene/pipeline.h"
-#include "mvf/scene/report.h"
-#include "mvf/scene/viewer.h"
+#include "mvf/integration/cloud_labels.h"
+#include "mvf/integration/integration.h"
+#include "mvf/report/report.h"
+#include "mvf/report/viewer.h"
 #include "mvf/util/random.h"
 #include "mvf/util/text_table.h"
 
 namespace mvf {
 
 namespace {
+
+// The paper's detection rate (eval/detection_rate.h) of a scene model against the capture's
+// ground truth: the primitives alone (kept and explained), the known objects alone (their cuboids
+// at the fused poses; `models` by name) and the integrated scene.
+DetectionRates EvaluateSceneDetection(const Capture& capture, const GroundTruth& truth, const SceneModel& model,
+                                      const std::vector<ObjectModel>& models) {
+  std::vector<Primitive> true_unknown, kept, known_solids;
+  for (const GroundTruthPrimitive& p : truth.primitives) true_unknown.push_back(p.shape);
+  for (const ScenePrimitive& p : model.primitives) kept.push_back(p.shape);
+  std::vector<Primitive> all_primitives = kept;
+  for (const ScenePrimitive& p : model.explained_primitives) all_primitives.push_back(p.shape);
+  for (const std::optional<Primitive>& cuboid : KnownObjectCuboids(model, models)) {
+    if (cuboid) known_solids.push_back(*cuboid);
+  }
+  return EvaluateDetectionRates(true_unknown, KnownObjectSolids(capture, truth), all_primitives, kept, known_solids);
+}
 
 // Level 2: the model's primitives (and their segmented points) against the true ones.
 PrimitiveEvaluation EvaluateModelPrimitives(const Capture& capture, const GroundTruth& truth, const SceneModel& model,
@@ -319,29 +334,30 @@ void WriteEvaluation(const EvaluationInputs& inputs, const SceneEvaluation& eval
   // The pages, now with the evaluation and the true solids (the options `run` wrote, if any).
   const PointCloud& cloud = inputs.cloud;
   // The page options the run wrote, when it wrote them (other keys of options.json are not read).
-  PipelineOptions options;
+  CloudLabelOptions labels_options;
+  ViewerOptions viewer_options;
+  ReportOptions report_options;
   if (const std::filesystem::path file = out / "options.json"; std::filesystem::exists(file)) {
     const nlohmann::json written = ReadJsonFile(file);
-    const PipelineOptions defaults;
     if (written.contains("labels")) {
-      options.labels = OptionsFromJson<CloudLabelOptions>(written.at("labels"), defaults.labels, file.string() + ": labels");
+      labels_options = OptionsFromJson<CloudLabelOptions>(written.at("labels"), CloudLabelOptions(), file.string() + ": labels");
     }
     if (written.contains("viewer")) {
-      options.viewer = OptionsFromJson<ViewerOptions>(written.at("viewer"), defaults.viewer, file.string() + ": viewer");
+      viewer_options = OptionsFromJson<ViewerOptions>(written.at("viewer"), ViewerOptions(), file.string() + ": viewer");
     }
     if (written.contains("report")) {
-      options.report = OptionsFromJson<ReportOptions>(written.at("report"), defaults.report, file.string() + ": report");
+      report_options = OptionsFromJson<ReportOptions>(written.at("report"), ReportOptions(), file.string() + ": report");
     }
   }
   const std::string title = CaptureName(capture.folder);
-  const CloudLabels labels = LabelCloud(cloud, model, models, options.labels);
+  const CloudLabels labels = LabelCloud(cloud, model, models, labels_options);
   ViewerContent content = SceneViewerContent(title, model, cloud, models, &labels);
   if (!model.surface_mesh.empty()) AddSurfaceMesh(out / model.surface_mesh, &content);
   std::vector<Primitive> true_solids = KnownObjectSolids(capture, inputs.truth);
   for (const GroundTruthPrimitive& p : inputs.truth.primitives) true_solids.push_back(p.shape);
   AddTruthSolids(true_solids, &content);
-  WriteViewerPage(out / "index.html", content, options.viewer);
-  WriteReportPage(out / "report.html", title, model, cloud, models, &evaluation, options.report);
+  WriteViewerPage(out / "index.html", content, viewer_options);
+  WriteReportPage(out / "report.html", title, model, cloud, models, &evaluation, report_options);
 }
 
 }  // namespace mvf

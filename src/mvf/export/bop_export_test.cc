@@ -1,7 +1,7 @@
 // The BOP export read back by an independent reader: Python's json and csv modules recompute each
 // object's world pose from scene_camera.json and scene_gt.json (or the results CSV) and compare it
 // with the generator's ground truth.
-#include "mvf/scene/bop_export.h"
+#include "mvf/export/bop_export.h"
 
 
 #include <gtest/gtest.h>

@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "mvf/scene/evaluation.h"
-#include "mvf/scene/report.h"
-#include "mvf/scene/viewer.h"
+#include "mvf/report/evaluation.h"
+#include "mvf/report/report.h"
+#include "mvf/report/viewer.h"
 #include "mvf/util/testing.h"
 #include "mvf/util/text_table.h"
 

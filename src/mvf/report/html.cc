@@ -1,4 +1,4 @@
-#include "mvf/scene/html.h"
+#include "mvf/report/html.h"
 
 #include <algorithm>
 #include <vector>

@@ -1,6 +1,6 @@
 // OUT/report.html: one page with what a run did and, after `eval`, how well: per-stage timings and
 // counts; one picture per level rendered from an overview camera (the cloud; the primitives over
-// it; the known objects over it); and with an evaluation (scene/evaluation.h) the camera pose
+// it; the known objects over it); and with an evaluation (report/evaluation.h) the camera pose
 // table, the cloud F-scores, the Level 2 and Level 3 accuracy-threshold curves as SVG plots, the
 // pose error table and the detection-rate table. Self-contained (pictures inline), no scripts.
 #pragma once
@@ -24,7 +24,7 @@ struct ReportOptions {
 };
 MVF_DECLARE_OPTIONS_JSON(ReportOptions);
 
-struct SceneEvaluation;  // scene/evaluation.h
+struct SceneEvaluation;  // report/evaluation.h
 
 // Writes the page atomically. `evaluation` may be null (a run without ground truth).
 void WriteReportPage(const std::filesystem::path& path, const std::string& title, const SceneModel& model,

@@ -1,4 +1,4 @@
-#include "mvf/scene/planner_exports.h"
+#include "mvf/export/planner_exports.h"
 
 #include <fstream>
 

@@ -1,4 +1,4 @@
-#include "mvf/scene/cloud_labels.h"
+#include "mvf/integration/cloud_labels.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "mvf/scene/mcap_export.h"
+#include "mvf/export/mcap_export.h"
 
 #include <cmath>
 #include <map>
@@ -10,8 +10,8 @@
 #include "mvf/io/mesh_io.h"
 #include "mvf/ros/mcap_writer.h"
 #include "mvf/ros/ros_message_writer.h"
-#include "mvf/scene/cloud_labels.h"
-#include "mvf/scene/planner_exports.h"
+#include "mvf/integration/cloud_labels.h"
+#include "mvf/export/planner_exports.h"
 
 namespace mvf {
 namespace {

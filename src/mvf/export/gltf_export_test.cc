@@ -1,7 +1,7 @@
 // The glTF export checked by the Khronos glTF validator (npm gltf-validator), read back by
 // Python's json (the GLB's JSON chunk: every node by name at its pose, the cloud's points) and
-// loaded in headless Chromium by three.js's GLTFLoader (scene/testdata/gltf_check.js).
-#include "mvf/scene/gltf_export.h"
+// loaded in headless Chromium by three.js's GLTFLoader (export/testdata/gltf_check.js).
+#include "mvf/export/gltf_export.h"
 
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "mvf/scene/report.h"
+#include "mvf/report/report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,9 +10,9 @@
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/render/renderer.h"
-#include "mvf/scene/evaluation.h"
-#include "mvf/scene/html.h"
-#include "mvf/scene/stage_names.h"
+#include "mvf/report/evaluation.h"
+#include "mvf/report/html.h"
+#include "mvf/io/stage_names.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 #include "mvf/util/text_table.h"
@@ -298,7 +298,7 @@ std::string Poses(const SceneModel& model, const std::filesystem::path& out) {
   return html;
 }
 
-// The sections of an evaluation (scene/evaluation.h).
+// The sections of an evaluation (report/evaluation.h).
 std::string Evaluation(const SceneEvaluation& eval) {
   std::string html = "<h2>Against the ground truth</h2>\n";
   if (!eval.cameras.empty()) {

@@ -1,4 +1,4 @@
-#include "mvf/scene/bop_export.h"
+#include "mvf/export/bop_export.h"
 
 #include <cmath>
 #include <cstdio>
@@ -9,7 +9,7 @@
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/mesh_io.h"
-#include "mvf/scene/stage_names.h"
+#include "mvf/io/stage_names.h"
 
 namespace mvf {
 namespace {

@@ -1,4 +1,4 @@
-// The browser side of scene/gltf_export_test.cc: three.js's GLTFLoader (the viewer's three.js,
+// The browser side of export/gltf_export_test.cc: three.js's GLTFLoader (the viewer's three.js,
 // bundled by esbuild at build time) parses the GLB the page holds as base64 in
 // <script id="glb" type="text/plain">, and #status reports what loaded.
 import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";

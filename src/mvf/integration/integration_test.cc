@@ -1,4 +1,4 @@
-#include "mvf/scene/integration.h"
+#include "mvf/integration/integration.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "mvf/scene/cloud_labels.h"
+#include "mvf/integration/cloud_labels.h"
 
 #include <algorithm>
 #include <bit>
@@ -8,7 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/io/atomic_file.h"
-#include "mvf/scene/integration.h"
+#include "mvf/integration/integration.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 

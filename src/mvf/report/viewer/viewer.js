@@ -1,5 +1,5 @@
 // The scene viewer of OUT/index.html. The page holds the scene as JSON in
-// <script id="mvf-scene" type="application/json"> (written by scene/viewer.cc; arrays are base64
+// <script id="mvf-scene" type="application/json"> (written by report/viewer.cc; arrays are base64
 // of little-endian float32 / uint32 / uint8) and this script, bundled with three.js by esbuild so
 // that the page opens offline from disk. World frame: the robot's, z up, metres.
 import * as THREE from 'three';
@@ -98,7 +98,7 @@ function main() {
     points = positions.length / 3;
     group.add(new THREE.Points(geometry, new THREE.PointsMaterial({ size: data.point_size, vertexColors: true })));
     if (data.cloud.labels) {
-      // Colour by label (scene/cloud_labels.h): none red, table grey, primitive orange, known object green.
+      // Colour by label (integration/cloud_labels.h): none red, table grey, primitive orange, known object green.
       const palette = [[0.85, 0.1, 0.1], [0.6, 0.6, 0.6], [0.95, 0.55, 0.1], [0.1, 0.7, 0.3]];
       const labels = decode(data.cloud.labels, Uint8Array);
       const byLabel = new Float32Array(3 * labels.length);

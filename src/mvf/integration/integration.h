@@ -7,9 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "mvf/eval/detection_rate.h"
-#include "mvf/io/capture.h"
-#include "mvf/io/groundtruth.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/util/options.h"
@@ -32,11 +29,5 @@ std::vector<std::optional<Primitive>> KnownObjectCuboids(const SceneModel& model
 // name; objects without a model explain nothing).
 std::vector<bool> ExplainedByKnownObjects(const SceneModel& model, const std::vector<ObjectModel>& models,
                                           const IntegrationOptions& options);
-
-// The paper's detection rate (eval/detection_rate.h) of a scene model against the capture's
-// ground truth: the primitives alone (kept and explained), the known objects alone (their cuboids
-// at the fused poses; `models` by name) and the integrated scene.
-DetectionRates EvaluateSceneDetection(const Capture& capture, const GroundTruth& truth, const SceneModel& model,
-                                      const std::vector<ObjectModel>& models);
 
 }  // namespace mvf

@@ -14,7 +14,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
-#include "mvf/scene/cloud_labels.h"
+#include "mvf/integration/cloud_labels.h"
 #include "mvf/util/options.h"
 
 namespace mvf {
