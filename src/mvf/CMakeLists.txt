@@ -1,4 +1,4 @@
-mvf_add_library(util SRCS util/check.cc util/memory.cc util/options_json.cc util/random.cc util/registry.cc util/text_table.cc util/threads.cc
+mvf_add_library(util SRCS util/check.cc util/markup.cc util/memory.cc util/options_json.cc util/random.cc util/registry.cc util/text_table.cc util/threads.cc
   DEPS Eigen3::Eigen spdlog::spdlog TBB::tbb nlohmann_json::nlohmann_json)
 if(MVF_BUILD_TESTS)
   add_library(mvf_testing STATIC util/test_main.cc)
@@ -22,6 +22,7 @@ mvf_add_test(util/text_table_test DEPS mvf_util)
 mvf_add_test(util/options_test DEPS mvf_util)
 mvf_add_test(util/memory_test DEPS mvf_util)
 mvf_add_test(util/registry_test DEPS mvf_util)
+mvf_add_test(util/markup_test DEPS mvf_util)
 
 mvf_add_library(geometry
   SRCS geometry/rigid3d.cc geometry/camera.cc geometry/mesh.cc geometry/primitive.cc

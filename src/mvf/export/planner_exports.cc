@@ -10,6 +10,7 @@
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/util/check.h"
+#include "mvf/util/markup.h"
 #include "mvf/util/options_json.h"
 
 namespace mvf {
@@ -30,38 +31,23 @@ void WritePose(std::ostream& out, const Rigid3d& pose, const Eigen::Vector4d& co
       << colour[0] << ' ' << colour[1] << ' ' << colour[2] << ' ' << colour[3] << '\n';
 }
 
-// An XML attribute value.
-std::string Xml(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 // A link with one geometry as its visual and collision, and its fixed joint to `world`.
 void WriteUrdfLink(std::ostream& out, const std::string& name, const std::string& geometry, const Rigid3d& world_from_link,
                    const Eigen::Vector4d& colour) {
   // URDF's rpy: R = Rz(yaw) Ry(pitch) Rx(roll); Eigen's eulerAngles(2, 1, 0) returns (yaw, pitch, roll).
   const Eigen::Vector3d ypr = world_from_link.RotationMatrix().eulerAngles(2, 1, 0);
   const Eigen::Vector3d& t = world_from_link.translation;
-  out << "  <link name=\"" << Xml(name) << "\">\n";
+  out << "  <link name=\"" << EscapeMarkup(name) << "\">\n";
   for (const char* element : {"visual", "collision"}) {
     out << "    <" << element << ">\n      <geometry>" << geometry << "</geometry>\n";
     if (std::string(element) == "visual") {
-      out << "      <material name=\"" << Xml(name) << "_material\"><color rgba=\"" << colour[0] << ' ' << colour[1] << ' ' << colour[2]
+      out << "      <material name=\"" << EscapeMarkup(name) << "_material\"><color rgba=\"" << colour[0] << ' ' << colour[1] << ' ' << colour[2]
           << ' ' << colour[3] << "\"/></material>\n";
     }
     out << "    </" << element << ">\n";
   }
-  out << "  </link>\n  <joint name=\"" << Xml(name) << "_joint\" type=\"fixed\">\n    <parent link=\"world\"/>\n    <child link=\""
-      << Xml(name) << "\"/>\n    <origin xyz=\"" << t.x() << ' ' << t.y() << ' ' << t.z() << "\" rpy=\"" << ypr[2] << ' ' << ypr[1] << ' '
+  out << "  </link>\n  <joint name=\"" << EscapeMarkup(name) << "_joint\" type=\"fixed\">\n    <parent link=\"world\"/>\n    <child link=\""
+      << EscapeMarkup(name) << "\"/>\n    <origin xyz=\"" << t.x() << ' ' << t.y() << ' ' << t.z() << "\" rpy=\"" << ypr[2] << ' ' << ypr[1] << ' '
       << ypr[0] << "\"/>\n  </joint>\n";
 }
 
@@ -81,7 +67,7 @@ void WriteSceneUrdf(const std::filesystem::path& path, const std::string& scene_
   std::ostringstream out;
   out.precision(17);
   out << "<?xml version=\"1.0\"?>\n<!-- The static scene mvfusion reconstructed (docs/formats.md, scene.urdf). -->\n"
-      << "<robot name=\"" << Xml(SceneName(scene_name)) << "\">\n  <link name=\"world\"/>\n";
+      << "<robot name=\"" << EscapeMarkup(SceneName(scene_name)) << "\">\n  <link name=\"world\"/>\n";
   if (const std::optional<Rigid3d> world_from_table = TableSlabPose(model, 0.02)) {
     WriteUrdfLink(out, "table", "<box size=\"1 1 0.02\"/>", *world_from_table, {0.6, 0.5, 0.4, 1.0});
   }
@@ -110,7 +96,7 @@ void WriteSceneUrdf(const std::filesystem::path& path, const std::string& scene_
     const std::string mesh = std::filesystem::absolute(capture.MeshPath(static_cast<std::size_t>(known - capture.objects.begin()))).lexically_normal().string();
     std::ostringstream geometry;
     geometry.precision(17);
-    geometry << "<mesh filename=\"file://" << Xml(mesh) << "\" scale=\"" << known->mesh_scale << ' ' << known->mesh_scale << ' '
+    geometry << "<mesh filename=\"file://" << EscapeMarkup(mesh) << "\" scale=\"" << known->mesh_scale << ' ' << known->mesh_scale << ' '
              << known->mesh_scale << "\"/>";
     WriteUrdfLink(out, SceneName(object.name) + (instance > 1 ? "_" + std::to_string(instance) : ""), geometry.str(),
                   object.world_from_object, {0.3, 0.8, 0.3, 1.0});

@@ -26,20 +26,6 @@ std::string Base64(std::string_view bytes) {
   return text;
 }
 
-std::string HtmlEscape(std::string_view text) {
-  std::string escaped;
-  for (const char c : text) {
-    switch (c) {
-      case '<': escaped += "&lt;"; break;
-      case '>': escaped += "&gt;"; break;
-      case '&': escaped += "&amp;"; break;
-      case '"': escaped += "&quot;"; break;
-      default: escaped += c;
-    }
-  }
-  return escaped;
-}
-
 Eigen::AlignedBox3f BulkBounds(const PointCloud& cloud) {
   Eigen::AlignedBox3f box;
   if (cloud.points.empty()) return box;

@@ -18,9 +18,6 @@ Eigen::Vector3f PrimitiveColour(Primitive::Type type);
 // Base64 (RFC 4648) of raw bytes, for arrays and pictures embedded in a page.
 std::string Base64(std::string_view bytes);
 
-// `text` with & < > " as entities.
-std::string HtmlEscape(std::string_view text);
-
 // The box from the 2nd to the 98th percentile of the points along each axis: what a first view
 // of a scene frames, without the few stray points. Empty for no points.
 Eigen::AlignedBox3f BulkBounds(const PointCloud& cloud);

@@ -14,6 +14,7 @@
 #include "mvf/report/html.h"
 #include "mvf/io/stage_names.h"
 #include "mvf/util/check.h"
+#include "mvf/util/markup.h"
 #include "mvf/util/options_json.h"
 #include "mvf/util/text_table.h"
 
@@ -30,11 +31,11 @@ namespace {
 // An HTML table; cells are escaped.
 std::string Table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
   std::string html = "<table><tr>";
-  for (const std::string& h : header) html += "<th>" + HtmlEscape(h) + "</th>";
+  for (const std::string& h : header) html += "<th>" + EscapeMarkup(h) + "</th>";
   html += "</tr>\n";
   for (const std::vector<std::string>& row : rows) {
     html += "<tr>";
-    for (const std::string& cell : row) html += "<td>" + HtmlEscape(cell) + "</td>";
+    for (const std::string& cell : row) html += "<td>" + EscapeMarkup(cell) + "</td>";
     html += "</tr>\n";
   }
   return html + "</table>\n";
@@ -64,7 +65,7 @@ std::string CurveSvg(const AccuracyCurve& curve, const std::string& label) {
   for (std::size_t k = 4; k < curve.thresholds.size() && k < curve.accuracy.size(); k += 5) {
     svg << " " << x(1000 * curve.thresholds[k]) << "," << y(curve.accuracy[k]);
   }
-  svg << "\"/>\n<text x=\"" << x(60) << "\" y=\"" << y(0.1) << "\">" << HtmlEscape(label) << ", AUC " << FormatFixed(curve.auc, 3)
+  svg << "\"/>\n<text x=\"" << x(60) << "\" y=\"" << y(0.1) << "\">" << EscapeMarkup(label) << ", AUC " << FormatFixed(curve.auc, 3)
       << "</text>\n</svg>\n";
   return svg.str();
 }
@@ -134,7 +135,7 @@ std::string PictureHtml(const cv::Mat& picture, const std::string& caption) {
   cv::imencode(".png", picture, png);
   return "<figure><img src=\"data:image/png;base64," +
          Base64(std::string_view(reinterpret_cast<const char*>(png.data()), png.size())) + "\"><figcaption>" +
-         HtmlEscape(caption) + "</figcaption></figure>\n";
+         EscapeMarkup(caption) + "</figcaption></figure>\n";
 }
 
 std::string Pictures(const SceneModel& model, const PointCloud& cloud, const std::vector<ObjectModel>& models,
@@ -273,11 +274,11 @@ std::string Poses(const SceneModel& model, const std::filesystem::path& out) {
   for (const SceneFrame& frame : model.frames) {
     registered += frame.registration.registered;
     if (!frame.registration.suspect.empty()) {
-      frames.push_back({HtmlEscape(frame.image), "suspect", HtmlEscape(frame.registration.suspect)});
+      frames.push_back({EscapeMarkup(frame.image), "suspect", EscapeMarkup(frame.registration.suspect)});
     }
     if (frame.registration.note.empty()) continue;
-    frames.push_back({HtmlEscape(frame.image), frame.registration.registered ? "resected" : "left out",
-                      HtmlEscape(frame.registration.note)});
+    frames.push_back({EscapeMarkup(frame.image), frame.registration.registered ? "resected" : "left out",
+                      EscapeMarkup(frame.registration.note)});
   }
   rows.push_back({"frames registered", std::to_string(registered) + " of " + std::to_string(model.frames.size())});
   cv::Mat mask;
@@ -370,14 +371,14 @@ void WriteReportPage(const std::filesystem::path& path, const std::string& title
   std::string why;
   THROW_CHECK_MSG(options.Check(&why), << why);
   std::string page = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>mvfusion report: " +
-                     HtmlEscape(title) +
+                     EscapeMarkup(title) +
                      "</title>\n<style>\nbody { font: 14px sans-serif; margin: 24px; max-width: 1200px; }\n"
                      "table { border-collapse: collapse; margin: 8px 0 16px; }\n"
                      "th, td { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }\n"
                      "th:first-child, td:first-child { text-align: left; }\n"
                      ".pictures { display: flex; flex-wrap: wrap; gap: 12px; }\nfigure { margin: 0; }\n"
                      "</style>\n</head>\n<body>\n<h1>mvfusion report: " +
-                     HtmlEscape(title) + "</h1>\n<p>The 3D view is in <a href=\"index.html\">index.html</a>.</p>\n";
+                     EscapeMarkup(title) + "</h1>\n<p>The 3D view is in <a href=\"index.html\">index.html</a>.</p>\n";
   page += Pictures(model, cloud, models, options);
   page += Timings(model);
   page += Poses(model, path.parent_path());

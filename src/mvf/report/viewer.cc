@@ -11,6 +11,7 @@
 #include "mvf/io/mesh_io.h"
 #include "mvf/report/html.h"
 #include "mvf/util/check.h"
+#include "mvf/util/markup.h"
 #include "mvf/util/options_json.h"
 
 namespace mvf {
@@ -190,7 +191,7 @@ void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& con
 
   std::string page;
   page += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>";
-  page += HtmlEscape(content.title);
+  page += EscapeMarkup(content.title);
   page +=
       "</title>\n<style>\n"
       "html, body { margin: 0; height: 100%; font: 14px sans-serif; }\n"
