@@ -61,8 +61,7 @@ PrimitiveMetrics EvaluatePrimitives(const std::vector<Primitive>& truth, const s
                                     const std::vector<Primitive>& ignored,
                                     const std::optional<Eigen::Vector4d>& table_plane,
                                     const PrimitiveEvalOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(regions.empty() || regions.size() == predicted.size());
   PrimitiveMetrics metrics;
   metrics.num_truth = static_cast<int>(truth.size());

@@ -150,8 +150,7 @@ bool OctoMapOptions::Check(std::string* why) const {
 
 std::size_t WriteOctoMap(const std::filesystem::path& path, const PointCloud& cloud, const SceneModel& model,
                          const std::vector<ObjectModel>& models, const OctoMapOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   const double res = options.resolution_m;
   octomap::OcTree tree(res);
   const auto occupy = [&](const Eigen::Vector3d& p) {

@@ -24,8 +24,7 @@ std::size_t CloudLabels::Count(PointLabel which) const { return std::count(label
 
 CloudLabels LabelCloud(const PointCloud& cloud, const SceneModel& model, const std::vector<ObjectModel>& models,
                        const CloudLabelOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   // Candidates in order of precedence on equal distance: known objects, primitives.
   struct Solid {
     Primitive shape;

@@ -24,8 +24,7 @@ std::vector<std::optional<Primitive>> KnownObjectCuboids(const SceneModel& model
 
 std::vector<bool> ExplainedByKnownObjects(const SceneModel& model, const std::vector<ObjectModel>& models,
                                           const IntegrationOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   const std::vector<std::optional<Primitive>> cuboids = KnownObjectCuboids(model, models);
   std::vector<bool> explained(model.primitives.size(), false);
   for (std::size_t p = 0; p < model.primitives.size(); ++p) {

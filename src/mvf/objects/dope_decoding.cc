@@ -100,8 +100,7 @@ std::vector<Peak> FindPeaks(const cv::Mat& raw, const DopeDecodingOptions& optio
 
 std::vector<CuboidDetection> DecodeDope(const std::vector<cv::Mat>& belief, const std::vector<cv::Mat>& affinity,
                                         const DopeDecodingOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(belief.size() == kNumCuboidKeypoints && affinity.size() == 2 * (kNumCuboidKeypoints - 1));
   for (const cv::Mat& m : belief) THROW_CHECK(m.type() == CV_32F && m.size() == belief[0].size());
   for (const cv::Mat& m : affinity) THROW_CHECK(m.type() == CV_32F && m.size() == belief[0].size());

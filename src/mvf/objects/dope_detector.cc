@@ -94,7 +94,6 @@ class DopeDetector final : public KeypointDetector {
 
 void MvfMakeDopeDetector(const std::vector<mvf::ObjectModel>& models, const mvf::DopeDetectorOptions& options,
                          const std::filesystem::path& base, std::unique_ptr<mvf::KeypointDetector>* detector) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   *detector = std::make_unique<mvf::DopeDetector>(options, base, models);
 }

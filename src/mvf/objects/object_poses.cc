@@ -61,8 +61,7 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
                                       const std::vector<bool>& use_frame, const ObjectPosesOptions& options,
                                       const ShapeEvidence& evidence, const ProgressCallback& progress, const SharedSift* sift) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   const std::size_t n = capture.frames.size();
   THROW_CHECK(images.size() == n && world_from_camera.size() == n && (sift == nullptr || sift->size() == n));
   THROW_CHECK(use_frame.empty() || use_frame.size() == n);

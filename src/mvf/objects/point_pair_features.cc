@@ -115,8 +115,7 @@ void VoxelDownsample(const std::vector<Eigen::Vector3f>& points, const std::vect
 
 PointPairModel::PointPairModel(const ObjectModel& model, const PointPairOptions& options)
     : name_(model.name), symmetric_(model.symmetry == Symmetry::kCylindrical), options_(options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   const Eigen::AlignedBox3d box = model.mesh.BoundingBox();
   diameter_ = box.diagonal().norm();
   centre_ = box.center();

@@ -425,8 +425,7 @@ std::optional<FusedObject> FuseGroup(const std::vector<const Candidate*>& group,
 
 PoseFusionResult FusePoses(const std::vector<DetectionView>& views, const std::vector<ObjectModel>& models,
                            const PoseFusionOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   const Timer timer;
   PoseFusionResult result;
   std::vector<ViewGeometry> geometry(views.size());

@@ -133,8 +133,7 @@ struct TexturedModelDetector::Database {
 TexturedModelDetector::TexturedModelDetector(const std::vector<ObjectModel>& models,
                                              const TexturedModelDetectorOptions& options)
     : models_(models), options_(options), database_(std::make_unique<Database>()) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   const Timer timer;
   const std::vector<Eigen::Vector3d> directions = SphereDirections(options.template_views);
   std::vector<std::unique_ptr<RenderScene>> scenes;

@@ -171,8 +171,7 @@ SupportPatch LargestPatch(const TablePlane& table, const std::vector<Eigen::Vect
 
 std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std::vector<Rigid3d>& world_from_camera,
                                              const TablePlaneOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(!world_from_camera.empty());
   const std::size_t stride = std::max<std::size_t>(1, cloud.size() / options.max_sample_points);
   std::vector<Eigen::Vector3d> remaining;

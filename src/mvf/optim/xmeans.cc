@@ -85,8 +85,7 @@ double Bic(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& i
 }  // namespace
 
 XMeansResult XMeans(const std::vector<Eigen::Vector3d>& points, const XMeansOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(!points.empty());
   Rng rng(options.seed);
   // Clusters as index lists; a cluster that did not split is final.

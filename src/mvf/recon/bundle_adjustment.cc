@@ -120,8 +120,7 @@ bool BundleAdjustmentOptions::Check(std::string* why) const {
 
 BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, const BundleAdjustmentOptions& options,
                                            const BundleAdjustmentResult* start) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   const std::size_t num_frames = problem.kinematic_world_from_camera.size();
   THROW_CHECK(problem.cameras.size() == num_frames && problem.keypoints.size() == num_frames);
   THROW_CHECK(problem.points.size() == problem.tracks.size());

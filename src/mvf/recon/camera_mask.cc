@@ -65,8 +65,7 @@ bool CameraMaskOptions::Check(std::string* why) const {
 CameraMaskResult FindRigidToCamera(const std::vector<FrameFeatures>& features, const Camera& camera,
                                    const std::vector<Rigid3d>& kinematic, const std::vector<ImagePair>& pairs,
                                    const CameraMaskOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(features.size() == kinematic.size());
   CameraMaskResult result;
   const double scale = ImageScale(camera);

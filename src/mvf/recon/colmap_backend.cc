@@ -78,8 +78,7 @@ bool ColmapAvailable(const std::string& executable) {
 ColmapBackendResult RefinePosesWithColmap(const std::filesystem::path& image_root, const std::vector<std::string>& names,
                                           const Camera& camera, const std::vector<Rigid3d>& kinematic,
                                           const std::filesystem::path& workspace, const ColmapBackendOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(names.size() == kinematic.size() && names.size() >= 2);
   const Timer timer;
   std::filesystem::remove_all(workspace);

@@ -78,8 +78,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
                              const std::vector<Rigid3d>& world_from_camera, const SparseVisibility& sparse,
                              const std::vector<std::pair<double, double>>& depth_ranges, const DenseOptions& options,
                              const ProgressCallback& progress, const CameraMasks& masks) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   const std::size_t n = images.size();
   THROW_CHECK(cameras.size() == n && world_from_camera.size() == n && depth_ranges.size() == n);
   THROW_CHECK(masks.Empty() || std::all_of(cameras.begin(), cameras.end(), [&](const Camera& c) {

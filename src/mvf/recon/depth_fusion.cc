@@ -127,8 +127,7 @@ bool FusionOptions::Check(std::string* why) const {
 }
 
 FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   std::vector<ViewGeometry> geometry;
   for (const FusionView& view : views) {
     THROW_CHECK(!view.camera.HasDistortion() && view.depth.type() == CV_32F && view.color.type() == CV_8UC3 &&

@@ -16,8 +16,7 @@ bool FeatureOptions::Check(std::string* why) const {
 }
 
 FrameFeatures ExtractFeatures(const cv::Mat& image, const SiftFeatures& sift, const FeatureOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(image.type() == CV_8UC3);
   const std::vector<int> selected = SelectSift(sift, options.Sift());
   FrameFeatures features;
@@ -40,8 +39,7 @@ FrameFeatures ExtractFeatures(const cv::Mat& image, const SiftFeatures& sift, co
 }
 
 FrameFeatures ExtractFeatures(const cv::Mat& image, const FeatureOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   return ExtractFeatures(image, DetectSift(image, options.Sift()), options);
 }
 

@@ -36,8 +36,7 @@ double ImageScale(const Camera& camera) { return std::hypot(camera.width, camera
 
 std::vector<ImagePair> SelectImagePairs(const std::vector<Rigid3d>& world_from_camera, const std::vector<Camera>& cameras,
                                         const PairSelectionOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(world_from_camera.size() == cameras.size());
   const int n = static_cast<int>(world_from_camera.size());
   const double max_angle = options.max_view_angle_deg * M_PI / 180;
@@ -85,8 +84,7 @@ std::vector<std::pair<int, int>> MatchGuided(const FrameFeatures& a, const Frame
                                              const Camera& camera_a, const Camera& camera_b,
                                              const Rigid3d& world_from_a, const Rigid3d& world_from_b, double band_px,
                                              const MatchingOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(band_px > 0);
   THROW_CHECK(a.descriptors.type() == CV_16S && a.descriptors.cols == 128 && b.descriptors.type() == CV_16S &&
               b.descriptors.cols == 128);

@@ -285,8 +285,7 @@ namespace {
 
 void CheckSweepInputs(const StereoView& reference, const std::vector<const StereoView*>& sources, double min_depth,
                       double max_depth, const PlaneSweepOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK_MSG(!sources.empty(), << "EstimateDepthMap needs at least one source view");
   THROW_CHECK_MSG(min_depth > 0 && max_depth > min_depth, << "bad depth range " << min_depth << ", " << max_depth);
   const int stages = static_cast<int>(options.num_hypotheses.size());

@@ -914,8 +914,7 @@ PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::
                                  const std::vector<Rigid3d>& kinematic, const std::optional<PoseAccuracy>& stated_accuracy,
                                  const PoseRefinementOptions& options, const ProgressCallback& progress,
                                  const SharedSift* sift, const cv::Mat& given_mask) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(images.size() == cameras.size() && images.size() == kinematic.size() && !images.empty());
   THROW_CHECK(sift == nullptr || (sift->size() == images.size() && sift->request().Covers(options.features.Sift())));
   THROW_CHECK(!stated_accuracy || (stated_accuracy->rotation_deg > 0 && stated_accuracy->translation_m > 0));

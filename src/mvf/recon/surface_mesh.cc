@@ -51,8 +51,7 @@ bool SurfaceMeshOptions::Check(std::string* why) const {
 }
 
 SurfaceMesh MeshFromDepthMaps(const std::vector<FusionView>& views, const SurfaceMeshOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   // Voxels finer than the pixels' footprint on the surface add nothing but time: the voxel is at
   // least the median depth over the focal length, the truncation as many voxels as asked.
   std::vector<float> depths;

@@ -18,8 +18,7 @@ bool KeyframeOptions::Check(std::string* why) const {
 }
 
 std::vector<int> SelectKeyframes(const std::vector<Rigid3d>& world_from_camera, const KeyframeOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   std::vector<int> keyframes;
   const double min_cos = std::cos(options.min_rotation_deg * M_PI / 180.0);
   for (std::size_t i = 0; i < world_from_camera.size(); ++i) {
@@ -56,8 +55,7 @@ bool SourceViewOptions::Check(std::string* why) const {
 std::vector<int> SelectSourceViews(int reference, const std::vector<int>& candidates,
                                    const std::vector<Rigid3d>& world_from_camera, const SparseVisibility& sparse,
                                    const SourceViewOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   std::vector<double> score(world_from_camera.size(), 0.0);
   std::vector<char> is_candidate(world_from_camera.size(), 0);
   for (int c : candidates) {

@@ -37,8 +37,7 @@ bool RenderOptions::Check(std::string* why) const {
 
 RenderedView RenderView(const RenderScene& scene, const Camera& camera,
                         const Rigid3d& world_from_camera, const RenderOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   RenderedView view;
   view.color.create(camera.height, camera.width, CV_32FC3);
   view.depth.create(camera.height, camera.width, CV_32F);

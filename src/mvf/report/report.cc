@@ -368,8 +368,7 @@ std::string Evaluation(const SceneEvaluation& eval) {
 void WriteReportPage(const std::filesystem::path& path, const std::string& title, const SceneModel& model,
                      const PointCloud& cloud, const std::vector<ObjectModel>& models, const SceneEvaluation* evaluation,
                      const ReportOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   std::string page = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>mvfusion report: " +
                      EscapeMarkup(title) +
                      "</title>\n<style>\nbody { font: 14px sans-serif; margin: 24px; max-width: 1200px; }\n"

@@ -138,8 +138,7 @@ void AddTruthSolids(const std::vector<Primitive>& solids, ViewerContent* content
 }
 
 void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& content, const ViewerOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   nlohmann::json data = {{"title", content.title}, {"cameras", nlohmann::json::array()},
                          {"meshes", nlohmann::json::array()}};
   Eigen::AlignedBox3f bounds;  // of everything: sets the marker sizes

@@ -93,8 +93,7 @@ void RunLevelsAndWrite(const RunInputs& inputs, RunState* state_pointer, std::ve
 
 PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const std::filesystem::path& out,
                            const PipelineOptions& options, const ProgressCallback& progress) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   RunState state;
   PipelineResult& result = state.result;
   Timer timer;

@@ -324,8 +324,7 @@ void FillTable(const VirtualView& view, const TablePlane& table, double margin, 
 DepthRefinementResult RefineDepth(const PointCloud& cloud, const std::vector<Camera>& cameras,
                                   const std::vector<Rigid3d>& world_from_camera,
                                   const std::vector<ObservedDepth>& depth_maps, const DepthRefinementOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(cameras.size() == world_from_camera.size() && !cameras.empty());
   Timer timer;
   DepthRefinementResult result;

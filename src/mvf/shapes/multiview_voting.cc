@@ -312,8 +312,7 @@ std::vector<int> AssignToObjects(const PointCloud& cloud, const std::vector<Merg
 }
 
 MultiViewVotingResult VoteMultiView(const std::vector<InstancePoints>& instances, const MultiViewVotingOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   for (std::size_t k = 1; k < instances.size(); ++k) THROW_CHECK(instances[k].view >= instances[k - 1].view);
   Timer timer;
   MultiViewVotingResult result = options.method == VotingMethod::kSequential ? VoteSequential(instances, options)

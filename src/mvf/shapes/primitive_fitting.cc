@@ -457,8 +457,7 @@ std::optional<PrimitiveFit> FitTiltedCuboid(const TableFramePoints& local, const
 std::optional<TableFramePoints> PrepareFit(const std::vector<Eigen::Vector3d>& points,
                                            const std::vector<Eigen::Vector3d>& normals, const TablePlane& table,
                                            const PrimitiveFitOptions& options) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(points.size() == normals.size());
   if (points.size() < 10) return std::nullopt;
   return ToTableFrame(points, normals, table);

@@ -108,8 +108,7 @@ ViewSurface ComputeViewSurface(const VirtualView& view, const ViewSurfaceOptions
 }
 
 GeometricSegmenter::GeometricSegmenter(const GeometricSegmenterOptions& options) : options_(options) {
-  std::string why;
-  THROW_CHECK_MSG(options_.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options_);
 }
 
 std::vector<SegmentedInstance> GeometricSegmenter::Segment(const VirtualView& view, const ViewSurface& surface,

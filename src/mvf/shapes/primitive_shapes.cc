@@ -352,8 +352,7 @@ PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std
                                               const std::vector<Rigid3d>& world_from_camera,
                                               const std::vector<ObservedDepth>& depth_maps,
                                               const PrimitiveShapesOptions& options, const ProgressCallback& progress) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   PrimitiveShapesResult result;
   Timer timer;
   result.refinement = RefineDepth(cloud, cameras, world_from_camera, depth_maps, options.refinement);

@@ -50,8 +50,7 @@ bool CameraPathOptions::Check(std::string* why) const {
 
 std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int num_frames,
                                         const Eigen::Vector3d& target, Rng& rng) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   THROW_CHECK(num_frames >= 1);
   const SmoothWave elevation_wave(rng), distance_wave(rng), roll_wave(rng);
   const double mid_elevation = 0.5 * (options.min_elevation_deg + options.max_elevation_deg) * kDegToRad;

@@ -21,8 +21,7 @@ bool DetectionNoiseOptions::Check(std::string* why) const {
 
 std::vector<CuboidDetection> SimulateDetections(const Camera& camera, const std::vector<TrueObjectInView>& objects,
                                                 const DetectionNoiseOptions& options, Rng& rng) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   std::vector<CuboidDetection> detections;
   for (const TrueObjectInView& object : objects) {
     if (object.visible_pixels < options.min_visible_pixels || rng.Bernoulli(options.missed_view_rate)) continue;

@@ -32,8 +32,7 @@ bool PoseNoiseOptions::Check(std::string* why) const {
 
 NoisyPoses ApplyKinematicNoise(const std::vector<Rigid3d>& true_world_from_camera,
                                const PoseNoiseOptions& options, Rng& rng) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   NoisyPoses noisy;
   noisy.true_camera_from_kinematic_camera = Rigid3d::FromRotationVector(
       options.hand_eye_rotation_deg * kDegToRad * RandomUnitVector(rng),

@@ -291,8 +291,7 @@ SynthOptions SmallTestCaptureOptions(int num_frames, int num_primitives) {
 
 SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path& out, bool overwrite,
                        const ProgressCallback& progress) {
-  std::string why;
-  THROW_CHECK_MSG(options.Check(&why), << why);
+  THROW_CHECK_OPTIONS(options);
   if (std::filesystem::exists(out) && !overwrite) {
     throw std::runtime_error(out.string() + ": already exists (pass --overwrite to replace it)");
   }

@@ -69,3 +69,10 @@ class CheckMessage {
 #define THROW_CHECK(condition) MVF_INTERNAL_CHECK_IMPL(ThrowCheckFailed, condition, )
 #define THROW_CHECK_MSG(condition, stream) \
   MVF_INTERNAL_CHECK_IMPL(ThrowCheckFailed, condition, stream)
+// THROW_CHECK_OPTIONS(options): an options struct (util/options.h) that its caller should have
+// checked passes its Check(), else InternalCheckError with the check's message.
+#define THROW_CHECK_OPTIONS(options)                                     \
+  do {                                                                   \
+    std::string mvf_internal_why;                                        \
+    THROW_CHECK_MSG((options).Check(&mvf_internal_why), << mvf_internal_why); \
+  } while (false)
