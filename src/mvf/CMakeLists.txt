@@ -225,7 +225,7 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
 
 # The pages of a run: the viewer (index.html), the report (report.html), and the evaluation
 # against the ground truth that `eval` adds to them.
-mvf_add_library(report SRCS report/evaluation.cc report/report.cc report/viewer.cc report/html.cc
+mvf_add_library(report SRCS report/evaluation.cc report/pages.cc report/report.cc report/viewer.cc report/html.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
   DEPS mvf_integration mvf_render mvf_eval)
 # The generated bundle is one large string: alone, so that a change of the viewer rebuilds only it.

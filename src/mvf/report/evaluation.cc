@@ -16,8 +16,7 @@
 #include "mvf/objects/object_model.h"
 #include "mvf/integration/cloud_labels.h"
 #include "mvf/integration/integration.h"
-#include "mvf/report/report.h"
-#include "mvf/report/viewer.h"
+#include "mvf/report/pages.h"
 #include "mvf/util/random.h"
 #include "mvf/util/text_table.h"
 
@@ -333,31 +332,23 @@ void WriteEvaluation(const EvaluationInputs& inputs, const SceneEvaluation& eval
   WriteJsonAtomically(out / "eval.json", EvaluationToJson(evaluation));
   // The pages, now with the evaluation and the true solids (the options `run` wrote, if any).
   const PointCloud& cloud = inputs.cloud;
-  // The page options the run wrote, when it wrote them (other keys of options.json are not read).
+  // The options of the labels and the pages that the run wrote, when it wrote them (no other key
+  // of options.json is read).
   CloudLabelOptions labels_options;
-  ViewerOptions viewer_options;
-  ReportOptions report_options;
+  PageOptions pages;
   if (const std::filesystem::path file = out / "options.json"; std::filesystem::exists(file)) {
     const nlohmann::json written = ReadJsonFile(file);
     if (written.contains("labels")) {
       labels_options = OptionsFromJson<CloudLabelOptions>(written.at("labels"), CloudLabelOptions(), file.string() + ": labels");
     }
-    if (written.contains("viewer")) {
-      viewer_options = OptionsFromJson<ViewerOptions>(written.at("viewer"), ViewerOptions(), file.string() + ": viewer");
-    }
-    if (written.contains("report")) {
-      report_options = OptionsFromJson<ReportOptions>(written.at("report"), ReportOptions(), file.string() + ": report");
+    if (written.contains("pages")) {
+      pages = OptionsFromJson<PageOptions>(written.at("pages"), PageOptions(), file.string() + ": pages");
     }
   }
-  const std::string title = CaptureName(capture.folder);
   const CloudLabels labels = LabelCloud(cloud, model, models, labels_options);
-  ViewerContent content = SceneViewerContent(title, model, cloud, models, &labels);
-  if (!model.surface_mesh.empty()) AddSurfaceMesh(out / model.surface_mesh, &content);
-  std::vector<Primitive> true_solids = KnownObjectSolids(capture, inputs.truth);
-  for (const GroundTruthPrimitive& p : inputs.truth.primitives) true_solids.push_back(p.shape);
-  AddTruthSolids(true_solids, &content);
-  WriteViewerPage(out / "index.html", content, viewer_options);
-  WriteReportPage(out / "report.html", title, model, cloud, models, &evaluation, report_options);
+  PageEvaluation page_evaluation{evaluation, KnownObjectSolids(capture, inputs.truth)};
+  for (const GroundTruthPrimitive& p : inputs.truth.primitives) page_evaluation.true_solids.push_back(p.shape);
+  WritePages(out, CaptureName(capture.folder), model, cloud, models, &labels, pages, &page_evaluation);
 }
 
 }  // namespace mvf

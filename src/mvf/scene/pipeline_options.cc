@@ -8,7 +8,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PipelineOptions, levels, pose_refiner, dense, shapes, objects, integration, labels, octomap, viewer, report, debug)
+MVF_DEFINE_OPTIONS_JSON(PipelineOptions, levels, pose_refiner, dense, shapes, objects, integration, labels, octomap, pages, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -24,8 +24,7 @@ bool PipelineOptions::Check(std::string* why) const {
       .Part("integration", integration)
       .Part("labels", labels)
       .Part("octomap", octomap)
-      .Part("viewer", viewer)
-      .Part("report", report);
+      .Part("pages", pages);
 }
 
 nlohmann::json PipelineOptionsToJson(const PipelineOptions& options) { return options; }

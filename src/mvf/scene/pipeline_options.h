@@ -15,8 +15,7 @@
 #include "mvf/integration/cloud_labels.h"
 #include "mvf/integration/integration.h"
 #include "mvf/export/planner_exports.h"
-#include "mvf/report/report.h"
-#include "mvf/report/viewer.h"
+#include "mvf/report/pages.h"
 #include "mvf/shapes/primitive_shapes.h"
 #include "mvf/util/options.h"
 
@@ -31,8 +30,7 @@ struct PipelineOptions {
   IntegrationOptions integration;  // known objects win over primitives
   CloudLabelOptions labels;        // OUT/labelled_cloud.ply
   OctoMapOptions octomap;         // OUT/occupancy.bt
-  ViewerOptions viewer;           // OUT/index.html
-  ReportOptions report;           // OUT/report.html
+  PageOptions pages;              // OUT/index.html, OUT/report.html
   // Also write intermediate files to `out`/debug/: Level 2's raw and refined virtual depth maps
   // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none); Level 3's
   // per-frame detections (detection files, loadable with the "files" detector).

@@ -14,9 +14,8 @@
 #include "mvf/scene/pipeline.h"
 #include "mvf/export/gltf_export.h"
 #include "mvf/export/planner_exports.h"
-#include "mvf/report/report.h"
 #include "mvf/io/stage_names.h"
-#include "mvf/report/viewer.h"
+#include "mvf/report/pages.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
@@ -84,11 +83,8 @@ void WriteRunOutputs(const RunInputs& inputs, RunState* state) {
     WriteLabelledCloudPly(out / "labelled_cloud.ply", cloud, *result.labels);
     model.labelled_cloud = "labelled_cloud.ply";
   }
-  ViewerContent content =
-      SceneViewerContent(scene_name, model, cloud, inputs.known_models, result.labels ? &*result.labels : nullptr);
-  if (!model.surface_mesh.empty()) AddSurfaceMesh(out / model.surface_mesh, &content);
-  WriteViewerPage(out / "index.html", content, options.viewer);
-  WriteReportPage(out / "report.html", scene_name, model, cloud, inputs.known_models, nullptr, options.report);
+  WritePages(out, scene_name, model, cloud, inputs.known_models, result.labels ? &*result.labels : nullptr,
+             options.pages);
   state->RecordTiming(stage_names::kWrite, timer.ElapsedSeconds());
   WriteSceneModel(model, out / "scene_model.json");
 }
