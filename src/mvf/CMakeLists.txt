@@ -38,7 +38,7 @@ mvf_add_test(geometry/pnp_test DEPS mvf_geometry)
 
 mvf_add_library(io
   SRCS io/atomic_file.cc io/file_stamp.cc io/json_fields.cc io/image_io.cc io/mesh_io.cc io/capture.cc
-       io/groundtruth.cc io/scene_model.cc io/colmap_text.cc io/detection_io.cc
+       io/groundtruth.cc io/scene_model.cc io/colmap_text.cc io/detection_io.cc io/bop_format.cc
   DEPS mvf_geometry nlohmann_json::nlohmann_json opencv_imgcodecs tinyobjloader::tinyobjloader
        Open3D::Open3D TBB::tbb)
 mvf_add_test(io/capture_test DEPS mvf_io)
@@ -47,6 +47,7 @@ mvf_add_test(io/mesh_io_test DEPS mvf_io)
 mvf_add_test(io/scene_model_test DEPS mvf_io)
 mvf_add_test(io/detection_io_test DEPS mvf_io)
 mvf_add_test(io/groundtruth_test DEPS mvf_io)
+mvf_add_test(io/bop_format_test DEPS mvf_io)
 
 # ROS's wire formats and recordings: CDR and ROS 1 messages, MCAP, rosbag2 (sqlite3,
 # metadata.yaml), ROS 1 bags, the TF tree.

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/io/bop_format.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/io/stage_names.h"
 
@@ -15,19 +16,6 @@ namespace mvf {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Id6(int id) {
-  char text[16];
-  std::snprintf(text, sizeof(text), "%06d", id);
-  return text;
-}
-
-// The 3x3 rotation row-major and the translation in mm of a transform.
-nlohmann::json RowMajor(const Rigid3d& pose) {
-  const Eigen::Matrix3d r = pose.RotationMatrix();
-  return {r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)};
-}
-nlohmann::json Millimetres(const Eigen::Vector3d& t) { return {1e3 * t.x(), 1e3 * t.y(), 1e3 * t.z()}; }
 
 // Whether the object's frame origin projects into the frame's image, in front of the camera.
 bool InView(const Camera& camera, const Rigid3d& camera_from_object) {
@@ -38,9 +26,7 @@ bool InView(const Camera& camera, const Rigid3d& camera_from_object) {
 }  // namespace
 
 int BopObjectId(const Capture& capture, const std::string& name) {
-  if (name.size() == 10 && name.rfind("obj_", 0) == 0 && name.find_first_not_of("0123456789", 4) == std::string::npos) {
-    return std::stoi(name.substr(4));
-  }
+  if (const std::optional<int> id = bop::ObjectIdOfName(name)) return *id;
   for (std::size_t i = 0; i < capture.objects.size(); ++i) {
     if (capture.objects[i].name == name) return static_cast<int>(i + 1);
   }
@@ -57,19 +43,19 @@ BopSceneExportSummary ExportBopScene(const Capture& capture, const std::vector<O
                                      const std::vector<Rigid3d>& world_from_camera, const GroundTruth* truth, int scene_id,
                                      const fs::path& dataset) {
   BopSceneExportSummary summary;
-  const fs::path scene = dataset / "test" / Id6(scene_id);
+  const fs::path scene = dataset / "test" / bop::Id6(scene_id);
   nlohmann::json cameras = nlohmann::json::object(), gt = nlohmann::json::object();
   for (std::size_t i = 0; i < capture.frames.size(); ++i) {
     const Camera& camera = capture.frames[i].camera;
     const Rigid3d camera_from_world = world_from_camera[i].Inverse();
     const std::string id = std::to_string(BopImageId(capture, i));
     cameras[id] = {{"cam_K", {camera.fx, 0.0, camera.cx, 0.0, camera.fy, camera.cy, 0.0, 0.0, 1.0}},
-                   {"cam_R_w2c", RowMajor(camera_from_world)},
-                   {"cam_t_w2c", Millimetres(camera_from_world.translation)},
+                   {"cam_R_w2c", bop::RotationJson(camera_from_world.RotationMatrix())},
+                   {"cam_t_w2c", bop::MillimetresJson(camera_from_world.translation)},
                    {"depth_scale", 1.0}};
     const fs::path image = capture.ImagePath(i);
     fs::create_directories(scene / "rgb");
-    fs::copy_file(image, scene / "rgb" / (Id6(BopImageId(capture, i)) + image.extension().string()), fs::copy_options::overwrite_existing);
+    fs::copy_file(image, scene / "rgb" / (bop::Id6(BopImageId(capture, i)) + image.extension().string()), fs::copy_options::overwrite_existing);
     ++summary.images;
     if (truth == nullptr) continue;
     nlohmann::json list = nlohmann::json::array();
@@ -77,8 +63,8 @@ BopSceneExportSummary ExportBopScene(const Capture& capture, const std::vector<O
       const Rigid3d camera_from_object = camera_from_world * object.world_from_object;
       if (!InView(camera, camera_from_object)) continue;
       list.push_back({{"obj_id", BopObjectId(capture, object.name)},
-                      {"cam_R_m2c", RowMajor(camera_from_object)},
-                      {"cam_t_m2c", Millimetres(camera_from_object.translation)}});
+                      {"cam_R_m2c", bop::RotationJson(camera_from_object.RotationMatrix())},
+                      {"cam_t_m2c", bop::MillimetresJson(camera_from_object.translation)}});
       ++summary.ground_truth_poses;
     }
     gt[id] = list;
@@ -90,8 +76,8 @@ BopSceneExportSummary ExportBopScene(const Capture& capture, const std::vector<O
   for (const ObjectModel& model : models) {
     const int id = BopObjectId(capture, model.name);
     TriangleMesh millimetres = model.mesh;
-    for (Eigen::Vector3f& vertex : millimetres.vertices) vertex *= 1e3f;
-    WriteMeshPly(dataset / "models" / ("obj_" + Id6(id) + ".ply"), millimetres, {});
+    for (Eigen::Vector3f& vertex : millimetres.vertices) vertex *= static_cast<float>(bop::kMillimetresPerMetre);
+    WriteMeshPly(dataset / "models" / bop::ModelFileName(id), millimetres, {});
     Eigen::AlignedBox3f box;
     for (const Eigen::Vector3f& vertex : millimetres.vertices) box.extend(vertex);
     // BOP's diameter: the largest distance between two vertices (over at most 4000 of them, evenly
@@ -132,7 +118,7 @@ std::size_t WriteBopResults(const fs::path& csv, const Capture& capture, const S
     for (const SceneObject& object : model.objects) {
       const Rigid3d camera_from_object = camera_from_world * object.world_from_object;
       if (!InView(capture.frames[i].camera, camera_from_object)) continue;
-      const nlohmann::json r = RowMajor(camera_from_object), t = Millimetres(camera_from_object.translation);
+      const nlohmann::json r = bop::RotationJson(camera_from_object.RotationMatrix()), t = bop::MillimetresJson(camera_from_object.translation);
       rows << scene_id << ',' << BopImageId(capture, i) << ',' << BopObjectId(capture, object.name) << ',' << object.score << ',';
       for (int k = 0; k < 9; ++k) rows << (k ? " " : "") << r[k].get<double>();
       rows << ',';

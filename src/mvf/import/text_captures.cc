@@ -14,6 +14,7 @@
 
 #include "mvf/import/capture_folder.h"
 #include "mvf/ros/tf_buffer.h"
+#include "mvf/io/bop_format.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
@@ -348,17 +349,16 @@ TextImportSummary ImportBopScene(const fs::path& scene, const fs::path& models_f
     }
     const Rigid3d camera_from_world =
         RigidFromRt(camera_fields, Matrix3(camera_fields, (*entry)["cam_R_w2c"], Field(at, "cam_R_w2c")),
-                    Vector3(camera_fields, (*entry)["cam_t_w2c"], Field(at, "cam_t_w2c")) * 1e-3, Field(at, "cam_R_w2c"));
+                    Vector3(camera_fields, (*entry)["cam_t_w2c"], Field(at, "cam_t_w2c")) * bop::kMetresPerMillimetre, Field(at, "cam_R_w2c"));
     view.world_from_camera = camera_from_world.Inverse();
-    char name[32];
+    const std::string name = bop::Id6(id);
     for (const char* folder : {"rgb", "gray"}) {
       for (const char* extension : {".png", ".jpg", ".tif"}) {
-        std::snprintf(name, sizeof(name), "%06d", id);
-        const fs::path candidate = scene / folder / (std::string(name) + extension);
+        const fs::path candidate = scene / folder / (name + extension);
         if (view.image.empty() && fs::is_regular_file(candidate)) view.image = candidate;
       }
     }
-    if (view.image.empty()) camera_fields.Fail(at, "no image rgb/" + std::string(name) + ".png (or .jpg, gray/)");
+    if (view.image.empty()) camera_fields.Fail(at, "no image rgb/" + name + ".png (or .jpg, gray/)");
     const cv::Size size = ImageSize(view.image);
     view.camera.width = size.width;
     view.camera.height = size.height;
@@ -385,9 +385,7 @@ TextImportSummary ImportBopScene(const fs::path& scene, const fs::path& models_f
   std::string note;
   for (const auto& [id, entry] : ById(info_fields, info_json)) {
     const std::string at = std::to_string(id);
-    char name[32];
-    std::snprintf(name, sizeof(name), "obj_%06d.ply", id);
-    Model model{id, models / name, Symmetry::kNone};
+    Model model{id, models / bop::ModelFileName(id), Symmetry::kNone};
     if (!fs::is_regular_file(model.ply)) info_fields.Fail(at, model.ply.string() + " not found");
     if (const nlohmann::json* continuous = info_fields.OptionalMember(*entry, at, "symmetries_continuous")) {
       for (std::size_t s = 0; s < info_fields.Array(*continuous, Field(at, "symmetries_continuous")).size(); ++s) {
@@ -423,7 +421,7 @@ TextImportSummary ImportBopScene(const fs::path& scene, const fs::path& models_f
         const int obj_id = gt_fields.Integer(gt_fields.Member((*list)[k], at, "obj_id"), Field(at, "obj_id"));
         const Rigid3d camera_from_model =
             RigidFromRt(gt_fields, Matrix3(gt_fields, gt_fields.Member((*list)[k], at, "cam_R_m2c"), Field(at, "cam_R_m2c")),
-                        Vector3(gt_fields, gt_fields.Member((*list)[k], at, "cam_t_m2c"), Field(at, "cam_t_m2c")) * 1e-3,
+                        Vector3(gt_fields, gt_fields.Member((*list)[k], at, "cam_t_m2c"), Field(at, "cam_t_m2c")) * bop::kMetresPerMillimetre,
                         Field(at, "cam_R_m2c"));
         if (std::none_of(model_list.begin(), model_list.end(), [&](const Model& m) { return m.id == obj_id; })) {
           gt_fields.Fail(Field(at, "obj_id"), std::to_string(obj_id) + " is not in " + info_file.string());
@@ -432,9 +430,7 @@ TextImportSummary ImportBopScene(const fs::path& scene, const fs::path& models_f
           gt_fields.Fail(Field(at, "obj_id"), "a second instance of object " + std::to_string(obj_id) + " (known objects are unique in a capture)");
         }
         if (!placed.insert(obj_id).second) continue;  // each object's pose from the first image that lists it
-        char name[32];
-        std::snprintf(name, sizeof(name), "obj_%06d", obj_id);
-        truth.objects.push_back({name, view->second->world_from_camera * camera_from_model, 0});
+        truth.objects.push_back({bop::ObjectName(obj_id), view->second->world_from_camera * camera_from_model, 0});
       }
     }
     // A scene with its truth brings the objects placed in it, not every model of the dataset.
@@ -458,11 +454,9 @@ TextImportSummary ImportBopScene(const fs::path& scene, const fs::path& models_f
     fs::create_directories(staging / "models");
     for (const Model& model : model_list) {
       KnownObject object;
-      char name[32];
-      std::snprintf(name, sizeof(name), "obj_%06d", model.id);
-      object.name = name;
+      object.name = bop::ObjectName(model.id);
       object.mesh = "models/" + model.ply.filename().string();
-      object.mesh_scale = 1e-3;
+      object.mesh_scale = bop::kMetresPerMillimetre;
       object.symmetry = model.symmetry;
       fs::copy_file(model.ply, staging / object.mesh);
       // A textured BOP model names its texture in a header comment ("comment TextureFile x.png").
