@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
         const mvf::TablePlane& table = *refinement.table;
         std::vector<mvf::InstancePoints> points;
         const std::unique_ptr<mvf::PrimitiveSegmenter> segmenter =
-            mvf::PrimitiveSegmenters().Make(variant.segmentation.backend(), variant.segmentation.ChosenOptions());
+            variant.segmentation.Make();
         mvf::SegmentViews(refinement.views, table, *segmenter, &points);
         const double shared_s = timer.ElapsedSeconds();
         for (const mvf::VotingMethod method : {mvf::VotingMethod::kSequential, mvf::VotingMethod::kMajority}) {

@@ -140,7 +140,9 @@ KeypointDetectorRegistry& KeypointDetectors() {
 
 std::optional<SiftRequest> ImageSiftRequest(const BackendChoice& detector) {
   // The textured detector's features come from the run's shared SIFT passes (geometry/sift.h).
-  if (detector.backend() == "textured") return detector.ChosenOptions().get<TexturedModelDetectorOptions>().ImageSift();
+  if (const std::optional<TexturedModelDetectorOptions> textured = ChosenOptionsIf<TexturedModelDetectorOptions>(detector)) {
+    return textured->ImageSift();
+  }
   return std::nullopt;
 }
 

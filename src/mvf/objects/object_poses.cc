@@ -74,7 +74,7 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   }
   Timer timer;
   const std::unique_ptr<KeypointDetector> detector =
-      KeypointDetectors().Make(options.detection.backend(), options.detection.ChosenOptions(), capture, models);
+      options.detection.Make(capture, models);
   result.detector = detector->Name();
   result.setup_s = timer.ElapsedSeconds();
   timer.Restart();

@@ -24,7 +24,7 @@ struct ObjectPosesOptions {
   // object whose solid overlaps a fused one's by more than shape.max_overlap is the same object),
   // "keypoints" (the keypoint detector and the fusion alone) or "shape" (the shape detector alone).
   std::string detector = "combined";
-  BackendChoice detection{KeypointDetectors(), "textured"};  // the per-view keypoint detector (detectors.h)
+  KeypointDetectorRegistry::Choice detection{KeypointDetectors(), "textured"};  // the per-view keypoint detector (detectors.h)
   PoseFusionOptions fusion;
   ShapeDetectorOptions shape;
   bool UsesKeypoints() const { return detector != "shape"; }

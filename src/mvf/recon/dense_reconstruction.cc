@@ -121,7 +121,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     if (!undistortion_of[i]) undistortion_of[i] = &(undistortions[i] = MakeUndistortion(cameras[i]));
   }
   const std::unique_ptr<DepthEstimator> estimator =
-      DepthEstimators().Make(options.stereo.backend(), options.stereo.ChosenOptions());
+      options.stereo.Make();
   const int levels = estimator->NumLevels();
   std::vector<cv::Mat> undistorted(n);
   std::vector<StereoView> views(n);

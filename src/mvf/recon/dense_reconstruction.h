@@ -28,7 +28,7 @@ namespace mvf {
 struct DenseOptions {
   KeyframeOptions keyframes;
   SourceViewOptions sources;
-  BackendChoice stereo{DepthEstimators(), "plane_sweep"};  // the depth estimator (depth_estimator.h)
+  DepthEstimatorRegistry::Choice stereo{DepthEstimators(), "plane_sweep"};  // the depth estimator (depth_estimator.h)
   // After every depth map's first pass, a second that makes each consistent with its
   // geometric_neighbours best-scoring fellow reference views (DepthEstimator::RefineGeometric).
   // Off by default: a more precise cloud, but Level 2 then separates fewer touching objects

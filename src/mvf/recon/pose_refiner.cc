@@ -17,7 +17,6 @@ class OurPoseRefiner final : public PoseRefiner {
  public:
   explicit OurPoseRefiner(const PoseRefinementOptions& options) : options_(options) {}
   std::string Name() const override { return "mvfusion"; }
-  std::optional<SiftRequest> ImageSift() const override { return options_.features.Sift(); }
 
   RefinedPoses Refine(const PoseRefinerInput& input) const override {
     const Capture& capture = input.capture;
@@ -55,7 +54,6 @@ class ColmapPoseRefiner final : public PoseRefiner {
  public:
   explicit ColmapPoseRefiner(const ColmapBackendOptions& options) : options_(options) {}
   std::string Name() const override { return "colmap"; }
-  std::optional<SiftRequest> ImageSift() const override { return std::nullopt; }
 
   RefinedPoses Refine(const PoseRefinerInput& input) const override {
     const Capture& capture = input.capture;
@@ -104,6 +102,13 @@ PoseRefinerRegistry& PoseRefiners() {
     return refiners;
   }();
   return registry;
+}
+
+std::optional<SiftRequest> PoseRefinerImageSift(const BackendChoice& refiner) {
+  if (const std::optional<PoseRefinementOptions> ours = ChosenOptionsIf<PoseRefinementOptions>(refiner)) {
+    return ours->features.Sift();
+  }
+  return std::nullopt;
 }
 
 }  // namespace mvf

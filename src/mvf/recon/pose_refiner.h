@@ -28,7 +28,7 @@ namespace mvf {
 struct PoseRefinerInput {
   const Capture& capture;               // frames, cameras, image names, kinematic poses
   const std::vector<cv::Mat>& images;   // decoded (CV_8UC3 BGR), in capture order
-  const SharedSift* sift = nullptr;     // the run's shared SIFT passes (covering ImageSift())
+  const SharedSift* sift = nullptr;     // the run's shared SIFT passes (covering PoseRefinerImageSift)
   std::filesystem::path work_folder;    // where a refiner may keep files of its own (created on demand)
   ProgressCallback progress;
 };
@@ -52,8 +52,6 @@ class PoseRefiner {
  public:
   virtual ~PoseRefiner() = default;
   virtual std::string Name() const = 0;
-  // What it asks of each image's SIFT pass (geometry/sift.h); nullopt when it makes none.
-  virtual std::optional<SiftRequest> ImageSift() const = 0;
   // Throws std::runtime_error naming the capture's scene.json and the problem when the images
   // and the kinematic poses cannot be reconciled (nothing matched, poses far off the priors).
   virtual RefinedPoses Refine(const PoseRefinerInput& input) const = 0;
@@ -63,5 +61,9 @@ using PoseRefinerRegistry = BackendRegistry<PoseRefiner>;
 
 // The registry, with the built-in refiners added on first use.
 PoseRefinerRegistry& PoseRefiners();
+
+// What the chosen refiner asks of each image's SIFT pass (geometry/sift.h), from its options:
+// nullopt for one that makes none (COLMAP's extracts its own).
+std::optional<SiftRequest> PoseRefinerImageSift(const BackendChoice& refiner);
 
 }  // namespace mvf

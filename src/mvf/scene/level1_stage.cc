@@ -64,8 +64,8 @@ class PosesAndCloudStage final : public LevelStage {
     PipelineResult& result = state->result;
     const Capture& capture = inputs.capture;
     Timer timer;
-    const BackendChoice& choice = inputs.options.pose_refiner;
-    const std::unique_ptr<PoseRefiner> refiner = PoseRefiners().Make(choice.backend(), choice.ChosenOptions());
+    const PoseRefinerRegistry::Choice& choice = inputs.options.pose_refiner;
+    const std::unique_ptr<PoseRefiner> refiner = choice.Make();
     result.poses = refiner->Refine({capture, inputs.images, &inputs.sift, inputs.out / (choice.backend() + "_backend"),
                                     inputs.progress});
     const RefinedPoses& refined = *result.poses;

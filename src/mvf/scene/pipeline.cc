@@ -121,10 +121,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
   // Level 1's matching and Level 3's textured detector each want SIFT features of every image:
   // one pass per image serves both (geometry/sift.h), made when the first of them asks.
   std::optional<SiftRequest> sift_request;
-  if (level1) {
-    sift_request =
-        PoseRefiners().Make(options.pose_refiner.backend(), options.pose_refiner.ChosenOptions())->ImageSift();
-  }
+  if (level1) sift_request = PoseRefinerImageSift(options.pose_refiner);
   if (const std::optional<SiftRequest> detector = ImageSiftRequest(options.objects.detection); detector && options.Requests(3)) {
     sift_request = sift_request ? sift_request->Covering(*detector) : *detector;
   }

@@ -23,7 +23,7 @@ namespace mvf {
 
 struct PipelineOptions {
   std::vector<int> levels = {1, 2, 3};  // levels requested, each in {1, 2, 3}, no repeats
-  BackendChoice pose_refiner{PoseRefiners(), "mvfusion"};  // Level 1's poses (recon/pose_refiner.h)
+  PoseRefinerRegistry::Choice pose_refiner{PoseRefiners(), "mvfusion"};  // Level 1's poses (recon/pose_refiner.h)
   DenseOptions dense;  // Level 1 stereo and fusion
   PrimitiveShapesOptions shapes;  // Level 2
   ObjectPosesOptions objects;     // Level 3

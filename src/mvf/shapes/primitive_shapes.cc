@@ -364,8 +364,7 @@ PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std
   }
   const TablePlane& table = *result.refinement.table;
   timer.Restart();
-  const std::unique_ptr<PrimitiveSegmenter> segmenter =
-      PrimitiveSegmenters().Make(options.segmentation.backend(), options.segmentation.ChosenOptions());
+  const std::unique_ptr<PrimitiveSegmenter> segmenter = options.segmentation.Make();
   std::vector<InstancePoints> points;
   result.instances = SegmentViews(result.refinement.views, table, *segmenter, &points);
   result.segmentation_s = timer.ElapsedSeconds();

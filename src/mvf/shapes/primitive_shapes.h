@@ -43,7 +43,7 @@ namespace mvf {
 
 struct PrimitiveShapesOptions {
   DepthRefinementOptions refinement;
-  BackendChoice segmentation{PrimitiveSegmenters(), "geometric"};  // the per-view segmenter (segmenters.h)
+  PrimitiveSegmenterRegistry::Choice segmentation{PrimitiveSegmenters(), "geometric"};  // the per-view segmenter (segmenters.h)
   MultiViewVotingOptions voting;
   PrimitiveFitOptions fit;
   double min_inlier_ratio = 0.5;  // fits explaining fewer of their points are rejected, [0, 1]

@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <typeindex>
+#include <typeinfo>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -29,6 +31,8 @@ struct BackendInfo {
   std::function<bool(const nlohmann::json& options, std::string* why)> check;
   // A stamp of the files it reads besides the capture, for cache keys; empty: it reads none.
   std::function<std::string(const nlohmann::json& options)> stamp;
+  // The type of its options struct (registry_json.h's ChosenOptionsAs reads them as it).
+  std::type_index options_type = typeid(void);
 };
 
 // The part of a registry that does not depend on the interface (a BackendChoice's view of it).
@@ -57,6 +61,9 @@ class BackendRegistryBase {
   std::vector<BackendInfo> infos_;  // registration order
 };
 
+template <class Interface, class... Args>
+class TypedBackendChoice;
+
 // The backends of a seam whose backends are made, from their options and `Args`, as `Interface`.
 // Built-in backends are added where the registry is defined (one line each); a program or test
 // may add its own before it runs.
@@ -64,6 +71,7 @@ template <class Interface, class... Args>
 class BackendRegistry final : public BackendRegistryBase {
  public:
   using MakeFunction = std::function<std::unique_ptr<Interface>(const nlohmann::json& options, Args... args)>;
+  using Choice = TypedBackendChoice<Interface, Args...>;
   using BackendRegistryBase::BackendRegistryBase;
 
   // registry_json.h's AddBackend makes both from an options struct.
@@ -81,7 +89,8 @@ class BackendRegistry final : public BackendRegistryBase {
 };
 
 // The choice of one backend of a registry and the options of each of its backends: those given
-// (from JSON or SetOptions), else the backend's defaults. Copies share the registry.
+// (from JSON or SetOptions), else the backend's defaults. Copies share the registry. An options
+// struct holds one as its registry's `Choice` (TypedBackendChoice), which makes the backend.
 class BackendChoice {
  public:
   BackendChoice(const BackendRegistryBase& registry, std::string backend);
@@ -110,6 +119,22 @@ class BackendChoice {
   const BackendRegistryBase* registry_;
   std::string backend_;
   std::unique_ptr<nlohmann::json> given_;  // an object: backend name -> its options as given
+};
+
+// A BackendChoice that knows its registry's interface: Make() builds the chosen backend with its
+// options. Declared as REGISTRY::Choice, e.g. `PoseRefinerRegistry::Choice pose_refiner{...}`.
+template <class Interface, class... Args>
+class TypedBackendChoice final : public BackendChoice {
+ public:
+  TypedBackendChoice(const BackendRegistry<Interface, Args...>& registry, std::string backend)
+      : BackendChoice(registry, std::move(backend)), typed_registry_(&registry) {}
+  // The chosen backend, made from its options (which must pass Check()).
+  std::unique_ptr<Interface> Make(Args... args) const {
+    return typed_registry_->Make(backend(), ChosenOptions(), args...);
+  }
+
+ private:
+  const BackendRegistry<Interface, Args...>* typed_registry_;
 };
 
 // {"backend": NAME, NAME: {options}, ...} with every registered backend; reading takes "backend"

@@ -4,7 +4,9 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <typeinfo>
 #include <utility>
 #include <vector>
 
@@ -25,6 +27,7 @@ void AddBackend(BackendRegistry<Interface, Args...>* registry, std::string name,
   info.name = std::move(name);
   info.summary = std::move(summary);
   info.default_options = [] { return nlohmann::json(Options()); };
+  info.options_type = typeid(Options);
   info.check = [](const nlohmann::json& json, std::string* why) {
     Options options;
     try {
@@ -39,6 +42,15 @@ void AddBackend(BackendRegistry<Interface, Args...>* registry, std::string name,
   registry->Add(std::move(info), [make](const nlohmann::json& json, Args... args) {
     return make(json.get<Options>(), args...);
   });
+}
+
+// The chosen backend's options read as `Options`, when they are of that type: how a question
+// that only some backends answer is asked of the options, without making the backend (the SIFT
+// pass a pose refiner or a detector wants). nullopt for a backend with options of another type.
+template <class Options>
+std::optional<Options> ChosenOptionsIf(const BackendChoice& choice) {
+  if (choice.registry().Info(choice.backend()).options_type != typeid(Options)) return std::nullopt;
+  return choice.ChosenOptions().get<Options>();
 }
 
 // What a cache key hashes for `options` (structs with a JSON binding): their JSON, as one array,

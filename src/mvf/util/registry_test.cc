@@ -161,6 +161,22 @@ TEST(BackendChoice, JsonHoldsTheChoiceAndEveryBackendsOptions) {
   EXPECT_THROW(nlohmann::json::array().get_to(options.greeter), std::runtime_error);
 }
 
+// A choice that knows its registry's interface makes the backend; a question only some backends
+// answer is asked of their options by type, not by name (the SIFT pass a refiner wants).
+TEST(TypedBackendChoice, MakesTheChosenBackendAndReadsItsOptionsByType) {
+  Greeters::Choice choice(TestGreeters(), "polite");
+  choice.SetOptions("polite", {{"tone", {{"warmth", 1.0}}}});
+  EXPECT_EQ(choice.Make("Ada")->Greet(), "good day, Ada (1.000000)");
+  const Greeters::Choice copy = choice;
+  EXPECT_EQ(copy.Make("Bo")->Greet(), "good day, Bo (1.000000)");
+  ASSERT_TRUE(ChosenOptionsIf<PoliteOptions>(choice).has_value());
+  EXPECT_EQ(ChosenOptionsIf<PoliteOptions>(choice)->tone.warmth, 1.0);
+  EXPECT_FALSE(ChosenOptionsIf<ScriptedOptions>(choice).has_value());
+  choice.SetBackend("scripted");
+  EXPECT_FALSE(ChosenOptionsIf<PoliteOptions>(choice).has_value());
+  EXPECT_EQ(ChosenOptionsIf<ScriptedOptions>(choice)->script, "");
+}
+
 // The key of a level's options covers the files of every backend chosen in them, however deep,
 // without anyone listing the backends (Level 2's key once left its segmenter's out).
 TEST(OptionsWithStamps, CoversEveryChosenBackendInOrder) {
