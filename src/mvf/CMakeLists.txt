@@ -130,6 +130,7 @@ mvf_add_library(recon
 target_compile_options(mvf_recon PRIVATE -fno-math-errno -fno-trapping-math)
 mvf_add_test(recon/features_test DEPS mvf_recon)
 mvf_add_test(recon/matching_test DEPS mvf_recon)
+mvf_add_test(recon/tracks_test DEPS mvf_recon)
 mvf_add_test(recon/camera_mask_test DEPS mvf_recon)
 mvf_add_test(recon/bundle_adjustment_test DEPS mvf_recon)
 mvf_add_test(recon/pose_refinement_test END_TO_END DEPS mvf_recon mvf_synth mvf_eval)
@@ -161,6 +162,7 @@ mvf_add_test(objects/pose_fusion_test DEPS mvf_objects)
 mvf_add_test(objects/dope_decoding_test DEPS mvf_objects)
 mvf_add_test(objects/textured_model_detector_test DEPS mvf_objects mvf_synth)
 mvf_add_test(objects/shape_detector_test DEPS mvf_objects mvf_synth)
+mvf_add_test(objects/point_pair_features_test DEPS mvf_objects)
 if(MVF_WITH_DOPE)
   # The DOPE detector is a shared library that Level 3 loads (objects/detectors.cc) only when a run
   # chooses it: libtorch costs every process that links it about a second at start (its operator
@@ -259,6 +261,7 @@ endif()
 mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
   scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/stage_cache.cc
   DEPS mvf_recon mvf_shapes mvf_object_poses mvf_report mvf_export mvf_version)
+mvf_add_test(scene/stage_cache_test DEPS mvf_scene)
 mvf_add_test(scene/pipeline_options_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/backend_registration_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/pipeline_test END_TO_END DEPS mvf_scene mvf_synth mvf_eval)
