@@ -11,3 +11,8 @@ target_compile_definitions(import_benchmark PRIVATE MVF_IMPORT_TESTDATA="${PROJE
 if(TARGET bag_writers)  # the npm writers come with the tests
   add_dependencies(import_benchmark bag_writers)
 endif()
+# compare.py, the A/B tool of docs/benchmarks.md, tested on small result files.
+if(MVF_BUILD_TESTS AND Python_EXECUTABLE)
+  add_test(NAME benchmarks/compare_test
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/compare_test.py)
+endif()
