@@ -102,7 +102,6 @@ class PosesAndCloudStage final : public LevelStage {
     state->RecordStage(stage_names::kStereo, result.dense->stereo_s);
     state->RecordStage(stage_names::kFusion, result.dense->fusion_s);
     if (inputs.options.dense.mesh.enabled) state->RecordStage(stage_names::kSurfaceMesh, result.dense->mesh_s);
-    result.model.levels.push_back(1);
     for (std::size_t r = 0; r < result.dense->reference_frames.size(); ++r) {
       state->depth_maps.push_back({result.dense->reference_frames[r], result.dense->depth_maps[r]});
     }

@@ -85,7 +85,6 @@ class PrimitiveShapesStage final : public LevelStage {
       result.model.primitives[k].points = name;
     }
     state->RecordTiming(stage_names::kWriteShapes, timer.ElapsedSeconds());
-    result.model.levels.push_back(2);
     if (inputs.options.debug) WriteShapesDebug(*result.shapes, inputs.out);
   }
 

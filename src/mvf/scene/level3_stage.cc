@@ -63,7 +63,6 @@ class KnownObjectsStage final : public LevelStage {
                                                        : !cloud.HasNormals() ? "Level 1's cloud has no normals"
                                                                              : "no table plane in Level 1's cloud");
     }
-    result.model.levels.push_back(3);
   }
 
   void Write(const RunInputs& inputs, RunState* state) const override {

@@ -64,7 +64,8 @@ class LevelStage {
   // adds those): the options it reads and the files its backends read besides the capture
   // (util/registry_json.h's OptionsWithStamps: every backend chosen in those options).
   virtual std::string Key(const RunInputs& inputs) const = 0;
-  // Computes the level into `state` (its part of the scene model, its stages and timings).
+  // Computes the level into `state` (its part of the scene model, its stages and timings). The
+  // run marks the level done in the model's `levels` once Run and Write have both returned.
   virtual void Run(const RunInputs& inputs, RunState* state) const = 0;
   // Writes its files into OUT and names them in the scene model.
   virtual void Write(const RunInputs& inputs, RunState* state) const = 0;

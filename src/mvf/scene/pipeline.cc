@@ -78,6 +78,7 @@ void RunLevelsAndWrite(const RunInputs& inputs, RunState* state_pointer, std::ve
     cache.Forget(name);
     stage->Run(inputs, &state);
     stage->Write(inputs, &state);
+    result.model.levels.push_back(stage->Level());  // done: computed and written
     written->push_back(stage->Level());
     if (level1) {
       std::filesystem::create_directories(cache.File(name).parent_path());
