@@ -176,8 +176,8 @@ int main(int argc, char** argv) {
           images, cameras, poses, sparse, mvf::DepthRangesFromSparsePoints(poses, sparse), options);
       const mvf::CameraErrors errors = mvf::EvaluateCameraPoses(poses, truth.world_from_camera);
       score(dense.cloud, errors, r);
-      for (std::size_t k = 0; k < dense.reference_frames.size(); ++k) {
-        mvf::CompareDepthMaps(mvf::DepthToMillimetres(dense.depth_maps[k]), true_depths_mm[dense.reference_frames[k]],
+      for (std::size_t k = 0; k < dense.depth_maps.size(); ++k) {
+        mvf::CompareDepthMaps(mvf::DepthToMillimetres(dense.depth_maps[k].depth), true_depths_mm[dense.depth_maps[k].frame],
                               &r.depth);
       }
       r.pose_s += seconds / seeds;

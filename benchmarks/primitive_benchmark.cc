@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
       const std::vector<mvf::Primitive> known = mvf::KnownObjectSolids(capture, truth);
       const mvf::Level1Outputs level1 = mvf::ReadLevel1Outputs(out, capture.frames.size());
       const mvf::PointCloud& cloud = level1.cloud;
-      const std::vector<mvf::ObservedDepth>& depth_maps = level1.depth_maps;
+      const std::vector<mvf::FusedDepthMap>& depth_maps = level1.depth_maps;
       std::vector<mvf::Rigid3d> poses;
       for (const mvf::SceneFrame& frame : level1.model.frames) poses.push_back(frame.world_from_camera);
       const std::vector<mvf::Camera> cameras = capture.Cameras();

@@ -68,7 +68,7 @@ bool DenseOptions::Check(std::string* why) const {
 
 std::string DenseResult::BriefReport() const {
   std::ostringstream text;
-  text << reference_frames.size() << " depth maps, " << num_consistent_pixels << " consistent pixels, "
+  text << depth_maps.size() << " depth maps, " << num_consistent_pixels << " consistent pixels, "
        << cloud.size() << " points, " << mesh.mesh.triangles.size() << " mesh triangles; stereo " << stereo_s
        << " s, fusion " << fusion_s << " s, mesh " << mesh_s << " s";
   return text.str();
@@ -94,21 +94,22 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
   std::vector<int> all_frames(n);
   for (std::size_t i = 0; i < n; ++i) all_frames[i] = static_cast<int>(i);
   DenseResult result;
+  std::vector<int> reference_frames;  // the frames that get a depth map
   std::vector<std::vector<int>> sources;
   for (int k : keyframes) {
     std::vector<int> s = SelectSourceViews(k, all_frames, world_from_camera, sparse, options.sources);
     if (s.empty()) continue;
-    result.reference_frames.push_back(k);
+    reference_frames.push_back(k);
     sources.push_back(std::move(s));
   }
-  if (result.reference_frames.empty()) {
+  if (reference_frames.empty()) {
     throw std::runtime_error("dense reconstruction: no keyframe shares sparse points with another frame");
   }
 
   // Undistorted images and pyramids of every frame the stereo reads.
   std::vector<char> needed(n, 0);
-  for (std::size_t r = 0; r < result.reference_frames.size(); ++r) {
-    needed[result.reference_frames[r]] = 1;
+  for (std::size_t r = 0; r < reference_frames.size(); ++r) {
+    needed[reference_frames[r]] = 1;
     for (int s : sources[r]) needed[s] = 1;
   }
   std::map<std::size_t, Undistortion> undistortions;  // by the index of the first frame with that camera
@@ -150,11 +151,11 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
   }
 
   // Depth maps, views in parallel.
-  const std::size_t num_references = result.reference_frames.size();
+  const std::size_t num_references = reference_frames.size();
   std::vector<DepthMap> depth(num_references);
   std::atomic<int> done{0};
   tbb::parallel_for(std::size_t{0}, num_references, [&](std::size_t r) {
-    const int frame = result.reference_frames[r];
+    const int frame = reference_frames[r];
     std::vector<const StereoView*> source_views;
     for (int s : sources[r]) source_views.push_back(&views[s]);
     depth[r] = estimator->Estimate(views[frame], source_views, depth_ranges[frame].first, depth_ranges[frame].second,
@@ -180,10 +181,10 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
   SourceViewOptions neighbour_options = options.sources;
   neighbour_options.max_source_views = std::max(options.fusion_neighbours, options.geometric_neighbours);
   std::vector<int> index_of(n, -1);
-  for (std::size_t q = 0; q < num_references; ++q) index_of[result.reference_frames[q]] = static_cast<int>(q);
+  for (std::size_t q = 0; q < num_references; ++q) index_of[reference_frames[q]] = static_cast<int>(q);
   std::vector<std::vector<int>> neighbours(num_references);
   for (std::size_t r = 0; r < num_references; ++r) {
-    for (int neighbour : SelectSourceViews(result.reference_frames[r], result.reference_frames, world_from_camera,
+    for (int neighbour : SelectSourceViews(reference_frames[r], reference_frames, world_from_camera,
                                            sparse, neighbour_options)) {
       neighbours[r].push_back(index_of[neighbour]);
     }
@@ -192,13 +193,13 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     std::vector<DepthMap> refined(num_references);
     done = 0;
     tbb::parallel_for(std::size_t{0}, num_references, [&](std::size_t r) {
-      const int frame = result.reference_frames[r];
+      const int frame = reference_frames[r];
       std::vector<const StereoView*> source_views;
       for (int s : sources[r]) source_views.push_back(&views[s]);
       std::vector<DepthNeighbour> geometric;
       for (std::size_t j = 0; j < neighbours[r].size() && static_cast<int>(j) < options.geometric_neighbours; ++j) {
         const int q = neighbours[r][j];
-        geometric.push_back({&views[result.reference_frames[q]], &depth[q].depth});
+        geometric.push_back({&views[reference_frames[q]], &depth[q].depth});
       }
       refined[r] = estimator->RefineGeometric(views[frame], source_views, depth[r].depth, geometric,
                                               depth_ranges[frame].first, depth_ranges[frame].second,
@@ -214,7 +215,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
   // Fusion: each depth map against its best-scoring fellow reference views.
   std::vector<FusionView> fusion_views(num_references);
   for (std::size_t r = 0; r < num_references; ++r) {
-    const int frame = result.reference_frames[r];
+    const int frame = reference_frames[r];
     FusionView& view = fusion_views[r];
     view.depth = depth[r].depth;
     if (options.fusion.weight_by_cost) view.cost = depth[r].cost;  // else freed with `depth` below
@@ -232,12 +233,13 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
   // Depth maps back onto each frame's own (distorted) pixel grid.
   result.depth_maps.resize(num_references);
   for (std::size_t r = 0; r < num_references; ++r) {
-    const Undistortion* u = undistortion_of[result.reference_frames[r]];
+    result.depth_maps[r].frame = reference_frames[r];
+    const Undistortion* u = undistortion_of[reference_frames[r]];
     if (u) {
-      cv::remap(fused.fused_depth[r], result.depth_maps[r], u->from_pinhole_x, u->from_pinhole_y, cv::INTER_NEAREST,
-                cv::BORDER_CONSTANT);
+      cv::remap(fused.fused_depth[r], result.depth_maps[r].depth, u->from_pinhole_x, u->from_pinhole_y,
+                cv::INTER_NEAREST, cv::BORDER_CONSTANT);
     } else {
-      result.depth_maps[r] = fused.fused_depth[r];  // shares the pixels (the mesh reads them too)
+      result.depth_maps[r].depth = fused.fused_depth[r];  // shares the pixels (the mesh reads them too)
     }
   }
   result.fusion_s = timer.ElapsedSeconds();

@@ -13,6 +13,7 @@
 
 #include "mvf/geometry/camera.h"
 #include "mvf/recon/camera_mask.h"
+#include "mvf/geometry/fused_depth_map.h"
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/recon/depth_estimator.h"
@@ -48,11 +49,8 @@ MVF_DECLARE_OPTIONS_JSON(DenseOptions);
 
 struct DenseResult {
   PointCloud cloud;                   // world frame, colours and normals
-  std::vector<int> reference_frames;  // frames that got a depth map
   std::optional<Eigen::Vector4d> table_plane;  // the sparse points' table (n.x + d = 0), when found
-  // Per reference frame: the fused depth (CV_32F metres, 0 = none) on the frame's own pixel grid
-  // (distorted, like its image).
-  std::vector<cv::Mat> depth_maps;
+  std::vector<FusedDepthMap> depth_maps;  // of the frames that got one, in frame order
   SurfaceMesh mesh;  // world frame; empty when options.mesh.enabled is false
   std::size_t num_consistent_pixels = 0;
   double stereo_s = 0, fusion_s = 0, mesh_s = 0;

@@ -45,15 +45,14 @@ TEST(ReconstructDense, FusesAGeneratedTabletopIntoACloudOnTheTrueSurface) {
   const DenseResult dense =
       ReconstructDense(images, cameras, truth.world_from_camera, poses.visibility,
                        DepthRangesFromSparsePoints(truth.world_from_camera, poses.visibility), options);
-  ASSERT_GE(dense.reference_frames.size(), 8u);
-  ASSERT_EQ(dense.depth_maps.size(), dense.reference_frames.size());
+  ASSERT_GE(dense.depth_maps.size(), 8u);
 
   // Depth maps on the images' grid against the rendered truth.
   DepthMapErrors depth_errors;
-  for (std::size_t k = 0; k < dense.reference_frames.size(); ++k) {
-    ASSERT_EQ(dense.depth_maps[k].size(), images[0].size());
-    CompareDepthMaps(DepthToMillimetres(dense.depth_maps[k]),
-                     ReadDepthImage(TrueDepthPath(dir.path() / "capture", dense.reference_frames[k])), &depth_errors);
+  for (std::size_t k = 0; k < dense.depth_maps.size(); ++k) {
+    ASSERT_EQ(dense.depth_maps[k].depth.size(), images[0].size());
+    CompareDepthMaps(DepthToMillimetres(dense.depth_maps[k].depth),
+                     ReadDepthImage(TrueDepthPath(dir.path() / "capture", dense.depth_maps[k].frame)), &depth_errors);
   }
   const ErrorStats depth = ComputeErrorStats(depth_errors.errors_m);
   // Both depth maps are in whole millimetres.
@@ -106,12 +105,12 @@ TEST(ReconstructDense, DepthMapsOfDistortedCamerasLieOnTheImageGrid) {
   options.fusion.voxel_size_m = 0;
   const DenseResult dense =
       ReconstructDense(images, cameras, poses, sparse, DepthRangesFromSparsePoints(poses, sparse), options);
-  ASSERT_EQ(dense.reference_frames.size(), 6u);
+  ASSERT_EQ(dense.depth_maps.size(), 6u);
   std::vector<double> errors;
   for (std::size_t k = 0; k < 6; ++k) {
-    const cv::Mat& depth = dense.depth_maps[k];
+    const cv::Mat& depth = dense.depth_maps[k].depth;
     ASSERT_EQ(depth.size(), images[0].size());
-    const cv::Mat& truth = true_depth[dense.reference_frames[k]];
+    const cv::Mat& truth = true_depth[dense.depth_maps[k].frame];
     for (int v = 0; v < depth.rows; ++v) {
       for (int u = 0; u < depth.cols; ++u) {
         const float d = depth.at<float>(v, u), t = truth.at<float>(v, u);

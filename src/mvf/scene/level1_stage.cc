@@ -27,7 +27,7 @@ bool HasLevel1(const SceneModel& model) {
 
 // Level 1's files that `model` names (its cloud and fused depth maps), read from `out`.
 void ReadLevel1Files(const std::filesystem::path& out, const SceneModel& model, PointCloud* cloud,
-                     std::vector<ObservedDepth>* depth_maps) {
+                     std::vector<FusedDepthMap>* depth_maps) {
   *cloud = ReadPointCloudPly(out / model.point_cloud);
   depth_maps->clear();
   for (std::size_t i = 0; i < model.frames.size(); ++i) {
@@ -102,9 +102,7 @@ class PosesAndCloudStage final : public LevelStage {
     state->RecordStage(stage_names::kStereo, result.dense->stereo_s);
     state->RecordStage(stage_names::kFusion, result.dense->fusion_s);
     if (inputs.options.dense.mesh.enabled) state->RecordStage(stage_names::kSurfaceMesh, result.dense->mesh_s);
-    for (std::size_t r = 0; r < result.dense->reference_frames.size(); ++r) {
-      state->depth_maps.push_back({result.dense->reference_frames[r], result.dense->depth_maps[r]});
-    }
+    state->depth_maps = result.dense->depth_maps;  // the maps share their pixels
   }
 
   void Write(const RunInputs& inputs, RunState* state) const override {
@@ -131,14 +129,14 @@ class PosesAndCloudStage final : public LevelStage {
       result.model.surface_mesh = "mesh.ply";
     }
     std::filesystem::create_directories(out / "depth");
-    std::vector<std::string> names(dense.reference_frames.size());
-    tbb::parallel_for(std::size_t{0}, dense.reference_frames.size(), [&](std::size_t r) {
+    std::vector<std::string> names(dense.depth_maps.size());
+    tbb::parallel_for(std::size_t{0}, dense.depth_maps.size(), [&](std::size_t r) {
       char name[32];
-      std::snprintf(name, sizeof(name), "depth/%06d.png", dense.reference_frames[r]);
-      WriteImage(out / name, DepthToMillimetres(dense.depth_maps[r]));
+      std::snprintf(name, sizeof(name), "depth/%06d.png", dense.depth_maps[r].frame);
+      WriteImage(out / name, DepthToMillimetres(dense.depth_maps[r].depth));
       names[r] = name;
     });
-    for (std::size_t r = 0; r < names.size(); ++r) result.model.frames[dense.reference_frames[r]].depth_map = names[r];
+    for (std::size_t r = 0; r < names.size(); ++r) result.model.frames[dense.depth_maps[r].frame].depth_map = names[r];
     state->RecordTiming(stage_names::kWriteDense, timer.ElapsedSeconds());
   }
 
@@ -146,7 +144,7 @@ class PosesAndCloudStage final : public LevelStage {
     const SceneModel& model = earlier;
     if (!HasLevel1(model)) throw std::runtime_error("levels: has no level 1 result (run with --levels 1 first)");
     PointCloud cloud;
-    std::vector<ObservedDepth> depth_maps;
+    std::vector<FusedDepthMap> depth_maps;
     ReadLevel1Files(inputs.out, model, &cloud, &depth_maps);  // before anything changes: it may throw
     state->loaded_cloud = std::move(cloud);
     state->depth_maps = std::move(depth_maps);

@@ -85,12 +85,12 @@ class KnownObjectsStage final : public LevelStage {
 
 }  // namespace
 
-ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<ObservedDepth>& depth_maps,
+ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<FusedDepthMap>& depth_maps,
                                 const std::vector<Camera>& cameras, const std::vector<Rigid3d>& world_from_camera,
                                 const std::vector<cv::Mat>& images, const TablePlaneOptions& table) {
   ShapeEvidence evidence;
   evidence.cloud = &cloud;
-  for (const ObservedDepth& map : depth_maps) {
+  for (const FusedDepthMap& map : depth_maps) {
     const cv::Mat image = images.empty() ? cv::Mat() : images.at(map.frame);
     evidence.views.push_back({cameras.at(map.frame), world_from_camera.at(map.frame), map.depth, image});
   }

@@ -45,7 +45,7 @@ std::vector<Rigid3d> ModelPoses(const SceneModel& model);
 struct RunState {
   PipelineResult result;
   PointCloud loaded_cloud;  // Level 1's cloud when it was read from OUT
-  std::vector<ObservedDepth> depth_maps;
+  std::vector<FusedDepthMap> depth_maps;
   // Level 1's cloud: computed in this run, else read from OUT (empty without Level 1).
   const PointCloud& Cloud() const { return result.dense ? result.dense->cloud : loaded_cloud; }
   // Records a stage that ran: in the model's `stages` and `timings_s`, and in the result's list.

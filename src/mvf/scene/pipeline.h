@@ -31,7 +31,7 @@ namespace mvf {
 struct Level1Outputs {
   SceneModel model;
   PointCloud cloud;
-  std::vector<ObservedDepth> depth_maps;  // the fused depth maps, metres
+  std::vector<FusedDepthMap> depth_maps;  // the fused depth maps, metres
 };
 // Reads `out`/scene_model.json, which must hold Level 1 for `num_frames` frames. Throws
 // std::runtime_error naming the file and the problem (missing, unreadable, without Level 1).
@@ -44,7 +44,7 @@ Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t nu
 // capture frame), and the table
 // plane estimated from the cloud as Level 2 estimates it (`table`; none when none qualifies), so
 // that Level 3 does not depend on Level 2. `cloud` is referenced and the maps shared, not copied.
-ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<ObservedDepth>& depth_maps,
+ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<FusedDepthMap>& depth_maps,
                                 const std::vector<Camera>& cameras, const std::vector<Rigid3d>& world_from_camera,
                                 const std::vector<cv::Mat>& images, const TablePlaneOptions& table);
 

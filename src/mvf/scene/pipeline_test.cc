@@ -133,7 +133,7 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
     EXPECT_EQ(depth.cols, synth.width);
     depth_pixels += static_cast<double>(cv::countNonZero(depth)) / depth.total();
   }
-  EXPECT_EQ(depth_maps, static_cast<int>(result.dense->reference_frames.size()));
+  EXPECT_EQ(depth_maps, static_cast<int>(result.dense->depth_maps.size()));
   EXPECT_GE(depth_maps, 5);
   // Ten frames spread over the whole path: 20 degrees between neighbours, so the depth maps at
   // the ends of the path keep few confirmed pixels.

@@ -95,17 +95,17 @@ Camera VirtualCamera(const Camera& camera, double scale) {
 
 // Keeps the points that Level 1's depth maps do not see through (see the header).
 std::vector<char> FreeSpaceTest(const std::vector<Eigen::Vector3d>& points, const std::vector<Camera>& cameras,
-                                const std::vector<Rigid3d>& world_from_camera, const std::vector<ObservedDepth>& depth_maps,
+                                const std::vector<Rigid3d>& world_from_camera, const std::vector<FusedDepthMap>& depth_maps,
                                 const DepthRefinementOptions& options) {
   std::vector<char> keep(points.size(), 1);
   if (depth_maps.empty() || options.free_space_views == 0) return keep;
   const int count = std::min<int>(options.free_space_views, static_cast<int>(depth_maps.size()));
-  std::vector<const ObservedDepth*> used;
+  std::vector<const FusedDepthMap*> used;
   for (int k = 0; k < count; ++k) {
     used.push_back(&depth_maps[count == 1 ? 0 : k * (depth_maps.size() - 1) / (count - 1)]);
   }
   std::vector<Rigid3d> camera_from_world;
-  for (const ObservedDepth* map : used) camera_from_world.push_back(world_from_camera[map->frame].Inverse());
+  for (const FusedDepthMap* map : used) camera_from_world.push_back(world_from_camera[map->frame].Inverse());
   const double tolerance = options.free_space_tolerance;
   tbb::parallel_for(std::size_t{0}, points.size(), [&](std::size_t i) {
     int confirmed = 0, seen_through = 0;
@@ -139,7 +139,7 @@ std::vector<char> FreeSpaceTest(const std::vector<Eigen::Vector3d>& points, cons
 
 // Double thresholding and denoising of the cloud against the table (see the header).
 void ThresholdCloud(const PointCloud& cloud, const TablePlane& table, const std::vector<Camera>& cameras,
-                    const std::vector<Rigid3d>& world_from_camera, const std::vector<ObservedDepth>& depth_maps,
+                    const std::vector<Rigid3d>& world_from_camera, const std::vector<FusedDepthMap>& depth_maps,
                     const DepthRefinementOptions& options, DepthRefinementResult* result) {
   std::vector<std::size_t> objects, uncertain;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -323,7 +323,7 @@ void FillTable(const VirtualView& view, const TablePlane& table, double margin, 
 
 DepthRefinementResult RefineDepth(const PointCloud& cloud, const std::vector<Camera>& cameras,
                                   const std::vector<Rigid3d>& world_from_camera,
-                                  const std::vector<ObservedDepth>& depth_maps, const DepthRefinementOptions& options) {
+                                  const std::vector<FusedDepthMap>& depth_maps, const DepthRefinementOptions& options) {
   THROW_CHECK_OPTIONS(options);
   THROW_CHECK(cameras.size() == world_from_camera.size() && !cameras.empty());
   Timer timer;
@@ -331,7 +331,7 @@ DepthRefinementResult RefineDepth(const PointCloud& cloud, const std::vector<Cam
   result.table = EstimateTablePlane(cloud, world_from_camera, options.table);
   if (!result.table) return result;
   const TablePlane& table = *result.table;
-  for (const ObservedDepth& map : depth_maps) {
+  for (const FusedDepthMap& map : depth_maps) {
     THROW_CHECK(map.frame >= 0 && map.frame < static_cast<int>(cameras.size()));
     THROW_CHECK(map.depth.type() == CV_32F && map.depth.cols == cameras[map.frame].width &&
                 map.depth.rows == cameras[map.frame].height);

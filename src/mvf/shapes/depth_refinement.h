@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 
 #include "mvf/geometry/camera.h"
+#include "mvf/geometry/fused_depth_map.h"
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/optim/table_plane.h"
@@ -79,12 +80,6 @@ struct DepthRefinementOptions {
 };
 MVF_DECLARE_OPTIONS_JSON(DepthRefinementOptions);
 
-// A depth map of Level 1: z-depth (CV_32F metres, 0 = none) on the frame's own pixel grid.
-struct ObservedDepth {
-  int frame = 0;
-  cv::Mat depth;
-};
-
 struct DepthRefinementResult {
   std::optional<TablePlane> table;  // nullopt when no table was found (views then empty)
   PointCloud object_cloud;          // the cloud after thresholding and denoising (world frame; normals and colours kept)
@@ -99,7 +94,7 @@ struct DepthRefinementResult {
 // for the free-space test (empty: no test). Views run in parallel.
 DepthRefinementResult RefineDepth(const PointCloud& cloud, const std::vector<Camera>& cameras,
                                   const std::vector<Rigid3d>& world_from_camera,
-                                  const std::vector<ObservedDepth>& depth_maps, const DepthRefinementOptions& options);
+                                  const std::vector<FusedDepthMap>& depth_maps, const DepthRefinementOptions& options);
 
 // Z-buffer projection of `points` (world frame) into a pinhole view, each point a square of
 // (2 r + 1)^2 pixels, r = round(splat_radius_m * fx / z) in [1, 5]; CV_32F metres, 0 where

@@ -69,7 +69,7 @@ TEST(RefineDepth, TablePlaneVirtualDepthAndObjectBottoms) {
   const std::vector<Rigid3d> poses = CirclePoses(scene, 16, 0.35, 0.35);
   const std::vector<Camera> cameras(poses.size(), Camera::Pinhole(640, 480, 600));
   // Level 1's depth maps: here the exact ones, of every other frame.
-  std::vector<ObservedDepth> depth_maps;
+  std::vector<FusedDepthMap> depth_maps;
   for (int frame = 0; frame < 16; frame += 2) depth_maps.push_back({frame, RenderSceneDepth(scene, cameras[frame], poses[frame])});
   DepthRefinementOptions options;
   options.max_views = 16;

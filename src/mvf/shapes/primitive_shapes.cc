@@ -350,7 +350,7 @@ std::vector<FittedPrimitive> FitSingleView(const std::vector<InstancePoints>& vi
 
 PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
                                               const std::vector<Rigid3d>& world_from_camera,
-                                              const std::vector<ObservedDepth>& depth_maps,
+                                              const std::vector<FusedDepthMap>& depth_maps,
                                               const PrimitiveShapesOptions& options, const ProgressCallback& progress) {
   THROW_CHECK_OPTIONS(options);
   PrimitiveShapesResult result;

@@ -99,7 +99,7 @@ struct PrimitiveShapesResult {
 // table plane gives no primitives (logged), not an error.
 PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
                                               const std::vector<Rigid3d>& world_from_camera,
-                                              const std::vector<ObservedDepth>& depth_maps,
+                                              const std::vector<FusedDepthMap>& depth_maps,
                                               const PrimitiveShapesOptions& options,
                                               const ProgressCallback& progress = {});
 
