@@ -62,6 +62,10 @@ install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}
   RENAME copyright COMPONENT runtime)
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/libmvfusion-dev
   RENAME copyright COMPONENT development)
+if(MVF_WITH_DOPE)
+  install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/mvfusion-dope
+    RENAME copyright COMPONENT dope)
+endif()
 
 # The man page, made by help2man from `mvfusion --help` and every command's --help (so that the
 # help stays the one reference): mvfusion(1).

@@ -78,6 +78,10 @@ int ExportBopCommand(int argc, char** argv) {
       ExportBopScene(capture, LoadObjectModels(capture), cameras, placed ? &*placed : nullptr, scene_id, dataset);
   std::printf("export-bop: %zu images (%s cameras), %zu models, %zu poses in scene_gt.json (%s)\n", summary.images, cameras_from,
               summary.models, summary.ground_truth_poses, poses_from);
+  if (summary.undistorted > 0) {
+    std::printf("export-bop: %zu images undistorted onto their cameras' cam_K (BOP's cameras have no distortion)\n",
+                summary.undistorted);
+  }
   if (model) {
     const std::filesystem::path csv =
         std::filesystem::path(dataset) / ("mvfusion_" + std::filesystem::absolute(dataset).lexically_normal().filename().string() + "-test.csv");

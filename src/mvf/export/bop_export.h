@@ -25,12 +25,14 @@ int BopImageId(const Capture& capture, std::size_t frame);
 
 struct BopSceneExportSummary {
   std::size_t images = 0, models = 0, ground_truth_poses = 0;
+  std::size_t undistorted = 0;  // images of a camera with distortion, written undistorted
 };
 
 // Writes `dataset`/models/ (models_info.json: diameter, extent and a continuous symmetry about z
 // for `cylindrical` objects; obj_NNNNNN.ply in mm) and `dataset`/test/SCENE/ (scene_camera.json
 // with cam_K and cam_R_w2c / cam_t_w2c in mm from `world_from_camera`, rgb/ with the images
-// copied, and with `truth` scene_gt.json of each of its objects in every frame that sees it; the
+// copied (undistorted onto their own K where the camera has distortion: BOP's cameras are
+// pinholes, and an image copied as it is would not match its cam_K), and with `truth` scene_gt.json of each of its objects in every frame that sees it; the
 // command passes the ground truth, or a run's objects when the capture has none).
 // Throws std::runtime_error naming a file that cannot be written.
 BopSceneExportSummary ExportBopScene(const Capture& capture, const std::vector<ObjectModel>& models,

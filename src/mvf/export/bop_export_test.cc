@@ -3,11 +3,12 @@
 // with the generator's ground truth.
 #include "mvf/export/bop_export.h"
 
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/testing.h"
@@ -91,6 +92,33 @@ TEST(BopExport, ThePosesComeBackThroughTheBopFiles) {
   }
   EXPECT_EQ(read["results"][0][3], 7);
   EXPECT_NEAR(read["results"][0][4].get<double>(), 0.6, 1e-12);  // 1.8 s of Level 3 over 3 frames
+}
+
+// BOP's cameras are pinholes: a distorted capture's images are written undistorted onto their
+// own cam_K (OpenCV's undistortion, the reference here), so that cam_K describes them.
+TEST(BopExport, UndistortsTheImagesOfACameraWithDistortion) {
+  testing::ScopedTempDir dir;
+  SynthOptions options = SmallTestCaptureOptions(2, 1);
+  options.distortion = {-0.2, 0.05, 0.001, -0.001, 0.0};
+  Synthesize(options, dir.path() / "capture", false);
+  const Capture capture = ReadCapture(dir.path() / "capture");
+  ASSERT_TRUE(capture.frames[0].camera.HasDistortion());
+  const GroundTruth truth = ReadGroundTruth(dir.path() / "capture" / "groundtruth.json", capture.frames.size());
+  const fs::path dataset = dir.path() / "bop";
+  const BopSceneExportSummary summary = ExportBopScene(capture, LoadObjectModels(capture), truth.world_from_camera, &truth, 1, dataset);
+  EXPECT_EQ(summary.images, 2u);
+  EXPECT_EQ(summary.undistorted, 2u);
+  const Camera& camera = capture.frames[1].camera;
+  const cv::Matx33d k(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+  cv::Mat expected;
+  cv::undistort(ReadColorImage(capture.ImagePath(1)), expected, k,
+                std::vector<double>(camera.distortion.begin(), camera.distortion.end()), k);
+  const cv::Mat written = ReadColorImage(dataset / "test" / "000001" / "rgb" / ("000001" + capture.ImagePath(1).extension().string()));
+  ASSERT_EQ(written.size(), expected.size());
+  EXPECT_EQ(cv::norm(written, expected, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(written, ReadColorImage(capture.ImagePath(1)), cv::NORM_L1), 0.0);  // not a copy
+  const nlohmann::json cameras = ReadJsonFile(dataset / "test" / "000001" / "scene_camera.json");
+  EXPECT_EQ(cameras["1"]["cam_K"], nlohmann::json({camera.fx, 0.0, camera.cx, 0.0, camera.fy, camera.cy, 0.0, 0.0, 1.0}));
 }
 
 }  // namespace

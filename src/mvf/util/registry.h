@@ -31,7 +31,7 @@ struct BackendInfo {
   std::function<bool(const nlohmann::json& options, std::string* why)> check;
   // A stamp of the files it reads besides the capture, for cache keys; empty: it reads none.
   std::function<std::string(const nlohmann::json& options)> stamp;
-  // The type of its options struct (registry_json.h's ChosenOptionsAs reads them as it).
+  // The type of its options struct (registry_json.h's ChosenOptionsIf reads them as it).
   std::type_index options_type = typeid(void);
 };
 
