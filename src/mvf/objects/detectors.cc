@@ -62,21 +62,25 @@ std::unique_ptr<KeypointDetector> MakeDopeDetector(const std::vector<ObjectModel
 
 namespace {
 
+// A folder of detection files that can serve `capture`: it exists and holds a file of a frame.
+void CheckDetectionFolder(const std::filesystem::path& folder, const Capture& capture) {
+  if (!std::filesystem::is_directory(folder)) {
+    throw std::runtime_error(folder.string() + ": no such folder of detection files");
+  }
+  for (const CaptureFrame& frame : capture.frames) {
+    if (std::filesystem::exists(DetectionFilePath(folder, frame.image))) return;
+  }
+  throw std::runtime_error(folder.string() + ": no detection file for any frame (expected e.g. " +
+                           DetectionFilePath(folder, capture.frames.front().image).filename().string() + ")");
+}
+
 // Detections read from one file per frame.
 class FileDetector final : public KeypointDetector {
  public:
   FileDetector(const std::filesystem::path& folder, const Capture& capture, const std::vector<ObjectModel>& models)
       : folder_(folder) {
-    if (!std::filesystem::is_directory(folder)) {
-      throw std::runtime_error(folder.string() + ": no such folder of detection files");
-    }
-    bool any = false;
-    for (const CaptureFrame& frame : capture.frames) {
-      images_.push_back(frame.image);
-      any |= std::filesystem::exists(DetectionFilePath(folder, frame.image));
-    }
-    if (!any) throw std::runtime_error(folder.string() + ": no detection file for any frame (expected e.g. " +
-                                       DetectionFilePath(folder, images_.front()).filename().string() + ")");
+    CheckDetectionFolder(folder, capture);
+    for (const CaptureFrame& frame : capture.frames) images_.push_back(frame.image);
     for (const ObjectModel& model : models) names_.push_back(model.name);
   }
 
@@ -136,6 +140,22 @@ KeypointDetectorRegistry& KeypointDetectors() {
     return detectors;
   }();
   return registry;
+}
+
+void CheckDetectorInputs(const BackendChoice& detector, const Capture& capture) {
+  if (const std::optional<DopeDetectorOptions> dope = ChosenOptionsIf<DopeDetectorOptions>(detector)) {
+    if (!DopeAvailable()) MakeDopeDetector({}, *dope, {});  // throws: says what the build lacks
+    for (const auto& [name, file] : dope->weights) {
+      const bool known = std::any_of(capture.objects.begin(), capture.objects.end(),
+                                     [&](const KnownObject& object) { return object.name == name; });
+      if (!known) throw std::runtime_error("objects.dope.weights: '" + name + "' is not a known object of the capture");
+      if (!std::filesystem::is_regular_file(file)) {
+        throw std::runtime_error(file + ": cannot open the DOPE weight file (objects.detection.dope.weights." + name + ")");
+      }
+    }
+  } else if (const std::optional<DetectionFilesOptions> files = ChosenOptionsIf<DetectionFilesOptions>(detector)) {
+    CheckDetectionFolder(files->folder, capture);
+  }
 }
 
 std::optional<SiftRequest> ImageSiftRequest(const BackendChoice& detector) {

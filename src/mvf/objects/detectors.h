@@ -34,6 +34,12 @@ struct DetectionFilesOptions {
 };
 MVF_DECLARE_OPTIONS_JSON(DetectionFilesOptions);
 
+// Throws what making the chosen detector for `capture` would, where its options alone tell: DOPE
+// weights for an object the capture lacks or a weight file that is not there ("dope" in a build
+// without libtorch), a detection folder that is missing or holds no file of any frame. `run` asks
+// before any level, so that a mistake in Level 3's options does not stop the run after Level 1.
+void CheckDetectorInputs(const BackendChoice& detector, const Capture& capture);
+
 // What the chosen detector (a choice of KeypointDetectors()) asks of each image's SIFT pass;
 // nullopt when it uses none. A run that makes these passes for an earlier stage passes them to
 // Detect.

@@ -107,6 +107,7 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
                              ": frames: a reconstruction needs at least 2 frames, got " +
                              std::to_string(capture.frames.size()));
   }
+  if (options.Requests(3) && options.objects.UsesKeypoints()) CheckDetectorInputs(options.objects.detection, capture);
   // Every known-object mesh must load; Level 3, the integration and the planner exports use them.
   const std::vector<ObjectModel> known_models = LoadObjectModels(capture);
   std::vector<cv::Mat> images;

@@ -81,6 +81,23 @@ TEST_F(PipelineTest, DopeDetectorNamesAMissingWeightFile) {
                   DopeAvailable() ? "missing.pth: cannot open the DOPE weight file" : "this build has no libtorch")));
 }
 
+// A mistake in Level 3's detector options stops the run before Level 1 has run or written
+// anything (it used to surface when Level 3 made its detector).
+TEST_F(PipelineTest, ChecksTheDetectorsInputsBeforeAnyLevel) {
+  PipelineOptions options;
+  options.objects.detection.SetBackend("dope");
+  options.objects.detection.SetOptions("dope", {{"weights", {{"NotAnObject", "x.pth"}}}});
+  EXPECT_THAT([&] { RunPipeline(capture(), out(), options); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr(
+                  DopeAvailable() ? "'NotAnObject' is not a known object of the capture" : "this build has no libtorch")));
+  options.objects.detection.SetBackend("files");
+  options.objects.detection.SetOptions("files", {{"folder", (dir_.path() / "no_detections").string()}});
+  EXPECT_THAT([&] { RunPipeline(capture(), out(), options); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("no such folder of detection files")));
+  EXPECT_FALSE(std::filesystem::exists(out() / "stages.json"));
+  EXPECT_FALSE(std::filesystem::exists(out() / "point_cloud.ply"));
+}
+
 TEST_F(PipelineTest, RejectsSingleFrameCapture) {
   nlohmann::json scene = ReadJsonFile(capture() / "scene.json");
   scene["frames"].erase(1);
