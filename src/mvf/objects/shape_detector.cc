@@ -222,7 +222,7 @@ void Verify(const ShapeModel& model, const ShapeEvidence& evidence, const ShapeD
       if (p.z() <= 0) continue;
       const Eigen::Vector2d pixel = view.camera.Project(p);
       if (!view.camera.InImage(pixel)) continue;
-      const float observed = view.depth.at<float>(static_cast<int>(std::lround(pixel.y())), static_cast<int>(std::lround(pixel.x())));
+      const float observed = view.map.depth.at<float>(static_cast<int>(std::lround(pixel.y())), static_cast<int>(std::lround(pixel.x())));
       const double tolerance = std::max(options.depth_tolerance_m, options.depth_tolerance_share * p.z());
       // No depth, or a nearer surface in front of the sample (a neighbour hides it): no evidence.
       if (observed <= 0 || observed < p.z() - options.see_through_factor * tolerance) continue;

@@ -37,18 +37,19 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/geometry/fused_depth_map.h"
 #include "mvf/objects/point_pair_features.h"
 #include "mvf/objects/pose_fusion.h"
 #include "mvf/util/options.h"
 
 namespace mvf {
 
-// One of Level 1's fused depth maps with its camera, refined pose and image.
+// One of Level 1's fused depth maps with its frame's camera, refined pose and image.
 struct DepthView {
   Camera camera;
   Rigid3d world_from_camera;
-  cv::Mat depth;  // CV_32F z-depth in metres, 0 = none, on the camera's (distorted) pixel grid
-  cv::Mat image;  // CV_8UC3 BGR, the frame's image; empty: no colour check in this view
+  FusedDepthMap map;  // on the camera's (distorted) pixel grid
+  cv::Mat image;      // CV_8UC3 BGR, the frame's image; empty: no colour check in this view
 };
 
 // What the shape detector reads of the earlier levels.

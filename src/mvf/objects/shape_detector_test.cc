@@ -62,7 +62,7 @@ class ShapeDetectorTest : public ::testing::Test {
       const RenderedView view = RenderView(scene, camera, world_from_camera, {});
       cv::Mat image;
       view.color.convertTo(image, CV_8UC3, 255);
-      evidence_.views.push_back({camera, world_from_camera, view.depth, image});
+      evidence_.views.push_back({camera, world_from_camera, {v, view.depth}, image});
     }
     // The cloud: surface samples some camera sees, jittered by 1 mm; the table's only near the objects.
     for (const TriangleMesh& mesh : world_meshes) {
@@ -75,7 +75,7 @@ class ShapeDetectorTest : public ::testing::Test {
           if (q.z() <= 0) return false;
           const Eigen::Vector2d pixel = view.camera.Project(q);
           if (!view.camera.InImage(pixel)) return false;
-          const float depth = view.depth.at<float>(static_cast<int>(std::lround(pixel.y())), static_cast<int>(std::lround(pixel.x())));
+          const float depth = view.map.depth.at<float>(static_cast<int>(std::lround(pixel.y())), static_cast<int>(std::lround(pixel.x())));
           return std::abs(depth - q.z()) < 0.003;
         });
         if (!seen) continue;

@@ -92,7 +92,7 @@ ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<Fused
   evidence.cloud = &cloud;
   for (const FusedDepthMap& map : depth_maps) {
     const cv::Mat image = images.empty() ? cv::Mat() : images.at(map.frame);
-    evidence.views.push_back({cameras.at(map.frame), world_from_camera.at(map.frame), map.depth, image});
+    evidence.views.push_back({cameras.at(map.frame), world_from_camera.at(map.frame), map, image});
   }
   if (cloud.size() == 0) return evidence;
   if (const std::optional<TablePlane> plane = EstimateTablePlane(cloud, world_from_camera, table)) {
