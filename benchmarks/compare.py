@@ -33,9 +33,7 @@ def leaves(value, path=""):
     elif isinstance(value, list):
         for index, item in enumerate(value):
             found.update(leaves(item, f"{path}[{index}]"))
-    elif isinstance(value, bool):
-        found[path] = float(value)
-    elif isinstance(value, (int, float)):
+    elif isinstance(value, (int, float)):  # bools too, as 0 and 1
         found[path] = float(value)
     return found
 
@@ -91,7 +89,7 @@ def main(argv):
         if paired:
             variance = sum((d - mean_d) ** 2 for d in differences) / (len(differences) - 1)
             error = math.sqrt(variance / len(differences))
-            flag = "  *" if error > 0 and abs(mean_d) > 2 * error else ("  *" if error == 0 and mean_d != 0 else "")
+            flag = "  *" if abs(mean_d) > 2 * error else ""
             line += f" {error:>10.3g}{flag}"
         print(line)
     print(f"compare: {len(keys)} numbers, {differing} differ" +

@@ -19,9 +19,9 @@
 #include <nlohmann/json.hpp>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/io/stage_names.h"
 #include "mvf/report/evaluation.h"
 #include "mvf/scene/pipeline.h"
-#include "mvf/io/stage_names.h"
 #include "mvf/synth/synthesize.h"
 #include "mvf/util/memory.h"
 #include "mvf/util/text_table.h"

@@ -4,12 +4,12 @@
 
 #include "mvf/cli/commands.h"
 #include "mvf/cli/common.h"
-#include "mvf/io/capture.h"
-#include "mvf/io/scene_model.h"
-#include "mvf/objects/object_model.h"
-#include "mvf/io/groundtruth.h"
 #include "mvf/export/bop_export.h"
 #include "mvf/export/mcap_export.h"
+#include "mvf/io/capture.h"
+#include "mvf/io/groundtruth.h"
+#include "mvf/io/scene_model.h"
+#include "mvf/objects/object_model.h"
 
 namespace mvf::cli {
 

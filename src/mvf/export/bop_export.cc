@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/bop_format.h"
@@ -20,24 +21,16 @@ namespace {
 namespace fs = std::filesystem;
 
 // BOP's cameras are pinholes (cam_K alone): a frame whose camera has distortion is written
-// undistorted onto the same K, and the rest of the export sees that pinhole.
-Camera BopCamera(const Camera& camera) {
-  Camera pinhole = camera;
-  pinhole.distortion = {};
-  return pinhole;
-}
-
-// The frame's image as BOP's rgb/ holds it: copied, or undistorted onto its own K (returns
-// whether it was).
+// undistorted onto the same K (returns whether it was), and the rest of the export sees that
+// pinhole (Camera::WithoutDistortion).
 bool WriteBopImage(const Camera& camera, const fs::path& image, const fs::path& target) {
   if (!camera.HasDistortion()) {
     fs::copy_file(image, target, fs::copy_options::overwrite_existing);
     return false;
   }
-  const cv::Matx33d k(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
-  const std::vector<double> distortion(camera.distortion.begin(), camera.distortion.end());
-  cv::Mat undistorted;
-  cv::undistort(ReadColorImage(image), undistorted, k, distortion, k);
+  cv::Mat k, undistorted;
+  cv::eigen2cv(camera.K(), k);
+  cv::undistort(ReadColorImage(image), undistorted, k, cv::Mat(camera.distortion), k);
   WriteImage(target, undistorted);
   return true;
 }
@@ -71,7 +64,7 @@ BopSceneExportSummary ExportBopScene(const Capture& capture, const std::vector<O
   const fs::path scene = dataset / "test" / bop::Id6(scene_id);
   nlohmann::json cameras = nlohmann::json::object(), gt = nlohmann::json::object();
   for (std::size_t i = 0; i < capture.frames.size(); ++i) {
-    const Camera camera = BopCamera(capture.frames[i].camera);
+    const Camera camera = capture.frames[i].camera.WithoutDistortion();
     const Rigid3d camera_from_world = world_from_camera[i].Inverse();
     const std::string id = std::to_string(BopImageId(capture, i));
     cameras[id] = {{"cam_K", {camera.fx, 0.0, camera.cx, 0.0, camera.fy, camera.cy, 0.0, 0.0, 1.0}},
@@ -141,9 +134,10 @@ std::size_t WriteBopResults(const fs::path& csv, const Capture& capture, const S
   std::size_t count = 0;
   for (std::size_t i = 0; i < model.frames.size(); ++i) {
     const Rigid3d camera_from_world = model.frames[i].world_from_camera.Inverse();
+    const Camera camera = capture.frames[i].camera.WithoutDistortion();
     for (const SceneObject& object : model.objects) {
       const Rigid3d camera_from_object = camera_from_world * object.world_from_object;
-      if (!InView(BopCamera(capture.frames[i].camera), camera_from_object)) continue;
+      if (!InView(camera, camera_from_object)) continue;
       const nlohmann::json r = bop::RotationJson(camera_from_object.RotationMatrix()), t = bop::MillimetresJson(camera_from_object.translation);
       rows << scene_id << ',' << BopImageId(capture, i) << ',' << BopObjectId(capture, object.name) << ',' << object.score << ',';
       for (int k = 0; k < 9; ++k) rows << (k ? " " : "") << r[k].get<double>();

@@ -9,8 +9,8 @@
 #include <spdlog/spdlog.h>
 #include <tiny_gltf.h>
 
-#include "mvf/io/atomic_file.h"
 #include "mvf/export/planner_exports.h"
+#include "mvf/io/atomic_file.h"
 
 namespace mvf {
 namespace {

@@ -5,13 +5,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mvf/export/planner_exports.h"
+#include "mvf/integration/cloud_labels.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/ros/mcap_writer.h"
 #include "mvf/ros/ros_message_writer.h"
-#include "mvf/integration/cloud_labels.h"
-#include "mvf/export/planner_exports.h"
 
 namespace mvf {
 namespace {

@@ -32,6 +32,12 @@ struct Camera {
 
   bool HasDistortion() const;
   Eigen::Matrix3d K() const;
+  // The same K without distortion: the camera of its images once undistorted.
+  Camera WithoutDistortion() const {
+    Camera pinhole = *this;
+    pinhole.distortion = {};
+    return pinhole;
+  }
 
   // Pixel of a point given in the camera frame. Requires z > 0.
   Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const;

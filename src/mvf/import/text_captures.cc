@@ -13,11 +13,11 @@
 #include <nlohmann/json.hpp>
 
 #include "mvf/import/capture_folder.h"
-#include "mvf/ros/tf_buffer.h"
 #include "mvf/io/bop_format.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/json_fields.h"
+#include "mvf/ros/tf_buffer.h"
 
 namespace mvf {
 namespace {

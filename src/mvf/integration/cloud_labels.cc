@@ -7,8 +7,8 @@
 
 #include <tbb/parallel_for.h>
 
-#include "mvf/io/atomic_file.h"
 #include "mvf/integration/integration.h"
+#include "mvf/io/atomic_file.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 

@@ -6,9 +6,9 @@
 #include <stdexcept>
 
 #include "mvf/io/detection_io.h"
+#include "mvf/io/file_stamp.h"
 #include "mvf/objects/dope_detector.h"
 #include "mvf/objects/textured_model_detector.h"
-#include "mvf/io/file_stamp.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
 #include "mvf/util/registry_json.h"

@@ -34,10 +34,10 @@
 #include <opencv2/core.hpp>
 
 #include "mvf/geometry/camera.h"
+#include "mvf/geometry/fused_depth_map.h"
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/objects/object_model.h"
-#include "mvf/geometry/fused_depth_map.h"
 #include "mvf/objects/point_pair_features.h"
 #include "mvf/objects/pose_fusion.h"
 #include "mvf/util/options.h"

@@ -17,12 +17,6 @@ namespace mvf {
 
 namespace {
 
-Camera Pinhole(const Camera& camera) {
-  Camera pinhole = camera;
-  pinhole.distortion = {};
-  return pinhole;
-}
-
 cv::Mat CameraMatrix(const Camera& camera) {
   return (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
 }
@@ -121,8 +115,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     }
     if (!undistortion_of[i]) undistortion_of[i] = &(undistortions[i] = MakeUndistortion(cameras[i]));
   }
-  const std::unique_ptr<DepthEstimator> estimator =
-      options.stereo.Make();
+  const std::unique_ptr<DepthEstimator> estimator = options.stereo.Make();
   const int levels = estimator->NumLevels();
   std::vector<cv::Mat> undistorted(n);
   std::vector<StereoView> views(n);
@@ -134,7 +127,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     } else {
       undistorted[i] = images[i];
     }
-    views[i] = MakeStereoView(undistorted[i], Pinhole(cameras[i]), world_from_camera[i], levels);
+    views[i] = MakeStereoView(undistorted[i], cameras[i].WithoutDistortion(), world_from_camera[i], levels);
   });
 
   // The table in the sparse points (of the frames that see them).
@@ -220,7 +213,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     view.depth = depth[r].depth;
     if (options.fusion.weight_by_cost) view.cost = depth[r].cost;  // else freed with `depth` below
     view.color = undistorted[frame];
-    view.camera = Pinhole(cameras[frame]);
+    view.camera = cameras[frame].WithoutDistortion();
     view.world_from_camera = world_from_camera[frame];
     for (std::size_t j = 0; j < neighbours[r].size() && static_cast<int>(j) < options.fusion_neighbours; ++j) {
       view.neighbours.push_back(neighbours[r][j]);

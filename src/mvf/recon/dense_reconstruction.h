@@ -12,14 +12,14 @@
 #include <opencv2/core.hpp>
 
 #include "mvf/geometry/camera.h"
-#include "mvf/recon/camera_mask.h"
 #include "mvf/geometry/fused_depth_map.h"
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/optim/table_plane.h"
+#include "mvf/recon/camera_mask.h"
 #include "mvf/recon/depth_estimator.h"
 #include "mvf/recon/depth_fusion.h"
 #include "mvf/recon/surface_mesh.h"
-#include "mvf/optim/table_plane.h"
 #include "mvf/recon/view_selection.h"
 #include "mvf/util/options.h"
 #include "mvf/util/progress.h"

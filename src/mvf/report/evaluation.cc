@@ -7,6 +7,8 @@
 
 #include "mvf/eval/depth_errors.h"
 #include "mvf/eval/information_limit.h"
+#include "mvf/integration/cloud_labels.h"
+#include "mvf/integration/integration.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
@@ -14,8 +16,6 @@
 #include "mvf/io/json_fields.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/objects/object_model.h"
-#include "mvf/integration/cloud_labels.h"
-#include "mvf/integration/integration.h"
 #include "mvf/report/pages.h"
 #include "mvf/util/random.h"
 #include "mvf/util/text_table.h"

@@ -9,10 +9,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mvf/io/atomic_file.h"
+#include "mvf/io/stage_names.h"
 #include "mvf/render/renderer.h"
 #include "mvf/report/evaluation.h"
 #include "mvf/report/html.h"
-#include "mvf/io/stage_names.h"
 #include "mvf/util/check.h"
 #include "mvf/util/markup.h"
 #include "mvf/util/options_json.h"

@@ -12,9 +12,9 @@
 
 #include "mvf/geometry/mesh.h"
 #include "mvf/geometry/point_cloud.h"
+#include "mvf/integration/cloud_labels.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
-#include "mvf/integration/cloud_labels.h"
 #include "mvf/util/options.h"
 
 namespace mvf {

@@ -9,8 +9,8 @@
 #include "mvf/io/file_stamp.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
-#include "mvf/scene/level_stage.h"
 #include "mvf/io/stage_names.h"
+#include "mvf/scene/level_stage.h"
 #include "mvf/util/registry_json.h"
 #include "mvf/util/timer.h"
 

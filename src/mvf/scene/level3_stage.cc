@@ -7,9 +7,9 @@
 
 #include "mvf/io/detection_io.h"
 #include "mvf/io/file_stamp.h"
+#include "mvf/io/stage_names.h"
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/pipeline.h"
-#include "mvf/io/stage_names.h"
 #include "mvf/util/registry_json.h"
 #include "mvf/util/timer.h"
 

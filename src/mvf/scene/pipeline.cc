@@ -7,9 +7,9 @@
 #include <spdlog/spdlog.h>
 
 #include "mvf/io/capture.h"
+#include "mvf/io/stage_names.h"
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/stage_cache.h"
-#include "mvf/io/stage_names.h"
 #include "mvf/util/check.h"
 #include "mvf/util/timer.h"
 #include "mvf/util/version.h"

@@ -9,12 +9,12 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "mvf/export/planner_exports.h"
+#include "mvf/integration/cloud_labels.h"
+#include "mvf/integration/integration.h"
 #include "mvf/objects/object_poses.h"
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refiner.h"
-#include "mvf/integration/cloud_labels.h"
-#include "mvf/integration/integration.h"
-#include "mvf/export/planner_exports.h"
 #include "mvf/report/pages.h"
 #include "mvf/shapes/primitive_shapes.h"
 #include "mvf/util/options.h"

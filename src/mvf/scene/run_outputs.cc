@@ -5,17 +5,17 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "mvf/export/gltf_export.h"
+#include "mvf/export/planner_exports.h"
+#include "mvf/integration/integration.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/colmap_text.h"
 #include "mvf/io/mesh_io.h"
+#include "mvf/io/stage_names.h"
 #include "mvf/report/html.h"
-#include "mvf/integration/integration.h"
+#include "mvf/report/pages.h"
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/pipeline.h"
-#include "mvf/export/gltf_export.h"
-#include "mvf/export/planner_exports.h"
-#include "mvf/io/stage_names.h"
-#include "mvf/report/pages.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {

@@ -7,11 +7,11 @@
 #include <utility>
 #include <vector>
 
+#include "mvf/integration/cloud_labels.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_poses.h"
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refiner.h"
-#include "mvf/integration/cloud_labels.h"
 #include "mvf/shapes/primitive_shapes.h"
 
 namespace mvf {
