@@ -1,4 +1,4 @@
-// Level 1 pose refinement suite, in five tables; writes JSON.
+// Level 1 pose refinement suite, in six tables; writes JSON.
 // 1. Generated 60-frame 640x480 scenes with the default kinematic noise: per method, camera
 //    errors (absolute and after a similarity alignment), the priors used and time. Ours runs
 //    with the accuracy the capture states and with it estimated. The information limit (true
@@ -10,14 +10,17 @@
 //    its nominal hand-eye, a lens with k3, a gripper and a cable in view, a backdrop that turns
 //    with the camera over a third of the path, a burnt-in clock; the estimated hand-eye offset's
 //    error, the frames refined farther from the truth than their kinematic poses.
-// 4. A 1280x720 capture of 120 frames.
-// 5. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
+// 4. How well the priors place the scan in the world frame, against the run's own prediction
+//    (placement_accuracy.h), per scene with the arm's errors independent and smooth along the path.
+// 5. A 1280x720 capture of 120 frames.
+// 6. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
 //    its true cameras perturbed like an arm per axis (0.5 deg / 5 mm and 1 deg / 10 mm, plus a
 //    constant hand-eye error of the same size), with the accuracy stated and estimated; and the
 //    true cameras under loose priors (where the images' own optimum lies). With COLMAP, its
 //    known-pose recipe on each.
 //   build/benchmarks/pose_benchmark [--seeds 3] [--frames 60] [--middlebury DIR] [--no-colmap]
-//                                   [--no-large] [--no-bad-frames] [--no-faults] [--json out.json]
+//                                   [--no-large] [--no-bad-frames] [--no-faults] [--placement-seeds 4]
+//                                   [--json out.json]
 
 #include <cstdio>
 #include <filesystem>
@@ -159,6 +162,7 @@ int main(int argc, char** argv) {
   std::string middlebury = "../shared/data/middlebury";
   std::string json_path = "pose_benchmark.json";
   bool no_colmap = false, no_large = false, no_bad_frames = false, no_faults = false;
+  int placement_seeds = 4;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--json", json_path, "where to write the results");
@@ -166,6 +170,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-colmap", no_colmap, "leave the COLMAP rows out (they take most of the time)");
   app.add_flag("--no-large", no_large, "leave the 1280x720, 120-frame capture out");
   app.add_flag("--no-bad-frames", no_bad_frames, "leave the capture with 5 bad frames out");
+  app.add_option("--placement-seeds", placement_seeds,
+                 "scenes (seeds 1..N) of the placement table, each with independent and smooth arm errors (0: none)");
   app.add_flag("--no-faults", no_faults, "leave the real rig faults (hand-eye, k3 lens, gripper, backdrop, timestamp) out");
   CLI11_PARSE(app, argc, argv);
 
@@ -386,7 +392,8 @@ int main(int argc, char** argv) {
       const auto suspect = std::count_if(refined.frames.begin(), refined.frames.end(),
                                          [](const mvf::FrameRegistration& f) { return !f.suspect.empty(); });
       fault_table.AddRow({name,
-                          success ? std::to_string(registered) + "/60, " + std::to_string(suspect) + " suspect"
+                          success ? std::to_string(registered) + "/60, " + std::to_string(suspect) + " suspect" +
+                                        (refined.placement_warning.empty() ? "" : ", placement weak")
                                   : "refused: " + refined.status_message,
                           mvf::FormatFixed(100 * refined.rigid_to_camera_share, 1), row.cells[1], row.cells[3],
                           row.cells[5], row.cells[6],
@@ -397,6 +404,7 @@ int main(int argc, char** argv) {
       nlohmann::json entry = row.json;
       entry["registered"] = success ? registered : 0;
       entry["suspect"] = suspect;
+      entry["placement_weak"] = !refined.placement_warning.empty();
       entry["masked_share"] = refined.rigid_to_camera_share;
       entry["vs_clean_max_deg"] = vs_clean_deg;
       entry["vs_clean_max_mm"] = 1000 * vs_clean_m;
@@ -408,6 +416,61 @@ int main(int argc, char** argv) {
       json["faults"].push_back(entry);
     }
     std::printf("\n%s", fault_table.ToString().c_str());
+  }
+
+  // Evidence of placement: per scene of seeds 1..placement_seeds, the arm's errors independent
+  // and smooth along the path, the refined poses' error in the world frame against the error the
+  // run predicts for them (placement_accuracy.h) and the kinematic poses' own; RMS over frames of
+  // the error's norm (the prediction: sqrt(3) x its per-axis sigma).
+  if (placement_seeds > 0) {
+    mvf::TextTable placement_table({"placement in the world frame (60 frames, accuracy stated)", "arm errors",
+                                    "kinematic rot RMS deg", "ours", "predicted", "kinematic pos RMS mm", "ours",
+                                    "predicted", "correlation", "independent frames", "flagged"});
+    json["placement"] = nlohmann::json::array();
+    for (int seed = 1; seed <= placement_seeds; ++seed) {
+      for (const double smooth : {0.0, 10.0}) {
+        mvf::SynthOptions synth;
+        synth.seed = seed;
+        synth.noise.smooth_frames = smooth;
+        const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
+        MethodErrors errors;
+        const mvf::PoseRefinementResult refined = run_ours(scene, true, &errors, 1);
+        const mvf::CameraErrors kinematic = mvf::EvaluateCameraPoses(scene.kinematic, scene.truth.world_from_camera);
+        const mvf::CameraErrors ours = mvf::EvaluateCameraPoses(refined.world_from_camera, scene.truth.world_from_camera);
+        auto rms = [](const std::vector<double>& values) {
+          double sum = 0;
+          for (const double v : values) sum += v * v;
+          return std::sqrt(sum / values.size());
+        };
+        std::vector<double> predicted_deg, predicted_m;
+        for (const mvf::FrameRegistration& frame : refined.frames) {
+          if (!frame.placement) continue;
+          predicted_deg.push_back(std::sqrt(3.0) * frame.placement->rotation_deg);
+          predicted_m.push_back(std::sqrt(3.0) * frame.placement->translation_m);
+        }
+        const bool has = refined.placement.has_value();
+        const std::string name = "seed " + std::to_string(seed);
+        const std::string kind = smooth > 0 ? "smooth over 10 frames" : "independent";
+        placement_table.AddRow({name, kind, mvf::FormatFixed(rms(kinematic.rotation_deg), 3),
+                                mvf::FormatFixed(rms(ours.rotation_deg), 3),
+                                has ? mvf::FormatFixed(rms(predicted_deg), 3) : "-",
+                                mvf::FormatFixed(1000 * rms(kinematic.translation_m), 2),
+                                mvf::FormatFixed(1000 * rms(ours.translation_m), 2),
+                                has ? mvf::FormatFixed(1000 * rms(predicted_m), 2) : "-",
+                                has ? mvf::FormatFixed(refined.placement->correlation, 3) : "-",
+                                has ? mvf::FormatFixed(refined.placement->independent_frames, 1) : "-",
+                                refined.placement_warning.empty() ? "no" : "yes"});
+        json["placement"].push_back(
+            {{"seed", seed}, {"smooth_frames", smooth}, {"kinematic_rotation_rms_deg", rms(kinematic.rotation_deg)},
+             {"rotation_rms_deg", rms(ours.rotation_deg)}, {"predicted_rotation_rms_deg", rms(predicted_deg)},
+             {"kinematic_position_rms_mm", 1000 * rms(kinematic.translation_m)},
+             {"position_rms_mm", 1000 * rms(ours.translation_m)}, {"predicted_position_rms_mm", 1000 * rms(predicted_m)},
+             {"correlation", has ? refined.placement->correlation : 0.0},
+             {"independent_frames", has ? refined.placement->independent_frames : 0.0},
+             {"flagged", !refined.placement_warning.empty()}});
+      }
+    }
+    std::printf("\n%s", placement_table.ToString().c_str());
   }
 
   // A large capture.

@@ -65,6 +65,12 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
           fields.Number(fields.Member(*correction, correction_at, "translation_m"), Field(correction_at, "translation_m")),
           fields.Number(fields.Member(*correction, correction_at, "sigmas"), Field(correction_at, "sigmas"))};
     }
+    if (const nlohmann::json* placement = fields.OptionalMember(frames[i], at, "placement")) {
+      const std::string placement_at = Field(at, "placement");
+      frame.registration.placement = PoseAccuracy{
+          fields.Number(fields.Member(*placement, placement_at, "rotation_deg"), Field(placement_at, "rotation_deg")),
+          fields.Number(fields.Member(*placement, placement_at, "translation_m"), Field(placement_at, "translation_m"))};
+    }
     model.frames.push_back(std::move(frame));
   }
   if (const nlohmann::json* cloud = fields.OptionalMember(root, "", "point_cloud")) {
@@ -142,6 +148,21 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
     if (const nlohmann::json* estimated = fields.OptionalMember(*accuracy, "pose_accuracy", "estimated")) {
       pose_accuracy.estimated = read(*estimated, "pose_accuracy.estimated");
     }
+    if (const nlohmann::json* placement = fields.OptionalMember(*accuracy, "pose_accuracy", "placement")) {
+      const std::string at = "pose_accuracy.placement";
+      ScenePlacement read_placement;
+      read_placement.median = read(*placement, at);
+      read_placement.correlation = fields.Number(fields.Member(*placement, at, "correlation"), Field(at, "correlation"));
+      read_placement.independent_frames =
+          fields.Number(fields.Member(*placement, at, "independent_frames"), Field(at, "independent_frames"));
+      if (const nlohmann::json* hand_eye = fields.OptionalMember(*placement, at, "hand_eye")) {
+        read_placement.hand_eye = read(*hand_eye, Field(at, "hand_eye"));
+      }
+      if (const nlohmann::json* warning = fields.OptionalMember(*placement, at, "warning")) {
+        read_placement.warning = fields.String(*warning, Field(at, "warning"));
+      }
+      pose_accuracy.placement = read_placement;
+    }
     model.pose_accuracy = pose_accuracy;
   }
   if (const nlohmann::json* stages = fields.OptionalMember(root, "", "stages")) {
@@ -179,6 +200,9 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
       json["correction"] = {{"rotation_deg", correction->rotation_deg},
                             {"translation_m", correction->translation_m},
                             {"sigmas", correction->sigmas}};
+    }
+    if (const auto& placement = frame.registration.placement) {
+      json["placement"] = {{"rotation_deg", placement->rotation_deg}, {"translation_m", placement->translation_m}};
     }
     root["frames"].push_back(std::move(json));
   }
@@ -222,6 +246,14 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
     nlohmann::json accuracy = json(model.pose_accuracy->used);
     accuracy["source"] = model.pose_accuracy->source;
     if (model.pose_accuracy->estimated) accuracy["estimated"] = json(*model.pose_accuracy->estimated);
+    if (const std::optional<ScenePlacement>& placement = model.pose_accuracy->placement) {
+      nlohmann::json placed = json(placement->median);
+      placed["correlation"] = placement->correlation;
+      placed["independent_frames"] = placement->independent_frames;
+      if (placement->hand_eye) placed["hand_eye"] = json(*placement->hand_eye);
+      if (!placement->warning.empty()) placed["warning"] = placement->warning;
+      accuracy["placement"] = std::move(placed);
+    }
     root["pose_accuracy"] = std::move(accuracy);
   }
   root["levels"] = model.levels;

@@ -41,6 +41,10 @@ struct FrameRegistration {
   // Why a registered frame's refined pose is suspect (empty: it is not): its correction is beyond
   // what the arm's accuracy makes likely, so its images may hold something that is not the scene.
   std::string suspect;
+  // Its refined pose's predicted error in the world frame, one sigma per axis: what the priors of
+  // all frames fix of where the scan lies (recon/placement_accuracy.h). nullopt where the refiner
+  // does not say.
+  std::optional<PoseAccuracy> placement;
 };
 
 struct SceneFrame {
@@ -57,10 +61,20 @@ struct SceneFrame {
 
 // The kinematic accuracy Level 1's priors used, where it came from, and the spread of the
 // per-frame corrections it found.
+// How well Level 1's priors place its refined scan in the world frame (recon/placement_accuracy.h).
+struct ScenePlacement {
+  PoseAccuracy median;           // the median frame's predicted error per axis, one sigma
+  double correlation = 0;        // of consecutive frames' arm errors, as the corrections show it
+  double independent_frames = 0;  // what the frames are worth as independent ones
+  std::optional<PoseAccuracy> hand_eye;  // the hand-eye offset's predicted error per axis, where estimated
+  std::string warning;  // why the placement is no better than the arm's, where it is not; empty otherwise
+};
+
 struct ScenePoseAccuracy {
   PoseAccuracy used;
   std::string source;  // "capture" (scene.json pose_accuracy) or "estimated" (from the corrections)
   std::optional<PoseAccuracy> estimated;  // nullopt when too few frames were registered to tell
+  std::optional<ScenePlacement> placement;  // nullopt with fewer than 8 frames held by their priors
 };
 
 struct ScenePrimitive {

@@ -29,10 +29,11 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   model.frames[1].depth_range = std::pair(0.3, 0.9);
   model.frames[2].depth_map = "depth/000002.png";
   model.timings_s["level1"] = 1.5;
-  model.frames[1].registration = {false, false, "the same image as frame 0", std::nullopt, ""};
+  model.frames[1].registration = {false, false, "the same image as frame 0", std::nullopt, "", std::nullopt};
   model.frames[2].registration = {true, true, "replaced by a resection", FrameRegistration::Correction{2.5, 0.1, 4.0},
-                                  "a correction of 4 sigmas"};
-  model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.25, 0.0025}};
+                                  "a correction of 4 sigmas", PoseAccuracy{0.2, 0.004}};
+  model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.25, 0.0025},
+                                          ScenePlacement{{0.2, 0.004}, 0.9, 1.6, PoseAccuracy{0.6, 0.007}, "weak"}};
   testing::ScopedTempDir dir;
   WriteSceneModel(model, dir.path() / "scene_model.json");
   const SceneModel read = ReadSceneModel(dir.path() / "scene_model.json");
@@ -72,6 +73,14 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   EXPECT_EQ(read.pose_accuracy->used.translation_m, 0.003);
   EXPECT_EQ(read.pose_accuracy->source, "estimated");
   EXPECT_EQ(read.pose_accuracy->estimated->rotation_deg, 0.25);
+  EXPECT_FALSE(read.frames[1].registration.placement);
+  EXPECT_EQ(read.frames[2].registration.placement->translation_m, 0.004);
+  const ScenePlacement& placement = *read.pose_accuracy->placement;
+  EXPECT_EQ(placement.median.rotation_deg, 0.2);
+  EXPECT_EQ(placement.correlation, 0.9);
+  EXPECT_EQ(placement.independent_frames, 1.6);
+  EXPECT_EQ(placement.hand_eye->translation_m, 0.007);
+  EXPECT_EQ(placement.warning, "weak");
   EXPECT_THAT([&] { ReadSceneModel(dir.path() / "scene_model.json", 4); },
               ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("has 3 frames but the capture has 4")));
 }

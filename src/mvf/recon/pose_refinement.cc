@@ -258,7 +258,7 @@ bool ResectionEvidenceOptions::Check(std::string* why) const {
 
 MVF_DEFINE_OPTIONS_JSON(PoseAccuracy, rotation_deg, translation_m)
 
-MVF_DEFINE_OPTIONS_JSON(PoseRefinementOptions, features, camera_mask, pairs, matching, bundle_adjustment, screening, resection, unstated_accuracy, band_sigmas, min_triangulation_angle_deg, min_frame_observations, max_final_reprojection_px, max_correction_sigmas, max_hand_eye_rotation_deg, max_hand_eye_translation_m, suspect_sigmas)
+MVF_DEFINE_OPTIONS_JSON(PoseRefinementOptions, features, camera_mask, pairs, matching, bundle_adjustment, screening, resection, unstated_accuracy, band_sigmas, min_triangulation_angle_deg, min_frame_observations, max_final_reprojection_px, max_correction_sigmas, max_hand_eye_rotation_deg, max_hand_eye_translation_m, suspect_sigmas, max_placement_ratio)
 
 bool PoseRefinementOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -278,7 +278,8 @@ bool PoseRefinementOptions::Check(std::string* why) const {
       .Greater("max_correction_sigmas", max_correction_sigmas, 0)
       .Greater("max_hand_eye_rotation_deg", max_hand_eye_rotation_deg, 0)
       .Greater("max_hand_eye_translation_m", max_hand_eye_translation_m, 0)
-      .Greater("suspect_sigmas", suspect_sigmas, 0);
+      .Greater("suspect_sigmas", suspect_sigmas, 0)
+      .Greater("max_placement_ratio", max_placement_ratio, 0);
 }
 
 std::string PoseRefinementResult::BriefReport() const {
@@ -293,6 +294,12 @@ std::string PoseRefinementResult::BriefReport() const {
   const auto suspect = std::count_if(frames.begin(), frames.end(), [](const FrameRegistration& f) { return !f.suspect.empty(); });
   if (suspect > 0) text << ", " << suspect << " suspect (corrections beyond the arm's accuracy)";
   if (rigid_to_camera_share > 0) text << "; " << 100 * rigid_to_camera_share << "% of the image rigid to the camera, masked";
+  if (placement) {
+    text << (placement_warning.empty() ? "" : "; PLACEMENT WEAK") << "; placed in the world frame to " << FormatCorrection(placement->median.rotation_deg, placement->median.translation_m)
+         << " per axis (arm errors correlated " << placement->correlation << " between frames, worth "
+         << placement->independent_frames << " independent ones; hand-eye to "
+         << FormatCorrection(placement->hand_eye.rotation_deg, placement->hand_eye.translation_m) << ")";
+  }
   text << "; priors " << FormatCorrection(accuracy.rotation_deg, accuracy.translation_m)
        << (accuracy_stated ? " (stated)" : " (estimated)") << "; features " << features_s << " s, matching "
        << matching_s << " s, adjustment " << adjustment_s << " s";
@@ -361,6 +368,7 @@ class Refinement {
     result_.adjustment_s = timer.ElapsedSeconds();
     WriteResult(adjusted);
     FlagRelativeMotions();
+    AssessPlacement();
     return Verdict(adjusted);
   }
 
@@ -825,6 +833,45 @@ class Refinement {
       std::string& suspect = result_.frames[frames[k]].suspect;
       suspect += (suspect.empty() ? "" : "; and ") + why.str();
     }
+  }
+
+  // How well the priors place the scan in the world frame (placement_accuracy.h), from the frames
+  // they hold.
+  void AssessPlacement() {
+    PlacementInput input;
+    input.kinematic_world_from_camera = &kinematic_;
+    input.world_from_camera = &result_.world_from_camera;
+    input.kinematic_camera_from_camera = result_.kinematic_camera_from_camera;
+    for (int f = 0; f < n_; ++f) {
+      if (Registered(f) && !result_.frames[f].prior_replaced) input.frames.push_back(f);
+    }
+    if (input.frames.size() < 8) return;
+    input.prior = prior_;
+    if (options_.bundle_adjustment.estimate_hand_eye) {
+      input.hand_eye_prior = PoseAccuracy{options_.bundle_adjustment.hand_eye_prior_rotation_deg,
+                                          options_.bundle_adjustment.hand_eye_prior_translation_m};
+    }
+    const PlacementAccuracy placement = EstimatePlacementAccuracy(input);
+    for (std::size_t k = 0; k < input.frames.size(); ++k) result_.frames[input.frames[k]].placement = placement.frames[k];
+    // The refined poses are worth more than the kinematic ones in the world frame only where they
+    // are placed better than the arm placed each frame (generated scenes, 4 seeds: independent
+    // errors 0.65-0.78 of the arm's sigma, errors smooth over 10 frames 1.3-1.45; docs/benchmarks.md).
+    const double rotation_ratio = placement.median.rotation_deg / prior_.rotation_deg;
+    const double translation_ratio = placement.median.translation_m / prior_.translation_m;
+    if (std::max(rotation_ratio, translation_ratio) >= options_.max_placement_ratio) {
+      std::ostringstream why;
+      why.precision(2);
+      why << "the priors place the refined scan in the world frame to " << FormatCorrection(placement.median.rotation_deg, placement.median.translation_m)
+          << " per axis, no better than the arm placed each frame (" << FormatCorrection(prior_.rotation_deg, prior_.translation_m)
+          << "): the arm's errors are alike from frame to frame (correlation " << placement.correlation << ", the evidence of "
+          << placement.independent_frames << " independent frames for the " << (input.hand_eye_prior ? 13 : 7)
+          << " parameters that place the scan and its hand-eye offset), so the images fix the poses relative to each other "
+          << "but not where the whole scan lies; its positions in the world frame may be farther from the truth than the "
+          << "kinematic ones (a path over more heights and wrist angles, or a hand-eye calibration trusted as it is, "
+          << "pose_refiner.mvfusion.bundle_adjustment.estimate_hand_eye = false, place it better)";
+      result_.placement_warning = why.str();
+    }
+    result_.placement = placement;
   }
 
   // The result, or a failure where the images contradict the poses as a whole: nothing tracked,

@@ -22,6 +22,7 @@
 #include "mvf/recon/camera_mask.h"
 #include "mvf/recon/features.h"
 #include "mvf/recon/matching.h"
+#include "mvf/recon/placement_accuracy.h"
 #include "mvf/recon/tracks.h"
 #include "mvf/recon/view_selection.h"
 #include "mvf/util/options.h"
@@ -96,6 +97,10 @@ struct PoseRefinementOptions {
   // many robust spreads of those changes over the scan (pose_refinement.cc, FlagRelativeMotions).
   // > 0
   double suspect_sigmas = 4.0;
+  // The run warns that the refined scan's placement in the world frame is weak (the kinematic poses
+  // may be as near the truth) where its predicted error per axis (placement_accuracy.h, the median
+  // frame) reaches this share of the arm's accuracy, in rotation or translation. > 0
+  double max_placement_ratio = 1.0;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(PoseRefinementOptions);
@@ -129,6 +134,12 @@ struct PoseRefinementResult {
   // The spread of the per-frame corrections of the adjustment on the first priors (per axis,
   // robust); nullopt with fewer than 5 well-observed frames.
   std::optional<PoseAccuracy> estimated_accuracy;
+  // How well the priors place the refined poses in the world frame (placement_accuracy.h); nullopt
+  // with fewer than 8 frames held by their priors.
+  std::optional<PlacementAccuracy> placement;
+  // Where that placement is no better than the arm's own (the kinematic poses may be nearer the
+  // truth in the world frame than the refined ones), why; empty otherwise.
+  std::string placement_warning;
   int num_pairs = 0, num_matched_pairs = 0, num_tracks = 0, num_observations = 0;
   double initial_rms_px = 0, final_rms_px = 0;
   double features_s = 0, matching_s = 0, adjustment_s = 0;

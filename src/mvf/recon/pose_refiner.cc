@@ -37,8 +37,13 @@ class OurPoseRefiner final : public PoseRefiner {
       }
       throw std::runtime_error(message);
     }
-    const ScenePoseAccuracy accuracy{refined.accuracy, refined.accuracy_stated ? "capture" : "estimated",
-                                     refined.estimated_accuracy};
+    ScenePoseAccuracy accuracy{refined.accuracy, refined.accuracy_stated ? "capture" : "estimated",
+                               refined.estimated_accuracy, std::nullopt};
+    if (const std::optional<PlacementAccuracy>& placement = refined.placement) {
+      accuracy.placement = ScenePlacement{placement->median, placement->correlation, placement->independent_frames,
+                                          std::nullopt, refined.placement_warning};
+      if (options_.bundle_adjustment.estimate_hand_eye) accuracy.placement->hand_eye = placement->hand_eye;
+    }
     std::string summary = refined.BriefReport();  // before the frames move out (it counts them)
     return {std::move(refined.world_from_camera), refined.kinematic_camera_from_camera, std::move(refined.visibility),
             std::move(refined.depth_ranges),      std::move(refined.sparse_points),      std::move(refined.frames),
@@ -69,7 +74,9 @@ class ColmapPoseRefiner final : public PoseRefiner {
     RefinedPoses refined;
     refined.frames.resize(names.size());
     for (std::size_t f = 0; f < names.size(); ++f) {
-      if (!colmap.registered[f]) refined.frames[f] = {false, false, "COLMAP did not register it", std::nullopt, ""};
+      if (colmap.registered[f]) continue;
+      refined.frames[f].registered = false;
+      refined.frames[f].note = "COLMAP did not register it";
     }
     refined.depth_ranges = DepthRangesFromSparsePoints(colmap.world_from_camera, colmap.visibility);
     refined.world_from_camera = std::move(colmap.world_from_camera);

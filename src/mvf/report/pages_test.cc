@@ -149,9 +149,12 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   model.levels = {1, 2};
   model.stages = {"pose_refinement", "stereo"};
   model.timings_s = {{"validate", 0.5}, {"pose_refinement", 3.0}, {"stereo", 1.5}};
-  model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.3, 0.003}};
-  model.frames.push_back({"images/000000.png", Rigid3d(), std::nullopt, "", {true, false, "", FrameRegistration::Correction{0.2, 0.002, 1.5}, ""}});
-  model.frames.push_back({"images/000001.png", Rigid3d(), std::nullopt, "", {false, false, "the same image as frame 0", std::nullopt, ""}});
+  model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.3, 0.003},
+                                          ScenePlacement{{0.35, 0.0045}, 0.93, 2.1, PoseAccuracy{0.6, 0.007}, "no better & worse"}};
+  model.frames.push_back({"images/000000.png", Rigid3d(), std::nullopt, "",
+                          {true, false, "", FrameRegistration::Correction{0.2, 0.002, 1.5}, "", PoseAccuracy{0.35, 0.0045}}});
+  model.frames.push_back({"images/000001.png", Rigid3d(), std::nullopt, "",
+                          {false, false, "the same image as frame 0 (< 1 grey level)", std::nullopt, "", std::nullopt}});
   cv::Mat mask(30, 40, CV_8U, cv::Scalar(255));
   mask(cv::Rect(0, 20, 10, 10)).setTo(0);  // 100 of 1200 pixels
   cv::imwrite((dir.path() / "camera_mask.png").string(), mask);
@@ -176,7 +179,13 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   // Level 1's priors and the frame it left out, with why.
   EXPECT_NE(page.find("<td>0.300 deg / 3.00 mm (estimated)</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>frames registered</td><td>1 of 2</td>"), std::string::npos);
-  EXPECT_NE(page.find("<td>images/000001.png</td><td>left out</td><td>the same image as frame 0</td>"), std::string::npos);
+  EXPECT_NE(page.find("<td>0.350 deg / 4.50 mm; arm errors correlated 0.93 from frame to frame, worth 2.1 independent "
+                      "frames; hand-eye offset to 0.600 deg / 7.00 mm</td>"),
+            std::string::npos);
+  EXPECT_NE(page.find("<td>placement weak</td><td>no better &amp; worse</td>"), std::string::npos);
+  // Escaped once (the table escapes its cells; they were escaped twice).
+  EXPECT_NE(page.find("<td>images/000001.png</td><td>left out</td><td>the same image as frame 0 (&lt; 1 grey level)</td>"),
+            std::string::npos);
   // The corrections along the sequence (one dot, one frame left out) and the camera mask.
   EXPECT_NE(page.find("<circle cx=\"40\" cy=\"83\""), std::string::npos);  // 1.5 of 3 sigmas over 146 px
   EXPECT_NE(page.find("fill=\"#d62728\""), std::string::npos);

@@ -263,6 +263,14 @@ std::string Poses(const SceneModel& model, const std::filesystem::path& out) {
     rows.push_back({"priors (per axis, one sigma)",
                     text(accuracy.used) + (accuracy.source == "capture" ? " (stated in scene.json)" : " (estimated)")});
     rows.push_back({"spread of the corrections", accuracy.estimated ? text(*accuracy.estimated) : "too few frames to tell"});
+    if (const std::optional<ScenePlacement>& placement = accuracy.placement) {
+      rows.push_back({"placement in the world frame (predicted, per axis, one sigma)",
+                      text(placement->median) + "; arm errors correlated " + FormatFixed(placement->correlation, 2) +
+                          " from frame to frame, worth " + FormatFixed(placement->independent_frames, 1) +
+                          " independent frames" +
+                          (placement->hand_eye ? "; hand-eye offset to " + text(*placement->hand_eye) : std::string())});
+      if (!placement->warning.empty()) rows.push_back({"placement weak", placement->warning});
+    }
   }
   if (model.kinematic_camera_from_camera) {
     const Rigid3d& hand_eye = *model.kinematic_camera_from_camera;
@@ -274,11 +282,10 @@ std::string Poses(const SceneModel& model, const std::filesystem::path& out) {
   for (const SceneFrame& frame : model.frames) {
     registered += frame.registration.registered;
     if (!frame.registration.suspect.empty()) {
-      frames.push_back({EscapeMarkup(frame.image), "suspect", EscapeMarkup(frame.registration.suspect)});
+      frames.push_back({frame.image, "suspect", frame.registration.suspect});
     }
     if (frame.registration.note.empty()) continue;
-    frames.push_back({EscapeMarkup(frame.image), frame.registration.registered ? "resected" : "left out",
-                      EscapeMarkup(frame.registration.note)});
+    frames.push_back({frame.image, frame.registration.registered ? "resected" : "left out", frame.registration.note});
   }
   rows.push_back({"frames registered", std::to_string(registered) + " of " + std::to_string(model.frames.size())});
   cv::Mat mask;

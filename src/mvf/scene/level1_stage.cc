@@ -93,6 +93,9 @@ class PosesAndCloudStage final : public LevelStage {
                    "frames[i].suspect): {}",
                    suspect);
     }
+    if (refined.pose_accuracy && refined.pose_accuracy->placement && !refined.pose_accuracy->placement->warning.empty()) {
+      spdlog::warn("run: {} (scene model pose_accuracy.placement)", refined.pose_accuracy->placement->warning);
+    }
     state->RecordStage(PoseRefinementStage(choice.backend()), timer.ElapsedSeconds());
     result.dense = ReconstructDense(inputs.images, capture.Cameras(), ModelPoses(result.model), refined.visibility,
                                     refined.depth_ranges, inputs.options.dense, inputs.progress, refined.camera_masks);
