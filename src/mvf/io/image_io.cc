@@ -75,6 +75,8 @@ std::optional<cv::Size> ReadImageHeaderSize(const std::filesystem::path& path) {
 
 cv::Mat ReadColorImage(const std::filesystem::path& path) { return DecodeImageFile(path, cv::IMREAD_COLOR, "image"); }
 
+cv::Mat ReadGreyImage(const std::filesystem::path& path) { return DecodeImageFile(path, cv::IMREAD_GRAYSCALE, "image"); }
+
 cv::Mat ReadDepthImage(const std::filesystem::path& path) {
   const cv::Mat image = DecodeImageFile(path, cv::IMREAD_UNCHANGED, "depth image");
   if (image.type() != CV_16U) {

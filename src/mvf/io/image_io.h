@@ -11,6 +11,9 @@ namespace mvf {
 // is missing, corrupt or not an image.
 cv::Mat ReadColorImage(const std::filesystem::path& path);
 
+// Reads an image as 8-bit grey (CV_8U), a mask's way. Throws as ReadColorImage does.
+cv::Mat ReadGreyImage(const std::filesystem::path& path);
+
 // The width and height a PNG or JPEG file states in its header, read without decoding the image
 // (OpenCV 4.6 has no such query: imread decodes a 20000x20000 image whole before its size can be
 // checked), so that a wrong or oversized image is refused in microseconds. nullopt for other

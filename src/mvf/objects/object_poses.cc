@@ -1,5 +1,8 @@
 #include "mvf/objects/object_poses.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <mutex>
 #include <sstream>
 
@@ -57,10 +60,31 @@ std::string ObjectPosesResult::BriefReport() const {
   return out.str();
 }
 
+std::vector<CuboidDetection> WithoutMaskedDetections(std::vector<CuboidDetection> detections, const cv::Mat& camera_mask) {
+  if (camera_mask.empty()) return detections;
+  THROW_CHECK(camera_mask.type() == CV_8U);
+  const auto masked = [&](const CuboidDetection& detection) {
+    int inside = 0, on_mask = 0;
+    for (int k = 0; k < kNumCuboidKeypoints; ++k) {
+      if (!detection.Has(k)) continue;
+      // Pixel centres at integers (geometry/camera.h).
+      const int x = static_cast<int>(std::lround(detection.keypoints_px[k].x()));
+      const int y = static_cast<int>(std::lround(detection.keypoints_px[k].y()));
+      if (x < 0 || y < 0 || x >= camera_mask.cols || y >= camera_mask.rows) continue;
+      ++inside;
+      on_mask += camera_mask.at<std::uint8_t>(y, x) == 0;
+    }
+    return 2 * on_mask > inside;
+  };
+  detections.erase(std::remove_if(detections.begin(), detections.end(), masked), detections.end());
+  return detections;
+}
+
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
                                       const std::vector<bool>& use_frame, const ObjectPosesOptions& options,
-                                      const ShapeEvidence& evidence, const ProgressCallback& progress, const SharedSift* sift) {
+                                      const ShapeEvidence& evidence, const ProgressCallback& progress, const SharedSift* sift,
+                                      const cv::Mat& camera_mask) {
   THROW_CHECK_OPTIONS(options);
   const std::size_t n = capture.frames.size();
   THROW_CHECK(images.size() == n && world_from_camera.size() == n && (sift == nullptr || sift->size() == n));
@@ -85,7 +109,8 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
     if (use_frame.empty() || use_frame[f]) {
       // A pass is only made for a detector that uses it.
       const SiftFeatures* features = sift && wants_sift ? &sift->Frame(f) : nullptr;
-      result.detections[f] = detector->Detect(f, images[f], capture.frames[f].camera, features);
+      result.detections[f] =
+          WithoutMaskedDetections(detector->Detect(f, images[f], capture.frames[f].camera, features), camera_mask);
     }
     std::lock_guard<std::mutex> lock(progress_mutex);
     ++done;

@@ -51,10 +51,17 @@ struct ObjectPosesResult {
 std::vector<FusedObject> CombineObjects(const std::vector<FusedObject>& fused, const std::vector<FusedObject>& by_shape,
                                         const std::vector<ObjectModel>& models, double max_overlap);
 
+// `detections` without those most of whose keypoints inside the image fall where `camera_mask`
+// (CV_8U at the image size, 0 = not the scene: what Level 1 found rigid to the camera, or the
+// capture's camera.mask; empty: none) is 0: a known object's likeness on the gripper or on a
+// backdrop that turns with the camera. An object the gripper hides in part keeps its detection.
+std::vector<CuboidDetection> WithoutMaskedDetections(std::vector<CuboidDetection> detections, const cv::Mat& camera_mask);
+
 // `images` (BGR, per frame) seen from `world_from_camera` (the refined poses where Level 1 ran,
 // else the kinematic ones); only the frames with `use_frame` true are detected in (all when
 // empty: Level 1 leaves out the frames it could not register). `sift`, when given, holds the
-// images' SIFT passes that Level 1 made (see ImageSiftRequest). `evidence` is what the shape
+// images' SIFT passes that Level 1 made (see ImageSiftRequest). Detections on `camera_mask`'s
+// black pixels are dropped (WithoutMaskedDetections). `evidence` is what the shape
 // detector reads (Level 1's cloud and depth maps, the table); without it (not Usable()) the
 // shape detector finds nothing. Throws std::runtime_error for a detector that cannot be made
 // (see KeypointDetectors).
@@ -62,6 +69,6 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
                                       const std::vector<bool>& use_frame, const ObjectPosesOptions& options,
                                       const ShapeEvidence& evidence, const ProgressCallback& progress = {},
-                                      const SharedSift* sift = nullptr);
+                                      const SharedSift* sift = nullptr, const cv::Mat& camera_mask = cv::Mat());
 
 }  // namespace mvf

@@ -7,6 +7,7 @@
 
 #include "mvf/io/detection_io.h"
 #include "mvf/io/file_stamp.h"
+#include "mvf/io/image_io.h"
 #include "mvf/io/stage_names.h"
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/pipeline.h"
@@ -45,8 +46,12 @@ class KnownObjectsStage final : public LevelStage {
                                 inputs.options.shapes.refinement.table)
             : ShapeEvidence{};
     const double evidence_s = evidence_timer.ElapsedSeconds();
+    // What Level 1 found rigid to the camera, or the capture masks, over the whole capture (the
+    // scene model's; Level 1 wrote it before this level runs, or an earlier run did).
+    cv::Mat camera_mask;
+    if (!result.model.camera_mask.empty()) camera_mask = ReadGreyImage(inputs.out / result.model.camera_mask);
     result.objects = EstimateObjectPoses(inputs.capture, inputs.known_models, inputs.images, poses, registered,
-                                         inputs.options.objects, evidence, inputs.progress, &inputs.sift);
+                                         inputs.options.objects, evidence, inputs.progress, &inputs.sift, camera_mask);
     for (const FusedObject& object : result.objects->objects) {
       result.model.objects.push_back({object.name, object.world_from_object, object.score, object.views, object.source});
     }
