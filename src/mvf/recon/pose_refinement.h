@@ -99,7 +99,9 @@ struct PoseRefinementOptions {
   double suspect_sigmas = 4.0;
   // The run warns that the refined scan's placement in the world frame is weak (the kinematic poses
   // may be as near the truth) where its predicted error per axis (placement_accuracy.h, the median
-  // frame) reaches this share of the arm's accuracy, in rotation or translation. > 0
+  // frame) reaches this share of the arm's accuracy, in rotation or translation (the hand-eye
+  // offset then stays estimated: docs/decisions/2026-12-24-hand-eye-stays-estimated-where-placement-is-weak.md).
+  // > 0
   double max_placement_ratio = 1.0;
   bool Check(std::string* why) const;
 };

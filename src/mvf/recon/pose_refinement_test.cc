@@ -21,12 +21,8 @@ struct Scene {
   Rigid3d true_camera_from_kinematic_camera;
 };
 
-Scene MakeScene(const testing::ScopedTempDir& dir, int frames, const RigOverlayOptions& rig = {},
-                double smooth_noise_frames = 0) {
-  SynthOptions options;
-  options.num_frames = frames;
-  options.rig = rig;
-  options.noise.smooth_frames = smooth_noise_frames;
+// The capture of `options` (the tests' cheaper rendering), read as the pipeline reads it.
+Scene MakeScene(const testing::ScopedTempDir& dir, SynthOptions options) {
   options.supersampling = 1;
   options.surface_spacing = 0.01;
   Synthesize(options, dir.path() / "capture", false);
@@ -40,6 +36,15 @@ Scene MakeScene(const testing::ScopedTempDir& dir, int frames, const RigOverlayO
   scene.accuracy = capture.pose_accuracy;
   scene.true_camera_from_kinematic_camera = *truth.true_camera_from_kinematic_camera;
   return scene;
+}
+
+Scene MakeScene(const testing::ScopedTempDir& dir, int frames, const RigOverlayOptions& rig = {},
+                double smooth_noise_frames = 0) {
+  SynthOptions options;
+  options.num_frames = frames;
+  options.rig = rig;
+  options.noise.smooth_frames = smooth_noise_frames;
+  return MakeScene(dir, options);
 }
 
 TEST(RefinePoses, RecoversPosesFromNoisyKinematicPriorsNearTheInformationLimit) {
@@ -179,6 +184,28 @@ TEST(RefinePoses, FlagsAFrameWhoseMotionToItsNeighboursTheArmDisagreesWith) {
   }
   // The images put it back where it was.
   EXPECT_THAT(result.world_from_camera[12], testing::Rigid3dNear(scene.truth[12], 0.3, 0.01));
+}
+
+// Arm errors smooth over 10 frames of 60: the priors cannot tell the hand-eye offset from where
+// the whole scan lies, and the refinement puts this scan 13.6 mm RMS from the truth where the arm
+// was 6.6 mm off, every frame's correction within the priors and its motions the arm's. The run
+// says so: the placement it predicts is no better than the arm's, and why.
+TEST(RefinePoses, SaysWhereSmoothArmErrorsLeaveTheScansPlacementWeak) {
+  testing::ScopedTempDir dir;
+  SynthOptions options;
+  options.seed = 3;
+  options.noise.smooth_frames = 10;
+  const Scene scene = MakeScene(dir, options);
+  const PoseRefinementResult result =
+      RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy, PoseRefinementOptions());
+  ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
+  ASSERT_TRUE(result.placement);
+  EXPECT_GT(result.placement->correlation, 0.85);
+  EXPECT_LT(result.placement->independent_frames, 5);
+  EXPECT_GT(result.placement->median.translation_m, scene.accuracy->translation_m);
+  EXPECT_THAT(result.placement_warning, ::testing::HasSubstr("no better than the arm"));
+  ASSERT_TRUE(result.frames[30].placement);
+  for (const FrameRegistration& frame : result.frames) EXPECT_EQ(frame.suspect, "");
 }
 
 // One prior 10 cm off across the line of its neighbours: its matches fail the epipolar band, it

@@ -39,11 +39,12 @@ class KnownObjectsStage final : public LevelStage {
     std::vector<bool> registered;
     for (const SceneFrame& frame : result.model.frames) registered.push_back(frame.registration.registered);
     const std::vector<Rigid3d> poses = ModelPoses(result.model);
-    Timer evidence_timer;  // the table plane's estimation counts as shape detection
+    Timer evidence_timer;  // the table plane's estimation (without Level 2) counts as shape detection
     const ShapeEvidence evidence =
         inputs.options.objects.UsesShape()
             ? MakeShapeEvidence(state->Cloud(), state->depth_maps, inputs.capture.Cameras(), poses, inputs.images,
-                                inputs.options.shapes.refinement.table)
+                                inputs.options.shapes.refinement.table,
+                                result.model.HasLevel(2) ? &result.model.table_plane : nullptr)
             : ShapeEvidence{};
     const double evidence_s = evidence_timer.ElapsedSeconds();
     // What Level 1 found rigid to the camera, or the capture masks, over the whole capture (the
@@ -92,7 +93,8 @@ class KnownObjectsStage final : public LevelStage {
 
 ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<FusedDepthMap>& depth_maps,
                                 const std::vector<Camera>& cameras, const std::vector<Rigid3d>& world_from_camera,
-                                const std::vector<cv::Mat>& images, const TablePlaneOptions& table) {
+                                const std::vector<cv::Mat>& images, const TablePlaneOptions& table,
+                                const std::optional<Eigen::Vector4d>* level2_table) {
   ShapeEvidence evidence;
   evidence.cloud = &cloud;
   for (const FusedDepthMap& map : depth_maps) {
@@ -100,7 +102,9 @@ ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<Fused
     evidence.views.push_back({cameras.at(map.frame), world_from_camera.at(map.frame), map, image});
   }
   if (cloud.size() == 0) return evidence;
-  if (const std::optional<TablePlane> plane = EstimateTablePlane(cloud, world_from_camera, table)) {
+  if (level2_table) {
+    if (*level2_table) evidence.table_plane = **level2_table;
+  } else if (const std::optional<TablePlane> plane = EstimateTablePlane(cloud, world_from_camera, table)) {
     evidence.table_plane = plane->plane;
   }
   return evidence;
