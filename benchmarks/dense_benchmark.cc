@@ -100,8 +100,8 @@ int main(int argc, char** argv) {
       ablation_rows.emplace_back(name, mvf::PipelineOptionsFromJson(nlohmann::json{{"dense", options}}, name).dense);
     };
     without("ablation: no table hypothesis", {{"stereo", {{"plane_sweep", {{"table_hypothesis", false}}}}}});
-    // Off by default (Level 2 loses touching objects with them: docs/benchmarks.md), so their rows
-    // turn them on.
+    // Off by default (Level 2 loses touching objects with them: docs/decisions/, the
+    // geometric-consistency and free-space records of 2026-12-22), so their rows turn them on.
     without("variant: free-space test on", {{"fusion", {{"max_free_space_violations", 0}}}});
     without("variant: geometric consistency on", {{"geometric_consistency", true}});
     without("variant: both on", {{"geometric_consistency", true}, {"fusion", {{"max_free_space_violations", 0}}}});

@@ -37,7 +37,8 @@ struct PointPairOptions {
   double sampling = 0.05;  // point spacing and distance step, share of the model's diameter, (0, 0.5]
   int angle_bins = 30;     // quantisation of each angle over [0, pi] and of alpha over 2 pi, [6, 180]
   // A scene feature also looks up the neighbouring bins it is within a quarter bin of (Vidal et
-  // al.): robust to noisy normals, up to 16 times the lookups.
+  // al.): robust to noisy normals, up to 16 times the lookups (the same objects at 3x the time:
+  // docs/decisions/2026-12-15-point-pair-votes-in-one-bin.md).
   bool spread_votes = false;
   // Pairs of points on one plane (parallel normals, both perpendicular to the line between them)
   // neither stored nor voted with: on a box face every such pair matches every other, so they

@@ -74,7 +74,8 @@ struct ShapeDetectorOptions {
   double min_height_share = 0.5;
   // Pose clusters of point-pair matching refined and verified per place (within half the
   // model's diameter of a stronger pose), [1, 100], and per model-sized part of the cluster (half
-  // the model's surface points; at most max_places parts), [1, 100].
+  // the model's surface points; at most max_places parts), [1, 100] (3 lost a fifth of the AUC:
+  // docs/decisions/2026-12-15-five-poses-per-place.md).
   int poses_per_object = 5;
   int max_places = 12;
   // Poses with fewer votes than this share of their place's strongest are not refined, [0, 1].

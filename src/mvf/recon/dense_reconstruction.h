@@ -33,7 +33,7 @@ struct DenseOptions {
   // After every depth map's first pass, a second that makes each consistent with its
   // geometric_neighbours best-scoring fellow reference views (DepthEstimator::RefineGeometric).
   // Off by default: a more precise cloud, but Level 2 then separates fewer touching objects
-  // (docs/benchmarks.md, Level 1).
+  // (docs/decisions/2026-12-22-geometric-consistency-off-by-default.md).
   bool geometric_consistency = false;
   int geometric_neighbours = 4;  // >= 1
   FusionOptions fusion;

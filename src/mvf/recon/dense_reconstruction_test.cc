@@ -39,7 +39,8 @@ TEST(ReconstructDense, FusesAGeneratedTabletopIntoACloudOnTheTrueSurface) {
   ASSERT_EQ(poses.status, PoseRefinementResult::Status::kSuccess);
   DenseOptions options;
   options.fusion.voxel_size_m = 0.004;
-  // With the free-space test (off by default for Level 2's sake: docs/benchmarks.md); without it
+  // With the free-space test (off by default for Level 2's sake:
+  // docs/decisions/2026-12-22-free-space-test-off-by-default.md); without it
   // precision at 1 cm is 0.93 on this short arc.
   options.fusion.max_free_space_violations = 0;
   const DenseResult dense =

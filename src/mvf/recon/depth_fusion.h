@@ -11,12 +11,12 @@
 // free-space test of Merrell et al.'s visibility-based fusion; it removes the foreground that
 // bleeds over the background at silhouettes, which neighbours with similar baselines confirm).
 // Off by default: it raises the cloud's precision, but it also removes the points between
-// touching objects that Level 2 separates them by (docs/benchmarks.md, Level 1).
+// touching objects that Level 2 separates them by (docs/decisions/2026-12-22-free-space-test-off-by-default.md).
 // Its fused point is the mean of its own and the agreeing points; with weight_by_cost each is
 // weighted by its depth's matching confidence, 1 / (cost + cost_weight_offset) with the stereo's
 // 1 - NCC as the cost (OpenMVS's confidence-weighted fusion: the better-matched depths count
 // more; off by default: a more precise cloud at 2 mm, nothing at 5 mm, and Level 2 no better,
-// docs/benchmarks.md). Its colour is that of the reference pixel; its normal from the depth
+// docs/decisions/2026-12-23-cost-weighted-fusion-off-by-default.md). Its colour is that of the reference pixel; its normal from the depth
 // map's local gradient, facing the camera.
 #pragma once
 
@@ -45,9 +45,13 @@ struct FusionOptions {
   double max_reprojection_px = 1.0;  // > 0
   double max_relative_depth = 0.01;  // > 0
   int min_consistent_views = 1;      // >= 0 (0 keeps every estimated pixel: no check at all)
-  int max_free_space_violations = -1;  // -1 = no free-space test, >= -1
+  // -1 = no free-space test (off by default: Level 2 separates touching objects by the gaps it
+  // removes; docs/decisions/2026-12-22-free-space-test-off-by-default.md), >= -1
+  int max_free_space_violations = -1;
   double free_space_margin = 0.03;    // > 0
-  bool weight_by_cost = false;        // the confidence-weighted mean (views without costs: equal)
+  // The confidence-weighted mean (views without costs: equal); off: a gain at 2 mm only
+  // (docs/decisions/2026-12-23-cost-weighted-fusion-off-by-default.md).
+  bool weight_by_cost = false;
   double cost_weight_offset = 0.01;   // > 0; smaller trusts the best-matched depth more
   double voxel_size_m = 0.002;       // downsampling voxel, 0 = none
   int outlier_neighbours = 20;       // statistical outlier removal, 0 = none

@@ -8,8 +8,8 @@
 // joint offsets make neighbouring frames' errors alike (along the path, an AR(1) with correlation
 // rho): 60 frames may then hold the evidence of 3 independent ones (N (1 - rho) / (1 + rho)), fewer
 // than the parameters they must fix, and the adjustment fits the errors' common part, placing the
-// scan worse than the arm placed each frame with no residual to tell (docs/benchmarks.md: smooth
-// arm errors, 6.1 -> 13.5 mm).
+// scan worse than the arm placed each frame with no residual to tell (docs/benchmarks.md, Level 1:
+// smooth arm errors, seed 3, 6.6 -> 13.6 mm RMS).
 //
 // The priors' whitened residuals are linearised in those parameters at the adjustment's optimum
 // (A, by central differences); rho is estimated from the corrections along the sequence by the

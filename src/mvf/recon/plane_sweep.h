@@ -61,7 +61,8 @@ struct PlaneSweepOptions {
   double depth_margin = 0.15;  // the sparse depth range widened by this fraction each way, >= 0
   bool table_hypothesis = true;  // try the table plane (when given) at every pixel of the last stage
   // The plane's cost must be below this (and the sweep's): a plain face of an object matches
-  // the table behind it by chance more often than a sweep hypothesis, as nothing confirms it, (0, 2].
+  // the table behind it by chance more often than a sweep hypothesis, as nothing confirms it
+  // (docs/decisions/2026-12-22-table-hypothesis-cost-cap.md), (0, 2].
   double table_max_cost = 0.1;
   // The geometric-consistency pass (RefineDepthMapGeometric): its hypotheses (at the finest
   // spacing around the first pass's depth, >= 3), the weight of the geometric cost

@@ -35,7 +35,9 @@ MVF_DECLARE_OPTIONS_JSON(KeyframeOptions);
 std::vector<int> SelectKeyframes(const std::vector<Rigid3d>& world_from_camera, const KeyframeOptions& options);
 
 struct SourceViewOptions {
-  int max_source_views = 5;            // best-scoring views kept per reference, >= 1
+  // Best-scoring views kept per reference, >= 1 (8 help two-height paths only:
+  // docs/decisions/2026-12-22-five-source-views.md).
+  int max_source_views = 5;
   double preferred_angle_deg = 5.0;    // colmap2mvsnet: score peak, (0, 90)
   double sigma_below_deg = 1.0;        // score width below and above the peak, > 0
   double sigma_above_deg = 10.0;

@@ -44,6 +44,8 @@ struct FootprintSplitOptions {
   int max_parts = 4;            // [2, 16]
   // Where the distance finds no neck, a cut between two notches of the outline at least this
   // deep (from its convex hull) that leaves two parts reaching min_core_m (0: no cut), >= 0.
+  // Blobs only: on any object it cut solids that had lost a bite
+  // (docs/decisions/2026-12-22-notch-cut-on-blobs-only.md).
   double min_notch_m = 0.005;
   bool Check(std::string* why) const;
 };

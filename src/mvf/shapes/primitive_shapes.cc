@@ -138,7 +138,7 @@ std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole
   // The notch cut only where the object has no solid (a blob of several): an outline loses bites
   // where no view saw the points, and the parts of a can cut at such bites can explain its
   // points better than its one solid does (false solids on the sparse and default benchmark
-  // levels, docs/benchmarks.md).
+  // levels, docs/decisions/2026-12-22-notch-cut-on-blobs-only.md).
   FootprintSplitOptions footprint = options.footprint_split;
   if (whole) footprint.min_notch_m = 0;
   int num_parts = 1;

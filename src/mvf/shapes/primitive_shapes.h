@@ -62,6 +62,7 @@ struct PrimitiveShapesOptions {
   // Where the parts' solids explain the points no worse than one solid (within split_margin),
   // the split is kept when the cloud's colours step by this much across every part's border
   // (ColourStep, footprint_split.h: about 1 where one texture runs across); 0: off. >= 0
+  // (whole-part colour histograms did not separate: docs/decisions/2026-12-22-colour-step-at-the-border.md)
   double split_min_colour_step = 1.5;
   bool merge_fragments = true;
   double fragment_margin_m = 0.005;  // >= 0

@@ -9,6 +9,8 @@ namespace mvf {
 // image (it doubles the image first), in blocks of up to 15 MiB. This keeps freed memory in the
 // process for the next frame (the peak is unchanged; what the process holds stays at its peak).
 // 120 SIFT passes at 1280x720 on two cores: 470k -> 137k page faults, 13.3 -> 12.2 s.
+// One arena, tcmalloc and jemalloc were tried beside it
+// (docs/decisions/2026-12-22-allocator-keeps-freed-memory-only.md).
 // Call once at the start of a program, before it starts threads.
 void KeepFreedMemory();
 
