@@ -295,10 +295,14 @@ std::string PoseRefinementResult::BriefReport() const {
   if (suspect > 0) text << ", " << suspect << " suspect (corrections beyond the arm's accuracy)";
   if (rigid_to_camera_share > 0) text << "; " << 100 * rigid_to_camera_share << "% of the image rigid to the camera, masked";
   if (placement) {
-    text << (placement_warning.empty() ? "" : "; PLACEMENT WEAK") << "; placed in the world frame to " << FormatCorrection(placement->median.rotation_deg, placement->median.translation_m)
+    text << (placement_warning.empty() ? "" : "; PLACEMENT WEAK") << "; placed in the world frame to "
+         << FormatCorrection(placement->median.rotation_deg, placement->median.translation_m)
          << " per axis (arm errors correlated " << placement->correlation << " between frames, worth "
-         << placement->independent_frames << " independent ones; hand-eye to "
-         << FormatCorrection(placement->hand_eye.rotation_deg, placement->hand_eye.translation_m) << ")";
+         << placement->independent_frames << " independent ones";
+    if (placement->hand_eye.translation_m > 0) {
+      text << "; hand-eye to " << FormatCorrection(placement->hand_eye.rotation_deg, placement->hand_eye.translation_m);
+    }
+    text << ")";
   }
   text << "; priors " << FormatCorrection(accuracy.rotation_deg, accuracy.translation_m)
        << (accuracy_stated ? " (stated)" : " (estimated)") << "; features " << features_s << " s, matching "
@@ -855,20 +859,28 @@ class Refinement {
     for (std::size_t k = 0; k < input.frames.size(); ++k) result_.frames[input.frames[k]].placement = placement.frames[k];
     // The refined poses are worth more than the kinematic ones in the world frame only where they
     // are placed better than the arm placed each frame (generated scenes, 4 seeds: independent
-    // errors 0.65-0.78 of the arm's sigma, errors smooth over 10 frames 1.3-1.45; docs/benchmarks.md).
+    // errors 0.65-0.78 of the arm's sigma, errors smooth over 10 frames 1.3-1.45; docs/benchmarks.md,
+    // Level 1).
     const double rotation_ratio = placement.median.rotation_deg / prior_.rotation_deg;
     const double translation_ratio = placement.median.translation_m / prior_.translation_m;
     if (std::max(rotation_ratio, translation_ratio) >= options_.max_placement_ratio) {
       std::ostringstream why;
       why.precision(2);
-      why << "the priors place the refined scan in the world frame to " << FormatCorrection(placement.median.rotation_deg, placement.median.translation_m)
-          << " per axis, no better than the arm placed each frame (" << FormatCorrection(prior_.rotation_deg, prior_.translation_m)
-          << "): the arm's errors are alike from frame to frame (correlation " << placement.correlation << ", the evidence of "
-          << placement.independent_frames << " independent frames for the " << (input.hand_eye_prior ? 13 : 7)
-          << " parameters that place the scan and its hand-eye offset), so the images fix the poses relative to each other "
-          << "but not where the whole scan lies; its positions in the world frame may be farther from the truth than the "
-          << "kinematic ones (a path over more heights and wrist angles, or a hand-eye calibration trusted as it is, "
-          << "pose_refiner.mvfusion.bundle_adjustment.estimate_hand_eye = false, place it better)";
+      const bool hand_eye = input.hand_eye_prior.has_value();
+      why << "the priors place the refined scan in the world frame to "
+          << FormatCorrection(placement.median.rotation_deg, placement.median.translation_m)
+          << " per axis, no better than the arm placed each frame ("
+          << FormatCorrection(prior_.rotation_deg, prior_.translation_m)
+          << "): the arm's errors are alike from frame to frame (correlation " << placement.correlation
+          << ", the evidence of " << placement.independent_frames << " independent frames for the "
+          << (hand_eye ? "13 parameters that place the scan and its hand-eye offset" : "7 parameters that place the scan")
+          << "), so the images fix the poses relative to each other but not where the whole scan lies; its positions in "
+          << "the world frame may be farther from the truth than the kinematic ones (a path over more heights and wrist "
+          << "angles places it better"
+          << (hand_eye ? ", and so does a hand-eye calibration trusted as it is: "
+                         "pose_refiner.mvfusion.bundle_adjustment.estimate_hand_eye = false"
+                       : "")
+          << ")";
       result_.placement_warning = why.str();
     }
     result_.placement = placement;
