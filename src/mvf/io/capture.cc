@@ -201,6 +201,11 @@ Capture ReadCapture(const std::filesystem::path& folder_or_file, const CaptureRe
         fields.PositiveNumber(fields.Member(*accuracy, "pose_accuracy", "rotation_deg"), "pose_accuracy.rotation_deg"),
         fields.PositiveNumber(fields.Member(*accuracy, "pose_accuracy", "translation_m"), "pose_accuracy.translation_m")};
   }
+  if (const nlohmann::json* gravity = fields.OptionalMember(root, "", "gravity")) {
+    const Eigen::Vector3d direction = fields.Vector3(*gravity, "gravity");
+    if (!(direction.norm() > 1e-9)) fields.Fail("gravity", "must be a direction, not zero");
+    capture.gravity = direction.normalized();
+  }
   if (!capture.camera_mask.empty()) {
     for (std::size_t i = 0; i < capture.frames.size(); ++i) {
       const Camera& camera = capture.frames[i].camera;
@@ -249,6 +254,7 @@ void WriteCapture(const Capture& capture) {
     root["pose_accuracy"] = {{"rotation_deg", capture.pose_accuracy->rotation_deg},
                              {"translation_m", capture.pose_accuracy->translation_m}};
   }
+  if (capture.gravity) root["gravity"] = Vector3ToJson(*capture.gravity);
   root["objects"] = nlohmann::json::array();
   for (const KnownObject& object : capture.objects) {
     nlohmann::json json = {{"name", object.name},

@@ -52,6 +52,10 @@ struct Capture {
   std::vector<KnownObject> objects;
   // scene.json "pose_accuracy", where the capture states it; nullopt: Level 1 estimates it.
   std::optional<PoseAccuracy> pose_accuracy;
+  // scene.json "gravity": the direction gravity pulls in the world frame (unit length), where
+  // the capture states it (an IMU's, or a robot base's "down"); nullopt: unknown. The table must
+  // then face against it (optim/table_plane.h).
+  std::optional<Eigen::Vector3d> gravity;
   // scene.json "camera.mask": an image of the camera's size, relative to the folder, white where
   // the scene is and black where the camera always sees something else (its gripper, a cable, a
   // mount; COLMAP's camera_mask_path, nerfstudio's mask_path); empty: none.

@@ -212,6 +212,20 @@ TEST_F(CaptureReaderTest, ReadsTheCameraMaskAndRejectsOneOfAnotherSize) {
   EXPECT_THAT(ReadError(), HasSubstr("camera.mask: must stay inside the capture folder"));
 }
 
+TEST_F(CaptureReaderTest, ReadsGravityAsAUnitDirectionAndRejectsAZeroOne) {
+  json_["gravity"] = {0, 0, -9.81};
+  EXPECT_EQ(ReadError(), "");
+  const Capture capture = ReadCapture(dir_.path());
+  ASSERT_TRUE(capture.gravity);
+  EXPECT_EQ(*capture.gravity, Eigen::Vector3d(0, 0, -1));
+  WriteCapture(capture);
+  EXPECT_EQ(*ReadCapture(dir_.path()).gravity, Eigen::Vector3d(0, 0, -1));
+  json_["gravity"] = {0, 0, 0};
+  EXPECT_THAT(ReadError(), HasSubstr("gravity: must be a direction, not zero"));
+  json_["gravity"] = {0, -1};
+  EXPECT_THAT(ReadError(), HasSubstr("gravity"));
+}
+
 TEST_F(CaptureReaderTest, RejectsDuplicateObjectNames) {
   json_["objects"].push_back(json_["objects"][0]);
   EXPECT_THAT(ReadError(), HasSubstr("objects[1].name: duplicate object name \"Box\""));

@@ -53,7 +53,7 @@ Eigen::Vector4d FitPlane(const std::vector<Eigen::Vector3d>& points, Eigen::Vect
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(TablePlaneOptions, ransac, max_sample_points, max_planes, min_inlier_share, min_camera_share, min_camera_height, max_under_share, max_support_depth, max_support_rounds, min_lowered_share, min_support_area_m2, hull_margin_m)
+MVF_DEFINE_OPTIONS_JSON(TablePlaneOptions, ransac, max_sample_points, max_planes, min_inlier_share, min_camera_share, min_camera_height, max_under_share, max_support_depth, max_support_rounds, min_lowered_share, min_support_area_m2, hull_margin_m, max_tilt_deg)
 
 bool TablePlaneOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -68,7 +68,8 @@ bool TablePlaneOptions::Check(std::string* why) const {
       .AtLeast("max_support_rounds", max_support_rounds, 0)
       .InRange("min_lowered_share", min_lowered_share, 0.0, 1.0)
       .AtLeast("min_support_area_m2", min_support_area_m2, 0.0)
-      .AtLeast("hull_margin_m", hull_margin_m, 0.0);
+      .AtLeast("hull_margin_m", hull_margin_m, 0.0)
+      .InOpenClosed("max_tilt_deg", max_tilt_deg, 0.0, 90.0);
 }
 
 bool TablePlane::OverTable(const Eigen::Vector3d& p_in_world, double margin) const {
@@ -170,7 +171,8 @@ SupportPatch LargestPatch(const TablePlane& table, const std::vector<Eigen::Vect
 }  // namespace
 
 std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std::vector<Rigid3d>& world_from_camera,
-                                             const TablePlaneOptions& options) {
+                                             const TablePlaneOptions& options,
+                                             const std::optional<Eigen::Vector3d>& gravity) {
   THROW_CHECK_OPTIONS(options);
   THROW_CHECK(!world_from_camera.empty());
   const std::size_t stride = std::max<std::size_t>(1, cloud.size() / options.max_sample_points);
@@ -200,6 +202,14 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
     if (above < options.min_camera_share * static_cast<double>(world_from_camera.size())) {
       spdlog::debug("table plane: plane {} with {} points has cameras on both sides; trying the next", attempt,
                     inliers.size());
+      remaining = std::move(outliers);
+      continue;
+    }
+    // Where gravity is known, a wall, a ramp or a cabinet's face is no table however many points
+    // it holds.
+    if (gravity && -gravity->dot(plane.head<3>()) < std::cos(options.max_tilt_deg * M_PI / 180)) {
+      spdlog::debug("table plane: plane {} with {} points is tilted beyond {} deg from gravity; trying the next",
+                    attempt, inliers.size(), options.max_tilt_deg);
       remaining = std::move(outliers);
       continue;
     }

@@ -54,6 +54,9 @@ struct TablePlaneOptions {
   // hull_margin_m. >= 0 (m^2), >= 0 (m).
   double min_support_area_m2 = 0.1;
   double hull_margin_m = 0.05;
+  // Where the capture states gravity: a plane whose upward normal is farther than this from
+  // against it is no table (a wall, a ramp, a cabinet's face). (0, 90]
+  double max_tilt_deg = 20;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(TablePlaneOptions);
@@ -61,7 +64,10 @@ MVF_DECLARE_OPTIONS_JSON(TablePlaneOptions);
 // The table: among the largest planes (RANSAC, then least squares on their inliers) that the
 // cameras look down on, the one their optical axes meet first; nullopt when none qualifies (e.g.
 // no plane holds min_inlier_share of the points). The normal is oriented towards the cameras.
+// `gravity` (unit, world frame), where the capture states it: only planes within max_tilt_deg of
+// level are candidates.
 std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std::vector<Rigid3d>& world_from_camera,
-                                             const TablePlaneOptions& options);
+                                             const TablePlaneOptions& options,
+                                             const std::optional<Eigen::Vector3d>& gravity = std::nullopt);
 
 }  // namespace mvf

@@ -119,5 +119,25 @@ TEST(TablePlane, FindsTheTableTheCamerasLookAtAmongFloorAndWalls) {
   EXPECT_LT(std::abs(table->Height({0, 0, 0.75})), 0.002);
 }
 
+// A plane tilted 35 deg under the cameras (a ramp, a cabinet's face seen from above): the table
+// without gravity, no table with it; level to a gravity tilted as much, the table again.
+TEST(TablePlane, WhereGravityIsKnownATiltedPlaneIsNoTable) {
+  Rng rng(testing::TestSeed());
+  const Eigen::AngleAxisd tilt(35 * M_PI / 180, Eigen::Vector3d::UnitX());
+  PointCloud cloud;
+  for (int i = 0; i < 20000; ++i) {
+    const Eigen::Vector3d p = tilt * Eigen::Vector3d(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5), rng.Normal(0, 0.001));
+    cloud.points.push_back((p + Eigen::Vector3d(0, 0, 0.75)).cast<float>());
+  }
+  const std::vector<Rigid3d> cameras = Cameras(TwoBoxes());
+  const std::optional<TablePlane> without = EstimateTablePlane(cloud, cameras, {});
+  ASSERT_TRUE(without);
+  EXPECT_NEAR(std::acos(without->normal().z()) * 180 / M_PI, 35, 0.5);
+  EXPECT_FALSE(EstimateTablePlane(cloud, cameras, {}, Eigen::Vector3d(0, 0, -1)));
+  const std::optional<TablePlane> level = EstimateTablePlane(cloud, cameras, {}, tilt * Eigen::Vector3d(0, 0, -1));
+  ASSERT_TRUE(level);
+  EXPECT_GT(level->normal().dot(tilt * Eigen::Vector3d::UnitZ()), std::cos(0.5 * M_PI / 180));
+}
+
 }  // namespace
 }  // namespace mvf

@@ -71,7 +71,8 @@ std::string DenseResult::BriefReport() const {
 DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                              const std::vector<Rigid3d>& world_from_camera, const SparseVisibility& sparse,
                              const std::vector<std::pair<double, double>>& depth_ranges, const DenseOptions& options,
-                             const ProgressCallback& progress, const CameraMasks& masks) {
+                             const ProgressCallback& progress, const CameraMasks& masks,
+                             const std::optional<Eigen::Vector3d>& gravity) {
   THROW_CHECK_OPTIONS(options);
   const std::size_t n = images.size();
   THROW_CHECK(cameras.size() == n && world_from_camera.size() == n && depth_ranges.size() == n);
@@ -138,7 +139,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     for (std::size_t i = 0; i < n; ++i) {
       if (depth_ranges[i].second > 0) seeing.push_back(world_from_camera[i]);
     }
-    if (const std::optional<TablePlane> table = EstimateTablePlane(sparse_cloud, seeing, options.table)) {
+    if (const std::optional<TablePlane> table = EstimateTablePlane(sparse_cloud, seeing, options.table, gravity)) {
       result.table_plane = table->plane;
     }
   }

@@ -60,11 +60,13 @@ struct DenseResult {
 // `images` (CV_8UC3 BGR) with their cameras and refined poses, in capture order; `sparse` and
 // `depth_ranges` (as DepthRangesFromSparsePoints) from the pose refinement. Frames without a
 // depth range are never reference views. Where `masks` (the pose refinement's) say a frame does
-// not see the scene, its depth map has no depth. Throws std::runtime_error when no reference view
-// has a source view (nothing to match).
+// not see the scene, its depth map has no depth. `gravity`, where the capture states it, rules out
+// tilted planes as the table hypothesis (optim/table_plane.h). Throws std::runtime_error when no
+// reference view has a source view (nothing to match).
 DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                              const std::vector<Rigid3d>& world_from_camera, const SparseVisibility& sparse,
                              const std::vector<std::pair<double, double>>& depth_ranges, const DenseOptions& options,
-                             const ProgressCallback& progress = {}, const CameraMasks& masks = CameraMasks());
+                             const ProgressCallback& progress = {}, const CameraMasks& masks = CameraMasks(),
+                             const std::optional<Eigen::Vector3d>& gravity = std::nullopt);
 
 }  // namespace mvf

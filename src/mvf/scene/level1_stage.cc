@@ -98,7 +98,8 @@ class PosesAndCloudStage final : public LevelStage {
     }
     state->RecordStage(PoseRefinementStage(choice.backend()), timer.ElapsedSeconds());
     result.dense = ReconstructDense(inputs.images, capture.Cameras(), ModelPoses(result.model), refined.visibility,
-                                    refined.depth_ranges, inputs.options.dense, inputs.progress, refined.camera_masks);
+                                    refined.depth_ranges, inputs.options.dense, inputs.progress, refined.camera_masks,
+                                    capture.gravity);
     if (result.dense->cloud.points.empty()) {
       throw std::runtime_error("dense reconstruction: no pixel of any depth map was confirmed by other views");
     }

@@ -58,7 +58,8 @@ class PrimitiveShapesStage final : public LevelStage {
   void Run(const RunInputs& inputs, RunState* state) const override {
     PipelineResult& result = state->result;
     result.shapes = EstimatePrimitiveShapes(state->Cloud(), inputs.capture.Cameras(), ModelPoses(result.model),
-                                            state->depth_maps, inputs.options.shapes, inputs.progress);
+                                            state->depth_maps, inputs.options.shapes, inputs.progress,
+                                            inputs.capture.gravity);
     const PrimitiveShapesResult& shapes = *result.shapes;
     if (shapes.refinement.table) result.model.table_plane = shapes.refinement.table->plane;
     for (const FittedPrimitive& fitted : shapes.primitives) {

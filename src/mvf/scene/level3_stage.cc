@@ -44,7 +44,7 @@ class KnownObjectsStage final : public LevelStage {
         inputs.options.objects.UsesShape()
             ? MakeShapeEvidence(state->Cloud(), state->depth_maps, inputs.capture.Cameras(), poses, inputs.images,
                                 inputs.options.shapes.refinement.table,
-                                result.model.HasLevel(2) ? &result.model.table_plane : nullptr)
+                                result.model.HasLevel(2) ? &result.model.table_plane : nullptr, inputs.capture.gravity)
             : ShapeEvidence{};
     const double evidence_s = evidence_timer.ElapsedSeconds();
     // What Level 1 found rigid to the camera, or the capture masks, over the whole capture (the
@@ -94,7 +94,8 @@ class KnownObjectsStage final : public LevelStage {
 ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<FusedDepthMap>& depth_maps,
                                 const std::vector<Camera>& cameras, const std::vector<Rigid3d>& world_from_camera,
                                 const std::vector<cv::Mat>& images, const TablePlaneOptions& table,
-                                const std::optional<Eigen::Vector4d>* level2_table) {
+                                const std::optional<Eigen::Vector4d>* level2_table,
+                                const std::optional<Eigen::Vector3d>& gravity) {
   ShapeEvidence evidence;
   evidence.cloud = &cloud;
   for (const FusedDepthMap& map : depth_maps) {
@@ -104,7 +105,7 @@ ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<Fused
   if (cloud.size() == 0) return evidence;
   if (level2_table) {
     if (*level2_table) evidence.table_plane = **level2_table;
-  } else if (const std::optional<TablePlane> plane = EstimateTablePlane(cloud, world_from_camera, table)) {
+  } else if (const std::optional<TablePlane> plane = EstimateTablePlane(cloud, world_from_camera, table, gravity)) {
     evidence.table_plane = plane->plane;
   }
   return evidence;

@@ -42,13 +42,14 @@ Level1Outputs ReadLevel1Outputs(const std::filesystem::path& out, std::size_t nu
 // What Level 3's shape detector reads of Level 1 (objects/shape_detector.h): its cloud, its fused
 // depth maps with the cameras, poses and images (BGR; may be empty) of their frames (each per
 // capture frame), and the table plane: `level2_table` where Level 2 ran on this cloud (the one
-// it found, or none), otherwise estimated from the cloud as Level 2 estimates it (`table`; none
-// when none qualifies), so that Level 3 does not depend on Level 2 and the scene has one table.
+// it found, or none), otherwise estimated from the cloud as Level 2 estimates it (`table`, with
+// the capture's `gravity` where it states one; none when none qualifies), so that Level 3 does not depend on Level 2 and the scene has one table.
 // `cloud` is referenced and the maps shared, not copied.
 ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<FusedDepthMap>& depth_maps,
                                 const std::vector<Camera>& cameras, const std::vector<Rigid3d>& world_from_camera,
                                 const std::vector<cv::Mat>& images, const TablePlaneOptions& table,
-                                const std::optional<Eigen::Vector4d>* level2_table = nullptr);
+                                const std::optional<Eigen::Vector4d>* level2_table = nullptr,
+                                const std::optional<Eigen::Vector3d>& gravity = std::nullopt);
 
 // Reads `capture`, writes `out`/scene_model.json, `out`/colmap/, `out`/options.json, the planner
 // files, the viewer (index.html) and the report (report.html), and each level's files

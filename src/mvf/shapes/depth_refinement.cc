@@ -323,12 +323,13 @@ void FillTable(const VirtualView& view, const TablePlane& table, double margin, 
 
 DepthRefinementResult RefineDepth(const PointCloud& cloud, const std::vector<Camera>& cameras,
                                   const std::vector<Rigid3d>& world_from_camera,
-                                  const std::vector<FusedDepthMap>& depth_maps, const DepthRefinementOptions& options) {
+                                  const std::vector<FusedDepthMap>& depth_maps, const DepthRefinementOptions& options,
+                                  const std::optional<Eigen::Vector3d>& gravity) {
   THROW_CHECK_OPTIONS(options);
   THROW_CHECK(cameras.size() == world_from_camera.size() && !cameras.empty());
   Timer timer;
   DepthRefinementResult result;
-  result.table = EstimateTablePlane(cloud, world_from_camera, options.table);
+  result.table = EstimateTablePlane(cloud, world_from_camera, options.table, gravity);
   if (!result.table) return result;
   const TablePlane& table = *result.table;
   for (const FusedDepthMap& map : depth_maps) {

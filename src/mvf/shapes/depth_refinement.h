@@ -91,10 +91,12 @@ struct DepthRefinementResult {
 };
 
 // `cameras` and `world_from_camera` per capture frame (refined poses); `depth_maps` from Level 1
-// for the free-space test (empty: no test). Views run in parallel.
+// for the free-space test (empty: no test); `gravity` as the capture states it (nullopt: unknown),
+// for the table plane. Views run in parallel.
 DepthRefinementResult RefineDepth(const PointCloud& cloud, const std::vector<Camera>& cameras,
                                   const std::vector<Rigid3d>& world_from_camera,
-                                  const std::vector<FusedDepthMap>& depth_maps, const DepthRefinementOptions& options);
+                                  const std::vector<FusedDepthMap>& depth_maps, const DepthRefinementOptions& options,
+                                  const std::optional<Eigen::Vector3d>& gravity = std::nullopt);
 
 // Z-buffer projection of `points` (world frame) into a pinhole view, each point a square of
 // (2 r + 1)^2 pixels, r = round(splat_radius_m * fx / z) in [1, 5]; CV_32F metres, 0 where

@@ -351,11 +351,12 @@ std::vector<FittedPrimitive> FitSingleView(const std::vector<InstancePoints>& vi
 PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
                                               const std::vector<Rigid3d>& world_from_camera,
                                               const std::vector<FusedDepthMap>& depth_maps,
-                                              const PrimitiveShapesOptions& options, const ProgressCallback& progress) {
+                                              const PrimitiveShapesOptions& options, const ProgressCallback& progress,
+                                              const std::optional<Eigen::Vector3d>& gravity) {
   THROW_CHECK_OPTIONS(options);
   PrimitiveShapesResult result;
   Timer timer;
-  result.refinement = RefineDepth(cloud, cameras, world_from_camera, depth_maps, options.refinement);
+  result.refinement = RefineDepth(cloud, cameras, world_from_camera, depth_maps, options.refinement, gravity);
   result.refinement_s = timer.ElapsedSeconds();
   if (progress) progress("depth refinement", 1, 1);
   if (!result.refinement.table) {

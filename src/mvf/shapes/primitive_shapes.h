@@ -96,13 +96,14 @@ struct PrimitiveShapesResult {
 };
 
 // The whole of Level 2. `cameras` and `world_from_camera` per capture frame; `depth_maps` Level 1's
-// (for the free-space test; may be empty). A scene without a
-// table plane gives no primitives (logged), not an error.
+// (for the free-space test; may be empty); `gravity` the capture's (nullopt: unknown). A scene
+// without a table plane gives no primitives (logged), not an error.
 PrimitiveShapesResult EstimatePrimitiveShapes(const PointCloud& cloud, const std::vector<Camera>& cameras,
                                               const std::vector<Rigid3d>& world_from_camera,
                                               const std::vector<FusedDepthMap>& depth_maps,
                                               const PrimitiveShapesOptions& options,
-                                              const ProgressCallback& progress = {});
+                                              const ProgressCallback& progress = {},
+                                              const std::optional<Eigen::Vector3d>& gravity = std::nullopt);
 
 // The per-view instances of the virtual views (parallel over views), with their points and
 // normals in view order; each view's surface is computed once (segmenter.Surface()), for the
