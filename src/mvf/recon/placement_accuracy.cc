@@ -113,14 +113,6 @@ class Residuals {
     return y;
   }
 
-  double LagOneProducts(const Eigen::VectorXd& r) const {
-    double sum = 0;
-    for (int c = 0; c < 6; ++c) {
-      for (int k = 0; k + 1 < n_; ++k) sum += r[c * n_ + k] * r[c * n_ + k + 1];
-    }
-    return sum;
-  }
-
  private:
   const PlacementInput& input_;
   const int n_;
@@ -143,22 +135,23 @@ PlacementAccuracy EstimatePlacementAccuracy(const PlacementInput& input) {
 
   // The lag-1 ratio least-squares residuals have in expectation under AR(1) errors of
   // correlation rho: tr(L M Omega M) / tr(M Omega), M = I - A G A^T.
+  // tr(M Omega) = rows - tr(G A^T Omega A) is also the expected square of the residuals.
+  const auto expected_square = [&](const Eigen::MatrixXd& a_omega_a) { return model.Rows() - (g * a_omega_a).trace(); };
   auto expected_ratio = [&](double rho) {
     const Eigen::MatrixXd omega_a = model.Correlate(a, rho);
     const Eigen::MatrixXd a_omega_a = a.transpose() * omega_a;
     const double lag = 6 * (n - 1) * rho - (g * omega_a.transpose() * next).trace() -
                        (g * previous.transpose() * omega_a).trace() + (g * a_omega_a * g * a_next).trace();
-    const double zero = model.Rows() - (g * a_omega_a).trace();
-    return std::make_pair(lag / zero, zero);
+    return lag / expected_square(a_omega_a);
   };
   // The ratio rises with rho up to near 1, where the fit takes up the errors' common part and it
   // falls again: rho is where it meets the observed ratio on its rising branch (in steps of 0.01,
   // interpolated), or the branch's top where the observed ratio is beyond it.
-  const double observed = model.LagOneProducts(r) / r.squaredNorm();
-  double rho = 0, previous_ratio = expected_ratio(0).first;
+  const double observed = r.dot(model.Shift(r, false).col(0)) / r.squaredNorm();
+  double rho = 0, previous_ratio = expected_ratio(0);
   if (observed > previous_ratio) {
     for (int step = 1; step <= 99; ++step) {
-      const double candidate = step / 100.0, ratio = expected_ratio(candidate).first;
+      const double candidate = step / 100.0, ratio = expected_ratio(candidate);
       if (ratio < previous_ratio) break;
       if (ratio >= observed) {
         rho = candidate - 0.01 * (ratio - observed) / (ratio - previous_ratio);
@@ -171,9 +164,9 @@ PlacementAccuracy EstimatePlacementAccuracy(const PlacementInput& input) {
 
   // The residuals' variance against its expectation under the priors' sigmas (1 where they are
   // the arm's), and the sandwich.
-  const Eigen::MatrixXd omega_a = model.Correlate(a, rho);
-  const double variance = r.squaredNorm() / expected_ratio(rho).second;
-  const Eigen::MatrixXd covariance = variance * g * (a.transpose() * omega_a) * g;
+  const Eigen::MatrixXd a_omega_a = a.transpose() * model.Correlate(a, rho);
+  const double variance = r.squaredNorm() / expected_square(a_omega_a);
+  const Eigen::MatrixXd covariance = variance * g * a_omega_a * g;
 
   PlacementAccuracy result;
   result.correlation = rho;

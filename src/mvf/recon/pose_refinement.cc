@@ -379,6 +379,15 @@ class Refinement {
  private:
   bool Registered(int f) const { return result_.frames[f].registered; }
 
+  // The registered frames whose prior is their kinematic pose (not a resection), in order.
+  std::vector<int> FramesHeldByPriors() const {
+    std::vector<int> frames;
+    for (int f = 0; f < n_; ++f) {
+      if (Registered(f) && !result_.frames[f].prior_replaced) frames.push_back(f);
+    }
+    return frames;
+  }
+
   void LeaveOut(int f, const std::string& note) {
     result_.frames[f].registered = false;
     result_.frames[f].prior_replaced = false;
@@ -803,10 +812,7 @@ class Refinement {
   // 0.1 mm per axis); a frame whose motions to both neighbours (its one, at an end) are
   // beyond suspect_sigmas is flagged suspect, with the larger.
   void FlagRelativeMotions() {
-    std::vector<int> frames;
-    for (int f = 0; f < n_; ++f) {
-      if (Registered(f) && !result_.frames[f].prior_replaced) frames.push_back(f);
-    }
+    const std::vector<int> frames = FramesHeldByPriors();
     if (frames.size() < 6) return;
     const Rigid3d& hand_eye = result_.kinematic_camera_from_camera;
     std::vector<Rigid3d> changes;  // per consecutive pair of `frames`
@@ -846,9 +852,7 @@ class Refinement {
     input.kinematic_world_from_camera = &kinematic_;
     input.world_from_camera = &result_.world_from_camera;
     input.kinematic_camera_from_camera = result_.kinematic_camera_from_camera;
-    for (int f = 0; f < n_; ++f) {
-      if (Registered(f) && !result_.frames[f].prior_replaced) input.frames.push_back(f);
-    }
+    input.frames = FramesHeldByPriors();
     if (input.frames.size() < 8) return;
     input.prior = prior_;
     if (options_.bundle_adjustment.estimate_hand_eye) {

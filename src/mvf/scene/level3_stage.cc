@@ -48,9 +48,12 @@ class KnownObjectsStage final : public LevelStage {
             : ShapeEvidence{};
     const double evidence_s = evidence_timer.ElapsedSeconds();
     // What Level 1 found rigid to the camera, or the capture masks, over the whole capture (the
-    // scene model's; Level 1 wrote it before this level runs, or an earlier run did).
+    // scene model's; Level 1 wrote it before this level runs, or an earlier run did), for the
+    // keypoint detections.
     cv::Mat camera_mask;
-    if (!result.model.camera_mask.empty()) camera_mask = ReadGreyImage(inputs.out / result.model.camera_mask);
+    if (inputs.options.objects.UsesKeypoints() && !result.model.camera_mask.empty()) {
+      camera_mask = ReadGreyImage(inputs.out / result.model.camera_mask);
+    }
     result.objects = EstimateObjectPoses(inputs.capture, inputs.known_models, inputs.images, poses, registered,
                                          inputs.options.objects, evidence, inputs.progress, &inputs.sift, camera_mask);
     for (const FusedObject& object : result.objects->objects) {
