@@ -43,6 +43,8 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
       ->check(CLI::IsMember({"arc", "two_heights", "spiral", "lawnmower"}));
   app.add_option("--roll-jitter-deg", options.path.roll_jitter_deg,
                  "roll of the wrist about the optical axis along the path, deg (more makes the hand-eye observable)");
+  app.add_option("--look-at-smooth-frames", options.path.look_at_smooth_frames,
+                 "the look-at jitter changes smoothly over this many frames, as a video along the sweep does (0: independent)");
   app.add_option("--rotation-noise-deg", options.noise.rotation_sigma_deg, "per-frame pose rotation noise, deg per axis");
   app.add_option("--translation-noise-m", options.noise.translation_sigma_m, "per-frame pose translation noise, m per axis");
   app.add_option("--hand-eye-rotation-deg", options.noise.hand_eye_rotation_deg, "constant hand-eye rotation error, deg");

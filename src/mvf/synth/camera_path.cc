@@ -21,9 +21,28 @@ struct SmoothWave {
   double phase_a, phase_b, cycles;
 };
 
+// The look-at jitter along the path: independent per frame, or an AR(1) sequence of the same
+// deviation (the same draws, so that `carried` = 0 gives the independent one).
+class LookAtJitter {
+ public:
+  LookAtJitter(double sigma, double smooth_frames)
+      : sigma_(sigma), carried_(smooth_frames > 0 ? std::exp(-1 / smooth_frames) : 0) {}
+  Eigen::Vector3d Next(Rng& rng) {
+    const Eigen::Vector3d fresh = rng.NormalVector3(sigma_);
+    current_ = first_ ? fresh : Eigen::Vector3d(carried_ * current_ + std::sqrt(1 - carried_ * carried_) * fresh);
+    first_ = false;
+    return current_;
+  }
+
+ private:
+  double sigma_, carried_;
+  bool first_ = true;
+  Eigen::Vector3d current_ = Eigen::Vector3d::Zero();
+};
+
 Rigid3d Look(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double roll, Rng& rng,
-             double jitter) {
-  const Eigen::Vector3d jittered = target + rng.NormalVector3(jitter);
+             LookAtJitter& jitter) {
+  const Eigen::Vector3d jittered = target + jitter.Next(rng);
   const Rigid3d world_from_camera = LookAt(eye, jittered, Eigen::Vector3d::UnitZ());
   return world_from_camera * Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ())),
                                      Eigen::Vector3d::Zero());
@@ -31,7 +50,7 @@ Rigid3d Look(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double r
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(CameraPathOptions, type, min_distance, max_distance, min_elevation_deg, max_elevation_deg, azimuth_span_deg, look_at_jitter, roll_jitter_deg)
+MVF_DEFINE_OPTIONS_JSON(CameraPathOptions, type, min_distance, max_distance, min_elevation_deg, max_elevation_deg, azimuth_span_deg, look_at_jitter, roll_jitter_deg, look_at_smooth_frames)
 
 bool CameraPathOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -45,7 +64,8 @@ bool CameraPathOptions::Check(std::string* why) const {
       .AtMost("max_elevation_deg", max_elevation_deg, 80)
       .InOpenClosed("azimuth_span_deg", azimuth_span_deg, 0.0, 360.0)
       .InRange("look_at_jitter", look_at_jitter, 0.0, 0.2)
-      .InRange("roll_jitter_deg", roll_jitter_deg, 0.0, 30.0);
+      .InRange("roll_jitter_deg", roll_jitter_deg, 0.0, 30.0)
+      .AtLeast("look_at_smooth_frames", look_at_smooth_frames, 0.0);
 }
 
 std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int num_frames,
@@ -58,6 +78,7 @@ std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int nu
   const double mid_distance = 0.5 * (options.min_distance + options.max_distance);
   const double distance_amplitude = 0.5 * (options.max_distance - options.min_distance);
   const double roll_amplitude = options.roll_jitter_deg * kDegToRad;
+  LookAtJitter jitter(options.look_at_jitter, options.look_at_smooth_frames);
   std::vector<Rigid3d> poses;
   poses.reserve(num_frames);
   if (options.type != "lawnmower") {
@@ -83,7 +104,7 @@ std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int nu
       const Eigen::Vector3d eye =
           target + distance * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
                                               std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
-      poses.push_back(Look(eye, target, roll, rng, options.look_at_jitter));
+      poses.push_back(Look(eye, target, roll, rng, jitter));
     }
     return poses;
   }
@@ -102,7 +123,7 @@ std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int nu
     const double y = (pass - (passes - 1) / 2.0) * y_spacing - 0.35;  // behind the objects, looking over
     const Eigen::Vector2d xy = rotation * Eigen::Vector2d(x, y);
     const Eigen::Vector3d eye = target + Eigen::Vector3d(xy.x(), xy.y(), height + 0.03 * distance_wave(s / passes));
-    poses.push_back(Look(eye, target, roll_amplitude * roll_wave(s / passes), rng, options.look_at_jitter));
+    poses.push_back(Look(eye, target, roll_amplitude * roll_wave(s / passes), rng, jitter));
   }
   return poses;
 }

@@ -27,6 +27,10 @@ struct CameraPathOptions {
   double azimuth_span_deg = 220;  // arc only: how far around the objects, (0, 360]
   double look_at_jitter = 0.03;   // metres, standard deviation of the look-at point, [0, 0.2]
   double roll_jitter_deg = 4;     // standard deviation of the roll about the optical axis, [0, 30]
+  // The look-at jitter changes smoothly over this many frames (each frame keeps exp(-1 / it) of
+  // its predecessor's, fresh jitter keeping the deviation), as a video along an arm's sweep
+  // does; 0: independent per frame (a few still photographs along the path). >= 0
+  double look_at_smooth_frames = 0;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(CameraPathOptions);
