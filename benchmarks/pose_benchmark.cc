@@ -1,4 +1,4 @@
-// Level 1 pose refinement suite, in six tables; writes JSON.
+// Level 1 pose refinement suite, in seven tables; writes JSON.
 // 1. Generated 60-frame 640x480 scenes with the default kinematic noise: per method, camera
 //    errors (absolute and after a similarity alignment), the priors used and time. Ours runs
 //    with the accuracy the capture states and with it estimated. The information limit (true
@@ -13,14 +13,17 @@
 // 4. How well the priors place the scan in the world frame, against the run's own prediction
 //    (placement_accuracy.h), per scene with the arm's errors independent and smooth along the path.
 // 5. A 1280x720 capture of 120 frames.
-// 6. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
+// 6. A video along the sweep (1000 frames, the arm's errors and the look-at smooth along it): its
+//    keyframes refined and the other frames followed from them (scan_keyframes.h), against the
+//    keyframes alone as a capture: the errors of both sets and the time.
+// 7. When ../shared/data/middlebury is present (real photos with true cameras), each ring with
 //    its true cameras perturbed like an arm per axis (0.5 deg / 5 mm and 1 deg / 10 mm, plus a
 //    constant hand-eye error of the same size), with the accuracy stated and estimated; and the
 //    true cameras under loose priors (where the images' own optimum lies). With COLMAP, its
 //    known-pose recipe on each.
 //   build/benchmarks/pose_benchmark [--seeds 3] [--frames 60] [--middlebury DIR] [--no-colmap]
 //                                   [--no-large] [--no-bad-frames] [--no-faults] [--placement-seeds 4]
-//                                   [--json out.json]
+//                                   [--video-frames 1000] [--json out.json]
 
 #include <cstdio>
 #include <filesystem>
@@ -43,6 +46,7 @@
 #include "mvf/io/image_io.h"
 #include "mvf/recon/colmap_backend.h"
 #include "mvf/recon/pose_refinement.h"
+#include "mvf/recon/scan_keyframes.h"
 #include "mvf/synth/pose_noise.h"
 #include "mvf/util/memory.h"
 #include "mvf/util/text_table.h"
@@ -162,7 +166,7 @@ int main(int argc, char** argv) {
   std::string middlebury = "../shared/data/middlebury";
   std::string json_path = "pose_benchmark.json";
   bool no_colmap = false, no_large = false, no_bad_frames = false, no_faults = false;
-  int placement_seeds = 4;
+  int placement_seeds = 4, video_frames = 1000;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--json", json_path, "where to write the results");
@@ -172,6 +176,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-bad-frames", no_bad_frames, "leave the capture with 5 bad frames out");
   app.add_option("--placement-seeds", placement_seeds,
                  "scenes (seeds 1..N) of the placement table, each with independent and smooth arm errors (0: none)");
+  app.add_option("--video-frames", video_frames,
+                 "frames of the video along the sweep, whose keyframes are refined and the rest followed (0: none)");
   app.add_flag("--no-faults", no_faults, "leave the real rig faults (hand-eye, k3 lens, gripper, backdrop, timestamp) out");
   CLI11_PARSE(app, argc, argv);
 
@@ -494,6 +500,87 @@ int main(int argc, char** argv) {
       json["large"].push_back(row.json);
     }
     std::printf("\n%s", large_table.ToString().c_str());
+  }
+  // A video along the sweep: its keyframes refined, the frames between followed from them
+  // (recon/scan_keyframes.h), against the keyframes alone as a capture (the time a video should
+  // cost) and the arm. At video rate the arm's errors and the look-at jitter are smooth.
+  if (video_frames > 0) {
+    mvf::SynthOptions synth;
+    synth.num_frames = video_frames;
+    synth.noise.smooth_frames = 50;
+    synth.path.look_at_smooth_frames = 50;
+    const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
+    const std::unique_ptr<mvf::PoseRefiner> refiner =
+        mvf::PoseRefinerRegistry::Choice(mvf::PoseRefiners(), "mvfusion").Make();
+    const mvf::SiftRequest request = *mvf::PoseRefinerImageSift(mvf::BackendChoice(mvf::PoseRefiners(), "mvfusion"));
+    mvf::Timer timer;
+    const mvf::SharedSift sift(scene.images, request);
+    const mvf::RefinedPoses video = mvf::RefineScanKeyframes(
+        *refiner, {scene.capture, scene.images, &sift, scratch / "work", nullptr}, mvf::ScanKeyframeOptions());
+    const double video_s = timer.ElapsedSeconds();
+    std::fprintf(stderr, "%s\n", video.summary.c_str());
+    // The keyframes alone, as a capture of their own.
+    std::vector<int> keyframes;
+    int tracked = 0;
+    for (std::size_t f = 0; f < video.frames.size(); ++f) {
+      if (video.frames[f].keyframe) keyframes.push_back(static_cast<int>(f));
+      tracked += video.frames[f].note.rfind("tracked from", 0) == 0;
+    }
+    mvf::Capture keyframe_capture = scene.capture;
+    keyframe_capture.frames.clear();
+    std::vector<cv::Mat> keyframe_images;
+    for (const int f : keyframes) {
+      keyframe_capture.frames.push_back(scene.capture.frames[f]);
+      keyframe_images.push_back(scene.images[f]);
+    }
+    timer.Restart();
+    const mvf::SharedSift keyframe_sift(keyframe_images, request);
+    const mvf::RefinedPoses alone = refiner->Refine({keyframe_capture, keyframe_images, &keyframe_sift, scratch / "work", nullptr});
+    const double alone_s = timer.ElapsedSeconds();
+    // Median errors of `poses` (every frame's) over the keyframes and over the others.
+    const auto medians = [&](const std::vector<mvf::Rigid3d>& poses, bool of_keyframes) {
+      std::vector<mvf::Rigid3d> chosen, truth;
+      for (std::size_t f = 0; f < poses.size(); ++f) {
+        if (video.frames[f].keyframe != of_keyframes) continue;
+        chosen.push_back(poses[f]);
+        truth.push_back(scene.truth.world_from_camera[f]);
+      }
+      const mvf::CameraErrors errors = mvf::EvaluateCameraPoses(chosen, truth);
+      return std::pair(mvf::ComputeErrorStats(errors.rotation_deg).median,
+                       1000 * mvf::ComputeErrorStats(errors.translation_m).median);
+    };
+    std::vector<mvf::Rigid3d> alone_poses = scene.kinematic;  // the keyframes', at their frames
+    for (std::size_t k = 0; k < keyframes.size(); ++k) alone_poses[keyframes[k]] = alone.world_from_camera[k];
+    mvf::TextTable video_table({"video along the sweep: " + std::to_string(video_frames) + " frames, arm errors and look-at smooth over 50 (accuracy stated)",
+                                "keyframes", "followed (tracked)", "keyframes rot median deg", "pos median mm",
+                                "the others rot median deg", "pos median mm", "time s"});
+    json["video"] = nlohmann::json::array();
+    const auto add_row = [&](const std::string& method, const std::vector<mvf::Rigid3d>& poses, bool others,
+                             const std::string& followed, double seconds) {
+      const auto [key_rotation, key_position] = medians(poses, true);
+      std::vector<std::string> cells = {method, std::to_string(keyframes.size()), followed,
+                                        mvf::FormatFixed(key_rotation, 3), mvf::FormatFixed(key_position, 2)};
+      nlohmann::json row = {{"method", method}, {"keyframes", keyframes.size()}, {"tracked", tracked},
+                            {"keyframe_rotation_median_deg", key_rotation}, {"keyframe_translation_median_mm", key_position},
+                            {"time_s", seconds}};
+      if (others) {
+        const auto [rotation, position] = medians(poses, false);
+        cells.push_back(mvf::FormatFixed(rotation, 3));
+        cells.push_back(mvf::FormatFixed(position, 2));
+        row["other_rotation_median_deg"] = rotation;
+        row["other_translation_median_mm"] = position;
+      } else {
+        cells.insert(cells.end(), {"-", "-"});
+      }
+      cells.push_back(mvf::FormatFixed(seconds, 2));
+      video_table.AddRow(cells);
+      json["video"].push_back(row);
+    };
+    const std::string followed = std::to_string(video_frames - keyframes.size()) + " (" + std::to_string(tracked) + ")";
+    add_row("kinematic prior (input)", scene.kinematic, true, "-", 0);
+    add_row("ours: keyframes refined, the others followed", video.world_from_camera, true, followed, video_s);
+    add_row("ours on the keyframes alone", alone_poses, false, "-", alone_s);
+    std::printf("\n%s", video_table.ToString().c_str());
   }
   std::filesystem::remove_all(scratch);
   std::filesystem::remove_all(scratch.parent_path() / "mvf_pose_benchmark_colmap");

@@ -123,7 +123,9 @@ mvf_add_library(recon
        recon/pose_refiner.cc recon/depth_estimator.cc
        recon/colmap_backend.cc recon/view_selection.cc recon/plane_sweep.cc recon/depth_fusion.cc
        recon/dense_reconstruction.cc recon/surface_mesh.cc recon/camera_mask.cc recon/placement_accuracy.cc
-  DEPS mvf_io mvf_optim Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc Open3D::Open3D TBB::tbb)
+       recon/scan_keyframes.cc
+  DEPS mvf_io mvf_optim Ceres::ceres opencv_features2d opencv_calib3d opencv_imgproc opencv_video Open3D::Open3D
+       TBB::tbb)
 # Lets the stereo's per-pixel loops vectorise: square roots without errno, and selects between
 # floating-point values without assuming that computing both could trap (nothing here reads the
 # floating-point environment).
@@ -135,6 +137,7 @@ mvf_add_test(recon/camera_mask_test DEPS mvf_recon)
 mvf_add_test(recon/bundle_adjustment_test DEPS mvf_recon)
 mvf_add_test(recon/pose_refinement_test END_TO_END DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/placement_accuracy_test DEPS mvf_recon mvf_synth mvf_eval)
+mvf_add_test(recon/scan_keyframes_test END_TO_END DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/colmap_backend_test DEPS mvf_recon mvf_synth mvf_eval)
 mvf_add_test(recon/view_selection_test DEPS mvf_recon)
 mvf_add_test(recon/plane_sweep_test DEPS mvf_recon mvf_synth mvf_eval)

@@ -70,6 +70,10 @@ Eigen::Matrix3d RightJacobianSO3(const Eigen::Vector3d& phi) {
   return Eigen::Matrix3d::Identity() - a * skew + b * skew * skew;
 }
 
+Rigid3d Interpolate(const Rigid3d& a, const Rigid3d& b, double fraction) {
+  return Rigid3d(a.rotation.slerp(fraction, b.rotation), a.translation + fraction * (b.translation - a.translation));
+}
+
 double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b) {
   return a.rotation.angularDistance(b.rotation) * 180.0 / M_PI;
 }

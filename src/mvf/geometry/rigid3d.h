@@ -49,6 +49,10 @@ struct Rigid3d {
 
 inline constexpr double kDegToRad = M_PI / 180;
 
+// The transform `fraction` of the way from `a` to `b`: the rotation slerped, the translation
+// interpolated linearly (fraction 0 gives a, 1 gives b).
+Rigid3d Interpolate(const Rigid3d& a, const Rigid3d& b, double fraction);
+
 // Angle of the relative rotation between two transforms, in degrees, in [0, 180].
 double RotationDistanceDeg(const Rigid3d& a, const Rigid3d& b);
 // The same for objects symmetric about their z axis when `symmetric_about_z`: the angle between

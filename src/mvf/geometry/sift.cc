@@ -1,6 +1,7 @@
 #include "mvf/geometry/sift.h"
 
 #include <algorithm>
+#include <utility>
 
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -72,11 +73,17 @@ std::vector<int> SelectSift(const SiftFeatures& features, const SiftRequest& req
 }
 
 SharedSift::SharedSift(const std::vector<cv::Mat>& images, const SiftRequest& request)
-    : images_(images), request_(request), once_(new std::once_flag[images.size()]), features_(images.size()) {}
+    : images_(&images), request_(request), once_(new std::once_flag[images.size()]), features_(images.size()) {}
+
+SharedSift::SharedSift(const SharedSift& whole, std::vector<std::size_t> frames)
+    : whole_(&whole), frames_(std::move(frames)), request_(whole.request_) {
+  for (const std::size_t frame : frames_) THROW_CHECK(frame < whole.size());
+}
 
 const SiftFeatures& SharedSift::Frame(std::size_t frame) const {
-  THROW_CHECK(frame < images_.size());
-  std::call_once(once_[frame], [&] { features_[frame] = DetectSift(images_[frame], request_); });
+  THROW_CHECK(frame < size());
+  if (whole_) return whole_->Frame(frames_[frame]);
+  std::call_once(once_[frame], [&] { features_[frame] = DetectSift((*images_)[frame], request_); });
   return features_[frame];
 }
 

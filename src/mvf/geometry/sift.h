@@ -47,13 +47,19 @@ std::vector<int> SelectSift(const SiftFeatures& features, const SiftRequest& req
 class SharedSift {
  public:
   SharedSift(const std::vector<cv::Mat>& images, const SiftRequest& request);
+  // The passes of `frames` of `whole`, in that order (Frame(k) is whole.Frame(frames[k])): a
+  // subset of the images, as a scan's keyframes (recon/scan_keyframes.h), shares its passes with
+  // the whole set. `whole` must outlive it.
+  SharedSift(const SharedSift& whole, std::vector<std::size_t> frames);
 
   const SiftFeatures& Frame(std::size_t frame) const;
   const SiftRequest& request() const { return request_; }
-  std::size_t size() const { return images_.size(); }
+  std::size_t size() const { return whole_ ? frames_.size() : images_->size(); }
 
  private:
-  const std::vector<cv::Mat>& images_;
+  const std::vector<cv::Mat>* images_ = nullptr;
+  const SharedSift* whole_ = nullptr;
+  std::vector<std::size_t> frames_;  // into `whole_`
   SiftRequest request_;
   std::unique_ptr<std::once_flag[]> once_;
   mutable std::vector<SiftFeatures> features_;

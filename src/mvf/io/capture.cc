@@ -1,5 +1,6 @@
 #include "mvf/io/capture.h"
 
+#include <algorithm>
 #include <set>
 
 #include <opencv2/imgcodecs.hpp>
@@ -131,6 +132,10 @@ std::vector<cv::Mat> DecodeImages(const Capture& capture, bool keep) {
 }
 
 }  // namespace
+
+double Sigmas(const Rigid3d& delta, const PoseAccuracy& sigma) {
+  return std::max(RotationDistanceDeg(delta, Rigid3d()) / sigma.rotation_deg, delta.translation.norm() / sigma.translation_m);
+}
 
 std::vector<Camera> Capture::Cameras() const {
   std::vector<Camera> cameras;

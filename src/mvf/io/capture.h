@@ -34,6 +34,10 @@ struct PoseAccuracy {
   double translation_m = 0;
 };
 
+// How far `delta` is from the identity in units of `sigma` per axis: the larger of its rotation
+// angle over sigma.rotation_deg and its translation's length over sigma.translation_m.
+double Sigmas(const Rigid3d& delta, const PoseAccuracy& sigma);
+
 enum class Symmetry { kNone, kCylindrical };
 
 struct KnownObject {

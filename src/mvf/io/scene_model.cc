@@ -49,6 +49,9 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
     if (const nlohmann::json* registered = fields.OptionalMember(frames[i], at, "registered")) {
       frame.registration.registered = fields.Bool(*registered, Field(at, "registered"));
     }
+    if (const nlohmann::json* keyframe = fields.OptionalMember(frames[i], at, "keyframe")) {
+      frame.registration.keyframe = fields.Bool(*keyframe, Field(at, "keyframe"));
+    }
     if (const nlohmann::json* replaced = fields.OptionalMember(frames[i], at, "prior_replaced")) {
       frame.registration.prior_replaced = fields.Bool(*replaced, Field(at, "prior_replaced"));
     }
@@ -193,6 +196,7 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
     if (frame.depth_range) json["depth_range"] = {frame.depth_range->first, frame.depth_range->second};
     if (!frame.depth_map.empty()) json["depth_map"] = frame.depth_map;
     json["registered"] = frame.registration.registered;
+    if (!frame.registration.keyframe) json["keyframe"] = false;
     if (frame.registration.prior_replaced) json["prior_replaced"] = true;
     if (!frame.registration.note.empty()) json["registration_note"] = frame.registration.note;
     if (!frame.registration.suspect.empty()) json["suspect"] = frame.registration.suspect;

@@ -45,6 +45,11 @@ struct FrameRegistration {
   // all frames fix of where the scan lies (recon/placement_accuracy.h). nullopt where the refiner
   // does not say.
   std::optional<PoseAccuracy> placement;
+  // false: a frame between two of a scan's keyframes (recon/scan_keyframes.h), not refined with
+  // them: its pose was tracked from theirs, or, where too few of their points followed into it,
+  // its kinematic pose corrected as its neighbouring keyframes were (`note` says which). No
+  // later stage uses it.
+  bool keyframe = true;
 };
 
 struct SceneFrame {

@@ -32,6 +32,8 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   model.frames[1].registration = {false, false, "the same image as frame 0", std::nullopt, "", std::nullopt};
   model.frames[2].registration = {true, true, "replaced by a resection", FrameRegistration::Correction{2.5, 0.1, 4.0},
                                   "a correction of 4 sigmas", PoseAccuracy{0.2, 0.004}};
+  model.frames[0].registration.keyframe = false;
+  model.frames[0].registration.note = "tracked from keyframes 1 and 2 on 40 points, RMS 0.3 px";
   model.pose_accuracy = ScenePoseAccuracy{{0.3, 0.003}, "estimated", PoseAccuracy{0.25, 0.0025},
                                           ScenePlacement{{0.2, 0.004}, 0.9, 1.6, PoseAccuracy{0.6, 0.007}, "weak"}};
   testing::ScopedTempDir dir;
@@ -60,6 +62,9 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
   EXPECT_EQ(read.frames[2].depth_map, "depth/000002.png");
   EXPECT_EQ(read.timings_s.at("level1"), 1.5);
   EXPECT_TRUE(read.frames[0].registration.registered);
+  EXPECT_FALSE(read.frames[0].registration.keyframe);
+  EXPECT_EQ(read.frames[0].registration.note, "tracked from keyframes 1 and 2 on 40 points, RMS 0.3 px");
+  EXPECT_TRUE(read.frames[1].registration.keyframe);
   EXPECT_FALSE(read.frames[1].registration.registered);
   EXPECT_EQ(read.frames[1].registration.note, "the same image as frame 0");
   EXPECT_FALSE(read.frames[1].registration.correction);

@@ -62,6 +62,7 @@ PYBIND11_MODULE(mvfusion, m) {
       .def_property_readonly("world_from_camera", [](const SceneFrame& f) { return f.world_from_camera.ToMatrix(); })
       .def_readonly("depth_map", &SceneFrame::depth_map)
       .def_property_readonly("registered", [](const SceneFrame& f) { return f.registration.registered; })
+      .def_property_readonly("keyframe", [](const SceneFrame& f) { return f.registration.keyframe; })
       .def_property_readonly("registration_note", [](const SceneFrame& f) { return f.registration.note; });
   py::class_<ScenePrimitive>(m, "Primitive")
       .def_property_readonly("type", [](const ScenePrimitive& p) { return p.shape.type == Primitive::Type::kCuboid ? "cuboid" : "cylinder"; })

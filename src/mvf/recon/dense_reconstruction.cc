@@ -81,11 +81,16 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
               }));
   Timer timer;
 
-  // Reference views: keyframes with a depth range and at least one source view.
-  std::vector<int> keyframes;
-  for (int k : SelectKeyframes(world_from_camera, options.keyframes)) {
-    if (depth_ranges[k].second > 0) keyframes.push_back(k);
+  // Reference views: keyframes among the frames with a depth range (the others have no sparse
+  // points: left out, or between a scan's keyframes) that have at least one source view.
+  std::vector<int> usable, keyframes;
+  std::vector<Rigid3d> usable_poses;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (depth_ranges[i].second <= 0) continue;
+    usable.push_back(static_cast<int>(i));
+    usable_poses.push_back(world_from_camera[i]);
   }
+  for (const int k : SelectKeyframes(usable_poses, options.keyframes)) keyframes.push_back(usable[k]);
   std::vector<int> all_frames(n);
   for (std::size_t i = 0; i < n; ++i) all_frames[i] = static_cast<int>(i);
   DenseResult result;

@@ -213,12 +213,6 @@ PoseAccuracy CorrectionSpread(const std::vector<Rigid3d>& deltas, const std::vec
   return {1.4826 * median(rotation), 1.4826 * median(translation)};
 }
 
-// How far `delta` is from the identity in units of `sigma` per axis: the larger of its rotation
-// angle over sigma.rotation_deg and its translation's length over sigma.translation_m.
-double Sigmas(const Rigid3d& delta, const PoseAccuracy& sigma) {
-  return std::max(RotationDistanceDeg(delta, Rigid3d()) / sigma.rotation_deg, delta.translation.norm() / sigma.translation_m);
-}
-
 std::string FormatCorrection(double rotation_deg, double translation_m) {
   std::ostringstream text;
   text.precision(3);

@@ -17,17 +17,18 @@ bool KeyframeOptions::Check(std::string* why) const {
       .AtLeast("max_keyframes", max_keyframes, 2);
 }
 
+bool MovedFrom(const Rigid3d& a, const Rigid3d& b, double baseline_m, double rotation_deg) {
+  const double axis_cos = (a.rotation * Eigen::Vector3d::UnitZ()).dot(b.rotation * Eigen::Vector3d::UnitZ());
+  return (b.translation - a.translation).norm() >= baseline_m || axis_cos <= std::cos(rotation_deg * kDegToRad);
+}
+
 std::vector<int> SelectKeyframes(const std::vector<Rigid3d>& world_from_camera, const KeyframeOptions& options) {
   THROW_CHECK_OPTIONS(options);
   std::vector<int> keyframes;
-  const double min_cos = std::cos(options.min_rotation_deg * M_PI / 180.0);
   for (std::size_t i = 0; i < world_from_camera.size(); ++i) {
-    if (!keyframes.empty()) {
-      const Rigid3d& last = world_from_camera[keyframes.back()];
-      const Rigid3d& pose = world_from_camera[i];
-      const double baseline = (pose.translation - last.translation).norm();
-      const double axis_cos = (pose.rotation * Eigen::Vector3d::UnitZ()).dot(last.rotation * Eigen::Vector3d::UnitZ());
-      if (baseline < options.min_baseline_m && axis_cos > min_cos) continue;
+    if (!keyframes.empty() && !MovedFrom(world_from_camera[keyframes.back()], world_from_camera[i],
+                                         options.min_baseline_m, options.min_rotation_deg)) {
+      continue;
     }
     keyframes.push_back(static_cast<int>(i));
   }

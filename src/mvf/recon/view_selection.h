@@ -31,6 +31,10 @@ struct KeyframeOptions {
 };
 MVF_DECLARE_OPTIONS_JSON(KeyframeOptions);
 
+// Whether pose `b` lies `baseline_m` from `a` or its optical axis has turned `rotation_deg` from
+// a's (a roll about the axis alone sees the same scene).
+bool MovedFrom(const Rigid3d& a, const Rigid3d& b, double baseline_m, double rotation_deg);
+
 // Keyframe indexes in capture order (at least 2 when there are 2 frames).
 std::vector<int> SelectKeyframes(const std::vector<Rigid3d>& world_from_camera, const KeyframeOptions& options);
 

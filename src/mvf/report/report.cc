@@ -278,16 +278,23 @@ std::string Poses(const SceneModel& model, const std::filesystem::path& out) {
                                            FormatFixed(1000 * hand_eye.translation.norm(), 2) + " mm"});
   }
   std::vector<std::vector<std::string>> frames;
-  int registered = 0;
+  int registered = 0, keyframes = 0;
   for (const SceneFrame& frame : model.frames) {
     registered += frame.registration.registered;
+    keyframes += frame.registration.keyframe;
     if (!frame.registration.suspect.empty()) {
       frames.push_back({frame.image, "suspect", frame.registration.suspect});
     }
-    if (frame.registration.note.empty()) continue;
+    // A frame between keyframes has its note in the scene model (how it was followed).
+    if (frame.registration.note.empty() || !frame.registration.keyframe) continue;
     frames.push_back({frame.image, frame.registration.registered ? "resected" : "left out", frame.registration.note});
   }
   rows.push_back({"frames registered", std::to_string(registered) + " of " + std::to_string(model.frames.size())});
+  if (keyframes < static_cast<int>(model.frames.size())) {
+    rows.push_back({"keyframes", std::to_string(keyframes) + " of " + std::to_string(model.frames.size()) +
+                                     " (the others followed from them: scene model frames[i].keyframe and "
+                                     "registration_note)"});
+  }
   cv::Mat mask;
   if (!model.camera_mask.empty()) mask = cv::imread((out / model.camera_mask).string(), cv::IMREAD_GRAYSCALE);
   if (!mask.empty()) {

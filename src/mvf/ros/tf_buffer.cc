@@ -92,9 +92,7 @@ Rigid3d TfBuffer::EdgeAt(const std::string& child, const Edge& edge, RosTimeNs s
   const double gap_s = static_cast<double>(after->stamp_ns - before.stamp_ns) * 1e-9;
   *largest_gap_s = std::max(*largest_gap_s, gap_s);
   const double fraction = static_cast<double>(stamp_ns - before.stamp_ns) / static_cast<double>(after->stamp_ns - before.stamp_ns);
-  const Rigid3d& a = before.parent_from_child;
-  const Rigid3d& b = after->parent_from_child;
-  return Rigid3d(a.rotation.slerp(fraction, b.rotation), a.translation + fraction * (b.translation - a.translation));
+  return Interpolate(before.parent_from_child, after->parent_from_child, fraction);
 }
 
 TfLookup TfBuffer::Lookup(const std::string& target, const std::string& source, RosTimeNs stamp_ns) const {

@@ -57,7 +57,7 @@ class PosesAndCloudStage final : public LevelStage {
 
   std::string Key(const RunInputs& inputs) const override {
     const PipelineOptions& options = inputs.options;
-    return HashKey(OptionsWithStamps(options.pose_refiner, options.dense));
+    return HashKey(OptionsWithStamps(options.pose_refiner, options.scan_keyframes, options.dense));
   }
 
   void Run(const RunInputs& inputs, RunState* state) const override {
@@ -66,8 +66,9 @@ class PosesAndCloudStage final : public LevelStage {
     Timer timer;
     const PoseRefinerRegistry::Choice& choice = inputs.options.pose_refiner;
     const std::unique_ptr<PoseRefiner> refiner = choice.Make();
-    result.poses = refiner->Refine({capture, inputs.images, &inputs.sift, inputs.out / (choice.backend() + "_backend"),
-                                    inputs.progress});
+    result.poses = RefineScanKeyframes(
+        *refiner, {capture, inputs.images, &inputs.sift, inputs.out / (choice.backend() + "_backend"), inputs.progress},
+        inputs.options.scan_keyframes);
     const RefinedPoses& refined = *result.poses;
     for (std::size_t i = 0; i < capture.frames.size(); ++i) {
       result.model.frames[i].world_from_camera = refined.world_from_camera[i];

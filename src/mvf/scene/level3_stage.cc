@@ -37,7 +37,10 @@ class KnownObjectsStage final : public LevelStage {
   void Run(const RunInputs& inputs, RunState* state) const override {
     PipelineResult& result = state->result;
     std::vector<bool> registered;
-    for (const SceneFrame& frame : result.model.frames) registered.push_back(frame.registration.registered);
+    // Level 1's keyframes: the frames between them see what they see.
+    for (const SceneFrame& frame : result.model.frames) {
+      registered.push_back(frame.registration.registered && frame.registration.keyframe);
+    }
     const std::vector<Rigid3d> poses = ModelPoses(result.model);
     Timer evidence_timer;  // the table plane's estimation (without Level 2) counts as shape detection
     const ShapeEvidence evidence =

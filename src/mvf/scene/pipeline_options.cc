@@ -8,7 +8,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PipelineOptions, levels, pose_refiner, dense, shapes, objects, integration, labels, octomap, pages, debug)
+MVF_DEFINE_OPTIONS_JSON(PipelineOptions, levels, pose_refiner, scan_keyframes, dense, shapes, objects, integration, labels, octomap, pages, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -18,6 +18,7 @@ bool PipelineOptions::Check(std::string* why) const {
                 std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end(),
             "levels", levels, "must be distinct values among 1, 2, 3")
       .Part("pose_refiner", pose_refiner)
+      .Part("scan_keyframes", scan_keyframes)
       .Part("dense", dense)
       .Part("shapes", shapes)
       .Part("objects", objects)

@@ -15,6 +15,7 @@
 #include "mvf/objects/object_poses.h"
 #include "mvf/recon/dense_reconstruction.h"
 #include "mvf/recon/pose_refiner.h"
+#include "mvf/recon/scan_keyframes.h"
 #include "mvf/report/pages.h"
 #include "mvf/shapes/primitive_shapes.h"
 #include "mvf/util/options.h"
@@ -24,6 +25,7 @@ namespace mvf {
 struct PipelineOptions {
   std::vector<int> levels = {1, 2, 3};  // levels requested, each in {1, 2, 3}, no repeats
   PoseRefinerRegistry::Choice pose_refiner{PoseRefiners(), "mvfusion"};  // Level 1's poses (recon/pose_refiner.h)
+  ScanKeyframeOptions scan_keyframes;  // Level 1 refines a scan's keyframes, follows the rest
   DenseOptions dense;  // Level 1 stereo and fusion
   PrimitiveShapesOptions shapes;  // Level 2
   ObjectPosesOptions objects;     // Level 3
