@@ -16,7 +16,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(ObjectPosesOptions, detector, detection, fusion, shape)
+MVF_DEFINE_OPTIONS_JSON(ObjectPosesOptions, detector, detection, fusion, shape, table_margin_m)
 
 bool ObjectPosesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -24,7 +24,8 @@ bool ObjectPosesOptions::Check(std::string* why) const {
             "must be \"combined\", \"keypoints\" or \"shape\"")
       .Part("detection", detection)
       .Part("fusion", fusion)
-      .Part("shape", shape);
+      .Part("shape", shape)
+      .AtLeast("table_margin_m", table_margin_m, 0.0);
 }
 
 std::vector<FusedObject> CombineObjects(const std::vector<FusedObject>& fused, const std::vector<FusedObject>& by_shape,
@@ -47,6 +48,22 @@ std::vector<FusedObject> CombineObjects(const std::vector<FusedObject>& fused, c
   return objects;
 }
 
+std::vector<FusedObject> OnTheTable(const std::vector<FusedObject>& objects, const std::vector<ObjectModel>& models,
+                                    const TablePlane& table, double margin, std::vector<FusedObject>* off_table) {
+  std::vector<FusedObject> on;
+  for (const FusedObject& object : objects) {
+    const ObjectModel* model = FindObjectModel(models, object.name);
+    THROW_CHECK_MSG(model != nullptr, << "no model named " << object.name);
+    const Eigen::Vector3d centre = object.world_from_object * model->cuboid.center();
+    if (table.Height(centre) > 0 && table.OverTable(centre, margin)) {
+      on.push_back(object);
+    } else {
+      off_table->push_back(object);
+    }
+  }
+  return on;
+}
+
 std::string ObjectPosesResult::BriefReport() const {
   std::size_t count = 0;
   for (const auto& frame : detections) count += frame.size();
@@ -57,6 +74,7 @@ std::string ObjectPosesResult::BriefReport() const {
         << fusion.BriefReport();
   }
   if (shape.seconds > 0) out << "; " << shape.BriefReport();
+  if (!off_table.empty()) out << "; " << off_table.size() << " off the table, not reported";
   return out.str();
 }
 
@@ -91,9 +109,15 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   THROW_CHECK(use_frame.empty() || use_frame.size() == n);
   ObjectPosesResult result;
   result.detections.resize(n);
+  // Where a table is known, only what stands on it.
+  const auto on_the_table = [&](std::vector<FusedObject> objects) {
+    if (!evidence.Usable()) return objects;
+    const TablePlane table = TableOfPlane(evidence.table_plane, *evidence.cloud, options.shape.min_height_m);
+    return OnTheTable(objects, models, table, options.table_margin_m, &result.off_table);
+  };
   if (!options.UsesKeypoints()) {
     result.shape = DetectObjectsByShape(evidence, models, options.shape);
-    result.objects = CombineObjects({}, result.shape.objects, models, options.shape.max_overlap);
+    result.objects = on_the_table(CombineObjects({}, result.shape.objects, models, options.shape.max_overlap));
     return result;
   }
   Timer timer;
@@ -123,11 +147,12 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   result.fusion_s = result.fusion.time_s;
   // The shape detector searches what the fused objects leave.
   if (!options.UsesShape()) {
-    result.objects = result.fusion.objects;
+    result.objects = on_the_table(result.fusion.objects);
     return result;
   }
   result.shape = DetectObjectsByShape(evidence, models, options.shape, result.fusion.objects);
-  result.objects = CombineObjects(result.shape.confirmed_known, result.shape.objects, models, options.shape.max_overlap);
+  result.objects = on_the_table(
+      CombineObjects(result.shape.confirmed_known, result.shape.objects, models, options.shape.max_overlap));
   return result;
 }
 

@@ -14,6 +14,7 @@
 #include "mvf/objects/object_model.h"
 #include "mvf/objects/pose_fusion.h"
 #include "mvf/objects/shape_detector.h"
+#include "mvf/optim/table_plane.h"
 #include "mvf/util/options.h"
 #include "mvf/util/progress.h"
 
@@ -27,6 +28,12 @@ struct ObjectPosesOptions {
   KeypointDetectorRegistry::Choice detection{KeypointDetectors(), "textured"};  // the per-view keypoint detector (detectors.h)
   PoseFusionOptions fusion;
   ShapeDetectorOptions shape;
+  // A found object stands on the table: one whose centre (its cuboid's) lies under the table
+  // plane, or whose foot on the plane lies beyond the table's visible top (the convex hull of the
+  // cloud's points within shape.min_height_m of the plane) grown by this margin, is not reported
+  // (a likeness on a wall, the floor, a shelf past the table's edge) but named in the result.
+  // Where no table is known (no cloud, or keypoints alone), every object is kept. >= 0
+  double table_margin_m = 0.05;
   bool UsesKeypoints() const { return detector != "shape"; }
   bool UsesShape() const { return detector != "keypoints"; }
   bool Check(std::string* why) const;
@@ -38,6 +45,8 @@ struct ObjectPosesResult {
   std::vector<std::vector<CuboidDetection>> detections;  // per frame
   PoseFusionResult fusion;
   ShapeDetectionResult shape;
+  // Objects found off the table (ObjectPosesOptions::table_margin_m), not in `objects`.
+  std::vector<FusedObject> off_table;
   std::string detector;      // the keypoint detector's name (empty when it did not run)
   double setup_s = 0;        // making the detector (templates, network weights)
   double detection_s = 0;    // every frame
@@ -50,6 +59,11 @@ struct ObjectPosesResult {
 // volume, marked "shape".
 std::vector<FusedObject> CombineObjects(const std::vector<FusedObject>& fused, const std::vector<FusedObject>& by_shape,
                                         const std::vector<ObjectModel>& models, double max_overlap);
+
+// `objects` split into those that stand on `table` (their cuboid's centre above its plane, its
+// foot within its hull grown by `margin`) and the others, in `off_table`.
+std::vector<FusedObject> OnTheTable(const std::vector<FusedObject>& objects, const std::vector<ObjectModel>& models,
+                                    const TablePlane& table, double margin, std::vector<FusedObject>* off_table);
 
 // `detections` without those most of whose keypoints inside the image fall where `camera_mask`
 // (CV_8U at the image size, 0 = not the scene: what Level 1 found rigid to the camera, or the

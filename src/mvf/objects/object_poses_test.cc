@@ -34,5 +34,41 @@ TEST(WithoutMaskedDetections, DropsDetectionsMostlyOnWhatIsRigidToTheCamera) {
   EXPECT_EQ(WithoutMaskedDetections(detections, cv::Mat()).size(), 3u);
 }
 
+// A 1 m x 0.6 m table top (cloud points every 2 cm at z = 0.75, a floor at z = 0 beside it): a
+// box on it stays, one on the floor past its edge, one 1.4 m away on a wall's likeness and one
+// under the table top go.
+TEST(OnTheTable, ReportsOnlyWhatStandsOnTheTable) {
+  PointCloud cloud;
+  for (int i = 0; i <= 50; ++i) {
+    for (int j = 0; j <= 30; ++j) cloud.points.emplace_back(-0.5 + 0.02 * i, -0.3 + 0.02 * j, 0.75);
+  }
+  for (int i = 0; i <= 45; ++i) cloud.points.emplace_back(0.6 + 0.02 * i, 0, 0);
+  const TablePlane table = TableOfPlane(Eigen::Vector4d(0, 0, 1, -0.75), cloud, 0.006);
+  ASSERT_EQ(table.num_inliers, 51u * 31u);
+  TriangleMesh mesh;
+  mesh.vertices = {{-0.05, -0.03, 0}, {0.05, 0.03, 0.2}};  // the box's cuboid: 10 x 6 x 20 cm from its base
+  mesh.triangles = {{0, 1, 0}};
+  const std::vector<ObjectModel> models = {MakeObjectModel("box", mesh, Symmetry::kNone)};
+  const auto at = [](const std::string& source, const Eigen::Vector3d& position) {
+    FusedObject object;
+    object.name = "box";
+    object.source = source;
+    object.world_from_object = Rigid3d(Eigen::Quaterniond::Identity(), position);
+    return object;
+  };
+  const std::vector<FusedObject> objects = {at("on the table", {0.45, 0.25, 0.75}), at("on the floor", {0.8, 0, 0}),
+                                            at("far", {1.9, 0.2, 0.9}), at("under", {0, 0, 0.5})};
+  std::vector<FusedObject> off;
+  const std::vector<FusedObject> on = OnTheTable(objects, models, table, 0.05, &off);
+  ASSERT_EQ(on.size(), 1u);
+  EXPECT_EQ(on[0].source, "on the table");
+  ASSERT_EQ(off.size(), 3u);
+  EXPECT_EQ(off[0].source, "on the floor");
+  // Just past the table's edge, within the margin: still on it.
+  off.clear();
+  EXPECT_EQ(OnTheTable({at("edge", {0.53, 0, 0.75})}, models, table, 0.05, &off).size(), 1u);
+  EXPECT_EQ(OnTheTable({at("edge", {0.53, 0, 0.75})}, models, table, 0.0, &off).size(), 0u);
+}
+
 }  // namespace
 }  // namespace mvf

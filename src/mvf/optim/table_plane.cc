@@ -299,4 +299,8 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
   return std::move(candidates[chosen]);
 }
 
+TablePlane TableOfPlane(const Eigen::Vector4d& plane, const PointCloud& cloud, double threshold) {
+  return MakeTable(plane, -plane.w() * plane.head<3>(), cloud, threshold);
+}
+
 }  // namespace mvf

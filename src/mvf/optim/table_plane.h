@@ -70,4 +70,8 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
                                              const TablePlaneOptions& options,
                                              const std::optional<Eigen::Vector3d>& gravity = std::nullopt);
 
+// The table of a known `plane` ((n, d), n towards the cameras): its frame and the convex hull of
+// `cloud`'s points within `threshold` of it (its visible top).
+TablePlane TableOfPlane(const Eigen::Vector4d& plane, const PointCloud& cloud, double threshold);
+
 }  // namespace mvf

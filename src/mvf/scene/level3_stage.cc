@@ -62,6 +62,13 @@ class KnownObjectsStage final : public LevelStage {
     for (const FusedObject& object : result.objects->objects) {
       result.model.objects.push_back({object.name, object.world_from_object, object.score, object.views, object.source});
     }
+    if (!result.objects->off_table.empty()) {
+      std::string names;
+      for (const FusedObject& object : result.objects->off_table) {
+        names += (names.empty() ? "" : ", ") + object.name + " (" + object.source + ")";
+      }
+      spdlog::warn("Level 3: found off the table, not reported (objects.table_margin_m): {}", names);
+    }
     if (inputs.options.objects.UsesKeypoints()) {
       state->RecordStage(stage_names::kDetection, result.objects->setup_s + result.objects->detection_s);
       state->RecordStage(stage_names::kPoseFusion, result.objects->fusion_s);
