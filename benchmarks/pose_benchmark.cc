@@ -349,7 +349,8 @@ int main(int argc, char** argv) {
       o.rig.backdrop_share = 1.0 / 3;
       o.noise.smooth_frames = 10;
     }, false);
-    std::vector<mvf::Rigid3d> clean_poses;
+    std::vector<mvf::Rigid3d> clean_poses, timestamp_poses;
+    cv::Mat timestamp_mask;
     for (const auto& [name, synth, mask] : variants) {
       const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
       MethodErrors errors;
@@ -357,6 +358,10 @@ int main(int argc, char** argv) {
       const mvf::PoseRefinementResult refined = run_ours(scene, true, &errors, 1);
       options.camera_mask.enabled = true;
       const bool success = refined.status == mvf::PoseRefinementResult::Status::kSuccess;
+      if (synth.rig.timestamp) {
+        timestamp_poses = refined.world_from_camera;
+        timestamp_mask = refined.camera_masks.capture;
+      }
       const auto registered = std::count_if(refined.frames.begin(), refined.frames.end(),
                                             [](const mvf::FrameRegistration& f) { return f.registered; });
       // The estimate is kinematic_camera_from_camera, the inverse of the generator's error; what
@@ -422,6 +427,25 @@ int main(int argc, char** argv) {
       json["faults"].push_back(entry);
     }
     std::printf("\n%s", fault_table.ToString().c_str());
+    // The clock's pixels hold no scene: the clean scene with what the timestamp run masked given
+    // as its camera.mask tells what the clock itself leaves in the poses from what leaving its
+    // pixels out does.
+    if (!timestamp_mask.empty()) {
+      const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(clean, scratch);
+      const mvf::PoseRefinementResult masked = mvf::RefinePoses(scene.images, scene.cameras, scene.kinematic,
+                                                                scene.capture.pose_accuracy, options, {}, nullptr, timestamp_mask);
+      std::vector<double> degrees, metres;
+      for (std::size_t f = 0; f < masked.world_from_camera.size(); ++f) {
+        degrees.push_back(mvf::RotationDistanceDeg(masked.world_from_camera[f], timestamp_poses[f]));
+        metres.push_back((masked.world_from_camera[f].translation - timestamp_poses[f].translation).norm());
+      }
+      const mvf::ErrorStats rotation = mvf::ComputeErrorStats(degrees), translation = mvf::ComputeErrorStats(metres);
+      std::printf("burnt-in timestamp against the clean scene with the pixels its run masked given as camera.mask: "
+                  "median %.4f deg / %.3f mm, max %.4f deg / %.3f mm\n",
+                  rotation.median, 1000 * translation.median, rotation.max, 1000 * translation.max);
+      json["timestamp_vs_masked_clean"] = {{"median_deg", rotation.median}, {"median_mm", 1000 * translation.median},
+                                           {"max_deg", rotation.max}, {"max_mm", 1000 * translation.max}};
+    }
   }
 
   // Evidence of placement: per scene of seeds 1..placement_seeds, the arm's errors independent
