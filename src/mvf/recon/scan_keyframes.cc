@@ -45,11 +45,23 @@ struct FollowedPoints {
   std::vector<cv::Point2f> pixels;
 };
 
+// Lucas-Kanade's window and pyramid levels, and an image's pyramid for it (with derivatives,
+// made once per image: a keyframe's serves every frame followed from it).
+const cv::Size kFlowWindow(21, 21);
+constexpr int kFlowLevels = 3;
+
+std::vector<cv::Mat> FlowPyramid(const cv::Mat& image) {
+  std::vector<cv::Mat> pyramid;
+  cv::buildOpticalFlowPyramid(Grey(image), pyramid, kFlowWindow, kFlowLevels);
+  return pyramid;
+}
+
 // The sparse points `points` that keyframe `key` observes, followed from its image into frame
-// `frame`'s (both grey) by Lucas-Kanade, started where `guess` projects them; kept where the flow
-// back lands within max_flow_error_px and on the scene (`scene`, 255; empty: everywhere). A point
-// already `taken` (from the other keyframe) is skipped.
-void Follow(const cv::Mat& key_grey, const cv::Mat& frame_grey, const Camera& camera, const Rigid3d& world_from_key,
+// `frame`'s (both as FlowPyramid) by Lucas-Kanade, started where `guess` projects them; kept where
+// the flow back lands within max_flow_error_px and on the scene (`scene`, 255; empty: everywhere).
+// A point already `taken` (from the other keyframe) is skipped.
+void Follow(const std::vector<cv::Mat>& key_grey, const std::vector<cv::Mat>& frame_grey, const Camera& camera,
+            const Rigid3d& world_from_key,
             const Rigid3d& guess, const std::vector<int>& points, const SparseVisibility& visibility,
             const cv::Mat& scene, const ScanKeyframeOptions& options, std::vector<char>* taken,
             FollowedPoints* found) {
@@ -67,15 +79,29 @@ void Follow(const cv::Mat& key_grey, const cv::Mat& frame_grey, const Camera& ca
     from.emplace_back(static_cast<float>(a.x()), static_cast<float>(a.y()));
     to.emplace_back(static_cast<float>(b.x()), static_cast<float>(b.y()));
   }
+  // An even share of them, at most max_followed_points (Lucas-Kanade's cost is per point).
+  if (static_cast<int>(ids.size()) > options.max_followed_points) {
+    const double stride = static_cast<double>(ids.size()) / options.max_followed_points;
+    std::size_t kept = 0;
+    for (int k = 0; k < options.max_followed_points; ++k) {
+      const std::size_t at = static_cast<std::size_t>(k * stride);
+      ids[kept] = ids[at];
+      from[kept] = from[at];
+      to[kept] = to[at];
+      ++kept;
+    }
+    ids.resize(kept);
+    from.resize(kept);
+    to.resize(kept);
+  }
   if (ids.empty()) return;
-  const cv::Size window(21, 21);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
   std::vector<unsigned char> status, back_status;
   std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(key_grey, frame_grey, from, to, status, error, window, 3, criteria,
+  cv::calcOpticalFlowPyrLK(key_grey, frame_grey, from, to, status, error, kFlowWindow, kFlowLevels, criteria,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   std::vector<cv::Point2f> back = from;
-  cv::calcOpticalFlowPyrLK(frame_grey, key_grey, to, back, back_status, error, window, 3, criteria,
+  cv::calcOpticalFlowPyrLK(frame_grey, key_grey, to, back, back_status, error, kFlowWindow, kFlowLevels, criteria,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   const double max_error_squared = options.max_flow_error_px * options.max_flow_error_px;
   for (std::size_t k = 0; k < ids.size(); ++k) {
@@ -98,14 +124,15 @@ std::string FormatFrames(int a, int b) {
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(ScanKeyframeOptions, enabled, min_baseline_m, min_rotation_deg, min_tracked_points,
-                        max_flow_error_px, max_reprojection_px, max_correction_sigmas)
+MVF_DEFINE_OPTIONS_JSON(ScanKeyframeOptions, enabled, min_baseline_m, min_rotation_deg, max_followed_points,
+                        min_tracked_points, max_flow_error_px, max_reprojection_px, max_correction_sigmas)
 
 bool ScanKeyframeOptions::Check(std::string* why) const {
   return OptionChecks(why)
       .Greater("min_baseline_m", min_baseline_m, 0)
       .Greater("min_rotation_deg", min_rotation_deg, 0)
       .AtLeast("min_tracked_points", min_tracked_points, 6)
+      .AtLeast("max_followed_points", max_followed_points, min_tracked_points)
       .Greater("max_flow_error_px", max_flow_error_px, 0)
       .Greater("max_reprojection_px", max_reprojection_px, 0)
       .Greater("max_correction_sigmas", max_correction_sigmas, 0);
@@ -204,11 +231,11 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
   }
 
   // Each keyframe's own arm error (bundle_adjustment.h's delta: world_from_camera = kinematic *
-  // delta * hand_eye), and its grey image and points.
+  // delta * hand_eye), and its image's pyramid and points.
   const Rigid3d hand_eye = sub.kinematic_camera_from_camera.value_or(Rigid3d());
   const Rigid3d eye_from_hand = hand_eye.Inverse();
   std::vector<std::optional<Rigid3d>> deltas(keyframes.size());
-  std::vector<cv::Mat> key_grey(keyframes.size());
+  std::vector<std::vector<cv::Mat>> key_grey(keyframes.size());
   std::vector<std::vector<int>> key_points(keyframes.size());
   std::vector<int> position(n, -1);
   for (std::size_t k = 0; k < keyframes.size(); ++k) position[keyframes[k]] = static_cast<int>(k);
@@ -219,7 +246,7 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
     const int f = keyframes[k];
     if (!all.frames[f].registered) return;
     deltas[k] = kinematic[f].Inverse() * all.world_from_camera[f] * eye_from_hand;
-    key_grey[k] = Grey(input.images[f]);
+    key_grey[k] = FlowPyramid(input.images[f]);
   });
 
   const std::vector<Camera> cameras = capture.Cameras();
@@ -242,7 +269,7 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
     const double fraction = static_cast<double>(f - keyframes[a]) / (keyframes[b] - keyframes[a]);
     const Rigid3d delta = !deltas[a] ? *deltas[b] : !deltas[b] ? *deltas[a] : Interpolate(*deltas[a], *deltas[b], fraction);
     const Rigid3d guess = kinematic[f] * delta * hand_eye;
-    const cv::Mat grey = Grey(input.images[f]);
+    const std::vector<cv::Mat> grey = FlowPyramid(input.images[f]);
     const cv::Mat scene = all.camera_masks.Frame(f);
     std::vector<char> taken(all.visibility.points.size(), 0);
     FollowedPoints found;

@@ -26,13 +26,14 @@ struct ScanKeyframeOptions {
   // every frame of photographs a centimetre or more apart and thin a video. > 0 each
   double min_baseline_m = 0.01;
   double min_rotation_deg = 2.0;
-  // A frame between keyframes: their sparse points are followed into it by pyramidal
-  // Lucas-Kanade (OpenCV), kept where the flow back lands within max_flow_error_px of where it
-  // started, and its pose is their PnP-RANSAC (geometry/pnp.h, inliers within
-  // max_reprojection_px). With fewer than min_tracked_points inliers, or a pose further than
-  // max_correction_sigmas of the priors from its kinematic one, its kinematic pose is corrected
-  // as its neighbours' were instead (their arm errors interpolated). min_tracked_points >= 6;
-  // the others > 0.
+  // A frame between keyframes: their sparse points (an even share of each keyframe's, at most
+  // max_followed_points) are followed into it by pyramidal Lucas-Kanade (OpenCV), kept where the
+  // flow back lands within max_flow_error_px of where it started, and its pose is their
+  // PnP-RANSAC (geometry/pnp.h, inliers within max_reprojection_px). With fewer than
+  // min_tracked_points inliers, or a pose further than max_correction_sigmas of the priors from
+  // its kinematic one, its kinematic pose is corrected as its neighbours' were instead (their arm
+  // errors interpolated). min_tracked_points >= 6, max_followed_points >= it; the others > 0.
+  int max_followed_points = 400;
   int min_tracked_points = 30;
   double max_flow_error_px = 0.5;
   double max_reprojection_px = 2.0;
