@@ -60,7 +60,7 @@ std::vector<cv::Mat> FlowPyramid(const cv::Mat& image) {
 // `frame`'s (both as FlowPyramid) by Lucas-Kanade, started where `guess` projects them; kept where
 // the flow back lands within max_flow_error_px and on the scene (`scene`, 255; empty: everywhere).
 // A point already `taken` (from the other keyframe) is skipped.
-void Follow(const std::vector<cv::Mat>& key_grey, const std::vector<cv::Mat>& frame_grey, const Camera& camera,
+void Follow(const std::vector<cv::Mat>& key_pyramid, const std::vector<cv::Mat>& frame_pyramid, const Camera& camera,
             const Rigid3d& world_from_key,
             const Rigid3d& guess, const std::vector<int>& points, const SparseVisibility& visibility,
             const cv::Mat& scene, const ScanKeyframeOptions& options, std::vector<char>* taken,
@@ -98,10 +98,10 @@ void Follow(const std::vector<cv::Mat>& key_grey, const std::vector<cv::Mat>& fr
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
   std::vector<unsigned char> status, back_status;
   std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(key_grey, frame_grey, from, to, status, error, kFlowWindow, kFlowLevels, criteria,
+  cv::calcOpticalFlowPyrLK(key_pyramid, frame_pyramid, from, to, status, error, kFlowWindow, kFlowLevels, criteria,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   std::vector<cv::Point2f> back = from;
-  cv::calcOpticalFlowPyrLK(frame_grey, key_grey, to, back, back_status, error, kFlowWindow, kFlowLevels, criteria,
+  cv::calcOpticalFlowPyrLK(frame_pyramid, key_pyramid, to, back, back_status, error, kFlowWindow, kFlowLevels, criteria,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   const double max_error_squared = options.max_flow_error_px * options.max_flow_error_px;
   for (std::size_t k = 0; k < ids.size(); ++k) {
@@ -221,7 +221,6 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
     all.world_from_camera[f] = sub.world_from_camera[k];
     all.depth_ranges[f] = sub.depth_ranges[k];
     all.frames[f] = sub.frames[k];
-    if (!sub.camera_masks.frame_cells.empty()) all.camera_masks.frame_cells[f] = sub.camera_masks.frame_cells[k];
     const int end = k + 1 < keyframes.size() ? keyframes[k + 1] : n;
     for (int g = f; g < end; ++g) {
       previous[g] = static_cast<int>(k);
@@ -235,7 +234,7 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
   const Rigid3d hand_eye = sub.kinematic_camera_from_camera.value_or(Rigid3d());
   const Rigid3d eye_from_hand = hand_eye.Inverse();
   std::vector<std::optional<Rigid3d>> deltas(keyframes.size());
-  std::vector<std::vector<cv::Mat>> key_grey(keyframes.size());
+  std::vector<std::vector<cv::Mat>> key_pyramids(keyframes.size());
   std::vector<std::vector<int>> key_points(keyframes.size());
   std::vector<int> position(n, -1);
   for (std::size_t k = 0; k < keyframes.size(); ++k) position[keyframes[k]] = static_cast<int>(k);
@@ -246,7 +245,7 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
     const int f = keyframes[k];
     if (!all.frames[f].registered) return;
     deltas[k] = kinematic[f].Inverse() * all.world_from_camera[f] * eye_from_hand;
-    key_grey[k] = FlowPyramid(input.images[f]);
+    key_pyramids[k] = FlowPyramid(input.images[f]);
   });
 
   const std::vector<Camera> cameras = capture.Cameras();
@@ -269,7 +268,7 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
     const double fraction = static_cast<double>(f - keyframes[a]) / (keyframes[b] - keyframes[a]);
     const Rigid3d delta = !deltas[a] ? *deltas[b] : !deltas[b] ? *deltas[a] : Interpolate(*deltas[a], *deltas[b], fraction);
     const Rigid3d guess = kinematic[f] * delta * hand_eye;
-    const std::vector<cv::Mat> grey = FlowPyramid(input.images[f]);
+    const std::vector<cv::Mat> pyramid = FlowPyramid(input.images[f]);
     const cv::Mat scene = all.camera_masks.Frame(f);
     std::vector<char> taken(all.visibility.points.size(), 0);
     FollowedPoints found;
@@ -277,7 +276,7 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
     const bool a_first = f - keyframes[a] <= keyframes[b] - f;
     for (const int k : a_first ? std::vector<int>{a, b} : std::vector<int>{b, a}) {
       if (!deltas[k]) continue;
-      Follow(key_grey[k], grey, cameras[f], all.world_from_camera[keyframes[k]], guess, key_points[k], all.visibility,
+      Follow(key_pyramids[k], pyramid, cameras[f], all.world_from_camera[keyframes[k]], guess, key_points[k], all.visibility,
              scene, options, &taken, &found);
     }
     std::optional<Rigid3d> pose;
