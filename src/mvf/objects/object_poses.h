@@ -32,7 +32,7 @@ struct ObjectPosesOptions {
   // plane, or whose foot on the plane lies beyond the table's visible top (the convex hull of the
   // cloud's points within shape.min_height_m of the plane) grown by this margin, is not reported
   // (a likeness on a wall, the floor, a shelf past the table's edge) but named in the result.
-  // Where no table is known (no cloud, or keypoints alone), every object is kept. >= 0
+  // Where no table is known (no Level 1 cloud), every object is kept. >= 0
   double table_margin_m = 0.05;
   bool UsesKeypoints() const { return detector != "shape"; }
   bool UsesShape() const { return detector != "keypoints"; }

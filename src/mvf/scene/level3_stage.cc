@@ -42,13 +42,13 @@ class KnownObjectsStage final : public LevelStage {
       registered.push_back(frame.registration.registered && frame.registration.keyframe);
     }
     const std::vector<Rigid3d> poses = ModelPoses(result.model);
-    Timer evidence_timer;  // the table plane's estimation (without Level 2) counts as shape detection
+    // The shape detector's evidence; its table also bounds where the keypoint detector's objects
+    // may stand. The table plane's estimation (without Level 2) counts as shape detection.
+    Timer evidence_timer;
     const ShapeEvidence evidence =
-        inputs.options.objects.UsesShape()
-            ? MakeShapeEvidence(state->Cloud(), state->depth_maps, inputs.capture.Cameras(), poses, inputs.images,
-                                inputs.options.shapes.refinement.table,
-                                result.model.HasLevel(2) ? &result.model.table_plane : nullptr, inputs.capture.gravity)
-            : ShapeEvidence{};
+        MakeShapeEvidence(state->Cloud(), state->depth_maps, inputs.capture.Cameras(), poses, inputs.images,
+                          inputs.options.shapes.refinement.table,
+                          result.model.HasLevel(2) ? &result.model.table_plane : nullptr, inputs.capture.gravity);
     const double evidence_s = evidence_timer.ElapsedSeconds();
     // What Level 1 found rigid to the camera, or the capture masks, over the whole capture (the
     // scene model's; Level 1 wrote it before this level runs, or an earlier run did), for the
