@@ -23,7 +23,8 @@ struct ScanKeyframeOptions {
   // or its optical axis has turned min_rotation_deg from it; the first and the last frame always
   // are. Of the frames since the last keyframe that moved at least half that far, the sharpest
   // (the variance of its Laplacian) is taken: a blurred frame is passed over. The defaults keep
-  // every frame of photographs a centimetre or more apart and thin a video. > 0 each
+  // every frame of photographs a centimetre or more apart and thin a video
+  // (docs/decisions/2026-12-24-scan-keyframes-every-centimetre.md). > 0 each
   double min_baseline_m = 0.01;
   double min_rotation_deg = 2.0;
   // A frame between keyframes: their sparse points (an even share of each keyframe's, at most
