@@ -315,7 +315,8 @@ class Refinement {
  public:
   Refinement(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
              const std::vector<Rigid3d>& kinematic, const std::optional<PoseAccuracy>& stated_accuracy,
-             const PoseRefinementOptions& options, const ProgressCallback& progress, const SharedSift& sift)
+             const PoseRefinementOptions& options, const ProgressCallback& progress, const SharedSift& sift,
+             const std::vector<int>& frame_numbers)
       : images_(images),
         cameras_(cameras),
         kinematic_(kinematic),
@@ -323,6 +324,7 @@ class Refinement {
         options_(options),
         progress_(progress),
         sift_(sift),
+        frame_numbers_(frame_numbers),
         n_(static_cast<int>(images.size())),
         first_prior_(stated_accuracy.value_or(options.unstated_accuracy)),
         prior_(first_prior_),
@@ -371,6 +373,11 @@ class Refinement {
   }
 
  private:
+  // Frame `f` as the notes name it.
+  std::string FrameName(int f) const {
+    return "frame " + std::to_string(frame_numbers_.empty() ? f : frame_numbers_[f]);
+  }
+
   bool Registered(int f) const { return result_.frames[f].registered; }
 
   // The registered frames whose prior is their kinematic pose (not a resection), in order.
@@ -435,7 +442,7 @@ class Refinement {
       const double moved_m = (kinematic_[f].translation - kinematic_[f - 1].translation).norm();
       if (difference < options_.screening.max_duplicate_difference &&
           (moved_deg >= options_.screening.min_motion_deg || moved_m >= options_.screening.min_motion_m)) {
-        LeaveOut(f, "the same image as frame " + std::to_string(f - 1) + " although the arm moved " +
+        LeaveOut(f, "the same image as " + FrameName(f - 1) + " although the arm moved " +
                         FormatCorrection(moved_deg, moved_m) + " between them: a pose that does not belong to its image");
       }
     }
@@ -828,7 +835,7 @@ class Refinement {
       const std::size_t worst = !before ? k : !after ? k - 1 : (sigmas[k - 1] > sigmas[k] ? k - 1 : k);
       std::ostringstream why;
       why.precision(2);
-      why << "its motion " << (worst == k ? "to frame " + std::to_string(frames[k + 1]) : "from frame " + std::to_string(frames[k - 1]))
+      why << "its motion " << (worst == k ? "to " + FrameName(frames[k + 1]) : "from " + FrameName(frames[k - 1]))
           << " differs from the arm's by " << FormatCorrection(RotationDistanceDeg(changes[worst], Rigid3d()), changes[worst].translation.norm())
           << ", " << sigmas[worst] << " times the spread of the scan's ("
           << FormatCorrection(spread.rotation_deg, spread.translation_m)
@@ -941,6 +948,7 @@ class Refinement {
   const PoseRefinementOptions& options_;
   const ProgressCallback& progress_;
   const SharedSift& sift_;
+  const std::vector<int>& frame_numbers_;  // what the notes call the frames (empty: positions)
   const int n_;
   std::vector<const Camera*> camera_pointers_;
 
@@ -970,13 +978,16 @@ class Refinement {
 PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                                  const std::vector<Rigid3d>& kinematic, const std::optional<PoseAccuracy>& stated_accuracy,
                                  const PoseRefinementOptions& options, const ProgressCallback& progress,
-                                 const SharedSift* sift, const cv::Mat& given_mask) {
+                                 const SharedSift* sift, const cv::Mat& given_mask,
+                                 const std::vector<int>& frame_numbers) {
   THROW_CHECK_OPTIONS(options);
+  THROW_CHECK(frame_numbers.empty() || frame_numbers.size() == images.size());
   THROW_CHECK(images.size() == cameras.size() && images.size() == kinematic.size() && !images.empty());
   THROW_CHECK(sift == nullptr || (sift->size() == images.size() && sift->request().Covers(options.features.Sift())));
   THROW_CHECK(!stated_accuracy || (stated_accuracy->rotation_deg > 0 && stated_accuracy->translation_m > 0));
   const SharedSift own_sift(images, options.features.Sift());  // lazy: passes made only where asked for
-  return Refinement(images, cameras, kinematic, stated_accuracy, options, progress, sift ? *sift : own_sift)
+  return Refinement(images, cameras, kinematic, stated_accuracy, options, progress, sift ? *sift : own_sift,
+                    frame_numbers)
       .Run(given_mask);
 }
 

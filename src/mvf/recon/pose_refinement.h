@@ -153,11 +153,14 @@ struct PoseRefinementResult {
 // shared with later stages (its request must cover options.features.Sift()); otherwise each
 // image gets a pass of its own. `camera_mask` (CV_8U at the image size, 0 = not the scene: the
 // capture's camera.mask), when not empty, is combined with what the features show rigid to the
-// camera; it needs frames of one camera.
+// camera; it needs frames of one camera. `frame_numbers`, when not empty, are the numbers the
+// notes give the frames (a scan's keyframes are refined as a capture of their own,
+// scan_keyframes.h: their numbers in the whole scan); empty: their positions.
 PoseRefinementResult RefinePoses(const std::vector<cv::Mat>& images, const std::vector<Camera>& cameras,
                                  const std::vector<Rigid3d>& kinematic_world_from_camera,
                                  const std::optional<PoseAccuracy>& stated_accuracy,
                                  const PoseRefinementOptions& options, const ProgressCallback& progress = {},
-                                 const SharedSift* sift = nullptr, const cv::Mat& camera_mask = cv::Mat());
+                                 const SharedSift* sift = nullptr, const cv::Mat& camera_mask = cv::Mat(),
+                                 const std::vector<int>& frame_numbers = {});
 
 }  // namespace mvf

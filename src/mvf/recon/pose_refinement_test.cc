@@ -248,12 +248,16 @@ TEST(RefinePoses, LeavesOutABlackFrameAndARepeatedImage) {
   Scene scene = MakeScene(dir, 12);
   scene.images[2].setTo(cv::Scalar(0, 0, 0));
   scene.images[7] = scene.images[6].clone();
-  const PoseRefinementResult result =
-      RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy, PoseRefinementOptions());
+  // As every second frame of a scan (its keyframes, scan_keyframes.h): the notes name frames by
+  // their numbers in it.
+  std::vector<int> numbers;
+  for (int f = 0; f < 12; ++f) numbers.push_back(2 * f);
+  const PoseRefinementResult result = RefinePoses(scene.images, scene.cameras, scene.kinematic, scene.accuracy,
+                                                  PoseRefinementOptions(), {}, nullptr, cv::Mat(), numbers);
   ASSERT_EQ(result.status, PoseRefinementResult::Status::kSuccess) << result.status_message;
   for (int f = 0; f < 12; ++f) EXPECT_EQ(result.frames[f].registered, f != 2 && f != 7) << "frame " << f;
   EXPECT_NE(result.frames[2].note.find("only 0 features"), std::string::npos) << result.frames[2].note;
-  EXPECT_NE(result.frames[7].note.find("the same image as frame 6"), std::string::npos) << result.frames[7].note;
+  EXPECT_NE(result.frames[7].note.find("the same image as frame 12"), std::string::npos) << result.frames[7].note;
   EXPECT_THAT(result.world_from_camera[2], testing::Rigid3dNear(scene.kinematic[2], 0, 0));
   EXPECT_THAT(result.world_from_camera[7], testing::Rigid3dNear(scene.kinematic[7], 0, 0));
   EXPECT_EQ(result.observations[2], 0);

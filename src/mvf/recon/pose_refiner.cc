@@ -22,7 +22,7 @@ class OurPoseRefiner final : public PoseRefiner {
     const Capture& capture = input.capture;
     PoseRefinementResult refined = RefinePoses(input.images, capture.Cameras(), capture.WorldFromCameras(),
                                                capture.pose_accuracy, options_, input.progress, input.sift,
-                                               ReadCameraMask(capture));
+                                               ReadCameraMask(capture), input.frame_numbers);
     if (refined.status != PoseRefinementResult::Status::kSuccess) {
       std::string message = SceneJson(capture) + ": pose refinement failed: " + refined.status_message;
       if (!refined.status_option.empty()) {

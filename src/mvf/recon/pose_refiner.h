@@ -31,6 +31,9 @@ struct PoseRefinerInput {
   const SharedSift* sift = nullptr;     // the run's shared SIFT passes (covering PoseRefinerImageSift)
   std::filesystem::path work_folder;    // where a refiner may keep files of its own (created on demand)
   ProgressCallback progress;
+  // Each frame's number in the scan its notes speak of (empty: its position): a scan's keyframes
+  // are refined as a capture of their own (scan_keyframes.h).
+  std::vector<int> frame_numbers;
 };
 
 struct RefinedPoses {

@@ -197,7 +197,7 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
   std::optional<SharedSift> keyframe_sift;
   if (input.sift) keyframe_sift.emplace(*input.sift, frames);
   RefinedPoses sub = refiner.Refine({keyframe_capture, keyframe_images, keyframe_sift ? &*keyframe_sift : nullptr,
-                                     input.work_folder, input.progress});
+                                     input.work_folder, input.progress, keyframes});
   Timer timer;
 
   // The keyframes' results in capture order; the frames between them observe nothing.
