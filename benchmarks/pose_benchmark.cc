@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -350,6 +351,7 @@ int main(int argc, char** argv) {
       o.noise.smooth_frames = 10;
     }, false);
     std::vector<mvf::Rigid3d> clean_poses, timestamp_poses;
+    std::optional<mvf::bench::GeneratedScene> clean_scene;  // the first variant's
     cv::Mat timestamp_mask;
     for (const auto& [name, synth, mask] : variants) {
       const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
@@ -377,7 +379,10 @@ int main(int argc, char** argv) {
       // a sigma of the priors (norm over the axes), and the largest difference from the clean run.
       int worse = 0;
       double vs_clean_deg = 0, vs_clean_m = 0;
-      if (clean_poses.empty()) clean_poses = refined.world_from_camera;
+      if (clean_poses.empty()) {
+        clean_poses = refined.world_from_camera;
+        clean_scene = scene;
+      }
       for (int f = 0; f < 60; ++f) {
         const mvf::Rigid3d& t = scene.truth.world_from_camera[f];
         const double sigma_deg = std::sqrt(3.0) * refined.accuracy.rotation_deg;
@@ -431,7 +436,7 @@ int main(int argc, char** argv) {
     // as its camera.mask tells what the clock itself leaves in the poses from what leaving its
     // pixels out does.
     if (!timestamp_mask.empty()) {
-      const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(clean, scratch);
+      const mvf::bench::GeneratedScene& scene = *clean_scene;
       const mvf::PoseRefinementResult masked = mvf::RefinePoses(scene.images, scene.cameras, scene.kinematic,
                                                                 scene.capture.pose_accuracy, options, {}, nullptr, timestamp_mask);
       std::vector<double> degrees, metres;
@@ -550,16 +555,11 @@ int main(int argc, char** argv) {
       if (video.frames[f].keyframe) keyframes.push_back(static_cast<int>(f));
       tracked += video.frames[f].note.rfind("tracked from", 0) == 0;
     }
-    mvf::Capture keyframe_capture = scene.capture;
-    keyframe_capture.frames.clear();
-    std::vector<cv::Mat> keyframe_images;
-    for (const int f : keyframes) {
-      keyframe_capture.frames.push_back(scene.capture.frames[f]);
-      keyframe_images.push_back(scene.images[f]);
-    }
+    const mvf::CaptureSubset keyframe_capture = mvf::KeepFrames(scene.capture, scene.images, keyframes);
     timer.Restart();
-    const mvf::SharedSift keyframe_sift(keyframe_images, request);
-    const mvf::RefinedPoses alone = refiner->Refine({keyframe_capture, keyframe_images, &keyframe_sift, scratch / "work", nullptr});
+    const mvf::SharedSift keyframe_sift(keyframe_capture.images, request);
+    const mvf::RefinedPoses alone = refiner->Refine(
+        {keyframe_capture.capture, keyframe_capture.images, &keyframe_sift, scratch / "work", nullptr});
     const double alone_s = timer.ElapsedSeconds();
     // Median errors of `poses` (every frame's) over the keyframes and over the others.
     const auto medians = [&](const std::vector<mvf::Rigid3d>& poses, bool of_keyframes) {

@@ -173,6 +173,17 @@ std::vector<int> SelectScanKeyframes(const std::vector<Rigid3d>& world_from_came
   return keyframes;
 }
 
+CaptureSubset KeepFrames(const Capture& capture, const std::vector<cv::Mat>& images, const std::vector<int>& frames) {
+  THROW_CHECK(images.size() == capture.frames.size());
+  CaptureSubset kept{capture, {}};
+  kept.capture.frames.clear();
+  for (const int f : frames) {
+    kept.capture.frames.push_back(capture.frames.at(f));
+    kept.images.push_back(images[f]);
+  }
+  return kept;
+}
+
 RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerInput& input,
                                  const ScanKeyframeOptions& options) {
   THROW_CHECK_OPTIONS(options);
@@ -180,24 +191,16 @@ RefinedPoses RefineScanKeyframes(const PoseRefiner& refiner, const PoseRefinerIn
   const int n = static_cast<int>(capture.frames.size());
   const std::vector<Rigid3d> kinematic = capture.WorldFromCameras();
   // Following needs the images; without them every frame is refined.
-  const std::vector<int> keyframes = static_cast<int>(input.images.size()) == n
-                                         ? SelectScanKeyframes(kinematic, input.images, options)
-                                         : SelectScanKeyframes(kinematic, {}, ScanKeyframeOptions{.enabled = false});
+  if (static_cast<int>(input.images.size()) != n) return refiner.Refine(input);
+  const std::vector<int> keyframes = SelectScanKeyframes(kinematic, input.images, options);
   if (static_cast<int>(keyframes.size()) == n) return refiner.Refine(input);
 
-  Capture keyframe_capture = capture;
-  keyframe_capture.frames.clear();
-  std::vector<cv::Mat> keyframe_images;
-  std::vector<std::size_t> frames;
-  for (const int k : keyframes) {
-    keyframe_capture.frames.push_back(capture.frames[k]);
-    keyframe_images.push_back(input.images[k]);
-    frames.push_back(static_cast<std::size_t>(k));
-  }
+  const CaptureSubset keyframe_capture = KeepFrames(capture, input.images, keyframes);
   std::optional<SharedSift> keyframe_sift;
-  if (input.sift) keyframe_sift.emplace(*input.sift, frames);
-  RefinedPoses sub = refiner.Refine({keyframe_capture, keyframe_images, keyframe_sift ? &*keyframe_sift : nullptr,
-                                     input.work_folder, input.progress, keyframes});
+  if (input.sift) keyframe_sift.emplace(*input.sift, std::vector<std::size_t>(keyframes.begin(), keyframes.end()));
+  RefinedPoses sub = refiner.Refine({keyframe_capture.capture, keyframe_capture.images,
+                                     keyframe_sift ? &*keyframe_sift : nullptr, input.work_folder, input.progress,
+                                     keyframes});
   Timer timer;
 
   // The keyframes' results in capture order; the frames between them observe nothing.

@@ -49,6 +49,16 @@ MVF_DECLARE_OPTIONS_JSON(ScanKeyframeOptions);
 std::vector<int> SelectScanKeyframes(const std::vector<Rigid3d>& world_from_camera, const std::vector<cv::Mat>& images,
                                      const ScanKeyframeOptions& options);
 
+// A capture reduced to some of its frames, with their decoded images.
+struct CaptureSubset {
+  Capture capture;
+  std::vector<cv::Mat> images;
+};
+
+// `capture` (with its decoded `images`, one per frame) with only `frames`, in that order: how a
+// pose refiner sees a scan's keyframes.
+CaptureSubset KeepFrames(const Capture& capture, const std::vector<cv::Mat>& images, const std::vector<int>& frames);
+
 // `refiner` on the keyframes of `input`'s capture, then every other frame followed from its
 // neighbouring keyframes (above), in parallel. The result covers every frame in capture order;
 // the frames between keyframes are marked `keyframe = false` with a note (tracked on how many
