@@ -25,6 +25,7 @@
 #include "mvf/eval/camera_errors.h"
 #include "mvf/eval/depth_errors.h"
 #include "mvf/eval/point_cloud_metrics.h"
+#include "mvf/geometry/mesh.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
@@ -89,7 +90,7 @@ int main(int argc, char** argv) {
   const std::string kOurs = "ours: refined poses", kTrue = "ours: true poses (stereo alone)",
                     kKinematic = "ours: kinematic poses (no refinement)", kSingle = "single view: no consistency check",
                     kColmap = "our stereo on COLMAP 3.8 poses",
-                    kMesh = "ours: surface mesh (TSDF), vertices";
+                    kMesh = "ours: surface mesh (TSDF), sampled every mm";
   // Each step of the stereo and fusion, off: the row's name and the options without it.
   std::vector<std::pair<std::string, mvf::DenseOptions>> ablation_rows;
   if (ablations) {
@@ -150,7 +151,7 @@ int main(int argc, char** argv) {
     const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, scene.capture.pose_accuracy, mvf::PoseRefinementOptions());
     const double pose_s = timer.ElapsedSeconds();
 
-    // The cloud's (or mesh vertices') F-scores, aligned and absolute, into `r`.
+    // The cloud's (or mesh samples') F-scores, aligned and absolute, into `r`.
     auto score = [&](const mvf::PointCloud& cloud, const mvf::CameraErrors& errors, MethodResult& r) {
       mvf::PointCloud aligned = cloud;
       for (Eigen::Vector3f& p : aligned.points) p = (*errors.alignment * p.cast<double>()).cast<float>();
@@ -185,9 +186,12 @@ int main(int argc, char** argv) {
       r.fusion_s += dense.fusion_s / seeds;
       if (method == kOurs && !dense.mesh.mesh.vertices.empty()) {
         MethodResult& m = results[kMesh];
-        mvf::PointCloud vertices;
-        vertices.points = dense.mesh.mesh.vertices;
-        score(vertices, errors, m);
+        // Its surface, not its vertices: a coarser voxel spaces the vertices wider on the same
+        // surface (surface_mesh.h bounds the triangles).
+        mvf::Rng rng(1);
+        mvf::PointCloud samples;
+        samples.points = mvf::SampleSurface(dense.mesh.mesh, 0.001, rng).points;
+        score(samples, errors, m);
         m.pose_s += seconds / seeds;
         m.stereo_s += dense.stereo_s / seeds;
         m.fusion_s += (dense.fusion_s + dense.mesh_s) / seeds;

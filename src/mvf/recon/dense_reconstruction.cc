@@ -11,6 +11,7 @@
 
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
+#include "mvf/util/text_table.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
@@ -63,7 +64,9 @@ bool DenseOptions::Check(std::string* why) const {
 std::string DenseResult::BriefReport() const {
   std::ostringstream text;
   text << depth_maps.size() << " depth maps, " << num_consistent_pixels << " consistent pixels, "
-       << cloud.size() << " points, " << mesh.mesh.triangles.size() << " mesh triangles; stereo " << stereo_s
+       << cloud.size() << " points, " << mesh.mesh.triangles.size() << " mesh triangles";
+  if (!mesh.mesh.triangles.empty()) text << " (" << FormatFixed(1000 * mesh.voxel_size_m, 1) << " mm voxels)";
+  text << "; stereo " << stereo_s
        << " s, fusion " << fusion_s << " s, mesh " << mesh_s << " s";
   return text.str();
 }

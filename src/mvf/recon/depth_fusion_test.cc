@@ -210,5 +210,25 @@ TEST(MeshFromDepthMaps, AveragesTheViewsIntoAnUpFacingPlaneAndDropsASpeck) {
   EXPECT_GT(up, 0.99 * result.mesh.triangles.size());
 }
 
+TEST(MeshFromDepthMaps, CoarsensTheVoxelToStayWithinTheTriangleBudget) {
+  Rng rng(testing::TestSeed());
+  const std::vector<FusionView> views = PlaneViews(0.0005, rng);
+  const SurfaceMesh fine = MeshFromDepthMaps(views, SurfaceMeshOptions());
+  // Within the default budget: the pixels' footprint at 0.45 m (the test camera's 3.7 mm pixels).
+  EXPECT_NEAR(fine.voxel_size_m, 0.0037, 0.0002);
+  SurfaceMeshOptions budget;
+  budget.max_triangles = static_cast<int>(fine.mesh.triangles.size() / 4);
+  const SurfaceMesh coarse = MeshFromDepthMaps(views, budget);
+  EXPECT_LE(coarse.mesh.triangles.size(), static_cast<std::size_t>(budget.max_triangles));
+  // A quarter of the triangles needs twice the voxel; the estimate allows for rougher surfaces
+  // than a plane (3.5 triangles per voxel crossed, a plane gives 2), so it is 1.3 times coarser.
+  EXPECT_GT(coarse.mesh.triangles.size(), budget.max_triangles / 2);
+  EXPECT_GT(coarse.voxel_size_m / fine.voxel_size_m, 2.0);
+  EXPECT_LT(coarse.voxel_size_m / fine.voxel_size_m, 3.0);
+  std::vector<double> heights;
+  for (const Eigen::Vector3f& p : coarse.mesh.vertices) heights.push_back(std::abs(p.z()));
+  EXPECT_LT(ComputeErrorStats(heights).median, 0.0004);  // the plane where it was
+}
+
 }  // namespace
 }  // namespace mvf

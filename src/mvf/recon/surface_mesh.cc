@@ -1,6 +1,9 @@
 #include "mvf/recon/surface_mesh.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_set>
 
 #include <open3d/camera/PinholeCameraIntrinsic.h>
 #include <open3d/geometry/RGBDImage.h>
@@ -36,37 +39,33 @@ std::vector<int> TriangleComponents(const open3d::geometry::TriangleMesh& mesh) 
   return component;
 }
 
-}  // namespace
-
-MVF_DEFINE_OPTIONS_JSON(SurfaceMeshOptions, enabled, voxel_size_m, truncation_m, max_depth_m, max_views, unit_resolution, min_component_triangles)
-
-bool SurfaceMeshOptions::Check(std::string* why) const {
-  return OptionChecks(why)
-      .Greater("voxel_size_m", voxel_size_m, 0)
-      .Greater("truncation_m", truncation_m, voxel_size_m)
-      .Greater("max_depth_m", max_depth_m, 0)
-      .AtLeast("max_views", max_views, 0)
-      .InRange("unit_resolution", unit_resolution, 4, 64)
-      .AtLeast("min_component_triangles", min_component_triangles, 0);
-}
-
-SurfaceMesh MeshFromDepthMaps(const std::vector<FusionView>& views, const SurfaceMeshOptions& options) {
-  THROW_CHECK_OPTIONS(options);
-  // Voxels finer than the pixels' footprint on the surface add nothing but time: the voxel is at
-  // least the median depth over the focal length, the truncation as many voxels as asked.
-  std::vector<float> depths;
+// The number of cells of edge `cell` that the views' surfaces cross, from the back-projections of
+// every `stride`-th pixel (within `max_depth`).
+std::size_t SurfaceCells(const std::vector<FusionView>& views, double cell, int stride, double max_depth) {
+  std::unordered_set<std::int64_t> cells;
   for (const FusionView& view : views) {
-    for (int y = 0; y < view.depth.rows; y += 8) {
-      for (int x = 0; x < view.depth.cols; x += 8) {
-        if (const float d = view.depth.at<float>(y, x); d > 0) depths.push_back(d / static_cast<float>(view.camera.fx));
+    for (int y = 0; y < view.depth.rows; y += stride) {
+      for (int x = 0; x < view.depth.cols; x += stride) {
+        const float d = view.depth.at<float>(y, x);
+        if (d <= 0 || d > max_depth) continue;
+        const Eigen::Vector3d p = view.world_from_camera * (d * view.camera.PixelToRay(Eigen::Vector2d(x, y)));
+        // Cells centred on the origin, so that a plane through it (a table at z = 0, as the world
+        // frames of generated captures put it) is not split between two layers by its noise; 21
+        // bits per axis: +-10 km at 1 cm.
+        const auto key = [&](int axis) {
+          return static_cast<std::int64_t>(std::floor(p[axis] / cell + 0.5)) & 0x1fffff;
+        };
+        cells.insert(key(0) | key(1) << 21 | key(2) << 42);
       }
     }
   }
-  double voxel = options.voxel_size_m;
-  if (!depths.empty()) {
-    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
-    voxel = std::max(voxel, static_cast<double>(depths[depths.size() / 2]));
-  }
+  return cells.size();
+}
+
+// The zero crossing of the views' truncated signed distances at `voxel`, without the pieces of
+// fewer than options.min_component_triangles triangles.
+std::shared_ptr<open3d::geometry::TriangleMesh> TsdfSurface(const std::vector<FusionView>& views, double voxel,
+                                                            const SurfaceMeshOptions& options) {
   const double truncation = options.truncation_m * voxel / options.voxel_size_m;
   open3d::pipelines::integration::ScalableTSDFVolume volume(
       voxel, truncation, open3d::pipelines::integration::TSDFVolumeColorType::RGB8,
@@ -103,8 +102,62 @@ SurfaceMesh MeshFromDepthMaps(const std::vector<FusionView>& views, const Surfac
     extracted->RemoveTrianglesByMask(remove);
     extracted->RemoveUnreferencedVertices();
   }
+  return extracted;
+}
+
+}  // namespace
+
+MVF_DEFINE_OPTIONS_JSON(SurfaceMeshOptions, enabled, voxel_size_m, max_triangles, truncation_m, max_depth_m, max_views, unit_resolution, min_component_triangles)
+
+bool SurfaceMeshOptions::Check(std::string* why) const {
+  return OptionChecks(why)
+      .Greater("voxel_size_m", voxel_size_m, 0)
+      .AtLeast("max_triangles", max_triangles, 1000)
+      .Greater("truncation_m", truncation_m, voxel_size_m)
+      .Greater("max_depth_m", max_depth_m, 0)
+      .AtLeast("max_views", max_views, 0)
+      .InRange("unit_resolution", unit_resolution, 4, 64)
+      .AtLeast("min_component_triangles", min_component_triangles, 0);
+}
+
+SurfaceMesh MeshFromDepthMaps(const std::vector<FusionView>& views, const SurfaceMeshOptions& options) {
+  THROW_CHECK_OPTIONS(options);
+  // Voxels finer than the pixels' footprint on the surface add nothing but time: the voxel is at
+  // least the median depth over the focal length, the truncation as many voxels as asked.
+  std::vector<float> depths;
+  for (const FusionView& view : views) {
+    for (int y = 0; y < view.depth.rows; y += 8) {
+      for (int x = 0; x < view.depth.cols; x += 8) {
+        if (const float d = view.depth.at<float>(y, x); d > 0) depths.push_back(d / static_cast<float>(view.camera.fx));
+      }
+    }
+  }
+  double voxel = options.voxel_size_m;
+  if (!depths.empty()) {
+    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+    const double footprint = depths[depths.size() / 2];
+    voxel = std::max(voxel, footprint);
+    // The surface is counted in cells four voxels wide, from pixels at most half a cell apart; a
+    // smooth surface crosses 16 times as many voxels, and marching cubes gives 1.5 to 3.5
+    // triangles per voxel crossed (more where the views' depths disagree a little: measured on
+    // generated and real captures), so the upper end keeps the first try within the budget.
+    constexpr double kTrianglesPerVoxel = 3.5;
+    const double cell = 4 * voxel;
+    const int stride = std::max(1, static_cast<int>(cell / (2 * footprint)));
+    const double expected =
+        kTrianglesPerVoxel * 16 * static_cast<double>(SurfaceCells(views, cell, stride, options.max_depth_m));
+    if (expected > options.max_triangles) voxel *= std::sqrt(expected / options.max_triangles);
+  }
+  std::shared_ptr<open3d::geometry::TriangleMesh> extracted = TsdfSurface(views, voxel, options);
+  // Where the surface is rougher than the estimate allows, once more with a voxel coarser by the
+  // excess: the triangles fall as about 1 / voxel^2.
+  while (extracted->triangles_.size() > static_cast<std::size_t>(options.max_triangles)) {
+    voxel *= 1.05 * std::sqrt(static_cast<double>(extracted->triangles_.size()) / options.max_triangles);
+    extracted = TsdfSurface(views, voxel, options);
+  }
   extracted->ComputeVertexNormals();
   SurfaceMesh result;
+  result.voxel_size_m = voxel;
   const std::size_t n = extracted->vertices_.size();
   result.mesh.vertices.reserve(n);
   result.mesh.vertex_normals.reserve(n);

@@ -20,9 +20,12 @@ namespace mvf {
 
 struct SurfaceMeshOptions {
   bool enabled = true;            // false: no mesh
-  // TSDF voxel edge, > 0; at least the views' median pixel footprint (depth / focal length), the
-  // truncation growing with it.
+  // TSDF voxel edge, > 0; at least the views' median pixel footprint (depth / focal length), and
+  // coarser where the surface seen would give more than max_triangles; the truncation grows with it.
   double voxel_size_m = 0.002;
+  // The mesh's size, and with it the volume's memory and time, is bounded: the voxel grows until
+  // the surface the views cross is expected to give at most this many triangles, >= 1000.
+  int max_triangles = 500000;
   double truncation_m = 0.008;    // signed distances are truncated at this, > voxel_size_m
   double max_depth_m = 3.0;       // depths beyond this are not integrated, > 0
   int max_views = 0;              // integrate at most this many views, evenly spaced; 0 = all, >= 0
@@ -38,10 +41,12 @@ MVF_DECLARE_OPTIONS_JSON(SurfaceMeshOptions);
 struct SurfaceMesh {
   TriangleMesh mesh;                        // world frame, with vertex normals
   std::vector<Eigen::Vector3f> colors;      // per vertex, RGB in [0, 1]
+  double voxel_size_m = 0;                  // the TSDF voxel it was extracted at
 };
 
 // Integrates `views` (depth in metres, 0 = none; pinhole cameras) into one TSDF and extracts its
-// zero crossing. Views with no depth are skipped; an empty mesh when none has any.
+// zero crossing, at most options.max_triangles triangles. Views with no depth are skipped; an
+// empty mesh when none has any.
 SurfaceMesh MeshFromDepthMaps(const std::vector<FusionView>& views, const SurfaceMeshOptions& options);
 
 }  // namespace mvf

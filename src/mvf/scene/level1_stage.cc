@@ -67,7 +67,7 @@ class PosesAndCloudStage final : public LevelStage {
     const PoseRefinerRegistry::Choice& choice = inputs.options.pose_refiner;
     const std::unique_ptr<PoseRefiner> refiner = choice.Make();
     result.poses = RefineScanKeyframes(
-        *refiner, {capture, inputs.images, &inputs.sift, inputs.out / (choice.backend() + "_backend"), inputs.progress},
+        *refiner, {capture, inputs.images, &inputs.sift, inputs.out / (choice.backend() + "_backend"), inputs.progress, {}},
         inputs.options.scan_keyframes);
     const RefinedPoses& refined = *result.poses;
     for (std::size_t i = 0; i < capture.frames.size(); ++i) {
