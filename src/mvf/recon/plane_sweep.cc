@@ -9,6 +9,7 @@
 
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
+#include "mvf/util/vector_clones.h"
 
 namespace mvf {
 
@@ -100,11 +101,16 @@ cv::Mat PlaneInverseDepth(const Eigen::Vector4d& world_plane, const StereoView& 
 
 // Buffers of one stage, allocated once and reused by every hypothesis and view.
 struct StageBuffers {
-  cv::Mat map_x, map_y, warped, mean_w, mean_ww, mean_rw, product;
+  cv::Mat map_x, map_y, warped;
+  // WarpedCost's window sums: one padded row of each image, the horizontal sums of the last 2r+1
+  // rows (a ring) of the warped image, its square and its product with the reference, and their
+  // vertical sums for one row.
+  std::vector<float> padded_w, padded_r, row_sums, window_sums;
 };
 
 // Where each reference pixel at inverse depth `inverse_depth` lands in the view of `warp`
 // (-1e4 where behind that camera or without a depth).
+MVF_VECTOR_CLONES
 void WarpMaps(const Warp& warp, const cv::Mat& inverse_depth, cv::Mat& map_x, cv::Mat& map_y) {
   // Locals and restrict-qualified rows: no aliasing, so the loop vectorises.
   const float a0 = warp.a[0], a1 = warp.a[1], a2 = warp.a[2], a3 = warp.a[3], a4 = warp.a[4], a5 = warp.a[5];
@@ -128,33 +134,95 @@ void WarpMaps(const Warp& warp, const cv::Mat& inverse_depth, cv::Mat& map_x, cv
   }
 }
 
+// BORDER_REFLECT's index (fedcba|abcdef) of i in [0, n), for |overshoot| <= n.
+inline int Reflect(int i, int n) { return i < 0 ? -i - 1 : (i >= n ? 2 * n - i - 1 : i); }
+
+// Sums of `taps` neighbours along a padded row of the warped image `w`, of its square and of its
+// product with the reference row `r`. Restrict-qualified parameters: the buffers do not overlap,
+// so the loops vectorise (as locals GCC cannot tell).
+inline void HorizontalSums(const float* __restrict w, const float* __restrict r, int taps, int cols,
+                           float* __restrict sum_w, float* __restrict sum_ww, float* __restrict sum_rw) {
+  std::fill(sum_w, sum_w + cols, 0.0f);
+  std::fill(sum_ww, sum_ww + cols, 0.0f);
+  std::fill(sum_rw, sum_rw + cols, 0.0f);
+  for (int j = 0; j < taps; ++j) {
+    for (int x = 0; x < cols; ++x) {
+      const float value = w[x + j];
+      sum_w[x] += value;
+      sum_ww[x] += value * value;
+      sum_rw[x] += value * r[x + j];
+    }
+  }
+}
+
+// Adds one row of the three horizontal sums into the window sums.
+inline void AddSums(const float* __restrict w, const float* __restrict ww, const float* __restrict rw, int cols,
+                    float* __restrict sum_w, float* __restrict sum_ww, float* __restrict sum_rw) {
+  for (int x = 0; x < cols; ++x) {
+    sum_w[x] += w[x];
+    sum_ww[x] += ww[x];
+    sum_rw[x] += rw[x];
+  }
+}
+
 // 1 - NCC of the (2r+1)^2 windows of the reference and `source` warped at inverse depths
 // `inverse_depth` (per pixel). kNoCost where the centre leaves the source image or a window is flat.
+// The window means of the warped image, its square and its product with the reference come from
+// one pass: horizontal sums of each row into a ring of 2r+1 rows, then the vertical sums and the
+// NCC of each row, as three cv::boxFilter calls and two cv::multiply would, with borders reflected
+// as BORDER_REFLECT does, but without six whole-image passes through memory (they were a third
+// of the stereo's time).
+MVF_VECTOR_CLONES
 void WarpedCost(const cv::Mat& reference, const cv::Mat& mean_r, const cv::Mat& var_r, const cv::Mat& source,
                 const Warp& warp, const cv::Mat& inverse_depth, int radius, StageBuffers& buffers, cv::Mat& cost) {
-  const int rows = reference.rows, cols = reference.cols;
+  const int rows = reference.rows, cols = reference.cols, taps = 2 * radius + 1;
   const float max_x = static_cast<float>(source.cols - 1), max_y = static_cast<float>(source.rows - 1);
   WarpMaps(warp, inverse_depth, buffers.map_x, buffers.map_y);
   cv::remap(source, buffers.warped, buffers.map_x, buffers.map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  const cv::Size window(2 * radius + 1, 2 * radius + 1);
-  cv::boxFilter(buffers.warped, buffers.mean_w, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
-  cv::multiply(buffers.warped, buffers.warped, buffers.product);
-  cv::boxFilter(buffers.product, buffers.mean_ww, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
-  cv::multiply(buffers.warped, reference, buffers.product);
-  cv::boxFilter(buffers.product, buffers.mean_rw, CV_32F, window, cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  const std::size_t stride = static_cast<std::size_t>(cols);
+  buffers.padded_w.resize(stride + 2 * radius);
+  buffers.padded_r.resize(stride + 2 * radius);
+  buffers.row_sums.resize(3 * taps * stride);
+  // The ring's slot of image row y: its sums of w, w^2 and r w.
+  auto slot = [&](int y, int channel) { return buffers.row_sums.data() + (3 * (y % taps) + channel) * stride; };
+  auto add_row = [&](int y) {
+    const float* w = buffers.warped.ptr<float>(y);
+    const float* r = reference.ptr<float>(y);
+    float* __restrict pw = buffers.padded_w.data();
+    float* __restrict pr = buffers.padded_r.data();
+    std::copy(w, w + cols, pw + radius);
+    std::copy(r, r + cols, pr + radius);
+    for (int k = 0; k < radius; ++k) {
+      pw[k] = w[Reflect(k - radius, cols)];
+      pr[k] = r[Reflect(k - radius, cols)];
+      pw[cols + radius + k] = w[Reflect(cols + k, cols)];
+      pr[cols + radius + k] = r[Reflect(cols + k, cols)];
+    }
+    HorizontalSums(pw, pr, taps, cols, slot(y, 0), slot(y, 1), slot(y, 2));
+  };
+  const float normalise = 1.0f / static_cast<float>(taps * taps);
   constexpr float kMinVariance = 1e-5f;
-  for (int y = 0; y < rows; ++y) {
+  std::vector<float>& sums = buffers.window_sums;
+  sums.resize(3 * stride);
+  for (int y = 0, next = 0; y < rows; ++y) {
+    for (; next <= std::min(y + radius, rows - 1); ++next) add_row(next);
+    float* __restrict mw = sums.data();
+    float* __restrict mww = mw + stride;
+    float* __restrict mrw = mww + stride;
+    std::fill(sums.begin(), sums.end(), 0.0f);
+    for (int dy = -radius; dy <= radius; ++dy) {
+      const int yy = Reflect(y + dy, rows);
+      AddSums(slot(yy, 0), slot(yy, 1), slot(yy, 2), cols, mw, mww, mrw);
+    }
     const float* __restrict mx = buffers.map_x.ptr<float>(y);
     const float* __restrict my = buffers.map_y.ptr<float>(y);
     const float* __restrict mr = mean_r.ptr<float>(y);
     const float* __restrict vr = var_r.ptr<float>(y);
-    const float* __restrict mw = buffers.mean_w.ptr<float>(y);
-    const float* __restrict mww = buffers.mean_ww.ptr<float>(y);
-    const float* __restrict mrw = buffers.mean_rw.ptr<float>(y);
     float* __restrict c = cost.ptr<float>(y);
     for (int x = 0; x < cols; ++x) {
-      const float var_w = mww[x] - mw[x] * mw[x];
-      const float covariance = mrw[x] - mr[x] * mw[x];
+      const float m = mw[x] * normalise;
+      const float var_w = mww[x] * normalise - m * m;
+      const float covariance = mrw[x] * normalise - mr[x] * m;
       const float ncc = covariance / std::sqrt(std::max(vr[x], kMinVariance) * std::max(var_w, kMinVariance));
       const bool valid = (mx[x] >= 0) & (mx[x] <= max_x) & (my[x] >= 0) & (my[x] <= max_y) & (var_w > kMinVariance);
       c[x] = valid ? 1.0f - std::min(std::max(ncc, -1.0f), 1.0f) : kNoCost;
@@ -164,6 +232,7 @@ void WarpedCost(const cv::Mat& reference, const cv::Mat& mean_r, const cv::Mat& 
 
 // Mean of the `best` smallest of the per-view costs, per pixel: each view's cost passes through a
 // branch-free compare-exchange chain that keeps the `keep` smallest sorted (vectorised over x).
+MVF_VECTOR_CLONES
 void AggregateBestViews(const std::vector<cv::Mat>& view_costs, int best, std::vector<float>& smallest, cv::Mat& cost) {
   const int views = static_cast<int>(view_costs.size());
   const int keep = std::min(best, views);

@@ -9,7 +9,7 @@
 // docs/benchmarks.md has the accuracy and time this gives.
 //
 // Per stage and hypothesis: every source image is warped into the reference view through the
-// hypothesised depth of each pixel (cv::remap), the NCC of 7x7 windows comes from box filters,
+// hypothesised depth of each pixel (cv::remap), the NCC of 7x7 windows comes from window sums,
 // and the cost of a pixel is the mean of (1 - NCC) over its best `num_best_views` source views
 // (COLMAP's occlusion-robust aggregation). The winner per pixel is refined by a parabola through
 // its neighbours' costs. Hypotheses are uniform in inverse depth. When the table plane is known,
