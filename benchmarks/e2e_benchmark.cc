@@ -1,11 +1,15 @@
-// End-to-end suite: the whole of `mvfusion run` (Levels 1, 2 and 3 with the integration and every
-// output) on generated 640x480 tabletops of about 10 objects (8 unknown, a known box and a known
-// can) at several frame counts. Per frame count: wall time per stage and in total, the peak
-// resident memory of the run (VmHWM, reset before it), seconds per frame (the growth with the
-// frame count), and what the run found: the integrated detection rate (the paper's Table I rule,
-// with the primitives and the known objects alone beside it) and the cloud's F-score at 5 mm.
-// Writes JSON.
-//   build/benchmarks/e2e_benchmark [--frames 60,120] [--seed 1] [--cache DIR] [--json out.json]
+// End-to-end and scale suite: the whole of `mvfusion run` (Levels 1, 2 and 3 with the integration
+// and every output) on generated tabletops of about 10 objects (8 unknown, a known box and a known
+// can) at several frame counts and image sizes. Per capture: wall time per stage and in total, the
+// peak resident memory of the run (VmHWM, reset before it) and of each of its progress stages
+// (reset as each begins; what is still held from earlier stages counts), seconds per frame (the
+// growth with the frame count), the keyframes, and what the run found: the integrated detection
+// rate (the paper's Table I rule, with the primitives and the known objects alone beside it) and
+// the cloud's F-score at 5 mm. Captures of at least --video-from frames are one sweep filmed as a
+// video: the arm's errors and the look-at jitter change smoothly over 50 frames, as a 30 Hz
+// camera's do. Writes JSON.
+//   build/benchmarks/e2e_benchmark [--frames 60,120] [--sizes 640x480,1280x720] [--video-from 500]
+//                                  [--seed 1] [--cache DIR] [--json out.json]
 // --cache keeps the generated captures in DIR between runs (the pipeline always reruns).
 
 #include <algorithm>
@@ -13,7 +17,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -47,9 +53,13 @@ int main(int argc, char** argv) {
   mvf::KeepFreedMemory();
   CLI::App app("End-to-end benchmark of mvfusion run.");
   std::vector<int> frame_counts = {60, 120};
+  std::vector<std::string> sizes = {"640x480"};
+  int video_from = 500;
   std::uint64_t seed = 1;
   std::string json_path = "e2e_benchmark.json", cache;
   app.add_option("--frames", frame_counts, "frame counts")->delimiter(',');
+  app.add_option("--sizes", sizes, "image sizes, WIDTHxHEIGHT")->delimiter(',');
+  app.add_option("--video-from", video_from, "captures of at least this many frames are filmed as a video");
   app.add_option("--seed", seed, "scene seed");
   app.add_option("--cache", cache, "folder that keeps the generated captures between runs");
   app.add_option("--json", json_path, "where to write the results");
@@ -58,64 +68,125 @@ int main(int argc, char** argv) {
       cache.empty() ? std::filesystem::temp_directory_path() / "mvf_e2e_benchmark" : std::filesystem::path(cache);
 
   using namespace mvf::stage_names;
-  const std::vector<std::string> stages = {kValidate,        kPoseRefinement, kStereo,  kFusion,  kWriteDense,
-                                           kDepthRefinement, kSegmentation,   kVoting,  kFitting, kWriteShapes,
-                                           kDetection,       kPoseFusion,     kShapeDetection, kWrite};
-  std::vector<std::string> header = {"frames"};
+  const std::vector<std::string> stages = {kValidate,     kPoseRefinement,  kStereo,       kFusion,  kSurfaceMesh,
+                                           kWriteDense,   kDepthRefinement, kSegmentation, kVoting,  kFitting,
+                                           kWriteShapes,  kDetection,       kPoseFusion,   kShapeDetection, kWrite};
+  std::vector<std::string> header = {"size", "frames", "keyframes"};
   header.insert(header.end(), stages.begin(), stages.end());
   header.insert(header.end(), {"total s", "s/frame", "peak GiB"});
   mvf::TextTable timing(header);
-  mvf::TextTable found({"frames", "objects", "primitives alone", "known alone", "integrated", "F-score 5 mm",
-                        "cloud points"});
+  mvf::TextTable found({"size", "frames", "objects", "primitives alone", "known alone", "integrated",
+                        "F-score 5 mm", "cloud points", "mesh triangles"});
+  // The progress stages' peaks per run; the columns in the order the stages first report.
+  std::vector<std::string> progress_stages;
+  std::vector<std::pair<std::string, std::map<std::string, double>>> stage_peaks;
+  constexpr char kAfterLastProgress[] = "writing";  // from the last progress report to the end
   nlohmann::json json = nlohmann::json::array();
-  for (const int frames : frame_counts) {
-    const std::filesystem::path folder = scratch / ("frames_" + std::to_string(frames) + "_seed_" + std::to_string(seed));
-    const std::filesystem::path capture_folder = folder / "capture", out = folder / "out";
-    if (!std::filesystem::exists(capture_folder / "groundtruth.json")) {
-      mvf::SynthOptions synth;
-      synth.seed = seed;
-      synth.num_frames = frames;
-      mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
+  for (const std::string& size : sizes) {
+    int width = 0, height = 0;
+    if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width <= 0 || height <= 0) {
+      std::fprintf(stderr, "--sizes: %s is not WIDTHxHEIGHT\n", size.c_str());
+      return 2;
     }
-    std::filesystem::remove_all(out);
-    ResetPeakMemory();
-    const mvf::Timer timer;
-    const mvf::PipelineResult result = mvf::RunPipeline(capture_folder, out, mvf::PipelineOptions());
-    const double total = timer.ElapsedSeconds();
-    const double peak = PeakMemoryGiB();
+    for (const int frames : frame_counts) {
+      const bool video = frames >= video_from;
+      const std::string name = size + ", " + std::to_string(frames) + (video ? " (video)" : "");
+      const std::filesystem::path folder = scratch / ("frames_" + std::to_string(frames) + "_" + size +
+                                                      (video ? "_video" : "") + "_seed_" + std::to_string(seed));
+      const std::filesystem::path capture_folder = folder / "capture", out = folder / "out";
+      if (!std::filesystem::exists(capture_folder / "groundtruth.json")) {
+        mvf::SynthOptions synth;
+        synth.seed = seed;
+        synth.num_frames = frames;
+        synth.width = width;
+        synth.height = height;
+        if (video) synth.noise.smooth_frames = synth.path.look_at_smooth_frames = 50;
+        mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
+      }
+      std::filesystem::remove_all(out);
+      // As each progress stage begins, the one before gets the peak since it began.
+      std::map<std::string, double> peaks;
+      std::string current;
+      double peak = 0;
+      auto next_stage = [&](const std::string& stage) {
+        const double stage_peak = PeakMemoryGiB();
+        peak = std::max(peak, stage_peak);
+        if (!current.empty()) peaks[current] = std::max(peaks[current], stage_peak);
+        if (std::find(progress_stages.begin(), progress_stages.end(), stage) == progress_stages.end()) {
+          progress_stages.push_back(stage);
+        }
+        current = stage;
+        ResetPeakMemory();
+      };
+      std::mutex mutex;
+      ResetPeakMemory();
+      const mvf::Timer timer;
+      const mvf::PipelineResult result = mvf::RunPipeline(
+          capture_folder, out, mvf::PipelineOptions(), [&](std::string_view stage, std::size_t, std::size_t) {
+            const std::lock_guard<std::mutex> lock(mutex);
+            if (stage != current) next_stage(std::string(stage));
+          });
+      const double total = timer.ElapsedSeconds();
+      next_stage(kAfterLastProgress);
+      peaks[kAfterLastProgress] = PeakMemoryGiB();
+      peak = std::max(peak, peaks[kAfterLastProgress]);
+      stage_peaks.emplace_back(name, peaks);
+      const std::size_t keyframes =
+          std::count_if(result.model.frames.begin(), result.model.frames.end(),
+                        [](const mvf::SceneFrame& f) { return f.registration.keyframe; });
 
-    // As `mvfusion eval` scores it (report/evaluation.h).
-    const mvf::SceneEvaluation evaluation = mvf::EvaluateScene(mvf::ReadEvaluationInputs(capture_folder, out));
-    const mvf::DetectionRates rates = evaluation.detection_rates.value();
-    const auto dense = std::find_if(evaluation.clouds.begin(), evaluation.clouds.end(),
-                                    [](const mvf::CloudEvaluation& c) { return c.name == "dense cloud (absolute)"; });
-    const mvf::FScore fscore = *std::find_if(dense->scores.begin(), dense->scores.end(),
-                                             [](const mvf::FScore& f) { return f.threshold_m == 0.005; });
+      // As `mvfusion eval` scores it (report/evaluation.h).
+      const mvf::SceneEvaluation evaluation = mvf::EvaluateScene(mvf::ReadEvaluationInputs(capture_folder, out));
+      const mvf::DetectionRates rates = evaluation.detection_rates.value();
+      const auto dense =
+          std::find_if(evaluation.clouds.begin(), evaluation.clouds.end(),
+                       [](const mvf::CloudEvaluation& c) { return c.name == "dense cloud (absolute)"; });
+      const mvf::FScore fscore = *std::find_if(dense->scores.begin(), dense->scores.end(),
+                                               [](const mvf::FScore& f) { return f.threshold_m == 0.005; });
 
-    std::vector<std::string> row = {std::to_string(frames)};
-    nlohmann::json entry = {{"frames", frames}, {"seed", seed}};
-    for (const std::string& stage : stages) {
-      const auto at = result.model.timings_s.find(stage);
-      const double seconds = at == result.model.timings_s.end() ? 0.0 : at->second;
-      row.push_back(mvf::FormatFixed(seconds, 1));
-      entry["stages_s"][stage] = seconds;
+      std::vector<std::string> row = {size, std::to_string(frames) + (video ? " (video)" : ""),
+                                      std::to_string(keyframes)};
+      nlohmann::json entry = {
+          {"size", size}, {"frames", frames}, {"video", video}, {"keyframes", keyframes}, {"seed", seed}};
+      for (const std::string& stage : stages) {
+        const auto at = result.model.timings_s.find(stage);
+        const double seconds = at == result.model.timings_s.end() ? 0.0 : at->second;
+        row.push_back(mvf::FormatFixed(seconds, 1));
+        entry["stages_s"][stage] = seconds;
+      }
+      row.insert(row.end(),
+                 {mvf::FormatFixed(total, 1), mvf::FormatFixed(total / frames, 2), mvf::FormatFixed(peak, 2)});
+      timing.AddRow(row);
+      const std::size_t triangles = result.dense->mesh.mesh.triangles.size();
+      found.AddRow({size, std::to_string(frames), std::to_string(rates.num_objects),
+                    mvf::FormatFixed(rates.primitives_rate, 3), mvf::FormatFixed(rates.known_rate, 3),
+                    mvf::FormatFixed(rates.integrated_rate, 3), mvf::FormatFixed(fscore.fscore, 3),
+                    std::to_string(result.dense->cloud.points.size()), std::to_string(triangles)});
+      entry.update({{"total_s", total}, {"seconds_per_frame", total / frames}, {"peak_memory_gib", peak},
+                    {"stage_peak_memory_gib", peaks}, {"objects", rates.num_objects},
+                    {"primitives_rate", rates.primitives_rate}, {"known_rate", rates.known_rate},
+                    {"integrated_rate", rates.integrated_rate}, {"fscore_5mm", fscore.fscore},
+                    {"cloud_points", result.dense->cloud.points.size()}, {"mesh_triangles", triangles}});
+      json.push_back(entry);
+      std::printf("%s: %.1f s, peak %.2f GiB\n", name.c_str(), total, peak);
+      std::fflush(stdout);
     }
-    row.insert(row.end(), {mvf::FormatFixed(total, 1), mvf::FormatFixed(total / frames, 2), mvf::FormatFixed(peak, 2)});
-    timing.AddRow(row);
-    found.AddRow({std::to_string(frames), std::to_string(rates.num_objects),
-                  mvf::FormatFixed(rates.primitives_rate, 3), mvf::FormatFixed(rates.known_rate, 3),
-                  mvf::FormatFixed(rates.integrated_rate, 3), mvf::FormatFixed(fscore.fscore, 3),
-                  std::to_string(result.dense->cloud.points.size())});
-    entry.update({{"total_s", total}, {"seconds_per_frame", total / frames}, {"peak_memory_gib", peak},
-                  {"objects", rates.num_objects}, {"primitives_rate", rates.primitives_rate},
-                  {"known_rate", rates.known_rate}, {"integrated_rate", rates.integrated_rate},
-                  {"fscore_5mm", fscore.fscore}, {"cloud_points", result.dense->cloud.points.size()}});
-    json.push_back(entry);
-    std::printf("%d frames: %.1f s, peak %.2f GiB\n", frames, total, peak);
-    std::fflush(stdout);
+  }
+  std::vector<std::string> memory_header = {"capture"};
+  memory_header.insert(memory_header.end(), progress_stages.begin(), progress_stages.end());
+  mvf::TextTable memory(memory_header);
+  for (const auto& [capture, peaks] : stage_peaks) {
+    std::vector<std::string> row = {capture};
+    for (const std::string& stage : progress_stages) {
+      const auto at = peaks.find(stage);
+      row.push_back(at == peaks.end() ? "-" : mvf::FormatFixed(at->second, 2));
+    }
+    memory.AddRow(row);
   }
   std::printf("\nend to end, %d threads (stage seconds; the paper: about 10 minutes for 100 images on a GPU)\n%s",
               mvf::AvailableThreads(), timing.ToString().c_str());
+  std::printf("\npeak memory per progress stage, GiB (what earlier stages still hold counts)\n%s",
+              memory.ToString().c_str());
   std::printf("\nwhat the runs found (detection rate by the paper's rule)\n%s", found.ToString().c_str());
   mvf::WriteJsonAtomically(json_path, json);
   std::printf("\nresults: %s\n", json_path.c_str());

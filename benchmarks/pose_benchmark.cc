@@ -545,7 +545,7 @@ int main(int argc, char** argv) {
     mvf::Timer timer;
     const mvf::SharedSift sift(scene.images, request);
     const mvf::RefinedPoses video = mvf::RefineScanKeyframes(
-        *refiner, {scene.capture, scene.images, &sift, scratch / "work", nullptr}, mvf::ScanKeyframeOptions());
+        *refiner, {scene.capture, scene.images, &sift, scratch / "work", nullptr, {}}, mvf::ScanKeyframeOptions());
     const double video_s = timer.ElapsedSeconds();
     std::fprintf(stderr, "%s\n", video.summary.c_str());
     // The keyframes alone, as a capture of their own.
@@ -559,7 +559,7 @@ int main(int argc, char** argv) {
     timer.Restart();
     const mvf::SharedSift keyframe_sift(keyframe_capture.images, request);
     const mvf::RefinedPoses alone = refiner->Refine(
-        {keyframe_capture.capture, keyframe_capture.images, &keyframe_sift, scratch / "work", nullptr});
+        {keyframe_capture.capture, keyframe_capture.images, &keyframe_sift, scratch / "work", nullptr, {}});
     const double alone_s = timer.ElapsedSeconds();
     // Median errors of `poses` (every frame's) over the keyframes and over the others.
     const auto medians = [&](const std::vector<mvf::Rigid3d>& poses, bool of_keyframes) {

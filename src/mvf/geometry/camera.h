@@ -39,6 +39,20 @@ struct Camera {
     return pinhole;
   }
 
+  // The camera of its images resized to width x height (pixel centres at integers); distortion
+  // is kept (it acts on normalised coordinates).
+  Camera Resized(int new_width, int new_height) const {
+    Camera resized = *this;
+    const double sx = static_cast<double>(new_width) / width, sy = static_cast<double>(new_height) / height;
+    resized.width = new_width;
+    resized.height = new_height;
+    resized.fx *= sx;
+    resized.fy *= sy;
+    resized.cx = (cx + 0.5) * sx - 0.5;
+    resized.cy = (cy + 0.5) * sy - 0.5;
+    return resized;
+  }
+
   // Pixel of a point given in the camera frame. Requires z > 0.
   Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const;
   // Applies the distortion to normalised coordinates (x/z, y/z) and then K.

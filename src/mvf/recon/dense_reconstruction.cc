@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -45,9 +46,43 @@ Undistortion MakeUndistortion(const Camera& camera) {
   return u;
 }
 
+// How many times the stereo's images are halved (DenseOptions::min_pixels_per_voxel): the
+// reference views' pixel footprint at the median depth of the sparse points they see (over all
+// of them), against the fusion's voxel, while the coarsest pyramid level keeps 16 pixels a side.
+int ImageHalvings(const std::vector<int>& reference_frames, const std::vector<Camera>& cameras,
+                  const std::vector<Rigid3d>& world_from_camera, const SparseVisibility& sparse, int levels,
+                  const DenseOptions& options) {
+  if (options.min_pixels_per_voxel <= 0 || options.fusion.voxel_size_m <= 0) return 0;
+  std::vector<int> reference_of(cameras.size(), -1);
+  int smallest_side = std::numeric_limits<int>::max();
+  for (std::size_t r = 0; r < reference_frames.size(); ++r) {
+    reference_of[reference_frames[r]] = static_cast<int>(r);
+    smallest_side = std::min({smallest_side, cameras[reference_frames[r]].width, cameras[reference_frames[r]].height});
+  }
+  std::vector<Rigid3d> camera_from_world;
+  for (const Rigid3d& pose : world_from_camera) camera_from_world.push_back(pose.Inverse());
+  std::vector<double> footprints;
+  for (std::size_t k = 0; k < sparse.points.size(); ++k) {
+    for (const int frame : sparse.frames[k]) {
+      if (reference_of[frame] < 0) continue;
+      const double z = (camera_from_world[frame] * sparse.points[k].cast<double>()).z();
+      if (z > 0) footprints.push_back(z / cameras[frame].fx);
+    }
+  }
+  if (footprints.empty()) return 0;
+  std::nth_element(footprints.begin(), footprints.begin() + footprints.size() / 2, footprints.end());
+  const double pixels_per_voxel = options.fusion.voxel_size_m / footprints[footprints.size() / 2];
+  int halvings = 0;
+  while (pixels_per_voxel / (2 << halvings) >= options.min_pixels_per_voxel &&
+         (smallest_side >> (halvings + levels)) >= 16) {
+    ++halvings;
+  }
+  return halvings;
+}
+
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(DenseOptions, keyframes, sources, stereo, geometric_consistency, geometric_neighbours, fusion, fusion_neighbours, mesh, table)
+MVF_DEFINE_OPTIONS_JSON(DenseOptions, keyframes, sources, stereo, geometric_consistency, geometric_neighbours, fusion, fusion_neighbours, min_pixels_per_voxel, mesh, table)
 
 bool DenseOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -57,13 +92,16 @@ bool DenseOptions::Check(std::string* why) const {
       .AtLeast("geometric_neighbours", geometric_neighbours, 1)
       .Part("fusion", fusion)
       .AtLeast("fusion_neighbours", fusion_neighbours, 1)
+      .AtLeast("min_pixels_per_voxel", min_pixels_per_voxel, 0)
       .Part("mesh", mesh)
       .Part("table", table);
 }
 
 std::string DenseResult::BriefReport() const {
   std::ostringstream text;
-  text << depth_maps.size() << " depth maps, " << num_consistent_pixels << " consistent pixels, "
+  text << depth_maps.size() << " depth maps";
+  if (image_halvings > 0) text << " (images halved " << image_halvings << (image_halvings == 1 ? " time)" : " times)");
+  text << ", " << num_consistent_pixels << " consistent pixels, "
        << cloud.size() << " points, " << mesh.mesh.triangles.size() << " mesh triangles";
   if (!mesh.mesh.triangles.empty()) text << " (" << FormatFixed(1000 * mesh.voxel_size_m, 1) << " mm voxels)";
   text << "; stereo " << stereo_s
@@ -126,7 +164,10 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
   }
   const std::unique_ptr<DepthEstimator> estimator = options.stereo.Make();
   const int levels = estimator->NumLevels();
+  result.image_halvings = ImageHalvings(reference_frames, cameras, world_from_camera, sparse, levels, options);
+  // Undistorted and halved images, with their pinhole cameras.
   std::vector<cv::Mat> undistorted(n);
+  std::vector<Camera> pinholes(n);
   std::vector<StereoView> views(n);
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
     if (!needed[i]) return;
@@ -136,7 +177,15 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     } else {
       undistorted[i] = images[i];
     }
-    views[i] = MakeStereoView(undistorted[i], cameras[i].WithoutDistortion(), world_from_camera[i], levels);
+    pinholes[i] = cameras[i].WithoutDistortion();
+    for (int h = 0; h < result.image_halvings; ++h) {
+      cv::Mat half;
+      cv::resize(undistorted[i], half, cv::Size((undistorted[i].cols + 1) / 2, (undistorted[i].rows + 1) / 2), 0, 0,
+                 cv::INTER_AREA);
+      undistorted[i] = half;
+      pinholes[i] = pinholes[i].Resized(half.cols, half.rows);
+    }
+    views[i] = MakeStereoView(undistorted[i], pinholes[i], world_from_camera[i], levels);
   });
 
   // The table in the sparse points (of the frames that see them).
@@ -170,6 +219,11 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
         cv::remap(mask, pinhole, undistortion_of[frame]->to_pinhole_x, undistortion_of[frame]->to_pinhole_y,
                   cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(255));
         mask = pinhole;
+      }
+      if (mask.size() != depth[r].depth.size()) {
+        cv::Mat halved;  // a pixel of the halved grid is masked where its nearest full-size one is
+        cv::resize(mask, halved, depth[r].depth.size(), 0, 0, cv::INTER_NEAREST);
+        mask = halved;
       }
       depth[r].depth.setTo(0, mask == 0);
       if (!depth[r].cost.empty()) depth[r].cost.setTo(2, mask == 0);
@@ -222,7 +276,7 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
     view.depth = depth[r].depth;
     if (options.fusion.weight_by_cost) view.cost = depth[r].cost;  // else freed with `depth` below
     view.color = undistorted[frame];
-    view.camera = cameras[frame].WithoutDistortion();
+    view.camera = pinholes[frame];
     view.world_from_camera = world_from_camera[frame];
     for (std::size_t j = 0; j < neighbours[r].size() && static_cast<int>(j) < options.fusion_neighbours; ++j) {
       view.neighbours.push_back(neighbours[r][j]);
@@ -232,17 +286,42 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
   FusionResult fused = FuseDepthMaps(fusion_views, options.fusion);
   result.cloud = std::move(fused.cloud);
   result.num_consistent_pixels = fused.num_consistent_pixels;
-  // Depth maps back onto each frame's own (distorted) pixel grid.
+  // Depth maps back onto each frame's own (distorted, full-size) pixel grid.
   result.depth_maps.resize(num_references);
   for (std::size_t r = 0; r < num_references; ++r) {
-    result.depth_maps[r].frame = reference_frames[r];
-    const Undistortion* u = undistortion_of[reference_frames[r]];
-    if (u) {
-      cv::remap(fused.fused_depth[r], result.depth_maps[r].depth, u->from_pinhole_x, u->from_pinhole_y,
-                cv::INTER_NEAREST, cv::BORDER_CONSTANT);
-    } else {
+    const int frame = reference_frames[r];
+    result.depth_maps[r].frame = frame;
+    const Undistortion* u = undistortion_of[frame];
+    if (!u && result.image_halvings == 0) {
       result.depth_maps[r].depth = fused.fused_depth[r];  // shares the pixels (the mesh reads them too)
+      continue;
     }
+    // Per pixel of the frame, where it lies on the stereo's grid: through the undistortion, and
+    // scaled as Camera::Resized scales (centres at integers).
+    cv::Mat to_x, to_y;
+    if (u) {
+      to_x = u->from_pinhole_x;
+      to_y = u->from_pinhole_y;
+    } else {
+      to_x.create(cameras[frame].height, cameras[frame].width, CV_32F);
+      to_y.create(to_x.size(), CV_32F);
+      for (int y = 0; y < to_x.rows; ++y) {
+        for (int x = 0; x < to_x.cols; ++x) {
+          to_x.at<float>(y, x) = static_cast<float>(x);
+          to_y.at<float>(y, x) = static_cast<float>(y);
+        }
+      }
+    }
+    if (result.image_halvings > 0) {  // into new maps: the undistortion's are shared by frames
+      const double sx = static_cast<double>(pinholes[frame].width) / cameras[frame].width;
+      const double sy = static_cast<double>(pinholes[frame].height) / cameras[frame].height;
+      cv::Mat scaled_x, scaled_y;
+      to_x.convertTo(scaled_x, CV_32F, sx, 0.5 * sx - 0.5);
+      to_y.convertTo(scaled_y, CV_32F, sy, 0.5 * sy - 0.5);
+      to_x = scaled_x;
+      to_y = scaled_y;
+    }
+    cv::remap(fused.fused_depth[r], result.depth_maps[r].depth, to_x, to_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT);
   }
   result.fusion_s = timer.ElapsedSeconds();
   if (progress) progress("fusion", 1, 1);

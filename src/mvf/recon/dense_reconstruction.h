@@ -38,6 +38,12 @@ struct DenseOptions {
   int geometric_neighbours = 4;  // >= 1
   FusionOptions fusion;
   int fusion_neighbours = 8;  // reference views each depth map is checked against, >= 1
+  // The stereo's images are halved while their pixels at the reference views' median depth stay
+  // at least this many to an edge of the fusion's voxel (fusion.voxel_size_m): depth maps finer
+  // than the cloud keeps add time, not detail. 640x480 at half a metre (1.9 pixels to a 2 mm
+  // voxel) keeps its resolution, 1280x720 is halved. The depth maps written and handed on are on
+  // each frame's own pixel grid all the same. 0 = always the full resolution, >= 0.
+  double min_pixels_per_voxel = 1.5;
   SurfaceMeshOptions mesh;
   // The table plane in the sparse points, handed to the depth estimator as a prior. The sparse
   // points hold fewer of the table's than the dense cloud: 15.0% on seed 1 with a gripper in view
@@ -52,6 +58,7 @@ struct DenseResult {
   std::optional<Eigen::Vector4d> table_plane;  // the sparse points' table (n.x + d = 0), when found
   std::vector<FusedDepthMap> depth_maps;  // of the frames that got one, in frame order
   SurfaceMesh mesh;  // world frame; empty when options.mesh.enabled is false
+  int image_halvings = 0;  // how many times the stereo's images were halved (min_pixels_per_voxel)
   std::size_t num_consistent_pixels = 0;
   double stereo_s = 0, fusion_s = 0, mesh_s = 0;
   std::string BriefReport() const;

@@ -68,10 +68,16 @@ TEST(ReconstructDense, FusesAGeneratedTabletopIntoACloudOnTheTrueSurface) {
   EXPECT_GT(f[0].recall, 0.55);  // 16 frames on a short arc see part of the table only
 }
 
-// Distorted cameras: the stereo runs on undistorted images, and its depth maps come back on the
-// images' own (distorted) pixel grid, where they must match the depth rendered through the lens.
-TEST(ReconstructDense, DepthMapsOfDistortedCamerasLieOnTheImageGrid) {
-  Rng rng(testing::TestSeed());
+// Six views of a textured slab through `camera`, with the depth rendered through its lens, and
+// sparse points on the slab that every frame sees.
+struct SlabViews {
+  std::vector<cv::Mat> images, true_depth;
+  std::vector<Camera> cameras;
+  std::vector<Rigid3d> poses;
+  SparseVisibility sparse;
+};
+
+SlabViews RenderSlab(const Camera& camera, Rng& rng) {
   const Primitive slab = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, -0.01}), {0.8, 0.8, 0.02});
   TriangleMesh mesh = slab.ToMesh();
   cv::Mat grey;
@@ -81,49 +87,85 @@ TEST(ReconstructDense, DepthMapsOfDistortedCamerasLieOnTheImageGrid) {
   RenderScene scene;
   scene.AddMesh(std::move(mesh), {1, 100});
   scene.Commit();
-  Camera camera = Camera::Pinhole(320, 240, 260);
-  camera.distortion = {-0.25, 0.08, 0.001, -0.001, 0};  // strong barrel distortion
-  std::vector<cv::Mat> images, true_depth;
-  std::vector<Camera> cameras;
-  std::vector<Rigid3d> poses;
+  SlabViews views;
   for (int i = 0; i < 6; ++i) {
     const double a = 0.08 * i;
-    poses.push_back(LookAt({0.35 * std::sin(a), -0.35 * std::cos(a), 0.4}, {0, 0, 0}, Eigen::Vector3d::UnitZ()));
-    const RenderedView view = RenderView(scene, camera, poses.back(), RenderOptions());
-    images.emplace_back();
-    view.color.convertTo(images.back(), CV_8UC3, 255.0);
-    true_depth.push_back(view.depth);
-    cameras.push_back(camera);
+    views.poses.push_back(LookAt({0.35 * std::sin(a), -0.35 * std::cos(a), 0.4}, {0, 0, 0}, Eigen::Vector3d::UnitZ()));
+    const RenderedView view = RenderView(scene, camera, views.poses.back(), RenderOptions());
+    views.images.emplace_back();
+    view.color.convertTo(views.images.back(), CV_8UC3, 255.0);
+    views.true_depth.push_back(view.depth);
+    views.cameras.push_back(camera);
   }
-  // Sparse points on the slab, seen by every frame.
-  SparseVisibility sparse;
   for (int k = 0; k < 200; ++k) {
-    sparse.points.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.15, 0.15), 0);
-    sparse.frames.push_back({0, 1, 2, 3, 4, 5});
+    views.sparse.points.emplace_back(rng.Uniform(-0.15, 0.15), rng.Uniform(-0.15, 0.15), 0);
+    views.sparse.frames.push_back({0, 1, 2, 3, 4, 5});
   }
-  DenseOptions options;
-  options.keyframes.min_baseline_m = 0;
-  options.fusion.voxel_size_m = 0;
-  const DenseResult dense =
-      ReconstructDense(images, cameras, poses, sparse, DepthRangesFromSparsePoints(poses, sparse), options);
-  ASSERT_EQ(dense.depth_maps.size(), 6u);
+  return views;
+}
+
+// The depth maps' errors against the rendered truth, on the images' own grid (which they must be on).
+std::vector<double> DepthErrors(const DenseResult& dense, const SlabViews& views) {
   std::vector<double> errors;
-  for (std::size_t k = 0; k < 6; ++k) {
-    const cv::Mat& depth = dense.depth_maps[k].depth;
-    ASSERT_EQ(depth.size(), images[0].size());
-    const cv::Mat& truth = true_depth[dense.depth_maps[k].frame];
-    for (int v = 0; v < depth.rows; ++v) {
-      for (int u = 0; u < depth.cols; ++u) {
-        const float d = depth.at<float>(v, u), t = truth.at<float>(v, u);
+  for (const FusedDepthMap& map : dense.depth_maps) {
+    EXPECT_EQ(map.depth.size(), views.images[0].size());
+    if (map.depth.size() != views.images[0].size()) continue;
+    const cv::Mat& truth = views.true_depth[map.frame];
+    for (int v = 0; v < map.depth.rows; ++v) {
+      for (int u = 0; u < map.depth.cols; ++u) {
+        const float d = map.depth.at<float>(v, u), t = truth.at<float>(v, u);
         if (d > 0 && t > 0) errors.push_back(std::abs(d - t));
       }
     }
   }
+  return errors;
+}
+
+// Distorted cameras: the stereo runs on undistorted images, and its depth maps come back on the
+// images' own (distorted) pixel grid, where they must match the depth rendered through the lens.
+TEST(ReconstructDense, DepthMapsOfDistortedCamerasLieOnTheImageGrid) {
+  Rng rng(testing::TestSeed());
+  Camera camera = Camera::Pinhole(320, 240, 260);
+  camera.distortion = {-0.25, 0.08, 0.001, -0.001, 0};  // strong barrel distortion
+  const SlabViews views = RenderSlab(camera, rng);
+  DenseOptions options;
+  options.keyframes.min_baseline_m = 0;
+  options.fusion.voxel_size_m = 0;
+  const DenseResult dense = ReconstructDense(views.images, views.cameras, views.poses, views.sparse,
+                                             DepthRangesFromSparsePoints(views.poses, views.sparse), options);
+  ASSERT_EQ(dense.depth_maps.size(), 6u);
+  EXPECT_EQ(dense.image_halvings, 0);
+  const std::vector<double> errors = DepthErrors(dense, views);
   EXPECT_GT(errors.size(), 6 * 320 * 240 / 2);
   // Without the undistortion (or with the depth maps left on the pinhole grid) the error at the
   // image edges would be centimetres.
   EXPECT_LT(ComputeErrorStats(errors).median, 0.001);
   EXPECT_LT(ComputeErrorStats(errors).p90, 0.003);
+}
+
+// Pixels four times finer than the fusion's voxel: the stereo runs on images halved once, and the
+// depth maps still come back on the images' full-size, distorted grid.
+TEST(ReconstructDense, HalvesImagesFinerThanTheFusionKeeps) {
+  Rng rng(testing::TestSeed());
+  Camera camera = Camera::Pinhole(640, 480, 520);  // 1 mm pixels at the slab
+  camera.distortion = {-0.25, 0.08, 0.001, -0.001, 0};
+  const SlabViews views = RenderSlab(camera, rng);
+  DenseOptions options;
+  options.keyframes.min_baseline_m = 0;
+  options.fusion.voxel_size_m = 0.004;
+  const DenseResult dense = ReconstructDense(views.images, views.cameras, views.poses, views.sparse,
+                                             DepthRangesFromSparsePoints(views.poses, views.sparse), options);
+  ASSERT_EQ(dense.depth_maps.size(), 6u);
+  EXPECT_EQ(dense.image_halvings, 1);  // 4 pixels to a voxel, 2 once halved, 1 (< 1.5) twice
+  const std::vector<double> errors = DepthErrors(dense, views);
+  EXPECT_GT(errors.size(), 6 * 640 * 480 / 2);
+  EXPECT_LT(ComputeErrorStats(errors).median, 0.001);
+  EXPECT_LT(ComputeErrorStats(errors).p90, 0.003);
+  options.min_pixels_per_voxel = 0;
+  EXPECT_EQ(ReconstructDense(views.images, views.cameras, views.poses, views.sparse,
+                             DepthRangesFromSparsePoints(views.poses, views.sparse), options)
+                .image_halvings,
+            0);
 }
 
 }  // namespace

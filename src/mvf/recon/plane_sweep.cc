@@ -19,19 +19,6 @@ constexpr float kNoCost = 2.0f;  // the cost of a pixel with no valid comparison
 // A sweep depth nearer than the table plane's by more than 0.5% is a surface in front of it.
 constexpr float kInFrontOfPlane = 1.005f;
 
-// The camera of an image resized from `camera.width` to `width` pixels (pixel centres at integers).
-Camera ScaledCamera(const Camera& camera, int width, int height) {
-  Camera scaled = camera;
-  const double sx = static_cast<double>(width) / camera.width, sy = static_cast<double>(height) / camera.height;
-  scaled.width = width;
-  scaled.height = height;
-  scaled.fx *= sx;
-  scaled.fy *= sy;
-  scaled.cx = (camera.cx + 0.5) * sx - 0.5;
-  scaled.cy = (camera.cy + 0.5) * sy - 0.5;
-  return scaled;
-}
-
 // Pixel (x, y) of the reference with inverse depth w maps to source pixel
 // (a0 x + a1 y + a2 + b0 w, ...) / (a6 x + a7 y + a8 + b2 w): K_s (R X + t) with X = K_r^-1 (x, y, 1) / w.
 struct Warp {
@@ -320,7 +307,7 @@ StereoView MakeStereoView(const cv::Mat& undistorted_bgr, const Camera& pinhole,
     const cv::Mat& previous = view.gray.back();
     cv::Mat half;
     cv::resize(previous, half, cv::Size((previous.cols + 1) / 2, (previous.rows + 1) / 2), 0, 0, cv::INTER_AREA);
-    view.cameras.push_back(ScaledCamera(view.cameras.back(), half.cols, half.rows));
+    view.cameras.push_back(view.cameras.back().Resized(half.cols, half.rows));
     view.gray.push_back(std::move(half));
   }
   return view;

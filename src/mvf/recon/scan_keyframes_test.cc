@@ -74,7 +74,7 @@ TEST(RefineScanKeyframes, FollowsTheFramesBetweenKeyframesAsWellAsTheKeyframesAr
   options.min_baseline_m = 0.02;
   options.min_rotation_deg = 4;
   const RefinedPoses refined =
-      RefineScanKeyframes(*refiner, {capture, images, &sift, dir.path() / "work", nullptr}, options);
+      RefineScanKeyframes(*refiner, {capture, images, &sift, dir.path() / "work", nullptr, {}}, options);
 
   ASSERT_EQ(refined.world_from_camera.size(), 48u);
   std::vector<Rigid3d> key_poses, key_truth, other_poses, other_truth, other_kinematic;
