@@ -1,7 +1,8 @@
 // End-to-end and scale suite: the whole of `mvfusion run` (Levels 1, 2 and 3 with the integration
 // and every output) on generated tabletops of about 10 objects (8 unknown, a known box and a known
 // can) at several frame counts and image sizes. Per capture: wall time per stage and in total, the
-// peak resident memory of the run (VmHWM, reset before it) and of each of its progress stages
+// peak resident memory of the run (VmHWM, reset before it once earlier runs' freed memory is
+// returned to the kernel) and of each of its progress stages
 // (reset as each begins; what is still held from earlier stages counts), seconds per frame (the
 // growth with the frame count), the keyframes, and what the run found: the integrated detection
 // rate (the paper's Table I rule, with the primitives and the known objects alone beside it) and
@@ -11,6 +12,8 @@
 //   build/benchmarks/e2e_benchmark [--frames 60,120] [--sizes 640x480,1280x720] [--video-from 500]
 //                                  [--seed 1] [--cache DIR] [--json out.json]
 // --cache keeps the generated captures in DIR between runs (the pipeline always reruns).
+
+#include <malloc.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -38,6 +41,13 @@ namespace {
 
 // The kernel's peak resident set of this process, reset by ResetPeakMemory (Linux >= 4.0).
 void ResetPeakMemory() { std::ofstream("/proc/self/clear_refs") << "5"; }
+
+// Before each run: the memory the last run freed back to the kernel, which KeepFreedMemory
+// (util/memory.h) keeps in the process, so that one run's peak does not start at the last one's.
+void StartRun() {
+  malloc_trim(0);
+  ResetPeakMemory();
+}
 
 double PeakMemoryGiB() {
   std::ifstream status("/proc/self/status");
@@ -119,7 +129,7 @@ int main(int argc, char** argv) {
         ResetPeakMemory();
       };
       std::mutex mutex;
-      ResetPeakMemory();
+      StartRun();
       const mvf::Timer timer;
       const mvf::PipelineResult result = mvf::RunPipeline(
           capture_folder, out, mvf::PipelineOptions(), [&](std::string_view stage, std::size_t, std::size_t) {

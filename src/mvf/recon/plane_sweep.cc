@@ -121,8 +121,12 @@ void WarpMaps(const Warp& warp, const cv::Mat& inverse_depth, cv::Mat& map_x, cv
   }
 }
 
-// BORDER_REFLECT's index (fedcba|abcdef) of i in [0, n), for |overshoot| <= n.
-inline int Reflect(int i, int n) { return i < 0 ? -i - 1 : (i >= n ? 2 * n - i - 1 : i); }
+// BORDER_REFLECT's index (fedcba|abcdef) of i in [0, n), reflected again where a window is wider
+// than the image (a coarse level of a small one).
+inline int Reflect(int i, int n) {
+  while (i < 0 || i >= n) i = i < 0 ? -i - 1 : 2 * n - i - 1;
+  return i;
+}
 
 // Sums of `taps` neighbours along a padded row of the warped image `w`, of its square and of its
 // product with the reference row `r`. Restrict-qualified parameters: the buffers do not overlap,

@@ -11,6 +11,7 @@
 #include <open3d/pipelines/integration/ScalableTSDFVolume.h>
 #include <opencv2/imgproc.hpp>
 
+#include "mvf/geometry/cell_key.h"
 #include "mvf/util/check.h"
 #include "mvf/util/disjoint_sets.h"
 #include "mvf/util/options_json.h"
@@ -50,12 +51,8 @@ std::size_t SurfaceCells(const std::vector<FusionView>& views, double cell, int 
         if (d <= 0 || d > max_depth) continue;
         const Eigen::Vector3d p = view.world_from_camera * (d * view.camera.PixelToRay(Eigen::Vector2d(x, y)));
         // Cells centred on the origin, so that a plane through it (a table at z = 0, as the world
-        // frames of generated captures put it) is not split between two layers by its noise; 21
-        // bits per axis: +-10 km at 1 cm.
-        const auto key = [&](int axis) {
-          return static_cast<std::int64_t>(std::floor(p[axis] / cell + 0.5)) & 0x1fffff;
-        };
-        cells.insert(key(0) | key(1) << 21 | key(2) << 42);
+        // frames of generated captures put it) is not split between two layers by its noise.
+        cells.insert(CellKey((p / cell).array().round().cast<int>()));
       }
     }
   }
