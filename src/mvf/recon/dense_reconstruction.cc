@@ -1,6 +1,7 @@
 #include "mvf/recon/dense_reconstruction.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <limits>
 #include <map>
@@ -286,42 +287,48 @@ DenseResult ReconstructDense(const std::vector<cv::Mat>& images, const std::vect
   FusionResult fused = FuseDepthMaps(fusion_views, options.fusion);
   result.cloud = std::move(fused.cloud);
   result.num_consistent_pixels = fused.num_consistent_pixels;
-  // Depth maps back onto each frame's own (distorted, full-size) pixel grid.
+  // Depth maps back onto each frame's own (distorted, full-size) pixel grid: per pixel of the
+  // frame, where it lies on the stereo's grid, through the undistortion and scaled as
+  // Camera::Resized scales (centres at integers); the maps once per distinct camera.
+  std::vector<std::pair<Camera, std::array<cv::Mat, 2>>> to_stereo_grid;
+  auto stereo_grid_maps = [&](int frame) -> const std::array<cv::Mat, 2>& {
+    for (const auto& [camera, maps] : to_stereo_grid) {
+      if (camera == cameras[frame]) return maps;
+    }
+    std::array<cv::Mat, 2> maps;
+    if (const Undistortion* u = undistortion_of[frame]) {
+      maps = {u->from_pinhole_x, u->from_pinhole_y};
+    } else {
+      maps = {cv::Mat(cameras[frame].height, cameras[frame].width, CV_32F),
+              cv::Mat(cameras[frame].height, cameras[frame].width, CV_32F)};
+      for (int y = 0; y < maps[0].rows; ++y) {
+        for (int x = 0; x < maps[0].cols; ++x) {
+          maps[0].at<float>(y, x) = static_cast<float>(x);
+          maps[1].at<float>(y, x) = static_cast<float>(y);
+        }
+      }
+    }
+    if (result.image_halvings > 0) {  // into new maps: the undistortion's stay as they are
+      const double sx = static_cast<double>(pinholes[frame].width) / cameras[frame].width;
+      const double sy = static_cast<double>(pinholes[frame].height) / cameras[frame].height;
+      std::array<cv::Mat, 2> scaled;
+      maps[0].convertTo(scaled[0], CV_32F, sx, 0.5 * sx - 0.5);
+      maps[1].convertTo(scaled[1], CV_32F, sy, 0.5 * sy - 0.5);
+      maps = scaled;
+    }
+    return to_stereo_grid.emplace_back(cameras[frame], maps).second;
+  };
   result.depth_maps.resize(num_references);
   for (std::size_t r = 0; r < num_references; ++r) {
     const int frame = reference_frames[r];
     result.depth_maps[r].frame = frame;
-    const Undistortion* u = undistortion_of[frame];
-    if (!u && result.image_halvings == 0) {
+    if (!undistortion_of[frame] && result.image_halvings == 0) {
       result.depth_maps[r].depth = fused.fused_depth[r];  // shares the pixels (the mesh reads them too)
       continue;
     }
-    // Per pixel of the frame, where it lies on the stereo's grid: through the undistortion, and
-    // scaled as Camera::Resized scales (centres at integers).
-    cv::Mat to_x, to_y;
-    if (u) {
-      to_x = u->from_pinhole_x;
-      to_y = u->from_pinhole_y;
-    } else {
-      to_x.create(cameras[frame].height, cameras[frame].width, CV_32F);
-      to_y.create(to_x.size(), CV_32F);
-      for (int y = 0; y < to_x.rows; ++y) {
-        for (int x = 0; x < to_x.cols; ++x) {
-          to_x.at<float>(y, x) = static_cast<float>(x);
-          to_y.at<float>(y, x) = static_cast<float>(y);
-        }
-      }
-    }
-    if (result.image_halvings > 0) {  // into new maps: the undistortion's are shared by frames
-      const double sx = static_cast<double>(pinholes[frame].width) / cameras[frame].width;
-      const double sy = static_cast<double>(pinholes[frame].height) / cameras[frame].height;
-      cv::Mat scaled_x, scaled_y;
-      to_x.convertTo(scaled_x, CV_32F, sx, 0.5 * sx - 0.5);
-      to_y.convertTo(scaled_y, CV_32F, sy, 0.5 * sy - 0.5);
-      to_x = scaled_x;
-      to_y = scaled_y;
-    }
-    cv::remap(fused.fused_depth[r], result.depth_maps[r].depth, to_x, to_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT);
+    const std::array<cv::Mat, 2>& maps = stereo_grid_maps(frame);
+    cv::remap(fused.fused_depth[r], result.depth_maps[r].depth, maps[0], maps[1], cv::INTER_NEAREST,
+              cv::BORDER_CONSTANT);
   }
   result.fusion_s = timer.ElapsedSeconds();
   if (progress) progress("fusion", 1, 1);

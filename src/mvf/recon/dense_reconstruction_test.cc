@@ -121,6 +121,11 @@ std::vector<double> DepthErrors(const DenseResult& dense, const SlabViews& views
   return errors;
 }
 
+DenseResult ReconstructSlab(const SlabViews& views, const DenseOptions& options) {
+  return ReconstructDense(views.images, views.cameras, views.poses, views.sparse,
+                          DepthRangesFromSparsePoints(views.poses, views.sparse), options);
+}
+
 // Distorted cameras: the stereo runs on undistorted images, and its depth maps come back on the
 // images' own (distorted) pixel grid, where they must match the depth rendered through the lens.
 TEST(ReconstructDense, DepthMapsOfDistortedCamerasLieOnTheImageGrid) {
@@ -131,8 +136,7 @@ TEST(ReconstructDense, DepthMapsOfDistortedCamerasLieOnTheImageGrid) {
   DenseOptions options;
   options.keyframes.min_baseline_m = 0;
   options.fusion.voxel_size_m = 0;
-  const DenseResult dense = ReconstructDense(views.images, views.cameras, views.poses, views.sparse,
-                                             DepthRangesFromSparsePoints(views.poses, views.sparse), options);
+  const DenseResult dense = ReconstructSlab(views, options);
   ASSERT_EQ(dense.depth_maps.size(), 6u);
   EXPECT_EQ(dense.image_halvings, 0);
   const std::vector<double> errors = DepthErrors(dense, views);
@@ -153,8 +157,7 @@ TEST(ReconstructDense, HalvesImagesFinerThanTheFusionKeeps) {
   DenseOptions options;
   options.keyframes.min_baseline_m = 0;
   options.fusion.voxel_size_m = 0.004;
-  const DenseResult dense = ReconstructDense(views.images, views.cameras, views.poses, views.sparse,
-                                             DepthRangesFromSparsePoints(views.poses, views.sparse), options);
+  const DenseResult dense = ReconstructSlab(views, options);
   ASSERT_EQ(dense.depth_maps.size(), 6u);
   EXPECT_EQ(dense.image_halvings, 1);  // 4 pixels to a voxel, 2 once halved, 1 (< 1.5) twice
   const std::vector<double> errors = DepthErrors(dense, views);
@@ -162,10 +165,7 @@ TEST(ReconstructDense, HalvesImagesFinerThanTheFusionKeeps) {
   EXPECT_LT(ComputeErrorStats(errors).median, 0.001);
   EXPECT_LT(ComputeErrorStats(errors).p90, 0.003);
   options.min_pixels_per_voxel = 0;
-  EXPECT_EQ(ReconstructDense(views.images, views.cameras, views.poses, views.sparse,
-                             DepthRangesFromSparsePoints(views.poses, views.sparse), options)
-                .image_halvings,
-            0);
+  EXPECT_EQ(ReconstructSlab(views, options).image_halvings, 0);
 }
 
 }  // namespace
