@@ -1,12 +1,12 @@
 // End-to-end and scale suite: the whole of `mvfusion run` (Levels 1, 2 and 3 with the integration
 // and every output) on generated tabletops of about 10 objects (8 unknown, a known box and a known
-// can) at several frame counts and image sizes. Per capture: wall time per stage and in total, the
+// can) at several frame counts and image sizes. Per capture: wall time per stage and in total; the
 // peak resident memory of the run (VmHWM, reset before it once earlier runs' freed memory is
-// returned to the kernel) and of each of its progress stages
-// (reset as each begins; what is still held from earlier stages counts), seconds per frame (the
-// growth with the frame count), the keyframes, and what the run found: the integrated detection
-// rate (the paper's Table I rule, with the primitives and the known objects alone beside it) and
-// the cloud's F-score at 5 mm. Captures of at least --video-from frames are one sweep filmed as a
+// returned to the kernel) and of each of its progress stages (reset as each begins, the last one
+// running to the end; what earlier stages still hold counts); seconds per frame (the growth with
+// the frame count); the keyframes; and what the run found: the integrated detection rate (the
+// paper's Table I rule, with the primitives and the known objects alone beside it) and the
+// cloud's F-score at 5 mm. Captures of at least --video-from frames are one sweep filmed as a
 // video: the arm's errors and the look-at jitter change smoothly over 50 frames, as a 30 Hz
 // camera's do. Writes JSON.
 //   build/benchmarks/e2e_benchmark [--frames 60,120] [--sizes 640x480,1280x720] [--video-from 500]
@@ -90,7 +90,6 @@ int main(int argc, char** argv) {
   // The progress stages' peaks per run; the columns in the order the stages first report.
   std::vector<std::string> progress_stages;
   std::vector<std::pair<std::string, std::map<std::string, double>>> stage_peaks;
-  constexpr char kAfterLastProgress[] = "writing";  // from the last progress report to the end
   nlohmann::json json = nlohmann::json::array();
   for (const std::string& size : sizes) {
     int width = 0, height = 0;
@@ -114,14 +113,18 @@ int main(int argc, char** argv) {
         mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
       }
       std::filesystem::remove_all(out);
-      // As each progress stage begins, the one before gets the peak since it began.
+      // As each progress stage begins, the one before gets the peak since it began; the last one
+      // runs to the end of the run (the writing of the outputs reports no progress).
       std::map<std::string, double> peaks;
       std::string current;
       double peak = 0;
-      auto next_stage = [&](const std::string& stage) {
+      auto close_stage = [&] {
         const double stage_peak = PeakMemoryGiB();
         peak = std::max(peak, stage_peak);
         if (!current.empty()) peaks[current] = std::max(peaks[current], stage_peak);
+      };
+      auto next_stage = [&](const std::string& stage) {
+        close_stage();
         if (std::find(progress_stages.begin(), progress_stages.end(), stage) == progress_stages.end()) {
           progress_stages.push_back(stage);
         }
@@ -137,9 +140,7 @@ int main(int argc, char** argv) {
             if (stage != current) next_stage(std::string(stage));
           });
       const double total = timer.ElapsedSeconds();
-      next_stage(kAfterLastProgress);
-      peaks[kAfterLastProgress] = PeakMemoryGiB();
-      peak = std::max(peak, peaks[kAfterLastProgress]);
+      close_stage();
       stage_peaks.emplace_back(name, peaks);
       const std::size_t keyframes =
           std::count_if(result.model.frames.begin(), result.model.frames.end(),
