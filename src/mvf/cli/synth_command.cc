@@ -39,8 +39,12 @@ void AddSynthFlags(CLI::App& app, SynthOptions& options) {
   app.add_flag("--near-size-decoy", options.near_size_decoy,
                "list one more model, not on the table: the first plain (else grocery) box 10-15% longer");
   AddChoice(app, "--clutter", &options.layout.clutter, "how close the objects stand");
-  app.add_option("--path", options.path.type, "camera path: arc, two_heights, spiral or lawnmower")
-      ->check(CLI::IsMember({"arc", "two_heights", "spiral", "lawnmower"}));
+  app.add_option("--path", options.path.type,
+                 "camera path: arc, two_heights, spiral, lawnmower, or room (a walk around the table at standing height, "
+                 "turning between the table and the walls)")
+      ->check(CLI::IsMember({"arc", "two_heights", "spiral", "lawnmower", "room"}));
+  app.add_option("--cabinets", options.layout.num_cabinets, "cabinets along the room's walls, as in a kitchen")
+      ->check(CLI::Range(0, 12));
   app.add_option("--roll-jitter-deg", options.path.roll_jitter_deg,
                  "roll of the wrist about the optical axis along the path, deg (more makes the hand-eye observable)");
   app.add_option("--look-at-smooth-frames", options.path.look_at_smooth_frames,

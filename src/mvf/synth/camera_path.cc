@@ -48,14 +48,44 @@ Rigid3d Look(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double r
                                      Eigen::Vector3d::Zero());
 }
 
+constexpr double kRoomPathClearance = 0.45;  // metres from the table's edges to the room walk
+
+// The room walk: eyes on an ellipse 0.45 m beyond the table's edges; the view turns about the
+// vertical from the objects (inward) through the walking direction to the wall behind (outward)
+// and back, twice along the path, lifting from looking down at the table to looking level at the
+// walls.
+std::vector<Rigid3d> RoomPath(const CameraPathOptions& options, int num_frames, const Eigen::Vector3d& target,
+                              const Eigen::Vector2d& table_half_size, Rng& rng, LookAtJitter& jitter) {
+  const SmoothWave height_wave(rng), roll_wave(rng);
+  const Eigen::Vector2d radii = table_half_size + Eigen::Vector2d::Constant(kRoomPathClearance);
+  const double start = rng.Uniform(-M_PI, M_PI), span = options.azimuth_span_deg * kDegToRad;
+  std::vector<Rigid3d> poses;
+  poses.reserve(num_frames);
+  for (int i = 0; i < num_frames; ++i) {
+    const double t = num_frames > 1 ? static_cast<double>(i) / (num_frames - 1) : 0.5;
+    const double azimuth = start + span * t;
+    const Eigen::Vector3d eye(radii.x() * std::cos(azimuth), radii.y() * std::sin(azimuth), 1.45 + 0.15 * height_wave(t));
+    const double outward = 0.5 - 0.5 * std::cos(4 * M_PI * t);  // 0: the objects, 1: the wall behind
+    const Eigen::Vector3d inward = target - eye;
+    const double inward_yaw = std::atan2(inward.y(), inward.x());
+    const double inward_pitch = std::atan2(inward.z(), inward.head<2>().norm());
+    const double yaw = inward_yaw + M_PI * outward, pitch = (1 - outward) * inward_pitch - outward * 5 * kDegToRad;
+    const double reach = (1 - outward) * inward.norm() + outward * 1.0;
+    const Eigen::Vector3d looked = eye + reach * Eigen::Vector3d(std::cos(pitch) * std::cos(yaw),
+                                                                 std::cos(pitch) * std::sin(yaw), std::sin(pitch));
+    poses.push_back(Look(eye, looked, options.roll_jitter_deg * kDegToRad * roll_wave(t), rng, jitter));
+  }
+  return poses;
+}
+
 }  // namespace
 
 MVF_DEFINE_OPTIONS_JSON(CameraPathOptions, type, min_distance, max_distance, min_elevation_deg, max_elevation_deg, azimuth_span_deg, look_at_jitter, roll_jitter_deg, look_at_smooth_frames)
 
 bool CameraPathOptions::Check(std::string* why) const {
   return OptionChecks(why)
-      .That(type == "arc" || type == "two_heights" || type == "spiral" || type == "lawnmower", "type", type,
-            "must be \"arc\", \"two_heights\", \"spiral\" or \"lawnmower\"")
+      .That(type == "arc" || type == "two_heights" || type == "spiral" || type == "lawnmower" || type == "room", "type",
+            type, "must be \"arc\", \"two_heights\", \"spiral\", \"lawnmower\" or \"room\"")
       .AtLeast("min_distance", min_distance, 0.35)
       .AtLeast("max_distance", max_distance, min_distance)
       .AtMost("max_distance", max_distance, 0.9)
@@ -69,7 +99,7 @@ bool CameraPathOptions::Check(std::string* why) const {
 }
 
 std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int num_frames,
-                                        const Eigen::Vector3d& target, Rng& rng) {
+                                        const Eigen::Vector3d& target, const Eigen::Vector2d& table_half_size, Rng& rng) {
   THROW_CHECK_OPTIONS(options);
   THROW_CHECK(num_frames >= 1);
   const SmoothWave elevation_wave(rng), distance_wave(rng), roll_wave(rng);
@@ -81,6 +111,7 @@ std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int nu
   LookAtJitter jitter(options.look_at_jitter, options.look_at_smooth_frames);
   std::vector<Rigid3d> poses;
   poses.reserve(num_frames);
+  if (options.type == "room") return RoomPath(options, num_frames, target, table_half_size, rng, jitter);
   if (options.type != "lawnmower") {
     const double start = rng.Uniform(-M_PI, M_PI);
     const double span = options.azimuth_span_deg * kDegToRad;

@@ -18,7 +18,10 @@ struct CameraPathOptions {
   // baselines between the two); "spiral": one sweep whose elevation climbs from the lowest to
   // the highest while the wrist rolls from -45 to +45 deg about the optical axis (baselines in
   // every image direction); "lawnmower": parallel passes above the table, tilted towards the
-  // objects.
+  // objects; "room": a walk around the table at standing height (1.3-1.6 m), 0.45 m beyond its
+  // edges, the camera turning from the objects out to the walls and back twice on the way, as a
+  // handheld scan of a room does (min/max_distance and elevation do not apply; azimuth_span_deg
+  // does).
   std::string type = "arc";
   double min_distance = 0.45;  // metres from the look-at target, [0.35, 0.9]
   double max_distance = 0.75;  // metres, [min_distance, 0.9]
@@ -35,9 +38,10 @@ struct CameraPathOptions {
 };
 MVF_DECLARE_OPTIONS_JSON(CameraPathOptions);
 
-// `num_frames` poses that look at `target` (with jitter) along a smooth path. The world z axis
-// is up.
+// `num_frames` poses that look at `target` (with jitter) along a smooth path; the room path walks
+// around the table top of `table_half_size` (x, y, metres) centred on the world's origin. The world
+// z axis is up.
 std::vector<Rigid3d> GenerateCameraPath(const CameraPathOptions& options, int num_frames,
-                                        const Eigen::Vector3d& target, Rng& rng);
+                                        const Eigen::Vector3d& target, const Eigen::Vector2d& table_half_size, Rng& rng);
 
 }  // namespace mvf

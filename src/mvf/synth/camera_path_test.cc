@@ -10,6 +10,7 @@ namespace mvf {
 namespace {
 
 constexpr double kRadToDeg = 180 / M_PI;
+const Eigen::Vector2d kTableHalfSize(0.6, 0.4);
 
 // Paths without jitter: every camera looks straight at the target.
 CameraPathOptions Exact(const std::string& type) {
@@ -43,7 +44,7 @@ TEST(GenerateCameraPath, EveryPathLooksAtTheTargetFromItsDistanceRange) {
     SCOPED_TRACE(type);
     Rng rng(testing::TestSeed());
     const CameraPathOptions options = Exact(type);
-    const std::vector<Rigid3d> path = GenerateCameraPath(options, 40, target, rng);
+    const std::vector<Rigid3d> path = GenerateCameraPath(options, 40, target, kTableHalfSize, rng);
     ASSERT_EQ(path.size(), 40u);
     for (const Rigid3d& pose : path) {
       const Eigen::Vector3d axis = pose.rotation * Eigen::Vector3d::UnitZ();
@@ -63,7 +64,7 @@ TEST(GenerateCameraPath, TwoHeightsGoesOutHighAndComesBackLow) {
   const Eigen::Vector3d target(0, 0, 0.75);
   Rng rng(testing::TestSeed());
   const CameraPathOptions options = Exact("two_heights");
-  const std::vector<Rigid3d> path = GenerateCameraPath(options, 60, target, rng);
+  const std::vector<Rigid3d> path = GenerateCameraPath(options, 60, target, kTableHalfSize, rng);
   const double mid = 0.5 * (options.min_elevation_deg + options.max_elevation_deg);
   const double amplitude = 0.5 * (options.max_elevation_deg - options.min_elevation_deg);
   for (int i = 0; i < 30; ++i) {
@@ -79,12 +80,40 @@ TEST(GenerateCameraPath, SpiralClimbsAndRollsTheWrist) {
   const Eigen::Vector3d target(0, 0, 0.75);
   Rng rng(testing::TestSeed());
   const CameraPathOptions options = Exact("spiral");
-  const std::vector<Rigid3d> path = GenerateCameraPath(options, 50, target, rng);
+  const std::vector<Rigid3d> path = GenerateCameraPath(options, 50, target, kTableHalfSize, rng);
   EXPECT_NEAR(ElevationDeg(path.front(), target), options.min_elevation_deg, 1e-6);
   EXPECT_NEAR(ElevationDeg(path.back(), target), options.max_elevation_deg, 1e-6);
   for (std::size_t i = 1; i < path.size(); ++i) EXPECT_GT(ElevationDeg(path[i], target), ElevationDeg(path[i - 1], target));
   EXPECT_NEAR(RollDeg(path.front(), target), -45, 1e-6);
   EXPECT_NEAR(RollDeg(path.back(), target), 45, 1e-6);
+}
+
+TEST(GenerateCameraPath, RoomWalksAroundTheTableAndTurnsToTheWalls) {
+  const Eigen::Vector3d target(0.05, 0, 0.75);
+  Rng rng(testing::TestSeed());
+  CameraPathOptions options = Exact("room");
+  options.azimuth_span_deg = 360;
+  const std::vector<Rigid3d> path = GenerateCameraPath(options, 101, target, kTableHalfSize, rng);
+  double length = 0;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const Eigen::Vector3d eye = path[i].translation;
+    // On the ellipse 0.45 m beyond the edges, at standing height.
+    EXPECT_NEAR(std::hypot(eye.x() / 1.05, eye.y() / 0.85), 1.0, 1e-9);
+    EXPECT_GE(eye.z(), 1.3 - 1e-9);
+    EXPECT_LE(eye.z(), 1.6 + 1e-9);
+    if (i > 0) length += (eye - path[i - 1].translation).norm();
+    // At 0, 1/2 and 1 of the way the camera looks at the objects; at 1/4 and 3/4 outward, level.
+    const Eigen::Vector3d axis = path[i].rotation * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d inward = (target - eye).normalized();
+    if (i % 50 == 0) {
+      EXPECT_GT(axis.dot(inward), 1 - 1e-9) << i;
+    }
+    if (i == 25 || i == 75) {
+      EXPECT_LT(axis.head<2>().normalized().dot(inward.head<2>().normalized()), -1 + 1e-9) << i;
+      EXPECT_NEAR(std::asin(axis.z()) * kRadToDeg, -5, 1e-6) << i;
+    }
+  }
+  EXPECT_NEAR(length, 6.0, 0.1);  // the ellipse's circumference (Ramanujan: 5.99 m)
 }
 
 TEST(CameraPathOptions, RefusesAnUnknownPath) {

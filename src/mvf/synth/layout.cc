@@ -166,7 +166,7 @@ RealShape RandomRealShape(UnknownShape shape, Rng& rng) {
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(LayoutOptions, num_primitives, real_shape_fraction, cylinder_fraction, lying_cylinder_fraction, clutter, table_min_height, table_max_height)
+MVF_DEFINE_OPTIONS_JSON(LayoutOptions, num_primitives, real_shape_fraction, cylinder_fraction, lying_cylinder_fraction, clutter, table_min_height, table_max_height, num_cabinets)
 
 bool LayoutOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -176,7 +176,8 @@ bool LayoutOptions::Check(std::string* why) const {
       .InRange("lying_cylinder_fraction", lying_cylinder_fraction, 0.0, 1.0)
       .Greater("table_min_height", table_min_height, 0.2)
       .AtLeast("table_max_height", table_max_height, table_min_height)
-      .Less("table_max_height", table_max_height, 1.5);
+      .Less("table_max_height", table_max_height, 1.5)
+      .InRange("num_cabinets", num_cabinets, 0, 12);
 }
 
 Eigen::Vector3d TabletopLayout::ObjectsCentre() const {
@@ -364,6 +365,36 @@ TabletopLayout GenerateLayout(const LayoutOptions& options, const std::vector<co
       placed = true;
     }
     if (!placed) spdlog::warn("synth: no free spot for an object after 400 tries; left it out");
+  }
+  // Cabinets last, so that a layout without them draws what it drew before they existed.
+  const int first_wall = options.num_cabinets > 0 ? rng.UniformInt(0, 3) : 0;
+  for (int k = 0; k < options.num_cabinets; ++k) {
+    const int wall = (first_wall + k) % 4;
+    const bool along_x = wall < 2;  // walls 0 and 1 at y = +-, 2 and 3 at x = +-
+    const double sign = wall % 2 == 0 ? 1 : -1;
+    const double length = 2 * (along_x ? layout.room_half_size.x() : layout.room_half_size.y());
+    const double width = rng.Uniform(0.5, 1.0), height = rng.Uniform(0.8, 2.0);
+    // No deeper than leaves 15 cm beside a room walk 0.45 m beyond the table's edges
+    // (synth/camera_path.h).
+    const double wall_distance = along_x ? layout.room_half_size.y() : layout.room_half_size.x();
+    const double table_half = 0.5 * (along_x ? layout.table_size.y() : layout.table_size.x());
+    const double depth = std::min(rng.Uniform(0.35, 0.5), wall_distance - 0.03 - table_half - 0.45 - 0.15);
+    if (depth < 0.2) continue;
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      const double along = rng.Uniform(-0.5 * (length - width), 0.5 * (length - width));
+      const double across = sign * (wall_distance - 0.5 * depth - 0.03);
+      Cabinet cabinet;
+      cabinet.centre = along_x ? Eigen::Vector3d(along, across, 0.5 * height) : Eigen::Vector3d(across, along, 0.5 * height);
+      cabinet.size = along_x ? Eigen::Vector3d(width, depth, height) : Eigen::Vector3d(depth, width, height);
+      const auto apart = [&](const Cabinet& other) {
+        return ((cabinet.centre - other.centre).head<2>().cwiseAbs() - 0.5 * (cabinet.size + other.size).head<2>())
+                   .maxCoeff() > 0.02;
+      };
+      if (std::all_of(layout.cabinets.begin(), layout.cabinets.end(), apart)) {
+        layout.cabinets.push_back(cabinet);
+        break;
+      }
+    }
   }
   return layout;
 }

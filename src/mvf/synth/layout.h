@@ -43,6 +43,10 @@ struct LayoutOptions {
   // (0.5-2 mm gaps).
   Clutter clutter = Clutter::kDefault;
   double table_min_height = 0.70, table_max_height = 0.80;  // metres, top above the floor
+  // Cabinets along the room's walls (0.5-1 m wide, 0.35-0.5 m deep but shallower where a room walk
+  // needs the space, 0.8-2 m tall), as in a kitchen: what a room-size scan sees beside the table,
+  // [0, 12]. One that finds no place is left out.
+  int num_cabinets = 0;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(LayoutOptions);
@@ -60,11 +64,17 @@ struct PlacedObject {
   std::vector<Eigen::Vector2d> footprint;  // convex polygon on the table, world xy, CCW
 };
 
+// A box standing on the floor against a wall (room furniture, not an object of the scene).
+struct Cabinet {
+  Eigen::Vector3d centre, size;  // world frame, axis-aligned
+};
+
 struct TabletopLayout {
   Eigen::Vector2d table_size;  // x, y extents of the top, metres
   double table_height = 0;     // z of the top surface; the world's z axis points up, floor z = 0
   Eigen::Vector2d room_half_size;  // walls at x = +-, y = +-, around the table centre (0, 0)
   std::vector<PlacedObject> objects;
+  std::vector<Cabinet> cabinets;
   // Centre of the objects on the table (look-at target of the cameras).
   Eigen::Vector3d ObjectsCentre() const;
 };

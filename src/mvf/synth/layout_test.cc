@@ -154,6 +154,51 @@ TEST(GenerateLayout, RealShapesComeWithTheirBestFittingPrimitives) {
   }
 }
 
+TEST(GenerateLayout, CabinetsStandAgainstTheWallsApartAndClearOfTheRoomWalk) {
+  LayoutOptions options;
+  options.num_cabinets = 8;
+  std::size_t placed = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    Rng rng(testing::TestSeed() + trial);
+    const TabletopLayout layout = GenerateLayout(options, {}, rng);
+    placed += layout.cabinets.size();
+    for (std::size_t a = 0; a < layout.cabinets.size(); ++a) {
+      const Cabinet& cabinet = layout.cabinets[a];
+      const Eigen::Vector3d low = cabinet.centre - 0.5 * cabinet.size, high = cabinet.centre + 0.5 * cabinet.size;
+      EXPECT_NEAR(low.z(), 0, 1e-12);  // on the floor
+      // 3 cm from one wall, inside the room.
+      const Eigen::Vector2d gap = layout.room_half_size - high.head<2>().cwiseMax(-low.head<2>());
+      EXPECT_NEAR(gap.minCoeff(), 0.03, 1e-9);
+      EXPECT_GE(gap.maxCoeff(), 0);
+      // At least 15 cm from the room walk's ellipse (0.45 m beyond the table's edges), measured
+      // from the nearest face along the axis the cabinet stands on.
+      const Eigen::Vector2d walk = 0.5 * layout.table_size + Eigen::Vector2d::Constant(0.45);
+      const int axis = gap.x() < gap.y() ? 0 : 1;
+      EXPECT_GE(std::min(std::abs(low[axis]), std::abs(high[axis])) - walk[axis], 0.15 - 1e-9);
+      for (std::size_t b = 0; b < a; ++b) {
+        const Cabinet& other = layout.cabinets[b];
+        const Eigen::Vector2d apart = (cabinet.centre - other.centre).head<2>().cwiseAbs() -
+                                      0.5 * (cabinet.size + other.size).head<2>();
+        EXPECT_GT(apart.maxCoeff(), 0.02);
+      }
+    }
+  }
+  EXPECT_GE(placed, 40u);  // most of the 64 asked for find a place
+}
+
+TEST(GenerateLayout, NoCabinetsLeavesTheLayoutAsItWas) {
+  LayoutOptions options;
+  Rng a(testing::TestSeed()), b(testing::TestSeed());
+  const TabletopLayout plain = GenerateLayout(options, {}, a);
+  options.num_cabinets = 3;
+  const TabletopLayout furnished = GenerateLayout(options, {}, b);
+  ASSERT_EQ(plain.objects.size(), furnished.objects.size());
+  for (std::size_t k = 0; k < plain.objects.size(); ++k) {
+    EXPECT_EQ(plain.objects[k].world_from_object.translation, furnished.objects[k].world_from_object.translation);
+  }
+  EXPECT_TRUE(plain.cabinets.empty());
+}
+
 TEST(SeparatingDistance, MatchesGapOfAlignedSquares) {
   const std::vector<Eigen::Vector2d> a = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   const std::vector<Eigen::Vector2d> b = {{1.25, 0.5}, {2.25, 0.5}, {2.25, 1.5}, {1.25, 1.5}};

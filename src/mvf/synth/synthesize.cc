@@ -266,7 +266,9 @@ void AddRoomAndTable(const TabletopLayout& layout, Rng& texture_rng, RenderScene
                                  (leg & 2 ? 0.5 : -0.5) * layout.table_size.y() * 0.9, (h - kTopThickness) / 2);
     scene.AddMesh(TexturedSlab({0.05, 0.05, h - kTopThickness}, centre, leg_texture, 0.5), {0, 0, true});
   }
-
+  for (const Cabinet& cabinet : layout.cabinets) {
+    scene.AddMesh(TexturedSlab(cabinet.size, cabinet.centre, MakeCabinetTexture(512, texture_rng), 1.0), {0, 0, false});
+  }
 }
 
 // Removes `path` (a folder) if it exists; errors are reported, not thrown, since the new capture
@@ -365,7 +367,8 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
 
   // --- Cameras and light.
   Rng path_rng(Rng::DeriveSeed(seed, kPathStream));
-  truth.world_from_camera = GenerateCameraPath(options.path, options.num_frames, layout.ObjectsCentre(), path_rng);
+  truth.world_from_camera = GenerateCameraPath(options.path, options.num_frames, layout.ObjectsCentre(),
+                                                0.5 * layout.table_size, path_rng);
   Rng noise_rng(Rng::DeriveSeed(seed, kNoiseStream));
   const NoisyPoses noisy = ApplyKinematicNoise(truth.world_from_camera, options.noise, noise_rng);
   truth.true_camera_from_kinematic_camera = noisy.true_camera_from_kinematic_camera;

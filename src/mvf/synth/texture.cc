@@ -137,6 +137,27 @@ cv::Mat MakeWallTexture(int size, Rng& rng) {
   return wall;
 }
 
+cv::Mat MakeCabinetTexture(int size, Rng& rng) {
+  cv::Mat front;
+  if (rng.Bernoulli(0.5)) {
+    front = MakeWoodTexture(size, rng);
+  } else {
+    const cv::Scalar paint = RandomColor(rng, 90, 240);
+    front = Blend(paint * 0.9, paint, ValueNoise(size, 16, 3, rng));
+  }
+  const cv::Scalar edge(25, 25, 25), handle = RandomColor(rng, 20, 200);
+  const int inset = size / 14;
+  for (int door = 0; door < 2; ++door) {
+    const cv::Rect outline(door * size / 2 + 2, 2, size / 2 - 4, size - 4);
+    cv::rectangle(front, outline, edge, 3);
+    cv::rectangle(front, cv::Rect(outline.x + inset, outline.y + inset, outline.width - 2 * inset, outline.height - 2 * inset),
+                  edge * 2, 2, cv::LINE_AA);
+    const int x = door == 0 ? size / 2 - inset / 2 - 4 : size / 2 + inset / 2 - 2;
+    cv::rectangle(front, cv::Rect(x, size / 2 - size / 10, 6, size / 5), handle, cv::FILLED);
+  }
+  return front;
+}
+
 cv::Mat MakeFloorTexture(int size, Rng& rng) {
   if (rng.Bernoulli(0.5)) {
     const cv::Scalar carpet = RandomColor(rng, 40, 160);

@@ -17,6 +17,8 @@ cv::Mat MakeWoodTexture(int size, Rng& rng);
 cv::Mat MakeClothTexture(int size, Rng& rng);
 // Painted wall with faint noise and a few framed posters.
 cv::Mat MakeWallTexture(int size, Rng& rng);
+// A cabinet's front, one metre square: two doors with inset panels and handles, painted or wood.
+cv::Mat MakeCabinetTexture(int size, Rng& rng);
 // Floor tiles or carpet.
 cv::Mat MakeFloorTexture(int size, Rng& rng);
 // A busy object surface (unknown objects): coloured noise, shapes and stripes, rich in corners.
