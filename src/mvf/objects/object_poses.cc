@@ -112,7 +112,7 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   // Where a table is known, only what stands on it.
   const auto on_the_table = [&](std::vector<FusedObject> objects) {
     if (!evidence.Usable()) return objects;
-    const TablePlane table = TableOfPlane(evidence.table_plane, *evidence.cloud, options.shape.min_height_m);
+    const TablePlane table = TableOfPlane(evidence.table_plane, *evidence.cloud, options.shape.min_height_m, world_from_camera);
     return OnTheTable(objects, models, table, options.table_margin_m, &result.off_table);
   };
   if (!options.UsesKeypoints()) {

@@ -1,5 +1,7 @@
 #include "mvf/objects/object_poses.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 namespace mvf {
@@ -34,17 +36,26 @@ TEST(WithoutMaskedDetections, DropsDetectionsMostlyOnWhatIsRigidToTheCamera) {
   EXPECT_EQ(WithoutMaskedDetections(detections, cv::Mat()).size(), 3u);
 }
 
-// A 1 m x 0.6 m table top (cloud points every 2 cm at z = 0.75, a floor at z = 0 beside it): a
-// box on it stays, one on the floor past its edge, one 1.4 m away on a wall's likeness and one
-// under the table top go.
+// A 1 m x 0.6 m table top (cloud points every 2 cm at z = 0.75, a floor at z = 0 beside it, and
+// a counter top at the table's height 1 m past its edge) that four cameras look at: a box on it
+// stays; one on the floor past its edge, one 1.4 m away on a wall's likeness, one on the counter
+// and one under the table top go.
 TEST(OnTheTable, ReportsOnlyWhatStandsOnTheTable) {
   PointCloud cloud;
   for (int i = 0; i <= 50; ++i) {
     for (int j = 0; j <= 30; ++j) cloud.points.emplace_back(-0.5 + 0.02 * i, -0.3 + 0.02 * j, 0.75);
   }
   for (int i = 0; i <= 45; ++i) cloud.points.emplace_back(0.6 + 0.02 * i, 0, 0);
-  const TablePlane table = TableOfPlane(Eigen::Vector4d(0, 0, 1, -0.75), cloud, 0.006);
-  ASSERT_EQ(table.num_inliers, 51u * 31u);
+  for (int i = 0; i <= 30; ++i) {
+    for (int j = 0; j <= 20; ++j) cloud.points.emplace_back(1.5 + 0.02 * i, -0.2 + 0.02 * j, 0.75);
+  }
+  std::vector<Rigid3d> cameras;
+  for (int k = 0; k < 4; ++k) {
+    const double azimuth = M_PI / 2 * k;
+    cameras.push_back(LookAt({0.6 * std::cos(azimuth), 0.6 * std::sin(azimuth), 1.3}, {0, 0, 0.75}, Eigen::Vector3d::UnitZ()));
+  }
+  const TablePlane table = TableOfPlane(Eigen::Vector4d(0, 0, 1, -0.75), cloud, 0.006, cameras);
+  ASSERT_EQ(table.num_inliers, 51u * 31u + 31u * 21u);
   TriangleMesh mesh;
   mesh.vertices = {{-0.05, -0.03, 0}, {0.05, 0.03, 0.2}};  // the box's cuboid: 10 x 6 x 20 cm from its base
   mesh.triangles = {{0, 1, 0}};
@@ -57,17 +68,21 @@ TEST(OnTheTable, ReportsOnlyWhatStandsOnTheTable) {
     return object;
   };
   const std::vector<FusedObject> objects = {at("on the table", {0.45, 0.25, 0.75}), at("on the floor", {0.8, 0, 0}),
-                                            at("far", {1.9, 0.2, 0.9}), at("under", {0, 0, 0.5})};
+                                            at("far", {1.9, 0.2, 0.9}), at("under", {0, 0, 0.5}),
+                                            at("on the counter", {1.8, 0, 0.75})};
   std::vector<FusedObject> off;
   const std::vector<FusedObject> on = OnTheTable(objects, models, table, 0.05, &off);
   ASSERT_EQ(on.size(), 1u);
   EXPECT_EQ(on[0].source, "on the table");
-  ASSERT_EQ(off.size(), 3u);
+  ASSERT_EQ(off.size(), 4u);
   EXPECT_EQ(off[0].source, "on the floor");
   // Just past the table's edge, within the margin: still on it.
   off.clear();
   EXPECT_EQ(OnTheTable({at("edge", {0.53, 0, 0.75})}, models, table, 0.05, &off).size(), 1u);
   EXPECT_EQ(OnTheTable({at("edge", {0.53, 0, 0.75})}, models, table, 0.0, &off).size(), 0u);
+  // Without cameras the top is every inlier's hull, the counter's too.
+  const TablePlane unlooked = TableOfPlane(Eigen::Vector4d(0, 0, 1, -0.75), cloud, 0.006, {});
+  EXPECT_EQ(OnTheTable({at("on the counter", {1.8, 0, 0.75})}, models, unlooked, 0.05, &off).size(), 1u);
 }
 
 }  // namespace

@@ -88,9 +88,90 @@ bool TablePlane::OverTable(const Eigen::Vector3d& p_in_world, double margin) con
 
 namespace {
 
-// The plane's frame and the convex hull of the cloud's points within `threshold` of it.
+// Cells of a plane's frame that hold points (x, y in that frame): 2 cm, or coarser so that there
+// are at most 1000 a side.
+class PlaneGrid {
+ public:
+  explicit PlaneGrid(const std::vector<Eigen::Vector2d>& points) {
+    Eigen::Vector2d high = -low_;
+    for (const Eigen::Vector2d& p : points) {
+      low_ = low_.cwiseMin(p);
+      high = high.cwiseMax(p);
+    }
+    if (points.empty()) return;
+    cell_ = std::max(0.02, (high - low_).maxCoeff() / 1000);
+    occupied_ = cv::Mat::zeros(Cell(high).y + 1, Cell(high).x + 1, CV_8U);
+    for (const Eigen::Vector2d& p : points) occupied_.at<uchar>(Cell(p)) = 1;
+  }
+  cv::Point Cell(const Eigen::Vector2d& p) const {
+    return cv::Point(static_cast<int>((p.x() - low_.x()) / cell_), static_cast<int>((p.y() - low_.y()) / cell_));
+  }
+  bool Inside(const cv::Point& c) const { return c.x >= 0 && c.y >= 0 && c.x < occupied_.cols && c.y < occupied_.rows; }
+  double cell() const { return cell_; }
+  const cv::Mat& occupied() const { return occupied_; }
+
+ private:
+  Eigen::Vector2d low_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  double cell_ = 0.02;
+  cv::Mat occupied_;
+};
+
+// Gaps narrower than this between parts of a table top (an object's footprint, a row of them, a
+// patch the stereo left empty) do not split it; a counter or a cabinet top at the table's height
+// stands farther off.
+constexpr double kTopGap = 0.2;  // metres
+
+// The part of a plane's inliers (x, y in its frame) that is the table top the cameras look at:
+// the inliers are joined where less than kTopGap apart; of the parts, the one whose convex hull
+// most cameras' optical axes cross the plane in (grown by 5 cm), the one with the most inliers on
+// a tie. A plane's inliers also hold whatever crosses its height (a wall, a counter, a cabinet
+// top across the room), which a hull of all of them would take for table.
+std::vector<cv::Point2f> LookedAtTop(const TablePlane& table, const std::vector<Eigen::Vector2d>& foot,
+                                     const std::vector<Rigid3d>& world_from_camera) {
+  const PlaneGrid grid(foot);
+  std::vector<cv::Point2f> all;
+  for (const Eigen::Vector2d& p : foot) all.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  if (foot.empty() || world_from_camera.empty()) return all;
+  const int radius = static_cast<int>(std::ceil(0.5 * kTopGap / grid.cell()));
+  cv::Mat joined;
+  cv::dilate(grid.occupied(), joined, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1)));
+  cv::Mat labels;
+  const int count = cv::connectedComponents(joined, labels, 8, CV_32S);
+  if (count <= 2) return all;  // one part
+  std::vector<std::vector<cv::Point2f>> parts(count);
+  for (std::size_t i = 0; i < foot.size(); ++i) parts[labels.at<int>(grid.Cell(foot[i]))].push_back(all[i]);
+  std::vector<std::vector<cv::Point2f>> hulls(count);
+  for (int label = 1; label < count; ++label) {
+    if (!parts[label].empty()) cv::convexHull(parts[label], hulls[label]);
+  }
+  std::vector<int> looked_at(count, 0);
+  const Rigid3d table_from_world = table.world_from_table.Inverse();
+  for (const Rigid3d& camera : world_from_camera) {
+    const Eigen::Vector3d axis = camera.rotation * Eigen::Vector3d::UnitZ();
+    const double along = table.normal().dot(axis);
+    const double t = -table.Height(camera.translation) / along;
+    if (!(along < 0 && t > 0)) continue;
+    const Eigen::Vector3d hit = table_from_world * (camera.translation + t * axis);
+    for (int label = 1; label < count; ++label) {
+      if (hulls[label].size() >= 3 &&
+          cv::pointPolygonTest(hulls[label], cv::Point2f(static_cast<float>(hit.x()), static_cast<float>(hit.y())), true) > -0.05) {
+        ++looked_at[label];
+      }
+    }
+  }
+  int chosen = 1;
+  for (int label = 2; label < count; ++label) {
+    if (std::make_pair(looked_at[label], parts[label].size()) > std::make_pair(looked_at[chosen], parts[chosen].size())) {
+      chosen = label;
+    }
+  }
+  return parts[chosen];
+}
+
+// The plane's frame and the convex hull of its visible top: the part of the cloud's points within
+// `threshold` of it that the cameras look at (LookedAtTop).
 TablePlane MakeTable(const Eigen::Vector4d& plane, const Eigen::Vector3d& centroid, const PointCloud& cloud,
-                     double threshold) {
+                     double threshold, const std::vector<Rigid3d>& world_from_camera) {
   TablePlane table;
   table.plane = plane;
   const Eigen::Vector3d n = plane.head<3>();
@@ -99,16 +180,13 @@ TablePlane MakeTable(const Eigen::Vector4d& plane, const Eigen::Vector3d& centro
   rotation << x_axis, n.cross(x_axis), n;
   table.world_from_table = Rigid3d(Eigen::Quaterniond(rotation), centroid - n * (n.dot(centroid) + plane.w()));
   const Rigid3d table_from_world = table.world_from_table.Inverse();
-  std::vector<cv::Point2f> foot;
+  std::vector<Eigen::Vector2d> foot;
   for (const Eigen::Vector3f& p : cloud.points) {
-    if (std::abs(table.Height(p.cast<double>())) < threshold) {
-      const Eigen::Vector3d q = table_from_world * p.cast<double>();
-      foot.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
-    }
+    if (std::abs(table.Height(p.cast<double>())) < threshold) foot.push_back((table_from_world * p.cast<double>()).head<2>());
   }
   table.num_inliers = foot.size();
   std::vector<cv::Point2f> hull;
-  cv::convexHull(foot, hull, /*clockwise=*/false);
+  cv::convexHull(LookedAtTop(table, foot, world_from_camera), hull, /*clockwise=*/false);
   // OpenCV's orientation flag assumes image axes (y down): check the signed area instead.
   double area = 0;
   for (std::size_t i = 0; i < hull.size(); ++i) {
@@ -133,37 +211,26 @@ SupportPatch LargestPatch(const TablePlane& table, const std::vector<Eigen::Vect
                           double depth) {
   const Rigid3d table_from_world = table.world_from_table.Inverse();
   std::vector<Eigen::Vector3d> local;
-  Eigen::Vector2d low = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), high = -low;
+  std::vector<Eigen::Vector2d> on_plane;
   for (const Eigen::Vector3d& p : points) {
     local.push_back(table_from_world * p);
-    if (std::abs(local.back().z()) < threshold) {
-      low = low.cwiseMin(local.back().head<2>());
-      high = high.cwiseMax(local.back().head<2>());
-    }
+    if (std::abs(local.back().z()) < threshold) on_plane.push_back(local.back().head<2>());
   }
   SupportPatch patch;
-  if (!(low.x() <= high.x())) return patch;
-  const double cell = std::max(0.02, (high - low).maxCoeff() / 1000);  // at most 1000 cells a side
-  const auto cell_of = [&](const Eigen::Vector3d& q) {
-    return cv::Point(static_cast<int>((q.x() - low.x()) / cell), static_cast<int>((q.y() - low.y()) / cell));
-  };
-  cv::Mat occupied = cv::Mat::zeros(static_cast<int>((high.y() - low.y()) / cell) + 1,
-                                    static_cast<int>((high.x() - low.x()) / cell) + 1, CV_8U);
-  for (const Eigen::Vector3d& q : local) {
-    if (std::abs(q.z()) < threshold) occupied.at<uchar>(cell_of(q)) = 1;
-  }
+  if (on_plane.empty()) return patch;
+  const PlaneGrid grid(on_plane);
   cv::Mat labels, stats, centroids;
-  const int count = cv::connectedComponentsWithStats(occupied, labels, stats, centroids, 4, CV_32S);
+  const int count = cv::connectedComponentsWithStats(grid.occupied(), labels, stats, centroids, 4, CV_32S);
   int largest = 0;
   for (int label = 1; label < count; ++label) {
     if (largest == 0 || stats.at<int>(label, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = label;
   }
   if (largest == 0) return patch;
-  patch.area_m2 = stats.at<int>(largest, cv::CC_STAT_AREA) * cell * cell;
+  patch.area_m2 = stats.at<int>(largest, cv::CC_STAT_AREA) * grid.cell() * grid.cell();
   for (const Eigen::Vector3d& q : local) {
     if (q.z() >= -depth) continue;
-    const cv::Point c = cell_of(q);
-    patch.under += c.x >= 0 && c.y >= 0 && c.x < labels.cols && c.y < labels.rows && labels.at<int>(c) == largest;
+    const cv::Point c = grid.Cell(q.head<2>());
+    patch.under += grid.Inside(c) && labels.at<int>(c) == largest;
   }
   return patch;
 }
@@ -244,7 +311,7 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
       inliers = std::move(lowered_inliers);
     }
     // Inliers of the refined plane over the whole cloud.
-    TablePlane table = MakeTable(plane, centroid, cloud, options.ransac.inlier_threshold);
+    TablePlane table = MakeTable(plane, centroid, cloud, options.ransac.inlier_threshold, world_from_camera);
     // Beside the first, a candidate is a surface larger than the objects that stand on it, with
     // nothing under it: not a box top, nor the plane of several box tops (the sides of the boxes
     // lie under their tops); and another surface than the earlier ones, not a second sheet of one
@@ -299,8 +366,9 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
   return std::move(candidates[chosen]);
 }
 
-TablePlane TableOfPlane(const Eigen::Vector4d& plane, const PointCloud& cloud, double threshold) {
-  return MakeTable(plane, -plane.w() * plane.head<3>(), cloud, threshold);
+TablePlane TableOfPlane(const Eigen::Vector4d& plane, const PointCloud& cloud, double threshold,
+                        const std::vector<Rigid3d>& world_from_camera) {
+  return MakeTable(plane, -plane.w() * plane.head<3>(), cloud, threshold, world_from_camera);
 }
 
 }  // namespace mvf

@@ -18,7 +18,9 @@ struct TablePlane {
   Eigen::Vector4d plane = Eigen::Vector4d::Zero();  // (n, d): n.x + d = 0, unit n towards the cameras
   // Frame on the plane: origin at the inliers' centroid, z = n.
   Rigid3d world_from_table;
-  // Convex hull of the inliers in the table frame's xy plane (metres, CCW).
+  // Convex hull of its visible top in the table frame's xy plane (metres, CCW): of the inliers,
+  // the part the cameras look at, where a plane's inliers also hold a wall, a counter or a cabinet
+  // top at its height elsewhere in the room (parts less than 20 cm apart are one).
   std::vector<Eigen::Vector2d> hull;
   std::size_t num_inliers = 0;
 
@@ -71,7 +73,9 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
                                              const std::optional<Eigen::Vector3d>& gravity = std::nullopt);
 
 // The table of a known `plane` ((n, d), n towards the cameras): its frame and the convex hull of
-// `cloud`'s points within `threshold` of it (its visible top).
-TablePlane TableOfPlane(const Eigen::Vector4d& plane, const PointCloud& cloud, double threshold);
+// its visible top, the part of `cloud`'s points within `threshold` of it that the cameras of
+// `world_from_camera` look at (TablePlane::hull).
+TablePlane TableOfPlane(const Eigen::Vector4d& plane, const PointCloud& cloud, double threshold,
+                        const std::vector<Rigid3d>& world_from_camera);
 
 }  // namespace mvf

@@ -36,6 +36,27 @@ TEST(TablePlane, RecoversNoisyTableWithin2mm) {
   EXPECT_FALSE(table->OverTable({0.5, 0, 0.75}, 0.05));
 }
 
+// A kitchen: a counter top at the table's height 1 m beyond its edge, and a wall crossing that
+// height. The table's top is the part the cameras look at, not the hull of every inlier.
+TEST(TablePlane, TopIsThePartTheCamerasLookAt) {
+  Rng rng(testing::TestSeed());
+  const PrimitiveScene scene = TwoBoxes();
+  PointCloud cloud = SampleScene(scene, 0.004, 0.001, rng);
+  for (double x = 1.4; x <= 2.0; x += 0.004) {
+    for (double y = -0.8; y <= 0.8; y += 0.004) cloud.points.emplace_back(float(x), float(y), 0.75f);
+  }
+  for (double x = -2.0; x <= 2.0; x += 0.004) {
+    for (double z = 0.0; z <= 2.0; z += 0.004) cloud.points.emplace_back(float(x), -2.0f, float(z));
+  }
+  const std::optional<TablePlane> table = EstimateTablePlane(cloud, Cameras(scene), {});
+  ASSERT_TRUE(table);
+  EXPECT_GT(table->normal().z(), 0.999);
+  EXPECT_TRUE(table->OverTable({0.3, -0.3, 0.9}, 0));
+  EXPECT_FALSE(table->OverTable({1.7, 0, 0.75}, 0.05));   // the counter
+  EXPECT_FALSE(table->OverTable({0, -1.9, 0.75}, 0.05));  // before the wall
+  EXPECT_FALSE(table->OverTable({0.5, 0, 0.75}, 0.05));
+}
+
 TEST(TablePlane, SkipsALargerPlaneWithCamerasOnBothSides) {
   Rng rng(testing::TestSeed());
   const PrimitiveScene scene = TwoBoxes();
