@@ -8,9 +8,11 @@
 // paper's Table I rule, with the primitives and the known objects alone beside it) and the
 // cloud's F-score at 5 mm. Captures of at least --video-from frames are one sweep filmed as a
 // video: the arm's errors and the look-at jitter change smoothly over 50 frames, as a 30 Hz
-// camera's do. Writes JSON.
+// camera's do. --room-frames adds room-size scenes at each size: a walk around the table at
+// standing height, turning between the objects and the walls, in a room with 6 cabinets along them
+// (synth --path room --cabinets 6). Writes JSON.
 //   build/benchmarks/e2e_benchmark [--frames 60,120] [--sizes 640x480,1280x720] [--video-from 500]
-//                                  [--seed 1] [--cache DIR] [--json out.json]
+//                                  [--room-frames 100] [--seed 1] [--cache DIR] [--json out.json]
 // --cache keeps the generated captures in DIR between runs (the pipeline always reruns).
 
 #include <malloc.h>
@@ -70,6 +72,8 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frame_counts, "frame counts")->delimiter(',');
   app.add_option("--sizes", sizes, "image sizes, WIDTHxHEIGHT")->delimiter(',');
   app.add_option("--video-from", video_from, "captures of at least this many frames are filmed as a video");
+  std::vector<int> room_frame_counts;
+  app.add_option("--room-frames", room_frame_counts, "frame counts of room-size scenes")->delimiter(',');
   app.add_option("--seed", seed, "scene seed");
   app.add_option("--cache", cache, "folder that keeps the generated captures between runs");
   app.add_option("--json", json_path, "where to write the results");
@@ -85,8 +89,8 @@ int main(int argc, char** argv) {
   header.insert(header.end(), stages.begin(), stages.end());
   header.insert(header.end(), {"total s", "s/frame", "peak GiB"});
   mvf::TextTable timing(header);
-  mvf::TextTable found({"size", "frames", "objects", "primitives alone", "known alone", "integrated",
-                        "F-score 5 mm", "cloud points", "mesh triangles"});
+  mvf::TextTable found({"size", "frames", "registered", "objects", "primitives alone", "known alone", "integrated",
+                        "false pos", "F-score 5 mm", "cloud points", "mesh triangles"});
   // The progress stages' peaks per run; the columns in the order the stages first report.
   std::vector<std::string> progress_stages;
   std::vector<std::pair<std::string, std::map<std::string, double>>> stage_peaks;
@@ -97,11 +101,16 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "--sizes: %s is not WIDTHxHEIGHT\n", size.c_str());
       return 2;
     }
-    for (const int frames : frame_counts) {
-      const bool video = frames >= video_from;
-      const std::string name = size + ", " + std::to_string(frames) + (video ? " (video)" : "");
+    std::vector<std::pair<int, bool>> captures;  // frames, room
+    for (const int frames : frame_counts) captures.emplace_back(frames, false);
+    for (const int frames : room_frame_counts) captures.emplace_back(frames, true);
+    for (const auto& [frames, room] : captures) {
+      const bool video = !room && frames >= video_from;
+      const std::string kind = video ? "video" : room ? "room" : "";
+      const std::string frames_name = std::to_string(frames) + (kind.empty() ? "" : " (" + kind + ")");
+      const std::string name = size + ", " + frames_name;
       const std::filesystem::path folder = scratch / ("frames_" + std::to_string(frames) + "_" + size +
-                                                      (video ? "_video" : "") + "_seed_" + std::to_string(seed));
+                                                      (kind.empty() ? "" : "_" + kind) + "_seed_" + std::to_string(seed));
       const std::filesystem::path capture_folder = folder / "capture", out = folder / "out";
       if (!std::filesystem::exists(capture_folder / "groundtruth.json")) {
         mvf::SynthOptions synth;
@@ -110,6 +119,11 @@ int main(int argc, char** argv) {
         synth.width = width;
         synth.height = height;
         if (video) synth.noise.smooth_frames = synth.path.look_at_smooth_frames = 50;
+        if (room) {
+          synth.path.type = "room";
+          synth.path.azimuth_span_deg = 360;
+          synth.layout.num_cabinets = 6;
+        }
         mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
       }
       std::filesystem::remove_all(out);
@@ -155,10 +169,9 @@ int main(int argc, char** argv) {
       const mvf::FScore fscore = *std::find_if(dense->scores.begin(), dense->scores.end(),
                                                [](const mvf::FScore& f) { return f.threshold_m == 0.005; });
 
-      std::vector<std::string> row = {size, std::to_string(frames) + (video ? " (video)" : ""),
-                                      std::to_string(keyframes)};
-      nlohmann::json entry = {
-          {"size", size}, {"frames", frames}, {"video", video}, {"keyframes", keyframes}, {"seed", seed}};
+      std::vector<std::string> row = {size, frames_name, std::to_string(keyframes)};
+      nlohmann::json entry = {{"size", size},           {"frames", frames}, {"video", video},
+                              {"room", room},           {"keyframes", keyframes}, {"seed", seed}};
       for (const std::string& stage : stages) {
         const auto at = result.model.timings_s.find(stage);
         const double seconds = at == result.model.timings_s.end() ? 0.0 : at->second;
@@ -169,14 +182,22 @@ int main(int argc, char** argv) {
                  {mvf::FormatFixed(total, 1), mvf::FormatFixed(total / frames, 2), mvf::FormatFixed(peak, 2)});
       timing.AddRow(row);
       const std::size_t triangles = result.dense->mesh.mesh.triangles.size();
-      found.AddRow({size, std::to_string(frames), std::to_string(rates.num_objects),
+      const std::size_t registered =
+          std::count_if(result.model.frames.begin(), result.model.frames.end(),
+                        [](const mvf::SceneFrame& f) { return f.registration.registered; });
+      // Solids and known objects matched to nothing true.
+      const int false_positives = (evaluation.primitives ? evaluation.primitives->metrics.num_false_positives : 0) +
+                                  (evaluation.objects ? evaluation.objects->metrics.num_false_positives : 0);
+      found.AddRow({size, frames_name, std::to_string(registered), std::to_string(rates.num_objects),
                     mvf::FormatFixed(rates.primitives_rate, 3), mvf::FormatFixed(rates.known_rate, 3),
-                    mvf::FormatFixed(rates.integrated_rate, 3), mvf::FormatFixed(fscore.fscore, 3),
+                    mvf::FormatFixed(rates.integrated_rate, 3), std::to_string(false_positives),
+                    mvf::FormatFixed(fscore.fscore, 3),
                     std::to_string(result.dense->cloud.points.size()), std::to_string(triangles)});
       entry.update({{"total_s", total}, {"seconds_per_frame", total / frames}, {"peak_memory_gib", peak},
                     {"stage_peak_memory_gib", peaks}, {"objects", rates.num_objects},
                     {"primitives_rate", rates.primitives_rate}, {"known_rate", rates.known_rate},
-                    {"integrated_rate", rates.integrated_rate}, {"fscore_5mm", fscore.fscore},
+                    {"integrated_rate", rates.integrated_rate}, {"registered", registered},
+                    {"false_positives", false_positives}, {"fscore_5mm", fscore.fscore},
                     {"cloud_points", result.dense->cloud.points.size()}, {"mesh_triangles", triangles}});
       json.push_back(entry);
       std::printf("%s: %.1f s, peak %.2f GiB\n", name.c_str(), total, peak);
