@@ -12,7 +12,7 @@
 //    error, the frames refined farther from the truth than their kinematic poses.
 // 4. How well the priors place the scan in the world frame, against the run's own prediction
 //    (placement_accuracy.h), per scene with the arm's errors independent and smooth along the path.
-// 5. A 1280x720 capture of 120 frames.
+// 5. A 1280x720 capture of 120 frames (--large-seeds: several, pooled).
 // 6. A video along the sweep (1000 frames, the arm's errors and the look-at smooth along it): its
 //    keyframes refined and the other frames followed from them (scan_keyframes.h), against the
 //    keyframes alone as a capture: the errors of both sets and the time.
@@ -167,19 +167,24 @@ int main(int argc, char** argv) {
   std::string middlebury = "../shared/data/middlebury";
   std::string json_path = "pose_benchmark.json";
   bool no_colmap = false, no_large = false, no_bad_frames = false, no_faults = false;
-  int placement_seeds = 4, video_frames = 1000;
+  int placement_seeds = 4, video_frames = 1000, large_seeds = 1;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--json", json_path, "where to write the results");
   app.add_option("--middlebury", middlebury, "folder of Middlebury rings (skipped when absent)");
   app.add_flag("--no-colmap", no_colmap, "leave the COLMAP rows out (they take most of the time)");
   app.add_flag("--no-large", no_large, "leave the 1280x720, 120-frame capture out");
+  app.add_option("--large-seeds", large_seeds, "1280x720 captures (seeds 1..N), their errors pooled, their times averaged")
+      ->check(CLI::Range(1, 20));
   app.add_flag("--no-bad-frames", no_bad_frames, "leave the capture with 5 bad frames out");
   app.add_option("--placement-seeds", placement_seeds,
                  "scenes (seeds 1..N) of the placement table, each with independent and smooth arm errors (0: none)");
   app.add_option("--video-frames", video_frames,
                  "frames of the video along the sweep, whose keyframes are refined and the rest followed (0: none)");
   app.add_flag("--no-faults", no_faults, "leave the real rig faults (hand-eye, k3 lens, gripper, backdrop, timestamp) out");
+  mvf::PoseRefinementOptions options;  // the defaults; one row of the faults table turns the camera mask off
+  app.add_option("--sift-max-image-size", options.features.max_image_size,
+                 "SIFT downscales larger images to this (features.max_image_size; 0: never)");
   CLI11_PARSE(app, argc, argv);
 
   const bool colmap = !no_colmap && mvf::ColmapAvailable();
@@ -188,7 +193,6 @@ int main(int argc, char** argv) {
   if (colmap) methods.push_back("COLMAP 3.8 backend (sequential, overlap 10)");
   std::map<std::string, MethodErrors> results;
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_pose_benchmark";
-  mvf::PoseRefinementOptions options;  // the defaults; one row of the faults table turns the camera mask off
   nlohmann::json json;
   // Ours on `scene`, into `errors`, with the accuracy stated or estimated.
   auto run_ours = [&](const mvf::bench::GeneratedScene& scene, bool state_accuracy, MethodErrors* errors, int runs) {
@@ -510,16 +514,20 @@ int main(int argc, char** argv) {
 
   // A large capture.
   if (!no_large) {
-    mvf::SynthOptions synth;
-    synth.num_frames = 120;
-    synth.width = 1280;
-    synth.height = 720;
-    const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
     std::map<std::string, MethodErrors> large;
-    large["kinematic prior (input)"].Add(mvf::EvaluateCameraPoses(scene.kinematic, scene.truth.world_from_camera));
-    run_ours(scene, true, &large[stated], 1);
-    run_ours(scene, false, &large[estimated], 1);
-    std::vector<std::string> large_header = {"1280x720, 120 frames"};
+    for (int seed = 1; seed <= large_seeds; ++seed) {
+      mvf::SynthOptions synth;
+      synth.seed = seed;
+      synth.num_frames = 120;
+      synth.width = 1280;
+      synth.height = 720;
+      const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
+      large["kinematic prior (input)"].Add(mvf::EvaluateCameraPoses(scene.kinematic, scene.truth.world_from_camera));
+      run_ours(scene, true, &large[stated], large_seeds);
+      run_ours(scene, false, &large[estimated], large_seeds);
+    }
+    std::vector<std::string> large_header = {"1280x720, 120 frames" +
+                                             (large_seeds > 1 ? ", " + std::to_string(large_seeds) + " seeds" : std::string())};
     large_header.insert(large_header.end(), kErrorColumns.begin(), kErrorColumns.end());
     mvf::TextTable large_table(large_header);
     json["large"] = nlohmann::json::array();

@@ -22,7 +22,9 @@ std::size_t Kept(const SiftRequest& request, std::size_t available) {
 }  // namespace
 
 SiftRequest SiftRequest::Covering(const SiftRequest& other) const {
+  THROW_CHECK(CanShare(other));
   SiftRequest both;
+  both.max_image_size = max_image_size;
   both.max_features = max_features == 0 || other.max_features == 0 ? 0 : std::max(max_features, other.max_features);
   both.contrast_threshold = std::min(contrast_threshold, other.contrast_threshold);
   return both;
@@ -32,14 +34,27 @@ bool SiftRequest::Covers(const SiftRequest& other) const {
   // The strongest max_features at a lower threshold hold the strongest other.max_features at a
   // higher one when there are at least as many.
   const bool count = max_features == 0 || (other.max_features != 0 && other.max_features <= max_features);
-  return count && contrast_threshold <= other.contrast_threshold;
+  return count && contrast_threshold <= other.contrast_threshold && CanShare(other);
 }
 
 SiftFeatures DetectSift(const cv::Mat& image, const SiftRequest& request) {
   THROW_CHECK(image.type() == CV_8UC3 || image.type() == CV_8UC1);
-  THROW_CHECK(request.max_features >= 0 && request.contrast_threshold > 0);
+  THROW_CHECK(request.max_features >= 0 && request.contrast_threshold > 0 && request.max_image_size >= 0);
   cv::Mat gray = image;
   if (image.type() == CV_8UC3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  // Pixel x of the downscaled image (centres at integers) covers (x + 1/2) * scale - 1/2 of the
+  // image, area averaging being symmetric about a pixel's block.
+  double scale_x = 1, scale_y = 1;
+  const int side = std::max(gray.cols, gray.rows);
+  if (request.max_image_size > 0 && side > request.max_image_size) {
+    const double factor = static_cast<double>(request.max_image_size) / side;
+    cv::Mat small;
+    cv::resize(gray, small, cv::Size(std::max(1, cvRound(gray.cols * factor)), std::max(1, cvRound(gray.rows * factor))),
+               0, 0, cv::INTER_AREA);
+    scale_x = static_cast<double>(gray.cols) / small.cols;
+    scale_y = static_cast<double>(gray.rows) / small.rows;
+    gray = small;
+  }
   const cv::Ptr<cv::SIFT> sift =
       cv::SIFT::create(request.max_features, kOctaveLayers, request.contrast_threshold, /*edgeThreshold=*/10,
                        /*sigma=*/1.6, CV_8U);
@@ -50,7 +65,11 @@ SiftFeatures DetectSift(const cv::Mat& image, const SiftRequest& request) {
   // at x / 2 - 1/4 of the image) but maps keypoints back as x / 2: every position is a quarter
   // pixel too far right and down (docs/references.md; recon/features_test measures +0.21 to +0.26
   // px at every octave), a camera rotation of 0.03 deg at f = 610 px.
-  for (cv::KeyPoint& keypoint : features.keypoints) keypoint.pt -= cv::Point2f(0.25f, 0.25f);
+  for (cv::KeyPoint& keypoint : features.keypoints) {
+    keypoint.pt = cv::Point2f(static_cast<float>((keypoint.pt.x - 0.25 + 0.5) * scale_x - 0.5),
+                              static_cast<float>((keypoint.pt.y - 0.25 + 0.5) * scale_y - 0.5));
+    keypoint.size *= static_cast<float>(0.5 * (scale_x + scale_y));
+  }
   return features;
 }
 

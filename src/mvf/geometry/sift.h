@@ -19,8 +19,14 @@ namespace mvf {
 struct SiftRequest {
   int max_features = 0;              // the strongest this many; 0 for all
   double contrast_threshold = 0.04;  // OpenCV's contrastThreshold, > 0
+  // An image whose longer side is larger is downscaled (area averaging) to this for the pass, its
+  // keypoints mapped back to its own pixels, as COLMAP's SiftExtraction.max_image_size does:
+  // OpenCV's SIFT doubles the image first, so its cost grows with four times the pixels. 0 = never.
+  int max_image_size = 0;
 
-  // One pass that holds what `this` and `other` each ask for.
+  // Whether one pass can serve both: the same image size.
+  bool CanShare(const SiftRequest& other) const { return max_image_size == other.max_image_size; }
+  // One pass that holds what `this` and `other` each ask for (CanShare must hold).
   SiftRequest Covering(const SiftRequest& other) const;
   // Whether a pass made for `this` holds what `other` asks for.
   bool Covers(const SiftRequest& other) const;
@@ -32,8 +38,9 @@ struct SiftFeatures {
   cv::Mat descriptors;                   // CV_8U, a row of 128 per keypoint: OpenCV's values, which are integers
 };
 
-// One pass over `image` (CV_8UC3 BGR or CV_8UC1). Keypoint positions are in the image's pixels
-// (centres at integers), without OpenCV 4.6's quarter-pixel bias.
+// One pass over `image` (CV_8UC3 BGR or CV_8UC1), downscaled first where request.max_image_size
+// asks. Keypoint positions and sizes are in the image's own pixels (centres at integers), without
+// OpenCV 4.6's quarter-pixel bias.
 SiftFeatures DetectSift(const cv::Mat& image, const SiftRequest& request);
 
 // The indices into `features` (ascending, so in the pass's order) of what a pass of its own for

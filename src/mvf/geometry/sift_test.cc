@@ -92,6 +92,62 @@ TEST(SiftRequest, CoveringHoldsBothAndCoversMeansAsMuch) {
   const SiftRequest all{0, 0.008}, capped{5000, 0.008}, all_strong{0, 0.02};
   EXPECT_TRUE(all.Covers(all_strong));
   EXPECT_FALSE(capped.Covers(all_strong));  // a cap cannot hold "all"
+  // A pass on downscaled images holds another size's for no request.
+  const SiftRequest downscaled{0, 0.008, 960};
+  EXPECT_FALSE(downscaled.CanShare(all));
+  EXPECT_FALSE(downscaled.Covers(all_strong));
+  EXPECT_FALSE(all.Covers(downscaled));
+  EXPECT_TRUE(downscaled.Covers(SiftRequest{4000, 0.01, 960}));
+}
+
+// A Gaussian blob of `sigma` at (cx, cy) (pixel-centre convention) on a `width` x `height` grey
+// image.
+cv::Mat Blob(int width, int height, double cx, double cy, double sigma) {
+  cv::Mat image(height, width, CV_8UC1);
+  for (int r = 0; r < image.rows; ++r) {
+    for (int c = 0; c < image.cols; ++c) {
+      const double d2 = (c - cx) * (c - cx) + (r - cy) * (r - cy);
+      image.at<uchar>(r, c) = cv::saturate_cast<uchar>(40 + 180 * std::exp(-d2 / (2 * sigma * sigma)));
+    }
+  }
+  return image;
+}
+
+// Downscaled for the pass, the keypoints come back in the image's own pixels, unbiased, with
+// their sizes scaled; an image within the size is passed as it is.
+TEST(DetectSift, DownscaledPassesMapBackToTheImagesPixels) {
+  double sum_dx = 0, sum_dy = 0;
+  int count = 0;
+  for (double cx = 600; cx < 601; cx += 0.25) {
+    const double cy = 400.5;
+    const cv::Mat image = Blob(1280, 960, cx, cy, 16);
+    const SiftFeatures full = DetectSift(image, {0, 0.008});
+    const SiftFeatures half = DetectSift(image, {0, 0.008, 640});
+    double full_size = 0, half_size = 0;
+    for (const cv::KeyPoint& k : full.keypoints) {
+      if (std::abs(k.pt.x - cx) < 2 && std::abs(k.pt.y - cy) < 2) full_size = std::max(full_size, double(k.size));
+    }
+    for (const cv::KeyPoint& k : half.keypoints) {
+      if (std::abs(k.pt.x - cx) < 2 && std::abs(k.pt.y - cy) < 2) {
+        sum_dx += k.pt.x - cx;
+        sum_dy += k.pt.y - cy;
+        ++count;
+        half_size = std::max(half_size, double(k.size));
+      }
+    }
+    EXPECT_NEAR(half_size, full_size, 0.1 * full_size);
+  }
+  ASSERT_GT(count, 0);
+  EXPECT_NEAR(sum_dx / count, 0.0, 0.1);
+  EXPECT_NEAR(sum_dy / count, 0.0, 0.1);
+  // 640x480 under a limit of 960: the same pass as without one.
+  const cv::Mat small = Blob(640, 480, 300.3, 200.7, 8);
+  const SiftFeatures limited = DetectSift(small, {0, 0.008, 960}), unlimited = DetectSift(small, {0, 0.008});
+  ASSERT_EQ(limited.keypoints.size(), unlimited.keypoints.size());
+  for (std::size_t k = 0; k < limited.keypoints.size(); ++k) {
+    EXPECT_EQ(limited.keypoints[k].pt, unlimited.keypoints[k].pt);
+    EXPECT_EQ(limited.keypoints[k].size, unlimited.keypoints[k].size);
+  }
 }
 
 // What a stage selects from a shared pass is what its own pass gives: the same keypoints, the

@@ -16,7 +16,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(TexturedModelDetectorOptions, template_views, template_size_px, template_fill, max_template_features, max_image_features, sift_contrast_threshold, ratio, distinct_point_m, flann_checks, ransac_reprojection_px, ransac_iterations, min_inliers, confidence_inliers, max_instances, seed)
+MVF_DEFINE_OPTIONS_JSON(TexturedModelDetectorOptions, template_views, template_size_px, template_fill, max_template_features, max_image_features, sift_contrast_threshold, sift_max_image_size, ratio, distinct_point_m, flann_checks, ransac_reprojection_px, ransac_iterations, min_inliers, confidence_inliers, max_instances, seed)
 
 bool TexturedModelDetectorOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -26,6 +26,8 @@ bool TexturedModelDetectorOptions::Check(std::string* why) const {
       .InRange("max_template_features", max_template_features, 10, 10000)
       .InRange("max_image_features", max_image_features, 100, 50000)
       .InOpenClosed("sift_contrast_threshold", sift_contrast_threshold, 0.0, 0.2)
+      .That(sift_max_image_size == 0 || (sift_max_image_size >= 320 && sift_max_image_size <= 16384),
+            "sift_max_image_size", sift_max_image_size, "must be 0 or in [320, 16384]")
       .InRange("ratio", ratio, 0.5, 1.0)
       .AtLeast("distinct_point_m", distinct_point_m, 0)
       .InRange("flann_checks", flann_checks, 1, 4096)

@@ -28,6 +28,9 @@ struct TexturedModelDetectorOptions {
   int max_template_features = 500;  // per template, strongest first, [10, 10000]
   int max_image_features = 4000;    // per image, [100, 50000]
   double sift_contrast_threshold = 0.01;  // OpenCV SIFT, (0, 0.2]
+  // Images whose longer side is larger are downscaled to this for SIFT, as Level 1's
+  // (recon/features.h), so that one pass serves both. 0 = never, else [320, 16384].
+  int sift_max_image_size = 960;
   // Lowe's ratio test against the best match that lies elsewhere on the model (more than
   // `distinct_point_m` away, or on another object): views of one point in two templates are not
   // rivals. [0.5, 1]
@@ -43,7 +46,7 @@ struct TexturedModelDetectorOptions {
   std::uint64_t seed = 1;  // kd-tree randomisation
   bool Check(std::string* why) const;
   // What the detector asks of an image's SIFT pass.
-  SiftRequest ImageSift() const { return {max_image_features, sift_contrast_threshold}; }
+  SiftRequest ImageSift() const { return {max_image_features, sift_contrast_threshold, sift_max_image_size}; }
 };
 MVF_DECLARE_OPTIONS_JSON(TexturedModelDetectorOptions);
 

@@ -43,7 +43,7 @@ TEST(TexturedModelDetector, FindsTwoInstancesWithKeypointsWithinTwoAndAHalfPixel
   EXPECT_GT(detector.NumTemplateFeatures(), 1000);
   // With a pass of its own, and with the image's pass shared with Level 1's matching (more
   // features at a lower threshold), it finds the same.
-  const SiftRequest matching{3000, 0.008};
+  const SiftRequest matching{3000, 0.008, TexturedModelDetectorOptions().sift_max_image_size};
   const SiftFeatures shared_pass = DetectSift(image, matching.Covering(TexturedModelDetectorOptions().ImageSift()));
   for (const SiftFeatures* sift : {static_cast<const SiftFeatures*>(nullptr), &shared_pass}) {
     SCOPED_TRACE(sift ? "shared pass" : "own pass");

@@ -7,12 +7,14 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(FeatureOptions, max_features, contrast_threshold)
+MVF_DEFINE_OPTIONS_JSON(FeatureOptions, max_features, contrast_threshold, max_image_size)
 
 bool FeatureOptions::Check(std::string* why) const {
   return OptionChecks(why)
       .InRange("max_features", max_features, 100, 20000)
-      .InOpenClosed("contrast_threshold", contrast_threshold, 0.0, 0.2);
+      .InOpenClosed("contrast_threshold", contrast_threshold, 0.0, 0.2)
+      .That(max_image_size == 0 || (max_image_size >= 320 && max_image_size <= 16384), "max_image_size", max_image_size,
+            "must be 0 or in [320, 16384]");
 }
 
 FrameFeatures ExtractFeatures(const cv::Mat& image, const SiftFeatures& sift, const FeatureOptions& options) {

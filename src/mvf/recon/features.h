@@ -18,8 +18,14 @@ struct FeatureOptions {
   // SIFT contrast threshold (OpenCV default 0.04). Low, so that weakly textured images (plaster,
   // plain boxes) still give features; textured ones hit max_features first. (0, 0.2]
   double contrast_threshold = 0.008;
+  // Images whose longer side is larger are downscaled to this for SIFT (SiftRequest): 1280x720
+  // to 960x540, its features 1.6x faster, its poses as accurate (3 seeds of the pose benchmark's
+  // 1280x720 capture; docs/decisions/2026-12-24-sift-on-960-pixels.md); 640x480 keeps its
+  // size. Level 3's textured detector asks the same (objects/textured_model_detector.h), so
+  // that one pass serves both. 0 = never, else [320, 16384].
+  int max_image_size = 960;
   bool Check(std::string* why) const;
-  SiftRequest Sift() const { return {max_features, contrast_threshold}; }
+  SiftRequest Sift() const { return {max_features, contrast_threshold, max_image_size}; }
 };
 MVF_DECLARE_OPTIONS_JSON(FeatureOptions);
 

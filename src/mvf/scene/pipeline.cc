@@ -121,11 +121,16 @@ PipelineResult RunPipeline(const std::filesystem::path& capture_folder, const st
     result.model.frames.push_back({frame.image, frame.world_from_camera, std::nullopt, "", {}});
   }
   // Level 1's matching and Level 3's textured detector each want SIFT features of every image:
-  // one pass per image serves both (geometry/sift.h), made when the first of them asks.
+  // one pass per image serves both (geometry/sift.h), made when the first of them asks. Where
+  // they downscale images to different sizes, Level 3 makes its own.
   std::optional<SiftRequest> sift_request;
   if (level1) sift_request = PoseRefinerImageSift(options.pose_refiner);
   if (const std::optional<SiftRequest> detector = ImageSiftRequest(options.objects.detection); detector && options.Requests(3)) {
-    sift_request = sift_request ? sift_request->Covering(*detector) : *detector;
+    if (!sift_request) {
+      sift_request = *detector;
+    } else if (sift_request->CanShare(*detector)) {
+      sift_request = sift_request->Covering(*detector);
+    }
   }
   const SharedSift sift(images, sift_request.value_or(SiftRequest()));
   const RunInputs inputs{capture, known_models, images, sift, options, out, progress};
