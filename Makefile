@@ -23,7 +23,7 @@ bench: setup
 	$(BUILD_DIR)/benchmarks/dense_benchmark --seeds 2 --json $(BUILD_DIR)/dense_benchmark.json
 	$(BUILD_DIR)/benchmarks/primitive_benchmark --seeds 5 --json $(BUILD_DIR)/primitive_benchmark.json
 	$(BUILD_DIR)/benchmarks/object_benchmark --seeds 5 --json $(BUILD_DIR)/object_benchmark.json
-	$(BUILD_DIR)/benchmarks/e2e_benchmark --frames 60,120,500,1000 --sizes 640x480,1280x720 --json $(BUILD_DIR)/e2e_benchmark.json
+	$(BUILD_DIR)/benchmarks/e2e_benchmark --frames 60,120,500,1000 --room-frames 100 --sizes 640x480,1280x720 --json $(BUILD_DIR)/e2e_benchmark.json
 	$(BUILD_DIR)/benchmarks/import_benchmark --json $(BUILD_DIR)/import_benchmark.json
 	$(BUILD_DIR)/benchmarks/render_benchmark
 
