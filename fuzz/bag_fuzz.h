@@ -16,6 +16,7 @@ inline void DecodeEveryMessage(const Bag& bag) {
         case RosMessageType::kCompressedImage: DecodeRosCompressedImage(message.data, message.wire, "image"); break;
         case RosMessageType::kCameraInfo: DecodeRosCameraInfo(message.data, message.wire, "info"); break;
         case RosMessageType::kTfMessage: DecodeRosTfMessage(message.data, message.wire, "tf"); break;
+        case RosMessageType::kImu: DecodeRosImu(message.data, message.wire, "imu"); break;
       }
     });
   });

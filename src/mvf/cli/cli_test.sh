@@ -143,7 +143,9 @@ WRITERS="$(cd "$(dirname "$0")/../import/testdata" && pwd)"
 /usr/bin/python3 "$WRITERS/write_ros1_bag.py" "$DIR/six_recipe.json" "$DIR/six.bag" --compression lz4
 import_output=$("$MVF" import-ros1 "$DIR/six.bag" -o "$DIR/six_from_bag" --time-offset-s 0.05 2>&1)
 check "import-ros1 names the image topic" grep -q "6 of 6 images on /camera/color/image_raw/compressed" <<<"$import_output"
-check "import-ros1 names the frames and the TF gap" grep -q "'world' from 'camera_color_optical_frame' along 7 TF edges (2 moving), largest TF gap 0.0340 s" <<<"$import_output"
+check "import-ros1 names the frames and the TF gap" grep -q "'world' from 'camera_color_optical_frame' along 8 TF edges (2 moving), largest TF gap 0.0340 s" <<<"$import_output"
+check "import-ros1 states gravity from the IMU" grep -q "gravity: \[0.0499, -0.0299, -0.9983\] in 'world', from 12 readings of /imu/data" <<<"$import_output"
+check "the imported capture holds gravity" grep -q '"gravity"' "$DIR/six_from_bag/scene.json"
 list_output=$("$MVF" import-ros1 "$DIR/six.bag" --list 2>&1)
 check "import-ros1 --list shows the topics" grep -qE "/camera/color/camera_info +sensor_msgs/CameraInfo +6" <<<"$list_output"
 check "import-ros1 --list shows the TF edges" grep -qE "base_link +wrist_link +moving +12" <<<"$list_output"

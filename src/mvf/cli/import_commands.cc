@@ -35,6 +35,9 @@ void AddBagFlags(CLI::App& app, BagFlags* flags, const char* what) {
   app.add_option("--max-outside-tf", o.max_outside_tf_fraction,
                  "images outside TF's samples are left out up to this share of them; more is an error")
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--imu-topic", o.imu_topic,
+                 "sensor_msgs/Imu topic whose accelerometer states the capture's gravity (default: the bag's only one; "
+                 "none: no gravity)");
 }
 
 // --list: the topics as `ros2 bag info` shows them, then the TF tree's edges.
@@ -63,6 +66,10 @@ int ImportOrList(const char* command, const Bag& bag, const BagFlags& flags) {
               s.image_type.c_str(), s.camera_info_topic.c_str());
   std::printf("poses: world_from_camera = '%s' from '%s' along %zu TF edges (%zu moving), largest TF gap %.4f s\n",
               s.world_frame.c_str(), s.camera_frame.c_str(), s.tf_edges, s.moving_tf_edges, s.largest_tf_gap_s);
+  if (s.gravity) {
+    std::printf("gravity: [%.4f, %.4f, %.4f] in '%s', from %zu readings of %s\n", s.gravity->x(), s.gravity->y(), s.gravity->z(),
+                s.world_frame.c_str(), s.imu_samples, s.imu_topic.c_str());
+  }
   std::printf("stamps: %.6f to %.6f s\ncapture: %s\n", s.first_stamp_s, s.last_stamp_s, out.c_str());
   return 0;
 }

@@ -32,6 +32,12 @@ struct ImageStamp {
   std::size_t ordinal = 0;  // the message's index on its topic, in storage order
 };
 
+struct ImuReading {
+  RosTimeNs stamp_ns = 0;
+  std::string frame_id;
+  Eigen::Vector3d specific_force;  // m/s^2 in frame_id
+};
+
 struct CameraInfoRecord {
   RosCameraInfo first;
   std::string change;  // the first message that differs from the first one, when one does
@@ -46,6 +52,7 @@ struct BagContents {
   std::map<std::string, std::vector<ImageStamp>> images;  // by topic
   std::map<std::string, std::string> encodings;           // of each raw image topic's first image
   std::map<std::string, CameraInfoRecord> camera_infos;   // by topic
+  std::map<std::string, std::vector<ImuReading>> imus;    // by topic
 };
 
 std::string Seconds(RosTimeNs stamp_ns) {
@@ -102,6 +109,9 @@ BagContents ReadContents(const Bag& bag) {
         const std::string field = CameraInfoDifference(record->second.first, info);
         if (!field.empty()) record->second.change = "message " + std::to_string(ordinal) + " changes " + field;
       }
+    } else if (*type == RosMessageType::kImu) {
+      const RosImu imu = DecodeRosImu(message.data, message.wire, MessageContext(message));
+      contents.imus[std::string(message.topic)].push_back({imu.header.stamp_ns, imu.header.frame_id, imu.linear_acceleration});
     } else if (*type == RosMessageType::kImage) {
       const RosImage image = DecodeRosImage(message.data, message.wire, MessageContext(message));
       contents.images[std::string(message.topic)].push_back({image.header.stamp_ns, image.header.frame_id, ordinal});
@@ -261,6 +271,56 @@ std::vector<std::size_t> ChooseKeyframes(const std::vector<Rigid3d>& poses, cons
   return keep;
 }
 
+// scene.json's gravity from the chosen IMU topic (ImportBag's note); the summary's imu fields.
+void GravityFromImu(const Bag& bag, const BagContents& contents, const BagImportOptions& options,
+                    BagImportSummary* summary) {
+  if (options.imu_topic == "none") return;
+  if (!options.imu_topic.empty()) {
+    if (contents.imus.count(options.imu_topic) == 0) {
+      throw std::runtime_error(bag.path().string() + ": no sensor_msgs/Imu on topic '" + options.imu_topic +
+                               "' (Imu topics: " + ListTopics(contents, {RosMessageType::kImu}) + ")");
+    }
+    summary->imu_topic = options.imu_topic;
+  } else if (contents.imus.size() == 1) {
+    summary->imu_topic = contents.imus.begin()->first;
+  } else {
+    if (contents.imus.size() > 1) {
+      summary->no_gravity = "several Imu topics (" + ListTopics(contents, {RosMessageType::kImu}) + "); choose one with --imu-topic";
+    }
+    return;
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double lengths = 0;
+  std::string problem;
+  for (const ImuReading& reading : contents.imus.at(summary->imu_topic)) {
+    try {
+      const TfLookup lookup = contents.tf.Lookup(summary->world_frame, reading.frame_id, reading.stamp_ns);
+      const Eigen::Vector3d force = lookup.target_from_source.rotation * reading.specific_force;
+      sum += force;
+      lengths += force.norm();
+      ++summary->imu_samples;
+    } catch (const TfExtrapolationError&) {
+      // Before or after TF's samples: not placed.
+    } catch (const std::runtime_error& error) {
+      if (problem.empty()) problem = error.what();
+    }
+  }
+  const double n = static_cast<double>(summary->imu_samples);
+  const double magnitude = n > 0 ? sum.norm() / n : 0;
+  char numbers[96];
+  std::snprintf(numbers, sizeof(numbers), "a mean of %.2f m/s^2, %.3f of its readings' lengths", magnitude,
+                lengths > 0 ? sum.norm() / lengths : 0.0);
+  if (summary->imu_samples == 0) {
+    summary->no_gravity = "no reading of " + summary->imu_topic + " in TF (" + (problem.empty() ? "all outside its samples" : problem) + ")";
+  } else if (magnitude < 8 || magnitude > 11.5) {
+    summary->no_gravity = summary->imu_topic + ": " + numbers + ", not gravity's 9.81 (units, or no accelerometer)";
+  } else if (sum.norm() < 0.98 * lengths) {
+    summary->no_gravity = summary->imu_topic + ": " + numbers + ": the readings disagree (the arm accelerating, or the IMU's frame wrong in TF)";
+  } else {
+    summary->gravity = -sum.normalized();  // an accelerometer at rest reads the push against gravity
+  }
+}
+
 }  // namespace
 
 BagDescription DescribeBag(const Bag& bag) {
@@ -357,11 +417,15 @@ BagImportSummary ImportBag(const Bag& bag, const BagImportOptions& options, cons
   summary.first_stamp_s = static_cast<double>(images[keyframes.front()].stamp_ns) * 1e-9;
   summary.last_stamp_s = static_cast<double>(images[keyframes.back()].stamp_ns) * 1e-9;
 
+  GravityFromImu(bag, contents, options, &summary);
+  if (!summary.no_gravity.empty()) spdlog::warn("{}: no gravity stated: {}", bag.path().string(), summary.no_gravity);
+
   std::map<std::size_t, std::size_t> frame_of_ordinal;
   for (std::size_t j = 0; j < keyframes.size(); ++j) frame_of_ordinal[images[keyframes[j]].ordinal] = j;
   WriteCaptureFolder(out, [&](const std::filesystem::path& staging) {
     Capture capture;
     capture.camera = camera;
+    capture.gravity = summary.gravity;
     capture.frames.resize(keyframes.size());
     for (std::size_t j = 0; j < keyframes.size(); ++j) {
       const ImageStamp& image = images[keyframes[j]];

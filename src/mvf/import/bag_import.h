@@ -3,7 +3,10 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
+
+#include <Eigen/Core>
 
 #include "mvf/ros/bag.h"
 #include "mvf/ros/tf_buffer.h"
@@ -33,6 +36,9 @@ struct BagImportOptions {
   // recorded or after it stopped) are left out and counted while they are at most this share of
   // the images; more is an error (a clock offset or the wrong frames). [0, 1]
   double max_outside_tf_fraction = 0.1;
+  // sensor_msgs/Imu topic whose accelerometer gives scene.json's "gravity" (stamps on TF's clock,
+  // its frame in TF); empty: the bag's only Imu topic, if it has one; "none": no gravity.
+  std::string imu_topic;
 
   bool Check(std::string* why) const;
 };
@@ -46,6 +52,12 @@ struct BagImportSummary {
   // The longest interval between the two TF samples any image pose was interpolated between.
   double largest_tf_gap_s = 0;
   double first_stamp_s = 0, last_stamp_s = 0;  // of the frames written
+  // Gravity from the IMU (ImportBag's note): the topic, the readings it averaged, the direction in
+  // the world frame (unit; nullopt where none was stated) and why none was, where it was not.
+  std::string imu_topic;
+  std::size_t imu_samples = 0;
+  std::optional<Eigen::Vector3d> gravity;
+  std::string no_gravity;
 };
 
 // What a bag holds, as `ros2 bag info` and `tf2_monitor` would show it (one pass).
@@ -68,6 +80,10 @@ BagDescription DescribeBag(const Bag& bag);
 // topic, an unknown encoding, a CameraInfo that changes or has a model other than plumb_bob,
 // binning or a region of interest, TF that does not connect the frames, more images outside the
 // TF samples than `max_outside_tf_fraction` (fewer are left out, with a warning).
+// Gravity: each IMU reading within TF's samples is turned into the world frame at its stamp, and
+// their mean, negated, is scene.json's "gravity" where it looks like gravity: a magnitude of
+// 8-11.5 m/s^2 and the readings agreeing (the mean's length at least 0.98 of the lengths' mean, so
+// an arm that accelerated hard or a frame TF has wrong states none, with a warning).
 BagImportSummary ImportBag(const Bag& bag, const BagImportOptions& options, const std::filesystem::path& out);
 
 }  // namespace mvf

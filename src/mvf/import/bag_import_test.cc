@@ -4,6 +4,8 @@
 // arm base, wrist and optical frame, TF sampled around each image, a camera clock 50 ms behind).
 #include "mvf/import/bag_import.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
@@ -64,6 +66,11 @@ class BagImport : public ::testing::Test {
     delete dir_;
   }
   static fs::path Path(const std::string& name) { return dir_->path() / name; }
+  // The recipe's gravity direction in the world frame (capture_to_recipe.py).
+  static Eigen::Vector3d Gravity() {
+    const nlohmann::json g = nlohmann::json::parse(ReadFileToString(Path("compressed.json")))["gravity"];
+    return Eigen::Vector3d(g[0], g[1], g[2]);
+  }
 
   static fs::path WriteRos1(const std::string& recipe, const std::string& compression) {
     const fs::path bag = Path(recipe + "_" + compression + ".bag");
@@ -94,10 +101,15 @@ class BagImport : public ::testing::Test {
     EXPECT_EQ(summary.camera_info_topic, "/camera/color/camera_info");
     EXPECT_EQ(summary.world_frame, "world");
     EXPECT_EQ(summary.camera_frame, "camera_color_optical_frame");
-    EXPECT_EQ(summary.tf_edges, 7u);
+    EXPECT_EQ(summary.tf_edges, 8u);
     EXPECT_EQ(summary.moving_tf_edges, 2u);
     EXPECT_NEAR(summary.largest_tf_gap_s, 0.034, 1e-12);
     const Capture imported = ReadCapture(out);
+    // Gravity from the IMU rigid to the wrist: 10 readings, the arm's accelerations cancelling.
+    EXPECT_EQ(summary.imu_topic, "/imu/data");
+    EXPECT_EQ(summary.imu_samples, 10u);
+    ASSERT_TRUE(imported.gravity.has_value()) << summary.no_gravity;
+    EXPECT_LT(std::acos(std::min(1.0, imported.gravity->dot(Gravity()))), 1e-6);
     ASSERT_EQ(imported.frames.size(), original_->frames.size());
     EXPECT_EQ(imported.camera, original_->camera);
     for (std::size_t i = 0; i < imported.frames.size(); ++i) {
@@ -168,6 +180,28 @@ TEST_F(BagImport, KeyframesByCountAndByMotion) {
   options.every = 1;
   options.min_baseline_m = 1e3;  // nothing moves a kilometre: the first image only
   EXPECT_EQ(ImportBag(*bag, options, Path("baseline")).frames, 1u);
+}
+
+// An IMU whose readings do not look like gravity at rest states none, and says why; one named
+// that the bag lacks is an error.
+TEST_F(BagImport, GravityOnlyWhereTheImuReadsIt) {
+  nlohmann::json recipe = nlohmann::json::parse(ReadFileToString(Path("compressed.json")));
+  int k = 0;
+  for (nlohmann::json& message : recipe["messages"]) {
+    if (message["kind"] != "imu") continue;
+    // The arm accelerating at 3 m/s^2, back and forth along the IMU's y.
+    message["linear_acceleration"][1] = message["linear_acceleration"][1].get<double>() + (k++ % 4 < 2 ? 3.0 : -3.0);
+  }
+  WriteJsonAtomically(Path("shaken.json"), recipe);
+  const BagImportSummary shaken = ImportBag(*OpenRos1Bag(WriteRos1("shaken", "none")), Options(), Path("shaken"));
+  EXPECT_FALSE(shaken.gravity);
+  EXPECT_NE(shaken.no_gravity.find("the readings disagree"), std::string::npos) << shaken.no_gravity;
+  EXPECT_FALSE(ReadCapture(Path("shaken")).gravity);
+  BagImportOptions options = Options();
+  options.imu_topic = "none";
+  EXPECT_FALSE(ImportBag(*OpenRos1Bag(WriteRos1("compressed", "none")), options, Path("no_imu")).gravity);
+  options.imu_topic = "/imu/other";
+  ExpectError(*OpenRos1Bag(WriteRos1("compressed", "none")), options, "no sensor_msgs/Imu on topic '/imu/other'");
 }
 
 TEST_F(BagImport, ImagesBeforeTfBeganAreLeftOutWhileFew) {

@@ -107,6 +107,7 @@ std::optional<RosMessageType> RosMessageTypeOf(std::string_view type_name) {
   if (type_name == "tf2_msgs/msg/TFMessage" || type_name == "tf2_msgs/TFMessage" || type_name == "tf/tfMessage") {
     return RosMessageType::kTfMessage;
   }
+  if (type_name == "sensor_msgs/msg/Imu" || type_name == "sensor_msgs/Imu") return RosMessageType::kImu;
   return std::nullopt;
 }
 
@@ -156,6 +157,19 @@ RosCameraInfo DecodeRosCameraInfo(std::span<const std::uint8_t> bytes, RosWire w
   info.roi_width = reader.Read<std::uint32_t>("roi.width");
   reader.Read<std::uint8_t>("roi.do_rectify");
   return info;
+}
+
+RosImu DecodeRosImu(std::span<const std::uint8_t> bytes, RosWire wire, const std::string& context) {
+  WireReader reader(bytes, wire, context);
+  RosImu imu;
+  imu.header = reader.Header();
+  for (int i = 0; i < 4 + 9 + 3 + 9; ++i) {
+    reader.Read<double>(i < 4 ? "orientation" : i < 13 ? "orientation_covariance" : i < 16 ? "angular_velocity"
+                                                                                            : "angular_velocity_covariance");
+  }
+  for (int i = 0; i < 3; ++i) imu.linear_acceleration[i] = reader.Read<double>("linear_acceleration");
+  for (int i = 0; i < 9; ++i) reader.Read<double>("linear_acceleration_covariance");
+  return imu;
 }
 
 std::vector<RosTransform> DecodeRosTfMessage(std::span<const std::uint8_t> bytes, RosWire wire,

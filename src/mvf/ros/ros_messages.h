@@ -1,8 +1,8 @@
-// The four ROS message types a recording of a wrist camera needs, decoded from their wire bytes:
+// The five ROS message types a recording of a wrist camera needs, decoded from their wire bytes:
 // ROS 2's CDR (XCDR1, little endian, as rosbag2 stores it) and ROS 1's serialisation (the same
 // fields in the same order, without alignment and without the strings' terminating NUL).
 // Debian 12 has no ROS 2 packages, and ROS 1's C++ message libraries would bring boost and the
-// whole roscpp serialisation for four flat types, so this small reader is the project's own; its
+// whole roscpp serialisation for five flat types, so this small reader is the project's own; its
 // test decodes bytes written by @foxglove/rosmsg2-serialization and python3-rosbag.
 #pragma once
 
@@ -60,9 +60,16 @@ struct RosTransform {
   Rigid3d parent_from_child;
 };
 
+// sensor_msgs/Imu: its accelerometer (the specific force, m/s^2, in header.frame_id: at rest it
+// points up); the orientation and the rates are not read.
+struct RosImu {
+  RosHeader header;
+  Eigen::Vector3d linear_acceleration = Eigen::Vector3d::Zero();
+};
+
 // The message types this reader knows, by their ROS 2 or ROS 1 names ("sensor_msgs/msg/Image"
 // or "sensor_msgs/Image"); nullopt for any other type.
-enum class RosMessageType { kImage, kCompressedImage, kCameraInfo, kTfMessage };
+enum class RosMessageType { kImage, kCompressedImage, kCameraInfo, kTfMessage, kImu };
 std::optional<RosMessageType> RosMessageTypeOf(std::string_view type_name);
 
 // Each decoder throws std::runtime_error "CONTEXT: PROBLEM" for bytes that end early, a CDR
@@ -72,6 +79,7 @@ RosImage DecodeRosImage(std::span<const std::uint8_t> bytes, RosWire wire, const
 RosCompressedImage DecodeRosCompressedImage(std::span<const std::uint8_t> bytes, RosWire wire,
                                             const std::string& context);
 RosCameraInfo DecodeRosCameraInfo(std::span<const std::uint8_t> bytes, RosWire wire, const std::string& context);
+RosImu DecodeRosImu(std::span<const std::uint8_t> bytes, RosWire wire, const std::string& context);
 // tf2_msgs/TFMessage (ROS 1: tf2_msgs/TFMessage or tf/tfMessage).
 std::vector<RosTransform> DecodeRosTfMessage(std::span<const std::uint8_t> bytes, RosWire wire,
                                              const std::string& context);

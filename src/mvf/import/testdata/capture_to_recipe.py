@@ -4,7 +4,11 @@
 The TF tree is world -> base_link (static) -> wrist_link (moving) -> camera_color_optical_frame
 (static), plus world -> table (static, sent in its own /tf_static message), base_link ->
 finger_base -> finger (moving) and a tree of its own, odom -> imu, so that a static edge sent once, TF messages of several transforms and edges
-the camera does not need are all exercised. For frame i (TF time t_i = 100 s + 0.1 s i) the moving
+the camera does not need are all exercised. An IMU rigid to the wrist (wrist_link -> imu_link, static)
+publishes sensor_msgs/Imu on /imu/data 5 ms before and after each TF time (TF's clock): the
+specific force of the recipe's "gravity" (a direction in the world frame, tilted as a motion
+capture's world may be) in its frame, plus an arm acceleration of +-0.05 m/s^2 that the pair
+cancels. For frame i (TF time t_i = 100 s + 0.1 s i) the moving
 edge is sampled at t_i - 13 ms and t_i + 21 ms on the geodesic through the true pose, so that
 interpolation at t_i gives it back exactly; the image's header stamp is t_i - OFFSET (a camera
 clock behind TF's), so the import needs --time-offset-s OFFSET.
@@ -101,6 +105,9 @@ def main():
     world_from_base = (quat_mul(axis_angle((0, 0, 1), 30), axis_angle((1, 0, 0), 2)), (0.2, -0.1, 0.05))
     wrist_from_camera = (quat_mul(axis_angle((0, 0, 1), 90), axis_angle((1, 0, 0), 5)), (0.0, 0.03, 0.06))
     world_from_table = (axis_angle((0, 0, 1), -10), (0.5, 0.0, 0.7))
+    wrist_from_imu = (axis_angle((0, 1, 0), 20), (0.01, 0.0, 0.02))
+    norm = math.sqrt(0.05 ** 2 + 0.03 ** 2 + 1.0)
+    gravity = (0.05 / norm, -0.03 / norm, -1.0 / norm)
     optical = "camera_color_optical_frame"
     offset_ns = round(args.offset * 1e9)
     before_ns, after_ns = 13000000, 21000000
@@ -113,7 +120,8 @@ def main():
                         transform(99000000000, "odom", "imu", ((0, 0, 0, 1), (0, 0, 0.1)))]},
         {"kind": "tf_static", "log": stamp(99000000001),
          "transforms": [transform(99000000001, "wrist_link", optical, wrist_from_camera),
-                        transform(99000000001, "world", "table", world_from_table)]},
+                        transform(99000000001, "world", "table", world_from_table),
+                        transform(99000000001, "wrist_link", "imu_link", wrist_from_imu)]},
     ]
     k = [camera["fx"], 0.0, camera["cx"], 0.0, camera["fy"], camera["cy"], 0.0, 0.0, 1.0]
     info = {"kind": "camera_info", "frame_id": optical, "width": camera["width"], "height": camera["height"],
@@ -141,10 +149,21 @@ def main():
                           "file": os.path.join(args.raw_dir, "%06d.rgb" % i)})
         else:
             image.update({"kind": "compressed", "format": "png", "file": os.path.join(args.capture, frame["image"])})
-        messages += [samples[0], image, dict(info, log=stamp(t_ns), header=header), samples[1]]
+        imu = []
+        for dt_ns, push in ((-5000000, 0.05), (5000000, -0.05)):
+            dt = dt_ns * 1e-9
+            q = quat_mul(base_from_wrist[0], quat_exp(tuple(c * dt for c in omega)))
+            t = tuple(x + dt * v for x, v in zip(base_from_wrist[1], velocity))
+            world_from_imu = compose(compose(world_from_base, (q, t)), wrist_from_imu)
+            force = quat_rotate(quat_conj(world_from_imu[0]), tuple(-9.81 * g for g in gravity))
+            imu.append({"kind": "imu", "log": stamp(t_ns + dt_ns),
+                        "header": {"stamp": stamp(t_ns + dt_ns), "frame_id": "imu_link"},
+                        "linear_acceleration": [force[0] + push, force[1], force[2]]})
+        messages += [samples[0], imu[0], image, dict(info, log=stamp(t_ns), header=header), imu[1], samples[1]]
     topic = "/camera/color/image_raw" + ("" if args.raw_dir else "/compressed")
     with open(args.recipe, "w") as f:
-        json.dump({"image_topic": topic, "camera_info_topic": "/camera/color/camera_info", "messages": messages}, f)
+        json.dump({"image_topic": topic, "camera_info_topic": "/camera/color/camera_info", "imu_topic": "/imu/data",
+                   "gravity": list(gravity), "messages": messages}, f)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ import json
 import genpy
 import rosbag
 from geometry_msgs.msg import TransformStamped
-from sensor_msgs.msg import CameraInfo, CompressedImage, Image
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, Imu
 from tf2_msgs.msg import TFMessage
 
 
@@ -53,6 +53,13 @@ def main():
                 msg.distortion_model = m["distortion_model"]
                 msg.D, msg.K, msg.R, msg.P = m["d"], m["k"], m["r"], m["p"]
                 topic = recipe["camera_info_topic"]
+            elif kind == "imu":
+                msg = Imu()
+                header(msg, m["header"])
+                msg.orientation_covariance[0] = -1.0  # no orientation, as REP 145 marks it
+                a = msg.linear_acceleration
+                a.x, a.y, a.z = m["linear_acceleration"]
+                topic = recipe["imu_topic"]
             else:
                 with open(m["file"], "rb") as f:
                     data = f.read()

@@ -29,6 +29,11 @@ const DEFINITIONS = {
     "float64[] d\nfloat64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\nuint32 binning_y\n" +
     "sensor_msgs/RegionOfInterest roi" + SEPARATOR + "MSG: sensor_msgs/RegionOfInterest\nuint32 x_offset\n" +
     "uint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify" + SEPARATOR + HEADER,
+  "sensor_msgs/msg/Imu": "std_msgs/Header header\ngeometry_msgs/Quaternion orientation\nfloat64[9] orientation_covariance\n" +
+    "geometry_msgs/Vector3 angular_velocity\nfloat64[9] angular_velocity_covariance\n" +
+    "geometry_msgs/Vector3 linear_acceleration\nfloat64[9] linear_acceleration_covariance" + SEPARATOR +
+    "MSG: geometry_msgs/Quaternion\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 w" + SEPARATOR +
+    "MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z" + SEPARATOR + HEADER,
   "tf2_msgs/msg/TFMessage": "geometry_msgs/TransformStamped[] transforms" + SEPARATOR +
     "MSG: geometry_msgs/TransformStamped\nstd_msgs/Header header\nstring child_frame_id\n" +
     "geometry_msgs/Transform transform" + SEPARATOR + "MSG: geometry_msgs/Transform\n" +
@@ -62,6 +67,14 @@ function rosMessages() {
       return { topic: recipe.camera_info_topic, type: "sensor_msgs/msg/CameraInfo", log, message: {
         header: m.header, height: m.height, width: m.width, distortion_model: m.distortion_model, d: m.d, k: m.k, r: m.r,
         p: m.p, binning_x: 0, binning_y: 0, roi: { x_offset: 0, y_offset: 0, height: 0, width: 0, do_rectify: false } } };
+    }
+    if (m.kind === "imu") {
+      const zeros = new Array(9).fill(0);
+      const [x, y, z] = m.linear_acceleration;
+      return { topic: recipe.imu_topic, type: "sensor_msgs/msg/Imu", log, message: {
+        header: m.header, orientation: { x: 0, y: 0, z: 0, w: 1 }, orientation_covariance: [-1, ...zeros.slice(1)],
+        angular_velocity: { x: 0, y: 0, z: 0 }, angular_velocity_covariance: zeros,
+        linear_acceleration: { x, y, z }, linear_acceleration_covariance: zeros } };
     }
     const data = new Uint8Array(fs.readFileSync(m.file));
     if (m.kind === "image") {
