@@ -14,7 +14,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, drop_duplicates, duplicate_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -30,7 +30,8 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .InRange("split_margin", split_margin, 0.0, 1.0)
       .AtLeast("split_min_colour_step", split_min_colour_step, 0.0)
       .AtLeast("fragment_margin_m", fragment_margin_m, 0.0)
-      .InOpenClosed("fragment_share", fragment_share, 0.0, 1.0);
+      .InOpenClosed("fragment_share", fragment_share, 0.0, 1.0)
+      .InOpenClosed("duplicate_share", duplicate_share, 0.0, 1.0);
 }
 
 std::string PrimitiveShapesResult::BriefReport() const {
@@ -41,7 +42,7 @@ std::string PrimitiveShapesResult::BriefReport() const {
        << voting.objects.size() << " merged objects (" << voting.num_suppressed << " suppressed, " << voting.num_fragments
        << " fragments dropped); " << primitives.size()
        << " primitives (" << counts.split << " objects split as touching, " << counts.rejected << " fits rejected, "
-       << counts.absorbed << " fragments merged)";
+       << counts.absorbed << " fragments merged, " << counts.duplicates << " duplicates dropped)";
   return text.str();
 }
 
@@ -275,6 +276,36 @@ int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vecto
   return absorbed;
 }
 
+// The duplicates' drop (see the header): `fits` by views, then points, each kept unless it or a
+// kept one lies mostly inside the other. Returns the number dropped.
+int DropDuplicates(std::vector<std::optional<FittedPrimitive>>* fits, double share) {
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < fits->size(); ++k) {
+    if ((*fits)[k]) order.push_back(k);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const FittedPrimitive &x = *(*fits)[a], &y = *(*fits)[b];
+    return std::make_pair(x.views, x.points.size()) > std::make_pair(y.views, y.points.size());
+  });
+  constexpr int kSamplesPerAxis = 6;
+  std::vector<std::vector<Eigen::Vector3d>> samples(fits->size());
+  for (const std::size_t k : order) samples[k] = VolumeSamples((*fits)[k]->shape, kSamplesPerAxis);
+  std::vector<std::size_t> kept;
+  int dropped = 0;
+  for (const std::size_t k : order) {
+    const bool duplicate = std::any_of(kept.begin(), kept.end(), [&](std::size_t j) {
+      return ShareInside(samples[k], (*fits)[j]->shape) > share || ShareInside(samples[j], (*fits)[k]->shape) > share;
+    });
+    if (duplicate) {
+      (*fits)[k].reset();
+      ++dropped;
+    } else {
+      kept.push_back(k);
+    }
+  }
+  return dropped;
+}
+
 }  // namespace
 
 std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& objects, const PointCloud& cloud,
@@ -325,6 +356,7 @@ std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& o
   }
   for (std::size_t k = 0; k < objects.size(); ++k) fit_counts.rejected += !fits[k] && parts[k].empty();
   fit_counts.absorbed = options.merge_fragments ? MergeFragments(&fits, &points, &normals, table, options) : 0;
+  fit_counts.duplicates = options.drop_duplicates ? DropDuplicates(&fits, options.duplicate_share) : 0;
   std::vector<FittedPrimitive> out;
   for (std::optional<FittedPrimitive>& fit : fits) {
     if (fit) out.push_back(std::move(*fit));

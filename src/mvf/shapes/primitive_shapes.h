@@ -19,7 +19,11 @@
 // and found by no more views than it, is part of it (a face of a box split off by a crease in
 // some views, a bottle's base found twice): its points join the larger one's, which is fitted
 // again. Found by more views, it stays, unless the larger one lies mostly inside it too (one
-// object found twice): then the larger one joins it.
+// object found twice): then the larger one joins it. Last, duplicates: of two solids one of
+// which lies mostly (duplicate_share of its volume) inside the other, which no two real objects
+// do, the one fewer views found (on a tie, with fewer points) is dropped: one object found twice
+// with its copies a centimetre or two apart, as a noisier cloud's two sheets of one surface give
+// (the room of docs/benchmarks.md), which the fragment merge's points-inside test misses.
 #pragma once
 
 #include <memory>
@@ -67,6 +71,8 @@ struct PrimitiveShapesOptions {
   bool merge_fragments = true;
   double fragment_margin_m = 0.005;  // >= 0
   double fragment_share = 0.7;       // of the smaller solid's points, (0, 1]
+  bool drop_duplicates = true;
+  double duplicate_share = 0.5;  // of either solid's volume inside the other, (0, 1]
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(PrimitiveShapesOptions);
@@ -83,6 +89,7 @@ struct FitCounts {
   int rejected = 0;  // merged objects whose fit was rejected (and that no split saved)
   int split = 0;     // merged objects split into touching objects
   int absorbed = 0;  // fitted solids merged into a larger one as its fragments
+  int duplicates = 0;  // solids dropped as another's duplicate
 };
 
 struct PrimitiveShapesResult {

@@ -110,6 +110,7 @@ TEST(FitMergedObjects, AFaceSplitOffIsMergedBackIntoItsSolid) {
   for (MergedObject& object : objects) object.views = 10;
   PrimitiveShapesOptions options;
   options.merge_fragments = false;
+  options.drop_duplicates = false;
   FitCounts counts;
   ASSERT_EQ(FitMergedObjects(objects, PointCloud(), table, options, &counts).size(), 2u);
   EXPECT_EQ(counts.absorbed, 0);
@@ -124,6 +125,53 @@ TEST(FitMergedObjects, AFaceSplitOffIsMergedBackIntoItsSolid) {
   EXPECT_LT((size - box.size).cwiseAbs().maxCoeff(), 0.003);
   EXPECT_LT((fitted[0].shape.world_from_shape.translation - box.world_from_shape.translation).norm(), 0.003);
   EXPECT_GT(fitted[0].score, 0.9);
+}
+
+// One can found twice, its copies 13 mm apart (two sheets of its surface in a noisy cloud), and
+// two boxes touching 1 mm apart: the copy fewer views found goes, both boxes stay.
+TEST(FitMergedObjects, OneObjectFoundTwiceKeepsOneSolid) {
+  const double z = 0.75;
+  TablePlane table;
+  table.plane = Eigen::Vector4d(0, 0, 1, -z);
+  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, z});
+  const Primitive can = Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {-0.16, 0.16, z + 0.065}), 0.045, 0.13);
+  const Primitive left = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.1, 0, z + 0.04}), {0.1, 0.08, 0.08});
+  const Primitive right = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.201, 0, z + 0.04}), {0.1, 0.08, 0.08});
+  Rng rng(testing::TestSeed());
+  const auto object_of = [&](const Primitive& solid, const Eigen::Vector3d& shift, PrimitiveClass label, int views) {
+    MergedObject object;
+    object.label = label;
+    object.views = views;
+    const SurfaceSamples samples = SampleSurface(solid.ToMesh(256), 0.003, rng);
+    for (std::size_t i = 0; i < samples.points.size(); ++i) {
+      if (samples.points[i].z() < z + 1e-4) continue;  // the resting face
+      object.points.push_back(samples.points[i].cast<double>() + shift + rng.NormalVector3(0.0005));
+      object.normals.push_back(samples.normals[i].cast<double>());
+    }
+    return object;
+  };
+  const std::vector<MergedObject> objects = {
+      object_of(can, Eigen::Vector3d::Zero(), PrimitiveClass::kCylinder, 4),
+      object_of(can, Eigen::Vector3d(0.002, -0.013, 0), PrimitiveClass::kCylinder, 5),
+      object_of(left, Eigen::Vector3d::Zero(), PrimitiveClass::kCuboid, 8),
+      object_of(right, Eigen::Vector3d::Zero(), PrimitiveClass::kCuboid, 8)};
+  PrimitiveShapesOptions options;
+  options.split_touching = false;
+  options.drop_duplicates = false;
+  FitCounts counts;
+  ASSERT_EQ(FitMergedObjects(objects, PointCloud(), table, options, &counts).size(), 4u);
+  options.drop_duplicates = true;
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), table, options, &counts);
+  EXPECT_EQ(counts.duplicates, 1);
+  ASSERT_EQ(fitted.size(), 3u);
+  int cans = 0;
+  for (const FittedPrimitive& fit : fitted) {
+    if (fit.shape.type != Primitive::Type::kCylinder) continue;
+    ++cans;
+    EXPECT_EQ(fit.views, 5);  // the copy more views found
+    EXPECT_NEAR(fit.shape.world_from_shape.translation.y(), 0.16 - 0.013, 0.003);
+  }
+  EXPECT_EQ(cans, 1);
 }
 
 // Two touching cans and a box beside them, merged by the views into one object: split at the
