@@ -48,8 +48,6 @@ Rigid3d Look(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double r
                                      Eigen::Vector3d::Zero());
 }
 
-constexpr double kRoomPathClearance = 0.45;  // metres from the table's edges to the room walk
-
 // The room walk: eyes on an ellipse 0.45 m beyond the table's edges; the view turns about the
 // vertical from the objects (inward) through the walking direction to the wall behind (outward)
 // and back, twice along the path, lifting from looking down at the table to looking level at the

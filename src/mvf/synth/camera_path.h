@@ -38,6 +38,10 @@ struct CameraPathOptions {
 };
 MVF_DECLARE_OPTIONS_JSON(CameraPathOptions);
 
+// How far beyond the table's edges the room path walks (metres); the room's cabinets leave room
+// for it (synth/layout.h).
+inline constexpr double kRoomPathClearance = 0.45;
+
 // `num_frames` poses that look at `target` (with jitter) along a smooth path; the room path walks
 // around the table top of `table_half_size` (x, y, metres) centred on the world's origin. The world
 // z axis is up.

@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
+#include "mvf/synth/camera_path.h"
 #include "mvf/synth/known_objects.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
@@ -374,11 +375,10 @@ TabletopLayout GenerateLayout(const LayoutOptions& options, const std::vector<co
     const double sign = wall % 2 == 0 ? 1 : -1;
     const double length = 2 * (along_x ? layout.room_half_size.x() : layout.room_half_size.y());
     const double width = rng.Uniform(0.5, 1.0), height = rng.Uniform(0.8, 2.0);
-    // No deeper than leaves 15 cm beside a room walk 0.45 m beyond the table's edges
-    // (synth/camera_path.h).
+    // No deeper than leaves 15 cm beside the room walk (synth/camera_path.h).
     const double wall_distance = along_x ? layout.room_half_size.y() : layout.room_half_size.x();
     const double table_half = 0.5 * (along_x ? layout.table_size.y() : layout.table_size.x());
-    const double depth = std::min(rng.Uniform(0.35, 0.5), wall_distance - 0.03 - table_half - 0.45 - 0.15);
+    const double depth = std::min(rng.Uniform(0.35, 0.5), wall_distance - 0.03 - table_half - kRoomPathClearance - 0.15);
     if (depth < 0.2) continue;
     for (int attempt = 0; attempt < 50; ++attempt) {
       const double along = rng.Uniform(-0.5 * (length - width), 0.5 * (length - width));
