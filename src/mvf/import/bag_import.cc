@@ -293,6 +293,7 @@ void GravityFromImu(const Bag& bag, const BagContents& contents, const BagImport
   double lengths = 0;
   std::string problem;
   for (const ImuReading& reading : contents.imus.at(summary->imu_topic)) {
+    if (!reading.specific_force.allFinite()) continue;  // a driver's NaN for "no reading"
     try {
       const TfLookup lookup = contents.tf.Lookup(summary->world_frame, reading.frame_id, reading.stamp_ns);
       const Eigen::Vector3d force = lookup.target_from_source.rotation * reading.specific_force;
