@@ -287,20 +287,18 @@ int DropDuplicates(std::vector<std::optional<FittedPrimitive>>* fits, double sha
     const FittedPrimitive &x = *(*fits)[a], &y = *(*fits)[b];
     return std::make_pair(x.views, x.points.size()) > std::make_pair(y.views, y.points.size());
   });
-  constexpr int kSamplesPerAxis = 6;
-  std::vector<std::vector<Eigen::Vector3d>> samples(fits->size());
-  for (const std::size_t k : order) samples[k] = VolumeSamples((*fits)[k]->shape, kSamplesPerAxis);
-  std::vector<std::size_t> kept;
+  std::vector<Primitive> kept;
   int dropped = 0;
   for (const std::size_t k : order) {
-    const bool duplicate = std::any_of(kept.begin(), kept.end(), [&](std::size_t j) {
-      return ShareInside(samples[k], (*fits)[j]->shape) > share || ShareInside(samples[j], (*fits)[k]->shape) > share;
-    });
+    const Primitive& solid = (*fits)[k]->shape;
+    const bool duplicate = OverlapsAny(solid, kept, share) || std::any_of(kept.begin(), kept.end(), [&](const Primitive& other) {
+                             return OverlapsAny(other, {solid}, share);
+                           });
     if (duplicate) {
       (*fits)[k].reset();
       ++dropped;
     } else {
-      kept.push_back(k);
+      kept.push_back(solid);
     }
   }
   return dropped;
