@@ -116,6 +116,16 @@ class PlaneGrid {
   cv::Mat occupied_;
 };
 
+// How far along `camera`'s optical axis it meets `table`'s plane from the side the normal faces;
+// nullopt where the camera looks away from that side or the plane lies behind it.
+std::optional<double> AxisDistance(const TablePlane& table, const Rigid3d& camera) {
+  const double along = table.normal().dot(camera.rotation * Eigen::Vector3d::UnitZ());
+  if (along >= 0) return std::nullopt;
+  const double t = -table.Height(camera.translation) / along;
+  if (!(t > 0)) return std::nullopt;
+  return t;
+}
+
 // Gaps narrower than this between parts of a table top (an object's footprint, a row of them, a
 // patch the stereo left empty) do not split it; a counter or a cabinet top at the table's height
 // stands farther off.
@@ -147,11 +157,9 @@ std::vector<cv::Point2f> LookedAtTop(const TablePlane& table, const std::vector<
   std::vector<int> looked_at(count, 0);
   const Rigid3d table_from_world = table.world_from_table.Inverse();
   for (const Rigid3d& camera : world_from_camera) {
-    const Eigen::Vector3d axis = camera.rotation * Eigen::Vector3d::UnitZ();
-    const double along = table.normal().dot(axis);
-    const double t = -table.Height(camera.translation) / along;
-    if (!(along < 0 && t > 0)) continue;
-    const Eigen::Vector3d hit = table_from_world * (camera.translation + t * axis);
+    const std::optional<double> t = AxisDistance(table, camera);
+    if (!t) continue;
+    const Eigen::Vector3d hit = table_from_world * (camera.translation + *t * (camera.rotation * Eigen::Vector3d::UnitZ()));
     for (int label = 1; label < count; ++label) {
       if (hulls[label].size() >= 3 &&
           cv::pointPolygonTest(hulls[label], cv::Point2f(static_cast<float>(hit.x()), static_cast<float>(hit.y())), true) > -0.05) {
@@ -348,11 +356,9 @@ std::optional<TablePlane> EstimateTablePlane(const PointCloud& cloud, const std:
     int first = -1;
     double nearest = std::numeric_limits<double>::infinity();
     for (std::size_t c = 0; c < candidates.size(); ++c) {
-      const double along = candidates[c].normal().dot(axis);
-      if (along >= 0) continue;  // looking away from its side
-      const double t = -candidates[c].Height(camera.translation) / along;
-      if (t > 0 && t < nearest && candidates[c].OverTable(camera.translation + t * axis, options.hull_margin_m)) {
-        nearest = t;
+      const std::optional<double> t = AxisDistance(candidates[c], camera);
+      if (t && *t < nearest && candidates[c].OverTable(camera.translation + *t * axis, options.hull_margin_m)) {
+        nearest = *t;
         first = static_cast<int>(c);
       }
     }
