@@ -66,6 +66,7 @@ find_package(tinyobjloader REQUIRED)
 find_package(Open3D REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(octomap REQUIRED)
+find_package(fcl 0.7 REQUIRED)  # the grasps' collision checks
 # The importers of robot recordings (src/mvf/import/): sqlite3 and the chunk codecs of bags.
 find_package(yaml-cpp REQUIRED)
 find_package(TinyGLTF REQUIRED)  # OUT/scene.glb

@@ -202,6 +202,11 @@ mvf_add_library(integration SRCS integration/integration.cc integration/cloud_la
 mvf_add_test(integration/integration_test DEPS mvf_integration)
 mvf_add_test(integration/cloud_labels_test DEPS mvf_integration)
 
+# Parallel-jaw grasps of the integrated scene, checked for collisions with FCL.
+mvf_add_library(grasp SRCS grasp/gripper.cc grasp/collision_scene.cc grasp/grasp_planner.cc grasp/grasps_json.cc
+  DEPS mvf_integration mvf_render fcl)
+mvf_add_test(grasp/grasp_planner_test DEPS mvf_grasp)
+
 # The viewer of OUT/index.html: report/viewer/viewer.js and three.js (from npm, versions pinned by
 # package-lock.json) bundled by esbuild into one script, embedded in the binary.
 find_program(NPM_PROGRAM npm REQUIRED)

@@ -1,0 +1,115 @@
+// Parallel-jaw grasps for every object of the integrated scene (Level 2's solids and Level 3's
+// known objects), collision-free against the whole scene.
+//
+//  1. Candidates in each object's own frame: a cuboid across each pair of parallel faces
+//     narrower than the opening, from each of the four sides around that pair, at three depths
+//     and three offsets along the face; a cylinder around its axis (side grasps at three heights),
+//     across its diameter from either end and across its height where it is short enough; a
+//     known object's mesh from antipodal point pairs (two surface points whose normals lie within
+//     the friction cone of the line joining them, as Dex-Net and GPD sample; docs/references.md),
+//     approached from directions around that line.
+//  2. The closing: rays from a grid on each finger pad along the closing axis find where each
+//     finger stops; a candidate whose fingers do not both meet the object within the friction cone
+//     is dropped. Its quality is the product of the antipodality (the contact normals against the
+//     cone), the share of the pads in contact and how near the closing line passes to the centre
+//     of mass; equivalent candidates (within 5 mm and 10 deg, up to the object's symmetries and
+//     the gripper's own half turn about its approach axis) are kept once, the best.
+//  3. Collisions (collision_scene.h, FCL): the open fingers and the palm swept along the approach
+//     from the pre-grasp pose to the grasp, against the table's half-space, every other solid and
+//     known object, the dense cloud's points that no object explains (integration/cloud_labels.h)
+//     and the object itself. No approach from under the table (the approach axis may not point up).
+//  4. Robustness: the share of poses of the object, drawn about its estimate with the level's
+//     accuracy, at which the grasp still closes on it within the cone and its approach does not
+//     hit it. Grasps are ranked by quality times robustness.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mvf/geometry/point_cloud.h"
+#include "mvf/geometry/rigid3d.h"
+#include "mvf/grasp/gripper.h"
+#include "mvf/io/scene_model.h"
+#include "mvf/objects/object_model.h"
+#include "mvf/util/options.h"
+
+namespace mvf {
+
+struct GraspOptions {
+  GripperOptions gripper;
+  double friction_coefficient = 0.5;  // of the contacts: the cone's half angle is atan(mu), (0, 2]
+  // The fingers open this much wider than the object on each side while approaching (up to the
+  // gripper's maximum opening); an object needs at least `min_clearance_m` on each side. Metres.
+  double clearance_m = 0.01;      // (0, 0.05]
+  double min_clearance_m = 0.002;  // (0, clearance_m]
+  int pad_samples = 5;  // rays per finger pad along its length and its width (pad_samples^2), [2, 16]
+  // A pad point touches when it is within this of the finger's first contact, metres, (0, 0.01].
+  double contact_tolerance_m = 0.002;
+  int mesh_samples = 400;        // surface points tried as antipodal contacts of a known object, [10, 10000]
+  int approach_directions = 8;   // around a mesh grasp's closing line, and a cylinder's side grasps: 12 (1.5x), [2, 64]
+  // What the robustness draws: the pose error of a Level 2 solid and of a Level 3 object, one sigma
+  // per axis (the benchmarks' ADD-S AUC near 0.97 over 0-10 cm: about 3 mm).
+  double primitive_sigma_m = 0.003;    // [0, 0.05]
+  double primitive_sigma_deg = 2.0;    // [0, 20]
+  double object_sigma_m = 0.003;       // [0, 0.05]
+  double object_sigma_deg = 2.0;       // [0, 20]
+  int robustness_samples = 16;   // [1, 256]
+  // Collision-free candidates, best quality first, whose robustness is evaluated; the best
+  // `max_grasps` of them by quality times robustness are kept. Per object.
+  int evaluated_grasps = 32;  // [1, 1000]
+  int max_grasps = 10;        // [1, evaluated_grasps]
+  // The cloud's unexplained points occupy cells of this edge where at least `min_cell_points` fall
+  // (fewer are stereo noise).
+  double occupancy_resolution_m = 0.01;  // (0.002, 0.1]
+  int min_cell_points = 3;               // [1, 1000]
+  std::uint64_t seed = 1;
+  bool Check(std::string* why) const;
+};
+MVF_DECLARE_OPTIONS_JSON(GraspOptions);
+
+struct Grasp {
+  Rigid3d world_from_gripper;  // gripper.h's frame at the grasp
+  Rigid3d world_from_pre_grasp;  // approach_distance back along the approach axis
+  Rigid3d world_from_retreat;    // retreat_distance up from the grasp
+  double opening = 0;   // the fingers' gap while approaching, metres
+  double width = 0;     // the gap when both fingers touch: the object's width between them
+  double antipodality = 0;  // 1: both contact normals along the closing axis; 0: on the friction cone
+  double contact = 0;       // share of the pads in contact (the smaller finger's)
+  double centre_distance_m = 0;  // of the closing line from the object's centre of mass
+  double quality = 0;     // antipodality * contact * (1 - centre_distance / object radius), [0, 1]
+  double robustness = 0;  // share of the drawn object poses at which it still holds, [0, 1]
+  double score() const { return quality * robustness; }
+};
+
+struct ObjectGrasps {
+  std::string object;  // primitive_NNN, or the known object's name (NAME_2, ... for further instances)
+  std::string kind;    // "primitive" or "known_object"
+  int index = 0;       // into the scene model's primitives or objects
+  int candidates = 0;      // synthesised
+  int closing = 0;         // that close on the object within the friction cone (kept once)
+  int collision_free = 0;  // of those checked: free along the approach and at the grasp
+  std::vector<Grasp> grasps;  // ranked, best first
+};
+
+struct GraspPlan {
+  GripperOptions gripper;
+  Eigen::Vector3d world_up = Eigen::Vector3d::UnitZ();  // what the retreat lifts along
+  std::vector<ObjectGrasps> objects;  // primitives, then known objects, in the model's order
+  double seconds = 0;
+  std::size_t NumGrasps() const;
+};
+
+// The scene's up: the table plane's normal, else against the capture's gravity, else world z.
+Eigen::Vector3d SceneUp(const SceneModel& model, const std::optional<Eigen::Vector3d>& gravity);
+
+// Grasps of every primitive and known object of `model` (integrated: IntegrateLevels), against
+// the table plane, every other object and the `unexplained` points (world frame; the cloud's
+// points no object explains, may be empty). `models` holds the known objects' meshes by name (an
+// object without one gets no grasps).
+GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& models,
+                     const std::vector<Eigen::Vector3d>& unexplained, const Eigen::Vector3d& world_up,
+                     const GraspOptions& options);
+
+}  // namespace mvf
