@@ -67,6 +67,7 @@ find_package(Open3D REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(octomap REQUIRED)
 find_package(fcl 0.7 REQUIRED)  # the grasps' collision checks
+find_package(mujoco 2.2 REQUIRED)  # the grasps' simulated evaluation
 # The importers of robot recordings (src/mvf/import/): sqlite3 and the chunk codecs of bags.
 find_package(yaml-cpp REQUIRED)
 find_package(TinyGLTF REQUIRED)  # OUT/scene.glb

@@ -135,7 +135,7 @@ set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
 string(JOIN ", " CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS "mvfusion (= ${PROJECT_VERSION})" cmake pkg-config
   libeigen3-dev libopencv-dev libceres-dev libembree-dev libtbb-dev libtinyobjloader-dev libopen3d-dev
   nlohmann-json3-dev libspdlog-dev liboctomap-dev libtinygltf-dev libyaml-cpp-dev libsqlite3-dev libzstd-dev
-  liblz4-dev libbz2-dev zlib1g-dev libfcl-dev)
+  liblz4-dev libbz2-dev zlib1g-dev libfcl-dev libmujoco-dev libqhull-dev)
 include(CPack)
 cpack_add_component(runtime DISPLAY_NAME "mvfusion")
 cpack_add_component(dope DISPLAY_NAME "mvfusion's DOPE plugin" DEPENDS runtime)

@@ -206,6 +206,9 @@ mvf_add_test(integration/cloud_labels_test DEPS mvf_integration)
 mvf_add_library(grasp SRCS grasp/gripper.cc grasp/collision_scene.cc grasp/grasp_planner.cc grasp/grasps_json.cc
   DEPS mvf_integration mvf_render fcl)
 mvf_add_test(grasp/grasp_planner_test DEPS mvf_grasp)
+# Grasps tried in MuJoCo, for the grasp benchmark and tests (the pipeline never simulates).
+mvf_add_library(grasp_simulation SRCS grasp/grasp_simulation.cc DEPS mvf_grasp mujoco::mujoco)
+mvf_add_test(grasp/grasp_simulation_test DEPS mvf_grasp_simulation)
 
 # The viewer of OUT/index.html: report/viewer/viewer.js and three.js (from npm, versions pinned by
 # package-lock.json) bundled by esbuild into one script, embedded in the binary.
@@ -269,8 +272,9 @@ endif()
 
 # `mvfusion run`: the levels as stages, their caches, the integration and the outputs.
 mvf_add_library(scene SRCS scene/pipeline_options.cc scene/pipeline.cc scene/level_stage.cc scene/level1_stage.cc
-  scene/level2_stage.cc scene/level3_stage.cc scene/run_outputs.cc scene/run_result.cc scene/stage_cache.cc
-  DEPS mvf_recon mvf_shapes mvf_object_poses mvf_report mvf_export mvf_version)
+  scene/level2_stage.cc scene/level3_stage.cc scene/grasp_stage.cc scene/run_outputs.cc scene/run_result.cc
+  scene/stage_cache.cc
+  DEPS mvf_recon mvf_shapes mvf_object_poses mvf_report mvf_export mvf_grasp mvf_version)
 mvf_add_test(scene/stage_cache_test DEPS mvf_scene)
 mvf_add_test(scene/pipeline_options_test DEPS mvf_scene mvf_synth)
 mvf_add_test(scene/backend_registration_test DEPS mvf_scene mvf_synth)

@@ -42,6 +42,11 @@ check "run writes the scene model" test -f "$DIR/out/scene_model.json"
 check "run writes the options it used" grep -q '"levels"' "$DIR/out/options.json"
 check "run writes a COLMAP model" test -f "$DIR/out/colmap/images.txt"
 check "run writes the scene as a URDF" grep -q "<link name=\"world\"/>" "$DIR/out/scene.urdf"
+check "run writes the grasps" grep -q '"format": "mvfusion.grasps/1"' "$DIR/out/grasps.json"
+"$MVF" run "$DIR/capture" -o "$DIR/out_robotiq" --levels 3 --gripper robotiq_2f85 >/dev/null 2>&1
+check "--gripper sets the grasps' gripper" grep -q '"max_opening_m": 0.085' "$DIR/out_robotiq/grasps.json"
+check "bad --gripper is a usage error" test "$("$MVF" run "$DIR/capture" -o "$DIR/bad_out" --gripper panda >/dev/null 2>&1; echo $?)" -ne 0
+check "bad --gripper names the grippers" grep -q "franka_hand,robotiq_2f85" <<<"$("$MVF" run "$DIR/capture" -o "$DIR/bad_out" --gripper panda 2>&1)"
 eval_output=$("$MVF" eval "$DIR/capture" "$DIR/out" 2>&1)
 check "eval prints the pose table" grep -q "kinematic input (absolute)" <<<"$eval_output"
 check "eval writes eval.json" test -f "$DIR/out/eval.json"

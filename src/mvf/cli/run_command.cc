@@ -27,6 +27,11 @@ int RunCommand(int argc, char** argv) {
   std::vector<std::string> dope_weights;
   app.add_option("--dope-weights", dope_weights, "NAME=FILE.pth: DOPE weights of a known object (repeatable)");
   AddBackendChoice(app, "--pose-refiner", &options.pose_refiner, "Level 1 pose refiner (colmap: the COLMAP 3.8 CLI)");
+  app.add_option_function<std::string>(
+         "--gripper", [&options](const std::string& name) { options.grasps.gripper = MakeGripper(ParseEnum<GripperPreset>(name)); },
+         "the parallel-jaw gripper of OUT/grasps.json: " + EnumChoices<GripperPreset>() +
+             " (default franka_hand; grasps.gripper in --config sets each dimension)")
+      ->check(CLI::IsMember(EnumNameList<GripperPreset>()));
   CommonFlags common;
   common.Add(app);
   if (const std::optional<int> code = Parse(app, argc, argv)) return *code;

@@ -20,10 +20,11 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(GraspOptions, gripper, friction_coefficient, clearance_m, min_clearance_m, pad_samples,
+MVF_DEFINE_OPTIONS_JSON(GraspOptions, gripper, friction_coefficient, clearance_m, min_clearance_m,
+                        max_approach_elevation_deg, table_clearance_m, pad_samples,
                         contact_tolerance_m, mesh_samples, approach_directions, primitive_sigma_m, primitive_sigma_deg,
                         object_sigma_m, object_sigma_deg, robustness_samples, evaluated_grasps, max_grasps,
-                        occupancy_resolution_m, min_cell_points, seed)
+                        occupancy_resolution_m, min_cell_points, halo_m, seed)
 
 bool GraspOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -31,6 +32,8 @@ bool GraspOptions::Check(std::string* why) const {
       .InOpenClosed("friction_coefficient", friction_coefficient, 0.0, 2.0)
       .InOpenClosed("clearance_m", clearance_m, 0.0, 0.05)
       .InOpenClosed("min_clearance_m", min_clearance_m, 0.0, clearance_m)
+      .InRange("max_approach_elevation_deg", max_approach_elevation_deg, 0.0, 60.0)
+      .InRange("table_clearance_m", table_clearance_m, 0.0, 0.05)
       .InRange("pad_samples", pad_samples, 2, 16)
       .InOpenClosed("contact_tolerance_m", contact_tolerance_m, 0.0, 0.01)
       .InRange("mesh_samples", mesh_samples, 10, 10000)
@@ -43,13 +46,30 @@ bool GraspOptions::Check(std::string* why) const {
       .InRange("evaluated_grasps", evaluated_grasps, 1, 1000)
       .InRange("max_grasps", max_grasps, 1, evaluated_grasps)
       .InOpenClosed("occupancy_resolution_m", occupancy_resolution_m, 0.002, 0.1)
-      .InRange("min_cell_points", min_cell_points, 1, 1000);
+      .InRange("min_cell_points", min_cell_points, 1, 1000)
+      .InRange("halo_m", halo_m, 0.0, 0.05);
 }
 
 std::size_t GraspPlan::NumGrasps() const {
   std::size_t n = 0;
   for (const ObjectGrasps& object : objects) n += object.grasps.size();
   return n;
+}
+
+std::string GraspPlan::BriefReport() const {
+  std::string without;
+  int grasped = 0;
+  for (const ObjectGrasps& object : objects) {
+    if (!object.grasps.empty()) {
+      ++grasped;
+    } else {
+      without += (without.empty() ? "" : ", ") + object.object;
+    }
+  }
+  std::string text = std::to_string(NumGrasps()) + " grasps for " + std::to_string(grasped) + " of " +
+                     std::to_string(objects.size()) + " objects";
+  if (!without.empty()) text += " (none for " + without + ")";
+  return text;
 }
 
 Eigen::Vector3d SceneUp(const SceneModel& model, const std::optional<Eigen::Vector3d>& gravity) {
@@ -106,6 +126,14 @@ std::vector<double> Reaches(double depth, double finger_length, double palm_clea
   return reaches;
 }
 
+// Where the fingers go along a face with `slack` metres either side of its middle: the middle, and
+// where there is room, half-way out and at the ends (a grasp near an object's top can keep the
+// palm above its lower neighbours).
+std::vector<double> Offsets(double slack) {
+  if (slack <= 0.01) return {0.0};
+  return {0.0, -0.5 * slack, 0.5 * slack, -slack, slack};
+}
+
 class CandidateList {
  public:
   CandidateList(const GraspOptions& options) : options_(options) {}
@@ -130,9 +158,7 @@ std::vector<Candidate> CuboidCandidates(const Eigen::Vector3d& size, const Grasp
     for (int b = 0; b < 3; ++b) {  // the approach axis
       if (b == a) continue;
       const int c = 3 - a - b;
-      std::vector<double> offsets = {0.0};
-      const double slack = 0.5 * (size[c] - g.finger_width_m);
-      if (slack > 0.01) offsets = {0.0, -0.5 * slack, 0.5 * slack};
+      const std::vector<double> offsets = Offsets(0.5 * (size[c] - g.finger_width_m) - kTipClearance);
       for (const double sign : {1.0, -1.0}) {
         for (const double reach : Reaches(size[b], g.finger_length_m, options.clearance_m)) {
           const double along_b = sign * (0.5 * size[b] - (reach - 0.5 * g.finger_length_m));
@@ -146,17 +172,31 @@ std::vector<Candidate> CuboidCandidates(const Eigen::Vector3d& size, const Grasp
   return list.Take();
 }
 
-std::vector<Candidate> CylinderCandidates(double radius, double height, const GraspOptions& options) {
+// The directions around `axis` (unit) at `count` even steps from `first` (perpendicular to it),
+// and first of all the one most straight down (against `up`, the world's up in the same frame)
+// where that is not along the axis: a robot's preferred approach.
+std::vector<Eigen::Vector3d> AroundAxis(const Eigen::Vector3d& axis, const Eigen::Vector3d& first, int count,
+                                        const Eigen::Vector3d& up) {
+  std::vector<Eigen::Vector3d> directions;
+  const Eigen::Vector3d down = -up - (-up).dot(axis) * axis;
+  if (down.norm() > 0.1) directions.push_back(down.normalized());
+  const Eigen::Vector3d second = axis.cross(first);
+  for (int k = 0; k < count; ++k) {
+    const double angle = 2 * M_PI * k / count;
+    directions.push_back(std::cos(angle) * first + std::sin(angle) * second);
+  }
+  return directions;
+}
+
+std::vector<Candidate> CylinderCandidates(double radius, double height, const Eigen::Vector3d& up,
+                                          const GraspOptions& options) {
   const GripperOptions& g = options.gripper;
   CandidateList list(options);
   const int around = options.approach_directions * 3 / 2;
   const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
-  std::vector<double> heights = {0.0};
-  const double slack = 0.5 * (height - g.finger_width_m);
-  if (slack > 0.01) heights = {0.0, -0.5 * slack, 0.5 * slack};
-  for (int k = 0; k < around; ++k) {
-    const double theta = 2 * M_PI * k / around;
-    const Eigen::Vector3d radial(std::cos(theta), std::sin(theta), 0);
+  const std::vector<double> heights = Offsets(0.5 * (height - g.finger_width_m) - kTipClearance);
+  for (const Eigen::Vector3d& inward : AroundAxis(axis, Eigen::Vector3d::UnitX(), around, up)) {
+    const Eigen::Vector3d radial = -inward;
     // Side grasps across the diameter, the palm clear of the side.
     const double tcp_radial = std::max(0.0, radius + options.clearance_m - 0.5 * g.finger_length_m);
     for (const double z : heights) list.Add(tcp_radial * radial + z * axis, -radial, axis.cross(radial), 2 * radius);
@@ -191,7 +231,8 @@ double MeshArea(const TriangleMesh& mesh) {
 
 // Antipodal pairs of the mesh's surface: a sample point, and where the ray into the surface along
 // its normal leaves it again with a normal within the friction cone.
-std::vector<Candidate> MeshCandidates(const Target& target, const TriangleMesh& mesh, const GraspOptions& options) {
+std::vector<Candidate> MeshCandidates(const Target& target, const TriangleMesh& mesh, const Eigen::Vector3d& up,
+                                      const GraspOptions& options) {
   const GripperOptions& g = options.gripper;
   const double area = MeshArea(mesh);
   if (area <= 0) return {};
@@ -203,19 +244,27 @@ std::vector<Candidate> MeshCandidates(const Target& target, const TriangleMesh& 
     double width;
   };
   std::vector<Pair> pairs;
+  // Into the surface along the normal, and tilted by half the cone towards four sides (the chords
+  // of a round object above and beside its widest line).
+  const double tilt = 0.5 * std::atan(options.friction_coefficient);
   for (std::size_t i = 0; i < samples.points.size(); ++i) {
-    const Eigen::Vector3f n = samples.normals[i].normalized();
-    const std::optional<RenderScene::Hit> hit =
-        target.surface->Intersect(samples.points[i], -n, 1e-4f, static_cast<float>(g.max_opening_m));
-    if (!hit) continue;
-    const Eigen::Vector3f n_exit = hit->geometric_normal.normalized();
-    if (std::abs(n_exit.dot(n)) < cos_cone) continue;
-    const Eigen::Vector3d p = samples.points[i].cast<double>();
-    const Eigen::Vector3d q = p - static_cast<double>(hit->distance) * n.cast<double>();
-    pairs.push_back({0.5 * (p + q), n.cast<double>(), static_cast<double>(hit->distance)});
+    const Eigen::Vector3d n = samples.normals[i].cast<double>().normalized();
+    const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+    std::vector<Eigen::Vector3d> lines = {n};
+    for (const Eigen::Vector3d& side : {t1, t2, Eigen::Vector3d(-t1), Eigen::Vector3d(-t2)}) {
+      lines.push_back(std::cos(tilt) * n + std::sin(tilt) * side);
+    }
+    for (const Eigen::Vector3d& line : lines) {
+      const std::optional<RenderScene::Hit> hit = target.surface->Intersect(
+          samples.points[i], -line.cast<float>(), 1e-4f, static_cast<float>(g.max_opening_m));
+      if (!hit) continue;
+      if (std::abs(hit->geometric_normal.cast<double>().normalized().dot(line)) < cos_cone) continue;
+      const Eigen::Vector3d p = samples.points[i].cast<double>();
+      pairs.push_back({p - 0.5 * static_cast<double>(hit->distance) * line, line, static_cast<double>(hit->distance)});
+    }
   }
-  // At most 64 pairs, spread over the list (the samples come in triangle order).
-  constexpr std::size_t kMaxPairs = 64;
+  // At most 128 pairs, spread over the list (the samples come in triangle order).
+  constexpr std::size_t kMaxPairs = 128;
   std::vector<Pair> chosen;
   for (std::size_t k = 0; k < std::min(kMaxPairs, pairs.size()); ++k) {
     chosen.push_back(pairs[k * pairs.size() / std::min(kMaxPairs, pairs.size())]);
@@ -227,10 +276,8 @@ std::vector<Candidate> MeshCandidates(const Target& target, const TriangleMesh& 
   for (std::size_t v = 0; v < mesh.vertices.size(); v += stride) surface.push_back(mesh.vertices[v].cast<double>());
   CandidateList list(options);
   for (const Pair& pair : chosen) {
-    const Eigen::Vector3d e1 = pair.closing.unitOrthogonal(), e2 = pair.closing.cross(e1);
-    for (int k = 0; k < options.approach_directions; ++k) {
-      const double alpha = 2 * M_PI * k / options.approach_directions;
-      const Eigen::Vector3d approach = std::cos(alpha) * e1 + std::sin(alpha) * e2;
+    for (const Eigen::Vector3d& approach :
+         AroundAxis(pair.closing, pair.closing.unitOrthogonal(), options.approach_directions, up)) {
       const Eigen::Vector3d side = pair.closing.cross(approach);
       // Back along the approach until the palm clears the surface in front of it; the contacts
       // must stay on the pads (within 0.45 of their length ahead of their centres).
@@ -348,7 +395,26 @@ struct Evaluated {
   Closing closing;
 };
 
+// The ids of the scene's table and unexplained points (-1: none).
+struct SceneBodies {
+  int table = -1, cloud = -1;
+};
+
+// The lowest corner of `boxes` (gripper frame) at `world_from_gripper` above the plane (n, d).
+double LowestAbove(const Eigen::Vector4d& plane, const Rigid3d& world_from_gripper, const std::array<GripperBox, 3>& boxes) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const GripperBox& box : boxes) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d sign((corner & 1) ? 0.5 : -0.5, (corner & 2) ? 0.5 : -0.5, (corner & 4) ? 0.5 : -0.5);
+      const Eigen::Vector3d p = world_from_gripper * (box.centre + sign.cwiseProduct(box.size));
+      lowest = std::min(lowest, plane.head<3>().dot(p) + plane[3]);
+    }
+  }
+  return lowest;
+}
+
 ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates, const CollisionScene& scene,
+                         const SceneBodies& bodies, const std::optional<Eigen::Vector4d>& table,
                          const Eigen::Vector3d& world_up, const GraspOptions& options) {
   const GripperOptions& g = options.gripper;
   ObjectGrasps result;
@@ -356,10 +422,21 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
   result.kind = target.kind;
   result.index = target.index;
   result.candidates = static_cast<int>(candidates.size());
-  // Not from under the table: the approach may not point up.
-  const Eigen::Matrix3d world_from_target = target.world_from_target.RotationMatrix();
-  std::erase_if(candidates, [&](const Candidate& c) {
-    return (world_from_target * (c.target_from_gripper.rotation * Eigen::Vector3d::UnitZ())).dot(world_up) > 1e-6;
+  // Not from under the table; the fingertips clear of it.
+  const double max_rise = std::sin(options.max_approach_elevation_deg * M_PI / 180.0);
+  std::erase_if(candidates, [&](Candidate& c) {
+    const Rigid3d world_from_gripper = target.world_from_target * c.target_from_gripper;
+    const Eigen::Vector3d approach = world_from_gripper.rotation * Eigen::Vector3d::UnitZ();
+    if (approach.dot(world_up) > max_rise) return true;
+    if (!table) return false;
+    const double deficit = options.table_clearance_m - LowestAbove(*table, world_from_gripper, GripperBoxes(g, c.opening));
+    if (deficit <= 0) return false;
+    const double descent = -approach.dot(world_up);  // what moving forward lowers the gripper, per metre
+    if (descent < 0.2) return false;  // a side grasp: moving back does not raise it (the collision check decides)
+    const double back = deficit / descent;
+    if (back > 0.5 * g.finger_length_m) return true;
+    c.target_from_gripper = BackAlongApproach(c.target_from_gripper, back);
+    return false;
   });
   std::vector<std::optional<Closing>> closings(candidates.size());
   tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t i) {
@@ -371,14 +448,32 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
   }
   std::stable_sort(closing.begin(), closing.end(),
                    [](const Evaluated& a, const Evaluated& b) { return a.closing.quality > b.closing.quality; });
-  std::vector<Evaluated> distinct;
-  for (const Evaluated& e : closing) {
+  result.closing = static_cast<int>(closing.size());
+  // What each one's approach hits first (-1: nothing). Equivalent grasps of a symmetric object
+  // differ here (a palm turned into a neighbour), so they are told apart after this.
+  std::vector<int> hits(closing.size(), -1);
+  tbb::parallel_for(std::size_t{0}, closing.size(), [&](std::size_t i) {
+    const Rigid3d world_from_gripper = target.world_from_target * closing[i].candidate.target_from_gripper;
+    for (const GripperBox& box : SweptBoxes(g, closing[i].candidate.opening)) {
+      if ((hits[i] = scene.FirstHit(BoxPose(world_from_gripper, box), box.size)) >= 0) break;
+    }
+  });
+  std::vector<Evaluated> distinct;  // collision-free, best first, each kept once
+  for (std::size_t i = 0; i < closing.size(); ++i) {
+    const int hit = hits[i];
+    if (hit >= 0) {
+      ++(hit == bodies.table    ? result.blocked_by_table
+         : hit == target.body   ? result.blocked_by_itself
+         : hit == bodies.cloud  ? result.blocked_by_cloud
+                                : result.blocked_by_objects);
+      continue;
+    }
+    ++result.collision_free;
     const bool seen = std::any_of(distinct.begin(), distinct.end(), [&](const Evaluated& kept) {
-      return SameGrasp(target, kept.candidate.target_from_gripper, e.candidate.target_from_gripper);
+      return SameGrasp(target, kept.candidate.target_from_gripper, closing[i].candidate.target_from_gripper);
     });
-    if (!seen) distinct.push_back(e);
+    if (!seen && distinct.size() < static_cast<std::size_t>(options.evaluated_grasps)) distinct.push_back(closing[i]);
   }
-  result.closing = static_cast<int>(distinct.size());
 
   // The object's poses the robustness draws, the same for every grasp of it.
   Rng rng(Rng::DeriveSeed(options.seed, static_cast<std::uint64_t>(target.index) + (target.kind == "primitive" ? 0 : 500)));
@@ -387,16 +482,9 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
     delta = Rigid3d::FromRotationVector(rng.NormalVector3(target.sigma_rad), rng.NormalVector3(target.sigma_m));
   }
   std::vector<Grasp> grasps;
-  int checked_free = 0;
   for (const Evaluated& e : distinct) {
-    if (checked_free >= options.evaluated_grasps) break;
     const Rigid3d world_from_gripper = target.world_from_target * e.candidate.target_from_gripper;
     const std::array<GripperBox, 3> swept = SweptBoxes(g, e.candidate.opening);
-    const bool collides = std::any_of(swept.begin(), swept.end(), [&](const GripperBox& box) {
-      return scene.FirstHit(BoxPose(world_from_gripper, box), box.size) >= 0;
-    });
-    if (collides) continue;
-    ++checked_free;
     int held = 0;
     for (const Rigid3d& delta : target_from_drawn) {
       const Rigid3d world_from_drawn = target.world_from_target * delta;
@@ -420,7 +508,6 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
     grasp.robustness = static_cast<double>(held) / static_cast<double>(target_from_drawn.size());
     grasps.push_back(grasp);
   }
-  result.collision_free = checked_free;
   std::stable_sort(grasps.begin(), grasps.end(), [](const Grasp& a, const Grasp& b) { return a.score() > b.score(); });
   if (grasps.size() > static_cast<std::size_t>(options.max_grasps)) grasps.resize(static_cast<std::size_t>(options.max_grasps));
   result.grasps = std::move(grasps);
@@ -481,6 +568,30 @@ std::vector<Eigen::Quaterniond> PrimitiveSymmetries(const Primitive& shape) {
   return rotations;
 }
 
+// The unexplained points beyond `halo` of the table plane and of every object's solid.
+std::vector<Eigen::Vector3d> Obstacles(const SceneModel& model, const std::vector<ObjectModel>& models,
+                                       const std::vector<Eigen::Vector3d>& unexplained, double halo) {
+  std::vector<Primitive> solids;
+  for (const ScenePrimitive& p : model.primitives) solids.push_back(p.shape);
+  for (const SceneObject& object : model.objects) {
+    if (const ObjectModel* known = FindObjectModel(models, object.name)) solids.push_back(known->CuboidSolid(object.world_from_object));
+  }
+  std::vector<char> keep(unexplained.size(), 0);
+  tbb::parallel_for(std::size_t{0}, unexplained.size(), [&](std::size_t i) {
+    const Eigen::Vector3d& p = unexplained[i];
+    if (model.table_plane && model.table_plane->head<3>().dot(p) + (*model.table_plane)[3] < halo) return;
+    for (const Primitive& solid : solids) {
+      if (solid.SignedDistance(p) < halo) return;
+    }
+    keep[i] = 1;
+  });
+  std::vector<Eigen::Vector3d> obstacles;
+  for (std::size_t i = 0; i < unexplained.size(); ++i) {
+    if (keep[i]) obstacles.push_back(unexplained[i]);
+  }
+  return obstacles;
+}
+
 }  // namespace
 
 GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& models,
@@ -492,7 +603,8 @@ GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& mo
   plan.gripper = options.gripper;
   plan.world_up = world_up.normalized();
   CollisionScene scene;
-  if (model.table_plane) scene.AddHalfspaceBelow(*model.table_plane);
+  SceneBodies bodies;
+  if (model.table_plane) bodies.table = scene.AddHalfspaceBelow(*model.table_plane);
   std::vector<Target> targets;
   std::vector<std::vector<Candidate>> candidates;
   const double deg = M_PI / 180.0;
@@ -515,7 +627,8 @@ GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& mo
     target.sigma_rad = options.primitive_sigma_deg * deg;
     candidates.push_back(shape.type == Primitive::Type::kCuboid
                              ? CuboidCandidates(shape.size, options)
-                             : CylinderCandidates(shape.radius(), shape.height(), options));
+                             : CylinderCandidates(shape.radius(), shape.height(),
+                                                  shape.world_from_shape.rotation.inverse() * plan.world_up, options));
     targets.push_back(std::move(target));
   }
   std::map<std::string, int> instances;
@@ -536,13 +649,14 @@ GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& mo
     target.symmetries = known->SymmetryRotations(36);
     target.sigma_m = options.object_sigma_m;
     target.sigma_rad = options.object_sigma_deg * deg;
-    candidates.push_back(MeshCandidates(target, known->mesh, options));
+    candidates.push_back(MeshCandidates(target, known->mesh, object.world_from_object.rotation.inverse() * plan.world_up, options));
     targets.push_back(std::move(target));
   }
-  scene.AddOccupiedCells(unexplained, options.occupancy_resolution_m, options.min_cell_points);
+  bodies.cloud = scene.AddOccupiedCells(Obstacles(model, models, unexplained, options.halo_m),
+                                        options.occupancy_resolution_m, options.min_cell_points);
   plan.objects.resize(targets.size());
   tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
-    plan.objects[t] = GraspTarget(targets[t], std::move(candidates[t]), scene, plan.world_up, options);
+    plan.objects[t] = GraspTarget(targets[t], std::move(candidates[t]), scene, bodies, model.table_plane, plan.world_up, options);
   });
   plan.seconds = timer.ElapsedSeconds();
   return plan;

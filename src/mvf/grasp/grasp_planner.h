@@ -2,8 +2,8 @@
 // known objects), collision-free against the whole scene.
 //
 //  1. Candidates in each object's own frame: a cuboid across each pair of parallel faces
-//     narrower than the opening, from each of the four sides around that pair, at three depths
-//     and three offsets along the face; a cylinder around its axis (side grasps at three heights),
+//     narrower than the opening, from each of the four sides around that pair, at up to three
+//     depths and five offsets along the face; a cylinder around its axis (side grasps at up to five heights),
 //     across its diameter from either end and across its height where it is short enough; a
 //     known object's mesh from antipodal point pairs (two surface points whose normals lie within
 //     the friction cone of the line joining them, as Dex-Net and GPD sample; docs/references.md),
@@ -12,12 +12,14 @@
 //     finger stops; a candidate whose fingers do not both meet the object within the friction cone
 //     is dropped. Its quality is the product of the antipodality (the contact normals against the
 //     cone), the share of the pads in contact and how near the closing line passes to the centre
-//     of mass; equivalent candidates (within 5 mm and 10 deg, up to the object's symmetries and
-//     the gripper's own half turn about its approach axis) are kept once, the best.
+//     of mass.
 //  3. Collisions (collision_scene.h, FCL): the open fingers and the palm swept along the approach
 //     from the pre-grasp pose to the grasp, against the table's half-space, every other solid and
 //     known object, the dense cloud's points that no object explains (integration/cloud_labels.h)
-//     and the object itself. No approach from under the table (the approach axis may not point up).
+//     and the object itself. No approach from under the table (the approach axis may rise only a
+//     little above the horizontal); the fingertips stay clear of the table. Of the collision-free
+//     candidates, equivalent ones (within 5 mm and 10 deg, up to the object's symmetries and the
+//     gripper's own half turn about its approach axis) are kept once, the best.
 //  4. Robustness: the share of poses of the object, drawn about its estimate with the level's
 //     accuracy, at which the grasp still closes on it within the cone and its approach does not
 //     hit it. Grasps are ranked by quality times robustness.
@@ -44,6 +46,12 @@ struct GraspOptions {
   // gripper's maximum opening); an object needs at least `min_clearance_m` on each side. Metres.
   double clearance_m = 0.01;      // (0, 0.05]
   double min_clearance_m = 0.002;  // (0, clearance_m]
+  // No approach from under the table: it may rise at most this far above the horizontal (the table
+  // plane's or the estimated cloud's tilt under a side approach), degrees, [0, 60].
+  double max_approach_elevation_deg = 15;
+  // The fingertips stop this far above the table: a grasp that would take them lower moves back
+  // along its approach (by at most half the pads' length). Metres, [0, 0.05].
+  double table_clearance_m = 0.005;
   int pad_samples = 5;  // rays per finger pad along its length and its width (pad_samples^2), [2, 16]
   // A pad point touches when it is within this of the finger's first contact, metres, (0, 0.01].
   double contact_tolerance_m = 0.002;
@@ -63,7 +71,12 @@ struct GraspOptions {
   // The cloud's unexplained points occupy cells of this edge where at least `min_cell_points` fall
   // (fewer are stereo noise).
   double occupancy_resolution_m = 0.01;  // (0.002, 0.1]
-  int min_cell_points = 3;               // [1, 1000]
+  // (stereo noise is sparse: a surface of the benchmarks' clouds puts 20-40 points in a 1 cm cell)
+  int min_cell_points = 8;               // [1, 1000]
+  // An unexplained point this close to the table plane or to an object's solid (a known object's
+  // cuboid) is taken for that surface's halo in the stereo cloud, not for an obstacle. Metres,
+  // [0, 0.05].
+  double halo_m = 0.015;
   std::uint64_t seed = 1;
   bool Check(std::string* why) const;
 };
@@ -88,8 +101,11 @@ struct ObjectGrasps {
   std::string kind;    // "primitive" or "known_object"
   int index = 0;       // into the scene model's primitives or objects
   int candidates = 0;      // synthesised
-  int closing = 0;         // that close on the object within the friction cone (kept once)
-  int collision_free = 0;  // of those checked: free along the approach and at the grasp
+  int closing = 0;         // that close on the object within the friction cone
+  int collision_free = 0;  // of those: free along the approach and at the grasp
+  // Of those closing, the ones whose approach hits something, by what the first box it hits
+  // meets first: the table, the object itself, another object, the cloud's unexplained points.
+  int blocked_by_table = 0, blocked_by_itself = 0, blocked_by_objects = 0, blocked_by_cloud = 0;
   std::vector<Grasp> grasps;  // ranked, best first
 };
 
@@ -99,6 +115,8 @@ struct GraspPlan {
   std::vector<ObjectGrasps> objects;  // primitives, then known objects, in the model's order
   double seconds = 0;
   std::size_t NumGrasps() const;
+  // "42 grasps for 5 of 6 objects (none for primitive_003)".
+  std::string BriefReport() const;
 };
 
 // The scene's up: the table plane's normal, else against the capture's gravity, else world z.
@@ -106,7 +124,7 @@ Eigen::Vector3d SceneUp(const SceneModel& model, const std::optional<Eigen::Vect
 
 // Grasps of every primitive and known object of `model` (integrated: IntegrateLevels), against
 // the table plane, every other object and the `unexplained` points (world frame; the cloud's
-// points no object explains, may be empty). `models` holds the known objects' meshes by name (an
+// points no object explains, may be empty; those in the surfaces' halo are left out). `models` holds the known objects' meshes by name (an
 // object without one gets no grasps).
 GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& models,
                      const std::vector<Eigen::Vector3d>& unexplained, const Eigen::Vector3d& world_up,

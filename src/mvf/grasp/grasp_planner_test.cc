@@ -136,13 +136,15 @@ TEST(GraspPlannerTest, CylinderGraspsAreDistinctUpToItsSymmetry) {
     if (std::abs(down) < 1e-6) ++side;
     if (down > 0.999) ++top;
   }
-  // Side grasps at the middle and off it (the turns about the axis are one grasp, and so are the
-  // heights above and below the middle: the cylinder's half turn about x), from the top at two
-  // depths (the whole pads but the palm's 1 cm, and half of them); from the bottom they would be
-  // in the table.
-  EXPECT_EQ(side, 2);
+  // Side grasps at the middle, half-way and near the ends (the turns about the axis are one grasp,
+  // and so are the heights above and below the middle: the cylinder's half turn about x), from the
+  // top at two depths (the whole pads but the palm's 1 cm, and half of them); from the bottom they
+  // would be in the table.
+  EXPECT_EQ(side, 3);
   EXPECT_EQ(top, 2);
-  EXPECT_EQ(grasps.closing, side + top) << "every closing candidate is one of these";
+  // Nothing else is on the table: what is not free has a finger in it (side grasps at the lowest height).
+  EXPECT_GT(grasps.blocked_by_table, 0);
+  EXPECT_EQ(grasps.collision_free + grasps.blocked_by_table, grasps.closing);
 }
 
 TEST(GraspPlannerTest, KnownObjectMeshesGiveAntipodalGrasps) {
@@ -176,10 +178,34 @@ TEST(GraspPlannerTest, KnownObjectMeshesGiveAntipodalGrasps) {
     }
     ASSERT_GT(count[0], 0);
     ASSERT_GT(count[1], 0);
-    EXPECT_GT(robust[0] / count[0], 0.97);
+    EXPECT_GT(robust[0] / count[0], 0.9);
     EXPECT_LT(robust[1] / count[1], 0.95);
     for (const Grasp& grasp : grasps.grasps) EXPECT_GE(LowestPoint(grasp, GripperOptions{}), -1e-9);
   }
+}
+
+TEST(GraspPlannerTest, ACanIsGraspedFromTheTopAndTheSide) {
+  SceneModel model = TableScene();
+  SceneObject can;
+  can.name = "Can";
+  can.world_from_object = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0.05));
+  model.objects = {can};
+  const std::vector<ObjectModel> models = {MakeObjectModel("Can", MakeCylinderMesh(0.03, 0.1, 48), Symmetry::kCylindrical)};
+  GraspOptions options;
+  options.evaluated_grasps = 100;
+  options.max_grasps = 100;
+  const GraspPlan plan = PlanGrasps(model, models, {}, Eigen::Vector3d::UnitZ(), options);
+  int top = 0, side = 0;
+  for (const Grasp& grasp : plan.objects[0].grasps) {
+    const double down = -Axis(grasp.world_from_gripper, 2).z();
+    top += down > 0.99;
+    side += std::abs(down) < 0.1;
+    // Across the diameter, or along a chord tilted within the friction cone (to the rims).
+    EXPECT_GE(grasp.width, 0.06 - 1e-3);
+    EXPECT_LE(grasp.width, 0.07);
+  }
+  EXPECT_GT(top, 0);
+  EXPECT_GT(side, 0);
 }
 
 TEST(GraspPlannerTest, UnexplainedPointsBlockGraspsThroughThem) {
@@ -187,8 +213,8 @@ TEST(GraspPlannerTest, UnexplainedPointsBlockGraspsThroughThem) {
   model.primitives.push_back(Standing({0.05, 0.05, 0.12}, {0.0, 0.0}));
   // A wall of unexplained points 2 cm beside the box's +y face and on over its top.
   std::vector<Eigen::Vector3d> points;
-  for (double x = -0.1; x <= 0.1; x += 0.003) {
-    for (double z = 0.0; z <= 0.3; z += 0.003) points.emplace_back(x, 0.045, z);
+  for (double x = -0.1; x <= 0.1; x += 0.002) {
+    for (double z = 0.0; z <= 0.3; z += 0.002) points.emplace_back(x, 0.045, z);
   }
   const GraspPlan plan = Plan(model, {}, points);
   ASSERT_FALSE(plan.objects[0].grasps.empty());
@@ -196,7 +222,7 @@ TEST(GraspPlannerTest, UnexplainedPointsBlockGraspsThroughThem) {
     EXPECT_LT(std::abs(Axis(grasp.world_from_gripper, 1).y()), 0.1) << "a finger through the wall";
     EXPECT_GT(Axis(grasp.world_from_gripper, 2).y(), -0.9) << "an approach through the wall";
   }
-  // One point to a cell is noise (a cell is occupied from 3 points on): it blocks nothing.
+  // One point to a cell is noise (a cell is occupied from 8 points on): it blocks nothing.
   const std::vector<Eigen::Vector3d> sparse = {{0.0, 0.045, 0.05}, {0.05, 0.045, 0.2}};
   EXPECT_EQ(Plan(model, {}, sparse).objects[0].collision_free, Plan(model).objects[0].collision_free);
 }

@@ -45,6 +45,10 @@ nlohmann::json GraspPlanToJson(const GraspPlan& plan) {
                        {"candidates", object.candidates},
                        {"closing", object.closing},
                        {"collision_free", object.collision_free},
+                       {"blocked_by", {{"table", object.blocked_by_table},
+                                       {"itself", object.blocked_by_itself},
+                                       {"objects", object.blocked_by_objects},
+                                       {"cloud", object.blocked_by_cloud}}},
                        {"grasps", std::move(grasps)}});
   }
   return {{"format", kGraspsFormat},
@@ -84,6 +88,13 @@ GraspPlan ReadGraspPlan(const std::filesystem::path& path) {
     object.candidates = fields.Integer(fields.Member(objects[i], at, "candidates"), Field(at, "candidates"));
     object.closing = fields.Integer(fields.Member(objects[i], at, "closing"), Field(at, "closing"));
     object.collision_free = fields.Integer(fields.Member(objects[i], at, "collision_free"), Field(at, "collision_free"));
+    const std::string blocked_at = Field(at, "blocked_by");
+    const nlohmann::json& blocked = fields.Member(objects[i], at, "blocked_by");
+    const auto count = [&](const char* key) { return fields.Integer(fields.Member(blocked, blocked_at, key), Field(blocked_at, key)); };
+    object.blocked_by_table = count("table");
+    object.blocked_by_itself = count("itself");
+    object.blocked_by_objects = count("objects");
+    object.blocked_by_cloud = count("cloud");
     const nlohmann::json& grasps = fields.Array(fields.Member(objects[i], at, "grasps"), Field(at, "grasps"));
     for (std::size_t k = 0; k < grasps.size(); ++k) {
       const std::string g = Field(Field(at, "grasps"), k);

@@ -129,6 +129,9 @@ SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expecte
   if (const nlohmann::json* sparse = fields.OptionalMember(root, "", "sparse_points")) {
     model.sparse_points = fields.String(*sparse, "sparse_points");
   }
+  if (const nlohmann::json* grasps = fields.OptionalMember(root, "", "grasps")) {
+    model.grasps = fields.String(*grasps, "grasps");
+  }
   if (const nlohmann::json* labelled = fields.OptionalMember(root, "", "labelled_cloud")) {
     model.labelled_cloud = fields.String(*labelled, "labelled_cloud");
   }
@@ -240,6 +243,7 @@ void WriteSceneModel(const SceneModel& model, const std::filesystem::path& file)
   if (!model.sparse_points.empty()) root["sparse_points"] = model.sparse_points;
   if (!model.camera_mask.empty()) root["camera_mask"] = model.camera_mask;
   if (!model.labelled_cloud.empty()) root["labelled_cloud"] = model.labelled_cloud;
+  if (!model.grasps.empty()) root["grasps"] = model.grasps;
   if (model.kinematic_camera_from_camera) {
     root["hand_eye"] = {{"kinematic_camera_from_camera", RigidToJson(*model.kinematic_camera_from_camera)}};
   }

@@ -116,6 +116,9 @@ struct SceneModel {
   // Relative path of the dense cloud with a label per point (table, primitive, known object,
   // none: docs/formats.md); empty without Level 1 and a later level.
   std::string labelled_cloud;
+  // Relative path of the grasps of the scene's objects (grasp/grasps_json.h, docs/formats.md);
+  // empty without Level 2 or 3.
+  std::string grasps;
   // The estimated hand-eye offset: refined world_from_camera = kinematic world_from_camera *
   // per-frame correction * kinematic_camera_from_camera. nullopt when not estimated.
   std::optional<Rigid3d> kinematic_camera_from_camera;

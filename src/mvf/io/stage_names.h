@@ -24,6 +24,8 @@ inline constexpr char kDetection[] = "detection";
 inline constexpr char kPoseFusion[] = "pose_fusion";
 inline constexpr char kShapeDetection[] = "shape_detection";
 inline constexpr char kWriteObjects[] = "write_objects";
+// The grasps of the integrated scene (scene/grasp_stage.cc).
+inline constexpr char kGrasps[] = "grasps";
 // The outputs after the levels.
 inline constexpr char kWrite[] = "write";
 

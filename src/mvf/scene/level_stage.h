@@ -21,6 +21,7 @@
 #include "mvf/objects/object_model.h"
 #include "mvf/scene/pipeline_options.h"
 #include "mvf/scene/run_result.h"
+#include "mvf/scene/stage_cache.h"
 #include "mvf/shapes/depth_refinement.h"
 #include "mvf/util/progress.h"
 
@@ -89,9 +90,19 @@ void TakeStagesOf(const LevelStage& stage, const SceneModel& earlier, SceneModel
 // explains move from `primitives` to `explained_primitives`.
 void IntegrateLevels(const RunInputs& inputs, RunState* state);
 
+// What explains each point of Level 1's cloud in the integrated model (integration/cloud_labels.h),
+// into the result's `labels`: with Level 1 and a later level in the model.
+void LabelIntegratedCloud(const RunInputs& inputs, RunState* state);
+
+// The grasps of the integrated scene (grasp/grasp_planner.h) into the result's `grasps`, where the
+// model has Level 2 or 3: against the table, the other objects and the cloud's points that no
+// object explains (LabelIntegratedCloud first). With `cache`, loaded from it where `key` (what the
+// levels' results depend on) and the options the grasps read match, and recorded in it otherwise.
+void PlanSceneGrasps(const RunInputs& inputs, const std::string& key, StageCache* cache, RunState* state);
+
 // Everything `run` writes after the levels (docs/formats.md): primitives.ply, colmap/, the
-// planner files, options.json, labelled_cloud.ply, index.html, report.html and, last,
-// scene_model.json, each atomically.
+// planner files, options.json, labelled_cloud.ply, grasps.json and moveit_grasps.json,
+// index.html, report.html and, last, scene_model.json, each atomically.
 void WriteRunOutputs(const RunInputs& inputs, RunState* state);
 
 }  // namespace mvf

@@ -68,10 +68,12 @@ void RunLevelsAndWrite(const RunInputs& inputs, RunState* state_pointer, std::ve
   StageCache cache(out);
   const std::string run_key = HashKey({std::string(ProgramVersion()), std::string(BuildId()), CaptureFingerprint(capture)});
   std::string level1_key;
+  std::vector<std::string> level_keys;
   for (const LevelStage* stage : LevelStages()) {
     if (!options.Requests(stage->Level())) continue;
     const std::string key = HashKey({stage->Level() == 1 ? run_key : level1_key, stage->Key(inputs)});
     if (stage->Level() == 1) level1_key = key;
+    level_keys.push_back(key);
     if (level1 && LoadCached(*stage, key, cache, inputs, &state)) continue;
     // Forgotten until it is done again, so that a run stopped halfway does not trust it.
     const std::string name = "level" + std::to_string(stage->Level());
@@ -87,6 +89,8 @@ void RunLevelsAndWrite(const RunInputs& inputs, RunState* state_pointer, std::ve
     }
   }
   IntegrateLevels(inputs, &state);
+  LabelIntegratedCloud(inputs, &state);
+  PlanSceneGrasps(inputs, HashKey(level_keys), level1 ? &cache : nullptr, &state);
   WriteRunOutputs(inputs, &state);
 }
 

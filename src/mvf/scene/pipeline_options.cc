@@ -8,7 +8,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PipelineOptions, levels, pose_refiner, scan_keyframes, dense, shapes, objects, integration, labels, octomap, pages, debug)
+MVF_DEFINE_OPTIONS_JSON(PipelineOptions, levels, pose_refiner, scan_keyframes, dense, shapes, objects, integration, labels, octomap, grasps, pages, debug)
 
 bool PipelineOptions::Check(std::string* why) const {
   std::vector<int> sorted = levels;
@@ -25,6 +25,7 @@ bool PipelineOptions::Check(std::string* why) const {
       .Part("integration", integration)
       .Part("labels", labels)
       .Part("octomap", octomap)
+      .Part("grasps", grasps)
       .Part("pages", pages);
 }
 

@@ -10,6 +10,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "mvf/export/planner_exports.h"
+#include "mvf/grasp/grasp_planner.h"
 #include "mvf/integration/cloud_labels.h"
 #include "mvf/integration/integration.h"
 #include "mvf/objects/object_poses.h"
@@ -32,6 +33,7 @@ struct PipelineOptions {
   IntegrationOptions integration;  // known objects win over primitives
   CloudLabelOptions labels;        // OUT/labelled_cloud.ply
   OctoMapOptions octomap;         // OUT/occupancy.bt
+  GraspOptions grasps;            // OUT/grasps.json: for every object of the integrated scene
   PageOptions pages;              // OUT/index.html, OUT/report.html
   // Also write intermediate files to `out`/debug/: Level 2's raw and refined virtual depth maps
   // (16-bit PNG, millimetres) and its per-view instance labels (8-bit PNG, 0 = none); Level 3's

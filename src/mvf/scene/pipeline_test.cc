@@ -1,5 +1,6 @@
 #include "mvf/scene/pipeline.h"
 
+#include <algorithm>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 
 #include "mvf/eval/pose_metrics.h"
 #include "mvf/eval/primitive_metrics.h"
+#include "mvf/grasp/grasps_json.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/colmap_text.h"
 #include "mvf/io/groundtruth.h"
@@ -52,7 +54,7 @@ TEST_F(PipelineTest, LevelThreeAloneKeepsKinematicPosesAndWritesColmapExport) {
   const Capture input = ReadCapture(capture());
   ASSERT_EQ(model.frames.size(), 3u);
   EXPECT_EQ(model.levels, std::vector<int>{3});
-  EXPECT_EQ(model.stages, (std::vector<std::string>{"detection", "pose_fusion"}));
+  EXPECT_EQ(model.stages, (std::vector<std::string>{"detection", "pose_fusion", "grasps"}));
   EXPECT_EQ(model.frames[2].image, input.frames[2].image);
   EXPECT_THAT(model.frames[2].world_from_camera.ToMatrix(),
               testing::MatrixNear(input.frames[2].world_from_camera.ToMatrix(), 1e-12));
@@ -164,8 +166,17 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   const SceneModel both = ReadSceneModel(dir.path() / "out/scene_model.json", 10);
   EXPECT_EQ(both.levels, (std::vector<int>{1, 2}));
   EXPECT_EQ(both.stages, (std::vector<std::string>{"pose_refinement", "stereo", "fusion", "surface_mesh",
-                                                   "depth_refinement", "segmentation", "voting", "fitting"}));
+                                                   "depth_refinement", "segmentation", "voting", "fitting", "grasps"}));
   ASSERT_TRUE(both.table_plane);
+  // The grasps of every solid, in grasps.json as the scene model names it.
+  EXPECT_EQ(both.grasps, "grasps.json");
+  const GraspPlan grasps = ReadGraspPlan(dir.path() / "out/grasps.json");
+  ASSERT_EQ(grasps.objects.size(), both.primitives.size());
+  for (std::size_t i = 0; i < grasps.objects.size(); ++i) {
+    EXPECT_EQ(grasps.objects[i].kind, "primitive");
+    EXPECT_EQ(grasps.objects[i].index, static_cast<int>(i));
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "out/moveit_grasps.json"));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out/primitives.ply"));
   const GroundTruth truth = ReadGroundTruth(dir.path() / "capture/groundtruth.json", 10);
   std::vector<Primitive> true_shapes, predicted;
@@ -283,6 +294,16 @@ TEST(Pipeline, RerunsLoadUnchangedLevelsAndRedoChangedOnes) {
   ASSERT_EQ(again.objects.size(), first.objects.size());
   EXPECT_THAT(again.frames[3].world_from_camera.ToMatrix(), testing::MatrixNear(first.frames[3].world_from_camera.ToMatrix(), 1e-9));
   EXPECT_EQ(again.labelled_cloud, first.labelled_cloud);
+  // The grasps too: loaded, not planned again.
+  EXPECT_TRUE(std::none_of(second.timings.begin(), second.timings.end(),
+                           [](const auto& entry) { return entry.first == "grasps"; }));
+  EXPECT_EQ(ReadGraspPlan(out / "grasps.json").NumGrasps(), ReadGraspPlan(out / "cache/grasps.json").NumGrasps());
+  // A grasp option: only the grasps are planned again.
+  options.grasps.max_grasps = 2;
+  const PipelineResult fewer = RunPipeline(capture, out, options);
+  EXPECT_EQ(fewer.cached_levels, (std::vector<int>{1, 2, 3}));
+  EXPECT_TRUE(std::any_of(fewer.timings.begin(), fewer.timings.end(), [](const auto& entry) { return entry.first == "grasps"; }));
+  for (const ObjectGrasps& object : ReadGraspPlan(out / "grasps.json").objects) EXPECT_LE(object.grasps.size(), 2u);
 
   // A Level 2 option: Level 2 is redone, Levels 1 and 3 are not.
   options.shapes.min_inlier_ratio *= 0.9;

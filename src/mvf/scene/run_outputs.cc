@@ -7,6 +7,7 @@
 
 #include "mvf/export/gltf_export.h"
 #include "mvf/export/planner_exports.h"
+#include "mvf/grasp/grasps_json.h"
 #include "mvf/integration/integration.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/colmap_text.h"
@@ -52,6 +53,14 @@ void IntegrateLevels(const RunInputs& inputs, RunState* state) {
   spdlog::info("run: {} primitives are known objects and were dropped", result.num_primitives_explained);
 }
 
+void LabelIntegratedCloud(const RunInputs& inputs, RunState* state) {
+  PipelineResult& result = state->result;
+  const SceneModel& model = result.model;
+  const bool later_levels = std::any_of(model.levels.begin(), model.levels.end(), [](int l) { return l > 1; });
+  if (state->Cloud().points.empty() || !later_levels) return;
+  result.labels = LabelCloud(state->Cloud(), model, inputs.known_models, inputs.options.labels);
+}
+
 void WriteRunOutputs(const RunInputs& inputs, RunState* state) {
   const std::filesystem::path& out = inputs.out;
   const PipelineOptions& options = inputs.options;
@@ -77,11 +86,17 @@ void WriteRunOutputs(const RunInputs& inputs, RunState* state) {
   WriteJsonAtomically(out / "options.json", PipelineOptionsToJson(options));
   std::filesystem::remove(out / "labelled_cloud.ply");
   model.labelled_cloud.clear();
-  const bool later_levels = std::any_of(model.levels.begin(), model.levels.end(), [](int l) { return l > 1; });
-  if (!cloud.points.empty() && later_levels) {
-    result.labels = LabelCloud(cloud, model, inputs.known_models, options.labels);
+  if (result.labels) {
     WriteLabelledCloudPly(out / "labelled_cloud.ply", cloud, *result.labels);
     model.labelled_cloud = "labelled_cloud.ply";
+  }
+  std::filesystem::remove(out / "grasps.json");
+  std::filesystem::remove(out / "moveit_grasps.json");
+  model.grasps.clear();
+  if (result.grasps) {
+    WriteGraspPlan(*result.grasps, out / "grasps.json");
+    WriteMoveItGrasps(*result.grasps, out / "moveit_grasps.json");
+    model.grasps = "grasps.json";
   }
   WritePages(out, scene_name, model, cloud, inputs.known_models, result.labels ? &*result.labels : nullptr,
              options.pages);

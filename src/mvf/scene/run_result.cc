@@ -21,6 +21,7 @@ std::string PipelineResult::BriefReport() const {
          << labels->Count(PointLabel::kPrimitive) << " on primitives, " << labels->Count(PointLabel::kTable)
          << " on the table, " << labels->Count(PointLabel::kNone) << " unexplained";
   }
+  if (grasps) text << "; " << grasps->BriefReport();
   return text.str();
 }
 

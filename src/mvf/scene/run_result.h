@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "mvf/grasp/grasp_planner.h"
 #include "mvf/integration/cloud_labels.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_poses.h"
@@ -27,6 +28,7 @@ struct PipelineResult {
   std::vector<int> cached_levels;     // levels loaded from `out`/cache/ (stage_cache.h) instead of computed
   int num_primitives_explained = 0;  // Level 2 primitives dropped as known objects of Level 3
   std::optional<CloudLabels> labels;  // per dense-cloud point, with Level 1 and a later level
+  std::optional<GraspPlan> grasps;    // with Level 2 or 3 (computed, or loaded from `out`/cache/)
   // Seconds of every stage and bookkeeping entry this run computed, in the order they ran
   // (stage_names.h); a loaded level's timings are in the model only.
   std::vector<std::pair<std::string, double>> timings;
