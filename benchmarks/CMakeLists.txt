@@ -5,6 +5,7 @@ mvf_add_benchmark(dense_benchmark SRCS dense_benchmark.cc generated_scene.cc DEP
 mvf_add_benchmark(primitive_benchmark SRCS primitive_benchmark.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)
 mvf_add_benchmark(object_benchmark SRCS object_benchmark.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)
 mvf_add_benchmark(e2e_benchmark SRCS e2e_benchmark.cc DEPS mvf_scene mvf_synth mvf_eval CLI11::CLI11)
+mvf_add_benchmark(grasp_benchmark SRCS grasp_benchmark.cc DEPS mvf_scene mvf_grasp_simulation mvf_synth mvf_eval CLI11::CLI11)
 mvf_add_benchmark(import_benchmark SRCS import_benchmark.cc DEPS mvf_import mvf_synth CLI11::CLI11)
 target_compile_definitions(import_benchmark PRIVATE MVF_IMPORT_TESTDATA="${PROJECT_SOURCE_DIR}/src/mvf/import/testdata"
   MVF_IMPORT_WRITERS="${PROJECT_BINARY_DIR}/src/mvf/bag_writers")

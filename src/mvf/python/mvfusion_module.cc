@@ -5,6 +5,7 @@
 //   model = mvfusion.load("out")
 //   model.frames[0].world_from_camera    # 4x4 float64
 //   points, colors = model.point_cloud()  # (N, 3) float32 each
+//   model.grasps[0].grasps[0].world_from_gripper  # the best grasp of the first object, 4x4
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -13,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mvf/grasp/grasps_json.h"
 #include "mvf/io/mesh_io.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/scene/pipeline.h"
@@ -28,6 +30,7 @@ namespace {
 struct LoadedScene {
   std::filesystem::path out;
   SceneModel model;
+  GraspPlan grasps;  // OUT/grasps.json where the model names it
 };
 
 nlohmann::json ToJson(const py::handle& value) {
@@ -46,7 +49,9 @@ py::array_t<float> Rows(const std::vector<Eigen::Vector3f>& values) {
 }
 
 LoadedScene Load(const std::filesystem::path& out) {
-  return {out, ReadSceneModel(out / "scene_model.json")};
+  LoadedScene scene{out, ReadSceneModel(out / "scene_model.json"), {}};
+  if (!scene.model.grasps.empty()) scene.grasps = ReadGraspPlan(out / scene.model.grasps);
+  return scene;
 }
 
 }  // namespace
@@ -77,11 +82,29 @@ PYBIND11_MODULE(mvfusion, m) {
       .def_readonly("score", &SceneObject::score)
       .def_readonly("views", &SceneObject::views)
       .def_readonly("detector", &SceneObject::detector);
+  py::class_<Grasp>(m, "Grasp")
+      .def_property_readonly("world_from_gripper", [](const Grasp& g) { return g.world_from_gripper.ToMatrix(); },
+                             "4x4: the gripper frame (z the approach, y the closing axis; docs/formats.md)")
+      .def_property_readonly("world_from_pre_grasp", [](const Grasp& g) { return g.world_from_pre_grasp.ToMatrix(); })
+      .def_property_readonly("world_from_retreat", [](const Grasp& g) { return g.world_from_retreat.ToMatrix(); })
+      .def_readonly("opening", &Grasp::opening)
+      .def_readonly("width", &Grasp::width)
+      .def_readonly("quality", &Grasp::quality)
+      .def_readonly("robustness", &Grasp::robustness)
+      .def_property_readonly("score", &Grasp::score);
+  py::class_<ObjectGrasps>(m, "ObjectGrasps")
+      .def_readonly("object", &ObjectGrasps::object)
+      .def_readonly("kind", &ObjectGrasps::kind)
+      .def_readonly("index", &ObjectGrasps::index)
+      .def_readonly("grasps", &ObjectGrasps::grasps, "ranked, best first; empty where none is collision-free");
   py::class_<LoadedScene>(m, "SceneModel")
       .def_property_readonly("out", [](const LoadedScene& s) { return s.out; })
       .def_property_readonly("frames", [](const LoadedScene& s) { return s.model.frames; })
       .def_property_readonly("primitives", [](const LoadedScene& s) { return s.model.primitives; })
       .def_property_readonly("objects", [](const LoadedScene& s) { return s.model.objects; })
+      .def_property_readonly("grasps", [](const LoadedScene& s) { return s.grasps.objects; },
+                             "the grasps of every object (OUT/grasps.json), in the order of primitives then objects; "
+                             "empty without Level 2 or 3")
       .def_property_readonly("levels", [](const LoadedScene& s) { return s.model.levels; })
       .def_property_readonly("timings_s", [](const LoadedScene& s) { return s.model.timings_s; })
       .def_property_readonly("table_plane", [](const LoadedScene& s) -> std::optional<Eigen::Vector4d> { return s.model.table_plane; },

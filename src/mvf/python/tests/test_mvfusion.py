@@ -35,6 +35,14 @@ def test_run_returns_the_scene_model_it_wrote(run):
         assert primitive.world_from_shape.shape == (4, 4)
         assert primitive.size.shape == (3,)
     assert model.table_plane.shape == (4,)
+    grasps = json.load(open(folder / "out" / "grasps.json"))
+    assert [g.object for g in model.grasps] == [o["object"] for o in grasps["objects"]]
+    for ours, theirs in zip(model.grasps, grasps["objects"]):
+        assert ours.kind == "primitive"
+        assert len(ours.grasps) == len(theirs["grasps"])
+        for grasp, expected in zip(ours.grasps, theirs["grasps"]):
+            numpy.testing.assert_allclose(grasp.world_from_gripper, numpy.array(expected["world_from_gripper"]), atol=1e-9)
+            assert grasp.score == pytest.approx(expected["score"])
 
 
 def test_load_reads_a_finished_run_and_its_cloud(run):

@@ -1,0 +1,225 @@
+// Grasp suite: generated 60-frame 640x480 tabletops at sparse and touching clutter (several seeds
+// each), the whole of `mvfusion run` (Levels 1-3), then the grasp planner (grasp/grasp_planner.h)
+// on the integrated scene model, and its top 5 grasps of every object tried in MuJoCo
+// (grasp/grasp_simulation.h) on the scene's truth: the unknown objects as their true solids
+// (groundtruth.json), the known objects' meshes at their true poses, all resting on the table.
+// Per clutter level, method and kind of object (a Level 2 solid: "unknown"; a Level 3 pose:
+// "known"): the planned objects, those with a grasp, top-1 success, success of any of the top 5,
+// top-1 collisions before closing, planning and simulation time. The baseline: the planner on the
+// true scene (true solids and poses, no cloud), its ceiling without perception's errors. A planned
+// object with no true object within 5 cm of its centre (a false solid) counts as failed.
+//   build/benchmarks/grasp_benchmark [--seeds 5] [--clutter sparse,touching] [--cache DIR] [--json out.json]
+// --cache keeps each scene's capture and run in DIR and reuses them on the next run.
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mvf/grasp/grasp_simulation.h"
+#include "mvf/integration/cloud_labels.h"
+#include "mvf/io/atomic_file.h"
+#include "mvf/io/capture.h"
+#include "mvf/io/groundtruth.h"
+#include "mvf/io/mesh_io.h"
+#include "mvf/scene/pipeline.h"
+#include "mvf/synth/synthesize.h"
+#include "mvf/util/memory.h"
+#include "mvf/util/text_table.h"
+#include "mvf/util/timer.h"
+
+namespace {
+
+struct Score {
+  int objects = 0, grasped = 0, top1 = 0, top5 = 0, collisions = 0;
+  double plan_s = 0, simulate_s = 0;
+  int scenes = 0;
+};
+
+// The truth as the simulator and the baseline planner see it: each body's centre, the table under
+// the objects (the generator's world has z up; every object rests on the table).
+struct TrueScene {
+  mvf::SimulatedScene simulated;
+  std::vector<Eigen::Vector3d> centres;  // per body
+  mvf::SceneModel model;                 // the true solids and known objects, for the baseline
+};
+
+TrueScene MakeTrueScene(const mvf::GroundTruth& truth, const std::vector<mvf::ObjectModel>& models) {
+  TrueScene scene;
+  std::vector<double> lowest;
+  for (const mvf::GroundTruthPrimitive& p : truth.primitives) {
+    mvf::SimulatedBody body;
+    body.solid = p.shape;
+    scene.simulated.bodies.push_back(body);
+    scene.centres.push_back(p.shape.world_from_shape.translation);
+    const mvf::TriangleMesh mesh = p.shape.ToMesh();
+    lowest.push_back(std::min_element(mesh.vertices.begin(), mesh.vertices.end(), [](const auto& a, const auto& b) {
+                       return a.z() < b.z();
+                     })->z());
+    scene.model.primitives.push_back({p.shape, 1.0, 1, ""});
+  }
+  for (const mvf::GroundTruthObject& o : truth.objects) {
+    const mvf::ObjectModel* model = mvf::FindObjectModel(models, o.name);
+    if (model == nullptr) continue;
+    mvf::SimulatedBody body;
+    body.mesh = model->mesh;
+    body.world_from_mesh = o.world_from_object;
+    scene.simulated.bodies.push_back(body);
+    scene.centres.push_back(o.world_from_object * model->mesh.BoundingBox().center());
+    double low = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3f& v : model->mesh.vertices) low = std::min(low, (o.world_from_object * v.cast<double>()).z());
+    lowest.push_back(low);
+    mvf::SceneObject object;
+    object.name = o.name;
+    object.world_from_object = o.world_from_object;
+    scene.model.objects.push_back(object);
+  }
+  std::nth_element(lowest.begin(), lowest.begin() + lowest.size() / 2, lowest.end());
+  const double table_z = lowest.empty() ? 0 : lowest[lowest.size() / 2];
+  scene.simulated.table = Eigen::Vector4d(0, 0, 1, -table_z);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& c : scene.centres) mean += c / static_cast<double>(scene.centres.size());
+  scene.simulated.table_centre = mean;
+  scene.model.table_plane = scene.simulated.table;
+  return scene;
+}
+
+// The true body nearest the planned object's centre within 5 cm, or -1.
+int TrueBodyOf(const mvf::ObjectGrasps& object, const mvf::SceneModel& model, const std::vector<mvf::ObjectModel>& models,
+               const TrueScene& truth) {
+  Eigen::Vector3d centre;
+  if (object.kind == "primitive") {
+    centre = model.primitives[static_cast<std::size_t>(object.index)].shape.world_from_shape.translation;
+  } else {
+    const mvf::SceneObject& o = model.objects[static_cast<std::size_t>(object.index)];
+    centre = o.world_from_object * mvf::FindObjectModel(models, o.name)->mesh.BoundingBox().center();
+  }
+  int best = -1;
+  double best_distance = 0.05;
+  for (std::size_t b = 0; b < truth.centres.size(); ++b) {
+    const double d = (truth.centres[b] - centre).norm();
+    if (d < best_distance) {
+      best_distance = d;
+      best = static_cast<int>(b);
+    }
+  }
+  return best;
+}
+
+void ScorePlan(const mvf::GraspPlan& plan, const mvf::SceneModel& model, const std::vector<mvf::ObjectModel>& models,
+           const TrueScene& truth, std::map<std::string, Score>* by_kind) {
+  for (const mvf::ObjectGrasps& object : plan.objects) {
+    Score& score = (*by_kind)[object.kind == "primitive" ? "unknown" : "known"];
+    ++score.objects;
+    if (object.grasps.empty()) continue;
+    ++score.grasped;
+    const int body = TrueBodyOf(object, model, models, truth);
+    if (body < 0) continue;  // a false object: no grasp of it can hold anything
+    mvf::Timer timer;
+    bool any = false;
+    for (std::size_t k = 0; k < std::min<std::size_t>(5, object.grasps.size()); ++k) {
+      const mvf::GraspOutcome outcome = mvf::SimulateGrasp(truth.simulated, body, object.grasps[k], plan.gripper);
+      if (k == 0) {
+        score.top1 += outcome == mvf::GraspOutcome::kHeld;
+        score.collisions += outcome == mvf::GraspOutcome::kCollision;
+      }
+      any |= outcome == mvf::GraspOutcome::kHeld;
+    }
+    score.top5 += any;
+    score.simulate_s += timer.ElapsedSeconds();
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mvf::KeepFreedMemory();
+  CLI::App app("Grasp benchmark: the planner's grasps tried in MuJoCo on the scenes' truth.");
+  int seeds = 5;
+  std::vector<std::string> clutters = {"sparse", "touching"};
+  std::string json_path = "grasp_benchmark.json", cache;
+  app.add_option("--seeds", seeds, "scenes per clutter level (seeds 1..N)");
+  app.add_option("--clutter", clutters, "clutter levels")->delimiter(',');
+  app.add_option("--cache", cache, "folder that keeps the captures and runs between runs");
+  app.add_option("--json", json_path, "where to write the results");
+  CLI11_PARSE(app, argc, argv);
+
+  const std::filesystem::path scratch =
+      cache.empty() ? std::filesystem::temp_directory_path() / "mvf_grasp_benchmark" : std::filesystem::path(cache);
+  const mvf::PipelineOptions options;
+  const std::vector<std::string> methods = {"ours (the run's scene)", "planner on the true scene"};
+  std::map<std::string, std::map<std::string, std::map<std::string, Score>>> scores;  // clutter, method, kind
+  nlohmann::json json;
+  for (const std::string& clutter_name : clutters) {
+    const mvf::Clutter clutter = mvf::ParseEnum<mvf::Clutter>(clutter_name);
+    for (int seed = 1; seed <= seeds; ++seed) {
+      const std::filesystem::path folder = scratch / (clutter_name + "_" + std::to_string(seed));
+      const std::filesystem::path capture_folder = folder / "capture", out = folder / "out";
+      if (!std::filesystem::exists(out / "scene_model.json")) {
+        mvf::SynthOptions synth;
+        synth.seed = seed;
+        synth.layout.clutter = clutter;
+        mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
+        mvf::RunPipeline(capture_folder, out, options);
+      }
+      const mvf::Capture capture = mvf::ReadCapture(capture_folder, {.check_images = false});
+      const mvf::GroundTruth truth = mvf::ReadGroundTruth(capture_folder / "groundtruth.json", capture.frames.size());
+      const std::vector<mvf::ObjectModel> models = mvf::LoadObjectModels(capture);
+      const TrueScene true_scene = MakeTrueScene(truth, models);
+      const mvf::SceneModel model = mvf::ReadSceneModel(out / "scene_model.json", capture.frames.size());
+      const mvf::PointCloud cloud = mvf::ReadPointCloudPly(out / model.point_cloud);
+      const mvf::CloudLabels labels = mvf::LabelCloud(cloud, model, models, options.labels);
+      std::vector<Eigen::Vector3d> unexplained;
+      for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+        if (labels.label[i] == mvf::PointLabel::kNone) unexplained.push_back(cloud.points[i].cast<double>());
+      }
+      const mvf::GraspPlan ours = mvf::PlanGrasps(model, models, unexplained, mvf::SceneUp(model, capture.gravity), options.grasps);
+      const mvf::GraspPlan ceiling =
+          mvf::PlanGrasps(true_scene.model, models, {}, Eigen::Vector3d::UnitZ(), options.grasps);
+      for (const auto& [method, plan, scene_model] :
+           {std::tuple{methods[0], &ours, &model}, std::tuple{methods[1], &ceiling, &true_scene.model}}) {
+        std::map<std::string, Score>& by_kind = scores[clutter_name][method];
+        ScorePlan(*plan, *scene_model, models, true_scene, &by_kind);
+        for (auto& [kind, score] : by_kind) {
+          score.plan_s += plan->seconds;
+          ++score.scenes;
+        }
+      }
+      std::fprintf(stderr, "%s seed %d done\n", clutter_name.c_str(), seed);
+    }
+  }
+  mvf::TextTable table({"clutter", "method", "objects", "kind", "with a grasp", "top-1 success", "top-5 any",
+                        "top-1 collisions", "plan s / scene", "simulation s"});
+  for (const std::string& clutter : clutters) {
+    for (const std::string& method : methods) {
+      for (const auto& [kind, s] : scores[clutter][method]) {
+        const double grasped = std::max(1, s.grasped);
+        table.AddRow({clutter, method, std::to_string(s.objects), kind,
+                      mvf::FormatFixed(static_cast<double>(s.grasped) / std::max(1, s.objects), 3),
+                      mvf::FormatFixed(s.top1 / grasped, 3), mvf::FormatFixed(s.top5 / grasped, 3),
+                      mvf::FormatFixed(s.collisions / grasped, 3), mvf::FormatFixed(s.plan_s / std::max(1, s.scenes), 3),
+                      mvf::FormatFixed(s.simulate_s, 1)});
+        json[clutter][method][kind] = {{"objects", s.objects},
+                                       {"with_grasp", static_cast<double>(s.grasped) / std::max(1, s.objects)},
+                                       {"top1_success", s.top1 / grasped},
+                                       {"top5_success", s.top5 / grasped},
+                                       {"top1_collisions", s.collisions / grasped},
+                                       {"plan_s_per_scene", s.plan_s / std::max(1, s.scenes)},
+                                       {"simulation_s", s.simulate_s}};
+      }
+    }
+  }
+  std::printf("%d seeds x %zu clutter levels, 60 frames each; success over the objects with a grasp\n%s", seeds,
+              clutters.size(), table.ToString().c_str());
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf("peak memory %.2f GiB\n", usage.ru_maxrss / (1024.0 * 1024.0));
+  json["seeds"] = seeds;
+  mvf::WriteJsonAtomically(json_path, json);
+  return 0;
+}
