@@ -243,7 +243,7 @@ add_custom_command(OUTPUT ${VIEWER_BUILD}/viewer_bundle.cc
 # against the ground truth that `eval` adds to them.
 mvf_add_library(report SRCS report/evaluation.cc report/pages.cc report/report.cc report/viewer.cc report/html.cc
   ${VIEWER_BUILD}/viewer_bundle.cc
-  DEPS mvf_integration mvf_render mvf_eval)
+  DEPS mvf_integration mvf_grasp mvf_render mvf_eval)
 # The generated bundle is one large string: alone, so that a change of the viewer rebuilds only it.
 set_source_files_properties(${VIEWER_BUILD}/viewer_bundle.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 mvf_add_test(report/pages_test DEPS mvf_report mvf_synth)
@@ -251,7 +251,7 @@ mvf_add_test(report/pages_test DEPS mvf_report mvf_synth)
 # The exports of a scene: planner files (MoveIt, URDF, OctoMap), glTF, MCAP, BOP. The only
 # library that links ROS's writers, TinyGLTF and OctoMap.
 mvf_add_library(export SRCS export/planner_exports.cc export/gltf_export.cc export/mcap_export.cc export/bop_export.cc
-  DEPS mvf_integration mvf_ros TinyGLTF::TinyGLTF octomap)
+  DEPS mvf_integration mvf_grasp mvf_ros TinyGLTF::TinyGLTF octomap)
 mvf_add_test(export/planner_exports_test DEPS mvf_export)
 if(MVF_BUILD_TESTS)  # the URDF is read back by liburdfdom, the parser of ROS and Gazebo
   pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)

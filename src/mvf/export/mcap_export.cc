@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "mvf/export/planner_exports.h"
+#include "mvf/grasp/grasps_json.h"
 #include "mvf/integration/cloud_labels.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/image_io.h"
@@ -84,6 +85,17 @@ McapExportSummary ExportSceneMcap(const Capture& capture, const SceneModel& mode
     object_channels.push_back(
         writer.AddChannel("/scene/objects/" + RosName(object.name) + "/pose", "geometry_msgs/msg/PoseStamped", Latched()));
   }
+  // The grasps: per object with any, its ranked gripper poses.
+  std::optional<GraspPlan> grasps;
+  if (!model.grasps.empty()) grasps = ReadGraspPlan(out / model.grasps);
+  std::vector<std::uint16_t> grasp_channels;
+  if (grasps) {
+    for (const ObjectGrasps& object : grasps->objects) {
+      grasp_channels.push_back(object.grasps.empty() ? 0
+                                                     : writer.AddChannel("/scene/grasps/" + RosName(object.object),
+                                                                         "geometry_msgs/msg/PoseArray", Latched()));
+    }
+  }
 
   const auto frame_time = [&](std::size_t i) {
     const double seconds = capture.frames[i].stamp_s ? *capture.frames[i].stamp_s : options.start_s + options.frame_period_s * static_cast<double>(i);
@@ -146,6 +158,29 @@ McapExportSummary ExportSceneMcap(const Capture& capture, const SceneModel& mode
       marker.scale = Eigen::Vector3d::Constant(capture.objects[o].mesh_scale);
     }
     markers.push_back(marker);
+  }
+  if (grasps) {
+    for (std::size_t g = 0; g < grasps->objects.size(); ++g) {
+      const ObjectGrasps& object = grasps->objects[g];
+      if (object.grasps.empty()) continue;
+      std::vector<Rigid3d> poses;
+      for (const Grasp& grasp : object.grasps) poses.push_back(grasp.world_from_gripper);
+      writer.Write(grasp_channels[g], start, EncodePoseArray(world_header, poses));
+      // The best one as the gripper's three boxes.
+      const Grasp& best = object.grasps.front();
+      const std::array<GripperBox, 3> boxes = GripperBoxes(grasps->gripper, best.opening);
+      for (std::size_t b = 0; b < boxes.size(); ++b) {
+        RosMarker marker;
+        marker.ns = "grasps";
+        marker.id = static_cast<std::int32_t>(3 * g + b);
+        marker.type = RosMarker::kCube;
+        marker.pose = best.world_from_gripper * Rigid3d(Eigen::Quaterniond::Identity(), boxes[b].centre);
+        marker.scale = boxes[b].size;
+        marker.color = Eigen::Vector4f(0.6f, 0.1f, 0.6f, 0.6f);
+        marker.text = object.object;
+        markers.push_back(marker);
+      }
+    }
   }
   writer.Write(markers_channel, start, EncodeMarkerArray(world_header, markers));
   summary.markers = markers.size();

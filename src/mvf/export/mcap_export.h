@@ -10,8 +10,10 @@
 //   /camera/depth/camera_info           with each depth map
 //   /scene/cloud                        the dense cloud: x y z rgb label (PointLabel of cloud_labels.h)
 //   /scene/markers                      the table, primitives (cubes, cylinders) and known objects
-//                                       (mesh resources at their poses)
+//                                       (mesh resources at their poses), each object's best grasp
+//                                       (the gripper's three boxes, ns "grasps")
 //   /scene/objects/NAME/pose            each known object's pose
+//   /scene/grasps/OBJECT                geometry_msgs/PoseArray: an object's grasps (grasps.json), ranked
 #pragma once
 
 #include <filesystem>

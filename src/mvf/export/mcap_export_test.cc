@@ -4,10 +4,12 @@
 // known object).
 #include "mvf/export/mcap_export.h"
 
+#include <algorithm>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "mvf/grasp/grasps_json.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/image_io.h"
 #include "mvf/io/mesh_io.h"
@@ -65,12 +67,19 @@ TEST(McapExport, IndependentReadersGetEveryMessageBack) {
   const Rigid3d world_from_object(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(0, 0.1, 0.72));
   model.objects.push_back({capture.objects[0].name, world_from_object, 0.95, 4});
 
+  const GraspPlan grasps = PlanGrasps(model, LoadObjectModels(capture), {}, Eigen::Vector3d::UnitZ(), GraspOptions{});
+  ASSERT_FALSE(grasps.objects[0].grasps.empty());
+  WriteGraspPlan(grasps, out / "grasps.json");
+  model.grasps = "grasps.json";
+  const std::size_t grasped = static_cast<std::size_t>(std::count_if(
+      grasps.objects.begin(), grasps.objects.end(), [](const ObjectGrasps& o) { return !o.grasps.empty(); }));
+
   const McapExportSummary summary =
       ExportSceneMcap(capture, model, out, LoadObjectModels(capture), out / "rosbag");
   EXPECT_EQ(summary.images, 4u);
   EXPECT_EQ(summary.depth_maps, 2u);
   EXPECT_EQ(summary.cloud_points, 50u);
-  EXPECT_EQ(summary.markers, 4u);  // table, two primitives, the object
+  EXPECT_EQ(summary.markers, 4u + 3 * grasped);  // table, two primitives, the object, three boxes per best grasp
   EXPECT_TRUE(fs::is_regular_file(out / "rosbag" / "metadata.yaml"));
 
   const nlohmann::json read = nlohmann::json::parse(
@@ -93,6 +102,14 @@ TEST(McapExport, IndependentReadersGetEveryMessageBack) {
   EXPECT_EQ(types["/scene/markers"], "visualization_msgs/msg/MarkerArray");
   const std::string object_topic = "/scene/objects/" + capture.objects[0].name + "/pose";
   EXPECT_EQ(types[object_topic], "geometry_msgs/msg/PoseStamped");
+  // The grasps of the cuboid, ranked, to the last bit.
+  EXPECT_EQ(types["/scene/grasps/primitive_000"], "geometry_msgs/msg/PoseArray");
+  const std::vector<const nlohmann::json*> box_grasps = On(read, "/scene/grasps/primitive_000");
+  ASSERT_EQ(box_grasps.size(), 1u);
+  ASSERT_EQ((*box_grasps[0])["poses"].size(), grasps.objects[0].grasps.size());
+  const Rigid3d read_back = ReadGraspPlan(out / "grasps.json").objects[0].grasps[1].world_from_gripper;
+  EXPECT_EQ((*box_grasps[0])["poses"][1]["position"]["y"].get<double>(), read_back.translation.y());
+  EXPECT_EQ((*box_grasps[0])["poses"][1]["orientation"]["w"].get<double>(), read_back.rotation.w());
 
   // The refined poses, to the last bit.
   const std::vector<const nlohmann::json*> tf = On(read, "/tf");
@@ -143,7 +160,8 @@ TEST(McapExport, IndependentReadersGetEveryMessageBack) {
   const std::vector<const nlohmann::json*> markers = On(read, "/scene/markers");
   ASSERT_EQ(markers.size(), 1u);
   const nlohmann::json& list = (*markers[0])["markers"];
-  ASSERT_EQ(list.size(), 4u);
+  ASSERT_EQ(list.size(), 4u + 3 * grasped);
+  EXPECT_EQ(list[4]["ns"], "grasps");
   EXPECT_EQ(list[1]["type"], 1);  // CUBE
   EXPECT_EQ(list[1]["scale"]["y"].get<double>(), 0.06);
   EXPECT_EQ(list[2]["type"], 3);  // CYLINDER

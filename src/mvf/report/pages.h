@@ -34,8 +34,8 @@ struct PageEvaluation {
 };
 
 // Writes `out`/index.html and `out`/report.html, each atomically: the model's layers, its dense
-// `cloud` (with `labels` when given), the surface mesh the model names (read from `out`), the
-// known objects (`models` by name), and `evaluation` when given.
+// `cloud` (with `labels` when given), the surface mesh and the grasps the model names (read from
+// `out`), the known objects (`models` by name), and `evaluation` when given.
 void WritePages(const std::filesystem::path& out, const std::string& title, const SceneModel& model,
                 const PointCloud& cloud, const std::vector<ObjectModel>& models, const CloudLabels* labels,
                 const PageOptions& options, const PageEvaluation* evaluation = nullptr);

@@ -35,8 +35,8 @@ TriangleMesh GridMesh(int n, float cell) {
   return mesh;
 }
 
-// A red table of points, an orange box (a cuboid primitive) on it, a camera path above, and a
-// blue surface mesh under the points (its layer off at first).
+// A red table of points, an orange box (a cuboid primitive) on it, a camera path above, a blue
+// surface mesh under the points and the box's best grasp (their layers off at first).
 ViewerContent MakeContent() {
   ViewerContent content;
   content.title = "test <scene>";
@@ -47,7 +47,7 @@ ViewerContent MakeContent() {
     }
   }
   SceneModel model;
-  model.primitives.push_back({Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, 0.05}), {0.08, 0.08, 0.1}), 0.9, 5, ""});
+  model.primitives.push_back({Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, 0.05}), {0.06, 0.08, 0.1}), 0.9, 5, ""});
   for (int k = 0; k < 8; ++k) {
     const double angle = 0.4 * k;
     const Eigen::Vector3d centre(0.4 * std::cos(angle), 0.4 * std::sin(angle), 0.4);
@@ -57,6 +57,8 @@ ViewerContent MakeContent() {
                            std::vector<int>(content.cloud.points.size(), -1)};
   ViewerContent scene = SceneViewerContent(content.title, model, content.cloud, {}, &labels);
   AddTruthSolids({Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0.12, 0, 0.05}), 0.03, 0.1)}, &scene);
+  model.table_plane = Eigen::Vector4d(0, 0, 1, 0);
+  AddGrasps(PlanGrasps(model, {}, {}, Eigen::Vector3d::UnitZ(), GraspOptions{}), &scene);
   scene.surface = GridMesh(40, 0.005);
   scene.surface_colors.assign(scene.surface.vertices.size(), Eigen::Vector3f(0.1f, 0.2f, 0.9f));
   return scene;
@@ -83,10 +85,11 @@ TEST(ViewerPage, LoadsInChromiumAndShowsTheScene) {
   // The page reports its state in #mvf-status: "ready: ..." after drawing, "error: ..." on any error.
   const std::string dom = testing::ChromiumDom(dir.path() / "index.html", kSwiftShader + std::string(" --virtual-time-budget=5000"),
                                                "<div id=\"mvf-status\">loading");
-  EXPECT_EQ(testing::DivText(dom, "mvf-status"), "ready: 6561 points, 2 meshes, 8 cameras");
+  EXPECT_EQ(testing::DivText(dom, "mvf-status"), "ready: 6561 points, 3 meshes, 8 cameras");
   EXPECT_NE(dom.find("<b id=\"mvf-title\">test &lt;scene&gt;</b>"), std::string::npos);  // the title, as text
   EXPECT_NE(dom.find("id=\"toggle-labels\""), std::string::npos);  // colour by label, offered as the cloud has labels
   EXPECT_NE(dom.find("id=\"toggle-surface\""), std::string::npos);  // the surface mesh's layer
+  EXPECT_NE(dom.find("id=\"toggle-grasps\""), std::string::npos);   // the grasps' layer
 
   ASSERT_EQ(Chromium(dir.path() / "profile", "--window-size=640,480 --screenshot=" + (dir.path() / "shot.png").string(),
                      dir.path() / "index.html"),
@@ -145,7 +148,7 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   testing::ScopedTempDir dir;
   const ViewerContent content = MakeContent();
   SceneModel model;
-  model.primitives.push_back({Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, 0.05}), {0.08, 0.08, 0.1}), 0.9, 5, ""});
+  model.primitives.push_back({Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, 0.05}), {0.06, 0.08, 0.1}), 0.9, 5, ""});
   model.levels = {1, 2};
   model.stages = {"pose_refinement", "stereo"};
   model.timings_s = {{"validate", 0.5}, {"pose_refinement", 3.0}, {"stereo", 1.5}};
@@ -171,11 +174,16 @@ TEST(ReportPage, HasTheTablesCurvesAndPictures) {
   rates.num_objects = 2;
   rates.primitives_detected = rates.integrated_detected = 1;
   rates.primitives_rate = rates.integrated_rate = 0.5;
-  WriteReportPage(dir.path() / "report.html", "my scene", model, content.cloud, {}, &evaluation);
+  model.table_plane = Eigen::Vector4d(0, 0, 1, 0);
+  const GraspPlan grasps = PlanGrasps(model, {}, {}, Eigen::Vector3d::UnitZ(), GraspOptions{});
+  WriteReportPage(dir.path() / "report.html", "my scene", model, content.cloud, {}, &evaluation, {}, &grasps);
   const std::string page = ReadText(dir.path() / "report.html");
   EXPECT_NE(page.find("<td>pose_refinement</td><td>3.00</td><td>60.0</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>total</td><td>5.00</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>integrated scene</td><td>1 / 2</td><td>0.500</td>"), std::string::npos);
+  // The grasps: the box's ten best (across its 6 cm).
+  EXPECT_NE(page.find("<td>primitive_000</td><td>primitive</td><td>10</td>"), std::string::npos);
+  EXPECT_NE(page.find("10 grasps for 1 of 1 objects"), std::string::npos);
   // Level 1's priors and the frame it left out, with why.
   EXPECT_NE(page.find("<td>0.300 deg / 3.00 mm (estimated)</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>frames registered</td><td>1 of 2</td>"), std::string::npos);

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "mvf/grasp/grasp_planner.h"
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/stage_names.h"
 #include "mvf/render/renderer.h"
@@ -377,11 +378,31 @@ std::string Evaluation(const SceneEvaluation& eval) {
   return html;
 }
 
+// Per object: its grasps, the best one's score, width and robustness, and what blocked the rest.
+std::string Grasps(const GraspPlan& plan) {
+  std::vector<std::vector<std::string>> rows;
+  for (const ObjectGrasps& object : plan.objects) {
+    std::vector<std::string> row = {object.object, object.kind, std::to_string(object.grasps.size())};
+    if (object.grasps.empty()) {
+      row.insert(row.end(), {"-", "-", "-"});
+    } else {
+      const Grasp& best = object.grasps.front();
+      row.insert(row.end(), {FormatFixed(best.score(), 2), FormatFixed(1000 * best.width, 1), FormatFixed(best.robustness, 2)});
+    }
+    row.push_back(std::to_string(object.collision_free) + " / " + std::to_string(object.closing));
+    row.push_back("table " + std::to_string(object.blocked_by_table) + ", objects " + std::to_string(object.blocked_by_objects) +
+                  ", cloud " + std::to_string(object.blocked_by_cloud) + ", itself " + std::to_string(object.blocked_by_itself));
+    rows.push_back(std::move(row));
+  }
+  return "<h2>Grasps</h2>\n<p>" + EscapeMarkup(plan.BriefReport()) + " (OUT/grasps.json; the best of each in the 3D view's grasp layer).</p>\n" +
+         Table({"object", "kind", "grasps", "best score", "width mm", "robustness", "free / closing", "blocked by"}, rows);
+}
+
 }  // namespace
 
 void WriteReportPage(const std::filesystem::path& path, const std::string& title, const SceneModel& model,
                      const PointCloud& cloud, const std::vector<ObjectModel>& models, const SceneEvaluation* evaluation,
-                     const ReportOptions& options) {
+                     const ReportOptions& options, const GraspPlan* grasps) {
   THROW_CHECK_OPTIONS(options);
   std::string page = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>mvfusion report: " +
                      EscapeMarkup(title) +
@@ -396,6 +417,7 @@ void WriteReportPage(const std::filesystem::path& path, const std::string& title
   page += Timings(model);
   page += Poses(model, path.parent_path());
   page += Counts(model, cloud);
+  if (grasps) page += Grasps(*grasps);
   if (evaluation) page += Evaluation(*evaluation);
   page += "</body>\n</html>\n";
   WriteFileAtomically(path, page);

@@ -25,10 +25,13 @@ struct ReportOptions {
 MVF_DECLARE_OPTIONS_JSON(ReportOptions);
 
 struct SceneEvaluation;  // report/evaluation.h
+struct GraspPlan;        // grasp/grasp_planner.h
 
-// Writes the page atomically. `evaluation` may be null (a run without ground truth).
+// Writes the page atomically. `evaluation` may be null (a run without ground truth), and so may
+// `grasps` (a run without Level 2 or 3).
 void WriteReportPage(const std::filesystem::path& path, const std::string& title, const SceneModel& model,
                      const PointCloud& cloud, const std::vector<ObjectModel>& models,
-                     const SceneEvaluation* evaluation, const ReportOptions& options = {});
+                     const SceneEvaluation* evaluation, const ReportOptions& options = {},
+                     const GraspPlan* grasps = nullptr);
 
 }  // namespace mvf

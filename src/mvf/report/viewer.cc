@@ -13,6 +13,7 @@
 #include "mvf/util/check.h"
 #include "mvf/util/markup.h"
 #include "mvf/util/options_json.h"
+#include "mvf/util/text_table.h"
 
 namespace mvf {
 
@@ -134,6 +135,23 @@ void AddTruthSolids(const std::vector<Primitive>& solids, ViewerContent* content
   for (std::size_t k = 0; k < solids.size(); ++k) {
     content->meshes.push_back({"true solid " + std::to_string(k), "truth", solids[k].ToMesh(24),
                                Eigen::Vector3f(0.1f, 0.6f, 0.2f), 1.0f, true});
+  }
+}
+
+void AddGrasps(const GraspPlan& plan, ViewerContent* content) {
+  for (const ObjectGrasps& object : plan.objects) {
+    if (object.grasps.empty()) continue;
+    const Grasp& best = object.grasps.front();
+    ViewerMesh item{"grasp of " + object.object + " (score " + FormatFixed(best.score(), 2) + ")", "grasps", {},
+                    Eigen::Vector3f(0.6f, 0.1f, 0.6f), 1.0f, true};
+    for (const GripperBox& box : GripperBoxes(plan.gripper, best.opening)) {
+      TriangleMesh part = MakeBoxMesh(box.size);
+      part.Transform(best.world_from_gripper * Rigid3d(Eigen::Quaterniond::Identity(), box.centre));
+      const int base = static_cast<int>(item.mesh.vertices.size());
+      item.mesh.vertices.insert(item.mesh.vertices.end(), part.vertices.begin(), part.vertices.end());
+      for (const Eigen::Vector3i& t : part.triangles) item.mesh.triangles.push_back(t + Eigen::Vector3i::Constant(base));
+    }
+    content->meshes.push_back(std::move(item));
   }
 }
 

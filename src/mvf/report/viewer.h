@@ -12,6 +12,7 @@
 
 #include "mvf/geometry/mesh.h"
 #include "mvf/geometry/point_cloud.h"
+#include "mvf/grasp/grasp_planner.h"
 #include "mvf/integration/cloud_labels.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
@@ -22,7 +23,7 @@ namespace mvf {
 // One mesh of the page, in the world frame.
 struct ViewerMesh {
   std::string name;
-  std::string layer;  // "primitives", "objects" or "truth" (one toggle each)
+  std::string layer;  // "primitives", "objects", "grasps" or "truth" (one toggle each)
   TriangleMesh mesh;  // vertices and triangles are used
   Eigen::Vector3f colour = Eigen::Vector3f::Constant(0.7f);  // RGB in [0, 1]
   float opacity = 1.0f;
@@ -58,6 +59,10 @@ void AddSurfaceMesh(const std::filesystem::path& file, ViewerContent* content);
 
 // Adds the true solids as wireframes (layer "truth").
 void AddTruthSolids(const std::vector<Primitive>& solids, ViewerContent* content);
+
+// Adds each object's best grasp as a wireframe of the gripper's boxes at the grasp, its fingers
+// at the approach's opening (layer "grasps").
+void AddGrasps(const GraspPlan& plan, ViewerContent* content);
 
 // Writes the page atomically.
 void WriteViewerPage(const std::filesystem::path& path, const ViewerContent& content,

@@ -48,6 +48,7 @@ const std::map<std::string_view, std::string>& Definitions() {
                    "uint8 UINT32=6\nuint8 FLOAT32=7\nuint8 FLOAT64=8\nstring name\nuint32 offset\nuint8 datatype\nuint32 count",
                    kHeaderDefinition, kTime})},
       {"geometry_msgs/msg/PoseStamped", Definition({"std_msgs/Header header\nPose pose", kPose, kPoint, kQuaternion, kHeaderDefinition, kTime})},
+      {"geometry_msgs/msg/PoseArray", Definition({"std_msgs/Header header\nPose[] poses", kPose, kPoint, kQuaternion, kHeaderDefinition, kTime})},
       {"visualization_msgs/msg/MarkerArray",
        Definition({"Marker[] markers",
                    "MSG: visualization_msgs/Marker\nint32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\nint32 LINE_STRIP=4\n"
@@ -200,6 +201,14 @@ std::vector<std::uint8_t> EncodePoseStamped(const RosHeader& header, const Rigid
   CdrWriter writer;
   writer.Header(header);
   writer.Pose(pose);
+  return writer.Finish();
+}
+
+std::vector<std::uint8_t> EncodePoseArray(const RosHeader& header, const std::vector<Rigid3d>& poses) {
+  CdrWriter writer;
+  writer.Header(header);
+  writer.Write<std::uint32_t>(static_cast<std::uint32_t>(poses.size()));
+  for (const Rigid3d& pose : poses) writer.Pose(pose);
   return writer.Finish();
 }
 

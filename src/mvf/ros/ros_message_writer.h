@@ -56,6 +56,7 @@ std::vector<std::uint8_t> EncodeDepthImage(const RosHeader& header, int width, i
 std::vector<std::uint8_t> EncodePointCloud(const RosHeader& header, const std::vector<Eigen::Vector3f>& points,
                                            const std::vector<Eigen::Vector3f>& colors, const std::vector<std::uint8_t>& labels);
 std::vector<std::uint8_t> EncodePoseStamped(const RosHeader& header, const Rigid3d& pose);
+std::vector<std::uint8_t> EncodePoseArray(const RosHeader& header, const std::vector<Rigid3d>& poses);
 
 // visualization_msgs/Marker (ROS 2 Humble's definition), the fields an exported scene uses.
 struct RosMarker {

@@ -143,13 +143,14 @@ function main() {
   const layers = {
     primitives: 'Level 2: primitives',
     objects: 'Level 3: known objects',
+    grasps: 'grasps: the best per object (gripper wireframes)',
     truth: 'ground truth (wireframes)',
   };
   let meshes = 0;
   for (const [name, label] of Object.entries(layers)) {
     const items = data.meshes.filter((item) => item.layer === name);
     if (items.length === 0) continue;
-    const group = addLayer(scene, panel, name, label + ' (' + items.length + ')', true);
+    const group = addLayer(scene, panel, name, label + ' (' + items.length + ')', name !== 'grasps');
     for (const item of items) {
       const object = meshObject(item);
       group.add(object);
