@@ -8,7 +8,7 @@
 // top-1 collisions before closing, planning and simulation time. The baseline: the planner on the
 // true scene (true solids and poses, no cloud), its ceiling without perception's errors. A planned
 // object with no true object within 5 cm of its centre (a false solid) counts as failed.
-//   build/benchmarks/grasp_benchmark [--seeds 5] [--clutter sparse,touching] [--cache DIR] [--json out.json]
+//   build/benchmarks/grasp_benchmark [--seeds 5] [--clutter sparse,touching] [--cache DIR] [--json out.json] [--details]
 // --cache keeps each scene's capture and run in DIR and reuses them on the next run.
 
 #include <sys/resource.h>
@@ -112,14 +112,17 @@ int TrueBodyOf(const mvf::ObjectGrasps& object, const mvf::SceneModel& model, co
 }
 
 void ScorePlan(const mvf::GraspPlan& plan, const mvf::SceneModel& model, const std::vector<mvf::ObjectModel>& models,
-           const TrueScene& truth, std::map<std::string, Score>* by_kind) {
+               const TrueScene& truth, const std::string& details, std::map<std::string, Score>* by_kind) {
   for (const mvf::ObjectGrasps& object : plan.objects) {
     Score& score = (*by_kind)[object.kind == "primitive" ? "unknown" : "known"];
     ++score.objects;
     if (object.grasps.empty()) continue;
     ++score.grasped;
     const int body = TrueBodyOf(object, model, models, truth);
-    if (body < 0) continue;  // a false object: no grasp of it can hold anything
+    if (body < 0) {  // a false object: no grasp of it can hold anything
+      if (!details.empty()) std::fprintf(stderr, "%s: %s has no true object within 5 cm\n", details.c_str(), object.object.c_str());
+      continue;
+    }
     mvf::Timer timer;
     bool any = false;
     for (std::size_t k = 0; k < std::min<std::size_t>(5, object.grasps.size()); ++k) {
@@ -127,6 +130,16 @@ void ScorePlan(const mvf::GraspPlan& plan, const mvf::SceneModel& model, const s
       if (k == 0) {
         score.top1 += outcome == mvf::GraspOutcome::kHeld;
         score.collisions += outcome == mvf::GraspOutcome::kCollision;
+        if (!details.empty() && outcome != mvf::GraspOutcome::kHeld) {
+          const mvf::Grasp& g = object.grasps[0];
+          std::fprintf(stderr, "%s: %s top-1 %s (score %.2f, robustness %.2f, width %.1f mm, opening %.1f mm, approach z %.2f, centre %.1f mm from the truth)\n",
+                       details.c_str(), object.object.c_str(), mvf::EnumName(outcome).c_str(), g.score(), g.robustness,
+                       1000 * g.width, 1000 * g.opening, (g.world_from_gripper.rotation * Eigen::Vector3d::UnitZ()).z(),
+                       1000 * (truth.centres[static_cast<std::size_t>(body)] - (object.kind == "primitive"
+                           ? model.primitives[static_cast<std::size_t>(object.index)].shape.world_from_shape.translation
+                           : model.objects[static_cast<std::size_t>(object.index)].world_from_object *
+                                 mvf::FindObjectModel(models, model.objects[static_cast<std::size_t>(object.index)].name)->mesh.BoundingBox().center())).norm());
+        }
       }
       any |= outcome == mvf::GraspOutcome::kHeld;
     }
@@ -147,6 +160,8 @@ int main(int argc, char** argv) {
   app.add_option("--clutter", clutters, "clutter levels")->delimiter(',');
   app.add_option("--cache", cache, "folder that keeps the captures and runs between runs");
   app.add_option("--json", json_path, "where to write the results");
+  bool details = false;
+  app.add_flag("--details", details, "print each failed top-1 grasp and each planned object with no true object to stderr");
   CLI11_PARSE(app, argc, argv);
 
   const std::filesystem::path scratch =
@@ -184,7 +199,8 @@ int main(int argc, char** argv) {
       for (const auto& [method, plan, scene_model] :
            {std::tuple{methods[0], &ours, &model}, std::tuple{methods[1], &ceiling, &true_scene.model}}) {
         std::map<std::string, Score>& by_kind = scores[clutter_name][method];
-        ScorePlan(*plan, *scene_model, models, true_scene, &by_kind);
+        ScorePlan(*plan, *scene_model, models, true_scene,
+                  details ? clutter_name + " seed " + std::to_string(seed) + ", " + method : "", &by_kind);
         for (auto& [kind, score] : by_kind) {
           score.plan_s += plan->seconds;
           ++score.scenes;

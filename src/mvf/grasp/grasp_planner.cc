@@ -23,7 +23,7 @@ namespace mvf {
 MVF_DEFINE_OPTIONS_JSON(GraspOptions, gripper, friction_coefficient, clearance_m, min_clearance_m,
                         max_approach_elevation_deg, table_clearance_m, pad_samples,
                         contact_tolerance_m, mesh_samples, approach_directions, primitive_sigma_m, primitive_sigma_deg,
-                        object_sigma_m, object_sigma_deg, robustness_samples, evaluated_grasps, max_grasps,
+                        object_sigma_m, object_sigma_deg, robustness_samples, min_robustness, evaluated_grasps, max_grasps,
                         occupancy_resolution_m, min_cell_points, halo_m, seed)
 
 bool GraspOptions::Check(std::string* why) const {
@@ -43,6 +43,7 @@ bool GraspOptions::Check(std::string* why) const {
       .InRange("object_sigma_m", object_sigma_m, 0.0, 0.05)
       .InRange("object_sigma_deg", object_sigma_deg, 0.0, 20.0)
       .InRange("robustness_samples", robustness_samples, 1, 256)
+      .InRange("min_robustness", min_robustness, 0.0, 1.0)
       .InRange("evaluated_grasps", evaluated_grasps, 1, 1000)
       .InRange("max_grasps", max_grasps, 1, evaluated_grasps)
       .InOpenClosed("occupancy_resolution_m", occupancy_resolution_m, 0.002, 0.1)
@@ -449,14 +450,17 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
   std::stable_sort(closing.begin(), closing.end(),
                    [](const Evaluated& a, const Evaluated& b) { return a.closing.quality > b.closing.quality; });
   result.closing = static_cast<int>(closing.size());
-  // What each one's approach hits first (-1: nothing). Equivalent grasps of a symmetric object
+  // What each one's approach hits first (-1: nothing), and what the fingers would squeeze with the
+  // object as they close (anything else between them). Equivalent grasps of a symmetric object
   // differ here (a palm turned into a neighbour), so they are told apart after this.
   std::vector<int> hits(closing.size(), -1);
   tbb::parallel_for(std::size_t{0}, closing.size(), [&](std::size_t i) {
     const Rigid3d world_from_gripper = target.world_from_target * closing[i].candidate.target_from_gripper;
     for (const GripperBox& box : SweptBoxes(g, closing[i].candidate.opening)) {
-      if ((hits[i] = scene.FirstHit(BoxPose(world_from_gripper, box), box.size)) >= 0) break;
+      if ((hits[i] = scene.FirstHit(BoxPose(world_from_gripper, box), box.size)) >= 0) return;
     }
+    const Eigen::Vector3d between(g.finger_width_m, closing[i].candidate.opening, g.finger_length_m);
+    hits[i] = scene.FirstHit(world_from_gripper, between, target.body);
   });
   std::vector<Evaluated> distinct;  // collision-free, best first, each kept once
   for (std::size_t i = 0; i < closing.size(); ++i) {
@@ -506,6 +510,10 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
     grasp.centre_distance_m = e.closing.centre_distance;
     grasp.quality = e.closing.quality;
     grasp.robustness = static_cast<double>(held) / static_cast<double>(target_from_drawn.size());
+    if (grasp.robustness < options.min_robustness) {
+      ++result.fragile;
+      continue;
+    }
     grasps.push_back(grasp);
   }
   std::stable_sort(grasps.begin(), grasps.end(), [](const Grasp& a, const Grasp& b) { return a.score() > b.score(); });

@@ -16,13 +16,15 @@
 //  3. Collisions (collision_scene.h, FCL): the open fingers and the palm swept along the approach
 //     from the pre-grasp pose to the grasp, against the table's half-space, every other solid and
 //     known object, the dense cloud's points that no object explains (integration/cloud_labels.h)
-//     and the object itself. No approach from under the table (the approach axis may rise only a
+//     and the object itself; and the space between the fingers, which they close through, against
+//     everything but the object (a neighbour there would be squeezed with it). No approach from under the table (the approach axis may rise only a
 //     little above the horizontal); the fingertips stay clear of the table. Of the collision-free
 //     candidates, equivalent ones (within 5 mm and 10 deg, up to the object's symmetries and the
 //     gripper's own half turn about its approach axis) are kept once, the best.
 //  4. Robustness: the share of poses of the object, drawn about its estimate with the level's
 //     accuracy, at which the grasp still closes on it within the cone and its approach does not
-//     hit it. Grasps are ranked by quality times robustness.
+//     hit it; grasps below `min_robustness` are not written. Grasps are ranked by quality times
+//     robustness.
 #pragma once
 
 #include <string>
@@ -58,12 +60,18 @@ struct GraspOptions {
   int mesh_samples = 400;        // surface points tried as antipodal contacts of a known object, [10, 10000]
   int approach_directions = 8;   // around a mesh grasp's closing line, and a cylinder's side grasps: 12 (1.5x), [2, 64]
   // What the robustness draws: the pose error of a Level 2 solid and of a Level 3 object, one sigma
-  // per axis (the benchmarks' ADD-S AUC near 0.97 over 0-10 cm: about 3 mm).
-  double primitive_sigma_m = 0.003;    // [0, 0.05]
+  // per axis (the benchmarks' ADD-S AUC near 0.97 over 0-10 cm: about 3 mm; a solid's position
+  // has longer tails, 8 and 34 mm off where the grasp benchmark's top-1 grasps failed at 3 mm:
+  // docs/decisions/2026-12-24-grasp-robustness.md).
+  double primitive_sigma_m = 0.005;    // [0, 0.05]
   double primitive_sigma_deg = 2.0;    // [0, 20]
   double object_sigma_m = 0.003;       // [0, 0.05]
   double object_sigma_deg = 2.0;       // [0, 20]
   int robustness_samples = 16;   // [1, 256]
+  // A grasp that holds at fewer of the drawn poses is not written: at the level's pose error it
+  // would fail too often (the grasp benchmark's top-1 failures in the simulator had 0.25-0.75;
+  // docs/decisions/2026-12-24-grasp-robustness.md). [0, 1]
+  double min_robustness = 0.8;
   // Collision-free candidates, best quality first, whose robustness is evaluated; the best
   // `max_grasps` of them by quality times robustness are kept. Per object.
   int evaluated_grasps = 32;  // [1, 1000]
@@ -106,6 +114,8 @@ struct ObjectGrasps {
   // Of those closing, the ones whose approach hits something, by what the first box it hits
   // meets first: the table, the object itself, another object, the cloud's unexplained points.
   int blocked_by_table = 0, blocked_by_itself = 0, blocked_by_objects = 0, blocked_by_cloud = 0;
+  // Distinct collision-free grasps left out for a robustness under `min_robustness`.
+  int fragile = 0;
   std::vector<Grasp> grasps;  // ranked, best first
 };
 

@@ -185,7 +185,7 @@ GraspOutcome SimulateGrasp(const SimulatedScene& scene, int target, const Grasp&
   for (int s = 1, n = steps(options.close_s); s <= n; ++s) {
     d->ctrl[0] = d->ctrl[1] = half_open * std::max(0.0, 1.0 - 2.0 * s / n);
     mj_step(m, d);
-  }
+    }
   const Eigen::Vector3d up = scene.table.head<3>().normalized();
   const double start = up.dot(Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * target_body));
   const Rigid3d lifted(grasp.world_from_gripper.rotation, grasp.world_from_gripper.translation + options.lift_m * up);
@@ -195,6 +195,11 @@ GraspOutcome SimulateGrasp(const SimulatedScene& scene, int target, const Grasp&
     mj_step(m, d);
   }
   for (int s = 0, n = steps(options.hold_s); s < n; ++s) mj_step(m, d);
+  // MuJoCo resets a simulation whose accelerations blow up: a result of that would be no result.
+  if (d->warning[mjWARN_BADQACC].number > 0) {
+    throw std::runtime_error("MuJoCo: the simulation became unstable (simulation.timestep_s = " +
+                             std::to_string(options.timestep_s) + ": try a smaller one)");
+  }
   const double risen = up.dot(Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * target_body)) - start;
   bool left_touches = false, right_touches = false;
   for (int c = 0; c < d->ncon; ++c) {

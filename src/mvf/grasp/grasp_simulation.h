@@ -22,7 +22,7 @@
 namespace mvf {
 
 struct GraspSimulationOptions {
-  double timestep_s = 0.001;     // (0, 0.01]
+  double timestep_s = 0.0005;    // (0, 0.01]; 1 ms went unstable squeezing objects in touching clutter
   double density_kg_m3 = 400;    // of every object (packaged groceries), (0, 20000]
   double friction = 0.8;         // sliding friction of every contact, (0, 2]
   double grip_force_n = 70;      // each finger's force limit (the Franka Hand's continuous force), (0, 500]

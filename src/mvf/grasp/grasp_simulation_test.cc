@@ -30,6 +30,19 @@ TEST(GraspSimulationTest, ThePlannersBestGraspLiftsTheBox) {
   EXPECT_EQ(SimulateGrasp(scene, 0, plan.objects[0].grasps[0], plan.gripper), GraspOutcome::kHeld);
 }
 
+TEST(GraspSimulationTest, TheBestGraspsOfACanLiftIt) {
+  SimulatedScene scene;
+  SimulatedBody can;
+  can.solid = Primitive::Cylinder(Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.05, 0.02, 0.075)), 0.03, 0.15);
+  scene.bodies.push_back(can);
+  GraspOptions options;
+  const GraspPlan plan = PlanGrasps(ModelOf(scene), {}, {}, Eigen::Vector3d::UnitZ(), options);
+  ASSERT_GE(plan.objects[0].grasps.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(SimulateGrasp(scene, 0, plan.objects[0].grasps[k], plan.gripper), GraspOutcome::kHeld) << k;
+  }
+}
+
 TEST(GraspSimulationTest, AGraspBesideTheBoxDropsItAndOneThroughANeighbourCollides) {
   SimulatedScene scene = BoxScene();
   const GraspPlan plan = PlanGrasps(ModelOf(scene), {}, {}, Eigen::Vector3d::UnitZ(), GraspOptions{});

@@ -49,6 +49,7 @@ nlohmann::json GraspPlanToJson(const GraspPlan& plan) {
                                        {"itself", object.blocked_by_itself},
                                        {"objects", object.blocked_by_objects},
                                        {"cloud", object.blocked_by_cloud}}},
+                       {"fragile", object.fragile},
                        {"grasps", std::move(grasps)}});
   }
   return {{"format", kGraspsFormat},
@@ -95,6 +96,7 @@ GraspPlan ReadGraspPlan(const std::filesystem::path& path) {
     object.blocked_by_itself = count("itself");
     object.blocked_by_objects = count("objects");
     object.blocked_by_cloud = count("cloud");
+    object.fragile = fields.Integer(fields.Member(objects[i], at, "fragile"), Field(at, "fragile"));
     const nlohmann::json& grasps = fields.Array(fields.Member(objects[i], at, "grasps"), Field(at, "grasps"));
     for (std::size_t k = 0; k < grasps.size(); ++k) {
       const std::string g = Field(Field(at, "grasps"), k);

@@ -391,7 +391,8 @@ std::string Grasps(const GraspPlan& plan) {
     }
     row.push_back(std::to_string(object.collision_free) + " / " + std::to_string(object.closing));
     row.push_back("table " + std::to_string(object.blocked_by_table) + ", objects " + std::to_string(object.blocked_by_objects) +
-                  ", cloud " + std::to_string(object.blocked_by_cloud) + ", itself " + std::to_string(object.blocked_by_itself));
+                  ", cloud " + std::to_string(object.blocked_by_cloud) + ", itself " + std::to_string(object.blocked_by_itself) +
+                  "; fragile " + std::to_string(object.fragile));
     rows.push_back(std::move(row));
   }
   return "<h2>Grasps</h2>\n<p>" + EscapeMarkup(plan.BriefReport()) + " (OUT/grasps.json; the best of each in the 3D view's grasp layer).</p>\n" +
