@@ -137,7 +137,7 @@ std::vector<double> Offsets(double slack) {
 
 class CandidateList {
  public:
-  CandidateList(const GraspOptions& options) : options_(options) {}
+  explicit CandidateList(const GraspOptions& options) : options_(options) {}
   // A grasp across `width`: kept when the object fits between the open fingers.
   void Add(const Eigen::Vector3d& tcp, const Eigen::Vector3d& approach, const Eigen::Vector3d& closing, double width) {
     const GripperOptions& g = options_.gripper;
