@@ -116,7 +116,14 @@ void ScorePlan(const mvf::GraspPlan& plan, const mvf::SceneModel& model, const s
   for (const mvf::ObjectGrasps& object : plan.objects) {
     Score& score = (*by_kind)[object.kind == "primitive" ? "unknown" : "known"];
     ++score.objects;
-    if (object.grasps.empty()) continue;
+    if (object.grasps.empty()) {
+      if (!details.empty()) {
+        std::fprintf(stderr, "%s: %s no grasp: %d candidates, %d closing, %d free (%d fragile); blocked by table %d, objects %d, cloud %d, itself %d\n",
+                     details.c_str(), object.object.c_str(), object.candidates, object.closing, object.collision_free, object.fragile,
+                     object.blocked_by_table, object.blocked_by_objects, object.blocked_by_cloud, object.blocked_by_itself);
+      }
+      continue;
+    }
     ++score.grasped;
     const int body = TrueBodyOf(object, model, models, truth);
     if (body < 0) {  // a false object: no grasp of it can hold anything
@@ -161,7 +168,8 @@ int main(int argc, char** argv) {
   app.add_option("--cache", cache, "folder that keeps the captures and runs between runs");
   app.add_option("--json", json_path, "where to write the results");
   bool details = false;
-  app.add_flag("--details", details, "print each failed top-1 grasp and each planned object with no true object to stderr");
+  app.add_flag("--details", details,
+               "print each failed top-1 grasp, each planned object with no true object and why each object without a grasp has none, to stderr");
   CLI11_PARSE(app, argc, argv);
 
   const std::filesystem::path scratch =
