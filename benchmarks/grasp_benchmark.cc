@@ -8,7 +8,8 @@
 // top-1 collisions before closing, planning and simulation time. The baseline: the planner on the
 // true scene (true solids and poses, no cloud), its ceiling without perception's errors. A planned
 // object with no true object within 5 cm of its centre (a false solid) counts as failed.
-//   build/benchmarks/grasp_benchmark [--seeds 5] [--clutter sparse,touching] [--cache DIR] [--json out.json] [--details]
+//   build/benchmarks/grasp_benchmark [--seeds 5] [--clutter sparse,touching] [--gripper franka_hand|robotiq_2f85]
+//     [--cache DIR] [--json out.json] [--details]
 // --cache keeps each scene's capture and run in DIR and reuses them on the next run.
 
 #include <sys/resource.h>
@@ -167,6 +168,9 @@ int main(int argc, char** argv) {
   app.add_option("--clutter", clutters, "clutter levels")->delimiter(',');
   app.add_option("--cache", cache, "folder that keeps the captures and runs between runs");
   app.add_option("--json", json_path, "where to write the results");
+  std::string gripper = "franka_hand";
+  app.add_option("--gripper", gripper, "the gripper planned for and simulated: " + mvf::EnumChoices<mvf::GripperPreset>())
+      ->check(CLI::IsMember(mvf::EnumNameList<mvf::GripperPreset>()));
   bool details = false;
   app.add_flag("--details", details,
                "print each failed top-1 grasp, each planned object with no true object and why each object without a grasp has none, to stderr");
@@ -174,7 +178,8 @@ int main(int argc, char** argv) {
 
   const std::filesystem::path scratch =
       cache.empty() ? std::filesystem::temp_directory_path() / "mvf_grasp_benchmark" : std::filesystem::path(cache);
-  const mvf::PipelineOptions options;
+  mvf::PipelineOptions options;
+  options.grasps.gripper = mvf::MakeGripper(mvf::ParseEnum<mvf::GripperPreset>(gripper));
   const std::vector<std::string> methods = {"ours (the run's scene)", "planner on the true scene"};
   std::map<std::string, std::map<std::string, std::map<std::string, Score>>> scores;  // clutter, method, kind
   nlohmann::json json;
@@ -238,12 +243,13 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("%d seeds x %zu clutter levels, 60 frames each; success over the objects with a grasp\n%s", seeds,
-              clutters.size(), table.ToString().c_str());
+  std::printf("%d seeds x %zu clutter levels, 60 frames each, gripper %s; success over the objects with a grasp\n%s", seeds,
+              clutters.size(), gripper.c_str(), table.ToString().c_str());
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::printf("peak memory %.2f GiB\n", usage.ru_maxrss / (1024.0 * 1024.0));
   json["seeds"] = seeds;
+  json["gripper"] = gripper;
   mvf::WriteJsonAtomically(json_path, json);
   return 0;
 }
