@@ -177,7 +177,7 @@ GraspOutcome SimulateGrasp(const SimulatedScene& scene, int target, const Grasp&
   for (int s = 1; s <= approach; ++s) {
     SetDriver(d, Between(grasp.world_from_pre_grasp, grasp.world_from_gripper, static_cast<double>(s) / approach));
     mj_step(m, d);
-      for (int c = 0; c < d->ncon; ++c) {
+    for (int c = 0; c < d->ncon; ++c) {
       if (is_gripper(d->contact[c].geom1) || is_gripper(d->contact[c].geom2)) return GraspOutcome::kCollision;
     }
   }
