@@ -492,10 +492,10 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
     int held = 0;
     for (const Rigid3d& delta : target_from_drawn) {
       const Rigid3d world_from_drawn = target.world_from_target * delta;
-      const bool hits = std::any_of(swept.begin(), swept.end(), [&](const GripperBox& box) {
+      const bool touched = std::any_of(swept.begin(), swept.end(), [&](const GripperBox& box) {
         return scene.Touches(target.body, world_from_drawn, BoxPose(world_from_gripper, box), box.size);
       });
-      if (hits) continue;
+      if (touched) continue;
       if (Close(target, delta.Inverse() * e.candidate.target_from_gripper, e.candidate.opening, options)) ++held;
     }
     Grasp grasp;
