@@ -201,11 +201,8 @@ int main(int argc, char** argv) {
       const TrueScene true_scene = MakeTrueScene(truth, models);
       const mvf::SceneModel model = mvf::ReadSceneModel(out / "scene_model.json", capture.frames.size());
       const mvf::PointCloud cloud = mvf::ReadPointCloudPly(out / model.point_cloud);
-      const mvf::CloudLabels labels = mvf::LabelCloud(cloud, model, models, options.labels);
-      std::vector<Eigen::Vector3d> unexplained;
-      for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-        if (labels.label[i] == mvf::PointLabel::kNone) unexplained.push_back(cloud.points[i].cast<double>());
-      }
+      const std::vector<Eigen::Vector3d> unexplained =
+          mvf::UnexplainedPoints(cloud, mvf::LabelCloud(cloud, model, models, options.labels));
       const mvf::GraspPlan ours = mvf::PlanGrasps(model, models, unexplained, mvf::SceneUp(model, capture.gravity), options.grasps);
       const mvf::GraspPlan ceiling =
           mvf::PlanGrasps(true_scene.model, models, {}, Eigen::Vector3d::UnitZ(), options.grasps);

@@ -168,8 +168,7 @@ GltfExportSummary WriteSceneGlb(const std::filesystem::path& path, const std::st
   }
   for (std::size_t i = 0; i < model.primitives.size(); ++i) {
     const Primitive& shape = model.primitives[i].shape;
-    char name[32];
-    std::snprintf(name, sizeof name, "primitive_%03zu", i);
+    const std::string name = PrimitiveName(i);
     const bool cuboid = shape.type == Primitive::Type::kCuboid;
     const int mesh = builder.Mesh(name, cuboid ? MakeBoxMesh(shape.size) : MakeCylinderMesh(shape.radius(), shape.height(), 48),
                                   cuboid ? Eigen::Vector3f(0.95f, 0.55f, 0.1f) : Eigen::Vector3f(0.2f, 0.5f, 0.95f), &summary.triangles);

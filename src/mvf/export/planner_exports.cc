@@ -73,8 +73,7 @@ void WriteSceneUrdf(const std::filesystem::path& path, const std::string& scene_
   }
   for (std::size_t i = 0; i < model.primitives.size(); ++i) {
     const Primitive& shape = model.primitives[i].shape;
-    char name[32];
-    std::snprintf(name, sizeof name, "primitive_%03zu", i);
+    const std::string name = PrimitiveName(i);
     std::ostringstream geometry;
     geometry.precision(17);
     if (shape.type == Primitive::Type::kCuboid) {
@@ -112,8 +111,7 @@ void WriteMoveItScene(const std::filesystem::path& path, const std::string& scen
   out << SceneName(scene_name) << '\n';
   for (std::size_t i = 0; i < model.primitives.size(); ++i) {
     const Primitive& shape = model.primitives[i].shape;
-    char name[32];
-    std::snprintf(name, sizeof name, "primitive_%03zu", i);
+    const std::string name = PrimitiveName(i);
     out << "* " << name << "\n1\n";
     if (shape.type == Primitive::Type::kCuboid) {
       out << "box\n" << shape.size.x() << ' ' << shape.size.y() << ' ' << shape.size.z() << '\n';

@@ -116,6 +116,12 @@ BoxFace BoxFaceOf(int f) {
 
 }  // namespace
 
+void AppendGeometry(const TriangleMesh& part, TriangleMesh* mesh) {
+  const int offset = static_cast<int>(mesh->vertices.size());
+  mesh->vertices.insert(mesh->vertices.end(), part.vertices.begin(), part.vertices.end());
+  for (const Eigen::Vector3i& t : part.triangles) mesh->triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+}
+
 TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size) {
   THROW_CHECK((size.array() > 0).all());
   TriangleMesh mesh;

@@ -53,6 +53,10 @@ struct SurfaceSamples {
 };
 SurfaceSamples SampleSurface(const TriangleMesh& mesh, double spacing, Rng& rng);
 
+// Appends `part`'s vertices and triangles (re-indexed) to `mesh`; normals, uvs and materials are
+// not carried over.
+void AppendGeometry(const TriangleMesh& part, TriangleMesh* mesh);
+
 // Axis-aligned box centred at the origin with edge lengths `size`. Each face has its own four
 // vertices and flat normals; uvs put the six faces in a 3x2 atlas (+x, -x, +y / -y, +z, -z).
 TriangleMesh MakeBoxMesh(const Eigen::Vector3d& size);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
@@ -12,6 +11,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mvf/grasp/collision_scene.h"
+#include "mvf/integration/integration.h"
 #include "mvf/render/render_scene.h"
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
@@ -581,8 +581,8 @@ std::vector<Eigen::Vector3d> Obstacles(const SceneModel& model, const std::vecto
                                        const std::vector<Eigen::Vector3d>& unexplained, double halo) {
   std::vector<Primitive> solids;
   for (const ScenePrimitive& p : model.primitives) solids.push_back(p.shape);
-  for (const SceneObject& object : model.objects) {
-    if (const ObjectModel* known = FindObjectModel(models, object.name)) solids.push_back(known->CuboidSolid(object.world_from_object));
+  for (const std::optional<Primitive>& cuboid : KnownObjectCuboids(model, models)) {
+    if (cuboid) solids.push_back(*cuboid);
   }
   std::vector<char> keep(unexplained.size(), 0);
   tbb::parallel_for(std::size_t{0}, unexplained.size(), [&](std::size_t i) {
@@ -619,8 +619,7 @@ GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& mo
   for (std::size_t i = 0; i < model.primitives.size(); ++i) {
     const Primitive& shape = model.primitives[i].shape;
     Target target;
-    char name[32];
-    std::snprintf(name, sizeof name, "primitive_%03zu", i);
+    const std::string name = PrimitiveName(i);
     target.name = name;
     target.kind = "primitive";
     target.index = static_cast<int>(i);

@@ -1,5 +1,7 @@
 #include "mvf/io/scene_model.h"
 
+#include <cstdio>
+
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/json_fields.h"
 
@@ -18,6 +20,12 @@ void ReadScoreAndViews(const JsonFields& fields, const nlohmann::json& value, co
 }
 
 }  // namespace
+
+std::string PrimitiveName(std::size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "primitive_%03zu", index);
+  return name;
+}
 
 SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expected_frames) {
   const nlohmann::json root = ReadJsonFile(file);

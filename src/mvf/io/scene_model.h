@@ -129,6 +129,9 @@ struct SceneModel {
   std::map<std::string, double> timings_s;  // wall seconds per stage
 };
 
+// "primitive_NNN": how the exports and the grasps name the model's primitive `index`.
+std::string PrimitiveName(std::size_t index);
+
 // Throws std::runtime_error naming the file, field and problem. When `expected_frames` > 0 the
 // frame count must match it (the capture's).
 SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expected_frames = 0);

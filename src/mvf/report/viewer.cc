@@ -147,9 +147,7 @@ void AddGrasps(const GraspPlan& plan, ViewerContent* content) {
     for (const GripperBox& box : GripperBoxes(plan.gripper, best.opening)) {
       TriangleMesh part = MakeBoxMesh(box.size);
       part.Transform(best.world_from_gripper * Rigid3d(Eigen::Quaterniond::Identity(), box.centre));
-      const int base = static_cast<int>(item.mesh.vertices.size());
-      item.mesh.vertices.insert(item.mesh.vertices.end(), part.vertices.begin(), part.vertices.end());
-      for (const Eigen::Vector3i& t : part.triangles) item.mesh.triangles.push_back(t + Eigen::Vector3i::Constant(base));
+      AppendGeometry(part, &item.mesh);
     }
     content->meshes.push_back(std::move(item));
   }

@@ -30,13 +30,8 @@ void PlanSceneGrasps(const RunInputs& inputs, const std::string& key, StageCache
     }
   }
   if (cache != nullptr) cache->Forget(name);
-  std::vector<Eigen::Vector3d> unexplained;
-  if (result.labels) {
-    const PointCloud& cloud = state->Cloud();
-    for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-      if (result.labels->label[i] == PointLabel::kNone) unexplained.push_back(cloud.points[i].cast<double>());
-    }
-  }
+  const std::vector<Eigen::Vector3d> unexplained =
+      result.labels ? UnexplainedPoints(state->Cloud(), *result.labels) : std::vector<Eigen::Vector3d>{};
   GraspPlan plan = PlanGrasps(model, inputs.known_models, unexplained, SceneUp(model, inputs.capture.gravity), options.grasps);
   state->RecordStage(name, plan.seconds);
   spdlog::info("run: {} in {:.2f} s", plan.BriefReport(), plan.seconds);

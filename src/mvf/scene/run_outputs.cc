@@ -29,9 +29,7 @@ void WriteSolidsPly(const SceneModel& model, const std::filesystem::path& out) {
   std::vector<Eigen::Vector3f> colours;
   for (const ScenePrimitive& primitive : model.primitives) {
     const TriangleMesh mesh = primitive.shape.ToMesh();
-    const int offset = static_cast<int>(solids.vertices.size());
-    solids.vertices.insert(solids.vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
-    for (const Eigen::Vector3i& t : mesh.triangles) solids.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+    AppendGeometry(mesh, &solids);
     colours.insert(colours.end(), mesh.vertices.size(), PrimitiveColour(primitive.shape.type));
   }
   std::filesystem::remove(out / "primitives.ply");
