@@ -9,7 +9,10 @@
 // true scene (true solids and poses, no cloud), its ceiling without perception's errors. A planned
 // object with no true object within 5 cm of its centre (a false solid) counts as failed.
 //   build/benchmarks/grasp_benchmark [--seeds 5] [--clutter sparse,touching] [--gripper franka_hand|robotiq_2f85]
-//     [--cache DIR] [--json out.json] [--details]
+//     [--real-shapes] [--cache DIR] [--json out.json] [--details]
+// --real-shapes makes every unknown object a real shape, tried in the simulator as its true
+// surface (groundtruth.json's primitives[k].mesh; MuJoCo collides with its convex hull, so a
+// bottle's neck is the cone from its shoulder to its mouth).
 // --cache keeps each scene's capture and run in DIR and reuses them on the next run.
 
 #include <sys/resource.h>
@@ -50,15 +53,25 @@ struct TrueScene {
   mvf::SceneModel model;                 // the true solids and known objects, for the baseline
 };
 
-TrueScene MakeTrueScene(const mvf::GroundTruth& truth, const std::vector<mvf::ObjectModel>& models) {
+TrueScene MakeTrueScene(const std::filesystem::path& capture_folder, const mvf::GroundTruth& truth,
+                        const std::vector<mvf::ObjectModel>& models) {
   TrueScene scene;
   std::vector<double> lowest;
   for (const mvf::GroundTruthPrimitive& p : truth.primitives) {
     mvf::SimulatedBody body;
-    body.solid = p.shape;
+    // A real shape as its true surface (world frame), a perfect one as its solid.
+    mvf::TriangleMesh mesh;
+    if (p.mesh.empty()) {
+      body.solid = p.shape;
+      mesh = p.shape.ToMesh();
+    } else {
+      mesh = mvf::ReadMesh(capture_folder / p.mesh);
+      body.world_from_mesh = p.shape.world_from_shape;  // the body's frame at its best fit's
+      body.mesh = mesh;
+      body.mesh.Transform(p.shape.world_from_shape.Inverse());
+    }
     scene.simulated.bodies.push_back(body);
     scene.centres.push_back(p.shape.world_from_shape.translation);
-    const mvf::TriangleMesh mesh = p.shape.ToMesh();
     lowest.push_back(std::min_element(mesh.vertices.begin(), mesh.vertices.end(), [](const auto& a, const auto& b) {
                        return a.z() < b.z();
                      })->z());
@@ -171,7 +184,10 @@ int main(int argc, char** argv) {
   std::string gripper = "franka_hand";
   app.add_option("--gripper", gripper, "the gripper planned for and simulated: " + mvf::EnumChoices<mvf::GripperPreset>())
       ->check(CLI::IsMember(mvf::EnumNameList<mvf::GripperPreset>()));
-  bool details = false;
+  bool details = false, real_shapes = false;
+  app.add_flag("--real-shapes", real_shapes,
+               "every unknown object a real shape (synth --real-shapes: bottles, tapered cans, rounded and leaning boxes), "
+               "simulated as its true surface");
   app.add_flag("--details", details,
                "print each failed top-1 grasp, each planned object with no true object and why each object without a grasp has none, to stderr");
   CLI11_PARSE(app, argc, argv);
@@ -186,19 +202,20 @@ int main(int argc, char** argv) {
   for (const std::string& clutter_name : clutters) {
     const mvf::Clutter clutter = mvf::ParseEnum<mvf::Clutter>(clutter_name);
     for (int seed = 1; seed <= seeds; ++seed) {
-      const std::filesystem::path folder = scratch / (clutter_name + "_" + std::to_string(seed));
+      const std::filesystem::path folder = scratch / (clutter_name + (real_shapes ? "_real_" : "_") + std::to_string(seed));
       const std::filesystem::path capture_folder = folder / "capture", out = folder / "out";
       if (!std::filesystem::exists(out / "scene_model.json")) {
         mvf::SynthOptions synth;
         synth.seed = seed;
         synth.layout.clutter = clutter;
+        synth.layout.real_shape_fraction = real_shapes ? 1 : 0;
         mvf::Synthesize(synth, capture_folder, /*overwrite=*/true);
         mvf::RunPipeline(capture_folder, out, options);
       }
       const mvf::Capture capture = mvf::ReadCapture(capture_folder, {.check_images = false});
       const mvf::GroundTruth truth = mvf::ReadGroundTruth(capture_folder / "groundtruth.json", capture.frames.size());
       const std::vector<mvf::ObjectModel> models = mvf::LoadObjectModels(capture);
-      const TrueScene true_scene = MakeTrueScene(truth, models);
+      const TrueScene true_scene = MakeTrueScene(capture_folder, truth, models);
       const mvf::SceneModel model = mvf::ReadSceneModel(out / "scene_model.json", capture.frames.size());
       const mvf::PointCloud cloud = mvf::ReadPointCloudPly(out / model.point_cloud);
       const std::vector<Eigen::Vector3d> unexplained =
@@ -240,13 +257,14 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("%d seeds x %zu clutter levels, 60 frames each, gripper %s; success over the objects with a grasp\n%s", seeds,
-              clutters.size(), gripper.c_str(), table.ToString().c_str());
+  std::printf("%d seeds x %zu clutter levels, 60 frames each%s, gripper %s; success over the objects with a grasp\n%s", seeds,
+              clutters.size(), real_shapes ? ", real shapes" : "", gripper.c_str(), table.ToString().c_str());
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   std::printf("peak memory %.2f GiB\n", usage.ru_maxrss / (1024.0 * 1024.0));
   json["seeds"] = seeds;
   json["gripper"] = gripper;
+  json["real_shapes"] = real_shapes;
   mvf::WriteJsonAtomically(json_path, json);
   return 0;
 }

@@ -174,8 +174,10 @@ GltfExportSummary WriteSceneGlb(const std::filesystem::path& path, const std::st
                                   cuboid ? Eigen::Vector3f(0.95f, 0.55f, 0.1f) : Eigen::Vector3f(0.2f, 0.5f, 0.95f), &summary.triangles);
     children.push_back(builder.Node(name, mesh, shape.world_from_shape));
   }
-  std::map<std::string, int> mesh_of_object, instances;
-  for (const SceneObject& object : model.objects) {
+  std::map<std::string, int> mesh_of_object;
+  const std::vector<std::string> names = ObjectInstanceNames(model);
+  for (std::size_t i = 0; i < model.objects.size(); ++i) {
+    const SceneObject& object = model.objects[i];
     const ObjectModel* known = FindObjectModel(models, object.name);
     if (known == nullptr) {
       spdlog::warn("glTF: no model for known object '{}': left out", object.name);
@@ -183,8 +185,7 @@ GltfExportSummary WriteSceneGlb(const std::filesystem::path& path, const std::st
     }
     auto [mesh, inserted] = mesh_of_object.try_emplace(object.name, -1);
     if (inserted) mesh->second = builder.Mesh(object.name, known->mesh, std::nullopt, &summary.triangles);
-    const int instance = ++instances[object.name];
-    children.push_back(builder.Node(object.name + (instance > 1 ? "_" + std::to_string(instance) : ""), mesh->second, object.world_from_object));
+    children.push_back(builder.Node(names[i], mesh->second, object.world_from_object));
   }
   if (!cloud.points.empty() && options.max_cloud_points > 0) {
     const std::size_t stride = (cloud.size() + options.max_cloud_points - 1) / options.max_cloud_points;

@@ -80,10 +80,11 @@ McapExportSummary ExportSceneMcap(const Capture& capture, const SceneModel& mode
   const std::uint16_t depth_info = writer.AddChannel("/camera/depth/camera_info", "sensor_msgs/msg/CameraInfo");
   const std::uint16_t cloud_channel = writer.AddChannel("/scene/cloud", "sensor_msgs/msg/PointCloud2", Latched());
   const std::uint16_t markers_channel = writer.AddChannel("/scene/markers", "visualization_msgs/msg/MarkerArray", Latched());
+  // Two instances of one model are two frames and two topics (io/scene_model.h's names).
+  const std::vector<std::string> object_names = ObjectInstanceNames(model);
   std::vector<std::uint16_t> object_channels;
-  for (const SceneObject& object : model.objects) {
-    object_channels.push_back(
-        writer.AddChannel("/scene/objects/" + RosName(object.name) + "/pose", "geometry_msgs/msg/PoseStamped", Latched()));
+  for (const std::string& name : object_names) {
+    object_channels.push_back(writer.AddChannel("/scene/objects/" + RosName(name) + "/pose", "geometry_msgs/msg/PoseStamped", Latched()));
   }
   // The grasps: per object with any, its ranked gripper poses.
   std::optional<GraspPlan> grasps;
@@ -106,8 +107,8 @@ McapExportSummary ExportSceneMcap(const Capture& capture, const SceneModel& mode
 
   // The static scene first, at the first frame's time: object frames, the cloud, the markers.
   std::vector<RosTransform> object_frames;
-  for (const SceneObject& object : model.objects) {
-    object_frames.push_back({world_header, RosName(object.name), object.world_from_object});
+  for (std::size_t j = 0; j < model.objects.size(); ++j) {
+    object_frames.push_back({world_header, RosName(object_names[j]), model.objects[j].world_from_object});
   }
   if (!object_frames.empty()) writer.Write(tf_static, start, EncodeTfMessage(object_frames));
   for (std::size_t j = 0; j < model.objects.size(); ++j) {
@@ -148,7 +149,7 @@ McapExportSummary ExportSceneMcap(const Capture& capture, const SceneModel& mode
     RosMarker marker;
     marker.ns = "objects";
     marker.id = static_cast<std::int32_t>(j);
-    marker.text = object.name;
+    marker.text = object_names[j];
     marker.pose = object.world_from_object;
     marker.color = Eigen::Vector4f(1.0f, 0.6f, 0.2f, 1.0f);
     for (std::size_t o = 0; o < capture.objects.size(); ++o) {

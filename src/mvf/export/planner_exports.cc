@@ -84,20 +84,20 @@ void WriteSceneUrdf(const std::filesystem::path& path, const std::string& scene_
       WriteUrdfLink(out, name, geometry.str(), shape.world_from_shape, {0.2, 0.5, 0.95, 1.0});
     }
   }
-  std::map<std::string, int> instances;
-  for (const SceneObject& object : model.objects) {
+  const std::vector<std::string> names = ObjectInstanceNames(model);
+  for (std::size_t i = 0; i < model.objects.size(); ++i) {
+    const SceneObject& object = model.objects[i];
     const auto known = std::find_if(capture.objects.begin(), capture.objects.end(), [&](const KnownObject& o) { return o.name == object.name; });
     if (known == capture.objects.end()) {
       spdlog::warn("URDF: no mesh for known object '{}': left out", object.name);
       continue;
     }
-    const int instance = ++instances[object.name];
     const std::string mesh = std::filesystem::absolute(capture.MeshPath(static_cast<std::size_t>(known - capture.objects.begin()))).lexically_normal().string();
     std::ostringstream geometry;
     geometry.precision(17);
     geometry << "<mesh filename=\"file://" << EscapeMarkup(mesh) << "\" scale=\"" << known->mesh_scale << ' ' << known->mesh_scale << ' '
              << known->mesh_scale << "\"/>";
-    WriteUrdfLink(out, SceneName(object.name) + (instance > 1 ? "_" + std::to_string(instance) : ""), geometry.str(),
+    WriteUrdfLink(out, names[i], geometry.str(),
                   object.world_from_object, {0.3, 0.8, 0.3, 1.0});
   }
   out << "</robot>\n";
@@ -121,17 +121,15 @@ void WriteMoveItScene(const std::filesystem::path& path, const std::string& scen
       WritePose(out, shape.world_from_shape, {0.2, 0.5, 0.95, 1.0});
     }
   }
-  std::map<std::string, int> instances;
-  for (const SceneObject& object : model.objects) {
+  const std::vector<std::string> names = ObjectInstanceNames(model);
+  for (std::size_t i = 0; i < model.objects.size(); ++i) {
+    const SceneObject& object = model.objects[i];
     const ObjectModel* known = FindObjectModel(models, object.name);
     if (known == nullptr) {
       spdlog::warn("planning scene: no model for known object '{}': left out", object.name);
       continue;
     }
-    const int instance = ++instances[object.name];
-    out << "* " << SceneName(object.name);
-    if (instance > 1) out << '_' << instance;
-    out << "\n1\nmesh\n" << known->mesh.vertices.size() << ' ' << known->mesh.triangles.size() << '\n';
+    out << "* " << names[i] << "\n1\nmesh\n" << known->mesh.vertices.size() << ' ' << known->mesh.triangles.size() << '\n';
     for (const Eigen::Vector3f& v : known->mesh.vertices) out << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
     for (const Eigen::Vector3i& t : known->mesh.triangles) out << t.x() << ' ' << t.y() << ' ' << t.z() << '\n';
     WritePose(out, object.world_from_object, {0.3, 0.8, 0.3, 1.0});

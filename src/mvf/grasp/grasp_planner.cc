@@ -638,14 +638,13 @@ GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& mo
                                                   shape.world_from_shape.rotation.inverse() * plan.world_up, options));
     targets.push_back(std::move(target));
   }
-  std::map<std::string, int> instances;
+  const std::vector<std::string> names = ObjectInstanceNames(model);
   for (std::size_t i = 0; i < model.objects.size(); ++i) {
     const SceneObject& object = model.objects[i];
-    const int instance = ++instances[object.name];
     const ObjectModel* known = FindObjectModel(models, object.name);
     if (known == nullptr || known->mesh.triangles.empty()) continue;
     Target target;
-    target.name = object.name + (instance > 1 ? "_" + std::to_string(instance) : "");
+    target.name = names[i];
     target.kind = "known_object";
     target.index = static_cast<int>(i);
     target.world_from_target = object.world_from_object;

@@ -81,6 +81,9 @@ GroundTruth ReadGroundTruth(const std::filesystem::path& file, std::size_t expec
       if (const nlohmann::json* kind = fields.OptionalMember(value, at, "kind")) {
         primitive.kind = fields.String(*kind, Field(at, "kind"));
       }
+      if (const nlohmann::json* mesh = fields.OptionalMember(value, at, "mesh")) {
+        primitive.mesh = fields.String(*mesh, Field(at, "mesh"));
+      }
       truth.primitives.push_back(std::move(primitive));
     }
   }
@@ -113,6 +116,7 @@ void WriteGroundTruth(const GroundTruth& truth, const std::filesystem::path& fil
     nlohmann::json json = PrimitiveToJson(primitive.shape);
     json["instance_id"] = primitive.instance_id;
     if (primitive.kind != "primitive") json["kind"] = primitive.kind;
+    if (!primitive.mesh.empty()) json["mesh"] = primitive.mesh;
     root["primitives"].push_back(std::move(json));
   }
   if (!truth.surface.empty()) root["surface"] = truth.surface;

@@ -26,6 +26,9 @@ struct GroundTruthPrimitive {
   // What the object is, where `shape` is only its best fit: "bottle", "rounded_box", ...
   // (synth/layout.h); "primitive" for a perfect one.
   std::string kind = "primitive";
+  // Where `shape` is only its best fit and not itself exact: the object's true surface, a PLY
+  // triangle mesh in the world frame, metres, relative to the capture folder; empty otherwise.
+  std::string mesh;
 };
 
 struct GroundTruth {

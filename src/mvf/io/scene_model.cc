@@ -1,5 +1,7 @@
 #include "mvf/io/scene_model.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 
 #include "mvf/io/atomic_file.h"
@@ -25,6 +27,19 @@ std::string PrimitiveName(std::size_t index) {
   char name[32];
   std::snprintf(name, sizeof name, "primitive_%03zu", index);
   return name;
+}
+
+std::vector<std::string> ObjectInstanceNames(const SceneModel& model) {
+  std::vector<std::string> names;
+  std::map<std::string, int> instances;
+  for (const SceneObject& object : model.objects) {
+    // MoveIt's scene text reads a name to the end of its line; spaces would survive but confuse tools.
+    std::string name = object.name.empty() ? "object" : object.name;
+    std::replace_if(name.begin(), name.end(), [](char c) { return std::isspace(static_cast<unsigned char>(c)); }, '_');
+    const int instance = ++instances[name];
+    names.push_back(instance > 1 ? name + "_" + std::to_string(instance) : name);
+  }
+  return names;
 }
 
 SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expected_frames) {

@@ -132,6 +132,12 @@ struct SceneModel {
 // "primitive_NNN": how the exports and the grasps name the model's primitive `index`.
 std::string PrimitiveName(std::size_t index);
 
+// How the exports and the grasps name each of `model.objects`: its model's name with whitespace
+// as '_' ("object" if empty), "_2", "_3", ... after the second and later instances of one model.
+// One list for the MoveIt scene, the URDF, the glTF nodes and the grasps, so that a grasp's
+// object is the planning scene's.
+std::vector<std::string> ObjectInstanceNames(const SceneModel& model);
+
 // Throws std::runtime_error naming the file, field and problem. When `expected_frames` > 0 the
 // frame count must match it (the capture's).
 SceneModel ReadSceneModel(const std::filesystem::path& file, std::size_t expected_frames = 0);

@@ -90,12 +90,23 @@ TEST(SceneModel, RoundTripKeepsEveryField) {
               ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr("has 3 frames but the capture has 4")));
 }
 
+TEST(SceneModel, ObjectInstanceNamesAreOnePerObjectWithoutWhitespace) {
+  SceneModel model;
+  for (const char* name : {"Soup Can", "Ketchup", "Soup\tCan", ""}) {
+    SceneObject object;
+    object.name = name;
+    model.objects.push_back(object);
+  }
+  EXPECT_EQ(ObjectInstanceNames(model), (std::vector<std::string>{"Soup_Can", "Ketchup", "Soup_Can_2", "object"}));
+  EXPECT_EQ(PrimitiveName(7), "primitive_007");
+}
+
 TEST(GroundTruth, RoundTripAndFrameCountCheck) {
   GroundTruth truth;
   truth.world_from_camera.resize(4);
   truth.objects.push_back({"Can", Rigid3d({1, 0, 0, 0}, {0.1, 0, 0.8}), 3});
-  truth.primitives.push_back({Primitive::Cuboid({}, {0.05, 0.06, 0.07}), 1});
-  truth.primitives.push_back({Primitive::Cylinder({}, 0.03, 0.2), 2, "bottle"});
+  truth.primitives.push_back({Primitive::Cuboid({}, {0.05, 0.06, 0.07}), 1, "primitive", ""});
+  truth.primitives.push_back({Primitive::Cylinder({}, 0.03, 0.2), 2, "bottle", "truth/shapes/002.ply"});
   truth.surface = "groundtruth_surface.ply";
   truth.true_camera_from_kinematic_camera = Rigid3d({1, 0, 0, 0}, {0.005, 0, 0});
   testing::ScopedTempDir dir;
@@ -105,6 +116,8 @@ TEST(GroundTruth, RoundTripAndFrameCountCheck) {
   EXPECT_EQ(read.primitives[0].shape.size, Eigen::Vector3d(0.05, 0.06, 0.07));
   EXPECT_EQ(read.primitives[0].kind, "primitive");
   EXPECT_EQ(read.primitives[1].kind, "bottle");
+  EXPECT_EQ(read.primitives[0].mesh, "");
+  EXPECT_EQ(read.primitives[1].mesh, "truth/shapes/002.ply");
   EXPECT_EQ(read.surface, "groundtruth_surface.ply");
   EXPECT_EQ(read.true_camera_from_kinematic_camera->translation.x(), 0.005);
   EXPECT_THAT([&] { ReadGroundTruth(dir.path() / "groundtruth.json", 5); },

@@ -129,6 +129,13 @@ TriangleMesh TexturedSlab(const Eigen::Vector3d& size, const Eigen::Vector3d& ce
   return mesh;
 }
 
+// A real shape's true surface in the capture (groundtruth.json's primitives[k].mesh).
+std::string TrueShapePath(int instance_id) {
+  char name[48];
+  std::snprintf(name, sizeof name, "truth/shapes/%03d.ply", instance_id);
+  return name;
+}
+
 std::string FrameName(std::size_t i) {
   char name[16];
   std::snprintf(name, sizeof(name), "%06zu.png", i);
@@ -324,6 +331,7 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
 
   GroundTruth truth;
   std::vector<TriangleMesh> object_meshes;  // world frame, for the surface samples
+  std::vector<std::pair<std::string, std::size_t>> true_shapes;  // a real shape's path and its object_meshes index
   std::vector<bool> model_placed(models.size(), false);
   int next_instance = 1;
   // Known objects first (instance ids 1..K), then primitives.
@@ -353,7 +361,9 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
         }
         mesh.materials[0].texture = MakeObjectTexture(512, texture_rng);
         labels.class_id = object.primitive->type == Primitive::Type::kCuboid ? kClassCuboid : kClassCylinder;
-        truth.primitives.push_back({*object.primitive, next_instance, std::string(EnumName(object.shape))});
+        truth.primitives.push_back({*object.primitive, next_instance, std::string(EnumName(object.shape)),
+                                    object.mesh ? TrueShapePath(next_instance) : std::string()});
+        if (object.mesh) true_shapes.push_back({truth.primitives.back().mesh, object_meshes.size()});
         ++result.num_primitives;
       }
       ++next_instance;
@@ -474,6 +484,7 @@ SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path&
     WritePointCloudPly(staging / "groundtruth_surface.ply",
                        SampleTrueSurfaces(layout, object_meshes, options.surface_spacing, surface_rng));
     truth.surface = "groundtruth_surface.ply";
+    for (const auto& [path, index] : true_shapes) WriteMeshPly(staging / path, object_meshes[index], {});
     WriteGroundTruth(truth, staging / "groundtruth.json");
     WriteJsonAtomically(staging / "truth/keypoints.json",
                         {{"format", "mvfusion-keypoints/1"}, {"frames", keypoints}});

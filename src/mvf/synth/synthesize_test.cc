@@ -11,6 +11,8 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/groundtruth.h"
 #include "mvf/io/mesh_io.h"
+#include "mvf/render/render_scene.h"
+#include "mvf/render/renderer.h"
 #include "mvf/util/testing.h"
 
 namespace mvf {
@@ -57,6 +59,47 @@ TEST(Synthesize, GroundTruthMatchesRenderedDepthWithinOneMillimetre) {
   }
   EXPECT_GT(checked, 200u);
   EXPECT_LT(max_error, 0.001);
+}
+
+// A real shape's true surface (groundtruth.json's primitives[k].mesh) is what was rendered: alone,
+// it gives the true depth of its instance's pixels.
+TEST(Synthesize, RealShapesWriteTheSurfaceTheyWereRenderedFrom) {
+  testing::ScopedTempDir dir;
+  SynthOptions options = SmallScene();
+  options.seed = testing::TestSeed();
+  options.layout.real_shape_fraction = 1;
+  Synthesize(options, dir.path() / "capture", false);
+  const std::filesystem::path folder = dir.path() / "capture";
+  const Capture capture = ReadCapture(folder);
+  const GroundTruth truth = ReadGroundTruth(folder / "groundtruth.json", capture.frames.size());
+  int meshes = 0;
+  std::size_t checked = 0;
+  for (const GroundTruthPrimitive& primitive : truth.primitives) {
+    ASSERT_NE(primitive.kind, "primitive");
+    if (primitive.kind == "leaning_box") {
+      EXPECT_EQ(primitive.mesh, "");  // its primitive is exact
+      continue;
+    }
+    ++meshes;
+    RenderScene scene;
+    scene.AddMesh(ReadMesh(folder / primitive.mesh), {static_cast<std::uint16_t>(primitive.instance_id), 1, false});
+    scene.Commit();
+    for (std::size_t i = 0; i < capture.frames.size(); ++i) {
+      const std::string name = capture.frames[i].image.substr(std::string("images/").size());
+      const cv::Mat depth = cv::imread((folder / "truth/depth" / name).string(), cv::IMREAD_UNCHANGED);
+      const cv::Mat instance = cv::imread((folder / "truth/instance" / name).string(), cv::IMREAD_UNCHANGED);
+      const RenderedView alone = RenderView(scene, capture.camera, truth.world_from_camera[i], {.shadows = false});
+      for (int y = 0; y < depth.rows; ++y) {
+        for (int x = 0; x < depth.cols; ++x) {
+          if (instance.at<std::uint16_t>(y, x) != primitive.instance_id || depth.at<std::uint16_t>(y, x) == 0) continue;
+          ++checked;
+          ASSERT_NEAR(alone.depth.at<float>(y, x), 0.001 * depth.at<std::uint16_t>(y, x), 0.0011) << primitive.mesh << " frame " << i;
+        }
+      }
+    }
+  }
+  EXPECT_GT(meshes, 0);
+  EXPECT_GT(checked, 200u);
 }
 
 // The gripper sits at the same pixels in every frame, with no true depth or instance there and
