@@ -66,6 +66,7 @@ TEST(McapExport, IndependentReadersGetEveryMessageBack) {
                               0.8, 3, ""});
   const Rigid3d world_from_object(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(0, 0.1, 0.72));
   model.objects.push_back({capture.objects[0].name, world_from_object, 0.95, 4});
+  model.objects.push_back({capture.objects[0].name, Rigid3d(world_from_object.rotation, Eigen::Vector3d(0, -0.25, 0.72)), 0.9, 3});
 
   const GraspPlan grasps = PlanGrasps(model, LoadObjectModels(capture), {}, Eigen::Vector3d::UnitZ(), GraspOptions{});
   ASSERT_FALSE(grasps.objects[0].grasps.empty());
@@ -79,7 +80,7 @@ TEST(McapExport, IndependentReadersGetEveryMessageBack) {
   EXPECT_EQ(summary.images, 4u);
   EXPECT_EQ(summary.depth_maps, 2u);
   EXPECT_EQ(summary.cloud_points, 50u);
-  EXPECT_EQ(summary.markers, 4u + 3 * grasped);  // table, two primitives, the object, three boxes per best grasp
+  EXPECT_EQ(summary.markers, 5u + 3 * grasped);  // table, two primitives, two objects, three boxes per best grasp
   EXPECT_TRUE(fs::is_regular_file(out / "rosbag" / "metadata.yaml"));
 
   const nlohmann::json read = nlohmann::json::parse(
@@ -102,6 +103,13 @@ TEST(McapExport, IndependentReadersGetEveryMessageBack) {
   EXPECT_EQ(types["/scene/markers"], "visualization_msgs/msg/MarkerArray");
   const std::string object_topic = "/scene/objects/" + capture.objects[0].name + "/pose";
   EXPECT_EQ(types[object_topic], "geometry_msgs/msg/PoseStamped");
+  // The second instance of one model: its own topic and frame, as the MoveIt scene names it.
+  EXPECT_EQ(types["/scene/objects/" + capture.objects[0].name + "_2/pose"], "geometry_msgs/msg/PoseStamped");
+  const std::vector<const nlohmann::json*> statics = On(read, "/tf_static");
+  ASSERT_EQ(statics.size(), 1u);
+  ASSERT_EQ((*statics[0])["transforms"].size(), 2u);
+  EXPECT_EQ((*statics[0])["transforms"][1]["child_frame_id"], capture.objects[0].name + "_2");
+  EXPECT_EQ((*statics[0])["transforms"][1]["transform"]["translation"]["y"].get<double>(), -0.25);
   // The grasps of the cuboid, ranked, to the last bit.
   EXPECT_EQ(types["/scene/grasps/primitive_000"], "geometry_msgs/msg/PoseArray");
   const std::vector<const nlohmann::json*> box_grasps = On(read, "/scene/grasps/primitive_000");
@@ -160,8 +168,9 @@ TEST(McapExport, IndependentReadersGetEveryMessageBack) {
   const std::vector<const nlohmann::json*> markers = On(read, "/scene/markers");
   ASSERT_EQ(markers.size(), 1u);
   const nlohmann::json& list = (*markers[0])["markers"];
-  ASSERT_EQ(list.size(), 4u + 3 * grasped);
-  EXPECT_EQ(list[4]["ns"], "grasps");
+  ASSERT_EQ(list.size(), 5u + 3 * grasped);
+  EXPECT_EQ(list[4]["text"], capture.objects[0].name + "_2");
+  EXPECT_EQ(list[5]["ns"], "grasps");
   EXPECT_EQ(list[1]["type"], 1);  // CUBE
   EXPECT_EQ(list[1]["scale"]["y"].get<double>(), 0.06);
   EXPECT_EQ(list[2]["type"], 3);  // CYLINDER
