@@ -50,6 +50,7 @@ struct Score {
 struct TrueScene {
   mvf::SimulatedScene simulated;
   std::vector<Eigen::Vector3d> centres;  // per body
+  std::vector<std::string> kinds;        // per body: groundtruth.json's kind, or the known object's name
   mvf::SceneModel model;                 // the true solids and known objects, for the baseline
 };
 
@@ -72,6 +73,7 @@ TrueScene MakeTrueScene(const std::filesystem::path& capture_folder, const mvf::
     }
     scene.simulated.bodies.push_back(body);
     scene.centres.push_back(p.shape.world_from_shape.translation);
+    scene.kinds.push_back(p.kind);
     lowest.push_back(std::min_element(mesh.vertices.begin(), mesh.vertices.end(), [](const auto& a, const auto& b) {
                        return a.z() < b.z();
                      })->z());
@@ -85,6 +87,7 @@ TrueScene MakeTrueScene(const std::filesystem::path& capture_folder, const mvf::
     body.world_from_mesh = o.world_from_object;
     scene.simulated.bodies.push_back(body);
     scene.centres.push_back(o.world_from_object * model->mesh.BoundingBox().center());
+    scene.kinds.push_back(o.name);
     double low = std::numeric_limits<double>::infinity();
     for (const Eigen::Vector3f& v : model->mesh.vertices) low = std::min(low, (o.world_from_object * v.cast<double>()).z());
     lowest.push_back(low);
@@ -153,8 +156,9 @@ void ScorePlan(const mvf::GraspPlan& plan, const mvf::SceneModel& model, const s
         score.collisions += outcome == mvf::GraspOutcome::kCollision;
         if (!details.empty() && outcome != mvf::GraspOutcome::kHeld) {
           const mvf::Grasp& g = object.grasps[0];
-          std::fprintf(stderr, "%s: %s top-1 %s (score %.2f, robustness %.2f, width %.1f mm, opening %.1f mm, approach z %.2f, centre %.1f mm from the truth)\n",
-                       details.c_str(), object.object.c_str(), mvf::EnumName(outcome).c_str(), g.score(), g.robustness,
+          std::fprintf(stderr, "%s: %s (%s) top-1 %s (score %.2f, robustness %.2f, width %.1f mm, opening %.1f mm, approach z %.2f, centre %.1f mm from the truth)\n",
+                       details.c_str(), object.object.c_str(), truth.kinds[static_cast<std::size_t>(body)].c_str(),
+                       mvf::EnumName(outcome).c_str(), g.score(), g.robustness,
                        1000 * g.width, 1000 * g.opening, (g.world_from_gripper.rotation * Eigen::Vector3d::UnitZ()).z(),
                        1000 * (truth.centres[static_cast<std::size_t>(body)] - (object.kind == "primitive"
                            ? model.primitives[static_cast<std::size_t>(object.index)].shape.world_from_shape.translation
@@ -218,9 +222,8 @@ int main(int argc, char** argv) {
       const TrueScene true_scene = MakeTrueScene(capture_folder, truth, models);
       const mvf::SceneModel model = mvf::ReadSceneModel(out / "scene_model.json", capture.frames.size());
       const mvf::PointCloud cloud = mvf::ReadPointCloudPly(out / model.point_cloud);
-      const std::vector<Eigen::Vector3d> unexplained =
-          mvf::UnexplainedPoints(cloud, mvf::LabelCloud(cloud, model, models, options.labels));
-      const mvf::GraspPlan ours = mvf::PlanGrasps(model, models, unexplained, mvf::SceneUp(model, capture.gravity), options.grasps);
+      const mvf::GraspCloud seen = mvf::GraspCloudOf(cloud, mvf::LabelCloud(cloud, model, models, options.labels));
+      const mvf::GraspPlan ours = mvf::PlanGrasps(model, models, seen, mvf::SceneUp(model, capture.gravity), options.grasps);
       const mvf::GraspPlan ceiling =
           mvf::PlanGrasps(true_scene.model, models, {}, Eigen::Vector3d::UnitZ(), options.grasps);
       for (const auto& [method, plan, scene_model] :

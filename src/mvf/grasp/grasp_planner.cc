@@ -24,7 +24,7 @@ MVF_DEFINE_OPTIONS_JSON(GraspOptions, gripper, friction_coefficient, clearance_m
                         max_approach_elevation_deg, table_clearance_m, pad_samples,
                         contact_tolerance_m, mesh_samples, approach_directions, primitive_sigma_m, primitive_sigma_deg,
                         object_sigma_m, object_sigma_deg, robustness_samples, min_robustness, evaluated_grasps, max_grasps,
-                        occupancy_resolution_m, min_cell_points, halo_m, seed)
+                        occupancy_resolution_m, min_cell_points, halo_m, min_seen_points, seed)
 
 bool GraspOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -48,7 +48,8 @@ bool GraspOptions::Check(std::string* why) const {
       .InRange("max_grasps", max_grasps, 1, evaluated_grasps)
       .InOpenClosed("occupancy_resolution_m", occupancy_resolution_m, 0.002, 0.1)
       .InRange("min_cell_points", min_cell_points, 1, 1000)
-      .InRange("halo_m", halo_m, 0.0, 0.05);
+      .InRange("halo_m", halo_m, 0.0, 0.05)
+      .InRange("min_seen_points", min_seen_points, 1, 1000);
 }
 
 std::size_t GraspPlan::NumGrasps() const {
@@ -96,6 +97,7 @@ struct Target {
   double radius = 0;                     // of its vertices about the centre of mass
   std::vector<Eigen::Quaterniond> symmetries;  // target-frame rotations that map it onto itself
   double sigma_m = 0, sigma_rad = 0;
+  std::vector<Eigen::Vector3d> seen;  // a primitive's object's surface in the cloud, world frame (GraspCloud)
 };
 
 struct Candidate {
@@ -414,6 +416,21 @@ double LowestAbove(const Eigen::Vector4d& plane, const Rigid3d& world_from_gripp
   return lowest;
 }
 
+// How many of `points` (world frame) lie deeper than `tolerance` inside any of `boxes` (gripper
+// frame) at `world_from_gripper`.
+int PointsInside(const std::vector<Eigen::Vector3d>& points, const Rigid3d& world_from_gripper,
+                 const std::array<GripperBox, 3>& boxes, double tolerance) {
+  const Rigid3d gripper_from_world = world_from_gripper.Inverse();
+  int inside = 0;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d q = gripper_from_world * p;
+    inside += std::any_of(boxes.begin(), boxes.end(), [&](const GripperBox& box) {
+      return ((q - box.centre).cwiseAbs() - 0.5 * box.size).maxCoeff() < -tolerance;
+    });
+  }
+  return inside;
+}
+
 ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates, const CollisionScene& scene,
                          const SceneBodies& bodies, const std::optional<Eigen::Vector4d>& table,
                          const Eigen::Vector3d& world_up, const GraspOptions& options) {
@@ -456,8 +473,13 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
   std::vector<int> hits(closing.size(), -1);
   tbb::parallel_for(std::size_t{0}, closing.size(), [&](std::size_t i) {
     const Rigid3d world_from_gripper = target.world_from_target * closing[i].candidate.target_from_gripper;
-    for (const GripperBox& box : SweptBoxes(g, closing[i].candidate.opening)) {
+    const std::array<GripperBox, 3> swept = SweptBoxes(g, closing[i].candidate.opening);
+    for (const GripperBox& box : swept) {
       if ((hits[i] = scene.FirstHit(BoxPose(world_from_gripper, box), box.size)) >= 0) return;
+    }
+    if (PointsInside(target.seen, world_from_gripper, swept, options.contact_tolerance_m) >= options.min_seen_points) {
+      hits[i] = target.body;
+      return;
     }
     const Eigen::Vector3d between(g.finger_width_m, closing[i].candidate.opening, g.finger_length_m);
     hits[i] = scene.FirstHit(world_from_gripper, between, target.body);
@@ -576,35 +598,59 @@ std::vector<Eigen::Quaterniond> PrimitiveSymmetries(const Primitive& shape) {
   return rotations;
 }
 
-// The unexplained points beyond `halo` of the table plane and of every object's solid.
+// The unexplained points beyond `halo` of the table plane and of every object's solid (a known
+// object's cuboid): the obstacles. Those in a primitive's halo (where it is the nearest solid)
+// join its seen surface, `seen` per primitive.
 std::vector<Eigen::Vector3d> Obstacles(const SceneModel& model, const std::vector<ObjectModel>& models,
-                                       const std::vector<Eigen::Vector3d>& unexplained, double halo) {
-  std::vector<Primitive> solids;
+                                       const std::vector<Eigen::Vector3d>& unexplained, double halo,
+                                       std::vector<std::vector<Eigen::Vector3d>>* seen) {
+  std::vector<std::optional<Primitive>> solids;
   for (const ScenePrimitive& p : model.primitives) solids.push_back(p.shape);
-  for (const std::optional<Primitive>& cuboid : KnownObjectCuboids(model, models)) {
-    if (cuboid) solids.push_back(*cuboid);
-  }
-  std::vector<char> keep(unexplained.size(), 0);
+  for (const std::optional<Primitive>& cuboid : KnownObjectCuboids(model, models)) solids.push_back(cuboid);
+  constexpr int kSurface = -2, kObstacle = -1;  // in the table's halo or a known object's; neither
+  std::vector<int> owner(unexplained.size(), kObstacle);
   tbb::parallel_for(std::size_t{0}, unexplained.size(), [&](std::size_t i) {
     const Eigen::Vector3d& p = unexplained[i];
-    if (model.table_plane && model.table_plane->head<3>().dot(p) + (*model.table_plane)[3] < halo) return;
-    for (const Primitive& solid : solids) {
-      if (solid.SignedDistance(p) < halo) return;
+    if (model.table_plane && model.table_plane->head<3>().dot(p) + (*model.table_plane)[3] < halo) {
+      owner[i] = kSurface;
+      return;
     }
-    keep[i] = 1;
+    double nearest = halo;
+    for (std::size_t k = 0; k < solids.size(); ++k) {
+      if (!solids[k]) continue;
+      const double distance = solids[k]->SignedDistance(p);
+      if (distance >= nearest) continue;
+      nearest = distance;
+      owner[i] = k < model.primitives.size() ? static_cast<int>(k) : kSurface;
+    }
   });
+  seen->assign(model.primitives.size(), {});
   std::vector<Eigen::Vector3d> obstacles;
   for (std::size_t i = 0; i < unexplained.size(); ++i) {
-    if (keep[i]) obstacles.push_back(unexplained[i]);
+    if (owner[i] == kObstacle) obstacles.push_back(unexplained[i]);
+    if (owner[i] >= 0) (*seen)[static_cast<std::size_t>(owner[i])].push_back(unexplained[i]);
   }
   return obstacles;
 }
 
 }  // namespace
 
-GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& models,
-                     const std::vector<Eigen::Vector3d>& unexplained, const Eigen::Vector3d& world_up,
-                     const GraspOptions& options) {
+GraspCloud GraspCloudOf(const PointCloud& cloud, const CloudLabels& labels) {
+  THROW_CHECK(labels.label.size() == cloud.size() && labels.index.size() == cloud.size());
+  GraspCloud out;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d p = cloud.points[i].cast<double>();
+    if (labels.label[i] == PointLabel::kNone) out.unexplained.push_back(p);
+    if (labels.label[i] != PointLabel::kPrimitive) continue;
+    const std::size_t index = static_cast<std::size_t>(labels.index[i]);
+    if (out.on_primitives.size() <= index) out.on_primitives.resize(index + 1);
+    out.on_primitives[index].push_back(p);
+  }
+  return out;
+}
+
+GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& models, const GraspCloud& cloud,
+                     const Eigen::Vector3d& world_up, const GraspOptions& options) {
   THROW_CHECK_OPTIONS(options);
   Timer timer;
   GraspPlan plan;
@@ -658,8 +704,17 @@ GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& mo
     candidates.push_back(MeshCandidates(target, known->mesh, object.world_from_object.rotation.inverse() * plan.world_up, options));
     targets.push_back(std::move(target));
   }
-  bodies.cloud = scene.AddOccupiedCells(Obstacles(model, models, unexplained, options.halo_m),
+  std::vector<std::vector<Eigen::Vector3d>> seen;  // per primitive
+  bodies.cloud = scene.AddOccupiedCells(Obstacles(model, models, cloud.unexplained, options.halo_m, &seen),
                                         options.occupancy_resolution_m, options.min_cell_points);
+  for (Target& target : targets) {
+    const std::size_t index = static_cast<std::size_t>(target.index);
+    if (target.kind != "primitive") continue;
+    target.seen = std::move(seen[index]);
+    if (index < cloud.on_primitives.size()) {
+      target.seen.insert(target.seen.end(), cloud.on_primitives[index].begin(), cloud.on_primitives[index].end());
+    }
+  }
   plan.objects.resize(targets.size());
   tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
     plan.objects[t] = GraspTarget(targets[t], std::move(candidates[t]), scene, bodies, model.table_plane, plan.world_up, options);

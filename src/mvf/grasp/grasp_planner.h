@@ -17,7 +17,9 @@
 //     from the pre-grasp pose to the grasp, against the table's half-space, every other solid and
 //     known object, the dense cloud's points that no object explains (integration/cloud_labels.h)
 //     and the object itself; and the space between the fingers, which they close through, against
-//     everything but the object (a neighbour there would be squeezed with it). No approach from under the table (the approach axis may rise only a
+//     everything but the object (a neighbour there would be squeezed with it); and, for a Level 2
+//     solid, its object's seen surface in the cloud against the sweep (a fit that misses part of
+//     the object). No approach from under the table (the approach axis may rise only a
 //     little above the horizontal); the fingertips stay clear of the table. Of the collision-free
 //     candidates, equivalent ones (within 5 mm and 10 deg, up to the object's symmetries and the
 //     gripper's own half turn about its approach axis) are kept once, the best.
@@ -35,6 +37,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/rigid3d.h"
 #include "mvf/grasp/gripper.h"
+#include "mvf/integration/cloud_labels.h"
 #include "mvf/io/scene_model.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/util/options.h"
@@ -85,6 +88,11 @@ struct GraspOptions {
   // cuboid) is taken for that surface's halo in the stereo cloud, not for an obstacle. Metres,
   // [0, 0.05].
   double halo_m = 0.015;
+  // A finger's or the palm's sweep that holds at least this many points of its primitive's seen
+  // surface (GraspCloud; counted deeper than contact_tolerance_m inside the box) is blocked by the
+  // object itself, whatever its solid says: where a fit misses part of the object, the cloud still
+  // shows it. [1, 1000]
+  int min_seen_points = 8;
   std::uint64_t seed = 1;
   bool Check(std::string* why) const;
 };
@@ -129,15 +137,30 @@ struct GraspPlan {
   std::string BriefReport() const;
 };
 
+// What the dense cloud shows the grasps (world frame; either part may be empty). `unexplained`:
+// the points no object explains, obstacles where they are beyond every surface's halo.
+// `on_primitives[i]`: the points labelled with the model's primitive i; with the unexplained points
+// in its halo they are where its object's surface was seen, which a finger must not sweep through
+// even where the solid (a fit, which may miss part of the object) says it is free. (A known
+// object's mesh at its fused pose is exact where its labels, by its cuboid, are not: its points
+// are not used so.)
+struct GraspCloud {
+  std::vector<Eigen::Vector3d> unexplained;
+  std::vector<std::vector<Eigen::Vector3d>> on_primitives;
+};
+
+// `cloud` under `labels` (LabelCloud of the model the grasps are planned in).
+GraspCloud GraspCloudOf(const PointCloud& cloud, const CloudLabels& labels);
+
 // The scene's up: the table plane's normal, else against the capture's gravity, else world z.
 Eigen::Vector3d SceneUp(const SceneModel& model, const std::optional<Eigen::Vector3d>& gravity);
 
 // Grasps of every primitive and known object of `model` (integrated: IntegrateLevels), against
-// the table plane, every other object and the `unexplained` points (world frame; the cloud's
-// points no object explains, may be empty; those in the surfaces' halo are left out). `models` holds the known objects' meshes by name (an
+// the table plane, every other object, the cloud's unexplained points beyond the surfaces' halo and
+// each primitive's seen surface (`cloud`). `models` holds the known objects' meshes by name (an
 // object without one gets no grasps).
 GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& models,
-                     const std::vector<Eigen::Vector3d>& unexplained, const Eigen::Vector3d& world_up,
+                     const GraspCloud& cloud, const Eigen::Vector3d& world_up,
                      const GraspOptions& options);
 
 }  // namespace mvf

@@ -28,7 +28,7 @@ ScenePrimitive Standing(const Eigen::Vector3d& size, const Eigen::Vector2d& xy, 
 
 GraspPlan Plan(const SceneModel& model, const std::vector<ObjectModel>& models = {},
                const std::vector<Eigen::Vector3d>& unexplained = {}) {
-  return PlanGrasps(model, models, unexplained, Eigen::Vector3d::UnitZ(), GraspOptions{});
+  return PlanGrasps(model, models, {unexplained, {}}, Eigen::Vector3d::UnitZ(), GraspOptions{});
 }
 
 Eigen::Vector3d Axis(const Rigid3d& pose, int axis) { return pose.rotation * Eigen::Vector3d::Unit(axis); }
@@ -225,6 +225,33 @@ TEST(GraspPlannerTest, UnexplainedPointsBlockGraspsThroughThem) {
   // One point to a cell is noise (a cell is occupied from 8 points on): it blocks nothing.
   const std::vector<Eigen::Vector3d> sparse = {{0.0, 0.045, 0.05}, {0.05, 0.045, 0.2}};
   EXPECT_EQ(Plan(model, {}, sparse).objects[0].collision_free, Plan(model).objects[0].collision_free);
+}
+
+// A fit that missed part of its object: the box reaches 1.4 cm beyond its solid's +x face. The
+// object's top, seen in the cloud there (labelled with the solid within 1 cm, then its halo: not
+// an obstacle of the cloud), keeps the fingers out where they would come down on it.
+TEST(GraspPlannerTest, ThePrimitivesSeenSurfaceBlocksFingersThatTheFitLetsThrough) {
+  SceneModel model = TableScene();
+  model.primitives.push_back(Standing({0.045, 0.05, 0.06}, {0.0, 0.0}));
+  GraspCloud cloud;
+  cloud.on_primitives.resize(1);
+  for (double x = 0.0225; x <= 0.0365; x += 0.001) {
+    for (double y = -0.025; y <= 0.025; y += 0.001) {
+      (x < 0.0325 ? cloud.on_primitives[0] : cloud.unexplained).emplace_back(x, y, 0.06);
+    }
+  }
+  const GraspPlan fit_only = Plan(model);
+  const GraspPlan seen = PlanGrasps(model, {}, cloud, Eigen::Vector3d::UnitZ(), GraspOptions{});
+  const auto across_x_from_above = [](const GraspPlan& plan) {
+    return std::count_if(plan.objects[0].grasps.begin(), plan.objects[0].grasps.end(), [](const Grasp& g) {
+      return std::abs(Axis(g.world_from_gripper, 1).x()) > 0.9 && Axis(g.world_from_gripper, 2).z() < -0.9;
+    });
+  };
+  EXPECT_GT(across_x_from_above(fit_only), 0);  // the 4.5 cm solid taken from above across x
+  EXPECT_EQ(across_x_from_above(seen), 0);      // a finger would come down on the seen top
+  EXPECT_GT(seen.objects[0].blocked_by_itself, fit_only.objects[0].blocked_by_itself);
+  EXPECT_EQ(seen.objects[0].blocked_by_cloud, 0);
+  ASSERT_FALSE(seen.objects[0].grasps.empty());  // across y, clear of the seen top, it still goes
 }
 
 TEST(GraspPlannerTest, PlanRoundTripsThroughItsJson) {

@@ -64,15 +64,6 @@ CloudLabels LabelCloud(const PointCloud& cloud, const SceneModel& model, const s
   return labels;
 }
 
-std::vector<Eigen::Vector3d> UnexplainedPoints(const PointCloud& cloud, const CloudLabels& labels) {
-  THROW_CHECK(labels.label.size() == cloud.points.size());
-  std::vector<Eigen::Vector3d> points;
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    if (labels.label[i] == PointLabel::kNone) points.push_back(cloud.points[i].cast<double>());
-  }
-  return points;
-}
-
 void WriteLabelledCloudPly(const std::filesystem::path& path, const PointCloud& cloud, const CloudLabels& labels) {
   THROW_CHECK(labels.label.size() == cloud.points.size() && labels.index.size() == cloud.points.size());
   const bool colours = cloud.HasColors();

@@ -35,9 +35,6 @@ struct CloudLabels {
 CloudLabels LabelCloud(const PointCloud& cloud, const SceneModel& model, const std::vector<ObjectModel>& models,
                        const CloudLabelOptions& options = {});
 
-// The points of `cloud` that `labels` (per point) leave unexplained (PointLabel::kNone).
-std::vector<Eigen::Vector3d> UnexplainedPoints(const PointCloud& cloud, const CloudLabels& labels);
-
 // Binary little-endian PLY: x y z (float), red green blue (uchar, when the cloud has colours),
 // label (uchar, PointLabel) and index (int); written atomically. Open3D writes no extra
 // properties, hence a writer of its own (a header and packed rows).

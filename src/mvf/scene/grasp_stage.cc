@@ -30,9 +30,8 @@ void PlanSceneGrasps(const RunInputs& inputs, const std::string& key, StageCache
     }
   }
   if (cache != nullptr) cache->Forget(name);
-  const std::vector<Eigen::Vector3d> unexplained =
-      result.labels ? UnexplainedPoints(state->Cloud(), *result.labels) : std::vector<Eigen::Vector3d>{};
-  GraspPlan plan = PlanGrasps(model, inputs.known_models, unexplained, SceneUp(model, inputs.capture.gravity), options.grasps);
+  const GraspCloud cloud = result.labels ? GraspCloudOf(state->Cloud(), *result.labels) : GraspCloud{};
+  GraspPlan plan = PlanGrasps(model, inputs.known_models, cloud, SceneUp(model, inputs.capture.gravity), options.grasps);
   state->RecordStage(name, plan.seconds);
   spdlog::info("run: {} in {:.2f} s", plan.BriefReport(), plan.seconds);
   if (cache != nullptr) {
