@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <sstream>
 
 #include <octomap/OcTree.h>
@@ -97,8 +96,7 @@ void WriteSceneUrdf(const std::filesystem::path& path, const std::string& scene_
     geometry.precision(17);
     geometry << "<mesh filename=\"file://" << EscapeMarkup(mesh) << "\" scale=\"" << known->mesh_scale << ' ' << known->mesh_scale << ' '
              << known->mesh_scale << "\"/>";
-    WriteUrdfLink(out, names[i], geometry.str(),
-                  object.world_from_object, {0.3, 0.8, 0.3, 1.0});
+    WriteUrdfLink(out, names[i], geometry.str(), object.world_from_object, {0.3, 0.8, 0.3, 1.0});
   }
   out << "</robot>\n";
   WriteFileAtomically(path, out.str());

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <memory>
 #include <numeric>
 #include <optional>
@@ -708,8 +707,8 @@ GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& mo
   bodies.cloud = scene.AddOccupiedCells(Obstacles(model, models, cloud.unexplained, options.halo_m, &seen),
                                         options.occupancy_resolution_m, options.min_cell_points);
   for (Target& target : targets) {
-    const std::size_t index = static_cast<std::size_t>(target.index);
     if (target.kind != "primitive") continue;
+    const std::size_t index = static_cast<std::size_t>(target.index);
     target.seen = std::move(seen[index]);
     if (index < cloud.on_primitives.size()) {
       target.seen.insert(target.seen.end(), cloud.on_primitives[index].begin(), cloud.on_primitives[index].end());
