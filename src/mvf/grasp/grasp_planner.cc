@@ -22,7 +22,7 @@ namespace mvf {
 MVF_DEFINE_OPTIONS_JSON(GraspOptions, gripper, friction_coefficient, clearance_m, min_clearance_m,
                         max_approach_elevation_deg, table_clearance_m, pad_samples,
                         contact_tolerance_m, mesh_samples, approach_directions, primitive_sigma_m, primitive_sigma_deg,
-                        object_sigma_m, object_sigma_deg, robustness_samples, min_robustness, evaluated_grasps, max_grasps,
+                        object_sigma_m, object_sigma_deg, robustness_samples, min_robustness, min_quality, evaluated_grasps, max_grasps,
                         occupancy_resolution_m, min_cell_points, halo_m, min_seen_points, seed)
 
 bool GraspOptions::Check(std::string* why) const {
@@ -43,6 +43,7 @@ bool GraspOptions::Check(std::string* why) const {
       .InRange("object_sigma_deg", object_sigma_deg, 0.0, 20.0)
       .InRange("robustness_samples", robustness_samples, 1, 256)
       .InRange("min_robustness", min_robustness, 0.0, 1.0)
+      .InRange("min_quality", min_quality, 0.0, 1.0)
       .InRange("evaluated_grasps", evaluated_grasps, 1, 1000)
       .InRange("max_grasps", max_grasps, 1, evaluated_grasps)
       .InOpenClosed("occupancy_resolution_m", occupancy_resolution_m, 0.002, 0.1)
@@ -461,7 +462,7 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
   });
   std::vector<Evaluated> closing;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (closings[i]) closing.push_back({candidates[i], *closings[i]});
+    if (closings[i] && closings[i]->quality >= options.min_quality) closing.push_back({candidates[i], *closings[i]});
   }
   std::stable_sort(closing.begin(), closing.end(),
                    [](const Evaluated& a, const Evaluated& b) { return a.closing.quality > b.closing.quality; });

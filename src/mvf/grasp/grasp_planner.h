@@ -75,6 +75,10 @@ struct GraspOptions {
   // would fail too often (the grasp benchmark's top-1 failures in the simulator had 0.25-0.75;
   // docs/decisions/2026-12-24-grasp-robustness.md). [0, 1]
   double min_robustness = 0.8;
+  // A grasp of lower quality does not count as closing: its pads barely touch, or its closing line
+  // passes at the object's edge (the grasp benchmark's two top-1 grasps under 0.01 both dropped
+  // their can, every one from 0.08 on held; docs/benchmarks.md). [0, 1]
+  double min_quality = 0.05;
   // Collision-free candidates, best quality first, whose robustness is evaluated; the best
   // `max_grasps` of them by quality times robustness are kept. Per object.
   int evaluated_grasps = 32;  // [1, 1000]
