@@ -69,8 +69,8 @@ std::string SceneXml(const SimulatedScene& scene, const Grasp& grasp, const Grip
   xml << "</asset>\n<worldbody>\n";
   // The table: a plane geom (a half-space for contacts) through the objects' table plane. Not a
   // box slab: MuJoCo's box-box collider can report a contact as deep as the slab is wide for a box
-  // resting flat on it (its issue #3476), which threw a lying box of the touching scenes 1.7 m
-  // before the gripper came near (the Robotiq's collisions on the true scene).
+  // resting flat on it (docs/references.md, Grasps), which threw a lying box of the touching
+  // scenes 1.7 m before the gripper came near.
   const Eigen::Vector3d on_plane = scene.table_centre - (up.dot(scene.table_centre) + scene.table[3]) * up;
   const Rigid3d world_from_table(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), up), on_plane);
   xml << "<geom name=\"table\" type=\"plane\" size=\"1.5 1.5 0.05\" " << PoseAttributes(world_from_table) << "/>\n";
