@@ -665,8 +665,7 @@ GraspPlan PlanGrasps(const SceneModel& model, const std::vector<ObjectModel>& mo
   for (std::size_t i = 0; i < model.primitives.size(); ++i) {
     const Primitive& shape = model.primitives[i].shape;
     Target target;
-    const std::string name = PrimitiveName(i);
-    target.name = name;
+    target.name = PrimitiveName(i);
     target.kind = "primitive";
     target.index = static_cast<int>(i);
     target.world_from_target = shape.world_from_shape;

@@ -188,7 +188,7 @@ GraspOutcome SimulateGrasp(const SimulatedScene& scene, int target, const Grasp&
   for (int s = 1, n = steps(options.close_s); s <= n; ++s) {
     d->ctrl[0] = d->ctrl[1] = half_open * std::max(0.0, 1.0 - 2.0 * s / n);
     mj_step(m, d);
-    }
+  }
   const Eigen::Vector3d up = scene.table.head<3>().normalized();
   const double start = up.dot(Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * target_body));
   const Rigid3d lifted(grasp.world_from_gripper.rotation, grasp.world_from_gripper.translation + options.lift_m * up);
