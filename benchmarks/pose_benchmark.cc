@@ -1,4 +1,4 @@
-// Level 1 pose refinement suite, in seven tables; writes JSON.
+// Level 1 pose refinement suite, in seven tables (eight with --gripper-seeds); writes JSON.
 // 1. Generated 60-frame 640x480 scenes with the default kinematic noise: per method, camera
 //    errors (absolute and after a similarity alignment), the priors used and time. Ours runs
 //    with the accuracy the capture states and with it estimated. The information limit (true
@@ -9,7 +9,9 @@
 // 3. Faults of real rigs against the same scene without them: a camera mount 7 cm / 1 deg from
 //    its nominal hand-eye, a lens with k3, a gripper and a cable in view, a backdrop that turns
 //    with the camera over a third of the path, a burnt-in clock; the estimated hand-eye offset's
-//    error, the frames refined farther from the truth than their kinematic poses.
+//    error, the frames refined farther from the truth than their kinematic poses. With
+//    --gripper-seeds N, the gripper over N scenes: clean, with the rig's true pixels masked, and
+//    with the gripper in view.
 // 4. How well the priors place the scan in the world frame, against the run's own prediction
 //    (placement_accuracy.h), per scene with the arm's errors independent and smooth along the path.
 // 5. A 1280x720 capture of 120 frames (--large-seeds: several, pooled).
@@ -23,13 +25,14 @@
 //    known-pose recipe on each.
 //   build/benchmarks/pose_benchmark [--seeds 3] [--frames 60] [--middlebury DIR] [--no-colmap]
 //                                   [--no-large] [--no-bad-frames] [--no-faults] [--placement-seeds 4]
-//                                   [--video-frames 1000] [--json out.json]
+//                                   [--video-frames 1000] [--gripper-seeds 0] [--json out.json]
 
 #include <cstdio>
 #include <filesystem>
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -167,7 +170,7 @@ int main(int argc, char** argv) {
   std::string middlebury = "../shared/data/middlebury";
   std::string json_path = "pose_benchmark.json";
   bool no_colmap = false, no_large = false, no_bad_frames = false, no_faults = false;
-  int placement_seeds = 4, video_frames = 1000, large_seeds = 1;
+  int placement_seeds = 4, video_frames = 1000, large_seeds = 1, gripper_seeds = 0;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--json", json_path, "where to write the results");
@@ -182,6 +185,9 @@ int main(int argc, char** argv) {
   app.add_option("--video-frames", video_frames,
                  "frames of the video along the sweep, whose keyframes are refined and the rest followed (0: none)");
   app.add_flag("--no-faults", no_faults, "leave the real rig faults (hand-eye, k3 lens, gripper, backdrop, timestamp) out");
+  app.add_option("--gripper-seeds", gripper_seeds,
+                 "scenes (seeds 1..N) of the gripper table: each clean, with the rig's true pixels masked, and with the "
+                 "gripper in view (0: none)");
   mvf::PoseRefinementOptions options;  // the defaults; one row of the faults table turns the camera mask off
   app.add_option("--sift-max-image-size", options.features.max_image_size,
                  "SIFT downscales larger images to this (features.max_image_size; 0: never)");
@@ -455,6 +461,56 @@ int main(int argc, char** argv) {
       json["timestamp_vs_masked_clean"] = {{"median_deg", rotation.median}, {"median_mm", 1000 * translation.median},
                                            {"max_deg", rotation.max}, {"max_mm", 1000 * translation.max}};
     }
+  }
+
+  // The gripper over seeds: each scene clean, the same with the rig's true pixels given as its
+  // camera.mask (what the occlusion alone costs: the nearest table is hidden), and with the
+  // gripper and cable in view, its mask found, and its true pixels given with none found; errors
+  // pooled over the scenes.
+  if (gripper_seeds > 0) {
+    const std::vector<std::string> rows = {"clean", "clean, the rig's true pixels masked (camera.mask)",
+                                           "gripper and cable in view, mask found",
+                                           "gripper and cable in view, its true pixels given as camera.mask, none found"};
+    std::vector<MethodErrors> pooled(rows.size());
+    std::vector<double> found_share, true_share;
+    for (int seed = 1; seed <= gripper_seeds; ++seed) {
+      mvf::SynthOptions synth;
+      synth.seed = seed;
+      synth.rig.gripper = synth.rig.cable = true;
+      const mvf::bench::GeneratedScene gripper = mvf::bench::GenerateScene(synth, scratch);
+      const cv::Mat rig = mvf::ReadGreyImage(scratch / "truth/rig_mask.png");
+      const mvf::PoseRefinementResult found = run_ours(gripper, true, &pooled[2], gripper_seeds);
+      found_share.push_back(found.rigid_to_camera_share);
+      true_share.push_back(cv::countNonZero(rig) / static_cast<double>(rig.total()));
+      const cv::Mat scene_pixels = rig == 0;
+      mvf::PoseRefinementOptions true_mask_only = options;
+      true_mask_only.camera_mask.enabled = false;
+      const mvf::PoseRefinementResult given = mvf::RefinePoses(gripper.images, gripper.cameras, gripper.kinematic,
+                                                               gripper.capture.pose_accuracy, true_mask_only, {}, nullptr,
+                                                               scene_pixels);
+      pooled[3].Add(mvf::EvaluateCameraPoses(given.world_from_camera, gripper.truth.world_from_camera));
+      synth.rig.gripper = synth.rig.cable = false;
+      const mvf::bench::GeneratedScene clean = mvf::bench::GenerateScene(synth, scratch);
+      run_ours(clean, true, &pooled[0], gripper_seeds);
+      const mvf::PoseRefinementResult masked = mvf::RefinePoses(clean.images, clean.cameras, clean.kinematic,
+                                                                clean.capture.pose_accuracy, options, {}, nullptr, scene_pixels);
+      pooled[1].Add(mvf::EvaluateCameraPoses(masked.world_from_camera, clean.truth.world_from_camera));
+    }
+    std::vector<std::string> header = {"gripper (seeds 1.." + std::to_string(gripper_seeds) + ", accuracy stated)"};
+    header.insert(header.end(), kErrorColumns.begin(), kErrorColumns.end());
+    mvf::TextTable gripper_table(header);
+    json["gripper"] = nlohmann::json::array();
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      ErrorRow row = MakeErrorRow(rows[k], pooled[k]);
+      gripper_table.AddRow(row.cells);
+      json["gripper"].push_back(row.json);
+    }
+    auto mean = [](const std::vector<double>& values) {
+      return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+    };
+    std::printf("\n%smasked: %.1f%% found, the rig's true pixels %.1f%% (means over the scenes)\n",
+                gripper_table.ToString().c_str(), 100 * mean(found_share), 100 * mean(true_share));
+    json["gripper_masked_share"] = {{"found", mean(found_share)}, {"true", mean(true_share)}};
   }
 
   // Evidence of placement: per scene of seeds 1..placement_seeds, the arm's errors independent

@@ -30,13 +30,15 @@ double LeastSceneFlow(const Camera& camera, const Rigid3d& b_from_a, const Eigen
   return least;
 }
 
-// Sets `mask`'s pixels to 0 in the cells (of `cell` pixels) where `cells` is not 0.
-void ClearCells(const cv::Mat& cells, double cell, cv::Mat* mask) {
+// Sets `mask`'s pixels to 0 in the cells (of `cell` pixels) where `cells` is not 0, and there
+// only where `within` (empty: everywhere) is not 0.
+void ClearCells(const cv::Mat& cells, double cell, const cv::Mat& within, cv::Mat* mask) {
   for (int y = 0; y < mask->rows; ++y) {
     std::uint8_t* row = mask->ptr<std::uint8_t>(y);
     const std::uint8_t* rigid = cells.ptr<std::uint8_t>(std::min(cells.rows - 1, static_cast<int>(y / cell)));
+    const std::uint8_t* inside = within.empty() ? nullptr : within.ptr<std::uint8_t>(y);
     for (int x = 0; x < mask->cols; ++x) {
-      if (rigid[std::min(cells.cols - 1, static_cast<int>(x / cell))]) row[x] = 0;
+      if (rigid[std::min(cells.cols - 1, static_cast<int>(x / cell))] && (!inside || inside[x])) row[x] = 0;
     }
   }
 }
@@ -48,7 +50,7 @@ double DescriptorCosine(const FrameFeatures& a, int i, const FrameFeatures& b, i
 
 }  // namespace
 
-MVF_DEFINE_OPTIONS_JSON(CameraMaskOptions, enabled, max_flow_px, min_descriptor_cosine, min_scene_flow_px, cell_px, min_pairs, min_pair_share, max_constant_range, constancy_frames)
+MVF_DEFINE_OPTIONS_JSON(CameraMaskOptions, enabled, max_flow_px, min_descriptor_cosine, min_scene_flow_px, cell_px, min_pairs, min_pair_share, trim_to_pixels, trim_max_range, trim_relative_range, trim_margin_px, max_constant_range, constancy_frames)
 
 bool CameraMaskOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -58,6 +60,9 @@ bool CameraMaskOptions::Check(std::string* why) const {
       .InRange("cell_px", cell_px, 4.0, 64.0)
       .AtLeast("min_pairs", min_pairs, 1)
       .InRange("min_pair_share", min_pair_share, 0.0, 1.0)
+      .AtLeast("trim_max_range", trim_max_range, 0)
+      .InRange("trim_relative_range", trim_relative_range, 0.0, 1.0)
+      .InRange("trim_margin_px", trim_margin_px, 0.0, 32.0)
       .AtLeast("max_constant_range", max_constant_range, 0)
       .AtLeast("constancy_frames", constancy_frames, 2);
 }
@@ -155,7 +160,7 @@ CameraMaskResult FindRigidToCamera(const std::vector<FrameFeatures>& features, c
   cv::Mat capture_cells;
   cv::dilate(rigid, capture_cells, grow);
   masks.capture = cv::Mat(camera.height, camera.width, CV_8U, cv::Scalar(255));
-  ClearCells(capture_cells, cell, &masks.capture);
+  ClearCells(capture_cells, cell, cv::Mat(), &masks.capture);
   return result;
 }
 
@@ -166,8 +171,54 @@ double CameraMasks::MaskedShare() const {
 cv::Mat CameraMasks::Frame(int frame) const {
   if (Empty()) return cv::Mat();
   cv::Mat mask = given.empty() ? cv::Mat(capture.size(), CV_8U, cv::Scalar(255)) : given.clone();
-  if (!frame_cells.empty()) ClearCells(frame_cells[frame], cell_px, &mask);
+  if (!frame_cells.empty()) ClearCells(frame_cells[frame], cell_px, rig_pixels, &mask);
   return mask;
+}
+
+void TrimToConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOptions& options, CameraMasks* masks) {
+  if (masks->Empty() || masks->frame_cells.empty() || !options.trim_to_pixels || images.size() < 2) return;
+  const cv::Size size = masks->capture.size();
+  const cv::Rect box = cv::boundingRect(masks->capture == 0);
+  if (box.area() == 0) return;
+  const double scale = std::hypot(size.width, size.height) / 800.0;  // matching.h's ImageScale
+  const int count = std::min<int>(options.constancy_frames, static_cast<int>(images.size()));
+  std::vector<int> sampled(count);
+  std::vector<cv::Mat> greys(count);  // the box of each sampled frame, grey, smoothed over 5 x 5
+  for (int k = 0; k < count; ++k) sampled[k] = static_cast<int>(static_cast<std::size_t>(k) * (images.size() - 1) / std::max(1, count - 1));
+  for (const int f : sampled) {
+    if (images[f].size() != size) return;
+  }
+  tbb::parallel_for(0, count, [&](int k) {
+    cv::cvtColor(images[sampled[k]](box), greys[k], cv::COLOR_BGR2GRAY);
+    greys[k].convertTo(greys[k], CV_32F);
+    cv::blur(greys[k], greys[k], cv::Size(5, 5));
+  });
+  // Per pixel, the grey range over the sampled frames whose cell there holds something rigid to
+  // the camera (a backdrop is rigid in some frames only).
+  cv::Mat low(box.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::max()));
+  cv::Mat high(box.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::lowest()));
+  cv::Mat frames_seen(box.size(), CV_8U, cv::Scalar(0));
+  for (int k = 0; k < count; ++k) {
+    cv::Mat in_cells(size, CV_8U, cv::Scalar(255));
+    ClearCells(masks->frame_cells[sampled[k]], masks->cell_px, cv::Mat(), &in_cells);
+    const cv::Mat rigid = in_cells(box) == 0;
+    cv::Mat(cv::min(low, greys[k])).copyTo(low, rigid);
+    cv::Mat(cv::max(high, greys[k])).copyTo(high, rigid);
+    cv::add(frames_seen, cv::Scalar(1), frames_seen, rigid);
+  }
+  // Constant: within the absolute and the relative tolerance (an exposure that changes along the
+  // capture scales the rig's grey levels); seen in fewer than two frames: kept, as it cannot tell.
+  cv::Mat range = high - low, tolerance = (high + low) * (0.5 * options.trim_relative_range) + options.trim_max_range;
+  cv::Mat rig = ((range <= tolerance) | (frames_seen < 2)) & (masks->capture(box) == 0);
+  const int close = std::max(1, static_cast<int>(std::lround(2 * scale)));
+  cv::morphologyEx(rig, rig, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * close + 1, 2 * close + 1}));
+  const int margin = static_cast<int>(std::lround(options.trim_margin_px * scale));
+  if (margin > 0) cv::dilate(rig, rig, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * margin + 1, 2 * margin + 1}));
+  rig &= masks->capture(box) == 0;
+  masks->rig_pixels = cv::Mat(size, CV_8U, cv::Scalar(0));
+  rig.copyTo(masks->rig_pixels(box));
+  masks->capture.setTo(255);
+  masks->capture.setTo(0, masks->rig_pixels);
 }
 
 void AddConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOptions& options, CameraMasks* masks) {

@@ -39,6 +39,17 @@ struct CameraMaskOptions {
   double cell_px = 16.0;
   int min_pairs = 8;
   double min_pair_share = 0.05;
+  // The cells' mask is then cut to the pixels of the rig: within the found cells, a pixel whose
+  // grey level (smoothed over 5 x 5) varies over the frames of constancy_frames whose cells
+  // there are rigid by more than trim_max_range grey levels plus trim_relative_range of its
+  // mean is the scene moving behind the rig; what is left, closed and grown by trim_margin_px
+  // (pixels at 640x480: a feature on the rim sees both), is masked. On the generated gripper
+  // (9.4% of the image) the cells alone masked 15.8%. trim_max_range >= 0, trim_relative_range
+  // in [0, 1], trim_margin_px in [0, 32].
+  bool trim_to_pixels = true;
+  double trim_max_range = 8.0;
+  double trim_relative_range = 0.2;
+  double trim_margin_px = 8.0;
   // What holds no feature of the rig (its plain parts) is found by its colour: pixels whose grey
   // level (at a quarter of the resolution) varies by at most this much over up to
   // constancy_frames frames spread over the capture, joined to what the features found, are in
@@ -62,6 +73,9 @@ struct CameraMasks {
   // camera; empty when nothing was found.
   std::vector<cv::Mat> frame_cells;
   double cell_px = 0;
+  // CV_8U at the image size: 255 where, within the cells, the pixels are the rig's
+  // (TrimToConstantPixels); empty: the cells whole.
+  cv::Mat rig_pixels;
 
   // True when every pixel of every frame is the scene.
   bool Empty() const { return capture.empty(); }
@@ -83,6 +97,11 @@ struct CameraMaskResult {
 CameraMaskResult FindRigidToCamera(const std::vector<FrameFeatures>& features, const Camera& camera,
                                    const std::vector<Rigid3d>& kinematic_world_from_camera,
                                    const std::vector<ImagePair>& pairs, const CameraMaskOptions& options);
+
+// Cuts `masks` (found by FindRigidToCamera) from its cells to the pixels of the rig: those of
+// constant colour over the frames (`images`, CV_8UC3, the capture's) where their cell is rigid,
+// with trim_margin_px around them (CameraMaskOptions). No change when nothing was found.
+void TrimToConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOptions& options, CameraMasks* masks);
 
 // Adds to `masks` (found by FindRigidToCamera) the pixels of constant colour joined to what it
 // found: the plain parts of a rig (`images`, CV_8UC3, the capture's frames). No change when

@@ -1,8 +1,10 @@
 #include "mvf/recon/camera_mask.h"
 
+#include <cmath>
 #include <cstdint>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "mvf/util/random.h"
 
@@ -103,6 +105,57 @@ TEST(FindRigidToCamera, MasksWhatStaysInPlaceAndInTheFramesThatSeeIt) {
     EXPECT_EQ(kept_scene, scene_points) << "frame " << f;
     for (const Eigen::Vector2d& k : kept.keypoints) EXPECT_FALSE(k.x() < 150 && k.y() > 370) << "frame " << f;
   }
+}
+
+// Frames of the arc scene as images: the scene a texture that changes from frame to frame, the
+// gripper a disc of fixed texture (centre (80, 425), radius 35) under an exposure that changes by
+// up to 8%, the backdrop a fixed texture over its corner in frames 8-11. The cells found from the
+// features are cut to the disc and the backdrop's corner, with the margin around them.
+TEST(TrimToConstantPixels, CutsTheCellsToThePixelsOfTheRig) {
+  const ArcScene scene = MakeArcScene();
+  CameraMaskOptions options;
+  options.min_pairs = 3;
+  CameraMaskResult found = FindRigidToCamera(scene.features, scene.camera, scene.world_from_camera, scene.pairs, options);
+  ASSERT_FALSE(found.masks.Empty());
+  const cv::Rect lower_left(0, 300, 300, 180);
+  const int cells_there = cv::countNonZero(found.masks.capture(lower_left) == 0);
+  ASSERT_EQ(found.masks.capture.at<std::uint8_t>(375, 150), 0);  // in the cells, 86 px from the disc's centre
+  Rng rng(5);
+  auto texture = [&](int cells) {
+    cv::Mat coarse(480 / cells, 640 / cells, CV_8UC3), fine;
+    cv::randu(coarse, cv::Scalar::all(0), cv::Scalar::all(255));
+    cv::resize(coarse, fine, cv::Size(640, 480), 0, 0, cv::INTER_LINEAR);
+    return fine;
+  };
+  cv::setRNGSeed(5);
+  const cv::Mat rig_texture = texture(8) * 0.4 + cv::Scalar::all(40), backdrop = texture(4) * 0.3;
+  cv::Mat disc(480, 640, CV_8U, cv::Scalar(0));
+  cv::circle(disc, {80, 425}, 35, cv::Scalar(255), cv::FILLED);
+  cv::Mat corner(480, 640, CV_8U, cv::Scalar(0));
+  corner(cv::Rect(490, 0, 150, 100)).setTo(255);
+  std::vector<cv::Mat> images;
+  for (int f = 0; f < 16; ++f) {
+    cv::Mat image = texture(8);
+    cv::Mat rig = rig_texture * rng.Uniform(0.92, 1.08);
+    rig.copyTo(image, disc);
+    if (f >= 8 && f < 12) backdrop.copyTo(image, corner);
+    images.push_back(image);
+  }
+  TrimToConstantPixels(images, options, &found.masks);
+  const cv::Mat& mask = found.masks.capture;
+  // The whole disc in every frame, and no more than the margin around it.
+  const double grown_disc = M_PI * std::pow(35 + options.trim_margin_px, 2);
+  EXPECT_LT(cv::countNonZero(mask(lower_left) == 0), 1.1 * grown_disc);
+  EXPECT_GT(cells_there, 2 * grown_disc);
+  for (const int f : {0, 9, 15}) {
+    const cv::Mat frame = found.masks.Frame(f);
+    EXPECT_EQ(cv::countNonZero(frame & disc), 0) << "frame " << f;
+  }
+  EXPECT_EQ(mask.at<std::uint8_t>(375, 150), 255);
+  EXPECT_EQ(mask.at<std::uint8_t>(425, 80 + 35 + 2 * options.trim_margin_px), 255);
+  // The backdrop in the frames that see it.
+  EXPECT_EQ(found.masks.Frame(9).at<std::uint8_t>(50, 560), 0);
+  EXPECT_EQ(found.masks.Frame(2).at<std::uint8_t>(50, 560), 255);
 }
 
 TEST(FindRigidToCamera, FindsNothingInAScene) {

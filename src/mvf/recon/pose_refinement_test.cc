@@ -78,8 +78,9 @@ TEST(RefinePoses, RecoversPosesFromNoisyKinematicPriorsNearTheInformationLimit) 
 }
 
 // The gripper's fingers in every frame: what of them holds features is found rigid to the camera
-// and masked (in every frame), no scene point is lost to the mask beyond the cells on its rim, and
-// the poses stay near the information limit.
+// and masked (in every frame), no more than the margin around them is lost to the mask (its cells
+// cut to the rig's pixels: 10.7% masked against the fingers' 9.4%), and the poses stay near the
+// information limit.
 TEST(RefinePoses, MasksTheGripperInView) {
   testing::ScopedTempDir dir;
   RigOverlayOptions rig;
@@ -91,8 +92,8 @@ TEST(RefinePoses, MasksTheGripperInView) {
   const cv::Mat truth = cv::imread((dir.path() / "capture/truth/rig_mask.png").string(), cv::IMREAD_GRAYSCALE);
   const cv::Mat& found = result.camera_masks.capture;
   const double covered = cv::countNonZero(truth & (found == 0)) / static_cast<double>(cv::countNonZero(truth));
-  EXPECT_GT(covered, 0.9);
-  EXPECT_LT(result.rigid_to_camera_share, 2.0 * cv::countNonZero(truth) / static_cast<double>(truth.total()));
+  EXPECT_GT(covered, 0.98);
+  EXPECT_LT(result.rigid_to_camera_share, 1.3 * cv::countNonZero(truth) / static_cast<double>(truth.total()));
   for (int f : {0, 7, 15}) {
     const cv::Mat frame = result.camera_masks.Frame(f);
     EXPECT_GT(cv::countNonZero(truth & (frame == 0)), 0.8 * cv::countNonZero(truth)) << "frame " << f;
