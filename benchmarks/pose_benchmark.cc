@@ -493,7 +493,8 @@ int main(int argc, char** argv) {
       const mvf::bench::GeneratedScene clean = mvf::bench::GenerateScene(synth, scratch);
       run_ours(clean, true, &pooled[0], gripper_seeds);
       const mvf::PoseRefinementResult masked = mvf::RefinePoses(clean.images, clean.cameras, clean.kinematic,
-                                                                clean.capture.pose_accuracy, options, {}, nullptr, scene_pixels);
+                                                                clean.capture.pose_accuracy, options, {}, nullptr,
+                                                                scene_pixels);
       pooled[1].Add(mvf::EvaluateCameraPoses(masked.world_from_camera, clean.truth.world_from_camera));
     }
     std::vector<std::string> header = {"gripper (seeds 1.." + std::to_string(gripper_seeds) + ", accuracy stated)"};

@@ -184,9 +184,9 @@ void TrimToConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOp
   const int count = std::min<int>(options.constancy_frames, static_cast<int>(images.size()));
   std::vector<int> sampled(count);
   std::vector<cv::Mat> greys(count);  // the box of each sampled frame, grey, smoothed over 5 x 5
-  for (int k = 0; k < count; ++k) sampled[k] = static_cast<int>(static_cast<std::size_t>(k) * (images.size() - 1) / std::max(1, count - 1));
-  for (const int f : sampled) {
-    if (images[f].size() != size) return;
+  for (int k = 0; k < count; ++k) {
+    sampled[k] = static_cast<int>(static_cast<std::size_t>(k) * (images.size() - 1) / std::max(1, count - 1));
+    if (images[sampled[k]].size() != size) return;
   }
   tbb::parallel_for(0, count, [&](int k) {
     cv::cvtColor(images[sampled[k]](box), greys[k], cv::COLOR_BGR2GRAY);
@@ -208,12 +208,13 @@ void TrimToConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOp
   }
   // Constant: within the absolute and the relative tolerance (an exposure that changes along the
   // capture scales the rig's grey levels); seen in fewer than two frames: kept, as it cannot tell.
-  cv::Mat range = high - low, tolerance = (high + low) * (0.5 * options.trim_relative_range) + options.trim_max_range;
+  const cv::Mat range = high - low;
+  const cv::Mat tolerance = (high + low) * (0.5 * options.trim_relative_range) + options.trim_max_range;
   cv::Mat rig = ((range <= tolerance) | (frames_seen < 2)) & (masks->capture(box) == 0);
-  const int close = std::max(1, static_cast<int>(std::lround(2 * scale)));
-  cv::morphologyEx(rig, rig, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * close + 1, 2 * close + 1}));
+  auto disc = [](int radius) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * radius + 1, 2 * radius + 1}); };
+  cv::morphologyEx(rig, rig, cv::MORPH_CLOSE, disc(std::max(1, static_cast<int>(std::lround(2 * scale)))));
   const int margin = static_cast<int>(std::lround(options.trim_margin_px * scale));
-  if (margin > 0) cv::dilate(rig, rig, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * margin + 1, 2 * margin + 1}));
+  if (margin > 0) cv::dilate(rig, rig, disc(margin));
   rig &= masks->capture(box) == 0;
   masks->rig_pixels = cv::Mat(size, CV_8U, cv::Scalar(0));
   rig.copyTo(masks->rig_pixels(box));
