@@ -44,8 +44,8 @@ struct CameraMaskOptions {
   // there are rigid by more than trim_max_range grey levels plus trim_relative_range of its
   // mean is the scene moving behind the rig; what is left, closed and grown by trim_margin_px
   // (pixels at 640x480: a feature on the rim sees both), is masked. On the generated gripper
-  // (9.4% of the image) the cells alone masked 15.8%. trim_max_range >= 0, trim_relative_range
-  // in [0, 1], trim_margin_px in [0, 32].
+  // (9.4% of the image, seeds 1-5) the cells alone masked 15.8%, cut 11.3%.
+  // trim_max_range >= 0, trim_relative_range in [0, 1], trim_margin_px in [0, 32].
   bool trim_to_pixels = true;
   double trim_max_range = 8.0;
   double trim_relative_range = 0.2;
