@@ -7,7 +7,9 @@
 // against the rendered depth, point count and time per stage; writes JSON. The last row gives
 // Level 1 in total (refinement + stereo + fusion) and the peak memory of the process.
 //   build/benchmarks/dense_benchmark [--seeds 1] [--frames 60] [--path arc] [--dense-config F.json] [--no-colmap]
-//     [--ours-only] [--ablations] [--json out.json]
+//     [--ours-only] [--ablations] [--gripper] [--no-camera-mask] [--json out.json]
+// --gripper puts the gripper's fingers and a cable in view of every frame (and the share of their
+// pixels that got a depth in a column); --no-camera-mask gives the stereo no mask of them.
 // --ablations adds one row per step of the stereo and fusion with that step off, or on for a step
 // that is off by default (on our refined poses), so that each step is measured on the same scenes.
 
@@ -20,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "generated_scene.h"
 #include "mvf/eval/camera_errors.h"
@@ -54,6 +57,7 @@ struct MethodResult {
   std::vector<double> recall_seen = std::vector<double>(kThresholds.size(), 0.0), fscore_seen = recall_seen;
   mvf::DepthMapErrors depth;
   double points = 0, pose_s = 0, stereo_s = 0, fusion_s = 0;
+  double rig_depth_share = 0;  // with --gripper: the share of the rig's pixels that got a depth
   int runs = 0;
 };
 
@@ -63,7 +67,7 @@ int main(int argc, char** argv) {
   mvf::KeepFreedMemory();
   CLI::App app("Level 1 dense reconstruction benchmark.");
   int seeds = 1, frames = 60;
-  bool no_colmap = false, ours_only = false, ablations = false;
+  bool no_colmap = false, ours_only = false, ablations = false, gripper = false, no_camera_mask = false;
   std::string json_path = "dense_benchmark.json", dense_config;
   app.add_option("--seeds", seeds, "scenes (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
@@ -71,6 +75,8 @@ int main(int argc, char** argv) {
   app.add_option("--path", path, "camera path of the generated scenes: arc, two_heights, spiral or lawnmower");
   app.add_option("--dense-config", dense_config, "JSON of DenseOptions for our rows (as `dense` in run --config)");
   app.add_flag("--no-colmap", no_colmap, "skip the COLMAP-poses row");
+  app.add_flag("--gripper", gripper, "the gripper's fingers and a cable in view of every frame");
+  app.add_flag("--no-camera-mask", no_camera_mask, "the stereo without Level 1's mask of what moves with the camera");
   app.add_flag("--ours-only", ours_only, "only our row (for tuning)");
   app.add_flag("--ablations", ablations, "add a row per stereo/fusion step with that step switched");
   app.add_option("--json", json_path, "where to write the results");
@@ -121,7 +127,9 @@ int main(int argc, char** argv) {
     synth.seed = seed;
     synth.num_frames = frames;
     synth.path.type = path;
+    synth.rig.gripper = synth.rig.cable = gripper;
     const mvf::bench::GeneratedScene scene = mvf::bench::GenerateScene(synth, scratch);
+    const cv::Mat rig = gripper ? mvf::ReadGreyImage(scratch / "truth/rig_mask.png") : cv::Mat();
     const mvf::Capture& capture = scene.capture;
     const mvf::GroundTruth& truth = scene.truth;
     const mvf::PointCloud surface = mvf::ReadPointCloudPly(scratch / truth.surface);
@@ -150,6 +158,7 @@ int main(int argc, char** argv) {
     mvf::Timer timer;
     const mvf::PoseRefinementResult refined = mvf::RefinePoses(images, cameras, kinematic, scene.capture.pose_accuracy, mvf::PoseRefinementOptions());
     const double pose_s = timer.ElapsedSeconds();
+    const mvf::CameraMasks masks = no_camera_mask ? mvf::CameraMasks() : refined.camera_masks;
 
     // The cloud's (or mesh samples') F-scores, aligned and absolute, into `r`.
     auto score = [&](const mvf::PointCloud& cloud, const mvf::CameraErrors& errors, MethodResult& r) {
@@ -174,12 +183,22 @@ int main(int argc, char** argv) {
                    const mvf::SparseVisibility& sparse, const mvf::DenseOptions& options, double seconds) {
       MethodResult& r = results[method];
       const mvf::DenseResult dense = mvf::ReconstructDense(
-          images, cameras, poses, sparse, mvf::DepthRangesFromSparsePoints(poses, sparse), options);
+          images, cameras, poses, sparse, mvf::DepthRangesFromSparsePoints(poses, sparse), options, {}, masks);
       const mvf::CameraErrors errors = mvf::EvaluateCameraPoses(poses, truth.world_from_camera);
       score(dense.cloud, errors, r);
       for (std::size_t k = 0; k < dense.depth_maps.size(); ++k) {
         mvf::CompareDepthMaps(mvf::DepthToMillimetres(dense.depth_maps[k].depth), true_depths_mm[dense.depth_maps[k].frame],
                               &r.depth);
+      }
+      if (!rig.empty()) {
+        double with_depth = 0, on_rig = 0;
+        for (const mvf::FusedDepthMap& map : dense.depth_maps) {
+          cv::Mat rig_here;
+          cv::resize(rig, rig_here, map.depth.size(), 0, 0, cv::INTER_NEAREST);
+          with_depth += cv::countNonZero((map.depth > 0) & (rig_here > 0));
+          on_rig += cv::countNonZero(rig_here);
+        }
+        r.rig_depth_share += (on_rig > 0 ? with_depth / on_rig : 0.0) / seeds;
       }
       r.pose_s += seconds / seeds;
       r.stereo_s += dense.stereo_s / seeds;
@@ -226,7 +245,8 @@ int main(int argc, char** argv) {
   mvf::TextTable table({"method (" + std::to_string(seeds) + " x " + std::to_string(frames) + " frames)", "F@2mm",
                         "F@5mm", "F@10mm", "F@25mm", "P@5mm", "R@5mm", "P@10mm", "R@10mm", "R@5mm table", "R@5mm objects",
                         "F@5mm seen", "F@10mm seen", "R@10mm seen", "F@5mm abs", "depth median mm",
-                        "depth p90 mm", "depth complete", "points", "poses s", "stereo s", "fusion s"});
+                        "depth p90 mm", "depth complete", "rig with depth", "points", "poses s", "stereo s",
+                        "fusion s"});
   nlohmann::json json = nlohmann::json::array();
   for (const std::string& method : methods) {
     const MethodResult& r = results[method];
@@ -240,7 +260,7 @@ int main(int argc, char** argv) {
                   mvf::FormatFixed(r.recall_seen[2], 3),
                   mvf::FormatFixed(r.fscore_absolute_5mm, 3), mvf::FormatFixed(1000 * depth.median, 2),
                   mvf::FormatFixed(1000 * depth.p90, 2), mvf::FormatFixed(r.depth.Completeness(), 3),
-                  std::to_string(static_cast<long>(r.points)), mvf::FormatFixed(r.pose_s, 1),
+                  gripper && method != kMesh ? mvf::FormatFixed(r.rig_depth_share, 4) : "-", std::to_string(static_cast<long>(r.points)), mvf::FormatFixed(r.pose_s, 1),
                   mvf::FormatFixed(r.stereo_s, 1), mvf::FormatFixed(r.fusion_s, 1)});
     json.push_back({{"method", method}, {"fscore_aligned", r.fscore_aligned}, {"thresholds_mm", {2, 5, 10, 25}},
                     {"precision", r.precision}, {"recall", r.recall},
@@ -248,6 +268,7 @@ int main(int argc, char** argv) {
                     {"fscore_seen", r.fscore_seen}, {"recall_seen", r.recall_seen},
                     {"fscore_absolute_5mm", r.fscore_absolute_5mm}, {"depth_median_mm", 1000 * depth.median},
                     {"depth_p90_mm", 1000 * depth.p90}, {"depth_completeness", r.depth.Completeness()},
+                    {"rig_depth_share", r.rig_depth_share},
                     {"points", r.points}, {"poses_s", r.pose_s}, {"stereo_s", r.stereo_s}, {"fusion_s", r.fusion_s}});
   }
   std::printf("%d scenes, %d frames each, path %s\n%s", seeds, frames, path.c_str(), table.ToString().c_str());
@@ -256,6 +277,7 @@ int main(int argc, char** argv) {
   std::printf("Level 1 in total (our refinement + stereo + fusion): %.1f s wall per scene; peak memory %.2f GiB\n",
               level1_s, peak_gib);
   mvf::WriteJsonAtomically(json_path, {{"benchmark", "dense"}, {"seeds", seeds}, {"frames", frames}, {"path", path},
+                                       {"gripper", gripper}, {"camera_mask", !no_camera_mask},
                                        {"level1_s", level1_s}, {"seen_share", seen_share}, {"peak_gib", peak_gib},
                                        {"results", json}});
   std::printf("json: %s\n", json_path.c_str());
