@@ -260,7 +260,8 @@ int main(int argc, char** argv) {
                   mvf::FormatFixed(r.recall_seen[2], 3),
                   mvf::FormatFixed(r.fscore_absolute_5mm, 3), mvf::FormatFixed(1000 * depth.median, 2),
                   mvf::FormatFixed(1000 * depth.p90, 2), mvf::FormatFixed(r.depth.Completeness(), 3),
-                  gripper && method != kMesh ? mvf::FormatFixed(r.rig_depth_share, 4) : "-", std::to_string(static_cast<long>(r.points)), mvf::FormatFixed(r.pose_s, 1),
+                  gripper && method != kMesh ? mvf::FormatFixed(r.rig_depth_share, 4) : "-",
+                  std::to_string(static_cast<long>(r.points)), mvf::FormatFixed(r.pose_s, 1),
                   mvf::FormatFixed(r.stereo_s, 1), mvf::FormatFixed(r.fusion_s, 1)});
     json.push_back({{"method", method}, {"fscore_aligned", r.fscore_aligned}, {"thresholds_mm", {2, 5, 10, 25}},
                     {"precision", r.precision}, {"recall", r.recall},
