@@ -125,25 +125,25 @@ struct ErrorRow {
   nlohmann::json json;
 };
 
+// The mean of `values` (0 when empty).
+double Mean(const std::vector<double>& values) {
+  return values.empty() ? 0.0 : std::accumulate(values.begin(), values.end(), 0.0) / values.size();
+}
+
 ErrorRow MakeErrorRow(const std::string& method, const MethodErrors& e) {
   const mvf::ErrorStats r = mvf::ComputeErrorStats(e.rotation_deg), t = mvf::ComputeErrorStats(e.translation_m);
   const mvf::ErrorStats ar = mvf::ComputeErrorStats(e.aligned_rotation_deg);
   const mvf::ErrorStats at = mvf::ComputeErrorStats(e.aligned_translation_m);
-  auto mean = [](const std::vector<double>& values) {
-    double sum = 0;
-    for (double v : values) sum += v;
-    return values.empty() ? 0.0 : sum / values.size();
-  };
   const std::string priors = e.prior_rotation_deg.empty() ? "-"
-                                                          : mvf::FormatFixed(mean(e.prior_rotation_deg), 3) + " / " +
-                                                                mvf::FormatFixed(1000 * mean(e.prior_translation_m), 2);
+                                                          : mvf::FormatFixed(Mean(e.prior_rotation_deg), 3) + " / " +
+                                                                mvf::FormatFixed(1000 * Mean(e.prior_translation_m), 2);
   return {{method, mvf::FormatFixed(r.median, 3), mvf::FormatFixed(r.p90, 3), mvf::FormatFixed(1000 * t.median, 2),
            mvf::FormatFixed(1000 * t.p90, 2), mvf::FormatFixed(ar.median, 3), mvf::FormatFixed(1000 * at.median, 2),
            priors, mvf::FormatFixed(e.seconds, 2)},
           {{"method", method}, {"rotation_deg_median", r.median}, {"rotation_deg_p90", r.p90},
            {"position_mm_median", 1000 * t.median}, {"position_mm_p90", 1000 * t.p90},
            {"aligned_rotation_deg_median", ar.median}, {"aligned_position_mm_median", 1000 * at.median},
-           {"prior_rotation_deg", mean(e.prior_rotation_deg)}, {"prior_translation_mm", 1000 * mean(e.prior_translation_m)},
+           {"prior_rotation_deg", Mean(e.prior_rotation_deg)}, {"prior_translation_mm", 1000 * Mean(e.prior_translation_m)},
            {"time_s", e.seconds}}};
 }
 
@@ -506,12 +506,9 @@ int main(int argc, char** argv) {
       gripper_table.AddRow(row.cells);
       json["gripper"].push_back(row.json);
     }
-    auto mean = [](const std::vector<double>& values) {
-      return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
-    };
     std::printf("\n%smasked: %.1f%% found, the rig's true pixels %.1f%% (means over the scenes)\n",
-                gripper_table.ToString().c_str(), 100 * mean(found_share), 100 * mean(true_share));
-    json["gripper_masked_share"] = {{"found", mean(found_share)}, {"true", mean(true_share)}};
+                gripper_table.ToString().c_str(), 100 * Mean(found_share), 100 * Mean(true_share));
+    json["gripper_masked_share"] = {{"found", Mean(found_share)}, {"true", Mean(true_share)}};
   }
 
   // Evidence of placement: per scene of seeds 1..placement_seeds, the arm's errors independent

@@ -43,6 +43,16 @@ void ClearCells(const cv::Mat& cells, double cell, const cv::Mat& within, cv::Ma
   }
 }
 
+// Up to constancy_frames indexes of `num_images` frames, spread evenly over the capture.
+std::vector<int> SpreadFrames(int num_images, const CameraMaskOptions& options) {
+  const int count = std::min(options.constancy_frames, num_images);
+  std::vector<int> frames(count);
+  for (int k = 0; k < count; ++k) {
+    frames[k] = static_cast<int>(static_cast<std::size_t>(k) * (num_images - 1) / std::max(1, count - 1));
+  }
+  return frames;
+}
+
 double DescriptorCosine(const FrameFeatures& a, int i, const FrameFeatures& b, int j) {
   const std::int32_t dot = DescriptorDot(a.descriptors.ptr<std::int16_t>(i), b.descriptors.ptr<std::int16_t>(j));
   return dot * static_cast<double>(a.inverse_norms[i]) * b.inverse_norms[j];
@@ -175,19 +185,19 @@ cv::Mat CameraMasks::Frame(int frame) const {
   return mask;
 }
 
-void TrimToConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOptions& options, CameraMasks* masks) {
+void TrimToConstantPixels(const std::vector<cv::Mat>& images, const Camera& camera, const CameraMaskOptions& options,
+                          CameraMasks* masks) {
   if (masks->Empty() || masks->frame_cells.empty() || !options.trim_to_pixels || images.size() < 2) return;
   const cv::Size size = masks->capture.size();
   const cv::Rect box = cv::boundingRect(masks->capture == 0);
   if (box.area() == 0) return;
-  const double scale = std::hypot(size.width, size.height) / 800.0;  // matching.h's ImageScale
-  const int count = std::min<int>(options.constancy_frames, static_cast<int>(images.size()));
-  std::vector<int> sampled(count);
-  std::vector<cv::Mat> greys(count);  // the box of each sampled frame, grey, smoothed over 5 x 5
-  for (int k = 0; k < count; ++k) {
-    sampled[k] = static_cast<int>(static_cast<std::size_t>(k) * (images.size() - 1) / std::max(1, count - 1));
-    if (images[sampled[k]].size() != size) return;
+  const double scale = ImageScale(camera);
+  const std::vector<int> sampled = SpreadFrames(static_cast<int>(images.size()), options);
+  const int count = static_cast<int>(sampled.size());
+  for (const int f : sampled) {
+    if (images[f].size() != size) return;
   }
+  std::vector<cv::Mat> greys(count);  // the box of each sampled frame, grey, smoothed over 5 x 5
   tbb::parallel_for(0, count, [&](int k) {
     cv::cvtColor(images[sampled[k]](box), greys[k], cv::COLOR_BGR2GRAY);
     greys[k].convertTo(greys[k], CV_32F);
@@ -210,12 +220,13 @@ void TrimToConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOp
   // capture scales the rig's grey levels); seen in fewer than two frames: kept, as it cannot tell.
   const cv::Mat range = high - low;
   const cv::Mat tolerance = (high + low) * (0.5 * options.trim_relative_range) + options.trim_max_range;
-  cv::Mat rig = ((range <= tolerance) | (frames_seen < 2)) & (masks->capture(box) == 0);
+  const cv::Mat found = masks->capture(box) == 0;
+  cv::Mat rig = ((range <= tolerance) | (frames_seen < 2)) & found;
   auto disc = [](int radius) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * radius + 1, 2 * radius + 1}); };
   cv::morphologyEx(rig, rig, cv::MORPH_CLOSE, disc(std::max(1, static_cast<int>(std::lround(2 * scale)))));
   const int margin = static_cast<int>(std::lround(options.trim_margin_px * scale));
   if (margin > 0) cv::dilate(rig, rig, disc(margin));
-  rig &= masks->capture(box) == 0;
+  rig &= found;
   masks->rig_pixels = cv::Mat(size, CV_8U, cv::Scalar(0));
   rig.copyTo(masks->rig_pixels(box));
   masks->capture.setTo(255);
@@ -227,10 +238,9 @@ void AddConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOptio
   const cv::Size size = masks->capture.size();
   const cv::Size small((size.width + 3) / 4, (size.height + 3) / 4);
   // The grey range of each pixel over frames spread over the capture.
-  const int count = std::min<int>(options.constancy_frames, static_cast<int>(images.size()));
   cv::Mat low(small, CV_8U, cv::Scalar(255)), high(small, CV_8U, cv::Scalar(0));
-  for (int k = 0; k < count; ++k) {
-    const cv::Mat& image = images[static_cast<std::size_t>(k) * (images.size() - 1) / std::max(1, count - 1)];
+  for (const int f : SpreadFrames(static_cast<int>(images.size()), options)) {
+    const cv::Mat& image = images[f];
     if (image.size() != size) return;
     cv::Mat grey, reduced;
     cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);

@@ -98,10 +98,11 @@ CameraMaskResult FindRigidToCamera(const std::vector<FrameFeatures>& features, c
                                    const std::vector<Rigid3d>& kinematic_world_from_camera,
                                    const std::vector<ImagePair>& pairs, const CameraMaskOptions& options);
 
-// Cuts `masks` (found by FindRigidToCamera) from its cells to the pixels of the rig: those of
-// constant colour over the frames (`images`, CV_8UC3, the capture's) where their cell is rigid,
-// with trim_margin_px around them (CameraMaskOptions). No change when nothing was found.
-void TrimToConstantPixels(const std::vector<cv::Mat>& images, const CameraMaskOptions& options, CameraMasks* masks);
+// Cuts `masks` (found by FindRigidToCamera for `camera`) from its cells to the pixels of the rig:
+// those of constant colour over the frames (`images`, CV_8UC3, the capture's) where their cell is
+// rigid, with trim_margin_px around them (CameraMaskOptions). No change when nothing was found.
+void TrimToConstantPixels(const std::vector<cv::Mat>& images, const Camera& camera, const CameraMaskOptions& options,
+                          CameraMasks* masks);
 
 // Adds to `masks` (found by FindRigidToCamera) the pixels of constant colour joined to what it
 // found: the plain parts of a rig (`images`, CV_8UC3, the capture's frames). No change when

@@ -141,7 +141,7 @@ TEST(TrimToConstantPixels, CutsTheCellsToThePixelsOfTheRig) {
     if (f >= 8 && f < 12) backdrop.copyTo(image, corner);
     images.push_back(image);
   }
-  TrimToConstantPixels(images, options, &found.masks);
+  TrimToConstantPixels(images, scene.camera, options, &found.masks);
   const cv::Mat& mask = found.masks.capture;
   // The whole disc in every frame, and no more than the margin around it.
   const double grown_disc = M_PI * std::pow(35 + options.trim_margin_px, 2);

@@ -481,7 +481,7 @@ class Refinement {
         std::all_of(cameras_.begin(), cameras_.end(), [&](const Camera& c) { return c == cameras_[0]; });
     if (one_camera) {
       CameraMaskResult found = FindRigidToCamera(features_, cameras_[0], kinematic_, pairs_, options_.camera_mask);
-      TrimToConstantPixels(images_, options_.camera_mask, &found.masks);
+      TrimToConstantPixels(images_, cameras_[0], options_.camera_mask, &found.masks);
       AddConstantPixels(images_, options_.camera_mask, &found.masks);
       result_.camera_masks = std::move(found.masks);
       result_.rigid_to_camera_share = result_.camera_masks.MaskedShare();
