@@ -175,7 +175,7 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
     ceres_problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 6, 6>(new PriorCost(
                                        options.hand_eye_prior_rotation_deg * M_PI / 180,
                                        options.hand_eye_prior_translation_m)),
-                                   nullptr, hand_eye.data());
+                                   new ceres::CauchyLoss(1.0), hand_eye.data());
   }
 
   auto rms = [&]() {

@@ -25,7 +25,10 @@ struct BundleAdjustmentOptions {
   // A weak prior on the hand-eye offset (how far the calibration may be off), per axis, > 0. It
   // matters only where the images cannot tell the offset: when every optical axis passes through
   // one point at one distance (a ring), moving all cameras along their axes equals scaling the
-  // world, and the translation along the axis is left to this prior.
+  // world, and the translation along the axis is left to this prior. Its tail is heavy (a Cauchy
+  // loss on the offset in these sigmas): mounts 5-10 cm off their nominal calibration are common,
+  // and where the images do tell such an offset the prior pulls it back by little (a 7 cm / 1 deg
+  // mount: 1.30 -> 0.27 mm from the information limit's, pose_benchmark's faults table).
   double hand_eye_prior_rotation_deg = 2.0;
   double hand_eye_prior_translation_m = 0.02;
   double loss_scale_px = 1.0;     // Huber loss on reprojection errors, pixels, > 0

@@ -58,6 +58,21 @@ TEST(RunBundleAdjustment, HandEyePriorHoldsTheOffsetARingCannotObserve) {
   }
 }
 
+// A camera mount 7 cm / 1 deg from its nominal calibration, mostly along the optical axis (what
+// the weak hand-eye prior holds alone on an even ring), on an uneven ring whose images tell it:
+// the prior's heavy tail lets the images have it (0.012 deg / 0.50 mm off here; the Gaussian
+// prior of 2 cm it had before held it 10.1 mm short).
+TEST(RunBundleAdjustment, AMountFarFromItsCalibrationIsFoundWhereTheImagesTellIt) {
+  Rng rng(testing::TestSeed());
+  const Camera camera = Camera::Pinhole(640, 480, 600);
+  BundleAdjustmentProblem problem = RingProblem(camera, rng, /*uneven=*/true);
+  const Rigid3d hand_eye = Rigid3d::FromRotationVector(Eigen::Vector3d(0.012, -0.01, 0.008), {0.02, -0.015, 0.065});
+  for (Rigid3d& pose : problem.kinematic_world_from_camera) pose = pose * hand_eye.Inverse();
+  const BundleAdjustmentResult result = RunBundleAdjustment(problem, BundleAdjustmentOptions());
+  EXPECT_LT(RotationDistanceDeg(result.kinematic_camera_from_camera, hand_eye), 0.05);
+  EXPECT_LT((result.kinematic_camera_from_camera.translation - hand_eye.translation).norm(), 0.001);
+}
+
 // Exact keypoints of a distorted camera, the kinematic poses off by a known per-frame error of up
 // to ~2 deg / 2 cm and a hand-eye offset of 1 deg / 1 cm, priors too wide to pull: the adjustment
 // lands on the exact reprojection, which it does in so few iterations only with correct

@@ -25,6 +25,9 @@ class Residuals {
     centre_.setZero();
     for (const int f : input.frames) centre_ += (*input.world_from_camera)[f].translation;
     centre_ /= n_;
+    // The adjustment's hand-eye prior has a Cauchy loss (recon/bundle_adjustment.cc): at the
+    // estimate it weighs as a Gaussian one of sigmas sqrt(1 + s) times wider, s its squared norm.
+    if (hand_eye_) hand_eye_weight_ = 1 / std::sqrt(1 + HandEyeResidual(input.kinematic_camera_from_camera).squaredNorm());
   }
 
   int Rows() const { return 6 * n_ + (hand_eye_ ? 6 : 0); }
@@ -57,13 +60,15 @@ class Residuals {
         r[(3 + c) * n_ + k] = delta.translation[c] / translation_sigma;
       }
     }
-    if (hand_eye_) {
-      const Eigen::Vector3d rotation_vector = hand_eye.RotationVector();
-      for (int c = 0; c < 3; ++c) {
-        r[6 * n_ + c] = rotation_vector[c] / (input_.hand_eye_prior->rotation_deg * kDegToRad);
-        r[6 * n_ + 3 + c] = hand_eye.translation[c] / input_.hand_eye_prior->translation_m;
-      }
-    }
+    if (hand_eye_) r.tail<6>() = hand_eye_weight_ * HandEyeResidual(hand_eye);
+    return r;
+  }
+
+  // The hand-eye prior's residual, in its sigmas.
+  Eigen::Matrix<double, 6, 1> HandEyeResidual(const Rigid3d& hand_eye) const {
+    Eigen::Matrix<double, 6, 1> r;
+    r << hand_eye.RotationVector() / (input_.hand_eye_prior->rotation_deg * kDegToRad),
+        hand_eye.translation / input_.hand_eye_prior->translation_m;
     return r;
   }
 
@@ -118,6 +123,7 @@ class Residuals {
   const int n_;
   const bool hand_eye_;
   Eigen::Vector3d centre_;
+  double hand_eye_weight_ = 1;  // on the hand-eye prior's rows
 };
 
 }  // namespace
