@@ -153,19 +153,26 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
     const FusionView& view = views[r];
     const ViewGeometry& g = geometry[r];
     cv::Mat fused = cv::Mat::zeros(view.depth.size(), CV_32F);
-    // Neighbour n maps reference camera points to its camera frame: rotation_n * x + translation_n.
+    // Per neighbour, with R, t its camera from the reference's and K_n its intrinsics, the products
+    // the loop below needs, formed once: a reference camera point x lands at the neighbour's
+    // homogeneous pixel K_n (R x + t) (whose third coordinate is its depth there, K_n's last row
+    // being (0, 0, 1)), and the neighbour's pixel (u, v) at depth z back at z R^T K_n^-1 (u, v, 1)
+    // - R^T t in the reference camera.
     struct Link {
       const FusionView* view;
-      const ViewGeometry* geometry;
-      Eigen::Matrix3f rotation;  // neighbour_from_reference
-      Eigen::Vector3f translation;
+      Eigen::Matrix3f to_pixel;  // K_n R
+      Eigen::Vector3f to_pixel_offset;  // K_n t
+      Eigen::Matrix3f from_pixel;  // R^T K_n^-1
+      Eigen::Vector3f from_pixel_offset;  // R^T t
     };
     std::vector<Link> links;
     for (int n : view.neighbours) {
       if (n == static_cast<int>(r)) continue;
       const Rigid3d relative = views[n].world_from_camera.Inverse() * view.world_from_camera;
-      links.push_back({&views[n], &geometry[n], relative.rotation.toRotationMatrix().cast<float>(),
-                       relative.translation.cast<float>()});
+      const Eigen::Matrix3f rotation = relative.rotation.toRotationMatrix().cast<float>();
+      const Eigen::Vector3f translation = relative.translation.cast<float>();
+      links.push_back({&views[n], geometry[n].k * rotation, geometry[n].k * translation,
+                       rotation.transpose() * geometry[n].k_inverse, rotation.transpose() * translation});
     }
     PointCloud& out = per_view[r];
     for (int y = 0; y < view.depth.rows; ++y) {
@@ -179,23 +186,24 @@ FusionResult FuseDepthMaps(const std::vector<FusionView>& views, const FusionOpt
         float weights = own_weight;
         int agreeing = 0, violations = 0;
         for (const Link& link : links) {
-          const Eigen::Vector3f in_neighbour = link.rotation * point + link.translation;
-          if (in_neighbour.z() <= 0) continue;
-          const Eigen::Vector3f projected = link.geometry->k * in_neighbour;
-          const int u = static_cast<int>(std::lround(projected.x() / projected.z()));
-          const int v = static_cast<int>(std::lround(projected.y() / projected.z()));
-          if (u < 0 || v < 0 || u >= link.view->depth.cols || v >= link.view->depth.rows) continue;
-          const float neighbour_depth = link.view->depth.at<float>(v, u);
+          const Eigen::Vector3f projected = link.to_pixel * point + link.to_pixel_offset;
+          if (projected.z() <= 0) continue;
+          const float pu = projected.x() / projected.z(), pv = projected.y() / projected.z();
+          // Rounded to the nearest pixel as std::lround does, the image's bounds tested first.
+          if (!(pu > -0.5f && pv > -0.5f && pu < link.view->depth.cols - 0.5f && pv < link.view->depth.rows - 0.5f)) {
+            continue;
+          }
+          const int u = static_cast<int>(pu + 0.5f), v = static_cast<int>(pv + 0.5f);
+          const float neighbour_depth = link.view->depth.ptr<float>(v)[u];
           if (neighbour_depth <= 0) continue;
           // The neighbour's point, back in the reference frame.
-          const Eigen::Vector3f back = link.rotation.transpose() *
-                                       (neighbour_depth * (link.geometry->k_inverse * Eigen::Vector3f(u, v, 1)) -
-                                        link.translation);
+          const Eigen::Vector3f back =
+              neighbour_depth * (link.from_pixel * Eigen::Vector3f(u, v, 1)) - link.from_pixel_offset;
           if (back.z() <= 0) continue;
           const Eigen::Vector3f reprojected = g.k * back;
           const float ex = reprojected.x() / reprojected.z() - x, ey = reprojected.y() / reprojected.z() - y;
           if (ex * ex + ey * ey > max_reprojection_sq || std::abs(back.z() - d) > max_relative_depth * d) {
-            violations += neighbour_depth > in_neighbour.z() * free_space_factor;
+            violations += neighbour_depth > projected.z() * free_space_factor;
             continue;
           }
           const float neighbour_weight = weight(*link.view, u, v);
