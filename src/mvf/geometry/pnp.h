@@ -1,5 +1,5 @@
-// A camera's pose from pixels and the 3D points under them: OpenCV's PnP-RANSAC (AP3P samples)
-// and a Levenberg-Marquardt refinement on its inliers, with the camera's distortion.
+// A camera's pose from pixels and the 3D points under them: OpenCV's USAC PnP (P3P samples) and a
+// Levenberg-Marquardt refinement on its inliers, with the camera's distortion.
 #pragma once
 
 #include <optional>
