@@ -69,11 +69,13 @@ int main(int argc, char** argv) {
   int video_from = 500;
   std::uint64_t seed = 1;
   std::string json_path = "e2e_benchmark.json", cache;
-  app.add_option("--frames", frame_counts, "frame counts")->delimiter(',');
+  app.add_option("--frames", frame_counts, "frame counts")->delimiter(',')->check(CLI::Range(2, 2000));
   app.add_option("--sizes", sizes, "image sizes, WIDTHxHEIGHT")->delimiter(',');
   app.add_option("--video-from", video_from, "captures of at least this many frames are filmed as a video");
   std::vector<int> room_frame_counts;
-  app.add_option("--room-frames", room_frame_counts, "frame counts of room-size scenes")->delimiter(',');
+  app.add_option("--room-frames", room_frame_counts, "frame counts of room-size scenes (none when not given)")
+      ->delimiter(',')
+      ->check(CLI::Range(2, 2000));
   app.add_option("--seed", seed, "scene seed");
   app.add_option("--cache", cache, "folder that keeps the generated captures between runs");
   app.add_option("--json", json_path, "where to write the results");
