@@ -17,11 +17,11 @@ std::optional<PnpRansacResult> SolvePnpRansac(const std::vector<cv::Point3f>& po
   cv::eigen2cv(camera.K(), K);
   const cv::Mat distortion(1, 5, CV_64F, const_cast<double*>(camera.distortion.data()));
   PnpRansacResult result;
-  // OpenCV's USAC (P3P samples, MSAC scores, local optimisation, and a sequential test that drops
-  // a poor sample's pose after a few points rather than all of them): the known-object detector's
-  // searches that find no object (most of its RANSACs, 100-200 chance matches with up to 8
-  // agreeing) 13 -> 3 ms each against the classic loop's AP3P, the same instances found
-  // (objects/textured_model_detector.cc; the 60-frame e2e capture's detection 1.59 -> 0.91 s).
+  // OpenCV's USAC (P3P samples, MSAC scores, local optimisation) rather than its classic loop of
+  // AP3P samples: the known-object detector's searches that find no object (most of its RANSACs,
+  // 100-200 chance matches with up to 8 agreeing) take 3 ms each instead of 13, and the same
+  // instances are found (objects/textured_model_detector.cc; the 60-frame e2e capture's detection
+  // 1.59 -> 0.91 s; the object benchmark's single-view AUC 0.437 -> 0.465).
   cv::UsacParams usac;
   usac.threshold = options.threshold_px;
   usac.confidence = 0.999;

@@ -27,7 +27,9 @@ class Residuals {
     centre_ /= n_;
     // The adjustment's hand-eye prior has a Cauchy loss (recon/bundle_adjustment.cc): at the
     // estimate it weighs as a Gaussian one of sigmas sqrt(1 + s) times wider, s its squared norm.
-    if (hand_eye_) hand_eye_weight_ = 1 / std::sqrt(1 + HandEyeResidual(input.kinematic_camera_from_camera).squaredNorm());
+    if (hand_eye_) {
+      hand_eye_weight_ = 1 / std::sqrt(1 + HandEyeResidual(input.kinematic_camera_from_camera).squaredNorm());
+    }
   }
 
   int Rows() const { return 6 * n_ + (hand_eye_ ? 6 : 0); }
