@@ -201,11 +201,15 @@ int main(int argc, char** argv) {
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_pose_benchmark";
   nlohmann::json json;
   // Ours on `scene`, into `errors`, with the accuracy stated or estimated.
-  auto run_ours = [&](const mvf::bench::GeneratedScene& scene, bool state_accuracy, MethodErrors* errors, int runs) {
+  // Ours on `scene` with `with` (the benchmark's options by default) and the capture's
+  // `camera_mask` (none by default), its errors and time into `errors` (over `runs` scenes).
+  auto run_ours = [&](const mvf::bench::GeneratedScene& scene, bool state_accuracy, MethodErrors* errors, int runs,
+                      const mvf::PoseRefinementOptions* with = nullptr, const cv::Mat& camera_mask = cv::Mat()) {
     mvf::Timer timer;
     const mvf::PoseRefinementResult refined =
         mvf::RefinePoses(scene.images, scene.cameras, scene.kinematic,
-                         state_accuracy ? scene.capture.pose_accuracy : std::nullopt, options);
+                         state_accuracy ? scene.capture.pose_accuracy : std::nullopt, with ? *with : options, {},
+                         nullptr, camera_mask);
     errors->seconds += timer.ElapsedSeconds() / runs;
     errors->Add(mvf::EvaluateCameraPoses(refined.world_from_camera, scene.truth.world_from_camera));
     errors->prior_rotation_deg.push_back(refined.accuracy.rotation_deg);
@@ -485,17 +489,11 @@ int main(int argc, char** argv) {
       const cv::Mat scene_pixels = rig == 0;
       mvf::PoseRefinementOptions true_mask_only = options;
       true_mask_only.camera_mask.enabled = false;
-      const mvf::PoseRefinementResult given = mvf::RefinePoses(gripper.images, gripper.cameras, gripper.kinematic,
-                                                               gripper.capture.pose_accuracy, true_mask_only, {}, nullptr,
-                                                               scene_pixels);
-      pooled[3].Add(mvf::EvaluateCameraPoses(given.world_from_camera, gripper.truth.world_from_camera));
+      run_ours(gripper, true, &pooled[3], gripper_seeds, &true_mask_only, scene_pixels);
       synth.rig.gripper = synth.rig.cable = false;
       const mvf::bench::GeneratedScene clean = mvf::bench::GenerateScene(synth, scratch);
       run_ours(clean, true, &pooled[0], gripper_seeds);
-      const mvf::PoseRefinementResult masked = mvf::RefinePoses(clean.images, clean.cameras, clean.kinematic,
-                                                                clean.capture.pose_accuracy, options, {}, nullptr,
-                                                                scene_pixels);
-      pooled[1].Add(mvf::EvaluateCameraPoses(masked.world_from_camera, clean.truth.world_from_camera));
+      run_ours(clean, true, &pooled[1], gripper_seeds, nullptr, scene_pixels);
     }
     std::vector<std::string> header = {"gripper (seeds 1.." + std::to_string(gripper_seeds) + ", accuracy stated)"};
     header.insert(header.end(), kErrorColumns.begin(), kErrorColumns.end());
