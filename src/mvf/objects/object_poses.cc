@@ -102,7 +102,7 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
                                       const std::vector<bool>& use_frame, const ObjectPosesOptions& options,
                                       const ShapeEvidence& evidence, const ProgressCallback& progress, const SharedSift* sift,
-                                      const cv::Mat& camera_mask) {
+                                      const cv::Mat& camera_mask, std::unique_ptr<KeypointDetector> detector) {
   THROW_CHECK_OPTIONS(options);
   const std::size_t n = capture.frames.size();
   THROW_CHECK(images.size() == n && world_from_camera.size() == n && (sift == nullptr || sift->size() == n));
@@ -121,10 +121,11 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
     return result;
   }
   Timer timer;
-  const std::unique_ptr<KeypointDetector> detector =
-      options.detection.Make(capture, models);
+  if (!detector) {
+    detector = options.detection.Make(capture, models);
+    result.setup_s = timer.ElapsedSeconds();
+  }
   result.detector = detector->Name();
-  result.setup_s = timer.ElapsedSeconds();
   timer.Restart();
   const bool wants_sift = ImageSiftRequest(options.detection).has_value();
   std::size_t done = 0;

@@ -4,6 +4,7 @@
 // depth maps (objects/shape_detector.h); by default both, combined into one set of objects.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,9 @@ struct ObjectPosesResult {
   // Objects found off the table (ObjectPosesOptions::table_margin_m), not in `objects`.
   std::vector<FusedObject> off_table;
   std::string detector;      // the keypoint detector's name (empty when it did not run)
-  double setup_s = 0;        // making the detector (templates, network weights)
+  // Making the detector (templates, network weights); where it was made beforehand, the caller's
+  // wait for it.
+  double setup_s = 0;
   double detection_s = 0;    // every frame
   double fusion_s = 0;
   std::string BriefReport() const;
@@ -77,12 +80,14 @@ std::vector<CuboidDetection> WithoutMaskedDetections(std::vector<CuboidDetection
 // images' SIFT passes that Level 1 made (see ImageSiftRequest). Detections on `camera_mask`'s
 // black pixels are dropped (WithoutMaskedDetections). `evidence` is what the shape
 // detector reads (Level 1's cloud and depth maps, the table); without it (not Usable()) the
-// shape detector finds nothing. Throws std::runtime_error for a detector that cannot be made
-// (see KeypointDetectors).
+// shape detector finds nothing. `detector`, when given, is options.detection's, made beforehand
+// (a run makes it while the levels below run: scene/pipeline.cc); otherwise it is made here.
+// Throws std::runtime_error for a detector that cannot be made (see KeypointDetectors).
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
                                       const std::vector<bool>& use_frame, const ObjectPosesOptions& options,
                                       const ShapeEvidence& evidence, const ProgressCallback& progress = {},
-                                      const SharedSift* sift = nullptr, const cv::Mat& camera_mask = cv::Mat());
+                                      const SharedSift* sift = nullptr, const cv::Mat& camera_mask = cv::Mat(),
+                                      std::unique_ptr<KeypointDetector> detector = nullptr);
 
 }  // namespace mvf

@@ -57,8 +57,16 @@ class KnownObjectsStage final : public LevelStage {
     if (inputs.options.objects.UsesKeypoints() && !result.model.camera_mask.empty()) {
       camera_mask = ReadGreyImage(inputs.out / result.model.camera_mask);
     }
+    // The detector made while the levels below ran (pipeline.cc); its setup time is what this
+    // level waited for it.
+    Timer setup_timer;
+    std::unique_ptr<KeypointDetector> detector;
+    if (state->keypoint_detector) detector = state->keypoint_detector->get();
+    const double waited_s = setup_timer.ElapsedSeconds();
     result.objects = EstimateObjectPoses(inputs.capture, inputs.known_models, inputs.images, poses, registered,
-                                         inputs.options.objects, evidence, inputs.progress, &inputs.sift, camera_mask);
+                                         inputs.options.objects, evidence, inputs.progress, &inputs.sift, camera_mask,
+                                         std::move(detector));
+    if (state->keypoint_detector) result.objects->setup_s = waited_s;
     for (const FusedObject& object : result.objects->objects) {
       result.model.objects.push_back({object.name, object.world_from_object, object.score, object.views, object.source});
     }

@@ -7,6 +7,8 @@
 #pragma once
 
 #include <filesystem>
+#include <future>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -18,6 +20,7 @@
 #include "mvf/geometry/sift.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/scene_model.h"
+#include "mvf/objects/keypoint_detector.h"
 #include "mvf/objects/object_model.h"
 #include "mvf/scene/pipeline_options.h"
 #include "mvf/scene/run_result.h"
@@ -45,6 +48,10 @@ std::vector<Rigid3d> ModelPoses(const SceneModel& model);
 // maps, computed in this run or read from OUT.
 struct RunState {
   PipelineResult result;
+  // Level 3's keypoint detector, being made on a thread of its own while the levels below run
+  // when this run computes Level 3 with one (null otherwise); Level 3 takes it. The future
+  // belongs to pipeline.cc's RunLevelsAndWrite, which waits for the thread on the way out.
+  std::future<std::unique_ptr<KeypointDetector>>* keypoint_detector = nullptr;
   PointCloud loaded_cloud;  // Level 1's cloud when it was read from OUT
   std::vector<FusedDepthMap> depth_maps;
   // Level 1's cloud: computed in this run, else read from OUT (empty without Level 1).

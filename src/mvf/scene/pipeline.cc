@@ -1,6 +1,8 @@
 #include "mvf/scene/pipeline.h"
 
 #include <algorithm>
+#include <future>
+#include <memory>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +13,7 @@
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/stage_cache.h"
 #include "mvf/util/check.h"
+#include "mvf/util/threads.h"
 #include "mvf/util/timer.h"
 #include "mvf/util/version.h"
 
@@ -68,12 +71,31 @@ void RunLevelsAndWrite(const RunInputs& inputs, RunState* state_pointer, std::ve
   StageCache cache(out);
   const std::string run_key = HashKey({std::string(ProgramVersion()), std::string(BuildId()), CaptureFingerprint(capture)});
   std::string level1_key;
+  std::vector<std::pair<const LevelStage*, std::string>> levels;  // the requested ones, with their keys
   std::vector<std::string> level_keys;
   for (const LevelStage* stage : LevelStages()) {
     if (!options.Requests(stage->Level())) continue;
     const std::string key = HashKey({stage->Level() == 1 ? run_key : level1_key, stage->Key(inputs)});
     if (stage->Level() == 1) level1_key = key;
+    levels.emplace_back(stage, key);
     level_keys.push_back(key);
+  }
+  // Level 3's keypoint detector needs nothing of the levels below (its templates come from the
+  // models), so it is made on a thread of its own at the lowest priority: on what Level 1 leaves
+  // of the two cores (its adjustment is single-threaded), not in Level 3's time: on the 60-frame
+  // e2e capture the templates' 0.88 s of setup became no wait, the run 18.37 -> 17.99 s (three
+  // alternating runs each). Declared before the levels run, so that its destructor waits for
+  // the thread whichever way this function is left.
+  std::future<std::unique_ptr<KeypointDetector>> keypoint_detector;
+  if (options.Requests(3) && options.objects.UsesKeypoints() &&
+      !(level1 && cache.Holds("level3", levels.back().second))) {
+    keypoint_detector = std::async(std::launch::async, [&] {
+      LowerThisThreadsPriority();
+      return options.objects.detection.Make(capture, inputs.known_models);
+    });
+    state.keypoint_detector = &keypoint_detector;
+  }
+  for (const auto& [stage, key] : levels) {
     if (level1 && LoadCached(*stage, key, cache, inputs, &state)) continue;
     // Forgotten until it is done again, so that a run stopped halfway does not trust it.
     const std::string name = "level" + std::to_string(stage->Level());

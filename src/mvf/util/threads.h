@@ -6,4 +6,8 @@ namespace mvf {
 // For libraries with their own thread pools (Ceres, COLMAP).
 int AvailableThreads();
 
+// Gives the calling thread the lowest scheduling priority (Linux: nice 19 for this thread only;
+// elsewhere nothing), so that work started ahead of need runs on cores the rest leaves idle.
+void LowerThisThreadsPriority();
+
 }  // namespace mvf
