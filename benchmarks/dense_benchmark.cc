@@ -82,9 +82,13 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "where to write the results");
   CLI11_PARSE(app, argc, argv);
 
+  // The mesh has a row of its own unless --dense-config turns it off (run makes it only with --mesh).
   mvf::DenseOptions dense_options;
+  dense_options.mesh.enabled = true;
   if (!dense_config.empty()) {
-    dense_options = mvf::PipelineOptionsFromJson(nlohmann::json{{"dense", mvf::ReadJsonFile(dense_config)}}, dense_config).dense;
+    nlohmann::json options = dense_options;
+    options.merge_patch(mvf::ReadJsonFile(dense_config));
+    dense_options = mvf::PipelineOptionsFromJson(nlohmann::json{{"dense", options}}, dense_config).dense;
   }
   // Only our row makes the mesh (its own row); the others compare clouds.
   mvf::DenseOptions no_mesh = dense_options;

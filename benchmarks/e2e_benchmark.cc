@@ -10,9 +10,10 @@
 // video: the arm's errors and the look-at jitter change smoothly over 50 frames, as a 30 Hz
 // camera's do. --room-frames adds room-size scenes at each size: a walk around the table at
 // standing height, turning between the objects and the walls, in a room with 6 cabinets along them
-// (synth --path room --cabinets 6). Writes JSON.
+// (synth --path room --cabinets 6). --mesh makes every run's surface mesh too (run --mesh). Writes
+// JSON.
 //   build/benchmarks/e2e_benchmark [--frames 60,120] [--sizes 640x480,1280x720] [--video-from 500]
-//                                  [--room-frames 100] [--seed 1] [--cache DIR] [--json out.json]
+//                                  [--room-frames 100] [--seed 1] [--mesh] [--cache DIR] [--json out.json]
 // --cache keeps the generated captures in DIR between runs (the pipeline always reruns).
 
 #include <malloc.h>
@@ -77,6 +78,8 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::Range(2, 2000));
   app.add_option("--seed", seed, "scene seed");
+  mvf::PipelineOptions options;
+  app.add_flag("--mesh", options.dense.mesh.enabled, "every run also makes the surface mesh (run --mesh)");
   app.add_option("--cache", cache, "folder that keeps the generated captures between runs");
   app.add_option("--json", json_path, "where to write the results");
   CLI11_PARSE(app, argc, argv);
@@ -151,7 +154,7 @@ int main(int argc, char** argv) {
       StartRun();
       const mvf::Timer timer;
       const mvf::PipelineResult result = mvf::RunPipeline(
-          capture_folder, out, mvf::PipelineOptions(), [&](std::string_view stage, std::size_t, std::size_t) {
+          capture_folder, out, options, [&](std::string_view stage, std::size_t, std::size_t) {
             const std::lock_guard<std::mutex> lock(mutex);
             if (stage != current) next_stage(std::string(stage));
           });

@@ -17,6 +17,8 @@ int RunCommand(int argc, char** argv) {
   app.add_option("capture", capture, "capture folder (with scene.json)")->required();
   app.add_option("-o,--out", out, "output folder")->required();
   app.add_option("--levels", options.levels, "levels to run, e.g. --levels 1,2 (default 1,2,3)")->delimiter(',');
+  app.add_flag("--mesh", options.dense.mesh.enabled,
+               "also Level 1's TSDF surface mesh, OUT/mesh.ply (the viewer's surface layer; as dense.mesh.enabled)");
   app.add_flag("--debug", options.debug,
                "also write Level 2's virtual depth maps and instance labels and Level 3's detections to OUT/debug/");
   app.add_option("--objects-by", options.objects.detector,

@@ -19,7 +19,9 @@
 namespace mvf {
 
 struct SurfaceMeshOptions {
-  bool enabled = true;            // false: no mesh
+  // Made only on request (run --mesh): it is for viewing and export (OUT/mesh.ply, the viewer's
+  // surface layer), nothing downstream reads it, and it was 1.2 s of the 60-frame e2e run's 18.1.
+  bool enabled = false;
   // TSDF voxel edge, > 0; at least the views' median pixel footprint (depth / focal length), and
   // coarser where the surface seen would give more than max_triangles; the truncation grows with it.
   double voxel_size_m = 0.002;

@@ -126,6 +126,7 @@ TEST(Pipeline, LevelOneThenLevelTwoWriteTheirOutputs) {
   Synthesize(synth, dir.path() / "capture", false);
   PipelineOptions options;
   options.levels = {1};
+  options.dense.mesh.enabled = true;  // as run --mesh
   const PipelineResult result = RunPipeline(dir.path() / "capture", dir.path() / "out", options);
   const SceneModel model = ReadSceneModel(dir.path() / "out/scene_model.json", 10);
   EXPECT_EQ(model.levels, std::vector<int>{1});
@@ -267,7 +268,12 @@ TEST(Pipeline, ACameraWithK3RunsAndAFailureAfterALevelSaysWhatOutHolds) {
   options.levels = {1};
   const PipelineResult result = RunPipeline(dir.path() / "capture", dir.path() / "out", options);
   EXPECT_EQ(ReadColmapText(dir.path() / "out/colmap").cameras.at(1), camera);
-  EXPECT_TRUE(ReadSceneModel(dir.path() / "out/scene_model.json", 6).HasLevel(1));
+  const SceneModel model = ReadSceneModel(dir.path() / "out/scene_model.json", 6);
+  EXPECT_TRUE(model.HasLevel(1));
+  // No mesh unless asked for (run --mesh).
+  EXPECT_EQ(model.stages, (std::vector<std::string>{"pose_refinement", "stereo", "fusion"}));
+  EXPECT_TRUE(model.surface_mesh.empty());
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out/mesh.ply"));
 
   std::filesystem::create_directories(dir.path() / "blocked");
   WriteFileAtomically(dir.path() / "blocked/colmap", "a file where the run writes a folder");
