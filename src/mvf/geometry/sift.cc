@@ -92,7 +92,11 @@ std::vector<int> SelectSift(const SiftFeatures& features, const SiftRequest& req
 }
 
 SharedSift::SharedSift(const std::vector<cv::Mat>& images, const SiftRequest& request)
-    : images_(&images), request_(request), once_(new std::once_flag[images.size()]), features_(images.size()) {}
+    : images_(&images),
+      request_(request),
+      once_(new std::once_flag[images.size()]),
+      made_(new std::atomic<bool>[images.size()]()),
+      features_(images.size()) {}
 
 SharedSift::SharedSift(const SharedSift& whole, std::vector<std::size_t> frames)
     : whole_(&whole), frames_(std::move(frames)), request_(whole.request_) {
@@ -102,8 +106,17 @@ SharedSift::SharedSift(const SharedSift& whole, std::vector<std::size_t> frames)
 const SiftFeatures& SharedSift::Frame(std::size_t frame) const {
   THROW_CHECK(frame < size());
   if (whole_) return whole_->Frame(frames_[frame]);
-  std::call_once(once_[frame], [&] { features_[frame] = DetectSift((*images_)[frame], request_); });
+  std::call_once(once_[frame], [&] {
+    features_[frame] = DetectSift((*images_)[frame], request_);
+    made_[frame].store(true, std::memory_order_release);
+  });
   return features_[frame];
+}
+
+const SiftFeatures* SharedSift::IfMade(std::size_t frame) const {
+  THROW_CHECK(frame < size());
+  if (whole_) return whole_->IfMade(frames_[frame]);
+  return made_[frame].load(std::memory_order_acquire) ? &features_[frame] : nullptr;
 }
 
 }  // namespace mvf

@@ -6,6 +6,7 @@
 // Reference: D. Lowe, Distinctive Image Features from Scale-Invariant Keypoints, IJCV 2004.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <memory>
 #include <mutex>
@@ -60,6 +61,9 @@ class SharedSift {
   SharedSift(const SharedSift& whole, std::vector<std::size_t> frames);
 
   const SiftFeatures& Frame(std::size_t frame) const;
+  // Frame(frame) where it has been made already, else null (never makes it: for work that must
+  // not hold up whoever makes the passes).
+  const SiftFeatures* IfMade(std::size_t frame) const;
   const SiftRequest& request() const { return request_; }
   std::size_t size() const { return whole_ ? frames_.size() : images_->size(); }
 
@@ -69,6 +73,7 @@ class SharedSift {
   std::vector<std::size_t> frames_;  // into `whole_`
   SiftRequest request_;
   std::unique_ptr<std::once_flag[]> once_;
+  std::unique_ptr<std::atomic<bool>[]> made_;
   mutable std::vector<SiftFeatures> features_;
 };
 

@@ -70,8 +70,9 @@ std::string ObjectPosesResult::BriefReport() const {
   std::ostringstream out;
   out << objects.size() << " objects";
   if (!detector.empty()) {
-    out << "; " << count << " detections (" << detector << ", setup " << setup_s << " s, " << detection_s << " s), "
-        << fusion.BriefReport();
+    out << "; " << count << " detections (" << detector << ", setup " << setup_s << " s, " << detection_s << " s";
+    if (frames_beforehand > 0) out << ", " << frames_beforehand << " frames detected in beforehand";
+    out << "), " << fusion.BriefReport();
   }
   if (shape.seconds > 0) out << "; " << shape.BriefReport();
   if (!off_table.empty()) out << "; " << off_table.size() << " off the table, not reported";
@@ -98,11 +99,29 @@ std::vector<CuboidDetection> WithoutMaskedDetections(std::vector<CuboidDetection
   return detections;
 }
 
+PreparedKeypoints PrepareKeypoints(const Capture& capture, const std::vector<ObjectModel>& models,
+                                   const std::vector<cv::Mat>& images, const ObjectPosesOptions& options,
+                                   const SharedSift* sift, const std::atomic<bool>& stop) {
+  PreparedKeypoints prepared;
+  prepared.detector = options.detection.Make(capture, models);
+  const std::optional<SiftRequest> request = ImageSiftRequest(options.detection);
+  if (!sift || !request || !sift->request().Covers(*request)) return prepared;
+  const std::size_t n = capture.frames.size();
+  THROW_CHECK(images.size() == n && sift->size() == n);
+  prepared.detections.resize(n);
+  for (std::size_t f = 0; f < n && !stop.load(std::memory_order_relaxed); ++f) {
+    if (const SiftFeatures* features = sift->IfMade(f)) {
+      prepared.detections[f] = prepared.detector->Detect(f, images[f], capture.frames[f].camera, features);
+    }
+  }
+  return prepared;
+}
+
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
                                       const std::vector<bool>& use_frame, const ObjectPosesOptions& options,
                                       const ShapeEvidence& evidence, const ProgressCallback& progress, const SharedSift* sift,
-                                      const cv::Mat& camera_mask, std::unique_ptr<KeypointDetector> detector) {
+                                      const cv::Mat& camera_mask, PreparedKeypoints prepared) {
   THROW_CHECK_OPTIONS(options);
   const std::size_t n = capture.frames.size();
   THROW_CHECK(images.size() == n && world_from_camera.size() == n && (sift == nullptr || sift->size() == n));
@@ -121,6 +140,7 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
     return result;
   }
   Timer timer;
+  std::unique_ptr<KeypointDetector> detector = std::move(prepared.detector);
   if (!detector) {
     detector = options.detection.Make(capture, models);
     result.setup_s = timer.ElapsedSeconds();
@@ -128,20 +148,29 @@ ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<
   result.detector = detector->Name();
   timer.Restart();
   const bool wants_sift = ImageSiftRequest(options.detection).has_value();
+  THROW_CHECK(prepared.detections.empty() || prepared.detections.size() == n);
   std::size_t done = 0;
   std::mutex progress_mutex;
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t f) {
     if (use_frame.empty() || use_frame[f]) {
-      // A pass is only made for a detector that uses it.
-      const SiftFeatures* features = sift && wants_sift ? &sift->Frame(f) : nullptr;
-      result.detections[f] =
-          WithoutMaskedDetections(detector->Detect(f, images[f], capture.frames[f].camera, features), camera_mask);
+      std::vector<CuboidDetection> found;
+      if (!prepared.detections.empty() && prepared.detections[f]) {
+        found = std::move(*prepared.detections[f]);
+      } else {
+        // A pass is only made for a detector that uses it.
+        const SiftFeatures* features = sift && wants_sift ? &sift->Frame(f) : nullptr;
+        found = detector->Detect(f, images[f], capture.frames[f].camera, features);
+      }
+      result.detections[f] = WithoutMaskedDetections(std::move(found), camera_mask);
     }
     std::lock_guard<std::mutex> lock(progress_mutex);
     ++done;
     if (progress) progress("detection", done, n);
   });
   result.detection_s = timer.ElapsedSeconds();
+  for (std::size_t f = 0; f < prepared.detections.size(); ++f) {
+    result.frames_beforehand += prepared.detections[f] && (use_frame.empty() || use_frame[f]);
+  }
   std::vector<DetectionView> views(n);
   for (std::size_t f = 0; f < n; ++f) views[f] = {capture.frames[f].camera, world_from_camera[f], result.detections[f]};
   result.fusion = FusePoses(views, models, options.fusion);

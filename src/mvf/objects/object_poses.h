@@ -4,7 +4,9 @@
 // depth maps (objects/shape_detector.h); by default both, combined into one set of objects.
 #pragma once
 
+#include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,7 +54,8 @@ struct ObjectPosesResult {
   // Making the detector (templates, network weights); where it was made beforehand, the caller's
   // wait for it.
   double setup_s = 0;
-  double detection_s = 0;    // every frame
+  double detection_s = 0;    // every frame not detected in beforehand
+  int frames_beforehand = 0;  // frames whose detections were made beforehand (PreparedKeypoints)
   double fusion_s = 0;
   std::string BriefReport() const;
 };
@@ -74,20 +77,36 @@ std::vector<FusedObject> OnTheTable(const std::vector<FusedObject>& objects, con
 // backdrop that turns with the camera. An object the gripper hides in part keeps its detection.
 std::vector<CuboidDetection> WithoutMaskedDetections(std::vector<CuboidDetection> detections, const cv::Mat& camera_mask);
 
+// options.detection's detector made before Level 3 runs, with the detections it made then.
+struct PreparedKeypoints {
+  std::unique_ptr<KeypointDetector> detector;
+  // Per frame, its detections (before WithoutMaskedDetections) where they were made.
+  std::vector<std::optional<std::vector<CuboidDetection>>> detections;
+};
+
+// Makes options.detection's detector and, for a detector on SIFT features that `sift` covers,
+// detects in each frame whose pass `sift` already holds (SharedSift::IfMade: it never makes one,
+// so it holds up none of the stages that do), in frame order, until `stop` is set. Throws as
+// EstimateObjectPoses does for a detector that cannot be made.
+PreparedKeypoints PrepareKeypoints(const Capture& capture, const std::vector<ObjectModel>& models,
+                                   const std::vector<cv::Mat>& images, const ObjectPosesOptions& options,
+                                   const SharedSift* sift, const std::atomic<bool>& stop);
+
 // `images` (BGR, per frame) seen from `world_from_camera` (the refined poses where Level 1 ran,
 // else the kinematic ones); only the frames with `use_frame` true are detected in (all when
 // empty: Level 1 leaves out the frames it could not register). `sift`, when given, holds the
 // images' SIFT passes that Level 1 made (see ImageSiftRequest). Detections on `camera_mask`'s
 // black pixels are dropped (WithoutMaskedDetections). `evidence` is what the shape
 // detector reads (Level 1's cloud and depth maps, the table); without it (not Usable()) the
-// shape detector finds nothing. `detector`, when given, is options.detection's, made beforehand
-// (a run makes it while the levels below run: scene/pipeline.cc); otherwise it is made here.
-// Throws std::runtime_error for a detector that cannot be made (see KeypointDetectors).
+// shape detector finds nothing. `prepared`, when it holds a detector, is PrepareKeypoints's for
+// the same inputs (a run makes it while the levels below run: scene/pipeline.cc); otherwise the
+// detector is made here. Throws std::runtime_error for a detector that cannot be made (see
+// KeypointDetectors).
 ObjectPosesResult EstimateObjectPoses(const Capture& capture, const std::vector<ObjectModel>& models,
                                       const std::vector<cv::Mat>& images, const std::vector<Rigid3d>& world_from_camera,
                                       const std::vector<bool>& use_frame, const ObjectPosesOptions& options,
                                       const ShapeEvidence& evidence, const ProgressCallback& progress = {},
                                       const SharedSift* sift = nullptr, const cv::Mat& camera_mask = cv::Mat(),
-                                      std::unique_ptr<KeypointDetector> detector = nullptr);
+                                      PreparedKeypoints prepared = {});
 
 }  // namespace mvf

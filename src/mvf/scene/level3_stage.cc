@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "mvf/io/detection_io.h"
 #include "mvf/io/file_stamp.h"
@@ -12,6 +13,7 @@
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/pipeline.h"
 #include "mvf/util/registry_json.h"
+#include "mvf/util/threads.h"
 #include "mvf/util/timer.h"
 
 namespace mvf {
@@ -57,16 +59,16 @@ class KnownObjectsStage final : public LevelStage {
     if (inputs.options.objects.UsesKeypoints() && !result.model.camera_mask.empty()) {
       camera_mask = ReadGreyImage(inputs.out / result.model.camera_mask);
     }
-    // The detector made while the levels below ran (pipeline.cc); its setup time is what this
-    // level waited for it.
+    // The detector and detections made while the levels below ran (pipeline.cc); its setup time
+    // is what this level waited for them.
     Timer setup_timer;
-    std::unique_ptr<KeypointDetector> detector;
-    if (state->keypoint_detector) detector = state->keypoint_detector->get();
+    PreparedKeypoints prepared;
+    if (state->keypoints_ahead) prepared = state->keypoints_ahead->Take();
     const double waited_s = setup_timer.ElapsedSeconds();
     result.objects = EstimateObjectPoses(inputs.capture, inputs.known_models, inputs.images, poses, registered,
                                          inputs.options.objects, evidence, inputs.progress, &inputs.sift, camera_mask,
-                                         std::move(detector));
-    if (state->keypoint_detector) result.objects->setup_s = waited_s;
+                                         std::move(prepared));
+    if (state->keypoints_ahead) result.objects->setup_s = waited_s;
     for (const FusedObject& object : result.objects->objects) {
       result.model.objects.push_back({object.name, object.world_from_object, object.score, object.views, object.source});
     }
@@ -111,6 +113,26 @@ class KnownObjectsStage final : public LevelStage {
 };
 
 }  // namespace
+
+KeypointsAhead::KeypointsAhead(const RunInputs& inputs)
+    : future_(std::async(std::launch::async, [this, &inputs] {
+        LowerThisThreadsPriority();
+        tbb::task_arena alone(1);
+        return alone.execute([&] {
+          return PrepareKeypoints(inputs.capture, inputs.known_models, inputs.images, inputs.options.objects,
+                                  &inputs.sift, stop_);
+        });
+      })) {}
+
+KeypointsAhead::~KeypointsAhead() {
+  stop_ = true;
+  if (future_.valid()) future_.wait();
+}
+
+PreparedKeypoints KeypointsAhead::Take() {
+  stop_ = true;
+  return future_.get();
+}
 
 ShapeEvidence MakeShapeEvidence(const PointCloud& cloud, const std::vector<FusedDepthMap>& depth_maps,
                                 const std::vector<Camera>& cameras, const std::vector<Rigid3d>& world_from_camera,

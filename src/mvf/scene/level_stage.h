@@ -6,9 +6,9 @@
 // (integration.cc) and the run's outputs (run_outputs.cc).
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <future>
-#include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -20,8 +20,8 @@
 #include "mvf/geometry/sift.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/scene_model.h"
-#include "mvf/objects/keypoint_detector.h"
 #include "mvf/objects/object_model.h"
+#include "mvf/objects/object_poses.h"
 #include "mvf/scene/pipeline_options.h"
 #include "mvf/scene/run_result.h"
 #include "mvf/scene/stage_cache.h"
@@ -41,6 +41,26 @@ struct RunInputs {
   const ProgressCallback& progress;
 };
 
+// Level 3's keypoint detector and its first detections (objects/object_poses.h's
+// PrepareKeypoints), made on a thread of its own at the lowest priority (util/threads.h) in an
+// arena of its own (TBB's workers, at normal priority, would leave the levels' loops for its
+// parallel ones) while the levels below run: on what Level 1 leaves of the two cores, its
+// adjustment being single-threaded. Destroying it stops the detections and waits for the thread.
+class KeypointsAhead {
+ public:
+  explicit KeypointsAhead(const RunInputs& inputs);
+  ~KeypointsAhead();
+  KeypointsAhead(const KeypointsAhead&) = delete;
+  KeypointsAhead& operator=(const KeypointsAhead&) = delete;
+  // Stops the detections (the frame under way is finished) and returns what was made; rethrows
+  // what making the detector threw. Once.
+  PreparedKeypoints Take();
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::future<PreparedKeypoints> future_;
+};
+
 // The frames' poses in `model` (kinematic until Level 1 refines them).
 std::vector<Rigid3d> ModelPoses(const SceneModel& model);
 
@@ -48,10 +68,10 @@ std::vector<Rigid3d> ModelPoses(const SceneModel& model);
 // maps, computed in this run or read from OUT.
 struct RunState {
   PipelineResult result;
-  // Level 3's keypoint detector, being made on a thread of its own while the levels below run
-  // when this run computes Level 3 with one (null otherwise); Level 3 takes it. The future
-  // belongs to pipeline.cc's RunLevelsAndWrite, which waits for the thread on the way out.
-  std::future<std::unique_ptr<KeypointDetector>>* keypoint_detector = nullptr;
+  // Level 3's keypoint detector and first detections, being made while the levels below run
+  // when this run computes Level 3 with a keypoint detector (null otherwise); Level 3 takes them.
+  // Owned by pipeline.cc's RunLevelsAndWrite.
+  KeypointsAhead* keypoints_ahead = nullptr;
   PointCloud loaded_cloud;  // Level 1's cloud when it was read from OUT
   std::vector<FusedDepthMap> depth_maps;
   // Level 1's cloud: computed in this run, else read from OUT (empty without Level 1).

@@ -1,8 +1,6 @@
 #include "mvf/scene/pipeline.h"
 
 #include <algorithm>
-#include <future>
-#include <memory>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -13,7 +11,6 @@
 #include "mvf/scene/level_stage.h"
 #include "mvf/scene/stage_cache.h"
 #include "mvf/util/check.h"
-#include "mvf/util/threads.h"
 #include "mvf/util/timer.h"
 #include "mvf/util/version.h"
 
@@ -80,20 +77,14 @@ void RunLevelsAndWrite(const RunInputs& inputs, RunState* state_pointer, std::ve
     levels.emplace_back(stage, key);
     level_keys.push_back(key);
   }
-  // Level 3's keypoint detector needs nothing of the levels below (its templates come from the
-  // models), so it is made on a thread of its own at the lowest priority: on what Level 1 leaves
-  // of the two cores (its adjustment is single-threaded), not in Level 3's time: on the 60-frame
-  // e2e capture the templates' 0.88 s of setup became no wait, the run 18.37 -> 17.99 s (three
-  // alternating runs each). Declared before the levels run, so that its destructor waits for
-  // the thread whichever way this function is left.
-  std::future<std::unique_ptr<KeypointDetector>> keypoint_detector;
+  // Level 3's keypoint detector and first detections need nothing the levels below compute (the
+  // templates come from the models, the detections from Level 1's SIFT passes as they exist),
+  // so they are made while those levels run (KeypointsAhead). Declared before the levels run, so
+  // that its destructor stops and waits for the thread whichever way this function is left.
+  std::optional<KeypointsAhead> keypoints_ahead;
   if (options.Requests(3) && options.objects.UsesKeypoints() &&
       !(level1 && cache.Holds("level3", levels.back().second))) {
-    keypoint_detector = std::async(std::launch::async, [&] {
-      LowerThisThreadsPriority();
-      return options.objects.detection.Make(capture, inputs.known_models);
-    });
-    state.keypoint_detector = &keypoint_detector;
+    state.keypoints_ahead = &keypoints_ahead.emplace(inputs);
   }
   for (const auto& [stage, key] : levels) {
     if (level1 && LoadCached(*stage, key, cache, inputs, &state)) continue;
