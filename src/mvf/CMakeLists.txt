@@ -195,7 +195,7 @@ if(MVF_WITH_DOPE)
     "$<INSTALL_INTERFACE:LINKER:-rpath,$<INSTALL_PREFIX>/${MVF_PLUGIN_INSTALL_DIR}>")
   add_dependencies(mvf_object_poses mvf_dope)
 endif()
-mvf_add_test(objects/object_poses_test DEPS mvf_object_poses)
+mvf_add_test(objects/object_poses_test DEPS mvf_object_poses mvf_synth)
 
 # Where the levels meet: known objects over primitives, the dense cloud's labels.
 mvf_add_library(integration SRCS integration/integration.cc integration/cloud_labels.cc DEPS mvf_objects)

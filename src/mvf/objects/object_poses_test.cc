@@ -1,8 +1,12 @@
 #include "mvf/objects/object_poses.h"
 
+#include <atomic>
 #include <cmath>
 
 #include <gtest/gtest.h>
+
+#include "mvf/synth/synthesize.h"
+#include "mvf/util/testing.h"
 
 namespace mvf {
 namespace {
@@ -83,6 +87,57 @@ TEST(OnTheTable, ReportsOnlyWhatStandsOnTheTable) {
   // Without cameras the top is every inlier's hull, the counter's too.
   const TablePlane unlooked = TableOfPlane(Eigen::Vector4d(0, 0, 1, -0.75), cloud, 0.006, {});
   EXPECT_EQ(OnTheTable({at("on the counter", {1.8, 0, 0.75})}, models, unlooked, 0.05, &off).size(), 1u);
+}
+
+// Detections made ahead of Level 3 (scene/level_stage.h's KeypointsAhead) are made only in the
+// frames whose SIFT pass exists, and Level 3 with them finds what it finds without them.
+TEST(PrepareKeypoints, DetectsInTheFramesWithPassesAndChangesNothing) {
+  testing::ScopedTempDir dir;
+  SynthOptions synth;
+  synth.num_frames = 3;
+  synth.width = 320;
+  synth.height = 240;
+  synth.layout.num_primitives = 2;
+  synth.supersampling = 1;
+  synth.surface_spacing = 0.01;
+  Synthesize(synth, dir.path() / "capture", false);
+  const Capture capture = ReadCapture(dir.path() / "capture");
+  const std::vector<ObjectModel> models = LoadObjectModels(capture);
+  const std::vector<cv::Mat> images = ReadCaptureImages(capture);
+  ObjectPosesOptions options;
+  options.detector = "keypoints";
+  const SharedSift sift(images, *ImageSiftRequest(options.detection));
+  sift.Frame(0);
+  sift.Frame(2);
+  EXPECT_EQ(sift.IfMade(1), nullptr);
+  EXPECT_EQ(sift.IfMade(2), &sift.Frame(2));
+  const std::atomic<bool> never_stop{false};
+  PreparedKeypoints prepared = PrepareKeypoints(capture, models, images, options, &sift, never_stop);
+  ASSERT_TRUE(prepared.detector);
+  ASSERT_EQ(prepared.detections.size(), 3u);
+  ASSERT_TRUE(prepared.detections[0] && prepared.detections[2]);
+  EXPECT_FALSE(prepared.detections[1]);
+  EXPECT_GE(prepared.detections[0]->size() + prepared.detections[2]->size(), 1u);  // something to compare
+  EXPECT_EQ(sift.IfMade(1), nullptr);  // it made no pass
+
+  std::vector<Rigid3d> poses;
+  for (const CaptureFrame& frame : capture.frames) poses.push_back(frame.world_from_camera);
+  const ObjectPosesResult alone = EstimateObjectPoses(capture, models, images, poses, {}, options, {}, {}, &sift);
+  const ObjectPosesResult ahead =
+      EstimateObjectPoses(capture, models, images, poses, {}, options, {}, {}, &sift, cv::Mat(), std::move(prepared));
+  EXPECT_EQ(ahead.frames_beforehand, 2);
+  EXPECT_EQ(ahead.setup_s, 0);
+  for (std::size_t f = 0; f < 3; ++f) {
+    ASSERT_EQ(ahead.detections[f].size(), alone.detections[f].size());
+    for (std::size_t d = 0; d < alone.detections[f].size(); ++d) {
+      EXPECT_EQ(ahead.detections[f][d].object, alone.detections[f][d].object);
+      EXPECT_EQ(ahead.detections[f][d].keypoints_px[8], alone.detections[f][d].keypoints_px[8]);
+    }
+  }
+  ASSERT_EQ(ahead.objects.size(), alone.objects.size());
+  for (std::size_t o = 0; o < alone.objects.size(); ++o) {
+    EXPECT_EQ(ahead.objects[o].world_from_object.translation, alone.objects[o].world_from_object.translation);
+  }
 }
 
 }  // namespace
