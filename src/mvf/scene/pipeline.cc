@@ -79,11 +79,13 @@ void RunLevelsAndWrite(const RunInputs& inputs, RunState* state_pointer, std::ve
   }
   // Level 3's keypoint detector and first detections need nothing the levels below compute (the
   // templates come from the models, the detections from Level 1's SIFT passes as they exist),
-  // so they are made while those levels run (KeypointsAhead). Declared before the levels run, so
-  // that its destructor stops and waits for the thread whichever way this function is left.
+  // so they are made while those levels run (KeypointsAhead), where Level 1 runs: without it
+  // Level 3 comes at once, and would wait for a detector made on one core (`--levels 3`: setup
+  // 0.88 -> 1.46 s). Declared before the levels run, so that its destructor stops and waits for
+  // the thread whichever way this function is left.
   std::optional<KeypointsAhead> keypoints_ahead;
-  if (options.Requests(3) && options.objects.UsesKeypoints() &&
-      !(level1 && cache.Holds("level3", levels.back().second))) {
+  if (level1 && options.Requests(3) && options.objects.UsesKeypoints() &&
+      !cache.Holds("level1", levels.front().second) && !cache.Holds("level3", levels.back().second)) {
     state.keypoints_ahead = &keypoints_ahead.emplace(inputs);
   }
   for (const auto& [stage, key] : levels) {
