@@ -69,8 +69,8 @@ std::vector<Rigid3d> ModelPoses(const SceneModel& model);
 struct RunState {
   PipelineResult result;
   // Level 3's keypoint detector and first detections, being made while the levels below run
-  // when this run computes Level 3 with a keypoint detector (null otherwise); Level 3 takes them.
-  // Owned by pipeline.cc's RunLevelsAndWrite.
+  // when this run computes Level 1 and Level 3 with a keypoint detector (null otherwise); Level 3
+  // takes them. Owned by pipeline.cc's RunLevelsAndWrite.
   KeypointsAhead* keypoints_ahead = nullptr;
   PointCloud loaded_cloud;  // Level 1's cloud when it was read from OUT
   std::vector<FusedDepthMap> depth_maps;
