@@ -6,7 +6,6 @@
 
 #include <Eigen/Geometry>
 #include <ceres/ceres.h>
-#include <ceres/rotation.h>
 
 #include "mvf/util/check.h"
 #include "mvf/util/options_json.h"
@@ -29,11 +28,10 @@ struct InverseTransform {
   Eigen::Matrix3d rotation;  // R(-r)
 };
 
-// The pixel of a track's point in a frame: p_camera = correction^-1 kinematic^-1 X, then the
-// camera's projection, where correction = delta hand_eye is the frame's whole correction (its own
-// parameters; the prior below ties it to delta and hand_eye). Its derivatives are written by hand:
-// Ceres's automatic ones carry Jets of 9 through every step.
-class ReprojectionCost final : public ceres::SizedCostFunction<2, 6, 3> {
+// The pixel of a track's point in a frame: p_camera = hand_eye^-1 delta^-1 kinematic^-1 X, then the
+// camera's projection. Its derivatives are written by hand: Ceres's automatic ones carry Jets of 15
+// through every step (adjustment 3.1 -> 2.4 s of a 60-frame scene, the same poses to the digit).
+class ReprojectionCost final : public ceres::SizedCostFunction<2, 6, 6, 3> {
  public:
   ReprojectionCost(const Eigen::Vector2d& observed, const Camera& camera, const Rigid3d& kinematic)
       : observed_(observed), camera_(camera) {
@@ -43,9 +41,11 @@ class ReprojectionCost final : public ceres::SizedCostFunction<2, 6, 3> {
   }
 
   bool Evaluate(const double* const* parameters, double* residuals, double** jacobians) const override {
-    const InverseTransform correction(parameters[0]);
-    const Eigen::Vector3d shifted = rotation_ * Eigen::Map<const Eigen::Vector3d>(parameters[1]) + translation_ - correction.t;
-    const Eigen::Vector3d p = correction.rotation * shifted;
+    const InverseTransform delta(parameters[0]), hand_eye(parameters[1]);
+    const Eigen::Vector3d shifted_delta = rotation_ * Eigen::Map<const Eigen::Vector3d>(parameters[2]) + translation_ - delta.t;
+    const Eigen::Vector3d corrected = delta.rotation * shifted_delta;
+    const Eigen::Vector3d shifted_hand_eye = corrected - hand_eye.t;
+    const Eigen::Vector3d p = hand_eye.rotation * shifted_hand_eye;
     if (p.z() <= 1e-6) return false;
     Eigen::Matrix2d pixel_by_normalized;
     const Eigen::Vector2d pixel = camera_.NormalizedToPixel(p.head<2>() / p.z(), jacobians ? &pixel_by_normalized : nullptr);
@@ -55,14 +55,21 @@ class ReprojectionCost final : public ceres::SizedCostFunction<2, 6, 3> {
     Eigen::Matrix<double, 2, 3> normalized_by_p;
     normalized_by_p << 1 / p.z(), 0, -p.x() / (p.z() * p.z()), 0, 1 / p.z(), -p.y() / (p.z() * p.z());
     const Eigen::Matrix<double, 2, 3> by_p = pixel_by_normalized * normalized_by_p;
+    const Eigen::Matrix<double, 2, 3> by_corrected = by_p * hand_eye.rotation;
+    using Jacobian = Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>>;
     if (jacobians[0]) {
-      Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> j(jacobians[0]);
-      j.leftCols<3>() = by_p * correction.ByRotation(shifted);
-      j.rightCols<3>() = -by_p * correction.rotation;
+      Jacobian j(jacobians[0]);
+      j.leftCols<3>() = by_corrected * delta.ByRotation(shifted_delta);
+      j.rightCols<3>() = -by_corrected * delta.rotation;
     }
     if (jacobians[1]) {
-      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j(jacobians[1]);
-      j = by_p * correction.rotation * rotation_;
+      Jacobian j(jacobians[1]);
+      j.leftCols<3>() = by_p * hand_eye.ByRotation(shifted_hand_eye);
+      j.rightCols<3>() = -by_corrected;
+    }
+    if (jacobians[2]) {
+      Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> j(jacobians[2]);
+      j = by_corrected * delta.rotation * rotation_;
     }
     return true;
   }
@@ -74,42 +81,18 @@ class ReprojectionCost final : public ceres::SizedCostFunction<2, 6, 3> {
   Eigen::Vector3d translation_;
 };
 
-// A transform's 6 parameters [rotation vector, translation] in sigmas.
 struct PriorCost {
   PriorCost(double rotation_sigma, double translation_sigma)
       : rotation_weight(1 / rotation_sigma), translation_weight(1 / translation_sigma) {}
   template <typename T>
-  bool operator()(const T* transform, T* residual) const {
+  bool operator()(const T* delta, T* residual) const {
     for (int k = 0; k < 3; ++k) {
-      residual[k] = T(rotation_weight) * transform[k];
-      residual[k + 3] = T(translation_weight) * transform[k + 3];
+      residual[k] = T(rotation_weight) * delta[k];
+      residual[k + 3] = T(translation_weight) * delta[k + 3];
     }
     return true;
   }
   double rotation_weight, translation_weight;
-};
-
-// A frame's prior: its delta = correction hand_eye^-1 in sigmas, as PriorCost. The frames'
-// corrections, not their deltas, are the parameters, so that each reprojection residual has one
-// camera block, not two: with the hand-eye block in every residual, the Schur elimination of
-// every point also wrote into the hand-eye's row of the reduced system (the 60-frame e2e
-// capture's adjustment 1.27 -> 0.90 s, with the ordering below; the same poses to the digit).
-struct FramePriorCost {
-  explicit FramePriorCost(const PriorCost& prior) : prior(prior) {}
-  template <typename T>
-  bool operator()(const T* correction, const T* hand_eye, T* residual) const {
-    T correction_q[4], inverse_q[4], delta_q[4], delta[6], rotated[3];
-    const T inverse_r[3] = {-hand_eye[0], -hand_eye[1], -hand_eye[2]};
-    ceres::AngleAxisToQuaternion(correction, correction_q);
-    ceres::AngleAxisToQuaternion(inverse_r, inverse_q);
-    ceres::QuaternionProduct(correction_q, inverse_q, delta_q);
-    ceres::QuaternionToAngleAxis(delta_q, delta);
-    // delta's translation: t_c - R_delta t_h.
-    ceres::AngleAxisRotatePoint(delta, hand_eye + 3, rotated);
-    for (int k = 0; k < 3; ++k) delta[k + 3] = correction[k + 3] - rotated[k];
-    return prior(delta, residual);
-  }
-  PriorCost prior;
 };
 
 std::array<double, 6> ToParameters(const Rigid3d& transform) {
@@ -144,13 +127,10 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   THROW_CHECK(problem.prior.rotation_deg > 0 && problem.prior.translation_m > 0);
   THROW_CHECK(problem.prior_scale.empty() || problem.prior_scale.size() == num_frames);
   THROW_CHECK(start == nullptr || start->deltas.size() == num_frames);
-  // Per frame its whole correction delta_i hand_eye (FramePriorCost).
-  std::vector<std::array<double, 6>> corrections(num_frames, std::array<double, 6>{});
+  std::vector<std::array<double, 6>> deltas(num_frames, std::array<double, 6>{});
   std::array<double, 6> hand_eye{};
   if (start) {
-    for (std::size_t i = 0; i < num_frames; ++i) {
-      corrections[i] = ToParameters(start->deltas[i] * start->kinematic_camera_from_camera);
-    }
+    for (std::size_t i = 0; i < num_frames; ++i) deltas[i] = ToParameters(start->deltas[i]);
     hand_eye = ToParameters(start->kinematic_camera_from_camera);
   }
 
@@ -163,6 +143,7 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   auto loss_owner = std::make_unique<ceres::HuberLoss>(options.loss_scale_px);
   ceres::LossFunction* loss = loss_owner.get();
   std::vector<ceres::ResidualBlockId> reprojection_blocks;
+  std::vector<bool> used_frame(num_frames, false);
   for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
     for (const Observation& o : problem.tracks[t].observations) {
       auto cost = std::make_unique<ReprojectionCost>(problem.keypoints[o.frame][o.keypoint], *problem.cameras[o.frame],
@@ -170,23 +151,24 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
       // An observation whose point lies behind its camera at the start cannot be evaluated, and
       // one such residual makes Ceres fail the whole solve at its first evaluation (an initial
       // RMS of inf, "Residual and Jacobian evaluation failed"): it is not added.
-      const double* start_parameters[2] = {corrections[o.frame].data(), problem.points[t].data()};
+      const double* start_parameters[3] = {deltas[o.frame].data(), hand_eye.data(), problem.points[t].data()};
       double residual[2];
       if (!cost->Evaluate(start_parameters, residual, nullptr)) continue;
       reprojection_blocks.push_back(
-          ceres_problem.AddResidualBlock(cost.release(), loss, corrections[o.frame].data(), problem.points[t].data()));
+          ceres_problem.AddResidualBlock(cost.release(), loss, deltas[o.frame].data(), hand_eye.data(), problem.points[t].data()));
+      used_frame[o.frame] = true;
     }
   }
   if (!reprojection_blocks.empty()) loss_owner.release();
   const double rotation_sigma = problem.prior.rotation_deg * M_PI / 180;
-  ceres_problem.AddParameterBlock(hand_eye.data(), 6);
   for (std::size_t i = 0; i < num_frames; ++i) {
     const double scale = problem.prior_scale.empty() ? 1.0 : problem.prior_scale[i];
-    ceres_problem.AddParameterBlock(corrections[i].data(), 6);
-    ceres_problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FramePriorCost, 6, 6, 6>(new FramePriorCost(
-                                       PriorCost(scale * rotation_sigma, scale * problem.prior.translation_m))),
-                                   new ceres::HuberLoss(options.prior_loss_sigmas), corrections[i].data(), hand_eye.data());
+    ceres_problem.AddParameterBlock(deltas[i].data(), 6);
+    ceres_problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 6, 6>(new PriorCost(
+                                       scale * rotation_sigma, scale * problem.prior.translation_m)),
+                                   new ceres::HuberLoss(options.prior_loss_sigmas), deltas[i].data());
   }
+  ceres_problem.AddParameterBlock(hand_eye.data(), 6);
   if (!options.estimate_hand_eye || reprojection_blocks.empty()) {
     ceres_problem.SetParameterBlockConstant(hand_eye.data());
   } else {
@@ -217,16 +199,6 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   solver.max_num_iterations = options.max_iterations;
   solver.num_threads = options.num_threads > 0 ? options.num_threads : AvailableThreads();
   solver.logging_type = ceres::SILENT;
-  // The points are eliminated, the frames and the hand-eye offset form the reduced system. Left
-  // to Ceres, its independent set took the hand-eye block too (no point touches it), and the mixed
-  // block sizes (3 and 6) gave up the Schur eliminator's fixed-size kernels.
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (Eigen::Vector3d& point : problem.points) {
-    if (ceres_problem.HasParameterBlock(point.data())) ordering->AddElementToGroup(point.data(), 0);
-  }
-  for (std::array<double, 6>& correction : corrections) ordering->AddElementToGroup(correction.data(), 1);
-  ordering->AddElementToGroup(hand_eye.data(), 1);
-  solver.linear_solver_ordering = ordering;
   solver.parameter_tolerance = 1e-10;
   // From a previous round's result (start) the problem is nearly quadratic: a large first trust
   // region makes LM's first steps Gauss-Newton's. From Ceres's default (1e4) its damping held back
@@ -244,11 +216,10 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   result.iterations = static_cast<int>(summary.iterations.size());
   result.converged = summary.termination_type == ceres::CONVERGENCE;
   result.kinematic_camera_from_camera = FromParameters(hand_eye);
-  const Rigid3d camera_from_kinematic_camera = result.kinematic_camera_from_camera.Inverse();
   for (std::size_t i = 0; i < num_frames; ++i) {
-    const Rigid3d correction = FromParameters(corrections[i]);
-    result.deltas.push_back(correction * camera_from_kinematic_camera);
-    result.world_from_camera.push_back(problem.kinematic_world_from_camera[i] * correction);
+    result.deltas.push_back(FromParameters(deltas[i]));
+    result.world_from_camera.push_back(problem.kinematic_world_from_camera[i] * result.deltas.back() *
+                                       result.kinematic_camera_from_camera);
   }
   return result;
 }
