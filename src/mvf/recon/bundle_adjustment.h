@@ -39,10 +39,8 @@ struct BundleAdjustmentOptions {
   // Ceres's threads (its own pool, beside TBB's), 0 = all cores. One by default: on two cores a
   // second one made every part of the solve slower, not faster (the Schur elimination 2.6x,
   // locking the reduced system's cells), the same iterations to the digit: 60 frames 2.45 ->
-  // 1.55 s, 120 at 1280x720 8.0 -> 5.3 s. Since each residual has one camera block
-  // (bundle_adjustment.cc) a second thread gives 0.85-0.91 s against 0.91 (the 60-frame e2e
-  // capture), and one leaves the other core to the work that fills it (scene/level_stage.h's
-  // KeypointsAhead). >= 0
+  // 1.55 s, 120 at 1280x720 8.0 -> 5.3 s; and one leaves the other core to the work that fills
+  // it (scene/level_stage.h's KeypointsAhead). >= 0
   int num_threads = 1;
   bool Check(std::string* why) const;
 };
