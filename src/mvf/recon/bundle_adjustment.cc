@@ -143,7 +143,6 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
   auto loss_owner = std::make_unique<ceres::HuberLoss>(options.loss_scale_px);
   ceres::LossFunction* loss = loss_owner.get();
   std::vector<ceres::ResidualBlockId> reprojection_blocks;
-  std::vector<bool> used_frame(num_frames, false);
   for (std::size_t t = 0; t < problem.tracks.size(); ++t) {
     for (const Observation& o : problem.tracks[t].observations) {
       auto cost = std::make_unique<ReprojectionCost>(problem.keypoints[o.frame][o.keypoint], *problem.cameras[o.frame],
@@ -156,7 +155,6 @@ BundleAdjustmentResult RunBundleAdjustment(BundleAdjustmentProblem& problem, con
       if (!cost->Evaluate(start_parameters, residual, nullptr)) continue;
       reprojection_blocks.push_back(
           ceres_problem.AddResidualBlock(cost.release(), loss, deltas[o.frame].data(), hand_eye.data(), problem.points[t].data()));
-      used_frame[o.frame] = true;
     }
   }
   if (!reprojection_blocks.empty()) loss_owner.release();
