@@ -200,9 +200,9 @@ int main(int argc, char** argv) {
   std::map<std::string, MethodErrors> results;
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "mvf_pose_benchmark";
   nlohmann::json json;
-  // Ours on `scene`, into `errors`, with the accuracy stated or estimated.
-  // Ours on `scene` with `with` (the benchmark's options by default) and the capture's
-  // `camera_mask` (none by default), its errors and time into `errors` (over `runs` scenes).
+  // Ours on `scene`, the accuracy stated or estimated, with `with` (the benchmark's options by
+  // default) and the capture's `camera_mask` (none by default): its errors and time into `errors`
+  // (over `runs` scenes).
   auto run_ours = [&](const mvf::bench::GeneratedScene& scene, bool state_accuracy, MethodErrors* errors, int runs,
                       const mvf::PoseRefinementOptions* with = nullptr, const cv::Mat& camera_mask = cv::Mat()) {
     mvf::Timer timer;
