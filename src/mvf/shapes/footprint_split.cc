@@ -170,8 +170,9 @@ int CutAtNotches(const cv::Mat& occupancy, const std::vector<cv::Point>& outline
 }  // namespace
 
 std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, const TablePlane& table,
-                                const FootprintSplitOptions& options, int* parts) {
+                                const FootprintSplitOptions& options, int* parts, bool* by_notch) {
   *parts = 1;
+  if (by_notch) *by_notch = false;
   std::vector<int> part(points.size(), 0);
   if (points.empty()) return part;
   const Rigid3d table_from_world = table.world_from_table.Inverse();
@@ -225,6 +226,7 @@ std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, cons
       return cv::contourArea(a) < cv::contourArea(b);
     });
     best = CutAtNotches(occupancy, *largest, static_cast<float>(options.min_notch_m / cell), min_core, &markers);
+    if (by_notch) *by_notch = best >= 2;
   }
   if (best < 2) return part;
   FloodFromMarkers(distance, occupancy, &markers);

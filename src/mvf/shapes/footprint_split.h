@@ -44,17 +44,18 @@ struct FootprintSplitOptions {
   int max_parts = 4;            // [2, 16]
   // Where the distance finds no neck, a cut between two notches of the outline at least this
   // deep (from its convex hull) that leaves two parts reaching min_core_m (0: no cut), >= 0.
-  // Blobs only: on any object it cut solids that had lost a bite
-  // (docs/decisions/2026-12-22-notch-cut-on-blobs-only.md).
+  // Blobs and poorly fitting solids only: on any object it cut solids that had lost a bite
+  // (primitive_shapes.h's notch_cut_max_score, docs/decisions/2026-12-22-notch-cut-on-blobs-only.md).
   double min_notch_m = 0.005;
   bool Check(std::string* why) const;
 };
 MVF_DECLARE_OPTIONS_JSON(FootprintSplitOptions);
 
 // Per point, the index of its footprint part in [0, parts), or all zero where the footprint has
-// one part. `parts` gets the number of parts (1 when none was split off).
+// one part. `parts` gets the number of parts (1 when none was split off); `by_notch` (optional)
+// whether the parts are the notch cut's.
 std::vector<int> SplitFootprint(const std::vector<Eigen::Vector3d>& points, const TablePlane& table,
-                                const FootprintSplitOptions& options, int* parts);
+                                const FootprintSplitOptions& options, int* parts, bool* by_notch = nullptr);
 
 // The colour step across the border between two parts (points with RGB colours in [0, 1]): over
 // the points of each part within reach_m of the other, the mean colour difference to the

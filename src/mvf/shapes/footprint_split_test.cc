@@ -55,8 +55,10 @@ TEST(SplitFootprint, TwoTouchingCansAreSplitAtTheirNeck) {
   std::vector<int> owner;
   const std::vector<Eigen::Vector3d> points = Points(cans, &owner);
   int parts = 0;
-  const std::vector<int> part = SplitFootprint(points, Table(), {}, &parts);
+  bool by_notch = true;
+  const std::vector<int> part = SplitFootprint(points, Table(), {}, &parts, &by_notch);
   ASSERT_EQ(parts, 2);
+  EXPECT_FALSE(by_notch);
   EXPECT_GT(Agreement(part, owner, 2), 0.98);
 }
 
@@ -88,8 +90,10 @@ TEST(SplitFootprint, ABoxEndOnAgainstACanIsCutBetweenTheNotches) {
   int parts = 0;
   SplitFootprint(points, Table(), without_cut, &parts);
   EXPECT_EQ(parts, 1);  // no neck
-  const std::vector<int> part = SplitFootprint(points, Table(), {}, &parts);
+  bool by_notch = false;
+  const std::vector<int> part = SplitFootprint(points, Table(), {}, &parts, &by_notch);
   ASSERT_EQ(parts, 2);
+  EXPECT_TRUE(by_notch);
   // The cut runs between the notches, 8 mm inside the box's end (where its sides meet the
   // disc): that sliver goes to the can until the parts take the points nearest their solids
   // (primitive_shapes.cc).

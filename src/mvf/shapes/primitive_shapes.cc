@@ -14,7 +14,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, drop_duplicates, duplicate_share)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, notch_cut_max_score, notch_cut_min_part_share, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, drop_duplicates, duplicate_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -28,6 +28,8 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .AtLeast("min_points", min_points, 10)
       .Part("footprint_split", footprint_split)
       .InRange("split_margin", split_margin, 0.0, 1.0)
+      .InRange("notch_cut_max_score", notch_cut_max_score, 0.0, 1.0)
+      .InRange("notch_cut_min_part_share", notch_cut_min_part_share, 0.0, 1.0)
       .AtLeast("split_min_colour_step", split_min_colour_step, 0.0)
       .AtLeast("fragment_margin_m", fragment_margin_m, 0.0)
       .InOpenClosed("fragment_share", fragment_share, 0.0, 1.0)
@@ -130,23 +132,30 @@ struct SplitPart {
 // times: the parts with their fits, or nothing where the split is not kept. Where the object has
 // a solid (`whole`), every part must have one, and the parts' solids must explain more than
 // split_margin of their points more than the whole's does, or no less with a colour step of
-// split_min_colour_step across every part's border; where it has none, the parts whose fits are
-// rejected are left out.
+// split_min_colour_step across every part's border (a cut at a neck only); where it has none,
+// the parts whose fits are rejected are left out.
 std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole, const FitInput& input,
                                      const MergedObject& object, const TablePlane& table,
                                      const PrimitiveShapesOptions& options, int depth) {
   if (depth < 0 || static_cast<int>(input.points.size()) < 2 * options.min_points) return {};
-  // The notch cut only where the object has no solid (a blob of several): an outline loses bites
-  // where no view saw the points, and the parts of a can cut at such bites can explain its
-  // points better than its one solid does (false solids on the sparse and default benchmark
-  // levels, docs/decisions/2026-12-22-notch-cut-on-blobs-only.md).
+  // The notch cut only where the object has no solid (a blob of several) or a solid that fits
+  // it poorly (two objects that one solid explains in part): an outline loses bites where no view
+  // saw the points, and the parts of a can cut at such bites can explain its points better than
+  // its one well-fitting solid does (false solids on the sparse and default benchmark levels,
+  // docs/decisions/2026-12-22-notch-cut-on-blobs-only.md).
   FootprintSplitOptions footprint = options.footprint_split;
-  if (whole) footprint.min_notch_m = 0;
+  if (whole && whole->score >= options.notch_cut_max_score) footprint.min_notch_m = 0;
   int num_parts = 1;
-  const std::vector<int> part = SplitFootprint(input.points, table, footprint, &num_parts);
+  bool by_notch = false;
+  const std::vector<int> part = SplitFootprint(input.points, table, footprint, &num_parts, &by_notch);
   if (num_parts < 2) return {};
   std::vector<FitInput> inputs(num_parts);
   for (std::size_t i = 0; i < part.size(); ++i) inputs[part[i]].Add(input, i);
+  if (whole && by_notch) {
+    for (const FitInput& piece : inputs) {
+      if (piece.points.size() < options.notch_cut_min_part_share * input.points.size()) return {};
+    }
+  }
   std::vector<SplitPart> parts;
   double explained = 0, explained_by_whole = 0;
   std::size_t num_points = 0;
@@ -167,7 +176,8 @@ std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole
   if (explained > explained_by_whole + margin) return parts;
   // Where one solid explains the points as well, the colours decide: every part's border with
   // the rest shows a colour step (the step is symmetric: of two parts, one is enough).
-  if (!whole || options.split_min_colour_step == 0 || explained < explained_by_whole - margin) return {};
+  // Not for a notch cut of a solid: a tall can's halo, cut off at a notch, steps in colour too.
+  if (!whole || by_notch || options.split_min_colour_step == 0 || explained < explained_by_whole - margin) return {};
   for (std::size_t k = 0; k < (inputs.size() == 2 ? 1 : inputs.size()); ++k) {
     FitInput rest;
     for (std::size_t j = 0; j < inputs.size(); ++j) {

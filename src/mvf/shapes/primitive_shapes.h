@@ -7,14 +7,15 @@
 // their normals (the views' class votes can be outnumbered by views that see a can's flat top or
 // a bottle from one side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than min_points
 // points, is rejected. Then touching objects: an object whose footprint on the table has necks
-// or notches (footprint_split.h; the notch cut only where its one fit was rejected: a solid's
-// outline has false notches where no view saw it) is split there, and each part again, up to
-// three levels deep. Where the object has a solid, the split is kept when every part has one
-// and the parts' solids explain (normal-consistent points, as for the type) more than
-// split_margin of the points more than the one solid does, or, where they explain the points
-// no worse, when the cloud's colours step across every part's border (two boxes side by side
-// whose tops one flat solid explains as well); where its fit was rejected (a blob of several
-// objects), the parts whose fits are accepted are kept. Then fragments: a solid with most of its
+// or notches (footprint_split.h; the notch cut only where its one fit was rejected or scores
+// under notch_cut_max_score: a well-fitting solid's outline has false notches where no view saw
+// it) is split there, and each part again, up to three levels deep. Where the object has a
+// solid, the split is kept when every part has one and the parts' solids explain
+// (normal-consistent points, as for the type) more than split_margin of the points more than the
+// one solid does, or, where they explain the points no worse and the cut is at a neck, when the
+// cloud's colours step across every part's border (two boxes side by side whose tops one flat
+// solid explains as well); where its fit was rejected (a blob of several objects), the parts
+// whose fits are accepted are kept. Then fragments: a solid with most of its
 // points (fragment_share) inside a larger solid grown by fragment_margin_m, or on its surface,
 // and found by no more views than it, is part of it (a face of a box split off by a crease in
 // some views, a bottle's base found twice): its points join the larger one's, which is fitted
@@ -62,7 +63,14 @@ struct PrimitiveShapesOptions {
   int min_points = 50;            // >= 10
   bool split_touching = true;
   FootprintSplitOptions footprint_split;
-  double split_margin = 0.1;  // of the object's points, [0, 1]
+  double split_margin = 0.02;  // of the object's points, [0, 1]
+  // The notch cut (footprint_split.h) also on an object whose solid scores under this (two
+  // objects that one solid explains in part; 0: on blobs only), [0, 1]; kept where every part
+  // holds at least notch_cut_min_part_share of the points, [0, 1], and the parts' solids explain
+  // them better by split_margin (the colour step does not decide it: a tall can's halo cut off
+  // at a notch steps in colour too).
+  double notch_cut_max_score = 0.95;
+  double notch_cut_min_part_share = 0.1;
   // Where the parts' solids explain the points no worse than one solid (within split_margin),
   // the split is kept when the cloud's colours step by this much across every part's border
   // (ColourStep, footprint_split.h: about 1 where one texture runs across); 0: off. >= 0

@@ -9,6 +9,47 @@
 namespace mvf {
 namespace {
 
+constexpr double kTableZ = 0.75;
+
+TablePlane Table() {
+  TablePlane table;
+  table.plane = Eigen::Vector4d(0, 0, 1, -kTableZ);
+  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, kTableZ});
+  return table;
+}
+
+// The solids' surfaces above the table (3 mm samples, 0.5 mm noise) as one object the views merged.
+MergedObject OneMergedObject(const std::vector<Primitive>& solids) {
+  Rng rng(testing::TestSeed());
+  MergedObject object;
+  object.views = 20;
+  for (const Primitive& solid : solids) {
+    const SurfaceSamples samples = SampleSurface(solid.ToMesh(), 0.003, rng);
+    for (std::size_t i = 0; i < samples.points.size(); ++i) {
+      if (samples.points[i].z() < kTableZ + 1e-4) continue;
+      object.points.push_back(samples.points[i].cast<double>() + rng.NormalVector3(0.0005));
+      object.normals.push_back(samples.normals[i].cast<double>());
+    }
+  }
+  return object;
+}
+
+// Each true solid's nearest fitted solid is of its type and within 4 mm of it.
+void ExpectEachSolidFitted(const std::vector<FittedPrimitive>& fitted, const std::vector<Primitive>& truth) {
+  for (const Primitive& solid : truth) {
+    SCOPED_TRACE(solid.size.transpose());
+    const FittedPrimitive* nearest = &fitted[0];
+    for (const FittedPrimitive& fit : fitted) {
+      if ((fit.shape.world_from_shape.translation - solid.world_from_shape.translation).norm() <
+          (nearest->shape.world_from_shape.translation - solid.world_from_shape.translation).norm()) {
+        nearest = &fit;
+      }
+    }
+    EXPECT_EQ(nearest->shape.type, solid.type);
+    EXPECT_LT((nearest->shape.world_from_shape.translation - solid.world_from_shape.translation).norm(), 0.004);
+  }
+}
+
 TEST(EstimatePrimitiveShapes, FindsAndFitsEveryObjectOfAnAnalyticScene) {
   Rng rng(testing::TestSeed());
   PrimitiveScene scene;
@@ -51,10 +92,8 @@ TEST(EstimatePrimitiveShapes, FindsAndFitsEveryObjectOfAnAnalyticScene) {
 // A squat can the views voted a cuboid and a flat box they voted a cylinder: each is fitted with the
 // solid that explains its points, unless type_switch_margin is 1 (the class alone decides).
 TEST(FitMergedObjects, TheSolidThatFitsAllThePointsDecidesTheType) {
-  const double z = 0.75;
-  TablePlane table;
-  table.plane = Eigen::Vector4d(0, 0, 1, -z);
-  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, z});
+  const double z = kTableZ;
+  const TablePlane table = Table();
   const std::vector<Primitive> truth = {Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {-0.1, 0, z + 0.03}), 0.04, 0.06),
                                         Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.1, 0, z + 0.02}), {0.12, 0.09, 0.04})};
   Rng rng(testing::TestSeed());
@@ -89,10 +128,8 @@ TEST(FitMergedObjects, TheSolidThatFitsAllThePointsDecidesTheType) {
 // views): a thin solid on the box's face, merged into the box, which is fitted again with all the
 // points.
 TEST(FitMergedObjects, AFaceSplitOffIsMergedBackIntoItsSolid) {
-  const double z = 0.75;
-  TablePlane table;
-  table.plane = Eigen::Vector4d(0, 0, 1, -z);
-  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, z});
+  const double z = kTableZ;
+  const TablePlane table = Table();
   const Primitive box = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.02, -0.01, z + 0.05}), {0.12, 0.09, 0.1});
   Rng rng(testing::TestSeed());
   std::vector<MergedObject> objects(2);
@@ -130,10 +167,8 @@ TEST(FitMergedObjects, AFaceSplitOffIsMergedBackIntoItsSolid) {
 // One can found twice, its copies 13 mm apart (two sheets of its surface in a noisy cloud), and
 // two boxes touching 1 mm apart: the copy fewer views found goes, both boxes stay.
 TEST(FitMergedObjects, OneObjectFoundTwiceKeepsOneSolid) {
-  const double z = 0.75;
-  TablePlane table;
-  table.plane = Eigen::Vector4d(0, 0, 1, -z);
-  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, z});
+  const double z = kTableZ;
+  const TablePlane table = Table();
   const Primitive can = Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {-0.16, 0.16, z + 0.065}), 0.045, 0.13);
   const Primitive left = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.1, 0, z + 0.04}), {0.1, 0.08, 0.08});
   const Primitive right = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.201, 0, z + 0.04}), {0.1, 0.08, 0.08});
@@ -178,48 +213,45 @@ TEST(FitMergedObjects, OneObjectFoundTwiceKeepsOneSolid) {
 // footprint's necks into three solids, each fitted to its own points; without the split, the blob
 // has no solid.
 TEST(FitMergedObjects, TouchingObjectsMergedByTheViewsAreSplit) {
-  const double z = 0.75;
-  TablePlane table;
-  table.plane = Eigen::Vector4d(0, 0, 1, -z);
-  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, z});
+  const double z = kTableZ;
   const std::vector<Primitive> truth = {
       Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0, 0, z + 0.05}), 0.03, 0.1),
       Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0.061, 0.01, z + 0.04}), 0.028, 0.08),
       Primitive::Cuboid(Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ())), {-0.02, 0.085, z + 0.025}),
                         {0.1, 0.05, 0.05})};
-  Rng rng(testing::TestSeed());
-  std::vector<MergedObject> objects(1);
-  objects[0].views = 20;
-  for (const Primitive& solid : truth) {
-    const SurfaceSamples samples = SampleSurface(solid.ToMesh(), 0.003, rng);
-    for (std::size_t i = 0; i < samples.points.size(); ++i) {
-      if (samples.points[i].z() < z + 1e-4) continue;
-      objects[0].points.push_back(samples.points[i].cast<double>() + rng.NormalVector3(0.0005));
-      objects[0].normals.push_back(samples.normals[i].cast<double>());
-    }
-  }
+  const std::vector<MergedObject> objects = {OneMergedObject(truth)};
   PrimitiveShapesOptions options;
   options.split_touching = false;
   FitCounts counts;
-  EXPECT_TRUE(FitMergedObjects(objects, PointCloud(), table, options, &counts).empty());
+  EXPECT_TRUE(FitMergedObjects(objects, PointCloud(), Table(), options, &counts).empty());
   EXPECT_EQ(counts.rejected, 1);
   options.split_touching = true;
-  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), table, options, &counts);
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), Table(), options, &counts);
   EXPECT_EQ(counts.split, 1);
   EXPECT_EQ(counts.rejected, 0);
   ASSERT_EQ(fitted.size(), 3u);
-  for (const Primitive& solid : truth) {
-    SCOPED_TRACE(solid.size.transpose());
-    const FittedPrimitive* nearest = &fitted[0];
-    for (const FittedPrimitive& fit : fitted) {
-      if ((fit.shape.world_from_shape.translation - solid.world_from_shape.translation).norm() <
-          (nearest->shape.world_from_shape.translation - solid.world_from_shape.translation).norm()) {
-        nearest = &fit;
-      }
-    }
-    EXPECT_EQ(nearest->shape.type, solid.type);
-    EXPECT_LT((nearest->shape.world_from_shape.translation - solid.world_from_shape.translation).norm(), 0.004);
-  }
+  ExpectEachSolidFitted(fitted, truth);
+}
+
+// A box end-on against a can of its height: no neck, and one box explains much of both (the
+// can's top and the side facing away), so the blob has a solid, but one that fits it poorly;
+// under notch_cut_max_score it is cut at the notches into the box and the can.
+TEST(FitMergedObjects, APoorlyFittingSolidIsCutAtTheNotches) {
+  const double z = kTableZ, radius = 0.0345, length = 0.113;
+  const std::vector<Primitive> truth = {
+      Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0, 0, z + 0.0375}), radius, 0.075),
+      Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {radius + 0.001 + length / 2, 0.004, z + 0.0355}), {length, 0.043, 0.071})};
+  const std::vector<MergedObject> objects = {OneMergedObject(truth)};
+  PrimitiveShapesOptions options;
+  options.notch_cut_max_score = 0;  // blobs only
+  const std::vector<FittedPrimitive> whole = FitMergedObjects(objects, PointCloud(), Table(), options);
+  ASSERT_EQ(whole.size(), 1u);
+  EXPECT_LT(whole[0].score, PrimitiveShapesOptions().notch_cut_max_score);
+  FitCounts counts;
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), Table(), {}, &counts);
+  EXPECT_EQ(counts.split, 1);
+  ASSERT_EQ(fitted.size(), 2u);
+  ExpectEachSolidFitted(fitted, truth);
 }
 
 }  // namespace
