@@ -240,7 +240,8 @@ TEST(FitMergedObjects, APoorlyFittingSolidIsCutAtTheNotches) {
   const double z = kTableZ, radius = 0.0345, length = 0.113;
   const std::vector<Primitive> truth = {
       Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0, 0, z + 0.0375}), radius, 0.075),
-      Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {radius + 0.001 + length / 2, 0.004, z + 0.0355}), {length, 0.043, 0.071})};
+      Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {radius + 0.001 + length / 2, 0.004, z + 0.0355}),
+                        {length, 0.043, 0.071})};
   const std::vector<MergedObject> objects = {OneMergedObject(truth)};
   PrimitiveShapesOptions options;
   options.notch_cut_max_score = 0;  // blobs only
