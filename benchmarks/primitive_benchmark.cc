@@ -12,7 +12,7 @@
 // tapered cans, leaning boxes, scored against their best-fitting primitives) and adds M's
 // detection and type accuracy per kind.
 //   build/benchmarks/primitive_benchmark [--seeds 5] [--frames 60] [--clutter sparse,default,touching]
-//     [--real-shapes] [--cache DIR] [--json out.json] [--details]
+//     [--real-shapes] [--cache DIR] [--json out.json] [--details] [--shapes-config F.json] [--ours-only]
 // --cache keeps each scene's capture and Level 1 output in DIR and reuses them on the next run.
 
 #include <sys/resource.h>
@@ -28,6 +28,7 @@
 #include "mvf/io/atomic_file.h"
 #include "mvf/io/capture.h"
 #include "mvf/io/groundtruth.h"
+#include "mvf/io/json_fields.h"
 #include "mvf/scene/pipeline.h"
 #include "mvf/shapes/primitive_shapes.h"
 #include "mvf/synth/synthesize.h"
@@ -112,8 +113,8 @@ int main(int argc, char** argv) {
   CLI::App app("Level 2 primitive-shape benchmark.");
   int seeds = 5, frames = 60;
   std::vector<std::string> clutters = {"sparse", "default", "touching"};
-  std::string json_path = "primitive_benchmark.json", cache;
-  bool real_shapes = false, details = false;
+  std::string json_path = "primitive_benchmark.json", cache, shapes_config;
+  bool real_shapes = false, details = false, ours_only = false;
   app.add_option("--seeds", seeds, "scenes per clutter level (seeds 1..N)");
   app.add_option("--frames", frames, "frames per scene");
   app.add_option("--clutter", clutters, "clutter levels")->delimiter(',');
@@ -124,11 +125,19 @@ int main(int argc, char** argv) {
   app.add_flag("--details", details,
                "print M's solids and the true primitives of each scene to stderr (unmatched solids: false positives "
                "or known objects)");
+  app.add_option("--shapes-config", shapes_config,
+                 "JSON of PrimitiveShapesOptions for every row (as `shapes` in run --config), over the defaults");
+  app.add_flag("--ours-only", ours_only, "only M's row as run: no baselines, no step switched off (for tuning)");
   CLI11_PARSE(app, argc, argv);
 
   const std::filesystem::path scratch =
       cache.empty() ? std::filesystem::temp_directory_path() / "mvf_primitive_benchmark" : std::filesystem::path(cache);
-  const mvf::PrimitiveShapesOptions options;
+  mvf::PrimitiveShapesOptions options;
+  if (!shapes_config.empty()) {
+    nlohmann::json merged = options;
+    merged.merge_patch(mvf::ReadJsonFile(shapes_config));
+    options = mvf::PipelineOptionsFromJson(nlohmann::json{{"shapes", merged}}, shapes_config).shapes;
+  }
   const std::vector<std::string> methods = {"M: sequential voting (ours)", "M_s: majority voting", "single view (best)"};
   std::map<std::string, std::map<std::string, Score>> scores;  // clutter -> method (+ DR) -> score
   std::map<std::string, std::map<std::string, KindScore>> kinds;  // clutter -> kind -> M's score
@@ -186,6 +195,8 @@ int main(int argc, char** argv) {
                                Variant{.suffix = kWithoutNotchCut, .notch_cut = false},
                                Variant{.suffix = kWithoutFragmentMerge, .fragments = false},
                                Variant{.suffix = kWithLevel1Normals, .normals = false}}) {
+        if (ours_only && !v.suffix.empty()) continue;
+        const bool baselines = v.baselines && !ours_only;
         mvf::PrimitiveShapesOptions variant = options;
         variant.refinement.refine = v.refine;
         if (!v.free_space) variant.refinement.free_space_views = 0;
@@ -208,7 +219,7 @@ int main(int argc, char** argv) {
         mvf::SegmentViews(refinement.views, table, *segmenter, &points);
         const double shared_s = timer.ElapsedSeconds();
         for (const mvf::VotingMethod method : {mvf::VotingMethod::kSequential, mvf::VotingMethod::kMajority}) {
-          if (method == mvf::VotingMethod::kMajority && !v.baselines) continue;
+          if (method == mvf::VotingMethod::kMajority && !baselines) continue;
           timer.Restart();
           variant.voting.method = method;
           mvf::MultiViewVotingResult voting = mvf::VoteMultiView(points, variant.voting);
@@ -228,7 +239,7 @@ int main(int argc, char** argv) {
             kind.right_type += metrics.matches[i].detected && metrics.matches[i].type_correct;
           }
         }
-        if (!v.baselines) continue;
+        if (!baselines) continue;
         // The best single view: the most detections, then the highest ADD-S AUC.
         std::optional<mvf::PrimitiveMetrics> best;
         double best_s = 0;
