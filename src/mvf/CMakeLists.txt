@@ -101,7 +101,7 @@ mvf_add_test(render/renderer_test DEPS mvf_render)
 mvf_add_library(synth
   SRCS synth/texture.cc synth/layout.cc synth/camera_path.cc synth/pose_noise.cc synth/known_objects.cc
        synth/synthesize.cc synth/primitive_scene.cc synth/detection_simulator.cc synth/rig_overlay.cc
-  DEPS mvf_io mvf_render opencv_imgproc)
+  DEPS mvf_io mvf_optim mvf_render opencv_imgproc)
 mvf_add_test(synth/camera_path_test DEPS mvf_synth)
 mvf_add_test(synth/layout_test DEPS mvf_synth)
 mvf_add_test(synth/detection_simulator_test DEPS mvf_synth)

@@ -8,15 +8,6 @@
 namespace mvf {
 namespace {
 
-TablePlane SceneTable(const PrimitiveScene& scene) {
-  TablePlane table;
-  table.plane = Eigen::Vector4d(0, 0, 1, -scene.table_height);
-  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, scene.table_height});
-  const double h = scene.table_half_size;
-  table.hull = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
-  return table;
-}
-
 // Two boxes touching along x = 0 (1 mm apart, different heights, fronts 2 cm apart) and a
 // cylinder.
 PrimitiveScene TouchingScene() {

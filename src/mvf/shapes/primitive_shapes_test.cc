@@ -12,10 +12,9 @@ namespace {
 constexpr double kTableZ = 0.75;
 
 TablePlane Table() {
-  TablePlane table;
-  table.plane = Eigen::Vector4d(0, 0, 1, -kTableZ);
-  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, kTableZ});
-  return table;
+  PrimitiveScene scene;
+  scene.table_height = kTableZ;
+  return SceneTable(scene);
 }
 
 // The solids' surfaces above the table (3 mm samples, 0.5 mm noise) as one object the views merged.

@@ -6,6 +6,15 @@
 
 namespace mvf {
 
+TablePlane SceneTable(const PrimitiveScene& scene) {
+  TablePlane table;
+  table.plane = Eigen::Vector4d(0, 0, 1, -scene.table_height);
+  table.world_from_table = Rigid3d({1, 0, 0, 0}, {0, 0, scene.table_height});
+  const double h = scene.table_half_size;
+  table.hull = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+  return table;
+}
+
 PointCloud SampleScene(const PrimitiveScene& scene, double spacing, double noise_sigma, Rng& rng) {
   PointCloud cloud;
   auto add = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n) {

@@ -11,6 +11,7 @@
 #include "mvf/geometry/point_cloud.h"
 #include "mvf/geometry/primitive.h"
 #include "mvf/geometry/rigid3d.h"
+#include "mvf/optim/table_plane.h"
 #include "mvf/util/random.h"
 
 namespace mvf {
@@ -20,6 +21,10 @@ struct PrimitiveScene {
   double table_half_size = 0.4;    // the top spans [-h, h]^2 in x and y
   std::vector<Primitive> objects;  // resting on the top
 };
+
+// The scene's table top as a TablePlane: the plane z = table_height, its frame the world's axes
+// at the origin's foot, its hull the top's square.
+TablePlane SceneTable(const PrimitiveScene& scene);
 
 // Points about `spacing` apart on every surface a camera above could see (the top outside the
 // objects, the objects without their resting faces), with Gaussian noise `noise_sigma` per axis
