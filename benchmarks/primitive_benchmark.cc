@@ -132,11 +132,11 @@ int main(int argc, char** argv) {
 
   const std::filesystem::path scratch =
       cache.empty() ? std::filesystem::temp_directory_path() / "mvf_primitive_benchmark" : std::filesystem::path(cache);
+  // What run --config does with its `shapes`: the options it names over the defaults.
   mvf::PrimitiveShapesOptions options;
   if (!shapes_config.empty()) {
-    nlohmann::json merged = options;
-    merged.merge_patch(mvf::ReadJsonFile(shapes_config));
-    options = mvf::PipelineOptionsFromJson(nlohmann::json{{"shapes", merged}}, shapes_config).shapes;
+    const nlohmann::json given{{"shapes", mvf::ReadJsonFile(shapes_config)}};
+    options = mvf::PipelineOptionsFromJson(given, shapes_config).shapes;
   }
   const std::vector<std::string> methods = {"M: sequential voting (ours)", "M_s: majority voting", "single view (best)"};
   std::map<std::string, std::map<std::string, Score>> scores;  // clutter -> method (+ DR) -> score
