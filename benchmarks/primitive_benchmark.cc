@@ -6,7 +6,8 @@
 // object), type accuracy, ADD-S AUC of the fitted solids and of the segmented regions, accuracy at
 // 2 cm, median size error, and Level 2 wall time; and M without our free-space test, without
 // the type chosen by the fits (primitive_shapes.h: the class's solid only), without the split of
-// touching objects at their footprints' necks, without the fragment merge, and with Level 1's
+// touching objects at their footprints' necks, without the fragment merge, without the pieces'
+// merge (primitive_shapes.h: cylinders on one axis line joined), and with Level 1's
 // normals instead of the depth refinement's. Writes JSON.
 // --real-shapes makes every unknown object a real shape (synth/layout.h: bottles, rounded boxes,
 // tapered cans, leaning boxes, scored against their best-fitting primitives) and adds M's
@@ -42,6 +43,7 @@ constexpr const char* kWithoutTypeByFit = " without type by fit";
 constexpr const char* kWithoutTouchingSplit = " without touching split";
 constexpr const char* kWithoutNotchCut = " without notch cut";
 constexpr const char* kWithoutFragmentMerge = " without fragment merge";
+constexpr const char* kWithoutPiecesMerge = " without pieces' merge";
 constexpr const char* kWithLevel1Normals = " with Level 1's normals";
 
 // Per kind of object (GroundTruthPrimitive::kind), for M.
@@ -180,12 +182,12 @@ int main(int argc, char** argv) {
       const std::vector<mvf::Camera> cameras = capture.Cameras();
       // The variants: as run; without the depth refinement of the virtual views (the paper's DR
       // ablation); without our free-space test, the type chosen by the fits, the touching split,
-      // its notch cut, the fragment merge or the refinement's normals (M only).
+      // its notch cut, the fragment merge, the pieces' merge or the refinement's normals (M only).
       // Each turns one step off; `baselines`: the M_s and single-view rows run too.
       struct Variant {
         std::string suffix;
         bool refine = true, free_space = true, type_by_fit = true, split = true, notch_cut = true, fragments = true,
-             normals = true, baselines = false;
+             pieces = true, normals = true, baselines = false;
       };
       for (const Variant& v : {Variant{.suffix = "", .baselines = true},
                                Variant{.suffix = " without DR", .refine = false, .baselines = true},
@@ -194,6 +196,7 @@ int main(int argc, char** argv) {
                                Variant{.suffix = kWithoutTouchingSplit, .split = false},
                                Variant{.suffix = kWithoutNotchCut, .notch_cut = false},
                                Variant{.suffix = kWithoutFragmentMerge, .fragments = false},
+                               Variant{.suffix = kWithoutPiecesMerge, .pieces = false},
                                Variant{.suffix = kWithLevel1Normals, .normals = false}}) {
         if (ours_only && !v.suffix.empty()) continue;
         const bool baselines = v.baselines && !ours_only;
@@ -204,6 +207,7 @@ int main(int argc, char** argv) {
         variant.split_touching = v.split;
         if (!v.notch_cut) variant.footprint_split.min_notch_m = 0;
         variant.merge_fragments = v.fragments;
+        variant.merge_pieces = v.pieces;
         if (!v.normals) variant.refinement.normal_radius_m = 0;
         const std::string& dr = v.suffix;
         mvf::Timer timer;
@@ -270,7 +274,7 @@ int main(int argc, char** argv) {
     for (const std::string& dr : {std::string(""), std::string(" without DR"), std::string(" without free-space test"),
                                   std::string(kWithoutTypeByFit), std::string(kWithoutTouchingSplit),
                                   std::string(kWithoutNotchCut), std::string(kWithoutFragmentMerge),
-                                  std::string(kWithLevel1Normals)}) {
+                                  std::string(kWithoutPiecesMerge), std::string(kWithLevel1Normals)}) {
       for (const std::string& method : methods) {
         if (!scores[clutter].count(method + dr)) continue;
         const Score& s = scores[clutter][method + dr];

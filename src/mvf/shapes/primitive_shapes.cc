@@ -14,7 +14,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, notch_cut_max_score, notch_cut_min_part_share, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, drop_duplicates, duplicate_share)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, notch_cut_max_score, notch_cut_min_part_share, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, merge_pieces, piece_gap_m, piece_margin, drop_duplicates, duplicate_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -33,6 +33,8 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .AtLeast("split_min_colour_step", split_min_colour_step, 0.0)
       .AtLeast("fragment_margin_m", fragment_margin_m, 0.0)
       .InOpenClosed("fragment_share", fragment_share, 0.0, 1.0)
+      .AtLeast("piece_gap_m", piece_gap_m, 0.0)
+      .InRange("piece_margin", piece_margin, 0.0, 1.0)
       .InOpenClosed("duplicate_share", duplicate_share, 0.0, 1.0);
 }
 
@@ -44,7 +46,8 @@ std::string PrimitiveShapesResult::BriefReport() const {
        << voting.objects.size() << " merged objects (" << voting.num_suppressed << " suppressed, " << voting.num_fragments
        << " fragments dropped); " << primitives.size()
        << " primitives (" << counts.split << " objects split as touching, " << counts.rejected << " fits rejected, "
-       << counts.absorbed << " fragments merged, " << counts.duplicates << " duplicates dropped)";
+       << counts.absorbed << " fragments merged, " << counts.pieces << " pieces joined, " << counts.duplicates
+       << " duplicates dropped)";
   return text.str();
 }
 
@@ -115,11 +118,12 @@ struct FitInput {
   }
 };
 
-// The points that `fit` explains with their normals (NormalConsistentShare, as for the type).
-double Explained(const FittedPrimitive& fit, const FitInput& input, const PrimitiveShapesOptions& options) {
+// How many of `points` `shape` explains with their `normals` (NormalConsistentShare, as for the type).
+double Explained(const Primitive& shape, const std::vector<Eigen::Vector3d>& points,
+                 const std::vector<Eigen::Vector3d>& normals, const PrimitiveShapesOptions& options) {
   const double min_cos = std::cos(options.type_normal_max_deg * M_PI / 180);
-  return NormalConsistentShare(fit.shape, input.points, input.normals, options.fit.inlier_threshold_m, min_cos) *
-         static_cast<double>(input.points.size());
+  return NormalConsistentShare(shape, points, normals, options.fit.inlier_threshold_m, min_cos) *
+         static_cast<double>(points.size());
 }
 
 // A solid of a split object and its points.
@@ -165,8 +169,8 @@ std::vector<SplitPart> SplitTouching(const std::optional<FittedPrimitive>& whole
     if (pieces.empty() && fit) pieces.push_back({std::move(*fit), piece});
     if (pieces.empty() && whole) return {};
     for (SplitPart& p : pieces) {
-      explained += Explained(p.fit, p.input, options);
-      if (whole) explained_by_whole += Explained(*whole, p.input, options);
+      explained += Explained(p.fit.shape, p.input.points, p.input.normals, options);
+      if (whole) explained_by_whole += Explained(whole->shape, p.input.points, p.input.normals, options);
       num_points += p.input.points.size();
       parts.push_back(std::move(p));
     }
@@ -286,6 +290,56 @@ int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vecto
   return absorbed;
 }
 
+// The pieces' merge (see the header): pairs of cylinders in the order of `fits`, a joined one
+// tried again against the rest. Returns the number joined.
+int MergePieces(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<std::vector<Eigen::Vector3d>>* points,
+                std::vector<std::vector<Eigen::Vector3d>>* normals, const TablePlane& table,
+                const PrimitiveShapesOptions& options) {
+  auto axis_of = [](const Primitive& shape) -> Eigen::Vector3d {
+    return shape.world_from_shape.rotation * Eigen::Vector3d::UnitZ();
+  };
+  auto pieces_of_one = [&](const Primitive& a, const Primitive& b) {
+    if (a.type != Primitive::Type::kCylinder || b.type != Primitive::Type::kCylinder) return false;
+    // The longer piece's axis is the better one: a short piece's may be 10-20 deg off.
+    const Eigen::Vector3d axis = axis_of(a.size.z() >= b.size.z() ? a : b);
+    const double r = std::min(a.radius(), b.radius());
+    if (std::abs(axis_of(a).dot(axis_of(b))) < std::cos(20 * M_PI / 180)) return false;
+    if (std::abs(a.radius() - b.radius()) > std::max(0.003, 0.15 * r)) return false;
+    const Eigen::Vector3d d = b.world_from_shape.translation - a.world_from_shape.translation;
+    if ((d - d.dot(axis) * axis).norm() > 0.3 * r) return false;  // off the axis line
+    const double gap = std::abs(d.dot(axis)) - 0.5 * (a.size.z() + b.size.z());
+    return gap <= options.piece_gap_m;
+  };
+  PrimitiveShapesOptions same_type = options;
+  same_type.type_switch_margin = 1;
+  int merged = 0;
+  for (std::size_t i = 0; i < fits->size(); ++i) {
+    for (std::size_t j = i + 1; j < fits->size() && (*fits)[i]; ++j) {
+      if (!(*fits)[j] || !pieces_of_one((*fits)[i]->shape, (*fits)[j]->shape)) continue;
+      std::vector<Eigen::Vector3d> p = (*points)[i], n = (*normals)[i];
+      p.insert(p.end(), (*points)[j].begin(), (*points)[j].end());
+      n.insert(n.end(), (*normals)[j].begin(), (*normals)[j].end());
+      const FittedPrimitive &a = *(*fits)[i], &b = *(*fits)[j];
+      std::optional<FittedPrimitive> whole = FitOne(p, n, a.label, std::max(a.views, b.views), table, same_type);
+      if (!whole || whole->shape.type != Primitive::Type::kCylinder) continue;
+      const double by_pieces =
+          Explained(a.shape, (*points)[i], (*normals)[i], options) + Explained(b.shape, (*points)[j], (*normals)[j], options);
+      if (Explained(whole->shape, p, n, options) < by_pieces - options.piece_margin * static_cast<double>(p.size())) {
+        continue;
+      }
+      (*fits)[i] = std::move(whole);
+      (*points)[i] = std::move(p);
+      (*normals)[i] = std::move(n);
+      (*fits)[j].reset();
+      (*points)[j].clear();
+      (*normals)[j].clear();
+      ++merged;
+      j = i;  // the grown cylinder may meet a piece it passed
+    }
+  }
+  return merged;
+}
+
 // The duplicates' drop (see the header): `fits` by views, then points, each kept unless it or a
 // kept one lies mostly inside the other. Returns the number dropped.
 int DropDuplicates(std::vector<std::optional<FittedPrimitive>>* fits, double share) {
@@ -364,6 +418,7 @@ std::vector<FittedPrimitive> FitMergedObjects(const std::vector<MergedObject>& o
   }
   for (std::size_t k = 0; k < objects.size(); ++k) fit_counts.rejected += !fits[k] && parts[k].empty();
   fit_counts.absorbed = options.merge_fragments ? MergeFragments(&fits, &points, &normals, table, options) : 0;
+  fit_counts.pieces = options.merge_pieces ? MergePieces(&fits, &points, &normals, table, options) : 0;
   fit_counts.duplicates = options.drop_duplicates ? DropDuplicates(&fits, options.duplicate_share) : 0;
   std::vector<FittedPrimitive> out;
   for (std::optional<FittedPrimitive>& fit : fits) {

@@ -254,5 +254,51 @@ TEST(FitMergedObjects, APoorlyFittingSolidIsCutAtTheNotches) {
   ExpectEachSolidFitted(fitted, truth);
 }
 
+// A bottle lying on the table, seen in two pieces (the views merged its two ends as objects of
+// their own, 2 cm of its side between them unseen), and two upright cans of one radius side by
+// side: the pieces become one cylinder of the bottle's length, the cans stay two.
+TEST(FitMergedObjects, PiecesOfOneLyingCylinderAreJoined) {
+  const double z = kTableZ, radius = 0.024, length = 0.133;
+  const Eigen::Quaterniond lying(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+  const Primitive bottle = Primitive::Cylinder(Rigid3d(lying, {0.05, -0.1, z + radius}), radius, length);
+  const Eigen::Vector3d axis = lying * Eigen::Vector3d::UnitZ();
+  const std::vector<Primitive> cans = {Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {-0.1, 0.1, z + 0.05}), 0.03, 0.1),
+                                       Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {-0.039, 0.1, z + 0.05}), 0.03, 0.1)};
+  std::vector<MergedObject> objects;
+  const MergedObject whole = OneMergedObject({bottle});
+  objects.resize(2);
+  for (std::size_t i = 0; i < whole.points.size(); ++i) {
+    const double along = axis.dot(whole.points[i] - bottle.world_from_shape.translation);
+    if (std::abs(along - 0.015) < 0.01) continue;  // unseen
+    MergedObject& piece = objects[along < 0.015 ? 0 : 1];
+    piece.points.push_back(whole.points[i]);
+    piece.normals.push_back(whole.normals[i]);
+  }
+  for (MergedObject& piece : objects) {
+    piece.label = PrimitiveClass::kCylinder;
+    piece.views = 20;
+  }
+  for (const Primitive& can : cans) {
+    objects.push_back(OneMergedObject({can}));
+    objects.back().label = PrimitiveClass::kCylinder;
+  }
+  PrimitiveShapesOptions options;
+  options.merge_pieces = false;
+  FitCounts counts;
+  ASSERT_EQ(FitMergedObjects(objects, PointCloud(), Table(), options, &counts).size(), 4u);
+  EXPECT_EQ(counts.pieces, 0);
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), Table(), {}, &counts);
+  EXPECT_EQ(counts.pieces, 1);
+  ASSERT_EQ(fitted.size(), 3u);
+  ExpectEachSolidFitted(fitted, {bottle, cans[0], cans[1]});
+  for (const FittedPrimitive& fit : fitted) {
+    if (std::abs((fit.shape.world_from_shape.rotation * Eigen::Vector3d::UnitZ()).z()) > 0.5) continue;  // a can
+    EXPECT_NEAR(fit.shape.radius(), radius, 0.002);
+    EXPECT_NEAR(fit.shape.size.z(), length, 0.006);
+    EXPECT_EQ(fit.points.size(), objects[0].points.size() + objects[1].points.size());
+  }
+}
+
 }  // namespace
 }  // namespace mvf
