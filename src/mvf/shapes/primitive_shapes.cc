@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include <Eigen/Geometry>
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 
@@ -14,7 +15,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, notch_cut_max_score, notch_cut_min_part_share, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, merge_pieces, piece_gap_m, piece_margin, drop_duplicates, duplicate_share)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, max_size_to_points, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, notch_cut_max_score, notch_cut_min_part_share, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, merge_pieces, piece_gap_m, piece_margin, drop_duplicates, duplicate_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -23,6 +24,7 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .Part("voting", voting)
       .Part("fit", fit)
       .InRange("min_inlier_ratio", min_inlier_ratio, 0.0, 1.0)
+      .AtLeast("max_size_to_points", max_size_to_points, 1.0)
       .InRange("type_switch_margin", type_switch_margin, 0.0, 1.0)
       .InOpenClosed("type_normal_max_deg", type_normal_max_deg, 0.0, 180.0)
       .AtLeast("min_points", min_points, 10)
@@ -100,6 +102,14 @@ std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points
     }
   }
   if (!fit || fit->inlier_ratio < options.min_inlier_ratio) return std::nullopt;
+  // A solid far larger than its points (a disc 40 cm across through a 3 cm sliver) is not what
+  // they show: a can seen from one side spans about its whole size already.
+  Eigen::AlignedBox3d bounds;
+  for (const Eigen::Vector3d& point : p) bounds.extend(point);
+  const double largest = fit->shape.type == Primitive::Type::kCylinder
+                             ? std::max(2 * fit->shape.radius(), fit->shape.size.z())
+                             : fit->shape.size.maxCoeff();
+  if (largest > options.max_size_to_points * bounds.diagonal().norm()) return std::nullopt;
   return FittedPrimitive{fit->shape, label, fit->inlier_ratio, views, points};
 }
 

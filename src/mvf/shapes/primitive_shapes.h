@@ -6,7 +6,7 @@
 // the other solid: the other wins where it explains clearly more of all the object's points and
 // their normals (the views' class votes can be outnumbered by views that see a can's flat top or
 // a bottle from one side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than min_points
-// points, is rejected. Then touching objects: an object whose footprint on the table has necks
+// points, or larger than max_size_to_points times its points' bounding box diagonal, is rejected. Then touching objects: an object whose footprint on the table has necks
 // or notches (footprint_split.h; the notch cut only where its one fit was rejected or scores
 // under notch_cut_max_score: a well-fitting solid's outline has false notches where no view saw
 // it) is split there, and each part again, up to three levels deep. Where the object has a
@@ -57,6 +57,9 @@ struct PrimitiveShapesOptions {
   MultiViewVotingOptions voting;
   PrimitiveFitOptions fit;
   double min_inlier_ratio = 0.5;  // fits explaining fewer of their points are rejected, [0, 1]
+  // So are solids whose largest dimension is more than this many times the diagonal of their
+  // points' bounding box, >= 1.
+  double max_size_to_points = 2.5;
   // The other solid replaces the class's when its share of the points that lie on its surface
   // with normals within type_normal_max_deg of its own (NormalConsistentShare) is higher by more
   // than this (1: the class alone decides), [0, 1].

@@ -300,5 +300,29 @@ TEST(FitMergedObjects, PiecesOfOneLyingCylinderAreJoined) {
   }
 }
 
+// A 3 x 3 cm patch of points that a cylinder over 20 cm across fits well (a sliver of a halo):
+// rejected, as no solid that much larger than its points is what they show.
+TEST(FitMergedObjects, ASolidFarLargerThanItsPointsIsRejected) {
+  const Primitive disc = Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0, 0, kTableZ + 0.05}), 0.2, 0.1);
+  const MergedObject whole = OneMergedObject({disc});
+  MergedObject strip;
+  strip.label = PrimitiveClass::kCylinder;
+  strip.views = 20;
+  for (std::size_t i = 0; i < whole.points.size(); ++i) {
+    if (whole.points[i].x() < 0.19 || std::abs(whole.points[i].y()) > 0.015) continue;
+    if (std::abs(whole.points[i].z() - kTableZ - 0.05) > 0.015) continue;
+    strip.points.push_back(whole.points[i]);
+    strip.normals.push_back(whole.normals[i]);
+  }
+  PrimitiveShapesOptions options;
+  options.max_size_to_points = 1e9;
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects({strip}, PointCloud(), Table(), options);
+  ASSERT_EQ(fitted.size(), 1u);
+  EXPECT_GT(fitted[0].shape.radius(), 0.1);
+  FitCounts counts;
+  EXPECT_TRUE(FitMergedObjects({strip}, PointCloud(), Table(), {}, &counts).empty());
+  EXPECT_EQ(counts.rejected, 1);
+}
+
 }  // namespace
 }  // namespace mvf
