@@ -15,7 +15,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, max_size_to_points, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, notch_cut_max_score, notch_cut_min_part_share, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, merge_pieces, piece_gap_m, piece_margin, drop_duplicates, duplicate_share)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, max_size_to_points, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, notch_cut_max_score, notch_cut_min_part_share, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, merge_pieces, piece_gap_m, piece_overlap_share, piece_margin, drop_duplicates, duplicate_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -36,6 +36,7 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .AtLeast("fragment_margin_m", fragment_margin_m, 0.0)
       .InOpenClosed("fragment_share", fragment_share, 0.0, 1.0)
       .AtLeast("piece_gap_m", piece_gap_m, 0.0)
+      .InOpenClosed("piece_overlap_share", piece_overlap_share, 0.0, 1.0)
       .InRange("piece_margin", piece_margin, 0.0, 1.0)
       .InOpenClosed("duplicate_share", duplicate_share, 0.0, 1.0);
 }
@@ -300,15 +301,15 @@ int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vecto
   return absorbed;
 }
 
-// The pieces' merge (see the header): pairs of cylinders in the order of `fits`, a joined one
-// tried again against the rest. Returns the number joined.
+// The pieces' merge (see the header): pairs in the order of `fits`, a joined solid tried again
+// against the rest. Returns the number joined.
 int MergePieces(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<std::vector<Eigen::Vector3d>>* points,
                 std::vector<std::vector<Eigen::Vector3d>>* normals, const TablePlane& table,
                 const PrimitiveShapesOptions& options) {
   auto axis_of = [](const Primitive& shape) -> Eigen::Vector3d {
     return shape.world_from_shape.rotation * Eigen::Vector3d::UnitZ();
   };
-  auto pieces_of_one = [&](const Primitive& a, const Primitive& b) {
+  auto on_one_axis = [&](const Primitive& a, const Primitive& b) {
     if (a.type != Primitive::Type::kCylinder || b.type != Primitive::Type::kCylinder) return false;
     // The longer piece's axis is the better one: a short piece's may be 10-20 deg off.
     const Eigen::Vector3d axis = axis_of(a.size.z() >= b.size.z() ? a : b);
@@ -320,21 +321,30 @@ int MergePieces(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<s
     const double gap = std::abs(d.dot(axis)) - 0.5 * (a.size.z() + b.size.z());
     return gap <= options.piece_gap_m;
   };
+  // Solids that cannot both be objects: one's volume in part inside the other.
+  auto overlapping = [&](const Primitive& a, const Primitive& b) {
+    return OverlapsAny(a, {b}, options.piece_overlap_share) || OverlapsAny(b, {a}, options.piece_overlap_share);
+  };
   PrimitiveShapesOptions same_type = options;
   same_type.type_switch_margin = 1;
   int merged = 0;
   for (std::size_t i = 0; i < fits->size(); ++i) {
     for (std::size_t j = i + 1; j < fits->size() && (*fits)[i]; ++j) {
-      if (!(*fits)[j] || !pieces_of_one((*fits)[i]->shape, (*fits)[j]->shape)) continue;
+      if (!(*fits)[j]) continue;
+      const bool axis = on_one_axis((*fits)[i]->shape, (*fits)[j]->shape);
+      if (!axis && !overlapping((*fits)[i]->shape, (*fits)[j]->shape)) continue;
       std::vector<Eigen::Vector3d> p = (*points)[i], n = (*normals)[i];
       p.insert(p.end(), (*points)[j].begin(), (*points)[j].end());
       n.insert(n.end(), (*normals)[j].begin(), (*normals)[j].end());
       const FittedPrimitive &a = *(*fits)[i], &b = *(*fits)[j];
-      std::optional<FittedPrimitive> whole = FitOne(p, n, a.label, std::max(a.views, b.views), table, same_type);
-      if (!whole || whole->shape.type != Primitive::Type::kCylinder) continue;
+      // Pieces on one axis stay a cylinder; overlapping solids are fitted as any object is.
+      std::optional<FittedPrimitive> whole =
+          FitOne(p, n, a.label, std::max(a.views, b.views), table, axis ? same_type : options);
+      if (!whole || (axis && whole->shape.type != Primitive::Type::kCylinder)) continue;
       const double by_pieces =
           Explained(a.shape, (*points)[i], (*normals)[i], options) + Explained(b.shape, (*points)[j], (*normals)[j], options);
-      if (Explained(whole->shape, p, n, options) < by_pieces - options.piece_margin * static_cast<double>(p.size())) {
+      const double margin = axis ? options.piece_margin : options.split_margin;
+      if (Explained(whole->shape, p, n, options) < by_pieces - margin * static_cast<double>(p.size())) {
         continue;
       }
       (*fits)[i] = std::move(whole);

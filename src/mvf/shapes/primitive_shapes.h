@@ -20,16 +20,19 @@
 // and found by no more views than it, is part of it (a face of a box split off by a crease in
 // some views, a bottle's base found twice): its points join the larger one's, which is fitted
 // again. Found by more views, it stays, unless the larger one lies mostly inside it too (one
-// object found twice): then the larger one joins it. Then pieces: two cylinders on one axis line
-// with one radius, their ends within piece_gap_m (a lying bottle whose middle some views did not
-// see, its ends merged as objects of their own), become one cylinder fitted to both unless the two
-// explain more than piece_margin of the points more (the split's test the other way round, with a
-// wider margin: two solids of a coincident axis and radius are rarely two objects); boxes are left
-// alone (two boxes of one height side by side are two objects as often as one). Last, duplicates: of two solids one of
-// which lies mostly (duplicate_share of its volume) inside the other, which no two real objects
-// do, the one fewer views found (on a tie, with fewer points) is dropped: one object found twice
-// with its copies a centimetre or two apart, as a noisier cloud's two sheets of one surface give
-// (the room of docs/benchmarks.md), which the fragment merge's points-inside test misses.
+// object found twice): then the larger one joins it. Then pieces: two solids that cannot both be
+// objects, as one's volume lies in part (piece_overlap_share) inside the other's (a flat box
+// found as two objects whose segments met in its middle), or two cylinders on one axis line with
+// one radius, their ends within piece_gap_m (a lying bottle whose middle some views did not see),
+// become one solid fitted to both unless the two explain more of their points: by split_margin
+// for the overlapping (the split's test the other way round), by the wider piece_margin for a
+// cylinder's pieces (solids of a coincident axis and radius are rarely two objects); boxes merely
+// side by side are left alone (two of one height are two objects as often as one). Last,
+// duplicates: of two solids one of which lies mostly (duplicate_share of its volume) inside the
+// other, which no two real objects do, the one fewer views found (on a tie, with fewer points) is
+// dropped: one object found twice with its copies a centimetre or two apart, as a noisier cloud's
+// two sheets of one surface give (the room of docs/benchmarks.md), which the fragment merge's
+// points-inside test misses, nor the pieces' merge where one solid explains the two sheets worse.
 #pragma once
 
 #include <memory>
@@ -89,6 +92,7 @@ struct PrimitiveShapesOptions {
   double fragment_share = 0.7;       // of the smaller solid's points, (0, 1]
   bool merge_pieces = true;
   double piece_gap_m = 0.03;  // between the pieces' ends along their axis, >= 0
+  double piece_overlap_share = 0.1;  // of either solid's volume inside the other, (0, 1]
   double piece_margin = 0.1;  // of the points, [0, 1]
   bool drop_duplicates = true;
   double duplicate_share = 0.5;  // of either solid's volume inside the other, (0, 1]

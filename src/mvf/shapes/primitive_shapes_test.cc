@@ -145,6 +145,7 @@ TEST(FitMergedObjects, AFaceSplitOffIsMergedBackIntoItsSolid) {
   }
   for (MergedObject& object : objects) object.views = 10;
   PrimitiveShapesOptions options;
+  options.merge_pieces = false;  // which would join them too: the fragment overlaps the box
   options.merge_fragments = false;
   options.drop_duplicates = false;
   FitCounts counts;
@@ -322,6 +323,43 @@ TEST(FitMergedObjects, ASolidFarLargerThanItsPointsIsRejected) {
   FitCounts counts;
   EXPECT_TRUE(FitMergedObjects({strip}, PointCloud(), Table(), {}, &counts).empty());
   EXPECT_EQ(counts.rejected, 1);
+}
+
+// A flat box found as two objects that share 4 cm of its 16 (two views' segments met in its
+// middle), and two boxes of its height touching 1 mm apart: the overlapping solids, which cannot
+// both be objects, become one box; the touching ones stay two.
+TEST(FitMergedObjects, OverlappingSolidsAreJoined) {
+  const double z = kTableZ;
+  const Primitive flat = Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {-0.1, 0, z + 0.0125}), {0.16, 0.12, 0.025});
+  const std::vector<Primitive> pair = {
+      Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.06, 0.1, z + 0.0125}), {0.1, 0.08, 0.025}),
+      Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0.161, 0.1, z + 0.0125}), {0.1, 0.08, 0.025})};
+  const MergedObject whole = OneMergedObject({flat});
+  std::vector<MergedObject> objects(2);
+  for (std::size_t i = 0; i < whole.points.size(); ++i) {
+    const double x = whole.points[i].x() - flat.world_from_shape.translation.x();
+    for (int k = 0; k < 2; ++k) {
+      if (k == 0 ? x > 0.02 : x < -0.02) continue;
+      objects[k].points.push_back(whole.points[i]);
+      objects[k].normals.push_back(whole.normals[i]);
+    }
+  }
+  for (const Primitive& box : pair) objects.push_back(OneMergedObject({box}));
+  for (MergedObject& object : objects) object.views = 20;
+  PrimitiveShapesOptions options;
+  options.merge_pieces = false;
+  FitCounts counts;
+  ASSERT_EQ(FitMergedObjects(objects, PointCloud(), Table(), options, &counts).size(), 4u);
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects(objects, PointCloud(), Table(), {}, &counts);
+  EXPECT_EQ(counts.pieces, 1);
+  ASSERT_EQ(fitted.size(), 3u);
+  ExpectEachSolidFitted(fitted, {flat, pair[0], pair[1]});
+  for (const FittedPrimitive& fit : fitted) {
+    if ((fit.shape.world_from_shape.translation - flat.world_from_shape.translation).norm() > 0.02) continue;
+    Eigen::Vector3d size = fit.shape.size;
+    if (size.x() < size.y()) std::swap(size.x(), size.y());
+    EXPECT_LT((size - flat.size).cwiseAbs().maxCoeff(), 0.004);
+  }
 }
 
 }  // namespace
