@@ -201,13 +201,14 @@ int main(int argc, char** argv) {
         if (ours_only && !v.suffix.empty()) continue;
         const bool baselines = v.baselines && !ours_only;
         mvf::PrimitiveShapesOptions variant = options;
-        variant.refinement.refine = v.refine;
+        // Each variant turns its step off, leaving --shapes-config's choice otherwise.
+        if (!v.refine) variant.refinement.refine = false;
         if (!v.free_space) variant.refinement.free_space_views = 0;
         if (!v.type_by_fit) variant.type_switch_margin = 1;
-        variant.split_touching = v.split;
+        if (!v.split) variant.split_touching = false;
         if (!v.notch_cut) variant.footprint_split.min_notch_m = 0;
-        variant.merge_fragments = v.fragments;
-        variant.merge_pieces = v.pieces;
+        if (!v.fragments) variant.merge_fragments = false;
+        if (!v.pieces) variant.merge_pieces = false;
         if (!v.normals) variant.refinement.normal_radius_m = 0;
         const std::string& dr = v.suffix;
         mvf::Timer timer;

@@ -331,19 +331,19 @@ int MergePieces(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<s
   for (std::size_t i = 0; i < fits->size(); ++i) {
     for (std::size_t j = i + 1; j < fits->size() && (*fits)[i]; ++j) {
       if (!(*fits)[j]) continue;
-      const bool axis = on_one_axis((*fits)[i]->shape, (*fits)[j]->shape);
-      if (!axis && !overlapping((*fits)[i]->shape, (*fits)[j]->shape)) continue;
+      const bool on_axis = on_one_axis((*fits)[i]->shape, (*fits)[j]->shape);
+      if (!on_axis && !overlapping((*fits)[i]->shape, (*fits)[j]->shape)) continue;
       std::vector<Eigen::Vector3d> p = (*points)[i], n = (*normals)[i];
       p.insert(p.end(), (*points)[j].begin(), (*points)[j].end());
       n.insert(n.end(), (*normals)[j].begin(), (*normals)[j].end());
       const FittedPrimitive &a = *(*fits)[i], &b = *(*fits)[j];
       // Pieces on one axis stay a cylinder; overlapping solids are fitted as any object is.
       std::optional<FittedPrimitive> whole =
-          FitOne(p, n, a.label, std::max(a.views, b.views), table, axis ? same_type : options);
-      if (!whole || (axis && whole->shape.type != Primitive::Type::kCylinder)) continue;
+          FitOne(p, n, a.label, std::max(a.views, b.views), table, on_axis ? same_type : options);
+      if (!whole || (on_axis && whole->shape.type != Primitive::Type::kCylinder)) continue;
       const double by_pieces =
           Explained(a.shape, (*points)[i], (*normals)[i], options) + Explained(b.shape, (*points)[j], (*normals)[j], options);
-      const double margin = axis ? options.piece_margin : options.split_margin;
+      const double margin = on_axis ? options.piece_margin : options.split_margin;
       if (Explained(whole->shape, p, n, options) < by_pieces - margin * static_cast<double>(p.size())) {
         continue;
       }
@@ -354,7 +354,7 @@ int MergePieces(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<s
       (*points)[j].clear();
       (*normals)[j].clear();
       ++merged;
-      j = i;  // the grown cylinder may meet a piece it passed
+      j = i;  // the grown solid may meet one it passed
     }
   }
   return merged;
