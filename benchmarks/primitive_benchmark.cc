@@ -7,8 +7,8 @@
 // 2 cm, median size error, and Level 2 wall time; and M without our free-space test, without
 // the type chosen by the fits (primitive_shapes.h: the class's solid only), without the split of
 // touching objects at their footprints' necks, without the fragment merge, without the pieces'
-// merge (primitive_shapes.h: cylinders on one axis line joined), and with Level 1's
-// normals instead of the depth refinement's. Writes JSON.
+// merge (primitive_shapes.h: overlapping solids, and cylinders on one axis line, joined), and with
+// Level 1's normals instead of the depth refinement's. Writes JSON.
 // --real-shapes makes every unknown object a real shape (synth/layout.h: bottles, rounded boxes,
 // tapered cans, leaning boxes, scored against their best-fitting primitives) and adds M's
 // detection and type accuracy per kind.

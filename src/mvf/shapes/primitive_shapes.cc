@@ -107,10 +107,8 @@ std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points
   // they show: a can seen from one side spans about its whole size already.
   Eigen::AlignedBox3d bounds;
   for (const Eigen::Vector3d& point : p) bounds.extend(point);
-  const double largest = fit->shape.type == Primitive::Type::kCylinder
-                             ? std::max(2 * fit->shape.radius(), fit->shape.size.z())
-                             : fit->shape.size.maxCoeff();
-  if (largest > options.max_size_to_points * bounds.diagonal().norm()) return std::nullopt;
+  // (A cylinder's size is its diameter twice and its height.)
+  if (fit->shape.size.maxCoeff() > options.max_size_to_points * bounds.diagonal().norm()) return std::nullopt;
   return FittedPrimitive{fit->shape, label, fit->inlier_ratio, views, points};
 }
 
@@ -237,6 +235,13 @@ void ReassignToNearestSolid(const MergedObject& object, const TablePlane& table,
   *parts = std::move(refitted);
 }
 
+// `options` for a refit that keeps the solid's type (the other solid never replaces it).
+PrimitiveShapesOptions KeepingTheType(const PrimitiveShapesOptions& options) {
+  PrimitiveShapesOptions same_type = options;
+  same_type.type_switch_margin = 1;
+  return same_type;
+}
+
 // The fragment merge (see the header). `points` and `normals` are what each fit was made from;
 // a fit absorbed into another becomes nullopt. Returns the number absorbed.
 int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<std::vector<Eigen::Vector3d>>* points,
@@ -290,8 +295,7 @@ int MergeFragments(std::vector<std::optional<FittedPrimitive>>* fits, std::vecto
   // Refitted with the fragments' points, as the solid its own points chose (the fragments' points
   // lie off its surface by up to the margin, which should not decide the type); kept as it was
   // when the refit is rejected.
-  PrimitiveShapesOptions same_type = options;
-  same_type.type_switch_margin = 1;
+  const PrimitiveShapesOptions same_type = KeepingTheType(options);
   tbb::parallel_for(std::size_t{0}, fits->size(), [&](std::size_t k) {
     if (!grown[k]) return;
     const FittedPrimitive& before = *(*fits)[k];
@@ -325,8 +329,7 @@ int MergePieces(std::vector<std::optional<FittedPrimitive>>* fits, std::vector<s
   auto overlapping = [&](const Primitive& a, const Primitive& b) {
     return OverlapsAny(a, {b}, options.piece_overlap_share) || OverlapsAny(b, {a}, options.piece_overlap_share);
   };
-  PrimitiveShapesOptions same_type = options;
-  same_type.type_switch_margin = 1;
+  const PrimitiveShapesOptions same_type = KeepingTheType(options);
   int merged = 0;
   for (std::size_t i = 0; i < fits->size(); ++i) {
     for (std::size_t j = i + 1; j < fits->size() && (*fits)[i]; ++j) {
