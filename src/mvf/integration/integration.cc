@@ -7,10 +7,12 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(IntegrationOptions, min_known_overlap)
+MVF_DEFINE_OPTIONS_JSON(IntegrationOptions, min_known_overlap, min_shape_share)
 
 bool IntegrationOptions::Check(std::string* why) const {
-  return OptionChecks(why).InOpenClosed("min_known_overlap", min_known_overlap, 0.0, 1.0);
+  return OptionChecks(why)
+      .InOpenClosed("min_known_overlap", min_known_overlap, 0.0, 1.0)
+      .InRange("min_shape_share", min_shape_share, 0.0, 1.0);
 }
 
 std::vector<std::optional<Primitive>> KnownObjectCuboids(const SceneModel& model, const std::vector<ObjectModel>& models) {
@@ -20,6 +22,36 @@ std::vector<std::optional<Primitive>> KnownObjectCuboids(const SceneModel& model
     cuboids.push_back(known ? std::optional(known->CuboidSolid(object.world_from_object)) : std::nullopt);
   }
   return cuboids;
+}
+
+std::vector<bool> InsideLargerSolids(const SceneModel& model, const std::vector<ObjectModel>& models,
+                                     const IntegrationOptions& options) {
+  THROW_CHECK_OPTIONS(options);
+  const std::vector<std::optional<Primitive>> cuboids = KnownObjectCuboids(model, models);
+  std::vector<std::vector<Eigen::Vector3d>> cuboid_samples;
+  for (const std::optional<Primitive>& cuboid : cuboids) {
+    cuboid_samples.push_back(cuboid ? VolumeSamples(*cuboid, 8) : std::vector<Eigen::Vector3d>{});
+  }
+  std::vector<bool> inside(model.objects.size(), false);
+  for (const ScenePrimitive& primitive : model.primitives) {
+    const bool holds_keypoint_object = [&] {
+      for (std::size_t o = 0; o < model.objects.size(); ++o) {
+        if (cuboids[o] && model.objects[o].detector != "shape" && ShareInside(cuboid_samples[o], primitive.shape) >= 0.5) {
+          return true;
+        }
+      }
+      return false;
+    }();
+    if (holds_keypoint_object) continue;
+    const std::vector<Eigen::Vector3d> samples = VolumeSamples(primitive.shape, 8);
+    for (std::size_t o = 0; o < model.objects.size(); ++o) {
+      if (!cuboids[o] || model.objects[o].detector != "shape") continue;
+      if (ShareInside(cuboid_samples[o], primitive.shape) >= 0.5 && ShareInside(samples, *cuboids[o]) < options.min_shape_share) {
+        inside[o] = true;
+      }
+    }
+  }
+  return inside;
 }
 
 std::vector<bool> ExplainedByKnownObjects(const SceneModel& model, const std::vector<ObjectModel>& models,

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include "mvf/export/gltf_export.h"
@@ -40,6 +41,24 @@ void WriteSolidsPly(const SceneModel& model, const std::filesystem::path& out) {
 
 void IntegrateLevels(const RunInputs& inputs, RunState* state) {
   PipelineResult& result = state->result;
+  const std::vector<bool> inside = InsideLargerSolids(result.model, inputs.known_models, inputs.options.integration);
+  if (std::find(inside.begin(), inside.end(), true) != inside.end()) {
+    std::vector<SceneObject> kept;
+    std::string names;
+    for (std::size_t o = 0; o < inside.size(); ++o) {
+      const SceneObject& object = result.model.objects[o];
+      if (!inside[o]) {
+        kept.push_back(object);
+        continue;
+      }
+      const Eigen::Vector3d& at = object.world_from_object.translation;
+      names += fmt::format("{}{} at ({:.3f}, {:.3f}, {:.3f})", names.empty() ? "" : ", ", object.name, at.x(), at.y(), at.z());
+    }
+    result.objects_inside_solids = static_cast<int>(inside.size() - kept.size());
+    result.model.objects = std::move(kept);
+    spdlog::warn("run: found by their shape alone inside a larger Level 2 solid, part of an unknown object, not reported "
+                 "(integration.min_shape_share): {}", names);
+  }
   const std::vector<bool> explained = ExplainedByKnownObjects(result.model, inputs.known_models, inputs.options.integration);
   if (std::find(explained.begin(), explained.end(), true) == explained.end()) return;
   std::vector<ScenePrimitive> kept;

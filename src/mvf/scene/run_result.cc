@@ -15,6 +15,7 @@ std::string PipelineResult::BriefReport() const {
     text << "; unchanged since the last run, loaded: level";
     for (const int level : cached_levels) text << " " << level;
   }
+  if (objects_inside_solids > 0) text << "; " << objects_inside_solids << " shape detections inside larger solids dropped";
   if (num_primitives_explained > 0) text << "; " << num_primitives_explained << " primitives explained by known objects";
   if (labels) {
     text << "; cloud points: " << labels->Count(PointLabel::kKnownObject) << " on known objects, "

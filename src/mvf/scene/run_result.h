@@ -27,6 +27,8 @@ struct PipelineResult {
   std::optional<ObjectPosesResult> objects;               // Level 3
   std::vector<int> cached_levels;     // levels loaded from `out`/cache/ (stage_cache.h) instead of computed
   int num_primitives_explained = 0;  // Level 2 primitives dropped as known objects of Level 3
+  // Level 3 objects of the shape detector dropped as parts of larger Level 2 solids (integration.h)
+  int objects_inside_solids = 0;
   std::optional<CloudLabels> labels;  // per dense-cloud point, with Level 1 and a later level
   std::optional<GraspPlan> grasps;    // with Level 2 or 3 (computed, or loaded from `out`/cache/)
   // Seconds of every stage and bookkeeping entry this run computed, in the order they ran
