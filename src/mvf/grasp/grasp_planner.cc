@@ -1,6 +1,7 @@
 #include "mvf/grasp/grasp_planner.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -23,7 +24,7 @@ MVF_DEFINE_OPTIONS_JSON(GraspOptions, gripper, friction_coefficient, clearance_m
                         max_approach_elevation_deg, table_clearance_m, pad_samples,
                         contact_tolerance_m, mesh_samples, approach_directions, primitive_sigma_m, primitive_sigma_deg,
                         object_sigma_m, object_sigma_deg, robustness_samples, min_robustness, min_quality, evaluated_grasps, max_grasps,
-                        occupancy_resolution_m, min_cell_points, halo_m, min_seen_points, seed)
+                        occupancy_resolution_m, min_cell_points, halo_m, min_seen_points, seen_contact_radius_m, seed)
 
 bool GraspOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -49,7 +50,8 @@ bool GraspOptions::Check(std::string* why) const {
       .InOpenClosed("occupancy_resolution_m", occupancy_resolution_m, 0.002, 0.1)
       .InRange("min_cell_points", min_cell_points, 1, 1000)
       .InRange("halo_m", halo_m, 0.0, 0.05)
-      .InRange("min_seen_points", min_seen_points, 1, 1000);
+      .InRange("min_seen_points", min_seen_points, 1, 1000)
+      .InRange("seen_contact_radius_m", seen_contact_radius_m, 0.0, 0.05);
 }
 
 std::size_t GraspPlan::NumGrasps() const {
@@ -305,6 +307,7 @@ std::vector<Candidate> MeshCandidates(const Target& target, const TriangleMesh& 
 // How the fingers close from `opening` on the target, the gripper at `target_from_gripper`.
 struct Closing {
   double width = 0, antipodality = 0, contact = 0, centre_distance = 0, quality = 0;
+  std::array<Eigen::Vector3d, 2> contacts;  // each finger's touching pad points' mean, target frame
 };
 std::optional<Closing> Close(const Target& target, const Rigid3d& target_from_gripper, double opening,
                              const GraspOptions& options) {
@@ -317,6 +320,7 @@ std::optional<Closing> Close(const Target& target, const Rigid3d& target_from_gr
   int touching[2];
   Eigen::Vector3d contact_sum = Eigen::Vector3d::Zero();
   int contact_count = 0;
+  std::array<Eigen::Vector3d, 2> contacts;
   std::vector<double> t(static_cast<std::size_t>(n * n));
   std::vector<Eigen::Vector3d> normal(t.size()), point(t.size());
   for (int side = 0; side < 2; ++side) {
@@ -341,19 +345,23 @@ std::optional<Closing> Close(const Target& target, const Rigid3d& target_from_gr
     if (!std::isfinite(first)) return std::nullopt;
     stop[side] = first;
     Eigen::Vector3d mean_normal = Eigen::Vector3d::Zero();
+    Eigen::Vector3d side_sum = Eigen::Vector3d::Zero();
     touching[side] = 0;
     for (std::size_t k = 0; k < t.size(); ++k) {
       if (t[k] > first + options.contact_tolerance_m) continue;
       // Facing the finger, whichever way the mesh winds.
       mean_normal += normal[k].dot(direction.cast<double>()) < 0 ? normal[k] : -normal[k];
+      side_sum += point[k];
       contact_sum += point[k];
       ++contact_count;
       ++touching[side];
     }
+    contacts[side] = side_sum / touching[side];
     cos_normal[side] = -mean_normal.normalized().dot(direction.cast<double>());
     if (cos_normal[side] < cos_cone) return std::nullopt;
   }
   Closing closing;
+  closing.contacts = contacts;
   closing.width = opening - stop[0] - stop[1];
   if (closing.width < 0.001) return std::nullopt;
   closing.antipodality = (std::min(cos_normal[0], cos_normal[1]) - cos_cone) / (1 - cos_cone);
@@ -460,9 +468,24 @@ ObjectGrasps GraspTarget(const Target& target, std::vector<Candidate> candidates
   tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t i) {
     closings[i] = Close(target, candidates[i].target_from_gripper, candidates[i].opening, options);
   });
+  // A primitive's contacts on its seen surface (GraspOptions::seen_contact_radius_m).
+  const auto seen_contacts = [&](const Closing& c) {
+    if (target.kind != "primitive" || target.seen.empty() || options.seen_contact_radius_m <= 0) return true;
+    const double radius_sq = options.seen_contact_radius_m * options.seen_contact_radius_m;
+    return std::all_of(c.contacts.begin(), c.contacts.end(), [&](const Eigen::Vector3d& contact) {
+      const Eigen::Vector3d at = target.world_from_target * contact;
+      int near = 0;
+      for (const Eigen::Vector3d& p : target.seen) {
+        if ((p - at).squaredNorm() <= radius_sq && ++near >= options.min_seen_points) return true;
+      }
+      return false;
+    });
+  };
   std::vector<Evaluated> closing;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (closings[i] && closings[i]->quality >= options.min_quality) closing.push_back({candidates[i], *closings[i]});
+    if (closings[i] && closings[i]->quality >= options.min_quality && seen_contacts(*closings[i])) {
+      closing.push_back({candidates[i], *closings[i]});
+    }
   }
   std::stable_sort(closing.begin(), closing.end(),
                    [](const Evaluated& a, const Evaluated& b) { return a.closing.quality > b.closing.quality; });

@@ -97,6 +97,12 @@ struct GraspOptions {
   // object itself, whatever its solid says: where a fit misses part of the object, the cloud still
   // shows it. [1, 1000]
   int min_seen_points = 8;
+  // A primitive's grasp closes on surface the cameras saw: each finger's contact (the mean of its
+  // touching pad points) has at least min_seen_points of its object's seen surface within this
+  // distance. A solid fitted to part of an object has faces no camera saw (a lying cylinder fitted
+  // at half its length: grasped end to end, one finger lands on the rest of it). Metres, [0, 0.05];
+  // 0: no test. Known objects are not tested (their meshes are whole).
+  double seen_contact_radius_m = 0.01;
   std::uint64_t seed = 1;
   bool Check(std::string* why) const;
 };
@@ -121,7 +127,7 @@ struct ObjectGrasps {
   std::string kind;    // "primitive" or "known_object"
   int index = 0;       // into the scene model's primitives or objects
   int candidates = 0;      // synthesised
-  int closing = 0;         // that close on the object within the friction cone
+  int closing = 0;         // that close on the object within the friction cone (a primitive: on its seen surface)
   int collision_free = 0;  // of those: free along the approach and at the grasp
   // Of those closing, the ones whose approach hits something, by what the first box it hits
   // meets first: the table, the object itself, another object, the cloud's unexplained points.

@@ -229,7 +229,8 @@ TEST(GraspPlannerTest, UnexplainedPointsBlockGraspsThroughThem) {
 
 // A fit that missed part of its object: the box reaches 1.4 cm beyond its solid's +x face. The
 // object's top, seen in the cloud there (labelled with the solid within 1 cm, then its halo: not
-// an obstacle of the cloud), keeps the fingers out where they would come down on it.
+// an obstacle of the cloud), keeps the fingers out where they would come down on it. (Only the
+// top is in this cloud: the test of the contacts on the seen surface is off.)
 TEST(GraspPlannerTest, ThePrimitivesSeenSurfaceBlocksFingersThatTheFitLetsThrough) {
   SceneModel model = TableScene();
   model.primitives.push_back(Standing({0.045, 0.05, 0.06}, {0.0, 0.0}));
@@ -241,7 +242,9 @@ TEST(GraspPlannerTest, ThePrimitivesSeenSurfaceBlocksFingersThatTheFitLetsThroug
     }
   }
   const GraspPlan fit_only = Plan(model);
-  const GraspPlan seen = PlanGrasps(model, {}, cloud, Eigen::Vector3d::UnitZ(), GraspOptions{});
+  GraspOptions options;
+  options.seen_contact_radius_m = 0;
+  const GraspPlan seen = PlanGrasps(model, {}, cloud, Eigen::Vector3d::UnitZ(), options);
   const auto across_x_from_above = [](const GraspPlan& plan) {
     return std::count_if(plan.objects[0].grasps.begin(), plan.objects[0].grasps.end(), [](const Grasp& g) {
       return std::abs(Axis(g.world_from_gripper, 1).x()) > 0.9 && Axis(g.world_from_gripper, 2).z() < -0.9;
@@ -252,6 +255,46 @@ TEST(GraspPlannerTest, ThePrimitivesSeenSurfaceBlocksFingersThatTheFitLetsThroug
   EXPECT_GT(seen.objects[0].blocked_by_itself, fit_only.objects[0].blocked_by_itself);
   EXPECT_EQ(seen.objects[0].blocked_by_cloud, 0);
   ASSERT_FALSE(seen.objects[0].grasps.empty());  // across y, clear of the seen top, it still goes
+}
+
+// A lying cylinder fitted at half its length (the cameras saw 5 of its 10 cm, and the end of that
+// half): a grasp across its length would close one finger on the unseen cut; across the diameter
+// both fingers close on seen surface.
+TEST(GraspPlannerTest, APrimitiveIsGraspedOnlyOnTheSurfaceItsCloudSaw) {
+  SceneModel model = TableScene();
+  ScenePrimitive lying;
+  const double r = 0.019, half = 0.025;
+  lying.shape = Primitive::Cylinder(Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())),
+                                           Eigen::Vector3d(0, 0, r)),
+                                    r, 2 * half);
+  model.primitives.push_back(lying);
+  GraspCloud cloud;
+  cloud.on_primitives.resize(1);
+  for (double x = -half; x <= half; x += 0.002) {
+    for (double angle = 0; angle <= M_PI; angle += 0.05) {
+      cloud.on_primitives[0].emplace_back(x, r * std::cos(angle), r + r * std::sin(angle));  // its upper side
+    }
+  }
+  for (double y = -r; y <= r; y += 0.002) {
+    for (double z = 0.002; z <= 2 * r; z += 0.002) {
+      if (y * y + (z - r) * (z - r) <= r * r) cloud.on_primitives[0].emplace_back(-half, y, z);  // the seen end
+    }
+  }
+  const auto along = [](const GraspPlan& plan) {
+    return std::count_if(plan.objects[0].grasps.begin(), plan.objects[0].grasps.end(),
+                         [](const Grasp& g) { return std::abs(Axis(g.world_from_gripper, 1).x()) > 0.9; });
+  };
+  GraspOptions options;
+  options.evaluated_grasps = 100;
+  options.max_grasps = 100;
+  const GraspPlan seen = PlanGrasps(model, {}, cloud, Eigen::Vector3d::UnitZ(), options);
+  options.seen_contact_radius_m = 0;
+  const GraspPlan fit_only = PlanGrasps(model, {}, cloud, Eigen::Vector3d::UnitZ(), options);
+  EXPECT_GT(along(fit_only), 0);  // end to end, 5 cm
+  EXPECT_EQ(along(seen), 0);
+  ASSERT_FALSE(seen.objects[0].grasps.empty());
+  for (const Grasp& grasp : seen.objects[0].grasps) EXPECT_NEAR(grasp.width, 2 * r, 2e-3);
+  EXPECT_LT(seen.objects[0].closing, fit_only.objects[0].closing);
 }
 
 TEST(GraspPlannerTest, PlanRoundTripsThroughItsJson) {
