@@ -157,11 +157,30 @@ MultiViewVotingResult VoteSequential(const std::vector<InstancePoints>& instance
       for (std::size_t t = 0; t < tracks.size(); ++t) {
         if (tracks[t].alive && (best == tracks.size() || shared[t] > shared[best])) best = t;
       }
-      if (best == tracks.size() || shared[best] < options.min_overlap * own.size()) {
+      if (best < tracks.size() && shared[best] < options.min_overlap * own.size()) best = tracks.size();
+      // Young objects (seen in fewer than min_views views) that lie mostly (nms_overlap) inside
+      // this instance are pieces of the object it sees whole, which earlier views saw in parts
+      // (the first views of a tall can, cut in bands, each under min_overlap of the whole: the
+      // views that see it whole found nothing left to claim and the can was lost).
+      // Established objects are not pieces: an instance of two touching objects does not join them.
+      std::vector<std::size_t> pieces;
+      for (std::size_t t = 0; t < tracks.size(); ++t) {
+        if (t == best || !tracks[t].alive || static_cast<int>(tracks[t].views.size()) >= options.min_views) continue;
+        if (shared[t] >= options.nms_overlap * tracks[t].voxels.size()) pieces.push_back(t);
+      }
+      if (best == tracks.size()) {
         tracks.emplace_back();
         best = tracks.size() - 1;
       }
       Track& track = tracks[best];
+      for (const std::size_t t : pieces) {
+        Track& piece = tracks[t];
+        for (auto& [key, voxel] : piece.voxels) track.voxels.emplace(key, voxel);
+        for (int c = 0; c < 7; ++c) track.label_votes[c] += piece.label_votes[c];
+        track.views.insert(piece.views.begin(), piece.views.end());
+        piece.voxels.clear();
+        piece.alive = false;
+      }
       for (auto& [key, voxel] : own) {
         const bool elsewhere = std::any_of(tracks.begin(), tracks.end(), [&](const Track& other) {
           return &other != &track && other.alive && other.voxels.count(key);

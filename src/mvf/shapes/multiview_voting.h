@@ -4,11 +4,13 @@
 // Sequential aggregation (kSequential): views in capture order; each instance's points go into a
 // voxel grid; an instance joins the object whose voxels already hold the largest share of its
 // own (at least min_overlap), else it starts an object (voxels held by another object are left to
-// that one). After each view, DBSCAN (Open3D) over each updated object's voxels drops what is
-// not connected to its main cluster, and non-maximum suppression by size drops an object whose
-// voxels lie mostly (nms_overlap) inside a larger one (its class votes go to the larger). At the
-// end, objects seen in fewer than min_views views and voxels with fewer than min_voxel_votes votes
-// are dropped. The class of an object is the score-weighted majority of its instances' classes.
+// that one); objects seen in fewer than min_views views that lie mostly (nms_overlap) inside the
+// instance are pieces of what it sees whole and join that object. After each view, DBSCAN
+// (Open3D) over each updated object's voxels drops what is not connected to its main cluster, and
+// non-maximum suppression by size drops an object whose voxels lie mostly (nms_overlap) inside a
+// larger one (its class votes go to the larger). At the end, objects seen in fewer than
+// min_views views and voxels with fewer than min_voxel_votes votes are dropped. The class of an
+// object is the score-weighted majority of its instances' classes.
 //
 // Majority voting (kMajority): every instance point of every view votes its class into its voxel;
 // each voxel takes the majority class; objects are the DBSCAN clusters of the voxels of each class.

@@ -81,6 +81,39 @@ TEST_F(MultiViewVotingTest, MajorityVotingMergesTouchingBoxesOfOneClass) {
   EXPECT_EQ(result.objects[0].label, PrimitiveClass::kCuboid);
 }
 
+TEST(VoteMultiView, ObjectsSeenInPartsJoinTheViewThatSeesThemWhole) {
+  // A tall can that the first two views see as four bands (the segmentation cut it), each under
+  // min_overlap of what the later six views see whole.
+  const Primitive can = Primitive::Cylinder(Rigid3d({1, 0, 0, 0}, {0, 0, 0.078}), 0.058, 0.156);
+  Rng rng(testing::TestSeed());
+  std::vector<InstancePoints> instances;
+  for (int view = 0; view < 8; ++view) {
+    const InstancePoints whole = Instance(view, can, PrimitiveClass::kCylinder, rng);
+    if (view >= 2) {
+      instances.push_back(whole);
+      continue;
+    }
+    for (int band = 0; band < 4; ++band) {
+      InstancePoints part{view, PrimitiveClass::kCylinder, 0.9, {}, {}};
+      for (std::size_t k = 0; k < whole.points.size(); ++k) {
+        if (static_cast<int>(whole.points[k].z() / 0.039) != band) continue;
+        part.points.push_back(whole.points[k]);
+        part.normals.push_back(whole.normals[k]);
+      }
+      instances.push_back(part);
+    }
+  }
+  const MultiViewVotingResult result = VoteMultiView(instances, {});
+  ASSERT_EQ(result.objects.size(), 1u);
+  EXPECT_EQ(result.objects[0].views, 8);
+  double low = 1, high = 0;
+  for (const Eigen::Vector3d& p : result.objects[0].points) {
+    low = std::min(low, p.z());
+    high = std::max(high, p.z());
+  }
+  EXPECT_GT(high - low, 0.15);
+}
+
 TEST(FilterByDetectionShare, DropsAnObjectFewOfTheViewsThatSeeItDetected) {
   PrimitiveScene scene;
   scene.objects.push_back(Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, scene.table_height + 0.05}), {0.1, 0.1, 0.1}));
