@@ -15,7 +15,7 @@
 
 namespace mvf {
 
-MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, max_size_to_points, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, notch_cut_max_score, notch_cut_min_part_share, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, merge_pieces, piece_gap_m, piece_overlap_share, piece_margin, drop_duplicates, duplicate_share)
+MVF_DEFINE_OPTIONS_JSON(PrimitiveShapesOptions, refinement, segmentation, voting, fit, min_inlier_ratio, max_size_to_points, min_size_m, type_switch_margin, type_normal_max_deg, fit_cloud_points, min_points, split_touching, footprint_split, split_margin, notch_cut_max_score, notch_cut_min_part_share, split_min_colour_step, merge_fragments, fragment_margin_m, fragment_share, merge_pieces, piece_gap_m, piece_overlap_share, piece_margin, drop_duplicates, duplicate_share)
 
 bool PrimitiveShapesOptions::Check(std::string* why) const {
   return OptionChecks(why)
@@ -25,6 +25,7 @@ bool PrimitiveShapesOptions::Check(std::string* why) const {
       .Part("fit", fit)
       .InRange("min_inlier_ratio", min_inlier_ratio, 0.0, 1.0)
       .AtLeast("max_size_to_points", max_size_to_points, 1.0)
+      .AtLeast("min_size_m", min_size_m, 0.0)
       .InRange("type_switch_margin", type_switch_margin, 0.0, 1.0)
       .InOpenClosed("type_normal_max_deg", type_normal_max_deg, 0.0, 180.0)
       .AtLeast("min_points", min_points, 10)
@@ -109,6 +110,7 @@ std::optional<FittedPrimitive> FitOne(const std::vector<Eigen::Vector3d>& points
   for (const Eigen::Vector3d& point : p) bounds.extend(point);
   // (A cylinder's size is its diameter twice and its height.)
   if (fit->shape.size.maxCoeff() > options.max_size_to_points * bounds.diagonal().norm()) return std::nullopt;
+  if (fit->shape.size.minCoeff() < options.min_size_m) return std::nullopt;
   return FittedPrimitive{fit->shape, label, fit->inlier_ratio, views, points};
 }
 

@@ -6,8 +6,8 @@
 // the other solid: the other wins where it explains clearly more of all the object's points and
 // their normals (the views' class votes can be outnumbered by views that see a can's flat top or
 // a bottle from one side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than
-// min_points points, or larger than max_size_to_points times its points' bounding box diagonal,
-// is rejected. Then touching objects: an object whose footprint on the table has necks or notches
+// min_points points, larger than max_size_to_points times its points' bounding box diagonal,
+// or thinner than min_size_m, is rejected. Then touching objects: an object whose footprint on the table has necks or notches
 // (footprint_split.h; the notch cut only where its one fit was rejected or scores under
 // notch_cut_max_score: a well-fitting solid's outline has false notches where no view saw it) is
 // split there, and each part again, up to three levels deep. Where the object has a
@@ -64,6 +64,10 @@ struct PrimitiveShapesOptions {
   // So are solids whose largest dimension is more than this many times the diagonal of their
   // points' bounding box, >= 1.
   double max_size_to_points = 2.5;
+  // And solids with a dimension under this (a cylinder's diameter or height), metres, >= 0: a
+  // patch of an object of which the cameras saw one face (a 4.8 x 0.3 x 3.5 cm sliver of a box at
+  // the table's edge), not a solid the cloud measured; its points stay for the grasps' obstacles.
+  double min_size_m = 0.01;
   // The other solid replaces the class's when its share of the points that lie on its surface
   // with normals within type_normal_max_deg of its own (NormalConsistentShare) is higher by more
   // than this (1: the class alone decides), [0, 1].

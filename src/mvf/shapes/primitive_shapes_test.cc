@@ -325,6 +325,22 @@ TEST(FitMergedObjects, ASolidFarLargerThanItsPointsIsRejected) {
   EXPECT_EQ(counts.rejected, 1);
 }
 
+// What the cameras saw of a box at the table's edge: a 4.8 x 3.5 cm face and a few millimetres
+// around it. Its cuboid is a sliver, no solid the cloud measured: rejected.
+TEST(FitMergedObjects, ASolidThinnerThanTheCloudCanMeasureIsRejected) {
+  MergedObject face =
+      OneMergedObject({Primitive::Cuboid(Rigid3d({1, 0, 0, 0}, {0, 0, kTableZ + 0.0175}), {0.048, 0.003, 0.035})});
+  face.label = PrimitiveClass::kCuboid;
+  PrimitiveShapesOptions options;
+  options.min_size_m = 0;
+  const std::vector<FittedPrimitive> fitted = FitMergedObjects({face}, PointCloud(), Table(), options);
+  ASSERT_EQ(fitted.size(), 1u);
+  EXPECT_LT(fitted[0].shape.size.minCoeff(), 0.01);
+  FitCounts counts;
+  EXPECT_TRUE(FitMergedObjects({face}, PointCloud(), Table(), {}, &counts).empty());
+  EXPECT_EQ(counts.rejected, 1);
+}
+
 // A flat box found as two objects that share 4 cm of its 16 (two views' segments met in its
 // middle), and two boxes of its height touching 1 mm apart: the overlapping solids, which cannot
 // both be objects, become one box; the touching ones stay two.
