@@ -34,21 +34,19 @@ std::vector<bool> InsideLargerSolids(const SceneModel& model, const std::vector<
   }
   std::vector<bool> inside(model.objects.size(), false);
   for (const ScenePrimitive& primitive : model.primitives) {
-    const bool holds_keypoint_object = [&] {
-      for (std::size_t o = 0; o < model.objects.size(); ++o) {
-        if (cuboids[o] && model.objects[o].detector != "shape" && ShareInside(cuboid_samples[o], primitive.shape) >= 0.5) {
-          return true;
-        }
-      }
-      return false;
-    }();
+    // Half or more of object `o`'s cuboid inside the solid.
+    const auto held = [&](std::size_t o) {
+      return cuboids[o] && ShareInside(cuboid_samples[o], primitive.shape) >= 0.5;
+    };
+    const auto by_shape = [&](std::size_t o) { return model.objects[o].detector == "shape"; };
+    bool holds_keypoint_object = false;
+    for (std::size_t o = 0; o < model.objects.size() && !holds_keypoint_object; ++o) {
+      holds_keypoint_object = !by_shape(o) && held(o);
+    }
     if (holds_keypoint_object) continue;
     const std::vector<Eigen::Vector3d> samples = VolumeSamples(primitive.shape, 8);
     for (std::size_t o = 0; o < model.objects.size(); ++o) {
-      if (!cuboids[o] || model.objects[o].detector != "shape") continue;
-      if (ShareInside(cuboid_samples[o], primitive.shape) >= 0.5 && ShareInside(samples, *cuboids[o]) < options.min_shape_share) {
-        inside[o] = true;
-      }
+      if (by_shape(o) && held(o) && ShareInside(samples, *cuboids[o]) < options.min_shape_share) inside[o] = true;
     }
   }
   return inside;

@@ -52,12 +52,14 @@ void IntegrateLevels(const RunInputs& inputs, RunState* state) {
         continue;
       }
       const Eigen::Vector3d& at = object.world_from_object.translation;
-      names += fmt::format("{}{} at ({:.3f}, {:.3f}, {:.3f})", names.empty() ? "" : ", ", object.name, at.x(), at.y(), at.z());
+      names += fmt::format("{}{} at ({:.3f}, {:.3f}, {:.3f})", names.empty() ? "" : ", ", object.name, at.x(), at.y(),
+                           at.z());
     }
     result.objects_inside_solids = static_cast<int>(inside.size() - kept.size());
     result.model.objects = std::move(kept);
-    spdlog::warn("run: found by their shape alone inside a larger Level 2 solid, part of an unknown object, not reported "
-                 "(integration.min_shape_share): {}", names);
+    spdlog::warn("run: found by their shape alone inside a larger Level 2 solid, part of an unknown object, "
+                 "not reported (integration.min_shape_share): {}",
+                 names);
   }
   const std::vector<bool> explained = ExplainedByKnownObjects(result.model, inputs.known_models, inputs.options.integration);
   if (std::find(explained.begin(), explained.end(), true) == explained.end()) return;

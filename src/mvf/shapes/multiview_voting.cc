@@ -132,6 +132,11 @@ struct Track {
   std::array<double, 7> label_votes{};
   std::set<int> views;
   bool alive = true;
+  // `other`'s class votes and views, as this object's (it is the same object).
+  void TakeVotesOf(const Track& other) {
+    for (int c = 0; c < 7; ++c) label_votes[c] += other.label_votes[c];
+    views.insert(other.views.begin(), other.views.end());
+  }
 };
 
 MultiViewVotingResult VoteSequential(const std::vector<InstancePoints>& instances, const MultiViewVotingOptions& options) {
@@ -176,8 +181,7 @@ MultiViewVotingResult VoteSequential(const std::vector<InstancePoints>& instance
       for (const std::size_t t : pieces) {
         Track& piece = tracks[t];
         for (auto& [key, voxel] : piece.voxels) track.voxels.emplace(key, voxel);
-        for (int c = 0; c < 7; ++c) track.label_votes[c] += piece.label_votes[c];
-        track.views.insert(piece.views.begin(), piece.views.end());
+        track.TakeVotesOf(piece);
         piece.voxels.clear();
         piece.alive = false;
       }
@@ -226,8 +230,7 @@ MultiViewVotingResult VoteSequential(const std::vector<InstancePoints>& instance
         if (inside < options.nms_overlap * small.voxels.size()) continue;
         small.alive = false;
         ++result.num_suppressed;
-        for (int c = 0; c < 7; ++c) large.label_votes[c] += small.label_votes[c];
-        large.views.insert(small.views.begin(), small.views.end());
+        large.TakeVotesOf(small);
       }
     }
     begin = end;

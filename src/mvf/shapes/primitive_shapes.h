@@ -7,10 +7,10 @@
 // their normals (the views' class votes can be outnumbered by views that see a can's flat top or
 // a bottle from one side). A fit whose inlier ratio is below min_inlier_ratio, or with fewer than
 // min_points points, larger than max_size_to_points times its points' bounding box diagonal,
-// or thinner than min_size_m, is rejected. Then touching objects: an object whose footprint on the table has necks or notches
-// (footprint_split.h; the notch cut only where its one fit was rejected or scores under
-// notch_cut_max_score: a well-fitting solid's outline has false notches where no view saw it) is
-// split there, and each part again, up to three levels deep. Where the object has a
+// or thinner than min_size_m, is rejected. Then touching objects: an object whose footprint on
+// the table has necks or notches (footprint_split.h; the notch cut only where its one fit was
+// rejected or scores under notch_cut_max_score: a well-fitting solid's outline has false notches
+// where no view saw it) is split there, and each part again, up to three levels deep. Where the object has a
 // solid, the split is kept when every part has one and the parts' solids explain
 // (normal-consistent points, as for the type) more than split_margin of the points more than the
 // one solid does, or, where they explain the points no worse and the cut is at a neck, when the
